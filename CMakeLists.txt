@@ -1,0 +1,70 @@
+cmake_minimum_required(VERSION 3.22)
+project(omnindt VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
+endif()
+
+option(OMNINDT_TSAN "Build with ThreadSanitizer" OFF)
+if(OMNINDT_TSAN)
+  add_compile_options(-fsanitize=thread -g -O1)
+  add_link_options(-fsanitize=thread)
+endif()
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+# Generators run with Debian's interpreter when present: Tools/setup.sh guarantees it has PyYAML,
+# whereas a python3 found first on PATH (pyenv, venv) may not.
+find_program(OMNINDT_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT OMNINDT_PYTHON)
+  find_program(OMNINDT_PYTHON NAMES python3 REQUIRED)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(orocos_kdl REQUIRED)
+include(GoogleTest)
+
+add_custom_target(omnindt_tests)
+add_custom_target(omnindt_benchmarks)
+include(cmake/omnindt.cmake)
+enable_testing()
+
+# Generated message and parameter code comes first: everything else builds on it.
+foreach(_gen msg Tools/params)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/${_gen}/CMakeLists.txt)
+    add_subdirectory(${_gen})
+  endif()
+endforeach()
+
+# Every library and module folder with a CMakeLists.txt takes part; the board decides which
+# modules the image starts.
+file(GLOB _lib_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/lib/*)
+foreach(_dir ${_lib_dirs})
+  if(EXISTS ${_dir}/CMakeLists.txt)
+    add_subdirectory(${_dir})
+  endif()
+endforeach()
+file(GLOB _module_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/modules/*)
+foreach(_dir ${_module_dirs})
+  if(EXISTS ${_dir}/CMakeLists.txt)
+    add_subdirectory(${_dir})
+  endif()
+endforeach()
+
+if(EXISTS ${PROJECT_SOURCE_DIR}/boards/sitl/CMakeLists.txt)
+  add_subdirectory(boards/sitl)
+endif()
+if(EXISTS ${PROJECT_SOURCE_DIR}/test/CMakeLists.txt)
+  add_subdirectory(test)
+endif()
