@@ -1,0 +1,257 @@
+#include "platform/shell.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <thread>
+
+namespace platform {
+
+Shell::Shell(std::ostream &out) : out_(out) {
+  waiter_ = [](hrt_abstime us) { std::this_thread::sleep_for(std::chrono::microseconds(us)); };
+  add_command("help", "list commands", [](Shell &sh, const Args &) {
+    sh.print_help();
+    return 0;
+  });
+  add_command("echo", "print the arguments", [](Shell &sh, const Args &args) {
+    for (size_t i = 1; i < args.size(); ++i) {
+      sh.out() << (i > 1 ? " " : "") << args[i];
+    }
+    sh.out() << '\n';
+    return 0;
+  });
+  add_command("sleep", "sleep <seconds>: let platform time pass (virtual time in lockstep)",
+              [](Shell &sh, const Args &args) {
+                double seconds = 0;
+                if (args.size() != 2 || !parse_double(args[1], seconds) || seconds < 0 || seconds > 1e6) {
+                  return sh.usage("sleep", "sleep <seconds>   (0 .. 1e6)");
+                }
+                sh.wait(static_cast<hrt_abstime>(seconds * 1e6));
+                return 0;
+              });
+  add_command("source", "source <file>: run a script", [](Shell &sh, const Args &args) {
+    if (args.size() != 2) {
+      return sh.usage("source", "source <file>");
+    }
+    return sh.run_file(args[1], true);
+  });
+  add_command("shutdown", "stop all modules and exit", [](Shell &sh, const Args &) {
+    sh.request_shutdown();
+    return 0;
+  });
+}
+
+void Shell::add_command(const std::string &name, const std::string &help, CommandFn fn) {
+  commands_[name] = Command{help, std::move(fn)};
+}
+
+bool Shell::has_command(const std::string &name) const { return commands_.count(name) != 0; }
+
+void Shell::print_help() {
+  out_ << "commands:\n";
+  for (const auto &[name, cmd] : commands_) {
+    out_ << "  " << name;
+    for (size_t i = name.size(); i < 18; ++i) {
+      out_ << ' ';
+    }
+    out_ << cmd.help << '\n';
+  }
+}
+
+int Shell::usage(const std::string &command, const std::string &text) {
+  out_ << command << ": bad arguments\nusage: " << text << '\n';
+  return 1;
+}
+
+void Shell::wait(hrt_abstime duration_us) {
+  if (duration_us > 0) {
+    waiter_(duration_us);
+  }
+}
+
+bool Shell::wait_until(const std::function<bool()> &poll, hrt_abstime timeout_us, hrt_abstime step_us) {
+  const hrt_abstime start = hrt_absolute_time();
+  while (!poll()) {
+    if (hrt_absolute_time() - start >= timeout_us) {
+      return false;
+    }
+    wait(step_us);
+  }
+  return true;
+}
+
+bool Shell::tokenize(std::string_view text, std::vector<Args> &statements, std::string &error) {
+  statements.clear();
+  Args current;
+  std::string word;
+  bool in_word = false;
+  char quote = 0;
+  auto end_word = [&] {
+    if (in_word) {
+      current.push_back(word);
+      word.clear();
+      in_word = false;
+    }
+  };
+  auto end_statement = [&] {
+    end_word();
+    if (!current.empty()) {
+      statements.push_back(std::move(current));
+      current.clear();
+    }
+  };
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (quote) {
+      if (c == quote) {
+        quote = 0;
+      } else {
+        word += c;
+      }
+      continue;
+    }
+    if (c == '"' || c == '\'') {
+      quote = c;
+      in_word = true;
+    } else if (c == '#') {
+      while (i < text.size() && text[i] != '\n') {
+        ++i;
+      }
+      end_statement();
+    } else if (c == ';' || c == '\n') {
+      end_statement();
+    } else if (c == ' ' || c == '\t' || c == '\r') {
+      end_word();
+    } else {
+      word += c;
+      in_word = true;
+    }
+  }
+  if (quote) {
+    error = std::string("unclosed quote ") + quote;
+    return false;
+  }
+  end_statement();
+  return true;
+}
+
+int Shell::run_statement(const Args &args) {
+  auto it = commands_.find(args[0]);
+  if (it == commands_.end()) {
+    out_ << args[0] << ": command not found (try 'help')\n";
+    return 127;
+  }
+  // A command must never take the image down: report what escaped and fail the command.
+  try {
+    return it->second.fn(*this, args);
+  } catch (const std::exception &e) {
+    out_ << args[0] << ": error: " << e.what() << '\n';
+  } catch (...) {
+    out_ << args[0] << ": error: unknown exception\n";
+  }
+  return 1;
+}
+
+int Shell::execute(std::string_view text, bool stop_on_error) {
+  std::vector<Args> statements;
+  std::string error;
+  if (!tokenize(text, statements, error)) {
+    out_ << "shell: " << error << '\n';
+    return 2;
+  }
+  int first_failure = 0;
+  for (const Args &args : statements) {
+    if (shutdown_) {
+      break;
+    }
+    const int rc = run_statement(args);
+    if (rc != 0) {
+      if (stop_on_error) {
+        return rc;
+      }
+      if (first_failure == 0) {
+        first_failure = rc;
+      }
+    }
+  }
+  return first_failure;
+}
+
+int Shell::run_file(const std::string &path, bool stop_on_error) {
+  if (depth_ > 8) {
+    out_ << "source: " << path << ": scripts nested too deep\n";
+    return 1;
+  }
+  std::ifstream file(path);
+  if (!file) {
+    out_ << "source: " << path << ": cannot open\n";
+    return 1;
+  }
+  ++depth_;
+  std::string line;
+  int lineno = 0;
+  int first_failure = 0;
+  while (!shutdown_ && std::getline(file, line)) {
+    ++lineno;
+    const int rc = execute(line, true);
+    if (rc != 0) {
+      out_ << path << ":" << lineno << ": '" << line << "' failed (" << rc << ")\n";
+      if (first_failure == 0) {
+        first_failure = rc;
+      }
+      if (stop_on_error) {
+        break;
+      }
+    }
+  }
+  --depth_;
+  return first_failure;
+}
+
+int Shell::run_interactive(std::istream &in, bool show_prompt) {
+  std::string line;
+  int last = 0;
+  while (!shutdown_) {
+    if (show_prompt) {
+      out_ << "omnindt> " << std::flush;
+    }
+    if (!std::getline(in, line)) {
+      break;
+    }
+    last = execute(line, true);
+  }
+  return last;
+}
+
+bool parse_double(const std::string &text, double &value) {
+  if (text.empty()) {
+    return false;
+  }
+  char *end = nullptr;
+  errno = 0;
+  const double v = std::strtod(text.c_str(), &end);
+  if (errno != 0 || end != text.c_str() + text.size() || !std::isfinite(v)) {
+    return false;
+  }
+  value = v;
+  return true;
+}
+
+bool parse_int(const std::string &text, long long &value) {
+  if (text.empty()) {
+    return false;
+  }
+  char *end = nullptr;
+  errno = 0;
+  const long long v = std::strtoll(text.c_str(), &end, 0);
+  if (errno != 0 || end != text.c_str() + text.size()) {
+    return false;
+  }
+  value = v;
+  return true;
+}
+
+}  // namespace platform

@@ -1,0 +1,77 @@
+#pragma once
+// The image's command shell (PX4's nsh / px4-shell, without the daemon).
+//
+// Text is split into statements on ';' and newlines; '#' starts a comment; double or single
+// quotes group words. Every command returns 0 on success and non-zero on failure; an unknown
+// command or bad arguments print usage and return an error, and nothing a user types can
+// terminate the process except `shutdown`.
+
+#include <functional>
+#include <iosfwd>
+#include <map>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "platform/time.hpp"
+
+namespace platform {
+
+class Shell;
+using Args = std::vector<std::string>;  // args[0] is the command name
+using CommandFn = std::function<int(Shell &, const Args &)>;
+
+class Shell {
+ public:
+  explicit Shell(std::ostream &out);
+
+  // Registers a command; a second registration of the same name replaces the first.
+  void add_command(const std::string &name, const std::string &help, CommandFn fn);
+  bool has_command(const std::string &name) const;
+
+  // Runs one or more statements. stop_on_error: return at the first failing statement
+  // (script and -c mode); otherwise run all and return the first failure code.
+  int execute(std::string_view text, bool stop_on_error = true);
+  // Runs a script file; `where` prefixes error messages (e.g. "rcS").
+  int run_file(const std::string &path, bool stop_on_error);
+  // Reads statements from `in` until EOF or `shutdown`; prompt printed when interactive.
+  int run_interactive(std::istream &in, bool show_prompt);
+
+  std::ostream &out() { return out_; }
+
+  void request_shutdown() { shutdown_ = true; }
+  bool shutdown_requested() const { return shutdown_; }
+
+  // Lets time pass for commands that wait (sleep, listener -n). The image installs a waiter:
+  // in lockstep it advances virtual time; on real time it sleeps.
+  void set_waiter(std::function<void(hrt_abstime)> waiter) { waiter_ = std::move(waiter); }
+  void wait(hrt_abstime duration_us);
+  // Runs `poll` every `step_us` of platform time until it returns true or `timeout_us` passes.
+  bool wait_until(const std::function<bool()> &poll, hrt_abstime timeout_us, hrt_abstime step_us = 1000);
+
+  // Splits text into statements of words (exposed for tests). Returns false on an unclosed quote.
+  static bool tokenize(std::string_view text, std::vector<Args> &statements, std::string &error);
+
+  // Prints "usage: ..." and returns 1: the common tail of a command's argument check.
+  int usage(const std::string &command, const std::string &text);
+
+ private:
+  int run_statement(const Args &args);
+  void print_help();
+
+  struct Command {
+    std::string help;
+    CommandFn fn;
+  };
+  std::ostream &out_;
+  std::map<std::string, Command> commands_;
+  std::function<void(hrt_abstime)> waiter_;
+  bool shutdown_{false};
+  int depth_{0};
+};
+
+// Parses a number; false unless the whole string is a finite number.
+bool parse_double(const std::string &text, double &value);
+bool parse_int(const std::string &text, long long &value);
+
+}  // namespace platform

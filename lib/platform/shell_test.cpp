@@ -1,0 +1,125 @@
+#include "platform/shell.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "platform/module.hpp"
+
+using namespace platform;
+
+TEST(Shell, TokenizesStatementsQuotesAndComments) {
+  std::vector<Args> st;
+  std::string err;
+  ASSERT_TRUE(Shell::tokenize("param set A 1; echo \"a b\" 'c;d' # comment; ignored\nsleep 2", st, err));
+  ASSERT_EQ(st.size(), 3u);
+  EXPECT_EQ(st[0], (Args{"param", "set", "A", "1"}));
+  EXPECT_EQ(st[1], (Args{"echo", "a b", "c;d"}));
+  EXPECT_EQ(st[2], (Args{"sleep", "2"}));
+  EXPECT_FALSE(Shell::tokenize("echo \"open", st, err));
+  EXPECT_NE(err.find("unclosed"), std::string::npos);
+}
+
+TEST(Shell, UnknownCommandFailsAndSaysSo) {
+  std::ostringstream out;
+  Shell sh(out);
+  EXPECT_EQ(sh.execute("frobnicate now"), 127);
+  EXPECT_NE(out.str().find("frobnicate: command not found"), std::string::npos);
+}
+
+TEST(Shell, BadArgumentsPrintUsage) {
+  std::ostringstream out;
+  Shell sh(out);
+  EXPECT_EQ(sh.execute("sleep"), 1);
+  EXPECT_EQ(sh.execute("sleep banana"), 1);
+  EXPECT_EQ(sh.execute("sleep -1"), 1);
+  EXPECT_NE(out.str().find("usage: sleep <seconds>"), std::string::npos);
+}
+
+TEST(Shell, ScriptModeStopsAtFirstFailureAndReportsTheLine) {
+  std::ostringstream out;
+  Shell sh(out);
+  int ran = 0;
+  sh.add_command("count", "", [&](Shell &, const Args &) { return ++ran, 0; });
+  EXPECT_NE(sh.execute("count; nope; count", true), 0);
+  EXPECT_EQ(ran, 1);
+  EXPECT_NE(sh.execute("count; nope; count", false), 0);
+  EXPECT_EQ(ran, 3);
+
+  const std::string path = testing::TempDir() + "/script.sh";
+  std::ofstream(path) << "count\n# a comment\n\nbroken_command\ncount\n";
+  EXPECT_EQ(sh.run_file(path, true), 127);
+  EXPECT_EQ(ran, 4);
+  EXPECT_NE(out.str().find(path + ":4: 'broken_command' failed"), std::string::npos);
+  EXPECT_EQ(sh.run_file("/nonexistent/file", true), 1);
+}
+
+TEST(Shell, ExceptionInACommandIsReportedNotFatal) {
+  std::ostringstream out;
+  Shell sh(out);
+  sh.add_command("throws", "", [](Shell &, const Args &) -> int { throw std::runtime_error("boom"); });
+  EXPECT_EQ(sh.execute("throws"), 1);
+  EXPECT_NE(out.str().find("throws: error: boom"), std::string::npos);
+}
+
+TEST(Shell, ShutdownStopsTheRestOfTheInput) {
+  std::ostringstream out;
+  Shell sh(out);
+  std::istringstream in("echo one\nshutdown\necho two\n");
+  sh.run_interactive(in, false);
+  EXPECT_TRUE(sh.shutdown_requested());
+  EXPECT_EQ(out.str(), "one\n");
+}
+
+TEST(Shell, SleepUsesTheInstalledWaiter) {
+  std::ostringstream out;
+  Shell sh(out);
+  hrt_abstime waited = 0;
+  sh.set_waiter([&](hrt_abstime us) { waited += us; });
+  EXPECT_EQ(sh.execute("sleep 2.5"), 0);
+  EXPECT_EQ(waited, 2500000u);
+}
+
+namespace {
+class DummyModule : public ModuleBase {
+ public:
+  static std::unique_ptr<DummyModule> create(Shell &, const Args &args, std::string &error) {
+    if (args.size() > 2 && args[2] == "--fail") {
+      error = "asked to fail";
+      return nullptr;
+    }
+    return std::make_unique<DummyModule>();
+  }
+  void print_status(std::ostream &out) const override { out << "dummy ok\n"; }
+  int custom_command(Shell &sh, const Args &args) override {
+    if (args[1] == "poke") {
+      sh.out() << "poked\n";
+      return 0;
+    }
+    return -1;
+  }
+};
+}  // namespace
+
+TEST(ModuleRegistry, StartStopStatusAndCustomCommands) {
+  std::ostringstream out;
+  Shell sh(out);
+  ModuleRegistry reg;
+  reg.add(sh, make_module_info<DummyModule>("dummy", "a test module", "  poke     say poked\n"));
+  EXPECT_EQ(sh.execute("dummy status"), 1);  // not running
+  EXPECT_EQ(sh.execute("dummy start --fail"), 1);
+  EXPECT_NE(out.str().find("start failed: asked to fail"), std::string::npos);
+  EXPECT_EQ(sh.execute("dummy start"), 0);
+  EXPECT_EQ(sh.execute("dummy start"), 1);  // already running
+  EXPECT_EQ(sh.execute("dummy status"), 0);
+  EXPECT_NE(out.str().find("dummy: dummy ok"), std::string::npos);
+  EXPECT_EQ(sh.execute("dummy poke"), 0);
+  EXPECT_EQ(sh.execute("dummy wobble"), 1);
+  EXPECT_NE(out.str().find("unknown command 'wobble'"), std::string::npos);
+  EXPECT_EQ(sh.execute("dummy"), 1);  // usage
+  EXPECT_EQ(sh.execute("dummy stop"), 0);
+  EXPECT_EQ(sh.execute("dummy stop"), 1);
+  EXPECT_FALSE(reg.is_running("dummy"));
+}
