@@ -1,0 +1,365 @@
+#include "arm/ArmModel.hpp"
+
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+#include <urdf_parser/urdf_parser.h>
+
+namespace omnindt::arm {
+
+namespace {
+
+Pose toPose(const urdf::Pose &p) {
+  Pose t = Pose::Identity();
+  t.linear() = Eigen::Quaterniond(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z)
+                   .normalized()
+                   .toRotationMatrix();
+  t.translation() = Eigen::Vector3d(p.position.x, p.position.y, p.position.z);
+  return t;
+}
+
+// Mass properties of a URDF inertial element, in its link's frame.
+MassProperties toMassProperties(const urdf::Inertial &in) {
+  const Pose origin = toPose(in.origin);
+  Eigen::Matrix3d local;
+  local << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+  MassProperties m;
+  m.mass = in.mass;
+  m.com = origin.translation();
+  m.inertia = origin.linear() * local * origin.linear().transpose();
+  return m;
+}
+
+MassProperties transformed(const MassProperties &m, const Pose &t) {
+  MassProperties out = m;
+  out.com = t * m.com;
+  out.inertia = t.linear() * m.inertia * t.linear().transpose();
+  return out;
+}
+
+Eigen::Matrix3d parallelAxis(double mass, const Eigen::Vector3d &d) {
+  return mass * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose());
+}
+
+// Two bodies rigidly joined, in a common frame.
+MassProperties combined(const MassProperties &a, const MassProperties &b) {
+  MassProperties out;
+  out.mass = a.mass + b.mass;
+  if (out.mass <= 0.0) {
+    return out;
+  }
+  out.com = (a.mass * a.com + b.mass * b.com) / out.mass;
+  out.inertia = a.inertia + parallelAxis(a.mass, a.com - out.com) + b.inertia +
+                parallelAxis(b.mass, b.com - out.com);
+  return out;
+}
+
+std::string joinChildNames(const urdf::Link &link) {
+  std::string names;
+  for (const auto &child : link.child_links) {
+    names += (names.empty() ? "" : ", ") + child->name;
+  }
+  return names;
+}
+
+}  // namespace
+
+struct ArmModel::Pass {
+  std::array<Pose, kJoints> frames;
+  std::array<Eigen::Vector3d, kJoints> axes;  // joint axes in base
+  Pose ft;
+  Pose tool;
+};
+
+Expected<ArmModel> ArmModel::fromFile(const std::string &path, const FrameNames &names) {
+  std::ifstream file(path);
+  if (!file) {
+    return Expected<ArmModel>::failure("cannot open URDF file '" + path + "'");
+  }
+  std::stringstream text;
+  text << file.rdbuf();
+  auto model = fromString(text.str(), names);
+  if (!model) {
+    return Expected<ArmModel>::failure(path + ": " + model.error());
+  }
+  return model;
+}
+
+Expected<ArmModel> ArmModel::fromString(const std::string &urdfXml, const FrameNames &names) {
+  using Result = Expected<ArmModel>;
+  const urdf::ModelInterfaceSharedPtr urdfModel = urdf::parseURDF(urdfXml);
+  if (!urdfModel) {
+    return Result::failure("URDF could not be parsed (malformed XML or invalid robot description)");
+  }
+  const auto base = urdfModel->getLink(names.base);
+  const auto tool = urdfModel->getLink(names.tool);
+  const auto ft = urdfModel->getLink(names.ftSensor);
+  if (!base) {
+    return Result::failure("base frame '" + names.base + "' is not a link of the URDF");
+  }
+  if (!tool) {
+    return Result::failure("tool frame '" + names.tool + "' is not a link of the URDF");
+  }
+  if (!ft) {
+    return Result::failure("F/T frame '" + names.ftSensor + "' is not a link of the URDF");
+  }
+
+  // Path from base (exclusive) to tool (inclusive).
+  std::vector<urdf::LinkConstSharedPtr> path;
+  for (urdf::LinkConstSharedPtr link = tool; link != base; link = link->getParent()) {
+    if (!link->getParent()) {
+      return Result::failure("tool frame '" + names.tool + "' is not below base frame '" + names.base + "'");
+    }
+    path.push_back(link);
+  }
+  std::reverse(path.begin(), path.end());
+
+  // Serial: every link from the base to the tool has exactly the next path link as its child.
+  for (size_t i = 0; i <= path.size(); ++i) {
+    const urdf::Link &link = (i == 0) ? *base : *path[i - 1];
+    const size_t expected = (i < path.size()) ? 1 : 0;
+    if (link.child_links.size() != expected) {
+      return Result::failure("non-serial chain: link '" + link.name + "' has " +
+                             std::to_string(link.child_links.size()) + " child links (" +
+                             joinChildNames(link) + "), expected " + std::to_string(expected));
+    }
+  }
+
+  ArmModel m;
+  m.names_ = names;
+  int segment = -1;                   // -1: still rigidly attached to the base
+  Pose accumulated = Pose::Identity();  // current link frame in the current segment's frame
+  int ftIndex = -1;
+  int lastMovingIndex = -1;
+  std::vector<std::pair<Pose, MassProperties>> afterLastJoint;  // (frame in last joint frame, body)
+  for (size_t i = 0; i < path.size(); ++i) {
+    const urdf::Link &link = *path[i];
+    const urdf::Joint &joint = *link.parent_joint;
+    const Pose origin = toPose(joint.parent_to_joint_origin_transform);
+    if (joint.type == urdf::Joint::REVOLUTE) {
+      ++segment;
+      if (segment >= kJoints) {
+        continue;  // counted below, reported as a wrong joint count
+      }
+      const auto s = static_cast<size_t>(segment);
+      m.parentToJoint_[s] = accumulated * origin;
+      Eigen::Vector3d axis(joint.axis.x, joint.axis.y, joint.axis.z);
+      if (axis.norm() < 1e-9) {
+        return Result::failure("joint '" + joint.name + "' has a zero axis");
+      }
+      m.axis_[s] = axis.normalized();
+      m.jointNames_[s] = joint.name;
+      if (!joint.limits || !(joint.limits->lower < joint.limits->upper) ||
+          !(joint.limits->velocity > 0.0) || !(joint.limits->effort > 0.0)) {
+        return Result::failure("joint '" + joint.name +
+                               "' needs limits with lower < upper, velocity > 0 and effort > 0");
+      }
+      m.limits_.lower[segment] = joint.limits->lower;
+      m.limits_.upper[segment] = joint.limits->upper;
+      m.limits_.velocity[segment] = joint.limits->velocity;
+      m.limits_.effort[segment] = joint.limits->effort;
+      accumulated = Pose::Identity();
+      lastMovingIndex = static_cast<int>(i);
+      afterLastJoint.clear();
+    } else if (joint.type == urdf::Joint::FIXED) {
+      accumulated = accumulated * origin;
+    } else {
+      return Result::failure("joint '" + joint.name +
+                             "' has an unsupported type (only revolute with limits, and fixed)");
+    }
+    if (path[i] == ft) {
+      ftIndex = static_cast<int>(i);
+      if (segment >= 0 && segment < kJoints) {
+        m.lastJointToFt_ = accumulated;
+      }
+    }
+    MassProperties body;
+    if (link.inertial) {
+      body = transformed(toMassProperties(*link.inertial), accumulated);
+      if (segment < 0) {
+        m.baseFixedBody_ = combined(m.baseFixedBody_, body);
+      } else if (segment < kJoints) {
+        m.bodies_[static_cast<size_t>(segment)] = combined(m.bodies_[static_cast<size_t>(segment)], body);
+      }
+    }
+    afterLastJoint.emplace_back(accumulated, body);
+  }
+  if (segment + 1 != kJoints) {
+    return Result::failure("expected " + std::to_string(kJoints) + " revolute joints between '" +
+                           names.base + "' and '" + names.tool + "', found " + std::to_string(segment + 1));
+  }
+  if (ftIndex < 0) {
+    return Result::failure("F/T frame '" + names.ftSensor + "' is not on the chain from '" + names.base +
+                           "' to '" + names.tool + "'");
+  }
+  if (ftIndex < lastMovingIndex) {
+    return Result::failure("F/T frame '" + names.ftSensor + "' must come after the last moving joint");
+  }
+  m.ftToTool_ = m.lastJointToFt_.inverse() * accumulated;
+  const Pose ftFromLastJoint = m.lastJointToFt_.inverse();
+  const size_t firstPayload = static_cast<size_t>(ftIndex - lastMovingIndex);
+  for (size_t k = firstPayload; k < afterLastJoint.size(); ++k) {
+    MassProperties body = afterLastJoint[k].second;
+    if (body.mass > 0.0) {
+      // body is already in the last joint frame; express it in the F/T frame
+      m.ftPayload_ = combined(m.ftPayload_, transformed(body, ftFromLastJoint));
+    }
+  }
+  m.totalMass_ = m.baseFixedBody_.mass;
+  for (const auto &b : m.bodies_) {
+    m.totalMass_ += b.mass;
+  }
+  return m;
+}
+
+void ArmModel::forwardPass(const JointVector &q, Pass &pass) const {
+  Pose t = Pose::Identity();
+  for (size_t i = 0; i < kJoints; ++i) {
+    t = t * parentToJoint_[i];
+    pass.axes[i] = t.linear() * axis_[i];
+    t.linear() = t.linear() * Eigen::AngleAxisd(q[static_cast<Eigen::Index>(i)], axis_[i]).toRotationMatrix();
+    pass.frames[i] = t;
+  }
+  pass.ft = t * lastJointToFt_;
+  pass.tool = pass.ft * ftToTool_;
+}
+
+namespace {
+
+// Angular velocity, angular acceleration of each moving link and linear acceleration of each
+// joint origin, propagated from the (fixed) base: the forward pass of recursive Newton-Euler.
+struct Motion {
+  std::array<Eigen::Vector3d, kJoints> omega;
+  std::array<Eigen::Vector3d, kJoints> alpha;
+  std::array<Eigen::Vector3d, kJoints> originAcc;
+};
+
+template <class PassT>
+void motionPass(const PassT &pass, const JointVector &qd, const JointVector &qdd, Motion &m) {
+  Eigen::Vector3d omega = Eigen::Vector3d::Zero();
+  Eigen::Vector3d alpha = Eigen::Vector3d::Zero();
+  Eigen::Vector3d acc = Eigen::Vector3d::Zero();
+  Eigen::Vector3d previousOrigin = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < kJoints; ++i) {
+    const auto ii = static_cast<Eigen::Index>(i);
+    const Eigen::Vector3d origin = pass.frames[i].translation();
+    const Eigen::Vector3d d = origin - previousOrigin;
+    acc += alpha.cross(d) + omega.cross(omega.cross(d));
+    const Eigen::Vector3d jointRate = pass.axes[i] * qd[ii];
+    alpha += pass.axes[i] * qdd[ii] + omega.cross(jointRate);
+    omega += jointRate;
+    m.omega[i] = omega;
+    m.alpha[i] = alpha;
+    m.originAcc[i] = acc;
+    previousOrigin = origin;
+  }
+}
+
+}  // namespace
+
+void ArmModel::computeKinematics(const JointVector &q, const JointVector &qd, Kinematics &out) const {
+  Pass pass;
+  forwardPass(q, pass);
+  out.jointFrames = pass.frames;
+  out.ftPose = pass.ft;
+  out.toolPose = pass.tool;
+  const Eigen::Vector3d tip = pass.tool.translation();
+  for (size_t i = 0; i < kJoints; ++i) {
+    const auto ii = static_cast<Eigen::Index>(i);
+    out.jacobian.block<3, 1>(0, ii) = pass.axes[i].cross(tip - pass.frames[i].translation());
+    out.jacobian.block<3, 1>(3, ii) = pass.axes[i];
+  }
+  Motion motion;
+  motionPass(pass, qd, JointVector::Zero(), motion);
+  const size_t last = kJoints - 1;
+  const Eigen::Vector3d d = tip - pass.frames[last].translation();
+  out.jacobianDotQdot.head<3>() =
+      motion.originAcc[last] + motion.alpha[last].cross(d) + motion.omega[last].cross(motion.omega[last].cross(d));
+  out.jacobianDotQdot.tail<3>() = motion.alpha[last];
+}
+
+void ArmModel::jointFrames(const JointVector &q, std::array<Pose, kJoints> &frames) const {
+  Pass pass;
+  forwardPass(q, pass);
+  frames = pass.frames;
+}
+
+Pose ArmModel::toolPose(const JointVector &q) const {
+  Pass pass;
+  forwardPass(q, pass);
+  return pass.tool;
+}
+
+Pose ArmModel::ftPose(const JointVector &q) const {
+  Pass pass;
+  forwardPass(q, pass);
+  return pass.ft;
+}
+
+Jacobian ArmModel::jacobian(const JointVector &q) const {
+  Kinematics k;
+  computeKinematics(q, JointVector::Zero(), k);
+  return k.jacobian;
+}
+
+Vector6 ArmModel::jacobianDotQdot(const JointVector &q, const JointVector &qd) const {
+  Kinematics k;
+  computeKinematics(q, qd, k);
+  return k.jacobianDotQdot;
+}
+
+Eigen::Vector3d ArmModel::centerOfMass(const JointVector &q) const {
+  Pass pass;
+  forwardPass(q, pass);
+  Eigen::Vector3d moment = baseFixedBody_.mass * baseFixedBody_.com;
+  for (size_t k = 0; k < kJoints; ++k) {
+    moment += bodies_[k].mass * (pass.frames[k] * bodies_[k].com);
+  }
+  return totalMass_ > 0.0 ? Eigen::Vector3d(moment / totalMass_) : Eigen::Vector3d::Zero();
+}
+
+JointVector ArmModel::gravityTorques(const JointVector &q, const Eigen::Vector3d &gravityBase) const {
+  Pass pass;
+  forwardPass(q, pass);
+  JointVector tau = JointVector::Zero();
+  for (size_t k = 0; k < kJoints; ++k) {
+    const Eigen::Vector3d com = pass.frames[k] * bodies_[k].com;
+    const Eigen::Vector3d weight = bodies_[k].mass * gravityBase;
+    for (size_t i = 0; i <= k; ++i) {
+      tau[static_cast<Eigen::Index>(i)] -= pass.axes[i].dot((com - pass.frames[i].translation()).cross(weight));
+    }
+  }
+  return tau;
+}
+
+Vector6 ArmModel::baseReactionWrench(const JointVector &q, const JointVector &qd, const JointVector &qdd,
+                                     const Eigen::Vector3d &gravityBase, const Vector6 &toolContactWrench) const {
+  Pass pass;
+  forwardPass(q, pass);
+  Motion motion;
+  motionPass(pass, qd, qdd, motion);
+  Eigen::Vector3d force = baseFixedBody_.mass * gravityBase;
+  Eigen::Vector3d moment = baseFixedBody_.com.cross(force);
+  for (size_t k = 0; k < kJoints; ++k) {
+    const MassProperties &body = bodies_[k];
+    const Eigen::Matrix3d &rotation = pass.frames[k].linear();
+    const Eigen::Vector3d com = pass.frames[k] * body.com;
+    const Eigen::Vector3d r = com - pass.frames[k].translation();
+    const Eigen::Vector3d &w = motion.omega[k];
+    const Eigen::Vector3d comAcc = motion.originAcc[k] + motion.alpha[k].cross(r) + w.cross(w.cross(r));
+    const Eigen::Matrix3d inertia = rotation * body.inertia * rotation.transpose();
+    const Eigen::Vector3d f = body.mass * (gravityBase - comAcc);
+    force += f;
+    moment += com.cross(f) - inertia * motion.alpha[k] - w.cross(inertia * w);
+  }
+  const Eigen::Vector3d contactForce = toolContactWrench.head<3>();
+  force += contactForce;
+  moment += pass.tool.translation().cross(contactForce) + toolContactWrench.tail<3>();
+  Vector6 wrench;
+  wrench << force, moment;
+  return wrench;
+}
+
+}  // namespace omnindt::arm

@@ -1,0 +1,408 @@
+#include "arm/ArmModel.hpp"
+
+#include <algorithm>
+#include <random>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <kdl/chain.hpp>
+#include <kdl/chaindynparam.hpp>
+#include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/chainidsolver_recursive_newton_euler.hpp>
+#include <kdl/chainjnttojacdotsolver.hpp>
+#include <kdl/chainjnttojacsolver.hpp>
+#include <urdf_parser/urdf_parser.h>
+
+#include "arm/AllocationCounter_test.hpp"
+
+namespace omnindt::arm {
+namespace {
+
+const std::string kArmUrdf = OMNINDT_ARM_URDF;
+const std::string kTestData = OMNINDT_ARM_TEST_DATA;
+
+// --- urdfdom -> KDL::Chain, written independently of ArmModel (same conventions as kdl_parser) ---
+KDL::Frame toKdl(const urdf::Pose &p) {
+  return KDL::Frame(KDL::Rotation::Quaternion(p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w),
+                    KDL::Vector(p.position.x, p.position.y, p.position.z));
+}
+
+KDL::RigidBodyInertia toKdl(const urdf::InertialSharedPtr &in) {
+  if (!in) {
+    return KDL::RigidBodyInertia::Zero();
+  }
+  const KDL::Frame origin = toKdl(in->origin);
+  const KDL::RotationalInertia local(in->ixx, in->iyy, in->izz, in->ixy, in->ixz, in->iyz);
+  const KDL::RigidBodyInertia rotated = origin.M * KDL::RigidBodyInertia(0.0, KDL::Vector::Zero(), local);
+  return KDL::RigidBodyInertia(in->mass, origin.p, rotated.getRotationalInertia());
+}
+
+struct KdlArm {
+  KDL::Chain chain;
+  std::vector<int> revoluteSegments;  // segment index of each moving joint
+  int ftSegment{-1};
+};
+
+KdlArm toKdlChain(const std::string &path, const FrameNames &names = {}) {
+  const auto model = urdf::parseURDFFile(path);
+  std::vector<const urdf::Link *> links;
+  links.reserve(64);
+  for (const urdf::Link *link = model->getLink(names.tool).get(); link != nullptr && link->name != names.base;
+       link = link->getParent().get()) {
+    links.push_back(link);
+  }
+  std::reverse(links.begin(), links.end());
+  KdlArm arm;
+  for (const urdf::Link *link : links) {
+    const urdf::Joint *joint = link->parent_joint.get();
+    const KDL::Frame origin = toKdl(joint->parent_to_joint_origin_transform);
+    const KDL::Joint kdlJoint =
+        joint->type == urdf::Joint::REVOLUTE
+            ? KDL::Joint(joint->name, origin.p, origin.M * KDL::Vector(joint->axis.x, joint->axis.y, joint->axis.z),
+                         KDL::Joint::RotAxis)
+            : KDL::Joint(joint->name, KDL::Joint::None);
+    if (joint->type == urdf::Joint::REVOLUTE) {
+      arm.revoluteSegments.push_back(static_cast<int>(arm.chain.getNrOfSegments()));
+    }
+    if (link->name == names.ftSensor) {
+      arm.ftSegment = static_cast<int>(arm.chain.getNrOfSegments());
+    }
+    arm.chain.addSegment(KDL::Segment(link->name, kdlJoint, origin, toKdl(link->inertial)));
+  }
+  return arm;
+}
+
+Pose toPose(const KDL::Frame &f) {
+  Pose t = Pose::Identity();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) {
+      t.linear()(r, c) = f.M(r, c);
+    }
+    t.translation()[r] = f.p[r];
+  }
+  return t;
+}
+
+KDL::JntArray toKdl(const JointVector &v) {
+  KDL::JntArray a(kJoints);
+  a.data = v;
+  return a;
+}
+
+JointVector randomConfiguration(std::mt19937 &rng, const JointLimits &limits) {
+  JointVector q;
+  for (int i = 0; i < kJoints; ++i) {
+    q[i] = std::uniform_real_distribution<double>(limits.lower[i], limits.upper[i])(rng);
+  }
+  return q;
+}
+
+JointVector randomVector(std::mt19937 &rng, double amplitude) {
+  JointVector v;
+  for (int i = 0; i < kJoints; ++i) {
+    v[i] = std::uniform_real_distribution<double>(-amplitude, amplitude)(rng);
+  }
+  return v;
+}
+
+double poseError(const Pose &a, const Pose &b) {
+  return std::max((a.translation() - b.translation()).cwiseAbs().maxCoeff(),
+                  (a.linear() - b.linear()).cwiseAbs().maxCoeff());
+}
+
+ArmModel loadOrDie(const std::string &path) {
+  auto model = ArmModel::fromFile(path);
+  EXPECT_TRUE(model.ok()) << model.error();
+  return std::move(model).value();
+}
+
+// --- the shipped URDF ---
+
+TEST(ArmModel, ShippedUrdfHasTheDocumentedShape) {
+  const ArmModel model = loadOrDie(kArmUrdf);
+  EXPECT_NEAR(model.mass(), 1.5, 1e-9);
+  EXPECT_NEAR(model.ftPayload().mass, 0.25, 1e-12);
+  EXPECT_NEAR(model.ftPayload().com.x(), 0.035, 1e-12);
+  const Pose stretched = model.toolPose(JointVector::Zero());
+  EXPECT_NEAR(stretched.translation().x(), 0.60, 1e-12);  // reach ahead of the base
+  EXPECT_NEAR(stretched.translation().y(), 0.0, 1e-12);
+  EXPECT_TRUE(stretched.linear().isIdentity(1e-12));      // probe x axis points forward
+  EXPECT_EQ(model.jointNames()[0], "shoulder_yaw");
+  EXPECT_EQ(model.jointNames()[4], "wrist_roll");
+  for (int i = 0; i < kJoints; ++i) {
+    EXPECT_LT(model.limits().lower[i], model.limits().upper[i]);
+    EXPECT_GT(model.limits().velocity[i], 0.0);
+    EXPECT_GT(model.limits().effort[i], 0.0);
+  }
+  // Positive shoulder pitch lifts the arm: the tip goes up (-z in the FRD-like base).
+  JointVector q = JointVector::Zero();
+  q[1] = 0.3;
+  EXPECT_LT(model.toolPose(q).translation().z(), stretched.translation().z());
+}
+
+TEST(ArmModel, HoldingTorquesCoverGravityWithTheRatedPayload) {
+  // Effort limits must hold the stretched arm plus 1 kg at the tip (level mount, g down = +z).
+  const ArmModel model = loadOrDie(kArmUrdf);
+  const Eigen::Vector3d g(0, 0, 9.81);
+  const JointVector tau = model.gravityTorques(JointVector::Zero(), g);
+  const Jacobian j = model.jacobian(JointVector::Zero());
+  Vector6 payloadWrench = Vector6::Zero();
+  payloadWrench.head<3>() = 1.0 * g;  // the payload's weight pulls on the tip
+  const JointVector total = tau - j.transpose() * payloadWrench;
+  for (int i = 0; i < kJoints; ++i) {
+    EXPECT_LT(std::abs(total[i]), model.limits().effort[i]) << model.jointNames()[static_cast<size_t>(i)];
+  }
+}
+
+// --- KDL oracle on random configurations ---
+
+class KdlOracle : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(KdlOracle, KinematicsGravityAndCoMAgreeOnRandomConfigurations) {
+  const std::string path = GetParam();
+  const ArmModel model = loadOrDie(path);
+  const KdlArm kdl = toKdlChain(path);
+  ASSERT_EQ(kdl.chain.getNrOfJoints(), static_cast<unsigned>(kJoints));
+  KDL::ChainFkSolverPos_recursive fk(kdl.chain);
+  KDL::ChainJntToJacSolver jacSolver(kdl.chain);
+  KDL::ChainJntToJacDotSolver jacDotSolver(kdl.chain);
+  const KDL::Vector gravity(0.3, -1.2, 9.7);
+  KDL::ChainDynParam dyn(kdl.chain, gravity);
+  const Eigen::Vector3d g(gravity.x(), gravity.y(), gravity.z());
+
+  std::mt19937 rng(12345);
+  double worstFk = 0, worstJac = 0, worstGrav = 0, worstCom = 0, worstJdot = 0;
+  for (int trial = 0; trial < 1000; ++trial) {
+    const JointVector q = randomConfiguration(rng, model.limits());
+    const JointVector qd = randomVector(rng, 2.0);
+    const KDL::JntArray kq = toKdl(q);
+    Kinematics k;
+    model.computeKinematics(q, qd, k);
+
+    KDL::Frame frame;
+    ASSERT_GE(fk.JntToCart(kq, frame), 0);
+    worstFk = std::max(worstFk, poseError(k.toolPose, toPose(frame)));
+    ASSERT_GE(fk.JntToCart(kq, frame, kdl.ftSegment + 1), 0);
+    worstFk = std::max(worstFk, poseError(k.ftPose, toPose(frame)));
+    for (size_t i = 0; i < kJoints; ++i) {
+      ASSERT_GE(fk.JntToCart(kq, frame, kdl.revoluteSegments[i] + 1), 0);
+      worstFk = std::max(worstFk, poseError(k.jointFrames[i], toPose(frame)));
+    }
+
+    KDL::Jacobian jac(kJoints);
+    ASSERT_GE(jacSolver.JntToJac(kq, jac), 0);
+    worstJac = std::max(worstJac, (k.jacobian - jac.data).cwiseAbs().maxCoeff());
+
+    KDL::Twist jdotqdot;
+    ASSERT_GE(jacDotSolver.JntToJacDot(KDL::JntArrayVel(kq, toKdl(qd)), jdotqdot), 0);
+    Vector6 kdlJdot;
+    kdlJdot << jdotqdot.vel.x(), jdotqdot.vel.y(), jdotqdot.vel.z(), jdotqdot.rot.x(), jdotqdot.rot.y(),
+        jdotqdot.rot.z();
+    worstJdot = std::max(worstJdot, (k.jacobianDotQdot - kdlJdot).cwiseAbs().maxCoeff());
+
+    KDL::JntArray grav(kJoints);
+    ASSERT_GE(dyn.JntToGravity(kq, grav), 0);
+    worstGrav = std::max(worstGrav, (model.gravityTorques(q, g) - grav.data).cwiseAbs().maxCoeff());
+
+    // Independent CoM: sum of KDL segment inertias placed by KDL forward kinematics.
+    Eigen::Vector3d moment = Eigen::Vector3d::Zero();
+    double mass = 0;
+    for (unsigned s = 0; s < kdl.chain.getNrOfSegments(); ++s) {
+      ASSERT_GE(fk.JntToCart(kq, frame, static_cast<int>(s) + 1), 0);
+      const KDL::RigidBodyInertia &inertia = kdl.chain.getSegment(s).getInertia();
+      const KDL::Vector c = frame * inertia.getCOG();
+      moment += inertia.getMass() * Eigen::Vector3d(c.x(), c.y(), c.z());
+      mass += inertia.getMass();
+    }
+    worstCom = std::max(worstCom, (model.centerOfMass(q) - moment / mass).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(worstFk, 1e-12);
+  EXPECT_LT(worstJac, 1e-12);
+  EXPECT_LT(worstJdot, 1e-12);
+  EXPECT_LT(worstGrav, 1e-12);
+  EXPECT_LT(worstCom, 1e-12);
+}
+
+TEST_P(KdlOracle, BaseReactionMatchesNewtonEulerTorqueOfTheFirstJoint) {
+  // The wrench through the first joint is what the base exerts on the arm; its component about
+  // the first axis is the RNE torque of that joint.
+  const std::string path = GetParam();
+  const ArmModel model = loadOrDie(path);
+  const KdlArm kdl = toKdlChain(path);
+  const KDL::Vector gravity(0.5, 0.2, 9.81);
+  KDL::ChainIdSolver_RNE rne(kdl.chain, gravity);
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 200; ++trial) {
+    const JointVector q = randomConfiguration(rng, model.limits());
+    const JointVector qd = randomVector(rng, 2.0);
+    const JointVector qdd = randomVector(rng, 5.0);
+    KDL::JntArray tau(kJoints);
+    KDL::Wrenches none(kdl.chain.getNrOfSegments(), KDL::Wrench::Zero());
+    ASSERT_GE(rne.CartToJnt(toKdl(q), toKdl(qd), toKdl(qdd), none, tau), 0);
+    const Vector6 reaction =
+        model.baseReactionWrench(q, qd, qdd, Eigen::Vector3d(gravity.x(), gravity.y(), gravity.z()), Vector6::Zero());
+    std::array<Pose, kJoints> frames;
+    model.jointFrames(q, frames);
+    const Eigen::Vector3d p0 = frames[0].translation();
+    const Jacobian j = model.jacobian(q);
+    const Eigen::Vector3d axis0 = j.block<3, 1>(3, 0);
+    // Links fixed to the base are not beyond the first joint: remove their weight (KDL frames).
+    Vector6 throughJoint = reaction;
+    KDL::ChainFkSolverPos_recursive fk(kdl.chain);
+    for (int s = 0; s < kdl.revoluteSegments[0]; ++s) {
+      KDL::Frame frame;
+      ASSERT_GE(fk.JntToCart(toKdl(q), frame, s + 1), 0);
+      const KDL::RigidBodyInertia &inertia = kdl.chain.getSegment(static_cast<unsigned>(s)).getInertia();
+      const KDL::Vector c = frame * inertia.getCOG();
+      const Eigen::Vector3d weight = inertia.getMass() * Eigen::Vector3d(gravity.x(), gravity.y(), gravity.z());
+      throughJoint.head<3>() -= weight;
+      throughJoint.tail<3>() -= Eigen::Vector3d(c.x(), c.y(), c.z()).cross(weight);
+    }
+    const Eigen::Vector3d momentAboutJoint = throughJoint.tail<3>() - p0.cross(throughJoint.head<3>());
+    EXPECT_NEAR(-axis0.dot(momentAboutJoint), tau(0), 1e-12);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Urdfs, KdlOracle,
+                         ::testing::Values(kArmUrdf, kTestData + "/skewed_arm.urdf"));
+
+TEST(ArmModel, StaticBaseReactionIsWeightPlusContact) {
+  const ArmModel model = loadOrDie(kArmUrdf);
+  JointVector q;
+  q << 0.2, 0.5, -1.0, 0.4, 0.3;
+  const Eigen::Vector3d g(0, 0, 9.81);
+  Vector6 contact;
+  contact << -3.5, 0.2, 0.1, 0.01, -0.02, 0.03;
+  const Vector6 r = model.baseReactionWrench(q, JointVector::Zero(), JointVector::Zero(), g, contact);
+  EXPECT_TRUE(r.head<3>().isApprox(model.mass() * g + contact.head<3>(), 1e-12));
+  const Eigen::Vector3d tip = model.toolPose(q).translation();
+  const Eigen::Vector3d expectedMoment =
+      model.centerOfMass(q).cross(model.mass() * g) + tip.cross(contact.head<3>()) + contact.tail<3>();
+  EXPECT_LT((r.tail<3>() - expectedMoment).norm(), 1e-12);
+}
+
+TEST(ArmModel, JacobianDotTimesQdotMatchesFiniteDifferences) {
+  const ArmModel model = loadOrDie(kArmUrdf);
+  std::mt19937 rng(99);
+  for (int trial = 0; trial < 200; ++trial) {
+    const JointVector q = randomConfiguration(rng, model.limits());
+    const JointVector qd = randomVector(rng, 2.0);
+    const double h = 1e-6;
+    const Vector6 numeric =
+        (model.jacobian(q + h * qd) - model.jacobian(q - h * qd)) * qd / (2.0 * h);
+    EXPECT_LT((model.jacobianDotQdot(q, qd) - numeric).cwiseAbs().maxCoeff(), 1e-7);
+  }
+}
+
+TEST(ArmModel, JacobianMatchesFiniteDifferencesOfForwardKinematics) {
+  const ArmModel model = loadOrDie(kArmUrdf);
+  JointVector q;
+  q << 0.3, 0.4, -1.1, 0.6, -0.5;
+  const Jacobian j = model.jacobian(q);
+  const double h = 1e-7;
+  for (int i = 0; i < kJoints; ++i) {
+    JointVector dq = JointVector::Zero();
+    dq[i] = h;
+    const Pose plus = model.toolPose(q + dq), minus = model.toolPose(q - dq);
+    const Eigen::Vector3d v = (plus.translation() - minus.translation()) / (2 * h);
+    const Eigen::AngleAxisd rot(plus.linear() * minus.linear().transpose());
+    const Eigen::Vector3d w = rot.axis() * rot.angle() / (2 * h);
+    EXPECT_LT((j.block<3, 1>(0, i) - v).norm(), 1e-7);
+    EXPECT_LT((j.block<3, 1>(3, i) - w).norm(), 1e-7);
+  }
+}
+
+TEST(ArmModel, PerCycleFunctionsDoNotAllocate) {
+  const ArmModel model = loadOrDie(kArmUrdf);
+  JointVector q;
+  q << 0.1, 0.2, 0.3, 0.4, 0.5;
+  Kinematics k;
+  // The counter works: a vector allocates.
+  const std::size_t beforeSanity = test::allocations();
+  std::vector<int> probe(10);
+  EXPECT_GT(test::allocations(), beforeSanity);
+
+  const std::size_t before = test::allocations();
+  model.computeKinematics(q, q, k);
+  Eigen::Vector3d com = model.centerOfMass(q);
+  JointVector tau = model.gravityTorques(q, Eigen::Vector3d(0, 0, 9.81));
+  Vector6 r = model.baseReactionWrench(q, q, q, Eigen::Vector3d(0, 0, 9.81), Vector6::Zero());
+  EXPECT_EQ(test::allocations(), before);
+  EXPECT_TRUE(com.allFinite() && tau.allFinite() && r.allFinite());
+}
+
+// --- loading errors ---
+
+TEST(ArmModelErrors, MissingFileIsAClearError) {
+  const auto model = ArmModel::fromFile(kTestData + "/does_not_exist.urdf");
+  ASSERT_FALSE(model.ok());
+  EXPECT_NE(model.error().find("cannot open"), std::string::npos) << model.error();
+}
+
+TEST(ArmModelErrors, MalformedXmlIsAClearError) {
+  const auto model = ArmModel::fromFile(kTestData + "/malformed.urdf");
+  ASSERT_FALSE(model.ok());
+  EXPECT_NE(model.error().find("could not be parsed"), std::string::npos) << model.error();
+  EXPECT_FALSE(ArmModel::fromString("").ok());
+  EXPECT_FALSE(ArmModel::fromString("<robot name='x'><link name='a'/></robot>").ok());
+}
+
+TEST(ArmModelErrors, MissingFramesAreNamed) {
+  FrameNames names;
+  names.tool = "probe_tip_typo";
+  auto model = ArmModel::fromFile(kArmUrdf, names);
+  ASSERT_FALSE(model.ok());
+  EXPECT_NE(model.error().find("tool frame 'probe_tip_typo'"), std::string::npos) << model.error();
+  names = FrameNames{};
+  names.ftSensor = "ati_mini";
+  model = ArmModel::fromFile(kArmUrdf, names);
+  ASSERT_FALSE(model.ok());
+  EXPECT_NE(model.error().find("F/T frame 'ati_mini'"), std::string::npos) << model.error();
+  names = FrameNames{};
+  names.base = "body";
+  model = ArmModel::fromFile(kArmUrdf, names);
+  ASSERT_FALSE(model.ok());
+  EXPECT_NE(model.error().find("base frame 'body'"), std::string::npos) << model.error();
+}
+
+TEST(ArmModelErrors, FramesInTheWrongOrderAreRejected) {
+  FrameNames names;
+  names.base = "forearm_link";  // tool is below, but only 2 joints remain
+  auto model = ArmModel::fromFile(kArmUrdf, names);
+  ASSERT_FALSE(model.ok());
+  EXPECT_NE(model.error().find("expected 5 revolute joints"), std::string::npos) << model.error();
+  names = FrameNames{};
+  names.tool = "forearm_link";
+  names.ftSensor = "ft_sensor";
+  model = ArmModel::fromFile(kArmUrdf, names);
+  ASSERT_FALSE(model.ok());  // forearm has children: the subtree is not one path ending at it
+  names = FrameNames{};
+  names.ftSensor = "forearm_link";  // sensor before moving joints
+  model = ArmModel::fromFile(kArmUrdf, names);
+  ASSERT_FALSE(model.ok());
+  EXPECT_NE(model.error().find("after the last moving joint"), std::string::npos) << model.error();
+  names = FrameNames{};
+  names.base = "tool_tip";
+  names.tool = "arm_base";
+  model = ArmModel::fromFile(kArmUrdf, names);
+  ASSERT_FALSE(model.ok());
+  EXPECT_NE(model.error().find("is not below base"), std::string::npos) << model.error();
+}
+
+TEST(ArmModelErrors, NonSerialChainIsRejected) {
+  const auto model = ArmModel::fromFile(kTestData + "/branched.urdf");
+  ASSERT_FALSE(model.ok());
+  EXPECT_NE(model.error().find("non-serial chain: link 'l2'"), std::string::npos) << model.error();
+}
+
+TEST(ArmModelErrors, WrongJointTypeAndCountAreRejected) {
+  auto model = ArmModel::fromFile(kTestData + "/prismatic.urdf");
+  ASSERT_FALSE(model.ok());
+  EXPECT_NE(model.error().find("joint 'j2' has an unsupported type"), std::string::npos) << model.error();
+  model = ArmModel::fromFile(kTestData + "/four_joints.urdf");
+  ASSERT_FALSE(model.ok());
+  EXPECT_NE(model.error().find("found 4"), std::string::npos) << model.error();
+}
+
+}  // namespace
+}  // namespace omnindt::arm

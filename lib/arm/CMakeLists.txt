@@ -1,0 +1,11 @@
+omnindt_add_library(omnindt_arm
+  SOURCES ArmModel.cpp
+  DEPENDS Eigen3::Eigen urdfdom::urdfdom_model)
+
+# KDL is the oracle of the kinematics tests only (never linked into flight code).
+omnindt_add_gtest(arm_test
+  SOURCES ArmModel_test.cpp AllocationCounter_test.cpp
+  LIBS omnindt_arm orocos-kdl Eigen3::Eigen urdfdom::urdfdom_model)
+target_compile_definitions(arm_test PRIVATE
+  OMNINDT_ARM_URDF="${PROJECT_SOURCE_DIR}/ROMFS/urdf/ndt_arm.urdf"
+  OMNINDT_ARM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/test_data")
