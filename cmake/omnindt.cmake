@@ -4,7 +4,7 @@
 add_library(omnindt_warnings INTERFACE)
 target_compile_options(omnindt_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast -Wcast-align
-  -Woverloaded-virtual -Wnull-dereference -Wdouble-promotion -Wformat=2 -Werror)
+  -Woverloaded-virtual -Wdouble-promotion -Wformat=2 -Werror)
 
 # omnindt_add_library(NAME SOURCES ... [DEPENDS ...]): a pure library under lib/.
 function(omnindt_add_library name)

@@ -1,0 +1,336 @@
+#include "parameters/param.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "platform/shell.hpp"
+#include "uorb/Publication.hpp"
+#include "uorb/topics/parameter_update.hpp"
+
+namespace omnindt {
+namespace {
+
+const char *type_name(ParamType t) {
+  switch (t) {
+    case ParamType::Int32:
+      return "int32";
+    case ParamType::Float:
+      return "float";
+    case ParamType::Bool:
+      return "bool";
+  }
+  return "?";
+}
+
+uint32_t crc32(const std::string &data) {
+  uint32_t crc = 0xFFFFFFFFu;
+  for (unsigned char c : data) {
+    crc ^= c;
+    for (int k = 0; k < 8; ++k) {
+      crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
+    }
+  }
+  return ~crc;
+}
+
+constexpr const char *kHeader = "# omnindt parameters v1";
+
+}  // namespace
+
+ParamStore &ParamStore::instance() {
+  static ParamStore store;
+  return store;
+}
+
+ParamStore::ParamStore() {
+  for (size_t i = 0; i < kParamCount; ++i) {
+    defaults_[i] = param_info(i).default_value;
+    values_[i].store(encode(param_info(i).type, defaults_[i]));
+  }
+}
+
+uint32_t ParamStore::encode(ParamType type, double value) {
+  switch (type) {
+    case ParamType::Float:
+      return std::bit_cast<uint32_t>(static_cast<float>(value));
+    case ParamType::Int32:
+      return static_cast<uint32_t>(static_cast<int32_t>(value));
+    case ParamType::Bool:
+      return value != 0.0 ? 1u : 0u;
+  }
+  return 0;
+}
+
+int ParamStore::find(std::string_view name) const {
+  // The table is sorted by name: binary search.
+  size_t lo = 0, hi = kParamCount;
+  while (lo < hi) {
+    const size_t mid = (lo + hi) / 2;
+    const int c = name.compare(param_info(mid).name);
+    if (c == 0) return static_cast<int>(mid);
+    if (c < 0) {
+      hi = mid;
+    } else {
+      lo = mid + 1;
+    }
+  }
+  return -1;
+}
+
+double ParamStore::get(int index) const {
+  switch (info(index).type) {
+    case ParamType::Float:
+      return static_cast<double>(get_float(index));
+    case ParamType::Int32:
+      return get_int32(index);
+    case ParamType::Bool:
+      return get_bool(index) ? 1.0 : 0.0;
+  }
+  return 0.0;
+}
+
+double ParamStore::default_value(int index) const {
+  std::lock_guard lock(write_mutex_);
+  return defaults_[index];
+}
+
+bool ParamStore::is_changed(int index) const {
+  std::lock_guard lock(write_mutex_);
+  return values_[index].load() != encode(info(index).type, defaults_[index]);
+}
+
+bool ParamStore::check(int index, double value, std::string &error) const {
+  const ParamInfo &p = info(index);
+  if (!std::isfinite(value)) {
+    error = std::string(p.name) + ": value must be finite";
+    return false;
+  }
+  if (p.type != ParamType::Float && value != std::floor(value)) {
+    error = std::string(p.name) + " is " + type_name(p.type) + ": " + format(index, value) + " is not an integer";
+    return false;
+  }
+  // Floats are stored as float: compare what will be stored, so that a default like 0.1 passes.
+  const double stored = p.type == ParamType::Float ? static_cast<double>(static_cast<float>(value)) : value;
+  const double lo = p.type == ParamType::Float ? static_cast<double>(static_cast<float>(p.min)) : p.min;
+  const double hi = p.type == ParamType::Float ? static_cast<double>(static_cast<float>(p.max)) : p.max;
+  if (stored < lo || stored > hi) {
+    error = std::string(p.name) + ": " + format(index, value) + " is outside [" + format(index, p.min) + ", " +
+            format(index, p.max) + "]" + (p.unit[0] ? std::string(" ") + p.unit : std::string());
+    return false;
+  }
+  return true;
+}
+
+void ParamStore::store(int index, double value) { values_[index].store(encode(info(index).type, value)); }
+
+void ParamStore::notify() {
+  static uORB::Publication<parameter_update_s> pub{ORB_ID(parameter_update)};
+  parameter_update_s msg{};
+  msg.timestamp = hrt_absolute_time();
+  msg.instance = update_count_.fetch_add(1) + 1;
+  uint32_t changed = 0;
+  for (size_t i = 0; i < kParamCount; ++i) {
+    if (values_[i].load() != encode(param_info(i).type, defaults_[i])) ++changed;
+  }
+  msg.changed = changed;
+  msg.custom_default = custom_default_;
+  pub.publish(msg);
+}
+
+bool ParamStore::set(int index, double value, std::string &error) {
+  if (index < 0 || static_cast<size_t>(index) >= kParamCount) {
+    error = "no such parameter";
+    return false;
+  }
+  if (!check(index, value, error)) {
+    return false;
+  }
+  std::lock_guard lock(write_mutex_);
+  const uint32_t before = values_[index].load();
+  store(index, value);
+  if (values_[index].load() != before) {
+    notify();
+  }
+  return true;
+}
+
+bool ParamStore::set_from_string(int index, const std::string &text, std::string &error) {
+  const ParamInfo &p = info(index);
+  double value = 0;
+  if (p.type == ParamType::Bool && (text == "true" || text == "false")) {
+    value = text == "true" ? 1.0 : 0.0;
+  } else if (!platform::parse_double(text, value)) {
+    error = std::string(p.name) + " is " + type_name(p.type) + ": '" + text + "' is not a number";
+    return false;
+  }
+  if (p.type == ParamType::Bool && value != 0.0 && value != 1.0) {
+    error = std::string(p.name) + " is bool: use 0, 1, true or false";
+    return false;
+  }
+  return set(index, value, error);
+}
+
+bool ParamStore::set_default(int index, double value, std::string &error) {
+  if (!check(index, value, error)) {
+    return false;
+  }
+  std::lock_guard lock(write_mutex_);
+  const bool was_default = values_[index].load() == encode(info(index).type, defaults_[index]);
+  defaults_[index] = value;
+  custom_default_ = true;
+  if (was_default) {
+    store(index, value);
+  }
+  notify();
+  return true;
+}
+
+void ParamStore::reset(int index) {
+  std::lock_guard lock(write_mutex_);
+  store(index, defaults_[index]);
+  notify();
+}
+
+void ParamStore::reset_all() {
+  std::lock_guard lock(write_mutex_);
+  for (size_t i = 0; i < kParamCount; ++i) {
+    defaults_[i] = param_info(i).default_value;
+    store(static_cast<int>(i), defaults_[i]);
+  }
+  custom_default_ = false;
+  notify();
+}
+
+std::string ParamStore::format(int index, double value) const {
+  const ParamInfo &p = info(index);
+  char buf[64];
+  if (p.type == ParamType::Float) {
+    std::snprintf(buf, sizeof(buf), "%.9g", value);
+  } else {
+    std::snprintf(buf, sizeof(buf), "%lld", static_cast<long long>(value));
+  }
+  return buf;
+}
+
+bool ParamStore::save(const std::string &path, std::string &error) const {
+  std::string body = std::string(kHeader) + "\n";
+  for (size_t i = 0; i < kParamCount; ++i) {
+    const int idx = static_cast<int>(i);
+    if (is_changed(idx)) {
+      body += std::string(param_info(i).name) + " " + type_name(param_info(i).type) + " " + format(idx, get(idx)) + "\n";
+    }
+  }
+  char trailer[32];
+  std::snprintf(trailer, sizeof(trailer), "# crc32 %08x\n", crc32(body));
+  body += trailer;
+
+  const std::string tmp = path + ".tmp";
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    error = tmp + ": " + std::strerror(errno);
+    return false;
+  }
+  size_t written = 0;
+  while (written < body.size()) {
+    const ssize_t n = ::write(fd, body.data() + written, body.size() - written);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      error = tmp + ": " + std::strerror(errno);
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      return false;
+    }
+    written += static_cast<size_t>(n);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+    error = tmp + ": " + std::strerror(errno);
+    ::unlink(tmp.c_str());
+    return false;
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    error = path + ": " + std::strerror(errno);
+    ::unlink(tmp.c_str());
+    return false;
+  }
+  // Make the rename itself durable.
+  const size_t slash = path.rfind('/');
+  const std::string dir = slash == std::string::npos ? "." : path.substr(0, slash + 1);
+  if (const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC); dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
+  }
+  return true;
+}
+
+bool ParamStore::load(const std::string &path, std::string &error, std::vector<std::string> *warnings) {
+  std::ifstream file(path, std::ios::binary);
+  if (!file) {
+    error = path + ": cannot open";
+    return false;
+  }
+  std::stringstream buffer;
+  buffer << file.rdbuf();
+  const std::string text = buffer.str();
+  // Check the whole file before applying anything.
+  const size_t trailer = text.rfind("# crc32 ");
+  if (text.rfind(kHeader, 0) != 0 || trailer == std::string::npos) {
+    error = path + ": not an omnindt parameter file (header or CRC line missing)";
+    return false;
+  }
+  unsigned int expected = 0;
+  if (std::sscanf(text.c_str() + trailer, "# crc32 %8x", &expected) != 1 ||
+      crc32(text.substr(0, trailer)) != expected) {
+    error = path + ": CRC mismatch, file is corrupt";
+    return false;
+  }
+  struct Entry {
+    int index;
+    double value;
+  };
+  std::vector<Entry> entries;
+  std::istringstream lines(text.substr(0, trailer));
+  std::string line;
+  int lineno = 0;
+  while (std::getline(lines, line)) {
+    ++lineno;
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream fields(line);
+    std::string name, type, value;
+    if (!(fields >> name >> type >> value)) {
+      error = path + ":" + std::to_string(lineno) + ": malformed line";
+      return false;
+    }
+    const int idx = find(name);
+    double v = 0;
+    std::string why;
+    if (idx < 0) {
+      if (warnings) warnings->push_back(name + ": unknown parameter, skipped");
+      continue;
+    }
+    if (type != type_name(info(idx).type) || !platform::parse_double(value, v) || !check(idx, v, why)) {
+      if (warnings) warnings->push_back(name + ": " + (why.empty() ? "type or value mismatch" : why) + ", skipped");
+      continue;
+    }
+    entries.push_back({idx, v});
+  }
+  std::lock_guard lock(write_mutex_);
+  for (const Entry &e : entries) {
+    store(e.index, e.value);
+  }
+  notify();
+  return true;
+}
+
+void ModuleParams::updateParams() {
+  for (ParamHandleBase *h : handles_) {
+    h->update();
+  }
+}
+
+}  // namespace omnindt
