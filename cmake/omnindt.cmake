@@ -43,3 +43,14 @@ function(omnindt_add_benchmark name)
   add_dependencies(omnindt_benchmarks ${name})
   set_property(GLOBAL APPEND PROPERTY OMNINDT_BENCHMARKS ${name})
 endfunction()
+
+# omnindt_add_module(NAME SOURCES ... [DEPENDS ...]): a module under modules/. The module's code
+# defines `void register_module_<NAME>(platform::ModuleRegistry &, platform::Shell &)`; boards
+# list module names and the image calls those functions at boot.
+function(omnindt_add_module name)
+  cmake_parse_arguments(A "" "" "SOURCES;DEPENDS" ${ARGN})
+  add_library(module_${name} STATIC ${A_SOURCES})
+  target_include_directories(module_${name} PUBLIC ${PROJECT_SOURCE_DIR}/modules ${PROJECT_SOURCE_DIR}/lib)
+  target_link_libraries(module_${name} PUBLIC omnindt_platform omnindt_uorb omnindt_parameters ${A_DEPENDS}
+                        PRIVATE omnindt_warnings)
+endfunction()

@@ -8,7 +8,6 @@
 #include <deque>
 #include <limits>
 #include <ostream>
-#include <semaphore>
 #include <thread>
 
 namespace platform {
@@ -229,7 +228,7 @@ struct ThreadedExecutor::Queue {
       std::lock_guard lock(mutex);
       exit = true;
     }
-    wake.release();
+    wake.notify_one();
     thread.join();
   }
   void push(WorkItem *item) {
@@ -237,7 +236,7 @@ struct ThreadedExecutor::Queue {
       std::lock_guard lock(mutex);
       items.push_back(item);
     }
-    wake.release();
+    wake.notify_one();
   }
   void erase(WorkItem *item) {
     std::lock_guard lock(mutex);
@@ -245,15 +244,12 @@ struct ThreadedExecutor::Queue {
   }
   void loop() {
     for (;;) {
-      wake.acquire();
       WorkItem *item = nullptr;
       {
-        std::lock_guard lock(mutex);
+        std::unique_lock lock(mutex);
+        wake.wait(lock, [this] { return exit || !items.empty(); });
         if (exit) {
           return;
-        }
-        if (items.empty()) {
-          continue;  // the item was removed after its wake-up was posted
         }
         item = items.front();
         items.pop_front();
@@ -272,7 +268,7 @@ struct ThreadedExecutor::Queue {
   std::deque<WorkItem *> items;
   WorkItem *current{nullptr};
   bool exit{false};
-  std::counting_semaphore<> wake{0};
+  std::condition_variable wake;
   std::thread thread;
 };
 

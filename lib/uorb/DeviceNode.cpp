@@ -7,6 +7,39 @@
 #include "uorb/topics/uorb_topics.hpp"
 
 namespace uORB {
+namespace {
+
+#if defined(__SANITIZE_THREAD__)
+// ThreadSanitizer does not model fences: order every payload word itself instead (release
+// stores after the odd sequence, acquire loads before the re-check), which implies the same
+// happens-before edges as the fences.
+void fence_release() {}
+void fence_acquire() {}
+void copy_in(uint64_t *dst, const void *src, size_t words) {
+  const auto *bytes = static_cast<const unsigned char *>(src);
+  for (size_t i = 0; i < words; ++i) {
+    uint64_t w;
+    std::memcpy(&w, bytes + 8 * i, 8);
+    std::atomic_ref<uint64_t>(dst[i]).store(w, std::memory_order_release);
+  }
+}
+void copy_out(void *dst, uint64_t *src, size_t words) {
+  auto *bytes = static_cast<unsigned char *>(dst);
+  for (size_t i = 0; i < words; ++i) {
+    const uint64_t w = std::atomic_ref<uint64_t>(src[i]).load(std::memory_order_acquire);
+    std::memcpy(bytes + 8 * i, &w, 8);
+  }
+}
+#else
+void fence_release() { std::atomic_thread_fence(std::memory_order_release); }
+void fence_acquire() { std::atomic_thread_fence(std::memory_order_acquire); }
+void copy_in(uint64_t *dst, const void *src, size_t words) { std::memcpy(dst, src, 8 * words); }
+void copy_out(void *dst, const uint64_t *src, size_t words) { std::memcpy(dst, src, 8 * words); }
+#endif
+
+std::atomic_ref<uint64_t> seq_of(uint64_t *slot) { return std::atomic_ref<uint64_t>(*slot); }
+
+}  // namespace
 
 DeviceNode::DeviceNode(const orb_metadata *meta, uint8_t instance)
     : meta_(meta), instance_(instance), words_(meta->o_size / 8) {}
@@ -22,7 +55,7 @@ void DeviceNode::add_publisher() {
   {
     std::lock_guard lock(manager_mutex());
     if (!ring_) {
-      ring_.reset(new std::atomic<uint64_t>[static_cast<size_t>(queue_size()) * (words_ + 1)]());
+      ring_.reset(new uint64_t[static_cast<size_t>(queue_size()) * (words_ + 1)]());
     }
   }
   publishers_.fetch_add(1, std::memory_order_acq_rel);
@@ -47,23 +80,17 @@ bool DeviceNode::publish(const void *data) {
   if (!ring_) {
     return false;  // not advertised
   }
-  const auto *bytes = static_cast<const unsigned char *>(data);
   while (write_lock_.test_and_set(std::memory_order_acquire)) {
     std::this_thread::yield();  // another publisher of this instance is mid-copy
   }
   const uint64_t g = generation_.load(std::memory_order_relaxed) + 1;
-  std::atomic<uint64_t> *s = slot(g);
-  s[0].store(2 * g - 1, std::memory_order_relaxed);
-  std::atomic_thread_fence(std::memory_order_release);
-  for (size_t i = 0; i < words_; ++i) {
-    uint64_t w;
-    std::memcpy(&w, bytes + 8 * i, 8);
-    s[1 + i].store(w, std::memory_order_relaxed);
-  }
-  s[0].store(2 * g, std::memory_order_release);
+  uint64_t *s = slot(g);
+  seq_of(s).store(2 * g - 1, std::memory_order_relaxed);
+  fence_release();
+  copy_in(s + 1, data, words_);
+  seq_of(s).store(2 * g, std::memory_order_release);
   generation_.store(g, std::memory_order_release);
   write_lock_.clear(std::memory_order_release);
-  last_publish_.store(hrt_absolute_time(), std::memory_order_relaxed);
 
   if (callback_count_.load(std::memory_order_relaxed) > 0) {
     callbacks_in_flight_.fetch_add(1, std::memory_order_seq_cst);
@@ -78,18 +105,14 @@ bool DeviceNode::publish(const void *data) {
 }
 
 bool DeviceNode::read_slot(uint64_t generation, void *dst) const {
-  auto *out = static_cast<unsigned char *>(dst);
-  const std::atomic<uint64_t> *s = slot(generation);
-  const uint64_t s1 = s[0].load(std::memory_order_acquire);
+  uint64_t *s = slot(generation);
+  const uint64_t s1 = seq_of(s).load(std::memory_order_acquire);
   if (s1 != 2 * generation) {
     return false;
   }
-  for (size_t i = 0; i < words_; ++i) {
-    const uint64_t w = s[1 + i].load(std::memory_order_relaxed);
-    std::memcpy(out + 8 * i, &w, 8);
-  }
-  std::atomic_thread_fence(std::memory_order_acquire);
-  return s[0].load(std::memory_order_relaxed) == s1;
+  copy_out(dst, s + 1, words_);
+  fence_acquire();
+  return seq_of(s).load(std::memory_order_relaxed) == s1;
 }
 
 bool DeviceNode::read(uint64_t *want, void *dst, uint32_t *lost) const {

@@ -15,8 +15,12 @@
 //    while we copied: any word store of a later writer is preceded (release fence) by its odd
 //    seq store, and would make the acquire fence see s2 != s1. Otherwise the slot was reused
 //    (the reader fell behind by a whole queue): it skips forward and counts what it lost.
-//  Word-wise relaxed atomics make this race-free under the C++ memory model (and clean under
-//  ThreadSanitizer), unlike a memcpy over plain memory.
+//  The payload copy: the C++ standard has no race-free bulk copy for seqlocks yet (P1478,
+//  atomic_load_per_byte_memcpy, proposes one). Builds under ThreadSanitizer copy word by word
+//  with relaxed atomic_ref loads and stores, which is race-free by the letter of the memory
+//  model, so TSan checks the protocol itself. Other builds use memcpy, as every production
+//  seqlock does (Linux, Folly): a copy that overlapped a write is detected by the sequence
+//  check and discarded, and the acquire fence keeps the compiler from moving the copy past it.
 //  - Publishers of the same instance are serialised by a spin flag held only for the copy; the
 //    normal case (one publisher) never contends, and subscribers never take it.
 //  - Callbacks: publishers bump `callbacks_in_flight_` (seq_cst) before reading the callback
@@ -63,7 +67,6 @@ class DeviceNode {
   // Publications so far; the latest is generation().
   uint64_t generation() const { return generation_.load(std::memory_order_acquire); }
   bool advertised() const { return publisher_count() > 0 || generation() > 0; }
-  hrt_abstime last_publish_time() const { return last_publish_.load(std::memory_order_relaxed); }
 
   // Copies o_size bytes from data into the next slot and wakes callbacks. Requires a publisher.
   bool publish(const void *data);
@@ -80,7 +83,7 @@ class DeviceNode {
 
  private:
   static constexpr size_t kMaxCallbacks = 16;
-  std::atomic<uint64_t> *slot(uint64_t generation) const {
+  uint64_t *slot(uint64_t generation) const {
     return ring_.get() + ((generation - 1) & (queue_size() - 1U)) * (words_ + 1);
   }
   bool read_slot(uint64_t generation, void *dst) const;
@@ -88,9 +91,8 @@ class DeviceNode {
   const orb_metadata *meta_;
   const uint8_t instance_;
   const size_t words_;
-  std::unique_ptr<std::atomic<uint64_t>[]> ring_;
+  std::unique_ptr<uint64_t[]> ring_;  // per slot: sequence word, then the message words
   std::atomic<uint64_t> generation_{0};
-  std::atomic<hrt_abstime> last_publish_{0};
   std::atomic_flag write_lock_ = ATOMIC_FLAG_INIT;
   std::atomic<int> publishers_{0};
   std::atomic<int> subscribers_{0};

@@ -1,0 +1,45 @@
+# omnindt entry points. Each target installs missing Debian packages first (Tools/setup.sh is
+# idempotent and takes well under a second when nothing is missing).
+BUILD_DIR ?= build
+TSAN_DIR ?= build-tsan
+JOBS ?= $(shell nproc 2>/dev/null || echo 2)
+CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=RelWithDebInfo
+SITL_DIR ?= $(BUILD_DIR)/sitl-run
+
+.PHONY: all omnindt sitl test bench tsan setup configure clean
+
+all: omnindt
+
+setup:
+	@bash Tools/setup.sh
+
+configure: setup
+	@cmake -S . -B $(BUILD_DIR) $(CMAKE_FLAGS) >/dev/null
+
+# The SITL image: build/bin/omnindt
+omnindt: configure
+	@cmake --build $(BUILD_DIR) --target omnindt -j$(JOBS)
+
+# The default SITL job: boot the image in lockstep, run rcS, report, shut down.
+sitl: omnindt
+	@$(BUILD_DIR)/bin/omnindt -d $(SITL_DIR) -s ROMFS/sitl/default_job
+
+# Build everything and run every test (unit, functional, scenario, generator).
+test: configure
+	@cmake --build $(BUILD_DIR) -j$(JOBS)
+	@cd $(BUILD_DIR) && ctest --output-on-failure -j$(JOBS) --timeout 600
+
+# Benchmarks print each figure beside its baseline from the same run, as ratios.
+bench: configure
+	@cmake --build $(BUILD_DIR) --target omnindt_benchmarks -j$(JOBS)
+	@for b in $(BUILD_DIR)/bench/*; do [ -x "$$b" ] && "$$b" || exit 1; done
+
+# The bus and executor tests under ThreadSanitizer.
+tsan: setup
+	@cmake -S . -B $(TSAN_DIR) -DCMAKE_BUILD_TYPE=Debug -DOMNINDT_TSAN=ON >/dev/null
+	@cmake --build $(TSAN_DIR) --target uorb_test platform_test -j$(JOBS)
+	@TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" $(TSAN_DIR)/lib/uorb/uorb_test
+	@TSAN_OPTIONS="halt_on_error=1" $(TSAN_DIR)/lib/platform/platform_test
+
+clean:
+	rm -rf $(BUILD_DIR) $(TSAN_DIR)

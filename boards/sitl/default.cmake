@@ -1,0 +1,8 @@
+# The SITL image: every module that flies the simulated vehicle. Order is irrelevant here;
+# ROMFS/init.d/rcS decides what starts and when.
+set(OMNINDT_BOARD_NAME sitl)
+set(OMNINDT_BOARD_DEFAULT_AIRFRAME 4100)
+set(OMNINDT_BOARD_LOCKSTEP true)
+set(OMNINDT_BOARD_MODULES
+  load_mon
+)

@@ -1,0 +1,254 @@
+#include "image/image.hpp"
+
+#include <poll.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "parameters/param.hpp"
+#include "parameters/param_command.hpp"
+#include "platform/perf_counter.hpp"
+#include "platform/work_queue.hpp"
+#include "uorb/uorb_commands.hpp"
+
+#ifndef OMNINDT_DEFAULT_ROMFS
+#define OMNINDT_DEFAULT_ROMFS "ROMFS"
+#endif
+#ifndef OMNINDT_VERSION
+#define OMNINDT_VERSION "unknown"
+#endif
+
+namespace omnindt {
+namespace {
+
+constexpr const char *kUsage =
+    "usage: omnindt [options]\n"
+    "  -a <id>        airframe (SYS_AUTOSTART) to boot, e.g. 4001\n"
+    "  -c \"a; b\"      run commands after boot, then shut down (exit code: first failure)\n"
+    "  -s <file>      run a script after boot, then shut down\n"
+    "  -d <dir>       working directory for parameters and logs (default: ./omnindt-run)\n"
+    "  -r <dir>       ROMFS root (default: the source tree's ROMFS)\n"
+    "  --realtime     real-time clock and one thread per work queue (as on hardware)\n"
+    "  --speed <x>    interactive lockstep: simulated seconds per wall second (default 1)\n"
+    "  --no-rcS       do not run the startup script\n"
+    "  -h             this text\n"
+    "Without -c or -s the shell reads commands from stdin.\n";
+
+struct Options {
+  int airframe{-1};
+  std::string commands;
+  std::string script;
+  std::string workdir{"omnindt-run"};
+  std::string romfs{OMNINDT_DEFAULT_ROMFS};
+  bool realtime{false};
+  bool run_rcs{true};
+  double speed{1.0};
+};
+
+bool parse_options(int argc, char **argv, Options &o, bool lockstep_default) {
+  o.realtime = !lockstep_default;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&](std::string &out) {
+      if (i + 1 >= argc) return false;
+      out = argv[++i];
+      return true;
+    };
+    std::string v;
+    if (a == "-h" || a == "--help") {
+      std::cout << kUsage;
+      std::exit(0);
+    } else if (a == "-a") {
+      long long id = 0;
+      if (!value(v) || !platform::parse_int(v, id) || id < 0) return false;
+      o.airframe = static_cast<int>(id);
+    } else if (a == "-c") {
+      if (!value(o.commands)) return false;
+    } else if (a == "-s") {
+      if (!value(o.script)) return false;
+    } else if (a == "-d") {
+      if (!value(o.workdir)) return false;
+    } else if (a == "-r") {
+      if (!value(o.romfs)) return false;
+    } else if (a == "--realtime") {
+      o.realtime = true;
+    } else if (a == "--speed") {
+      if (!value(v) || !platform::parse_double(v, o.speed) || o.speed <= 0) return false;
+    } else if (a == "--no-rcS") {
+      o.run_rcs = false;
+    } else {
+      std::cerr << "omnindt: unknown option '" << a << "'\n";
+      return false;
+    }
+  }
+  return true;
+}
+
+// `airframe load [id]` / `airframe list`: airframe files are ROMFS/init.d/airframes/<id>_<name>.
+int airframe_command(platform::Shell &sh, const platform::Args &args, const std::string &romfs, int board_default) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(romfs) / "init.d" / "airframes";
+  if (args.size() >= 2 && args[1] == "list") {
+    std::error_code ec;
+    for (const auto &entry : fs::directory_iterator(dir, ec)) {
+      sh.out() << "  " << entry.path().filename().string() << '\n';
+    }
+    return ec ? 1 : 0;
+  }
+  if (args.size() < 2 || args.size() > 3 || args[1] != "load") {
+    return sh.usage("airframe", "airframe load [id] | airframe list   (no id: SYS_AUTOSTART, 0 = board default)");
+  }
+  ParamStore &params = ParamStore::instance();
+  long long id = params.get_int32(params.find("SYS_AUTOSTART"));
+  if (args.size() == 3 && (!platform::parse_int(args[2], id) || id < 0)) {
+    return sh.usage("airframe", "airframe load [id]");
+  }
+  if (id == 0) {
+    id = board_default;
+  }
+  std::error_code ec;
+  for (const auto &entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(std::to_string(id) + "_", 0) == 0) {
+      sh.out() << "airframe: " << name << '\n';
+      return sh.run_file(entry.path().string(), false);
+    }
+  }
+  sh.out() << "airframe: no airframe " << id << " in " << dir.string() << '\n';
+  return 1;
+}
+
+// Interactive lockstep: let virtual time follow the wall clock (times speed) while waiting for
+// a line on stdin.
+int interactive_lockstep(platform::Shell &sh, platform::LockstepExecutor &exec, double speed) {
+  std::string line;
+  hrt_abstime wall_prev = platform::wall_time_us();
+  sh.out() << "omnindt> " << std::flush;
+  while (!sh.shutdown_requested()) {
+    pollfd pfd{STDIN_FILENO, POLLIN, 0};
+    const int ready = ::poll(&pfd, 1, 2);
+    const hrt_abstime wall_now = platform::wall_time_us();
+    exec.run_until(hrt_absolute_time() + static_cast<hrt_abstime>(static_cast<double>(wall_now - wall_prev) * speed));
+    wall_prev = wall_now;
+    if (ready > 0) {
+      if (!std::getline(std::cin, line)) {
+        break;
+      }
+      sh.execute(line, true);
+      if (!sh.shutdown_requested()) sh.out() << "omnindt> " << std::flush;
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+int image_main(int argc, char **argv, const BoardDescription &board) {
+  Options opt;
+  if (!parse_options(argc, argv, opt, board.lockstep_by_default)) {
+    std::cerr << kUsage;
+    return 2;
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(opt.workdir, ec);
+  if (ec) {
+    std::cerr << "omnindt: cannot create " << opt.workdir << ": " << ec.message() << '\n';
+    return 1;
+  }
+
+  std::unique_ptr<platform::LockstepExecutor> lockstep;
+  std::unique_ptr<platform::ThreadedExecutor> threaded;
+  if (opt.realtime) {
+    platform::clock_use_realtime();
+    threaded = std::make_unique<platform::ThreadedExecutor>();
+    platform::set_executor(threaded.get());
+  } else {
+    lockstep = std::make_unique<platform::LockstepExecutor>(0);
+    platform::set_executor(lockstep.get());
+  }
+
+  platform::Shell shell(std::cout);
+  platform::ModuleRegistry modules;
+  if (lockstep) {
+    platform::LockstepExecutor *exec = lockstep.get();
+    shell.set_waiter([exec](hrt_abstime us) { exec->run_until(hrt_absolute_time() + us); });
+  }
+  register_param_command(shell);
+  uORB::register_commands(shell);
+  shell.add_command("work_queue", "work_queue status: queues, items, rates", [](platform::Shell &sh, const platform::Args &a) {
+    if (a.size() != 2 || a[1] != "status") return sh.usage("work_queue", "work_queue status");
+    platform::executor().print_status(sh.out());
+    return 0;
+  });
+  shell.add_command("perf", "print every perf counter", [](platform::Shell &sh, const platform::Args &) {
+    platform::PerfCounter::print_all(sh.out());
+    return 0;
+  });
+  shell.add_command("ver", "version and board", [&board, &opt](platform::Shell &sh, const platform::Args &) {
+    sh.out() << "omnindt " << OMNINDT_VERSION << ", board " << board.name << ", "
+             << (opt.realtime ? "real time" : "lockstep") << '\n';
+    return 0;
+  });
+  shell.add_command("ps", "running modules", [&modules](platform::Shell &sh, const platform::Args &) {
+    for (const std::string &name : modules.running()) sh.out() << "  " << name << '\n';
+    return 0;
+  });
+  const std::string romfs = opt.romfs;
+  const int board_default = board.default_airframe;
+  shell.add_command("airframe", "load or list airframe files", [romfs, board_default](platform::Shell &sh, const platform::Args &a) {
+    return airframe_command(sh, a, romfs, board_default);
+  });
+  board.register_modules(modules, shell);
+
+  ParamStore &params = ParamStore::instance();
+  params.set_default_file(opt.workdir + "/parameters.txt");
+  if (std::filesystem::exists(params.default_file())) {
+    std::string error;
+    std::vector<std::string> warnings;
+    if (!params.load(params.default_file(), error, &warnings)) {
+      std::cout << "param: " << error << "; booting with defaults\n";
+    }
+    for (const auto &w : warnings) std::cout << "param: " << w << '\n';
+  }
+  if (params.get_bool(params.find("SYS_AUTOCONFIG"))) {
+    params.reset_all();
+    std::cout << "param: SYS_AUTOCONFIG set: parameters reset to defaults\n";
+  }
+  if (opt.airframe >= 0) {
+    std::string error;
+    if (!params.set(params.find("SYS_AUTOSTART"), opt.airframe, error)) {
+      std::cerr << "omnindt: " << error << '\n';
+      return 2;
+    }
+  }
+
+  int rc = 0;
+  if (opt.run_rcs) {
+    const std::string rcs = opt.romfs + "/init.d/rcS";
+    if (shell.run_file(rcs, false) != 0) {
+      std::cout << "rcS: finished with errors (see above)\n";
+    }
+  }
+  if (!opt.commands.empty()) {
+    rc = shell.execute(opt.commands, true);
+  } else if (!opt.script.empty()) {
+    rc = shell.run_file(opt.script, true);
+  } else if (lockstep && isatty(STDIN_FILENO)) {
+    rc = interactive_lockstep(shell, *lockstep, opt.speed);
+  } else {
+    rc = shell.run_interactive(std::cin, isatty(STDIN_FILENO) != 0);
+  }
+
+  modules.stop_all(shell);
+  platform::set_executor(nullptr);
+  std::cout << std::flush;
+  return rc;
+}
+
+}  // namespace omnindt

@@ -1,0 +1,1 @@
+omnindt_add_module(load_mon SOURCES LoadMon.cpp)
