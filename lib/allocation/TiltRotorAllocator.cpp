@@ -1,0 +1,484 @@
+#include "allocation/TiltRotorAllocator.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/SVD>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace omnindt::allocation {
+namespace {
+
+constexpr double kExactTolerance = 1e-9;
+constexpr double kAngleConvergence = 1e-13;  // rad, re-linearisation of thrust-bound units
+constexpr double kTiltMotionSoftening = 0.05;  // of unit max thrust, see reduceTiltMotion()
+
+double wrapPi(double angle) { return std::remainder(angle, 2.0 * std::numbers::pi); }
+
+/// atan2 on the branch closest to the previous angle (no ±pi jump).
+double angleNear(double vertical, double lateral, double previous) {
+  return previous + wrapPi(std::atan2(lateral, vertical) - previous);
+}
+
+Eigen::Vector2d direction(double angle) { return {std::cos(angle), std::sin(angle)}; }
+Eigen::Vector2d tangent(double angle) { return {-std::sin(angle), std::cos(angle)}; }
+
+}  // namespace
+
+const char* toString(AllocationError error) {
+  switch (error) {
+    case AllocationError::kOk: return "ok";
+    case AllocationError::kNotConfigured: return "allocator not configured";
+    case AllocationError::kNonFiniteSetpoint: return "non-finite wrench setpoint";
+    case AllocationError::kInvalidTimeStep: return "invalid time step";
+  }
+  return "unknown";
+}
+
+// How each unit takes part in one constrained solve (the active set).
+struct TiltRotorAllocator::Plan {
+  enum class Mode : std::uint8_t {
+    kFree,       // V and L free
+    kDirection,  // angle pinned (window edge or hold), thrust free along it
+    kOnCircle,   // thrust pinned at a bound, angle free (linearised about `angle`)
+    kFixed,      // thrust and angle pinned
+    kInactive,   // no working rotor
+  };
+  static constexpr std::uint8_t kAngleBound = 1;
+  static constexpr std::uint8_t kRateBound = 2;
+
+  int unit_count{0};
+  std::array<Mode, kMaxTiltUnits> mode{};
+  std::array<double, kMaxTiltUnits> angle{};   // pinned / linearisation angle
+  std::array<double, kMaxTiltUnits> thrust{};  // pinned thrust (kOnCircle, kFixed)
+  std::array<double, kMaxTiltUnits> low{};     // angle window
+  std::array<double, kMaxTiltUnits> high{};
+  std::array<double, kMaxTiltUnits> range_min{};
+  std::array<double, kMaxTiltUnits> range_max{};
+  std::array<double, kMaxTiltUnits> previous{};
+  std::array<double, kMaxTiltUnits> thrust_min{};
+  std::array<double, kMaxTiltUnits> thrust_max{};
+  std::array<bool, kMaxTiltUnits> held{};
+  std::array<std::uint8_t, kMaxTiltUnits> flags{};
+  Columns u{Columns::Zero()};
+  int iterations{0};
+
+  // Final per-unit result.
+  std::array<double, kMaxTiltUnits> result_thrust{};
+  std::array<double, kMaxTiltUnits> result_angle{};
+  Vector6d achieved{Vector6d::Zero()};
+
+  void pinAngle(int j, double desired) {
+    const double pinned = std::clamp(desired, low[j], high[j]);
+    flags[j] |= (pinned == range_min[j] || pinned == range_max[j]) ? kAngleBound : kRateBound;
+    angle[j] = pinned;
+  }
+};
+
+ConfigureError TiltRotorAllocator::configure(const AirframeGeometry& geometry,
+                                             const AllocatorParameters& parameters,
+                                             RotorMask failed_rotors) {
+  if (!(parameters.hold_enter_ratio >= 0.0 && parameters.hold_exit_ratio >= parameters.hold_enter_ratio &&
+        parameters.hold_exit_ratio < 1.0 && parameters.torque_priority_weight >= 1.0 &&
+        std::isfinite(parameters.torque_priority_weight) && parameters.least_tilt_iterations >= 0)) {
+    return ConfigureError::kBadLimits;
+  }
+  Effectiveness effectiveness;
+  if (const ConfigureError e = computeEffectiveness(geometry, failed_rotors, effectiveness);
+      e != ConfigureError::kOk) {
+    return e;
+  }
+
+  // A+ and the null space over the working units' columns only, so that neither ever
+  // commands a unit without rotors.
+  std::array<int, kMaxColumns> column_index{};
+  int columns = 0;
+  for (int j = 0; j < effectiveness.unit_count; ++j) {
+    if (!effectiveness.units[j].active) continue;
+    column_index[columns++] = 2 * j;
+    column_index[columns++] = 2 * j + 1;
+  }
+  pinv_.setZero();
+  null_basis_.setZero();
+  null_dimension_ = 0;
+  if (columns > 0) {
+    Eigen::MatrixXd reduced(6, columns);
+    for (int c = 0; c < columns; ++c) reduced.col(c) = effectiveness.matrix.col(column_index[c]);
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(reduced, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const Eigen::VectorXd& sigma = svd.singularValues();
+    const double threshold = 1e-9 * sigma(0);
+    int rank = 0;
+    while (rank < sigma.size() && sigma(rank) > threshold) ++rank;
+    const Eigen::MatrixXd reduced_pinv = svd.matrixV().leftCols(rank) *
+                                         sigma.head(rank).cwiseInverse().asDiagonal() *
+                                         svd.matrixU().leftCols(rank).transpose();
+    const Eigen::MatrixXd reduced_null = svd.matrixV().rightCols(columns - rank);
+    null_dimension_ = columns - rank;
+    for (int c = 0; c < columns; ++c) {
+      pinv_.row(column_index[c]) = reduced_pinv.row(c);
+      null_basis_.row(column_index[c]).head(null_dimension_) = reduced_null.row(c);
+    }
+  }
+  geometry_ = geometry;
+  parameters_ = parameters;
+  effectiveness_ = effectiveness;
+  configured_ = true;
+  return ConfigureError::kOk;
+}
+
+void TiltRotorAllocator::reduceTiltMotion(Columns& u, const AllocatorState& state) const {
+  const int n = effectiveness_.unit_count;
+  const int k = null_dimension_;
+  using Jacobian = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxTiltUnits, kMaxColumns>;
+  using Square = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxColumns, kMaxColumns>;
+  using Step = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxColumns, 1>;
+
+  // Residual r_j = s_j (alpha_j - alpha_prev,j) with s_j = F_j / (F_j + c_j): plain angle motion
+  // for working units, fading out for nearly idle ones whose angle is ill-defined (and held).
+  // Jacobian with s_j frozen: d r_j / d u_j = s_j n_j / F_j = n_j / (F_j + c_j).
+  auto softening = [&](int j) { return kTiltMotionSoftening * effectiveness_.units[j].thrust_max_n; };
+  auto evaluate = [&](const Columns& x, Eigen::Matrix<double, kMaxTiltUnits, 1>& residual) {
+    double cost = 0.0;
+    residual.setZero();
+    for (int j = 0; j < n; ++j) {
+      if (!effectiveness_.units[j].active) continue;
+      const double thrust = std::hypot(x(2 * j), x(2 * j + 1));
+      const double delta = angleNear(x(2 * j), x(2 * j + 1), state.angle_rad[j]) - state.angle_rad[j];
+      residual(j) = thrust / (thrust + softening(j)) * delta;
+      cost += residual(j) * residual(j);
+    }
+    return cost;
+  };
+
+  Eigen::Matrix<double, kMaxTiltUnits, 1> residual;
+  double cost = evaluate(u, residual);
+  for (int iteration = 0; iteration < parameters_.least_tilt_iterations && cost > 0.0; ++iteration) {
+    Jacobian jacobian = Jacobian::Zero(n, k);
+    for (int j = 0; j < n; ++j) {
+      if (!effectiveness_.units[j].active) continue;
+      const double thrust = std::hypot(u(2 * j), u(2 * j + 1));
+      const Eigen::Vector2d gradient = tangent(std::atan2(u(2 * j + 1), u(2 * j))) / (thrust + softening(j));
+      jacobian.row(j) = gradient(0) * null_basis_.row(2 * j).head(k) +
+                        gradient(1) * null_basis_.row(2 * j + 1).head(k);
+    }
+    Square normal = jacobian.transpose() * jacobian;
+    normal.diagonal().array() += 1e-9 * (1.0 + normal.trace());
+    const Step step = -normal.ldlt().solve(jacobian.transpose() * residual.head(n));
+    const Columns trial = u + null_basis_.leftCols(k) * step;
+    Eigen::Matrix<double, kMaxTiltUnits, 1> trial_residual;
+    const double trial_cost = evaluate(trial, trial_residual);
+    if (!(trial_cost < cost)) break;
+    u = trial;
+    cost = trial_cost;
+    residual = trial_residual;
+  }
+}
+
+void TiltRotorAllocator::solveWithLimits(const Vector6d& wrench, const Columns& candidate,
+                                         double row_weight_torque, Plan& plan) const {
+  using Mode = Plan::Mode;
+  const int n = plan.unit_count;
+  const auto& a = effectiveness_.matrix;
+  auto unitColumn = [&](int j, double angle) -> Vector6d {
+    return std::cos(angle) * a.col(2 * j) + std::sin(angle) * a.col(2 * j + 1);
+  };
+  auto unitTangentColumn = [&](int j, double angle) -> Vector6d {
+    return -std::sin(angle) * a.col(2 * j) + std::cos(angle) * a.col(2 * j + 1);
+  };
+
+  Vector6d row_weight;
+  row_weight << 1.0, 1.0, 1.0, row_weight_torque, row_weight_torque, row_weight_torque;
+
+  // Weighted min-norm solve of the free part: x = B' W (W B B' W + mu I)^-1 W r.
+  auto solveReduced = [&]() {
+    Eigen::Matrix<double, 6, kMaxColumns> b = Eigen::Matrix<double, 6, kMaxColumns>::Zero();
+    Vector6d remaining = wrench;
+    for (int j = 0; j < n; ++j) {
+      switch (plan.mode[j]) {
+        case Mode::kFree:
+          b.col(2 * j) = a.col(2 * j);
+          b.col(2 * j + 1) = a.col(2 * j + 1);
+          break;
+        case Mode::kDirection: b.col(2 * j) = unitColumn(j, plan.angle[j]); break;
+        case Mode::kOnCircle:
+          remaining -= plan.thrust[j] * unitColumn(j, plan.angle[j]);
+          b.col(2 * j) = unitTangentColumn(j, plan.angle[j]);
+          break;
+        case Mode::kFixed: remaining -= plan.thrust[j] * unitColumn(j, plan.angle[j]); break;
+        case Mode::kInactive: break;
+      }
+    }
+    Columns x = Columns::Zero();
+    if (row_weight_torque == 1.0) {
+      // Consistent (feasible) case: dual min-norm form, exact to ~1e-12 relative.
+      const double mu = std::max(1e-12 * (b * b.transpose()).trace() / 6.0, 1e-15);
+      Eigen::Matrix<double, 6, 6> normal = b * b.transpose();
+      normal.diagonal().array() += mu;
+      x = b.transpose() * normal.ldlt().solve(remaining);
+    } else {
+      // Infeasible case: the dual form would amplify the unreachable part of the wrench by
+      // 1/mu, so solve the primal weighted least squares over the used columns only.
+      std::array<int, kMaxColumns> used{};
+      int m = 0;
+      for (int c = 0; c < 2 * n; ++c) {
+        if (b.col(c).squaredNorm() > 0.0) used[m++] = c;
+      }
+      if (m > 0) {
+        Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMaxColumns> weighted(6, m);
+        for (int c = 0; c < m; ++c) weighted.col(c) = row_weight.cwiseProduct(b.col(used[c]));
+        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxColumns, kMaxColumns> normal =
+            weighted.transpose() * weighted;
+        const double unweighted_trace = b.squaredNorm();
+        normal.diagonal().array() += std::max(1e-10 * unweighted_trace / m, 1e-15);
+        const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxColumns, 1> solution =
+            normal.ldlt().solve(weighted.transpose() * row_weight.cwiseProduct(remaining));
+        for (int c = 0; c < m; ++c) x(used[c]) = solution(c);
+      }
+    }
+    if (!x.allFinite()) x.setZero();
+    for (int j = 0; j < n; ++j) {
+      const Eigen::Vector2d e = direction(plan.angle[j]);
+      const Eigen::Vector2d t = tangent(plan.angle[j]);
+      Eigen::Vector2d uj = Eigen::Vector2d::Zero();
+      switch (plan.mode[j]) {
+        case Mode::kFree: uj = x.segment<2>(2 * j); break;
+        case Mode::kDirection: uj = x(2 * j) * e; break;
+        case Mode::kOnCircle: uj = plan.thrust[j] * e + x(2 * j) * t; break;
+        case Mode::kFixed: uj = plan.thrust[j] * e; break;
+        case Mode::kInactive: break;
+      }
+      plan.u.segment<2>(2 * j) = uj;
+    }
+    ++plan.iterations;
+  };
+
+  plan.u = candidate;
+  bool need_solve = false;
+  for (int j = 0; j < n; ++j) need_solve = need_solve || plan.mode[j] == Mode::kDirection;
+
+  std::array<bool, kMaxTiltUnits> released{};
+  const int max_iterations = 4 * n + 8;
+  for (int iteration = 0; iteration < max_iterations; ++iteration) {
+    if (need_solve) solveReduced();
+    need_solve = true;
+    bool refined = false;
+    int worst = -1;
+    double worst_violation = 0.0;
+    Mode worst_mode = Mode::kFree;
+    double worst_angle = 0.0;
+    double worst_thrust = 0.0;
+    auto consider = [&](int j, double violation, Mode mode, double angle, double thrust) {
+      if (violation > worst_violation) {
+        worst = j;
+        worst_violation = violation;
+        worst_mode = mode;
+        worst_angle = angle;
+        worst_thrust = thrust;
+      }
+    };
+    for (int j = 0; j < n; ++j) {
+      const Eigen::Vector2d uj = plan.u.segment<2>(2 * j);
+      switch (plan.mode[j]) {
+        case Mode::kFree: {
+          const double thrust = uj.norm();
+          const double angle = angleNear(uj(0), uj(1), plan.previous[j]);
+          if (angle < plan.low[j] || angle > plan.high[j]) {
+            // Tangential distance to the window edge, comparable with a thrust excess.
+            const double excess = std::max(plan.low[j] - angle, angle - plan.high[j]);
+            consider(j, thrust * std::min(excess, std::numbers::pi / 2.0) + 1e-300, Mode::kDirection,
+                     angle, 0.0);
+          } else if (thrust > plan.thrust_max[j]) {
+            consider(j, thrust - plan.thrust_max[j], Mode::kOnCircle, angle, plan.thrust_max[j]);
+          } else if (thrust < plan.thrust_min[j]) {
+            consider(j, plan.thrust_min[j] - thrust, Mode::kOnCircle, angle, plan.thrust_min[j]);
+          }
+          break;
+        }
+        case Mode::kDirection: {
+          const double thrust = uj.dot(direction(plan.angle[j]));
+          if (thrust > plan.thrust_max[j]) {
+            consider(j, thrust - plan.thrust_max[j], Mode::kFixed, plan.angle[j], plan.thrust_max[j]);
+          } else if (thrust < plan.thrust_min[j]) {
+            consider(j, plan.thrust_min[j] - thrust, Mode::kFixed, plan.angle[j], plan.thrust_min[j]);
+          }
+          break;
+        }
+        case Mode::kOnCircle: {
+          const double offset = uj.dot(tangent(plan.angle[j]));
+          const double angle = plan.angle[j] + std::atan2(offset, plan.thrust[j]);
+          if (angle < plan.low[j] || angle > plan.high[j]) {
+            plan.mode[j] = Mode::kFixed;
+            plan.pinAngle(j, angle);
+            refined = true;
+          } else if (std::abs(angle - plan.angle[j]) > kAngleConvergence) {
+            plan.angle[j] = angle;
+            refined = true;
+          }
+          break;
+        }
+        case Mode::kFixed:
+        case Mode::kInactive: break;
+      }
+    }
+    if (worst >= 0) {
+      plan.mode[worst] = worst_mode;
+      if (worst_mode == Mode::kDirection) {
+        plan.pinAngle(worst, worst_angle);
+      } else {
+        plan.angle[worst] = std::clamp(worst_angle, plan.low[worst], plan.high[worst]);
+        plan.thrust[worst] = worst_thrust;
+      }
+    } else if (!refined) {
+      // Converged for this active set. Release the thrust bound with the largest multiplier
+      // (once per unit, so the loop cannot cycle): pinned at max thrust while moving inward
+      // would lower the weighted cost, or at min thrust while moving outward would.
+      Vector6d residual = wrench - a * plan.u;
+      residual = row_weight.cwiseAbs2().cwiseProduct(residual);
+      const double threshold = 1e-9 * (1.0 + residual.norm());
+      int release = -1;
+      double best_multiplier = threshold;
+      for (int j = 0; j < n; ++j) {
+        if (released[j] || (plan.mode[j] != Mode::kOnCircle && plan.mode[j] != Mode::kFixed)) continue;
+        const double gradient = unitColumn(j, plan.angle[j]).dot(residual);
+        const double multiplier = plan.thrust[j] >= plan.thrust_max[j] ? -gradient : gradient;
+        if (multiplier > best_multiplier) {
+          best_multiplier = multiplier;
+          release = j;
+        }
+      }
+      if (release < 0) break;
+      released[release] = true;
+      plan.mode[release] = plan.mode[release] == Mode::kOnCircle ? Mode::kFree : Mode::kDirection;
+    }
+  }
+
+  // Read the result back into (F, alpha), always within limits whatever the loop reached.
+  plan.achieved.setZero();
+  for (int j = 0; j < n; ++j) {
+    const Eigen::Vector2d uj = plan.u.segment<2>(2 * j);
+    double thrust = 0.0;
+    double angle = plan.previous[j];
+    switch (plan.mode[j]) {
+      case Mode::kFree:
+        thrust = uj.norm();
+        angle = angleNear(uj(0), uj(1), plan.previous[j]);
+        break;
+      case Mode::kDirection:
+        thrust = uj.dot(direction(plan.angle[j]));
+        angle = plan.angle[j];
+        break;
+      case Mode::kOnCircle:
+        thrust = plan.thrust[j];
+        angle = plan.angle[j] + std::atan2(uj.dot(tangent(plan.angle[j])), plan.thrust[j]);
+        break;
+      case Mode::kFixed:
+        thrust = plan.thrust[j];
+        angle = plan.angle[j];
+        break;
+      case Mode::kInactive: break;
+    }
+    if (plan.mode[j] != Mode::kInactive) {
+      thrust = std::clamp(thrust, plan.thrust_min[j], plan.thrust_max[j]);
+      angle = std::clamp(angle, plan.low[j], plan.high[j]);
+    }
+    plan.result_thrust[j] = thrust;
+    plan.result_angle[j] = angle;
+    plan.achieved += thrust * unitColumn(j, angle);
+  }
+}
+
+AllocationError TiltRotorAllocator::allocate(const Vector6d& wrench_setpoint, double dt_s,
+                                             AllocatorState& state, AllocatorOutput& out) const {
+  if (!configured_) return AllocationError::kNotConfigured;
+  if (!wrench_setpoint.allFinite()) return AllocationError::kNonFiniteSetpoint;
+  if (!std::isfinite(dt_s) || dt_s <= 0.0) return AllocationError::kInvalidTimeStep;
+
+  const int n = effectiveness_.unit_count;
+  Columns candidate = pinv_ * wrench_setpoint;
+  if (parameters_.least_tilt_motion && null_dimension_ > 0) reduceTiltMotion(candidate, state);
+
+  Plan initial;
+  initial.unit_count = n;
+  for (int j = 0; j < n; ++j) {
+    const TiltUnitGeometry& unit = geometry_.units[j];
+    const TiltUnitModel& model = effectiveness_.units[j];
+    const double previous = std::clamp(state.angle_rad[j], unit.angle_min_rad, unit.angle_max_rad);
+    const double step = unit.rate_limit_rad_s * dt_s;
+    initial.previous[j] = previous;
+    initial.range_min[j] = unit.angle_min_rad;
+    initial.range_max[j] = unit.angle_max_rad;
+    initial.low[j] = std::max(unit.angle_min_rad, previous - step);
+    initial.high[j] = std::min(unit.angle_max_rad, previous + step);
+    initial.thrust_min[j] = model.thrust_min_n;
+    initial.thrust_max[j] = model.thrust_max_n;
+    initial.angle[j] = previous;
+    if (!model.active) {
+      initial.mode[j] = Plan::Mode::kInactive;
+      continue;
+    }
+    const double demanded = candidate.segment<2>(2 * j).norm();
+    const double threshold =
+        (state.angle_held[j] ? parameters_.hold_exit_ratio : parameters_.hold_enter_ratio) * model.thrust_max_n;
+    initial.held[j] = demanded < threshold;
+    initial.mode[j] = initial.held[j] ? Plan::Mode::kDirection : Plan::Mode::kFree;
+  }
+
+  const double tolerance = kExactTolerance * (1.0 + wrench_setpoint.norm());
+  Plan plan = initial;
+  solveWithLimits(wrench_setpoint, candidate, 1.0, plan);
+  bool torque_priority = false;
+  if ((wrench_setpoint - plan.achieved).norm() > tolerance) {
+    plan = initial;
+    solveWithLimits(wrench_setpoint, candidate, parameters_.torque_priority_weight, plan);
+    torque_priority = true;
+  }
+
+  AllocatorOutput result;
+  result.torque_priority = torque_priority;
+  result.iterations = plan.iterations;
+  result.achieved_wrench = plan.achieved;
+  result.unallocated_wrench = wrench_setpoint - plan.achieved;
+  result.exact = result.unallocated_wrench.norm() <= tolerance;
+  for (int j = 0; j < n; ++j) {
+    const TiltUnitGeometry& unit = geometry_.units[j];
+    result.unit_thrust_n[j] = plan.result_thrust[j];
+    result.unit_angle_rad[j] = plan.result_angle[j];
+    const double servo = 2.0 * (plan.result_angle[j] - unit.servo_min_rad) /
+                             (unit.servo_max_rad - unit.servo_min_rad) - 1.0;
+    result.servo_command[j] = std::clamp(servo, -1.0, 1.0);
+    const auto bit = static_cast<std::uint16_t>(1U << j);
+    if ((plan.flags[j] & Plan::kAngleBound) != 0) result.servo_saturated_angle |= bit;
+    if ((plan.flags[j] & Plan::kRateBound) != 0) result.servo_saturated_rate |= bit;
+    if (plan.held[j]) result.angle_held |= bit;
+  }
+  for (int i = 0; i < effectiveness_.rotor_count; ++i) {
+    const RotorGeometry& rotor = geometry_.rotors[i];
+    if (effectiveness_.rotor_failed[i]) {
+      result.motor_command[i] = std::numeric_limits<double>::quiet_NaN();
+      continue;
+    }
+    const double thrust_max = effectiveness_.rotor_thrust_max_n[i];
+    const double thrust = std::clamp(effectiveness_.rotor_share[i] * plan.result_thrust[rotor.tilt_unit],
+                                     rotor.min_thrust_n, thrust_max);
+    const double speed = std::sqrt(thrust / (rotor.thrust_efficiency * rotor.thrust_coefficient));
+    result.rotor_thrust_n[i] = thrust;
+    result.rotor_speed_rad_s[i] = speed;
+    const double command = parameters_.motor_normalisation == MotorNormalisation::kThrustLinear
+                               ? thrust / thrust_max
+                               : speed / rotor.max_speed_rad_s;
+    result.motor_command[i] = std::clamp(command, 0.0, 1.0);
+    const auto bit = RotorMask{1} << i;
+    if (thrust >= thrust_max * (1.0 - 1e-9)) result.motor_saturated_upper |= bit;
+    if (thrust <= rotor.min_thrust_n + 1e-9 * thrust_max) result.motor_saturated_lower |= bit;
+  }
+
+  for (int j = 0; j < n; ++j) {
+    state.angle_rad[j] = plan.result_angle[j];
+    state.angle_held[j] = plan.held[j];
+  }
+  out = result;
+  return AllocationError::kOk;
+}
+
+}  // namespace omnindt::allocation
