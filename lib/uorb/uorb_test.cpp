@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cstdlib>
+#include <new>
 #include <sstream>
 #include <thread>
 #include <vector>
@@ -19,6 +21,21 @@
 
 using namespace uORB;
 using namespace time_literals;
+
+// Counts heap allocations made by this test binary, to prove the publish path makes none.
+namespace {
+std::atomic<uint64_t> g_allocations{0};
+}
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"  // our new is malloc, so free is right
+void *operator new(size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void *p = std::malloc(size ? size : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void *p) noexcept { std::free(p); }
+void operator delete(void *p, size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
 
 namespace {
 struct Bus : ::testing::Test {
@@ -203,6 +220,7 @@ TEST_F(Bus, PublishDoesNotAllocateAfterAdvertise) {
   echometer_ascan_s msg{}, out{};
   const DeviceNode *node = Manager::instance().node(ORB_ID(echometer_ascan), 0);
   ASSERT_NE(node, nullptr);
+  const uint64_t before = g_allocations.load();
   for (int i = 0; i < 100; ++i) {
     msg.sample_count = static_cast<uint16_t>(i);
     msg.amplitude[495] = static_cast<int16_t>(-i);
@@ -211,6 +229,7 @@ TEST_F(Bus, PublishDoesNotAllocateAfterAdvertise) {
     ASSERT_EQ(out.sample_count, i);
     ASSERT_EQ(out.amplitude[495], -i);
   }
+  EXPECT_EQ(g_allocations.load(), before);
 }
 
 // Writers publish messages whose every word carries the same sequence number; readers on other
