@@ -1,0 +1,14 @@
+# ULog writer (buffered, non-blocking data path), reader, format collection, OMNI_INFO helper,
+# and the omnindt-ulog command-line tool (source in Tools/ulog).
+find_package(Threads REQUIRED)
+omnindt_add_library(omnindt_ulog
+  SOURCES ulog_writer.cpp ulog_reader.cpp ulog_formats.cpp log.cpp
+  DEPENDS omnindt_uorb omnindt_platform Threads::Threads)
+
+add_executable(omnindt-ulog ${PROJECT_SOURCE_DIR}/Tools/ulog/omnindt_ulog.cpp)
+target_link_libraries(omnindt-ulog PRIVATE omnindt_ulog omnindt_warnings)
+set_target_properties(omnindt-ulog PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+omnindt_add_gtest(ulog_test
+  SOURCES ulog_test.cpp
+  LIBS omnindt_ulog)

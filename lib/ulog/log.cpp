@@ -1,0 +1,36 @@
+#include "ulog/log.hpp"
+
+#include <atomic>
+#include <cstdarg>
+#include <cstdio>
+
+#include "platform/time.hpp"
+#include "uorb/Publication.hpp"
+#include "uorb/topics/log_message.hpp"
+
+namespace ulog {
+
+namespace {
+std::atomic<bool> g_echo{true};
+constexpr const char *kNames[] = {"EMERG", "ALERT", "CRIT", "ERROR", "WARN", "NOTICE", "INFO", "DEBUG"};
+}  // namespace
+
+void log_set_echo(bool echo) { g_echo = echo; }
+
+void log_printf(Severity severity, const char *fmt, ...) {
+  // One publication for the process; concurrent publishers are serialised by the bus.
+  static uORB::Publication<log_message_s> pub{ORB_ID(log_message)};
+  log_message_s msg{};
+  va_list args;
+  va_start(args, fmt);
+  std::vsnprintf(msg.text, sizeof(msg.text), fmt, args);
+  va_end(args);
+  msg.severity = static_cast<uint8_t>(severity);
+  msg.timestamp = hrt_absolute_time();
+  pub.publish(msg);
+  if (g_echo.load(std::memory_order_relaxed)) {
+    std::fprintf(stderr, "%-6s %s\n", kNames[static_cast<int>(severity) & 7], msg.text);
+  }
+}
+
+}  // namespace ulog

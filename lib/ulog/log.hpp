@@ -1,0 +1,21 @@
+#pragma once
+// Text for the flight log from anywhere: OMNI_INFO("tilt %d saturated", i) publishes a
+// log_message (which the logger writes as a ULog 'L' message) and echoes it on stderr.
+// Safe from any thread; the text is cut at 126 characters. Never blocks (a bus publish).
+
+#include <cstdint>
+
+namespace ulog {
+
+enum class Severity : uint8_t { Emerg = 0, Alert = 1, Crit = 2, Err = 3, Warning = 4, Notice = 5, Info = 6, Debug = 7 };
+
+void log_printf(Severity severity, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+// Whether log_printf also prints to stderr (default true; tests turn it off).
+void log_set_echo(bool echo);
+
+}  // namespace ulog
+
+#define OMNI_DEBUG(...) ::ulog::log_printf(::ulog::Severity::Debug, __VA_ARGS__)
+#define OMNI_INFO(...) ::ulog::log_printf(::ulog::Severity::Info, __VA_ARGS__)
+#define OMNI_WARN(...) ::ulog::log_printf(::ulog::Severity::Warning, __VA_ARGS__)
+#define OMNI_ERR(...) ::ulog::log_printf(::ulog::Severity::Err, __VA_ARGS__)
