@@ -49,15 +49,13 @@ endforeach()
 
 # Every library and module folder with a CMakeLists.txt takes part; the board decides which
 # modules the image starts.
+# OMNINDT_SKIP (a list of folder names) leaves folders out, e.g. one under construction.
+set(OMNINDT_SKIP "" CACHE STRING "lib/ or modules/ folder names to leave out of the build")
 file(GLOB _lib_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/lib/*)
-foreach(_dir ${_lib_dirs})
-  if(EXISTS ${_dir}/CMakeLists.txt)
-    add_subdirectory(${_dir})
-  endif()
-endforeach()
 file(GLOB _module_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/modules/*)
-foreach(_dir ${_module_dirs})
-  if(EXISTS ${_dir}/CMakeLists.txt)
+foreach(_dir ${_lib_dirs} ${_module_dirs})
+  get_filename_component(_leaf ${_dir} NAME)
+  if(EXISTS ${_dir}/CMakeLists.txt AND NOT _leaf IN_LIST OMNINDT_SKIP)
     add_subdirectory(${_dir})
   endif()
 endforeach()

@@ -73,6 +73,16 @@ def load(path):
     return out
 
 
+def as_number(v):
+    # PyYAML follows YAML 1.1, where 1.0e6 (no exponent sign) is a string: accept it as a number.
+    if isinstance(v, str):
+        try:
+            return float(v)
+        except ValueError:
+            return v
+    return v
+
+
 def check(path, module, prefix, group, name, d):
     where = f"{path}: {name}"
     if not isinstance(name, str) or not NAME_RE.match(name):
@@ -93,7 +103,7 @@ def check(path, module, prefix, group, name, d):
     long = desc.get("long", "") if isinstance(desc, dict) else ""
     if "default" not in d:
         raise ParamError(f"{where}: default is required")
-    default = d["default"]
+    default = as_number(d["default"])
     if ptype == "bool":
         if not isinstance(default, bool) and default not in (0, 1):
             raise ParamError(f"{where}: bool default must be true/false")
@@ -103,8 +113,8 @@ def check(path, module, prefix, group, name, d):
             raise ParamError(f"{where}: default must be a number")
         if ptype == "int32" and not float(default).is_integer():
             raise ParamError(f"{where}: int32 default must be an integer")
-        lo = d.get("min", INT32_MIN if ptype == "int32" else -3.4e38)
-        hi = d.get("max", INT32_MAX if ptype == "int32" else 3.4e38)
+        lo = as_number(d.get("min", INT32_MIN if ptype == "int32" else -3.4e38))
+        hi = as_number(d.get("max", INT32_MAX if ptype == "int32" else 3.4e38))
         for label, v in (("min", lo), ("max", hi)):
             if isinstance(v, bool) or not isinstance(v, (int, float)):
                 raise ParamError(f"{where}: {label} must be a number")

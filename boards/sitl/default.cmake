@@ -5,4 +5,5 @@ set(OMNINDT_BOARD_DEFAULT_AIRFRAME 4100)
 set(OMNINDT_BOARD_LOCKSTEP true)
 set(OMNINDT_BOARD_MODULES
   load_mon
+  tilt_allocator
 )

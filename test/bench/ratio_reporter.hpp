@@ -16,7 +16,7 @@ struct RatioSpec {
   std::string name;
   std::string baseline;
   double target;        // upper bound on name/baseline; <= 0: report only
-  std::string counter;  // compare this user counter (e.g. "p50_us") instead of real time
+  std::string counter = {};  // compare this user counter (e.g. "p50_us") instead of real time
 };
 
 class RatioReporter : public benchmark::ConsoleReporter {

@@ -1,0 +1,217 @@
+#include "TiltAllocator.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+namespace omnindt {
+
+using namespace allocation;
+
+AirframeGeometry geometry_from_parameters(int frame, double arm_length, double coax_dz, double coax_eff, double kf,
+                                          double km, double wmax, double tmin, double srv_min, double srv_max,
+                                          double srv_rate) {
+  AirframeGeometry g = frame == 1 ? makeTiltingHexa(arm_length) : makeReferenceCoaxialOcta(coax_eff);
+  for (int j = 0; j < g.unit_count; ++j) {
+    TiltUnitGeometry &u = g.units[static_cast<size_t>(j)];
+    const Eigen::Vector3d radial = u.tilt_axis.normalized();
+    u.pivot_m = arm_length * radial;
+    u.angle_min_rad = srv_min;
+    u.angle_max_rad = srv_max;
+    u.servo_min_rad = srv_min;
+    u.servo_max_rad = srv_max;
+    u.rate_limit_rad_s = srv_rate;
+  }
+  for (int i = 0; i < g.rotor_count; ++i) {
+    RotorGeometry &r = g.rotors[static_cast<size_t>(i)];
+    const TiltUnitGeometry &u = g.units[static_cast<size_t>(r.tilt_unit)];
+    const double dz = frame == 1 ? 0.0 : (r.position_m.z() < 0 ? -coax_dz : coax_dz);
+    r.position_m = u.pivot_m + Eigen::Vector3d(0.0, 0.0, dz);
+    r.thrust_coefficient = kf;
+    r.moment_ratio_m = km;
+    r.max_speed_rad_s = wmax;
+    r.min_thrust_n = tmin;
+  }
+  return g;
+}
+
+TiltAllocator::TiltAllocator() : WorkItem("tilt_allocator", platform::wq_configurations::rate_ctrl) {}
+
+TiltAllocator::~TiltAllocator() { Deinit(); }
+
+std::unique_ptr<TiltAllocator> TiltAllocator::create(platform::Shell &, const platform::Args &, std::string &error) {
+  auto module = std::make_unique<TiltAllocator>();
+  if (!module->init(error)) {
+    return nullptr;
+  }
+  return module;
+}
+
+bool TiltAllocator::init(std::string &error) {
+  if (!reconfigure(error)) {
+    return false;
+  }
+  if (!thrust_sub_.registerCallback() || !torque_sub_.registerCallback()) {
+    error = "cannot register setpoint callbacks";
+    return false;
+  }
+  return true;
+}
+
+void TiltAllocator::updateParams() {
+  ModuleParams::updateParams();
+  std::string error;
+  if (!reconfigure(error)) {
+    std::printf("tilt_allocator: parameters refused (%s); keeping the previous configuration\n", error.c_str());
+  }
+}
+
+bool TiltAllocator::reconfigure(std::string &error) {
+  const AirframeGeometry g = geometry_from_parameters(
+      param_frame_.get(), param_arm_len_.get(), param_coax_dz_.get(), param_coax_eff_.get(), param_kf_.get(),
+      param_km_.get(), param_wmax_.get(), param_tmin_.get(), param_srv_min_.get(), param_srv_max_.get(),
+      param_srv_rate_.get());
+  AllocatorParameters p;
+  p.least_tilt_motion = param_ns_tilt_.get();
+  p.motor_normalisation = param_mot_norm_.get() == 1 ? MotorNormalisation::kSpeedLinear : MotorNormalisation::kThrustLinear;
+  p.torque_priority_weight = param_trq_prio_.get();
+  const ConfigureError result = allocator_.configure(g, p, failed_rotors_);
+  if (result != ConfigureError::kOk) {
+    error = toString(result);
+    config_error_ = error;
+    return allocator_.configured();  // the previous configuration stays in use
+  }
+  config_error_.clear();
+  scale_.max_force_n = Eigen::Vector3d(param_fmax_xy_.get(), param_fmax_xy_.get(), param_fmax_z_.get());
+  scale_.max_torque_nm = Eigen::Vector3d(param_mmax_xy_.get(), param_mmax_xy_.get(), param_mmax_z_.get());
+  return true;
+}
+
+void TiltAllocator::Run() {
+  if (parameter_update_sub_.updated()) {
+    parameter_update_s update;
+    parameter_update_sub_.update(&update);
+    updateParams();
+  }
+  failure_detector_status_s failure;
+  if (failure_sub_.update(&failure) && failure.motor_failure_mask != failed_rotors_) {
+    failed_rotors_ = failure.motor_failure_mask;
+    std::string error;
+    reconfigure(error);
+  }
+
+  bool new_setpoint = false;
+  new_setpoint |= thrust_sub_.update(&thrust_sp_);
+  new_setpoint |= torque_sub_.update(&torque_sp_);
+  if (!new_setpoint) {
+    return;
+  }
+  const hrt_abstime sample = std::max(thrust_sp_.timestamp_sample, torque_sp_.timestamp_sample);
+  // dt for the servo rate limit: from the setpoints' sample times, bounded so that a gap
+  // (first cycle, a pause) never allows a jump larger than 20 ms of motion.
+  double dt = last_sample_ > 0 && sample > last_sample_ ? static_cast<double>(sample - last_sample_) * 1e-6 : 0.0025;
+  dt = std::clamp(dt, 0.0005, 0.02);
+
+  const Eigen::Vector3d thrust(thrust_sp_.xyz[0], thrust_sp_.xyz[1], thrust_sp_.xyz[2]);
+  const Eigen::Vector3d torque(torque_sp_.xyz[0], torque_sp_.xyz[1], torque_sp_.xyz[2]);
+  // Inf would be clamped to full scale by the normalisation: reject it here, like NaN.
+  const bool finite = thrust.allFinite() && torque.allFinite();
+  const Vector6d wrench = wrenchFromNormalised(thrust, torque, scale_);
+
+  const hrt_abstime begin = platform::wall_time_us();
+  AllocatorOutput out;
+  const AllocationError result =
+      finite ? allocator_.allocate(wrench, dt, state_, out) : AllocationError::kNonFiniteSetpoint;
+  compute_time_us_ = static_cast<float>(platform::wall_time_us() - begin);
+  if (result != AllocationError::kOk) {
+    ++rejected_;
+    rejected_perf_.count();
+    last_rejected_ = true;
+    if (have_output_) {
+      publish(sample);  // the last valid outputs stay
+    }
+    return;
+  }
+  last_rejected_ = false;
+  output_ = out;
+  wrench_sp_ = wrench;
+  have_output_ = true;
+  last_sample_ = sample;
+  publish(sample);
+}
+
+void TiltAllocator::publish(hrt_abstime timestamp_sample) {
+  const hrt_abstime now = hrt_absolute_time();
+  const Effectiveness &eff = allocator_.effectiveness();
+
+  actuator_motors_s motors{};
+  motors.timestamp = now;
+  motors.timestamp_sample = timestamp_sample;
+  for (int i = 0; i < actuator_motors_s::NUM_CONTROLS; ++i) {
+    motors.control[i] = i < eff.rotor_count ? static_cast<float>(output_.motor_command[static_cast<size_t>(i)]) : NAN;
+  }
+  motors_pub_.publish(motors);
+
+  actuator_servos_s servos{};
+  servos.timestamp = now;
+  servos.timestamp_sample = timestamp_sample;
+  for (int j = 0; j < actuator_servos_s::NUM_CONTROLS; ++j) {
+    servos.control[j] = j < eff.unit_count ? static_cast<float>(output_.servo_command[static_cast<size_t>(j)]) : NAN;
+  }
+  servos_pub_.publish(servos);
+
+  tilt_allocator_status_s status{};
+  status.timestamp = now;
+  status.timestamp_sample = timestamp_sample;
+  for (int k = 0; k < 6; ++k) {
+    status.wrench_setpoint[k] = static_cast<float>(wrench_sp_(k));
+    status.wrench_achieved[k] = static_cast<float>(output_.achieved_wrench(k));
+    status.wrench_unallocated[k] = static_cast<float>(output_.unallocated_wrench(k));
+  }
+  for (int j = 0; j < 8; ++j) {
+    status.unit_thrust[j] = j < eff.unit_count ? static_cast<float>(output_.unit_thrust_n[static_cast<size_t>(j)]) : 0.f;
+    status.unit_angle[j] = j < eff.unit_count ? static_cast<float>(output_.unit_angle_rad[static_cast<size_t>(j)]) : 0.f;
+  }
+  for (int i = 0; i < 12; ++i) {
+    status.rotor_thrust[i] = i < eff.rotor_count ? static_cast<float>(output_.rotor_thrust_n[static_cast<size_t>(i)]) : 0.f;
+  }
+  status.compute_time_us = compute_time_us_;
+  status.rejected_count = rejected_;
+  status.motor_saturated_upper = static_cast<uint16_t>(output_.motor_saturated_upper);
+  status.motor_saturated_lower = static_cast<uint16_t>(output_.motor_saturated_lower);
+  status.failed_rotor_mask = static_cast<uint16_t>(failed_rotors_);
+  status.servo_saturated_angle = static_cast<uint8_t>(output_.servo_saturated_angle);
+  status.servo_saturated_rate = static_cast<uint8_t>(output_.servo_saturated_rate);
+  status.unit_count = static_cast<uint8_t>(eff.unit_count);
+  const double torque_err = output_.unallocated_wrench.tail<3>().norm();
+  const double force_err = output_.unallocated_wrench.head<3>().norm();
+  status.torque_achieved = torque_err <= 1e-6 * (1.0 + wrench_sp_.tail<3>().norm());
+  status.force_achieved = force_err <= 1e-6 * (1.0 + wrench_sp_.head<3>().norm());
+  status.setpoint_rejected = last_rejected_;
+  status_pub_.publish(status);
+}
+
+void TiltAllocator::print_status(std::ostream &out) const {
+  const Effectiveness &eff = allocator_.effectiveness();
+  char line[256];
+  std::snprintf(line, sizeof(line), "%d rotors on %d tilt units, null space %d, failed mask 0x%x, %u rejected%s%s\n",
+                eff.rotor_count, eff.unit_count, allocator_.nullSpaceDimension(), failed_rotors_, rejected_,
+                config_error_.empty() ? "" : ", last parameter error: ", config_error_.c_str());
+  out << line;
+  std::snprintf(line, sizeof(line), "  setpoint   [%7.2f %7.2f %7.2f | %6.3f %6.3f %6.3f]\n  unallocated[%7.3f %7.3f %7.3f | %6.3f %6.3f %6.3f]\n",
+                wrench_sp_(0), wrench_sp_(1), wrench_sp_(2), wrench_sp_(3), wrench_sp_(4), wrench_sp_(5),
+                output_.unallocated_wrench(0), output_.unallocated_wrench(1), output_.unallocated_wrench(2),
+                output_.unallocated_wrench(3), output_.unallocated_wrench(4), output_.unallocated_wrench(5));
+  out << line;
+  for (int j = 0; j < eff.unit_count; ++j) {
+    std::snprintf(line, sizeof(line), "  unit %d: thrust %6.2f N, angle %7.3f rad\n", j,
+                  output_.unit_thrust_n[static_cast<size_t>(j)], output_.unit_angle_rad[static_cast<size_t>(j)]);
+    out << line;
+  }
+}
+
+}  // namespace omnindt
+
+void register_module_tilt_allocator(platform::ModuleRegistry &registry, platform::Shell &shell) {
+  registry.add(shell, platform::make_module_info<omnindt::TiltAllocator>(
+                          "tilt_allocator", "wrench setpoint -> rotor thrusts and tilt servo angles", ""));
+}

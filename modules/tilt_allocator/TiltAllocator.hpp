@@ -1,0 +1,98 @@
+#pragma once
+// tilt_allocator: vehicle_thrust_setpoint + vehicle_torque_setpoint -> actuator_motors,
+// actuator_servos and tilt_allocator_status. Runs on every new setpoint (callbacks on both).
+// The law lives in lib/allocation; this module converts units, owns the parameters, rebuilds
+// the allocator when they or the failed-rotor set change, and rejects non-finite setpoints
+// (counted and flagged; the last valid outputs are published again).
+
+#include <ostream>
+#include <string>
+
+#include "allocation/TiltRotorAllocator.hpp"
+#include "allocation/WrenchNormalisation.hpp"
+#include "parameters/param.hpp"
+#include "platform/module.hpp"
+#include "uorb/Publication.hpp"
+#include "uorb/Subscription.hpp"
+#include "uorb/SubscriptionCallback.hpp"
+#include "uorb/topics/actuator_motors.hpp"
+#include "uorb/topics/actuator_servos.hpp"
+#include "uorb/topics/failure_detector_status.hpp"
+#include "uorb/topics/parameter_update.hpp"
+#include "uorb/topics/tilt_allocator_status.hpp"
+#include "uorb/topics/vehicle_thrust_setpoint.hpp"
+#include "uorb/topics/vehicle_torque_setpoint.hpp"
+
+namespace omnindt {
+
+// Geometry of the frame selected by TA_FRAME, scaled and limited by the TA_* parameters.
+allocation::AirframeGeometry geometry_from_parameters(int frame, double arm_length, double coax_dz,
+                                                      double coax_eff, double kf, double km, double wmax,
+                                                      double tmin, double srv_min, double srv_max,
+                                                      double srv_rate);
+
+class TiltAllocator final : public platform::ModuleBase, public platform::ScheduledWorkItem, public ModuleParams {
+ public:
+  TiltAllocator();
+  ~TiltAllocator() override;
+
+  static std::unique_ptr<TiltAllocator> create(platform::Shell &shell, const platform::Args &args, std::string &error);
+  bool init(std::string &error);
+  platform::WorkItem *work_item() override { return this; }
+  void print_status(std::ostream &out) const override;
+
+  const allocation::TiltRotorAllocator &allocator() const { return allocator_; }
+  uint32_t rejected_count() const { return rejected_; }
+
+ private:
+  void Run() override;
+  void updateParams() override;
+  bool reconfigure(std::string &error);
+  void publish(hrt_abstime timestamp_sample);
+
+  allocation::TiltRotorAllocator allocator_;
+  allocation::AllocatorState state_{};
+  allocation::AllocatorOutput output_{};
+  allocation::WrenchScale scale_{};
+  allocation::RotorMask failed_rotors_{0};
+  bool have_output_{false};
+  bool last_rejected_{false};
+  uint32_t rejected_{0};
+  std::string config_error_;
+  allocation::Vector6d wrench_sp_{allocation::Vector6d::Zero()};
+  hrt_abstime last_sample_{0};
+  float compute_time_us_{0.f};
+
+  uORB::SubscriptionCallbackWorkItem thrust_sub_{this, ORB_ID(vehicle_thrust_setpoint)};
+  uORB::SubscriptionCallbackWorkItem torque_sub_{this, ORB_ID(vehicle_torque_setpoint)};
+  uORB::Subscription failure_sub_{ORB_ID(failure_detector_status)};
+  uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100000};
+  uORB::Publication<actuator_motors_s> motors_pub_{ORB_ID(actuator_motors)};
+  uORB::Publication<actuator_servos_s> servos_pub_{ORB_ID(actuator_servos)};
+  uORB::Publication<tilt_allocator_status_s> status_pub_{ORB_ID(tilt_allocator_status)};
+  vehicle_thrust_setpoint_s thrust_sp_{};
+  vehicle_torque_setpoint_s torque_sp_{};
+
+  platform::PerfCounter rejected_perf_{platform::PerfCounter::Type::Count, "tilt_allocator: rejected setpoints"};
+
+  ParamInt<params::TA_FRAME> param_frame_{this};
+  ParamFloat<params::TA_ARM_LEN> param_arm_len_{this};
+  ParamFloat<params::TA_COAX_DZ> param_coax_dz_{this};
+  ParamFloat<params::TA_COAX_EFF> param_coax_eff_{this};
+  ParamFloat<params::TA_ROTOR_KF> param_kf_{this};
+  ParamFloat<params::TA_ROTOR_KM> param_km_{this};
+  ParamFloat<params::TA_ROTOR_WMAX> param_wmax_{this};
+  ParamFloat<params::TA_ROTOR_TMIN> param_tmin_{this};
+  ParamFloat<params::TA_SRV_MIN> param_srv_min_{this};
+  ParamFloat<params::TA_SRV_MAX> param_srv_max_{this};
+  ParamFloat<params::TA_SRV_RATE> param_srv_rate_{this};
+  ParamBool<params::TA_NS_TILT> param_ns_tilt_{this};
+  ParamInt<params::TA_MOT_NORM> param_mot_norm_{this};
+  ParamFloat<params::TA_TRQ_PRIO> param_trq_prio_{this};
+  ParamFloat<params::TA_FMAX_XY> param_fmax_xy_{this};
+  ParamFloat<params::TA_FMAX_Z> param_fmax_z_{this};
+  ParamFloat<params::TA_MMAX_XY> param_mmax_xy_{this};
+  ParamFloat<params::TA_MMAX_Z> param_mmax_z_{this};
+};
+
+}  // namespace omnindt

@@ -1,0 +1,136 @@
+// Functional tests: the tilt_allocator module on the real bus, in lockstep.
+#include "TiltAllocator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "support/FunctionalTest.hpp"
+
+using namespace omnindt;
+using namespace time_literals;
+
+namespace {
+
+class TiltAllocatorTest : public test::FunctionalTest {
+ protected:
+  void SetUp() override {
+    FunctionalTest::SetUp();
+    module_ = std::make_unique<TiltAllocator>();
+    std::string error;
+    ASSERT_TRUE(module_->init(error)) << error;
+  }
+  void TearDown() override {
+    module_.reset();
+    FunctionalTest::TearDown();
+  }
+  // Publishes a setpoint in SI units through the PX4 normalisation (defaults: 60/100 N, 10 N m).
+  void command(double fx, double fy, double fz, double mx, double my, double mz) {
+    sample_ += 2500;
+    vehicle_thrust_setpoint_s t{};
+    t.timestamp = t.timestamp_sample = sample_;
+    t.xyz[0] = static_cast<float>(fx / 60.0);
+    t.xyz[1] = static_cast<float>(fy / 60.0);
+    t.xyz[2] = static_cast<float>(fz / 100.0);
+    vehicle_torque_setpoint_s m{};
+    m.timestamp = m.timestamp_sample = sample_;
+    m.xyz[0] = static_cast<float>(mx / 10.0);
+    m.xyz[1] = static_cast<float>(my / 10.0);
+    m.xyz[2] = static_cast<float>(mz / 10.0);
+    thrust_pub_.publish(t);
+    torque_pub_.publish(m);
+    advance(2500);
+  }
+  tilt_allocator_status_s status() {
+    tilt_allocator_status_s s{};
+    EXPECT_TRUE(status_sub_.copy(&s));
+    return s;
+  }
+
+  std::unique_ptr<TiltAllocator> module_;
+  hrt_abstime sample_{0};
+  uORB::Publication<vehicle_thrust_setpoint_s> thrust_pub_{ORB_ID(vehicle_thrust_setpoint)};
+  uORB::Publication<vehicle_torque_setpoint_s> torque_pub_{ORB_ID(vehicle_torque_setpoint)};
+  uORB::Subscription status_sub_{ORB_ID(tilt_allocator_status)};
+  uORB::Subscription motors_sub_{ORB_ID(actuator_motors)};
+  uORB::Subscription servos_sub_{ORB_ID(actuator_servos)};
+};
+
+constexpr double kHover = 6.4 * 9.81;
+
+}  // namespace
+
+TEST_F(TiltAllocatorTest, HoverIsAllocatedExactlyAndPublishedInPx4Ranges) {
+  for (int i = 0; i < 10; ++i) command(0, 0, -kHover, 0, 0, 0);
+  const auto s = status();
+  EXPECT_TRUE(s.force_achieved);
+  EXPECT_TRUE(s.torque_achieved);
+  EXPECT_NEAR(s.wrench_achieved[2], -kHover, 1e-3);
+  EXPECT_EQ(s.unit_count, 4);
+  actuator_motors_s motors{};
+  ASSERT_TRUE(motors_sub_.copy(&motors));
+  for (int i = 0; i < 8; ++i) {
+    EXPECT_GT(motors.control[i], 0.5f);  // 62.8 N over 8 rotors of 11.9 N max
+    EXPECT_LT(motors.control[i], 0.8f);
+  }
+  for (int i = 8; i < 12; ++i) EXPECT_TRUE(std::isnan(motors.control[i]));
+  actuator_servos_s servos{};
+  ASSERT_TRUE(servos_sub_.copy(&servos));
+  for (int j = 0; j < 4; ++j) EXPECT_NEAR(servos.control[j], 0.f, 1e-4f);
+}
+
+TEST_F(TiltAllocatorTest, NonFiniteSetpointIsRejectedAndTheLastOutputStays) {
+  for (int i = 0; i < 5; ++i) command(5, 0, -kHover, 0, 0, 0);
+  actuator_motors_s before{}, after{};
+  ASSERT_TRUE(motors_sub_.copy(&before));
+  command(NAN, 0, -kHover, 0, 0, 0);
+  command(0, 0, -kHover, INFINITY, 0, 0);
+  ASSERT_TRUE(motors_sub_.copy(&after));
+  for (int i = 0; i < 8; ++i) EXPECT_EQ(before.control[i], after.control[i]);
+  const auto s = status();
+  EXPECT_TRUE(s.setpoint_rejected);
+  EXPECT_EQ(s.rejected_count, 2u);
+  command(5, 0, -kHover, 0, 0, 0);
+  EXPECT_FALSE(status().setpoint_rejected);
+}
+
+TEST_F(TiltAllocatorTest, ServoRateParameterRebuildsTheAllocatorAtRunTime) {
+  // Lateral step: with a slow servo the angles move at most rate * dt per cycle.
+  set_param("TA_SRV_RATE", 0.2);
+  advance(200_ms);  // the module reads parameter_update on its next cycle
+  command(0, 0, -kHover, 0, 0, 0);
+  command(20, 0, -kHover, 0, 0, 0);
+  const auto s1 = status();
+  double max_angle = 0;
+  for (int j = 0; j < 4; ++j) max_angle = std::max(max_angle, std::abs(static_cast<double>(s1.unit_angle[j])));
+  EXPECT_LE(max_angle, 0.2 * 0.0025 + 1e-6);
+  EXPECT_GT(max_angle, 0.0);
+  EXPECT_FALSE(s1.force_achieved);  // rate-limited: the lateral force comes later
+  set_param("TA_SRV_RATE", 3.1416);
+  advance(200_ms);
+  for (int i = 0; i < 200; ++i) command(20, 0, -kHover, 0, 0, 0);
+  EXPECT_TRUE(status().force_achieved);
+  EXPECT_NEAR(status().wrench_achieved[0], 20.0, 1e-3);
+}
+
+TEST_F(TiltAllocatorTest, RotorFailureIsExcludedAndHoverStillHeld) {
+  uORB::Publication<failure_detector_status_s> failure_pub{ORB_ID(failure_detector_status)};
+  failure_detector_status_s f{};
+  f.fd_motor = true;
+  f.motor_failure_mask = 1u << 3;
+  failure_pub.publish(f);
+  for (int i = 0; i < 400; ++i) command(0, 0, -kHover, 0, 0, 0);
+  const auto s = status();
+  EXPECT_EQ(s.failed_rotor_mask, 1u << 3);
+  EXPECT_NEAR(s.rotor_thrust[3], 0.f, 1e-6f);
+  EXPECT_TRUE(s.torque_achieved);
+  EXPECT_TRUE(s.force_achieved);
+  actuator_motors_s motors{};
+  ASSERT_TRUE(motors_sub_.copy(&motors));
+  EXPECT_TRUE(std::isnan(motors.control[3]));
+}
+
+TEST_F(TiltAllocatorTest, FastEnoughForFourHundredHertz) {
+  for (int i = 0; i < 50; ++i) command(3, -2, -kHover, 0.1, -0.2, 0.05);
+  EXPECT_LT(status().compute_time_us, 2500.f);  // one 400 Hz period; benchmarks track the real figure
+}

@@ -1,0 +1,1 @@
+omnindt_add_benchmark(allocation_bench SOURCES allocation_bench.cpp LIBS omnindt_allocation)

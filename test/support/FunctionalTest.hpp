@@ -1,0 +1,39 @@
+#pragma once
+// Fixture for functional tests: one module on the real bus, in lockstep, with fresh topics and
+// default parameters. advance(us) runs the executor; set_param() goes through the store so the
+// module sees a real parameter_update.
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "parameters/param.hpp"
+#include "platform/work_queue.hpp"
+#include "uorb/DeviceNode.hpp"
+
+namespace omnindt::test {
+
+class FunctionalTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    uORB::Manager::instance().reset_for_tests();
+    ParamStore::instance().reset_all();
+    platform::set_executor(&executor_);
+  }
+  void TearDown() override {
+    platform::set_executor(nullptr);
+    platform::clock_use_realtime();
+  }
+  void advance(hrt_abstime us) { executor_.run_until(hrt_absolute_time() + us); }
+  void run_ready() { executor_.run_ready(); }
+  void set_param(const char *name, double value) {
+    std::string error;
+    const int idx = ParamStore::instance().find(name);
+    ASSERT_GE(idx, 0) << name;
+    ASSERT_TRUE(ParamStore::instance().set(idx, value, error)) << error;
+  }
+
+  platform::LockstepExecutor executor_{0};
+};
+
+}  // namespace omnindt::test
