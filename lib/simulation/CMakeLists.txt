@@ -4,4 +4,9 @@ omnindt_add_library(omnindt_simulation
 
 omnindt_add_gtest(simulation_test
   SOURCES RigidBody_test.cpp VehicleModel_test.cpp Wind_test.cpp Sensors_test.cpp
-  LIBS omnindt_simulation)
+  LIBS omnindt_simulation LABELS simulation)
+
+# Separate binary: it replaces the global operator new to count allocations.
+omnindt_add_gtest(simulation_alloc_test SOURCES StepAllocation_test.cpp LIBS omnindt_simulation LABELS simulation)
+
+omnindt_add_benchmark(simulation_bench SOURCES Simulation_bench.cpp LIBS omnindt_simulation)

@@ -231,7 +231,8 @@ void VehicleModel::step(const ActuatorCommand& cmd) {
       ++rejections_.motor_command;
     }
     u = std::isfinite(u) ? std::clamp(u, 0.0, 1.0) : 0.0;
-    const double target = u * r.max_speed_rad_s;
+    const double target =
+        (params_.motor_mapping == MotorCommandMapping::kThrustLinear ? std::sqrt(u) : u) * r.max_speed_rad_s;
     omega_[i] += (target - omega_[i]) * (target > omega_[i] ? lag_up_[i] : lag_down_[i]);
   }
   // Servos: first-order towards the target, step clipped by the rate limit, range clamped.

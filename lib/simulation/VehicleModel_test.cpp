@@ -117,6 +117,38 @@ TEST(VehicleModel, MotorLagReaches63PercentAtTauUpAndDecaysWithTauDown) {
   EXPECT_NEAR(sim.truth().rotor_speed_rad_s[0], w_max, 1e-3);
 }
 
+TEST(VehicleModel, ThrustLinearMappingGivesThrustProportionalToCommand) {
+  VehicleParams p = airborneParams();
+  p.motor_mapping = MotorCommandMapping::kThrustLinear;
+  VehicleModel sim(p);
+  for (int k = 0; k < 500; ++k) sim.step(uniformMotors(0.25));
+  EXPECT_NEAR(sim.truth().rotor_thrust_n[2], 0.25 * 9.84e-6 * 1100.0 * 1100.0, 1e-6);
+  p.motor_mapping = MotorCommandMapping::kSpeedLinear;
+  VehicleModel lin(p);
+  for (int k = 0; k < 500; ++k) lin.step(uniformMotors(0.25));
+  EXPECT_NEAR(lin.truth().rotor_speed_rad_s[2], 0.25 * 1100.0, 1e-6);
+}
+
+TEST(VehicleModel, FrictionHoldsBelowMuNAndSlidesAbove) {
+  VehicleModel sim(makeReferenceOcta());
+  sim.reset(sim.restingState());
+  ExternalWrench push;
+  push.force_n = {20.0, 0.0, 0.0};  // μ m g = 0.8 · 62.8 = 50 N: held (creeps)
+  push.point_body_m = {0.0, 0.0, 0.25};  // at gear height: no tipping moment
+  ASSERT_TRUE(sim.setExternalWrench(0, push));
+  for (int k = 0; k < 2000; ++k) sim.step(ActuatorCommand{});
+  // Regularised Coulomb: creep speed ≈ F / (4 · friction_damping) = 20 / 2400 m/s.
+  EXPECT_NEAR(sim.truth().body.velocity_m_s.x(), 20.0 / 2400.0, 1e-3);
+  push.force_n = {80.0, 0.0, 0.0};  // beyond μ m g: slides with a = (80 - μ m g - drag) / m
+  ASSERT_TRUE(sim.setExternalWrench(0, push));
+  for (int k = 0; k < 200; ++k) sim.step(ActuatorCommand{});
+  const double v = sim.truth().body.velocity_m_s.x();
+  const double drag = 0.25 * v + 0.15 * v * v;
+  EXPECT_GT(v, 0.5);
+  EXPECT_NEAR(sim.truth().acceleration_ned_m_s2.x(), (80.0 - 0.8 * 6.4 * 9.80665 - drag) / 6.4, 5e-3);
+  EXPECT_EQ(sim.truth().gear_contacts, 4);
+}
+
 TEST(VehicleModel, ServoRateLimitAndRangeClamp) {
   VehicleParams p = airborneParams();
   p.units[1].servo_max_rad = 2.5;  // commands map beyond the mechanical range

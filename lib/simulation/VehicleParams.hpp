@@ -11,8 +11,9 @@
 // - Rotor i thrust = thrust_efficiency * k_f * omega^2 along t(alpha) at the tilted hub; drag
 //   torque on the body = -spin_direction * k_m * thrust along t(alpha). spin_direction = +1 is
 //   right-handed about the thrust direction (CCW seen from above at alpha = 0) -> +yaw torque.
-// - Motor command u in [0, 1] -> omega_cmd = u * max_speed (speed-linear, as PX4 SITL's
-//   Gazebo motor model); NaN -> stop (omega_cmd = 0, PX4's "disarmed/stopped" value).
+// - Motor command u in [0, 1] -> omega_cmd = u * max_speed (speed-linear, the default, as PX4
+//   SITL's Gazebo motor model) or sqrt(u) * max_speed (thrust-linear, an ESC with thrust
+//   linearisation); NaN -> stop (omega_cmd = 0, PX4's "disarmed/stopped" value).
 // - Servo command s in [-1, 1] -> angle target servo_min + (s + 1)/2 (servo_max - servo_min),
 //   then clamped to the mechanical range [angle_min, angle_max] (as the allocator's mapping).
 
@@ -79,12 +80,18 @@ struct GroundParams {
   double friction_damping_n_s_m{600.0};  ///< per point; slope of the regularised friction
 };
 
+enum class MotorCommandMapping {
+  kSpeedLinear,   ///< omega_cmd = u * max_speed
+  kThrustLinear,  ///< omega_cmd = sqrt(u) * max_speed, so steady thrust is u * k_f * max_speed^2
+};
+
 struct VehicleParams {
   double mass_kg{6.4};  ///< base body (everything not attached separately)
   Eigen::Vector3d com_m{Eigen::Vector3d::Zero()};  ///< base CoM in body [m]
   Eigen::Matrix3d inertia_kg_m2{Eigen::Vector3d(0.29, 0.29, 0.35).asDiagonal()};  ///< about base CoM
   double gravity_m_s2{9.80665};
   std::uint32_t step_us{1000};  ///< fixed integration step [µs]
+  MotorCommandMapping motor_mapping{MotorCommandMapping::kSpeedLinear};
   std::array<RotorParams, kRotorCount> rotors{};
   std::array<TiltUnitParams, kTiltUnitCount> units{};
   DragParams drag{};
