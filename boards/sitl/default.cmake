@@ -5,5 +5,6 @@ set(OMNINDT_BOARD_DEFAULT_AIRFRAME 4100)
 set(OMNINDT_BOARD_LOCKSTEP true)
 set(OMNINDT_BOARD_MODULES
   load_mon
+  logger
   tilt_allocator
 )

@@ -1,0 +1,254 @@
+// logger: writes the bus to ULog files (modules/logger/LoggerCore does the work). One file per
+// flight in <workdir>/log/sessNNN/logNNN.ulg, from boot (LOG_MODE 0) or from arming to
+// disarming (LOG_MODE 1). Runs on the low-priority queue; the disk is touched only by the
+// writer thread, so a slow disk costs dropouts, never a control-loop deadline.
+
+#include <filesystem>
+#include <fstream>
+#include <ostream>
+#include <sstream>
+
+#include "LoggerCore.hpp"
+#include "parameters/param.hpp"
+#include "platform/module.hpp"
+#include "ulog/log.hpp"
+#include "uorb/message_format.hpp"
+#include "uorb/topics/uorb_topics.hpp"
+
+#ifndef OMNINDT_VERSION
+#define OMNINDT_VERSION "unknown"
+#endif
+#ifndef OMNINDT_LOGGER_ROMFS
+#define OMNINDT_LOGGER_ROMFS "ROMFS"
+#endif
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char *kUsage =
+    "logger start [-d <log dir>] [-p <profile file>] [-r <romfs>]\n"
+    "  default log dir: <workdir>/log (workdir: omnindt -d); profile: one 'topic [interval_ms]' a line,\n"
+    "  default: every topic at full rate, topics of 512 bytes or more every 100 ms\n"
+    "logger status | stop | on (close the current file, start a new one) | off (close the file)";
+
+// Next free session number in dir: deterministic for a given directory state.
+int next_session(const fs::path &dir) {
+  int best = 0;
+  std::error_code ec;
+  for (const auto &e : fs::directory_iterator(dir, ec)) {
+    const std::string n = e.path().filename().string();
+    if (n.size() == 7 && n.rfind("sess", 0) == 0) best = std::max(best, std::atoi(n.c_str() + 4));
+  }
+  return best + 1;
+}
+
+std::string numbered(const char *prefix, int n, const char *suffix) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%s%03d%s", prefix, n, suffix);
+  return buf;
+}
+
+class Logger final : public platform::ModuleBase, public platform::ScheduledWorkItem, public omnindt::ModuleParams {
+ public:
+  Logger(fs::path dir, logger::Profile profile, std::string romfs)
+      : WorkItem("logger", platform::wq_configurations::lp_default),
+        dir_(std::move(dir)),
+        romfs_(std::move(romfs)),
+        core_(std::move(profile), writer_options()) {}
+  ~Logger() override {
+    Deinit();
+    core_.stop();
+  }
+
+  static std::unique_ptr<Logger> create(platform::Shell &, const platform::Args &args, std::string &error) {
+    // Workdir: the image sets the parameter file to <workdir>/parameters.txt.
+    fs::path dir = fs::path(omnindt::ParamStore::instance().default_file()).parent_path() / "log";
+    std::string profile_file, romfs = OMNINDT_LOGGER_ROMFS;
+    for (size_t i = 2; i < args.size(); ++i) {
+      const bool has_value = i + 1 < args.size();
+      if (args[i] == "-d" && has_value) {
+        dir = args[++i];
+      } else if (args[i] == "-p" && has_value) {
+        profile_file = args[++i];
+      } else if (args[i] == "-r" && has_value) {
+        romfs = args[++i];
+      } else {
+        error = "bad argument '" + args[i] + "'\n" + kUsage;
+        return nullptr;
+      }
+    }
+    logger::Profile profile = logger::Profile::default_profile();
+    if (!profile_file.empty()) {
+      std::ifstream in(profile_file);
+      if (!in) {
+        error = "cannot read profile " + profile_file;
+        return nullptr;
+      }
+      std::stringstream text;
+      text << in.rdbuf();
+      if (!logger::Profile::parse(text.str(), profile, error)) {
+        error = profile_file + ": " + error;
+        return nullptr;
+      }
+    }
+    auto m = std::make_unique<Logger>(dir, std::move(profile), romfs);
+    m->start();
+    return m;
+  }
+
+  platform::WorkItem *work_item() override { return this; }
+
+  void print_status(std::ostream &out) const override {
+    const ulog::WriterStats s = core_.stats();
+    out << "mode " << mode_.get() << ", poll " << rate_.get() << " Hz, dir " << dir_.string() << '\n';
+    if (!core_.logging()) {
+      out << "not logging" << (mode_.get() == 1 ? " (waiting for arming)" : "") << '\n';
+      return;
+    }
+    const double secs = static_cast<double>(hrt_absolute_time() - core_.started_at()) * 1e-6;
+    out << "file " << core_.path() << '\n'
+        << "  " << core_.announced_count() << " topic instances, " << core_.samples_logged() << " samples in "
+        << secs << " s\n"
+        << "  written " << s.bytes_written << " B (" << (secs > 0 ? static_cast<double>(s.bytes_written) / secs : 0.0)
+        << " B/s of flight time), queued " << s.bytes_queued << " B\n"
+        << "  dropouts " << s.dropouts << " (" << s.dropout_ms_total << " ms), dropped " << s.messages_dropped
+        << " messages / " << s.bytes_dropped << " B, write errors " << s.write_errors << '\n'
+        << "  buffer " << s.buffer_used << " / " << s.buffer_capacity << " B (max " << s.buffer_max_used << ")\n";
+  }
+
+  int custom_command(platform::Shell &sh, const platform::Args &args) override {
+    if (args.size() == 2 && args[1] == "on") {
+      close_file();
+      manual_off_ = false;
+      return open_file(sh.out()) ? 0 : 1;
+    }
+    if (args.size() == 2 && args[1] == "off") {
+      close_file();
+      manual_off_ = true;
+      return 0;
+    }
+    return -1;
+  }
+
+ private:
+  ulog::LogWriter::Options writer_options() const {
+    ulog::LogWriter::Options o;
+    o.buffer_bytes = static_cast<size_t>(buf_kb_.get()) * 1024;
+    return o;
+  }
+
+  void start() {
+    if (mode_.get() == 1) {
+      arming_meta_ = uORB::topic_by_name("vehicle_status");
+      if (arming_meta_ != nullptr) {
+        std::vector<uORB::FieldDescription> fields;
+        std::string error;
+        uORB::parse_fields(arming_meta_->o_fields, [](std::string_view n) {
+          const orb_metadata *m = uORB::message_by_name(std::string(n).c_str());
+          return m ? static_cast<size_t>(m->o_size) : size_t{0};
+        }, fields, error);
+        for (const auto &f : fields) {
+          if (f.name == "arming_state") arming_offset_ = static_cast<int>(f.offset);
+        }
+      }
+      if (arming_offset_ < 0) {
+        arming_meta_ = nullptr;
+        OMNI_WARN("logger: no vehicle_status.arming_state in this image: logging from boot");
+      } else {
+        arming_sub_ = std::make_unique<uORB::Subscription>(arming_meta_);
+        status_buf_.assign(arming_meta_->o_size, 0);
+      }
+    }
+    ScheduleOnInterval(1000000ULL / static_cast<uint64_t>(std::max<int32_t>(rate_.get(), 1)));
+  }
+
+  bool armed() {
+    if (arming_sub_ && arming_sub_->copy(static_cast<void *>(status_buf_.data()))) {
+      armed_ = status_buf_[static_cast<size_t>(arming_offset_)] == kArmingStateArmed;
+    }
+    return armed_;
+  }
+
+  void Run() override {
+    if (mode_.get() >= 0 && !manual_off_) {
+      const bool want = arming_sub_ == nullptr || armed();
+      if (want && !core_.logging() && !(arming_sub_ == nullptr && files_ > 0)) {
+        std::ostringstream msg;
+        open_file(msg);
+      } else if (!want && core_.logging()) {
+        close_file();  // disarmed: the flight's file is complete
+      }
+    }
+    core_.update();
+  }
+
+  bool open_file(std::ostream &out) {
+    std::error_code ec;
+    if (session_ == 0) {
+      fs::create_directories(dir_, ec);
+      session_ = next_session(dir_);
+    }
+    const fs::path sess = dir_ / numbered("sess", session_, "");
+    fs::create_directories(sess, ec);
+    const fs::path file = sess / numbered("log", ++files_, ".ulg");
+    logger::SessionInfo info;
+    info.ver_sw = OMNINDT_VERSION;
+    info.ver_hw = platform::executor().is_lockstep() ? "SITL" : "LINUX";
+    info.autostart = omnindt::ParamStore::instance().get_int32(omnindt::ParamStore::instance().find("SYS_AUTOSTART"));
+    find_airframe(info);
+    std::string error;
+    if (!core_.start_file(file.string(), info, error)) {
+      out << "logger: " << error << '\n';
+      OMNI_ERR("logger: %s", error.c_str());
+      return false;
+    }
+    OMNI_INFO("logger: writing %s", file.string().c_str());
+    return true;
+  }
+
+  void close_file() {
+    if (!core_.logging()) return;
+    const ulog::WriterStats s = core_.stats();
+    core_.stop();
+    OMNI_INFO("logger: closed %s (%llu bytes, %llu dropouts)", core_.path().c_str(),
+              static_cast<unsigned long long>(s.bytes_written), static_cast<unsigned long long>(s.dropouts));
+  }
+
+  void find_airframe(logger::SessionInfo &info) const {
+    int id = info.autostart;
+    if (id == 0) id = 4100;  // the SITL board default (not exposed by the image; see README)
+    std::error_code ec;
+    for (const auto &e : fs::directory_iterator(fs::path(romfs_) / "init.d" / "airframes", ec)) {
+      const std::string n = e.path().filename().string();
+      const std::string prefix = std::to_string(id) + "_";
+      if (n.rfind(prefix, 0) == 0) {
+        info.airframe = n;
+        info.vehicle_name = n.substr(prefix.size());
+      }
+    }
+  }
+
+  static constexpr uint8_t kArmingStateArmed = 2;  // PX4 vehicle_status ARMING_STATE_ARMED
+
+  omnindt::ParamInt<omnindt::params::LOG_MODE> mode_{this};
+  omnindt::ParamInt<omnindt::params::LOG_RATE_HZ> rate_{this};
+  omnindt::ParamInt<omnindt::params::LOG_BUF_KB> buf_kb_{this};
+  fs::path dir_;
+  std::string romfs_;
+  logger::LoggerCore core_;
+  const orb_metadata *arming_meta_{nullptr};
+  int arming_offset_{-1};
+  std::unique_ptr<uORB::Subscription> arming_sub_;
+  std::vector<uint8_t> status_buf_;
+  bool armed_{false};
+  bool manual_off_{false};
+  int session_{0};
+  int files_{0};
+};
+
+}  // namespace
+
+void register_module_logger(platform::ModuleRegistry &registry, platform::Shell &shell) {
+  registry.add(shell, platform::make_module_info<Logger>("logger", "writes the bus to ULog flight logs", kUsage));
+}

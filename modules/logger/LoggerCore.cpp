@@ -1,0 +1,249 @@
+#include "LoggerCore.hpp"
+
+#include <sys/utsname.h>
+
+#include <algorithm>
+#include <cstring>
+#include <set>
+#include <sstream>
+
+#include "parameters/param.hpp"
+#include "platform/shell.hpp"
+#include "platform/time.hpp"
+#include "ulog/ulog_formats.hpp"
+#include "uorb/topics/log_message.hpp"
+#include "uorb/topics/parameter_update.hpp"
+#include "uorb/topics/uorb_topics.hpp"
+
+namespace logger {
+
+// ---------------------------------------------------------------- Profile
+
+Profile Profile::default_profile(size_t big_bytes, uint32_t big_interval_ms) {
+  Profile p;
+  for (size_t i = 0; i < uORB::kTopicCount; ++i) {
+    const orb_metadata *m = uORB::topics()[i];
+    if (std::strcmp(m->o_name, "log_message") == 0) continue;
+    p.entries.push_back(ProfileEntry{m->o_name, m->o_size >= big_bytes ? big_interval_ms : 0});
+  }
+  return p;
+}
+
+bool Profile::parse(const std::string &text, Profile &out, std::string &error) {
+  out.entries.clear();
+  std::istringstream in(text);
+  std::string line;
+  int lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (const size_t hash = line.find('#'); hash != std::string::npos) line.resize(hash);
+    std::istringstream words(line);
+    std::string topic, interval, extra;
+    if (!(words >> topic)) continue;
+    ProfileEntry e{topic, 0};
+    if (words >> interval) {
+      long long v = 0;
+      if (!platform::parse_int(interval, v) || v < 0 || v > 3600000) {
+        error = "line " + std::to_string(lineno) + ": bad interval '" + interval + "' (ms)";
+        return false;
+      }
+      e.interval_ms = static_cast<uint32_t>(v);
+    }
+    if (words >> extra) {
+      error = "line " + std::to_string(lineno) + ": expected 'topic [interval_ms]'";
+      return false;
+    }
+    if (uORB::topic_by_name(topic.c_str()) == nullptr) {
+      error = "line " + std::to_string(lineno) + ": unknown topic '" + topic + "'";
+      return false;
+    }
+    out.entries.push_back(e);
+  }
+  return true;
+}
+
+std::string Profile::to_text() const {
+  std::string s;
+  for (const ProfileEntry &e : entries) s += e.topic + " " + std::to_string(e.interval_ms) + "\n";
+  return s;
+}
+
+// ---------------------------------------------------------------- LoggerCore
+
+LoggerCore::LoggerCore(Profile profile, ulog::LogWriter::Options options)
+    : profile_(std::move(profile)), writer_(options) {}
+
+LoggerCore::~LoggerCore() { stop(); }
+
+size_t LoggerCore::announced_count() const {
+  return static_cast<size_t>(std::count_if(subs_.begin(), subs_.end(), [](const Sub &s) { return s.announced; }));
+}
+
+bool LoggerCore::start_file(const std::string &path, const SessionInfo &info, std::string &error) {
+  auto sink = std::make_unique<ulog::FileSink>();
+  if (!sink->open(path, error)) return false;
+  path_ = path;
+  return start(std::move(sink), info, error);
+}
+
+bool LoggerCore::start(std::unique_ptr<ulog::Sink> sink, const SessionInfo &info, std::string &error) {
+  if (logging()) {
+    error = "already logging";
+    return false;
+  }
+  // Everything that allocates happens here, before the first sample.
+  subs_.clear();
+  size_t max_size = 0;
+  for (const ProfileEntry &e : profile_.entries) {
+    const orb_metadata *m = uORB::topic_by_name(e.topic.c_str());
+    if (m == nullptr) continue;
+    max_size = std::max<size_t>(max_size, m->o_size);
+    for (uint8_t i = 0; i < uORB::ORB_MULTI_MAX_INSTANCES; ++i) {
+      // Made before the instance exists, a subscription binds when it appears and gets
+      // everything from its first sample on: that is the periodic rescan, at no cost.
+      subs_.push_back(Sub{m, i, e.interval_ms * 1000, std::make_unique<uORB::Subscription>(m, i)});
+    }
+  }
+  sample_.assign(std::max<size_t>(max_size, 8), 0);
+  log_message_sub_ = std::make_unique<uORB::Subscription>(ORB_ID(log_message));
+  param_update_sub_ = std::make_unique<uORB::Subscription>(ORB_ID(parameter_update));
+  param_snapshot_.assign(omnindt::kParamCount, 0.0);
+  next_msg_id_ = 0;
+  samples_logged_ = 0;
+  started_at_ = hrt_absolute_time();
+  last_sync_ = started_at_;
+  if (!writer_.start(std::move(sink), started_at_)) {
+    error = "writer did not start";
+    return false;
+  }
+  write_definitions(info);
+  return true;
+}
+
+void LoggerCore::write_definitions(const SessionInfo &info) {
+  writer_.write_flag_bits(ulog::kCompatFlag0DefaultParameters, 0);
+
+  // Formats of every profile topic, nested types first, each once. All are defined up front so
+  // that instances appearing later only need an 'A' message.
+  std::set<std::string> seen;
+  std::vector<ulog::FormatDefinition> defs;
+  for (const Sub &s : subs_) {
+    std::string error;
+    if (!ulog::collect_formats(s.meta->o_message, ulog::bus_field_resolver(), seen, defs, error)) {
+      writer_.write_logging(ulog::LogLevel::Err, started_at_, "logger: " + error);
+    }
+  }
+  for (const auto &d : defs) writer_.write_format(d.name, d.fields);
+
+  writer_.write_info_string("sys_name", "omnindt");
+  writer_.write_info_string("ver_sw", info.ver_sw);
+  writer_.write_info_string("ver_hw", info.ver_hw);
+  utsname u{};
+  if (uname(&u) == 0) {
+    writer_.write_info_string("sys_os_name", u.sysname);
+    writer_.write_info_string("sys_os_ver", u.release);
+  }
+  writer_.write_info_string("sys_toolchain", "GNU GCC");
+  writer_.write_info_string("sys_toolchain_ver", __VERSION__);
+  writer_.write_info_int32("sys_autostart", info.autostart);
+  if (!info.airframe.empty()) writer_.write_info_string("airframe", info.airframe);
+  if (!info.vehicle_name.empty()) writer_.write_info_string("vehicle_name", info.vehicle_name);
+  // The profile as multi information, in chunks to show (and test) continuation.
+  const std::string text = profile_.to_text();
+  for (size_t off = 0; off < text.size() || off == 0; off += 200) {
+    writer_.write_info_multi("logger_profile", text.substr(off, 200), off > 0);
+    if (text.empty()) break;
+  }
+
+  omnindt::ParamStore &ps = omnindt::ParamStore::instance();
+  for (size_t i = 0; i < omnindt::kParamCount; ++i) {
+    const int idx = static_cast<int>(i);
+    const omnindt::ParamInfo &pi = omnindt::param_info(i);
+    const double value = ps.get(idx), sys_default = pi.default_value, cfg_default = ps.default_value(idx);
+    param_snapshot_[i] = value;
+    const uint8_t both = ulog::kDefaultSystem | ulog::kDefaultConfiguration;
+    if (pi.type == omnindt::ParamType::Float) {
+      writer_.write_parameter_float(pi.name, static_cast<float>(value));
+      if (sys_default == cfg_default) {
+        writer_.write_parameter_default_float(pi.name, static_cast<float>(sys_default), both);
+      } else {
+        writer_.write_parameter_default_float(pi.name, static_cast<float>(sys_default), ulog::kDefaultSystem);
+        writer_.write_parameter_default_float(pi.name, static_cast<float>(cfg_default), ulog::kDefaultConfiguration);
+      }
+    } else {  // int32 and bool are both int32_t in ULog, as in PX4
+      writer_.write_parameter_int32(pi.name, static_cast<int32_t>(value));
+      if (sys_default == cfg_default) {
+        writer_.write_parameter_default_int32(pi.name, static_cast<int32_t>(sys_default), both);
+      } else {
+        writer_.write_parameter_default_int32(pi.name, static_cast<int32_t>(sys_default), ulog::kDefaultSystem);
+        writer_.write_parameter_default_int32(pi.name, static_cast<int32_t>(cfg_default), ulog::kDefaultConfiguration);
+      }
+    }
+  }
+  if (param_update_sub_->updated()) {
+    parameter_update_s pu;
+    param_update_sub_->update(&pu);  // the snapshot above already holds these values
+  }
+}
+
+void LoggerCore::log_parameter_changes() {
+  parameter_update_s u;
+  bool any = false;
+  while (param_update_sub_->update(&u)) any = true;
+  if (!any) return;
+  const omnindt::ParamStore &ps = omnindt::ParamStore::instance();
+  for (size_t i = 0; i < omnindt::kParamCount; ++i) {
+    const double v = ps.get(static_cast<int>(i));
+    if (v == param_snapshot_[i]) continue;
+    const omnindt::ParamInfo &pi = omnindt::param_info(i);
+    const bool ok = pi.type == omnindt::ParamType::Float
+                        ? writer_.write_parameter_float(pi.name, static_cast<float>(v), false)
+                        : writer_.write_parameter_int32(pi.name, static_cast<int32_t>(v), false);
+    if (ok) param_snapshot_[i] = v;  // a dropped change is retried at the next update
+  }
+}
+
+void LoggerCore::update() {
+  if (!logging()) return;
+  const hrt_abstime now = hrt_absolute_time();
+  for (Sub &s : subs_) {
+    if (!s.announced) {
+      if (!s.sub->updated()) continue;  // binds the instance as soon as it exists
+      if (s.msg_id == kNoId) s.msg_id = next_msg_id_++;
+      if (!writer_.write_add_logged(s.instance, s.msg_id, s.meta->o_message)) continue;  // retry next poll
+      s.announced = true;
+    }
+    if (s.interval_us > 0) {
+      if (s.last_logged != 0 && now - s.last_logged < s.interval_us) continue;
+      bool got = false;
+      while (s.sub->update(static_cast<void *>(sample_.data()))) got = true;  // the latest sample
+      if (!got) continue;
+      s.last_logged = now;
+      if (writer_.write_data(s.msg_id, sample_.data(), s.meta->o_size_no_padding)) ++samples_logged_;
+      continue;
+    }
+    while (s.sub->update(static_cast<void *>(sample_.data()))) {
+      if (writer_.write_data(s.msg_id, sample_.data(), s.meta->o_size_no_padding)) ++samples_logged_;
+    }
+  }
+  log_message_s lm;
+  while (log_message_sub_->update(&lm)) {
+    const uint8_t sev = std::min<uint8_t>(lm.severity, 7);
+    writer_.write_logging(static_cast<ulog::LogLevel>('0' + sev), lm.timestamp,
+                          std::string_view(lm.text, strnlen(lm.text, sizeof(lm.text))));
+  }
+  log_parameter_changes();
+  if (now - last_sync_ >= 1000000) {
+    writer_.write_sync();
+    last_sync_ = now;
+  }
+}
+
+void LoggerCore::stop() {
+  writer_.stop();
+  subs_.clear();
+  log_message_sub_.reset();
+  param_update_sub_.reset();
+}
+
+}  // namespace logger
