@@ -1,0 +1,172 @@
+#pragma once
+
+// Parallel force-impedance interaction controller of the NDT arm (the reference law):
+//   u_q = J⁺ ( S_v ( M_a⁻¹ (M_a S_v⁺ ẍ_D + K_Da S_v⁺ ė + K_Pa S_v⁺ e − S_v⁺ F_ext) ) − J̇q̇ )
+//   u_f = J⁺ (I − S_v S_v⁺) C S_f (K_Pf S_f⁺ e_F − K_Df λ̇),   u = u_q + u_f
+// and joint position commands by double integration of u (the servos are position controlled).
+//
+// Frames and signs
+//  - Task frame = desired tool pose; its x axis is the approach direction (towards the surface).
+//    e = x_D − x, ė = ẋ_D − ẋ in the task frame (orientation error: rotation vector of R_D Rᵀ).
+//  - Input wrench: the compensated F/T wrench = what the environment exerts on the tool,
+//    [force; moment about the F/T origin] in the F/T frame. F_ext in the law is its opposite,
+//    the wrench the tool exerts on the environment (that is the sign that makes the impedance
+//    yield), moved to the tool tip and expressed in the task frame. λ = S_f⁺ F_ext is the
+//    contact force (> 0 when pushing), e_F = F_D − λ.
+//  - The K_Df term acts on the rate of the *measured* force (−K_Df·dλ/dt), so it damps and the
+//    force setpoint ramps cause no derivative kick.
+// Phases: Approach = impedance in all six directions (S_v = I) with force feedback; Contact =
+// the parallel law; the switch blends the two task accelerations over blendTime; Retract ramps
+// F_D down at forceReleaseRate and, once the force has followed, blends back. A contact loss (force gone after contact was
+// made) drops to Approach holding the approach-axis position where contact was lost.
+// Discretisation: the impedance is evaluated implicitly (backward Euler consistent with the
+// semi-implicit double integrator), stable at any rate; the force loop gain is scheduled,
+// C_xx = forceLoopGain / k̂_e, from an on-line least-squares estimate of the contact stiffness.
+// Limits: ideal position servos assumed (kinematics from the command state, not the measured
+// joints); the F_ext term of the approach impedance is explicit, so approach impacts on stiff
+// surfaces (k_e·dt²/M_x ≳ 1) must happen in the Contact phase. Allocation-free per cycle.
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include "arm/ArmModel.hpp"
+
+namespace omnindt::arm {
+
+enum class InteractionPhase : uint8_t { Approach = 0, Contact = 1, Retract = 2 };
+
+// Parameters (the module fills this from its parameters). Task-frame axes x y z rx ry rz.
+struct InteractionConfig {
+  double dt{0.004};  // control period [s] (250 Hz)
+  Vector6 impedanceMass{(Vector6() << 0.5, 0.5, 0.5, 0.001, 0.001, 0.001).finished()};  // M_a [kg | kg m²]
+  Vector6 impedanceDamping{(Vector6() << 7.0, 7.0, 7.0, 0.2, 0.2, 0.2).finished()};    // K_Da [N s/m | N m s/rad]
+  Vector6 impedanceStiffness{(Vector6() << 30.0, 30.0, 30.0, 0.1, 0.1, 0.1).finished()};  // K_Pa [N/m | N m/rad]
+  double forceGainP{0.25};      // K_Pf [-]
+  double forceGainD{0.1};       // K_Df [s]
+  // Force-loop gain a = C_xx·k_e [1/s²·(N→m/s²)]: 100 gives ζ = 0.1·√a = 1, ω_n = 5 rad/s.
+  double forceLoopGain{100.0};
+  double stiffnessInitial{1.0e4};  // k̂_e before any estimate [N/m]
+  double stiffnessMinForce{0.05};  // the estimator runs above this contact force [N]
+  double stiffnessMin{50.0};       // estimate clamp [N/m]
+  double stiffnessMax{2.0e5};      // estimate clamp [N/m]
+  double stiffnessWindow{0.2};     // least-squares forgetting time constant [s]
+  double stiffnessSmoothing{0.03};   // time constant of the C_xx schedule (log k̂) [s]
+  double stiffnessMinMotion{2.0e-7};  // RMS approach motion per step needed to update k̂ [m]
+  double forceRateCutoff{20.0};    // low-pass on dλ/dt [Hz]
+  double approachSpeedLimit{0.15}; // |ẋ| along the approach axis while force controlled [m/s]
+  // After force control is released, the approach-axis reference goes from where the arm is
+  // back to the setpoint through a critically damped filter, at most at releaseSpeed.
+  double releaseBandwidth{4.0};    // [rad/s]
+  double releaseSpeed{0.05};       // [m/s]
+  double blendTime{0.4};           // Approach <-> Contact blend (smoothstep) [s]
+  double forceRiseRate{20.0};      // F_D ramp when entering contact [N/s]
+  double forceReleaseRate{2.0};    // F_D ramp down in Retract [N/s]
+  double contactForce{0.5};        // contact flag threshold on λ [N]
+  double contactLossForce{0.2};    // below this after contact was made ... [N]
+  double contactLossTime{0.02};    // ... for this long: contact lost [s]
+  double contactLossBlendTime{0.05};  // blend to Approach on contact loss [s]
+  double gainFilterTime{0.2};      // time constant of live gain changes [s]
+  // Weights of the least-squares J⁺ in the task frame: the 5-DoF arm cannot follow all six
+  // directions, and the residual must not leak into the force axis.
+  Vector6 taskWeights{(Vector6() << 100.0, 1.0, 1.0, 1.0, 1.0, 1.0).finished()};
+  double singularThreshold{0.02};  // σ_min below which the pseudo-inverse is damped [-]
+  double maxDamping{0.05};         // damping ρ at σ_min = 0 [-]
+  double jointLimitMargin{0.02};   // stay this far inside the URDF position limits [rad]
+  bool implicitImpedance{true};    // false: explicit (semi-implicit Euler) reference, for tests
+};
+
+// Empty string when valid, else what is wrong.
+std::string validate(const InteractionConfig &config);
+
+struct InteractionSetpoint {
+  Pose desiredTool{Pose::Identity()};        // desired tool pose in base; defines the task frame
+  Vector6 desiredVelocity{Vector6::Zero()};  // ẋ_D, task frame [m/s | rad/s]
+  Vector6 desiredAcceleration{Vector6::Zero()};  // ẍ_D, task frame [m/s² | rad/s²]
+  double desiredForce{3.5};                  // F_D along the approach axis [N] (≥ 0)
+  InteractionPhase requested{InteractionPhase::Approach};
+};
+
+struct InteractionInput {
+  Vector6 ftWrench{Vector6::Zero()};  // environment on tool, F/T frame, moment about F/T origin
+  bool ftValid{false};                // from the F/T processing (fresh, finite, not saturated)
+  Eigen::Vector3d gravityBase{0.0, 0.0, 9.81};  // gravity acceleration in the arm base [m/s²]
+};
+
+struct InteractionOutput {
+  JointVector position{JointVector::Zero()};      // joint position setpoints [rad]
+  JointVector velocity{JointVector::Zero()};      // [rad/s]
+  JointVector acceleration{JointVector::Zero()};  // u_tot actually applied [rad/s²]
+  bool hold{true};                                // input rejected: command held
+  std::string_view holdReason{"not initialised"};
+  InteractionPhase phase{InteractionPhase::Approach};
+  double blend{0.0};              // 0 = approach impedance, 1 = parallel law (after smoothstep)
+  double forceSetpoint{0.0};      // ramped F_D [N]
+  double contactForce{0.0};       // λ [N]
+  double forceError{0.0};         // e_F [N]
+  bool contact{false};
+  bool contactLost{false};        // latched until the next Contact request
+  double stiffnessEstimate{0.0};  // k̂_e [N/m]
+  double compliance{0.0};         // C_xx in use
+  double smallestSingularValue{0.0};
+  Pose toolPose{Pose::Identity()};
+  Vector6 taskError{Vector6::Zero()};          // e, task frame
+  Vector6 contactWrenchTask{Vector6::Zero()};  // F_ext (tool on environment), task frame, at tip
+  Vector6 baseReaction{Vector6::Zero()};       // arm on airframe, base frame, moment about base origin
+};
+
+class InteractionController {
+public:
+  InteractionController(const ArmModel &model, const InteractionConfig &config);
+
+  // Live parameter change: gains move to the new values through a first-order filter
+  // (no step); dt and thresholds apply at once. Refused (returns the reason) when invalid.
+  std::string setConfig(const InteractionConfig &config);
+  const InteractionConfig &config() const { return target_; }
+
+  // Start (or resync) from measured joint positions; velocity state zeroed.
+  void reset(const JointVector &measuredPosition);
+
+  // One control step. Non-finite input, an invalid F/T flag or a bad setpoint hold the command.
+  const InteractionOutput &update(const InteractionSetpoint &setpoint, const InteractionInput &input);
+  const InteractionOutput &output() const { return out_; }
+
+private:
+  struct Gains {
+    Vector6 mass, damping, stiffness;
+    double forceP, forceD, loopGain;
+  };
+  static Gains gainsOf(const InteractionConfig &c);
+  const InteractionOutput &hold(std::string_view reason);
+  void updatePhase(const InteractionSetpoint &sp, double lambda);
+  void updateStiffnessEstimate(double approachPosition, double lambda);
+
+  const ArmModel &model_;
+  InteractionConfig target_;
+  Gains gains_;
+  bool initialised_{false};
+  JointVector q_{JointVector::Zero()};
+  JointVector qd_{JointVector::Zero()};
+  InteractionPhase phase_{InteractionPhase::Approach};
+  InteractionPhase lastRequested_{InteractionPhase::Approach};
+  double blend_{0.0};
+  double blendRate_{0.0};
+  double forceSetpoint_{0.0};
+  bool contactMade_{false};
+  bool forceReleased_{false};
+  bool contactLost_{false};
+  double lossTimer_{0.0};
+  bool holdApproachPosition_{false};
+  double heldApproachPosition_{0.0};
+  double heldApproachRate_{0.0};
+  bool havePrevious_{false};
+  double previousLambda_{0.0};
+  double previousApproachPosition_{0.0};
+  double lambdaRate_{0.0};
+  double sxx_{0.0}, sxf_{0.0};
+  double stiffness_{0.0};          // latest least-squares estimate
+  double scheduledStiffness_{0.0}; // smoothed, used for C_xx
+  InteractionOutput out_;
+};
+
+}  // namespace omnindt::arm

@@ -1,0 +1,455 @@
+#include "arm/InteractionController.hpp"
+
+#include <cstdio>
+#include <limits>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "arm/AllocationCounter_test.hpp"
+#include "arm/DampedPseudoInverse.hpp"
+#include "arm/Selection.hpp"
+
+namespace omnindt::arm {
+namespace {
+
+const ArmModel &model() {
+  static const ArmModel m = ArmModel::fromFile(OMNINDT_ARM_URDF).value();
+  return m;
+}
+
+// Working pose: elbow bent, probe horizontal and pointing forward (task x = base x).
+JointVector workingPose() {
+  JointVector q;
+  q << 0.0, 0.6, -1.2, 0.6, 0.0;
+  return q;
+}
+
+// The arm's closed loop with ideal position servos (they reach the last command: one sample of
+// delay), a spring surface of stiffness k along the approach direction and an optional push.
+struct ContactSim {
+  explicit ContactSim(double k, InteractionConfig config = {}) : stiffness(k), controller(model(), config) {
+    q = workingPose();
+    controller.reset(q);
+    const Pose tool = model().toolPose(q);
+    setpoint.desiredTool = tool;
+    setpoint.requested = InteractionPhase::Contact;
+    setpoint.desiredForce = 3.5;
+    surfacePoint = tool.translation();
+    normal = tool.linear().col(0);
+  }
+
+  // Environment on tool at the tip, base frame.
+  Eigen::Vector3d contactForce() const {
+    const Eigen::Vector3d tip = model().toolPose(q).translation();
+    const double penetration = (tip - surfacePoint).dot(normal);
+    Eigen::Vector3d f = push;
+    if (surfacePresent && penetration > 0.0) {
+      f -= stiffness * penetration * normal;
+    }
+    return f;
+  }
+  double normalForce() const { return -contactForce().dot(normal); }
+
+  Vector6 ftWrench() const {
+    const Pose ft = model().ftPose(q);
+    const Eigen::Vector3d tip = model().toolPose(q).translation();
+    const Eigen::Vector3d f = contactForce();
+    Vector6 w;
+    w << ft.linear().transpose() * f, ft.linear().transpose() * (tip - ft.translation()).cross(f);
+    return w;
+  }
+
+  const InteractionOutput &step() {
+    InteractionInput in;
+    in.ftWrench = ftWrench();
+    in.ftValid = true;
+    const InteractionOutput &out = controller.update(setpoint, in);
+    q = out.position;
+    return out;
+  }
+
+  static const ArmModel &model() { return arm::model(); }
+  double stiffness;
+  InteractionController controller;
+  InteractionSetpoint setpoint;
+  JointVector q;
+  Eigen::Vector3d surfacePoint, normal;
+  Eigen::Vector3d push{Eigen::Vector3d::Zero()};
+  bool surfacePresent{true};
+};
+
+struct ForceResponse {
+  double steadyError{0}, overshoot{0}, settlingTime{0};
+};
+
+ForceResponse runForceStep(double k, double duration = 6.0) {
+  ContactSim sim(k);
+  const double dt = sim.controller.config().dt;
+  const int steps = static_cast<int>(duration / dt);
+  ForceResponse r;
+  double peak = 0, lastOutside = 0, tail = 0;
+  int tailCount = 0;
+  for (int i = 0; i < steps; ++i) {
+    const auto &out = sim.step();
+    EXPECT_FALSE(out.hold);
+    const double f = sim.normalForce();
+    const double t = (i + 1) * dt;
+    peak = std::max(peak, f);
+    if (std::abs(f - 3.5) > 0.02 * 3.5) lastOutside = t;
+    if (t > duration - 1.0) {
+      tail += std::abs(f - 3.5);
+      ++tailCount;
+    }
+  }
+  r.steadyError = tail / tailCount;
+  r.overshoot = std::max(0.0, peak - 3.5) / 3.5;
+  r.settlingTime = lastOutside;
+  return r;
+}
+
+// --- selection algebra ---
+
+TEST(Selection, ParallelLawAlgebra) {
+  const ForceSelection sf = forceSelection();
+  const ImpedanceSelection sv = impedanceSelection();
+  const Eigen::Matrix<double, 5, 6> svPinv = selectionPinv<5>(sv);
+  const Matrix6 pv = sv * svPinv;
+  EXPECT_TRUE((sf.transpose() * sv).isZero(0.0));
+  EXPECT_TRUE((pv * pv - pv).isZero(1e-15));                          // idempotent
+  EXPECT_TRUE(((Matrix6::Identity() - pv) * sf - sf).isZero(1e-15));  // force axis untouched
+  EXPECT_TRUE((svPinv * sf).isZero(0.0));
+  EXPECT_TRUE((selectionPinv<1>(sf) * sf - Eigen::Matrix<double, 1, 1>::Identity()).isZero(1e-15));
+  EXPECT_EQ(sf, Vector6::Unit(0));  // x of the task frame is the force axis
+}
+
+TEST(DampedPseudoInverse, ExactAwayFromSingularitiesBoundedAtThem) {
+  const Jacobian j = model().jacobian(workingPose());
+  const PseudoInverseResult r = dampedPseudoInverse(j, 0.02, 0.05);
+  EXPECT_EQ(r.damping, 0.0);
+  EXPECT_TRUE((r.pinv * j).isIdentity(1e-9));
+  // Stretched arm: the three pitch axes are collinear, rank drops to 4.
+  const Jacobian js = model().jacobian(JointVector::Zero());
+  const PseudoInverseResult rs = dampedPseudoInverse(js, 0.02, 0.05);
+  EXPECT_LT(rs.smallestSingularValue, 1e-6);
+  EXPECT_NEAR(rs.damping, 0.05, 1e-9);
+  EXPECT_TRUE(rs.pinv.allFinite());
+  EXPECT_LT(rs.pinv.norm(), 1.0 / 0.05 * 3.0);
+}
+
+// --- force loop over the stiffness range ---
+
+class ContactStiffness : public ::testing::TestWithParam<double> {};
+
+TEST_P(ContactStiffness, ForceStepMeetsTheSpecification) {
+  const ForceResponse r = runForceStep(GetParam());
+  std::printf("k_e %.0e N/m: steady |F-3.5| %.4f N, overshoot %.1f %%, 2%% settling %.2f s\n", GetParam(),
+              r.steadyError, 100 * r.overshoot, r.settlingTime);
+  EXPECT_LE(r.steadyError, 0.05);
+  EXPECT_LE(r.overshoot, 0.20);
+  EXPECT_LE(r.settlingTime, 2.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Range, ContactStiffness, ::testing::Values(1e2, 1e3, 1e4, 1e5));
+
+TEST(ContactStiffnessAnalysis, AFixedComplianceCannotCoverTheRange) {
+  // Why C is scheduled: with C fixed for the middle of the range, the soft end is far too slow
+  // and the stiff end loses its damping/stability (a = C·k_e spans 1000x).
+  InteractionConfig fixed;
+  for (auto [tunedFor, k] : {std::pair{1e4, 1e2}, std::pair{1e2, 1e5}}) {
+    fixed.stiffnessMin = fixed.stiffnessMax = fixed.stiffnessInitial = tunedFor;
+    ContactSim sim(k, fixed);
+    double peak = 0, last = 0;
+    for (int i = 0; i < 1500; ++i) {
+      sim.step();
+      peak = std::max(peak, sim.normalForce());
+      last = sim.normalForce();
+    }
+    const bool meetsSpec = std::abs(last - 3.5) <= 0.05 && peak <= 1.2 * 3.5;
+    EXPECT_FALSE(meetsSpec) << "C for " << tunedFor << ", k_e " << k << ": final " << last << " N, peak " << peak << " N";
+  }
+}
+
+double maxStep(const std::vector<JointVector> &series) {
+  double m = 0;
+  for (size_t i = 1; i < series.size(); ++i) m = std::max(m, (series[i] - series[i - 1]).cwiseAbs().maxCoeff());
+  return m;
+}
+
+// --- discretisation ---
+
+// Free-space rotational impedance step about the probe axis (wrist roll) at a given rate.
+double rotationalErrorGrowth(double dt, bool implicit) {
+  InteractionConfig config;
+  config.dt = dt;
+  config.implicitImpedance = implicit;
+  ContactSim sim(0.0, config);
+  sim.surfacePresent = false;
+  sim.setpoint.requested = InteractionPhase::Approach;
+  sim.setpoint.desiredTool.linear() = sim.setpoint.desiredTool.linear() * Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  double worst = 0, final = 0;
+  for (int i = 0; i < static_cast<int>(10.0 / dt); ++i) {
+    const auto &out = sim.step();
+    final = out.taskError.tail<3>().norm();
+    worst = std::max(worst, final);
+  }
+  return std::max(worst, final) / 0.05 * (final / 0.05 < 1e-2 ? 1.0 : 100.0);
+}
+
+TEST(Discretisation, RotationalImpedanceStableAtTheConfiguredRateAndAt100Hz) {
+  // Pole near -200 rad/s: semi-implicit Euler is unstable at 100 Hz (spectral radius 1.005),
+  // the implicit evaluation is not. The returned figure is < 1 + small when the error decays
+  // monotonically to < 1 % in 10 s, and >= 100 otherwise.
+  EXPECT_LT(rotationalErrorGrowth(InteractionConfig{}.dt, true), 1.01);
+  EXPECT_LT(rotationalErrorGrowth(0.01, true), 1.01);
+  EXPECT_LT(rotationalErrorGrowth(0.0125, true), 1.01);
+  // The test can fail: the explicit scheme diverges at 100 Hz but is fine at 500 Hz.
+  EXPECT_GE(rotationalErrorGrowth(0.01, false), 100.0);
+  EXPECT_LT(rotationalErrorGrowth(0.002, false), 1.01);
+}
+
+// --- phases ---
+
+struct SwitchRun {
+  double atSwitch{0};             // max |Δu| per step in the 40 ms after the switch request
+  double maxAccelerationStep{0};  // over the whole run
+  double maxPositionStep{0};
+};
+
+SwitchRun approachThenContact(double blendTime) {
+  InteractionConfig config;
+  config.blendTime = blendTime;
+  ContactSim sim(1e3, config);
+  // Start 1 cm short of the surface, approaching it under the impedance, then switch.
+  sim.surfacePoint += 0.01 * sim.normal;
+  sim.setpoint.desiredTool.translation() = sim.surfacePoint;
+  sim.setpoint.requested = InteractionPhase::Approach;
+  std::vector<JointVector> u, q, around;
+  for (int i = 0; i < 500; ++i) {
+    if (i == 50) sim.setpoint.requested = InteractionPhase::Contact;
+    const auto &out = sim.step();
+    if (i >= 40) {
+      u.push_back(out.acceleration);
+      q.push_back(out.position);
+    }
+    if (i >= 49 && i < 60) around.push_back(out.acceleration);
+  }
+  EXPECT_NEAR(sim.normalForce(), 3.5, 0.3);
+  return {maxStep(around), maxStep(u), maxStep(q)};
+}
+
+TEST(Phases, BlendedSwitchToContactHasNoStep) {
+  const SwitchRun blended = approachThenContact(0.4);
+  const SwitchRun instant = approachThenContact(0.0);
+  std::printf("max |du| per step at the switch: blended %.4f, instant %.4f rad/s^2; whole run blended %.4f\n",
+              blended.atSwitch, instant.atSwitch, blended.maxAccelerationStep);
+  EXPECT_LT(blended.atSwitch, 0.1 * instant.atSwitch);
+  // The rest is the motion's own jerk (approach impedance, impact on the 1e3 N/m surface).
+  EXPECT_LT(blended.maxAccelerationStep, 0.1);
+  EXPECT_LT(blended.maxPositionStep, 1e-3);
+}
+
+TEST(Phases, RetractRampsTheForceDownThenReleases) {
+  ContactSim sim(1e4);
+  for (int i = 0; i < 750; ++i) sim.step();
+  ASSERT_NEAR(sim.normalForce(), 3.5, 0.05);
+  // Steady contact: the airframe carries the arm's weight plus the contact force on the tool.
+  const Eigen::Vector3d expectedReaction = model().mass() * Eigen::Vector3d(0, 0, 9.81) + sim.contactForce();
+  EXPECT_LT((sim.controller.output().baseReaction.head<3>() - expectedReaction).norm(), 1e-3);
+  sim.setpoint.requested = InteractionPhase::Retract;
+  // Retract pose: 2 cm back along the approach axis.
+  sim.setpoint.desiredTool.translation() -= 0.02 * sim.normal;
+  std::vector<JointVector> u;
+  double previousSetpoint = 3.5;
+  const double dt = sim.controller.config().dt;
+  bool released = false;
+  for (int i = 0; i < 1500; ++i) {
+    const auto &out = sim.step();
+    u.push_back(out.acceleration);
+    EXPECT_LE(previousSetpoint - out.forceSetpoint, 2.0 * dt + 1e-12);  // ramps at the release rate
+    previousSetpoint = out.forceSetpoint;
+    if (out.forceSetpoint > 0.0) {
+      EXPECT_GT(out.blend, 0.999) << "force control released before F_D reached zero";
+    }
+    released = released || out.phase == InteractionPhase::Approach;
+  }
+  EXPECT_TRUE(released);
+  EXPECT_EQ(sim.controller.output().phase, InteractionPhase::Approach);
+  EXPECT_NEAR(sim.normalForce(), 0.0, 1e-9);
+  EXPECT_LT(maxStep(u), 0.05);
+  std::printf("retract: max |du| per step %.4f rad/s^2\n", maxStep(u));
+  const double back = (sim.model().toolPose(sim.q).translation() - sim.surfacePoint).dot(sim.normal);
+  EXPECT_NEAR(back, -0.02, 2e-3);
+}
+
+class ContactLoss : public ::testing::TestWithParam<double> {};
+
+TEST_P(ContactLoss, SurfaceRemovedForceToZeroSmallExcursion) {
+  ContactSim sim(GetParam());
+  for (int i = 0; i < 1000; ++i) sim.step();
+  ASSERT_NEAR(sim.normalForce(), 3.5, 0.05);
+  ASSERT_TRUE(sim.controller.output().contact);
+  const Eigen::Vector3d atLoss = sim.model().toolPose(sim.q).translation();
+  sim.surfacePresent = false;
+  double excursion = 0;
+  for (int i = 0; i < 1000; ++i) {
+    sim.step();
+    excursion = std::max(excursion, (sim.model().toolPose(sim.q).translation() - atLoss).norm());
+  }
+  const auto &out = sim.controller.output();
+  std::printf("k_e %.0e: excursion after contact loss %.2f mm\n", GetParam(), 1e3 * excursion);
+  EXPECT_EQ(sim.normalForce(), 0.0);
+  EXPECT_NEAR(out.contactForce, 0.0, 1e-9);
+  EXPECT_FALSE(out.contact);
+  EXPECT_TRUE(out.contactLost);
+  EXPECT_EQ(out.phase, InteractionPhase::Approach);
+  EXPECT_LE(excursion, 0.02);
+  EXPECT_LT(sim.controller.output().velocity.norm(), 1e-3);  // came to rest
+}
+
+INSTANTIATE_TEST_SUITE_P(Range, ContactLoss, ::testing::Values(1e2, 1e3, 1e4, 1e5));
+
+TEST(Contact, TangentialDriftUnderALateralPush) {
+  ContactSim sim(1e4);
+  for (int i = 0; i < 750; ++i) sim.step();
+  const Eigen::Vector3d lateral = sim.setpoint.desiredTool.linear().col(1);
+  const Eigen::Vector3d start = sim.model().toolPose(sim.q).translation();
+  sim.push = 0.5 * lateral;
+  const double dt = sim.controller.config().dt;
+  Eigen::Vector3d settled = start;
+  double worstForceError = 0;
+  for (int i = 0; i < static_cast<int>(10.0 / dt); ++i) {
+    sim.step();
+    if (i == static_cast<int>(2.0 / dt)) settled = sim.model().toolPose(sim.q).translation();
+    worstForceError = std::max(worstForceError, std::abs(sim.normalForce() - 3.5));
+  }
+  const Eigen::Vector3d end = sim.model().toolPose(sim.q).translation();
+  const double deflection = (end - start).dot(lateral);
+  const double drift = (end - settled).norm();
+  std::printf("lateral 0.5 N: static deflection %.2f mm (impedance 0.5/K_Pa = %.2f mm), drift 2-10 s %.3f mm, "
+              "max |F-3.5| %.3f N\n", 1e3 * deflection, 1e3 * 0.5 / 30.0, 1e3 * drift, worstForceError);
+  EXPECT_LE(drift, 0.005);
+  EXPECT_GT(deflection, 0.0);  // the impedance yields in the direction of the push
+  EXPECT_LT(worstForceError, 0.1);
+}
+
+// --- inputs, gains, signs ---
+
+TEST(Inputs, NonFiniteOrInvalidWrenchHoldsTheCommand) {
+  ContactSim sim(1e4);
+  for (int i = 0; i < 300; ++i) sim.step();
+  const JointVector before = sim.controller.output().position;
+  InteractionInput in;
+  in.ftValid = true;
+  in.ftWrench = sim.ftWrench();
+  in.ftWrench[2] = std::numeric_limits<double>::quiet_NaN();
+  const InteractionOutput &out = sim.controller.update(sim.setpoint, in);
+  EXPECT_TRUE(out.hold);
+  EXPECT_EQ(out.position, before);
+  EXPECT_TRUE(out.velocity.isZero(0.0));
+  in.ftWrench = sim.ftWrench();
+  in.ftValid = false;  // stale / saturated from the F/T processing
+  EXPECT_TRUE(sim.controller.update(sim.setpoint, in).hold);
+  EXPECT_EQ(sim.controller.output().position, before);
+  InteractionSetpoint bad = sim.setpoint;
+  bad.desiredTool.translation().x() = std::numeric_limits<double>::infinity();
+  in.ftValid = true;
+  EXPECT_TRUE(sim.controller.update(bad, in).hold);
+  bad = sim.setpoint;
+  bad.desiredForce = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(sim.controller.update(bad, in).hold);
+  // Recovers without a jump.
+  const auto &resumed = sim.step();
+  EXPECT_FALSE(resumed.hold);
+  EXPECT_LT((resumed.position - before).cwiseAbs().maxCoeff(), 1e-3);
+  InteractionController fresh(model(), InteractionConfig{});
+  EXPECT_TRUE(fresh.update(sim.setpoint, in).hold);  // never reset: never moves
+}
+
+TEST(Inputs, InvalidConfigIsRefusedLoudly) {
+  InteractionController controller(model(), InteractionConfig{});
+  InteractionConfig bad;
+  bad.impedanceMass[3] = 0.0;
+  EXPECT_FALSE(controller.setConfig(bad).empty());
+  bad = InteractionConfig{};
+  bad.forceRateCutoff = 1000.0;  // above Nyquist at 250 Hz
+  EXPECT_FALSE(controller.setConfig(bad).empty());
+  bad = InteractionConfig{};
+  bad.stiffnessInitial = 1e9;
+  EXPECT_FALSE(controller.setConfig(bad).empty());
+  EXPECT_EQ(controller.config().impedanceMass[3], 0.001);
+  EXPECT_TRUE(validate(InteractionConfig{}).empty());
+}
+
+double lateralGainChangeStep(double filterTime) {
+  InteractionConfig config;
+  config.gainFilterTime = filterTime;
+  ContactSim sim(1e4, config);
+  const Eigen::Vector3d lateral = sim.setpoint.desiredTool.linear().col(1);
+  sim.push = 0.5 * lateral;
+  for (int i = 0; i < 1000; ++i) sim.step();
+  const double deflectionBefore = (sim.model().toolPose(sim.q).translation() - sim.surfacePoint).dot(lateral);
+  InteractionConfig stiffer = config;
+  stiffer.impedanceStiffness << 30, 60, 60, 0.2, 0.2, 0.2;
+  stiffer.forceGainP = 0.3;
+  EXPECT_TRUE(sim.controller.setConfig(stiffer).empty());
+  std::vector<JointVector> u;
+  for (int i = 0; i < 1000; ++i) u.push_back(sim.step().acceleration);
+  const Eigen::Vector3d tip = sim.model().toolPose(sim.q).translation();
+  EXPECT_LT((tip - sim.surfacePoint).dot(lateral), 0.75 * deflectionBefore);  // new stiffness in effect
+  EXPECT_NEAR(sim.normalForce(), 3.5, 0.05);
+  return maxStep(u);
+}
+
+TEST(Gains, LiveGainChangeCausesNoStep) {
+  const double filtered = lateralGainChangeStep(0.2);
+  const double immediate = lateralGainChangeStep(0.0);
+  std::printf("max |du| per step after a gain change: filtered %.4f, immediate %.4f rad/s^2\n", filtered, immediate);
+  EXPECT_LT(filtered, 0.1 * immediate);
+}
+
+TEST(Signs, PressingTheProbeIsAPositiveContactForce) {
+  // The environment pushes the tool back along -x of the probe: F/T reads F_x < 0, the
+  // controller's contact force λ is +3 N, its F_ext (tool on environment) +3 N along task x.
+  InteractionController controller(model(), InteractionConfig{});
+  controller.reset(workingPose());
+  InteractionSetpoint sp;
+  sp.desiredTool = model().toolPose(workingPose());
+  InteractionInput in;
+  in.ftValid = true;
+  in.ftWrench << -3.0, 0, 0, 0, 0, 0;
+  const auto &out = controller.update(sp, in);
+  EXPECT_NEAR(out.contactForce, 3.0, 1e-9);
+  EXPECT_NEAR(out.contactWrenchTask[0], 3.0, 1e-9);
+  // Approach impedance yields: the tool is pushed back (accelerates along -x).
+  const Vector6 a = model().jacobian(workingPose()) * out.acceleration;
+  EXPECT_LT(sp.desiredTool.linear().col(0).dot(a.head<3>()), 0.0);
+}
+
+TEST(Limits, JointPositionAndVelocityLimitsHold) {
+  ContactSim sim(0.0);
+  sim.surfacePresent = false;
+  sim.setpoint.requested = InteractionPhase::Approach;
+  sim.setpoint.desiredTool.translation() += Eigen::Vector3d(-0.2, 0.5, -0.4);  // out of reach
+  const JointLimits &l = model().limits();
+  for (int i = 0; i < 2500; ++i) {
+    const auto &out = sim.step();
+    for (int j = 0; j < kJoints; ++j) {
+      ASSERT_LE(out.position[j], l.upper[j] - 0.02 + 1e-12);
+      ASSERT_GE(out.position[j], l.lower[j] + 0.02 - 1e-12);
+      ASSERT_LE(std::abs(out.velocity[j]), l.velocity[j] + 1e-12);
+    }
+    ASSERT_TRUE(out.position.allFinite());
+  }
+}
+
+TEST(Allocation, ControllerStepDoesNotAllocate) {
+  ContactSim sim(1e4);
+  sim.step();
+  const std::size_t before = test::allocations();
+  for (int i = 0; i < 100; ++i) sim.step();
+  EXPECT_EQ(test::allocations(), before);
+}
+
+}  // namespace
+}  // namespace omnindt::arm
