@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <numbers>
 
 namespace omnindt::sim {
 
@@ -23,7 +24,7 @@ struct ImuAxisNoise {
 /// Defaults: the PX4 SITL (Gazebo) IMU noise figures and the ranges of an ICM-42688.
 struct ImuParams {
   double rate_hz{400.0};
-  ImuAxisNoise gyro{3.394e-4, 3.8785e-5, 0.0, Eigen::Vector3d::Zero(), 2000.0 * 3.14159265358979 / 180.0};  // rad/s
+  ImuAxisNoise gyro{3.394e-4, 3.8785e-5, 0.0, Eigen::Vector3d::Zero(), 2000.0 * std::numbers::pi / 180.0};  // rad/s
   ImuAxisNoise accel{4.0e-3, 6.0e-3, 0.0, Eigen::Vector3d::Zero(), 16.0 * 9.80665};                    // m/s²
   std::uint64_t seed{2};
 };

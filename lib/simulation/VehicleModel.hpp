@@ -63,7 +63,7 @@ struct VehicleTruth {
   Eigen::Vector3d angular_acceleration_rad_s2{Eigen::Vector3d::Zero()};  ///< body
   /// What an ideal accelerometer at O reads: R^T (a - g), body FRD; (0, 0, -g) at rest.
   Eigen::Vector3d specific_force_body_m_s2{Eigen::Vector3d::Zero()};
-  Eigen::Vector3d wind_ned_m_s{Eigen::Vector3d::Zero()};
+  Eigen::Vector3d wind_ned_m_s{Eigen::Vector3d::Zero()};  ///< wind held over the last step
   Eigen::Vector3d ground_force_ned_n{Eigen::Vector3d::Zero()};  ///< sum over gear points
   int gear_contacts{0};                                         ///< feet with penetration > 0
   std::array<double, kRotorCount> rotor_speed_rad_s{};

@@ -49,7 +49,8 @@ const char* validate(const VehicleParams& p) {
     if (!finite(r.position_m)) return "rotor position must be finite";
     if (r.tilt_unit < 0 || r.tilt_unit >= kTiltUnitCount) return "rotor tilt_unit out of range";
     if (r.spin_direction != 1 && r.spin_direction != -1) return "spin_direction must be +1 or -1";
-    if (!(r.thrust_coefficient >= 0.0) || !std::isfinite(r.moment_ratio_m) || !(r.thrust_efficiency >= 0.0) ||
+    if (!(r.thrust_coefficient >= 0.0) || !std::isfinite(r.thrust_coefficient) || !std::isfinite(r.moment_ratio_m) ||
+        !(r.thrust_efficiency >= 0.0) || !std::isfinite(r.thrust_efficiency) ||
         !positive(r.max_speed_rad_s)) {
       return "rotor coefficients must be finite, k_f >= 0, max_speed > 0";
     }

@@ -47,7 +47,7 @@ struct TiltUnitParams {
   double angle_min_rad{-2.0};  ///< mechanical range
   double angle_max_rad{2.0};
   double rate_limit_rad_s{std::numbers::pi};
-  double time_constant_s{0.02};  ///< first-order response of the position loop (before rate limit)
+  double time_constant_s{0.02};  ///< first-order response before the rate limit (assumed value)
   double servo_min_rad{-2.0};    ///< angle at command -1
   double servo_max_rad{2.0};     ///< angle at command +1
 };
