@@ -1,0 +1,58 @@
+#pragma once
+
+// Battery balancer law: the 1.75 kg battery rides a carriage along body X and follows
+// x_batt = x0 + K·(x_g − x_g,ref), with x_g the arm centre of mass along body X, within the
+// carriage stroke and speed. K = −m_arm / m_battery cancels the arm's first moment about the
+// body origin exactly while inside the stroke. Also gives the residual gravity torque about the
+// body origin (for the attitude controller's feed-forward):
+//   τ = [m_arm (c_arm − c_ref) + m_batt (x_batt − x0) e_x] × g_body.
+// Limits: quasi-static (no carriage or arm inertial forces); the carriage's own y, z offset is
+// part of the airframe balance, not of this law.
+
+#include <string>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace omnindt::arm {
+
+struct BalancerConfig {
+  double armMass{1.5};        // [kg] (from the arm model)
+  double batteryMass{1.75};   // [kg]
+  double gain{-1.5 / 1.75};   // K [-]; balancingGain() gives the exact value
+  double neutralPosition{0.0};  // x0: carriage position balancing the airframe [m]
+  Eigen::Vector3d armReferenceCom{Eigen::Vector3d::Zero()};  // arm CoM (body) at which x0 balances [m]
+  double strokeMin{-0.30};    // carriage travel, body X [m]
+  double strokeMax{0.20};     // [m]
+  double maxSpeed{0.25};      // [m/s]
+};
+
+std::string validate(const BalancerConfig &config);
+
+struct BalancerOutput {
+  double position{0.0};         // carriage setpoint [m]
+  double target{0.0};           // unlimited x0 + K x_g [m]
+  bool strokeLimited{false};
+  bool speedLimited{false};
+  bool hold{false};             // input rejected
+  Eigen::Vector3d residualTorque{Eigen::Vector3d::Zero()};  // about the body origin, body frame [N m]
+  double residualMoment{0.0};   // first moment along X left over [kg m]
+};
+
+class BatteryBalancer {
+public:
+  explicit BatteryBalancer(const BalancerConfig &config);
+  static double balancingGain(double armMass, double batteryMass) { return -armMass / batteryMass; }
+  std::string setConfig(const BalancerConfig &config);
+  void reset(double carriagePosition);
+  // armComBody: arm centre of mass in the body frame [m]; gravityBody: gravity acceleration in
+  // the body frame [m/s²]; dt [s].
+  const BalancerOutput &update(const Eigen::Vector3d &armComBody, const Eigen::Vector3d &gravityBody, double dt);
+
+private:
+  BalancerConfig config_;
+  double position_{0.0};
+  BalancerOutput out_;
+};
+
+}  // namespace omnindt::arm
