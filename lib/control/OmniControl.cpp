@@ -1,0 +1,109 @@
+#include "control/OmniControl.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace omnindt::control {
+namespace {
+
+bool finite(const Eigen::Quaterniond &q) { return q.coeffs().allFinite(); }
+
+double clampd(double v, double lo, double hi) { return std::min(std::max(v, lo), hi); }
+
+// Anti-windup: may the integrator on this axis grow by `delta`? Not if the allocator left
+// force (or torque) unproduced in the direction the integrator pushes.
+bool may_integrate(double delta, double unallocated, double threshold) {
+  return !(std::abs(unallocated) > threshold && delta * unallocated > 0.0);
+}
+
+}  // namespace
+
+Eigen::Vector3d attitude_rate_setpoint(const Eigen::Quaterniond &q, const Eigen::Quaterniond &q_sp,
+                                       const Eigen::Vector3d &gain, const Eigen::Vector3d &max_rate) {
+  Eigen::Quaterniond qe = q.conjugate() * q_sp;
+  qe.normalize();
+  const double sign = qe.w() >= 0.0 ? 1.0 : -1.0;  // shortest rotation
+  Eigen::Vector3d rate = 2.0 * sign * gain.cwiseProduct(qe.vec());
+  for (int k = 0; k < 3; ++k) {
+    rate(k) = clampd(rate(k), -max_rate(k), max_rate(k));
+  }
+  return rate;
+}
+
+bool OmniController::update(const VehicleEstimate &est, const Setpoint &sp, const Eigen::Vector3d &external_force_body,
+                            const Eigen::Vector3d &external_torque_body, const Eigen::Matrix<double, 6, 1> &unallocated,
+                            double dt, Output &out) {
+  if (!(dt > 0.0) || !std::isfinite(dt) || !est.position.allFinite() || !est.velocity.allFinite() ||
+      !est.acceleration.allFinite() || !finite(est.attitude) || !est.angular_velocity.allFinite() ||
+      !finite(sp.attitude) || !external_force_body.allFinite() || !external_torque_body.allFinite() ||
+      !unallocated.allFinite()) {
+    return false;
+  }
+  // A setpoint with neither position nor velocity on an axis holds velocity zero on it.
+  Output o;
+  const Eigen::Matrix3d R = est.attitude.normalized().toRotationMatrix();  // body -> NED
+
+  // Position P -> velocity setpoint (with feed-forward), limited.
+  for (int k = 0; k < 3; ++k) {
+    double v = std::isfinite(sp.velocity(k)) ? sp.velocity(k) : 0.0;
+    if (std::isfinite(sp.position(k))) {
+      v += pos_.pos_p(k) * (sp.position(k) - est.position(k));
+    }
+    o.velocity_setpoint(k) = v;
+  }
+  const double vxy = o.velocity_setpoint.head<2>().norm();
+  if (vxy > pos_.max_speed_xy) {
+    o.velocity_setpoint.head<2>() *= pos_.max_speed_xy / vxy;
+  }
+  o.velocity_setpoint.z() = clampd(o.velocity_setpoint.z(), -pos_.max_speed_up, pos_.max_speed_down);
+
+  // Velocity PID -> acceleration setpoint (NED).
+  const Eigen::Vector3d vel_err = o.velocity_setpoint - est.velocity;
+  const Eigen::Vector3d unalloc_force_world = R * unallocated.head<3>();
+  const double force_threshold = 0.05 * vehicle_.mass_kg;  // ignore numerical dust
+  Eigen::Vector3d acc = Eigen::Vector3d::Zero();
+  for (int k = 0; k < 3; ++k) {
+    const double delta = pos_.vel_i(k) * vel_err(k) * dt;
+    // The integrator pushes force along +delta (world); the unallocated force is in newtons.
+    if (may_integrate(delta, unalloc_force_world(k), force_threshold)) {
+      vel_int_(k) = clampd(vel_int_(k) + delta, -pos_.integrator_limit, pos_.integrator_limit);
+    }
+    acc(k) = pos_.vel_p(k) * vel_err(k) + vel_int_(k) - pos_.vel_d(k) * est.acceleration(k) +
+             (std::isfinite(sp.acceleration(k)) ? sp.acceleration(k) : 0.0);
+  }
+  const double axy = acc.head<2>().norm();
+  if (axy > pos_.max_accel_xy) {
+    acc.head<2>() *= pos_.max_accel_xy / axy;
+  }
+  acc.z() = clampd(acc.z(), -pos_.max_accel_z, pos_.max_accel_z);
+  o.acceleration_setpoint = acc;
+
+  // Force: m (a - g) in NED, minus what external bodies already push, into the body frame.
+  const Eigen::Vector3d gravity(0.0, 0.0, vehicle_.gravity);
+  const Eigen::Vector3d force_world = vehicle_.mass_kg * (acc - gravity);
+  o.force_body = R.transpose() * force_world - external_force_body;
+
+  // Attitude P -> rate setpoint -> rate PID -> torque (with gyroscopic feed-forward).
+  o.rate_setpoint = attitude_rate_setpoint(est.attitude, sp.attitude, att_.att_p, att_.max_rate);
+  const Eigen::Vector3d &w = est.angular_velocity;
+  const Eigen::Vector3d rate_err = o.rate_setpoint - w;
+  const Eigen::Vector3d rate_deriv = have_prev_rate_ ? Eigen::Vector3d((w - prev_rate_) / dt) : Eigen::Vector3d::Zero();
+  prev_rate_ = w;
+  have_prev_rate_ = true;
+  const Eigen::Vector3d J = vehicle_.inertia_kg_m2;
+  Eigen::Vector3d ang_acc;
+  for (int k = 0; k < 3; ++k) {
+    const double delta = att_.rate_i(k) * rate_err(k) * dt;
+    if (may_integrate(delta, unallocated(3 + k), 1e-3)) {
+      rate_int_(k) = clampd(rate_int_(k) + delta, -att_.integrator_limit, att_.integrator_limit);
+    }
+    ang_acc(k) = att_.rate_p(k) * rate_err(k) + rate_int_(k) - att_.rate_d(k) * rate_deriv(k);
+  }
+  o.torque_body = J.cwiseProduct(ang_acc) + w.cross(J.cwiseProduct(w)) - external_torque_body;
+  o.velocity_integral = vel_int_;
+  o.rate_integral = rate_int_;
+  out = o;
+  return true;
+}
+
+}  // namespace omnindt::control
