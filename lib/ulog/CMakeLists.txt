@@ -12,3 +12,7 @@ set_target_properties(omnindt-ulog PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT
 omnindt_add_gtest(ulog_test
   SOURCES ulog_test.cpp
   LIBS omnindt_ulog)
+
+omnindt_add_benchmark(ulog_bench SOURCES ulog_bench.cpp LIBS omnindt_ulog)
+target_include_directories(ulog_bench PRIVATE ${PROJECT_SOURCE_DIR}/test/bench)
+set_target_properties(ulog_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)

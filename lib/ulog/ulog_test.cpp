@@ -506,6 +506,34 @@ TEST(ULogWriter, SlowSinkDropsCountsAndMarksDropouts) {
               static_cast<unsigned long long>(worst_push_us));
 }
 
+// Lockstep mode: a full ring waits (virtual time stands still) instead of dropping.
+TEST(ULogWriter, LockstepModeWaitsInsteadOfDropping) {
+  LogWriter::Options opt;
+  opt.buffer_bytes = 2048;
+  opt.wait_for_space_us = 2000000;
+  constexpr uint32_t kSamples = 200;
+  uint64_t dropped = 1;
+  const auto f = write_log(
+      [&](LogWriter &w) {
+        w.write_flag_bits(0, 0);
+        w.write_format("t", "uint64_t timestamp;uint32_t seq;uint8_t[100] blob;");
+        w.write_add_logged(0, 0, "t");
+        std::vector<uint8_t> s(112, 0);
+        for (uint32_t i = 0; i < kSamples; ++i) {
+          std::memcpy(s.data() + 8, &i, 4);
+          EXPECT_TRUE(w.write_data(0, s.data(), s.size()));
+        }
+        dropped = w.stats().messages_dropped;
+      },
+      opt, std::chrono::milliseconds(2));
+  Reader r;
+  std::string error;
+  ASSERT_TRUE(r.parse(f.data(), f.size(), error));
+  EXPECT_EQ(dropped, 0u);
+  EXPECT_TRUE(r.dropouts().empty());
+  ASSERT_EQ(r.subscription("t")->samples.size(), kSamples);
+}
+
 TEST(ULogWriter, BlockingDefinitionsWaitForSpaceAndRingRejectsOversize) {
   LogWriter::Options opt;
   opt.buffer_bytes = 256;

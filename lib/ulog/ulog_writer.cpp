@@ -73,8 +73,11 @@ bool MessageRing::try_push(uint8_t type, const Part *parts, size_t count) {
   if (payload > kMaxPayload) return false;
   const size_t total = kMessageHeaderSize + payload;
   const uint64_t head = head_.load(std::memory_order_relaxed);
-  const uint64_t tail = tail_.load(std::memory_order_acquire);
-  if (capacity_ - static_cast<size_t>(head - tail) < total) return false;
+  // Touch the consumer's cache line only when the ring looks full from the cached view.
+  if (capacity_ - static_cast<size_t>(head - cached_tail_) < total) {
+    cached_tail_ = tail_.load(std::memory_order_acquire);
+    if (capacity_ - static_cast<size_t>(head - cached_tail_) < total) return false;
+  }
   const uint8_t hdr[3] = {static_cast<uint8_t>(payload & 0xFF), static_cast<uint8_t>(payload >> 8), type};
   uint64_t pos = head;
   copy_in(pos, hdr, sizeof(hdr));
@@ -160,6 +163,9 @@ void LogWriter::writer_loop() {
   while (true) {
     // Read the stop flag before looking at the ring, so nothing pushed before stop() is lost.
     const bool stopping = stop_requested_.load(std::memory_order_acquire);
+    // Peak fill, seen by the consumer just before each drain (kept off the producer's path).
+    const size_t used = ring_->used();
+    if (used > max_used_.load(std::memory_order_relaxed)) max_used_.store(used, std::memory_order_relaxed);
     const size_t n = ring_->peek(scratch_.get(), max);
     if (n > 0) {
       if (sink_->write(scratch_.get(), n)) {
@@ -185,6 +191,13 @@ void LogWriter::writer_loop() {
 bool LogWriter::push_nonblocking(uint8_t type, const Part *parts, size_t count) {
   size_t size = kMessageHeaderSize;
   for (size_t i = 0; i < count; ++i) size += parts[i].size;
+  // Once dropping, keep dropping until a quarter of the ring is free again: one dropout per
+  // stall with its real duration, not one per message that happened to fit in a sliver.
+  if (dropping_ && ring_->free_space() < std::min<size_t>(ring_->capacity() / 4, size + 4096)) {
+    messages_dropped_.fetch_add(1, std::memory_order_relaxed);
+    bytes_dropped_.fetch_add(size, std::memory_order_relaxed);
+    return false;
+  }
   if (dropping_) {
     // Close the gap first: the dropout message goes before anything logged after it.
     const uint64_t gap_ms = (hrt_absolute_time() - drop_start_us_) / 1000;
@@ -199,8 +212,6 @@ bool LogWriter::push_nonblocking(uint8_t type, const Part *parts, size_t count) 
   }
   if (!dropping_ && ring_->try_push(type, parts, count)) {
     bytes_queued_.fetch_add(size, std::memory_order_relaxed);
-    const size_t used = ring_->used();
-    if (used > max_used_.load(std::memory_order_relaxed)) max_used_.store(used, std::memory_order_relaxed);
     return true;
   }
   if (!dropping_) {
@@ -214,7 +225,22 @@ bool LogWriter::push_nonblocking(uint8_t type, const Part *parts, size_t count) 
 
 bool LogWriter::write_message(MsgType type, const Part *parts, size_t count, bool blocking) {
   if (!ring_) return false;
-  if (!blocking) return push_nonblocking(static_cast<uint8_t>(type), parts, count);
+  if (!blocking) {
+    if (options_.wait_for_space_us > 0 && !dropping_) {
+      const auto deadline = std::chrono::steady_clock::now() + std::chrono::microseconds(options_.wait_for_space_us);
+      while (!ring_->try_push(static_cast<uint8_t>(type), parts, count)) {
+        if (std::chrono::steady_clock::now() >= deadline || !running()) {
+          return push_nonblocking(static_cast<uint8_t>(type), parts, count);
+        }
+        std::this_thread::sleep_for(std::chrono::microseconds(100));
+      }
+      size_t size = kMessageHeaderSize;
+      for (size_t i = 0; i < count; ++i) size += parts[i].size;
+      bytes_queued_.fetch_add(size, std::memory_order_relaxed);
+      return true;
+    }
+    return push_nonblocking(static_cast<uint8_t>(type), parts, count);
+  }
   size_t size = kMessageHeaderSize;
   for (size_t i = 0; i < count; ++i) size += parts[i].size;
   if (size > ring_->capacity() || size - kMessageHeaderSize > kMaxPayload || !running()) return false;

@@ -57,6 +57,11 @@ class MessageRing {
   // Appends header(size, type) + parts as one message, or nothing if it does not fit.
   bool try_push(uint8_t type, const Part *parts, size_t count);
   size_t capacity() const { return capacity_; }
+  // Producer: free bytes now (reads the consumer's position).
+  size_t free_space() {
+    cached_tail_ = tail_.load(std::memory_order_acquire);
+    return capacity_ - static_cast<size_t>(head_.load(std::memory_order_relaxed) - cached_tail_);
+  }
   size_t used() const { return head_.load(std::memory_order_acquire) - tail_.load(std::memory_order_acquire); }
   // Consumer: copies up to max bytes of whole messages into dst; returns the byte count.
   size_t peek(uint8_t *dst, size_t max) const;
@@ -69,6 +74,7 @@ class MessageRing {
   std::unique_ptr<uint8_t[]> buf_;
   alignas(64) std::atomic<uint64_t> head_{0};  // bytes ever pushed (producer)
   alignas(64) std::atomic<uint64_t> tail_{0};  // bytes ever consumed (consumer)
+  alignas(64) uint64_t cached_tail_{0};  // producer's last view of tail_: reloaded only when it looks full
 };
 
 struct WriterStats {
@@ -91,6 +97,11 @@ class LogWriter {
     size_t max_write_bytes{64 * 1024};  // one write() at most this big
     uint64_t fsync_interval_us{1000000};  // wall clock
     uint32_t idle_sleep_us{2000};         // writer thread poll when the ring is empty
+    // 0 (real time): a full ring drops the message at once. > 0 (lockstep): wait up to this
+    // many wall-clock us for space first. Virtual time stands still while the simulation waits,
+    // so no deadline is missed and the log stays complete and deterministic; only a disk stalled
+    // longer than this still produces a dropout.
+    uint64_t wait_for_space_us{0};
   };
   LogWriter();  // default Options
   explicit LogWriter(Options options);

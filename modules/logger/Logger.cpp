@@ -135,6 +135,9 @@ class Logger final : public platform::ModuleBase, public platform::ScheduledWork
   ulog::LogWriter::Options writer_options() const {
     ulog::LogWriter::Options o;
     o.buffer_bytes = static_cast<size_t>(buf_kb_.get()) * 1024;
+    // Lockstep runs faster than real time and must give the same log every run: wait for the
+    // disk rather than drop (virtual time does not advance meanwhile).
+    if (platform::executor().is_lockstep()) o.wait_for_space_us = 5000000;
     return o;
   }
 
