@@ -11,8 +11,14 @@ namespace omnindt::allocation {
 namespace {
 
 constexpr double kExactTolerance = 1e-9;
-constexpr double kAngleConvergence = 1e-13;  // rad, re-linearisation of thrust-bound units
+constexpr double kAngleConvergence = 1e-6;  // rad; curvature error of the last step ~ F·1e-12
 constexpr double kTiltMotionSoftening = 0.05;  // of unit max thrust, see reduceTiltMotion()
+
+constexpr double kSaturatedTiltPenalty = 1e-4;  // relative to the force rows, see solveReduced
+constexpr double kTiltMotionNegligible = 1e-14;  // (chord)², below this the null-space goal is met
+
+/// |(x, y)|; the values are forces in newtons, so no overflow care (std::hypot) is needed.
+double magnitude(double x, double y) { return std::sqrt(x * x + y * y); }
 
 double wrapPi(double angle) { return std::remainder(angle, 2.0 * std::numbers::pi); }
 
@@ -67,6 +73,7 @@ struct TiltRotorAllocator::Plan {
   // Final per-unit result.
   std::array<double, kMaxTiltUnits> result_thrust{};
   std::array<double, kMaxTiltUnits> result_angle{};
+  std::array<bool, kMaxTiltUnits> result_cached{};  // result_* computed from the final u
   Vector6d achieved{Vector6d::Zero()};
 
   void pinAngle(int j, double desired) {
@@ -130,43 +137,46 @@ ConfigureError TiltRotorAllocator::configure(const AirframeGeometry& geometry,
 void TiltRotorAllocator::reduceTiltMotion(Columns& u, const AllocatorState& state) const {
   const int n = effectiveness_.unit_count;
   const int k = null_dimension_;
-  using Jacobian = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxTiltUnits, kMaxColumns>;
+  using Jacobian = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxColumns, kMaxColumns>;
   using Square = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxColumns, kMaxColumns>;
   using Step = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxColumns, 1>;
 
-  // Residual r_j = s_j (alpha_j - alpha_prev,j) with s_j = F_j / (F_j + c_j): plain angle motion
-  // for working units, fading out for nearly idle ones whose angle is ill-defined (and held).
-  // Jacobian with s_j frozen: d r_j / d u_j = s_j n_j / F_j = n_j / (F_j + c_j).
+  // Residual per unit (2-vector): r_j = s_j (e(alpha_j) - e(alpha_prev,j)) with e(a) = (cos a,
+  // sin a) = u_j / F_j and s_j = F_j / (F_j + c_j). |r_j| = 2 s_j |sin(d_alpha_j / 2)|, i.e. the
+  // angle motion (chord for arc, same minimiser to second order, no atan2 needed), fading out
+  // for nearly idle units whose angle is ill-defined and held anyway.
+  // Jacobian with s_j frozen: d r_j / d u_j = s_j n_j n_j' / F_j = n_j n_j' / (F_j + c_j).
+  std::array<Eigen::Vector2d, kMaxTiltUnits> previous{};
+  for (int j = 0; j < n; ++j) previous[j] = direction(state.angle_rad[j]);
   auto softening = [&](int j) { return kTiltMotionSoftening * effectiveness_.units[j].thrust_max_n; };
-  auto evaluate = [&](const Columns& x, Eigen::Matrix<double, kMaxTiltUnits, 1>& residual) {
-    double cost = 0.0;
+  auto evaluate = [&](const Columns& x, Columns& residual) {
     residual.setZero();
     for (int j = 0; j < n; ++j) {
-      if (!effectiveness_.units[j].active) continue;
-      const double thrust = std::hypot(x(2 * j), x(2 * j + 1));
-      const double delta = angleNear(x(2 * j), x(2 * j + 1), state.angle_rad[j]) - state.angle_rad[j];
-      residual(j) = thrust / (thrust + softening(j)) * delta;
-      cost += residual(j) * residual(j);
+      const double thrust = magnitude(x(2 * j), x(2 * j + 1));
+      if (!effectiveness_.units[j].active || thrust <= 0.0) continue;
+      residual.segment<2>(2 * j) = (x.segment<2>(2 * j) / thrust - previous[j]) * (thrust / (thrust + softening(j)));
     }
-    return cost;
+    return residual.squaredNorm();
   };
 
-  Eigen::Matrix<double, kMaxTiltUnits, 1> residual;
+  Columns residual;
   double cost = evaluate(u, residual);
-  for (int iteration = 0; iteration < parameters_.least_tilt_iterations && cost > 0.0; ++iteration) {
-    Jacobian jacobian = Jacobian::Zero(n, k);
+  for (int iteration = 0; iteration < parameters_.least_tilt_iterations && cost > kTiltMotionNegligible;
+       ++iteration) {
+    Jacobian jacobian = Jacobian::Zero(2 * n, k);
     for (int j = 0; j < n; ++j) {
-      if (!effectiveness_.units[j].active) continue;
-      const double thrust = std::hypot(u(2 * j), u(2 * j + 1));
-      const Eigen::Vector2d gradient = tangent(std::atan2(u(2 * j + 1), u(2 * j))) / (thrust + softening(j));
-      jacobian.row(j) = gradient(0) * null_basis_.row(2 * j).head(k) +
-                        gradient(1) * null_basis_.row(2 * j + 1).head(k);
+      const double thrust = magnitude(u(2 * j), u(2 * j + 1));
+      if (!effectiveness_.units[j].active || thrust <= 0.0) continue;
+      const Eigen::Vector2d normal_direction(-u(2 * j + 1) / thrust, u(2 * j) / thrust);
+      const Eigen::Matrix2d d_residual =
+          normal_direction * normal_direction.transpose() / (thrust + softening(j));
+      jacobian.middleRows(2 * j, 2) = d_residual * null_basis_.middleRows(2 * j, 2).leftCols(k);
     }
     Square normal = jacobian.transpose() * jacobian;
     normal.diagonal().array() += 1e-9 * (1.0 + normal.trace());
-    const Step step = -normal.ldlt().solve(jacobian.transpose() * residual.head(n));
+    const Step step = -normal.ldlt().solve(jacobian.transpose() * residual.head(2 * n));
     const Columns trial = u + null_basis_.leftCols(k) * step;
-    Eigen::Matrix<double, kMaxTiltUnits, 1> trial_residual;
+    Columns trial_residual;
     const double trial_cost = evaluate(trial, trial_residual);
     if (!(trial_cost < cost)) break;
     u = trial;
@@ -218,21 +228,43 @@ void TiltRotorAllocator::solveWithLimits(const Vector6d& wrench, const Columns& 
       x = b.transpose() * normal.ldlt().solve(remaining);
     } else {
       // Infeasible case: the dual form would amplify the unreachable part of the wrench by
-      // 1/mu, so solve the primal weighted least squares over the used columns only.
+      // 1/mu, so solve the primal weighted least squares over the used columns only. Its
+      // minimiser is not unique; a small tilt-motion penalty picks the one nearest the previous
+      // angles (instead of min-norm), which keeps saturated servos from chattering.
       std::array<int, kMaxColumns> used{};
+      std::array<int, kMaxColumns> compressed{};
+      compressed.fill(-1);
       int m = 0;
       for (int c = 0; c < 2 * n; ++c) {
-        if (b.col(c).squaredNorm() > 0.0) used[m++] = c;
+        if (b.col(c).squaredNorm() > 0.0) {
+          compressed[c] = m;
+          used[m++] = c;
+        }
       }
       if (m > 0) {
         Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMaxColumns> weighted(6, m);
         for (int c = 0; c < m; ++c) weighted.col(c) = row_weight.cwiseProduct(b.col(used[c]));
         Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxColumns, kMaxColumns> normal =
             weighted.transpose() * weighted;
+        Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxColumns, 1> rhs =
+            weighted.transpose() * row_weight.cwiseProduct(remaining);
         const double unweighted_trace = b.squaredNorm();
         normal.diagonal().array() += std::max(1e-10 * unweighted_trace / m, 1e-15);
-        const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxColumns, 1> solution =
-            normal.ldlt().solve(weighted.transpose() * row_weight.cwiseProduct(remaining));
+        const double tilt_penalty = kSaturatedTiltPenalty * unweighted_trace / m;
+        for (int j = 0; j < n; ++j) {
+          const int c = compressed[2 * j];
+          if (c < 0) continue;
+          if (plan.mode[j] == Mode::kFree && compressed[2 * j + 1] == c + 1) {
+            // Tangential component relative to the previous direction: n_prev' u_j.
+            const Eigen::Vector2d t = tangent(plan.previous[j]);
+            normal.block<2, 2>(c, c) += tilt_penalty * t * t.transpose();
+          } else if (plan.mode[j] == Mode::kOnCircle) {
+            // Tangential displacement from the previous angle: F (alpha_lin - alpha_prev) + delta.
+            normal(c, c) += tilt_penalty;
+            rhs(c) -= tilt_penalty * plan.thrust[j] * (plan.angle[j] - plan.previous[j]);
+          }
+        }
+        const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxColumns, 1> solution = normal.ldlt().solve(rhs);
         for (int c = 0; c < m; ++c) x(used[c]) = solution(c);
       }
     }
@@ -256,8 +288,11 @@ void TiltRotorAllocator::solveWithLimits(const Vector6d& wrench, const Columns& 
   plan.u = candidate;
   bool need_solve = false;
   for (int j = 0; j < n; ++j) need_solve = need_solve || plan.mode[j] == Mode::kDirection;
+  // The exact candidate says nothing about an infeasible request: start from the weighted one.
+  need_solve = need_solve || row_weight_torque != 1.0;
 
-  std::array<bool, kMaxTiltUnits> released{};
+  std::array<bool, kMaxTiltUnits> released_thrust{};
+  std::array<bool, kMaxTiltUnits> released_angle{};
   const int max_iterations = 4 * n + 8;
   for (int iteration = 0; iteration < max_iterations; ++iteration) {
     if (need_solve) solveReduced();
@@ -277,12 +312,17 @@ void TiltRotorAllocator::solveWithLimits(const Vector6d& wrench, const Columns& 
         worst_thrust = thrust;
       }
     };
+    plan.result_cached.fill(false);
     for (int j = 0; j < n; ++j) {
       const Eigen::Vector2d uj = plan.u.segment<2>(2 * j);
       switch (plan.mode[j]) {
         case Mode::kFree: {
           const double thrust = uj.norm();
           const double angle = angleNear(uj(0), uj(1), plan.previous[j]);
+          // u only changes in solveReduced(), so this is also the read-back value if j stays free.
+          plan.result_thrust[j] = thrust;
+          plan.result_angle[j] = angle;
+          plan.result_cached[j] = true;
           if (angle < plan.low[j] || angle > plan.high[j]) {
             // Tangential distance to the window edge, comparable with a thrust excess.
             const double excess = std::max(plan.low[j] - angle, angle - plan.high[j]);
@@ -330,25 +370,49 @@ void TiltRotorAllocator::solveWithLimits(const Vector6d& wrench, const Columns& 
         plan.thrust[worst] = worst_thrust;
       }
     } else if (!refined) {
-      // Converged for this active set. Release the thrust bound with the largest multiplier
-      // (once per unit, so the loop cannot cycle): pinned at max thrust while moving inward
-      // would lower the weighted cost, or at min thrust while moving outward would.
+      // Converged for this active set. Release the bound with the largest multiplier (each
+      // bound once per unit, so the loop cannot cycle): a thrust pinned at max while moving
+      // inward would lower the weighted cost (or at min, outward), or an angle pinned at its
+      // window edge while moving back inside would.
       Vector6d residual = wrench - a * plan.u;
       residual = row_weight.cwiseAbs2().cwiseProduct(residual);
       const double threshold = 1e-9 * (1.0 + residual.norm());
       int release = -1;
+      bool release_angle = false;
       double best_multiplier = threshold;
       for (int j = 0; j < n; ++j) {
-        if (released[j] || (plan.mode[j] != Mode::kOnCircle && plan.mode[j] != Mode::kFixed)) continue;
-        const double gradient = unitColumn(j, plan.angle[j]).dot(residual);
-        const double multiplier = plan.thrust[j] >= plan.thrust_max[j] ? -gradient : gradient;
-        if (multiplier > best_multiplier) {
-          best_multiplier = multiplier;
-          release = j;
+        const Mode mode = plan.mode[j];
+        const bool thrust_pinned = mode == Mode::kOnCircle || mode == Mode::kFixed;
+        const bool angle_pinned = (mode == Mode::kDirection || mode == Mode::kFixed) && !plan.held[j];
+        if (thrust_pinned && !released_thrust[j]) {
+          const double gradient = unitColumn(j, plan.angle[j]).dot(residual);
+          const double multiplier = plan.thrust[j] >= plan.thrust_max[j] ? -gradient : gradient;
+          if (multiplier > best_multiplier) {
+            best_multiplier = multiplier;
+            release = j;
+            release_angle = false;
+          }
+        }
+        if (angle_pinned && !released_angle[j]) {
+          // Cost decreases along +alpha when the tangent column points along the residual.
+          const double thrust = plan.u.segment<2>(2 * j).norm();
+          const double gradient = thrust * unitTangentColumn(j, plan.angle[j]).dot(residual);
+          const double multiplier = plan.angle[j] >= plan.high[j] ? -gradient : gradient;
+          if (multiplier > best_multiplier) {
+            best_multiplier = multiplier;
+            release = j;
+            release_angle = true;
+          }
         }
       }
+      if (release >= 0 && release_angle) {
+        released_angle[release] = true;
+        plan.mode[release] = plan.mode[release] == Mode::kDirection ? Mode::kFree : Mode::kOnCircle;
+        plan.flags[release] = 0;
+        continue;
+      }
       if (release < 0) break;
-      released[release] = true;
+      released_thrust[release] = true;
       plan.mode[release] = plan.mode[release] == Mode::kOnCircle ? Mode::kFree : Mode::kDirection;
     }
   }
@@ -361,8 +425,8 @@ void TiltRotorAllocator::solveWithLimits(const Vector6d& wrench, const Columns& 
     double angle = plan.previous[j];
     switch (plan.mode[j]) {
       case Mode::kFree:
-        thrust = uj.norm();
-        angle = angleNear(uj(0), uj(1), plan.previous[j]);
+        thrust = plan.result_cached[j] ? plan.result_thrust[j] : uj.norm();
+        angle = plan.result_cached[j] ? plan.result_angle[j] : angleNear(uj(0), uj(1), plan.previous[j]);
         break;
       case Mode::kDirection:
         thrust = uj.dot(direction(plan.angle[j]));
@@ -429,8 +493,22 @@ AllocationError TiltRotorAllocator::allocate(const Vector6d& wrench_setpoint, do
   solveWithLimits(wrench_setpoint, candidate, 1.0, plan);
   bool torque_priority = false;
   if ((wrench_setpoint - plan.achieved).norm() > tolerance) {
+    // Two starts of the heuristic active set, the better one wins: from the weighted
+    // solution, and from "every angle kept" (freed only where the multiplier says it pays),
+    // which avoids servo chatter in steady saturation when it is as good.
+    const double weight = parameters_.torque_priority_weight;
+    Vector6d row_weight;
+    row_weight << 1.0, 1.0, 1.0, weight, weight, weight;
     plan = initial;
-    solveWithLimits(wrench_setpoint, candidate, parameters_.torque_priority_weight, plan);
+    solveWithLimits(wrench_setpoint, candidate, weight, plan);
+    Plan kept = initial;
+    for (int j = 0; j < n; ++j) {
+      if (kept.mode[j] == Plan::Mode::kFree) kept.mode[j] = Plan::Mode::kDirection;
+    }
+    solveWithLimits(wrench_setpoint, candidate, weight, kept);
+    const double cost = row_weight.cwiseProduct(wrench_setpoint - plan.achieved).squaredNorm();
+    const double cost_kept = row_weight.cwiseProduct(wrench_setpoint - kept.achieved).squaredNorm();
+    if (cost_kept <= cost * (1.0 + 1e-6) + 1e-18) plan = kept;
     torque_priority = true;
   }
 

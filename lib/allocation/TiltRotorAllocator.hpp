@@ -45,13 +45,13 @@ enum class MotorNormalisation : std::uint8_t {
 
 struct AllocatorParameters {
   bool least_tilt_motion{true};  ///< Null-space goal; false: plain min-norm A+ w.
-  int least_tilt_iterations{3};
+  int least_tilt_iterations{2};
   /// Angle hold hysteresis as fractions of the unit's max thrust: a unit whose demanded thrust
   /// falls below hold_enter_ratio keeps its previous angle until it rises above hold_exit_ratio.
   double hold_enter_ratio{0.02};
   double hold_exit_ratio{0.05};
   /// Row weight of torque versus force when the wrench is infeasible (cost weight is squared).
-  double torque_priority_weight{1e3};
+  double torque_priority_weight{1e4};
   MotorNormalisation motor_normalisation{MotorNormalisation::kThrustLinear};
 };
 

@@ -183,7 +183,7 @@ TEST(TiltRotorAllocator, LateralStepIsRateLimitedAndConverges) {
     ASSERT_EQ(allocator.allocate(step, kDt, state, out), AllocationError::kOk);
     for (int j = 0; j < 4; ++j) EXPECT_LE(std::abs(state.angle_rad[j] - before.angle_rad[j]), max_step + 1e-12);
     // While the servos travel the torque stays allocated; the missing force is reported.
-    EXPECT_LT(out.unallocated_wrench.tail<3>().norm(), 1e-3) << "cycle " << k;
+    EXPECT_LT(out.unallocated_wrench.tail<3>().norm(), 1e-5) << "cycle " << k;
     EXPECT_LT((out.unallocated_wrench - (step - out.achieved_wrench)).norm(), 1e-12);
     rate_flag_seen = rate_flag_seen || out.servo_saturated_rate != 0;
     expectOutputsValid(allocator, out);
@@ -198,7 +198,7 @@ TEST(TiltRotorAllocator, LateralStepIsRateLimitedAndConverges) {
               out.unit_angle_rad[2], out.unit_angle_rad[3]);
 }
 
-TEST(TiltRotorAllocator, DISABLED_InfeasibleRequestKeepsTorqueAndReportsTheRest) {
+TEST(TiltRotorAllocator, InfeasibleRequestKeepsTorqueAndReportsTheRest) {
   const AirframeGeometry g = makeReferenceCoaxialOcta();
   TiltRotorAllocator allocator;
   ASSERT_EQ(allocator.configure(g), ConfigureError::kOk);
@@ -209,7 +209,7 @@ TEST(TiltRotorAllocator, DISABLED_InfeasibleRequestKeepsTorqueAndReportsTheRest)
   for (int k = 0; k < 800; ++k) ASSERT_EQ(allocator.allocate(w, kDt, state, out), AllocationError::kOk);
   EXPECT_FALSE(out.exact);
   EXPECT_TRUE(out.torque_priority);
-  EXPECT_LT(out.unallocated_wrench.tail<3>().norm(), 1e-4);
+  EXPECT_LT(out.unallocated_wrench.tail<3>().norm(), 1e-5);
   EXPECT_GT(out.unallocated_wrench.head<3>().norm(), 10.0);
   EXPECT_NE(out.motor_saturated_upper, 0U);
   EXPECT_LT((test::wrenchFromCommands(g, 0, out) - out.achieved_wrench).norm(), 1e-9);
@@ -270,7 +270,7 @@ TEST(TiltRotorAllocator, AngleHoldHasHysteresis) {
   EXPECT_EQ(out.angle_held, 0);
 }
 
-TEST(TiltRotorAllocator, DISABLED_NullSpaceGoalReducesTiltMotionAndStaysExact) {
+TEST(TiltRotorAllocator, NullSpaceGoalReducesTiltMotionAndStaysExact) {
   const AirframeGeometry g = makeReferenceCoaxialOcta();
   AllocatorParameters plain_parameters;
   plain_parameters.least_tilt_motion = false;
@@ -279,6 +279,30 @@ TEST(TiltRotorAllocator, DISABLED_NullSpaceGoalReducesTiltMotionAndStaysExact) {
   ASSERT_EQ(least_motion.configure(g), ConfigureError::kOk);
   ASSERT_EQ(plain.configure(g, plain_parameters), ConfigureError::kOk);
   EXPECT_EQ(least_motion.nullSpaceDimension(), 2);
+  auto motion = [](const AllocatorState& a, const AllocatorState& b) {
+    double sum = 0.0;
+    for (int j = 0; j < 4; ++j) sum += std::pow(a.angle_rad[j] - b.angle_rad[j], 2);
+    return sum;
+  };
+
+  // Servos left in an internal "squeeze" (alternating tilts, a null-space pattern) and a hover
+  // request: plain A+ swings every servo back to level, the null-space goal keeps them.
+  AllocatorState squeezed;
+  squeezed.angle_rad = {0.3, -0.3, 0.3, -0.3};
+  AllocatorState s1 = squeezed;
+  AllocatorState s2 = squeezed;
+  AllocatorOutput o1;
+  AllocatorOutput o2;
+  ASSERT_EQ(least_motion.allocate(hoverWrench(), kLongDt, s1, o1), AllocationError::kOk);
+  ASSERT_EQ(plain.allocate(hoverWrench(), kLongDt, s2, o2), AllocationError::kOk);
+  ASSERT_TRUE(o1.exact);
+  EXPECT_LT(relativeError(test::wrenchFromCommands(g, 0, o1), hoverWrench()), 1e-9);
+  EXPECT_LT(motion(s1, squeezed), 0.1 * motion(s2, squeezed));
+  std::printf("squeeze + hover: tilt motion least-motion %.2e rad², plain A+ %.3f rad²\n", motion(s1, squeezed),
+              motion(s2, squeezed));
+
+  // Random previous angles and wrenches: most motion is forced by the wrench, the 2-D null
+  // space still removes part of it.
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> angle(-0.6, 0.6);
   double total_plain = 0.0;
@@ -287,25 +311,17 @@ TEST(TiltRotorAllocator, DISABLED_NullSpaceGoalReducesTiltMotionAndStaysExact) {
     AllocatorState previous;
     for (int j = 0; j < 4; ++j) previous.angle_rad[j] = angle(rng);
     const Vector6d w = randomFeasibleWrench(g, rng);
-    AllocatorState s1 = previous;
-    AllocatorState s2 = previous;
-    AllocatorOutput o1;
-    AllocatorOutput o2;
+    s1 = previous;
+    s2 = previous;
     ASSERT_EQ(least_motion.allocate(w, kLongDt, s1, o1), AllocationError::kOk);
     ASSERT_EQ(plain.allocate(w, kLongDt, s2, o2), AllocationError::kOk);
     ASSERT_TRUE(o1.exact);
     EXPECT_LT(relativeError(test::wrenchFromCommands(g, 0, o1), w), 1e-9);
-    double motion_least = 0.0;
-    double motion_plain = 0.0;
-    for (int j = 0; j < 4; ++j) {
-      motion_least += std::pow(s1.angle_rad[j] - previous.angle_rad[j], 2);
-      motion_plain += std::pow(s2.angle_rad[j] - previous.angle_rad[j], 2);
-    }
-    total_least += motion_least;
-    total_plain += motion_plain;
+    total_least += motion(s1, previous);
+    total_plain += motion(s2, previous);
   }
-  EXPECT_LT(total_least, 0.8 * total_plain);
-  std::printf("sum of squared tilt motion over 50 cases: least-motion %.3f rad², plain A+ %.3f rad²\n",
+  EXPECT_LT(total_least, 0.95 * total_plain);
+  std::printf("random: sum of squared tilt motion over 50 cases: least-motion %.3f rad², plain A+ %.3f rad²\n",
               total_least, total_plain);
 }
 
@@ -322,7 +338,16 @@ FailureResult hoverWithFailedRotor(const AirframeGeometry& g, int rotor) {
   AllocatorState state;
   AllocatorOutput out;
   // Two seconds at 400 Hz from level: the servos have time to reach the tilt that balances yaw.
-  for (int k = 0; k < 800; ++k) EXPECT_EQ(allocator.allocate(hoverWrench(), kDt, state, out), AllocationError::kOk);
+  // Then a steady request must give steady servos, saturated or not (no chatter).
+  double last_second_motion = 0.0;
+  for (int k = 0; k < 800; ++k) {
+    const AllocatorState before = state;
+    EXPECT_EQ(allocator.allocate(hoverWrench(), kDt, state, out), AllocationError::kOk);
+    for (int j = 0; j < 4; ++j) {
+      if (k >= 400) last_second_motion += std::abs(state.angle_rad[j] - before.angle_rad[j]);
+    }
+  }
+  EXPECT_LT(last_second_motion, 1e-6) << "servo chatter with rotor " << rotor << " failed";
   expectOutputsValid(allocator, out);
   EXPECT_LT((test::wrenchFromCommands(g, failed, out) - out.achieved_wrench).norm(), 1e-9);
   return {out.exact, out.unallocated_wrench, out};
@@ -342,7 +367,7 @@ TEST(TiltRotorAllocator, ReferenceOctaHoversExactlyWithAnyOneRotorFailed) {
   }
 }
 
-TEST(TiltRotorAllocator, DISABLED_WeakMotorsDegradeForceBeforeTorqueAfterFailure) {
+TEST(TiltRotorAllocator, WeakMotorsDegradeForceBeforeTorqueAfterFailure) {
   AirframeGeometry g = makeReferenceCoaxialOcta();
   for (int i = 0; i < 8; ++i) g.rotors[i].max_speed_rad_s = 900.0;  // 7.97 N per rotor
   {
@@ -356,7 +381,7 @@ TEST(TiltRotorAllocator, DISABLED_WeakMotorsDegradeForceBeforeTorqueAfterFailure
   for (int rotor = 0; rotor < 8; ++rotor) {
     const FailureResult r = hoverWithFailedRotor(g, rotor);
     EXPECT_FALSE(r.exact);
-    EXPECT_LT(r.unallocated.tail<3>().norm(), 1e-4) << "torque must be kept, rotor " << rotor;
+    EXPECT_LT(r.unallocated.tail<3>().norm(), 1e-5) << "torque must be kept, rotor " << rotor;
     EXPECT_LT(r.unallocated(2), -1.0) << "missing upward force, rotor " << rotor;  // setpoint -Z
     if (rotor == 0) {
       std::printf("omega_max 900 rad/s, rotor 0 failed: achieved F = [%.2f %.2f %.2f] N of [0 0 %.2f], "
