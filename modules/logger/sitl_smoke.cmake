@@ -42,3 +42,20 @@ message("${plot}${plot_err}")
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "plot_flight failed on a log with only system topics")
 endif()
+
+# `logger off` closes the file, `logger on` starts the next one in the same session, `logger
+# stop` closes cleanly: two complete files.
+file(REMOVE_RECURSE ${WORKDIR}2)
+execute_process(COMMAND ${OMNINDT} -d ${WORKDIR}2 -c "sleep 1; logger off; logger status; logger on; sleep 1; logger stop"
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+message("${out}${err}")
+if(NOT rc EQUAL 0 OR NOT out MATCHES "not logging")
+  message(FATAL_ERROR "logger off/on/stop failed (${rc})")
+endif()
+foreach(f log001 log002)
+  set(path ${WORKDIR}2/log/sess001/${f}.ulg)
+  execute_process(COMMAND ${ULOG} info ${path} RESULT_VARIABLE rc OUTPUT_VARIABLE info)
+  if(NOT rc EQUAL 0 OR info MATCHES "truncated|warning" OR NOT info MATCHES "cpuload|subscriptions: [1-9]")
+    message(FATAL_ERROR "${path}: ${info}")
+  endif()
+endforeach()
