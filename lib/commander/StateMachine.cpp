@@ -1,0 +1,378 @@
+#include "commander/StateMachine.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <utility>
+
+namespace commander {
+
+namespace {
+
+bool inRange(float v) { return std::isfinite(v) && v >= -1.f && v <= 1.f; }
+
+double seconds(uint64_t us) { return static_cast<double>(us) * 1e-6; }
+
+// now - then in seconds, "infinitely old" when `then` is 0 (never) or in the future.
+double age_s(uint64_t now, uint64_t then) {
+  if (then == 0 || then > now) return then == 0 ? 1e12 : 0.0;
+  return seconds(now - then);
+}
+
+}  // namespace
+
+const char *toString(NavState s) {
+  switch (s) {
+    case NavState::kPosctl: return "position";
+    case NavState::kHold: return "hold";
+    case NavState::kDescend: return "descend";
+    case NavState::kOffboard: return "offboard";
+    case NavState::kTakeoff: return "takeoff";
+    case NavState::kLand: return "land";
+  }
+  return "?";
+}
+
+bool parseNavState(std::string_view name, NavState &out) {
+  if (name == "position" || name == "posctl") out = NavState::kPosctl;
+  else if (name == "hold" || name == "loiter") out = NavState::kHold;
+  else if (name == "offboard") out = NavState::kOffboard;
+  else if (name == "takeoff") out = NavState::kTakeoff;
+  else if (name == "land") out = NavState::kLand;
+  else return false;
+  return true;
+}
+
+std::string describeChecks(uint32_t bits) {
+  static constexpr std::pair<uint32_t, const char *> kNames[] = {
+      {kCheckEstimateStale, "no recent position estimate"},
+      {kCheckPositionXy, "horizontal position invalid"},
+      {kCheckPositionZ, "vertical position invalid"},
+      {kCheckVision, "vision lost"},
+      {kCheckRc, "RC missing"},
+      {kCheckKillSwitch, "kill switch engaged"},
+      {kCheckOffboard, "offboard selected without offboard setpoints"},
+      {kCheckFailsafe, "failsafe active"},
+  };
+  std::string text;
+  for (const auto &[bit, name] : kNames) {
+    if (bits & bit) {
+      if (!text.empty()) text += ", ";
+      text += name;
+    }
+  }
+  return text.empty() ? "none" : text;
+}
+
+bool manualInputUsable(const ManualInput &m) {
+  return m.valid && inRange(m.roll) && inRange(m.pitch) && inRange(m.yaw) && inRange(m.throttle) && inRange(m.aux1) &&
+         inRange(m.aux2) && inRange(m.aux3);
+}
+
+StateMachine::StateMachine(const Config &config) { setConfig(config); }
+
+void StateMachine::setConfig(const Config &config) {
+  config_ = config;
+  land_detector_.setConfig(config.land);
+}
+
+std::vector<std::string> StateMachine::takeMessages() { return std::exchange(messages_, {}); }
+
+void StateMachine::message(std::string text) {
+  if (messages_.size() < 64) messages_.push_back(std::move(text));  // bounded if nobody drains
+}
+
+int StateMachine::modeSlot(float aux2) { return aux2 < -0.5f ? -1 : (aux2 > 0.5f ? 1 : 0); }
+
+static NavState slotMode(int slot) {
+  return slot == 1 ? NavState::kOffboard : (slot == 0 ? NavState::kHold : NavState::kPosctl);
+}
+
+void StateMachine::update(const Inputs &in) {
+  in_ = in;
+  const uint64_t now = in.now_us;
+
+  // RC presence: a usable sample within the timeout. Unusable samples (NaN, out of range,
+  // valid=false) count as no signal.
+  const bool rc_usable_sample = in.rc_new && manualInputUsable(in.rc);
+  if (rc_usable_sample) {
+    last_rc_ = in.rc;
+    last_rc_usable_us_ = in.rc.timestamp_us != 0 ? in.rc.timestamp_us : now;
+  }
+  const bool rc_lost = age_s(now, last_rc_usable_us_) > static_cast<double>(config_.rc_loss_timeout_s);
+  if (rc_lost && !status_.rc_lost) {
+    status_.rc_lost_since_us = now;
+    message("RC lost");
+  } else if (!rc_lost && status_.rc_lost && last_rc_usable_us_ != 0) {
+    message("RC regained");
+  }
+  status_.rc_lost = rc_lost;
+
+  status_.estimate_lost = age_s(now, in.estimate_timestamp_us) > static_cast<double>(config_.estimate_timeout_s) ||
+                          !in.xy_valid || !in.z_valid;
+  const bool vision_stale =
+      in.vision_timestamp_us != 0 && age_s(now, in.vision_timestamp_us) > static_cast<double>(config_.vision_loss_timeout_s);
+  status_.vision_lost = vision_stale || in.dead_reckoning;
+  // The descend failsafe latches until vision and the estimate have been good for a while,
+  // so a flickering feed does not toggle the mode at the feed rate.
+  if (status_.vision_lost || status_.estimate_lost) {
+    if (!vision_failsafe_ && status_.armed) message(status_.vision_lost ? "vision lost" : "position estimate lost");
+    vision_failsafe_ = true;
+    vision_good_since_us_ = 0;
+  } else if (vision_failsafe_) {
+    if (vision_good_since_us_ == 0) vision_good_since_us_ = now;
+    if (age_s(now, vision_good_since_us_) >= static_cast<double>(config_.vision_recover_s)) {
+      vision_failsafe_ = false;
+      if (status_.armed) message("vision and position estimate recovered");
+    }
+  }
+  status_.offboard_lost = age_s(now, in.offboard_timestamp_us) > static_cast<double>(config_.offboard_timeout_s);
+
+  if (rc_usable_sample) handleSwitches(in.rc);
+
+  // Landed detection.
+  const bool was_landed = status_.landed;
+  LandDetectorInput ld;
+  ld.now_us = now;
+  ld.armed = status_.armed;
+  ld.estimate_ok = !status_.estimate_lost && in.v_z_valid && in.v_xy_valid;
+  ld.altitude_m = status_.home_z - in.z;
+  ld.vz_m_s = in.vz;
+  ld.vxy_m_s = std::hypot(in.vx, in.vy);
+  ld.descent_commanded = status_.nav_state == NavState::kLand || status_.nav_state == NavState::kDescend;
+  status_.landed = land_detector_.update(ld);
+  if (status_.armed && was_landed && !status_.landed) {
+    status_.takeoff_time_us = now;
+    has_flown_ = true;
+    message("airborne");
+  } else if (status_.armed && !was_landed && status_.landed) {
+    message("landed");
+  }
+
+  // Takeoff completes at the target altitude: hold there (PX4 goes to loiter).
+  if (status_.armed && status_.user_intention == NavState::kTakeoff && !status_.estimate_lost &&
+      in.z <= status_.takeoff_z + config_.takeoff_accept_m) {
+    status_.user_intention = NavState::kHold;
+    message("takeoff complete: hold");
+  }
+
+  // Auto-disarm on the ground.
+  if (status_.armed && status_.landed) {
+    if (has_flown_ && config_.disarm_land_s > 0.f &&
+        age_s(now, land_detector_.landed_since_us()) >= static_cast<double>(config_.disarm_land_s)) {
+      disarm("auto-disarm after landing");
+    } else if (!has_flown_ && config_.disarm_preflight_s > 0.f &&
+               age_s(now, status_.armed_time_us) >= static_cast<double>(config_.disarm_preflight_s)) {
+      disarm("auto-disarm: no takeoff");
+    }
+  }
+
+  status_.checks_failed = evaluateChecks();
+  evaluateNavState();
+}
+
+void StateMachine::handleSwitches(const ManualInput &m) {
+  const bool kill = m.aux3 > 0.5f;
+  if (kill && !status_.killed) {
+    status_.killed = true;
+    message("kill switch engaged: motors stopped");
+    if (status_.armed) disarm("kill switch");
+  } else if (!kill && status_.killed) {
+    status_.killed = false;
+    message("kill switch released");
+  }
+  // The arm switch acts on changes only: a switch already at "arm" at power-up must be cycled.
+  if (m.arm_switch != last_arm_switch_) {
+    if (last_arm_switch_ != 0) {
+      if (m.arm_switch == 2) requestArm(true, false, "RC switch");
+      else if (m.arm_switch == 1) requestArm(false, false, "RC switch");
+    }
+    last_arm_switch_ = m.arm_switch;
+  }
+  const int slot = modeSlot(m.aux2);
+  if (slot != last_mode_slot_) {
+    last_mode_slot_ = slot;
+    requestMode(slotMode(slot), "RC switch");
+  }
+}
+
+uint32_t StateMachine::evaluateChecks() const {
+  uint32_t bits = 0;
+  if (age_s(in_.now_us, in_.estimate_timestamp_us) > static_cast<double>(config_.estimate_timeout_s)) {
+    bits |= kCheckEstimateStale;
+  } else {
+    if (!in_.xy_valid) bits |= kCheckPositionXy;
+    if (!in_.z_valid) bits |= kCheckPositionZ;
+  }
+  if (status_.vision_lost) bits |= kCheckVision;
+  if (status_.rc_lost) bits |= kCheckRc;
+  if (status_.killed) bits |= kCheckKillSwitch;
+  if (status_.user_intention == NavState::kOffboard && status_.offboard_lost) bits |= kCheckOffboard;
+  NavState nav;
+  if (failsafeConditions(status_.user_intention, nav)) bits |= kCheckFailsafe;
+  return bits;
+}
+
+bool StateMachine::failsafeConditions(NavState intention, NavState &nav) const {
+  if (vision_failsafe_) {
+    nav = NavState::kDescend;  // no position: level attitude, slow descent
+    return true;
+  }
+  const bool offboard_ok = intention == NavState::kOffboard && !status_.offboard_lost;
+  if (status_.rc_lost && intention != NavState::kLand && !(offboard_ok && config_.rc_loss_offboard_exempt)) {
+    const double lost_for = age_s(in_.now_us, status_.rc_lost_since_us);
+    nav = lost_for >= static_cast<double>(config_.rc_loss_land_s) ? NavState::kLand : NavState::kHold;
+    return true;
+  }
+  if (intention == NavState::kOffboard && status_.offboard_lost) {
+    nav = NavState::kHold;
+    return true;
+  }
+  nav = intention;
+  return false;
+}
+
+void StateMachine::evaluateNavState() {
+  NavState nav = status_.user_intention;
+  const bool failsafe = status_.armed && failsafeConditions(status_.user_intention, nav);
+  if (failsafe && !status_.failsafe) message(std::string("failsafe: ") + toString(nav));
+  if (failsafe && status_.failsafe && nav != status_.nav_state) message(std::string("failsafe: ") + toString(nav));
+  if (!failsafe && status_.failsafe && status_.armed) message(std::string("failsafe cleared: ") + toString(nav));
+  if (nav != status_.nav_state) {
+    ++status_.mode_sequence;
+  }
+  status_.nav_state = nav;
+  status_.failsafe = failsafe;
+  uint8_t bits = 0;
+  if (status_.rc_lost) bits |= kFailureRcLost;
+  if (status_.vision_lost) bits |= kFailureVisionLost;
+  if (status_.estimate_lost) bits |= kFailureEstimate;
+  status_.failure_bits = bits;
+}
+
+Result StateMachine::requestArm(bool arm, bool force, const char *source) {
+  auto refuse = [&](std::string why) {
+    message(why);
+    return Result{false, std::move(why)};
+  };
+  if (arm) {
+    if (status_.armed) return {true, {}};
+    const uint32_t checks = evaluateChecks();
+    status_.checks_failed = checks;
+    if (checks != 0) return refuse(std::string("arming refused (") + source + "): " + describeChecks(checks));
+    status_.armed = true;
+    status_.armed_time_us = in_.now_us;
+    status_.takeoff_time_us = 0;
+    status_.home_z = in_.z;
+    status_.takeoff_z = in_.z;
+    status_.landed = true;
+    land_detector_.reset(in_.now_us);
+    has_flown_ = false;
+    message(std::string("armed (") + source + ")");
+    evaluateNavState();
+    return {true, {}};
+  }
+  if (!status_.armed) return {true, {}};
+  if (!status_.landed && !force) return refuse(std::string("disarm refused (") + source + "): not landed");
+  disarm(source);
+  return {true, {}};
+}
+
+void StateMachine::disarm(const char *why) {
+  status_.armed = false;
+  status_.armed_time_us = 0;
+  status_.landed = true;
+  land_detector_.reset(in_.now_us);
+  if (status_.user_intention == NavState::kTakeoff || status_.user_intention == NavState::kLand) {
+    status_.user_intention = last_mode_slot_ == -2 ? NavState::kPosctl : slotMode(last_mode_slot_);
+  }
+  message(std::string("disarmed (") + why + ")");
+  evaluateNavState();
+}
+
+Result StateMachine::requestMode(NavState intention, const char *source) {
+  auto refuse = [&](const std::string &why) {
+    std::string text = std::string(toString(intention)) + " refused (" + source + "): " + why;
+    message(text);
+    return Result{false, text};
+  };
+  switch (intention) {
+    case NavState::kDescend:
+      return refuse("descend is a failsafe, not a selectable mode");
+    case NavState::kTakeoff:
+      return requestTakeoff(config_.takeoff_alt_m, source);
+    case NavState::kLand:
+      if (!status_.armed) return refuse("disarmed");
+      break;
+    case NavState::kPosctl:
+      if (status_.armed && status_.rc_lost) return refuse("RC missing");
+      if (status_.armed && status_.estimate_lost) return refuse("position estimate invalid");
+      break;
+    case NavState::kHold:
+      if (status_.armed && status_.estimate_lost) return refuse("position estimate invalid");
+      break;
+    case NavState::kOffboard:
+      if (status_.offboard_lost) return refuse("no recent offboard setpoint");
+      break;
+  }
+  if (status_.user_intention != intention) {
+    status_.user_intention = intention;
+    message(std::string("mode ") + toString(intention) + " (" + source + ")");
+  }
+  evaluateNavState();
+  return {true, {}};
+}
+
+Result StateMachine::requestTakeoff(float altitude_m, const char *source) {
+  auto refuse = [&](const std::string &why) {
+    std::string text = std::string("takeoff refused (") + source + "): " + why;
+    message(text);
+    return Result{false, text};
+  };
+  if (std::isnan(altitude_m)) altitude_m = config_.takeoff_alt_m;
+  if (!std::isfinite(altitude_m) || altitude_m <= 0.f || altitude_m > 50.f) {
+    char buf[64];
+    std::snprintf(buf, sizeof(buf), "altitude %g m outside (0, 50]", static_cast<double>(altitude_m));
+    return refuse(buf);
+  }
+  if (!status_.armed) return refuse("disarmed");
+  if (!status_.landed) return refuse("already flying");
+  if (status_.estimate_lost) return refuse("position estimate invalid");
+  status_.takeoff_z = status_.home_z - altitude_m;
+  status_.user_intention = NavState::kTakeoff;
+  ++status_.mode_sequence;  // a new target is a new takeoff even if the mode was takeoff already
+  char buf[80];
+  std::snprintf(buf, sizeof(buf), "takeoff to %.2f m (%s)", static_cast<double>(altitude_m), source);
+  message(buf);
+  evaluateNavState();
+  return {true, {}};
+}
+
+Result StateMachine::command(const Command &cmd) {
+  switch (cmd.command) {
+    case kCmdArmDisarm:
+      return requestArm(cmd.param1 > 0.5f, cmd.param2 == kForceDisarmMagic, "command");
+    case kCmdNavTakeoff:
+      return requestTakeoff(cmd.param7, "command");
+    case kCmdNavLand:
+      return requestMode(NavState::kLand, "command");
+    case kCmdDoSetMode: {
+      const long main = std::isfinite(cmd.param2) ? std::lround(cmd.param2) : -1;
+      const long sub = std::isfinite(cmd.param3) ? std::lround(cmd.param3) : -1;
+      if (main == kMainModePosctl) return requestMode(NavState::kPosctl, "command");
+      if (main == kMainModeOffboard) return requestMode(NavState::kOffboard, "command");
+      if (main == kMainModeAuto && sub == kSubModeLoiter) return requestMode(NavState::kHold, "command");
+      if (main == kMainModeAuto && sub == kSubModeLand) return requestMode(NavState::kLand, "command");
+      if (main == kMainModeAuto && sub == kSubModeTakeoff) return requestTakeoff(NAN, "command");
+      std::string text = "set mode refused: unsupported mode " + std::to_string(main) + "/" + std::to_string(sub);
+      message(text);
+      return {false, text};
+    }
+    default: {
+      std::string text = "command " + std::to_string(cmd.command) + " unsupported";
+      message(text);
+      return {false, text};
+    }
+  }
+}
+
+}  // namespace commander

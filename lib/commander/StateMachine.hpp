@@ -1,0 +1,155 @@
+#pragma once
+// The commander's law (PX4's commander + failsafe framework, reduced): arming checks, arming and
+// disarming from the RC switch or commands, the pilot's mode (user intention), failsafes that
+// override it (vision/estimate loss -> descend, RC loss -> hold then land, offboard loss -> hold),
+// the kill switch, takeoff completion, landed detection and auto-disarm.
+// Pure: time and every input arrive in update(); refusals come back with a reason. Limits: one
+// vehicle, local frame only (home is the arming point), no geofence, no battery failsafe.
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "commander/LandDetector.hpp"
+
+namespace commander {
+
+// Values equal vehicle_status NAVIGATION_STATE_* (checked in the module).
+enum class NavState : uint8_t { kPosctl = 2, kHold = 4, kDescend = 12, kOffboard = 14, kTakeoff = 17, kLand = 18 };
+const char *toString(NavState s);
+// "position"/"posctl", "hold"/"loiter", "offboard", "takeoff", "land"; false for anything else.
+bool parseNavState(std::string_view name, NavState &out);
+
+// vehicle_status.arming_checks_failed bits.
+enum ArmingCheck : uint32_t {
+  kCheckEstimateStale = 1u << 0,   // no recent vehicle_local_position
+  kCheckPositionXy = 1u << 1,      // xy not valid
+  kCheckPositionZ = 1u << 2,       // z not valid
+  kCheckVision = 1u << 3,          // external vision feed lost, or estimate dead reckoning
+  kCheckRc = 1u << 4,              // no usable RC
+  kCheckKillSwitch = 1u << 5,      // kill switch engaged
+  kCheckOffboard = 1u << 6,        // offboard selected without recent offboard setpoints
+  kCheckFailsafe = 1u << 7,        // a failsafe would be active right after arming
+};
+// "estimate stale, RC missing" for the set bits; "none" for 0.
+std::string describeChecks(uint32_t bits);
+
+// vehicle_status.failure_detector_status bits (same values as FAILURE_*).
+enum FailureBit : uint8_t { kFailureRcLost = 1, kFailureVisionLost = 2, kFailureEstimate = 4 };
+
+struct Config {
+  float rc_loss_timeout_s{0.5f};      // no usable RC for this long -> RC lost
+  float rc_loss_land_s{5.f};          // hold this long after RC loss, then land
+  bool rc_loss_offboard_exempt{false};  // RC loss does not interrupt offboard
+  float vision_loss_timeout_s{0.3f};  // vision feed older than this -> lost
+  float vision_recover_s{1.f};        // feed and estimate good this long -> recovered
+  float estimate_timeout_s{0.5f};     // vehicle_local_position older than this -> stale
+  float offboard_timeout_s{0.5f};     // offboard setpoint older than this -> offboard lost
+  float disarm_land_s{2.f};           // auto-disarm after landing (0: off)
+  float disarm_preflight_s{10.f};     // auto-disarm when armed but never took off (0: off)
+  float takeoff_alt_m{1.5f};          // default takeoff altitude above home
+  float takeoff_accept_m{0.1f};       // takeoff done within this of the target altitude
+  LandDetectorConfig land{};
+};
+
+// One manual_control_setpoint sample (PX4 semantics).
+struct ManualInput {
+  uint64_t timestamp_us{0};
+  bool valid{false};
+  float roll{0}, pitch{0}, yaw{0}, throttle{0};
+  float aux1{0}, aux2{0}, aux3{0};
+  uint8_t arm_switch{0};  // 0 unknown, 1 disarm, 2 arm
+};
+// Valid flag set, every stick and switch finite and within [-1, 1].
+bool manualInputUsable(const ManualInput &m);
+
+struct Inputs {
+  uint64_t now_us{0};
+  bool rc_new{false};  // `rc` holds a sample received since the previous update
+  ManualInput rc{};
+  uint64_t estimate_timestamp_us{0};  // 0: never received
+  bool xy_valid{false}, z_valid{false}, v_xy_valid{false}, v_z_valid{false}, dead_reckoning{false};
+  float z{0}, vx{0}, vy{0}, vz{0};    // NED
+  uint64_t vision_timestamp_us{0};    // last vehicle_visual_odometry (0: never; then not "lost")
+  uint64_t offboard_timestamp_us{0};  // last offboard setpoint (0: never)
+};
+
+struct Command {
+  uint32_t command{0};
+  float param1{0}, param2{0}, param3{0}, param4{0}, param7{0};
+};
+inline constexpr uint32_t kCmdNavLand = 21, kCmdNavTakeoff = 22, kCmdDoSetMode = 176, kCmdArmDisarm = 400;
+inline constexpr float kForceDisarmMagic = 21196.f;  // ARM_DISARM param2: disarm even in flight
+// DO_SET_MODE param2 (PX4 custom main mode) and param3 (auto sub mode).
+inline constexpr int kMainModePosctl = 3, kMainModeAuto = 4, kMainModeOffboard = 6;
+inline constexpr int kSubModeTakeoff = 2, kSubModeLoiter = 3, kSubModeLand = 6;
+
+struct Result {
+  bool accepted{false};
+  std::string reason;  // why it was refused (empty when accepted)
+};
+
+struct Status {
+  bool armed{false};
+  bool killed{false};  // kill switch engaged: motors off (termination)
+  uint64_t armed_time_us{0}, takeoff_time_us{0};
+  NavState nav_state{NavState::kPosctl};
+  NavState user_intention{NavState::kPosctl};
+  bool failsafe{false};
+  bool rc_lost{true};
+  bool vision_lost{false};
+  bool estimate_lost{true};  // stale or xy/z invalid
+  bool offboard_lost{true};
+  bool landed{true};
+  uint32_t checks_failed{0};
+  uint8_t failure_bits{0};
+  float home_z{0.f};           // z at arming (NED)
+  float takeoff_z{0.f};        // takeoff target (NED)
+  uint32_t mode_sequence{0};   // changes on every nav_state change and every new takeoff target
+  uint64_t rc_lost_since_us{0};
+};
+
+class StateMachine {
+ public:
+  explicit StateMachine(const Config &config = {});
+  void setConfig(const Config &config);
+  const Config &config() const { return config_; }
+
+  // One cycle: RC sample (switch edges), checks, land detector, takeoff completion, auto-disarm,
+  // failsafes, nav state.
+  void update(const Inputs &in);
+  // A vehicle_command, evaluated against the inputs of the last update().
+  Result command(const Command &cmd);
+  Result requestArm(bool arm, bool force, const char *source);
+  Result requestMode(NavState intention, const char *source);
+  Result requestTakeoff(float altitude_m, const char *source);
+
+  const Status &status() const { return status_; }
+  // Human-readable events since the last call (arming, refusals, failsafes), oldest first.
+  std::vector<std::string> takeMessages();
+
+ private:
+  uint32_t evaluateChecks() const;
+  bool failsafeConditions(NavState intention, NavState &nav) const;
+  void evaluateNavState();
+  void disarm(const char *why);
+  void message(std::string text);
+  void handleSwitches(const ManualInput &m);
+  static int modeSlot(float aux2);
+
+  Config config_;
+  LandDetector land_detector_;
+  Inputs in_{};
+  Status status_{};
+  ManualInput last_rc_{};
+  uint64_t last_rc_usable_us_{0};
+  int last_mode_slot_{-2};   // -2: no switch position seen yet
+  uint8_t last_arm_switch_{0};
+  bool has_flown_{false};
+  uint64_t vision_good_since_us_{0};
+  bool vision_failsafe_{false};  // latched until recovered for vision_recover_s
+  std::vector<std::string> messages_;
+};
+
+}  // namespace commander

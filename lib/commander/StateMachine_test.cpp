@@ -1,0 +1,478 @@
+// Commander state machine: every transition and refusal, failsafe timing, land detector.
+#include "commander/StateMachine.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace commander;
+
+namespace {
+
+constexpr uint64_t kMs = 1000, kS = 1000000;
+
+class StateMachineTest : public ::testing::Test {
+ protected:
+  // A healthy vehicle on the ground at z = 0 with RC at 50 Hz, vision at 30 Hz.
+  void SetUp() override {
+    in_.xy_valid = in_.z_valid = in_.v_xy_valid = in_.v_z_valid = true;
+    rc_.valid = true;
+    rc_.aux2 = -1.f;  // position
+    rc_.arm_switch = 1;
+    // Past the vision-recovery latch of boot.
+    run(2 * kS);
+  }
+  // Advances time in 20 ms steps, feeding fresh RC / estimate / vision unless disabled.
+  void run(uint64_t duration) {
+    const uint64_t end = now_ + duration;
+    while (now_ < end) {
+      now_ += 20 * kMs;
+      in_.now_us = now_;
+      in_.rc_new = rc_on_;
+      if (rc_on_) {
+        rc_.timestamp_us = now_;
+        in_.rc = rc_;
+      }
+      if (estimate_on_) in_.estimate_timestamp_us = now_;
+      if (vision_on_) in_.vision_timestamp_us = now_;
+      if (offboard_on_) in_.offboard_timestamp_us = now_;
+      sm_.update(in_);
+    }
+  }
+  bool contains(const std::string &needle) {
+    for (const auto &m : sm_.takeMessages()) {
+      if (m.find(needle) != std::string::npos) return true;
+    }
+    return false;
+  }
+  void armBySwitch() {
+    rc_.arm_switch = 2;
+    run(40 * kMs);
+    ASSERT_TRUE(sm_.status().armed) << describeChecks(sm_.status().checks_failed);
+  }
+  // Flies up to 1 m (estimate only) so that the land detector sees a climb.
+  void takeOffAndClimb() {
+    ASSERT_TRUE(sm_.requestTakeoff(1.f, "test").accepted);
+    in_.vz = -0.7f;
+    for (int i = 0; i < 80 && in_.z > -1.f; ++i) {
+      in_.z -= 0.014f;
+      run(20 * kMs);
+    }
+    in_.z = -1.f;
+    in_.vz = 0.f;
+    run(100 * kMs);
+    ASSERT_FALSE(sm_.status().landed);
+    ASSERT_EQ(sm_.status().user_intention, NavState::kHold);  // takeoff done
+    ASSERT_TRUE(sm_.requestMode(NavState::kPosctl, "test").accepted);
+  }
+  const Status &st() { return sm_.status(); }
+
+  StateMachine sm_;
+  Inputs in_{};
+  ManualInput rc_{};
+  uint64_t now_{0};
+  bool rc_on_{true}, estimate_on_{true}, vision_on_{true}, offboard_on_{false};
+};
+
+}  // namespace
+
+TEST_F(StateMachineTest, HealthyVehiclePassesAllChecks) {
+  EXPECT_EQ(st().checks_failed, 0u) << describeChecks(st().checks_failed);
+  EXPECT_FALSE(st().armed);
+  EXPECT_TRUE(st().landed);
+  EXPECT_EQ(st().nav_state, NavState::kPosctl);
+  EXPECT_FALSE(st().failsafe);  // disarmed: never in failsafe
+}
+
+TEST_F(StateMachineTest, ArmingRefusedNamesEveryFailingCheck) {
+  rc_on_ = false;
+  estimate_on_ = false;
+  run(1 * kS);
+  const Result r = sm_.requestArm(true, false, "test");
+  EXPECT_FALSE(r.accepted);
+  EXPECT_NE(r.reason.find("no recent position estimate"), std::string::npos) << r.reason;
+  EXPECT_NE(r.reason.find("RC missing"), std::string::npos) << r.reason;
+  EXPECT_NE(r.reason.find("failsafe active"), std::string::npos) << r.reason;
+  EXPECT_EQ(st().checks_failed & (kCheckEstimateStale | kCheckRc | kCheckFailsafe),
+            kCheckEstimateStale | kCheckRc | kCheckFailsafe);
+  EXPECT_FALSE(st().armed);
+}
+
+TEST_F(StateMachineTest, InvalidPositionAndVisionLossBlockArming) {
+  in_.xy_valid = false;
+  run(100 * kMs);
+  Result r = sm_.requestArm(true, false, "test");
+  EXPECT_FALSE(r.accepted);
+  EXPECT_TRUE(st().checks_failed & kCheckPositionXy);
+  EXPECT_NE(r.reason.find("horizontal position invalid"), std::string::npos);
+  in_.xy_valid = true;
+  in_.z_valid = false;
+  run(100 * kMs);
+  EXPECT_TRUE(st().checks_failed & kCheckPositionZ);
+  in_.z_valid = true;
+  vision_on_ = false;
+  run(500 * kMs);
+  r = sm_.requestArm(true, false, "test");
+  EXPECT_FALSE(r.accepted);
+  EXPECT_TRUE(st().checks_failed & kCheckVision);
+  // Vision back: arming waits out the recovery time (the failsafe latch), then passes.
+  vision_on_ = true;
+  run(200 * kMs);
+  EXPECT_TRUE(st().checks_failed & kCheckFailsafe);
+  run(1 * kS);
+  EXPECT_EQ(st().checks_failed, 0u) << describeChecks(st().checks_failed);
+  EXPECT_TRUE(sm_.requestArm(true, false, "test").accepted);
+}
+
+TEST_F(StateMachineTest, ArmSwitchActsOnChangesOnly) {
+  // A switch already at "arm" when the RC first appears does not arm.
+  StateMachine fresh;
+  Inputs in = in_;
+  in.now_us = now_;
+  in.rc_new = true;
+  in.rc = rc_;
+  in.rc.arm_switch = 2;
+  in.rc.timestamp_us = now_;
+  fresh.update(in);
+  EXPECT_FALSE(fresh.status().armed);
+
+  armBySwitch();
+  EXPECT_TRUE(contains("armed (RC switch)"));
+  EXPECT_EQ(st().armed_time_us, now_ - 20 * kMs);
+  rc_.arm_switch = 1;
+  run(40 * kMs);
+  EXPECT_FALSE(st().armed);  // landed: switch disarm accepted
+}
+
+TEST_F(StateMachineTest, CommandArmAndDisarmWithRefusals) {
+  Command arm{kCmdArmDisarm, 1.f};
+  EXPECT_TRUE(sm_.command(arm).accepted);
+  EXPECT_TRUE(st().armed);
+  takeOffAndClimb();
+  Command disarm{kCmdArmDisarm, 0.f};
+  const Result r = sm_.command(disarm);
+  EXPECT_FALSE(r.accepted);
+  EXPECT_NE(r.reason.find("not landed"), std::string::npos);
+  EXPECT_TRUE(st().armed);
+  rc_.arm_switch = 2;
+  run(40 * kMs);
+  rc_.arm_switch = 1;  // switch disarm in the air is refused too
+  run(40 * kMs);
+  EXPECT_TRUE(st().armed);
+  disarm.param2 = kForceDisarmMagic;
+  EXPECT_TRUE(sm_.command(disarm).accepted);
+  EXPECT_FALSE(st().armed);
+}
+
+TEST_F(StateMachineTest, KillSwitchStopsMotorsAndBlocksArming) {
+  armBySwitch();
+  takeOffAndClimb();
+  rc_.aux3 = 1.f;
+  run(20 * kMs);
+  EXPECT_FALSE(st().armed);
+  EXPECT_TRUE(st().killed);
+  EXPECT_TRUE(contains("kill switch engaged"));
+  const Result r = sm_.requestArm(true, false, "test");
+  EXPECT_FALSE(r.accepted);
+  EXPECT_NE(r.reason.find("kill switch engaged"), std::string::npos);
+  rc_.aux3 = -1.f;
+  run(20 * kMs);
+  EXPECT_FALSE(st().killed);
+  EXPECT_FALSE(st().checks_failed & kCheckKillSwitch);
+}
+
+TEST_F(StateMachineTest, ModeSwitchSelectsPositionHoldOffboard) {
+  armBySwitch();
+  rc_.aux2 = 0.f;
+  run(40 * kMs);
+  EXPECT_EQ(st().nav_state, NavState::kHold);
+  EXPECT_EQ(st().user_intention, NavState::kHold);
+  // Offboard without setpoints: refused, the mode stays.
+  rc_.aux2 = 1.f;
+  run(40 * kMs);
+  EXPECT_EQ(st().nav_state, NavState::kHold);
+  EXPECT_TRUE(contains("offboard refused (RC switch): no recent offboard setpoint"));
+  // With a stream: accepted (the switch must move again).
+  offboard_on_ = true;
+  rc_.aux2 = 0.f;
+  run(40 * kMs);
+  rc_.aux2 = 1.f;
+  run(40 * kMs);
+  EXPECT_EQ(st().nav_state, NavState::kOffboard);
+  rc_.aux2 = -1.f;
+  run(40 * kMs);
+  EXPECT_EQ(st().nav_state, NavState::kPosctl);
+}
+
+TEST_F(StateMachineTest, OffboardLossHoldsAndResumes) {
+  offboard_on_ = true;
+  armBySwitch();
+  Command mode{kCmdDoSetMode, 1.f, static_cast<float>(kMainModeOffboard)};
+  ASSERT_TRUE(sm_.command(mode).accepted);
+  takeOffAndClimb();
+  ASSERT_TRUE(sm_.command(mode).accepted);
+  EXPECT_EQ(st().nav_state, NavState::kOffboard);
+  offboard_on_ = false;
+  run(400 * kMs);
+  EXPECT_EQ(st().nav_state, NavState::kOffboard);  // within the timeout
+  run(200 * kMs);
+  EXPECT_EQ(st().nav_state, NavState::kHold);
+  EXPECT_TRUE(st().failsafe);
+  offboard_on_ = true;
+  run(40 * kMs);
+  EXPECT_EQ(st().nav_state, NavState::kOffboard);
+  EXPECT_FALSE(st().failsafe);
+}
+
+TEST_F(StateMachineTest, SetModeCommandMapsPx4ModesAndRefusesUnknown) {
+  armBySwitch();
+  EXPECT_TRUE(sm_.command({kCmdDoSetMode, 1.f, 4.f, static_cast<float>(kSubModeLoiter)}).accepted);
+  EXPECT_EQ(st().nav_state, NavState::kHold);
+  EXPECT_TRUE(sm_.command({kCmdDoSetMode, 1.f, 3.f}).accepted);
+  EXPECT_EQ(st().nav_state, NavState::kPosctl);
+  EXPECT_TRUE(sm_.command({kCmdDoSetMode, 1.f, 4.f, static_cast<float>(kSubModeTakeoff)}).accepted);
+  EXPECT_EQ(st().nav_state, NavState::kTakeoff);
+  EXPECT_NEAR(st().takeoff_z, -1.5f, 1e-6f);  // default altitude
+  EXPECT_TRUE(sm_.command({kCmdDoSetMode, 1.f, 4.f, static_cast<float>(kSubModeLand)}).accepted);
+  EXPECT_EQ(st().nav_state, NavState::kLand);
+  Result r = sm_.command({kCmdDoSetMode, 1.f, 9.f});
+  EXPECT_FALSE(r.accepted);
+  EXPECT_NE(r.reason.find("unsupported mode 9"), std::string::npos);
+  r = sm_.command({kCmdDoSetMode, 1.f, NAN});
+  EXPECT_FALSE(r.accepted);
+  r = sm_.command({241});
+  EXPECT_FALSE(r.accepted);
+  EXPECT_NE(r.reason.find("command 241 unsupported"), std::string::npos);
+  EXPECT_FALSE(sm_.requestMode(NavState::kDescend, "test").accepted);
+}
+
+TEST_F(StateMachineTest, TakeoffRefusalsAndCompletionToHold) {
+  Result r = sm_.command({kCmdNavTakeoff, 0, 0, 0, 0, 2.f});
+  EXPECT_FALSE(r.accepted);
+  EXPECT_NE(r.reason.find("disarmed"), std::string::npos);
+  EXPECT_FALSE(sm_.command({kCmdNavLand}).accepted);  // land needs armed too
+  armBySwitch();
+  EXPECT_FALSE(sm_.requestTakeoff(INFINITY, "test").accepted);
+  EXPECT_FALSE(sm_.requestTakeoff(-1.f, "test").accepted);
+  EXPECT_FALSE(sm_.requestTakeoff(80.f, "test").accepted);
+  EXPECT_EQ(st().nav_state, NavState::kPosctl);
+  const uint32_t seq = st().mode_sequence;
+  ASSERT_TRUE(sm_.command({kCmdNavTakeoff, 0, 0, 0, 0, 1.f}).accepted);
+  EXPECT_EQ(st().nav_state, NavState::kTakeoff);
+  EXPECT_NEAR(st().takeoff_z, -1.f, 1e-6f);
+  EXPECT_NE(st().mode_sequence, seq);
+  in_.vz = -0.7f;
+  in_.z = -0.5f;
+  run(100 * kMs);
+  EXPECT_FALSE(st().landed);
+  EXPECT_GT(st().takeoff_time_us, 0u);
+  EXPECT_EQ(st().nav_state, NavState::kTakeoff);
+  EXPECT_FALSE(sm_.requestTakeoff(1.f, "test").accepted);  // already flying
+  in_.z = -0.95f;  // within the acceptance
+  run(40 * kMs);
+  EXPECT_EQ(st().nav_state, NavState::kHold);
+  EXPECT_TRUE(contains("takeoff complete"));
+}
+
+TEST_F(StateMachineTest, LandDetectionThenAutoDisarm) {
+  armBySwitch();
+  takeOffAndClimb();
+  ASSERT_TRUE(sm_.command({kCmdNavLand}).accepted);
+  EXPECT_EQ(st().nav_state, NavState::kLand);
+  in_.vz = 0.5f;
+  while (in_.z < 0.f) {
+    in_.z += 0.01f;
+    run(20 * kMs);
+  }
+  in_.z = 0.f;
+  in_.vz = 0.f;
+  run(900 * kMs);
+  EXPECT_FALSE(st().landed);  // still for less than the trigger time
+  run(200 * kMs);
+  EXPECT_TRUE(st().landed);
+  EXPECT_TRUE(st().armed);
+  run(1800 * kMs);
+  EXPECT_TRUE(st().armed);
+  run(300 * kMs);
+  EXPECT_FALSE(st().armed);
+  EXPECT_TRUE(contains("auto-disarm after landing"));
+  EXPECT_EQ(st().user_intention, NavState::kPosctl);  // back to the RC switch's mode
+}
+
+TEST_F(StateMachineTest, AutoDisarmWhenArmedButNeverTakingOff) {
+  armBySwitch();
+  run(9 * kS);
+  EXPECT_TRUE(st().armed);
+  run(1200 * kMs);
+  EXPECT_FALSE(st().armed);
+  EXPECT_TRUE(contains("no takeoff"));
+}
+
+TEST_F(StateMachineTest, RcLossHoldsImmediatelyThenLandsAfterTimeout) {
+  armBySwitch();
+  takeOffAndClimb();
+  ASSERT_TRUE(sm_.requestMode(NavState::kPosctl, "test").accepted);
+  rc_on_ = false;
+  run(400 * kMs);
+  EXPECT_EQ(st().nav_state, NavState::kPosctl);  // within COM_RC_LOSS_T
+  run(200 * kMs);
+  EXPECT_TRUE(st().rc_lost);
+  EXPECT_TRUE(st().failsafe);
+  EXPECT_EQ(st().nav_state, NavState::kHold);
+  EXPECT_EQ(st().user_intention, NavState::kPosctl);
+  EXPECT_TRUE(st().failure_bits & kFailureRcLost);
+  const uint64_t lost_at = st().rc_lost_since_us;
+  while (st().nav_state == NavState::kHold) run(20 * kMs);
+  EXPECT_EQ(st().nav_state, NavState::kLand);
+  EXPECT_NEAR(static_cast<double>(now_ - lost_at) * 1e-6, 5.0, 0.021);
+  // Position mode needs RC: refused while lost.
+  EXPECT_FALSE(sm_.requestMode(NavState::kPosctl, "test").accepted);
+  rc_on_ = true;
+  run(40 * kMs);
+  EXPECT_FALSE(st().failsafe);
+  EXPECT_EQ(st().nav_state, NavState::kPosctl);
+}
+
+TEST_F(StateMachineTest, UnusableRcSamplesCountAsLoss) {
+  armBySwitch();
+  takeOffAndClimb();
+  rc_.pitch = NAN;
+  run(600 * kMs);
+  EXPECT_TRUE(st().rc_lost);
+  EXPECT_EQ(st().nav_state, NavState::kHold);
+  rc_.pitch = 0.f;
+  rc_.roll = 1.5f;  // out of range
+  run(100 * kMs);
+  EXPECT_TRUE(st().rc_lost);
+  rc_.roll = 0.f;
+  rc_.valid = false;
+  run(100 * kMs);
+  EXPECT_TRUE(st().rc_lost);
+  rc_.valid = true;
+  run(40 * kMs);
+  EXPECT_FALSE(st().rc_lost);
+}
+
+TEST_F(StateMachineTest, RcLossInLandContinuesLanding) {
+  armBySwitch();
+  takeOffAndClimb();
+  ASSERT_TRUE(sm_.command({kCmdNavLand}).accepted);
+  rc_on_ = false;
+  run(1 * kS);
+  EXPECT_EQ(st().nav_state, NavState::kLand);
+  EXPECT_FALSE(st().failsafe);
+}
+
+TEST_F(StateMachineTest, RcLossInOffboardOnlyWhenNotExempt) {
+  Config c;
+  c.rc_loss_offboard_exempt = true;
+  sm_.setConfig(c);
+  offboard_on_ = true;
+  armBySwitch();
+  takeOffAndClimb();
+  ASSERT_TRUE(sm_.requestMode(NavState::kOffboard, "test").accepted);
+  rc_on_ = false;
+  run(1 * kS);
+  EXPECT_EQ(st().nav_state, NavState::kOffboard);
+  c.rc_loss_offboard_exempt = false;
+  sm_.setConfig(c);
+  run(20 * kMs);
+  EXPECT_EQ(st().nav_state, NavState::kHold);
+}
+
+TEST_F(StateMachineTest, VisionLossDescendsAndRecoversAfterRecoveryTime) {
+  armBySwitch();
+  takeOffAndClimb();
+  vision_on_ = false;
+  run(300 * kMs);
+  EXPECT_EQ(st().nav_state, NavState::kPosctl);
+  run(40 * kMs);
+  EXPECT_TRUE(st().vision_lost);
+  EXPECT_EQ(st().nav_state, NavState::kDescend);
+  EXPECT_TRUE(st().failsafe);
+  EXPECT_TRUE(st().failure_bits & kFailureVisionLost);
+  // A flicker does not end the failsafe.
+  vision_on_ = true;
+  run(500 * kMs);
+  vision_on_ = false;
+  run(400 * kMs);
+  vision_on_ = true;
+  run(900 * kMs);
+  EXPECT_EQ(st().nav_state, NavState::kDescend);
+  EXPECT_FALSE(st().vision_lost);
+  run(200 * kMs);
+  EXPECT_EQ(st().nav_state, NavState::kPosctl);
+  EXPECT_FALSE(st().failsafe);
+}
+
+TEST_F(StateMachineTest, VisionLossOverridesRcLossHold) {
+  armBySwitch();
+  takeOffAndClimb();
+  rc_on_ = false;
+  run(1 * kS);
+  EXPECT_EQ(st().nav_state, NavState::kHold);
+  vision_on_ = false;
+  run(1 * kS);
+  EXPECT_EQ(st().nav_state, NavState::kDescend);
+}
+
+TEST_F(StateMachineTest, EstimateInvalidOrDeadReckoningDescends) {
+  armBySwitch();
+  takeOffAndClimb();
+  in_.dead_reckoning = true;
+  run(20 * kMs);
+  EXPECT_EQ(st().nav_state, NavState::kDescend);
+  in_.dead_reckoning = false;
+  run(1100 * kMs);
+  EXPECT_EQ(st().nav_state, NavState::kPosctl);
+  estimate_on_ = false;
+  run(600 * kMs);
+  EXPECT_TRUE(st().estimate_lost);
+  EXPECT_EQ(st().nav_state, NavState::kDescend);
+  EXPECT_TRUE(st().failure_bits & kFailureEstimate);
+  EXPECT_FALSE(sm_.requestMode(NavState::kHold, "test").accepted);
+}
+
+TEST_F(StateMachineTest, ModeSequenceChangesWithEveryNavStateChange) {
+  armBySwitch();
+  const uint32_t s0 = st().mode_sequence;
+  ASSERT_TRUE(sm_.requestMode(NavState::kHold, "test").accepted);
+  EXPECT_EQ(st().mode_sequence, s0 + 1);
+  ASSERT_TRUE(sm_.requestMode(NavState::kHold, "test").accepted);
+  EXPECT_EQ(st().mode_sequence, s0 + 1);  // no change, same sequence
+}
+
+TEST(LandDetector, LandedAfterStillNearGroundAndAirborneOnClimb) {
+  LandDetector ld;
+  LandDetectorInput in;
+  in.armed = true;
+  in.estimate_ok = true;
+  ld.reset(0);
+  EXPECT_TRUE(ld.landed());
+  in.now_us = 10 * kMs;
+  in.vz_m_s = -0.5f;  // climbing
+  EXPECT_FALSE(ld.update(in));
+  in.vz_m_s = 0.f;
+  in.altitude_m = 1.f;  // hovering high: never landed
+  for (uint64_t t = 0; t < 3 * kS; t += 20 * kMs) {
+    in.now_us = 20 * kMs + t;
+    EXPECT_FALSE(ld.update(in));
+  }
+  // Touchdown on a raised surface during a commanded descent counts.
+  in.descent_commanded = true;
+  const uint64_t t0 = in.now_us;
+  for (uint64_t t = 20 * kMs; t <= 1100 * kMs; t += 20 * kMs) {
+    in.now_us = t0 + t;
+    ld.update(in);
+  }
+  EXPECT_TRUE(ld.landed());
+  // Missing estimate: the state is kept.
+  in.estimate_ok = false;
+  in.vz_m_s = -2.f;
+  EXPECT_TRUE(ld.update(in));
+  in.estimate_ok = true;
+  in.vz_m_s = NAN;
+  EXPECT_TRUE(ld.update(in));
+  in.armed = false;
+  EXPECT_TRUE(ld.update(in));
+}
