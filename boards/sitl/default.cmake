@@ -5,6 +5,8 @@ set(OMNINDT_BOARD_DEFAULT_AIRFRAME 4100)
 set(OMNINDT_BOARD_LOCKSTEP true)
 set(OMNINDT_BOARD_MODULES
   load_mon
+  simulator
   logger
   tilt_allocator
+  omni_control
 )

@@ -1,0 +1,183 @@
+#include "OmniControlModule.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+namespace omnindt {
+
+using namespace time_literals;
+
+OmniControlModule::OmniControlModule() : WorkItem("omni_control", platform::wq_configurations::nav_and_controllers) {}
+
+OmniControlModule::~OmniControlModule() { Deinit(); }
+
+std::unique_ptr<OmniControlModule> OmniControlModule::create(platform::Shell &, const platform::Args &, std::string &error) {
+  auto m = std::make_unique<OmniControlModule>();
+  if (!m->init(error)) return nullptr;
+  return m;
+}
+
+bool OmniControlModule::init(std::string &error) {
+  updateParams();
+  estimate_sub_ = p_gt_feed_.get() ? &ground_truth_sub_ : &odometry_sub_;
+  if (!estimate_sub_->registerCallback()) {
+    error = "cannot register the estimate callback";
+    return false;
+  }
+  return true;
+}
+
+void OmniControlModule::updateParams() {
+  ModuleParams::updateParams();
+  control::PositionGains pg;
+  pg.pos_p = Eigen::Vector3d(p_xy_p_.get(), p_xy_p_.get(), p_z_p_.get());
+  pg.vel_p = Eigen::Vector3d(p_xy_vel_p_.get(), p_xy_vel_p_.get(), p_z_vel_p_.get());
+  pg.vel_i = Eigen::Vector3d(p_xy_vel_i_.get(), p_xy_vel_i_.get(), p_z_vel_i_.get());
+  pg.vel_d = Eigen::Vector3d(p_xy_vel_d_.get(), p_xy_vel_d_.get(), p_z_vel_d_.get());
+  pg.max_speed_xy = p_xy_vel_max_.get();
+  pg.max_speed_up = p_z_vel_up_.get();
+  pg.max_speed_down = p_z_vel_dn_.get();
+  pg.max_accel_xy = p_acc_xy_.get();
+  pg.max_accel_z = p_acc_z_.get();
+  control::AttitudeGains ag;
+  ag.att_p = Eigen::Vector3d(p_roll_p_.get(), p_pitch_p_.get(), p_yaw_p_.get());
+  ag.rate_p = Eigen::Vector3d(p_rr_p_.get(), p_pr_p_.get(), p_yr_p_.get());
+  ag.rate_i = Eigen::Vector3d(p_rr_i_.get(), p_pr_i_.get(), p_yr_i_.get());
+  ag.rate_d = Eigen::Vector3d(p_rr_d_.get(), p_pr_d_.get(), 0.0);
+  ag.max_rate = Eigen::Vector3d(p_rate_max_rp_.get(), p_rate_max_rp_.get(), p_rate_max_y_.get());
+  controller_.set_gains(pg, ag);
+  control::VehicleProperties vp;
+  vp.mass_kg = p_mass_.get();
+  vp.inertia_kg_m2 = Eigen::Vector3d(p_ixx_.get(), p_iyy_.get(), p_izz_.get());
+  controller_.set_vehicle(vp);
+}
+
+void OmniControlModule::Run() {
+  if (parameter_update_sub_.updated()) {
+    parameter_update_s u;
+    parameter_update_sub_.update(&u);
+    updateParams();
+  }
+  vehicle_control_mode_s mode;
+  if (control_mode_sub_.update(&mode)) {
+    have_mode_ = true;
+    armed_ = mode.flag_armed;
+  }
+  vehicle_odometry_s odom;
+  if (!estimate_sub_->update(&odom)) return;
+  trajectory_sub_.update(&trajectory_);
+  attitude_sp_sub_.update(&attitude_sp_);
+  allocator_sub_.update(&allocator_);
+
+  const hrt_abstime now = hrt_absolute_time();
+  control::VehicleEstimate est;
+  est.position = Eigen::Vector3d(odom.position[0], odom.position[1], odom.position[2]);
+  est.velocity = Eigen::Vector3d(odom.velocity[0], odom.velocity[1], odom.velocity[2]);
+  est.attitude = Eigen::Quaterniond(odom.q[0], odom.q[1], odom.q[2], odom.q[3]);
+  est.angular_velocity = Eigen::Vector3d(odom.angular_velocity[0], odom.angular_velocity[1], odom.angular_velocity[2]);
+  const Eigen::Vector3d forward = est.attitude.normalized() * Eigen::Vector3d::UnitX();
+  const double yaw_now = std::atan2(forward.y(), forward.x());
+
+  // Before arming (or without a commander), hold wherever the vehicle is; integrators stay empty.
+  if (have_mode_ && !armed_) {
+    controller_.reset_integrators();
+    hold_valid_ = false;
+  }
+  if (!hold_valid_ && est.position.allFinite()) {
+    hold_position_ = est.position;
+    hold_yaw_ = yaw_now;
+    hold_valid_ = true;
+  }
+
+  control::Setpoint sp;
+  const bool trajectory_fresh = trajectory_.timestamp != 0 && now - trajectory_.timestamp < 500_ms;
+  if (trajectory_fresh) {
+    for (int k = 0; k < 3; ++k) {
+      sp.position(k) = trajectory_.position[k];
+      sp.velocity(k) = trajectory_.velocity[k];
+      sp.acceleration(k) = trajectory_.acceleration[k];
+    }
+    if (std::isfinite(trajectory_.yaw)) hold_yaw_ = trajectory_.yaw;
+    if (sp.position.allFinite()) hold_position_ = sp.position;
+  } else {
+    sp.position = hold_position_;  // no setpoint source: hold
+  }
+  const bool attitude_fresh = attitude_sp_.timestamp != 0 && now - attitude_sp_.timestamp < 500_ms;
+  sp.attitude = attitude_fresh ? Eigen::Quaterniond(attitude_sp_.q_d[0], attitude_sp_.q_d[1], attitude_sp_.q_d[2], attitude_sp_.q_d[3])
+                               : Eigen::Quaterniond(Eigen::AngleAxisd(hold_yaw_, Eigen::Vector3d::UnitZ()));
+
+  Eigen::Vector3d ff_force = Eigen::Vector3d::Zero(), ff_torque = Eigen::Vector3d::Zero();
+  for (int i = 0; i < 4; ++i) {
+    wrench_ff_sub_[i].update(&wrench_ff_[i]);
+    const auto &w = wrench_ff_[i];
+    if (w.valid && now - w.timestamp < 200_ms) {
+      const Eigen::Vector3d f(w.force[0], w.force[1], w.force[2]), m(w.torque[0], w.torque[1], w.torque[2]);
+      if (f.allFinite() && m.allFinite()) {
+        ff_force += f;
+        ff_torque += m;
+      }
+    }
+  }
+  Eigen::Matrix<double, 6, 1> unallocated = Eigen::Matrix<double, 6, 1>::Zero();
+  if (allocator_.timestamp != 0 && now - allocator_.timestamp < 100_ms) {
+    for (int k = 0; k < 6; ++k) unallocated(k) = allocator_.wrench_unallocated[k];
+  }
+
+  const double dt = last_sample_ > 0 && odom.timestamp_sample > last_sample_
+                        ? std::min(static_cast<double>(odom.timestamp_sample - last_sample_) * 1e-6, 0.05)
+                        : 0.004;
+  control::Output out;
+  if (!controller_.update(est, sp, ff_force, ff_torque, unallocated, dt, out)) {
+    ++rejected_;  // non-finite estimate or setpoint: keep the last command
+    return;
+  }
+  last_sample_ = odom.timestamp_sample;
+  last_out_ = out;
+  publish(out, odom.timestamp_sample);
+}
+
+void OmniControlModule::publish(const control::Output &out, hrt_abstime sample) {
+  const hrt_abstime now = hrt_absolute_time();
+  vehicle_thrust_setpoint_s t{};
+  t.timestamp = now;
+  t.timestamp_sample = sample;
+  t.xyz[0] = static_cast<float>(out.force_body.x() / static_cast<double>(p_fmax_xy_.get()));
+  t.xyz[1] = static_cast<float>(out.force_body.y() / static_cast<double>(p_fmax_xy_.get()));
+  t.xyz[2] = static_cast<float>(out.force_body.z() / static_cast<double>(p_fmax_z_.get()));
+  vehicle_torque_setpoint_s m{};
+  m.timestamp = now;
+  m.timestamp_sample = sample;
+  m.xyz[0] = static_cast<float>(out.torque_body.x() / static_cast<double>(p_mmax_xy_.get()));
+  m.xyz[1] = static_cast<float>(out.torque_body.y() / static_cast<double>(p_mmax_xy_.get()));
+  m.xyz[2] = static_cast<float>(out.torque_body.z() / static_cast<double>(p_mmax_z_.get()));
+  vehicle_rates_setpoint_s r{};
+  r.timestamp = now;
+  r.roll = static_cast<float>(out.rate_setpoint.x());
+  r.pitch = static_cast<float>(out.rate_setpoint.y());
+  r.yaw = static_cast<float>(out.rate_setpoint.z());
+  for (int k = 0; k < 3; ++k) r.thrust_body[k] = t.xyz[k];
+  // Torque first: the allocator runs on either callback; publishing thrust last makes the
+  // second run see both new setpoints.
+  torque_pub_.publish(m);
+  thrust_pub_.publish(t);
+  rates_pub_.publish(r);
+}
+
+void OmniControlModule::print_status(std::ostream &out) const {
+  char line[256];
+  std::snprintf(line, sizeof(line),
+                "%s, estimate from %s, force body (%.2f, %.2f, %.2f) N, torque (%.3f, %.3f, %.3f) N m, "
+                "vel integral (%.3f, %.3f, %.3f), %u rejected\n",
+                armed_ ? "armed" : "disarmed", estimate_sub_ == &ground_truth_sub_ ? "ground truth" : "vehicle_odometry",
+                last_out_.force_body.x(), last_out_.force_body.y(), last_out_.force_body.z(), last_out_.torque_body.x(),
+                last_out_.torque_body.y(), last_out_.torque_body.z(), last_out_.velocity_integral.x(),
+                last_out_.velocity_integral.y(), last_out_.velocity_integral.z(), rejected_);
+  out << line;
+}
+
+}  // namespace omnindt
+
+void register_module_omni_control(platform::ModuleRegistry &registry, platform::Shell &shell) {
+  registry.add(shell, platform::make_module_info<omnindt::OmniControlModule>(
+                          "omni_control", "position/velocity/attitude/rate cascade -> thrust and torque setpoints", ""));
+}

@@ -1,0 +1,307 @@
+module_name: omni_control
+param_prefix: OC_
+parameters:
+  - group: Omnidirectional control
+    definitions:
+      OC_XY_P:
+        description:
+          short: Horizontal position gain
+          long: Velocity setpoint per metre of horizontal position error.
+        type: float
+        default: 1.2
+        min: 0.0
+        max: 10.0
+        unit: '1/s'
+        decimal: 3
+      OC_Z_P:
+        description:
+          short: Vertical position gain
+          long: Velocity setpoint per metre of vertical position error.
+        type: float
+        default: 1.5
+        min: 0.0
+        max: 10.0
+        unit: '1/s'
+        decimal: 3
+      OC_XY_VEL_P:
+        description:
+          short: Horizontal velocity P gain
+          long: Acceleration per m/s of horizontal velocity error.
+        type: float
+        default: 3.0
+        min: 0.0
+        max: 30.0
+        unit: '1/s'
+        decimal: 3
+      OC_Z_VEL_P:
+        description:
+          short: Vertical velocity P gain
+          long: Acceleration per m/s of vertical velocity error.
+        type: float
+        default: 4.0
+        min: 0.0
+        max: 30.0
+        unit: '1/s'
+        decimal: 3
+      OC_XY_VEL_I:
+        description:
+          short: Horizontal velocity I gain
+          long: Integral of the horizontal velocity error.
+        type: float
+        default: 1.0
+        min: 0.0
+        max: 30.0
+        unit: '1/s^2'
+        decimal: 3
+      OC_Z_VEL_I:
+        description:
+          short: Vertical velocity I gain
+          long: Integral of the vertical velocity error.
+        type: float
+        default: 2.0
+        min: 0.0
+        max: 30.0
+        unit: '1/s^2'
+        decimal: 3
+      OC_XY_VEL_D:
+        description:
+          short: Horizontal velocity D gain
+          long: On the estimated acceleration.
+        type: float
+        default: 0.1
+        min: 0.0
+        max: 2.0
+        decimal: 3
+      OC_Z_VEL_D:
+        description:
+          short: Vertical velocity D gain
+          long: On the estimated acceleration.
+        type: float
+        default: 0.0
+        min: 0.0
+        max: 2.0
+        decimal: 3
+      OC_XY_VEL_MAX:
+        description:
+          short: Maximum horizontal speed
+          long: Limit of the velocity setpoint.
+        type: float
+        default: 2.0
+        min: 0.1
+        max: 20.0
+        unit: 'm/s'
+        decimal: 3
+      OC_Z_VEL_MAX_UP:
+        description:
+          short: Maximum climb speed
+          long: Limit of the velocity setpoint upwards.
+        type: float
+        default: 1.5
+        min: 0.1
+        max: 10.0
+        unit: 'm/s'
+        decimal: 3
+      OC_Z_VEL_MAX_DN:
+        description:
+          short: Maximum descent speed
+          long: Limit of the velocity setpoint downwards.
+        type: float
+        default: 1.0
+        min: 0.1
+        max: 10.0
+        unit: 'm/s'
+        decimal: 3
+      OC_ACC_XY_MAX:
+        description:
+          short: Maximum horizontal acceleration
+          long: Limit of the acceleration setpoint.
+        type: float
+        default: 5.0
+        min: 0.1
+        max: 20.0
+        unit: 'm/s^2'
+        decimal: 3
+      OC_ACC_Z_MAX:
+        description:
+          short: Maximum vertical acceleration
+          long: Limit of the acceleration setpoint.
+        type: float
+        default: 6.0
+        min: 0.1
+        max: 20.0
+        unit: 'm/s^2'
+        decimal: 3
+      OC_ROLL_P:
+        description:
+          short: Roll attitude gain
+          long: Rate setpoint per radian of roll error.
+        type: float
+        default: 6.0
+        min: 0.0
+        max: 30.0
+        unit: '1/s'
+        decimal: 3
+      OC_PITCH_P:
+        description:
+          short: Pitch attitude gain
+          long: Rate setpoint per radian of pitch error.
+        type: float
+        default: 6.0
+        min: 0.0
+        max: 30.0
+        unit: '1/s'
+        decimal: 3
+      OC_YAW_P:
+        description:
+          short: Yaw attitude gain
+          long: Rate setpoint per radian of yaw error.
+        type: float
+        default: 3.0
+        min: 0.0
+        max: 30.0
+        unit: '1/s'
+        decimal: 3
+      OC_RR_P:
+        description:
+          short: Roll rate P gain
+          long: Angular acceleration per rad/s of roll rate error (torque = inertia times it).
+        type: float
+        default: 15.0
+        min: 0.0
+        max: 200.0
+        unit: '1/s'
+        decimal: 3
+      OC_PR_P:
+        description:
+          short: Pitch rate P gain
+          long: Angular acceleration per rad/s of pitch rate error.
+        type: float
+        default: 15.0
+        min: 0.0
+        max: 200.0
+        unit: '1/s'
+        decimal: 3
+      OC_YR_P:
+        description:
+          short: Yaw rate P gain
+          long: Angular acceleration per rad/s of yaw rate error.
+        type: float
+        default: 12.0
+        min: 0.0
+        max: 200.0
+        unit: '1/s'
+        decimal: 3
+      OC_RR_I:
+        description:
+          short: Roll rate I gain
+          long: Integral of the roll rate error.
+        type: float
+        default: 20.0
+        min: 0.0
+        max: 500.0
+        unit: '1/s^2'
+        decimal: 3
+      OC_PR_I:
+        description:
+          short: Pitch rate I gain
+          long: Integral of the pitch rate error.
+        type: float
+        default: 20.0
+        min: 0.0
+        max: 500.0
+        unit: '1/s^2'
+        decimal: 3
+      OC_YR_I:
+        description:
+          short: Yaw rate I gain
+          long: Integral of the yaw rate error.
+        type: float
+        default: 10.0
+        min: 0.0
+        max: 500.0
+        unit: '1/s^2'
+        decimal: 3
+      OC_RR_D:
+        description:
+          short: Roll rate D gain
+          long: On the measured angular acceleration.
+        type: float
+        default: 0.3
+        min: 0.0
+        max: 5.0
+        decimal: 3
+      OC_PR_D:
+        description:
+          short: Pitch rate D gain
+          long: On the measured angular acceleration.
+        type: float
+        default: 0.3
+        min: 0.0
+        max: 5.0
+        decimal: 3
+      OC_RATE_MAX_RP:
+        description:
+          short: Maximum roll and pitch rate
+          long: Limit of the rate setpoint.
+        type: float
+        default: 3.0
+        min: 0.1
+        max: 20.0
+        unit: 'rad/s'
+        decimal: 3
+      OC_RATE_MAX_Y:
+        description:
+          short: Maximum yaw rate
+          long: Limit of the rate setpoint.
+        type: float
+        default: 1.5
+        min: 0.1
+        max: 20.0
+        unit: 'rad/s'
+        decimal: 3
+      OC_MASS:
+        description:
+          short: Vehicle mass for the controller
+          long: Mass used to turn acceleration into force.
+        type: float
+        default: 6.4
+        min: 0.1
+        max: 100.0
+        unit: 'kg'
+        decimal: 3
+      OC_IXX:
+        description:
+          short: Vehicle inertia about body x
+          long: Used for torque from angular acceleration.
+        type: float
+        default: 0.29
+        min: 0.001
+        max: 50.0
+        unit: 'kg m^2'
+        decimal: 3
+      OC_IYY:
+        description:
+          short: Vehicle inertia about body y
+          long: Used for torque from angular acceleration.
+        type: float
+        default: 0.29
+        min: 0.001
+        max: 50.0
+        unit: 'kg m^2'
+        decimal: 3
+      OC_IZZ:
+        description:
+          short: Vehicle inertia about body z
+          long: Used for torque from angular acceleration.
+        type: float
+        default: 0.35
+        min: 0.001
+        max: 50.0
+        unit: 'kg m^2'
+        decimal: 3
+      OC_GT_FEED:
+        description:
+          short: Fly on ground truth instead of the estimate (SITL debugging)
+          long: Uses vehicle_ground_truth_odometry as the estimate, to separate control from estimation problems.
+        type: bool
+        default: false

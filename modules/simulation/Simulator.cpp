@@ -1,0 +1,229 @@
+#include "Simulator.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+namespace omnindt {
+
+Simulator::Simulator() : WorkItem("simulator", platform::wq_configurations::sim) {}
+
+Simulator::~Simulator() { Deinit(); }
+
+std::unique_ptr<Simulator> Simulator::create(platform::Shell &, const platform::Args &, std::string &error) {
+  auto module = std::make_unique<Simulator>();
+  if (!module->init(error)) {
+    return nullptr;
+  }
+  return module;
+}
+
+bool Simulator::init(std::string &error) {
+  sim::VehicleParams vp = sim::makeReferenceOcta();
+  vp.mass_kg = param_mass_.get();
+  vp.motor_mapping = param_mot_map_.get() == 1 ? sim::MotorCommandMapping::kThrustLinear
+                                               : sim::MotorCommandMapping::kSpeedLinear;
+  if (const char *why = sim::validate(vp)) {
+    error = why;
+    return false;
+  }
+  const auto seed = static_cast<uint64_t>(param_seed_.get());
+  sim::WindParams wind;
+  wind.mean_m_s = Eigen::Vector3d(param_wind_n_.get(), param_wind_e_.get(), 0.0);
+  const double turb = param_wind_turb_.get();
+  wind.turbulence_sigma_m_s = Eigen::Vector3d(turb, turb, 0.5 * turb);
+  if (param_gust_t_.get() >= 0.f) {
+    sim::Gust gust;
+    gust.start_s = param_gust_t_.get();
+    gust.duration_s = param_gust_dur_.get();
+    gust.velocity_m_s = Eigen::Vector3d(param_gust_n_.get(), param_gust_e_.get(), 0.0);
+    wind.gusts.push_back(gust);
+  }
+  wind.seed = seed * 3 + 1;
+  sim::ImuParams ip;
+  ip.rate_hz = param_imu_rate_.get();
+  ip.seed = seed * 3 + 2;
+  sim::VisualOdometryParams vio;
+  vio.rate_hz = param_vio_rate_.get();
+  vio.latency_s = param_vio_lat_.get();
+  vio.position_sigma_m = param_vio_noise_.get();
+  vio.attitude_sigma_rad = param_vio_noise_.get();
+  if (param_vio_drop_t_.get() >= 0.f) {
+    vio.dropouts.push_back({param_vio_drop_t_.get(), param_vio_drop_t_.get() + param_vio_drop_d_.get()});
+  }
+  vio.seed = seed * 3 + 3;
+  try {
+    model_ = std::make_unique<sim::VehicleModel>(vp, wind);
+  } catch (const std::exception &e) {
+    error = e.what();
+    return false;
+  }
+  model_->reset(model_->restingState());
+  imu_ = std::make_unique<sim::ImuModel>(ip);
+  vio_ = std::make_unique<sim::VisualOdometryModel>(vio);
+  gt_period_us_ = static_cast<hrt_abstime>(1e6 / static_cast<double>(param_gt_rate_.get()));
+  t0_ = hrt_absolute_time();
+  ScheduleOnInterval(kStepUs);
+  return true;
+}
+
+bool Simulator::set_rotor_failed(int rotor, bool failed) {
+  if (rotor < 0 || rotor >= sim::kRotorCount) {
+    return false;
+  }
+  const auto bit = static_cast<uint16_t>(1u << rotor);
+  failed_rotors_ = failed ? static_cast<uint16_t>(failed_rotors_ | bit) : static_cast<uint16_t>(failed_rotors_ & ~bit);
+  failure_detector_status_s f{};
+  f.timestamp = hrt_absolute_time();
+  f.fd_motor = failed_rotors_ != 0;
+  f.motor_failure_mask = failed_rotors_;
+  failure_pub_.publish(f);
+  return true;
+}
+
+void Simulator::Run() {
+  vehicle_control_mode_s mode;
+  if (control_mode_sub_.update(&mode)) {
+    armed_ = mode.flag_armed && !mode.flag_control_termination_enabled;
+  }
+  motors_sub_.update(&motors_);
+  servos_sub_.update(&servos_);
+
+  // The ESCs and servos: stopped unless armed; a failed rotor produces nothing.
+  sim::ActuatorCommand cmd;
+  for (int i = 0; i < sim::kRotorCount; ++i) {
+    const bool running = armed_ && !(failed_rotors_ & (1u << i)) && motors_.timestamp != 0;
+    cmd.motors[static_cast<size_t>(i)] = running ? static_cast<double>(motors_.control[i]) : std::numeric_limits<double>::quiet_NaN();
+  }
+  for (int j = 0; j < sim::kTiltUnitCount; ++j) {
+    const float s = servos_.control[j];
+    cmd.servos[static_cast<size_t>(j)] = servos_.timestamp != 0 && std::isfinite(s) ? static_cast<double>(s) : 0.0;
+  }
+  model_->step(cmd);
+  ++steps_;
+
+  const sim::VehicleTruth &truth = model_->truth();
+  sim::ImuSample imu;
+  if (imu_->update(truth, imu)) {
+    publish_imu(imu);
+  }
+  sim::OdometrySample odom;
+  while (vio_->update(truth, odom)) {
+    publish_vision(odom);
+  }
+  if (truth.time_us + t0_ >= next_gt_) {
+    publish_ground_truth();
+    next_gt_ = truth.time_us + t0_ + gt_period_us_;
+  }
+}
+
+void Simulator::publish_imu(const sim::ImuSample &s) {
+  sensor_combined_s m{};
+  m.timestamp = t0_ + s.timestamp_us;
+  for (int k = 0; k < 3; ++k) {
+    m.gyro_rad[k] = static_cast<float>(s.gyro_rad_s(k));
+    m.accelerometer_m_s2[k] = static_cast<float>(s.accel_m_s2(k));
+  }
+  m.gyro_integral_dt = static_cast<uint32_t>(s.dt_s * 1e6);
+  m.accelerometer_integral_dt = m.gyro_integral_dt;
+  m.accelerometer_timestamp_relative = 0;
+  imu_pub_.publish(m);
+}
+
+void Simulator::publish_vision(const sim::OdometrySample &s) {
+  vehicle_odometry_s m{};
+  m.timestamp = t0_ + s.timestamp_us;
+  m.timestamp_sample = t0_ + s.timestamp_sample_us;
+  m.pose_frame = vehicle_odometry_s::POSE_FRAME_NED;
+  m.velocity_frame = vehicle_odometry_s::VELOCITY_FRAME_NED;
+  for (int k = 0; k < 3; ++k) {
+    m.position[k] = static_cast<float>(s.position_ned_m(k));
+    m.velocity[k] = static_cast<float>(s.velocity_ned_m_s(k));
+    m.angular_velocity[k] = static_cast<float>(s.angular_velocity_body_rad_s(k));
+    m.position_variance[k] = static_cast<float>(s.position_variance(k));
+    m.orientation_variance[k] = static_cast<float>(s.orientation_variance(k));
+    m.velocity_variance[k] = static_cast<float>(s.velocity_variance(k));
+  }
+  m.q[0] = static_cast<float>(s.attitude.w());
+  m.q[1] = static_cast<float>(s.attitude.x());
+  m.q[2] = static_cast<float>(s.attitude.y());
+  m.q[3] = static_cast<float>(s.attitude.z());
+  m.quality = 100;
+  vio_pub_.publish(m);
+}
+
+void Simulator::publish_ground_truth() {
+  const sim::VehicleTruth &t = model_->truth();
+  const hrt_abstime now = t0_ + t.time_us;
+  const Eigen::Vector3d &p = t.body.position_m, &v = t.body.velocity_m_s, &a = t.acceleration_ned_m_s2;
+  const Eigen::Quaterniond &q = t.body.attitude;
+
+  vehicle_odometry_s o{};
+  o.timestamp = o.timestamp_sample = now;
+  o.pose_frame = vehicle_odometry_s::POSE_FRAME_NED;
+  o.velocity_frame = vehicle_odometry_s::VELOCITY_FRAME_NED;
+  for (int k = 0; k < 3; ++k) {
+    o.position[k] = static_cast<float>(p(k));
+    o.velocity[k] = static_cast<float>(v(k));
+    o.angular_velocity[k] = static_cast<float>(t.body.angular_velocity_rad_s(k));
+  }
+  o.q[0] = static_cast<float>(q.w());
+  o.q[1] = static_cast<float>(q.x());
+  o.q[2] = static_cast<float>(q.y());
+  o.q[3] = static_cast<float>(q.z());
+  o.quality = 100;
+  gt_odom_pub_.publish(o);
+
+  vehicle_attitude_s att{};
+  att.timestamp = att.timestamp_sample = now;
+  for (int k = 0; k < 4; ++k) att.q[k] = o.q[k];
+  gt_att_pub_.publish(att);
+
+  vehicle_local_position_s lp{};
+  lp.timestamp = lp.timestamp_sample = now;
+  lp.xy_valid = lp.z_valid = lp.v_xy_valid = lp.v_z_valid = true;
+  lp.x = static_cast<float>(p.x());
+  lp.y = static_cast<float>(p.y());
+  lp.z = static_cast<float>(p.z());
+  lp.vx = static_cast<float>(v.x());
+  lp.vy = static_cast<float>(v.y());
+  lp.vz = static_cast<float>(v.z());
+  lp.ax = static_cast<float>(a.x());
+  lp.ay = static_cast<float>(a.y());
+  lp.az = static_cast<float>(a.z());
+  const Eigen::Vector3d fwd = q * Eigen::Vector3d::UnitX();
+  lp.heading = static_cast<float>(std::atan2(fwd.y(), fwd.x()));
+  gt_lpos_pub_.publish(lp);
+}
+
+int Simulator::custom_command(platform::Shell &shell, const platform::Args &args) {
+  if (args[1] == "fail" || args[1] == "repair") {
+    long long rotor = -1;
+    if (args.size() != 3 || !platform::parse_int(args[2], rotor) || !set_rotor_failed(static_cast<int>(rotor), args[1] == "fail")) {
+      return shell.usage("simulator", "simulator fail|repair <rotor 0..7>");
+    }
+    return 0;
+  }
+  return -1;
+}
+
+void Simulator::print_status(std::ostream &out) const {
+  const sim::VehicleTruth &t = model_->truth();
+  char line[256];
+  std::snprintf(line, sizeof(line),
+                "t = %.3f s, %llu steps, %s, position NED (%.3f, %.3f, %.3f) m, velocity (%.3f, %.3f, %.3f) m/s, "
+                "%d feet on ground, failed rotors 0x%x\n",
+                static_cast<double>(t.time_us) * 1e-6, static_cast<unsigned long long>(steps_),
+                armed_ ? "armed" : "disarmed", t.body.position_m.x(), t.body.position_m.y(), t.body.position_m.z(),
+                t.body.velocity_m_s.x(), t.body.velocity_m_s.y(), t.body.velocity_m_s.z(), t.gear_contacts,
+                failed_rotors_);
+  out << line;
+}
+
+}  // namespace omnindt
+
+void register_module_simulator(platform::ModuleRegistry &registry, platform::Shell &shell) {
+  registry.add(shell, platform::make_module_info<omnindt::Simulator>(
+                          "simulator", "SITL dynamics, sensors and ground truth (owns lockstep time)",
+                          "  fail <rotor>    stop a rotor and report it failed\n  repair <rotor>  undo it\n"));
+}

@@ -1,0 +1,94 @@
+#pragma once
+// simulator: the SITL vehicle. Steps the lib/simulation dynamics at 1 kHz on the highest-priority
+// work queue, which in lockstep makes it the owner of time; reads actuator_motors and
+// actuator_servos as the ESCs and servos would (stopped unless vehicle_control_mode says armed),
+// and publishes the IMU (sensor_combined), the companion's visual odometry
+// (vehicle_visual_odometry, delayed) and ground truth. `simulator fail <rotor>` injects a rotor
+// failure (the rotor stops; failure_detector_status reports it as a perfect detector would).
+
+#include <memory>
+#include <ostream>
+#include <string>
+
+#include "parameters/param.hpp"
+#include "platform/module.hpp"
+#include "simulation/Imu.hpp"
+#include "simulation/VehicleModel.hpp"
+#include "simulation/VisualOdometry.hpp"
+#include "uorb/Publication.hpp"
+#include "uorb/Subscription.hpp"
+#include "uorb/topics/actuator_motors.hpp"
+#include "uorb/topics/actuator_servos.hpp"
+#include "uorb/topics/failure_detector_status.hpp"
+#include "uorb/topics/sensor_combined.hpp"
+#include "uorb/topics/vehicle_attitude.hpp"
+#include "uorb/topics/vehicle_control_mode.hpp"
+#include "uorb/topics/vehicle_local_position.hpp"
+#include "uorb/topics/vehicle_odometry.hpp"
+
+namespace omnindt {
+
+class Simulator final : public platform::ModuleBase, public platform::ScheduledWorkItem, public ModuleParams {
+ public:
+  static constexpr hrt_abstime kStepUs = 1000;
+
+  Simulator();
+  ~Simulator() override;
+  static std::unique_ptr<Simulator> create(platform::Shell &shell, const platform::Args &args, std::string &error);
+  bool init(std::string &error);
+  platform::WorkItem *work_item() override { return this; }
+  void print_status(std::ostream &out) const override;
+  int custom_command(platform::Shell &shell, const platform::Args &args) override;
+
+  sim::VehicleModel &model() { return *model_; }
+  // Fails (true) or repairs (false) a rotor.
+  bool set_rotor_failed(int rotor, bool failed);
+
+ private:
+  void Run() override;
+  void publish_imu(const sim::ImuSample &s);
+  void publish_vision(const sim::OdometrySample &s);
+  void publish_ground_truth();
+
+  std::unique_ptr<sim::VehicleModel> model_;
+  std::unique_ptr<sim::ImuModel> imu_;
+  std::unique_ptr<sim::VisualOdometryModel> vio_;
+  hrt_abstime t0_{0};
+  hrt_abstime gt_period_us_{4000};
+  hrt_abstime next_gt_{0};
+  uint16_t failed_rotors_{0};
+  bool armed_{false};
+  uint64_t steps_{0};
+
+  uORB::Subscription motors_sub_{ORB_ID(actuator_motors)};
+  uORB::Subscription servos_sub_{ORB_ID(actuator_servos)};
+  uORB::Subscription control_mode_sub_{ORB_ID(vehicle_control_mode)};
+  actuator_motors_s motors_{};
+  actuator_servos_s servos_{};
+  uORB::Publication<sensor_combined_s> imu_pub_{ORB_ID(sensor_combined)};
+  uORB::Publication<vehicle_odometry_s> vio_pub_{ORB_ID(vehicle_visual_odometry)};
+  uORB::Publication<vehicle_odometry_s> gt_odom_pub_{ORB_ID(vehicle_ground_truth_odometry)};
+  uORB::Publication<vehicle_local_position_s> gt_lpos_pub_{ORB_ID(vehicle_local_position_groundtruth)};
+  uORB::Publication<vehicle_attitude_s> gt_att_pub_{ORB_ID(vehicle_attitude_groundtruth)};
+  uORB::Publication<failure_detector_status_s> failure_pub_{ORB_ID(failure_detector_status)};
+
+  ParamInt<params::SIM_SEED> param_seed_{this};
+  ParamFloat<params::SIM_MASS> param_mass_{this};
+  ParamInt<params::SIM_MOT_MAP> param_mot_map_{this};
+  ParamFloat<params::SIM_WIND_N> param_wind_n_{this};
+  ParamFloat<params::SIM_WIND_E> param_wind_e_{this};
+  ParamFloat<params::SIM_WIND_TURB> param_wind_turb_{this};
+  ParamFloat<params::SIM_GUST_T> param_gust_t_{this};
+  ParamFloat<params::SIM_GUST_DUR> param_gust_dur_{this};
+  ParamFloat<params::SIM_GUST_N> param_gust_n_{this};
+  ParamFloat<params::SIM_GUST_E> param_gust_e_{this};
+  ParamFloat<params::SIM_IMU_RATE> param_imu_rate_{this};
+  ParamFloat<params::SIM_VIO_RATE> param_vio_rate_{this};
+  ParamFloat<params::SIM_VIO_LAT> param_vio_lat_{this};
+  ParamFloat<params::SIM_VIO_NOISE> param_vio_noise_{this};
+  ParamFloat<params::SIM_VIO_DROP_T> param_vio_drop_t_{this};
+  ParamFloat<params::SIM_VIO_DROP_D> param_vio_drop_d_{this};
+  ParamFloat<params::SIM_GT_RATE> param_gt_rate_{this};
+};
+
+}  // namespace omnindt
