@@ -52,6 +52,17 @@ bool offboardSetpointSane(const Setpoint &sp) {
 
 bool SetpointGenerator::enter(const GeneratorInput &in) {
   const Estimate &e = in.estimate;
+  // Takeoff completes just short of the target: hold the takeoff column and finish the climb
+  // ramp to the target, rather than the climbing vehicle's stopping point (an overshoot).
+  hold_ramp_ = false;
+  if (initialised_ && mode_ == NavState::kTakeoff && in.nav_state == NavState::kHold && std::isfinite(in.takeoff_z)) {
+    mode_ = in.nav_state;
+    sequence_ = in.mode_sequence;
+    ref_[2] = takeoff_z_sp_;
+    hold_ramp_ = true;
+    last_est_ = e;
+    return true;
+  }
   mode_ = in.nav_state;
   sequence_ = in.mode_sequence;
   yaw_ref_ = std::isfinite(e.heading) ? e.heading : 0.f;
@@ -113,6 +124,13 @@ bool SetpointGenerator::step(const GeneratorInput &in, Setpoint &out) {
       for (int i = 0; i < 3; ++i) {
         out.position[i] = ref_[i];
         out.velocity[i] = 0.f;
+      }
+      if (hold_ramp_) {
+        const float step_z = config_.takeoff_speed * dt;
+        hold_ramp_ = ref_[2] > in.takeoff_z + step_z;
+        ref_[2] = hold_ramp_ ? ref_[2] - step_z : in.takeoff_z;
+        out.position[2] = ref_[2];
+        out.velocity[2] = hold_ramp_ ? -config_.takeoff_speed : 0.f;
       }
       out.yaw = yaw_ref_;
       break;

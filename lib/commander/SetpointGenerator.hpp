@@ -88,6 +88,7 @@ class SetpointGenerator {
   float ref_[3]{0, 0, 0};   // position reference / hold point / takeoff column
   float yaw_ref_{0};
   float takeoff_z_sp_{0};   // ramped takeoff altitude
+  bool hold_ramp_{false};   // hold entered from takeoff: finish the climb ramp
   Estimate last_est_{};
   bool have_offboard_{false};
   Setpoint offboard_{};

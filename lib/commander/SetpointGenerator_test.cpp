@@ -188,6 +188,32 @@ TEST_F(GeneratorTest, TakeoffClimbsAtTheRateToTheTargetExactly) {
   EXPECT_EQ(sp.velocity[2], 0.f);
 }
 
+TEST_F(GeneratorTest, HoldAfterTakeoffKeepsTheTargetNotTheStoppingPoint) {
+  in_.nav_state = NavState::kTakeoff;
+  in_.estimate.z = 0.f;
+  in_.takeoff_z = -1.5f;
+  Setpoint sp{};
+  for (int i = 0; i < 100; ++i) {
+    sp = step();
+    in_.estimate.z = sp.position[2];
+    in_.estimate.vz = sp.velocity[2];
+    if (sp.position[2] < -1.4f) break;  // the commander declares takeoff done here
+  }
+  ASSERT_LT(in_.estimate.vz, 0.f);  // still climbing
+  in_.nav_state = NavState::kHold;
+  in_.mode_sequence = 1;
+  float last = sp.position[2];
+  for (int i = 0; i < 20; ++i) {
+    sp = step();
+    EXPECT_LE(last - sp.position[2], 0.7f * 0.02f + 1e-5f);  // the ramp goes on, no step
+    EXPECT_GE(sp.position[2], -1.5f);
+    last = sp.position[2];
+  }
+  EXPECT_FLOAT_EQ(sp.position[2], -1.5f);
+  EXPECT_FLOAT_EQ(sp.velocity[2], 0.f);
+  EXPECT_FLOAT_EQ(sp.position[0], 0.f);
+}
+
 TEST_F(GeneratorTest, LandHoldsXyAndDescendsAtTheRate) {
   in_.nav_state = NavState::kLand;
   in_.estimate.x = 4.f;
