@@ -1,0 +1,86 @@
+#pragma once
+// commander: manual_control_setpoint, vehicle_local_position, vehicle_visual_odometry,
+// offboard_trajectory_setpoint, vehicle_command -> vehicle_status, vehicle_control_mode,
+// commander_status. Runs at 50 Hz; publishes on every change and at least at 10 Hz.
+// The law lives in lib/commander (StateMachine); this module gathers inputs, owns the COM_*
+// parameters, reports refusals (log_message) and offers `commander arm|disarm|takeoff|land|mode`.
+
+#include <deque>
+#include <ostream>
+#include <string>
+
+#include "commander/StateMachine.hpp"
+#include "parameters/param.hpp"
+#include "platform/module.hpp"
+#include "uorb/Publication.hpp"
+#include "uorb/Subscription.hpp"
+#include "uorb/topics/commander_status.hpp"
+#include "uorb/topics/manual_control_setpoint.hpp"
+#include "uorb/topics/offboard_trajectory_setpoint.hpp"
+#include "uorb/topics/parameter_update.hpp"
+#include "uorb/topics/vehicle_command.hpp"
+#include "uorb/topics/vehicle_control_mode.hpp"
+#include "uorb/topics/vehicle_local_position.hpp"
+#include "uorb/topics/vehicle_odometry.hpp"
+#include "uorb/topics/vehicle_status.hpp"
+
+namespace omnindt {
+
+// vehicle_control_mode flags for a state (pure; tested).
+vehicle_control_mode_s control_mode_for(const commander::Status &status);
+
+class Commander final : public platform::ModuleBase, public platform::ScheduledWorkItem, public ModuleParams {
+ public:
+  Commander();
+  ~Commander() override;
+
+  static std::unique_ptr<Commander> create(platform::Shell &shell, const platform::Args &args, std::string &error);
+  void start();
+  platform::WorkItem *work_item() override { return this; }
+  void print_status(std::ostream &out) const override;
+  int custom_command(platform::Shell &shell, const platform::Args &args) override;
+
+  const commander::StateMachine &state_machine() const { return sm_; }
+  const std::deque<std::string> &recent_messages() const { return recent_; }
+
+ private:
+  void Run() override;
+  void updateParams() override;
+  void publish(hrt_abstime now);
+
+  commander::StateMachine sm_;
+  commander::Inputs inputs_{};
+  std::deque<std::string> recent_;  // last messages, for `commander status`
+  hrt_abstime last_publish_{0};
+  vehicle_status_s last_status_{};
+  bool published_once_{false};
+
+  uORB::Subscription manual_sub_{ORB_ID(manual_control_setpoint)};
+  uORB::Subscription local_pos_sub_{ORB_ID(vehicle_local_position)};
+  uORB::Subscription vision_sub_{ORB_ID(vehicle_visual_odometry)};
+  uORB::Subscription offboard_sub_{ORB_ID(offboard_trajectory_setpoint)};
+  uORB::Subscription command_sub_{ORB_ID(vehicle_command)};
+  uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100000};
+  uORB::Publication<vehicle_status_s> status_pub_{ORB_ID(vehicle_status)};
+  uORB::Publication<vehicle_control_mode_s> control_mode_pub_{ORB_ID(vehicle_control_mode)};
+  uORB::Publication<commander_status_s> commander_status_pub_{ORB_ID(commander_status)};
+  uORB::Publication<vehicle_command_s> command_pub_{ORB_ID(vehicle_command)};  // shell commands
+
+  ParamFloat<params::COM_RC_LOSS_T> param_rc_loss_t_{this};
+  ParamFloat<params::COM_RCL_LAND_T> param_rcl_land_t_{this};
+  ParamBool<params::COM_RCL_OFFB> param_rcl_offb_{this};
+  ParamFloat<params::COM_VIS_LOSS_T> param_vis_loss_t_{this};
+  ParamFloat<params::COM_VIS_REC_T> param_vis_rec_t_{this};
+  ParamFloat<params::COM_POS_STALE_T> param_pos_stale_t_{this};
+  ParamFloat<params::COM_OF_LOSS_T> param_of_loss_t_{this};
+  ParamFloat<params::COM_DISARM_LAND> param_disarm_land_{this};
+  ParamFloat<params::COM_DISARM_PRFLT> param_disarm_prflt_{this};
+  ParamFloat<params::COM_TKO_ALT> param_tko_alt_{this};
+  ParamFloat<params::COM_TKO_ACC> param_tko_acc_{this};
+  ParamFloat<params::COM_LND_VZ> param_lnd_vz_{this};
+  ParamFloat<params::COM_LND_VXY> param_lnd_vxy_{this};
+  ParamFloat<params::COM_LND_ALT> param_lnd_alt_{this};
+  ParamFloat<params::COM_LND_TRIG> param_lnd_trig_{this};
+};
+
+}  // namespace omnindt

@@ -1,0 +1,155 @@
+module_name: commander
+param_prefix: COM_
+parameters:
+  - group: Commander
+    definitions:
+      COM_RC_LOSS_T:
+        description:
+          short: RC loss timeout
+          long: No usable manual_control_setpoint (valid, finite, in range) for this long means RC lost.
+        type: float
+        default: 0.5
+        min: 0.1
+        max: 10.0
+        unit: s
+        decimal: 2
+      COM_RCL_LAND_T:
+        description:
+          short: Hold time after RC loss before landing
+          long: RC loss failsafe holds position at once, then lands after this time unless the RC returns.
+        type: float
+        default: 5.0
+        min: 0.0
+        max: 300.0
+        unit: s
+        decimal: 1
+      COM_RCL_OFFB:
+        description:
+          short: Offboard is exempt from the RC loss failsafe
+          long: When set, RC loss does not interrupt offboard mode while offboard setpoints keep coming.
+        type: bool
+        default: false
+      COM_VIS_LOSS_T:
+        description:
+          short: Vision loss timeout
+          long: >-
+            vehicle_visual_odometry older than this (after it was seen once) means vision lost:
+            the descend failsafe (level attitude, slow descent) engages.
+        type: float
+        default: 0.3
+        min: 0.05
+        max: 5.0
+        unit: s
+        decimal: 2
+      COM_VIS_REC_T:
+        description:
+          short: Vision recovery time
+          long: Vision and the position estimate must be good this long before the descend failsafe ends.
+        type: float
+        default: 1.0
+        min: 0.0
+        max: 30.0
+        unit: s
+        decimal: 2
+      COM_POS_STALE_T:
+        description:
+          short: Position estimate timeout
+          long: vehicle_local_position older than this counts as lost (arming check and descend failsafe).
+        type: float
+        default: 0.5
+        min: 0.05
+        max: 5.0
+        unit: s
+        decimal: 2
+      COM_OF_LOSS_T:
+        description:
+          short: Offboard setpoint timeout
+          long: Offboard mode needs an offboard_trajectory_setpoint within this time; else hold.
+        type: float
+        default: 0.5
+        min: 0.05
+        max: 10.0
+        unit: s
+        decimal: 2
+      COM_DISARM_LAND:
+        description:
+          short: Auto-disarm delay after landing
+          long: Disarm when landed this long after a flight. 0 disables.
+        type: float
+        default: 2.0
+        min: 0.0
+        max: 60.0
+        unit: s
+        decimal: 1
+      COM_DISARM_PRFLT:
+        description:
+          short: Auto-disarm delay when not taking off
+          long: Disarm when armed this long without taking off. 0 disables.
+        type: float
+        default: 10.0
+        min: 0.0
+        max: 300.0
+        unit: s
+        decimal: 1
+      COM_TKO_ALT:
+        description:
+          short: Default takeoff altitude
+          long: Above the arming point, used when NAV_TAKEOFF param7 is NaN or takeoff is selected as a mode.
+        type: float
+        default: 1.5
+        min: 0.2
+        max: 50.0
+        unit: m
+        decimal: 2
+      COM_TKO_ACC:
+        description:
+          short: Takeoff acceptance
+          long: Takeoff is complete (switch to hold) within this of the target altitude.
+        type: float
+        default: 0.1
+        min: 0.01
+        max: 1.0
+        unit: m
+        decimal: 2
+      COM_LND_VZ:
+        description:
+          short: Land detector vertical speed limit
+          long: Vertical speed below this counts as still.
+        type: float
+        default: 0.25
+        min: 0.05
+        max: 2.0
+        unit: m/s
+        decimal: 2
+      COM_LND_VXY:
+        description:
+          short: Land detector horizontal speed limit
+          long: Horizontal speed below this counts as still.
+        type: float
+        default: 0.3
+        min: 0.05
+        max: 2.0
+        unit: m/s
+        decimal: 2
+      COM_LND_ALT:
+        description:
+          short: Land detector height limit
+          long: >-
+            Height above the arming point below which the vehicle may be landed (ignored while
+            landing or descending, so touchdown on a raised surface is detected).
+        type: float
+        default: 0.2
+        min: 0.02
+        max: 5.0
+        unit: m
+        decimal: 2
+      COM_LND_TRIG:
+        description:
+          short: Land detector trigger time
+          long: Still and low for this long means landed.
+        type: float
+        default: 1.0
+        min: 0.1
+        max: 10.0
+        unit: s
+        decimal: 2

@@ -1,0 +1,1 @@
+omnindt_add_module(flight_mode_manager SOURCES FlightModeManager.cpp DEPENDS omnindt_commander)

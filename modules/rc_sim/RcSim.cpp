@@ -1,0 +1,130 @@
+#include "RcSim.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+namespace omnindt {
+
+using namespace time_literals;
+
+namespace {
+constexpr hrt_abstime kInterval = 20_ms;  // 50 Hz, a typical RC frame rate
+double now_s() { return static_cast<double>(hrt_absolute_time()) * 1e-6; }
+}  // namespace
+
+RcSim::RcSim() : WorkItem("rc_sim", platform::wq_configurations::hp_default) {}
+
+RcSim::~RcSim() { Deinit(); }
+
+std::unique_ptr<RcSim> RcSim::create(platform::Shell &, const platform::Args &args, std::string &error) {
+  auto module = std::make_unique<RcSim>();
+  if (args.size() > 3) {
+    error = "usage: rc_sim start [scenario]";
+    return nullptr;
+  }
+  if (args.size() == 3 && !module->play(args[2], error)) return nullptr;
+  module->start();
+  return module;
+}
+
+void RcSim::start() { ScheduleOnInterval(kInterval); }
+
+bool RcSim::play(const std::string &file, std::string &error) {
+  namespace fs = std::filesystem;
+  std::string path = file;
+  if (!fs::exists(path) && fs::path(file).is_relative() && fs::exists(fs::path("ROMFS/scenarios") / file)) {
+    path = (fs::path("ROMFS/scenarios") / file).string();
+  }
+  rc_sim::Scenario s;
+  if (!rc_sim::loadScenario(path, s, error)) return false;
+  player_.load(std::move(s), now_s());
+  playing_ = true;
+  return true;
+}
+
+bool RcSim::play_text(const std::string &text, const std::string &name, std::string &error) {
+  rc_sim::Scenario s;
+  if (!rc_sim::parseScenario(text, name, s, error)) return false;
+  player_.load(std::move(s), now_s());
+  playing_ = true;
+  return true;
+}
+
+void RcSim::Run() {
+  const hrt_abstime now = hrt_absolute_time();
+  if (playing_) {
+    commands_.clear();
+    player_.advance(now_s(), state_, commands_);
+    for (const rc_sim::CommandRequest &c : commands_) {
+      vehicle_command_s cmd{};
+      cmd.timestamp = now;
+      cmd.command = c.kind == rc_sim::CommandRequest::kTakeoff ? vehicle_command_s::VEHICLE_CMD_NAV_TAKEOFF
+                                                                : vehicle_command_s::VEHICLE_CMD_NAV_LAND;
+      cmd.param7 = c.altitude;
+      cmd.source_component = 2;  // the scripted pilot's ground station
+      command_pub_.publish(cmd);
+    }
+  }
+  if (!state_.transmitting) return;  // a lost link sends nothing, not "invalid" frames
+  manual_control_setpoint_s m{};
+  m.timestamp = m.timestamp_sample = now;
+  m.valid = true;
+  m.data_source = manual_control_setpoint_s::SOURCE_RC;
+  m.roll = state_.sticks[rc_sim::kRoll];
+  m.pitch = state_.sticks[rc_sim::kPitch];
+  m.yaw = state_.sticks[rc_sim::kYaw];
+  m.throttle = state_.sticks[rc_sim::kThrottle];
+  m.flaps = 0.f;
+  m.aux1 = state_.aux[0];
+  m.aux2 = state_.aux[1];
+  m.aux3 = state_.aux[2];
+  m.aux4 = state_.aux[3];
+  m.aux5 = state_.aux[4];
+  m.aux6 = state_.aux[5];
+  m.sticks_moving = std::fabs(m.roll) > 0.05f || std::fabs(m.pitch) > 0.05f || std::fabs(m.yaw) > 0.05f ||
+                    std::fabs(m.throttle) > 0.05f;
+  m.arm_switch = state_.arm_switch;
+  manual_pub_.publish(m);
+  ++published_;
+}
+
+void RcSim::print_status(std::ostream &out) const {
+  char line[256];
+  if (playing_) {
+    const auto &events = player_.scenario().events;
+    std::snprintf(line, sizeof(line), "playing %s: t=%.2f s, %zu/%zu events done%s\n", player_.scenario().name.c_str(),
+                  now_s() - player_.start_s(), player_.next_index(), events.size(), player_.finished() ? " (finished)" : "");
+  } else {
+    std::snprintf(line, sizeof(line), "idle RC (no scenario)\n");
+  }
+  out << line;
+  std::snprintf(line, sizeof(line), "  %s, sticks r %.2f p %.2f y %.2f t %.2f, aux1..3 %.1f %.1f %.1f, arm switch %u, %u frames\n",
+                state_.transmitting ? "transmitting" : "RC LOST (not transmitting)",
+                static_cast<double>(state_.sticks[0]), static_cast<double>(state_.sticks[1]),
+                static_cast<double>(state_.sticks[2]), static_cast<double>(state_.sticks[3]),
+                static_cast<double>(state_.aux[0]), static_cast<double>(state_.aux[1]), static_cast<double>(state_.aux[2]),
+                static_cast<unsigned>(state_.arm_switch), published_);
+  out << line;
+}
+
+int RcSim::custom_command(platform::Shell &shell, const platform::Args &args) {
+  if (args[1] != "play") return -1;
+  if (args.size() != 3) return shell.usage("rc_sim", "play <scenario>");
+  std::string error;
+  if (!play(args[2], error)) {
+    shell.out() << "rc_sim: " << error << '\n';
+    return 1;
+  }
+  shell.out() << "rc_sim: playing " << player_.scenario().name << " (" << player_.scenario().events.size() << " events)\n";
+  return 0;
+}
+
+}  // namespace omnindt
+
+void register_module_rc_sim(platform::ModuleRegistry &registry, platform::Shell &shell) {
+  registry.add(shell, platform::make_module_info<omnindt::RcSim>(
+                          "rc_sim", "scripted pilot: plays a scenario as manual_control_setpoint at 50 Hz",
+                          "  start [scenario]   start idle, or playing a scenario file (path or ROMFS/scenarios/<name>)\n"
+                          "  play <scenario>    play a scenario from now\n"));
+}
