@@ -38,6 +38,7 @@ const char* toString(AllocationError error) {
     case AllocationError::kNotConfigured: return "allocator not configured";
     case AllocationError::kNonFiniteSetpoint: return "non-finite wrench setpoint";
     case AllocationError::kInvalidTimeStep: return "invalid time step";
+    case AllocationError::kInvalidState: return "non-finite angle in the allocator state";
   }
   return "unknown";
 }
@@ -200,7 +201,8 @@ void TiltRotorAllocator::solveWithLimits(const Vector6d& wrench, const Columns& 
   Vector6d row_weight;
   row_weight << 1.0, 1.0, 1.0, row_weight_torque, row_weight_torque, row_weight_torque;
 
-  // Weighted min-norm solve of the free part: x = B' W (W B B' W + mu I)^-1 W r.
+  // Solve for the free part of the plan given the pinned contributions (feasible: dual
+  // min-norm; infeasible: primal weighted least squares, see below).
   auto solveReduced = [&]() {
     Eigen::Matrix<double, 6, kMaxColumns> b = Eigen::Matrix<double, 6, kMaxColumns>::Zero();
     Vector6d remaining = wrench;
@@ -459,6 +461,9 @@ AllocationError TiltRotorAllocator::allocate(const Vector6d& wrench_setpoint, do
   if (!std::isfinite(dt_s) || dt_s <= 0.0) return AllocationError::kInvalidTimeStep;
 
   const int n = effectiveness_.unit_count;
+  for (int j = 0; j < n; ++j) {
+    if (!std::isfinite(state.angle_rad[j])) return AllocationError::kInvalidState;
+  }
   Columns candidate = pinv_ * wrench_setpoint;
   if (parameters_.least_tilt_motion && null_dimension_ > 0) reduceTiltMotion(candidate, state);
 

@@ -1,23 +1,25 @@
 #pragma once
 // Wrench -> rotor thrusts and tilt angles for tilt-rotor airframes, with servo angle/rate and
 // rotor thrust limits. A+ and the null-space basis are computed in configure(), never per
-// cycle; allocate() uses fixed-size storage only (no heap) and is safe to call at >= 400 Hz.
+// cycle; allocate() uses fixed-size storage only (no heap) and is meant for >= 400 Hz.
 //
-// Method. u = A+ w, then (optionally) a few Gauss-Newton steps in the null space of A that
-// minimise sum_j (F_j * (alpha_j - alpha_j,prev))^2, i.e. least tilt motion with the wrench
-// kept exact (weighting by F_j makes nearly idle units, whose angle is held, not count).
-// Limits: if a unit leaves its thrust range or its angle window (range ∩ prev ± rate·dt), the
-// worst violator is constrained (angle pinned at the window edge with thrust free, or thrust
-// pinned at its bound with the angle re-linearised each iteration), and the others are solved
-// again; if the wrench is still not met, the same is repeated with torque rows weighted
-// torque_priority_weight times the force rows: attitude torque first, then force (least
-// squares, so the force keeps its achievable components rather than being scaled as a whole).
-// This active set never releases a constraint: under saturation the result is feasible,
-// finite and torque-first, but not necessarily the constrained optimum.
+// Method. u = A+ w (min sum F_j^2), then up to least_tilt_iterations Gauss-Newton steps in the
+// null space of A that minimise sum_j s_j^2 |e(alpha_j) - e(alpha_j,prev)|^2 (e = unit
+// direction, s_j = F_j / (F_j + 0.05 F_max,j)), i.e. least tilt motion with the wrench exact.
+// If a unit leaves its thrust range or its angle window (range ∩ prev ± rate·dt), an active
+// set pins the worst violator (angle at the window edge with thrust free, or thrust at its
+// bound with the angle re-linearised) and solves the rest again. If the wrench is still not
+// met, it is solved as weighted least squares with torque rows torque_priority_weight times
+// the force rows (attitude torque first, then the closest force, not a scaled one), from two
+// starts (weighted solution; all angles kept) keeping the better, bounds released by their
+// multipliers. Limits: a heuristic active set (each bound released once per unit), so under
+// saturation the result is feasible, finite and torque-first but not proven optimal, and it
+// depends on the servo history through the rate windows.
 //
 // Outputs. Motor commands in [0, 1]: thrust-linear F_i / F_max,i (default) or speed-linear
-// omega_i / omega_max,i; NaN stops a failed rotor (PX4 ActuatorMotors convention). Servo
-// commands in [-1, 1], linear in angle over [servo_min_rad, servo_max_rad].
+// omega_i / omega_max,i, with F_max,i = efficiency_i k_f,i omega_max,i^2; NaN stops a failed
+// rotor (PX4 ActuatorMotors convention). Servo commands in [-1, 1], linear in angle over
+// [servo_min_rad, servo_max_rad]. Angle conventions: see AirframeGeometry.hpp.
 
 #include "allocation/AirframeGeometry.hpp"
 #include "allocation/TiltRotorEffectiveness.hpp"
@@ -34,6 +36,7 @@ enum class AllocationError : std::uint8_t {
   kNotConfigured,
   kNonFiniteSetpoint,  ///< NaN or Inf in the wrench: nothing changes
   kInvalidTimeStep,    ///< dt not finite or <= 0: nothing changes
+  kInvalidState,       ///< non-finite previous angle in the state: nothing changes
 };
 
 const char* toString(AllocationError error);

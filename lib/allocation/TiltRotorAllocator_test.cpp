@@ -392,6 +392,27 @@ TEST(TiltRotorAllocator, WeakMotorsDegradeForceBeforeTorqueAfterFailure) {
   }
 }
 
+TEST(TiltRotorAllocator, TiltingHexaLosesAWholeUnitAndKeepsTorque) {
+  // One rotor per unit: a failure removes the unit. The survivors tilt to cover it.
+  const AirframeGeometry g = makeTiltingHexa();
+  for (int rotor = 0; rotor < 6; ++rotor) {
+    TiltRotorAllocator allocator;
+    const RotorMask failed = RotorMask{1} << rotor;
+    ASSERT_EQ(allocator.configure(g, {}, failed), ConfigureError::kOk);
+    EXPECT_EQ(allocator.nullSpaceDimension(), 4);
+    AllocatorState state;
+    AllocatorOutput out;
+    for (int k = 0; k < 800; ++k) ASSERT_EQ(allocator.allocate(hoverWrench(), kDt, state, out), AllocationError::kOk);
+    expectOutputsValid(allocator, out);
+    EXPECT_LT(out.unallocated_wrench.tail<3>().norm(), 1e-5);
+    EXPECT_LT((test::wrenchFromCommands(g, failed, out) - out.achieved_wrench).norm(), 1e-9);
+    if (rotor == 0) {
+      std::printf("hexa, rotor 0 failed: hover %s, |unallocated| = %.2e\n", out.exact ? "exact" : "NOT exact",
+                  out.unallocated_wrench.norm());
+    }
+  }
+}
+
 TEST(TiltRotorAllocator, ReconfigureRebuildsMatrixAndFailedConfigurationIsRefused) {
   AirframeGeometry g = makeReferenceCoaxialOcta();
   TiltRotorAllocator allocator;
@@ -446,6 +467,10 @@ TEST(TiltRotorAllocator, NonFiniteInputRejectedAndNothingChanges) {
     }
     EXPECT_EQ(allocator.allocate(hoverWrench(), bad, state, out), AllocationError::kInvalidTimeStep);
   }
+  AllocatorState corrupted = state;
+  corrupted.angle_rad[2] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(allocator.allocate(hoverWrench(), kDt, corrupted, out), AllocationError::kInvalidState);
+  EXPECT_EQ(out.motor_command[0], 0.123);
   EXPECT_EQ(allocator.allocate(hoverWrench(), 0.0, state, out), AllocationError::kInvalidTimeStep);
   EXPECT_EQ(allocator.allocate(hoverWrench(), -kDt, state, out), AllocationError::kInvalidTimeStep);
   EXPECT_EQ(state.angle_rad, state_before.angle_rad);
