@@ -1,6 +1,7 @@
 #include "ulog/ulog_writer.hpp"
 
 #include <fcntl.h>
+#include <pthread.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -132,6 +133,7 @@ bool LogWriter::start(std::unique_ptr<Sink> sink, uint64_t start_timestamp) {
   max_used_ = 0;
   dropping_ = false;
   thread_ = std::thread([this] { writer_loop(); });
+  pthread_setname_np(thread_.native_handle(), "log_writer");  // visible in top -H / gdb
   return true;
 }
 
