@@ -8,5 +8,6 @@ set(OMNINDT_BOARD_MODULES
   simulator
   logger
   tilt_allocator
+  estimator
   omni_control
 )
