@@ -174,8 +174,8 @@ void Estimator::publish(hrt_abstime now) {
   const estimator::EkfOutput &o = ekf_.output();
   const estimator::EkfStatus &s = ekf_.status();
   const estimator::NominalState &x = o.state;
-  const Vector3d up = x.q * Vector3d::UnitX();
-  const float heading = static_cast<float>(std::atan2(up.y(), up.x()));
+  const Vector3d forward = x.q * Vector3d::UnitX();  // body x in NED
+  const float heading = static_cast<float>(std::atan2(forward.y(), forward.x()));
 
   vehicle_attitude_s att{};
   att.timestamp = now;
