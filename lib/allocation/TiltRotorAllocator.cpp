@@ -175,7 +175,7 @@ void TiltRotorAllocator::reduceTiltMotion(Columns& u, const AllocatorState& stat
     }
     Square normal = jacobian.transpose() * jacobian;
     normal.diagonal().array() += 1e-9 * (1.0 + normal.trace());
-    const Step step = -normal.ldlt().solve(jacobian.transpose() * residual.head(2 * n));
+    const Step step = -normal.llt().solve(jacobian.transpose() * residual.head(2 * n));
     const Columns trial = u + null_basis_.leftCols(k) * step;
     Columns trial_residual;
     const double trial_cost = evaluate(trial, trial_residual);
