@@ -17,7 +17,7 @@ namespace omnindt::control {
 struct PositionGains {
   Eigen::Vector3d pos_p{1.2, 1.2, 1.5};    // (1/s)
   Eigen::Vector3d vel_p{3.0, 3.0, 4.0};    // (1/s)
-  Eigen::Vector3d vel_i{1.0, 1.0, 2.0};    // (1/s^2)
+  Eigen::Vector3d vel_i{2.0, 2.0, 2.0};    // (1/s^2)
   Eigen::Vector3d vel_d{0.1, 0.1, 0.0};    // (-), on the measured acceleration
   double max_speed_xy{2.0};                // (m/s)
   double max_speed_up{1.5};                // (m/s)

@@ -49,6 +49,11 @@ class ParamStore {
   bool set_default(int index, double value, std::string &error);
   void reset(int index);
   void reset_all();
+  // reset_all() plus the update counter back to zero, as after a boot. Tests only.
+  void reset_for_tests() {
+    update_count_.store(0);
+    reset_all();
+  }
 
   bool save(const std::string &path, std::string &error) const;
   // Applies a saved file. A file that fails its checks (header, syntax, CRC) changes nothing.

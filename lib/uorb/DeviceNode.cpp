@@ -218,10 +218,19 @@ uint8_t Manager::instance_count(const orb_metadata *meta) const {
   return count;
 }
 
+void DeviceNode::clear_for_tests() {
+  generation_.store(0);
+  if (ring_) {
+    std::memset(ring_.get(), 0, sizeof(uint64_t) * queue_size() * (words_ + 1));
+  }
+}
+
 void Manager::reset_for_tests() {
   std::lock_guard lock(manager_mutex());
   for (size_t i = 0; i < kTopicCount * ORB_MULTI_MAX_INSTANCES; ++i) {
-    delete nodes_[i].exchange(nullptr);
+    if (DeviceNode *n = nodes_[i].load()) {
+      n->clear_for_tests();
+    }
   }
 }
 

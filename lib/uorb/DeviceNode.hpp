@@ -78,6 +78,9 @@ class DeviceNode {
   // Copies the latest sample; returns its generation (0: nothing published).
   uint64_t read_latest(void *dst) const;
 
+  // Forgets every sample (generation back to 0). Tests only, with no publisher running.
+  void clear_for_tests();
+
   bool register_callback(SubscriptionCallback *cb);
   void unregister_callback(SubscriptionCallback *cb);
 
@@ -113,7 +116,8 @@ class Manager {
   DeviceNode *get_or_create(const orb_metadata *meta, uint8_t instance);
   // Number of instances that exist for a topic.
   uint8_t instance_count(const orb_metadata *meta) const;
-  // Deletes every node. Only for tests, when no publication or subscription is alive.
+  // Empties every node (no samples, generation 0). Nodes are kept, so publications and
+  // subscriptions that outlive a test (e.g. a static one) stay valid. Tests only.
   void reset_for_tests();
 
  private:

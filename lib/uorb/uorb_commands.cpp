@@ -94,7 +94,7 @@ int uorb_command(platform::Shell &sh, const platform::Args &args) {
   static std::map<const DeviceNode *, Snapshot> previous;
   const hrt_abstime now = hrt_absolute_time();
   char line[200];
-  std::snprintf(line, sizeof(line), "%-32s %4s %4s %4s %10s %9s\n", "TOPIC NAME", "INST", "#SUB", "#Q", "#MSG",
+  std::snprintf(line, sizeof(line), "%-36s %4s %4s %4s %10s %9s\n", "TOPIC NAME", "INST", "#SUB", "#Q", "#MSG",
                 "RATE(Hz)");
   sh.out() << line;
   int shown = 0;
@@ -113,7 +113,7 @@ int uorb_command(platform::Shell &sh, const platform::Args &args) {
       const double dt = static_cast<double>(now - before.time) * 1e-6;
       const double rate = dt > 0 ? static_cast<double>(g - before.generation) / dt : 0.0;
       previous[node] = {g, now};
-      std::snprintf(line, sizeof(line), "%-32s %4u %4d %4u %10llu %9.1f\n", meta->o_name, i,
+      std::snprintf(line, sizeof(line), "%-36s %4u %4d %4u %10llu %9.1f\n", meta->o_name, i,
                     node->subscriber_count(), node->queue_size(), static_cast<unsigned long long>(g), rate);
       sh.out() << line;
       ++shown;

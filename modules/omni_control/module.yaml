@@ -48,7 +48,7 @@ parameters:
           short: Horizontal velocity I gain
           long: Integral of the horizontal velocity error.
         type: float
-        default: 1.0
+        default: 2.0
         min: 0.0
         max: 30.0
         unit: '1/s^2'

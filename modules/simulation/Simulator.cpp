@@ -99,6 +99,10 @@ void Simulator::Run() {
     const float s = servos_.control[j];
     cmd.servos[static_cast<size_t>(j)] = servos_.timestamp != 0 && std::isfinite(s) ? static_cast<double>(s) : 0.0;
   }
+  if (push_until_ != 0 && hrt_absolute_time() >= push_until_) {
+    model_->clearExternalWrench(kPushSlot);
+    push_until_ = 0;
+  }
   model_->step(cmd);
   ++steps_;
 
@@ -197,6 +201,22 @@ void Simulator::publish_ground_truth() {
 }
 
 int Simulator::custom_command(platform::Shell &shell, const platform::Args &args) {
+  if (args[1] == "push") {
+    // A world-frame force at the body origin for a while: a test disturbance (wind on a panel,
+    // a bump). Slot 3 is reserved for it; the arm uses the others.
+    double f[3] = {0, 0, 0}, seconds = 0;
+    if (args.size() != 6 || !platform::parse_double(args[2], f[0]) || !platform::parse_double(args[3], f[1]) ||
+        !platform::parse_double(args[4], f[2]) || !platform::parse_double(args[5], seconds) || seconds < 0 ||
+        std::abs(f[0]) > 500 || std::abs(f[1]) > 500 || std::abs(f[2]) > 500) {
+      return shell.usage("simulator", "simulator push <fn> <fe> <fd> <seconds>   (N, world NED, |f| <= 500; 0 s = until cleared)");
+    }
+    sim::ExternalWrench w;
+    w.force_n = Eigen::Vector3d(f[0], f[1], f[2]);
+    w.frame = sim::WrenchFrame::kWorld;
+    model_->setExternalWrench(kPushSlot, w);
+    push_until_ = seconds > 0 ? hrt_absolute_time() + static_cast<hrt_abstime>(seconds * 1e6) : 0;
+    return 0;
+  }
   if (args[1] == "fail" || args[1] == "repair") {
     long long rotor = -1;
     if (args.size() != 3 || !platform::parse_int(args[2], rotor) || !set_rotor_failed(static_cast<int>(rotor), args[1] == "fail")) {
@@ -225,5 +245,6 @@ void Simulator::print_status(std::ostream &out) const {
 void register_module_simulator(platform::ModuleRegistry &registry, platform::Shell &shell) {
   registry.add(shell, platform::make_module_info<omnindt::Simulator>(
                           "simulator", "SITL dynamics, sensors and ground truth (owns lockstep time)",
-                          "  fail <rotor>    stop a rotor and report it failed\n  repair <rotor>  undo it\n"));
+                          "  fail <rotor>    stop a rotor and report it failed\n  repair <rotor>  undo it\n"
+                          "  push <fn> <fe> <fd> <s>  apply a world-frame force (N) for s seconds\n"));
 }

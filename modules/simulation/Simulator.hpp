@@ -31,6 +31,7 @@ namespace omnindt {
 class Simulator final : public platform::ModuleBase, public platform::ScheduledWorkItem, public ModuleParams {
  public:
   static constexpr hrt_abstime kStepUs = 1000;
+  static constexpr int kPushSlot = 3;
 
   Simulator();
   ~Simulator() override;
@@ -59,6 +60,7 @@ class Simulator final : public platform::ModuleBase, public platform::ScheduledW
   uint16_t failed_rotors_{0};
   bool armed_{false};
   uint64_t steps_{0};
+  hrt_abstime push_until_{0};
 
   uORB::Subscription motors_sub_{ORB_ID(actuator_motors)};
   uORB::Subscription servos_sub_{ORB_ID(actuator_servos)};

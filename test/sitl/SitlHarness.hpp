@@ -23,7 +23,7 @@ class SitlHarness {
  public:
   SitlHarness() {
     uORB::Manager::instance().reset_for_tests();
-    ParamStore::instance().reset_all();
+    ParamStore::instance().reset_for_tests();
     platform::set_executor(&executor_);
     shell_.set_waiter([this](hrt_abstime us) { executor_.run_until(hrt_absolute_time() + us); });
     register_param_command(shell_);

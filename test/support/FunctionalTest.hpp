@@ -17,7 +17,7 @@ class FunctionalTest : public ::testing::Test {
  protected:
   void SetUp() override {
     uORB::Manager::instance().reset_for_tests();
-    ParamStore::instance().reset_all();
+    ParamStore::instance().reset_for_tests();
     platform::set_executor(&executor_);
   }
   void TearDown() override {
