@@ -14,63 +14,13 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include "arm/AllocationCounter_test.hpp"
+#include "arm/KdlOracle_test.hpp"
 
 namespace omnindt::arm {
 namespace {
 
 const std::string kArmUrdf = OMNINDT_ARM_URDF;
 const std::string kTestData = OMNINDT_ARM_TEST_DATA;
-
-// --- urdfdom -> KDL::Chain, written independently of ArmModel (same conventions as kdl_parser) ---
-KDL::Frame toKdl(const urdf::Pose &p) {
-  return KDL::Frame(KDL::Rotation::Quaternion(p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w),
-                    KDL::Vector(p.position.x, p.position.y, p.position.z));
-}
-
-KDL::RigidBodyInertia toKdl(const urdf::InertialSharedPtr &in) {
-  if (!in) {
-    return KDL::RigidBodyInertia::Zero();
-  }
-  const KDL::Frame origin = toKdl(in->origin);
-  const KDL::RotationalInertia local(in->ixx, in->iyy, in->izz, in->ixy, in->ixz, in->iyz);
-  const KDL::RigidBodyInertia rotated = origin.M * KDL::RigidBodyInertia(0.0, KDL::Vector::Zero(), local);
-  return KDL::RigidBodyInertia(in->mass, origin.p, rotated.getRotationalInertia());
-}
-
-struct KdlArm {
-  KDL::Chain chain;
-  std::vector<int> revoluteSegments;  // segment index of each moving joint
-  int ftSegment{-1};
-};
-
-KdlArm toKdlChain(const std::string &path, const FrameNames &names = {}) {
-  const auto model = urdf::parseURDFFile(path);
-  std::vector<const urdf::Link *> links;
-  links.reserve(64);
-  for (const urdf::Link *link = model->getLink(names.tool).get(); link != nullptr && link->name != names.base;
-       link = link->getParent().get()) {
-    links.push_back(link);
-  }
-  std::reverse(links.begin(), links.end());
-  KdlArm arm;
-  for (const urdf::Link *link : links) {
-    const urdf::Joint *joint = link->parent_joint.get();
-    const KDL::Frame origin = toKdl(joint->parent_to_joint_origin_transform);
-    const KDL::Joint kdlJoint =
-        joint->type == urdf::Joint::REVOLUTE
-            ? KDL::Joint(joint->name, origin.p, origin.M * KDL::Vector(joint->axis.x, joint->axis.y, joint->axis.z),
-                         KDL::Joint::RotAxis)
-            : KDL::Joint(joint->name, KDL::Joint::None);
-    if (joint->type == urdf::Joint::REVOLUTE) {
-      arm.revoluteSegments.push_back(static_cast<int>(arm.chain.getNrOfSegments()));
-    }
-    if (link->name == names.ftSensor) {
-      arm.ftSegment = static_cast<int>(arm.chain.getNrOfSegments());
-    }
-    arm.chain.addSegment(KDL::Segment(link->name, kdlJoint, origin, toKdl(link->inertial)));
-  }
-  return arm;
-}
 
 Pose toPose(const KDL::Frame &f) {
   Pose t = Pose::Identity();
@@ -83,7 +33,7 @@ Pose toPose(const KDL::Frame &f) {
   return t;
 }
 
-KDL::JntArray toKdl(const JointVector &v) {
+KDL::JntArray toKdlArray(const JointVector &v) {
   KDL::JntArray a(kJoints);
   a.data = v;
   return a;
@@ -175,7 +125,7 @@ TEST_P(KdlOracle, KinematicsGravityAndCoMAgreeOnRandomConfigurations) {
   for (int trial = 0; trial < 1000; ++trial) {
     const JointVector q = randomConfiguration(rng, model.limits());
     const JointVector qd = randomVector(rng, 2.0);
-    const KDL::JntArray kq = toKdl(q);
+    const KDL::JntArray kq = toKdlArray(q);
     Kinematics k;
     model.computeKinematics(q, qd, k);
 
@@ -194,7 +144,7 @@ TEST_P(KdlOracle, KinematicsGravityAndCoMAgreeOnRandomConfigurations) {
     worstJac = std::max(worstJac, (k.jacobian - jac.data).cwiseAbs().maxCoeff());
 
     KDL::Twist jdotqdot;
-    ASSERT_GE(jacDotSolver.JntToJacDot(KDL::JntArrayVel(kq, toKdl(qd)), jdotqdot), 0);
+    ASSERT_GE(jacDotSolver.JntToJacDot(KDL::JntArrayVel(kq, toKdlArray(qd)), jdotqdot), 0);
     Vector6 kdlJdot;
     kdlJdot << jdotqdot.vel.x(), jdotqdot.vel.y(), jdotqdot.vel.z(), jdotqdot.rot.x(), jdotqdot.rot.y(),
         jdotqdot.rot.z();
@@ -238,7 +188,7 @@ TEST_P(KdlOracle, BaseReactionMatchesNewtonEulerTorqueOfTheFirstJoint) {
     const JointVector qdd = randomVector(rng, 5.0);
     KDL::JntArray tau(kJoints);
     KDL::Wrenches none(kdl.chain.getNrOfSegments(), KDL::Wrench::Zero());
-    ASSERT_GE(rne.CartToJnt(toKdl(q), toKdl(qd), toKdl(qdd), none, tau), 0);
+    ASSERT_GE(rne.CartToJnt(toKdlArray(q), toKdlArray(qd), toKdlArray(qdd), none, tau), 0);
     const Vector6 reaction =
         model.baseReactionWrench(q, qd, qdd, Eigen::Vector3d(gravity.x(), gravity.y(), gravity.z()), Vector6::Zero());
     std::array<Pose, kJoints> frames;
@@ -251,7 +201,7 @@ TEST_P(KdlOracle, BaseReactionMatchesNewtonEulerTorqueOfTheFirstJoint) {
     KDL::ChainFkSolverPos_recursive fk(kdl.chain);
     for (int s = 0; s < kdl.revoluteSegments[0]; ++s) {
       KDL::Frame frame;
-      ASSERT_GE(fk.JntToCart(toKdl(q), frame, s + 1), 0);
+      ASSERT_GE(fk.JntToCart(toKdlArray(q), frame, s + 1), 0);
       const KDL::RigidBodyInertia &inertia = kdl.chain.getSegment(static_cast<unsigned>(s)).getInertia();
       const KDL::Vector c = frame * inertia.getCOG();
       const Eigen::Vector3d weight = inertia.getMass() * Eigen::Vector3d(gravity.x(), gravity.y(), gravity.z());

@@ -11,3 +11,5 @@ target_compile_definitions(arm_test PRIVATE
   OMNINDT_ARM_URDF="${PROJECT_SOURCE_DIR}/ROMFS/urdf/ndt_arm.urdf"
   OMNINDT_ARM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/test_data")
 
+omnindt_add_benchmark(arm_bench SOURCES ArmController_bench.cpp LIBS omnindt_arm orocos-kdl Eigen3::Eigen urdfdom::urdfdom_model)
+target_compile_definitions(arm_bench PRIVATE OMNINDT_ARM_URDF="${PROJECT_SOURCE_DIR}/ROMFS/urdf/ndt_arm.urdf")

@@ -62,12 +62,13 @@ std::string validate(const InteractionConfig &c) {
   if (!positive(c.stiffnessMin) || !(c.stiffnessMax >= c.stiffnessMin) || !std::isfinite(c.stiffnessMax) ||
       !(c.stiffnessInitial >= c.stiffnessMin && c.stiffnessInitial <= c.stiffnessMax))
     return "stiffness bounds must satisfy 0 < min <= initial <= max";
+  if (!(c.stiffnessFreezeFraction > 0.0 && c.stiffnessFreezeFraction <= 1.0)) return "stiffness freeze fraction must be in (0, 1]";
   if (!nonNegative(c.stiffnessMinForce)) return "stiffness estimator force threshold must be >= 0";
-  if (!positive(c.stiffnessWindow) || !nonNegative(c.stiffnessMinMotion)) return "stiffness estimator settings invalid";
+  if (!positive(c.stiffnessMinForceSpan)) return "stiffness estimator force span must be > 0";
   if (!positive(c.forceRateCutoff) || c.forceRateCutoff >= 0.5 / c.dt) return "force rate cutoff must be in (0, Nyquist)";
   if (!positive(c.releaseBandwidth) || c.releaseBandwidth * c.dt > 0.5) return "release bandwidth must be in (0, 0.5/dt)";
   if (!positive(c.approachSpeedLimit) || !positive(c.releaseSpeed)) return "approach/release speeds must be > 0";
-  if (!nonNegative(c.blendTime) || !nonNegative(c.contactLossBlendTime)) return "blend times must be >= 0";
+  if (!nonNegative(c.blendTime) || !nonNegative(c.contactLossBlendTime) || !nonNegative(c.releaseBlendTime)) return "blend times must be >= 0";
   if (!positive(c.forceRiseRate) || !positive(c.forceReleaseRate)) return "force ramp rates must be > 0";
   if (!positive(c.contactForce) || !nonNegative(c.contactLossForce) || !(c.contactLossForce < c.contactForce))
     return "need 0 <= contact loss force < contact force";
@@ -75,6 +76,7 @@ std::string validate(const InteractionConfig &c) {
   if (!(c.taskWeights.array() > 0.0).all() || !c.taskWeights.allFinite()) return "task weights must be > 0";
   if (!nonNegative(c.stiffnessSmoothing)) return "stiffness smoothing must be >= 0";
   if (!positive(c.singularThreshold) || !nonNegative(c.maxDamping)) return "pseudo-inverse damping settings invalid";
+  if (!positive(c.abortForce) || !positive(c.abortTorque)) return "abort limits must be > 0";
   if (!nonNegative(c.jointLimitMargin)) return "joint limit margin must be >= 0";
   return {};
 }
@@ -110,7 +112,9 @@ void InteractionController::reset(const JointVector &measuredPosition) {
   holdApproachPosition_ = false;
   havePrevious_ = false;
   lambdaRate_ = 0.0;
-  sxx_ = sxf_ = 0.0;
+  touchRecorded_ = false;
+  stiffnessFrozen_ = false;
+  aborted_ = false;
   stiffness_ = scheduledStiffness_ = target_.stiffnessInitial;
   gains_ = gainsOf(target_);
   out_ = InteractionOutput{};
@@ -132,23 +136,27 @@ const InteractionOutput &InteractionController::hold(std::string_view reason) {
 
 void InteractionController::updateStiffnessEstimate(double approachPosition, double lambda) {
   const double dt = target_.dt;
-  const double forget = std::exp(-dt / target_.stiffnessWindow);
-  sxx_ *= forget;
-  sxf_ *= forget;
   // C_xx follows the estimate smoothly (in log k: the range spans three decades).
   const double smoothing = target_.stiffnessSmoothing > 0.0 ? 1.0 - std::exp(-dt / target_.stiffnessSmoothing) : 1.0;
   scheduledStiffness_ *= std::exp(smoothing * std::log(stiffness_ / scheduledStiffness_));
-  if (!havePrevious_ || lambda <= target_.stiffnessMinForce) {
+  if (stiffnessFrozen_) {
     return;
   }
-  // Commanded positions are noise-free, so force noise does not bias Σdx·dF / Σdx².
-  const double dx = approachPosition - previousApproachPosition_;
-  const double dF = lambda - previousLambda_;
-  sxx_ += dx * dx;
-  sxf_ += dx * dF;
-  const double effectiveSamples = 1.0 / (1.0 - forget);
-  if (sxx_ > effectiveSamples * target_.stiffnessMinMotion * target_.stiffnessMinMotion && sxf_ > 0.0) {
-    stiffness_ = std::clamp(sxf_ / sxx_, target_.stiffnessMin, target_.stiffnessMax);
+  // Secant stiffness from the touch point: large spans of force and (noise-free, commanded)
+  // position, so sensor noise and the loop's own noise-driven motion do not bias it.
+  if (!touchRecorded_) {
+    // Touch = two consecutive samples above the threshold (a lone noise spike is not a touch).
+    if (havePrevious_ && lambda > target_.stiffnessMinForce && previousLambda_ > target_.stiffnessMinForce) {
+      touchRecorded_ = true;
+      touchPosition_ = approachPosition;
+      touchForce_ = lambda;
+    }
+    return;
+  }
+  const double span = lambda - touchForce_;
+  const double travel = approachPosition - touchPosition_;
+  if (span >= target_.stiffnessMinForceSpan && travel > 1e-9) {
+    stiffness_ = std::clamp(span / travel, target_.stiffnessMin, target_.stiffnessMax);
   }
 }
 
@@ -168,6 +176,8 @@ void InteractionController::updatePhase(const InteractionSetpoint &sp, double la
         contactMade_ = false;
         lossTimer_ = 0.0;
         forceSetpoint_ = std::max(lambda, 0.0);  // continue from the force already there
+        stiffnessFrozen_ = false;
+        touchRecorded_ = false;
         blendRate_ = blendRate;
       }
       break;
@@ -209,7 +219,10 @@ void InteractionController::updatePhase(const InteractionSetpoint &sp, double la
     case InteractionPhase::Retract:
       forceSetpoint_ = approach(forceSetpoint_, 0.0, c.forceReleaseRate * c.dt);
       // Force control is released only once F_D has ramped down and the force has followed.
-      forceReleased_ = forceReleased_ || (forceSetpoint_ <= 0.0 && lambda < c.contactLossForce);
+      if (!forceReleased_ && forceSetpoint_ <= 0.0 && lambda < c.contactLossForce) {
+        forceReleased_ = true;
+        blendRate_ = c.releaseBlendTime > 0.0 ? c.dt / c.releaseBlendTime : 1.0;
+      }
       blend_ = forceReleased_ ? approach(blend_, 0.0, blendRate_) : approach(blend_, 1.0, blendRate_);
       break;
     case InteractionPhase::Approach:
@@ -268,6 +281,11 @@ const InteractionOutput &InteractionController::update(const InteractionSetpoint
   const double approachPosition = (rTask.transpose() * tip).x();
 
   updateStiffnessEstimate(approachPosition, lambda);
+  // Identify k_e while the contact loads up, then freeze: near the setpoint the arm's motion is
+  // driven by the force noise itself, and a closed-loop estimate from it would be biased.
+  if (phase_ == InteractionPhase::Contact && lambda >= c.stiffnessFreezeFraction * sp.desiredForce) {
+    stiffnessFrozen_ = true;
+  }
   if (havePrevious_) {
     const double rawRate = (lambda - previousLambda_) / c.dt;
     lambdaRate_ += (1.0 - std::exp(-2.0 * M_PI * c.forceRateCutoff * c.dt)) * (rawRate - lambdaRate_);
@@ -276,8 +294,17 @@ const InteractionOutput &InteractionController::update(const InteractionSetpoint
   previousApproachPosition_ = approachPosition;
   havePrevious_ = true;
 
+  // Latched abort on excessive contact wrench: force control backs off as in Retract until
+  // clearAbort() (or reset()).
+  if (fExt.head<3>().norm() > c.abortForce || fExt.tail<3>().norm() > c.abortTorque) {
+    aborted_ = true;
+  }
+  InteractionSetpoint effective = sp;
+  if (aborted_ && effective.requested == InteractionPhase::Contact) {
+    effective.requested = InteractionPhase::Retract;
+  }
   const InteractionPhase phaseBefore = phase_;
-  updatePhase(sp, lambda);
+  updatePhase(effective, lambda);
   // Leaving force control, the approach-axis impedance starts from where the arm is, and its
   // reference then moves to the setpoint at the approach speed limit (no bump on release).
   // After a contact loss it stays where contact was lost while Contact is still requested.
@@ -369,6 +396,7 @@ const InteractionOutput &InteractionController::update(const InteractionSetpoint
   out_.forceError = forceSetpoint_ - lambda;
   out_.contact = w > 0.0 && lambda >= c.contactForce && !contactLost_;
   out_.contactLost = contactLost_;
+  out_.aborted = aborted_;
   out_.stiffnessEstimate = stiffness_;
   out_.compliance = compliance(0, 0);
   out_.smallestSingularValue = pinv.smallestSingularValue;

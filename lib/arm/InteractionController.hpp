@@ -18,10 +18,12 @@
 // Phases: Approach = impedance in all six directions (S_v = I) with force feedback; Contact =
 // the parallel law; the switch blends the two task accelerations over blendTime; Retract ramps
 // F_D down at forceReleaseRate and, once the force has followed, blends back. A contact loss (force gone after contact was
-// made) drops to Approach holding the approach-axis position where contact was lost.
+// made) drops to Approach holding the approach-axis position where contact was lost. A contact
+// wrench above the abort limits latches an abort that backs off like Retract.
 // Discretisation: the impedance is evaluated implicitly (backward Euler consistent with the
 // semi-implicit double integrator), stable at any rate; the force loop gain is scheduled,
-// C_xx = forceLoopGain / k̂_e, from an on-line least-squares estimate of the contact stiffness.
+// C_xx = forceLoopGain / k̂_e, from a secant estimate of the contact stiffness made while the
+// contact loads up (then frozen until the next contact).
 // Limits: ideal position servos assumed (kinematics from the command state, not the measured
 // joints); the F_ext term of the approach impedance is explicit, so approach impacts on stiff
 // surfaces (k_e·dt²/M_x ≳ 1) must happen in the Contact phase. Allocation-free per cycle.
@@ -47,25 +49,30 @@ struct InteractionConfig {
   // Force-loop gain a = C_xx·k_e [1/s²·(N→m/s²)]: 100 gives ζ = 0.1·√a = 1, ω_n = 5 rad/s.
   double forceLoopGain{100.0};
   double stiffnessInitial{1.0e4};  // k̂_e before any estimate [N/m]
-  double stiffnessMinForce{0.05};  // the estimator runs above this contact force [N]
+  // k̂_e = secant (λ − λ_touch)/(x − x_touch) from the first sample above stiffnessMinForce,
+  // once the force has risen by stiffnessMinForceSpan, until λ reaches the freeze fraction of F_D.
+  double stiffnessMinForce{0.05};       // [N]
+  double stiffnessMinForceSpan{0.05};   // [N]
+  double stiffnessFreezeFraction{0.8};  // [-]
   double stiffnessMin{50.0};       // estimate clamp [N/m]
   double stiffnessMax{2.0e5};      // estimate clamp [N/m]
-  double stiffnessWindow{0.2};     // least-squares forgetting time constant [s]
   double stiffnessSmoothing{0.03};   // time constant of the C_xx schedule (log k̂) [s]
-  double stiffnessMinMotion{2.0e-7};  // RMS approach motion per step needed to update k̂ [m]
   double forceRateCutoff{20.0};    // low-pass on dλ/dt [Hz]
   double approachSpeedLimit{0.15}; // |ẋ| along the approach axis while force controlled [m/s]
   // After force control is released, the approach-axis reference goes from where the arm is
   // back to the setpoint through a critically damped filter, at most at releaseSpeed.
   double releaseBandwidth{4.0};    // [rad/s]
   double releaseSpeed{0.05};       // [m/s]
-  double blendTime{0.4};           // Approach <-> Contact blend (smoothstep) [s]
+  double blendTime{0.25};          // Approach -> Contact blend (smoothstep) [s]
+  double releaseBlendTime{0.5};    // Contact -> Approach blend once Retract has released the force [s]
   double forceRiseRate{20.0};      // F_D ramp when entering contact [N/s]
   double forceReleaseRate{2.0};    // F_D ramp down in Retract [N/s]
   double contactForce{0.5};        // contact flag threshold on λ [N]
   double contactLossForce{0.2};    // below this after contact was made ... [N]
   double contactLossTime{0.02};    // ... for this long: contact lost [s]
   double contactLossBlendTime{0.05};  // blend to Approach on contact loss [s]
+  double abortForce{15.0};         // |force| on the tool above this latches an abort [N]
+  double abortTorque{1.5};         // |moment| at the tip above this latches an abort [N m]
   double gainFilterTime{0.2};      // time constant of live gain changes [s]
   // Weights of the least-squares J⁺ in the task frame: the 5-DoF arm cannot follow all six
   // directions, and the residual must not leak into the force axis.
@@ -106,6 +113,7 @@ struct InteractionOutput {
   double forceError{0.0};         // e_F [N]
   bool contact{false};
   bool contactLost{false};        // latched until the next Contact request
+  bool aborted{false};            // over-force abort latched (behaves as Retract) until clearAbort()
   double stiffnessEstimate{0.0};  // k̂_e [N/m]
   double compliance{0.0};         // C_xx in use
   double smallestSingularValue{0.0};
@@ -126,6 +134,8 @@ public:
 
   // Start (or resync) from measured joint positions; velocity state zeroed.
   void reset(const JointVector &measuredPosition);
+
+  void clearAbort() { aborted_ = false; }
 
   // One control step. Non-finite input, an invalid F/T flag or a bad setpoint hold the command.
   const InteractionOutput &update(const InteractionSetpoint &setpoint, const InteractionInput &input);
@@ -154,6 +164,7 @@ private:
   double forceSetpoint_{0.0};
   bool contactMade_{false};
   bool forceReleased_{false};
+  bool aborted_{false};
   bool contactLost_{false};
   double lossTimer_{0.0};
   bool holdApproachPosition_{false};
@@ -163,8 +174,11 @@ private:
   double previousLambda_{0.0};
   double previousApproachPosition_{0.0};
   double lambdaRate_{0.0};
-  double sxx_{0.0}, sxf_{0.0};
+  bool touchRecorded_{false};
+  double touchPosition_{0.0};
+  double touchForce_{0.0};
   double stiffness_{0.0};          // latest least-squares estimate
+  bool stiffnessFrozen_{false};
   double scheduledStiffness_{0.0}; // smoothed, used for C_xx
   InteractionOutput out_;
 };

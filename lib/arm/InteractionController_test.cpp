@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <limits>
+#include <random>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -51,12 +52,16 @@ struct ContactSim {
   }
   double normalForce() const { return -contactForce().dot(normal); }
 
-  Vector6 ftWrench() const {
+  Vector6 ftWrench() {
     const Pose ft = model().ftPose(q);
     const Eigen::Vector3d tip = model().toolPose(q).translation();
     const Eigen::Vector3d f = contactForce();
     Vector6 w;
     w << ft.linear().transpose() * f, ft.linear().transpose() * (tip - ft.translation()).cross(f);
+    if (forceNoise > 0.0) {
+      std::normal_distribution<double> force(0.0, forceNoise), torque(0.0, 0.05 * forceNoise);
+      for (int i = 0; i < 6; ++i) w[i] += i < 3 ? force(rng) : torque(rng);
+    }
     return w;
   }
 
@@ -77,6 +82,8 @@ struct ContactSim {
   Eigen::Vector3d surfacePoint, normal;
   Eigen::Vector3d push{Eigen::Vector3d::Zero()};
   bool surfacePresent{true};
+  double forceNoise{0.0};  // standard deviation of the F/T force noise [N]
+  std::mt19937 rng{42};
 };
 
 struct ForceResponse {
@@ -151,6 +158,30 @@ TEST_P(ContactStiffness, ForceStepMeetsTheSpecification) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Range, ContactStiffness, ::testing::Values(1e2, 1e3, 1e4, 1e5));
+
+TEST(ContactStiffness, RobustToSensorNoise) {
+  // 0.02 N force noise (a filtered, deadbanded F/T sensor does better): the force stays put and
+  // the stiffness estimate (from noise-free commanded motion) stays usable.
+  for (double k : {1e3, 1e4, 1e5}) {
+    ContactSim sim(k);
+    sim.forceNoise = 0.02;
+    double tail = 0;
+    int n = 0;
+    for (int i = 0; i < 1500; ++i) {
+      const auto &out = sim.step();
+      ASSERT_FALSE(out.hold);
+      if (i >= 1250) {
+        tail += sim.normalForce() - 3.5;
+        ++n;
+      }
+    }
+    const auto &out = sim.controller.output();
+    std::printf("noisy k_e %.0e: mean F error %.4f N, k_hat %.3g\n", k, tail / n, out.stiffnessEstimate);
+    EXPECT_LT(std::abs(tail / n), 0.05);
+    EXPECT_GT(out.stiffnessEstimate, 0.3 * k);
+    EXPECT_LT(out.stiffnessEstimate, 3.0 * k);
+  }
+}
 
 TEST(ContactStiffnessAnalysis, AFixedComplianceCannotCoverTheRange) {
   // Why C is scheduled: with C fixed for the middle of the range, the soft end is far too slow
@@ -331,6 +362,27 @@ TEST(Contact, TangentialDriftUnderALateralPush) {
   EXPECT_LE(drift, 0.005);
   EXPECT_GT(deflection, 0.0);  // the impedance yields in the direction of the push
   EXPECT_LT(worstForceError, 0.1);
+}
+
+TEST(Contact, OverForceLatchesAnAbortThatBacksOff) {
+  ContactSim sim(1e4);
+  for (int i = 0; i < 750; ++i) sim.step();
+  ASSERT_FALSE(sim.controller.output().aborted);
+  sim.surfacePoint -= 0.002 * sim.normal;  // the surface jumps 2 mm towards the tool: 20 N more
+  sim.step();
+  EXPECT_TRUE(sim.controller.output().aborted);
+  sim.surfacePoint += 0.002 * sim.normal;
+  for (int i = 0; i < 1500; ++i) sim.step();
+  const auto &out = sim.controller.output();
+  EXPECT_TRUE(out.aborted);  // latched although the force is back to normal
+  EXPECT_EQ(out.phase, InteractionPhase::Approach);
+  EXPECT_LT(sim.normalForce(), 0.05);
+  sim.controller.clearAbort();
+  sim.setpoint.requested = InteractionPhase::Approach;
+  sim.step();
+  sim.setpoint.requested = InteractionPhase::Contact;  // a new request re-engages
+  for (int i = 0; i < 1500; ++i) sim.step();
+  EXPECT_NEAR(sim.normalForce(), 3.5, 0.05);
 }
 
 // --- inputs, gains, signs ---

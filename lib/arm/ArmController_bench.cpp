@@ -1,0 +1,96 @@
+// One interaction-controller step (FK, J, J̇q̇, damped pseudo-inverse, law, integration) against
+// the same kinematics from KDL solvers plus a per-call SVD pseudo-inverse, in the same run.
+#include <benchmark/benchmark.h>
+#include <Eigen/SVD>
+#include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/chainjnttojacdotsolver.hpp>
+#include <kdl/chainjnttojacsolver.hpp>
+
+#include "arm/ArmModel.hpp"
+#include "arm/DampedPseudoInverse.hpp"
+#include "arm/InteractionController.hpp"
+#include "arm/KdlOracle_test.hpp"
+
+namespace {
+
+using namespace omnindt::arm;
+
+const std::string kUrdf = OMNINDT_ARM_URDF;
+
+JointVector workingPose() { return (JointVector() << 0.0, 0.6, -1.2, 0.6, 0.0).finished(); }
+
+void BM_ControllerStep(benchmark::State &state) {
+  const ArmModel model = ArmModel::fromFile(kUrdf).value();
+  InteractionController controller(model, InteractionConfig{});
+  controller.reset(workingPose());
+  InteractionSetpoint sp;
+  sp.desiredTool = model.toolPose(workingPose());
+  sp.requested = InteractionPhase::Contact;
+  InteractionInput in;
+  in.ftValid = true;
+  in.ftWrench << -3.5, 0.01, 0.02, 0.001, 0.0, 0.0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(controller.update(sp, in).position.data());
+  }
+}
+BENCHMARK(BM_ControllerStep);
+
+void BM_ModelKinematicsAndPinv(benchmark::State &state) {
+  const ArmModel model = ArmModel::fromFile(kUrdf).value();
+  const JointVector q = workingPose();
+  const JointVector qd = JointVector::Constant(0.1);
+  Kinematics k;
+  for (auto _ : state) {
+    model.computeKinematics(q, qd, k);
+    const PseudoInverseResult p = dampedPseudoInverse(k.jacobian, 0.02, 0.05);
+    benchmark::DoNotOptimize(p.pinv.data());
+    benchmark::DoNotOptimize(k.jacobianDotQdot.data());
+  }
+}
+BENCHMARK(BM_ModelKinematicsAndPinv);
+
+void BM_KdlKinematicsAndSvdPinv(benchmark::State &state) {
+  const KdlArm arm = toKdlChain(kUrdf);
+  KDL::ChainFkSolverPos_recursive fk(arm.chain);
+  KDL::ChainJntToJacSolver jac(arm.chain);
+  KDL::ChainJntToJacDotSolver jacDot(arm.chain);
+  KDL::JntArray q(kJoints), qd(kJoints);
+  q.data = workingPose();
+  qd.data = JointVector::Constant(0.1);
+  KDL::Frame tool, ft;
+  KDL::Jacobian j(kJoints);
+  KDL::Twist jdqd;
+  for (auto _ : state) {
+    fk.JntToCart(q, tool);
+    fk.JntToCart(q, ft, arm.ftSegment + 1);
+    jac.JntToJac(q, j);
+    jacDot.JntToJacDot(KDL::JntArrayVel(q, qd), jdqd);
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(j.data, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    const Eigen::VectorXd s = svd.singularValues();
+    const Eigen::MatrixXd pinv =
+        svd.matrixV() * (s.array() / (s.array().square() + 0.0)).matrix().asDiagonal() * svd.matrixU().transpose();
+    benchmark::DoNotOptimize(pinv.data());
+    benchmark::DoNotOptimize(jdqd.vel.data);
+  }
+}
+BENCHMARK(BM_KdlKinematicsAndSvdPinv);
+
+void BM_KdlFkAndJacobianOnly(benchmark::State &state) {
+  const KdlArm arm = toKdlChain(kUrdf);
+  KDL::ChainFkSolverPos_recursive fk(arm.chain);
+  KDL::ChainJntToJacSolver jac(arm.chain);
+  KDL::JntArray q(kJoints);
+  q.data = workingPose();
+  KDL::Frame tool;
+  KDL::Jacobian j(kJoints);
+  for (auto _ : state) {
+    fk.JntToCart(q, tool);
+    jac.JntToJac(q, j);
+    benchmark::DoNotOptimize(j.data.data());
+  }
+}
+BENCHMARK(BM_KdlFkAndJacobianOnly);
+
+}  // namespace
+
+BENCHMARK_MAIN();
