@@ -103,7 +103,8 @@ void StateMachine::update(const Inputs &in) {
     status_.rc_lost_since_us = now;
     message("RC lost");
   } else if (!rc_lost && status_.rc_lost && last_rc_usable_us_ != 0) {
-    message("RC regained");
+    message(rc_seen_ ? "RC regained" : "RC found");
+    rc_seen_ = true;
   }
   status_.rc_lost = rc_lost;
 

@@ -144,6 +144,7 @@ class StateMachine {
   Status status_{};
   ManualInput last_rc_{};
   uint64_t last_rc_usable_us_{0};
+  bool rc_seen_{false};
   int last_mode_slot_{-2};   // -2: no switch position seen yet
   uint8_t last_arm_switch_{0};
   bool has_flown_{false};
