@@ -10,4 +10,7 @@ set(OMNINDT_BOARD_MODULES
   tilt_allocator
   estimator
   omni_control
+  commander
+  flight_mode_manager
+  rc_sim
 )
