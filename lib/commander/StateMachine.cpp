@@ -52,6 +52,7 @@ std::string describeChecks(uint32_t bits) {
       {kCheckKillSwitch, "kill switch engaged"},
       {kCheckOffboard, "offboard selected without offboard setpoints"},
       {kCheckFailsafe, "failsafe active"},
+      {kCheckRecovering, "vision/estimate recovering"},
   };
   std::string text;
   for (const auto &[bit, name] : kNames) {
@@ -207,6 +208,7 @@ uint32_t StateMachine::evaluateChecks() const {
   if (status_.vision_lost) bits |= kCheckVision;
   if (status_.rc_lost) bits |= kCheckRc;
   if (status_.killed) bits |= kCheckKillSwitch;
+  if (vision_failsafe_ && !status_.vision_lost && !status_.estimate_lost) bits |= kCheckRecovering;
   if (status_.user_intention == NavState::kOffboard && status_.offboard_lost) bits |= kCheckOffboard;
   NavState nav;
   if (failsafeConditions(status_.user_intention, nav)) bits |= kCheckFailsafe;

@@ -31,6 +31,7 @@ enum ArmingCheck : uint32_t {
   kCheckKillSwitch = 1u << 5,      // kill switch engaged
   kCheckOffboard = 1u << 6,        // offboard selected without recent offboard setpoints
   kCheckFailsafe = 1u << 7,        // a failsafe would be active right after arming
+  kCheckRecovering = 1u << 8,      // vision/estimate good again, but not yet for COM_VIS_REC_T
 };
 // "estimate stale, RC missing" for the set bits; "none" for 0.
 std::string describeChecks(uint32_t bits);

@@ -119,6 +119,10 @@ TEST_F(StateMachineTest, InvalidPositionAndVisionLossBlockArming) {
   vision_on_ = true;
   run(200 * kMs);
   EXPECT_TRUE(st().checks_failed & kCheckFailsafe);
+  EXPECT_TRUE(st().checks_failed & kCheckRecovering);
+  EXPECT_FALSE(st().checks_failed & kCheckVision);
+  r = sm_.requestArm(true, false, "test");
+  EXPECT_NE(r.reason.find("vision/estimate recovering"), std::string::npos) << r.reason;
   run(1 * kS);
   EXPECT_EQ(st().checks_failed, 0u) << describeChecks(st().checks_failed);
   EXPECT_TRUE(sm_.requestArm(true, false, "test").accepted);

@@ -232,10 +232,13 @@ TEST_F(CommanderTest, RcDropoutScenarioHoldsThenLands) {
   EXPECT_TRUE(status_.failsafe);
   EXPECT_EQ(status_.nav_state, vehicle_status_s::NAVIGATION_STATE_AUTO_LOITER);
   EXPECT_EQ(status_.nav_state_user_intention, vehicle_status_s::NAVIGATION_STATE_POSCTL);
+  EXPECT_FALSE(rc_->state().transmitting);
+  const uint32_t frames = rc_->published();
   const float hold_x = last_sp_.position[0];
   run(1.0);
   EXPECT_FLOAT_EQ(last_sp_.position[0], hold_x);  // holding, not drifting
   EXPECT_FLOAT_EQ(last_sp_.velocity[0], 0.f);
+  EXPECT_EQ(rc_->published(), frames);  // a lost link sends nothing
   // Land after COM_RCL_LAND_T (5 s).
   ASSERT_TRUE(runUntil([&] { return status_.nav_state == vehicle_status_s::NAVIGATION_STATE_AUTO_LAND; }, 5.0));
   EXPECT_NEAR(static_cast<double>(hrt_absolute_time() - lost_at) * 1e-6, 5.0, 0.1);
