@@ -4,7 +4,8 @@
   plot_flight.py <log.ulg> [-o <dir>]     (default dir: <log stem>_plots next to the log)
 
 Figures (each made only when its topics are in the log, otherwise skipped with the reason):
-  position.png     reference (trajectory_setpoint.position) vs actual (vehicle_local_position) per axis
+  position.png     reference (trajectory_setpoint.position) vs actual (vehicle_local_position) per axis,
+                   with vehicle_local_position_groundtruth when the simulator logged it
   arm_joints.png   arm joint positions (arm_joint_state or arm_status .position[])
   thickness.png    echometer thickness over time (echometer_measurement.thickness)
   force.png        interaction force with its reference, plus force_windows.png: a zoom on each
@@ -75,11 +76,14 @@ def save(fig, out_dir, name, made):
 def fig_position(log, out_dir, made):
     pos = need(log, "vehicle_local_position")
     ref = log.dataset("trajectory_setpoint")
+    truth = log.dataset("vehicle_local_position_groundtruth")  # SITL: the simulator's truth
     fig, axes = plt.subplots(3, 1, sharex=True, figsize=(10, 7))
     for i, axis in enumerate("xyz"):
         ax = axes[i]
         if pos.has(axis):
             ax.plot(t_of(pos), pos.data[axis], label=f"{axis} actual")
+        if truth is not None and len(truth) and truth.has(axis):
+            ax.plot(t_of(truth), truth.data[axis], ":", color="gray", label=f"{axis} ground truth")
         if ref is not None and len(ref) and ref.has(f"position[{i}]"):
             ax.plot(t_of(ref), ref.data[f"position[{i}]"], "--", label=f"{axis} reference")
         ax.set_ylabel(f"{axis} (m, NED)")

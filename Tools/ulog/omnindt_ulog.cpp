@@ -70,14 +70,14 @@ int cmd_params(const ulog::Reader &r) {
 }
 
 int cmd_topics(const ulog::Reader &r) {
-  std::printf("%-32s %5s %6s %8s %9s\n", "topic", "multi", "msg_id", "samples", "rate(Hz)");
+  std::printf("%-36s %5s %6s %8s %9s\n", "topic", "multi", "msg_id", "samples", "rate(Hz)");
   for (const auto &[id, s] : r.subscriptions()) {
     double rate = 0;
     if (s.samples.size() >= 2) {
       const double dt = static_cast<double>(sample_ts(s.samples.back()) - sample_ts(s.samples.front())) * 1e-6;
       if (dt > 0) rate = static_cast<double>(s.samples.size() - 1) / dt;
     }
-    std::printf("%-32s %5u %6u %8zu %9.2f\n", s.message_name.c_str(), s.multi_id, s.msg_id, s.samples.size(), rate);
+    std::printf("%-36s %5u %6u %8zu %9.2f\n", s.message_name.c_str(), s.multi_id, s.msg_id, s.samples.size(), rate);
   }
   return 0;
 }

@@ -26,6 +26,12 @@ using FieldResolver = std::function<const char *(const std::string &message_name
 bool collect_formats(const std::string &message_name, const FieldResolver &resolve, std::set<std::string> &seen,
                      std::vector<FormatDefinition> &out, std::string &error);
 
+// The definitions one logged topic needs: its nested types (by message name), then a format
+// named after the topic itself (as PX4 does), so that topics sharing a message type (# TOPICS,
+// e.g. vehicle_local_position and vehicle_local_position_groundtruth) stay apart in the log.
+bool collect_topic_formats(const orb_metadata *topic, const FieldResolver &resolve, std::set<std::string> &seen,
+                           std::vector<FormatDefinition> &out, std::string &error);
+
 // The resolver over the generated topic table (uORB::message_by_name).
 FieldResolver bus_field_resolver();
 

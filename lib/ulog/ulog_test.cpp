@@ -356,7 +356,7 @@ TEST(ULogFormat, EveryGeneratedTopicFormatMatchesItsStruct) {
   std::string error;
   for (size_t i = 0; i < uORB::kTopicCount; ++i) {
     const orb_metadata *m = uORB::topics()[i];
-    ASSERT_TRUE(collect_formats(m->o_message, bus_field_resolver(), seen, defs, error)) << error;
+    ASSERT_TRUE(collect_topic_formats(m, bus_field_resolver(), seen, defs, error)) << error;
   }
   const auto f = write_log([&](LogWriter &w) {
     w.write_flag_bits(0, 0);
@@ -366,7 +366,7 @@ TEST(ULogFormat, EveryGeneratedTopicFormatMatchesItsStruct) {
   ASSERT_TRUE(r.parse(f.data(), f.size(), error));
   for (size_t i = 0; i < uORB::kTopicCount; ++i) {
     const orb_metadata *m = uORB::topics()[i];
-    EXPECT_EQ(r.type_size(m->o_message), m->o_size) << m->o_name;
+    EXPECT_EQ(r.type_size(m->o_name), m->o_size) << m->o_name;
     std::vector<FormatField> fields;
     ASSERT_TRUE(Reader::parse_fields(m->o_fields, fields, error));
     EXPECT_EQ(fields.front().type, "uint64_t") << m->o_name << ": ULog requires timestamp first";

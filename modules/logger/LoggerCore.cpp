@@ -129,7 +129,7 @@ void LoggerCore::write_definitions(const SessionInfo &info) {
   std::vector<ulog::FormatDefinition> defs;
   for (const Sub &s : subs_) {
     std::string error;
-    if (!ulog::collect_formats(s.meta->o_message, ulog::bus_field_resolver(), seen, defs, error)) {
+    if (!ulog::collect_topic_formats(s.meta, ulog::bus_field_resolver(), seen, defs, error)) {
       writer_.write_logging(ulog::LogLevel::Err, started_at_, "logger: " + error);
     }
   }
@@ -210,7 +210,7 @@ void LoggerCore::update() {
     if (!s.announced) {
       if (!s.sub->updated()) continue;  // binds the instance as soon as it exists
       if (s.msg_id == kNoId) s.msg_id = next_msg_id_++;
-      if (!writer_.write_add_logged(s.instance, s.msg_id, s.meta->o_message)) continue;  // retry next poll
+      if (!writer_.write_add_logged(s.instance, s.msg_id, s.meta->o_name)) continue;  // retry next poll
       s.announced = true;
     }
     if (s.interval_us > 0) {

@@ -123,7 +123,7 @@ TEST_F(ULogLogger, LogsEveryInstanceLateInstancesTextAndParameterChanges) {
   for (size_t i = 0; i < uORB::kTopicCount; ++i) {
     const orb_metadata *m = uORB::topics()[i];
     if (std::strcmp(m->o_name, "log_message") == 0) continue;
-    EXPECT_TRUE(r.formats().count(m->o_message)) << m->o_name;
+    EXPECT_TRUE(r.formats().count(m->o_name)) << m->o_name;
   }
   EXPECT_EQ(r.message_type_counts().at('F'), r.formats().size());
   // The full parameter set, with defaults, and the change made in flight.
@@ -166,6 +166,48 @@ TEST_F(ULogLogger, LogsEveryInstanceLateInstancesTextAndParameterChanges) {
   EXPECT_EQ(r.logged()[0].level, '6');
   EXPECT_EQ(r.logged()[1].level, '4');
   EXPECT_GE(r.sync_count(), 2u);
+}
+
+// Topics that share a message type (# TOPICS) are logged under their own topic names.
+TEST_F(ULogLogger, TopicsSharingAMessageTypeStayApart) {
+  const orb_metadata *a = nullptr, *b = nullptr;
+  for (size_t i = 0; i < uORB::kTopicCount && b == nullptr; ++i) {
+    const orb_metadata *m = uORB::topics()[i];
+    if (std::strcmp(m->o_name, m->o_message) == 0) continue;
+    a = uORB::topic_by_name(m->o_message);
+    b = m;
+  }
+  if (a == nullptr || b == nullptr) GTEST_SKIP() << "no message with several topics in this image";
+  std::vector<uint8_t> file;
+  {
+    // Raw nodes: this test must not depend on one message's generated struct.
+    uORB::DeviceNode *na = uORB::Manager::instance().get_or_create(a, 0);
+    uORB::DeviceNode *nb = uORB::Manager::instance().get_or_create(b, 0);
+    na->add_publisher();
+    nb->add_publisher();
+    logger::LoggerCore core(logger::Profile::default_profile(), {});
+    std::string error;
+    ASSERT_TRUE(core.start(std::make_unique<MemorySink>(&file), {}, error));
+    std::vector<uint64_t> msg(a->o_size / 8, 0);
+    for (uint64_t k = 1; k <= 3; ++k) {
+      advance(1000);
+      msg[0] = hrt_absolute_time();
+      na->publish(msg.data());
+      if (k < 3) nb->publish(msg.data());
+      core.update();
+    }
+    core.stop();
+    na->remove_publisher();
+    nb->remove_publisher();
+  }
+  const ulog::Reader r = read(file);
+  for (const std::string &w : r.warnings()) ADD_FAILURE() << w;
+  ASSERT_NE(r.subscription(a->o_name), nullptr) << a->o_name;
+  ASSERT_NE(r.subscription(b->o_name), nullptr) << b->o_name;
+  EXPECT_EQ(r.subscription(a->o_name)->samples.size(), 3u);
+  EXPECT_EQ(r.subscription(b->o_name)->samples.size(), 2u);
+  EXPECT_TRUE(r.formats().count(b->o_name)) << "a format named after the topic";
+  EXPECT_EQ(r.type_size(b->o_name), b->o_size);
 }
 
 TEST_F(ULogLogger, ProfileIntervalThrottlesBigTopics) {

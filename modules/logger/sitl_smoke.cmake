@@ -59,3 +59,57 @@ foreach(f log001 log002)
     message(FATAL_ERROR "${path}: ${info}")
   endif()
 endforeach()
+
+# `omnindt-ulog csv <file>` without a topic writes one CSV per topic instance next to the log.
+execute_process(COMMAND ${ULOG} csv ${WORKDIR}2/log/sess001/log001.ulg RESULT_VARIABLE rc OUTPUT_VARIABLE listed)
+if(NOT rc EQUAL 0 OR NOT EXISTS ${WORKDIR}2/log/sess001/log001_cpuload_0.csv)
+  message(FATAL_ERROR "csv of every topic: ${listed}")
+endif()
+
+# A killed image (real time, killed by the timeout) leaves a log that reads up to its last
+# complete message.
+file(REMOVE_RECURSE ${WORKDIR}3)
+execute_process(COMMAND ${OMNINDT} -d ${WORKDIR}3 --realtime -c "sleep 60" TIMEOUT 3
+                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_QUIET)
+message("killed image: ${rc}")
+if(rc EQUAL 0)
+  message(FATAL_ERROR "the image should have been killed by the timeout")
+endif()
+execute_process(COMMAND ${ULOG} info ${WORKDIR}3/log/sess001/log001.ulg RESULT_VARIABLE rc OUTPUT_VARIABLE info)
+message("${info}")
+if(NOT rc EQUAL 0 OR NOT info MATCHES "sys_name" OR NOT info MATCHES "cpuload|subscriptions: [1-9]")
+  message(FATAL_ERROR "log of the killed image unreadable")
+endif()
+string(REGEX REPLACE "warning: truncated[^\n]*\n" "" rest "${info}")
+if(rest MATCHES "warning")
+  message(FATAL_ERROR "log of the killed image has more than a cut tail")
+endif()
+
+# LOG_MODE 1: one file per flight, from arming to disarming (needs the commander module).
+file(REMOVE_RECURSE ${WORKDIR}4)
+execute_process(COMMAND ${OMNINDT} -d ${WORKDIR}4 -c "help"
+                OUTPUT_VARIABLE help ERROR_QUIET)
+if(help MATCHES "\n  commander ")
+  execute_process(COMMAND ${OMNINDT} -d ${WORKDIR}4 -c
+                  "param set LOG_MODE 1; logger stop; logger start; sleep 2; commander arm; sleep 2; commander disarm; sleep 2; commander arm; sleep 1; commander disarm -f; sleep 1"
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  file(GLOB flights ${WORKDIR}4/log/sess001/*.ulg)
+  list(LENGTH flights n)
+  if(NOT rc EQUAL 0 OR NOT n EQUAL 2)
+    message(FATAL_ERROR "LOG_MODE 1: expected 2 flight files, found ${n} (rc ${rc})\n${out}${err}")
+  endif()
+  execute_process(COMMAND ${ULOG} csv ${WORKDIR}4/log/sess001/log001.ulg vehicle_status OUTPUT_VARIABLE st)
+  # arming_state of the file's first vehicle_status sample must be ARMED (2).
+  string(REPLACE "\n" ";" rows "${st}")
+  list(GET rows 0 header)
+  list(GET rows 1 first)
+  string(REPLACE "," ";" header "${header}")
+  string(REPLACE "," ";" first "${first}")
+  list(FIND header arming_state col)
+  list(GET first ${col} state)
+  if(col LESS 0 OR NOT state EQUAL 2)
+    message(FATAL_ERROR "the first flight's log starts with arming_state '${state}', not ARMED")
+  endif()
+else()
+  message("no commander in this image: LOG_MODE 1 not checked")
+endif()
