@@ -1,8 +1,11 @@
 """Tests of plot_flight and its ULog reader on small logs written here, byte by byte per the spec."""
 
+import csv
+import io
 import math
 import os
 import struct
+import subprocess
 import sys
 import tempfile
 import unittest
@@ -186,6 +189,24 @@ class PlotFlightTest(unittest.TestCase):
         self.assertTrue(log.truncated)
         made, _ = plot_flight.plot(path, os.path.join(self.dir, "out"))
         self.assertIn("position.png", [os.path.basename(p) for p in made])
+
+    @unittest.skipUnless(os.environ.get("OMNINDT_ULOG_BIN"), "OMNINDT_ULOG_BIN not set (CTest sets it)")
+    def test_cpp_reader_agrees_with_this_reader(self):
+        """omnindt-ulog csv and this module decode the same file to the same numbers."""
+        path = os.path.join(self.dir, "x.ulg")
+        flight_log(path)
+        log = ULog(path)
+        for topic in ("ft_sensor_wrench", "tilt_allocator_status", "vehicle_local_position"):
+            out = subprocess.run([os.environ["OMNINDT_ULOG_BIN"], "csv", path, topic], check=True,
+                                 capture_output=True, text=True).stdout
+            rows = list(csv.DictReader(io.StringIO(out)))
+            ds = log.dataset(topic)
+            self.assertEqual(len(rows), len(ds), topic)
+            self.assertEqual(set(rows[0].keys()), set(ds.data.keys()), topic)
+            for name, col in ds.data.items():
+                # Text of a float32 (%.9g) parses back to the same float32, not to its double.
+                cpp = np.array([float(r[name]) for r in rows]).astype(col.dtype)
+                np.testing.assert_array_equal(cpp, col, err_msg=f"{topic}.{name}")
 
     def test_not_a_ulog_fails_cleanly(self):
         path = os.path.join(self.dir, "x.ulg")

@@ -16,3 +16,4 @@ set_tests_properties(logger_sitl_smoke PROPERTIES TIMEOUT 120)
 add_test(NAME ulog_plot_flight
   COMMAND ${OMNINDT_PYTHON} -m unittest discover -s ${PROJECT_SOURCE_DIR}/Tools/plot_flight -p "*_test.py"
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(ulog_plot_flight PROPERTIES ENVIRONMENT "OMNINDT_ULOG_BIN=$<TARGET_FILE:omnindt-ulog>")
