@@ -1,8 +1,10 @@
 #include "arm/ArmModel.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <vector>
 
 #include <urdf_parser/urdf_parser.h>
@@ -89,7 +91,12 @@ Expected<ArmModel> ArmModel::fromFile(const std::string &path, const FrameNames 
 
 Expected<ArmModel> ArmModel::fromString(const std::string &urdfXml, const FrameNames &names) {
   using Result = Expected<ArmModel>;
-  const urdf::ModelInterfaceSharedPtr urdfModel = urdf::parseURDF(urdfXml);
+  urdf::ModelInterfaceSharedPtr urdfModel;
+  try {
+    urdfModel = urdf::parseURDF(urdfXml);
+  } catch (const std::exception &e) {  // urdfdom throws on some malformed numbers
+    return Result::failure(std::string("URDF could not be parsed: ") + e.what());
+  }
   if (!urdfModel) {
     return Result::failure("URDF could not be parsed (malformed XML or invalid robot description)");
   }
@@ -189,6 +196,15 @@ Expected<ArmModel> ArmModel::fromString(const std::string &urdfXml, const FrameN
   if (segment + 1 != kJoints) {
     return Result::failure("expected " + std::to_string(kJoints) + " revolute joints between '" +
                            names.base + "' and '" + names.tool + "', found " + std::to_string(segment + 1));
+  }
+  for (size_t s = 0; s < kJoints; ++s) {
+    // urdfdom drops an <inertial> it cannot parse and still returns the model; a moving segment
+    // without mass is therefore treated as a broken description.
+    const MassProperties &body = m.bodies_[s];
+    if (!(body.mass > 0.0) || !std::isfinite(body.mass) || !body.com.allFinite() || !body.inertia.allFinite()) {
+      return Result::failure("the links moved by joint '" + m.jointNames_[s] +
+                             "' have no valid mass (missing or unparsable <inertial>)");
+    }
   }
   if (ftIndex < 0) {
     return Result::failure("F/T frame '" + names.ftSensor + "' is not on the chain from '" + names.base +

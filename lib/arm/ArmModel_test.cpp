@@ -1,6 +1,8 @@
 #include "arm/ArmModel.hpp"
 
 #include <algorithm>
+#include <fstream>
+#include <iterator>
 #include <random>
 #include <vector>
 
@@ -294,6 +296,17 @@ TEST(ArmModelErrors, MalformedXmlIsAClearError) {
   ASSERT_FALSE(model.ok());
   EXPECT_NE(model.error().find("could not be parsed"), std::string::npos) << model.error();
   EXPECT_FALSE(ArmModel::fromString("").ok());
+  // A malformed number inside an otherwise valid file: an error, not an exception.
+  std::ifstream file(kArmUrdf);
+  std::string text((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  const std::string good = "<mass value=\"0.40\"/>";
+  ASSERT_NE(text.find(good), std::string::npos);
+  text.replace(text.find(good), good.size(), "<mass value=\"heavy\"/>");
+  EXPECT_NO_THROW({
+    const auto broken = ArmModel::fromString(text);
+    ASSERT_FALSE(broken.ok());
+    EXPECT_NE(broken.error().find("joint 'shoulder_pitch' have no valid mass"), std::string::npos) << broken.error();
+  });
   EXPECT_FALSE(ArmModel::fromString("<robot name='x'><link name='a'/></robot>").ok());
 }
 
