@@ -16,6 +16,6 @@ void register_sitl_modules(platform::ModuleRegistry &r, platform::Shell &s) {
 ${_calls}}
 ")
 omnindt_add_gtest(sitl_flight_test
-  SOURCES flight_test.cpp ${CMAKE_CURRENT_BINARY_DIR}/sitl_modules.cpp
+  SOURCES flight_test.cpp mission_test.cpp ${CMAKE_CURRENT_BINARY_DIR}/sitl_modules.cpp
   LIBS ${_libs} omnindt_parameters omnindt_uorb Eigen3::Eigen
   TIMEOUT 600)

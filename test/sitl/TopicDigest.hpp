@@ -1,8 +1,8 @@
 #pragma once
 // A digest of everything published on the bus, sampled after every simulation step: two runs
-// with the same seed must produce the same digest. Fields that carry wall-clock measurements
-// (cpuload, the allocator's compute time) are left out: they are the only legitimate
-// difference between two lockstep runs.
+// with the same seed must produce the same digest. Wall-clock measurements are left out: the
+// cpuload topic and every field named compute_time_us (the project's convention for them) are
+// the only legitimate difference between two lockstep runs.
 
 #include <cstdint>
 #include <cstring>
@@ -31,27 +31,36 @@ class TopicDigest {
         buffer_.assign(meta->o_size / 8 + 1, 0);
         node->read_latest(buffer_.data());
         blank_wall_clock_fields(meta, buffer_.data());
-        mix(&t, sizeof(t));
-        mix(&i, sizeof(i));
-        mix(&g, sizeof(g));
-        mix(buffer_.data(), meta->o_size);
+        mix(hash_, &t, sizeof(t));
+        mix(hash_, &i, sizeof(i));
+        mix(hash_, &g, sizeof(g));
+        mix(hash_, buffer_.data(), meta->o_size);
+        mix(per_topic_[t], buffer_.data(), meta->o_size);
         ++samples_;
       }
     }
   }
   uint64_t value() const { return hash_; }
   uint64_t samples() const { return samples_; }
+  // Names of the topics whose content differs from `other`'s: what to look at when runs differ.
+  std::string differing_topics(const TopicDigest &other) const {
+    std::string names;
+    for (size_t t = 0; t < uORB::kTopicCount; ++t) {
+      if (per_topic_[t] != other.per_topic_[t]) names += std::string(uORB::topics()[t]->o_name) + " ";
+    }
+    return names;
+  }
 
  private:
-  void mix(const void *data, size_t n) {
+  static void mix(uint64_t &hash, const void *data, size_t n) {
     const auto *p = static_cast<const unsigned char *>(data);
     for (size_t k = 0; k < n; ++k) {
-      hash_ ^= p[k];
-      hash_ *= 1099511628211ULL;  // FNV-1a
+      hash ^= p[k];
+      hash *= 1099511628211ULL;  // FNV-1a
     }
   }
   static void blank_wall_clock_fields(const orb_metadata *meta, void *data) {
-    if (std::strcmp(meta->o_name, "tilt_allocator_status") != 0) return;
+    if (std::strstr(meta->o_fields, "compute_time_us") == nullptr) return;
     std::vector<uORB::FieldDescription> fields;
     std::string error;
     uORB::parse_fields(meta->o_fields, nullptr, fields, error);
@@ -63,6 +72,7 @@ class TopicDigest {
   uint64_t hash_{1469598103934665603ULL};
   uint64_t samples_{0};
   std::vector<uint64_t> buffer_;
+  std::vector<uint64_t> per_topic_ = std::vector<uint64_t>(uORB::kTopicCount, 1469598103934665603ULL);
   std::vector<uint64_t> last_ = std::vector<uint64_t>(uORB::kTopicCount * uORB::ORB_MULTI_MAX_INSTANCES, 0);
 };
 
