@@ -6,7 +6,8 @@ omnindt_add_library(omnindt_arm
 omnindt_add_gtest(arm_test
   SOURCES ArmModel_test.cpp InteractionController_test.cpp FtProcessor_test.cpp BatteryBalancer_test.cpp
           AllocationCounter_test.cpp
-  LIBS omnindt_arm orocos-kdl Eigen3::Eigen urdfdom::urdfdom_model)
+  LIBS omnindt_arm orocos-kdl Eigen3::Eigen urdfdom::urdfdom_model
+  LABELS arm)
 target_compile_definitions(arm_test PRIVATE
   OMNINDT_ARM_URDF="${PROJECT_SOURCE_DIR}/ROMFS/urdf/ndt_arm.urdf"
   OMNINDT_ARM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/test_data")
