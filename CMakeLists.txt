@@ -40,6 +40,10 @@ add_custom_target(omnindt_benchmarks)
 include(cmake/omnindt.cmake)
 enable_testing()
 
+# OMNINDT_SKIP (a list of folder names) leaves lib/ or modules/ folders out of the build (their
+# module.yaml too), e.g. one under construction.
+set(OMNINDT_SKIP "" CACHE STRING "lib/ or modules/ folder names to leave out of the build")
+
 # Generated message and parameter code comes first: everything else builds on it.
 foreach(_gen msg Tools/params)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${_gen}/CMakeLists.txt)
@@ -49,8 +53,6 @@ endforeach()
 
 # Every library and module folder with a CMakeLists.txt takes part; the board decides which
 # modules the image starts.
-# OMNINDT_SKIP (a list of folder names) leaves folders out, e.g. one under construction.
-set(OMNINDT_SKIP "" CACHE STRING "lib/ or modules/ folder names to leave out of the build")
 file(GLOB _lib_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/lib/*)
 file(GLOB _module_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/modules/*)
 foreach(_dir ${_lib_dirs} ${_module_dirs})

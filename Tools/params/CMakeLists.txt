@@ -2,6 +2,13 @@
 # for the system ones) and generated into one typed table.
 file(GLOB OMNINDT_PARAM_YAML CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/modules/*/module.yaml ${PROJECT_SOURCE_DIR}/lib/*/module.yaml)
+foreach(_yaml ${OMNINDT_PARAM_YAML})
+  get_filename_component(_dir ${_yaml} DIRECTORY)
+  get_filename_component(_leaf ${_dir} NAME)
+  if(_leaf IN_LIST OMNINDT_SKIP)
+    list(REMOVE_ITEM OMNINDT_PARAM_YAML ${_yaml})
+  endif()
+endforeach()
 set(_gen_dir ${PROJECT_BINARY_DIR}/generated/params)
 set(_generator ${CMAKE_CURRENT_SOURCE_DIR}/generate_params.py)
 add_custom_command(

@@ -78,6 +78,28 @@ void OmniControlModule::Run() {
   const Eigen::Vector3d forward = est.attitude.normalized() * Eigen::Vector3d::UnitX();
   const double yaw_now = std::atan2(forward.y(), forward.x());
 
+  // An estimator reset moves the estimate at once; a setpoint computed before it would turn the
+  // jump into a position error and a lunge. Shift such setpoints (and the hold point) by the
+  // jump until the setpoint source has caught up (a trajectory setpoint newer than the reset).
+  if (have_prev_estimate_ && odom.reset_counter != prev_reset_counter_ && est.position.allFinite()) {
+    const double dt_prev = static_cast<double>(odom.timestamp_sample - prev_sample_) * 1e-6;
+    const Eigen::Vector3d jump = est.position - (prev_position_ + prev_velocity_ * dt_prev);
+    reset_shift_ += jump;
+    hold_position_ += jump;
+    reset_trajectory_stamp_ = trajectory_.timestamp;
+    ++resets_seen_;
+  }
+  if (est.position.allFinite() && est.velocity.allFinite()) {
+    have_prev_estimate_ = true;
+    prev_reset_counter_ = odom.reset_counter;
+    prev_position_ = est.position;
+    prev_velocity_ = est.velocity;
+    prev_sample_ = odom.timestamp_sample;
+  }
+  if (trajectory_.timestamp > reset_trajectory_stamp_) {
+    reset_shift_.setZero();
+  }
+
   // Before arming (or without a commander), hold wherever the vehicle is; integrators stay empty.
   if (have_mode_ && !armed_) {
     controller_.reset_integrators();
@@ -93,7 +115,7 @@ void OmniControlModule::Run() {
   const bool trajectory_fresh = trajectory_.timestamp != 0 && now - trajectory_.timestamp < 500_ms;
   if (trajectory_fresh) {
     for (int k = 0; k < 3; ++k) {
-      sp.position(k) = trajectory_.position[k];
+      sp.position(k) = static_cast<double>(trajectory_.position[k]) + reset_shift_(k);
       sp.velocity(k) = trajectory_.velocity[k];
       sp.acceleration(k) = trajectory_.acceleration[k];
     }
@@ -102,9 +124,25 @@ void OmniControlModule::Run() {
   } else {
     sp.position = hold_position_;  // no setpoint source: hold
   }
+  // A trajectory setpoint with Inf (NaN means "unused") is bad input: hold instead.
+  if (!((sp.position.array().isFinite() || sp.position.array().isNaN()).all() &&
+        (sp.velocity.array().isFinite() || sp.velocity.array().isNaN()).all() &&
+        (sp.acceleration.array().isFinite() || sp.acceleration.array().isNaN()).all())) {
+    ++rejected_;
+    sp = control::Setpoint{};
+    sp.position = hold_position_;
+  }
+  // The attitude setpoint is optional; a stale or malformed one (non-finite, not unit norm) is
+  // ignored and the vehicle stays level at the held yaw.
+  const Eigen::Quaterniond q_d(attitude_sp_.q_d[0], attitude_sp_.q_d[1], attitude_sp_.q_d[2], attitude_sp_.q_d[3]);
   const bool attitude_fresh = attitude_sp_.timestamp != 0 && now - attitude_sp_.timestamp < 500_ms;
-  sp.attitude = attitude_fresh ? Eigen::Quaterniond(attitude_sp_.q_d[0], attitude_sp_.q_d[1], attitude_sp_.q_d[2], attitude_sp_.q_d[3])
-                               : Eigen::Quaterniond(Eigen::AngleAxisd(hold_yaw_, Eigen::Vector3d::UnitZ()));
+  const bool attitude_valid = q_d.coeffs().allFinite() && std::abs(q_d.norm() - 1.0) < 0.01;
+  if (attitude_fresh && !attitude_valid && attitude_sp_.timestamp != last_rejected_attitude_) {
+    last_rejected_attitude_ = attitude_sp_.timestamp;
+    ++rejected_;
+  }
+  sp.attitude = attitude_fresh && attitude_valid ? q_d.normalized()
+                                                 : Eigen::Quaterniond(Eigen::AngleAxisd(hold_yaw_, Eigen::Vector3d::UnitZ()));
 
   Eigen::Vector3d ff_force = Eigen::Vector3d::Zero(), ff_torque = Eigen::Vector3d::Zero();
   for (int i = 0; i < 4; ++i) {

@@ -52,6 +52,16 @@ class OmniControlModule final : public platform::ModuleBase, public platform::Sc
   Eigen::Vector3d hold_position_{Eigen::Vector3d::Zero()};
   double hold_yaw_{0.0};
   uint32_t rejected_{0};
+  hrt_abstime last_rejected_attitude_{0};
+  // Estimator resets: the estimate jumps; setpoints made before the jump are shifted with it.
+  bool have_prev_estimate_{false};
+  uint8_t prev_reset_counter_{0};
+  Eigen::Vector3d prev_position_{Eigen::Vector3d::Zero()};
+  Eigen::Vector3d prev_velocity_{Eigen::Vector3d::Zero()};
+  hrt_abstime prev_sample_{0};
+  Eigen::Vector3d reset_shift_{Eigen::Vector3d::Zero()};
+  hrt_abstime reset_trajectory_stamp_{0};
+  uint32_t resets_seen_{0};
 
   uORB::SubscriptionCallbackWorkItem odometry_sub_{this, ORB_ID(vehicle_odometry)};
   uORB::SubscriptionCallbackWorkItem ground_truth_sub_{this, ORB_ID(vehicle_ground_truth_odometry)};

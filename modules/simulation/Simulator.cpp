@@ -141,7 +141,7 @@ void Simulator::publish_vision(const sim::OdometrySample &s) {
   m.pose_frame = vehicle_odometry_s::POSE_FRAME_NED;
   m.velocity_frame = vehicle_odometry_s::VELOCITY_FRAME_NED;
   for (int k = 0; k < 3; ++k) {
-    m.position[k] = static_cast<float>(s.position_ned_m(k));
+    m.position[k] = static_cast<float>(s.position_ned_m(k) + vision_offset_(k));
     m.velocity[k] = static_cast<float>(s.velocity_ned_m_s(k));
     m.angular_velocity[k] = static_cast<float>(s.angular_velocity_body_rad_s(k));
     m.position_variance[k] = static_cast<float>(s.position_variance(k));
@@ -153,6 +153,7 @@ void Simulator::publish_vision(const sim::OdometrySample &s) {
   m.q[2] = static_cast<float>(s.attitude.y());
   m.q[3] = static_cast<float>(s.attitude.z());
   m.quality = 100;
+  m.reset_counter = vision_reset_counter_;
   vio_pub_.publish(m);
 }
 
@@ -201,6 +202,17 @@ void Simulator::publish_ground_truth() {
 }
 
 int Simulator::custom_command(platform::Shell &shell, const platform::Args &args) {
+  if (args[1] == "vision_jump") {
+    // The companion's SLAM re-localises: its frame jumps and it says so (reset_counter).
+    double d[3] = {0, 0, 0};
+    if (args.size() != 5 || !platform::parse_double(args[2], d[0]) || !platform::parse_double(args[3], d[1]) ||
+        !platform::parse_double(args[4], d[2])) {
+      return shell.usage("simulator", "simulator vision_jump <dn> <de> <dd>   (m)");
+    }
+    vision_offset_ += Eigen::Vector3d(d[0], d[1], d[2]);
+    ++vision_reset_counter_;
+    return 0;
+  }
   if (args[1] == "push") {
     // A world-frame force at the body origin for a while: a test disturbance (wind on a panel,
     // a bump). Slot 3 is reserved for it; the arm uses the others.
@@ -246,5 +258,6 @@ void register_module_simulator(platform::ModuleRegistry &registry, platform::She
   registry.add(shell, platform::make_module_info<omnindt::Simulator>(
                           "simulator", "SITL dynamics, sensors and ground truth (owns lockstep time)",
                           "  fail <rotor>    stop a rotor and report it failed\n  repair <rotor>  undo it\n"
-                          "  push <fn> <fe> <fd> <s>  apply a world-frame force (N) for s seconds\n"));
+                          "  push <fn> <fe> <fd> <s>  apply a world-frame force (N) for s seconds\n"
+                          "  vision_jump <dn> <de> <dd>  shift the vision frame (m) and count a reset\n"));
 }

@@ -61,6 +61,8 @@ class Simulator final : public platform::ModuleBase, public platform::ScheduledW
   bool armed_{false};
   uint64_t steps_{0};
   hrt_abstime push_until_{0};
+  Eigen::Vector3d vision_offset_{Eigen::Vector3d::Zero()};
+  uint8_t vision_reset_counter_{0};
 
   uORB::Subscription motors_sub_{ORB_ID(actuator_motors)};
   uORB::Subscription servos_sub_{ORB_ID(actuator_servos)};

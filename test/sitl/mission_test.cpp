@@ -12,7 +12,9 @@
 #include "SitlHarness.hpp"
 #include "TopicDigest.hpp"
 #include "uorb/Subscription.hpp"
+#include "uorb/Publication.hpp"
 #include "uorb/topics/trajectory_setpoint.hpp"
+#include "uorb/topics/vehicle_attitude_setpoint.hpp"
 #include "uorb/topics/vehicle_odometry.hpp"
 #include "uorb/topics/vehicle_status.hpp"
 
@@ -99,4 +101,77 @@ TEST(Mission, SameSeedTwiceGivesTheSameDigest) {
   const MissionResult b = fly_reference_mission("param set SIM_SEED 5; param set SIM_WIND_TURB 0.5");
   EXPECT_EQ(a.digest, b.digest) << "topics that differ: " << a.topics.differing_topics(b.topics);
   EXPECT_EQ(a.hold_rmse, b.hold_rmse);
+}
+
+namespace {
+// Take off and hold at 1.5 m with the full stack; returns after `settle` seconds of hold.
+void takeoff_and_hold(test::SitlHarness &sitl) {
+  sitl.run(kStack);
+  sitl.run("rc_sim play ROMFS/scenarios/takeoff_hold.scenario");
+  sitl.advance(8.0);  // armed at 2 s, takeoff at 3 s, holding by 6 s
+}
+double truth_distance_from(uORB::Subscription &truth, const Eigen::Vector3d &p) {
+  vehicle_odometry_s o{};
+  truth.copy(&o);
+  return (Eigen::Vector3d(o.position[0], o.position[1], o.position[2]) - p).norm();
+}
+}  // namespace
+
+TEST(MissionBadInput, EstimatorResetFromAVisionJumpDoesNotMoveTheVehicle) {
+  test::SitlHarness sitl;
+  takeoff_and_hold(sitl);
+  uORB::Subscription truth{ORB_ID(vehicle_ground_truth_odometry)};
+  vehicle_odometry_s o{};
+  ASSERT_TRUE(truth.copy(&o));
+  const Eigen::Vector3d before(o.position[0], o.position[1], o.position[2]);
+  sitl.run("simulator vision_jump 1.0 -0.5 0.0");
+  double worst = 0;
+  for (int i = 0; i < 300; ++i) {  // 3 s
+    sitl.advance(0.01);
+    worst = std::max(worst, truth_distance_from(truth, before));
+  }
+  std::printf("1.1 m vision jump with reset: vehicle moved at most %.3f m\n", worst);
+  EXPECT_LT(worst, 0.10);
+}
+
+TEST(MissionBadInput, NanAttitudeSetpointIsIgnored) {
+  test::SitlHarness sitl;
+  takeoff_and_hold(sitl);
+  uORB::Subscription truth{ORB_ID(vehicle_ground_truth_odometry)};
+  vehicle_odometry_s o{};
+  ASSERT_TRUE(truth.copy(&o));
+  const Eigen::Vector3d before(o.position[0], o.position[1], o.position[2]);
+  uORB::Publication<vehicle_attitude_setpoint_s> pub{ORB_ID(vehicle_attitude_setpoint)};
+  double worst = 0;
+  for (int i = 0; i < 200; ++i) {
+    vehicle_attitude_setpoint_s a{};
+    a.timestamp = hrt_absolute_time();
+    a.q_d[0] = NAN;
+    pub.publish(a);
+    sitl.advance(0.01);
+    worst = std::max(worst, truth_distance_from(truth, before));
+  }
+  EXPECT_LT(worst, 0.05);
+}
+
+TEST(MissionBadInput, RcDropoutHoldsThenLands) {
+  test::SitlHarness sitl;
+  sitl.run(kStack);
+  sitl.run("rc_sim play ROMFS/scenarios/rc_dropout.scenario");
+  uORB::Subscription status{ORB_ID(vehicle_status)};
+  bool saw_hold_failsafe = false, saw_land = false;
+  for (int i = 0; i < 4000; ++i) {
+    sitl.advance(0.01);
+    vehicle_status_s s{};
+    if (status.copy(&s)) {
+      saw_hold_failsafe |= s.failsafe && s.rc_signal_lost && s.nav_state == vehicle_status_s::NAVIGATION_STATE_AUTO_LOITER;
+      saw_land |= s.rc_signal_lost && s.nav_state == vehicle_status_s::NAVIGATION_STATE_AUTO_LAND;
+    }
+  }
+  vehicle_status_s s{};
+  ASSERT_TRUE(status.copy(&s));
+  EXPECT_TRUE(saw_hold_failsafe);
+  EXPECT_TRUE(saw_land);
+  EXPECT_TRUE(s.landed);
+  EXPECT_EQ(s.arming_state, vehicle_status_s::ARMING_STATE_DISARMED);
 }
