@@ -5,6 +5,9 @@ TSAN_DIR ?= build-tsan
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=RelWithDebInfo
 SITL_DIR ?= $(BUILD_DIR)/sitl-run
+# Debian's interpreter has what Tools/setup.sh installs (matplotlib, numpy); a python3 found
+# first on PATH (pyenv, venv) may not.
+PYTHON ?= $(shell [ -x /usr/bin/python3 ] && echo /usr/bin/python3 || echo python3)
 
 .PHONY: all omnindt sitl test bench tsan setup configure clean
 
@@ -20,9 +23,14 @@ configure: setup
 omnindt: configure
 	@cmake --build $(BUILD_DIR) --target omnindt -j$(JOBS)
 
-# The default SITL job: boot the image in lockstep, run rcS, report, shut down.
+# The default SITL job: boot the image in lockstep, fly the reference scenario, report, shut
+# down. PLOTS=1 also draws the flight's figures (Tools/plot_flight) from its ULog.
 sitl: omnindt
 	@$(BUILD_DIR)/bin/omnindt -d $(SITL_DIR) -s ROMFS/sitl/default_job
+	@if [ "$(PLOTS)" = "1" ]; then \
+	  log=$$(ls -t $(SITL_DIR)/log/*/*.ulg | head -1); \
+	  $(PYTHON) Tools/plot_flight/plot_flight.py "$$log" && echo "plots: $${log%.ulg}_plots/"; \
+	fi
 
 # Build everything and run every test (unit, functional, scenario, generator).
 test: configure
