@@ -124,7 +124,7 @@ TEST(SitlFlight, TakeoffHoverOnGroundTruthControl) {
 }
 
 namespace {
-// Hover at 1.5 m on ground-truth control, then run `during` for `seconds`, tracking the hold.
+// Hover at 1.5 m on the estimator, then run `during` for `seconds`, tracking the hold.
 template <typename F>
 void hover_and(test::SitlHarness &sitl, double seconds, Track &track, F during) {
   Pilot pilot;
@@ -147,7 +147,7 @@ class PitchedHold : public ::testing::TestWithParam<double> {};
 
 TEST_P(PitchedHold, HoldsPositionWhilePitched) {
   test::SitlHarness sitl;
-  sitl.run("param set OC_GT_FEED 1; simulator start; tilt_allocator start; omni_control start");
+  sitl.run("simulator start; tilt_allocator start; estimator start; omni_control start");
   uORB::Publication<vehicle_attitude_setpoint_s> att_pub{ORB_ID(vehicle_attitude_setpoint)};
   const double pitch = GetParam() * M_PI / 180.0;
   const Eigen::Quaterniond q(Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()));
@@ -174,7 +174,7 @@ INSTANTIATE_TEST_SUITE_P(PlusMinusTwenty, PitchedHold, ::testing::Values(20.0, -
 
 TEST(SitlFlight, TenNewtonLateralForceWithTheBodyLevel) {
   test::SitlHarness sitl;
-  sitl.run("param set OC_GT_FEED 1; simulator start; tilt_allocator start; omni_control start");
+  sitl.run("simulator start; tilt_allocator start; estimator start; omni_control start");
   Track track;
   hover_and(sitl, 10.0, track, [&](int i) {
     if (i == 0) sitl.run("simulator push 0 10 0 0");
