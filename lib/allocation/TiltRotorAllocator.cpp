@@ -15,7 +15,14 @@ constexpr double kAngleConvergence = 1e-6;  // rad; curvature error of the last 
 constexpr double kTiltMotionSoftening = 0.05;  // of unit max thrust, see reduceTiltMotion()
 
 constexpr double kSaturatedTiltPenalty = 1e-4;  // relative to the force rows, see solveReduced
+constexpr double kSaturatedThrustPenalty = 1e-4;  // likewise
 constexpr double kTiltMotionNegligible = 1e-14;  // (chord)², below this the null-space goal is met
+// Weight of the thrust deviation from the min-norm solution in the null-space goal, per
+// (mean unit max thrust)²: 1 N more squeeze on each of four 23.8 N units costs as much as
+// ~8 mrad of tilt motion. Without it a mode whose effect on the angles vanishes as sin(alpha)
+// (the alternating V "squeeze" of the octa at hover) gets a near-singular Gauss-Newton step
+// that drives rotors into their thrust limits to save micro-radians of tilt motion.
+constexpr double kThrustDeviationWeight = 1e-2;
 
 /// |(x, y)|; the values are forces in newtons, so no overflow care (std::hypot) is needed.
 double magnitude(double x, double y) { return std::sqrt(x * x + y * y); }
@@ -128,6 +135,15 @@ ConfigureError TiltRotorAllocator::configure(const AirframeGeometry& geometry,
       null_basis_.row(column_index[c]).head(null_dimension_) = reduced_null.row(c);
     }
   }
+  double thrust_scale = 0.0;
+  int active_units = 0;
+  for (int j = 0; j < effectiveness.unit_count; ++j) {
+    if (!effectiveness.units[j].active) continue;
+    thrust_scale += effectiveness.units[j].thrust_max_n;
+    ++active_units;
+  }
+  thrust_scale = active_units > 0 ? thrust_scale / active_units : 1.0;
+  null_prior_weight_ = kThrustDeviationWeight / (thrust_scale * thrust_scale);
   geometry_ = geometry;
   parameters_ = parameters;
   effectiveness_ = effectiveness;
@@ -135,54 +151,85 @@ ConfigureError TiltRotorAllocator::configure(const AirframeGeometry& geometry,
   return ConfigureError::kOk;
 }
 
-void TiltRotorAllocator::reduceTiltMotion(Columns& u, const AllocatorState& state) const {
-  const int n = effectiveness_.unit_count;
-  const int k = null_dimension_;
-  using Jacobian = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxColumns, kMaxColumns>;
-  using Square = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxColumns, kMaxColumns>;
-  using Step = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxColumns, 1>;
+namespace {
 
+// The null-space goal for a null space of dimension K (Eigen::Dynamic: any, at most
+// kMaxColumns), see TiltRotorAllocator::reduceTiltMotion().
+template <int K>
+void reduceTiltMotionIn(const Effectiveness& effectiveness, const Eigen::Matrix<double, kMaxColumns, kMaxColumns>& basis,
+                        int k, int iterations, double prior_weight, Eigen::Matrix<double, kMaxColumns, 1>& u,
+                        const AllocatorState& state) {
+  using Columns = Eigen::Matrix<double, kMaxColumns, 1>;
+  using Square = Eigen::Matrix<double, K, K, 0, (K == Eigen::Dynamic ? kMaxColumns : K),
+                               (K == Eigen::Dynamic ? kMaxColumns : K)>;
+  using Step = Eigen::Matrix<double, K, 1, 0, (K == Eigen::Dynamic ? kMaxColumns : K), 1>;
+  const int n = effectiveness.unit_count;
+
+  std::array<Eigen::Vector2d, kMaxTiltUnits> previous{};
+  std::array<double, kMaxTiltUnits> softening{};
+  for (int j = 0; j < n; ++j) {
+    previous[j] = direction(state.angle_rad[j]);
+    softening[j] = kTiltMotionSoftening * effectiveness.units[j].thrust_max_n;
+  }
+  // Tilt-motion cost of x = u0 + N z plus the thrust-deviation prior prior_weight |z|².
+  auto evaluate = [&](const Columns& x, const Step& z) {
+    double cost = prior_weight * z.squaredNorm();
+    for (int j = 0; j < n; ++j) {
+      const double thrust = magnitude(x(2 * j), x(2 * j + 1));
+      if (!effectiveness.units[j].active || thrust <= 0.0) continue;
+      const Eigen::Vector2d r = (x.segment<2>(2 * j) / thrust - previous[j]) * (thrust / (thrust + softening[j]));
+      cost += r.squaredNorm();
+    }
+    return cost;
+  };
+
+  Step z = Step::Zero(k);  // u0 = A+ w is orthogonal to the null space
+  double cost = evaluate(u, z);
+  for (int iteration = 0; iteration < iterations && cost > kTiltMotionNegligible; ++iteration) {
+    // J_j = n_j (n_j' B_j) / (F_j + c_j) with B_j the unit's two rows of the basis: the normal
+    // matrix is a sum of rank-one terms g_j g_j', g_j = B_j' n_j / (F_j + c_j).
+    Square normal = Square::Zero(k, k);
+    Step gradient = prior_weight * z;
+    for (int j = 0; j < n; ++j) {
+      const double thrust = magnitude(u(2 * j), u(2 * j + 1));
+      if (!effectiveness.units[j].active || thrust <= 0.0) continue;
+      const Eigen::Vector2d e(u(2 * j) / thrust, u(2 * j + 1) / thrust);
+      const Eigen::Vector2d normal_direction(-e(1), e(0));
+      const double scale = 1.0 / (thrust + softening[j]);
+      const Step g = scale * (basis.template block<2, K>(2 * j, 0, 2, k).transpose() * normal_direction);
+      // n' r_j with r_j = s_j (e - e_prev), s_j = F_j scale.
+      const double along = -thrust * scale * normal_direction.dot(previous[j]);
+      normal.noalias() += g * g.transpose();
+      gradient.noalias() += along * g;
+    }
+    normal.diagonal().array() += prior_weight + 1e-9 * (1.0 + normal.trace());
+    const Step step = -normal.llt().solve(gradient);
+    const Step trial_z = z + step;
+    const Columns trial = u + basis.template block<kMaxColumns, K>(0, 0, kMaxColumns, k) * step;
+    const double trial_cost = evaluate(trial, trial_z);
+    if (!(trial_cost < cost)) break;
+    u = trial;
+    z = trial_z;
+    cost = trial_cost;
+  }
+}
+
+}  // namespace
+
+void TiltRotorAllocator::reduceTiltMotion(Columns& u, const AllocatorState& state) const {
   // Residual per unit (2-vector): r_j = s_j (e(alpha_j) - e(alpha_prev,j)) with e(a) = (cos a,
   // sin a) = u_j / F_j and s_j = F_j / (F_j + c_j). |r_j| = 2 s_j |sin(d_alpha_j / 2)|, i.e. the
   // angle motion (chord for arc, same minimiser to second order, no atan2 needed), fading out
   // for nearly idle units whose angle is ill-defined and held anyway.
   // Jacobian with s_j frozen: d r_j / d u_j = s_j n_j n_j' / F_j = n_j n_j' / (F_j + c_j).
-  std::array<Eigen::Vector2d, kMaxTiltUnits> previous{};
-  for (int j = 0; j < n; ++j) previous[j] = direction(state.angle_rad[j]);
-  auto softening = [&](int j) { return kTiltMotionSoftening * effectiveness_.units[j].thrust_max_n; };
-  auto evaluate = [&](const Columns& x, Columns& residual) {
-    residual.setZero();
-    for (int j = 0; j < n; ++j) {
-      const double thrust = magnitude(x(2 * j), x(2 * j + 1));
-      if (!effectiveness_.units[j].active || thrust <= 0.0) continue;
-      residual.segment<2>(2 * j) = (x.segment<2>(2 * j) / thrust - previous[j]) * (thrust / (thrust + softening(j)));
-    }
-    return residual.squaredNorm();
-  };
-
-  Columns residual;
-  double cost = evaluate(u, residual);
-  for (int iteration = 0; iteration < parameters_.least_tilt_iterations && cost > kTiltMotionNegligible;
-       ++iteration) {
-    Jacobian jacobian = Jacobian::Zero(2 * n, k);
-    for (int j = 0; j < n; ++j) {
-      const double thrust = magnitude(u(2 * j), u(2 * j + 1));
-      if (!effectiveness_.units[j].active || thrust <= 0.0) continue;
-      const Eigen::Vector2d normal_direction(-u(2 * j + 1) / thrust, u(2 * j) / thrust);
-      const Eigen::Matrix2d d_residual =
-          normal_direction * normal_direction.transpose() / (thrust + softening(j));
-      jacobian.middleRows(2 * j, 2) = d_residual * null_basis_.middleRows(2 * j, 2).leftCols(k);
-    }
-    Square normal = jacobian.transpose() * jacobian;
-    normal.diagonal().array() += 1e-9 * (1.0 + normal.trace());
-    const Step step = -normal.llt().solve(jacobian.transpose() * residual.head(2 * n));
-    const Columns trial = u + null_basis_.leftCols(k) * step;
-    Columns trial_residual;
-    const double trial_cost = evaluate(trial, trial_residual);
-    if (!(trial_cost < cost)) break;
-    u = trial;
-    cost = trial_cost;
-    residual = trial_residual;
+  // Plus prior_weight |z|² on the null-space coordinates z of u - A+ w (thrust deviation
+  // from the min-norm solution), which keeps the step bounded in weakly observable modes.
+  if (null_dimension_ == 2) {
+    reduceTiltMotionIn<2>(effectiveness_, null_basis_, 2, parameters_.least_tilt_iterations, null_prior_weight_, u,
+                          state);
+  } else {
+    reduceTiltMotionIn<Eigen::Dynamic>(effectiveness_, null_basis_, null_dimension_,
+                                       parameters_.least_tilt_iterations, null_prior_weight_, u, state);
   }
 }
 
@@ -253,13 +300,24 @@ void TiltRotorAllocator::solveWithLimits(const Vector6d& wrench, const Columns& 
         const double unweighted_trace = b.squaredNorm();
         normal.diagonal().array() += std::max(1e-10 * unweighted_trace / m, 1e-15);
         const double tilt_penalty = kSaturatedTiltPenalty * unweighted_trace / m;
+        // The same small weight on the thrust's deviation from the exact candidate's: otherwise
+        // a squeeze (alternating thrusts on units pinned near level) buys a few mN of lateral
+        // force with rotors driven to their limits (sin(alpha) ~ 1e-3 leverage).
+        const double thrust_penalty = kSaturatedThrustPenalty * unweighted_trace / m;
         for (int j = 0; j < n; ++j) {
           const int c = compressed[2 * j];
           if (c < 0) continue;
+          const double reference = candidate.segment<2>(2 * j).norm();
           if (plan.mode[j] == Mode::kFree && compressed[2 * j + 1] == c + 1) {
-            // Tangential component relative to the previous direction: n_prev' u_j.
+            // Tangential component relative to the previous direction: n_prev' u_j; radial
+            // e_prev' u_j relative to the candidate's thrust.
             const Eigen::Vector2d t = tangent(plan.previous[j]);
-            normal.block<2, 2>(c, c) += tilt_penalty * t * t.transpose();
+            const Eigen::Vector2d e = direction(plan.previous[j]);
+            normal.block<2, 2>(c, c) += tilt_penalty * t * t.transpose() + thrust_penalty * e * e.transpose();
+            rhs.segment<2>(c) += thrust_penalty * reference * e;
+          } else if (plan.mode[j] == Mode::kDirection) {
+            normal(c, c) += thrust_penalty;
+            rhs(c) += thrust_penalty * reference;
           } else if (plan.mode[j] == Mode::kOnCircle) {
             // Tangential displacement from the previous angle: F (alpha_lin - alpha_prev) + delta.
             normal(c, c) += tilt_penalty;

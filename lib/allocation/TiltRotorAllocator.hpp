@@ -118,6 +118,7 @@ class TiltRotorAllocator {
   Eigen::Matrix<double, kMaxColumns, kMaxColumns> null_basis_{
       Eigen::Matrix<double, kMaxColumns, kMaxColumns>::Zero()};
   int null_dimension_{0};
+  double null_prior_weight_{0.0};  ///< weight of |z|² (thrust deviation) in the null-space goal
 };
 
 }  // namespace omnindt::allocation

@@ -477,6 +477,44 @@ TEST(TiltRotorAllocator, NonFiniteInputRejectedAndNothingChanges) {
   EXPECT_EQ(out.motor_command[0], 0.123);
 }
 
+// Hover with small noise (as the SITL controller output): every rotor needs 7.85 N of 11.9 N, so
+// no rotor may be driven to its limit. The null-space goal used to take a near-singular
+// Gauss-Newton step along the octa's alternating-V "squeeze" mode (its effect on the angles is
+// ~ sin(alpha) ~ 1e-3 at hover) and pushed half the rotors to max thrust, the wrench exact.
+TEST(TiltRotorAllocator, HoverWithNoiseDoesNotSqueezeRotorsToTheirLimits) {
+  const AirframeGeometry g = makeReferenceCoaxialOcta();
+  TiltRotorAllocator allocator;
+  ASSERT_EQ(allocator.configure(g), ConfigureError::kOk);
+  const double rotor_max = allocator.effectiveness().rotor_thrust_max_n[0];
+  const double hover_rotor = kMass * kGravity / 8.0;
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  // Without rate limits (dt = 1 s) every call is exact: thrusts stay near the min-norm share.
+  AllocatorState state;
+  AllocatorOutput out;
+  for (int k = 0; k < 500; ++k) {
+    Vector6d w = hoverWrench();
+    for (int r = 0; r < 6; ++r) w(r) += (r < 3 ? 1.0 : 0.01) * noise(rng);
+    ASSERT_EQ(allocator.allocate(w, kLongDt, state, out), AllocationError::kOk);
+    ASSERT_TRUE(out.exact);
+    EXPECT_EQ(out.motor_saturated_upper, 0U) << "cycle " << k;
+    for (int i = 0; i < 8; ++i) EXPECT_LT(out.rotor_thrust_n[i], 1.05 * hover_rotor) << "cycle " << k;
+  }
+  // At 500 Hz with the same noise some cycles are rate limited; still no rotor saturates.
+  state = AllocatorState{};
+  int saturated = 0;
+  for (int k = 0; k < 4000; ++k) {
+    Vector6d w = hoverWrench();
+    for (int r = 0; r < 6; ++r) w(r) += (r < 3 ? 1.0 : 0.01) * noise(rng);
+    ASSERT_EQ(allocator.allocate(w, 0.002, state, out), AllocationError::kOk);
+    saturated += out.motor_saturated_upper != 0U;
+    expectOutputsValid(allocator, out);
+    EXPECT_LT(out.unallocated_wrench.tail<3>().norm(), 1e-5);
+  }
+  EXPECT_EQ(saturated, 0);
+  EXPECT_LT(hover_rotor, 0.7 * rotor_max);
+}
+
 TEST(WrenchNormalisation, ScalesPerAxisAndClamps) {
   WrenchScale scale;
   scale.max_force_n = {20.0, 30.0, 90.0};
