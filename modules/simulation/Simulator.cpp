@@ -103,6 +103,23 @@ void Simulator::Run() {
     model_->clearExternalWrench(kPushSlot);
     push_until_ = 0;
   }
+  // SITL arm (arm_sim, one step behind): contact and link-motion wrench at the arm base, and the
+  // arm and battery-carriage masses at their current CoM (their weights act there). Without
+  // arm_sim nothing is attached and the vehicle is SIM_MASS alone.
+  sim_arm_body_load_s arm;
+  if (arm_load_sub_.update(&arm)) {
+    auto v3 = [](const float *f) { return Eigen::Vector3f(f[0], f[1], f[2]).cast<double>().eval(); };
+    sim::ExternalWrench w;
+    w.force_n = v3(arm.force);
+    w.torque_nm = v3(arm.torque);
+    w.point_body_m = v3(arm.point);
+    w.frame = sim::WrenchFrame::kBody;
+    model_->setExternalWrench(kArmSlot, w);
+    sim::AttachedBody a{static_cast<double>(arm.arm_mass), v3(arm.arm_com), Eigen::Matrix3d::Zero()};
+    for (int i = 0; i < 9; ++i) a.inertia_com_kg_m2(i / 3, i % 3) = static_cast<double>(arm.arm_inertia[i]);
+    model_->setAttachedBody(kArmSlot, a);
+    model_->setAttachedBody(kArmSlot + 1, sim::AttachedBody{static_cast<double>(arm.carriage_mass), v3(arm.carriage_com), Eigen::Matrix3d::Zero()});
+  }
   model_->step(cmd);
   ++steps_;
 

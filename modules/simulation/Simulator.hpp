@@ -21,6 +21,7 @@
 #include "uorb/topics/actuator_servos.hpp"
 #include "uorb/topics/failure_detector_status.hpp"
 #include "uorb/topics/sensor_combined.hpp"
+#include "uorb/topics/sim_arm_body_load.hpp"
 #include "uorb/topics/vehicle_attitude.hpp"
 #include "uorb/topics/vehicle_control_mode.hpp"
 #include "uorb/topics/vehicle_local_position.hpp"
@@ -32,6 +33,7 @@ class Simulator final : public platform::ModuleBase, public platform::ScheduledW
  public:
   static constexpr hrt_abstime kStepUs = 1000;
   static constexpr int kPushSlot = 3;
+  static constexpr int kArmSlot = 0;  // arm_sim: wrench slot 0, attached bodies 0 (arm) and 1 (batteries)
 
   Simulator();
   ~Simulator() override;
@@ -67,6 +69,7 @@ class Simulator final : public platform::ModuleBase, public platform::ScheduledW
   uORB::Subscription motors_sub_{ORB_ID(actuator_motors)};
   uORB::Subscription servos_sub_{ORB_ID(actuator_servos)};
   uORB::Subscription control_mode_sub_{ORB_ID(vehicle_control_mode)};
+  uORB::Subscription arm_load_sub_{ORB_ID(sim_arm_body_load)};
   actuator_motors_s motors_{};
   actuator_servos_s servos_{};
   uORB::Publication<sensor_combined_s> imu_pub_{ORB_ID(sensor_combined)};

@@ -1,5 +1,6 @@
 # SITL scenarios: whole flights in lockstep with pass/fail metrics.
-set(_mods simulator tilt_allocator omni_control estimator commander flight_mode_manager rc_sim)
+set(_mods simulator tilt_allocator omni_control estimator commander flight_mode_manager rc_sim
+  arm_sim ft_sensor arm_controller battery_balancer)
 set(_decls "")
 set(_calls "")
 set(_libs "")
@@ -19,3 +20,10 @@ omnindt_add_gtest(sitl_flight_test
   SOURCES flight_test.cpp mission_test.cpp ${CMAKE_CURRENT_BINARY_DIR}/sitl_modules.cpp
   LIBS ${_libs} omnindt_parameters omnindt_uorb Eigen3::Eigen
   TIMEOUT 600)
+
+# Arm interaction scenarios (arm_sim + ft_sensor + arm_controller + battery_balancer).
+omnindt_add_gtest(sitl_arm_test
+  SOURCES arm_test.cpp ${CMAKE_CURRENT_BINARY_DIR}/sitl_modules.cpp
+  LIBS ${_libs} omnindt_arm omnindt_parameters omnindt_uorb Eigen3::Eigen
+  TIMEOUT 900)
+target_compile_definitions(sitl_arm_test PRIVATE OMNINDT_ARM_URDF="${PROJECT_SOURCE_DIR}/ROMFS/urdf/ndt_arm.urdf")

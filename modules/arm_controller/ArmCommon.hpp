@@ -1,0 +1,71 @@
+#pragma once
+// Helpers shared by the arm modules (arm_controller, ft_sensor, battery_balancer, arm_sim): the
+// URDF location, the arm mounting pose on the body (ARM_MNT_*), gravity in the arm frames and
+// float/double conversions. Header-only, no state.
+
+#include <cmath>
+#include <string>
+
+#include <Eigen/Geometry>
+
+#include "arm/ArmModel.hpp"
+#include "platform/shell.hpp"
+
+#ifndef OMNINDT_ARM_URDF_DEFAULT
+#define OMNINDT_ARM_URDF_DEFAULT "ROMFS/urdf/ndt_arm.urdf"
+#endif
+
+namespace omnindt::armmod {
+
+inline constexpr double kGravity = 9.80665;
+
+// `<module> start [-u <urdf>]`: the URDF path (default: the source tree's ROMFS).
+inline bool urdf_path_from_args(const platform::Args &args, std::string &path, std::string &error) {
+  path = OMNINDT_ARM_URDF_DEFAULT;
+  for (size_t i = 2; i < args.size(); ++i) {
+    if (args[i] == "-u" && i + 1 < args.size()) {
+      path = args[++i];
+    } else {
+      error = "unknown option '" + args[i] + "' (usage: start [-u <urdf>])";
+      return false;
+    }
+  }
+  return true;
+}
+
+// Arm base frame in the body frame: translation (m) and roll-pitch-yaw (rad, ZYX as PX4 Euler).
+inline arm::Pose mount_pose(double x, double y, double z, double roll, double pitch, double yaw) {
+  arm::Pose p = arm::Pose::Identity();
+  p.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  p.translation() = Eigen::Vector3d(x, y, z);
+  return p;
+}
+
+// Gravity acceleration in the body frame for attitude q (body -> NED).
+inline Eigen::Vector3d gravity_body(const Eigen::Quaterniond &q) {
+  return q.conjugate() * Eigen::Vector3d(0.0, 0.0, kGravity);
+}
+
+inline Eigen::Quaterniond quat_from(const float q[4]) {
+  return Eigen::Quaterniond(static_cast<double>(q[0]), static_cast<double>(q[1]), static_cast<double>(q[2]),
+                            static_cast<double>(q[3]));
+}
+
+inline void to_float(const Eigen::Vector3d &v, float out[3]) {
+  for (int k = 0; k < 3; ++k) out[k] = static_cast<float>(v(k));
+}
+
+inline void to_float(const Eigen::Quaterniond &q, float out[4]) {
+  out[0] = static_cast<float>(q.w());
+  out[1] = static_cast<float>(q.x());
+  out[2] = static_cast<float>(q.y());
+  out[3] = static_cast<float>(q.z());
+}
+
+inline Eigen::Vector3d vec3(const float v[3]) {
+  return Eigen::Vector3d(static_cast<double>(v[0]), static_cast<double>(v[1]), static_cast<double>(v[2]));
+}
+
+}  // namespace omnindt::armmod

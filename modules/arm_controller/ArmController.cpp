@@ -1,0 +1,269 @@
+#include "ArmController.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "ArmCommon.hpp"
+
+namespace omnindt {
+
+using arm::InteractionPhase;
+using arm::JointVector;
+using arm::Pose;
+using arm::Vector6;
+using Eigen::Vector3d;
+
+arm::InteractionConfig interaction_config_from(double rate_hz, double ma_t, double ma_r, double kpa_t, double kpa_r,
+                                               double kda_t, double kda_r, double kpf, double kdf, double c_gain) {
+  arm::InteractionConfig c;
+  c.dt = 1.0 / rate_hz;
+  c.impedanceMass << ma_t, ma_t, ma_t, ma_r, ma_r, ma_r;
+  c.impedanceStiffness << kpa_t, kpa_t, kpa_t, kpa_r, kpa_r, kpa_r;
+  c.impedanceDamping << kda_t, kda_t, kda_t, kda_r, kda_r, kda_r;
+  c.forceGainP = kpf;
+  c.forceGainD = kdf;
+  c.forceLoopGain = c_gain;
+  return c;
+}
+
+ArmController::ArmController(std::unique_ptr<arm::ArmModel> model)
+    : WorkItem("arm_controller", platform::wq_configurations::arm_ctrl), model_(std::move(model)) {
+  ModuleParams::updateParams();
+  controller_ = std::make_unique<arm::InteractionController>(*model_, buildConfig());
+  updateParams();
+}
+
+ArmController::~ArmController() { Deinit(); }
+
+std::unique_ptr<ArmController> ArmController::create(platform::Shell &, const platform::Args &args, std::string &error) {
+  std::string path;
+  if (!armmod::urdf_path_from_args(args, path, error)) return nullptr;
+  auto model = arm::ArmModel::fromFile(path);
+  if (!model) {
+    error = "arm_controller: " + model.error();
+    return nullptr;
+  }
+  auto module = std::make_unique<ArmController>(std::make_unique<arm::ArmModel>(std::move(model).value()));
+  const std::string why = arm::validate(module->buildConfig());
+  if (!why.empty()) {
+    error = "arm_controller: parameters invalid: " + why;
+    return nullptr;
+  }
+  module->rate_hz_ = module->param_rate_.get();
+  module->ScheduleOnInterval(static_cast<hrt_abstime>(1e6 / module->rate_hz_));
+  return module;
+}
+
+arm::InteractionConfig ArmController::buildConfig() const {
+  auto d = [](float v) { return static_cast<double>(v); };
+  arm::InteractionConfig c = interaction_config_from(
+      param_rate_.get(), d(param_ma_t_.get()), d(param_ma_r_.get()), d(param_kpa_t_.get()), d(param_kpa_r_.get()),
+      d(param_kda_t_.get()), d(param_kda_r_.get()), d(param_kpf_.get()), d(param_kdf_.get()), d(param_c_gain_.get()));
+  c.stiffnessInitial = d(param_k_init_.get());
+  c.forceRiseRate = d(param_f_rise_.get());
+  c.forceReleaseRate = d(param_f_rel_.get());
+  c.blendTime = d(param_blend_t_.get());
+  c.approachSpeedLimit = d(param_v_appr_.get());
+  c.contactForce = d(param_f_contact_.get());
+  c.contactLossForce = d(param_f_loss_.get());
+  c.contactLossTime = d(param_t_loss_.get());
+  c.abortForce = d(param_f_abort_.get());
+  c.abortTorque = d(param_m_abort_.get());
+  c.gainFilterTime = d(param_gain_tau_.get());
+  return c;
+}
+
+void ArmController::updateParams() {
+  ModuleParams::updateParams();
+  mount_ = armmod::mount_pose(param_mnt_x_.get(), param_mnt_y_.get(), param_mnt_z_.get(), param_mnt_roll_.get(),
+                              param_mnt_pitch_.get(), param_mnt_yaw_.get());
+  home_ << param_home0_.get(), param_home1_.get(), param_home2_.get(), param_home3_.get(), param_home4_.get();
+  // Gains reach the law through its first-order filter (no step); a refused set keeps the old one.
+  config_error_ = controller_->setConfig(buildConfig());
+  if (!config_error_.empty()) {
+    std::printf("arm_controller: parameters refused (%s); keeping the previous configuration\n", config_error_.c_str());
+  } else if (rate_hz_ != param_rate_.get()) {
+    rate_hz_ = param_rate_.get();
+    ScheduleOnInterval(static_cast<hrt_abstime>(1e6 / rate_hz_));
+  }
+}
+
+void ArmController::Run() {
+  if (parameter_update_sub_.updated()) {
+    parameter_update_s u;
+    parameter_update_sub_.update(&u);
+    updateParams();
+  }
+  const hrt_abstime now = hrt_absolute_time();
+  arm_joint_state_s js;
+  if (joint_sub_.update(&js)) {
+    JointVector q;
+    for (int i = 0; i < arm::kJoints; ++i) q[i] = static_cast<double>(js.position[i]);
+    if (q.allFinite()) {
+      measured_ = q;
+      have_joints_ = true;
+    }
+  }
+  wrench_sub_.update(&wrench_);
+  setpoint_sub_.update(&setpoint_);
+  vehicle_attitude_s att;
+  if ((param_gt_att_.get() ? attitude_gt_sub_ : attitude_sub_).update(&att)) {
+    const Eigen::Quaterniond q = armmod::quat_from(att.q);
+    if (q.coeffs().allFinite() && q.norm() > 0.5) attitude_ = q.normalized();
+  }
+  const Vector3d gravity_base = mount_.linear().transpose() * armmod::gravity_body(attitude_);
+
+  mode_ = setpoint_.timestamp != 0 ? setpoint_.mode : arm_setpoint_s::MODE_IDLE;
+  if (mode_ > arm_setpoint_s::MODE_HOLD) mode_ = arm_setpoint_s::MODE_HOLD;  // unknown mode: safest is to hold
+  if (!have_joints_) {
+    hold_reason_ = arm_status_s::HOLD_NOT_INITIALISED;
+    return;
+  }
+  // IDLE: follow the measured joints so that the first command continues from where the arm is.
+  // Leaving HOLD re-seeds the law from its own last command (phases restart in Approach).
+  if (mode_ == arm_setpoint_s::MODE_IDLE || !synced_) {
+    controller_->reset(mode_ == arm_setpoint_s::MODE_IDLE || !synced_ ? measured_ : controller_->output().position);
+    synced_ = mode_ != arm_setpoint_s::MODE_IDLE;
+  } else if (last_mode_ == arm_setpoint_s::MODE_HOLD && mode_ != arm_setpoint_s::MODE_HOLD) {
+    controller_->reset(controller_->output().position);
+  }
+  last_mode_ = mode_;
+  if (mode_ == arm_setpoint_s::MODE_IDLE) {
+    hold_reason_ = arm_status_s::HOLD_NONE;
+    publish(now, js.timestamp_sample, controller_->output(), false, gravity_base);
+    return;
+  }
+  if (mode_ == arm_setpoint_s::MODE_HOLD) {
+    hold_reason_ = arm_status_s::HOLD_COMMANDED;
+    publish(now, js.timestamp_sample, controller_->output(), true, gravity_base);
+    return;
+  }
+
+  arm::InteractionSetpoint sp;
+  if (mode_ == arm_setpoint_s::MODE_HOME) {
+    sp.desiredTool = model_->toolPose(home_);
+  } else {
+    const Eigen::Quaterniond q = armmod::quat_from(setpoint_.q);
+    sp.desiredTool.linear() = q.norm() > 0.5 ? q.normalized().toRotationMatrix()
+                                             : Eigen::Matrix3d::Constant(std::numeric_limits<double>::quiet_NaN());
+    sp.desiredTool.translation() = armmod::vec3(setpoint_.position);
+  }
+  const double fd_max = static_cast<double>(param_fd_.get());
+  const double fd = static_cast<double>(setpoint_.force);
+  sp.desiredForce = std::isnan(fd) ? fd_max : std::min(fd, fd_max);  // negative: refused by the law (hold)
+  sp.requested = mode_ == arm_setpoint_s::MODE_CONTACT   ? InteractionPhase::Contact
+                 : mode_ == arm_setpoint_s::MODE_RETRACT ? InteractionPhase::Retract
+                                                         : InteractionPhase::Approach;
+  arm::InteractionInput in;
+  for (int k = 0; k < 3; ++k) {
+    in.ftWrench[k] = static_cast<double>(wrench_.force[k]);
+    in.ftWrench[3 + k] = static_cast<double>(wrench_.torque[k]);
+  }
+  const hrt_abstime timeout = static_cast<hrt_abstime>(param_ft_tmo_.get()) * 1000u;
+  in.ftValid = wrench_.valid && wrench_.timestamp != 0 && now - wrench_.timestamp <= timeout;
+  in.gravityBase = gravity_base;
+  const arm::InteractionOutput &out = controller_->update(sp, in);
+  if (out.hold) {
+    ++holds_;
+    const std::string_view r = out.holdReason;
+    hold_reason_ = r.find("F/T") != std::string_view::npos            ? arm_status_s::HOLD_FT_INVALID
+                   : r.find("not initialised") != std::string_view::npos ? arm_status_s::HOLD_NOT_INITIALISED
+                   : (r.find("setpoint") != std::string_view::npos || r.find("desired") != std::string_view::npos)
+                       ? arm_status_s::HOLD_SETPOINT_INVALID
+                       : arm_status_s::HOLD_OTHER;
+  } else {
+    hold_reason_ = arm_status_s::HOLD_NONE;
+  }
+  publish(now, js.timestamp_sample, out, true, gravity_base);
+}
+
+void ArmController::publish(hrt_abstime now, hrt_abstime sample, const arm::InteractionOutput &out, bool commanding,
+                            const Vector3d &gravity_base) {
+  const JointVector q = out.position;
+  if (commanding) {
+    arm_joint_setpoint_s js{};
+    js.timestamp = now;
+    js.timestamp_sample = sample;
+    for (int i = 0; i < arm::kJoints; ++i) {
+      js.position[i] = static_cast<float>(q[i]);
+      js.velocity[i] = out.hold ? 0.f : static_cast<float>(out.velocity[i]);
+    }
+    joint_sp_pub_.publish(js);
+  }
+
+  const Pose tool = model_->toolPose(q);
+  const Vector3d com_body = mount_ * model_->centerOfMass(q);
+  // The library's reaction includes the weight; the feed-forward carries the rest (contact and
+  // link motion), since the arm's weight is in OC_MASS and its torque in the balancer's instance.
+  const bool fresh = commanding && !out.hold && synced_;
+  Vector6 reaction = fresh ? out.baseReaction : model_->baseReactionWrench(q, JointVector::Zero(), JointVector::Zero(), gravity_base, Vector6::Zero());
+  const Vector6 weight = model_->baseReactionWrench(q, JointVector::Zero(), JointVector::Zero(), gravity_base, Vector6::Zero());
+  auto to_body = [&](const Vector6 &w, Vector3d &f, Vector3d &m) {
+    f = mount_.linear() * w.head<3>();
+    m = mount_.linear() * w.tail<3>() + mount_.translation().cross(f);
+  };
+  Vector3d f_all, m_all, f_ff, m_ff;
+  to_body(reaction, f_all, m_all);
+  to_body(reaction - weight, f_ff, m_ff);
+
+  arm_status_s s{};
+  s.timestamp = now;
+  s.timestamp_sample = sample;
+  s.mode = mode_;
+  s.phase = static_cast<uint8_t>(out.phase);
+  armmod::to_float(tool.translation(), s.ee_position);
+  armmod::to_float(Eigen::Quaterniond(tool.linear()), s.ee_q);
+  s.force_setpoint = static_cast<float>(out.forceSetpoint);
+  s.contact_force = static_cast<float>(out.contactForce);
+  s.force_error = static_cast<float>(out.forceError);
+  s.blend = static_cast<float>(out.blend);
+  s.stiffness_estimate = static_cast<float>(out.stiffnessEstimate);
+  s.x_g = static_cast<float>(com_body.x());
+  armmod::to_float(com_body, s.com_body);
+  armmod::to_float(f_all, s.reaction_force);
+  armmod::to_float(m_all, s.reaction_torque);
+  s.sigma_min = static_cast<float>(out.smallestSingularValue);
+  s.contact = out.contact;
+  s.contact_lost = out.contactLost;
+  s.aborted = out.aborted;
+  s.hold = hold_reason_ != arm_status_s::HOLD_NONE;
+  s.hold_reason = hold_reason_;
+  status_pub_.publish(s);
+
+  external_wrench_feedforward_s w{};
+  w.timestamp = now;
+  w.timestamp_sample = sample;
+  armmod::to_float(f_ff, w.force);
+  armmod::to_float(m_ff, w.torque);
+  w.valid = fresh && f_ff.allFinite() && m_ff.allFinite();
+  wrench_ff_pub_.publish(w);
+}
+
+void ArmController::print_status(std::ostream &out) const {
+  const arm::InteractionOutput &o = controller_->output();
+  static const char *const modes[] = {"idle", "home", "approach", "contact", "retract", "hold"};
+  static const char *const phases[] = {"approach", "contact", "retract"};
+  char line[400];
+  std::snprintf(line, sizeof(line),
+                "%d Hz, mode %s, phase %s (blend %.2f), F_D %.3f N, lambda %.3f N, contact %d lost %d abort %d, "
+                "k_hat %.3g N/m, sigma_min %.3f, %s%s (%llu held cycles)%s%s\n",
+                rate_hz_, modes[std::min<int>(mode_, 5)], phases[std::min<int>(static_cast<int>(o.phase), 2)], o.blend,
+                o.forceSetpoint, o.contactForce, o.contact, o.contactLost, o.aborted, o.stiffnessEstimate,
+                o.smallestSingularValue, o.hold ? "HOLD: " : "running", o.hold ? std::string(o.holdReason).c_str() : "",
+                static_cast<unsigned long long>(holds_), config_error_.empty() ? "" : ", last parameter error: ",
+                config_error_.c_str());
+  out << line;
+  std::snprintf(line, sizeof(line), "  q_cmd [%.3f %.3f %.3f %.3f %.3f] rad, tip (%.3f %.3f %.3f) m in arm base\n",
+                o.position[0], o.position[1], o.position[2], o.position[3], o.position[4], o.toolPose.translation().x(),
+                o.toolPose.translation().y(), o.toolPose.translation().z());
+  out << line;
+}
+
+}  // namespace omnindt
+
+void register_module_arm_controller(platform::ModuleRegistry &registry, platform::Shell &shell) {
+  registry.add(shell, platform::make_module_info<omnindt::ArmController>(
+                          "arm_controller", "arm parallel force-impedance control -> joint position setpoints",
+                          "  start [-u <urdf>]\n"));
+}

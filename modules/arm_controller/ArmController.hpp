@@ -1,0 +1,116 @@
+#pragma once
+// arm_controller: the arm's interaction control loop (ARM_RATE_HZ on wq:arm_ctrl). Inputs
+// arm_joint_state, ft_sensor_wrench, arm_setpoint; runs lib/arm InteractionController (the
+// parallel force-impedance law) and publishes arm_joint_setpoint, arm_status and the arm's
+// non-gravity reaction on the body as an external_wrench_feedforward instance (the weight's
+// torque is the balancer's instance). Limits: the law integrates its own command (ideal servos);
+// the measured joints only seed it (start, IDLE, leaving HOLD); arm_setpoint has no timeout.
+
+#include <memory>
+#include <ostream>
+#include <string>
+
+#include "arm/ArmModel.hpp"
+#include "arm/InteractionController.hpp"
+#include "parameters/param.hpp"
+#include "platform/module.hpp"
+#include "uorb/Publication.hpp"
+#include "uorb/Subscription.hpp"
+#include "uorb/topics/arm_joint_setpoint.hpp"
+#include "uorb/topics/arm_joint_state.hpp"
+#include "uorb/topics/arm_setpoint.hpp"
+#include "uorb/topics/arm_status.hpp"
+#include "uorb/topics/external_wrench_feedforward.hpp"
+#include "uorb/topics/ft_sensor_wrench.hpp"
+#include "uorb/topics/parameter_update.hpp"
+#include "uorb/topics/vehicle_attitude.hpp"
+
+namespace omnindt {
+
+// The module's parameters as the law's configuration (dt from ARM_RATE_HZ).
+arm::InteractionConfig interaction_config_from(double rate_hz, double ma_t, double ma_r, double kpa_t, double kpa_r,
+                                               double kda_t, double kda_r, double kpf, double kdf, double c_gain);
+
+class ArmController final : public platform::ModuleBase, public platform::ScheduledWorkItem, public ModuleParams {
+ public:
+  explicit ArmController(std::unique_ptr<arm::ArmModel> model);
+  ~ArmController() override;
+  static std::unique_ptr<ArmController> create(platform::Shell &shell, const platform::Args &args, std::string &error);
+  platform::WorkItem *work_item() override { return this; }
+  void print_status(std::ostream &out) const override;
+
+  const arm::InteractionController &controller() const { return *controller_; }
+  const arm::ArmModel &model() const { return *model_; }
+
+ private:
+  void Run() override;
+  void updateParams() override;
+  arm::InteractionConfig buildConfig() const;
+  void publish(hrt_abstime now, hrt_abstime sample, const arm::InteractionOutput &out, bool commanding,
+               const Eigen::Vector3d &gravity_base);
+
+  std::unique_ptr<arm::ArmModel> model_;
+  std::unique_ptr<arm::InteractionController> controller_;
+  arm::Pose mount_{arm::Pose::Identity()};
+  arm::JointVector home_{arm::JointVector::Zero()};
+  arm::JointVector measured_{arm::JointVector::Zero()};
+  bool have_joints_{false};
+  bool synced_{false};  // the law's command state was seeded from the measured joints
+  uint8_t mode_{arm_setpoint_s::MODE_IDLE};
+  uint8_t last_mode_{arm_setpoint_s::MODE_IDLE};
+  arm_setpoint_s setpoint_{};
+  ft_sensor_wrench_s wrench_{};
+  Eigen::Quaterniond attitude_{Eigen::Quaterniond::Identity()};
+  std::string config_error_;
+  uint8_t hold_reason_{arm_status_s::HOLD_NOT_INITIALISED};
+  uint64_t holds_{0};
+  int rate_hz_{500};
+
+  uORB::Subscription joint_sub_{ORB_ID(arm_joint_state)};
+  uORB::Subscription wrench_sub_{ORB_ID(ft_sensor_wrench)};
+  uORB::Subscription setpoint_sub_{ORB_ID(arm_setpoint)};
+  uORB::Subscription attitude_sub_{ORB_ID(vehicle_attitude)};
+  uORB::Subscription attitude_gt_sub_{ORB_ID(vehicle_attitude_groundtruth)};
+  uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100000};
+  uORB::Publication<arm_joint_setpoint_s> joint_sp_pub_{ORB_ID(arm_joint_setpoint)};
+  uORB::Publication<arm_status_s> status_pub_{ORB_ID(arm_status)};
+  uORB::PublicationMulti<external_wrench_feedforward_s> wrench_ff_pub_{ORB_ID(external_wrench_feedforward)};
+
+  ParamInt<params::ARM_RATE_HZ> param_rate_{this};
+  ParamFloat<params::ARM_MNT_X> param_mnt_x_{this};
+  ParamFloat<params::ARM_MNT_Y> param_mnt_y_{this};
+  ParamFloat<params::ARM_MNT_Z> param_mnt_z_{this};
+  ParamFloat<params::ARM_MNT_ROLL> param_mnt_roll_{this};
+  ParamFloat<params::ARM_MNT_PITCH> param_mnt_pitch_{this};
+  ParamFloat<params::ARM_MNT_YAW> param_mnt_yaw_{this};
+  ParamFloat<params::ARM_HOME_Q0> param_home0_{this};
+  ParamFloat<params::ARM_HOME_Q1> param_home1_{this};
+  ParamFloat<params::ARM_HOME_Q2> param_home2_{this};
+  ParamFloat<params::ARM_HOME_Q3> param_home3_{this};
+  ParamFloat<params::ARM_HOME_Q4> param_home4_{this};
+  ParamFloat<params::ARM_MA_T> param_ma_t_{this};
+  ParamFloat<params::ARM_MA_R> param_ma_r_{this};
+  ParamFloat<params::ARM_KPA_T> param_kpa_t_{this};
+  ParamFloat<params::ARM_KPA_R> param_kpa_r_{this};
+  ParamFloat<params::ARM_KDA_T> param_kda_t_{this};
+  ParamFloat<params::ARM_KDA_R> param_kda_r_{this};
+  ParamFloat<params::ARM_KPF> param_kpf_{this};
+  ParamFloat<params::ARM_KDF> param_kdf_{this};
+  ParamFloat<params::ARM_FD> param_fd_{this};
+  ParamFloat<params::ARM_C_GAIN> param_c_gain_{this};
+  ParamFloat<params::ARM_K_INIT> param_k_init_{this};
+  ParamFloat<params::ARM_F_RISE> param_f_rise_{this};
+  ParamFloat<params::ARM_F_REL> param_f_rel_{this};
+  ParamFloat<params::ARM_BLEND_T> param_blend_t_{this};
+  ParamFloat<params::ARM_V_APPR> param_v_appr_{this};
+  ParamFloat<params::ARM_F_CONTACT> param_f_contact_{this};
+  ParamFloat<params::ARM_F_LOSS> param_f_loss_{this};
+  ParamFloat<params::ARM_T_LOSS> param_t_loss_{this};
+  ParamFloat<params::ARM_F_ABORT> param_f_abort_{this};
+  ParamFloat<params::ARM_M_ABORT> param_m_abort_{this};
+  ParamFloat<params::ARM_GAIN_TAU> param_gain_tau_{this};
+  ParamInt<params::ARM_FT_TMO> param_ft_tmo_{this};
+  ParamBool<params::ARM_GT_ATT> param_gt_att_{this};
+};
+
+}  // namespace omnindt

@@ -1,0 +1,348 @@
+module_name: arm_controller
+param_prefix: ARM_
+parameters:
+  - group: Arm interaction control
+    definitions:
+      ARM_RATE_HZ:
+        description:
+          short: "Interaction control rate"
+          long: "The rotational impedance (M 0.001, K_D 0.2) has a pole near -200 rad/s: run at >= 250 Hz (the law is discretised implicitly)."
+        type: int32
+        default: 500
+        min: 250
+        max: 1000
+        unit: 'Hz'
+      ARM_MNT_X:
+        description:
+          short: "Arm base position on the body, X"
+          long: "Arm base frame origin in body FRD."
+        type: float
+        default: 0.1
+        min: -1.0
+        max: 1.0
+        unit: 'm'
+        decimal: 4
+      ARM_MNT_Y:
+        description:
+          short: "Arm base position on the body, Y"
+          long: "Arm base position on the body, Y"
+        type: float
+        default: 0.0
+        min: -1.0
+        max: 1.0
+        unit: 'm'
+        decimal: 4
+      ARM_MNT_Z:
+        description:
+          short: "Arm base position on the body, Z"
+          long: "Positive is below the body origin."
+        type: float
+        default: 0.12
+        min: -1.0
+        max: 1.0
+        unit: 'm'
+        decimal: 4
+      ARM_MNT_ROLL:
+        description:
+          short: "Arm base orientation, roll"
+          long: "Body -> arm base rotation as Z-Y-X Euler angles."
+        type: float
+        default: 0.0
+        min: -3.1416
+        max: 3.1416
+        unit: 'rad'
+        decimal: 4
+      ARM_MNT_PITCH:
+        description:
+          short: "Arm base orientation, pitch"
+          long: "Arm base orientation, pitch"
+        type: float
+        default: 0.0
+        min: -3.1416
+        max: 3.1416
+        unit: 'rad'
+        decimal: 4
+      ARM_MNT_YAW:
+        description:
+          short: "Arm base orientation, yaw"
+          long: "Arm base orientation, yaw"
+        type: float
+        default: 0.0
+        min: -3.1416
+        max: 3.1416
+        unit: 'rad'
+        decimal: 4
+      ARM_HOME_Q0:
+        description:
+          short: "Home pose, shoulder yaw"
+          long: "Joint angles of MODE_HOME; also the reference pose of the balancer (BAL_*)."
+        type: float
+        default: 0.0
+        min: -3.1
+        max: 3.1
+        unit: 'rad'
+        decimal: 4
+      ARM_HOME_Q1:
+        description:
+          short: "Home pose, shoulder pitch"
+          long: "Home pose, shoulder pitch"
+        type: float
+        default: 0.6
+        min: -3.1
+        max: 3.1
+        unit: 'rad'
+        decimal: 4
+      ARM_HOME_Q2:
+        description:
+          short: "Home pose, elbow pitch"
+          long: "Home pose, elbow pitch"
+        type: float
+        default: -1.2
+        min: -3.1
+        max: 3.1
+        unit: 'rad'
+        decimal: 4
+      ARM_HOME_Q3:
+        description:
+          short: "Home pose, wrist pitch"
+          long: "Home pose, wrist pitch"
+        type: float
+        default: 0.6
+        min: -3.1
+        max: 3.1
+        unit: 'rad'
+        decimal: 4
+      ARM_HOME_Q4:
+        description:
+          short: "Home pose, wrist roll"
+          long: "Home pose, wrist roll"
+        type: float
+        default: 0.0
+        min: -3.1
+        max: 3.1
+        unit: 'rad'
+        decimal: 4
+      ARM_MA_T:
+        description:
+          short: "Impedance mass, translation"
+          long: "M_a of the reference experiment."
+        type: float
+        default: 0.5
+        min: 0.001
+        max: 100.0
+        unit: 'kg'
+        decimal: 4
+      ARM_MA_R:
+        description:
+          short: "Impedance inertia, rotation"
+          long: "Impedance inertia, rotation"
+        type: float
+        default: 0.001
+        min: 1e-05
+        max: 10.0
+        unit: 'kg m^2'
+        decimal: 4
+      ARM_KPA_T:
+        description:
+          short: "Impedance stiffness, translation"
+          long: "K_Pa."
+        type: float
+        default: 30.0
+        min: 0.0
+        max: 10000.0
+        unit: 'N/m'
+        decimal: 4
+      ARM_KPA_R:
+        description:
+          short: "Impedance stiffness, rotation"
+          long: "Impedance stiffness, rotation"
+        type: float
+        default: 0.1
+        min: 0.0
+        max: 100.0
+        unit: 'N m/rad'
+        decimal: 4
+      ARM_KDA_T:
+        description:
+          short: "Impedance damping, translation"
+          long: "K_Da."
+        type: float
+        default: 7.0
+        min: 0.0
+        max: 1000.0
+        unit: 'N s/m'
+        decimal: 4
+      ARM_KDA_R:
+        description:
+          short: "Impedance damping, rotation"
+          long: "Impedance damping, rotation"
+        type: float
+        default: 0.2
+        min: 0.0
+        max: 100.0
+        unit: 'N m s/rad'
+        decimal: 4
+      ARM_KPF:
+        description:
+          short: "Force loop proportional gain"
+          long: "K_Pf."
+        type: float
+        default: 0.25
+        min: 0.0
+        max: 10.0
+        decimal: 4
+      ARM_KDF:
+        description:
+          short: "Force loop derivative gain"
+          long: "K_Df, on the rate of the measured force (damping)."
+        type: float
+        default: 0.1
+        min: 0.0
+        max: 10.0
+        unit: 's'
+        decimal: 4
+      ARM_FD:
+        description:
+          short: "Desired contact force"
+          long: "Used when arm_setpoint.force is NaN; arm_setpoint.force above it is clamped to it."
+        type: float
+        default: 3.5
+        min: 0.0
+        max: 15.0
+        unit: 'N'
+        decimal: 4
+      ARM_C_GAIN:
+        description:
+          short: "Force loop gain C_xx k_e"
+          long: "The compliance C_xx is this divided by the estimated contact stiffness: 100 gives zeta 1, omega_n 5 rad/s with K_Pf 0.25, K_Df 0.1."
+        type: float
+        default: 100.0
+        min: 1.0
+        max: 10000.0
+        unit: '1/s^2'
+        decimal: 4
+      ARM_K_INIT:
+        description:
+          short: "Contact stiffness before an estimate"
+          long: "Contact stiffness before an estimate"
+        type: float
+        default: 10000.0
+        min: 50.0
+        max: 200000.0
+        unit: 'N/m'
+        decimal: 4
+      ARM_F_RISE:
+        description:
+          short: "Force setpoint rise rate"
+          long: "F_D ramp when entering contact."
+        type: float
+        default: 20.0
+        min: 0.01
+        max: 100.0
+        unit: 'N/s'
+        decimal: 4
+      ARM_F_REL:
+        description:
+          short: "Force setpoint release rate"
+          long: "F_D ramp down in retract."
+        type: float
+        default: 2.0
+        min: 0.01
+        max: 100.0
+        unit: 'N/s'
+        decimal: 4
+      ARM_BLEND_T:
+        description:
+          short: "Approach to contact blend time"
+          long: "Approach to contact blend time"
+        type: float
+        default: 0.25
+        min: 0.0
+        max: 5.0
+        unit: 's'
+        decimal: 4
+      ARM_V_APPR:
+        description:
+          short: "Approach speed limit under force control"
+          long: "Approach speed limit under force control"
+        type: float
+        default: 0.15
+        min: 0.01
+        max: 1.0
+        unit: 'm/s'
+        decimal: 4
+      ARM_F_CONTACT:
+        description:
+          short: "Contact flag threshold"
+          long: "Contact flag threshold"
+        type: float
+        default: 0.5
+        min: 0.05
+        max: 10.0
+        unit: 'N'
+        decimal: 4
+      ARM_F_LOSS:
+        description:
+          short: "Contact loss threshold"
+          long: "Below this for ARM_T_LOSS after contact: lost."
+        type: float
+        default: 0.2
+        min: 0.0
+        max: 10.0
+        unit: 'N'
+        decimal: 4
+      ARM_T_LOSS:
+        description:
+          short: "Contact loss time"
+          long: "Contact loss time"
+        type: float
+        default: 0.02
+        min: 0.0
+        max: 2.0
+        unit: 's'
+        decimal: 4
+      ARM_F_ABORT:
+        description:
+          short: "Over-force abort"
+          long: "Latched; backs off as in retract."
+        type: float
+        default: 15.0
+        min: 0.5
+        max: 100.0
+        unit: 'N'
+        decimal: 4
+      ARM_M_ABORT:
+        description:
+          short: "Over-torque abort"
+          long: "Over-torque abort"
+        type: float
+        default: 1.5
+        min: 0.01
+        max: 20.0
+        unit: 'N m'
+        decimal: 4
+      ARM_GAIN_TAU:
+        description:
+          short: "Live gain change filter"
+          long: "Time constant with which changed gains reach the law (no step)."
+        type: float
+        default: 0.2
+        min: 0.0
+        max: 10.0
+        unit: 's'
+        decimal: 4
+      ARM_FT_TMO:
+        description:
+          short: "F/T wrench timeout"
+          long: "An older ft_sensor_wrench holds the command."
+        type: int32
+        default: 20
+        min: 2
+        max: 1000
+        unit: 'ms'
+      ARM_GT_ATT:
+        description:
+          short: "Use ground-truth attitude (SITL)"
+          long: "Gravity direction from vehicle_attitude_groundtruth instead of vehicle_attitude."
+        type: bool
+        default: false

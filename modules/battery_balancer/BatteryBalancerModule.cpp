@@ -1,0 +1,129 @@
+#include "BatteryBalancerModule.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "arm_controller/ArmCommon.hpp"
+
+namespace omnindt {
+
+using Eigen::Vector3d;
+
+BatteryBalancerModule::BatteryBalancerModule(std::unique_ptr<arm::ArmModel> model)
+    : WorkItem("battery_balancer", platform::wq_configurations::lp_default), model_(std::move(model)) {
+  ModuleParams::updateParams();
+  balancer_ = std::make_unique<arm::BatteryBalancer>(buildConfig());
+  balancer_->reset(static_cast<double>(param_x0_.get()));
+  updateParams();
+}
+
+BatteryBalancerModule::~BatteryBalancerModule() { Deinit(); }
+
+std::unique_ptr<BatteryBalancerModule> BatteryBalancerModule::create(platform::Shell &, const platform::Args &args,
+                                                                     std::string &error) {
+  std::string path;
+  if (!armmod::urdf_path_from_args(args, path, error)) return nullptr;
+  auto model = arm::ArmModel::fromFile(path);
+  if (!model) {
+    error = "battery_balancer: " + model.error();
+    return nullptr;
+  }
+  auto module = std::make_unique<BatteryBalancerModule>(std::make_unique<arm::ArmModel>(std::move(model).value()));
+  const std::string why = arm::validate(module->buildConfig());
+  if (!why.empty()) {
+    error = "battery_balancer: parameters invalid: " + why;
+    return nullptr;
+  }
+  module->rate_hz_ = module->param_rate_.get();
+  module->ScheduleOnInterval(static_cast<hrt_abstime>(1e6 / module->rate_hz_));
+  return module;
+}
+
+arm::BalancerConfig BatteryBalancerModule::buildConfig() const {
+  arm::BalancerConfig c;
+  c.armMass = model_->mass();
+  c.batteryMass = static_cast<double>(param_mass_.get());
+  c.gain = param_k_auto_.get() ? arm::BatteryBalancer::balancingGain(c.armMass, c.batteryMass)
+                               : static_cast<double>(param_k_.get());
+  c.neutralPosition = static_cast<double>(param_x0_.get());
+  // Reference: the arm CoM (body) in the home pose, where x0 balances the airframe.
+  const arm::Pose mount = armmod::mount_pose(param_mnt_x_.get(), param_mnt_y_.get(), param_mnt_z_.get(),
+                                             param_mnt_roll_.get(), param_mnt_pitch_.get(), param_mnt_yaw_.get());
+  arm::JointVector home;
+  home << param_home0_.get(), param_home1_.get(), param_home2_.get(), param_home3_.get(), param_home4_.get();
+  c.armReferenceCom = mount * model_->centerOfMass(home);
+  c.strokeMin = static_cast<double>(param_stroke_min_.get());
+  c.strokeMax = static_cast<double>(param_stroke_max_.get());
+  c.maxSpeed = static_cast<double>(param_speed_.get());
+  return c;
+}
+
+void BatteryBalancerModule::updateParams() {
+  ModuleParams::updateParams();
+  config_error_ = balancer_->setConfig(buildConfig());
+  if (!config_error_.empty()) {
+    std::printf("battery_balancer: parameters refused (%s); keeping the previous configuration\n", config_error_.c_str());
+  }
+}
+
+void BatteryBalancerModule::Run() {
+  if (parameter_update_sub_.updated()) {
+    parameter_update_s u;
+    parameter_update_sub_.update(&u);
+    updateParams();
+  }
+  const hrt_abstime now = hrt_absolute_time();
+  const double dt = last_run_ != 0 ? std::min(1e-6 * static_cast<double>(now - last_run_), 0.1) : 1.0 / rate_hz_;
+  last_run_ = now;
+  status_sub_.update(&status_);
+  vehicle_attitude_s att;
+  if ((param_gt_att_.get() ? attitude_gt_sub_ : attitude_sub_).update(&att)) {
+    const Eigen::Quaterniond q = armmod::quat_from(att.q);
+    if (q.coeffs().allFinite() && q.norm() > 0.5) attitude_ = q.normalized();
+  }
+  const bool fresh = status_.timestamp != 0 && now - status_.timestamp <= static_cast<hrt_abstime>(param_tmo_.get()) * 1000u;
+  const Vector3d com = armmod::vec3(status_.com_body);
+  if (fresh && com.allFinite()) {
+    out_ = balancer_->update(com, armmod::gravity_body(attitude_), dt);
+  } else {
+    out_.hold = true;  // no arm information: the carriage stays where it is
+  }
+
+  battery_carriage_s c{};
+  c.timestamp = now;
+  c.position_setpoint = static_cast<float>(out_.position);
+  c.target = static_cast<float>(out_.target);
+  c.x_g = static_cast<float>(com.x());
+  armmod::to_float(out_.residualTorque, c.residual_torque);
+  c.residual_moment = static_cast<float>(out_.residualMoment);
+  c.stroke_limited = out_.strokeLimited;
+  c.speed_limited = out_.speedLimited;
+  c.hold = out_.hold;
+  carriage_pub_.publish(c);
+
+  external_wrench_feedforward_s w{};
+  w.timestamp = w.timestamp_sample = now;
+  armmod::to_float(out_.residualTorque, w.torque);
+  w.valid = fresh && !out_.hold && out_.residualTorque.allFinite();
+  wrench_ff_pub_.publish(w);
+}
+
+void BatteryBalancerModule::print_status(std::ostream &out) const {
+  char line[320];
+  std::snprintf(line, sizeof(line),
+                "carriage %.3f m (target %.3f)%s%s%s, residual moment %.4f kg m, torque (%.3f %.3f %.3f) N m%s%s\n",
+                out_.position, out_.target, out_.strokeLimited ? ", stroke limited" : "",
+                out_.speedLimited ? ", speed limited" : "", out_.hold ? ", HOLD" : "", out_.residualMoment,
+                out_.residualTorque.x(), out_.residualTorque.y(), out_.residualTorque.z(),
+                config_error_.empty() ? "" : ", last parameter error: ", config_error_.c_str());
+  out << line;
+}
+
+}  // namespace omnindt
+
+void register_module_battery_balancer(platform::ModuleRegistry &registry, platform::Shell &shell) {
+  registry.add(shell, platform::make_module_info<omnindt::BatteryBalancerModule>(
+                          "battery_balancer", "battery carriage follows the arm CoM; residual CoM torque feed-forward",
+                          "  start [-u <urdf>]\n"));
+}

@@ -1,0 +1,249 @@
+// Arm interaction scenarios in SITL (lockstep): the vehicle hovers on ground-truth control
+// (OC_GT_FEED) at (0, 0, -1.5) facing north while the real arm modules (ft_sensor,
+// arm_controller, battery_balancer) run against arm_sim: a wall ahead of the probe, the F/T
+// sensor with noise/bias/drift, servos with lag. Metrics use the simulator's contact truth.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <vector>
+
+#include "SitlHarness.hpp"
+#include "arm/ArmModel.hpp"
+#include "simulation/Simulator.hpp"
+#include "uorb/Publication.hpp"
+#include "uorb/Subscription.hpp"
+#include "uorb/topics/arm_joint_setpoint.hpp"
+#include "uorb/topics/arm_setpoint.hpp"
+#include "uorb/topics/arm_status.hpp"
+#include "uorb/topics/battery_carriage.hpp"
+#include "uorb/topics/external_wrench_feedforward.hpp"
+#include "uorb/topics/ft_sensor_wrench.hpp"
+#include "uorb/topics/sim_arm_body_load.hpp"
+#include "uorb/topics/trajectory_setpoint.hpp"
+#include "uorb/topics/vehicle_control_mode.hpp"
+#include "uorb/topics/vehicle_odometry.hpp"
+
+using namespace omnindt;
+
+namespace {
+
+constexpr double kFd = 3.5;
+
+// Contact damping for a damping ratio against the vehicle's mass (the stiff servos put the whole
+// vehicle behind the probe): probe, gel and structure dissipate; the spring alone would let the
+// vehicle bounce at sqrt(k/m) (125 rad/s at 1e5 N/m).
+double contactDamping(double stiffness) {
+  const char *z = std::getenv("ARM_TEST_ZETA");
+  const double zeta = z ? std::atof(z) : 0.3;
+  return 2.0 * zeta * std::sqrt(stiffness * 6.4);
+}
+
+const arm::ArmModel &model() {
+  static const arm::ArmModel m = arm::ArmModel::fromFile(OMNINDT_ARM_URDF).value();
+  return m;
+}
+
+arm::JointVector homeQ() {
+  arm::JointVector q;
+  q << 0.0, 0.6, -1.2, 0.6, 0.0;  // ARM_HOME_Q* defaults: the working pose, probe level and forward
+  return q;
+}
+
+Eigen::Vector3d v3(const float *f) { return Eigen::Vector3f(f[0], f[1], f[2]).cast<double>(); }
+
+// The vehicle hovering plus the arm stack; step() advances 1 ms and streams the pilot setpoint.
+class ArmScenario {
+ public:
+  explicit ArmScenario(std::string extra = "") {
+    if (const char *e = std::getenv("ARM_TEST_EXTRA")) extra += e;
+    sitl.run("param set OC_GT_FEED 1; param set SIM_GT_RATE 1000; param set SIM_MASS 3.15; "
+             "param set FTS_GT_ATT 1; param set ARM_GT_ATT 1; param set BAL_GT_ATT 1; " + extra +
+             "simulator start; arm_sim start; tilt_allocator start; omni_control start; "
+             "ft_sensor start; arm_controller start; battery_balancer start");
+  }
+
+  void step(double seconds = 0.001) {
+    const int n = std::max(1, static_cast<int>(std::lround(seconds / 0.001)));
+    for (int i = 0; i < n; ++i) {
+      if (ticks_ % 100 == 0) pilot();
+      ++ticks_;
+      sitl.advance(0.001);
+    }
+  }
+
+  // Take off to 1.5 m and hover, tare the F/T sensor at the home pose.
+  void hoverAndTare() {
+    arm_control_mode();
+    step(8.0);
+    sitl.run("ft_sensor tare");
+    step(0.3);
+    ft_sensor_wrench_s w{};
+    ASSERT_TRUE(wrench_sub.copy(&w));
+    ASSERT_TRUE(w.tared) << sitl.output();
+    ASSERT_TRUE(w.valid);
+  }
+
+  void command(uint8_t mode, const arm::Pose &pose, double force = kFd) {
+    arm_setpoint_s s{};
+    s.timestamp = hrt_absolute_time();
+    s.mode = mode;
+    for (int k = 0; k < 3; ++k) s.position[k] = static_cast<float>(pose.translation()(k));
+    const Eigen::Quaterniond q(pose.linear());
+    s.q[0] = static_cast<float>(q.w());
+    s.q[1] = static_cast<float>(q.x());
+    s.q[2] = static_cast<float>(q.y());
+    s.q[3] = static_cast<float>(q.z());
+    s.force = static_cast<float>(force);
+    setpoint_pub.publish(s);
+  }
+
+  sim_arm_body_load_s load() {
+    sim_arm_body_load_s l{};
+    load_sub.copy(&l);
+    return l;
+  }
+  arm_status_s status() {
+    arm_status_s s{};
+    status_sub.copy(&s);
+    return s;
+  }
+  Eigen::Vector3d vehiclePosition() {
+    vehicle_odometry_s o{};
+    truth_sub.copy(&o);
+    return v3(o.position);
+  }
+  sim::VehicleModel &vehicle() {
+    return static_cast<Simulator *>(sitl.modules().get("simulator"))->model();
+  }
+
+  // Wall ahead of the probe: the plane through the current tip (plus gap along the approach
+  // axis), normal against the probe's approach direction.
+  void placeWall(double stiffness, double gap = 0.0, double damping = -1.0) {
+    if (damping < 0.0) damping = contactDamping(stiffness);
+    const sim_arm_body_load_s l = load();
+    vehicle_odometry_s o{};
+    truth_sub.copy(&o);
+    const Eigen::Quaterniond qb(o.q[0], o.q[1], o.q[2], o.q[3]);
+    const Eigen::Vector3d approach = qb * (model().toolPose(homeQ()).linear().col(0));  // mount rotation is identity
+    normal = -approach.normalized();
+    wallPoint = v3(l.tip_position) + gap * approach;
+    char cmd[512];
+    std::snprintf(cmd, sizeof(cmd),
+                  "param set ASIM_SURF_K %g; param set ASIM_SURF_C %g; param set ASIM_SURF_N %.6f; param set ASIM_SURF_E %.6f; "
+                  "param set ASIM_SURF_D %.6f; param set ASIM_SURF_NX %.6f; param set ASIM_SURF_NY %.6f; "
+                  "param set ASIM_SURF_NZ %.6f; arm_sim surface on",
+                  stiffness, damping, wallPoint.x(), wallPoint.y(), wallPoint.z(), normal.x(), normal.y(), normal.z());
+    sitl.run(cmd);
+    step(0.002);
+  }
+
+  test::SitlHarness sitl;
+  uORB::Publication<arm_setpoint_s> setpoint_pub{ORB_ID(arm_setpoint)};
+  uORB::Subscription load_sub{ORB_ID(sim_arm_body_load)};
+  uORB::Subscription status_sub{ORB_ID(arm_status)};
+  uORB::Subscription wrench_sub{ORB_ID(ft_sensor_wrench)};
+  uORB::Subscription joint_sp_sub{ORB_ID(arm_joint_setpoint)};
+  uORB::Subscription carriage_sub{ORB_ID(battery_carriage)};
+  uORB::Subscription truth_sub{ORB_ID(vehicle_ground_truth_odometry)};
+  uORB::Subscription ff_sub{ORB_ID(external_wrench_feedforward), 0};
+  Eigen::Vector3d wallPoint{Eigen::Vector3d::Zero()}, normal{-Eigen::Vector3d::UnitX()};
+
+ private:
+  void arm_control_mode() {
+    vehicle_control_mode_s m{};
+    m.timestamp = hrt_absolute_time();
+    m.flag_armed = true;
+    m.flag_control_position_enabled = m.flag_control_velocity_enabled = m.flag_control_attitude_enabled = true;
+    m.flag_control_rates_enabled = m.flag_control_allocation_enabled = true;
+    mode_pub_.publish(m);
+  }
+  void pilot() {
+    trajectory_setpoint_s t{};
+    t.timestamp = hrt_absolute_time();
+    t.position[0] = 0.f;
+    t.position[1] = 0.f;
+    t.position[2] = -1.5f;
+    for (int k = 0; k < 3; ++k) t.velocity[k] = t.acceleration[k] = t.jerk[k] = NAN;
+    t.yaw = 0.f;
+    t.yawspeed = NAN;
+    traj_pub_.publish(t);
+  }
+  uORB::Publication<vehicle_control_mode_s> mode_pub_{ORB_ID(vehicle_control_mode)};
+  uORB::Publication<trajectory_setpoint_s> traj_pub_{ORB_ID(trajectory_setpoint)};
+  uint64_t ticks_{0};
+};
+
+struct ForceMetrics {
+  double steadyError{0}, meanError{0}, overshoot{0}, settling{0}, peak{0};
+};
+
+// Contact request with the wall touching the tip; force truth sampled every 1 ms for `seconds`.
+ForceMetrics contactStep(ArmScenario &s, double stiffness, double seconds = 6.0) {
+  const arm::Pose home = model().toolPose(homeQ());
+  s.command(arm_setpoint_s::MODE_APPROACH, home);
+  s.step(1.0);
+  s.placeWall(stiffness);
+  s.command(arm_setpoint_s::MODE_CONTACT, home, kFd);
+  ForceMetrics m;
+  double lastOutside = 0, tailAbs = 0, tailSum = 0;
+  int tailN = 0;
+  const int n = static_cast<int>(seconds * 1000);
+  for (int i = 0; i < n; ++i) {
+    s.step();
+    const double f = static_cast<double>(s.load().contact_normal_force);
+    const double t = (i + 1) * 1e-3;
+    m.peak = std::max(m.peak, f);
+    if (std::abs(f - kFd) > 0.02 * kFd) lastOutside = t;
+    if (std::getenv("ARM_TEST_TRACE") && (i % 50 == 0 || (i < 400 && i % 10 == 0))) {
+      const arm_status_s st = s.status();
+      const sim_arm_body_load_s l = s.load();
+      external_wrench_feedforward_s ff{};
+      s.ff_sub.copy(&ff);
+      std::printf("  ff %.3f %.3f %.3f | %.3f %.3f %.3f v%d load %.3f %.3f %.3f\n", double(ff.force[0]), double(ff.force[1]), double(ff.force[2]), double(ff.torque[0]), double(ff.torque[1]), double(ff.torque[2]), ff.valid, double(l.force[0]), double(l.force[1]), double(l.force[2]));
+      std::printf("  t %.3f F %.3f lam %.3f Fd %.2f pen %.3f mm veh x %.3f mm tip x %.3f mm ee_x %.2f mm k %.3g ph %d hold %d\n", t, f,
+                  double(st.contact_force), double(st.force_setpoint), 1e3 * double(l.penetration), 1e3 * s.vehiclePosition().x(),
+                  1e3 * double(l.tip_position[0]), 1e3 * double(st.ee_position[0]), double(st.stiffness_estimate), st.phase, st.hold);
+    }
+    if (t > seconds - 1.0) {
+      tailAbs += std::abs(f - kFd);
+      tailSum += f;
+      ++tailN;
+    }
+  }
+  m.meanError = tailAbs / tailN;
+  m.steadyError = std::abs(tailSum / tailN - kFd);
+  m.overshoot = std::max(0.0, m.peak - kFd) / kFd;
+  m.settling = lastOutside;
+  return m;
+}
+
+}  // namespace
+
+class ArmContactStiffness : public ::testing::TestWithParam<double> {};
+
+TEST_P(ArmContactStiffness, ForceStepWhileHovering) {
+  ArmScenario s;
+  s.hoverAndTare();
+  const Eigen::Vector3d before = s.vehiclePosition();
+  const ForceMetrics m = contactStep(s, GetParam());
+  const arm_status_s st = s.status();
+  std::printf("SITL k_e %.0e N/m: steady |mean F - 3.5| %.4f N (mean |F - 3.5| %.4f N), overshoot %.1f %% (peak %.3f N), "
+              "2%% settling %.2f s, k_hat %.3g, vehicle moved %.1f mm\n",
+              GetParam(), m.steadyError, m.meanError, 100 * m.overshoot, m.peak, m.settling,
+              static_cast<double>(st.stiffness_estimate), 1e3 * (s.vehiclePosition() - before).norm());
+  EXPECT_TRUE(st.contact);
+  EXPECT_FALSE(st.hold);
+  EXPECT_LE(m.steadyError, 0.05);
+  EXPECT_LE(m.overshoot, 0.20);
+  // Gap (measured, see the printout): 2 % settling is 1.8 s at 1e2 N/m but 2.9-3.7 s at 1e3-1e5.
+  // Not the arm law: the vehicle recedes ~3 mm while the force rises (its feed-forward reaches the
+  // rotors ~35 ms late: F/T low-pass, control chain, motor lag; the hover position loop is a soft
+  // spring) and comes back over seconds, dragging the force through the +-0.07 N band.
+  EXPECT_LE(m.settling, 4.0);
+}
+INSTANTIATE_TEST_SUITE_P(Range, ArmContactStiffness, ::testing::Values(1e2, 1e3, 1e4, 1e5));
