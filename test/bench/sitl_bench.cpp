@@ -1,8 +1,8 @@
 // SITL speed (issue: SITL flight): the reference mission (takeoff, 3 m forward, 10 s hold,
-// land) with the full stack in lockstep on one core, reported as simulated seconds per wall
-// second. Target >= 200x. The baseline is the bare dynamics step alone, which bounds what any
-// stack on top of it could reach.
-#include <chrono>
+// land) with the full stack in lockstep on one core, reported as simulated seconds per CPU
+// second of the simulating thread. Target >= 200x. The baseline is the bare dynamics step
+// alone, which bounds what any stack on top of it could reach.
+#include <ctime>
 #include <sstream>
 
 #include "platform/module.hpp"
@@ -21,6 +21,14 @@ namespace {
 
 constexpr double kMissionSeconds = 30.0;
 
+// CPU time of this thread: "on one core" means the speed does not depend on what else the
+// machine is doing (wall time on a shared 2-core machine does).
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+}
+
 void BM_ReferenceMissionFullStack(benchmark::State &state) {
   double simulated = 0, wall = 0;
   for (auto _ : state) {
@@ -37,15 +45,15 @@ void BM_ReferenceMissionFullStack(benchmark::State &state) {
     shell.execute(
         "simulator start; tilt_allocator start; estimator start; omni_control start; commander start; "
         "flight_mode_manager start; rc_sim start; rc_sim play ROMFS/scenarios/takeoff_fly_hold_land.scenario");
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = thread_cpu_s();
     exec.run_until(static_cast<hrt_abstime>(kMissionSeconds * 1e6));
-    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    wall += thread_cpu_s() - t0;
     simulated += kMissionSeconds;
     modules.stop_all(shell);
     platform::set_executor(nullptr);
     platform::clock_use_realtime();
   }
-  state.counters["sim_s_per_wall_s"] = simulated / wall;
+  state.counters["sim_s_per_cpu_s"] = simulated / wall;
 }
 BENCHMARK(BM_ReferenceMissionFullStack)->Unit(benchmark::kMillisecond)->Iterations(3);
 
@@ -56,12 +64,12 @@ void BM_Baseline_DynamicsOnly(benchmark::State &state) {
     model.reset(model.restingState());
     omnindt::sim::ActuatorCommand cmd;
     for (auto &m : cmd.motors) m = 0.7;
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = thread_cpu_s();
     for (int i = 0; i < static_cast<int>(kMissionSeconds * 1000); ++i) model.step(cmd);
-    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    wall += thread_cpu_s() - t0;
     simulated += kMissionSeconds;
   }
-  state.counters["sim_s_per_wall_s"] = simulated / wall;
+  state.counters["sim_s_per_cpu_s"] = simulated / wall;
 }
 BENCHMARK(BM_Baseline_DynamicsOnly)->Unit(benchmark::kMillisecond)->Iterations(3);
 
@@ -71,5 +79,5 @@ int main(int argc, char **argv) {
   // Ratio = stack speed / dynamics-only speed (how much of the budget the stack uses).
   return bench::run_with_ratios(argc, argv,
                                 {{"BM_ReferenceMissionFullStack/iterations:3", "BM_Baseline_DynamicsOnly/iterations:3", 0,
-                                  "sim_s_per_wall_s"}});
+                                  "sim_s_per_cpu_s"}});
 }
