@@ -27,7 +27,11 @@ constexpr double kThrustDeviationWeight = 1e-2;
 /// |(x, y)|; the values are forces in newtons, so no overflow care (std::hypot) is needed.
 double magnitude(double x, double y) { return std::sqrt(x * x + y * y); }
 
-double wrapPi(double angle) { return std::remainder(angle, 2.0 * std::numbers::pi); }
+double wrapPi(double angle) {
+  // Differences of two angles in [-pi, pi] mostly need no wrap: skip the (slow) remainder.
+  if (angle >= -std::numbers::pi && angle <= std::numbers::pi) return angle;
+  return std::remainder(angle, 2.0 * std::numbers::pi);
+}
 
 /// atan2 on the branch closest to the previous angle (no ±pi jump).
 double angleNear(double vertical, double lateral, double previous) {
@@ -293,10 +297,12 @@ void TiltRotorAllocator::solveWithLimits(const Vector6d& wrench, const Columns& 
       if (m > 0) {
         Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMaxColumns> weighted(6, m);
         for (int c = 0; c < m; ++c) weighted.col(c) = row_weight.cwiseProduct(b.col(used[c]));
+        // Small dynamic sizes: coefficient-based products (the default would call the blocked
+        // GEMM kernel above ~20 rows + columns + depth, several times slower here).
         Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxColumns, kMaxColumns> normal =
-            weighted.transpose() * weighted;
+            weighted.transpose().lazyProduct(weighted);
         Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxColumns, 1> rhs =
-            weighted.transpose() * row_weight.cwiseProduct(remaining);
+            weighted.transpose().lazyProduct(row_weight.cwiseProduct(remaining));
         const double unweighted_trace = b.squaredNorm();
         normal.diagonal().array() += std::max(1e-10 * unweighted_trace / m, 1e-15);
         const double tilt_penalty = kSaturatedTiltPenalty * unweighted_trace / m;
@@ -421,6 +427,12 @@ void TiltRotorAllocator::solveWithLimits(const Vector6d& wrench, const Columns& 
         case Mode::kInactive: break;
       }
     }
+    if (worst < 0 && !refined) {
+      // Nothing pinned: no multiplier to check, the candidate (or this solve) is the answer.
+      bool any_pinned = false;
+      for (int j = 0; j < n; ++j) any_pinned = any_pinned || (plan.mode[j] != Mode::kFree && plan.mode[j] != Mode::kInactive);
+      if (!any_pinned) break;
+    }
     if (worst >= 0) {
       plan.mode[worst] = worst_mode;
       if (worst_mode == Mode::kDirection) {
@@ -502,13 +514,19 @@ void TiltRotorAllocator::solveWithLimits(const Vector6d& wrench, const Columns& 
         break;
       case Mode::kInactive: break;
     }
+    bool unchanged = plan.mode[j] == Mode::kFree;
     if (plan.mode[j] != Mode::kInactive) {
-      thrust = std::clamp(thrust, plan.thrust_min[j], plan.thrust_max[j]);
-      angle = std::clamp(angle, plan.low[j], plan.high[j]);
+      const double clamped_thrust = std::clamp(thrust, plan.thrust_min[j], plan.thrust_max[j]);
+      const double clamped_angle = std::clamp(angle, plan.low[j], plan.high[j]);
+      unchanged = unchanged && clamped_thrust == thrust && clamped_angle == angle;
+      thrust = clamped_thrust;
+      angle = clamped_angle;
     }
     plan.result_thrust[j] = thrust;
     plan.result_angle[j] = angle;
-    plan.achieved += thrust * unitColumn(j, angle);
+    // A free unit within its limits delivers u_j itself (F (cos, sin) of its own atan2).
+    plan.achieved += unchanged ? Vector6d(uj(0) * a.col(2 * j) + uj(1) * a.col(2 * j + 1))
+                               : Vector6d(thrust * unitColumn(j, angle));
   }
 }
 
