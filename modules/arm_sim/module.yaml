@@ -178,7 +178,7 @@ parameters:
           short: "Carriage start position"
           long: "Body X position of the carriage before the balancer commands it."
         type: float
-        default: -0.3
+        default: -0.314
         min: -1.0
         max: 1.0
         unit: 'm'

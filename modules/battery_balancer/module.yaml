@@ -42,7 +42,7 @@ parameters:
           short: "Carriage neutral position"
           long: "Body X of the carriage that balances the airframe with the arm in its home pose (ARM_HOME_Q*), the reference x_g,ref."
         type: float
-        default: -0.3
+        default: -0.314
         min: -1.0
         max: 1.0
         unit: 'm'

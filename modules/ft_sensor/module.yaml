@@ -26,9 +26,9 @@ parameters:
       FTS_DB_T:
         description:
           short: "Torque deadband"
-          long: "Torque deadband"
+          long: "Continuous deadband on each torque channel. Kept small: the deadband does not commute with moving the wrench to the probe tip, and the rotational impedance (0.1 N m/rad) turns a 2 mN m distortion into 20 mrad of tool rotation."
         type: float
-        default: 0.002
+        default: 0.0005
         min: 0.0
         max: 1.0
         unit: 'N m'
