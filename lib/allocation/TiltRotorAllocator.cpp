@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 namespace omnindt::allocation {
@@ -242,11 +243,29 @@ void TiltRotorAllocator::solveWithLimits(const Vector6d& wrench, const Columns& 
   using Mode = Plan::Mode;
   const int n = plan.unit_count;
   const auto& a = effectiveness_.matrix;
+  // (cos, sin) of the last angle asked for per unit: the same pinned angles are used by the
+  // solve, the checks and the multipliers, so most calls need no new sincos.
+  std::array<double, kMaxTiltUnits> trig_angle;
+  trig_angle.fill(std::numeric_limits<double>::quiet_NaN());
+  std::array<Eigen::Vector2d, kMaxTiltUnits> trig{};
+  auto dir = [&](int j, double angle) -> Eigen::Vector2d {
+    if (!(trig_angle[j] == angle)) {
+      trig_angle[j] = angle;
+      trig[j] = direction(angle);
+    }
+    return trig[j];
+  };
+  auto tan_of = [&](int j, double angle) -> Eigen::Vector2d {
+    const Eigen::Vector2d e = dir(j, angle);
+    return {-e(1), e(0)};
+  };
   auto unitColumn = [&](int j, double angle) -> Vector6d {
-    return std::cos(angle) * a.col(2 * j) + std::sin(angle) * a.col(2 * j + 1);
+    const Eigen::Vector2d e = dir(j, angle);
+    return e(0) * a.col(2 * j) + e(1) * a.col(2 * j + 1);
   };
   auto unitTangentColumn = [&](int j, double angle) -> Vector6d {
-    return -std::sin(angle) * a.col(2 * j) + std::cos(angle) * a.col(2 * j + 1);
+    const Eigen::Vector2d e = dir(j, angle);
+    return -e(1) * a.col(2 * j) + e(0) * a.col(2 * j + 1);
   };
 
   Vector6d row_weight;
@@ -275,8 +294,8 @@ void TiltRotorAllocator::solveWithLimits(const Vector6d& wrench, const Columns& 
     Columns x = Columns::Zero();
     if (row_weight_torque == 1.0) {
       // Consistent (feasible) case: dual min-norm form, exact to ~1e-12 relative.
-      const double mu = std::max(1e-12 * (b * b.transpose()).trace() / 6.0, 1e-15);
-      Eigen::Matrix<double, 6, 6> normal = b * b.transpose();
+      Eigen::Matrix<double, 6, 6> normal = b.lazyProduct(b.transpose());
+      const double mu = std::max(1e-12 * normal.trace() / 6.0, 1e-15);
       normal.diagonal().array() += mu;
       x = b.transpose() * normal.ldlt().solve(remaining);
     } else {
@@ -336,8 +355,8 @@ void TiltRotorAllocator::solveWithLimits(const Vector6d& wrench, const Columns& 
     }
     if (!x.allFinite()) x.setZero();
     for (int j = 0; j < n; ++j) {
-      const Eigen::Vector2d e = direction(plan.angle[j]);
-      const Eigen::Vector2d t = tangent(plan.angle[j]);
+      const Eigen::Vector2d e = dir(j, plan.angle[j]);
+      const Eigen::Vector2d t(-e(1), e(0));
       Eigen::Vector2d uj = Eigen::Vector2d::Zero();
       switch (plan.mode[j]) {
         case Mode::kFree: uj = x.segment<2>(2 * j); break;
@@ -402,7 +421,7 @@ void TiltRotorAllocator::solveWithLimits(const Vector6d& wrench, const Columns& 
           break;
         }
         case Mode::kDirection: {
-          const double thrust = uj.dot(direction(plan.angle[j]));
+          const double thrust = uj.dot(dir(j, plan.angle[j]));
           if (thrust > plan.thrust_max[j]) {
             consider(j, thrust - plan.thrust_max[j], Mode::kFixed, plan.angle[j], plan.thrust_max[j]);
           } else if (thrust < plan.thrust_min[j]) {
@@ -411,7 +430,7 @@ void TiltRotorAllocator::solveWithLimits(const Vector6d& wrench, const Columns& 
           break;
         }
         case Mode::kOnCircle: {
-          const double offset = uj.dot(tangent(plan.angle[j]));
+          const double offset = uj.dot(tan_of(j, plan.angle[j]));
           const double angle = plan.angle[j] + std::atan2(offset, plan.thrust[j]);
           if (angle < plan.low[j] || angle > plan.high[j]) {
             plan.mode[j] = Mode::kFixed;
@@ -501,12 +520,12 @@ void TiltRotorAllocator::solveWithLimits(const Vector6d& wrench, const Columns& 
         angle = plan.result_cached[j] ? plan.result_angle[j] : angleNear(uj(0), uj(1), plan.previous[j]);
         break;
       case Mode::kDirection:
-        thrust = uj.dot(direction(plan.angle[j]));
+        thrust = uj.dot(dir(j, plan.angle[j]));
         angle = plan.angle[j];
         break;
       case Mode::kOnCircle:
         thrust = plan.thrust[j];
-        angle = plan.angle[j] + std::atan2(uj.dot(tangent(plan.angle[j])), plan.thrust[j]);
+        angle = plan.angle[j] + std::atan2(uj.dot(tan_of(j, plan.angle[j])), plan.thrust[j]);
         break;
       case Mode::kFixed:
         thrust = plan.thrust[j];
