@@ -13,4 +13,8 @@ set(OMNINDT_BOARD_MODULES
   commander
   flight_mode_manager
   rc_sim
+  arm_sim
+  ft_sensor
+  arm_controller
+  battery_balancer
 )
