@@ -254,9 +254,9 @@ void ArmController::print_status(std::ostream &out) const {
                 static_cast<unsigned long long>(holds_), config_error_.empty() ? "" : ", last parameter error: ",
                 config_error_.c_str());
   out << line;
+  const Eigen::Vector3d tip = model_->toolPose(o.position).translation();
   std::snprintf(line, sizeof(line), "  q_cmd [%.3f %.3f %.3f %.3f %.3f] rad, tip (%.3f %.3f %.3f) m in arm base\n",
-                o.position[0], o.position[1], o.position[2], o.position[3], o.position[4], o.toolPose.translation().x(),
-                o.toolPose.translation().y(), o.toolPose.translation().z());
+                o.position[0], o.position[1], o.position[2], o.position[3], o.position[4], tip.x(), tip.y(), tip.z());
   out << line;
 }
 

@@ -345,6 +345,23 @@ TEST(ArmSitl, TareAtPoseAThenPoseBCompensatedWrenchStaysNearZero) {
   EXPECT_LT(m.norm(), 0.005);
 }
 
+TEST(ArmSitl, TareIsRefusedWhenTheArmMovesDuringIt) {
+  ArmScenario s;
+  s.hoverAndTare();
+  arm::Pose away = model().toolPose(homeQ());
+  away.translation() += Eigen::Vector3d(-0.05, 0.05, 0.0);
+  s.sitl.run("ft_sensor tare");  // accepted: the arm is still at this instant
+  s.command(arm_setpoint_s::MODE_APPROACH, away);  // ... and starts moving during the 100 samples
+  s.step(0.3);
+  ft_sensor_wrench_s w{};
+  ASSERT_TRUE(s.wrench_sub.copy(&w));
+  std::printf("SITL tare while moving: tare state %d (3 = refused, moving), still tared from before %d, valid %d\n",
+              w.tare_state, w.tared, w.valid);
+  EXPECT_EQ(w.tare_state, ft_sensor_wrench_s::TARE_REFUSED_MOVING);
+  EXPECT_TRUE(w.tared);  // the previous tare stays in use
+  EXPECT_TRUE(w.valid);
+}
+
 namespace {
 // Largest cycle-to-cycle change of the commanded joint acceleration (from the velocity
 // setpoints) over `seconds`, sampled at the controller's rate.
