@@ -294,10 +294,11 @@ void TiltRotorAllocator::solveWithLimits(const Vector6d& wrench, const Columns& 
     Columns x = Columns::Zero();
     if (row_weight_torque == 1.0) {
       // Consistent (feasible) case: dual min-norm form, exact to ~1e-12 relative.
-      Eigen::Matrix<double, 6, 6> normal = b.lazyProduct(b.transpose());
+      const auto used_b = b.leftCols(2 * n);
+      Eigen::Matrix<double, 6, 6> normal = used_b.lazyProduct(used_b.transpose());
       const double mu = std::max(1e-12 * normal.trace() / 6.0, 1e-15);
       normal.diagonal().array() += mu;
-      x = b.transpose() * normal.ldlt().solve(remaining);
+      x.head(2 * n) = used_b.transpose() * normal.ldlt().solve(remaining);
     } else {
       // Infeasible case: the dual form would amplify the unreachable part of the wrench by
       // 1/mu, so solve the primal weighted least squares over the used columns only. Its
