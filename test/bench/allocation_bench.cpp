@@ -56,6 +56,64 @@ void BM_Allocate_NoNullSpace(benchmark::State &s) { BM_Allocate(s, false); }
 BENCHMARK(BM_Allocate_Full);
 BENCHMARK(BM_Allocate_NoNullSpace);
 
+// The module's common cases, each a closed loop over the allocator state (as in flight).
+Vector6d hover() {
+  Vector6d w = Vector6d::Zero();
+  w(2) = -62.8;
+  return w;
+}
+
+template <typename Wrench>
+void runLoop(benchmark::State &state, Wrench wrench, double dt) {
+  TiltRotorAllocator alloc;
+  alloc.configure(makeReferenceCoaxialOcta());
+  std::vector<Vector6d> ws(4096);
+  for (size_t k = 0; k < ws.size(); ++k) ws[k] = wrench(k);
+  AllocatorState s{};
+  AllocatorOutput out;
+  size_t i = 0;
+  long iterative = 0, saturated = 0, calls = 0;
+  for (auto _ : state) {
+    alloc.allocate(ws[i++ & 4095], dt, s, out);
+    benchmark::DoNotOptimize(out);
+    iterative += out.iterations > 0;
+    saturated += out.motor_saturated_upper != 0;
+    ++calls;
+  }
+  state.counters["iterative_frac"] = static_cast<double>(iterative) / static_cast<double>(calls);
+  state.counters["saturated_frac"] = static_cast<double>(saturated) / static_cast<double>(calls);
+}
+
+void BM_Allocate_ExactHover(benchmark::State &state) {
+  runLoop(state, [](size_t k) { Vector6d w = hover(); w(5) += 1e-6 * static_cast<double>(k % 7); return w; }, 0.002);
+}
+// SITL-like hover: w = (n, n, -62.8 + n, 0.01 n, 0.01 n, 0.01 n), n ~ N(0, 0.05), 500 Hz. Each
+// rotor needs 7.85 N of 11.9 N: saturated_frac must be 0; a few cycles are rate limited.
+void BM_Allocate_SitlLikeHoverNoise(benchmark::State &state) {
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> n(0.0, 0.05);
+  runLoop(state, [&](size_t) {
+    Vector6d w = hover();
+    for (int r = 0; r < 6; ++r) w(r) += (r < 3 ? 1.0 : 0.01) * n(rng);
+    return w;
+  }, 0.002);
+}
+// Fy steps 0 <-> 15 N every 0.5 s at 400 Hz: the servos travel at their rate limit.
+void BM_Allocate_RateLimitedSteps(benchmark::State &state) {
+  runLoop(state, [](size_t k) { Vector6d w = hover(); w(1) = (k / 200) % 2 == 0 ? 0.0 : 15.0; return w; }, 0.0025);
+}
+void BM_Allocate_Infeasible(benchmark::State &state) {
+  runLoop(state, [](size_t k) {
+    Vector6d w;
+    w << 30.0, -20.0, -120.0, 1.5, -1.0, 0.6 + 1e-6 * static_cast<double>(k % 7);
+    return w;
+  }, 0.0025);
+}
+BENCHMARK(BM_Allocate_ExactHover);
+BENCHMARK(BM_Allocate_SitlLikeHoverNoise);
+BENCHMARK(BM_Allocate_RateLimitedSteps);
+BENCHMARK(BM_Allocate_Infeasible);
+
 }  // namespace
 
 int main(int argc, char **argv) {
@@ -63,5 +121,6 @@ int main(int argc, char **argv) {
   // to a per-call SVD shows what precomputing A+ buys (and what limits and null space cost).
   return bench::run_with_ratios(argc, argv,
                                 {{"BM_Allocate_NoNullSpace", "BM_Baseline_PerCallSvdPinv", 0},
-                                 {"BM_Allocate_Full", "BM_Baseline_PerCallSvdPinv", 0}});
+                                 {"BM_Allocate_Full", "BM_Baseline_PerCallSvdPinv", 0},
+                                 {"BM_Allocate_SitlLikeHoverNoise", "BM_Baseline_PerCallSvdPinv", 0}});
 }
