@@ -16,14 +16,18 @@ ${_decls}
 void register_sitl_modules(platform::ModuleRegistry &r, platform::Shell &s) {
 ${_calls}}
 ")
+# The SITL module table as one library, for the scenarios and the SITL benchmark.
+add_library(omnindt_sitl_modules STATIC ${CMAKE_CURRENT_BINARY_DIR}/sitl_modules.cpp)
+target_link_libraries(omnindt_sitl_modules PUBLIC ${_libs} omnindt_parameters omnindt_uorb Eigen3::Eigen)
+
 omnindt_add_gtest(sitl_flight_test
-  SOURCES flight_test.cpp mission_test.cpp ${CMAKE_CURRENT_BINARY_DIR}/sitl_modules.cpp
-  LIBS ${_libs} omnindt_parameters omnindt_uorb Eigen3::Eigen
+  SOURCES flight_test.cpp mission_test.cpp
+  LIBS omnindt_sitl_modules
   TIMEOUT 600)
 
 # Arm interaction scenarios (arm_sim + ft_sensor + arm_controller + battery_balancer).
 omnindt_add_gtest(sitl_arm_test
-  SOURCES arm_test.cpp ${CMAKE_CURRENT_BINARY_DIR}/sitl_modules.cpp
-  LIBS ${_libs} omnindt_arm omnindt_parameters omnindt_uorb Eigen3::Eigen
+  SOURCES arm_test.cpp
+  LIBS omnindt_sitl_modules omnindt_arm
   TIMEOUT 900)
 target_compile_definitions(sitl_arm_test PRIVATE OMNINDT_ARM_URDF="${PROJECT_SOURCE_DIR}/ROMFS/urdf/ndt_arm.urdf")
