@@ -123,7 +123,7 @@ void ArmController::Run() {
   // IDLE: follow the measured joints so that the first command continues from where the arm is.
   // Leaving HOLD re-seeds the law from its own last command (phases restart in Approach).
   if (mode_ == arm_setpoint_s::MODE_IDLE || !synced_) {
-    controller_->reset(mode_ == arm_setpoint_s::MODE_IDLE || !synced_ ? measured_ : controller_->output().position);
+    controller_->reset(measured_);
     synced_ = mode_ != arm_setpoint_s::MODE_IDLE;
   } else if (last_mode_ == arm_setpoint_s::MODE_HOLD && mode_ != arm_setpoint_s::MODE_HOLD) {
     controller_->reset(controller_->output().position);

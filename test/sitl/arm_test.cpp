@@ -2,6 +2,8 @@
 // (OC_GT_FEED) at (0, 0, -1.5) facing north while the real arm modules (ft_sensor,
 // arm_controller, battery_balancer) run against arm_sim: a wall ahead of the probe, the F/T
 // sensor with noise/bias/drift, servos with lag. Metrics use the simulator's contact truth.
+// Exploration hooks: ARM_TEST_EXTRA="param set ...; " adds commands before the modules start,
+// ARM_TEST_ZETA sets the contact damping ratio, ARM_TEST_TRACE=1 prints the force step.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
