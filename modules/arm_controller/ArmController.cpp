@@ -206,6 +206,20 @@ void ArmController::publish(hrt_abstime now, hrt_abstime sample, const arm::Inte
   Vector3d f_all, m_all, f_ff, m_ff;
   to_body(reaction, f_all, m_all);
   to_body(reaction - weight, f_ff, m_ff);
+  // Lead: the wrench reaches the rotors tens of ms late; advance it by its (low-passed) rate.
+  Vector6 ff;
+  ff << f_ff, m_ff;
+  const double dt = 1.0 / rate_hz_;
+  if (fresh && ff_have_previous_ && ff.allFinite()) {
+    ff_rate_ += (1.0 - std::exp(-2.0 * M_PI * 10.0 * dt)) * ((ff - ff_previous_) / dt - ff_rate_);
+  } else {
+    ff_rate_.setZero();
+  }
+  ff_previous_ = ff;
+  ff_have_previous_ = fresh && ff.allFinite();
+  const Vector6 ff_led = ff + static_cast<double>(param_ff_lead_.get()) * ff_rate_;
+  f_ff = ff_led.head<3>();
+  m_ff = ff_led.tail<3>();
 
   arm_status_s s{};
   s.timestamp = now;

@@ -65,6 +65,9 @@ class ArmController final : public platform::ModuleBase, public platform::Schedu
   uint8_t hold_reason_{arm_status_s::HOLD_NOT_INITIALISED};
   uint64_t holds_{0};
   int rate_hz_{500};
+  arm::Vector6 ff_previous_{arm::Vector6::Zero()};  // last non-gravity reaction (body), for the lead
+  arm::Vector6 ff_rate_{arm::Vector6::Zero()};      // its low-passed rate
+  bool ff_have_previous_{false};
 
   uORB::Subscription joint_sub_{ORB_ID(arm_joint_state)};
   uORB::Subscription wrench_sub_{ORB_ID(ft_sensor_wrench)};
@@ -111,6 +114,7 @@ class ArmController final : public platform::ModuleBase, public platform::Schedu
   ParamFloat<params::ARM_GAIN_TAU> param_gain_tau_{this};
   ParamInt<params::ARM_FT_TMO> param_ft_tmo_{this};
   ParamBool<params::ARM_GT_ATT> param_gt_att_{this};
+  ParamFloat<params::ARM_FF_LEAD> param_ff_lead_{this};
 };
 
 }  // namespace omnindt

@@ -346,3 +346,13 @@ parameters:
           long: "Gravity direction from vehicle_attitude_groundtruth instead of vehicle_attitude."
         type: bool
         default: false
+      ARM_FF_LEAD:
+        description:
+          short: "Feed-forward lead time"
+          long: "The reaction feed-forward is advanced by this time (rate of the wrench, low-passed at 10 Hz) to make up for the F/T filter, control chain and rotor lag; 0 = plain feed-forward. SITL sweep (contact 1e2..1e5 N/m while hovering): 0.02 s cuts the 1e3 N/m settling from 3.2 to 1.4 s and 1e5 from 4.6 to 3.4 s; 0.035 s loses the 1e5 contact, 0.05 s goes unstable at 1e4. Off by default until tuned on the vehicle."
+        type: float
+        default: 0.0
+        min: 0.0
+        max: 0.2
+        unit: 's'
+        decimal: 4
