@@ -5,13 +5,17 @@
 //
 // Method. u = A+ w (min sum F_j^2), then up to least_tilt_iterations Gauss-Newton steps in the
 // null space of A that minimise sum_j s_j^2 |e(alpha_j) - e(alpha_j,prev)|^2 (e = unit
-// direction, s_j = F_j / (F_j + 0.05 F_max,j)), i.e. least tilt motion with the wrench exact.
+// direction, s_j = F_j / (F_j + 0.05 F_max,j)), i.e. least tilt motion with the wrench exact,
+// plus a small thrust-deviation prior 1e-2 |z|² / F_max,mean² on the null-space coordinates z
+// (without it the octa's alternating-V "squeeze" mode, whose effect on the angles is ~sin(alpha),
+// got a near-singular step at hover and drove rotors to max thrust).
 // If a unit leaves its thrust range or its angle window (range ∩ prev ± rate·dt), an active
 // set pins the worst violator (angle at the window edge with thrust free, or thrust at its
 // bound with the angle re-linearised) and solves the rest again. If the wrench is still not
 // met, it is solved as weighted least squares with torque rows torque_priority_weight times
 // the force rows (attitude torque first, then the closest force, not a scaled one), from two
-// starts (weighted solution; all angles kept) keeping the better, bounds released by their
+// starts (weighted solution; all angles kept) keeping the better, with small penalties on
+// tilt motion and on thrust deviation from the exact candidate, bounds released by their
 // multipliers. Limits: a heuristic active set (each bound released once per unit), so under
 // saturation the result is feasible, finite and torque-first but not proven optimal, and it
 // depends on the servo history through the rate windows.
