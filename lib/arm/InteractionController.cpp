@@ -399,6 +399,10 @@ const InteractionOutput &InteractionController::update(const InteractionSetpoint
   out_.aborted = aborted_;
   out_.stiffnessEstimate = stiffness_;
   out_.compliance = compliance(0, 0);
+  const bool loaded = phase_ != InteractionPhase::Approach && w > 0.0 && touchRecorded_ && !contactLost_ &&
+                      lambda > c.stiffnessMinForce;
+  out_.contactForceRate =
+      loaded ? scheduledStiffness_ * (rTask.transpose() * (kin.jacobian.topRows<3>() * qd_)).x() : 0.0;
   out_.smallestSingularValue = pinv.smallestSingularValue;
   out_.toolPose = kin.toolPose;
   out_.taskError = e;

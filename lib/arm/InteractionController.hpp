@@ -23,7 +23,9 @@
 // Discretisation: the impedance is evaluated implicitly (backward Euler consistent with the
 // semi-implicit double integrator), stable at any rate; the force loop gain is scheduled,
 // C_xx = forceLoopGain / k̂_e, from a secant estimate of the contact stiffness made while the
-// contact loads up (then frozen until the next contact).
+// contact loads up (then frozen until the next contact). On a hovering base k̂_e is the wall in
+// series with the vehicle's position loop; the output contactForceRate (k̂_e times the commanded
+// approach velocity) lets the module lead the vehicle's reaction feed-forward so that it yields little.
 // Limits: ideal position servos assumed (kinematics from the command state, not the measured
 // joints); the F_ext term of the approach impedance is explicit, so approach impacts on stiff
 // surfaces (k_e·dt²/M_x ≳ 1) must happen in the Contact phase. Allocation-free per cycle.
@@ -116,6 +118,10 @@ struct InteractionOutput {
   bool aborted{false};            // over-force abort latched (behaves as Retract) until clearAbort()
   double stiffnessEstimate{0.0};  // k̂_e [N/m]
   double compliance{0.0};         // C_xx in use
+  // Predicted rate of λ from the commanded motion, k̂_e·ẋ_x (task-frame approach velocity after
+  // this step), while in contact; 0 otherwise. Smooth and ahead of the measured force (no servo,
+  // F/T filter or differentiation lag): the module uses it to lead the reaction feed-forward.
+  double contactForceRate{0.0};   // [N/s]
   double smallestSingularValue{0.0};
   Pose toolPose{Pose::Identity()};
   Vector6 taskError{Vector6::Zero()};          // e, task frame

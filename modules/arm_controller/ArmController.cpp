@@ -217,7 +217,23 @@ void ArmController::publish(hrt_abstime now, hrt_abstime sample, const arm::Inte
   }
   ff_previous_ = ff;
   ff_have_previous_ = fresh && ff.allFinite();
-  const Vector6 ff_led = ff + static_cast<double>(param_ff_lead_.get()) * ff_rate_;
+  Vector6 ff_led = ff + static_cast<double>(param_ff_lead_.get()) * ff_rate_;
+  // Lead on the contact force predicted from the commanded motion: environment on tool along
+  // the approach axis (−x of the task frame = −x of the tool), at the tip, moved to the body.
+  // The predicted force λ + τ·dλ/dt is kept within [0, max(F_D, λ)]: an impact at the approach
+  // speed (k̂·ẋ of thousands of N/s) must not kick the vehicle.
+  if (fresh && out.contactForceRate != 0.0) {
+    const double lambda = std::max(out.contactForce, 0.0);
+    const double lead = std::clamp(static_cast<double>(param_ff_pred_.get()) * out.contactForceRate, -lambda,
+                                   std::max(std::max(out.forceSetpoint, lambda) - lambda, 0.0));
+    Vector6 lead_base;
+    lead_base.head<3>() = -lead * out.toolPose.linear().col(0);
+    lead_base.tail<3>() = out.toolPose.translation().cross(lead_base.head<3>());
+    Vector3d f_lead, m_lead;
+    to_body(lead_base, f_lead, m_lead);
+    ff_led.head<3>() += f_lead;
+    ff_led.tail<3>() += m_lead;
+  }
   f_ff = ff_led.head<3>();
   m_ff = ff_led.tail<3>();
 

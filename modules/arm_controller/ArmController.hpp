@@ -115,6 +115,7 @@ class ArmController final : public platform::ModuleBase, public platform::Schedu
   ParamInt<params::ARM_FT_TMO> param_ft_tmo_{this};
   ParamBool<params::ARM_GT_ATT> param_gt_att_{this};
   ParamFloat<params::ARM_FF_LEAD> param_ff_lead_{this};
+  ParamFloat<params::ARM_FF_PRED> param_ff_pred_{this};
 };
 
 }  // namespace omnindt

@@ -346,6 +346,16 @@ parameters:
           long: "Gravity direction from vehicle_attitude_groundtruth instead of vehicle_attitude."
         type: bool
         default: false
+      ARM_FF_PRED:
+        description:
+          short: "Feed-forward lead on the predicted contact force"
+          long: "The contact part of the reaction feed-forward is advanced by this time using the contact force rate predicted from the commanded arm motion (k_hat times the approach-axis velocity): smooth and noise free, unlike ARM_FF_LEAD, which differentiates the measured wrench. It covers the F/T filter, control chain and rotor lag, so the hovering vehicle does not yield while the force rises and then drag the force back over seconds. The lead is bounded so that the predicted force stays within [0, max(F_D, lambda)]. SITL sweep (contact 1e2..1e5 N/m while hovering, 2 % settling): 0 -> 1.8/3.2/3.5/4.6 s; 0.015 -> 1.8/1.4/1.8/2.0 s; 0.02 -> 1.8/1.5/1.3/1.3 s; 0.035 -> 1.8/1.6/1.4/1.3 s; 0.05 -> 1.9/1.8/1.5/1.4 s (k_hat then overshoots the series stiffness). 0 = off."
+        type: float
+        default: 0.02
+        min: 0.0
+        max: 0.2
+        unit: 's'
+        decimal: 4
       ARM_FF_LEAD:
         description:
           short: "Feed-forward lead time"

@@ -242,11 +242,15 @@ TEST_P(ArmContactStiffness, ForceStepWhileHovering) {
   EXPECT_FALSE(st.hold);
   EXPECT_LE(m.steadyError, 0.05);
   EXPECT_LE(m.overshoot, 0.20);
-  // Gap (measured, see the printout): 2 % settling is 1.8 s at 1e2 N/m but 3.2-4.6 s at 1e3-1e5.
-  // Not the arm law: the vehicle recedes ~3 mm while the force rises (its feed-forward reaches the
-  // rotors ~35 ms late: F/T low-pass, control chain, motor lag; the hover position loop is a soft
-  // spring) and comes back over seconds, dragging the force through the +-0.07 N band.
-  EXPECT_LE(m.settling, 5.0);
+  // The vehicle is in series with the wall: its reaction feed-forward reaches the rotors ~35 ms
+  // late (F/T low-pass, control chain, motor lag) and the hover position loop is a soft spring,
+  // so without a lead it recedes ~3 mm while the force rises and comes back over seconds,
+  // dragging the force through the +-0.07 N band (2 % settling 1.8/3.2/3.5/4.6 s at 1e2..1e5).
+  // arm_controller now leads the contact part of the feed-forward by ARM_FF_PRED (0.02 s) on the
+  // force rate predicted from its own commanded motion (k_hat times the approach velocity:
+  // smooth, no differentiation of the measured force): measured 1.78/1.45/1.30/1.27 s, overshoot
+  // 1.0/0.7/1.1/1.4 %, steady 0.009/0.008/0.001/0.002 N (ARM_TEST_ZETA=1: 1.82/1.46/1.30/1.27 s).
+  EXPECT_LE(m.settling, 2.0);
 }
 INSTANTIATE_TEST_SUITE_P(Range, ArmContactStiffness, ::testing::Values(1e2, 1e3, 1e4, 1e5));
 
