@@ -10,6 +10,7 @@
 #include "arm/DampedPseudoInverse.hpp"
 #include "arm/InteractionController.hpp"
 #include "arm/KdlOracle_test.hpp"
+#include "ratio_reporter.hpp"
 
 namespace {
 
@@ -93,4 +94,11 @@ BENCHMARK(BM_KdlFkAndJacobianOnly);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// The kinematic core (FK, J, J-dot q-dot, pseudo-inverse) is the part both implementations
+// share: its ratio carries the target (<= 0.5). The full step (law, phases, limits,
+// base reaction) is shown against the same KDL core for scale.
+int main(int argc, char **argv) {
+  return bench::run_with_ratios(argc, argv,
+                                {{"BM_ModelKinematicsAndPinv", "BM_KdlKinematicsAndSvdPinv", 0.5},
+                                 {"BM_ControllerStep", "BM_KdlKinematicsAndSvdPinv", 0}});
+}
