@@ -168,6 +168,9 @@ int Shell::execute(std::string_view text, bool stop_on_error) {
       break;
     }
     const int rc = run_statement(args);
+    // Module log lines go to stderr unbuffered; flushing here keeps the two in time order when
+    // both are piped to one file.
+    out_.flush();
     if (rc != 0) {
       if (stop_on_error) {
         return rc;
