@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include "arm/ArmModel.hpp"
+#include "parameters/param.hpp"
 #include "platform/shell.hpp"
 
 #ifndef OMNINDT_ARM_URDF_DEFAULT
@@ -42,6 +43,37 @@ inline arm::Pose mount_pose(double x, double y, double z, double roll, double pi
   p.translation() = Eigen::Vector3d(x, y, z);
   return p;
 }
+
+// The arm's mounting pose on the body (ARM_MNT_*) and its home joint angles (ARM_HOME_Q*),
+// read by every arm module from the same parameters. A member of the module, registered with
+// the module's ModuleParams so that updateParams() refreshes it.
+class ArmGeometryParams {
+ public:
+  explicit ArmGeometryParams(ModuleParams *owner)
+      : x_{owner}, y_{owner}, z_{owner}, roll_{owner}, pitch_{owner}, yaw_{owner},
+        q0_{owner}, q1_{owner}, q2_{owner}, q3_{owner}, q4_{owner} {}
+  arm::Pose mount() const {
+    return mount_pose(x_.get(), y_.get(), z_.get(), roll_.get(), pitch_.get(), yaw_.get());
+  }
+  arm::JointVector home() const {
+    arm::JointVector q;
+    q << q0_.get(), q1_.get(), q2_.get(), q3_.get(), q4_.get();
+    return q;
+  }
+
+ private:
+  ParamFloat<params::ARM_MNT_X> x_;
+  ParamFloat<params::ARM_MNT_Y> y_;
+  ParamFloat<params::ARM_MNT_Z> z_;
+  ParamFloat<params::ARM_MNT_ROLL> roll_;
+  ParamFloat<params::ARM_MNT_PITCH> pitch_;
+  ParamFloat<params::ARM_MNT_YAW> yaw_;
+  ParamFloat<params::ARM_HOME_Q0> q0_;
+  ParamFloat<params::ARM_HOME_Q1> q1_;
+  ParamFloat<params::ARM_HOME_Q2> q2_;
+  ParamFloat<params::ARM_HOME_Q3> q3_;
+  ParamFloat<params::ARM_HOME_Q4> q4_;
+};
 
 // Gravity acceleration in the body frame for attitude q (body -> NED).
 inline Eigen::Vector3d gravity_body(const Eigen::Quaterniond &q) {

@@ -76,9 +76,8 @@ arm::InteractionConfig ArmController::buildConfig() const {
 
 void ArmController::updateParams() {
   ModuleParams::updateParams();
-  mount_ = armmod::mount_pose(param_mnt_x_.get(), param_mnt_y_.get(), param_mnt_z_.get(), param_mnt_roll_.get(),
-                              param_mnt_pitch_.get(), param_mnt_yaw_.get());
-  home_ << param_home0_.get(), param_home1_.get(), param_home2_.get(), param_home3_.get(), param_home4_.get();
+  mount_ = arm_geometry_.mount();
+  home_ = arm_geometry_.home();
   // Gains reach the law through its first-order filter (no step); a refused set keeps the old one.
   config_error_ = controller_->setConfig(buildConfig());
   if (!config_error_.empty()) {

@@ -10,6 +10,7 @@
 #include <ostream>
 #include <string>
 
+#include "arm_controller/ArmCommon.hpp"
 #include "arm/ArmModel.hpp"
 #include "arm/InteractionController.hpp"
 #include "parameters/param.hpp"
@@ -80,17 +81,7 @@ class ArmController final : public platform::ModuleBase, public platform::Schedu
   uORB::PublicationMulti<external_wrench_feedforward_s> wrench_ff_pub_{ORB_ID(external_wrench_feedforward)};
 
   ParamInt<params::ARM_RATE_HZ> param_rate_{this};
-  ParamFloat<params::ARM_MNT_X> param_mnt_x_{this};
-  ParamFloat<params::ARM_MNT_Y> param_mnt_y_{this};
-  ParamFloat<params::ARM_MNT_Z> param_mnt_z_{this};
-  ParamFloat<params::ARM_MNT_ROLL> param_mnt_roll_{this};
-  ParamFloat<params::ARM_MNT_PITCH> param_mnt_pitch_{this};
-  ParamFloat<params::ARM_MNT_YAW> param_mnt_yaw_{this};
-  ParamFloat<params::ARM_HOME_Q0> param_home0_{this};
-  ParamFloat<params::ARM_HOME_Q1> param_home1_{this};
-  ParamFloat<params::ARM_HOME_Q2> param_home2_{this};
-  ParamFloat<params::ARM_HOME_Q3> param_home3_{this};
-  ParamFloat<params::ARM_HOME_Q4> param_home4_{this};
+  armmod::ArmGeometryParams arm_geometry_{this};
   ParamFloat<params::ARM_MA_T> param_ma_t_{this};
   ParamFloat<params::ARM_MA_R> param_ma_r_{this};
   ParamFloat<params::ARM_KPA_T> param_kpa_t_{this};

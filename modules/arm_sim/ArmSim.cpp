@@ -19,7 +19,7 @@ ArmSim::ArmSim(arm::ArmModel model) : WorkItem("arm_sim", platform::wq_configura
   // Fixed bias with seeded signs; the torque bias is 2 % of the force bias in N m.
   const double b = static_cast<double>(param_ft_bias_.get());
   for (int i = 0; i < 6; ++i) bias_[i] = (normal_(rng_) >= 0.0 ? 1.0 : -1.0) * (i < 3 ? b : 0.02 * b);
-  q_ << param_home0_.get(), param_home1_.get(), param_home2_.get(), param_home3_.get(), param_home4_.get();
+  q_ = arm_geometry_.home();
   target_ = q_;
   carriage_ = carriage_sp_ = static_cast<double>(param_bat_x0_.get());
   surface_on_ = param_surf_en_.get();
@@ -42,8 +42,7 @@ std::unique_ptr<ArmSim> ArmSim::create(platform::Shell &, const platform::Args &
 
 void ArmSim::updateParams() {
   ModuleParams::updateParams();
-  mount_ = armmod::mount_pose(param_mnt_x_.get(), param_mnt_y_.get(), param_mnt_z_.get(), param_mnt_roll_.get(),
-                              param_mnt_pitch_.get(), param_mnt_yaw_.get());
+  mount_ = arm_geometry_.mount();
   readSurface();
 }
 

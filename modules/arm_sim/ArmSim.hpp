@@ -13,6 +13,7 @@
 #include <random>
 #include <string>
 
+#include "arm_controller/ArmCommon.hpp"
 #include "arm/ArmModel.hpp"
 #include "parameters/param.hpp"
 #include "platform/module.hpp"
@@ -76,17 +77,7 @@ class ArmSim final : public platform::ModuleBase, public platform::ScheduledWork
   uORB::Publication<sensor_ft_raw_s> ft_pub_{ORB_ID(sensor_ft_raw)};
   uORB::Publication<sim_arm_body_load_s> load_pub_{ORB_ID(sim_arm_body_load)};
 
-  ParamFloat<params::ARM_MNT_X> param_mnt_x_{this};
-  ParamFloat<params::ARM_MNT_Y> param_mnt_y_{this};
-  ParamFloat<params::ARM_MNT_Z> param_mnt_z_{this};
-  ParamFloat<params::ARM_MNT_ROLL> param_mnt_roll_{this};
-  ParamFloat<params::ARM_MNT_PITCH> param_mnt_pitch_{this};
-  ParamFloat<params::ARM_MNT_YAW> param_mnt_yaw_{this};
-  ParamFloat<params::ARM_HOME_Q0> param_home0_{this};
-  ParamFloat<params::ARM_HOME_Q1> param_home1_{this};
-  ParamFloat<params::ARM_HOME_Q2> param_home2_{this};
-  ParamFloat<params::ARM_HOME_Q3> param_home3_{this};
-  ParamFloat<params::ARM_HOME_Q4> param_home4_{this};
+  armmod::ArmGeometryParams arm_geometry_{this};
   ParamFloat<params::ASIM_SRV_TAU> param_srv_tau_{this};
   ParamFloat<params::ASIM_SRV_RMAX> param_srv_rmax_{this};
   ParamBool<params::ASIM_SURF_EN> param_surf_en_{this};

@@ -48,10 +48,9 @@ arm::BalancerConfig BatteryBalancerModule::buildConfig() const {
                                : static_cast<double>(param_k_.get());
   c.neutralPosition = static_cast<double>(param_x0_.get());
   // Reference: the arm CoM (body) in the home pose, where x0 balances the airframe.
-  const arm::Pose mount = armmod::mount_pose(param_mnt_x_.get(), param_mnt_y_.get(), param_mnt_z_.get(),
-                                             param_mnt_roll_.get(), param_mnt_pitch_.get(), param_mnt_yaw_.get());
+  const arm::Pose mount = arm_geometry_.mount();
   arm::JointVector home;
-  home << param_home0_.get(), param_home1_.get(), param_home2_.get(), param_home3_.get(), param_home4_.get();
+  home = arm_geometry_.home();
   c.armReferenceCom = mount * model_->centerOfMass(home);
   c.strokeMin = static_cast<double>(param_stroke_min_.get());
   c.strokeMax = static_cast<double>(param_stroke_max_.get());

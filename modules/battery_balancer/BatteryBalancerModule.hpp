@@ -8,6 +8,7 @@
 #include <ostream>
 #include <string>
 
+#include "arm_controller/ArmCommon.hpp"
 #include "arm/ArmModel.hpp"
 #include "arm/BatteryBalancer.hpp"
 #include "parameters/param.hpp"
@@ -51,17 +52,7 @@ class BatteryBalancerModule final : public platform::ModuleBase, public platform
   uORB::Publication<battery_carriage_s> carriage_pub_{ORB_ID(battery_carriage)};
   uORB::PublicationMulti<external_wrench_feedforward_s> wrench_ff_pub_{ORB_ID(external_wrench_feedforward)};
 
-  ParamFloat<params::ARM_MNT_X> param_mnt_x_{this};
-  ParamFloat<params::ARM_MNT_Y> param_mnt_y_{this};
-  ParamFloat<params::ARM_MNT_Z> param_mnt_z_{this};
-  ParamFloat<params::ARM_MNT_ROLL> param_mnt_roll_{this};
-  ParamFloat<params::ARM_MNT_PITCH> param_mnt_pitch_{this};
-  ParamFloat<params::ARM_MNT_YAW> param_mnt_yaw_{this};
-  ParamFloat<params::ARM_HOME_Q0> param_home0_{this};
-  ParamFloat<params::ARM_HOME_Q1> param_home1_{this};
-  ParamFloat<params::ARM_HOME_Q2> param_home2_{this};
-  ParamFloat<params::ARM_HOME_Q3> param_home3_{this};
-  ParamFloat<params::ARM_HOME_Q4> param_home4_{this};
+  armmod::ArmGeometryParams arm_geometry_{this};
   ParamInt<params::BAL_RATE_HZ> param_rate_{this};
   ParamFloat<params::BAL_MASS> param_mass_{this};
   ParamBool<params::BAL_K_AUTO> param_k_auto_{this};

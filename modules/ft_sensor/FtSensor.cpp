@@ -61,8 +61,7 @@ arm::FtConfig FtSensor::buildConfig() const {
 
 void FtSensor::updateParams() {
   ModuleParams::updateParams();
-  mount_ = armmod::mount_pose(param_mnt_x_.get(), param_mnt_y_.get(), param_mnt_z_.get(), param_mnt_roll_.get(),
-                              param_mnt_pitch_.get(), param_mnt_yaw_.get());
+  mount_ = arm_geometry_.mount();
   config_error_ = processor_->setConfig(buildConfig());
   if (!config_error_.empty()) {
     std::printf("ft_sensor: parameters refused (%s); keeping the previous configuration\n", config_error_.c_str());

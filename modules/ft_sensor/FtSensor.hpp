@@ -9,6 +9,7 @@
 #include <ostream>
 #include <string>
 
+#include "arm_controller/ArmCommon.hpp"
 #include "arm/ArmModel.hpp"
 #include "arm/FtProcessor.hpp"
 #include "parameters/param.hpp"
@@ -60,12 +61,7 @@ class FtSensor final : public platform::ModuleBase, public platform::ScheduledWo
   uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100000};
   uORB::Publication<ft_sensor_wrench_s> wrench_pub_{ORB_ID(ft_sensor_wrench)};
 
-  ParamFloat<params::ARM_MNT_X> param_mnt_x_{this};
-  ParamFloat<params::ARM_MNT_Y> param_mnt_y_{this};
-  ParamFloat<params::ARM_MNT_Z> param_mnt_z_{this};
-  ParamFloat<params::ARM_MNT_ROLL> param_mnt_roll_{this};
-  ParamFloat<params::ARM_MNT_PITCH> param_mnt_pitch_{this};
-  ParamFloat<params::ARM_MNT_YAW> param_mnt_yaw_{this};
+  armmod::ArmGeometryParams arm_geometry_{this};
   ParamFloat<params::FTS_LP_HZ> param_lp_{this};
   ParamFloat<params::FTS_DB_F> param_db_f_{this};
   ParamFloat<params::FTS_DB_T> param_db_t_{this};
