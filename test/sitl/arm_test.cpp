@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <vector>
 
+#include "Pilot.hpp"
 #include "SitlHarness.hpp"
 #include "arm/ArmModel.hpp"
 #include "simulation/Simulator.hpp"
@@ -72,7 +73,7 @@ class ArmScenario {
   void step(double seconds = 0.001) {
     const int n = std::max(1, static_cast<int>(std::lround(seconds / 0.001)));
     for (int i = 0; i < n; ++i) {
-      if (ticks_ % 100 == 0) pilot();
+      if (ticks_ % 100 == 0) pilot_.goto_position(0.0, 0.0, -1.5);
       ++ticks_;
       sitl.advance(0.001);
     }
@@ -80,7 +81,7 @@ class ArmScenario {
 
   // Take off to 1.5 m and hover, tare the F/T sensor at the home pose.
   void hoverAndTare() {
-    arm_control_mode();
+    pilot_.arm();
     step(8.0);
     sitl.run("ft_sensor tare");
     step(0.3);
@@ -156,27 +157,7 @@ class ArmScenario {
   Eigen::Vector3d wallPoint{Eigen::Vector3d::Zero()}, normal{-Eigen::Vector3d::UnitX()};
 
  private:
-  void arm_control_mode() {
-    vehicle_control_mode_s m{};
-    m.timestamp = hrt_absolute_time();
-    m.flag_armed = true;
-    m.flag_control_position_enabled = m.flag_control_velocity_enabled = m.flag_control_attitude_enabled = true;
-    m.flag_control_rates_enabled = m.flag_control_allocation_enabled = true;
-    mode_pub_.publish(m);
-  }
-  void pilot() {
-    trajectory_setpoint_s t{};
-    t.timestamp = hrt_absolute_time();
-    t.position[0] = 0.f;
-    t.position[1] = 0.f;
-    t.position[2] = -1.5f;
-    for (int k = 0; k < 3; ++k) t.velocity[k] = t.acceleration[k] = t.jerk[k] = NAN;
-    t.yaw = 0.f;
-    t.yawspeed = NAN;
-    traj_pub_.publish(t);
-  }
-  uORB::Publication<vehicle_control_mode_s> mode_pub_{ORB_ID(vehicle_control_mode)};
-  uORB::Publication<trajectory_setpoint_s> traj_pub_{ORB_ID(trajectory_setpoint)};
+  test::Pilot pilot_;
   uint64_t ticks_{0};
 };
 
