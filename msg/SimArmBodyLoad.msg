@@ -14,6 +14,8 @@ float32 carriage_position	# carriage position along body X (m)
 float32[3] contact_force	# truth: surface on the probe tip, world NED (N)
 float32 contact_normal_force	# truth: normal force magnitude (N)
 float32[3] tip_position		# truth: probe tip, world NED (m)
+float32[3] probe_axis		# truth: probe approach axis (out of the tip), world NED, unit
+float32[3] surface_normal	# truth: outward normal of the contact plane, world NED, unit
 float32 penetration		# truth: depth of the tip below the surface (m), 0 if free
 bool in_contact			# truth: the tip touches the surface
 bool surface_enabled		# the contact surface exists

@@ -21,5 +21,9 @@ uint16 VEHICLE_CMD_NAV_TAKEOFF = 22
 uint16 VEHICLE_CMD_DO_SET_MODE = 176
 uint16 VEHICLE_CMD_COMPONENT_ARM_DISARM = 400
 uint16 VEHICLE_CMD_PREFLIGHT_CALIBRATION = 241
+uint16 VEHICLE_CMD_DO_NDT = 31010	# omnindt (MAV_CMD_USER_1): param1 = NDT_ACTION_*, param2 = point id (< 0: keep)
+uint8 NDT_ACTION_START = 1	# start a measurement cycle (from IDLE)
+uint8 NDT_ACTION_NEXT = 2	# another cycle on the same point / continue a paused sortie
+uint8 NDT_ACTION_ABORT = 3	# abort: safe retract to HOME
 
 uint8 ORB_QUEUE_LENGTH = 8

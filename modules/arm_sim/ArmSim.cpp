@@ -197,6 +197,8 @@ void ArmSim::Run() {
   armmod::to_float(f_contact, l.contact_force);
   l.contact_normal_force = static_cast<float>(f_normal);
   armmod::to_float(tip, l.tip_position);
+  armmod::to_float(Vector3d(r_world_base * tool.linear().col(0)), l.probe_axis);
+  armmod::to_float(surf_normal_, l.surface_normal);
   l.penetration = static_cast<float>(depth);
   l.in_contact = depth > 0.0;
   l.surface_enabled = surface_on_;
