@@ -16,8 +16,19 @@ float wrapPi(float a) {
   return a - kPi;
 }
 
-// Signed stopping distance from speed v at deceleration a.
-float stopping(float v, float a) { return a > 0.f && std::isfinite(v) ? v * std::fabs(v) / (2.f * a) : 0.f; }
+bool positiveFinite(float v) { return std::isfinite(v) && v > 0.f; }
+
+// Down is +z (NED): the positive acceleration limit is the downward one.
+AxisLimits verticalLimits(const GeneratorConfig &c, float jerk, float up_speed, float down_speed) {
+  return AxisLimits{jerk, c.acc_down, c.acc_up, down_speed, up_speed};
+}
+AxisLimits horizontalLimits(const GeneratorConfig &c, float jerk) {
+  return AxisLimits{jerk, c.acc_hor, c.acc_hor, c.vel_xy_max, c.vel_xy_max};
+}
+
+bool estimateUsable(const Estimate &e) {
+  return e.xy_valid && e.z_valid && std::isfinite(e.x) && std::isfinite(e.y) && std::isfinite(e.z);
+}
 
 }  // namespace
 
@@ -50,62 +61,118 @@ bool offboardSetpointSane(const Setpoint &sp) {
   return any;
 }
 
+std::string validate(const GeneratorConfig &c) {
+  if (!(std::isfinite(c.deadband) && c.deadband >= 0.f && c.deadband < 1.f)) return "deadband must be in [0, 1)";
+  if (!positiveFinite(c.vel_xy_max) || !positiveFinite(c.vel_up_max) || !positiveFinite(c.vel_down_max) ||
+      !positiveFinite(c.yawrate_max))
+    return "stick speeds must be finite and > 0";
+  if (!positiveFinite(c.ref_max_xy) || !positiveFinite(c.ref_max_z)) return "reference lead limits must be finite and > 0";
+  if (!positiveFinite(c.jerk_manual) || !positiveFinite(c.jerk_auto)) return "jerk limits must be finite and > 0";
+  if (!positiveFinite(c.acc_hor) || !positiveFinite(c.acc_up) || !positiveFinite(c.acc_down))
+    return "acceleration limits must be finite and > 0";
+  if (!positiveFinite(c.takeoff_speed) || !positiveFinite(c.land_speed) || !positiveFinite(c.descend_speed))
+    return "takeoff, land and descend speeds must be finite and > 0";
+  return {};
+}
+
+std::string SetpointGenerator::setConfig(const GeneratorConfig &config) {
+  std::string error = validate(config);
+  if (error.empty()) {
+    config_ = config;
+    applyModeLimits();  // a running trajectory goes on under the new limits
+  }
+  return error;
+}
+
+void SetpointGenerator::applyModeLimits() {
+  const GeneratorConfig &c = config_;
+  switch (mode_) {
+    case NavState::kPosctl:
+      axes_[0].setLimits(horizontalLimits(c, c.jerk_manual));
+      axes_[1].setLimits(horizontalLimits(c, c.jerk_manual));
+      axes_[2].setLimits(verticalLimits(c, c.jerk_manual, c.vel_up_max, c.vel_down_max));
+      break;
+    default:
+      axes_[0].setLimits(horizontalLimits(c, c.jerk_auto));
+      axes_[1].setLimits(horizontalLimits(c, c.jerk_auto));
+      if (mode_ == NavState::kTakeoff) {
+        axes_[2].setLimits(verticalLimits(c, c.jerk_auto, c.takeoff_speed, c.vel_down_max));
+      } else if (mode_ == NavState::kLand) {
+        axes_[2].setLimits(verticalLimits(c, c.jerk_auto, c.vel_up_max, c.land_speed));
+      } else {
+        axes_[2].setLimits(verticalLimits(c, c.jerk_auto, c.vel_up_max, c.vel_down_max));
+      }
+      break;
+  }
+}
+
 bool SetpointGenerator::enter(const GeneratorInput &in) {
   const Estimate &e = in.estimate;
-  // Takeoff completes just short of the target: hold the takeoff column and finish the climb
-  // ramp to the target, rather than the climbing vehicle's stopping point (an overshoot).
-  hold_ramp_ = false;
-  if (initialised_ && mode_ == NavState::kTakeoff && in.nav_state == NavState::kHold && std::isfinite(in.takeoff_z)) {
-    mode_ = in.nav_state;
-    sequence_ = in.mode_sequence;
-    ref_[2] = takeoff_z_sp_;
-    hold_ramp_ = true;
-    last_est_ = e;
-    return true;
-  }
-  mode_ = in.nav_state;
-  sequence_ = in.mode_sequence;
-  yaw_ref_ = std::isfinite(e.heading) ? e.heading : 0.f;
+  const NavState previous = mode_;
+  const bool continuing = initialised_ && trajectory_;
   switch (in.nav_state) {
     case NavState::kDescend:
     case NavState::kOffboard:
-      break;  // no position needed
+      // No trajectory: the next mode that needs one starts from the estimate.
+      trajectory_ = false;
+      yaw_ref_ = std::isfinite(e.heading) ? e.heading : 0.f;
+      if (in.nav_state == NavState::kOffboard) have_offboard_ = false;
+      break;
     default:
-      if (!e.xy_valid || !e.z_valid || !std::isfinite(e.x) || !std::isfinite(e.y) || !std::isfinite(e.z)) {
-        return false;
+      if (!continuing) {
+        if (!estimateUsable(e)) return false;
+        // From where the vehicle is, moving as it moves (at rest on the ground).
+        const bool vxy = e.v_xy_valid && !in.landed && std::isfinite(e.vx) && std::isfinite(e.vy);
+        const bool vz = e.v_z_valid && !in.landed && std::isfinite(e.vz);
+        axes_[0].reset(e.x, vxy ? e.vx : 0.f);
+        axes_[1].reset(e.y, vxy ? e.vy : 0.f);
+        axes_[2].reset(e.z, vz ? e.vz : 0.f);
+        yaw_ref_ = std::isfinite(e.heading) ? e.heading : 0.f;
+        trajectory_ = true;
       }
-      ref_[0] = e.x;
-      ref_[1] = e.y;
-      ref_[2] = e.z;
-      if (in.nav_state == NavState::kHold || in.nav_state == NavState::kLand) {
-        // Hold where a braking vehicle would stop, not where it was: no snap-back.
-        if (e.v_xy_valid) {
-          ref_[0] += stopping(e.vx, config_.brake_acc);
-          ref_[1] += stopping(e.vy, config_.brake_acc);
-        }
-        if (in.nav_state == NavState::kHold && e.v_z_valid) ref_[2] += stopping(e.vz, config_.brake_acc);
-      }
-      takeoff_z_sp_ = e.z;
       break;
   }
-  if (in.nav_state == NavState::kOffboard) have_offboard_ = false;
+  mode_ = in.nav_state;
+  sequence_ = in.mode_sequence;
+  applyModeLimits();
+  if (trajectory_) {
+    // Hold after takeoff keeps the takeoff column and target; otherwise the targets are where
+    // the trajectory stops when it brakes now under this mode's limits.
+    const bool after_takeoff = continuing && previous == NavState::kTakeoff && mode_ == NavState::kHold;
+    if (!after_takeoff) {
+      for (int i = 0; i < 3; ++i) target_[i] = axes_[i].stoppingPosition();
+    }
+  }
   initialised_ = true;
   last_est_ = e;
   return true;
 }
 
 void SetpointGenerator::applyEstimatorReset(const Estimate &e) {
-  // The estimate jumped: move the references with it so the vehicle does not.
+  // The estimate jumped: move the trajectory and its targets with it so the vehicle does not.
   if (e.xy_reset_counter != last_est_.xy_reset_counter && std::isfinite(e.x - last_est_.x) &&
       std::isfinite(e.y - last_est_.y)) {
-    ref_[0] += e.x - last_est_.x;
-    ref_[1] += e.y - last_est_.y;
+    const double d[2] = {e.x - last_est_.x, e.y - last_est_.y};
+    for (int i = 0; i < 2; ++i) {
+      axes_[i].shift(d[i]);
+      target_[i] += d[i];
+    }
   }
   if (e.z_reset_counter != last_est_.z_reset_counter && std::isfinite(e.z - last_est_.z)) {
-    const float dz = e.z - last_est_.z;
-    ref_[2] += dz;
-    takeoff_z_sp_ += dz;
+    const double dz = e.z - last_est_.z;
+    axes_[2].shift(dz);
+    target_[2] += dz;
   }
+}
+
+void SetpointGenerator::writeTrajectory(Setpoint &out) const {
+  for (int i = 0; i < 3; ++i) {
+    const MotionState &s = axes_[i].state();
+    out.position[i] = static_cast<float>(s.x);
+    out.velocity[i] = static_cast<float>(s.v);
+    out.acceleration[i] = static_cast<float>(s.a);
+  }
+  out.yaw = yaw_ref_;
 }
 
 bool SetpointGenerator::step(const GeneratorInput &in, Setpoint &out) {
@@ -115,44 +182,30 @@ bool SetpointGenerator::step(const GeneratorInput &in, Setpoint &out) {
     applyEstimatorReset(in.estimate);
   }
   const float dt = std::isfinite(in.dt_s) ? std::clamp(in.dt_s, 0.f, 0.1f) : 0.f;  // a pause is no leap
+  const Estimate &e = in.estimate;
   out = emptySetpoint();
   switch (mode_) {
     case NavState::kPosctl:
-      positionMode(in, out);
+      positionMode(in, dt, out);
       break;
     case NavState::kHold:
-      for (int i = 0; i < 3; ++i) {
-        out.position[i] = ref_[i];
-        out.velocity[i] = 0.f;
-      }
-      if (hold_ramp_) {
-        const float step_z = config_.takeoff_speed * dt;
-        hold_ramp_ = ref_[2] > in.takeoff_z + step_z;
-        ref_[2] = hold_ramp_ ? ref_[2] - step_z : in.takeoff_z;
-        out.position[2] = ref_[2];
-        out.velocity[2] = hold_ramp_ ? -config_.takeoff_speed : 0.f;
-      }
-      out.yaw = yaw_ref_;
+      for (int i = 0; i < 3; ++i) axes_[i].stepPosition(target_[i], dt);
+      writeTrajectory(out);
       break;
-    case NavState::kTakeoff: {
-      const float target = in.takeoff_z;
-      const float step_z = config_.takeoff_speed * dt;
-      const bool climbing = takeoff_z_sp_ > target + step_z;
-      takeoff_z_sp_ = climbing ? takeoff_z_sp_ - step_z : target;
-      out.position[0] = ref_[0];
-      out.position[1] = ref_[1];
-      out.position[2] = takeoff_z_sp_;
-      out.velocity[0] = out.velocity[1] = 0.f;
-      out.velocity[2] = climbing ? -config_.takeoff_speed : 0.f;
-      out.yaw = yaw_ref_;
+    case NavState::kTakeoff:
+      if (std::isfinite(in.takeoff_z)) target_[2] = in.takeoff_z;  // else hold the altitude
+      for (int i = 0; i < 3; ++i) axes_[i].stepPosition(target_[i], dt);
+      writeTrajectory(out);
       break;
-    }
     case NavState::kLand:
-      out.position[0] = ref_[0];
-      out.position[1] = ref_[1];
-      out.velocity[0] = out.velocity[1] = 0.f;
-      out.velocity[2] = config_.land_speed;
-      out.yaw = yaw_ref_;
+      // Vertical velocity only: the trajectory's z follows the estimate, so that a mode after
+      // land starts where the vehicle is, at the trajectory's velocity.
+      if (e.z_valid && std::isfinite(e.z)) axes_[2].shift(static_cast<double>(e.z) - axes_[2].state().x);
+      axes_[0].stepPosition(target_[0], dt);
+      axes_[1].stepPosition(target_[1], dt);
+      axes_[2].stepVelocity(config_.land_speed, dt);
+      writeTrajectory(out);
+      out.position[2] = NAN;
       break;
     case NavState::kDescend:
       // No position: keep the attitude level (no horizontal acceleration) and sink slowly.
@@ -171,24 +224,22 @@ bool SetpointGenerator::step(const GeneratorInput &in, Setpoint &out) {
       }
       if (have_offboard_) {
         out = offboard_;
-      } else if (in.estimate.xy_valid && in.estimate.z_valid) {
+      } else if (e.xy_valid && e.z_valid) {
         // Nothing sane yet: hold where we are.
-        out.position[0] = in.estimate.x;
-        out.position[1] = in.estimate.y;
-        out.position[2] = in.estimate.z;
+        out.position[0] = e.x;
+        out.position[1] = e.y;
+        out.position[2] = e.z;
         out.yaw = yaw_ref_;
       } else {
         out.velocity[0] = out.velocity[1] = out.velocity[2] = 0.f;
       }
       break;
   }
-  last_est_ = in.estimate;
+  last_est_ = e;
   return true;
 }
 
-void SetpointGenerator::positionMode(const GeneratorInput &in, Setpoint &out) {
-  const Estimate &e = in.estimate;
-  const float dt = std::isfinite(in.dt_s) ? std::clamp(in.dt_s, 0.f, 0.1f) : 0.f;
+void SetpointGenerator::positionMode(const GeneratorInput &in, float dt, Setpoint &out) {
   const Sticks s = in.sticks.usable ? in.sticks : Sticks{};
   // Body-frame velocity demand: pitch forward, roll right, throttle up.
   float vf = applyDeadband(s.pitch, config_.deadband) * config_.vel_xy_max;
@@ -205,34 +256,38 @@ void SetpointGenerator::positionMode(const GeneratorInput &in, Setpoint &out) {
   yaw_ref_ = wrapPi(yaw_ref_ + yawrate * dt);
   const float c = std::cos(yaw_ref_), sn = std::sin(yaw_ref_);
   const float vn = c * vf - sn * vr, ve = sn * vf + c * vr;
-
   if (in.landed && vz >= 0.f) vz = 0.f;  // on the ground: never push the reference into it
-  ref_[0] += vn * dt;
-  ref_[1] += ve * dt;
-  ref_[2] += vz * dt;
 
-  // No windup: the reference never runs further than ref_max from where the vehicle is.
+  stepVelocitySynchronised(axes_[0], axes_[1], vn, ve, dt);
+  axes_[2].stepVelocity(vz, dt);
+  keepNearEstimate(in);
+
+  writeTrajectory(out);
+  out.yawspeed = yawrate;
+}
+
+void SetpointGenerator::keepNearEstimate(const GeneratorInput &in) {
+  // No windup: the trajectory never runs further than ref_max from where the vehicle is.
+  const Estimate &e = in.estimate;
   if (e.xy_valid && std::isfinite(e.x) && std::isfinite(e.y)) {
-    const float dx = ref_[0] - e.x, dy = ref_[1] - e.y;
-    const float d = std::hypot(dx, dy);
-    if (d > config_.ref_max_xy && d > 0.f) {
-      ref_[0] = e.x + dx * config_.ref_max_xy / d;
-      ref_[1] = e.y + dy * config_.ref_max_xy / d;
+    const double dx = axes_[0].state().x - static_cast<double>(e.x);
+    const double dy = axes_[1].state().x - static_cast<double>(e.y);
+    const double d = std::hypot(dx, dy), lead = static_cast<double>(config_.ref_max_xy);
+    if (d > lead) {
+      const double keep = lead / d;
+      axes_[0].shift(dx * (keep - 1.0));
+      axes_[1].shift(dy * (keep - 1.0));
     }
   }
   if (e.z_valid && std::isfinite(e.z)) {
-    ref_[2] = std::clamp(ref_[2], e.z - config_.ref_max_z, e.z + config_.ref_max_z);
-    if (in.landed) ref_[2] = std::min(ref_[2], e.z);
+    const double z = axes_[2].state().x, ez = static_cast<double>(e.z), lead = static_cast<double>(config_.ref_max_z);
+    const double lo = ez - lead, hi = in.landed ? ez : ez + lead;
+    if (z < lo) axes_[2].shift(lo - z);
+    if (z > hi) {
+      axes_[2].shift(hi - z);
+      if (in.landed && axes_[2].state().v > 0.0) axes_[2].halt();  // the ground stops it
+    }
   }
-
-  out.position[0] = ref_[0];
-  out.position[1] = ref_[1];
-  out.position[2] = ref_[2];
-  out.velocity[0] = vn;
-  out.velocity[1] = ve;
-  out.velocity[2] = vz;
-  out.yaw = yaw_ref_;
-  out.yawspeed = yawrate;
 }
 
 }  // namespace commander

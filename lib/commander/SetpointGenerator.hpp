@@ -1,15 +1,24 @@
 #pragma once
 // Flight-mode setpoint generation (PX4's flight_mode_manager role): turns the nav state, the
 // sticks and the estimate into a trajectory setpoint (NED, NaN = not controlled).
-//  position: sticks are velocity references (deadband, max speeds) integrated into a position
-//            reference that is kept within a distance of the estimate (no windup);
-//  hold: the stopping point where the mode was entered; takeoff: climb at a rate to a target z;
-//  land: hold xy, descend at a rate; descend: level, slow descent, velocity only;
-//  offboard: an external setpoint passed through when sane, else the last sane one.
-// Pure: time comes in as dt. Limits: no jerk limiting, no obstacle or geofence handling.
+// Position, hold, takeoff and land follow one jerk-limited trajectory per axis
+// (JerkLimitedAxis), and the setpoint carries its position, velocity and acceleration (as
+// feed-forward); the trajectory continues across these modes, so the setpoint is continuous,
+// and starts from the estimate when there is none (after arming, offboard or descend).
+//  position: sticks are velocity targets (deadband, max speeds), reached at the manual jerk
+//            limit, x and y synchronised; centred sticks brake to the predicted stopping point
+//            and lock there; the trajectory is kept within a distance of the estimate (no windup);
+//  hold: brake to the stopping point (after takeoff: the takeoff target) and stay there;
+//  takeoff: climb to the target z at the takeoff speed, arriving without passing it;
+//  land: hold xy, descend at the land speed (z velocity only);
+//  descend: level, slow descent, velocity only; offboard: an external setpoint passed through
+//  when sane, else the last sane one.
+// Pure: time comes in as dt. Limits: no obstacle or geofence handling; yaw is not jerk-limited.
 
 #include <cstdint>
+#include <string>
 
+#include "commander/JerkLimitedAxis.hpp"
 #include "commander/StateMachine.hpp"
 
 namespace commander {
@@ -20,13 +29,19 @@ struct GeneratorConfig {
   float vel_up_max{1.f};         // full throttle climb rate (m/s)
   float vel_down_max{0.7f};      // full down throttle descent rate (m/s)
   float yawrate_max{1.f};        // full yaw stick (rad/s)
-  float ref_max_xy{0.5f};        // position reference kept within this of the estimate (m)
+  float ref_max_xy{0.5f};        // position-mode trajectory kept within this of the estimate (m)
   float ref_max_z{0.3f};
-  float brake_acc{2.f};          // deceleration assumed for the hold stopping point (m/s^2)
+  float jerk_manual{8.f};        // position mode jerk limit (m/s^3)
+  float jerk_auto{4.f};          // hold, takeoff, land jerk limit (m/s^3)
+  float acc_hor{3.f};            // horizontal acceleration limit (m/s^2)
+  float acc_up{4.f};             // upward acceleration limit (m/s^2)
+  float acc_down{3.f};           // downward acceleration limit (m/s^2)
   float takeoff_speed{0.7f};     // (m/s)
   float land_speed{0.5f};        // (m/s)
   float descend_speed{0.3f};     // vision-loss descent (m/s)
 };
+// Empty if usable; else what is wrong (speeds, limits and lead distances finite and > 0).
+std::string validate(const GeneratorConfig &config);
 
 struct Estimate {
   bool xy_valid{false}, z_valid{false}, v_xy_valid{false}, v_z_valid{false};
@@ -67,28 +82,36 @@ struct GeneratorInput {
 
 class SetpointGenerator {
  public:
-  explicit SetpointGenerator(const GeneratorConfig &config = {}) : config_(config) {}
-  void setConfig(const GeneratorConfig &config) { config_ = config; }
+  // An invalid config (see validate) is refused: the previous one stays and the error is returned.
+  explicit SetpointGenerator(const GeneratorConfig &config = {}) { setConfig(config); }
+  std::string setConfig(const GeneratorConfig &config);
   const GeneratorConfig &config() const { return config_; }
-  // Forget the mode: the next step enters it again from the estimate (call on disarm).
-  void reset() { initialised_ = false; }
+  // Forget the mode and the trajectory: the next step starts from the estimate (call on disarm).
+  void reset() { initialised_ = trajectory_ = false; }
   // One step; false if no setpoint can be made (no valid estimate yet to enter the mode from).
   bool step(const GeneratorInput &in, Setpoint &out);
   uint32_t rejected_offboard() const { return rejected_offboard_; }
+  // Whether the last setpoint came from the trajectory (not descend, offboard or disarmed).
+  bool trajectoryActive() const { return initialised_ && trajectory_; }
+  // Position target of axis i in hold, takeoff (the column and the target z) and land (x, y).
+  double target(int i) const { return target_[i]; }
 
  private:
   bool enter(const GeneratorInput &in);
   void applyEstimatorReset(const Estimate &e);
-  void positionMode(const GeneratorInput &in, Setpoint &out);
+  void applyModeLimits();
+  void positionMode(const GeneratorInput &in, float dt, Setpoint &out);
+  void keepNearEstimate(const GeneratorInput &in);
+  void writeTrajectory(Setpoint &out) const;
 
   GeneratorConfig config_;
   bool initialised_{false};
   NavState mode_{NavState::kHold};
   uint32_t sequence_{0};
-  float ref_[3]{0, 0, 0};   // position reference / hold point / takeoff column
+  bool trajectory_{false};  // axes_ hold the trajectory the last setpoint came from
+  JerkLimitedAxis axes_[3];
+  double target_[3]{0, 0, 0};
   float yaw_ref_{0};
-  float takeoff_z_sp_{0};   // ramped takeoff altitude
-  bool hold_ramp_{false};   // hold entered from takeoff: finish the climb ramp
   Estimate last_est_{};
   bool have_offboard_{false};
   Setpoint offboard_{};

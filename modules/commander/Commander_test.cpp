@@ -210,7 +210,10 @@ TEST_F(CommanderTest, TakeoffToOnePointFiveMetresPublishesTheExpectedSetpoints) 
     last_z = last_sp_.position[2];
     ++climbing;
   }
-  EXPECT_NEAR(climbing * 0.02, 1.5 / 0.7, 0.15);
+  // Not faster than FMM_TKO_SPD allows, not slower than its jerk-limited climb (ramps of
+  // 2 sqrt(0.7 / FMM_JERK_AUTO) s); done 0.1 m short of the target.
+  EXPECT_GT(climbing * 0.02, 1.4 / 0.7);
+  EXPECT_LT(climbing * 0.02, 1.5 / 0.7 + 2.0 * std::sqrt(0.7 / 4.0));
   EXPECT_EQ(status_.nav_state, vehicle_status_s::NAVIGATION_STATE_AUTO_LOITER);  // takeoff done: hold
   EXPECT_FALSE(status_.landed);
   EXPECT_GT(status_.takeoff_time, 0u);
@@ -234,6 +237,7 @@ TEST_F(CommanderTest, RcDropoutScenarioHoldsThenLands) {
   EXPECT_EQ(status_.nav_state_user_intention, vehicle_status_s::NAVIGATION_STATE_POSCTL);
   EXPECT_FALSE(rc_->state().transmitting);
   const uint32_t frames = rc_->published();
+  run(1.0);  // braking to the stopping point
   const float hold_x = last_sp_.position[0];
   run(1.0);
   EXPECT_FLOAT_EQ(last_sp_.position[0], hold_x);  // holding, not drifting
@@ -242,8 +246,10 @@ TEST_F(CommanderTest, RcDropoutScenarioHoldsThenLands) {
   // Land after COM_RCL_LAND_T (5 s).
   ASSERT_TRUE(runUntil([&] { return status_.nav_state == vehicle_status_s::NAVIGATION_STATE_AUTO_LAND; }, 5.0));
   EXPECT_NEAR(static_cast<double>(hrt_absolute_time() - lost_at) * 1e-6, 5.0, 0.1);
-  EXPECT_FLOAT_EQ(last_sp_.velocity[2], 0.5f);
+  EXPECT_GT(last_sp_.velocity[2], 0.f);  // the descent starts jerk-limited ...
   EXPECT_TRUE(std::isnan(last_sp_.position[2]));
+  run(1.0);
+  EXPECT_FLOAT_EQ(last_sp_.velocity[2], 0.5f);  // ... at FMM_LAND_SPD
   // Touchdown, detection, auto-disarm.
   ASSERT_TRUE(runUntil([&] { return !armed(); }, 10.0));
   EXPECT_NEAR(pos_[2], 0.f, 1e-6f);
@@ -297,9 +303,10 @@ TEST_F(CommanderTest, NanSticksAreIgnoredWithoutASetpointJump) {
       ASSERT_TRUE(std::isfinite(last_sp_.velocity[k]));
       EXPECT_LE(std::fabs(last_sp_.position[k] - prev.position[k]), 1.f * 0.02f + 1e-4f);  // no jump
     }
-    EXPECT_FLOAT_EQ(last_sp_.velocity[0], 0.f);  // garbage sticks are centred sticks
+    EXPECT_LT(last_sp_.velocity[0], prev.velocity[0]);  // garbage sticks are centred sticks: braking
   }
-  EXPECT_NEAR(last_sp_.position[0], before.position[0], 0.03f);
+  EXPECT_GT(last_sp_.position[0], before.position[0]);
+  EXPECT_LT(last_sp_.position[0], before.position[0] + 1.f * 0.2f);
   EXPECT_EQ(status_.nav_state, vehicle_status_s::NAVIGATION_STATE_POSCTL);
   EXPECT_FALSE(status_.failsafe);
   // Garbage for longer than COM_RC_LOSS_T is an RC loss.

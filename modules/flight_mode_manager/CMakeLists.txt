@@ -1,1 +1,1 @@
-omnindt_add_module(flight_mode_manager SOURCES FlightModeManager.cpp DEPENDS omnindt_commander)
+omnindt_add_module(flight_mode_manager SOURCES FlightModeManager.cpp DEPENDS omnindt_commander omnindt_ulog)

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "ulog/log.hpp"
+
 namespace omnindt {
 
 using namespace time_literals;
@@ -51,11 +53,16 @@ void FlightModeManager::updateParams() {
   c.yawrate_max = param_yawrate_.get();
   c.ref_max_xy = param_ref_xy_.get();
   c.ref_max_z = param_ref_z_.get();
-  c.brake_acc = param_brake_acc_.get();
+  c.jerk_manual = param_jerk_max_.get();
+  c.jerk_auto = param_jerk_auto_.get();
+  c.acc_hor = param_acc_hor_.get();
+  c.acc_up = param_acc_up_.get();
+  c.acc_down = param_acc_down_.get();
   c.takeoff_speed = param_tko_spd_.get();
   c.land_speed = param_land_spd_.get();
   c.descend_speed = param_desc_spd_.get();
-  generator_.setConfig(c);
+  const std::string error = generator_.setConfig(c);
+  if (!error.empty()) OMNI_WARN("flight_mode_manager: parameters refused, previous ones kept: %s", error.c_str());
 }
 
 void FlightModeManager::Run() {
@@ -152,12 +159,18 @@ void FlightModeManager::print_status(std::ostream &out) const {
                 active_ ? "active" : "idle (disarmed or no estimate)", static_cast<unsigned>(status_.nav_state),
                 published_, generator_.rejected_offboard());
   out << line;
-  std::snprintf(line, sizeof(line), "  last: pos [%.2f %.2f %.2f] vel [%.2f %.2f %.2f] yaw %.2f\n",
+  std::snprintf(line, sizeof(line), "  last: pos [%.2f %.2f %.2f] vel [%.2f %.2f %.2f] acc [%.2f %.2f %.2f] yaw %.2f\n",
                 static_cast<double>(last_sp_.position[0]), static_cast<double>(last_sp_.position[1]),
                 static_cast<double>(last_sp_.position[2]), static_cast<double>(last_sp_.velocity[0]),
                 static_cast<double>(last_sp_.velocity[1]), static_cast<double>(last_sp_.velocity[2]),
-                static_cast<double>(last_sp_.yaw));
+                static_cast<double>(last_sp_.acceleration[0]), static_cast<double>(last_sp_.acceleration[1]),
+                static_cast<double>(last_sp_.acceleration[2]), static_cast<double>(last_sp_.yaw));
   out << line;
+  if (generator_.trajectoryActive()) {
+    std::snprintf(line, sizeof(line), "  trajectory targets [%.2f %.2f %.2f]\n", generator_.target(0),
+                  generator_.target(1), generator_.target(2));
+    out << line;
+  }
 }
 
 }  // namespace omnindt

@@ -1,8 +1,9 @@
 #pragma once
 // flight_mode_manager: vehicle_status + commander_status + vehicle_local_position +
-// manual_control_setpoint + offboard_trajectory_setpoint -> trajectory_setpoint, at 50 Hz while
-// armed (nothing while disarmed or killed). The setpoint law is lib/commander's
-// SetpointGenerator; this module gathers inputs and owns the FMM_* parameters.
+// manual_control_setpoint + offboard_trajectory_setpoint -> trajectory_setpoint (position,
+// velocity and acceleration of a jerk-limited trajectory), at 50 Hz while armed (nothing while
+// disarmed or killed). The setpoint law is lib/commander's SetpointGenerator; this module
+// gathers inputs and owns the FMM_* parameters.
 
 #include <ostream>
 #include <string>
@@ -62,7 +63,11 @@ class FlightModeManager final : public platform::ModuleBase, public platform::Sc
   ParamFloat<params::FMM_YAWRATE> param_yawrate_{this};
   ParamFloat<params::FMM_REF_XY> param_ref_xy_{this};
   ParamFloat<params::FMM_REF_Z> param_ref_z_{this};
-  ParamFloat<params::FMM_BRAKE_ACC> param_brake_acc_{this};
+  ParamFloat<params::FMM_JERK_MAX> param_jerk_max_{this};
+  ParamFloat<params::FMM_JERK_AUTO> param_jerk_auto_{this};
+  ParamFloat<params::FMM_ACC_HOR> param_acc_hor_{this};
+  ParamFloat<params::FMM_ACC_UP> param_acc_up_{this};
+  ParamFloat<params::FMM_ACC_DOWN> param_acc_down_{this};
   ParamFloat<params::FMM_TKO_SPD> param_tko_spd_{this};
   ParamFloat<params::FMM_LAND_SPD> param_land_spd_{this};
   ParamFloat<params::FMM_DESC_SPD> param_desc_spd_{this};

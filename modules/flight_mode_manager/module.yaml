@@ -55,7 +55,7 @@ parameters:
       FMM_REF_XY:
         description:
           short: "Horizontal reference lead limit"
-          long: "The integrated position reference is kept within this horizontal distance of the estimate (no windup when the vehicle cannot follow)."
+          long: "Position mode: the trajectory is kept within this horizontal distance of the estimate (no windup when the vehicle cannot follow)."
         type: float
         default: 0.5
         min: 0.05
@@ -65,27 +65,67 @@ parameters:
       FMM_REF_Z:
         description:
           short: "Vertical reference lead limit"
-          long: "The integrated position reference is kept within this vertical distance of the estimate."
+          long: "Position mode: the trajectory is kept within this vertical distance of the estimate."
         type: float
         default: 0.3
         min: 0.05
         max: 5.0
         unit: m
         decimal: 2
-      FMM_BRAKE_ACC:
+      FMM_JERK_MAX:
         description:
-          short: "Braking deceleration for hold"
-          long: "Hold and land start at the point a vehicle braking at this deceleration would stop."
+          short: "Jerk limit in position mode"
+          long: "Position mode (PX4's MPC_JERK_MAX): the stick velocity targets are reached, and a centred stick brakes to its stopping point, along a time-optimal trajectory whose jerk stays within this. Lower is smoother and brakes further."
         type: float
-        default: 2.0
-        min: 0.1
-        max: 20.0
+        default: 8.0
+        min: 0.5
+        max: 80.0
+        unit: m/s^3
+        decimal: 1
+      FMM_JERK_AUTO:
+        description:
+          short: "Jerk limit in hold, takeoff and land"
+          long: "Hold, takeoff and land (PX4's MPC_JERK_AUTO): braking into hold, the takeoff climb and the landing descent start and end with at most this jerk."
+        type: float
+        default: 4.0
+        min: 0.5
+        max: 80.0
+        unit: m/s^3
+        decimal: 1
+      FMM_ACC_HOR:
+        description:
+          short: "Horizontal acceleration limit"
+          long: "Largest horizontal acceleration of the trajectory in every mode, per axis (PX4's MPC_ACC_HOR); also the deceleration that decides where hold stops."
+        type: float
+        default: 3.0
+        min: 0.2
+        max: 15.0
+        unit: m/s^2
+        decimal: 2
+      FMM_ACC_UP:
+        description:
+          short: "Upward acceleration limit"
+          long: "Largest upward acceleration of the trajectory (PX4's MPC_ACC_UP_MAX): the start of a climb and the braking of a descent."
+        type: float
+        default: 4.0
+        min: 0.2
+        max: 15.0
+        unit: m/s^2
+        decimal: 2
+      FMM_ACC_DOWN:
+        description:
+          short: "Downward acceleration limit"
+          long: "Largest downward acceleration of the trajectory (PX4's MPC_ACC_DOWN_MAX): the start of a descent and the braking of a climb, as at the end of takeoff."
+        type: float
+        default: 3.0
+        min: 0.2
+        max: 9.0
         unit: m/s^2
         decimal: 2
       FMM_TKO_SPD:
         description:
           short: "Takeoff climb rate"
-          long: "Takeoff raises the altitude setpoint at this rate up to the target."
+          long: "Takeoff climbs at this speed, jerk-limited (FMM_JERK_AUTO, FMM_ACC_UP, FMM_ACC_DOWN), and arrives at the target altitude without passing it."
         type: float
         default: 0.7
         min: 0.1
@@ -95,7 +135,7 @@ parameters:
       FMM_LAND_SPD:
         description:
           short: "Landing descent rate"
-          long: "Land mode descends at this rate until landed and disarmed."
+          long: "Land mode descends at this rate (reached jerk-limited) until landed and disarmed."
         type: float
         default: 0.5
         min: 0.1
