@@ -77,6 +77,7 @@ class Parser final : public GaugeParser {
   const char *name() const override { return "cygnus"; }
   void feed(std::span<const uint8_t> bytes, uint64_t now_us, std::vector<GaugePacket> &out) override;
   void reset() override { state_ = State::kHunt; }
+  void configure(const ParserOptions &options) override { options_.common = options; }
   const ParserCounters &counters() const override { return counters_; }
   const char *last_error() const override;
 

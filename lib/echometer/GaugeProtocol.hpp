@@ -49,6 +49,13 @@ struct ParserCounters {
   uint64_t errors() const { return skipped_bytes + bad_frames; }
 };
 
+struct ParserOptions {
+  // A partial frame older than this when the next bytes arrive is dropped (0: never). At 2400
+  // baud a 7-byte frame takes 29 ms and frames come every 250 ms, so a gap of 100 ms inside a
+  // frame means bytes were lost, and gluing the halves of two frames would forge a value.
+  uint64_t frame_timeout_us{100000};
+};
+
 class GaugeParser {
  public:
   virtual ~GaugeParser() = default;
@@ -57,16 +64,11 @@ class GaugeParser {
   virtual void feed(std::span<const uint8_t> bytes, uint64_t now_us, std::vector<GaugePacket> &out) = 0;
   // Drops a partial frame (after reopening a port: what follows is not its continuation).
   virtual void reset() = 0;
+  // Changes the options common to every protocol (counters and state are kept).
+  virtual void configure(const ParserOptions &options) = 0;
   virtual const ParserCounters &counters() const = 0;
   // Why the last rejected frame was rejected ("" if none was).
   virtual const char *last_error() const = 0;
-};
-
-struct ParserOptions {
-  // A partial frame older than this when the next bytes arrive is dropped (0: never). At 2400
-  // baud a 7-byte frame takes 29 ms and frames come every 250 ms, so a gap of 100 ms inside a
-  // frame means bytes were lost, and gluing the halves of two frames would forge a value.
-  uint64_t frame_timeout_us{100000};
 };
 
 // The parser for a protocol by name ("cygnus"); an error lists the known names.

@@ -1,0 +1,151 @@
+#include "simulation/GaugeSim.hpp"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace omnindt::sim {
+
+namespace {
+double seconds(uint64_t us) { return static_cast<double>(us) * 1e-6; }
+uint64_t micros(double s) { return static_cast<uint64_t>(std::llround(s * 1e6)); }
+}  // namespace
+
+std::string validate(const GaugeSimConfig &c) {
+  auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  if (!positive(c.plateThicknessMm)) return "plate thickness must be positive";
+  if (!positive(c.materialVelocity) || !positive(c.referenceVelocity)) return "sound velocities must be positive";
+  if (!std::isfinite(c.noiseStdMm) || c.noiseStdMm < 0.0) return "noise must be finite and >= 0";
+  if (!std::isfinite(c.forceMin) || !std::isfinite(c.forceMax) || c.forceMin < 0.0 || c.forceMax <= c.forceMin) {
+    return "coupling force band must satisfy 0 <= min < max";
+  }
+  if (!positive(c.maxMisalignmentDeg) || c.maxMisalignmentDeg >= 90.0) return "misalignment limit must be in (0, 90) deg";
+  if (!positive(c.pumpRate) || !positive(c.doseVolume)) return "pump rate and dose volume must be positive";
+  if (!std::isfinite(c.reservoirVolume) || c.reservoirVolume < 0.0) return "reservoir must be finite and >= 0";
+  if (!positive(c.maxRunTime)) return "maximum run time must be positive";
+  if (c.gelUses < 1) return "a dose must last at least one contact";
+  if (!std::isfinite(c.contactEndTime) || c.contactEndTime < 0.0) return "contact end time must be >= 0";
+  if (!positive(c.truthTimeout)) return "truth timeout must be positive";
+  return {};
+}
+
+const char *to_string(Coupling c) {
+  switch (c) {
+    case Coupling::kCoupled: return "coupled";
+    case Coupling::kNoTruth: return "no contact truth";
+    case Coupling::kNoContact: return "not in contact";
+    case Coupling::kNoGel: return "no gel on the tip";
+    case Coupling::kForceLow: return "force below the band";
+    case Coupling::kForceHigh: return "force above the band";
+    case Coupling::kMisaligned: return "misaligned";
+  }
+  return "?";
+}
+
+GaugeSim::GaugeSim(const GaugeSimConfig &config) : config_(config) {
+  pump_.reservoir = std::max(0.0, config.reservoirVolume);
+  pump_.empty = pump_.reservoir <= 0.0;
+}
+
+bool GaugeSim::setConfig(const GaugeSimConfig &config, std::string &error) {
+  error = validate(config);
+  if (!error.empty()) return false;
+  config_ = config;
+  uses_left_ = std::min(uses_left_, config_.gelUses);
+  return true;
+}
+
+bool GaugeSim::command(const PumpCommand &cmd, uint64_t t_us, std::string &why) {
+  why.clear();
+  if (cmd.id == pump_.commandId) return true;  // already acted on (re-published or stale)
+  advancePump(t_us);
+  pump_.commandId = cmd.id;
+  if (!cmd.run) {
+    pump_.running = false;
+    return true;
+  }
+  if (!std::isfinite(cmd.duration) || cmd.duration <= 0.0 || cmd.duration > config_.maxRunTime) {
+    pump_.running = false;
+    pump_.runTime = 0.0;
+    why = "run duration must be in (0, " + std::to_string(config_.maxRunTime) + "] s";
+    return false;
+  }
+  pump_.running = true;
+  pump_.runTime = 0.0;
+  pump_until_us_ = t_us + micros(cmd.duration);
+  return true;
+}
+
+void GaugeSim::advancePump(uint64_t t_us) {
+  if (t_us <= last_update_us_) return;
+  if (pump_.running) {
+    const uint64_t end = std::min(t_us, pump_until_us_);
+    const double dt = end > last_update_us_ ? seconds(end - last_update_us_) : 0.0;
+    pump_.runTime += dt;
+    const double delivered = std::min(config_.pumpRate * dt, pump_.reservoir);
+    pump_.reservoir -= delivered;
+    tip_gel_ += delivered;
+    while (tip_gel_ >= config_.doseVolume - 1e-12) {
+      tip_gel_ = std::max(0.0, tip_gel_ - config_.doseVolume);
+      uses_left_ = config_.gelUses;
+      if (pump_.doses < UINT16_MAX) ++pump_.doses;
+    }
+    if (t_us >= pump_until_us_) pump_.running = false;
+  }
+  pump_.empty = pump_.reservoir <= 1e-12;
+  last_update_us_ = t_us;
+}
+
+void GaugeSim::trackContact(uint64_t t_us, const ContactTruth &truth) {
+  if (truth.inContact) {
+    touching_ = true;
+    last_touch_us_ = t_us;
+  } else if (touching_ && t_us - last_touch_us_ >= micros(config_.contactEndTime)) {
+    touching_ = false;
+    ++contacts_;
+    if (uses_left_ > 0 && --uses_left_ == 0) tip_gel_ = 0.0;  // the last of the dose wiped off
+  }
+}
+
+void GaugeSim::update(uint64_t t_us, const ContactTruth *truth) {
+  advancePump(t_us);
+  if (truth != nullptr) {
+    truth_ = *truth;
+    truth_us_ = t_us;
+    have_truth_ = true;
+    const double na = truth->probeAxis.norm(), nn = truth->surfaceNormal.norm();
+    if (std::isfinite(na) && std::isfinite(nn) && na > 1e-6 && nn > 1e-6) {
+      const double c = std::clamp(-truth->probeAxis.dot(truth->surfaceNormal) / (na * nn), -1.0, 1.0);
+      misalignment_deg_ = std::acos(c) * 180.0 / std::numbers::pi;
+    } else {
+      misalignment_deg_ = NAN;
+    }
+  }
+  if (have_truth_) trackContact(t_us, truth_);
+}
+
+Coupling GaugeSim::coupling(uint64_t t_us) const {
+  if (!have_truth_ || t_us - truth_us_ > micros(config_.truthTimeout) || !std::isfinite(truth_.normalForce)) {
+    return Coupling::kNoTruth;
+  }
+  if (!truth_.inContact) return Coupling::kNoContact;
+  if (!gelApplied()) return Coupling::kNoGel;
+  if (truth_.normalForce < config_.forceMin) return Coupling::kForceLow;
+  if (truth_.normalForce > config_.forceMax) return Coupling::kForceHigh;
+  if (!(misalignment_deg_ <= config_.maxMisalignmentDeg)) return Coupling::kMisaligned;  // NaN too
+  return Coupling::kCoupled;
+}
+
+double GaugeSim::reading(Rng &rng) const {
+  const double mm = config_.plateThicknessMm + config_.noiseStdMm * rng.normal();
+  return std::max(0.0, mm) * config_.referenceVelocity / config_.materialVelocity;
+}
+
+void GaugeSim::wipeGel() {
+  uses_left_ = 0;
+  tip_gel_ = 0.0;
+}
+
+}  // namespace omnindt::sim

@@ -1,0 +1,118 @@
+#pragma once
+// The SITL thickness gauge and couplant pump: from the contact truth, whether the probe is
+// acoustically coupled and what the gauge reads; the pump moves gel from a reservoir to the tip.
+//  - Coupled: gel on the tip, in contact, normal force in [forceMin, forceMax], probe axis within
+//    maxMisalignmentDeg of the surface's inward normal, contact truth not older than truthTimeout.
+//  - Gel: a run pumps pumpRate ml/s out of the reservoir (nothing once it is empty); every
+//    doseVolume that reaches the tip is one dose, which leaves the gel "applied" for gelUses
+//    contacts. A contact ends after contactEndTime of free air (so bounces while touching down
+//    count once); each ended contact uses one use, and after the last the tip is dry. A new dose
+//    restores all uses. Several uses per dose let the mission re-seat the probe inside one cycle.
+//  - Reading: the plate's thickness plus N(0, noiseStdMm), expressed at the gauge's reference
+//    velocity (a Cygnus reads at 6400 m/s: raw = true * referenceVelocity / materialVelocity).
+// Limits: coupling is all or nothing (no partial echo loss, no gel thickness in the reading); the
+// pump has no lag; gel pumped while pressed counts like gel pumped in free air.
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <string>
+
+#include "simulation/Random.hpp"
+
+namespace omnindt::sim {
+
+struct GaugeSimConfig {
+  double plateThicknessMm{19.0};
+  double materialVelocity{5920.0};   // m/s, the plate's (steel)
+  double referenceVelocity{6400.0};  // m/s, the gauge's
+  double noiseStdMm{0.01};           // before the gauge rounds to its resolution
+  double forceMin{2.5};              // N, coupling band on the normal force
+  double forceMax{5.0};              // N
+  double maxMisalignmentDeg{3.0};    // between the probe axis and the surface's inward normal
+  double pumpRate{0.5};              // ml/s
+  double doseVolume{0.5};            // ml on the tip for a full dose
+  double reservoirVolume{20.0};      // ml at start
+  double maxRunTime{10.0};           // s, longest run command accepted
+  int gelUses{3};                    // contacts one dose lasts
+  double contactEndTime{0.1};        // s of free air that end a contact
+  double truthTimeout{0.05};         // s; older contact truth: not coupled
+};
+
+// Empty if the configuration is usable, else why not.
+std::string validate(const GaugeSimConfig &c);
+
+struct ContactTruth {
+  double normalForce{0.0};  // N
+  bool inContact{false};
+  Eigen::Vector3d probeAxis{Eigen::Vector3d::UnitX()};       // out of the tip, world
+  Eigen::Vector3d surfaceNormal{-Eigen::Vector3d::UnitX()};  // outward, world
+};
+
+enum class Coupling : uint8_t { kCoupled, kNoTruth, kNoContact, kNoGel, kForceLow, kForceHigh, kMisaligned };
+const char *to_string(Coupling c);
+
+struct PumpCommand {
+  uint32_t id{0};  // a new id is a new command; ids start at 1
+  bool run{false};
+  double duration{0.0};  // s
+};
+
+struct PumpState {
+  uint32_t commandId{0};   // the last command acted on (accepted or refused)
+  bool running{false};
+  double runTime{0.0};     // s run for the last command
+  double reservoir{0.0};   // ml left
+  uint16_t doses{0};       // full doses delivered to the tip since start
+  bool empty{false};
+};
+
+class GaugeSim {
+ public:
+  explicit GaugeSim(const GaugeSimConfig &config);
+
+  // Takes a new configuration (the reservoir keeps its level); false with a reason if invalid.
+  bool setConfig(const GaugeSimConfig &config, std::string &error);
+  const GaugeSimConfig &config() const { return config_; }
+
+  // A pump command at t_us. Repeated ids are ignored; run with a duration that is not finite, not
+  // positive or above maxRunTime is refused (false, `why`): the pump stays off and the id is
+  // acknowledged, so the commander sees the refusal instead of waiting. run = false stops.
+  bool command(const PumpCommand &cmd, uint64_t t_us, std::string &why);
+  // Advances the pump and the gel to t_us; `truth` is the latest contact truth if a new one came.
+  void update(uint64_t t_us, const ContactTruth *truth);
+
+  Coupling coupling(uint64_t t_us) const;
+  // Angle between the probe axis and the surface's inward normal (deg); NaN without truth.
+  double misalignmentDeg() const { return misalignment_deg_; }
+  // What the gauge measures now (mm at the reference velocity), whether coupled or not.
+  double reading(Rng &rng) const;
+
+  bool gelApplied() const { return uses_left_ > 0; }
+  int gelUsesLeft() const { return uses_left_; }
+  double tipGel() const { return tip_gel_; }  // ml towards the next dose
+  uint32_t contacts() const { return contacts_; }
+  const PumpState &pump() const { return pump_; }
+  // Removes the gel from the tip (a wiped probe).
+  void wipeGel();
+
+ private:
+  void advancePump(uint64_t t_us);
+  void trackContact(uint64_t t_us, const ContactTruth &truth);
+
+  GaugeSimConfig config_;
+  PumpState pump_;
+  uint64_t pump_until_us_{0};
+  uint64_t last_update_us_{0};
+  double tip_gel_{0.0};
+  int uses_left_{0};
+  uint32_t contacts_{0};
+  bool have_truth_{false};
+  uint64_t truth_us_{0};
+  ContactTruth truth_{};
+  double misalignment_deg_{NAN};
+  bool touching_{false};
+  uint64_t last_touch_us_{0};
+};
+
+}  // namespace omnindt::sim
