@@ -17,4 +17,6 @@ set(OMNINDT_BOARD_MODULES
   ft_sensor
   arm_controller
   battery_balancer
+  gauge_sim
+  echometer
 )

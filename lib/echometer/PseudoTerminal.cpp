@@ -115,17 +115,20 @@ PseudoTerminal::WriteResult PseudoTerminal::write(std::span<const uint8_t> bytes
   // result) until the slave's input queue holds what we wrote.
   // The slave's line discipline holds 4095 bytes: a backlog beyond that never becomes readable.
   const int target = std::min(before + static_cast<int>(r.written), 4095);
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
+  const auto start = std::chrono::steady_clock::now();
+  const auto deadline = start + std::chrono::milliseconds(timeout_ms);
   for (;;) {
     const int now_pending = pending();
+    const auto now = std::chrono::steady_clock::now();
+    r.wait_us = std::chrono::duration<double, std::micro>(now - start).count();
     if (now_pending < 0 || now_pending >= target) return r;
-    if (std::chrono::steady_clock::now() >= deadline) {
+    if (now >= deadline) {
       r.delivered = false;
       return r;
     }
     if (now_pending == 0) {
       pollfd p{slave_, POLLIN, 0};
-      ::poll(&p, 1, 1);  // wakes as soon as the first bytes land
+      ::poll(&p, 1, 1);  // flushes the pending work (n_tty_poll), else wakes when the bytes land
     } else {
       std::this_thread::sleep_for(std::chrono::microseconds(20));  // POLLIN is already set
     }

@@ -3,11 +3,12 @@
 // out of the slave, which a driver opens with SerialPort exactly like a real port. The slave's
 // name (/dev/pts/N) changes every run, so a symbolic link at a chosen path points to it.
 //
-// Lockstep: the kernel moves bytes from master to slave asynchronously (a work queue flushes the
-// pty buffer into the slave's line discipline), so a read right after a write may see nothing,
-// and how soon it sees them depends on the machine. write(..., wait_delivery) returns only once
-// the bytes are readable on the slave (FIONREAD on a slave descriptor this class holds and never
-// reads), which makes "written in one virtual step, read in the next" hold on any machine.
+// Lockstep: the kernel moves bytes from master to slave in a work item (flush_to_ldisc), not in
+// write(). Linux's n_tty read() and poll() first flush that work when they find nothing, so a read
+// right after a write sees the bytes; write(..., wait_delivery) does not rely on that detail: it
+// returns only once the bytes are counted in the slave's input queue (FIONREAD on a slave
+// descriptor this class holds and never reads), and says so. Bytes written in one virtual step are
+// then read by the driver's next non-blocking read, however fast virtual time runs.
 // Limits: Linux ptys; the link is refused over anything that is not already a symbolic link.
 
 #include <cstddef>
@@ -25,6 +26,7 @@ class PseudoTerminal {
   struct WriteResult {
     size_t written{0};       // bytes the pty accepted (fewer when its buffer is full)
     bool delivered{true};    // with wait_delivery: the bytes became readable before the timeout
+    double wait_us{0.0};     // wall-clock time spent waiting for them
     std::string error{};     // a write error; empty otherwise
   };
 
@@ -35,6 +37,7 @@ class PseudoTerminal {
   PseudoTerminal(const PseudoTerminal &) = delete;
   PseudoTerminal &operator=(const PseudoTerminal &) = delete;
 
+  // Writes without blocking. wait_delivery: only while nobody reads the slave concurrently.
   WriteResult write(std::span<const uint8_t> bytes, bool wait_delivery, int timeout_ms = 200);
   // Bytes written and not yet read by whoever holds the slave (-1 if unknown).
   int pending() const;

@@ -32,3 +32,10 @@ set_tests_properties(image.corrupt_param_file_boots_with_defaults PROPERTIES
 # Same script twice in lockstep: identical output apart from wall-clock figures (cpuload).
 add_test(NAME image.lockstep_runs_are_identical
   COMMAND sh -c "for i in 1 2; do ${_img} -d ${_wd}/det$i -c 'sleep 3; uorb top; work_queue status' | grep -v -e 'us avg' > ${_wd}/det$i.txt; done; cmp ${_wd}/det1.txt ${_wd}/det2.txt")
+
+# rcS starts the simulated gauge before its driver: the driver opens the pty at boot and reads the
+# gauge's no-reading packets (nothing touches the probe) at 4 Hz.
+add_test(NAME image.sitl_gauge_reaches_the_driver
+  COMMAND ${_img} -d ${_wd}/gauge -c "sleep 3; echometer status")
+set_tests_properties(image.sitl_gauge_reaches_the_driver PROPERTIES
+  PASS_REGULAR_EXPRESSION "gauge_pty \\(cygnus, 2400 baud\\): open\npackets 12: 0 readings, 12 no-readings; errors 0")

@@ -1,6 +1,6 @@
 # SITL scenarios: whole flights in lockstep with pass/fail metrics.
 set(_mods simulator tilt_allocator omni_control estimator commander flight_mode_manager rc_sim
-  arm_sim ft_sensor arm_controller battery_balancer)
+  arm_sim ft_sensor arm_controller battery_balancer gauge_sim echometer)
 set(_decls "")
 set(_calls "")
 set(_libs "")
@@ -31,3 +31,9 @@ omnindt_add_gtest(sitl_arm_test
   LIBS omnindt_sitl_modules omnindt_arm
   TIMEOUT 900)
 target_compile_definitions(sitl_arm_test PRIVATE OMNINDT_ARM_URDF="${PROJECT_SOURCE_DIR}/ROMFS/urdf/ndt_arm.urdf")
+
+# The thickness gauge chain (gauge_sim -> pty -> echometer) with a stand-in for the contact truth.
+omnindt_add_gtest(sitl_gauge_test
+  SOURCES gauge_test.cpp
+  LIBS omnindt_sitl_modules
+  TIMEOUT 300)
