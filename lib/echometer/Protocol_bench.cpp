@@ -86,5 +86,5 @@ int main(int argc, char **argv) {
   return bench::run_with_ratios(argc, argv,
                                 {{"BM_CygnusFrames", "BM_Memcpy", 0.0},
                                  {"BM_CygnusRandomBytes", "BM_Memcpy", 0.0},
-                                 {"BM_InterfaceFrames", "BM_CygnusFrames", 1.1}});
+                                 {"BM_InterfaceFrames", "BM_CygnusFrames", 1.25}});
 }

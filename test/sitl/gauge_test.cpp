@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -297,6 +298,88 @@ TEST(GaugeSitl, AGaugeThatGoesAwayIsReopened) {
   g.run(0.5);
   EXPECT_TRUE(g.driver().is_open());
   EXPECT_GE(count_valid(g.run(2.0)), 7);
+}
+
+// Each gauge_sim parameter, set, changes what comes out of the driver.
+struct Pressed {
+  std::vector<thickness_sample_s> samples;
+  int valid;
+};
+Pressed press_and_read(const std::string &setup, double force = 3.5, double misalignment = 0.0, double seconds = 2.0) {
+  GaugeScenario g(setup);
+  g.prime(1);
+  g.contact.press(force, misalignment);
+  g.run(0.3);
+  Pressed p;
+  p.samples = g.run(seconds);
+  p.valid = count_valid(p.samples);
+  return p;
+}
+
+TEST(GaugeSitl, EveryGaugeParameterHasItsEffect) {
+  const Pressed reference = press_and_read("param set GSIM_NOISE 0; ");
+  ASSERT_GE(reference.valid, 7);
+  EXPECT_FLOAT_EQ(reference.samples.back().thickness_raw, 20.55f);
+
+  const Pressed low_res = press_and_read("param set GSIM_NOISE 0; param set GSIM_HIRES 0; ");
+  ASSERT_GE(low_res.valid, 7);
+  EXPECT_FLOAT_EQ(low_res.samples.back().resolution, 0.1f);
+  EXPECT_FLOAT_EQ(low_res.samples.back().thickness_raw, 20.5f);
+
+  const Pressed one_echo = press_and_read("param set GSIM_ECHOES 1; ");
+  ASSERT_GE(one_echo.valid, 7);
+  EXPECT_EQ(one_echo.samples.back().echo_count, 1);
+
+  const Pressed fast = press_and_read("param set GSIM_RATE_HZ 10; ");
+  ASSERT_GE(fast.samples.size(), 19u);
+  EXPECT_EQ(fast.samples[5].timestamp_sample - fast.samples[4].timestamp_sample, 100000u);
+
+  EXPECT_EQ(press_and_read("param set GSIM_F_MIN 4; ").valid, 0) << "3.5 N below a raised band";
+  EXPECT_EQ(press_and_read("param set GSIM_F_MIN 1; param set GSIM_F_MAX 3; ").valid, 0) << "3.5 N above a lowered band";
+  EXPECT_GE(press_and_read("param set GSIM_F_MIN 1; param set GSIM_F_MAX 3; ", 2.0).valid, 7);
+  EXPECT_EQ(press_and_read("param set GSIM_ALIGN_DEG 0.5; ", 3.5, 1.0).valid, 0) << "1 degree off, 0.5 allowed";
+  EXPECT_GE(press_and_read("param set GSIM_ALIGN_DEG 10; ", 3.5, 8.0).valid, 7) << "8 degrees off, 10 allowed";
+  EXPECT_EQ(press_and_read("param set GSIM_PUMP_MLS 0.25; ").valid, 0) << "1 s of a slow pump: half a dose";
+  EXPECT_EQ(press_and_read("param set GSIM_DOSE_ML 1; ").valid, 0) << "1 s of pumping: half a larger dose";
+  EXPECT_EQ(press_and_read("param set GSIM_GEL_ML 0.2; ").valid, 0) << "0.2 ml in the reservoir: no dose";
+  EXPECT_EQ(press_and_read("param set GSIM_PUMP_TMAX 0.5; ").valid, 0) << "a 1 s run refused";
+
+  const Pressed quiet = press_and_read("param set GSIM_NOISE 0; ", 3.5, 0.0, 5.0);
+  const Pressed noisy = press_and_read("param set GSIM_NOISE 0.3; ", 3.5, 0.0, 5.0);
+  auto spread = [](const Pressed &p) {
+    float lo = 1e9f, hi = -1e9f;
+    for (const auto &s : p.samples) {
+      if (!s.valid) continue;
+      lo = std::min(lo, s.thickness);
+      hi = std::max(hi, s.thickness);
+    }
+    return hi - lo;
+  };
+  EXPECT_EQ(spread(quiet), 0.0f);
+  EXPECT_GT(spread(noisy), 0.3f);
+}
+
+TEST(GaugeSitl, GelUsesParameterSetsHowManyContactsADoseLasts) {
+  GaugeScenario g("param set GSIM_GEL_USES 1; ");
+  g.prime(1);
+  g.contact.press(3.5);
+  g.run(0.3);
+  EXPECT_GE(count_valid(g.run(1.0)), 3);
+  g.contact.release();
+  g.run(0.5);
+  g.contact.press(3.5);
+  g.run(0.3);
+  EXPECT_EQ(count_valid(g.run(1.0)), 0) << "dry after one contact";
+}
+
+TEST(GaugeSitl, RetryParameterSetsHowSoonTheDriverReopens) {
+  GaugeScenario g("param set ECHO_RETRY_MS 200; ");
+  g.sitl.run("gauge_sim stop");
+  g.run(0.05);
+  ASSERT_FALSE(g.driver().is_open());
+  g.sitl.run("gauge_sim start -l " + g.device_);
+  g.run(0.25);
+  EXPECT_TRUE(g.driver().is_open()) << "reopened within 200 ms, not the default 1 s";
 }
 
 // Samples of a seeded run with noise, contact changes and a garbage burst.
