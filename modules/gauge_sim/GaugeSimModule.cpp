@@ -106,7 +106,7 @@ void GaugeSimModule::Run() {
   const hrt_abstime now = hrt_absolute_time();
   readPumpCommand(now);
   readContact(now);
-  publishPump(now, false);
+  publishPump(now);
   if (now >= next_packet_) {
     emitPacket(now);
     const auto period = static_cast<hrt_abstime>(1e6 / static_cast<double>(param_rate_.get()));
@@ -188,9 +188,9 @@ void GaugeSimModule::write(std::span<const uint8_t> bytes) {
   }
 }
 
-void GaugeSimModule::publishPump(hrt_abstime now, bool changed) {
+void GaugeSimModule::publishPump(hrt_abstime now) {
   const sim::PumpState &p = model_->pump();
-  changed = changed || p.commandId != last_pump_.commandId || p.running != last_pump_.running ||
+  const bool changed = p.commandId != last_pump_.commandId || p.running != last_pump_.running ||
             p.doses != last_pump_.doses || p.empty != last_pump_.empty;
   if (!changed && now < next_pump_status_) return;
   couplant_pump_s s{};

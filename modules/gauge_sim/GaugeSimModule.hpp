@@ -54,7 +54,7 @@ class GaugeSimModule final : public platform::ModuleBase, public platform::Sched
   void readPumpCommand(hrt_abstime now);
   void emitPacket(hrt_abstime now);
   void write(std::span<const uint8_t> bytes);
-  void publishPump(hrt_abstime now, bool changed);
+  void publishPump(hrt_abstime now);  // on every change, else 10 Hz pumping / 1 Hz idle
 
   std::unique_ptr<echometer::PseudoTerminal> pty_;
   std::unique_ptr<sim::GaugeSim> model_;  // made once the parameters are read (the reservoir's start level)
