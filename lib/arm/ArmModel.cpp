@@ -378,4 +378,55 @@ Vector6 ArmModel::baseReactionWrench(const JointVector &q, const JointVector &qd
   return wrench;
 }
 
+void ArmModel::evaluatePlant(const JointVector &q, const JointVector &qd, const JointVector &qdd,
+                             const Eigen::Vector3d &gravityBase, const Vector6 &toolContactWrench,
+                             PlantEvaluation &out) const {
+  Pass pass;
+  forwardPass(q, pass);
+  Motion motion;
+  motionPass(pass, qd, qdd, motion);
+  out.toolPose = pass.tool;
+  out.ftPose = pass.ft;
+  const Eigen::Vector3d tip = pass.tool.translation();
+  out.tipVelocity.setZero();
+  out.gravityTorques.setZero();
+  Eigen::Vector3d force = baseFixedBody_.mass * gravityBase;
+  Eigen::Vector3d moment = baseFixedBody_.com.cross(force);
+  Eigen::Vector3d first_moment = baseFixedBody_.mass * baseFixedBody_.com;
+  std::array<Eigen::Vector3d, kJoints> coms;
+  std::array<Eigen::Matrix3d, kJoints> inertias;
+  for (size_t k = 0; k < kJoints; ++k) {
+    const auto kk = static_cast<Eigen::Index>(k);
+    out.tipVelocity += pass.axes[k].cross(tip - pass.frames[k].translation()) * qd[kk];
+    const MassProperties &body = bodies_[k];
+    const Eigen::Matrix3d &rotation = pass.frames[k].linear();
+    const Eigen::Vector3d com = pass.frames[k] * body.com;
+    coms[k] = com;
+    first_moment += body.mass * com;
+    const Eigen::Vector3d r = com - pass.frames[k].translation();
+    const Eigen::Vector3d &w = motion.omega[k];
+    const Eigen::Vector3d comAcc = motion.originAcc[k] + motion.alpha[k].cross(r) + w.cross(w.cross(r));
+    inertias[k] = rotation * body.inertia * rotation.transpose();
+    const Eigen::Vector3d f = body.mass * (gravityBase - comAcc);
+    force += f;
+    moment += com.cross(f) - inertias[k] * motion.alpha[k] - w.cross(inertias[k] * w);
+    const Eigen::Vector3d weight = body.mass * gravityBase;
+    for (size_t i = 0; i <= k; ++i) {
+      out.gravityTorques[static_cast<Eigen::Index>(i)] -= pass.axes[i].dot((com - pass.frames[i].translation()).cross(weight));
+    }
+  }
+  const Eigen::Vector3d contactForce = toolContactWrench.head<3>();
+  force += contactForce;
+  moment += tip.cross(contactForce) + toolContactWrench.tail<3>();
+  out.reaction << force, moment;
+
+  MassProperties &c = out.composite;
+  c.mass = totalMass_;
+  c.com = totalMass_ > 0.0 ? Eigen::Vector3d(first_moment / totalMass_) : Eigen::Vector3d::Zero();
+  c.inertia = baseFixedBody_.inertia + parallelAxis(baseFixedBody_.mass, baseFixedBody_.com - c.com);
+  for (size_t k = 0; k < kJoints; ++k) {
+    c.inertia += inertias[k] + parallelAxis(bodies_[k].mass, coms[k] - c.com);
+  }
+}
+
 }  // namespace omnindt::arm

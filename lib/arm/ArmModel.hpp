@@ -23,7 +23,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "arm/Expected.hpp"
+#include "util/Expected.hpp"
 
 namespace omnindt::arm {
 
@@ -65,6 +65,17 @@ struct Kinematics {
   Vector6 jacobianDotQdot;                // J̇q̇ at the tool tip, base frame, [a; alpha]
 };
 
+// Everything a simulated arm needs per step, from one forward pass (the separate functions
+// below each do their own pass).
+struct PlantEvaluation {
+  Pose toolPose;                    // tool tip in base
+  Pose ftPose;                      // F/T frame in base
+  Eigen::Vector3d tipVelocity;      // J_v q̇: tool tip linear velocity, base frame
+  Vector6 reaction;                 // baseReactionWrench(q, q̇, q̈, gravity, contact)
+  JointVector gravityTorques;       // gravityTorques(q, gravity)
+  MassProperties composite;         // the whole arm: mass, CoM and inertia about it, base frame
+};
+
 class ArmModel {
 public:
   static Expected<ArmModel> fromFile(const std::string &path, const FrameNames &names = {});
@@ -85,6 +96,10 @@ public:
   // wrench the environment exerts on the tool ([force; moment] about the tool tip, base frame).
   Vector6 baseReactionWrench(const JointVector &q, const JointVector &qd, const JointVector &qdd,
                              const Eigen::Vector3d &gravityBase, const Vector6 &toolContactWrench) const;
+  // All of the above that a plant needs, in one pass (same results as the separate calls).
+  void evaluatePlant(const JointVector &q, const JointVector &qd, const JointVector &qdd,
+                     const Eigen::Vector3d &gravityBase, const Vector6 &toolContactWrench,
+                     PlantEvaluation &out) const;
 
   // --- model data ---
   double mass() const { return totalMass_; }

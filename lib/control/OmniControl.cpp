@@ -34,7 +34,7 @@ bool OmniController::update(const VehicleEstimate &est, const Setpoint &sp, cons
                             const Eigen::Vector3d &external_torque_body, const Eigen::Matrix<double, 6, 1> &unallocated,
                             double dt, Output &out) {
   if (!(dt > 0.0) || !std::isfinite(dt) || !est.position.allFinite() || !est.velocity.allFinite() ||
-      !est.acceleration.allFinite() || !finite(est.attitude) || !est.angular_velocity.allFinite() ||
+      !est.angular_acceleration.allFinite() || !finite(est.attitude) || !est.angular_velocity.allFinite() ||
       !finite(sp.attitude) || !external_force_body.allFinite() || !external_torque_body.allFinite() ||
       !unallocated.allFinite()) {
     return false;
@@ -57,7 +57,19 @@ bool OmniController::update(const VehicleEstimate &est, const Setpoint &sp, cons
   }
   o.velocity_setpoint.z() = clampd(o.velocity_setpoint.z(), -pos_.max_speed_up, pos_.max_speed_down);
 
-  // Velocity PID -> acceleration setpoint (NED).
+  // Velocity PID -> acceleration setpoint (NED). The D term acts on the filtered derivative of
+  // the measured velocity (not of the error: a setpoint step must not kick).
+  const double hz = 1.0 / dt;
+  if (derivative_sample_hz_ <= 0.0 || std::abs(hz - derivative_sample_hz_) > 0.1 * derivative_sample_hz_) {
+    derivative_sample_hz_ = hz;
+    velocity_derivative_.setCutoff(hz, pos_.velocity_derivative_cutoff_hz);
+  }
+  const Eigen::Vector3d velocity_rate =
+      have_prev_velocity_ ? Eigen::Vector3d((est.velocity - prev_velocity_) / dt) : Eigen::Vector3d::Zero();
+  if (!have_prev_velocity_) velocity_derivative_.reset(Eigen::Vector3d::Zero());
+  const Eigen::Vector3d acceleration = velocity_derivative_.apply(velocity_rate);
+  prev_velocity_ = est.velocity;
+  have_prev_velocity_ = true;
   const Eigen::Vector3d vel_err = o.velocity_setpoint - est.velocity;
   const Eigen::Vector3d unalloc_force_world = R * unallocated.head<3>();
   const double force_threshold = 0.05 * vehicle_.mass_kg;  // ignore numerical dust
@@ -68,7 +80,7 @@ bool OmniController::update(const VehicleEstimate &est, const Setpoint &sp, cons
     if (may_integrate(delta, unalloc_force_world(k), force_threshold)) {
       vel_int_(k) = clampd(vel_int_(k) + delta, -pos_.integrator_limit, pos_.integrator_limit);
     }
-    acc(k) = pos_.vel_p(k) * vel_err(k) + vel_int_(k) - pos_.vel_d(k) * est.acceleration(k) +
+    acc(k) = pos_.vel_p(k) * vel_err(k) + vel_int_(k) - pos_.vel_d(k) * acceleration(k) +
              (std::isfinite(sp.acceleration(k)) ? sp.acceleration(k) : 0.0);
   }
   const double axy = acc.head<2>().norm();
@@ -87,9 +99,7 @@ bool OmniController::update(const VehicleEstimate &est, const Setpoint &sp, cons
   o.rate_setpoint = attitude_rate_setpoint(est.attitude, sp.attitude, att_.att_p, att_.max_rate);
   const Eigen::Vector3d &w = est.angular_velocity;
   const Eigen::Vector3d rate_err = o.rate_setpoint - w;
-  const Eigen::Vector3d rate_deriv = have_prev_rate_ ? Eigen::Vector3d((w - prev_rate_) / dt) : Eigen::Vector3d::Zero();
-  prev_rate_ = w;
-  have_prev_rate_ = true;
+  const Eigen::Vector3d &rate_deriv = est.angular_acceleration;
   const Eigen::Vector3d J = vehicle_.inertia_kg_m2;
   Eigen::Vector3d ang_acc;
   for (int k = 0; k < 3; ++k) {

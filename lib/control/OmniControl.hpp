@@ -7,10 +7,15 @@
 //
 // Anti-windup: the allocator reports the wrench it could not produce. An integrator stops
 // growing on an axis whose unallocated component points the way the integrator pushes.
+// Filters: the rate loop flies on the filtered angular velocity and takes its D term from the
+// filtered angular acceleration (the sensor pipeline's, PX4's IMU_GYRO/DGYRO_CUTOFF); the
+// velocity loop's D term is the velocity derivative through a low-pass (PX4's MPC_VELD_LP).
 // Limits: horizontal and vertical speed, acceleration, body rates, integrator magnitude.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+
+#include "filters/Biquad.hpp"
 
 namespace omnindt::control {
 
@@ -25,6 +30,7 @@ struct PositionGains {
   double max_accel_xy{5.0};                // (m/s^2)
   double max_accel_z{6.0};                 // (m/s^2)
   double integrator_limit{3.0};            // (m/s^2) per axis
+  double velocity_derivative_cutoff_hz{5.0};  // low-pass of the velocity derivative for vel_d
 };
 
 struct AttitudeGains {
@@ -47,9 +53,9 @@ struct VehicleProperties {
 struct VehicleEstimate {
   Eigen::Vector3d position{Eigen::Vector3d::Zero()};
   Eigen::Vector3d velocity{Eigen::Vector3d::Zero()};
-  Eigen::Vector3d acceleration{Eigen::Vector3d::Zero()};  // for the D term; zero if unknown
   Eigen::Quaterniond attitude{Eigen::Quaterniond::Identity()};  // body -> NED
-  Eigen::Vector3d angular_velocity{Eigen::Vector3d::Zero()};   // body
+  Eigen::Vector3d angular_velocity{Eigen::Vector3d::Zero()};   // body, filtered for control
+  Eigen::Vector3d angular_acceleration{Eigen::Vector3d::Zero()};  // body, filtered: the rate loop's D term
 };
 
 // What to track. NaN components are unused (PX4 trajectory_setpoint semantics): position where
@@ -92,6 +98,8 @@ class OmniController {
     vel_int_.setZero();
     rate_int_.setZero();
   }
+  // The velocity derivative (vel_d term) restarts from the next estimate.
+  void reset_derivative() { have_prev_velocity_ = false; }
   const Eigen::Vector3d &velocity_integral() const { return vel_int_; }
 
  private:
@@ -100,8 +108,10 @@ class OmniController {
   VehicleProperties vehicle_{};
   Eigen::Vector3d vel_int_{Eigen::Vector3d::Zero()};
   Eigen::Vector3d rate_int_{Eigen::Vector3d::Zero()};
-  Eigen::Vector3d prev_rate_{Eigen::Vector3d::Zero()};
-  bool have_prev_rate_{false};
+  Eigen::Vector3d prev_velocity_{Eigen::Vector3d::Zero()};
+  bool have_prev_velocity_{false};
+  double derivative_sample_hz_{0.0};
+  filters::LowPassFilter2p<Eigen::Vector3d> velocity_derivative_;
 };
 
 // Rate setpoint from the attitude error, body frame: 2 K sign(w) vec(q^-1 q_sp), per axis.

@@ -14,14 +14,14 @@ struct Body {
   VehicleProperties v{};
   Eigen::Vector3d p{Eigen::Vector3d::Zero()}, vel{Eigen::Vector3d::Zero()}, w{Eigen::Vector3d::Zero()};
   Eigen::Quaterniond q{Eigen::Quaterniond::Identity()};
-  Eigen::Vector3d acc{Eigen::Vector3d::Zero()};
+  Eigen::Vector3d acc{Eigen::Vector3d::Zero()}, wdot{Eigen::Vector3d::Zero()};
   void step(const Output &o, const Eigen::Vector3d &disturbance_world, double dt) {
     const Eigen::Matrix3d R = q.toRotationMatrix();
     acc = (R * o.force_body + disturbance_world) / v.mass_kg + Eigen::Vector3d(0, 0, v.gravity);
     vel += acc * dt;
     p += vel * dt;
     const Eigen::Vector3d J = v.inertia_kg_m2;
-    const Eigen::Vector3d wdot = (o.torque_body - w.cross(J.cwiseProduct(w))).cwiseQuotient(J);
+    wdot = (o.torque_body - w.cross(J.cwiseProduct(w))).cwiseQuotient(J);
     w += wdot * dt;
     const Eigen::Vector3d dtheta = w * dt;
     if (dtheta.norm() > 0) q = q * Eigen::Quaterniond(Eigen::AngleAxisd(dtheta.norm(), dtheta.normalized()));
@@ -31,7 +31,7 @@ struct Body {
     VehicleEstimate e;
     e.position = p;
     e.velocity = vel;
-    e.acceleration = acc;
+    e.angular_acceleration = wdot;  // an ideal sensor pipeline
     e.attitude = q;
     e.angular_velocity = w;
     return e;

@@ -14,12 +14,12 @@
 #include <string_view>
 #include <vector>
 
-#include "arm/Expected.hpp"
+#include "util/Expected.hpp"
 
 namespace omnindt::echometer {
 
 template <class T>
-using Expected = arm::Expected<T>;
+using Expected = omnindt::Expected<T>;
 
 enum class Units : uint8_t { kMillimetre, kInch };
 

@@ -14,6 +14,7 @@
 #include "parameters/param.hpp"
 #include "parameters/param_command.hpp"
 #include "platform/perf_counter.hpp"
+#include "platform/romfs.hpp"
 #include "platform/work_queue.hpp"
 #include "uorb/uorb_commands.hpp"
 
@@ -40,18 +41,8 @@ constexpr const char *kUsage =
     "  -h             this text\n"
     "Without -c or -s the shell reads commands from stdin.\n";
 
-struct Options {
-  int airframe{-1};
-  std::string commands;
-  std::string script;
-  std::string workdir{"omnindt-run"};
-  std::string romfs{OMNINDT_DEFAULT_ROMFS};
-  bool realtime{false};
-  bool run_rcs{true};
-  double speed{1.0};
-};
 
-bool parse_options(int argc, char **argv, Options &o, bool lockstep_default) {
+bool parse_options(int argc, char **argv, ImageOptions &o, bool lockstep_default) {
   o.realtime = !lockstep_default;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -149,36 +140,36 @@ int interactive_lockstep(platform::Shell &sh, platform::LockstepExecutor &exec, 
 
 }  // namespace
 
-int image_main(int argc, char **argv, const BoardDescription &board) {
-  Options opt;
-  if (!parse_options(argc, argv, opt, board.lockstep_by_default)) {
-    std::cerr << kUsage;
-    return 2;
-  }
-  std::error_code ec;
-  std::filesystem::create_directories(opt.workdir, ec);
-  if (ec) {
-    std::cerr << "omnindt: cannot create " << opt.workdir << ": " << ec.message() << '\n';
-    return 1;
-  }
-
-  std::unique_ptr<platform::LockstepExecutor> lockstep;
-  std::unique_ptr<platform::ThreadedExecutor> threaded;
-  if (opt.realtime) {
+Image::Image(const BoardDescription &board, ImageOptions options, std::ostream &out)
+    : board_(board), options_(std::move(options)) {
+  if (options_.romfs.empty()) options_.romfs = OMNINDT_DEFAULT_ROMFS;
+  platform::set_romfs_root(options_.romfs);
+  if (options_.realtime) {
     platform::clock_use_realtime();
-    threaded = std::make_unique<platform::ThreadedExecutor>();
-    platform::set_executor(threaded.get());
+    threaded_ = std::make_unique<platform::ThreadedExecutor>();
+    platform::set_executor(threaded_.get());
   } else {
-    lockstep = std::make_unique<platform::LockstepExecutor>(0);
-    platform::set_executor(lockstep.get());
+    lockstep_ = std::make_unique<platform::LockstepExecutor>(0);
+    platform::set_executor(lockstep_.get());
   }
+  shell_ = std::make_unique<platform::Shell>(out);
+  if (lockstep_) {
+    platform::LockstepExecutor *exec = lockstep_.get();
+    shell_->set_waiter([exec](hrt_abstime us) { exec->run_until(hrt_absolute_time() + us); });
+  }
+  addSystemCommands();
+  board_.register_modules(modules_, *shell_);
+}
 
-  platform::Shell shell(std::cout);
-  platform::ModuleRegistry modules;
-  if (lockstep) {
-    platform::LockstepExecutor *exec = lockstep.get();
-    shell.set_waiter([exec](hrt_abstime us) { exec->run_until(hrt_absolute_time() + us); });
-  }
+Image::~Image() {
+  modules_.stop_all(*shell_);
+  platform::set_executor(nullptr);
+  if (lockstep_) platform::clock_use_realtime();
+  shell_->out() << std::flush;
+}
+
+void Image::addSystemCommands() {
+  platform::Shell &shell = *shell_;
   register_param_command(shell);
   uORB::register_commands(shell);
   shell.add_command("work_queue", "work_queue status: queues, items, rates", [](platform::Shell &sh, const platform::Args &a) {
@@ -190,65 +181,80 @@ int image_main(int argc, char **argv, const BoardDescription &board) {
     platform::PerfCounter::print_all(sh.out());
     return 0;
   });
-  shell.add_command("ver", "version and board", [&board, &opt](platform::Shell &sh, const platform::Args &) {
-    sh.out() << "omnindt " << OMNINDT_VERSION << ", board " << board.name << ", "
-             << (opt.realtime ? "real time" : "lockstep") << '\n';
+  const std::string board_name = board_.name;
+  const bool realtime = options_.realtime;
+  shell.add_command("ver", "version and board", [board_name, realtime](platform::Shell &sh, const platform::Args &) {
+    sh.out() << "omnindt " << OMNINDT_VERSION << ", board " << board_name << ", " << (realtime ? "real time" : "lockstep")
+             << '\n';
     return 0;
   });
-  shell.add_command("ps", "running modules", [&modules](platform::Shell &sh, const platform::Args &) {
-    for (const std::string &name : modules.running()) sh.out() << "  " << name << '\n';
+  shell.add_command("ps", "running modules", [this](platform::Shell &sh, const platform::Args &) {
+    for (const std::string &name : modules_.running()) sh.out() << "  " << name << '\n';
     return 0;
   });
-  const std::string romfs = opt.romfs;
-  const int board_default = board.default_airframe;
+  const std::string romfs = options_.romfs;
+  const int board_default = board_.default_airframe;
   shell.add_command("airframe", "load or list airframe files", [romfs, board_default](platform::Shell &sh, const platform::Args &a) {
     return airframe_command(sh, a, romfs, board_default);
   });
-  board.register_modules(modules, shell);
+}
 
+int Image::boot() {
+  std::ostream &out = shell_->out();
+  std::error_code ec;
+  std::filesystem::create_directories(options_.workdir, ec);
+  if (ec) {
+    out << "omnindt: cannot create " << options_.workdir << ": " << ec.message() << '\n';
+    return 1;
+  }
   ParamStore &params = ParamStore::instance();
-  params.set_default_file(opt.workdir + "/parameters.txt");
+  params.set_default_file(options_.workdir + "/parameters.txt");
   if (std::filesystem::exists(params.default_file())) {
     std::string error;
     std::vector<std::string> warnings;
     if (!params.load(params.default_file(), error, &warnings)) {
-      std::cout << "param: " << error << "; booting with defaults\n";
+      out << "param: " << error << "; booting with defaults\n";
     }
-    for (const auto &w : warnings) std::cout << "param: " << w << '\n';
+    for (const auto &w : warnings) out << "param: " << w << '\n';
   }
   if (params.get_bool(params.find("SYS_AUTOCONFIG"))) {
     params.reset_all();
-    std::cout << "param: SYS_AUTOCONFIG set: parameters reset to defaults\n";
+    out << "param: SYS_AUTOCONFIG set: parameters reset to defaults\n";
   }
-  if (opt.airframe >= 0) {
+  if (options_.airframe >= 0) {
     std::string error;
-    if (!params.set(params.find("SYS_AUTOSTART"), opt.airframe, error)) {
-      std::cerr << "omnindt: " << error << '\n';
+    if (!params.set(params.find("SYS_AUTOSTART"), options_.airframe, error)) {
+      out << "omnindt: " << error << '\n';
       return 2;
     }
   }
-
-  int rc = 0;
-  if (opt.run_rcs) {
-    const std::string rcs = opt.romfs + "/init.d/rcS";
-    if (shell.run_file(rcs, false) != 0) {
-      std::cout << "rcS: finished with errors (see above)\n";
+  if (options_.run_rcs) {
+    const std::string rcs = options_.romfs + "/init.d/rcS";
+    if (shell_->run_file(rcs, false) != 0) {
+      out << "rcS: finished with errors (see above)\n";
+      return 1;
     }
   }
-  if (!opt.commands.empty()) {
-    rc = shell.execute(opt.commands, true);
-  } else if (!opt.script.empty()) {
-    rc = shell.run_file(opt.script, true);
-  } else if (lockstep && isatty(STDIN_FILENO)) {
-    rc = interactive_lockstep(shell, *lockstep, opt.speed);
-  } else {
-    rc = shell.run_interactive(std::cin, isatty(STDIN_FILENO) != 0);
-  }
+  return 0;
+}
 
-  modules.stop_all(shell);
-  platform::set_executor(nullptr);
-  std::cout << std::flush;
-  return rc;
+int Image::run() {
+  if (!options_.commands.empty()) return shell_->execute(options_.commands, true);
+  if (!options_.script.empty()) return shell_->run_file(options_.script, true);
+  if (lockstep_ && isatty(STDIN_FILENO)) return interactive_lockstep(*shell_, *lockstep_, options_.speed);
+  return shell_->run_interactive(std::cin, isatty(STDIN_FILENO) != 0);
+}
+
+int image_main(int argc, char **argv, const BoardDescription &board) {
+  ImageOptions opt;
+  if (!parse_options(argc, argv, opt, board.lockstep_by_default)) {
+    std::cerr << kUsage;
+    return 2;
+  }
+  Image image(board, opt, std::cout);
+  const int booted = image.boot();
+  if (booted != 0) return booted;
+  return image.run();
 }
 
 }  // namespace omnindt

@@ -1,7 +1,7 @@
 omnindt_add_library(omnindt_simulation
-  SOURCES RigidBody.cpp VehicleParams.cpp VehicleModel.cpp Wind.cpp Imu.cpp VisualOdometry.cpp
+  SOURCES RigidBody.cpp VehicleParams.cpp VehicleModel.cpp Wind.cpp Imu.cpp VisualOdometry.cpp ArmPlant.cpp
           GaugeSim.cpp
-  DEPENDS Eigen3::Eigen)
+  DEPENDS Eigen3::Eigen omnindt_vehicle omnindt_arm omnindt_util)
 
 omnindt_add_gtest(simulation_test
   SOURCES RigidBody_test.cpp VehicleModel_test.cpp Wind_test.cpp Sensors_test.cpp GaugeSim_test.cpp

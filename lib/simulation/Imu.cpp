@@ -12,6 +12,7 @@ ImuModel::ImuModel(const ImuParams& params) : params_(params), rng_(params.seed)
     gyro_bias_[i] = params_.gyro.constant_bias[i] + params_.gyro.turn_on_bias_sigma * rng_.normal();
     accel_bias_[i] = params_.accel.constant_bias[i] + params_.accel.turn_on_bias_sigma * rng_.normal();
   }
+  for (double& p : phase_) p = 2.0 * std::numbers::pi * rng_.uniform();  // rotors start out of phase
 }
 
 Eigen::Vector3d ImuModel::measure(const Eigen::Vector3d& truth, const ImuAxisNoise& n, Eigen::Vector3d& bias,
@@ -29,24 +30,80 @@ Eigen::Vector3d ImuModel::measure(const Eigen::Vector3d& truth, const ImuAxisNoi
   return out;
 }
 
+// ∫ a (cos φ(t) e1 + sin φ(t) e2) dt over the step with φ advancing at the rotor speed: exact,
+// so a rotor tone above the IMU's Nyquist rate is attenuated as a real integrating IMU does.
+void ImuModel::integrateVibration(const VehicleTruth& truth, double dt, Eigen::Vector3d& dv, Eigen::Vector3d& dtheta) {
+  const ImuVibration& v = params_.vibration;
+  if (v.accel_m_s2 == 0.0 && v.gyro_rad_s == 0.0) return;
+  for (int i = 0; i < kRotorCount; ++i) {
+    const double w = 0.5 * (truth.rotor_speed_rad_s[i] + last_speed_[i]);
+    last_speed_[i] = truth.rotor_speed_rad_s[i];
+    const double phi0 = phase_[i];
+    const double phi1 = phi0 + w * dt;
+    phase_[i] = std::fmod(phi1, 2.0 * std::numbers::pi);
+    const double s = (w / v.max_speed_rad_s) * (w / v.max_speed_rad_s);
+    if (s <= 0.0) continue;
+    double ic = 0.0, is = 0.0;  // ∫cos φ dt, ∫sin φ dt
+    if (w * dt > 1e-6) {
+      ic = (std::sin(phi1) - std::sin(phi0)) / w;
+      is = (std::cos(phi0) - std::cos(phi1)) / w;
+    } else {
+      ic = std::cos(phi0) * dt;
+      is = std::sin(phi0) * dt;
+    }
+    const int j = std::clamp(v.unit[i], 0, kTiltUnitCount - 1);
+    const Eigen::Vector3d e1 = v.tilt_axis[i].normalized();
+    const Eigen::Vector3d thrust_dir = Eigen::AngleAxisd(truth.tilt_angle_rad[j], e1) * Eigen::Vector3d(0.0, 0.0, -1.0);
+    const Eigen::Vector3d e2 = thrust_dir.cross(e1);
+    dv += v.accel_m_s2 * s * (ic * e1 + is * e2);
+    dtheta += v.gyro_rad_s * s * (ic * e1 + is * e2);
+  }
+}
+
 bool ImuModel::update(const VehicleTruth& truth, ImuSample& out) {
-  if (started_ && truth.time_us < next_us_) {
-    return false;
+  const double g = params_.gravity_m_s2;
+  if (!started_) {
+    // No previous state: the instantaneous rate and specific force stand for the first interval.
+    started_ = true;
+    last_us_ = truth.time_us;
+    last_q_ = truth.body.attitude;
+    last_v_ = truth.body.velocity_m_s;
+    last_speed_ = truth.rotor_speed_rad_s;
+    next_us_ = truth.time_us + period_us_;
+    const double dt = 1e-6 * period_us_;
+    out.timestamp_us = truth.time_us;
+    out.dt_s = dt;
+    out.gyro_rad_s = measure(truth.body.angular_velocity_rad_s, params_.gyro, gyro_bias_, dt);
+    out.accel_m_s2 = measure(truth.specific_force_body_m_s2, params_.accel, accel_bias_, dt);
+    return true;
   }
-  // Nominal dt for the first sample; afterwards the real spacing of taken samples.
-  const double dt = started_ ? 1e-6 * static_cast<double>(truth.time_us - last_us_) : 1e-6 * period_us_;
-  // The grid starts at the first sample. A period that is not a multiple of the simulation step
-  // gives the real (jittered) spacing in dt_s, as a sensor polled by a scheduler would.
-  next_us_ = started_ ? next_us_ + period_us_ : truth.time_us + period_us_;
-  started_ = true;
+  if (truth.time_us <= last_us_) return false;
+  const double dt = 1e-6 * static_cast<double>(truth.time_us - last_us_);
+  // This step's exact attitude change and velocity change, in the body frame at mid-step.
+  const Eigen::Quaterniond dq = (last_q_.conjugate() * truth.body.attitude).normalized();
+  const Eigen::AngleAxisd rotation(dq);
+  delta_angle_ += rotation.angle() * rotation.axis();
+  const Eigen::Quaterniond mid = last_q_.slerp(0.5, truth.body.attitude);
+  delta_velocity_ += mid.conjugate() * (truth.body.velocity_m_s - last_v_ - Eigen::Vector3d(0.0, 0.0, g * dt));
+  integrateVibration(truth, dt, delta_velocity_, delta_angle_);
+  last_q_ = truth.body.attitude;
+  last_v_ = truth.body.velocity_m_s;
   last_us_ = truth.time_us;
-  if (next_us_ <= truth.time_us) {
-    next_us_ = truth.time_us + period_us_;  // resynchronise after a gap instead of bursting
-  }
+  interval_us_ += static_cast<std::uint64_t>(std::llround(dt * 1e6));
+  // Samples on the rate grid; a period that is not a multiple of the simulation step gives the
+  // real (jittered) interval in dt_s, as a sensor polled by a scheduler would.
+  if (truth.time_us < next_us_) return false;
+  next_us_ += period_us_;
+  if (next_us_ <= truth.time_us) next_us_ = truth.time_us + period_us_;  // after a gap: no burst
+
+  const double interval = 1e-6 * static_cast<double>(interval_us_);
   out.timestamp_us = truth.time_us;
-  out.dt_s = dt;
-  out.gyro_rad_s = measure(truth.body.angular_velocity_rad_s, params_.gyro, gyro_bias_, dt);
-  out.accel_m_s2 = measure(truth.specific_force_body_m_s2, params_.accel, accel_bias_, dt);
+  out.dt_s = interval;
+  out.gyro_rad_s = measure(delta_angle_ / interval, params_.gyro, gyro_bias_, interval);
+  out.accel_m_s2 = measure(delta_velocity_ / interval, params_.accel, accel_bias_, interval);
+  delta_angle_.setZero();
+  delta_velocity_.setZero();
+  interval_us_ = 0;
   return true;
 }
 

@@ -1,5 +1,7 @@
 #include "simulation/VehicleModel.hpp"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -18,6 +20,9 @@ VehicleModel::VehicleModel(const VehicleParams& params, const WindParams& wind) 
   if (const char* why = validate(params_)) {
     throw std::invalid_argument(why);
   }
+  base_.mass_kg = params_.mass_kg;
+  base_.com_m = params_.com_m;
+  base_.inertia_o_kg_m2 = params_.inertia_kg_m2 + parallelAxis(params_.mass_kg, params_.com_m);
   dt_s_ = 1e-6 * static_cast<double>(params_.step_us);
   for (int i = 0; i < kRotorCount; ++i) {
     lag_up_[i] = 1.0 - std::exp(-dt_s_ / params_.rotors[i].time_constant_up_s);
@@ -35,6 +40,7 @@ void VehicleModel::reset(const RigidBodyState& initial) {
   state_.attitude.normalize();
   omega_.fill(0.0);
   alpha_.fill(0.0);
+  alpha_drive_.fill(0.0);
   alpha_target_.fill(0.0);
   wind_.reset();
   wind_now_ = wind_.wind();
@@ -91,6 +97,49 @@ bool VehicleModel::setAttachedBody(int slot, const AttachedBody& b) {
   return true;
 }
 
+bool VehicleModel::setMovingPart(int slot, const AttachedBody& b) {
+  if (slot < 0 || slot >= kMaxAttachedBodies || !std::isfinite(b.mass_kg) || b.mass_kg < 0.0 ||
+      !b.com_body_m.allFinite() || !b.inertia_com_kg_m2.allFinite()) {
+    ++rejections_.attached_body;
+    return false;
+  }
+  if (!is_part_[slot] && !rebuildBase(slot, &b)) {
+    ++rejections_.attached_body;
+    return false;
+  }
+  attached_[slot] = b;
+  attached_active_[slot] = true;
+  mass_dirty_ = true;
+  return true;
+}
+
+// The base is the described vehicle without its moving parts, each as it was when first seen.
+bool VehicleModel::rebuildBase(int slot, const AttachedBody* reference) {
+  MassProperties base;
+  base.mass_kg = params_.mass_kg;
+  Eigen::Vector3d first_moment = params_.mass_kg * params_.com_m;
+  base.inertia_o_kg_m2 = params_.inertia_kg_m2 + parallelAxis(params_.mass_kg, params_.com_m);
+  for (int k = 0; k < kMaxAttachedBodies; ++k) {
+    const AttachedBody* r = k == slot ? reference : (is_part_[k] ? &part_reference_[k] : nullptr);
+    if (!r) continue;
+    base.mass_kg -= r->mass_kg;
+    first_moment -= r->mass_kg * r->com_body_m;
+    base.inertia_o_kg_m2 -= r->inertia_com_kg_m2 + parallelAxis(r->mass_kg, r->com_body_m);
+  }
+  if (!(base.mass_kg > 0.05 * params_.mass_kg)) return false;
+  base.com_m = first_moment / base.mass_kg;
+  // About the base's own CoM the inertia must stay positive definite.
+  const Eigen::Matrix3d about_com = base.inertia_o_kg_m2 - parallelAxis(base.mass_kg, base.com_m);
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(about_com, Eigen::EigenvaluesOnly);
+  if (!(eig.eigenvalues().minCoeff() > 0.0)) return false;
+  base_ = base;
+  if (reference) {
+    part_reference_[slot] = *reference;
+    is_part_[slot] = true;
+  }
+  return true;
+}
+
 void VehicleModel::clearAttachedBody(int slot) {
   if (slot >= 0 && slot < kMaxAttachedBodies && attached_active_[slot]) {
     attached_active_[slot] = false;
@@ -110,7 +159,7 @@ void VehicleModel::setTiltAngles(const std::array<double, kTiltUnitCount>& alpha
   for (int j = 0; j < kTiltUnitCount; ++j) {
     const TiltUnitParams& u = params_.units[j];
     alpha_[j] = std::isfinite(alpha[j]) ? std::clamp(alpha[j], u.angle_min_rad, u.angle_max_rad) : alpha_[j];
-    alpha_target_[j] = alpha_[j];
+    alpha_drive_[j] = alpha_target_[j] = alpha_[j];
   }
   rotor_wrench_ = rotorWrench(omega_, alpha_);
   updateTruth();
@@ -120,10 +169,8 @@ void VehicleModel::updateMassProperties() {
   if (!mass_dirty_) {
     return;
   }
-  MassProperties mp;
-  mp.mass_kg = params_.mass_kg;
-  Eigen::Vector3d first_moment = params_.mass_kg * params_.com_m;
-  mp.inertia_o_kg_m2 = params_.inertia_kg_m2 + parallelAxis(params_.mass_kg, params_.com_m);
+  MassProperties mp = base_;
+  Eigen::Vector3d first_moment = base_.mass_kg * base_.com_m;
   for (int k = 0; k < kMaxAttachedBodies; ++k) {
     if (!attached_active_[k]) {
       continue;
@@ -246,9 +293,12 @@ void VehicleModel::step(const ActuatorCommand& cmd) {
     } else {
       ++rejections_.servo_command;
     }
+    // The motor side lags and is rate limited; the output follows it through the gear play.
     const double max_step = p.rate_limit_rad_s * dt_s_;
-    const double delta = std::clamp((alpha_target_[j] - alpha_[j]) * servo_lag_[j], -max_step, max_step);
-    alpha_[j] = std::clamp(alpha_[j] + delta, p.angle_min_rad, p.angle_max_rad);
+    const double delta = std::clamp((alpha_target_[j] - alpha_drive_[j]) * servo_lag_[j], -max_step, max_step);
+    alpha_drive_[j] = std::clamp(alpha_drive_[j] + delta, p.angle_min_rad, p.angle_max_rad);
+    const double half_play = 0.5 * p.backlash_rad;
+    alpha_[j] = std::clamp(alpha_[j], alpha_drive_[j] - half_play, alpha_drive_[j] + half_play);
   }
   rotor_wrench_ = rotorWrench(omega_, alpha_);
 

@@ -102,6 +102,11 @@ public:
   void clearExternalWrench(int slot);
   bool setAttachedBody(int slot, const AttachedBody& body);
   void clearAttachedBody(int slot);
+  /// A moving part of the described vehicle (the arm, the battery carriage): the params' mass
+  /// properties include it, so its mass properties at the first call are taken out of the
+  /// base; later calls move it. false (counted, previous kept) if non-finite or if taking it out
+  /// would leave the base without positive mass or inertia. Shares the attached-body slots.
+  bool setMovingPart(int slot, const AttachedBody& part);
 
   /// Test/initialisation helpers: set actuator states directly (clamped to their limits).
   void setRotorSpeeds(const std::array<double, kRotorCount>& omega_rad_s);
@@ -126,6 +131,7 @@ private:
   };
   Evaluation evaluate(const RigidBodyState& s) const;
   void updateMassProperties();
+  bool rebuildBase(int slot, const AttachedBody* reference);
   void updateTruth();
 
   VehicleParams params_;
@@ -136,7 +142,8 @@ private:
   RejectionCounters rejections_{};
 
   std::array<double, kRotorCount> omega_{};
-  std::array<double, kTiltUnitCount> alpha_{};
+  std::array<double, kTiltUnitCount> alpha_{};        // tilt (output side of the gear train)
+  std::array<double, kTiltUnitCount> alpha_drive_{};  // servo motor side, before the backlash
   std::array<double, kTiltUnitCount> alpha_target_{};
   std::array<double, kRotorCount> lag_up_{};    // 1 - exp(-dt / tau_up)
   std::array<double, kRotorCount> lag_down_{};
@@ -147,6 +154,9 @@ private:
   std::array<bool, kMaxExternalWrenches> wrench_active_{};
   std::array<AttachedBody, kMaxAttachedBodies> attached_{};
   std::array<bool, kMaxAttachedBodies> attached_active_{};
+  std::array<AttachedBody, kMaxAttachedBodies> part_reference_{};  // moving part at first attachment
+  std::array<bool, kMaxAttachedBodies> is_part_{};
+  MassProperties base_{};  // params minus the moving parts' references, about O
   bool mass_dirty_{true};
 
   BodyWrench rotor_wrench_{};  // held over the step

@@ -1,34 +1,83 @@
 #include "simulation/VehicleParams.hpp"
 
+#include <algorithm>
 #include <cmath>
+
+#include "simulation/Random.hpp"
 
 namespace omnindt::sim {
 
-VehicleParams makeReferenceOcta() {
-  VehicleParams p;
-  constexpr double kPi = std::numbers::pi;
-  const std::array<double, 4> arm_angles{kPi / 4.0, 3.0 * kPi / 4.0, -3.0 * kPi / 4.0, -kPi / 4.0};
-  const double arm_length = 0.35 * std::numbers::sqrt2;
-  for (int j = 0; j < kTiltUnitCount; ++j) {
-    const Eigen::Vector3d radial{std::cos(arm_angles[j]), std::sin(arm_angles[j]), 0.0};
-    TiltUnitParams& unit = p.units[j];
-    unit.pivot_m = arm_length * radial;
-    unit.tilt_axis = radial;
-    const int upper_spin = (j % 2 == 0) ? 1 : -1;
-    for (int k = 0; k < 2; ++k) {
-      RotorParams& r = p.rotors[2 * j + k];
-      const bool lower = (k == 1);
-      r.position_m = unit.pivot_m + Eigen::Vector3d{0.0, 0.0, lower ? 0.05 : -0.05};
-      r.spin_direction = lower ? -upper_spin : upper_spin;
-      r.tilt_unit = j;
-    }
+PlantErrors PlantErrors::realistic() {
+  PlantErrors e;
+  e.thrust_coefficient = -0.03;         // props a little weaker than their datasheet
+  e.thrust_coefficient_spread = 0.015;  // and not all alike
+  e.mass = 0.03;                        // cables, couplant, screws nobody weighed
+  e.com_offset_m = Eigen::Vector3d(0.006, -0.004, 0.010);
+  e.inertia = 0.08;
+  e.servo_time_constant_s = 0.02;  // the tilt servos lag their command ...
+  e.servo_backlash_rad = 0.004;    // ... and have some play (0.23 deg)
+  return e;
+}
+
+Expected<VehicleParams> plantFromDescription(const vehicle::VehicleDescription &d, const PlantErrors &e) {
+  using R = Expected<VehicleParams>;
+  const allocation::AirframeGeometry &g = d.geometry;
+  if (d.frame != vehicle::Frame::kCoaxialOcta || g.rotor_count != kRotorCount || g.unit_count != kTiltUnitCount) {
+    return R::failure("the simulator flies the coaxial octa (VEH_FRAME 0) only");
   }
+  const bool finite_errors = std::isfinite(e.thrust_coefficient) && std::isfinite(e.thrust_coefficient_spread) &&
+                             std::isfinite(e.mass) && e.com_offset_m.allFinite() && std::isfinite(e.inertia) &&
+                             std::isfinite(e.servo_time_constant_s) && std::isfinite(e.servo_backlash_rad);
+  if (!finite_errors || e.thrust_coefficient <= -0.5 || e.thrust_coefficient_spread < 0.0 ||
+      e.thrust_coefficient_spread > 0.2 || e.mass <= -0.5 || e.inertia <= -0.5 || e.servo_time_constant_s < 0.0 ||
+      e.servo_backlash_rad < 0.0) {
+    return R::failure("plant errors out of range (relative errors > -50 %, spread <= 20 %, lag and backlash >= 0)");
+  }
+  VehicleParams p;
+  Rng rng(e.seed * 7 + 5);
+  for (int j = 0; j < kTiltUnitCount; ++j) {
+    const allocation::TiltUnitGeometry &u = g.units[static_cast<size_t>(j)];
+    TiltUnitParams &t = p.units[static_cast<size_t>(j)];
+    t.pivot_m = u.pivot_m;
+    t.tilt_axis = u.tilt_axis.normalized();
+    t.angle_min_rad = u.angle_min_rad;
+    t.angle_max_rad = u.angle_max_rad;
+    t.rate_limit_rad_s = u.rate_limit_rad_s;
+    t.servo_min_rad = u.servo_min_rad;
+    t.servo_max_rad = u.servo_max_rad;
+    t.time_constant_s = std::max(e.servo_time_constant_s, 1e-4);  // 0: as fast as one step allows
+    t.backlash_rad = e.servo_backlash_rad;
+  }
+  for (int i = 0; i < kRotorCount; ++i) {
+    const allocation::RotorGeometry &r = g.rotors[static_cast<size_t>(i)];
+    RotorParams &q = p.rotors[static_cast<size_t>(i)];
+    q.position_m = r.position_m;
+    q.spin_direction = r.spin_direction;
+    q.tilt_unit = r.tilt_unit;
+    const double spread = std::clamp(e.thrust_coefficient_spread * rng.normal(), -0.3, 0.3);
+    q.thrust_coefficient = r.thrust_coefficient * (1.0 + e.thrust_coefficient) * (1.0 + spread);
+    q.moment_ratio_m = r.moment_ratio_m;
+    q.thrust_efficiency = r.thrust_efficiency;
+    q.max_speed_rad_s = r.max_speed_rad_s;
+    q.time_constant_up_s = d.motor_tau_up_s;
+    q.time_constant_down_s = d.motor_tau_down_s;
+  }
+  p.motor_mapping = d.motor_mapping == vehicle::MotorMapping::kSpeedLinear ? MotorCommandMapping::kSpeedLinear
+                                                                           : MotorCommandMapping::kThrustLinear;
+  p.mass_kg = d.mass_kg * (1.0 + e.mass);
+  p.com_m = e.com_offset_m;
+  p.inertia_kg_m2 = (d.inertia_kg_m2 * (1.0 + e.inertia)).asDiagonal();
   p.ground.gear_count = 4;
   p.ground.gear_points_m[0] = {0.25, 0.25, 0.25};
   p.ground.gear_points_m[1] = {-0.25, 0.25, 0.25};
   p.ground.gear_points_m[2] = {-0.25, -0.25, 0.25};
   p.ground.gear_points_m[3] = {0.25, -0.25, 0.25};
+  if (const char *why = validate(p)) return R::failure(why);
   return p;
+}
+
+VehicleParams makeReferenceOcta() {
+  return plantFromDescription(vehicle::describe(vehicle::DescriptionValues{}).value(), PlantErrors{}).value();
 }
 
 namespace {
@@ -62,6 +111,7 @@ const char* validate(const VehicleParams& p) {
       return "tilt range must be finite with min <= max";
     }
     if (!positive(u.rate_limit_rad_s) || !positive(u.time_constant_s)) return "servo rate/time constant must be > 0";
+    if (!(u.backlash_rad >= 0.0) || !std::isfinite(u.backlash_rad)) return "servo backlash must be >= 0";
     if (!std::isfinite(u.servo_min_rad) || !std::isfinite(u.servo_max_rad)) return "servo mapping must be finite";
   }
   if (!finite(p.drag.linear_n_s_m) || !finite(p.drag.quadratic_n_s2_m2) || !finite(p.drag.angular_nm_s_rad)) {

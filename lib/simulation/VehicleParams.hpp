@@ -1,6 +1,8 @@
 #pragma once
-// Airframe parameters of the simulated coaxial tilting octa: plain data (SI units, body FRD),
-// filled from parameters by modules/simulation; makeReferenceOcta() gives DESIGN.md §1 values.
+// The simulated coaxial tilting octa as plain data (SI units, body FRD). It is derived from the
+// vehicle description (lib/vehicle, the airframe's VEH_* values) by plantFromDescription(), and
+// differs from it only through the explicit PlantErrors (SIM_* parameters): a real vehicle never
+// is its description, so no controller should ever fly a perfect plant.
 //
 // Conventions (identical to lib/allocation/AirframeGeometry.hpp so the allocator's model and
 // the simulated plant agree by construction):
@@ -22,6 +24,8 @@
 #include <array>
 #include <cstdint>
 #include <numbers>
+
+#include "vehicle/VehicleDescription.hpp"
 
 namespace omnindt::sim {
 
@@ -48,6 +52,7 @@ struct TiltUnitParams {
   double angle_max_rad{2.0};
   double rate_limit_rad_s{std::numbers::pi};
   double time_constant_s{0.02};  ///< first-order response before the rate limit (assumed value)
+  double backlash_rad{0.0};      ///< dead band of the gear train: the output lags a reversal by this
   double servo_min_rad{-2.0};    ///< angle at command -1
   double servo_max_rad{2.0};     ///< angle at command +1
 };
@@ -86,9 +91,12 @@ enum class MotorCommandMapping {
 };
 
 struct VehicleParams {
-  double mass_kg{6.4};  ///< base body (everything not attached separately)
-  Eigen::Vector3d com_m{Eigen::Vector3d::Zero()};  ///< base CoM in body [m]
-  Eigen::Matrix3d inertia_kg_m2{Eigen::Vector3d(0.29, 0.29, 0.35).asDiagonal()};  ///< about base CoM
+  /// The whole vehicle at its reference configuration, including the moving parts that are
+  /// attached with VehicleModel::setMovingPart (arm, batteries): they are taken out of the base
+  /// at their first attachment. Bodies attached with setAttachedBody add to it.
+  double mass_kg{6.4};
+  Eigen::Vector3d com_m{Eigen::Vector3d::Zero()};  ///< CoM in body [m]
+  Eigen::Matrix3d inertia_kg_m2{Eigen::Vector3d(0.29, 0.29, 0.35).asDiagonal()};  ///< about the CoM
   double gravity_m_s2{9.80665};
   std::uint32_t step_us{1000};  ///< fixed integration step [µs]
   MotorCommandMapping motor_mapping{MotorCommandMapping::kSpeedLinear};
@@ -98,12 +106,32 @@ struct VehicleParams {
   GroundParams ground{};
 };
 
-/// DESIGN.md §1 octa: arms at 45°, 135°, -135°, -45° (front-right, rear-right, rear-left,
-/// front-left), pivots at (±0.35, ±0.35, 0), rotor 2j upper (z = -0.05), 2j+1 lower
-/// (z = +0.05) of arm j, counter-rotating, the upper spin alternating from arm to arm (same
-/// numbering and spins as allocation::makeReferenceCoaxialOcta). 6.4 kg with arm and batteries
-/// as one rigid body: when attaching the arm/battery as AttachedBody, lower mass_kg by theirs.
-/// Four feet at (±0.25, ±0.25, +0.25).
+/// How the simulated vehicle differs from its description (SIM_* parameters). Relative errors
+/// are fractions (0.03 = 3 % more than described).
+struct PlantErrors {
+  double thrust_coefficient{0.0};         ///< k_f error common to all rotors
+  double thrust_coefficient_spread{0.0};  ///< σ of an extra per-rotor k_f error (seeded)
+  double mass{0.0};
+  Eigen::Vector3d com_offset_m{Eigen::Vector3d::Zero()};
+  double inertia{0.0};                   ///< on each principal moment
+  double servo_time_constant_s{0.0};     ///< tilt servo lag (the description assumes none)
+  double servo_backlash_rad{0.0};
+  std::uint64_t seed{1};
+
+  /// Realistic non-zero defaults (the SIM_* parameter defaults): a vehicle built to the
+  /// description, weighed and balanced with ordinary care.
+  static PlantErrors realistic();
+};
+
+/// The plant for a description: the same geometry, rotor/servo constants, motor map and mass
+/// properties, plus the errors; four feet at (±0.25, ±0.25, +0.25). Fails for a frame the
+/// simulator does not model (it flies the coaxial octa) or when the errors make it unphysical.
+Expected<VehicleParams> plantFromDescription(const vehicle::VehicleDescription &description,
+                                             const PlantErrors &errors);
+
+/// The default description's octa (DESIGN.md §1) without errors: arms at 45°, 135°, -135°, -45°
+/// (front-right, rear-right, rear-left, front-left), rotor 2j upper (z = -0.05), 2j+1 lower
+/// (z = +0.05) of arm j, counter-rotating (allocation::makeReferenceCoaxialOcta's numbering).
 VehicleParams makeReferenceOcta();
 
 /// nullptr if usable, otherwise what is wrong (non-finite, non-positive mass/step/time constant…).

@@ -4,7 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "ArmCommon.hpp"
+#include "armmod/ArmCommon.hpp"
+#include "ulog/log.hpp"
 
 namespace omnindt {
 
@@ -81,7 +82,7 @@ void ArmController::updateParams() {
   // Gains reach the law through its first-order filter (no step); a refused set keeps the old one.
   config_error_ = controller_->setConfig(buildConfig());
   if (!config_error_.empty()) {
-    std::printf("arm_controller: parameters refused (%s); keeping the previous configuration\n", config_error_.c_str());
+    OMNI_WARN("arm_controller: parameters refused (%s); keeping the previous configuration", config_error_.c_str());
   } else if (rate_hz_ != param_rate_.get()) {
     rate_hz_ = param_rate_.get();
     ScheduleOnInterval(static_cast<hrt_abstime>(1e6 / rate_hz_));
@@ -107,7 +108,7 @@ void ArmController::Run() {
   wrench_sub_.update(&wrench_);
   setpoint_sub_.update(&setpoint_);
   vehicle_attitude_s att;
-  if ((param_gt_att_.get() ? attitude_gt_sub_ : attitude_sub_).update(&att)) {
+  if (attitude_sub_.update(&att)) {
     const Eigen::Quaterniond q = armmod::quat_from(att.q);
     if (q.coeffs().allFinite() && q.norm() > 0.5) attitude_ = q.normalized();
   }
@@ -269,6 +270,54 @@ void ArmController::publish(hrt_abstime now, hrt_abstime sample, const arm::Inte
   wrench_ff_pub_.publish(w);
 }
 
+int ArmController::custom_command(platform::Shell &shell, const platform::Args &args) {
+  if (args[1] != "setpoint") return -1;
+  static const char *const kUsage =
+      "arm_controller setpoint home|approach|contact [force_N]|retract|hold|idle   (force <= ARM_FD, default ARM_FD)";
+  if (args.size() < 3) return shell.usage("arm_controller", kUsage);
+  const std::string &what = args[2];
+  arm_setpoint_s s{};
+  double force = param_fd_.get();
+  if (what == "idle") {
+    s.mode = arm_setpoint_s::MODE_IDLE;
+  } else if (what == "home") {
+    s.mode = arm_setpoint_s::MODE_HOME;
+  } else if (what == "approach") {
+    s.mode = arm_setpoint_s::MODE_APPROACH;
+  } else if (what == "contact") {
+    s.mode = arm_setpoint_s::MODE_CONTACT;
+  } else if (what == "retract") {
+    s.mode = arm_setpoint_s::MODE_RETRACT;
+  } else if (what == "hold") {
+    s.mode = arm_setpoint_s::MODE_HOLD;
+  } else {
+    return shell.usage("arm_controller", kUsage);
+  }
+  const bool takes_force = s.mode == arm_setpoint_s::MODE_CONTACT;
+  if (args.size() > (takes_force ? 4u : 3u) ||
+      (args.size() == 4 && (!platform::parse_double(args[3], force) || !(force >= 0.0) ||
+                            force > static_cast<double>(param_fd_.get())))) {
+    return shell.usage("arm_controller", kUsage);
+  }
+  const bool needs_pose = s.mode == arm_setpoint_s::MODE_APPROACH || s.mode == arm_setpoint_s::MODE_CONTACT ||
+                          s.mode == arm_setpoint_s::MODE_RETRACT;
+  if (needs_pose && !shell_pose_latched_) {
+    if (!have_joints_) {
+      shell.out() << "arm_controller: no arm_joint_state yet, no tip pose to latch\n";
+      return 1;
+    }
+    shell_pose_ = model_->toolPose(measured_);
+    shell_pose_latched_ = true;
+  }
+  if (s.mode == arm_setpoint_s::MODE_IDLE || s.mode == arm_setpoint_s::MODE_HOME) shell_pose_latched_ = false;
+  s.timestamp = hrt_absolute_time();
+  armmod::to_float(Eigen::Vector3d(shell_pose_.translation()), s.position);
+  armmod::to_float(Eigen::Quaterniond(shell_pose_.linear()), s.q);
+  s.force = static_cast<float>(force);
+  shell_setpoint_pub_.publish(s);
+  return 0;
+}
+
 void ArmController::print_status(std::ostream &out) const {
   const arm::InteractionOutput &o = controller_->output();
   static const char *const modes[] = {"idle", "home", "approach", "contact", "retract", "hold"};
@@ -294,5 +343,7 @@ void ArmController::print_status(std::ostream &out) const {
 void register_module_arm_controller(platform::ModuleRegistry &registry, platform::Shell &shell) {
   registry.add(shell, platform::make_module_info<omnindt::ArmController>(
                           "arm_controller", "arm parallel force-impedance control -> joint position setpoints",
-                          "  start [-u <urdf>]\n"));
+                          "  start [-u <urdf>]\n"
+                          "  setpoint home|approach|contact [force_N]|retract|hold|idle  publish arm_setpoint; the tip\n"
+                          "      pose is the current tip, latched at the first approach/contact/retract (cleared by home/idle)\n"));
 }

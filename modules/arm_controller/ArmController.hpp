@@ -5,12 +5,15 @@
 // non-gravity reaction on the body as an external_wrench_feedforward instance (the weight's
 // torque is the balancer's instance). Limits: the law integrates its own command (ideal servos);
 // the measured joints only seed it (start, IDLE, leaving HOLD); arm_setpoint has no timeout.
+// From the shell, `setpoint <mode> [force]` publishes arm_setpoint for a person (or a script) to
+// drive the arm: the desired tip pose is the current tip, latched at the first command that needs
+// a pose (approach, contact, retract) and kept until home or idle.
 
 #include <memory>
 #include <ostream>
 #include <string>
 
-#include "arm_controller/ArmCommon.hpp"
+#include "armmod/ArmCommon.hpp"
 #include "arm/ArmModel.hpp"
 #include "arm/InteractionController.hpp"
 #include "parameters/param.hpp"
@@ -39,6 +42,8 @@ class ArmController final : public platform::ModuleBase, public platform::Schedu
   static std::unique_ptr<ArmController> create(platform::Shell &shell, const platform::Args &args, std::string &error);
   platform::WorkItem *work_item() override { return this; }
   void print_status(std::ostream &out) const override;
+  // `arm_controller setpoint home|approach|contact [force_N]|retract|hold|idle`
+  int custom_command(platform::Shell &shell, const platform::Args &args) override;
 
   const arm::InteractionController &controller() const { return *controller_; }
   const arm::ArmModel &model() const { return *model_; }
@@ -74,11 +79,13 @@ class ArmController final : public platform::ModuleBase, public platform::Schedu
   uORB::Subscription wrench_sub_{ORB_ID(ft_sensor_wrench)};
   uORB::Subscription setpoint_sub_{ORB_ID(arm_setpoint)};
   uORB::Subscription attitude_sub_{ORB_ID(vehicle_attitude)};
-  uORB::Subscription attitude_gt_sub_{ORB_ID(vehicle_attitude_groundtruth)};
   uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100000};
   uORB::Publication<arm_joint_setpoint_s> joint_sp_pub_{ORB_ID(arm_joint_setpoint)};
   uORB::Publication<arm_status_s> status_pub_{ORB_ID(arm_status)};
   uORB::PublicationMulti<external_wrench_feedforward_s> wrench_ff_pub_{ORB_ID(external_wrench_feedforward)};
+  uORB::Publication<arm_setpoint_s> shell_setpoint_pub_{ORB_ID(arm_setpoint)};
+  bool shell_pose_latched_{false};
+  arm::Pose shell_pose_{arm::Pose::Identity()};
 
   ParamInt<params::ARM_RATE_HZ> param_rate_{this};
   armmod::ArmGeometryParams arm_geometry_{this};
@@ -104,7 +111,6 @@ class ArmController final : public platform::ModuleBase, public platform::Schedu
   ParamFloat<params::ARM_M_ABORT> param_m_abort_{this};
   ParamFloat<params::ARM_GAIN_TAU> param_gain_tau_{this};
   ParamInt<params::ARM_FT_TMO> param_ft_tmo_{this};
-  ParamBool<params::ARM_GT_ATT> param_gt_att_{this};
   ParamFloat<params::ARM_FF_LEAD> param_ff_lead_{this};
   ParamFloat<params::ARM_FF_PRED> param_ff_pred_{this};
 };

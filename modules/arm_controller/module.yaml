@@ -12,116 +12,6 @@ parameters:
         min: 250
         max: 1000
         unit: 'Hz'
-      ARM_MNT_X:
-        description:
-          short: "Arm base position on the body, X"
-          long: "Arm base frame origin in body FRD."
-        type: float
-        default: 0.1
-        min: -1.0
-        max: 1.0
-        unit: 'm'
-        decimal: 4
-      ARM_MNT_Y:
-        description:
-          short: "Arm base position on the body, Y"
-          long: "Arm base position on the body, Y"
-        type: float
-        default: 0.0
-        min: -1.0
-        max: 1.0
-        unit: 'm'
-        decimal: 4
-      ARM_MNT_Z:
-        description:
-          short: "Arm base position on the body, Z"
-          long: "Positive is below the body origin."
-        type: float
-        default: 0.12
-        min: -1.0
-        max: 1.0
-        unit: 'm'
-        decimal: 4
-      ARM_MNT_ROLL:
-        description:
-          short: "Arm base orientation, roll"
-          long: "Body -> arm base rotation as Z-Y-X Euler angles."
-        type: float
-        default: 0.0
-        min: -3.1416
-        max: 3.1416
-        unit: 'rad'
-        decimal: 4
-      ARM_MNT_PITCH:
-        description:
-          short: "Arm base orientation, pitch"
-          long: "Arm base orientation, pitch"
-        type: float
-        default: 0.0
-        min: -3.1416
-        max: 3.1416
-        unit: 'rad'
-        decimal: 4
-      ARM_MNT_YAW:
-        description:
-          short: "Arm base orientation, yaw"
-          long: "Arm base orientation, yaw"
-        type: float
-        default: 0.0
-        min: -3.1416
-        max: 3.1416
-        unit: 'rad'
-        decimal: 4
-      ARM_HOME_Q0:
-        description:
-          short: "Home pose, shoulder yaw"
-          long: "Joint angles of MODE_HOME; also the reference pose of the balancer (BAL_*)."
-        type: float
-        default: 0.0
-        min: -3.1
-        max: 3.1
-        unit: 'rad'
-        decimal: 4
-      ARM_HOME_Q1:
-        description:
-          short: "Home pose, shoulder pitch"
-          long: "Home pose, shoulder pitch"
-        type: float
-        default: 0.6
-        min: -3.1
-        max: 3.1
-        unit: 'rad'
-        decimal: 4
-      ARM_HOME_Q2:
-        description:
-          short: "Home pose, elbow pitch"
-          long: "Home pose, elbow pitch"
-        type: float
-        default: -1.2
-        min: -3.1
-        max: 3.1
-        unit: 'rad'
-        decimal: 4
-      ARM_HOME_Q3:
-        description:
-          short: "Home pose, wrist pitch"
-          long: "Home pose, wrist pitch"
-        type: float
-        default: 0.6
-        min: -3.1
-        max: 3.1
-        unit: 'rad'
-        decimal: 4
-      ARM_HOME_Q4:
-        description:
-          short: "Home pose, wrist roll"
-          long: "Home pose, wrist roll"
-        type: float
-        default: 0.0
-        min: -3.1
-        max: 3.1
-        unit: 'rad'
-        decimal: 4
       ARM_MA_T:
         description:
           short: "Impedance mass, translation"
@@ -340,12 +230,6 @@ parameters:
         min: 2
         max: 1000
         unit: 'ms'
-      ARM_GT_ATT:
-        description:
-          short: "Use ground-truth attitude (SITL)"
-          long: "Gravity direction from vehicle_attitude_groundtruth instead of vehicle_attitude."
-        type: bool
-        default: false
       ARM_FF_PRED:
         description:
           short: "Feed-forward lead on the predicted contact force"

@@ -5,8 +5,8 @@ parameters:
     definitions:
       ASIM_SRV_TAU:
         description:
-          short: "Joint servo time constant"
-          long: "First-order response of each position servo to arm_joint_setpoint, then rate limited."
+          short: "Joint servo lag"
+          long: "Each servo is a critically damped position loop (omega = 2 / tau) following arm_joint_setpoint interpolated with its velocity: a ramp trails by tau times its rate."
         type: float
         default: 0.02
         min: 0.001
@@ -163,53 +163,33 @@ parameters:
         default: 1
         min: 0
         max: 1000000
-      ASIM_BAT_MASS:
-        description:
-          short: "Battery mass on the carriage"
-          long: "Battery mass on the carriage"
-        type: float
-        default: 1.75
-        min: 0.0
-        max: 10.0
-        unit: 'kg'
-        decimal: 4
-      ASIM_BAT_X0:
-        description:
-          short: "Carriage start position"
-          long: "Body X position of the carriage before the balancer commands it."
-        type: float
-        default: -0.314
-        min: -1.0
-        max: 1.0
-        unit: 'm'
-        decimal: 4
-      ASIM_BAT_Z:
-        description:
-          short: "Carriage height"
-          long: "Body Z of the battery CoM (FRD: negative is above the origin)."
-        type: float
-        default: -0.06
-        min: -1.0
-        max: 1.0
-        unit: 'm'
-        decimal: 4
-      ASIM_BAT_RATE:
-        description:
-          short: "Carriage speed limit"
-          long: "Belt drive speed limit; the carriage follows battery_carriage at most this fast."
-        type: float
-        default: 0.25
-        min: 0.01
-        max: 2.0
-        unit: 'm/s'
-        decimal: 4
       ASIM_BAT_TAU:
         description:
-          short: "Carriage time constant"
-          long: "First-order response of the belt drive before the rate limit."
+          short: "Carriage lag"
+          long: "The belt drive is a critically damped position loop (omega = 2 / tau), rate limited by VEH_BAT_RATE."
         type: float
         default: 0.05
         min: 0.001
         max: 1.0
         unit: 's'
         decimal: 4
+      ASIM_SRV_AMAX:
+        description:
+          short: "Joint servo acceleration limit"
+          long: "The servos are critically damped position loops (omega = 2 / ASIM_SRV_TAU) limited in acceleration and rate."
+        type: float
+        default: 100.0
+        min: 1.0
+        max: 10000.0
+        unit: 'rad/s^2'
+        decimal: 2
+      ASIM_FT_RATE:
+        description:
+          short: "F/T sensor output rate"
+          long: "Each sample is the mean wrench over its interval (an integrating, anti-aliased sensor)."
+        type: float
+        default: 1000.0
+        min: 50.0
+        max: 1000.0
+        unit: 'Hz'
+        decimal: 1

@@ -1,10 +1,12 @@
 #include "BatteryBalancerModule.hpp"
 
+#include "ulog/log.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
-#include "arm_controller/ArmCommon.hpp"
+#include "armmod/ArmCommon.hpp"
 
 namespace omnindt {
 
@@ -14,7 +16,7 @@ BatteryBalancerModule::BatteryBalancerModule(std::unique_ptr<arm::ArmModel> mode
     : WorkItem("battery_balancer", platform::wq_configurations::lp_default), model_(std::move(model)) {
   ModuleParams::updateParams();
   balancer_ = std::make_unique<arm::BatteryBalancer>(buildConfig());
-  balancer_->reset(static_cast<double>(param_x0_.get()));
+  balancer_->reset(description_.values().battery_x0_m);
   updateParams();
 }
 
@@ -41,20 +43,21 @@ std::unique_ptr<BatteryBalancerModule> BatteryBalancerModule::create(platform::S
 }
 
 arm::BalancerConfig BatteryBalancerModule::buildConfig() const {
+  const vehicle::DescriptionValues v = description_.values();
   arm::BalancerConfig c;
   c.armMass = model_->mass();
-  c.batteryMass = static_cast<double>(param_mass_.get());
+  c.batteryMass = v.battery_mass_kg;
   c.gain = param_k_auto_.get() ? arm::BatteryBalancer::balancingGain(c.armMass, c.batteryMass)
                                : static_cast<double>(param_k_.get());
-  c.neutralPosition = static_cast<double>(param_x0_.get());
+  c.neutralPosition = v.battery_x0_m;
   // Reference: the arm CoM (body) in the home pose, where x0 balances the airframe.
   const arm::Pose mount = arm_geometry_.mount();
   arm::JointVector home;
   home = arm_geometry_.home();
   c.armReferenceCom = mount * model_->centerOfMass(home);
-  c.strokeMin = static_cast<double>(param_stroke_min_.get());
-  c.strokeMax = static_cast<double>(param_stroke_max_.get());
-  c.maxSpeed = static_cast<double>(param_speed_.get());
+  c.strokeMin = v.battery_x_min_m;
+  c.strokeMax = v.battery_x_max_m;
+  c.maxSpeed = v.battery_rate_m_s;
   return c;
 }
 
@@ -62,7 +65,7 @@ void BatteryBalancerModule::updateParams() {
   ModuleParams::updateParams();
   config_error_ = balancer_->setConfig(buildConfig());
   if (!config_error_.empty()) {
-    std::printf("battery_balancer: parameters refused (%s); keeping the previous configuration\n", config_error_.c_str());
+    OMNI_WARN("battery_balancer: parameters refused (%s); keeping the previous configuration", config_error_.c_str());
   }
 }
 
@@ -77,7 +80,7 @@ void BatteryBalancerModule::Run() {
   last_run_ = now;
   status_sub_.update(&status_);
   vehicle_attitude_s att;
-  if ((param_gt_att_.get() ? attitude_gt_sub_ : attitude_sub_).update(&att)) {
+  if (attitude_sub_.update(&att)) {
     const Eigen::Quaterniond q = armmod::quat_from(att.q);
     if (q.coeffs().allFinite() && q.norm() > 0.5) attitude_ = q.normalized();
   }

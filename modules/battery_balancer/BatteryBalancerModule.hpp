@@ -8,7 +8,8 @@
 #include <ostream>
 #include <string>
 
-#include "arm_controller/ArmCommon.hpp"
+#include "armmod/ArmCommon.hpp"
+#include "vehicle/VehicleDescriptionParams.hpp"
 #include "arm/ArmModel.hpp"
 #include "arm/BatteryBalancer.hpp"
 #include "parameters/param.hpp"
@@ -47,22 +48,16 @@ class BatteryBalancerModule final : public platform::ModuleBase, public platform
 
   uORB::Subscription status_sub_{ORB_ID(arm_status)};
   uORB::Subscription attitude_sub_{ORB_ID(vehicle_attitude)};
-  uORB::Subscription attitude_gt_sub_{ORB_ID(vehicle_attitude_groundtruth)};
   uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100000};
   uORB::Publication<battery_carriage_s> carriage_pub_{ORB_ID(battery_carriage)};
   uORB::PublicationMulti<external_wrench_feedforward_s> wrench_ff_pub_{ORB_ID(external_wrench_feedforward)};
 
   armmod::ArmGeometryParams arm_geometry_{this};
   ParamInt<params::BAL_RATE_HZ> param_rate_{this};
-  ParamFloat<params::BAL_MASS> param_mass_{this};
   ParamBool<params::BAL_K_AUTO> param_k_auto_{this};
   ParamFloat<params::BAL_K> param_k_{this};
-  ParamFloat<params::BAL_X0> param_x0_{this};
-  ParamFloat<params::BAL_STROKE_MIN> param_stroke_min_{this};
-  ParamFloat<params::BAL_STROKE_MAX> param_stroke_max_{this};
-  ParamFloat<params::BAL_SPEED> param_speed_{this};
+  vehicle::VehicleDescriptionParams description_{this};  // the carriage: VEH_BAT_*
   ParamInt<params::BAL_TMO_MS> param_tmo_{this};
-  ParamBool<params::BAL_GT_ATT> param_gt_att_{this};
 };
 
 }  // namespace omnindt

@@ -132,6 +132,12 @@ void Estimator::updateParams() {
   p.noaid_us = us(param_noaid_t_.get());
   p.reject_reset_us = us(param_rej_rst_t_.get());
   ekf_.setParams(p);
+  sensors::AngularVelocityFilterConfig f;
+  f.gyro_cutoff_hz = param_gyro_cutoff_.get();
+  f.derivative_cutoff_hz = param_dgyro_cutoff_.get();
+  f.notch_hz = param_notch_frq_.get();
+  f.notch_bandwidth_hz = param_notch_bw_.get();
+  rate_filter_.setConfig(f);
 }
 
 void Estimator::Run() {
@@ -208,6 +214,20 @@ void Estimator::publish(hrt_abstime now) {
   lp.evv = sqrtPos(o.vel_var.z());
   local_position_pub_.publish(lp);
 
+  // The rate loop's angular velocity first: omni_control runs on vehicle_odometry and reads it.
+  if (last_rate_us_ > 0 && o.time_us > last_rate_us_) {
+    rate_filter_.update(o.angular_velocity, static_cast<double>(o.time_us - last_rate_us_) * 1e-6);
+  } else {
+    rate_filter_.update(o.angular_velocity, 0.002);  // first sample: nominal interval
+  }
+  last_rate_us_ = o.time_us;
+  vehicle_angular_velocity_s rate{};
+  rate.timestamp = now;
+  rate.timestamp_sample = o.time_us;
+  put(rate.xyz, rate_filter_.output().rate);
+  put(rate.xyz_derivative, rate_filter_.output().acceleration);
+  angular_velocity_pub_.publish(rate);
+
   vehicle_odometry_s odom{};
   odom.timestamp = now;
   odom.timestamp_sample = o.time_us;
@@ -224,21 +244,6 @@ void Estimator::publish(hrt_abstime now) {
   odom.quality = static_cast<std::int8_t>(o.pos_valid ? 100 : 0);
   odometry_pub_.publish(odom);
 
-  // Rate derivative: finite difference through a 30 Hz first-order low-pass (gyro noise).
-  if (last_rate_us_ > 0 && o.time_us > last_rate_us_) {
-    const double dt = static_cast<double>(o.time_us - last_rate_us_) * 1e-6;
-    const double alpha = dt / (dt + 1.0 / (2.0 * std::numbers::pi * 30.0));
-    const Vector3d d = (o.angular_velocity - last_rate_) / dt;
-    if (d.allFinite()) rate_derivative_ += alpha * (d - rate_derivative_);
-  }
-  last_rate_ = o.angular_velocity;
-  last_rate_us_ = o.time_us;
-  vehicle_angular_velocity_s rate{};
-  rate.timestamp = now;
-  rate.timestamp_sample = o.time_us;
-  put(rate.xyz, o.angular_velocity);
-  put(rate.xyz_derivative, rate_derivative_);
-  angular_velocity_pub_.publish(rate);
 
   estimator_status_s st{};
   st.timestamp = now;

@@ -1,13 +1,17 @@
 #pragma once
 // estimator: sensor_combined (every sample) + vehicle_visual_odometry (delayed, ≈30 Hz) →
 // vehicle_attitude, vehicle_local_position, vehicle_odometry, vehicle_angular_velocity and
-// estimator_status, once per IMU sample. The filter lives in lib/estimator (Ekf); this module
+// estimator_status, once per IMU sample. vehicle_angular_velocity is what the rate loop flies
+// on: the bias-corrected gyro through lib/sensors' notch and low-pass (IMU_* parameters, PX4's
+// names) and its derivative through the D-term low-pass; vehicle_odometry's angular velocity
+// stays unfiltered (PX4's convention). The filter lives in lib/estimator (Ekf); this module
 // converts messages and frames, owns the EKF_* parameters and never publishes a non-finite value.
 
 #include <ostream>
 #include <string>
 
 #include "estimator/Ekf.hpp"
+#include "sensors/AngularVelocityFilter.hpp"
 #include "parameters/param.hpp"
 #include "platform/module.hpp"
 #include "uorb/Publication.hpp"
@@ -49,8 +53,7 @@ class Estimator final : public platform::ModuleBase, public platform::ScheduledW
   hrt_abstime last_imu_us_{0};
   std::uint32_t frame_rejected_{0};
   float compute_time_us_{0.f};
-  estimator::Vector3d last_rate_{estimator::Vector3d::Zero()};
-  estimator::Vector3d rate_derivative_{estimator::Vector3d::Zero()};
+  sensors::AngularVelocityFilter rate_filter_;  // vehicle_angular_velocity for the rate loop
   hrt_abstime last_rate_us_{0};
 
   uORB::SubscriptionCallbackWorkItem imu_sub_{this, ORB_ID(sensor_combined)};
@@ -80,6 +83,10 @@ class Estimator final : public platform::ModuleBase, public platform::ScheduledW
   ParamFloat<params::EKF_EV_LOST_T> param_ev_lost_t_{this};
   ParamFloat<params::EKF_NOAID_T> param_noaid_t_{this};
   ParamFloat<params::EKF_REJ_RST_T> param_rej_rst_t_{this};
+  ParamFloat<params::IMU_GYRO_CUTOFF> param_gyro_cutoff_{this};
+  ParamFloat<params::IMU_DGYRO_CUTOFF> param_dgyro_cutoff_{this};
+  ParamFloat<params::IMU_GYRO_NF0_FRQ> param_notch_frq_{this};
+  ParamFloat<params::IMU_GYRO_NF0_BW> param_notch_bw_{this};
 };
 
 }  // namespace omnindt

@@ -4,7 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "arm_controller/ArmCommon.hpp"
+#include "armmod/ArmCommon.hpp"
+#include "ulog/log.hpp"
 
 namespace omnindt {
 
@@ -64,7 +65,7 @@ void FtSensor::updateParams() {
   mount_ = arm_geometry_.mount();
   config_error_ = processor_->setConfig(buildConfig());
   if (!config_error_.empty()) {
-    std::printf("ft_sensor: parameters refused (%s); keeping the previous configuration\n", config_error_.c_str());
+    OMNI_WARN("ft_sensor: parameters refused (%s); keeping the previous configuration", config_error_.c_str());
   }
 }
 
@@ -89,7 +90,7 @@ void FtSensor::Run() {
     joint_speed_ = std::isfinite(speed) ? speed : 1e9;  // unknown speed: never "still"
   }
   vehicle_attitude_s att;
-  if ((param_gt_att_.get() ? attitude_gt_sub_ : attitude_sub_).update(&att)) {
+  if (attitude_sub_.update(&att)) {
     const Eigen::Quaterniond q = armmod::quat_from(att.q);
     if (q.coeffs().allFinite() && q.norm() > 0.5) attitude_ = q.normalized();
   }

@@ -9,7 +9,7 @@
 #include <ostream>
 #include <string>
 
-#include "arm_controller/ArmCommon.hpp"
+#include "armmod/ArmCommon.hpp"
 #include "arm/ArmModel.hpp"
 #include "arm/FtProcessor.hpp"
 #include "parameters/param.hpp"
@@ -57,7 +57,6 @@ class FtSensor final : public platform::ModuleBase, public platform::ScheduledWo
   uORB::SubscriptionCallbackWorkItem raw_sub_{this, ORB_ID(sensor_ft_raw)};
   uORB::Subscription joint_sub_{ORB_ID(arm_joint_state)};
   uORB::Subscription attitude_sub_{ORB_ID(vehicle_attitude)};
-  uORB::Subscription attitude_gt_sub_{ORB_ID(vehicle_attitude_groundtruth)};
   uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100000};
   uORB::Publication<ft_sensor_wrench_s> wrench_pub_{ORB_ID(ft_sensor_wrench)};
 
@@ -73,7 +72,6 @@ class FtSensor final : public platform::ModuleBase, public platform::ScheduledWo
   ParamFloat<params::FTS_TARE_FSTD> param_tare_fstd_{this};
   ParamFloat<params::FTS_TARE_TSTD> param_tare_tstd_{this};
   ParamFloat<params::FTS_TARE_BLND> param_tare_blend_{this};
-  ParamBool<params::FTS_GT_ATT> param_gt_att_{this};
 };
 
 }  // namespace omnindt

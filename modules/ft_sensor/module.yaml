@@ -110,9 +110,3 @@ parameters:
         max: 10.0
         unit: 's'
         decimal: 4
-      FTS_GT_ATT:
-        description:
-          short: "Use ground-truth attitude (SITL)"
-          long: "Gravity direction from vehicle_attitude_groundtruth instead of vehicle_attitude."
-        type: bool
-        default: false

@@ -1,1 +1,1 @@
-omnindt_add_module(omni_control SOURCES OmniControlModule.cpp DEPENDS omnindt_control)
+omnindt_add_module(omni_control SOURCES OmniControlModule.cpp DEPENDS omnindt_control omnindt_vehicle omnindt_ulog)

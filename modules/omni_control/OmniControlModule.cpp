@@ -1,5 +1,7 @@
 #include "OmniControlModule.hpp"
 
+#include "ulog/log.hpp"
+
 #include <cmath>
 #include <cstdio>
 
@@ -19,8 +21,11 @@ std::unique_ptr<OmniControlModule> OmniControlModule::create(platform::Shell &, 
 
 bool OmniControlModule::init(std::string &error) {
   updateParams();
-  estimate_sub_ = p_gt_feed_.get() ? &ground_truth_sub_ : &odometry_sub_;
-  if (!estimate_sub_->registerCallback()) {
+  if (!config_error_.empty()) {
+    error = config_error_;
+    return false;
+  }
+  if (!odometry_sub_.registerCallback()) {
     error = "cannot register the estimate callback";
     return false;
   }
@@ -39,6 +44,7 @@ void OmniControlModule::updateParams() {
   pg.max_speed_down = p_z_vel_dn_.get();
   pg.max_accel_xy = p_acc_xy_.get();
   pg.max_accel_z = p_acc_z_.get();
+  pg.velocity_derivative_cutoff_hz = p_veld_lp_.get();
   control::AttitudeGains ag;
   ag.att_p = Eigen::Vector3d(p_roll_p_.get(), p_pitch_p_.get(), p_yaw_p_.get());
   ag.rate_p = Eigen::Vector3d(p_rr_p_.get(), p_pr_p_.get(), p_yr_p_.get());
@@ -46,10 +52,18 @@ void OmniControlModule::updateParams() {
   ag.rate_d = Eigen::Vector3d(p_rr_d_.get(), p_pr_d_.get(), 0.0);
   ag.max_rate = Eigen::Vector3d(p_rate_max_rp_.get(), p_rate_max_rp_.get(), p_rate_max_y_.get());
   controller_.set_gains(pg, ag);
+  const auto description = description_.describe();
+  if (!description) {
+    config_error_ = description.error();
+    OMNI_WARN("omni_control: %s; keeping the previous vehicle", config_error_.c_str());
+    return;
+  }
+  config_error_.clear();
   control::VehicleProperties vp;
-  vp.mass_kg = p_mass_.get();
-  vp.inertia_kg_m2 = Eigen::Vector3d(p_ixx_.get(), p_iyy_.get(), p_izz_.get());
+  vp.mass_kg = description.value().mass_kg;
+  vp.inertia_kg_m2 = description.value().inertia_kg_m2;
   controller_.set_vehicle(vp);
+  scale_ = description.value().wrench_scale;
 }
 
 void OmniControlModule::Run() {
@@ -64,7 +78,8 @@ void OmniControlModule::Run() {
     armed_ = mode.flag_armed;
   }
   vehicle_odometry_s odom;
-  if (!estimate_sub_->update(&odom)) return;
+  if (!odometry_sub_.update(&odom)) return;
+  angular_velocity_sub_.update(&angular_velocity_);
   trajectory_sub_.update(&trajectory_);
   attitude_sp_sub_.update(&attitude_sp_);
   allocator_sub_.update(&allocator_);
@@ -74,7 +89,16 @@ void OmniControlModule::Run() {
   est.position = Eigen::Vector3d(odom.position[0], odom.position[1], odom.position[2]);
   est.velocity = Eigen::Vector3d(odom.velocity[0], odom.velocity[1], odom.velocity[2]);
   est.attitude = Eigen::Quaterniond(odom.q[0], odom.q[1], odom.q[2], odom.q[3]);
-  est.angular_velocity = Eigen::Vector3d(odom.angular_velocity[0], odom.angular_velocity[1], odom.angular_velocity[2]);
+  // The rate loop's angular velocity and acceleration, filtered by the sensor pipeline; the
+  // estimate's own (unfiltered) rate only until the first filtered sample.
+  const bool have_filtered = angular_velocity_.timestamp != 0 && now - angular_velocity_.timestamp < 20_ms;
+  est.angular_velocity = have_filtered
+                             ? Eigen::Vector3d(angular_velocity_.xyz[0], angular_velocity_.xyz[1], angular_velocity_.xyz[2])
+                             : Eigen::Vector3d(odom.angular_velocity[0], odom.angular_velocity[1], odom.angular_velocity[2]);
+  if (have_filtered) {
+    est.angular_acceleration = Eigen::Vector3d(angular_velocity_.xyz_derivative[0], angular_velocity_.xyz_derivative[1],
+                                               angular_velocity_.xyz_derivative[2]);
+  }
   const Eigen::Vector3d forward = est.attitude.normalized() * Eigen::Vector3d::UnitX();
   const double yaw_now = std::atan2(forward.y(), forward.x());
 
@@ -179,15 +203,15 @@ void OmniControlModule::publish(const control::Output &out, hrt_abstime sample) 
   vehicle_thrust_setpoint_s t{};
   t.timestamp = now;
   t.timestamp_sample = sample;
-  t.xyz[0] = static_cast<float>(out.force_body.x() / static_cast<double>(p_fmax_xy_.get()));
-  t.xyz[1] = static_cast<float>(out.force_body.y() / static_cast<double>(p_fmax_xy_.get()));
-  t.xyz[2] = static_cast<float>(out.force_body.z() / static_cast<double>(p_fmax_z_.get()));
+  Eigen::Vector3d thrust, torque;
+  allocation::Vector6d wrench;
+  wrench << out.force_body, out.torque_body;
+  allocation::normalisedFromWrench(wrench, scale_, thrust, torque);
+  for (int k = 0; k < 3; ++k) t.xyz[k] = static_cast<float>(thrust(k));
   vehicle_torque_setpoint_s m{};
   m.timestamp = now;
   m.timestamp_sample = sample;
-  m.xyz[0] = static_cast<float>(out.torque_body.x() / static_cast<double>(p_mmax_xy_.get()));
-  m.xyz[1] = static_cast<float>(out.torque_body.y() / static_cast<double>(p_mmax_xy_.get()));
-  m.xyz[2] = static_cast<float>(out.torque_body.z() / static_cast<double>(p_mmax_z_.get()));
+  for (int k = 0; k < 3; ++k) m.xyz[k] = static_cast<float>(torque(k));
   vehicle_rates_setpoint_s r{};
   r.timestamp = now;
   r.roll = static_cast<float>(out.rate_setpoint.x());
@@ -206,7 +230,7 @@ void OmniControlModule::print_status(std::ostream &out) const {
   std::snprintf(line, sizeof(line),
                 "%s, estimate from %s, force body (%.2f, %.2f, %.2f) N, torque (%.3f, %.3f, %.3f) N m, "
                 "vel integral (%.3f, %.3f, %.3f), %u rejected\n",
-                armed_ ? "armed" : "disarmed", estimate_sub_ == &ground_truth_sub_ ? "ground truth" : "vehicle_odometry",
+                armed_ ? "armed" : "disarmed", "vehicle_odometry",
                 last_out_.force_body.x(), last_out_.force_body.y(), last_out_.force_body.z(), last_out_.torque_body.x(),
                 last_out_.torque_body.y(), last_out_.torque_body.z(), last_out_.velocity_integral.x(),
                 last_out_.velocity_integral.y(), last_out_.velocity_integral.z(), rejected_);

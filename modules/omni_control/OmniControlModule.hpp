@@ -1,7 +1,8 @@
 #pragma once
 // omni_control: the flight controller of the fully actuated vehicle. On every new estimate
-// (vehicle_odometry) runs the lib/control cascade and publishes vehicle_thrust_setpoint and
-// vehicle_torque_setpoint, normalised with the allocator's TA_FMAX_* / TA_MMAX_* parameters.
+// (vehicle_odometry; the rate loop reads the filtered vehicle_angular_velocity published with
+// it) runs the lib/control cascade and publishes vehicle_thrust_setpoint and
+// vehicle_torque_setpoint, with mass, inertia and normalisation from the vehicle description.
 // Setpoints: trajectory_setpoint (position/velocity/acceleration, NaN = unused, yaw), an
 // optional vehicle_attitude_setpoint (e.g. a pitch to face a slanted wall; level otherwise),
 // and external_wrench_feedforward (the arm's reaction, the balancer's residual torque).
@@ -25,7 +26,9 @@
 #include "uorb/topics/vehicle_odometry.hpp"
 #include "uorb/topics/vehicle_rates_setpoint.hpp"
 #include "uorb/topics/vehicle_thrust_setpoint.hpp"
+#include "uorb/topics/vehicle_angular_velocity.hpp"
 #include "uorb/topics/vehicle_torque_setpoint.hpp"
+#include "vehicle/VehicleDescriptionParams.hpp"
 
 namespace omnindt {
 
@@ -64,8 +67,7 @@ class OmniControlModule final : public platform::ModuleBase, public platform::Sc
   uint32_t resets_seen_{0};
 
   uORB::SubscriptionCallbackWorkItem odometry_sub_{this, ORB_ID(vehicle_odometry)};
-  uORB::SubscriptionCallbackWorkItem ground_truth_sub_{this, ORB_ID(vehicle_ground_truth_odometry)};
-  uORB::SubscriptionCallbackWorkItem *estimate_sub_{&odometry_sub_};
+  uORB::Subscription angular_velocity_sub_{ORB_ID(vehicle_angular_velocity)};
   uORB::Subscription trajectory_sub_{ORB_ID(trajectory_setpoint)};
   uORB::Subscription attitude_sp_sub_{ORB_ID(vehicle_attitude_setpoint)};
   uORB::Subscription allocator_sub_{ORB_ID(tilt_allocator_status)};
@@ -79,6 +81,9 @@ class OmniControlModule final : public platform::ModuleBase, public platform::Sc
   uORB::Publication<vehicle_torque_setpoint_s> torque_pub_{ORB_ID(vehicle_torque_setpoint)};
   uORB::Publication<vehicle_rates_setpoint_s> rates_pub_{ORB_ID(vehicle_rates_setpoint)};
   trajectory_setpoint_s trajectory_{};
+  vehicle_angular_velocity_s angular_velocity_{};
+  allocation::WrenchScale scale_{};
+  std::string config_error_;
   vehicle_attitude_setpoint_s attitude_sp_{};
   tilt_allocator_status_s allocator_{};
   external_wrench_feedforward_s wrench_ff_[4]{};
@@ -109,15 +114,8 @@ class OmniControlModule final : public platform::ModuleBase, public platform::Sc
   ParamFloat<params::OC_PR_D> p_pr_d_{this};
   ParamFloat<params::OC_RATE_MAX_RP> p_rate_max_rp_{this};
   ParamFloat<params::OC_RATE_MAX_Y> p_rate_max_y_{this};
-  ParamFloat<params::OC_MASS> p_mass_{this};
-  ParamFloat<params::OC_IXX> p_ixx_{this};
-  ParamFloat<params::OC_IYY> p_iyy_{this};
-  ParamFloat<params::OC_IZZ> p_izz_{this};
-  ParamBool<params::OC_GT_FEED> p_gt_feed_{this};
-  ParamFloat<params::TA_FMAX_XY> p_fmax_xy_{this};
-  ParamFloat<params::TA_FMAX_Z> p_fmax_z_{this};
-  ParamFloat<params::TA_MMAX_XY> p_mmax_xy_{this};
-  ParamFloat<params::TA_MMAX_Z> p_mmax_z_{this};
+  ParamFloat<params::OC_VELD_LP> p_veld_lp_{this};
+  vehicle::VehicleDescriptionParams description_{this};
 };
 
 }  // namespace omnindt

@@ -259,49 +259,13 @@ parameters:
         max: 20.0
         unit: 'rad/s'
         decimal: 3
-      OC_MASS:
+      OC_VELD_LP:
         description:
-          short: Vehicle mass for the controller
-          long: Mass used to turn acceleration into force.
+          short: Low-pass cutoff of the velocity derivative (velocity D term)
+          long: "PX4's MPC_VELD_LP: the D term of the velocity loop acts on the measured velocity's derivative through this second-order low-pass."
         type: float
-        default: 6.4
-        min: 0.1
+        default: 5.0
+        min: 0.0
         max: 100.0
-        unit: 'kg'
-        decimal: 3
-      OC_IXX:
-        description:
-          short: Vehicle inertia about body x
-          long: Used for torque from angular acceleration.
-        type: float
-        default: 0.29
-        min: 0.001
-        max: 50.0
-        unit: 'kg m^2'
-        decimal: 3
-      OC_IYY:
-        description:
-          short: Vehicle inertia about body y
-          long: Used for torque from angular acceleration.
-        type: float
-        default: 0.29
-        min: 0.001
-        max: 50.0
-        unit: 'kg m^2'
-        decimal: 3
-      OC_IZZ:
-        description:
-          short: Vehicle inertia about body z
-          long: Used for torque from angular acceleration.
-        type: float
-        default: 0.35
-        min: 0.001
-        max: 50.0
-        unit: 'kg m^2'
-        decimal: 3
-      OC_GT_FEED:
-        description:
-          short: Fly on ground truth instead of the estimate (SITL debugging)
-          long: Uses vehicle_ground_truth_odometry as the estimate, to separate control from estimation problems.
-        type: bool
-        default: false
+        unit: Hz
+        decimal: 1

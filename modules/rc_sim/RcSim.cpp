@@ -1,5 +1,7 @@
 #include "RcSim.hpp"
 
+#include "platform/romfs.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -33,9 +35,9 @@ void RcSim::start() { ScheduleOnInterval(kInterval); }
 bool RcSim::play(const std::string &file, std::string &error) {
   namespace fs = std::filesystem;
   std::string path = file;
-  if (!fs::exists(path) && fs::path(file).is_relative() && fs::exists(fs::path("ROMFS/scenarios") / file)) {
-    path = (fs::path("ROMFS/scenarios") / file).string();
-  }
+  // A bare name is a scenario of the image's ROMFS (-r), wherever the image was started from.
+  const std::string in_romfs = platform::romfs_path("scenarios/" + file);
+  if (!fs::exists(path) && fs::path(file).is_relative() && fs::exists(in_romfs)) path = in_romfs;
   rc_sim::Scenario s;
   if (!rc_sim::loadScenario(path, s, error)) return false;
   player_.load(std::move(s), now_s());

@@ -19,15 +19,28 @@ std::unique_ptr<Simulator> Simulator::create(platform::Shell &, const platform::
 }
 
 bool Simulator::init(std::string &error) {
-  sim::VehicleParams vp = sim::makeReferenceOcta();
-  vp.mass_kg = param_mass_.get();
-  vp.motor_mapping = param_mot_map_.get() == 1 ? sim::MotorCommandMapping::kThrustLinear
-                                               : sim::MotorCommandMapping::kSpeedLinear;
-  if (const char *why = sim::validate(vp)) {
-    error = why;
+  const auto description = description_.describe();
+  if (!description) {
+    error = description.error();
     return false;
   }
   const auto seed = static_cast<uint64_t>(param_seed_.get());
+  auto d = [](float f) { return static_cast<double>(f); };
+  sim::PlantErrors errors;
+  errors.thrust_coefficient = d(param_kf_err_.get());
+  errors.thrust_coefficient_spread = d(param_kf_spread_.get());
+  errors.mass = d(param_mass_err_.get());
+  errors.com_offset_m = Eigen::Vector3d(d(param_com_x_.get()), d(param_com_y_.get()), d(param_com_z_.get()));
+  errors.inertia = d(param_i_err_.get());
+  errors.servo_time_constant_s = d(param_srv_tau_.get());
+  errors.servo_backlash_rad = d(param_srv_blash_.get());
+  errors.seed = seed;
+  const auto plant = sim::plantFromDescription(description.value(), errors);
+  if (!plant) {
+    error = plant.error();
+    return false;
+  }
+  const sim::VehicleParams &vp = plant.value();
   sim::WindParams wind;
   wind.mean_m_s = Eigen::Vector3d(param_wind_n_.get(), param_wind_e_.get(), 0.0);
   const double turb = param_wind_turb_.get();
@@ -43,6 +56,15 @@ bool Simulator::init(std::string &error) {
   sim::ImuParams ip;
   ip.rate_hz = param_imu_rate_.get();
   ip.seed = seed * 3 + 2;
+  ip.gravity_m_s2 = vp.gravity_m_s2;
+  ip.vibration.accel_m_s2 = d(param_vib_acc_.get());
+  ip.vibration.gyro_rad_s = d(param_vib_gyr_.get());
+  ip.vibration.max_speed_rad_s = vp.rotors[0].max_speed_rad_s;
+  for (int i = 0; i < sim::kRotorCount; ++i) {
+    const int unit = vp.rotors[static_cast<size_t>(i)].tilt_unit;
+    ip.vibration.unit[static_cast<size_t>(i)] = unit;
+    ip.vibration.tilt_axis[static_cast<size_t>(i)] = vp.units[static_cast<size_t>(unit)].tilt_axis;
+  }
   sim::VisualOdometryParams vio;
   vio.rate_hz = param_vio_rate_.get();
   vio.latency_s = param_vio_lat_.get();
@@ -103,9 +125,10 @@ void Simulator::Run() {
     model_->clearExternalWrench(kPushSlot);
     push_until_ = 0;
   }
-  // SITL arm (arm_sim, one step behind): contact and link-motion wrench at the arm base, and the
-  // arm and battery-carriage masses at their current CoM (their weights act there). Without
-  // arm_sim nothing is attached and the vehicle is SIM_MASS alone.
+  // SITL arm (arm_sim steps the arm over the same interval, from the state this step starts
+  // from): contact, link and carriage motion as a wrench at the arm base, and the arm and
+  // battery-carriage masses at their current CoM (their weights act there). Without arm_sim the
+  // vehicle is one rigid body of the described mass.
   sim_arm_body_load_s arm;
   if (arm_load_sub_.update(&arm)) {
     auto v3 = [](const float *f) { return Eigen::Vector3f(f[0], f[1], f[2]).cast<double>().eval(); };
@@ -117,8 +140,9 @@ void Simulator::Run() {
     model_->setExternalWrench(kArmSlot, w);
     sim::AttachedBody a{static_cast<double>(arm.arm_mass), v3(arm.arm_com), Eigen::Matrix3d::Zero()};
     for (int i = 0; i < 9; ++i) a.inertia_com_kg_m2(i / 3, i % 3) = static_cast<double>(arm.arm_inertia[i]);
-    model_->setAttachedBody(kArmSlot, a);
-    model_->setAttachedBody(kArmSlot + 1, sim::AttachedBody{static_cast<double>(arm.carriage_mass), v3(arm.carriage_com), Eigen::Matrix3d::Zero()});
+    // The arm and the batteries are part of the described vehicle: moving parts.
+    model_->setMovingPart(kArmSlot, a);
+    model_->setMovingPart(kArmSlot + 1, sim::AttachedBody{static_cast<double>(arm.carriage_mass), v3(arm.carriage_com), Eigen::Matrix3d::Zero()});
   }
   model_->step(cmd);
   ++steps_;

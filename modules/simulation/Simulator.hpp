@@ -1,6 +1,8 @@
 #pragma once
 // simulator: the SITL vehicle. Steps the lib/simulation dynamics at 1 kHz on the highest-priority
-// work queue, which in lockstep makes it the owner of time; reads actuator_motors and
+// work queue, which in lockstep makes it the owner of time. The plant is the vehicle description
+// (VEH_*) with the explicit SIM_* errors (thrust constant, mass, CoM, inertia, servo lag and
+// backlash) and an integrating IMU with noise, bias and rotor vibration. Reads actuator_motors and
 // actuator_servos as the ESCs and servos would (stopped unless vehicle_control_mode says armed),
 // and publishes the IMU (sensor_combined), the companion's visual odometry
 // (vehicle_visual_odometry, delayed) and ground truth. `simulator fail <rotor>` injects a rotor
@@ -26,6 +28,7 @@
 #include "uorb/topics/vehicle_control_mode.hpp"
 #include "uorb/topics/vehicle_local_position.hpp"
 #include "uorb/topics/vehicle_odometry.hpp"
+#include "vehicle/VehicleDescriptionParams.hpp"
 
 namespace omnindt {
 
@@ -79,9 +82,19 @@ class Simulator final : public platform::ModuleBase, public platform::ScheduledW
   uORB::Publication<vehicle_attitude_s> gt_att_pub_{ORB_ID(vehicle_attitude_groundtruth)};
   uORB::Publication<failure_detector_status_s> failure_pub_{ORB_ID(failure_detector_status)};
 
+  vehicle::VehicleDescriptionParams description_{this};
   ParamInt<params::SIM_SEED> param_seed_{this};
-  ParamFloat<params::SIM_MASS> param_mass_{this};
-  ParamInt<params::SIM_MOT_MAP> param_mot_map_{this};
+  ParamFloat<params::SIM_KF_ERR> param_kf_err_{this};
+  ParamFloat<params::SIM_KF_SPREAD> param_kf_spread_{this};
+  ParamFloat<params::SIM_MASS_ERR> param_mass_err_{this};
+  ParamFloat<params::SIM_COM_X> param_com_x_{this};
+  ParamFloat<params::SIM_COM_Y> param_com_y_{this};
+  ParamFloat<params::SIM_COM_Z> param_com_z_{this};
+  ParamFloat<params::SIM_I_ERR> param_i_err_{this};
+  ParamFloat<params::SIM_SRV_TAU> param_srv_tau_{this};
+  ParamFloat<params::SIM_SRV_BLASH> param_srv_blash_{this};
+  ParamFloat<params::SIM_VIB_ACC> param_vib_acc_{this};
+  ParamFloat<params::SIM_VIB_GYR> param_vib_gyr_{this};
   ParamFloat<params::SIM_WIND_N> param_wind_n_{this};
   ParamFloat<params::SIM_WIND_E> param_wind_e_{this};
   ParamFloat<params::SIM_WIND_TURB> param_wind_turb_{this};

@@ -12,26 +12,6 @@ parameters:
         min: 0
         max: 2147483647
         reboot_required: true
-      SIM_MASS:
-        description:
-          short: Vehicle mass
-          long: Total mass of the simulated vehicle with arm and batteries at their reference place.
-        type: float
-        default: 6.4
-        min: 0.5
-        max: 50.0
-        unit: kg
-        decimal: 2
-        reboot_required: true
-      SIM_MOT_MAP:
-        description:
-          short: How the simulated ESCs read motor commands
-          long: "0: speed-linear (omega = u omega_max); 1: thrust-linear (omega = sqrt(u) omega_max). Must match TA_MOT_NORM."
-        type: int32
-        default: 1
-        min: 0
-        max: 1
-        reboot_required: true
       SIM_WIND_N:
         description:
           short: Mean wind, north component
@@ -171,4 +151,121 @@ parameters:
         min: 1.0
         max: 1000.0
         unit: Hz
+        reboot_required: true
+      SIM_KF_ERR:
+        description:
+          short: Thrust-constant error of the simulated rotors
+          long: "Relative error of k_f against the vehicle description (VEH_ROTOR_KF), common to all rotors: -0.03 = 3 % weaker. The controller and allocator never see it."
+        type: float
+        default: -0.03
+        min: -0.4
+        max: 0.4
+        decimal: 3
+        reboot_required: true
+      SIM_KF_SPREAD:
+        description:
+          short: Rotor-to-rotor spread of the thrust constant
+          long: "Standard deviation of an extra per-rotor k_f error (drawn from SIM_SEED)."
+        type: float
+        default: 0.015
+        min: 0.0
+        max: 0.2
+        decimal: 3
+        reboot_required: true
+      SIM_MASS_ERR:
+        description:
+          short: Mass error of the simulated vehicle
+          long: "Relative error of the mass against VEH_MASS (cables, couplant, screws nobody weighed)."
+        type: float
+        default: 0.03
+        min: -0.4
+        max: 0.4
+        decimal: 3
+        reboot_required: true
+      SIM_COM_X:
+        description:
+          short: Centre-of-mass offset, body x
+          long: "Where the simulated vehicle's centre of mass really is, relative to the described one (VEH_*: the body origin)."
+        type: float
+        default: 0.006
+        min: -0.1
+        max: 0.1
+        unit: m
+        decimal: 4
+        reboot_required: true
+      SIM_COM_Y:
+        description:
+          short: Centre-of-mass offset, body y
+          long: "See SIM_COM_X."
+        type: float
+        default: -0.004
+        min: -0.1
+        max: 0.1
+        unit: m
+        decimal: 4
+        reboot_required: true
+      SIM_COM_Z:
+        description:
+          short: Centre-of-mass offset, body z
+          long: "See SIM_COM_X."
+        type: float
+        default: 0.01
+        min: -0.1
+        max: 0.1
+        unit: m
+        decimal: 4
+        reboot_required: true
+      SIM_I_ERR:
+        description:
+          short: Inertia error of the simulated vehicle
+          long: "Relative error of each principal moment of inertia against VEH_IXX/IYY/IZZ."
+        type: float
+        default: 0.08
+        min: -0.4
+        max: 0.4
+        decimal: 3
+        reboot_required: true
+      SIM_SRV_TAU:
+        description:
+          short: Tilt servo lag
+          long: "First-order lag of the simulated tilt servos before their rate limit (the description assumes an ideal rate-limited servo)."
+        type: float
+        default: 0.02
+        min: 0.0
+        max: 0.5
+        unit: s
+        decimal: 4
+        reboot_required: true
+      SIM_SRV_BLASH:
+        description:
+          short: Tilt servo backlash
+          long: "Play of the tilt servos' gear train: the output lags a reversal by this angle."
+        type: float
+        default: 0.004
+        min: 0.0
+        max: 0.1
+        unit: rad
+        decimal: 4
+        reboot_required: true
+      SIM_VIB_ACC:
+        description:
+          short: Rotor vibration, acceleration
+          long: "Acceleration amplitude each rotor's imbalance puts on the IMU at full speed (scales with speed squared), in the rotor plane at the rotor frequency; the IMU integrates it like a real one."
+        type: float
+        default: 0.5
+        min: 0.0
+        max: 50.0
+        unit: m/s^2
+        decimal: 3
+        reboot_required: true
+      SIM_VIB_GYR:
+        description:
+          short: Rotor vibration, angular rate
+          long: "Angular-rate amplitude of each rotor's imbalance at full speed (scales with speed squared)."
+        type: float
+        default: 0.005
+        min: 0.0
+        max: 1.0
+        unit: rad/s
+        decimal: 4
         reboot_required: true

@@ -1,38 +1,13 @@
 #include "TiltAllocator.hpp"
 
+#include "ulog/log.hpp"
+
 #include <cmath>
 #include <cstdio>
 
 namespace omnindt {
 
 using namespace allocation;
-
-AirframeGeometry geometry_from_parameters(int frame, double arm_length, double coax_dz, double coax_eff, double kf,
-                                          double km, double wmax, double tmin, double srv_min, double srv_max,
-                                          double srv_rate) {
-  AirframeGeometry g = frame == 1 ? makeTiltingHexa(arm_length) : makeReferenceCoaxialOcta(coax_eff);
-  for (int j = 0; j < g.unit_count; ++j) {
-    TiltUnitGeometry &u = g.units[static_cast<size_t>(j)];
-    const Eigen::Vector3d radial = u.tilt_axis.normalized();
-    u.pivot_m = arm_length * radial;
-    u.angle_min_rad = srv_min;
-    u.angle_max_rad = srv_max;
-    u.servo_min_rad = srv_min;
-    u.servo_max_rad = srv_max;
-    u.rate_limit_rad_s = srv_rate;
-  }
-  for (int i = 0; i < g.rotor_count; ++i) {
-    RotorGeometry &r = g.rotors[static_cast<size_t>(i)];
-    const TiltUnitGeometry &u = g.units[static_cast<size_t>(r.tilt_unit)];
-    const double dz = frame == 1 ? 0.0 : (r.position_m.z() < 0 ? -coax_dz : coax_dz);
-    r.position_m = u.pivot_m + Eigen::Vector3d(0.0, 0.0, dz);
-    r.thrust_coefficient = kf;
-    r.moment_ratio_m = km;
-    r.max_speed_rad_s = wmax;
-    r.min_thrust_n = tmin;
-  }
-  return g;
-}
 
 TiltAllocator::TiltAllocator() : WorkItem("tilt_allocator", platform::wq_configurations::rate_ctrl) {}
 
@@ -60,29 +35,32 @@ bool TiltAllocator::init(std::string &error) {
 void TiltAllocator::updateParams() {
   ModuleParams::updateParams();
   std::string error;
-  if (!reconfigure(error)) {
-    std::printf("tilt_allocator: parameters refused (%s); keeping the previous configuration\n", error.c_str());
+  if (!reconfigure(error) || !config_error_.empty()) {
+    OMNI_WARN("tilt_allocator: parameters refused (%s); keeping the previous configuration", config_error_.c_str());
   }
 }
 
 bool TiltAllocator::reconfigure(std::string &error) {
-  const AirframeGeometry g = geometry_from_parameters(
-      param_frame_.get(), param_arm_len_.get(), param_coax_dz_.get(), param_coax_eff_.get(), param_kf_.get(),
-      param_km_.get(), param_wmax_.get(), param_tmin_.get(), param_srv_min_.get(), param_srv_max_.get(),
-      param_srv_rate_.get());
+  const auto description = description_.describe();
+  if (!description) {
+    error = description.error();
+    config_error_ = error;
+    return allocator_.configured();  // the previous configuration stays in use
+  }
+  const vehicle::VehicleDescription &d = description.value();
   AllocatorParameters p;
   p.least_tilt_motion = param_ns_tilt_.get();
-  p.motor_normalisation = param_mot_norm_.get() == 1 ? MotorNormalisation::kSpeedLinear : MotorNormalisation::kThrustLinear;
+  p.motor_normalisation = d.motor_mapping == vehicle::MotorMapping::kSpeedLinear ? MotorNormalisation::kSpeedLinear
+                                                                                 : MotorNormalisation::kThrustLinear;
   p.torque_priority_weight = param_trq_prio_.get();
-  const ConfigureError result = allocator_.configure(g, p, failed_rotors_);
+  const ConfigureError result = allocator_.configure(d.geometry, p, failed_rotors_);
   if (result != ConfigureError::kOk) {
     error = toString(result);
     config_error_ = error;
     return allocator_.configured();  // the previous configuration stays in use
   }
   config_error_.clear();
-  scale_.max_force_n = Eigen::Vector3d(param_fmax_xy_.get(), param_fmax_xy_.get(), param_fmax_z_.get());
-  scale_.max_torque_nm = Eigen::Vector3d(param_mmax_xy_.get(), param_mmax_xy_.get(), param_mmax_z_.get());
+  scale_ = d.wrench_scale;
   return true;
 }
 

@@ -1,8 +1,9 @@
 #pragma once
 // tilt_allocator: vehicle_thrust_setpoint + vehicle_torque_setpoint -> actuator_motors,
 // actuator_servos and tilt_allocator_status. Runs on every new setpoint (callbacks on both).
-// The law lives in lib/allocation; this module converts units, owns the parameters, rebuilds
-// the allocator when they or the failed-rotor set change, and rejects non-finite setpoints
+// The law lives in lib/allocation; the geometry, limits, motor map and normalisation come from
+// the vehicle description (VEH_*, lib/vehicle). This module converts units, rebuilds the
+// allocator when parameters or the failed-rotor set change, and rejects non-finite setpoints
 // (counted and flagged; the last valid outputs are published again).
 
 #include <ostream>
@@ -22,14 +23,9 @@
 #include "uorb/topics/tilt_allocator_status.hpp"
 #include "uorb/topics/vehicle_thrust_setpoint.hpp"
 #include "uorb/topics/vehicle_torque_setpoint.hpp"
+#include "vehicle/VehicleDescriptionParams.hpp"
 
 namespace omnindt {
-
-// Geometry of the frame selected by TA_FRAME, scaled and limited by the TA_* parameters.
-allocation::AirframeGeometry geometry_from_parameters(int frame, double arm_length, double coax_dz,
-                                                      double coax_eff, double kf, double km, double wmax,
-                                                      double tmin, double srv_min, double srv_max,
-                                                      double srv_rate);
 
 class TiltAllocator final : public platform::ModuleBase, public platform::ScheduledWorkItem, public ModuleParams {
  public:
@@ -75,24 +71,9 @@ class TiltAllocator final : public platform::ModuleBase, public platform::Schedu
 
   platform::PerfCounter rejected_perf_{platform::PerfCounter::Type::Count, "tilt_allocator: rejected setpoints"};
 
-  ParamInt<params::TA_FRAME> param_frame_{this};
-  ParamFloat<params::TA_ARM_LEN> param_arm_len_{this};
-  ParamFloat<params::TA_COAX_DZ> param_coax_dz_{this};
-  ParamFloat<params::TA_COAX_EFF> param_coax_eff_{this};
-  ParamFloat<params::TA_ROTOR_KF> param_kf_{this};
-  ParamFloat<params::TA_ROTOR_KM> param_km_{this};
-  ParamFloat<params::TA_ROTOR_WMAX> param_wmax_{this};
-  ParamFloat<params::TA_ROTOR_TMIN> param_tmin_{this};
-  ParamFloat<params::TA_SRV_MIN> param_srv_min_{this};
-  ParamFloat<params::TA_SRV_MAX> param_srv_max_{this};
-  ParamFloat<params::TA_SRV_RATE> param_srv_rate_{this};
+  vehicle::VehicleDescriptionParams description_{this};
   ParamBool<params::TA_NS_TILT> param_ns_tilt_{this};
-  ParamInt<params::TA_MOT_NORM> param_mot_norm_{this};
   ParamFloat<params::TA_TRQ_PRIO> param_trq_prio_{this};
-  ParamFloat<params::TA_FMAX_XY> param_fmax_xy_{this};
-  ParamFloat<params::TA_FMAX_Z> param_fmax_z_{this};
-  ParamFloat<params::TA_MMAX_XY> param_mmax_xy_{this};
-  ParamFloat<params::TA_MMAX_Z> param_mmax_z_{this};
 };
 
 }  // namespace omnindt

@@ -96,7 +96,7 @@ TEST_F(TiltAllocatorTest, NonFiniteSetpointIsRejectedAndTheLastOutputStays) {
 
 TEST_F(TiltAllocatorTest, ServoRateParameterRebuildsTheAllocatorAtRunTime) {
   // Lateral step: with a slow servo the angles move at most rate * dt per cycle.
-  set_param("TA_SRV_RATE", 0.2);
+  set_param("VEH_SRV_RATE", 0.2);
   advance(200_ms);  // the module reads parameter_update on its next cycle
   command(0, 0, -kHover, 0, 0, 0);
   command(20, 0, -kHover, 0, 0, 0);
@@ -106,7 +106,7 @@ TEST_F(TiltAllocatorTest, ServoRateParameterRebuildsTheAllocatorAtRunTime) {
   EXPECT_LE(max_angle, 0.2 * 0.0025 + 1e-6);
   EXPECT_GT(max_angle, 0.0);
   EXPECT_FALSE(s1.force_achieved);  // rate-limited: the lateral force comes later
-  set_param("TA_SRV_RATE", 3.1416);
+  set_param("VEH_SRV_RATE", 3.1416);
   advance(200_ms);
   for (int i = 0; i < 200; ++i) command(20, 0, -kHover, 0, 0, 0);
   EXPECT_TRUE(status().force_achieved);

@@ -1,5 +1,5 @@
-# The SITL speed benchmark links the whole flight stack through test/sitl's module table.
-if(TARGET omnindt_sitl_modules)
-  omnindt_add_benchmark(sitl_bench SOURCES sitl_bench.cpp LIBS omnindt_sitl_modules)
+# The SITL speed benchmark boots the board's image (all of rcS) in process.
+if(TARGET omnindt_board_sitl)
+  omnindt_add_benchmark(sitl_bench SOURCES sitl_bench.cpp LIBS omnindt_board_sitl)
   target_include_directories(sitl_bench PRIVATE ${PROJECT_SOURCE_DIR}/test)
 endif()

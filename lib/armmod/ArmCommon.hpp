@@ -1,7 +1,8 @@
 #pragma once
-// Helpers shared by the arm modules (arm_controller, ft_sensor, battery_balancer, arm_sim): the
-// URDF location, the arm mounting pose on the body (ARM_MNT_*), gravity in the arm frames and
-// float/double conversions. Header-only, no state.
+// Helpers shared by the arm modules (arm_controller, ft_sensor, battery_balancer, arm_sim,
+// ndt_mission): the URDF location, the arm's mounting pose on the body (VEH_ARM_*) and home
+// joint angles (ARM_HOME_Q*), gravity in the arm frames and float/double conversions.
+// Header-only, no state beyond the parameter handles.
 
 #include <cmath>
 #include <string>
@@ -10,19 +11,18 @@
 
 #include "arm/ArmModel.hpp"
 #include "parameters/param.hpp"
+#include "platform/romfs.hpp"
 #include "platform/shell.hpp"
-
-#ifndef OMNINDT_ARM_URDF_DEFAULT
-#define OMNINDT_ARM_URDF_DEFAULT "ROMFS/urdf/ndt_arm.urdf"
-#endif
+#include "vehicle/VehicleDescription.hpp"
 
 namespace omnindt::armmod {
 
 inline constexpr double kGravity = 9.80665;
+inline constexpr const char *kDefaultUrdf = "urdf/ndt_arm.urdf";  // under the ROMFS root
 
-// `<module> start [-u <urdf>]`: the URDF path (default: the source tree's ROMFS).
+// `<module> start [-u <urdf>]`: the URDF path (default: ROMFS/urdf/ndt_arm.urdf of the image).
 inline bool urdf_path_from_args(const platform::Args &args, std::string &path, std::string &error) {
-  path = OMNINDT_ARM_URDF_DEFAULT;
+  path = platform::romfs_path(kDefaultUrdf);
   for (size_t i = 2; i < args.size(); ++i) {
     if (args[i] == "-u" && i + 1 < args.size()) {
       path = args[++i];
@@ -34,26 +34,18 @@ inline bool urdf_path_from_args(const platform::Args &args, std::string &path, s
   return true;
 }
 
-// Arm base frame in the body frame: translation (m) and roll-pitch-yaw (rad, ZYX as PX4 Euler).
-inline arm::Pose mount_pose(double x, double y, double z, double roll, double pitch, double yaw) {
-  arm::Pose p = arm::Pose::Identity();
-  p.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
-                   .toRotationMatrix();
-  p.translation() = Eigen::Vector3d(x, y, z);
-  return p;
-}
-
-// The arm's mounting pose on the body (ARM_MNT_*) and its home joint angles (ARM_HOME_Q*),
-// read by every arm module from the same parameters. A member of the module, registered with
-// the module's ModuleParams so that updateParams() refreshes it.
+// The arm's mounting pose on the body (VEH_ARM_*, part of the vehicle description) and its home
+// joint angles (ARM_HOME_Q*), read by every arm module from the same parameters. A member of the
+// module, registered with the module's ModuleParams so that updateParams() refreshes it.
 class ArmGeometryParams {
  public:
   explicit ArmGeometryParams(ModuleParams *owner)
       : x_{owner}, y_{owner}, z_{owner}, roll_{owner}, pitch_{owner}, yaw_{owner},
         q0_{owner}, q1_{owner}, q2_{owner}, q3_{owner}, q4_{owner} {}
   arm::Pose mount() const {
-    return mount_pose(x_.get(), y_.get(), z_.get(), roll_.get(), pitch_.get(), yaw_.get());
+    auto d = [](float f) { return static_cast<double>(f); };
+    return vehicle::mountPose(Eigen::Vector3d(d(x_.get()), d(y_.get()), d(z_.get())),
+                              Eigen::Vector3d(d(roll_.get()), d(pitch_.get()), d(yaw_.get())));
   }
   arm::JointVector home() const {
     arm::JointVector q;
@@ -62,12 +54,12 @@ class ArmGeometryParams {
   }
 
  private:
-  ParamFloat<params::ARM_MNT_X> x_;
-  ParamFloat<params::ARM_MNT_Y> y_;
-  ParamFloat<params::ARM_MNT_Z> z_;
-  ParamFloat<params::ARM_MNT_ROLL> roll_;
-  ParamFloat<params::ARM_MNT_PITCH> pitch_;
-  ParamFloat<params::ARM_MNT_YAW> yaw_;
+  ParamFloat<params::VEH_ARM_X> x_;
+  ParamFloat<params::VEH_ARM_Y> y_;
+  ParamFloat<params::VEH_ARM_Z> z_;
+  ParamFloat<params::VEH_ARM_ROLL> roll_;
+  ParamFloat<params::VEH_ARM_PITCH> pitch_;
+  ParamFloat<params::VEH_ARM_YAW> yaw_;
   ParamFloat<params::ARM_HOME_Q0> q0_;
   ParamFloat<params::ARM_HOME_Q1> q1_;
   ParamFloat<params::ARM_HOME_Q2> q2_;
