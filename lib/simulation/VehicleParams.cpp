@@ -77,7 +77,11 @@ Expected<VehicleParams> plantFromDescription(const vehicle::VehicleDescription &
 }
 
 VehicleParams makeReferenceOcta() {
-  return plantFromDescription(vehicle::describe(vehicle::DescriptionValues{}).value(), PlantErrors{}).value();
+  vehicle::DescriptionValues v;
+  v.motor_mapping = static_cast<int>(vehicle::MotorMapping::kSpeedLinear);  // u = omega / omega_max
+  PlantErrors ideal;
+  ideal.servo_time_constant_s = 0.02;  // a servo that is not infinitely fast
+  return plantFromDescription(vehicle::describe(v).value(), ideal).value();
 }
 
 namespace {

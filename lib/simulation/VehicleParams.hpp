@@ -129,7 +129,8 @@ struct PlantErrors {
 Expected<VehicleParams> plantFromDescription(const vehicle::VehicleDescription &description,
                                              const PlantErrors &errors);
 
-/// The default description's octa (DESIGN.md §1) without errors: arms at 45°, 135°, -135°, -45°
+/// The default description's octa (DESIGN.md §1) without errors, speed-linear motor commands and
+/// a 20 ms servo lag (the library tests' plant): arms at 45°, 135°, -135°, -45°
 /// (front-right, rear-right, rear-left, front-left), rotor 2j upper (z = -0.05), 2j+1 lower
 /// (z = +0.05) of arm j, counter-rotating (allocation::makeReferenceCoaxialOcta's numbering).
 VehicleParams makeReferenceOcta();
