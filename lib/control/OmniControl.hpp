@@ -38,7 +38,7 @@ struct AttitudeGains {
   // Rate PID gains are per unit inertia (angular acceleration demanded); torque = J times it.
   Eigen::Vector3d rate_p{15.0, 15.0, 12.0};  // (rad/s^2 per rad/s)
   Eigen::Vector3d rate_i{20.0, 20.0, 10.0};  // (rad/s^2 per rad)
-  Eigen::Vector3d rate_d{0.3, 0.3, 0.0};     // (rad/s^2 per rad/s^2)
+  Eigen::Vector3d rate_d{0.0, 0.0, 0.0};     // (-), on the filtered angular acceleration: virtual inertia, off
   Eigen::Vector3d max_rate{3.0, 3.0, 1.5};   // (rad/s)
   double integrator_limit{20.0};             // (rad/s^2) per axis
 };

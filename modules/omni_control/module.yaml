@@ -224,18 +224,18 @@ parameters:
       OC_RR_D:
         description:
           short: Roll rate D gain
-          long: On the measured angular acceleration.
+          long: "On the filtered angular acceleration (IMU_DGYRO_CUTOFF). Off by default: for a fully actuated rigid body a rate D term only adds virtual inertia (1 + D) and noise (0.3 made 0.12 N m of torque chatter in hover with the SITL IMU); raise it only for a frame with a lightly damped mode to fight."
         type: float
-        default: 0.3
+        default: 0.0
         min: 0.0
         max: 5.0
         decimal: 3
       OC_PR_D:
         description:
           short: Pitch rate D gain
-          long: On the measured angular acceleration.
+          long: "On the filtered angular acceleration (IMU_DGYRO_CUTOFF). Off by default: for a fully actuated rigid body a rate D term only adds virtual inertia (1 + D) and noise (0.3 made 0.12 N m of torque chatter in hover with the SITL IMU); raise it only for a frame with a lightly damped mode to fight."
         type: float
-        default: 0.3
+        default: 0.0
         min: 0.0
         max: 5.0
         decimal: 3
