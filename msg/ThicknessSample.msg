@@ -13,3 +13,4 @@ bool valid			# a reading in mm (not a no-reading packet, not inches)
 uint32 packet_count		# packets parsed since the driver started
 uint32 no_reading_count		# no-reading packets since start
 uint32 error_count		# framing errors since start (bytes skipped to resynchronise, bad packets)
+uint8 ORB_QUEUE_LENGTH = 4

@@ -11,15 +11,13 @@
 #include "LoggerCore.hpp"
 #include "parameters/param.hpp"
 #include "platform/module.hpp"
+#include "platform/romfs.hpp"
 #include "ulog/log.hpp"
 #include "uorb/message_format.hpp"
 #include "uorb/topics/uorb_topics.hpp"
 
 #ifndef OMNINDT_VERSION
 #define OMNINDT_VERSION "unknown"
-#endif
-#ifndef OMNINDT_LOGGER_ROMFS
-#define OMNINDT_LOGGER_ROMFS "ROMFS"
 #endif
 
 namespace {
@@ -29,6 +27,7 @@ namespace fs = std::filesystem;
 constexpr const char *kUsage =
     "logger start [-d <log dir>] [-p <profile file>] [-r <romfs>]\n"
     "  default log dir: <workdir>/log (workdir: omnindt -d); profile: one 'topic [interval_ms]' a line,\n"
+    "  '* [interval_ms]' for every topic not named (a relative path not found is under the ROMFS);\n"
     "  default: every topic at full rate, topics of 512 bytes or more every 100 ms\n"
     "logger status | stop | on (close the current file, start a new one) | off (close the file)";
 
@@ -64,7 +63,7 @@ class Logger final : public platform::ModuleBase, public platform::ScheduledWork
   static std::unique_ptr<Logger> create(platform::Shell &, const platform::Args &args, std::string &error) {
     // Workdir: the image sets the parameter file to <workdir>/parameters.txt.
     fs::path dir = fs::path(omnindt::ParamStore::instance().default_file()).parent_path() / "log";
-    std::string profile_file, romfs = OMNINDT_LOGGER_ROMFS;
+    std::string profile_file, romfs = platform::romfs_root();
     for (size_t i = 2; i < args.size(); ++i) {
       const bool has_value = i + 1 < args.size();
       if (args[i] == "-d" && has_value) {
@@ -80,6 +79,8 @@ class Logger final : public platform::ModuleBase, public platform::ScheduledWork
     }
     logger::Profile profile = logger::Profile::default_profile();
     if (!profile_file.empty()) {
+      // A relative profile that is not there is one of the image's (ROMFS/<path>).
+      if (!fs::exists(profile_file) && fs::path(profile_file).is_relative()) profile_file = platform::romfs_path(profile_file);
       std::ifstream in(profile_file);
       if (!in) {
         error = "cannot read profile " + profile_file;

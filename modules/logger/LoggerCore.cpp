@@ -34,6 +34,8 @@ bool Profile::parse(const std::string &text, Profile &out, std::string &error) {
   std::istringstream in(text);
   std::string line;
   int lineno = 0;
+  bool everything_else = false;
+  uint32_t everything_else_ms = 0;
   while (std::getline(in, line)) {
     ++lineno;
     if (const size_t hash = line.find('#'); hash != std::string::npos) line.resize(hash);
@@ -53,11 +55,24 @@ bool Profile::parse(const std::string &text, Profile &out, std::string &error) {
       error = "line " + std::to_string(lineno) + ": expected 'topic [interval_ms]'";
       return false;
     }
+    if (topic == "*") {
+      everything_else = true;
+      everything_else_ms = e.interval_ms;
+      continue;
+    }
     if (uORB::topic_by_name(topic.c_str()) == nullptr) {
       error = "line " + std::to_string(lineno) + ": unknown topic '" + topic + "'";
       return false;
     }
     out.entries.push_back(e);
+  }
+  if (everything_else) {
+    for (size_t i = 0; i < uORB::kTopicCount; ++i) {
+      const char *name = uORB::topics()[i]->o_name;
+      if (std::strcmp(name, "log_message") == 0) continue;
+      const bool named = std::any_of(out.entries.begin(), out.entries.end(), [name](const ProfileEntry &x) { return x.topic == name; });
+      if (!named) out.entries.push_back(ProfileEntry{name, everything_else_ms});
+    }
   }
   return true;
 }
@@ -93,6 +108,7 @@ bool LoggerCore::start(std::unique_ptr<ulog::Sink> sink, const SessionInfo &info
   }
   // Everything that allocates happens here, before the first sample.
   subs_.clear();
+  announced_.clear();
   size_t max_size = 0;
   for (const ProfileEntry &e : profile_.entries) {
     const orb_metadata *m = uORB::topic_by_name(e.topic.c_str());
@@ -203,29 +219,35 @@ void LoggerCore::log_parameter_changes() {
   }
 }
 
+void LoggerCore::write_samples(Sub &s, hrt_abstime now) {
+  if (s.interval_us > 0) {
+    if (s.last_logged != 0 && now - s.last_logged < s.interval_us) return;
+    bool got = false;
+    while (s.sub->update(static_cast<void *>(sample_.data()))) got = true;  // the latest sample
+    if (!got) return;
+    s.last_logged = now;
+    if (writer_.write_data(s.msg_id, sample_.data(), s.meta->o_size_no_padding)) ++samples_logged_;
+    return;
+  }
+  while (s.sub->update(static_cast<void *>(sample_.data()))) {
+    if (writer_.write_data(s.msg_id, sample_.data(), s.meta->o_size_no_padding)) ++samples_logged_;
+  }
+}
+
 void LoggerCore::update() {
   if (!logging()) return;
   const hrt_abstime now = hrt_absolute_time();
-  for (Sub &s : subs_) {
-    if (!s.announced) {
-      if (!s.sub->updated()) continue;  // binds the instance as soon as it exists
+  if (announced_.size() < subs_.size()) {
+    for (size_t i = 0; i < subs_.size(); ++i) {
+      Sub &s = subs_[i];
+      if (s.announced || !s.sub->updated()) continue;  // binds the instance as soon as it exists
       if (s.msg_id == kNoId) s.msg_id = next_msg_id_++;
       if (!writer_.write_add_logged(s.instance, s.msg_id, s.meta->o_name)) continue;  // retry next poll
       s.announced = true;
-    }
-    if (s.interval_us > 0) {
-      if (s.last_logged != 0 && now - s.last_logged < s.interval_us) continue;
-      bool got = false;
-      while (s.sub->update(static_cast<void *>(sample_.data()))) got = true;  // the latest sample
-      if (!got) continue;
-      s.last_logged = now;
-      if (writer_.write_data(s.msg_id, sample_.data(), s.meta->o_size_no_padding)) ++samples_logged_;
-      continue;
-    }
-    while (s.sub->update(static_cast<void *>(sample_.data()))) {
-      if (writer_.write_data(s.msg_id, sample_.data(), s.meta->o_size_no_padding)) ++samples_logged_;
+      announced_.push_back(i);
     }
   }
+  for (size_t i : announced_) write_samples(subs_[i], now);
   log_message_s lm;
   while (log_message_sub_->update(&lm)) {
     const uint8_t sev = std::min<uint8_t>(lm.severity, 7);
@@ -242,6 +264,7 @@ void LoggerCore::update() {
 void LoggerCore::stop() {
   writer_.stop();
   subs_.clear();
+  announced_.clear();
   log_message_sub_.reset();
   param_update_sub_.reset();
 }

@@ -20,7 +20,9 @@ struct ProfileEntry {
   uint32_t interval_ms{0};  // 0: every sample
 };
 
-// Which topics at which rate. Text form: one "topic [interval_ms]" per line, '#' comments.
+// Which topics at which rate. Text form: one "topic [interval_ms]" per line, '#' comments;
+// a line "* [interval_ms]" logs every topic not named in the file at that interval (so a
+// profile can thin a few topics and keep everything else, new topics included).
 struct Profile {
   std::vector<ProfileEntry> entries;
   // Every topic of the image at full rate, except big ones (>= big_bytes) every big_interval_ms;
@@ -73,6 +75,8 @@ class LoggerCore {
   };
   void write_definitions(const SessionInfo &info);
   void log_parameter_changes();
+  void write_samples(Sub &s, hrt_abstime now);
+  std::vector<size_t> announced_;  // indices into subs_, in announcement order
 
   Profile profile_;
   ulog::LogWriter writer_;

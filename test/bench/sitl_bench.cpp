@@ -1,21 +1,18 @@
-// SITL speed (issue: SITL flight): the reference mission (takeoff, 3 m forward, 10 s hold,
-// land) with the full stack in lockstep on one core, reported as simulated seconds per CPU
-// second of the simulating thread. Target >= 200x. The baseline is the bare dynamics step
-// alone, which bounds what any stack on top of it could reach.
+// SITL speed: the reference mission (takeoff, 3 m forward, 10 s hold, land) flown by the image
+// as it boots (rcS: every module, the arm, the gauge and the logger; the airframe; estimator
+// feedback), in lockstep, reported as simulated seconds per CPU second of the simulating thread
+// (the logger's writer thread is not counted: it overlaps on another core). Target >= 400x.
+// The baseline is the bare dynamics step alone, which bounds what any stack on top could reach.
 #include <ctime>
+#include <filesystem>
 #include <sstream>
 
-#include "platform/module.hpp"
-#include "platform/shell.hpp"
-#include "platform/work_queue.hpp"
+#include "image/image.hpp"
 #include "parameters/param.hpp"
-#include "parameters/param_command.hpp"
 #include "ratio_reporter.hpp"
 #include "simulation/VehicleModel.hpp"
+#include "sitl/board.hpp"
 #include "uorb/DeviceNode.hpp"
-#include "uorb/uorb_commands.hpp"
-
-void register_sitl_modules(platform::ModuleRegistry &registry, platform::Shell &shell);
 
 namespace {
 
@@ -31,28 +28,29 @@ double thread_cpu_s() {
 
 void BM_ReferenceMissionFullStack(benchmark::State &state) {
   double simulated = 0, wall = 0;
+  const std::string workdir = std::filesystem::temp_directory_path() / "omnindt-sitl-bench";
   for (auto _ : state) {
     uORB::Manager::instance().reset_for_tests();
     omnindt::ParamStore::instance().reset_for_tests();
-    platform::LockstepExecutor exec{0};
-    platform::set_executor(&exec);
+    std::error_code ec;
+    std::filesystem::remove_all(workdir, ec);
     std::ostringstream out;
-    platform::Shell shell(out);
-    omnindt::register_param_command(shell);
-    uORB::register_commands(shell);
-    platform::ModuleRegistry modules;
-    register_sitl_modules(modules, shell);
-    shell.execute(
-        "simulator start; tilt_allocator start; estimator start; omni_control start; commander start; "
-        "flight_mode_manager start; rc_sim start; rc_sim play ROMFS/scenarios/takeoff_fly_hold_land.scenario");
-    const double t0 = thread_cpu_s();
-    exec.run_until(static_cast<hrt_abstime>(kMissionSeconds * 1e6));
-    wall += thread_cpu_s() - t0;
-    simulated += kMissionSeconds;
-    modules.stop_all(shell);
-    platform::set_executor(nullptr);
-    platform::clock_use_realtime();
+    omnindt::ImageOptions options;
+    options.workdir = workdir;
+    {
+      omnindt::Image image(omnindt::boards::sitl(), options, out);
+      if (image.boot() != 0 || image.shell().execute("rc_sim play takeoff_fly_hold_land.scenario", true) != 0) {
+        state.SkipWithError(out.str().c_str());
+        break;
+      }
+      const double t0 = thread_cpu_s();
+      image.lockstep()->run_until(hrt_absolute_time() + static_cast<hrt_abstime>(kMissionSeconds * 1e6));
+      wall += thread_cpu_s() - t0;
+      simulated += kMissionSeconds;
+    }
   }
+  std::error_code ec;
+  std::filesystem::remove_all(workdir, ec);
   state.counters["sim_s_per_cpu_s"] = simulated / wall;
 }
 BENCHMARK(BM_ReferenceMissionFullStack)->Unit(benchmark::kMillisecond)->Iterations(3);

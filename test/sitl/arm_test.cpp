@@ -1,9 +1,11 @@
-// Arm interaction scenarios in SITL (lockstep): the vehicle hovers on ground-truth control
-// (OC_GT_FEED) at (0, 0, -1.5) facing north while the real arm modules (ft_sensor,
-// arm_controller, battery_balancer) run against arm_sim: a wall ahead of the probe, the F/T
-// sensor with noise/bias/drift, servos with lag. Metrics use the simulator's contact truth.
-// Exploration hooks: ARM_TEST_EXTRA="param set ...; " adds commands before the modules start,
-// ARM_TEST_ZETA sets the contact damping ratio, ARM_TEST_TRACE=1 prints the force step.
+// Arm interaction scenarios in SITL, as the image boots: rcS, the airframe, estimator feedback
+// for every flight and arm module, the simulator's plant and sensor errors. The scripted pilot
+// takes off and holds (ROMFS/scenarios/takeoff_hold.scenario) facing north at 1.5 m; the arm is
+// driven from the shell as a person would (`arm_controller setpoint ...`, `ft_sensor tare`,
+// `arm_sim surface at ...`) or, for arbitrary poses, by publishing arm_setpoint as the mission
+// does. The contact acceptance figures are computed from the flight's ULog.
+// Exploration hooks: ARM_TEST_EXTRA="param set ...; " adds commands before rcS, ARM_TEST_ZETA
+// sets the contact damping ratio.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -14,8 +16,7 @@
 #include <cstdlib>
 #include <vector>
 
-#include "Pilot.hpp"
-#include "SitlHarness.hpp"
+#include "Scenario.hpp"
 #include "arm/ArmModel.hpp"
 #include "simulation/Simulator.hpp"
 #include "uorb/Publication.hpp"
@@ -27,11 +28,11 @@
 #include "uorb/topics/external_wrench_feedforward.hpp"
 #include "uorb/topics/ft_sensor_wrench.hpp"
 #include "uorb/topics/sim_arm_body_load.hpp"
-#include "uorb/topics/trajectory_setpoint.hpp"
-#include "uorb/topics/vehicle_control_mode.hpp"
 #include "uorb/topics/vehicle_odometry.hpp"
 
 using namespace omnindt;
+using test::FlightLog;
+using test::Series;
 
 namespace {
 
@@ -59,30 +60,24 @@ arm::JointVector homeQ() {
 
 Eigen::Vector3d v3(const float *f) { return Eigen::Vector3f(f[0], f[1], f[2]).cast<double>(); }
 
-// The vehicle hovering plus the arm stack; step() advances 1 ms and streams the pilot setpoint.
+std::string extra() {
+  const char *e = std::getenv("ARM_TEST_EXTRA");
+  return e ? e : "";
+}
+
+// The image hovering with its arm; step() advances 1 ms.
 class ArmScenario {
  public:
-  explicit ArmScenario(std::string extra = "") {
-    if (const char *e = std::getenv("ARM_TEST_EXTRA")) extra += e;
-    sitl.run("param set OC_GT_FEED 1; param set SIM_GT_RATE 1000; param set SIM_MASS 3.15; "
-             "param set FTS_GT_ATT 1; param set ARM_GT_ATT 1; param set BAL_GT_ATT 1; " + extra +
-             "simulator start; arm_sim start; tilt_allocator start; omni_control start; "
-             "ft_sensor start; arm_controller start; battery_balancer start");
-  }
+  explicit ArmScenario(const std::string &params = "") : sitl(params + extra()) {}
 
-  void step(double seconds = 0.001) {
-    const int n = std::max(1, static_cast<int>(std::lround(seconds / 0.001)));
-    for (int i = 0; i < n; ++i) {
-      if (ticks_ % 100 == 0) pilot_.goto_position(0.0, 0.0, -1.5);
-      ++ticks_;
-      sitl.advance(0.001);
-    }
-  }
+  void step(double seconds = 0.001) { sitl.advance(seconds); }
 
-  // Take off to 1.5 m and hover, tare the F/T sensor at the home pose.
+  // Take off to 1.5 m and hold, the arm at home, then tare the F/T sensor in free air.
   void hoverAndTare() {
-    pilot_.arm();
-    step(8.0);
+    sitl.run("rc_sim play takeoff_hold.scenario");
+    step(7.0);
+    sitl.run("arm_controller setpoint home");
+    step(2.0);
     sitl.run("ft_sensor tare");
     step(0.3);
     ft_sensor_wrench_s w{};
@@ -91,6 +86,7 @@ class ArmScenario {
     ASSERT_TRUE(w.valid);
   }
 
+  // The mission's way: an arm_setpoint with a pose (arm base frame).
   void command(uint8_t mode, const arm::Pose &pose, double force = kFd) {
     arm_setpoint_s s{};
     s.timestamp = hrt_absolute_time();
@@ -120,28 +116,16 @@ class ArmScenario {
     truth_sub.copy(&o);
     return v3(o.position);
   }
-  sim::VehicleModel &vehicle() {
-    return static_cast<Simulator *>(sitl.modules().get("simulator"))->model();
-  }
+  sim::VehicleModel &vehicle() { return static_cast<Simulator *>(sitl.modules().get("simulator"))->model(); }
 
-  // Wall ahead of the probe: the plane through the current tip (plus gap along the approach
-  // axis), normal against the probe's approach direction.
+  // The wall `gap` ahead of the probe tip, normal against its approach axis.
   void placeWall(double stiffness, double gap = 0.0, double damping = -1.0) {
     if (damping < 0.0) damping = contactDamping(stiffness);
-    const sim_arm_body_load_s l = load();
-    vehicle_odometry_s o{};
-    truth_sub.copy(&o);
-    const Eigen::Quaterniond qb(o.q[0], o.q[1], o.q[2], o.q[3]);
-    const Eigen::Vector3d approach = qb * (model().toolPose(homeQ()).linear().col(0));  // mount rotation is identity
-    normal = -approach.normalized();
-    wallPoint = v3(l.tip_position) + gap * approach;
-    char cmd[512];
-    std::snprintf(cmd, sizeof(cmd),
-                  "param set ASIM_SURF_K %g; param set ASIM_SURF_C %g; param set ASIM_SURF_N %.6f; param set ASIM_SURF_E %.6f; "
-                  "param set ASIM_SURF_D %.6f; param set ASIM_SURF_NX %.6f; param set ASIM_SURF_NY %.6f; "
-                  "param set ASIM_SURF_NZ %.6f; arm_sim surface on",
-                  stiffness, damping, wallPoint.x(), wallPoint.y(), wallPoint.z(), normal.x(), normal.y(), normal.z());
+    char cmd[160];
+    std::snprintf(cmd, sizeof(cmd), "arm_sim surface at %.4f %g %g", gap, stiffness, damping);
     sitl.run(cmd);
+    const sim_arm_body_load_s l = load();
+    normal = v3(l.surface_normal);
     step(0.002);
   }
 
@@ -154,18 +138,105 @@ class ArmScenario {
   uORB::Subscription carriage_sub{ORB_ID(battery_carriage)};
   uORB::Subscription truth_sub{ORB_ID(vehicle_ground_truth_odometry)};
   uORB::Subscription ff_sub{ORB_ID(external_wrench_feedforward), 0};
-  Eigen::Vector3d wallPoint{Eigen::Vector3d::Zero()}, normal{-Eigen::Vector3d::UnitX()};
-
- private:
-  test::Pilot pilot_;
-  uint64_t ticks_{0};
+  Eigen::Vector3d normal{-Eigen::Vector3d::UnitX()};
 };
 
+struct ContactFigures {
+  double rmse{NAN};       // N, contact force against F_D from 2 s after the request to the retract
+  double overshoot{NAN};  // fraction of F_D, request .. retract
+  double settling{NAN};   // s after the request, last time outside +-2 % of F_D before the retract
+  double base_drift{NAN};        // m, vehicle position against where it was at the request
+  double tangential_drift{NAN};  // m, probe tip along the surface against where it first touched
+  double steady_error{NAN};      // N, |mean - F_D| over the last second before the retract
+  bool contact_lost{false};      // the tip left the surface after touching, before the retract
+};
+
+// From the flight log: the arm_setpoint commands give the window, the simulator's contact truth
+// and ground truth give the figures.
+ContactFigures contactFigures(const FlightLog &log) {
+  ContactFigures f;
+  const Series mode = log.series("arm_setpoint", "mode");
+  const double request = test::firstTime(mode, arm_setpoint_s::MODE_CONTACT);
+  const double retract = test::firstTime(mode, arm_setpoint_s::MODE_RETRACT, request);
+  const Series force = log.series("sim_arm_body_load", "contact_normal_force").window(request, retract);
+  if (force.empty()) return f;
+  f.rmse = force.window(request + 2.0, retract).rms_about(kFd);
+  f.overshoot = std::max(0.0, force.max() - kFd) / kFd;
+  double last_outside = request;
+  for (size_t i = 0; i < force.size(); ++i) {
+    if (std::fabs(force.v[i] - kFd) > 0.02 * kFd) last_outside = force.t[i];
+  }
+  f.settling = last_outside - request;
+  f.steady_error = std::fabs(force.window(retract - 1.0, retract).mean() - kFd);
+  const Series in_contact = log.series("sim_arm_body_load", "in_contact").window(request, retract);
+  bool touched = false;
+  for (double c : in_contact.v) {
+    touched = touched || c != 0.0;
+    f.contact_lost = f.contact_lost || (touched && c == 0.0);
+  }
+  const char *gt = "vehicle_ground_truth_odometry";
+  Series p[3], tip[3];
+  for (int k = 0; k < 3; ++k) {
+    p[k] = log.series(gt, "position[" + std::to_string(k) + "]").window(request, retract);
+    tip[k] = log.series("sim_arm_body_load", "tip_position[" + std::to_string(k) + "]").window(request, retract);
+  }
+  const Eigen::Vector3d normal(log.series("sim_arm_body_load", "surface_normal[0]").at(request),
+                               log.series("sim_arm_body_load", "surface_normal[1]").at(request),
+                               log.series("sim_arm_body_load", "surface_normal[2]").at(request));
+  f.base_drift = 0;
+  for (size_t i = 0; i < p[0].size(); ++i) {
+    const Eigen::Vector3d d(p[0].v[i] - p[0].v[0], p[1].v[i] - p[1].v[0], p[2].v[i] - p[2].v[0]);
+    f.base_drift = std::max(f.base_drift, d.norm());
+  }
+  f.tangential_drift = 0;
+  Eigen::Vector3d first = Eigen::Vector3d::Constant(NAN);
+  for (size_t i = 0; i < tip[0].size() && i < in_contact.size(); ++i) {
+    const Eigen::Vector3d t(tip[0].v[i], tip[1].v[i], tip[2].v[i]);
+    if (!first.allFinite()) {
+      if (in_contact.v[i] != 0.0) first = t;
+      continue;
+    }
+    Eigen::Vector3d d = t - first;
+    d -= d.dot(normal) * normal;
+    f.tangential_drift = std::max(f.tangential_drift, d.norm());
+  }
+  return f;
+}
+
+// Contact at F_D on a wall `stiffness` N/m, 5 mm ahead of the tip, driven from the shell:
+// approach (latches the tip pose), the wall, contact for `hold` s, retract. `during(t)` runs
+// every 10 ms of the contact (t since the request).
+ContactFigures contactFromTheShell(ArmScenario &s, double stiffness, double hold = 8.0,
+                                   const std::function<void(double)> &during = {}) {
+  s.sitl.run("arm_controller setpoint approach");
+  s.step(1.0);
+  s.placeWall(stiffness, 0.005);
+  s.sitl.run("arm_controller setpoint contact 3.5");
+  for (int i = 0; i < static_cast<int>(hold * 100); ++i) {
+    if (during) during(0.01 * i);
+    s.step(0.01);
+  }
+  s.sitl.run("arm_controller setpoint retract");
+  s.step(3.0);
+  s.sitl.run("logger stop");
+  const FlightLog log = FlightLog::fromWorkdir(s.sitl.workdir());
+  EXPECT_TRUE(log.ok()) << log.error();
+  return contactFigures(log);
+}
+
+void printContact(const char *what, double k, const ContactFigures &f) {
+  std::printf("SITL %s k_e %.0e N/m: force RMSE %.4f N (from 2 s to the retract), overshoot %.1f %%, 2%% settling "
+              "%.2f s, steady |mean F - F_D| %.4f N, base drift %.1f mm, tangential probe drift %.2f mm, contact "
+              "lost %d\n",
+              what, k, f.rmse, 100.0 * f.overshoot, f.settling, f.steady_error, 1e3 * f.base_drift,
+              1e3 * f.tangential_drift, f.contact_lost);
+}
+
+// Legacy helpers for the other scenarios: contact with the wall touching the tip, the mission's
+// way (arm_setpoint with the home pose), force truth sampled in process every 1 ms.
 struct ForceMetrics {
-  double steadyError{0}, meanError{0}, overshoot{0}, settling{0}, peak{0};
+  double steadyError{0}, overshoot{0}, peak{0};
 };
-
-// Contact request with the wall touching the tip; force truth sampled every 1 ms for `seconds`.
 ForceMetrics contactStep(ArmScenario &s, double stiffness, double seconds = 6.0) {
   const arm::Pose home = model().toolPose(homeQ());
   s.command(arm_setpoint_s::MODE_APPROACH, home);
@@ -173,35 +244,20 @@ ForceMetrics contactStep(ArmScenario &s, double stiffness, double seconds = 6.0)
   s.placeWall(stiffness);
   s.command(arm_setpoint_s::MODE_CONTACT, home, kFd);
   ForceMetrics m;
-  double lastOutside = 0, tailAbs = 0, tailSum = 0;
+  double tailSum = 0;
   int tailN = 0;
   const int n = static_cast<int>(seconds * 1000);
   for (int i = 0; i < n; ++i) {
     s.step();
     const double f = static_cast<double>(s.load().contact_normal_force);
-    const double t = (i + 1) * 1e-3;
     m.peak = std::max(m.peak, f);
-    if (std::abs(f - kFd) > 0.02 * kFd) lastOutside = t;
-    if (std::getenv("ARM_TEST_TRACE") && (i % 50 == 0 || (i < 400 && i % 10 == 0))) {
-      const arm_status_s st = s.status();
-      const sim_arm_body_load_s l = s.load();
-      external_wrench_feedforward_s ff{};
-      s.ff_sub.copy(&ff);
-      std::printf("  ff %.3f %.3f %.3f | %.3f %.3f %.3f v%d load %.3f %.3f %.3f\n", double(ff.force[0]), double(ff.force[1]), double(ff.force[2]), double(ff.torque[0]), double(ff.torque[1]), double(ff.torque[2]), ff.valid, double(l.force[0]), double(l.force[1]), double(l.force[2]));
-      std::printf("  t %.3f F %.3f lam %.3f Fd %.2f pen %.3f mm veh x %.3f mm tip x %.3f mm ee_x %.2f mm k %.3g ph %d hold %d\n", t, f,
-                  double(st.contact_force), double(st.force_setpoint), 1e3 * double(l.penetration), 1e3 * s.vehiclePosition().x(),
-                  1e3 * double(l.tip_position[0]), 1e3 * double(st.ee_position[0]), double(st.stiffness_estimate), st.phase, st.hold);
-    }
-    if (t > seconds - 1.0) {
-      tailAbs += std::abs(f - kFd);
+    if ((i + 1) * 1e-3 > seconds - 1.0) {
       tailSum += f;
       ++tailN;
     }
   }
-  m.meanError = tailAbs / tailN;
   m.steadyError = std::abs(tailSum / tailN - kFd);
   m.overshoot = std::max(0.0, m.peak - kFd) / kFd;
-  m.settling = lastOutside;
   return m;
 }
 
@@ -209,31 +265,32 @@ ForceMetrics contactStep(ArmScenario &s, double stiffness, double seconds = 6.0)
 
 class ArmContactStiffness : public ::testing::TestWithParam<double> {};
 
-TEST_P(ArmContactStiffness, ForceStepWhileHovering) {
+TEST_P(ArmContactStiffness, ForceStepWhileHoveringFromTheShell) {
+  // Issue 9 acceptance: the contact as the image flies it, for the stiffness range of probes,
+  // gel and structures.
   ArmScenario s;
   s.hoverAndTare();
-  const Eigen::Vector3d before = s.vehiclePosition();
-  const ForceMetrics m = contactStep(s, GetParam());
-  const arm_status_s st = s.status();
-  std::printf("SITL k_e %.0e N/m: steady |mean F - 3.5| %.4f N (mean |F - 3.5| %.4f N), overshoot %.1f %% (peak %.3f N), "
-              "2%% settling %.2f s, k_hat %.3g, vehicle moved %.1f mm\n",
-              GetParam(), m.steadyError, m.meanError, 100 * m.overshoot, m.peak, m.settling,
-              static_cast<double>(st.stiffness_estimate), 1e3 * (s.vehiclePosition() - before).norm());
-  EXPECT_TRUE(st.contact);
-  EXPECT_FALSE(st.hold);
-  EXPECT_LE(m.steadyError, 0.05);
-  EXPECT_LE(m.overshoot, 0.20);
-  // The vehicle is in series with the wall: its reaction feed-forward reaches the rotors ~35 ms
-  // late (F/T low-pass, control chain, motor lag) and the hover position loop is a soft spring,
-  // so without a lead it recedes ~3 mm while the force rises and comes back over seconds,
-  // dragging the force through the +-0.07 N band (2 % settling 1.8/3.2/3.5/4.6 s at 1e2..1e5).
-  // arm_controller now leads the contact part of the feed-forward by ARM_FF_PRED (0.02 s) on the
-  // force rate predicted from its own commanded motion (k_hat times the approach velocity:
-  // smooth, no differentiation of the measured force): measured 1.78/1.45/1.30/1.27 s, overshoot
-  // 1.0/0.7/1.1/1.4 %, steady 0.009/0.008/0.001/0.002 N (ARM_TEST_ZETA=1: 1.82/1.46/1.30/1.27 s).
-  EXPECT_LE(m.settling, 2.0);
+  const ContactFigures f = contactFromTheShell(s, GetParam());
+  printContact("contact", GetParam(), f);
+  EXPECT_LE(f.rmse, 0.1);
+  EXPECT_LE(f.overshoot, 0.20);
+  EXPECT_LE(f.settling, 2.0);
+  EXPECT_LE(f.base_drift, 0.02);
+  EXPECT_LE(f.tangential_drift, 0.005);
+  EXPECT_FALSE(f.contact_lost);
+  EXPECT_FALSE(s.status().hold);
 }
 INSTANTIATE_TEST_SUITE_P(Range, ArmContactStiffness, ::testing::Values(1e2, 1e3, 1e4, 1e5));
+
+TEST(ArmContact, FiveMetrePerSecondGustDuringContactKeepsTheForce) {
+  // A 5 m/s side gust (with 1 m/s turbulence) from 3 s into the contact, for 4 s.
+  ArmScenario s("param set SIM_WIND_TURB 1.0; param set SIM_GUST_DUR 4; param set SIM_GUST_E 5; param set SIM_GUST_T 13.3; ");
+  s.hoverAndTare();
+  const ContactFigures f = contactFromTheShell(s, 1e4);
+  printContact("5 m/s gust, contact", 1e4, f);
+  EXPECT_LE(f.rmse, 0.3);
+  EXPECT_FALSE(f.contact_lost);
+}
 
 namespace {
 // Contact at 1e4 N/m held for `settle` seconds (the force loop at its setpoint).

@@ -1,134 +1,67 @@
-// Flight scenarios in lockstep: the real modules, the simulated vehicle, pass/fail metrics.
+// Flight scenarios in lockstep with the image as it boots: holding pitched and pushing sideways,
+// the things only a fully actuated vehicle can do. Metrics on ground truth from the flight log.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 
-#include <algorithm>
 #include <cmath>
-#include <limits>
 
-#include "Pilot.hpp"
-#include "SitlHarness.hpp"
-#include "TopicDigest.hpp"
+#include "Scenario.hpp"
 #include "uorb/Publication.hpp"
-#include "uorb/Subscription.hpp"
-#include "uorb/topics/tilt_allocator_status.hpp"
-#include "uorb/topics/trajectory_setpoint.hpp"
 #include "uorb/topics/vehicle_attitude_setpoint.hpp"
-#include "uorb/topics/vehicle_control_mode.hpp"
-#include "uorb/topics/vehicle_odometry.hpp"
 
 using namespace omnindt;
+using test::FlightLog;
+using test::Series;
 
 namespace {
 
-using test::Pilot;
-
-struct Track {
-  uORB::Subscription truth{ORB_ID(vehicle_ground_truth_odometry)};
-  double sum_sq{0};
-  int n{0};
-  double max_tilt{0};
-  Eigen::Vector3d last{Eigen::Vector3d::Zero()};
-  void sample(const Eigen::Vector3d &target) {
-    vehicle_odometry_s o;
-    if (!truth.copy(&o)) return;
-    last = Eigen::Vector3d(o.position[0], o.position[1], o.position[2]);
-    sum_sq += (last - target).squaredNorm();
-    ++n;
-    const Eigen::Quaterniond q(o.q[0], o.q[1], o.q[2], o.q[3]);
-    const Eigen::Vector3d up = q * Eigen::Vector3d(0, 0, -1);
-    max_tilt = std::max(max_tilt, std::acos(std::clamp(-up.z(), -1.0, 1.0)));
-  }
-  double rmse() const { return n ? std::sqrt(sum_sq / n) : std::numeric_limits<double>::infinity(); }
+struct HoldFigures {
+  double rmse{NAN};      // position against where it held when the condition started (m)
+  double max_tilt{NAN};  // largest angle between body z and the vertical (rad)
+  double final_offset{NAN};
+  Eigen::Quaterniond final_attitude{Eigen::Quaterniond::Identity()};
 };
 
-}  // namespace
-
-namespace {
-// Takeoff to 1.5 m, then a scripted flight; returns the digest of every topic.
-uint64_t fly_and_digest(uint64_t seed, uint64_t *samples) {
-  test::SitlHarness sitl;
-  sitl.run("param set OC_GT_FEED 1; param set SIM_SEED " + std::to_string(seed) +
-           "; param set SIM_WIND_TURB 1.0; simulator start; tilt_allocator start; omni_control start");
-  Pilot pilot;
-  test::TopicDigest digest;
-  pilot.arm();
-  for (int i = 0; i < 5000; ++i) {
-    if (i % 100 == 0) pilot.goto_position(i < 2500 ? 0.0 : 1.0, 0.0, -1.5);
-    sitl.advance(0.001);
-    digest.sample();
+// Truth from the log over [t0, t1): position against the hold point at t0.
+HoldFigures holdFigures(const FlightLog &log, double t0, double t1) {
+  HoldFigures f;
+  const char *gt = "vehicle_ground_truth_odometry";
+  Series p[3], q[4];
+  for (int k = 0; k < 3; ++k) p[k] = log.series(gt, "position[" + std::to_string(k) + "]");
+  for (int k = 0; k < 4; ++k) q[k] = log.series(gt, "q[" + std::to_string(k) + "]");
+  const Eigen::Vector3d hold(log.series("trajectory_setpoint", "position[0]").at(t0),
+                             log.series("trajectory_setpoint", "position[1]").at(t0),
+                             log.series("trajectory_setpoint", "position[2]").at(t0));
+  double sum_sq = 0;
+  int n = 0;
+  f.max_tilt = 0;
+  for (size_t i = 0; i < p[0].size(); ++i) {
+    if (p[0].t[i] < t0 || p[0].t[i] >= t1) continue;
+    const Eigen::Vector3d pos(p[0].v[i], p[1].v[i], p[2].v[i]);
+    sum_sq += (pos - hold).squaredNorm();
+    ++n;
+    const Eigen::Quaterniond att(q[0].v[i], q[1].v[i], q[2].v[i], q[3].v[i]);
+    const Eigen::Vector3d up = att * Eigen::Vector3d(0, 0, -1);
+    f.max_tilt = std::max(f.max_tilt, std::acos(std::clamp(-up.z(), -1.0, 1.0)));
+    f.final_offset = (pos - hold).norm();
+    f.final_attitude = att;
   }
-  *samples = digest.samples();
-  return digest.value();
-}
-}  // namespace
-
-TEST(SitlFlight, SameSeedTwiceGivesIdenticalTopicsAndAnotherSeedDoesNot) {
-  uint64_t n1 = 0, n2 = 0, n3 = 0;
-  const uint64_t a = fly_and_digest(7, &n1);
-  const uint64_t b = fly_and_digest(7, &n2);
-  const uint64_t c = fly_and_digest(8, &n3);
-  EXPECT_GT(n1, 10000u);
-  EXPECT_EQ(n1, n2);
-  EXPECT_EQ(a, b);
-  EXPECT_NE(a, c);  // the digest does see the flight
+  f.rmse = n > 0 ? std::sqrt(sum_sq / n) : test::kNaN;
+  return f;
 }
 
-TEST(SitlFlight, TakeoffHoverOnGroundTruthControl) {
-  test::SitlHarness sitl;
-  sitl.run("param set OC_GT_FEED 1; simulator start; tilt_allocator start; omni_control start");
-  Pilot pilot;
-  Track track;
-  sitl.advance(0.5);
-  pilot.arm();
-  const Eigen::Vector3d target(0.0, 0.0, -1.5);
-  for (int i = 0; i < 100; ++i) {  // 10 s at 10 Hz setpoints
-    pilot.goto_position(target.x(), target.y(), target.z());
-    sitl.advance(0.1);
-  }
-  for (int i = 0; i < 100; ++i) {
-    pilot.goto_position(target.x(), target.y(), target.z());
-    sitl.advance(0.1);
-    track.sample(target);
-  }
-  sitl.run("simulator status; omni_control status; tilt_allocator status");
-  std::printf("%s\nhold RMSE %.4f m over %d samples, max tilt %.3f deg, last (%.3f %.3f %.3f)\n", sitl.output().c_str(), track.rmse(), track.n, track.max_tilt * 180 / M_PI, track.last.x(), track.last.y(), track.last.z());
-  EXPECT_LT(track.rmse(), 0.03) << sitl.output();
-  EXPECT_LT(track.max_tilt, 1.0 * M_PI / 180.0);
-}
-
-namespace {
-// Hover at 1.5 m on the estimator, then run `during` for `seconds`, tracking the hold.
-template <typename F>
-void hover_and(test::SitlHarness &sitl, double seconds, Track &track, F during) {
-  Pilot pilot;
-  pilot.arm();
-  const Eigen::Vector3d target(0.0, 0.0, -1.5);
-  for (int i = 0; i < 80; ++i) {
-    pilot.goto_position(target.x(), target.y(), target.z());
-    sitl.advance(0.1);
-  }
-  for (int i = 0; i < static_cast<int>(seconds * 10); ++i) {
-    pilot.goto_position(target.x(), target.y(), target.z());
-    during(i);
-    sitl.advance(0.1);
-    if (i >= 30) track.sample(target);  // after 3 s of settling into the new condition
-  }
-}
 }  // namespace
 
 class PitchedHold : public ::testing::TestWithParam<double> {};
 
 TEST_P(PitchedHold, HoldsPositionWhilePitched) {
   test::SitlHarness sitl;
-  sitl.run("simulator start; tilt_allocator start; estimator start; omni_control start");
   uORB::Publication<vehicle_attitude_setpoint_s> att_pub{ORB_ID(vehicle_attitude_setpoint)};
   const double pitch = GetParam() * M_PI / 180.0;
   const Eigen::Quaterniond q(Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()));
-  uORB::Subscription truth{ORB_ID(vehicle_ground_truth_odometry)};
-  Track track;
-  hover_and(sitl, 10.0, track, [&](int) {
+  const FlightLog log = test::flyScenario(sitl, "takeoff_hold.scenario", 20.0, [&](double t) {
+    if (t < 8.0) return;
     vehicle_attitude_setpoint_s a{};
     a.timestamp = hrt_absolute_time();
     a.q_d[0] = static_cast<float>(q.w());
@@ -137,26 +70,23 @@ TEST_P(PitchedHold, HoldsPositionWhilePitched) {
     a.q_d[3] = static_cast<float>(q.z());
     att_pub.publish(a);
   });
-  vehicle_odometry_s o{};
-  ASSERT_TRUE(truth.copy(&o));
-  const Eigen::Quaterniond actual(o.q[0], o.q[1], o.q[2], o.q[3]);
-  std::printf("pitch %+.0f deg: hold RMSE %.4f m, attitude error %.3f deg\n", GetParam(), track.rmse(),
-              actual.angularDistance(q) * 180.0 / M_PI);
-  EXPECT_LT(track.rmse(), 0.03);
-  EXPECT_LT(actual.angularDistance(q), 1.0 * M_PI / 180.0);
+  const HoldFigures f = holdFigures(log, 11.0, 20.0);  // 3 s after the pitch command
+  std::printf("pitch %+.0f deg: hold RMSE %.4f m, attitude error %.3f deg\n", GetParam(), f.rmse,
+              f.final_attitude.angularDistance(q) * 180.0 / M_PI);
+  EXPECT_LT(f.rmse, 0.03);
+  EXPECT_LT(f.final_attitude.angularDistance(q), 1.0 * M_PI / 180.0);
 }
 INSTANTIATE_TEST_SUITE_P(PlusMinusTwenty, PitchedHold, ::testing::Values(20.0, -20.0));
 
 TEST(SitlFlight, TenNewtonLateralForceWithTheBodyLevel) {
   test::SitlHarness sitl;
-  sitl.run("simulator start; tilt_allocator start; estimator start; omni_control start");
-  Track track;
-  hover_and(sitl, 10.0, track, [&](int i) {
-    if (i == 0) sitl.run("simulator push 0 10 0 0");
+  const FlightLog log = test::flyScenario(sitl, "takeoff_hold.scenario", 20.0, [&](double t) {
+    if (std::fabs(t - 8.0) < 1e-6) sitl.run("simulator push 0 10 0 0");
   });
-  std::printf("10 N lateral push: hold RMSE %.4f m (3..10 s after the step), max tilt %.3f deg, final offset %.4f m\n",
-              track.rmse(), track.max_tilt * 180.0 / M_PI, (track.last - Eigen::Vector3d(0, 0, -1.5)).norm());
-  EXPECT_LT(track.max_tilt, 1.0 * M_PI / 180.0);
-  EXPECT_LT(track.rmse(), 0.05);
-  EXPECT_LT((track.last - Eigen::Vector3d(0, 0, -1.5)).norm(), 0.01);  // the integrator takes the push
+  const HoldFigures f = holdFigures(log, 11.0, 20.0);  // 3 s after the push started
+  std::printf("10 N lateral push: hold RMSE %.4f m (3..12 s after the step), max tilt %.3f deg, final offset %.4f m\n",
+              f.rmse, f.max_tilt * 180.0 / M_PI, f.final_offset);
+  EXPECT_LT(f.max_tilt, 1.0 * M_PI / 180.0);
+  EXPECT_LT(f.rmse, 0.05);
+  EXPECT_LT(f.final_offset, 0.01);  // the integrator takes the push
 }

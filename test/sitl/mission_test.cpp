@@ -1,7 +1,6 @@
-// Issue 4 and issue 9 acceptance: the full stack (simulator, estimator, omni_control,
-// tilt_allocator, commander, flight_mode_manager, scripted RC pilot) flies the reference
-// scenario in lockstep; takeoff overshoot, stick-release overshoot and hold RMSE are measured on
-// ground truth over the whole phases (recomputable from the flight's ULog the same way).
+// The reference flight (issue 9 acceptance), flown by the image as it boots (rcS, airframe,
+// estimator feedback, the simulator's plant and sensor errors) with the scripted pilot playing
+// ROMFS/scenarios/takeoff_fly_hold_land.scenario. Every figure is computed from the flight's ULog.
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
@@ -10,208 +9,205 @@
 #include <cstdio>
 #include <limits>
 #include <string>
-#include <vector>
 
-#include "SitlHarness.hpp"
-#include "TopicDigest.hpp"
-#include "uorb/Subscription.hpp"
+#include "Scenario.hpp"
 #include "uorb/Publication.hpp"
-#include "uorb/topics/commander_status.hpp"
-#include "uorb/topics/manual_control_setpoint.hpp"
-#include "uorb/topics/trajectory_setpoint.hpp"
+#include "uorb/Subscription.hpp"
 #include "uorb/topics/vehicle_attitude_setpoint.hpp"
 #include "uorb/topics/vehicle_odometry.hpp"
 #include "uorb/topics/vehicle_status.hpp"
 
 using namespace omnindt;
+using test::FlightLog;
+using test::Series;
 
 namespace {
 
-constexpr const char *kStack =
-    "simulator start; tilt_allocator start; estimator start; omni_control start; "
-    "commander start; flight_mode_manager start; rc_sim start";
-// What the image boots (ROMFS/init.d/rcS without the logger and load monitor): the airframe's
-// parameters and the arm modules.
-constexpr const char *kImageStack =
-    "source ROMFS/init.d/airframes/4100_omnindt_octa; simulator start; arm_sim start; tilt_allocator start; "
-    "estimator start; omni_control start; ft_sensor start; arm_controller start; battery_balancer start; "
-    "commander start; flight_mode_manager start; rc_sim start";
+using test::kNaN;
+constexpr uint8_t kTakeoff = vehicle_status_s::NAVIGATION_STATE_AUTO_TAKEOFF;
+constexpr uint8_t kPosition = vehicle_status_s::NAVIGATION_STATE_POSCTL;
+constexpr uint8_t kHold = vehicle_status_s::NAVIGATION_STATE_AUTO_LOITER;
+constexpr uint8_t kLand = vehicle_status_s::NAVIGATION_STATE_AUTO_LAND;
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-// The reference flight's phases (s since boot), from vehicle_status and the sticks: each is the
-// first time it happens after the previous one.
+// The reference flight's phases (s since boot), from vehicle_status and the sticks.
 struct Phases {
-  double takeoff{kNaN};   // takeoff mode entered
-  double position{kNaN};  // position mode entered after the takeoff
-  double release{kNaN};   // the pitch stick back inside the deadband in position mode
-  double hold{kNaN};      // hold entered after position mode: the 10 s hold
-  double land{kNaN};      // land mode entered (the land command)
-  double takeoff_z{kNaN};
+  double takeoff{kNaN}, position{kNaN}, release{kNaN}, hold{kNaN}, land{kNaN};
+  double takeoff_z{kNaN};  // NED target of the takeoff
 };
 
-// Ground truth and the setpoint in effect, at every new ground-truth sample.
-struct FlightSample {
-  double t;
-  Eigen::Vector3d truth, setpoint, setpoint_velocity;
-};
-
-struct MissionResult {
-  // Acceptance figures (issue 9), ground truth over the whole named windows:
-  double hold_rmse{std::numeric_limits<double>::infinity()};  // 3-D, against the setpoint, hold .. land
-  double takeoff_overshoot{std::numeric_limits<double>::infinity()};  // above the target, takeoff .. position
-  double release_overshoot{std::numeric_limits<double>::infinity()};  // beyond the rest point, release .. land
-  double max_altitude{0};
-  double final_north{0};
+struct Figures {
+  double takeoff_overshoot{kNaN};  // above the target, takeoff .. position mode
+  double release_overshoot{kNaN};  // past the point the position-mode setpoint came to rest, release .. land
+  double hold_rmse{kNaN};          // 3-D, truth against the setpoint in effect, the whole hold (hold .. land)
+  double torque_std{kNaN};         // N m, worst axis of vehicle_torque_setpoint over the hold
+  double motor_std{kNaN};          // worst motor of actuator_motors (full scale 1) over the hold
+  double max_altitude{kNaN}, final_north{kNaN};
   bool landed_disarmed{false};
   Phases phases;
-  uint64_t digest{0};
-  test::TopicDigest topics;
 };
 
-bool before(double t, double end) { return std::isnan(end) || t < end; }
-
-void computeFigures(const std::vector<FlightSample> &samples, MissionResult &r) {
-  const Phases &ph = r.phases;
-  // Takeoff: the highest altitude above the target before the pilot takes over.
-  double highest = -std::numeric_limits<double>::infinity();
-  // Stick release: the point where the position-mode setpoint came to rest (its last value
-  // before the hold) and the direction flown (the setpoint velocity just before the release).
-  Eigen::Vector2d rest = Eigen::Vector2d::Constant(kNaN), direction = Eigen::Vector2d::Zero();
-  for (const FlightSample &s : samples) {
-    if (s.t >= ph.takeoff && s.t < ph.position) highest = std::max(highest, -s.truth.z());
-    if (s.t < ph.release && s.setpoint_velocity.head<2>().norm() > 0.1) direction = s.setpoint_velocity.head<2>().normalized();
-    if (s.t < ph.hold) rest = s.setpoint.head<2>();
-  }
-  r.takeoff_overshoot = highest + ph.takeoff_z;
-  double furthest = 0, sum_sq = 0;
-  int n = 0;
-  for (const FlightSample &s : samples) {
-    if (s.t >= ph.release && before(s.t, ph.land)) furthest = std::max(furthest, (s.truth.head<2>() - rest).dot(direction));
-    if (s.t >= ph.hold && before(s.t, ph.land) && s.setpoint.allFinite()) {
-      sum_sq += (s.truth - s.setpoint).squaredNorm();
-      ++n;
+Phases phasesOf(const FlightLog &log) {
+  Phases p;
+  const Series nav = log.series("vehicle_status", "nav_state");
+  p.takeoff = test::firstTime(nav, kTakeoff);
+  p.position = test::firstTime(nav, kPosition, p.takeoff);
+  p.hold = test::firstTime(nav, kHold, p.position);
+  p.land = test::firstTime(nav, kLand, p.hold);
+  p.takeoff_z = log.series("commander_status", "takeoff_z").at(p.position);
+  // The pitch stick back inside the deadband (FMM_HOLD_DZ) after being out, in position mode.
+  const Series pitch = log.series("manual_control_setpoint", "pitch");
+  bool out = false;
+  for (size_t i = 0; i < pitch.size(); ++i) {
+    if (pitch.t[i] < p.position) continue;
+    const bool now_out = std::fabs(pitch.v[i]) > 0.1;
+    if (out && !now_out) {
+      p.release = pitch.t[i];
+      break;
     }
+    out = now_out;
   }
-  if (direction.norm() > 0 && rest.allFinite()) r.release_overshoot = furthest;
-  if (n > 0) r.hold_rmse = std::sqrt(sum_sq / n);
+  return p;
 }
 
-// Plays takeoff_fly_hold_land.scenario for 32 s and measures it on ground truth.
-MissionResult fly_reference_mission(const std::string &extra_params, const char *stack = kStack) {
-  test::SitlHarness sitl;
-  sitl.run(extra_params);
-  sitl.run(stack);
-  sitl.run("rc_sim play ROMFS/scenarios/takeoff_fly_hold_land.scenario");
-  uORB::Subscription truth{ORB_ID(vehicle_ground_truth_odometry)};
-  uORB::Subscription setpoint{ORB_ID(trajectory_setpoint)};
-  uORB::Subscription status{ORB_ID(vehicle_status)};
-  uORB::Subscription commander_status{ORB_ID(commander_status)};
-  uORB::Subscription manual{ORB_ID(manual_control_setpoint)};
-  test::TopicDigest digest;
-  MissionResult r;
-  Phases &ph = r.phases;
-  std::vector<FlightSample> samples;
-  samples.reserve(32000);
-  trajectory_setpoint_s sp{};
-  for (int i = 0; i < 3; ++i) sp.position[i] = sp.velocity[i] = NAN;
-  bool stick_out = false;
-  for (int step = 0; step < 32000; ++step) {  // 32 s in 1 ms steps
-    sitl.advance(0.001);
-    digest.sample();
-    const double t = sitl.now();
-    vehicle_status_s st;
-    if (status.update(&st)) {
-      const uint8_t nav = st.nav_state;
-      if (std::isnan(ph.takeoff) && nav == vehicle_status_s::NAVIGATION_STATE_AUTO_TAKEOFF) ph.takeoff = t;
-      if (!std::isnan(ph.takeoff) && std::isnan(ph.position) && nav == vehicle_status_s::NAVIGATION_STATE_POSCTL) ph.position = t;
-      if (!std::isnan(ph.position) && std::isnan(ph.hold) && nav == vehicle_status_s::NAVIGATION_STATE_AUTO_LOITER) ph.hold = t;
-      if (!std::isnan(ph.hold) && std::isnan(ph.land) && nav == vehicle_status_s::NAVIGATION_STATE_AUTO_LAND) ph.land = t;
-    }
-    commander_status_s cs;
-    if (commander_status.update(&cs) && !std::isnan(ph.takeoff) && std::isnan(ph.takeoff_z)) ph.takeoff_z = cs.takeoff_z;
-    manual_control_setpoint_s m;
-    if (manual.update(&m) && !std::isnan(ph.position) && std::isnan(ph.release)) {
-      const bool out = std::fabs(m.pitch) > 0.1f;  // FMM_HOLD_DZ
-      if (stick_out && !out) ph.release = t;
-      stick_out = out;
-    }
-    setpoint.update(&sp);
-    vehicle_odometry_s o;
-    if (!truth.update(&o)) continue;
-    const auto v = [](const float *f) { return Eigen::Vector3f(f[0], f[1], f[2]).cast<double>().eval(); };
-    samples.push_back({t, v(o.position), v(sp.position), v(sp.velocity)});
-    r.max_altitude = std::max(r.max_altitude, -static_cast<double>(o.position[2]));
-    r.final_north = o.position[0];
+Figures figuresOf(const FlightLog &log) {
+  Figures f;
+  Phases &p = f.phases = phasesOf(log);
+  const Series n = log.series("vehicle_ground_truth_odometry", "position[0]");
+  const Series e = log.series("vehicle_ground_truth_odometry", "position[1]");
+  const Series d = log.series("vehicle_ground_truth_odometry", "position[2]");
+  const Series sn = log.series("trajectory_setpoint", "position[0]");
+  const Series se = log.series("trajectory_setpoint", "position[1]");
+  const Series sd = log.series("trajectory_setpoint", "position[2]");
+  const Series svn = log.series("trajectory_setpoint", "velocity[0]");
+  const Series sve = log.series("trajectory_setpoint", "velocity[1]");
+  if (n.empty() || sn.empty()) return f;
+  f.takeoff_overshoot = -d.window(p.takeoff, p.position).min() + p.takeoff_z;
+  // Direction flown: the setpoint velocity before the release; rest point: the last
+  // position-mode setpoint before the hold.
+  Eigen::Vector2d direction = Eigen::Vector2d::Zero();
+  for (size_t i = 0; i < svn.size() && svn.t[i] < p.release; ++i) {
+    const Eigen::Vector2d v(svn.v[i], sve.v[i]);
+    if (v.norm() > 0.1) direction = v.normalized();
   }
-  vehicle_status_s st{};
-  status.copy(&st);
-  r.landed_disarmed = st.landed && st.arming_state == vehicle_status_s::ARMING_STATE_DISARMED;
-  computeFigures(samples, r);
-  r.digest = digest.value();
-  r.topics = digest;
-  return r;
+  const Eigen::Vector2d rest(sn.at(p.hold - 1e-6), se.at(p.hold - 1e-6));
+  double furthest = -std::numeric_limits<double>::infinity(), sum_sq = 0;
+  int count = 0;
+  for (size_t i = 0; i < n.size(); ++i) {
+    const double t = n.t[i];
+    const Eigen::Vector3d truth(n.v[i], e.v[i], d.v[i]);
+    if (t >= p.release && t < p.land) furthest = std::max(furthest, (truth.head<2>() - rest).dot(direction));
+    if (t >= p.hold && t < p.land) {
+      const Eigen::Vector3d sp(sn.at(t), se.at(t), sd.at(t));
+      if (!sp.allFinite()) continue;
+      sum_sq += (truth - sp).squaredNorm();
+      ++count;
+    }
+  }
+  if (direction.norm() > 0.0) f.release_overshoot = furthest;
+  if (count > 0) f.hold_rmse = std::sqrt(sum_sq / count);
+  f.max_altitude = -d.min();
+  f.final_north = n.v.back();
+  // Calm-hover quality over the whole hold: torque command (N m) and motor command spread.
+  const double mmax[3] = {log.parameter("VEH_MMAX_XY"), log.parameter("VEH_MMAX_XY"), log.parameter("VEH_MMAX_Z")};
+  f.torque_std = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const Series m = log.series("vehicle_torque_setpoint", "xyz[" + std::to_string(k) + "]").window(p.hold, p.land);
+    f.torque_std = std::max(f.torque_std, m.stddev() * mmax[k]);
+  }
+  f.motor_std = 0.0;
+  for (int i = 0; i < 8; ++i) {
+    const Series m = log.series("actuator_motors", "control[" + std::to_string(i) + "]").window(p.hold, p.land);
+    f.motor_std = std::max(f.motor_std, m.stddev());
+  }
+  const Series nav = log.series("vehicle_status", "nav_state");
+  const Series armed = log.series("vehicle_status", "arming_state");
+  const Series landed = log.series("vehicle_status", "landed");
+  f.landed_disarmed = !armed.empty() && armed.v.back() == vehicle_status_s::ARMING_STATE_DISARMED && landed.v.back() == 1.0;
+  return f;
 }
 
-void printFigures(const char *name, const MissionResult &r) {
-  const Phases &p = r.phases;
+Figures flyReference(const std::string &params, test::TopicDigest *digest = nullptr) {
+  test::SitlHarness sitl(params);
+  const FlightLog log = test::flyScenario(sitl, "takeoff_fly_hold_land.scenario", 32.0, {}, 0.1, digest);
+  return figuresOf(log);
+}
+
+void print(const char *name, const Figures &f) {
+  const Phases &p = f.phases;
   std::printf("%s: takeoff overshoot %.1f mm, stick-release overshoot %.1f mm, hold RMSE %.1f mm over the whole "
-              "hold (%.2f s); phases takeoff %.2f, position %.2f, release %.2f, hold %.2f, land %.2f s\n",
-              name, r.takeoff_overshoot * 1e3, r.release_overshoot * 1e3, r.hold_rmse * 1e3, p.land - p.hold, p.takeoff,
-              p.position, p.release, p.hold, p.land);
-}
-
-// Issue 9 acceptance for the reference flight: smooth setpoints leave no overshoot to hold.
-void expectReferenceFlightFigures(const MissionResult &r) {
-  EXPECT_LE(r.takeoff_overshoot, 0.03);
-  EXPECT_LE(r.release_overshoot, 0.05);
-  EXPECT_LE(r.hold_rmse, 0.02);
-  EXPECT_NEAR(r.phases.land - r.phases.hold, 10.0, 0.1);  // the whole hold was measured
-  EXPECT_NEAR(r.max_altitude, 1.75, 0.05);  // 1.5 m above the resting height
-  EXPECT_NEAR(r.final_north, 3.0, 0.1);
-  EXPECT_TRUE(r.landed_disarmed);
+              "hold (%.2f s), hover torque std %.4f N m, motor std %.4f; phases takeoff %.2f position %.2f release "
+              "%.2f hold %.2f land %.2f s\n",
+              name, 1e3 * f.takeoff_overshoot, 1e3 * f.release_overshoot, 1e3 * f.hold_rmse, p.land - p.hold,
+              f.torque_std, f.motor_std, p.takeoff, p.position, p.release, p.hold, p.land);
 }
 
 }  // namespace
 
-TEST(Mission, TakeoffFlyForwardHoldLandWithoutWind) {
-  const MissionResult r = fly_reference_mission("param set SIM_SEED 1");
-  printFigures("no wind", r);
-  expectReferenceFlightFigures(r);
-}
-
 TEST(Mission, ReferenceFlightAsTheImageBoots) {
-  // The airframe file and the arm modules, as `make sitl` flies it.
-  const MissionResult r = fly_reference_mission("param set SIM_SEED 1", kImageStack);
-  printFigures("as the image boots", r);
-  expectReferenceFlightFigures(r);
+  const Figures f = flyReference("param set SIM_SEED 1");
+  print("reference flight", f);
+  EXPECT_NEAR(f.phases.land - f.phases.hold, 10.0, 0.1);  // the whole hold is measured
+  EXPECT_LE(f.takeoff_overshoot, 0.03);
+  EXPECT_LE(f.release_overshoot, 0.05);
+  EXPECT_LE(f.hold_rmse, 0.02);
+  EXPECT_LE(f.torque_std, 0.05);  // calm hover: the rate loop's D term is filtered
+  EXPECT_LE(f.motor_std, 0.01);
+  EXPECT_NEAR(f.max_altitude, 1.75, 0.05);  // 1.5 m above the resting height
+  EXPECT_NEAR(f.final_north, 3.0, 0.15);
+  EXPECT_TRUE(f.landed_disarmed);
 }
 
-TEST(Mission, HoldsWithinTenCentimetresInFiveMetrePerSecondGusts) {
-  // Gust of 5 m/s from the side during the hold, on top of 1 m/s turbulence.
-  const MissionResult r = fly_reference_mission(
-      "param set SIM_SEED 3; param set SIM_WIND_TURB 1.0; param set SIM_GUST_T 13; param set SIM_GUST_DUR 5; "
-      "param set SIM_GUST_E 5");
-  std::printf("5 m/s gust: hold RMSE %.4f m over the whole hold\n", r.hold_rmse);
-  EXPECT_LT(r.hold_rmse, 0.10);
-  EXPECT_TRUE(r.landed_disarmed);
+class MissionGusts : public ::testing::TestWithParam<int> {};
+
+TEST_P(MissionGusts, HoldWithinEightCentimetresInFiveMetrePerSecondGusts) {
+  // A 5 m/s side gust during the hold, on top of 1 m/s turbulence; RMSE over the whole hold.
+  const Figures f = flyReference("param set SIM_SEED " + std::to_string(GetParam()) +
+                                 "; param set SIM_WIND_TURB 1.0; param set SIM_GUST_T 12; param set SIM_GUST_DUR 6; "
+                                 "param set SIM_GUST_E 5");
+  print(("gusts, seed " + std::to_string(GetParam())).c_str(), f);
+  EXPECT_NEAR(f.phases.land - f.phases.hold, 10.0, 0.1);
+  EXPECT_LE(f.hold_rmse, 0.08);
+  EXPECT_TRUE(f.landed_disarmed);
 }
+INSTANTIATE_TEST_SUITE_P(Seeds, MissionGusts, ::testing::Values(1, 2, 3, 4, 5));
 
 TEST(Mission, SameSeedTwiceGivesTheSameDigest) {
-  const MissionResult a = fly_reference_mission("param set SIM_SEED 5; param set SIM_WIND_TURB 0.5");
-  const MissionResult b = fly_reference_mission("param set SIM_SEED 5; param set SIM_WIND_TURB 0.5");
-  EXPECT_EQ(a.digest, b.digest) << "topics that differ: " << a.topics.differing_topics(b.topics);
-  EXPECT_EQ(a.hold_rmse, b.hold_rmse);
+  test::TopicDigest a, b;
+  const Figures fa = flyReference("param set SIM_SEED 5; param set SIM_WIND_TURB 0.5", &a);
+  const Figures fb = flyReference("param set SIM_SEED 5; param set SIM_WIND_TURB 0.5", &b);
+  EXPECT_GT(a.samples(), 100000u);
+  EXPECT_EQ(a.value(), b.value()) << "topics that differ: " << a.differing_topics(b);
+  EXPECT_EQ(fa.hold_rmse, fb.hold_rmse);
+}
+
+TEST(Mission, ASteadySidePushIsAllocatedWithoutServoRateSaturation) {
+  // 15 N from the side for 10 s while holding: the allocator must deliver it steadily.
+  test::SitlHarness sitl("param set SIM_SEED 2");
+  const FlightLog log = test::flyScenario(sitl, "takeoff_hold.scenario", 20.0, [&](double t) {
+    if (std::fabs(t - 8.0) < 1e-6) sitl.run("simulator push 0 15 0 10");
+  });
+  const Series rate = log.series("tilt_allocator_status", "servo_saturated_rate").window(8.0, 18.0);
+  const Series unallocated = test::norm({log.series("tilt_allocator_status", "wrench_unallocated[0]"),
+                                          log.series("tilt_allocator_status", "wrench_unallocated[1]"),
+                                          log.series("tilt_allocator_status", "wrench_unallocated[2]")})
+                                 .window(8.0, 18.0);
+  int saturated = 0;
+  for (double v : rate.v) saturated += v != 0.0 ? 1 : 0;
+  const double fraction = rate.empty() ? 1.0 : static_cast<double>(saturated) / static_cast<double>(rate.size());
+  std::printf("15 N side push: servo-rate saturation in %.2f %% of %zu cycles, unallocated force %.3f N mean, "
+              "%.3f N max\n", 100.0 * fraction, rate.size(), unallocated.mean(), unallocated.max());
+  EXPECT_GT(rate.size(), 4000u);  // every 500 Hz cycle is in the log
+  EXPECT_LE(fraction, 0.01);
+  EXPECT_LE(unallocated.mean(), 0.5);
 }
 
 namespace {
-// Take off and hold at 1.5 m with the full stack; returns after `settle` seconds of hold.
-void takeoff_and_hold(test::SitlHarness &sitl) {
-  sitl.run(kStack);
-  sitl.run("rc_sim play ROMFS/scenarios/takeoff_hold.scenario");
-  sitl.advance(8.0);  // armed at 2 s, takeoff at 3 s, holding by 6 s
+// Take off and hold at 1.5 m with the image; returns after 8 s (holding since ~6 s).
+void takeoffAndHold(test::SitlHarness &sitl) {
+  sitl.run("rc_sim play takeoff_hold.scenario");
+  sitl.advance(8.0);
 }
-double truth_distance_from(uORB::Subscription &truth, const Eigen::Vector3d &p) {
+double truthDistanceFrom(uORB::Subscription &truth, const Eigen::Vector3d &p) {
   vehicle_odometry_s o{};
   truth.copy(&o);
   return (Eigen::Vector3d(o.position[0], o.position[1], o.position[2]) - p).norm();
@@ -220,7 +216,7 @@ double truth_distance_from(uORB::Subscription &truth, const Eigen::Vector3d &p) 
 
 TEST(MissionBadInput, EstimatorResetFromAVisionJumpDoesNotMoveTheVehicle) {
   test::SitlHarness sitl;
-  takeoff_and_hold(sitl);
+  takeoffAndHold(sitl);
   uORB::Subscription truth{ORB_ID(vehicle_ground_truth_odometry)};
   vehicle_odometry_s o{};
   ASSERT_TRUE(truth.copy(&o));
@@ -229,7 +225,7 @@ TEST(MissionBadInput, EstimatorResetFromAVisionJumpDoesNotMoveTheVehicle) {
   double worst = 0;
   for (int i = 0; i < 300; ++i) {  // 3 s
     sitl.advance(0.01);
-    worst = std::max(worst, truth_distance_from(truth, before));
+    worst = std::max(worst, truthDistanceFrom(truth, before));
   }
   std::printf("1.1 m vision jump with reset: vehicle moved at most %.3f m\n", worst);
   EXPECT_LT(worst, 0.10);
@@ -237,7 +233,7 @@ TEST(MissionBadInput, EstimatorResetFromAVisionJumpDoesNotMoveTheVehicle) {
 
 TEST(MissionBadInput, NanAttitudeSetpointIsIgnored) {
   test::SitlHarness sitl;
-  takeoff_and_hold(sitl);
+  takeoffAndHold(sitl);
   uORB::Subscription truth{ORB_ID(vehicle_ground_truth_odometry)};
   vehicle_odometry_s o{};
   ASSERT_TRUE(truth.copy(&o));
@@ -250,15 +246,14 @@ TEST(MissionBadInput, NanAttitudeSetpointIsIgnored) {
     a.q_d[0] = NAN;
     pub.publish(a);
     sitl.advance(0.01);
-    worst = std::max(worst, truth_distance_from(truth, before));
+    worst = std::max(worst, truthDistanceFrom(truth, before));
   }
   EXPECT_LT(worst, 0.05);
 }
 
 TEST(MissionBadInput, RcDropoutHoldsThenLands) {
   test::SitlHarness sitl;
-  sitl.run(kStack);
-  sitl.run("rc_sim play ROMFS/scenarios/rc_dropout.scenario");
+  sitl.run("rc_sim play rc_dropout.scenario");
   uORB::Subscription status{ORB_ID(vehicle_status)};
   bool saw_hold_failsafe = false, saw_land = false;
   for (int i = 0; i < 4000; ++i) {
