@@ -16,6 +16,14 @@ bool may_integrate(double delta, double unallocated, double threshold) {
   return !(std::abs(unallocated) > threshold && delta * unallocated > 0.0);
 }
 
+// The unit contact axis along which feedback yields, or zero (none, or a malformed request).
+Eigen::Vector3d compliant_axis(const Setpoint &sp) {
+  const double n = sp.compliant_axis.norm();
+  const bool usable = n > 0.5 && n < 1.5 && std::isfinite(sp.compliant_scale) && sp.compliant_scale >= 0.0 &&
+                      sp.compliant_scale < 1.0;
+  return usable ? Eigen::Vector3d(sp.compliant_axis / n) : Eigen::Vector3d::Zero();
+}
+
 }  // namespace
 
 Eigen::Vector3d attitude_rate_setpoint(const Eigen::Quaterniond &q, const Eigen::Quaterniond &q_sp,
@@ -35,7 +43,8 @@ bool OmniController::update(const VehicleEstimate &est, const Setpoint &sp, cons
                             double dt, Output &out) {
   if (!(dt > 0.0) || !std::isfinite(dt) || !est.position.allFinite() || !est.velocity.allFinite() ||
       !est.angular_acceleration.allFinite() || !finite(est.attitude) || !est.angular_velocity.allFinite() ||
-      !finite(sp.attitude) || !external_force_body.allFinite() || !external_torque_body.allFinite() ||
+      !finite(sp.attitude) || !sp.compliant_axis.allFinite() || !external_force_body.allFinite() ||
+      !external_torque_body.allFinite() ||
       !unallocated.allFinite()) {
     return false;
   }
@@ -44,13 +53,15 @@ bool OmniController::update(const VehicleEstimate &est, const Setpoint &sp, cons
   const Eigen::Matrix3d R = est.attitude.normalized().toRotationMatrix();  // body -> NED
 
   // Position P -> velocity setpoint (with feed-forward), limited.
+  Eigen::Vector3d position_feedback = Eigen::Vector3d::Zero();
   for (int k = 0; k < 3; ++k) {
-    double v = std::isfinite(sp.velocity(k)) ? sp.velocity(k) : 0.0;
-    if (std::isfinite(sp.position(k))) {
-      v += pos_.pos_p(k) * (sp.position(k) - est.position(k));
-    }
-    o.velocity_setpoint(k) = v;
+    if (std::isfinite(sp.position(k))) position_feedback(k) = pos_.pos_p(k) * (sp.position(k) - est.position(k));
+    o.velocity_setpoint(k) = std::isfinite(sp.velocity(k)) ? sp.velocity(k) : 0.0;
   }
+  const Eigen::Vector3d axis = compliant_axis(sp);
+  const double yield = 1.0 - sp.compliant_scale;
+  position_feedback -= yield * position_feedback.dot(axis) * axis;
+  o.velocity_setpoint += position_feedback;
   const double vxy = o.velocity_setpoint.head<2>().norm();
   if (vxy > pos_.max_speed_xy) {
     o.velocity_setpoint.head<2>() *= pos_.max_speed_xy / vxy;
@@ -70,7 +81,8 @@ bool OmniController::update(const VehicleEstimate &est, const Setpoint &sp, cons
   const Eigen::Vector3d acceleration = velocity_derivative_.apply(velocity_rate);
   prev_velocity_ = est.velocity;
   have_prev_velocity_ = true;
-  const Eigen::Vector3d vel_err = o.velocity_setpoint - est.velocity;
+  Eigen::Vector3d vel_err = o.velocity_setpoint - est.velocity;
+  vel_err -= yield * vel_err.dot(axis) * axis;
   const Eigen::Vector3d unalloc_force_world = R * unallocated.head<3>();
   const double force_threshold = 0.05 * vehicle_.mass_kg;  // ignore numerical dust
   Eigen::Vector3d acc = Eigen::Vector3d::Zero();

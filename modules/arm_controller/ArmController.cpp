@@ -266,6 +266,10 @@ void ArmController::publish(hrt_abstime now, hrt_abstime sample, const arm::Inte
   w.timestamp_sample = sample;
   armmod::to_float(f_ff, w.force);
   armmod::to_float(m_ff, w.torque);
+  // In contact the base should yield along the approach axis: the wall holds it there and the
+  // force loop owns the force (omni_control scales its feedback along it by OC_CONT_SCL).
+  const bool pushing = fresh && out.phase != arm::InteractionPhase::Approach && out.blend > 0.5 && out.contact;
+  armmod::to_float(pushing ? Vector3d(mount_.linear() * out.toolPose.linear().col(0)) : Vector3d::Zero(), w.compliant_axis);
   w.valid = fresh && f_ff.allFinite() && m_ff.allFinite();
   wrench_ff_pub_.publish(w);
 }

@@ -157,7 +157,7 @@ parameters:
           long: "Approach speed limit under force control"
         type: float
         default: 0.15
-        min: 0.01
+        min: 0.001
         max: 1.0
         unit: 'm/s'
         decimal: 4

@@ -174,9 +174,14 @@ void OmniControlModule::Run() {
     const auto &w = wrench_ff_[i];
     if (w.valid && now - w.timestamp < 200_ms) {
       const Eigen::Vector3d f(w.force[0], w.force[1], w.force[2]), m(w.torque[0], w.torque[1], w.torque[2]);
+      const Eigen::Vector3d axis(w.compliant_axis[0], w.compliant_axis[1], w.compliant_axis[2]);
       if (f.allFinite() && m.allFinite()) {
         ff_force += f;
         ff_torque += m;
+      }
+      if (axis.allFinite() && axis.norm() > 0.5) {
+        sp.compliant_axis = est.attitude.normalized() * axis;  // body -> NED
+        sp.compliant_scale = p_cont_scl_.get();
       }
     }
   }

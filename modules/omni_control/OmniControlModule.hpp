@@ -115,6 +115,7 @@ class OmniControlModule final : public platform::ModuleBase, public platform::Sc
   ParamFloat<params::OC_RATE_MAX_RP> p_rate_max_rp_{this};
   ParamFloat<params::OC_RATE_MAX_Y> p_rate_max_y_{this};
   ParamFloat<params::OC_VELD_LP> p_veld_lp_{this};
+  ParamFloat<params::OC_CONT_SCL> p_cont_scl_{this};
   vehicle::VehicleDescriptionParams description_{this};
 };
 

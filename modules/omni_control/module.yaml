@@ -269,3 +269,12 @@ parameters:
         max: 100.0
         unit: Hz
         decimal: 1
+      OC_CONT_SCL:
+        description:
+          short: Feedback scale along a contact normal
+          long: "While the arm pushes (external_wrench_feedforward.compliant_axis), the position and velocity feedback along the contact normal are scaled by this: the wall holds the base there, and base motion driven by estimate noise would become force error. 1: no change."
+        type: float
+        default: 0.4
+        min: 0.0
+        max: 1.0
+        decimal: 2

@@ -75,6 +75,9 @@ class GaugeScenario {
     EXPECT_NE(mkdtemp(tmpl), nullptr);
     dir_ = tmpl;
     device_ = (dir_ / "gauge_pty").string();
+    // The image's own gauge, driver and arm plant make way for the test's gauge on its own pty and
+    // the contact stand-in (the only publisher of sim_arm_body_load here).
+    sitl.run("arm_sim stop; echometer stop; gauge_sim stop");
     sitl.run(setup + "gauge_sim start -l " + device_ + "; echometer start -d " + device_);
   }
   ~GaugeScenario() { fs::remove_all(dir_); }
