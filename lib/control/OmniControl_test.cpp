@@ -175,3 +175,25 @@ TEST(OmniControl, AttitudeErrorTakesTheShortWay) {
   EXPECT_NEAR(attitude_rate_setpoint(q, sp, gain, max).z(), 2.0 * std::sin(0.15), 1e-12);
   EXPECT_NEAR(attitude_rate_setpoint(q, sp_neg, gain, max).z(), 2.0 * std::sin(0.15), 1e-12);
 }
+
+TEST(OmniControl, FeedbackYieldsAlongTheContactAxisOnly) {
+  // The same position error along x and y: with a compliant x axis at scale 0.2 the x force
+  // drops to a fifth, y is untouched; a malformed axis (not unit length) changes nothing.
+  auto force = [](const Eigen::Vector3d &axis, double scale) {
+    OmniController c;
+    Output o;
+    Body b;
+    Setpoint sp = hold_at(Eigen::Vector3d(0.01, 0.01, 0.0));
+    sp.compliant_axis = axis;
+    sp.compliant_scale = scale;
+    EXPECT_TRUE(c.update(b.estimate(), sp, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), kNoUnallocated, kDt, o));
+    return o.force_body;
+  };
+  const Eigen::Vector3d stiff = force(Eigen::Vector3d::Zero(), 1.0);
+  const Eigen::Vector3d soft = force(Eigen::Vector3d::UnitX(), 0.2);
+  EXPECT_NEAR(soft.x(), 0.2 * stiff.x(), 1e-9);
+  EXPECT_NEAR(soft.y(), stiff.y(), 1e-12);
+  EXPECT_GT(std::abs(stiff.x()), 0.1);
+  const Eigen::Vector3d malformed = force(Eigen::Vector3d(3.0, 0.0, 0.0), 0.2);
+  EXPECT_NEAR(malformed.x(), stiff.x(), 1e-12);
+}
