@@ -65,8 +65,9 @@ struct Setpoint {
   Eigen::Vector3d velocity{Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN())};
   Eigen::Vector3d acceleration{Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN())};
   Eigen::Quaterniond attitude{Eigen::Quaterniond::Identity()};  // desired body -> NED
-  // In contact: a world-frame unit axis (the contact normal) along which the position and
-  // velocity feedback are scaled by compliant_scale. The wall, not the estimate, holds the base
+  // In contact: a world-frame unit axis (the contact normal) along which the position loop's
+  // and the velocity loop's feedback are each scaled by compliant_scale (position stiffness by
+  // its square, damping by it). The wall, not the estimate, holds the base
   // there, and the arm's force loop owns the force: base motion driven by estimate noise along
   // it would become force error. Zero axis: none.
   Eigen::Vector3d compliant_axis{Eigen::Vector3d::Zero()};

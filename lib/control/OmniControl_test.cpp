@@ -177,8 +177,9 @@ TEST(OmniControl, AttitudeErrorTakesTheShortWay) {
 }
 
 TEST(OmniControl, FeedbackYieldsAlongTheContactAxisOnly) {
-  // The same position error along x and y: with a compliant x axis at scale 0.2 the x force
-  // drops to a fifth, y is untouched; a malformed axis (not unit length) changes nothing.
+  // The same position error along x and y: with a compliant x axis at scale 0.2 both the
+  // position loop and the velocity loop yield by 0.2 along x, so a position error's force drops
+  // to 0.2² of it; y is untouched; a malformed axis (not unit length) changes nothing.
   auto force = [](const Eigen::Vector3d &axis, double scale) {
     OmniController c;
     Output o;
@@ -191,7 +192,7 @@ TEST(OmniControl, FeedbackYieldsAlongTheContactAxisOnly) {
   };
   const Eigen::Vector3d stiff = force(Eigen::Vector3d::Zero(), 1.0);
   const Eigen::Vector3d soft = force(Eigen::Vector3d::UnitX(), 0.2);
-  EXPECT_NEAR(soft.x(), 0.2 * stiff.x(), 1e-9);
+  EXPECT_NEAR(soft.x(), 0.04 * stiff.x(), 1e-9);
   EXPECT_NEAR(soft.y(), stiff.y(), 1e-12);
   EXPECT_GT(std::abs(stiff.x()), 0.1);
   const Eigen::Vector3d malformed = force(Eigen::Vector3d(3.0, 0.0, 0.0), 0.2);

@@ -272,7 +272,7 @@ parameters:
       OC_CONT_SCL:
         description:
           short: Feedback scale along a contact normal
-          long: "While the arm pushes (external_wrench_feedforward.compliant_axis), the position and velocity feedback along the contact normal are scaled by this: the wall holds the base there, and base motion driven by estimate noise would become force error. 1: no change."
+          long: "While the arm pushes (external_wrench_feedforward.compliant_axis), the position and the velocity loop feedback along the contact normal are each scaled by this (stiffness by its square, damping by it): the wall holds the base there, and base motion driven by estimate noise would become force error. 1: no change."
         type: float
         default: 0.4
         min: 0.0
