@@ -1,0 +1,73 @@
+#include "ndt/MeasurementStats.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace omnindt::ndt {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+}
+
+ThicknessStats thicknessStats(const std::vector<GaugeReading> &readings) {
+  ThicknessStats s;
+  s.count = static_cast<int>(readings.size());
+  if (readings.empty()) {
+    s.mean = s.std = s.min = s.max = s.velocity = kNaN;
+    return s;
+  }
+  double sum = 0.0, velocity = 0.0;
+  s.min = s.max = readings.front().thickness;
+  s.minEchoCount = readings.front().echoCount;
+  for (const GaugeReading &r : readings) {
+    sum += r.thickness;
+    velocity += r.velocity;
+    s.min = std::min(s.min, r.thickness);
+    s.max = std::max(s.max, r.thickness);
+    s.minEchoCount = std::min(s.minEchoCount, r.echoCount);
+  }
+  const double n = static_cast<double>(readings.size());
+  s.mean = sum / n;
+  s.velocity = velocity / n;
+  double squares = 0.0;
+  for (const GaugeReading &r : readings) squares += (r.thickness - s.mean) * (r.thickness - s.mean);
+  s.std = std::sqrt(squares / n);
+  return s;
+}
+
+ForceStats forceStats(const std::vector<ForceSample> &samples, uint64_t fromUs, uint64_t toUs, double forceSetpoint) {
+  ForceStats s;
+  double sum = 0.0;
+  for (const ForceSample &f : samples) {
+    if (f.timeUs < fromUs || f.timeUs > toUs) continue;
+    ++s.count;
+    sum += f.contactForce;
+    s.meanFtForce += f.ftForce;
+  }
+  if (s.count == 0) {
+    s.mean = s.std = s.rmse = kNaN;
+    s.meanFtForce.setConstant(kNaN);
+    return s;
+  }
+  const double n = static_cast<double>(s.count);
+  s.mean = sum / n;
+  s.meanFtForce /= n;
+  double squares = 0.0, errors = 0.0;
+  for (const ForceSample &f : samples) {
+    if (f.timeUs < fromUs || f.timeUs > toUs) continue;
+    squares += (f.contactForce - s.mean) * (f.contactForce - s.mean);
+    errors += (f.contactForce - forceSetpoint) * (f.contactForce - forceSetpoint);
+  }
+  s.std = std::sqrt(squares / n);
+  s.rmse = std::sqrt(errors / n);
+  return s;
+}
+
+double alignmentErrorDeg(const Eigen::Vector3d &forceTool, double minForce) {
+  if (!forceTool.allFinite() || forceTool.norm() < minForce) return kNaN;
+  const double lateral = std::hypot(forceTool.y(), forceTool.z());
+  return std::atan2(lateral, -forceTool.x()) * 180.0 / M_PI;
+}
+
+}  // namespace omnindt::ndt

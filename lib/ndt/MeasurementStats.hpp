@@ -1,0 +1,48 @@
+#pragma once
+// Statistics of one measurement window (pure functions): thickness over the accepted gauge
+// samples, contact force over the mission steps, and the probe's alignment from the direction of
+// the measured contact force. Standard deviations are population ones (divide by n), so that
+// force RMSE² = std² + (mean − F_D)² holds exactly.
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace omnindt::ndt {
+
+struct GaugeReading {
+  uint64_t timeUs{0};
+  double thickness{0.0};  // mm
+  uint8_t echoCount{0};
+  double velocity{0.0};   // m/s
+};
+
+struct ForceSample {
+  uint64_t timeUs{0};
+  double contactForce{0.0};                            // λ along the approach axis (N)
+  Eigen::Vector3d ftForce{Eigen::Vector3d::Zero()};    // compensated F/T force, F/T frame (N)
+};
+
+struct ThicknessStats {
+  int count{0};
+  double mean{0.0}, std{0.0}, min{0.0}, max{0.0};  // mm (NaN when count is 0)
+  uint8_t minEchoCount{0};
+  double velocity{0.0};  // mean velocity of the samples (m/s)
+};
+ThicknessStats thicknessStats(const std::vector<GaugeReading> &readings);
+
+struct ForceStats {
+  int count{0};
+  double mean{0.0}, std{0.0}, rmse{0.0};  // N (NaN when count is 0); rmse against forceSetpoint
+  Eigen::Vector3d meanFtForce{Eigen::Vector3d::Zero()};
+};
+// Force samples with timeUs in [fromUs, toUs].
+ForceStats forceStats(const std::vector<ForceSample> &samples, uint64_t fromUs, uint64_t toUs, double forceSetpoint);
+
+// Angle (deg) between the probe axis (tool x) and the surface normal estimated from the measured
+// force: the surface pushes the tool along −x when aligned, so the angle is that of −f to +x.
+// `forceTool` is the mean F/T force expressed in the tool frame. NaN below minForce (no direction).
+double alignmentErrorDeg(const Eigen::Vector3d &forceTool, double minForce = 0.1);
+
+}  // namespace omnindt::ndt

@@ -1,0 +1,1106 @@
+// NdtMission against a small fake world (arm, F/T with its tare handshake, pump, gauge, vehicle,
+// RC) that reacts to the mission's outputs each 20 ms step. Every test checks the invariants of
+// every step's output (finite, force within [0, F_D], no thickness in a failed record).
+#include "ndt/NdtMission.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <functional>
+#include <random>
+#include <vector>
+
+using namespace omnindt::ndt;
+using omnindt::inspection::MeasurementRecord;
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+constexpr double kDt = 0.02;
+constexpr double kFd = 3.5;
+
+struct World {
+  uint64_t now{1'000'000};
+  // Arm (arm base frame): the tip at home, a wall ahead along x.
+  Eigen::Vector3d homeTip{0.35, 0.0, 0.10};
+  Eigen::Vector3d tip{homeTip};
+  Eigen::Quaterniond tipQ{Eigen::Quaterniond::Identity()};
+  ArmMode armMode{ArmMode::Idle};
+  ArmMode commanded{ArmMode::Idle};
+  Eigen::Vector3d setpointPosition{Eigen::Vector3d::Zero()};
+  double commandedForce{0.0};
+  double lambda{0.0};
+  bool contact{false}, contactLost{false}, armAborted{false};
+  double wallX{0.40};     // tip x of the wall; NaN: no wall
+  bool armAlive{true};    // publishes arm_status
+  bool armFollows{true};  // executes the commanded mode
+  bool armHoldsAlways{false};
+  // F/T
+  bool ftAlive{true}, ftStale{false}, ftSaturated{false}, ftNotFinite{false};
+  bool tared{false};
+  TareState tareState{TareState::Idle};
+  uint32_t tareId{0};
+  uint32_t pendingTare{0};
+  int tareSteps{-1};
+  std::vector<TareState> tareOutcomes;  // per request; empty: Done
+  size_t tareRequests{0};
+  Eigen::Vector3d lateral{Eigen::Vector3d::Zero()};  // extra F/T force (misalignment)
+  // Pump
+  bool pumpAlive{true}, pumpEmpty{false};
+  uint32_t pumpId{0};
+  bool pumpRunning{false};
+  double pumpLeft{0.0}, pumpRan{0.0};
+  uint64_t pumpReceived{0};
+  int pumpRuns{0};
+  // Gauge
+  bool gaugeAlive{true}, gaugeReads{true};
+  double thickness{19.0};
+  double gaugeNoise{0.02};
+  double gaugeClock{0.0};
+  int gaugeCount{0};
+  bool gaugeFresh{false};
+  bool gaugeValid{false};
+  double gaugeValue{0.0};
+  // Vehicle
+  bool flying{true}, rcLost{false}, visionLost{false}, statusAlive{true}, poseAlive{true};
+  Eigen::Vector3d position{0.0, 0.0, -1.5};
+  Eigen::Vector3d velocity{Eigen::Vector3d::Zero()};
+  double battery{0.8};
+  int batteryWarning{0};
+  bool batteryAlive{true};
+  // RC
+  bool rcAlive{true};
+  double ndtSwitch{-1.0};
+
+  Input input() const {
+    Input in;
+    in.nowUs = now;
+    if (armAlive) {
+      in.arm.receivedUs = now;
+      in.arm.mode = armMode;
+      in.arm.tipPosition = tip;
+      in.arm.tipOrientation = tipQ;
+      in.arm.contactForce = lambda;
+      in.arm.contact = contact;
+      in.arm.contactLost = contactLost;
+      in.arm.aborted = armAborted;
+      const bool holding = armHoldsAlways || (!tared && armMode != ArmMode::Idle);
+      in.arm.hold = holding;
+      in.arm.holdReason = armHoldsAlways ? ArmHoldReason::Other : holding ? ArmHoldReason::FtInvalid : ArmHoldReason::None;
+    }
+    if (ftAlive) {
+      in.ft.receivedUs = now;
+      in.ft.stale = ftStale;
+      in.ft.saturated = ftSaturated;
+      in.ft.notFinite = ftNotFinite;
+      in.ft.tared = tared;
+      in.ft.tareState = tareState;
+      in.ft.tareCommandId = tareId;
+      in.ft.force = Eigen::Vector3d(-lambda, 0.0, 0.0) + lateral;
+      if (ftNotFinite) in.ft.force.setConstant(kNaN);
+    }
+    in.gauge.fresh = gaugeFresh;
+    in.gauge.timestampUs = now;
+    in.gauge.valid = gaugeValid;
+    in.gauge.thickness = gaugeValue;
+    in.gauge.echoCount = 3;
+    in.gauge.velocity = 5920.0;
+    if (pumpAlive && pumpReceived != 0) {
+      in.pump.receivedUs = pumpReceived;
+      in.pump.commandId = pumpId;
+      in.pump.running = pumpRunning;
+      in.pump.ranFor = pumpRan;
+      in.pump.empty = pumpEmpty;
+    }
+    if (statusAlive) {
+      in.vehicle.statusReceivedUs = now;
+      in.vehicle.armed = flying;
+      in.vehicle.landed = !flying;
+      in.vehicle.positionMode = flying;
+      in.vehicle.rcLost = rcLost;
+      in.vehicle.visionLost = visionLost;
+    }
+    if (poseAlive) {
+      in.vehicle.poseReceivedUs = now;
+      in.vehicle.position = position;
+      in.vehicle.velocity = velocity;
+    }
+    if (batteryAlive) {
+      in.vehicle.batteryReceivedUs = now;
+      in.vehicle.batteryRemaining = battery;
+      in.vehicle.batteryWarning = batteryWarning;
+    }
+    if (rcAlive) {
+      in.rc.receivedUs = now;
+      in.rc.valid = true;
+      in.rc.ndtSwitch = ndtSwitch;
+    }
+    return in;
+  }
+
+  // The world reacts to the step's outputs and advances by one step.
+  void apply(const Output &o) {
+    now += static_cast<uint64_t>(kDt * 1e6);
+    if (o.arm.publish) {
+      commanded = o.arm.mode;
+      setpointPosition = o.arm.position;
+      commandedForce = o.arm.force;
+    }
+    if (armFollows) armMode = commanded;
+    stepArm();
+    stepFt(o);
+    stepPump(o);
+    stepGauge();
+  }
+
+  void stepArm() {
+    const bool holding = armHoldsAlways || (!tared && armMode != ArmMode::Idle);
+    const bool wall = std::isfinite(wallX);
+    if (holding) return;
+    switch (armMode) {
+      case ArmMode::Home: {
+        lambda = 0.0;
+        const Eigen::Vector3d d = homeTip - tip;
+        tip += d.norm() > 0.1 * kDt ? d.normalized() * 0.1 * kDt : d;
+        break;
+      }
+      case ArmMode::Contact:
+        if (!wall || tip.x() < wallX - 1e-9) {
+          tip.x() += 0.05 * kDt;
+          if (wall && tip.x() > wallX) tip.x() = wallX;
+          lambda = 0.0;
+        } else {
+          lambda += (commandedForce - lambda) * std::min(1.0, kDt / 0.1);
+        }
+        break;
+      case ArmMode::Retract:
+        lambda = std::max(0.0, lambda - 2.0 * kDt);
+        if (lambda < 0.2) {
+          const Eigen::Vector3d d = setpointPosition - tip;
+          tip += d.norm() > 0.05 * kDt ? d.normalized() * 0.05 * kDt : d;
+          lambda = 0.0;
+        }
+        break;
+      default:
+        break;
+    }
+    contact = lambda >= 0.5 && armMode == ArmMode::Contact;
+  }
+
+  void stepFt(const Output &o) {
+    if (o.tare.publish) {
+      pendingTare = o.tare.commandId;
+      tareSteps = 1;
+      ++tareRequests;
+    }
+    if (tareSteps == 0 && pendingTare != 0) {
+      tareId = pendingTare;
+      tareState = TareState::Collecting;
+    }
+    if (tareSteps == -4 && pendingTare != 0) {
+      const size_t k = tareRequests - 1;
+      tareState = k < tareOutcomes.size() ? tareOutcomes[k] : TareState::Done;
+      if (tareState == TareState::Done) tared = true;
+      pendingTare = 0;
+    }
+    if (pendingTare != 0) --tareSteps;
+  }
+
+  void stepPump(const Output &o) {
+    if (!pumpAlive) return;
+    if (o.pump.publish) {
+      pumpId = o.pump.commandId;
+      pumpReceived = now;
+      if (o.pump.run && !pumpEmpty) {
+        pumpRunning = true;
+        pumpLeft = o.pump.duration;
+        pumpRan = 0.0;
+        ++pumpRuns;
+      } else {
+        pumpRunning = false;
+      }
+    } else if (pumpRunning) {
+      pumpReceived = now;
+      pumpLeft -= kDt;
+      pumpRan += kDt;
+      if (pumpLeft <= 1e-9) pumpRunning = false;
+    }
+  }
+
+  void stepGauge() {
+    gaugeFresh = false;
+    gaugeClock += kDt;
+    if (!gaugeAlive || gaugeClock < 0.25 - 1e-9) return;
+    gaugeClock = 0.0;
+    gaugeFresh = true;
+    ++gaugeCount;
+    gaugeValid = gaugeReads && contact && std::abs(lambda - kFd) < 0.3;
+    gaugeValue = gaugeValid ? thickness + ((gaugeCount % 2) ? gaugeNoise : -gaugeNoise) : kNaN;
+  }
+};
+
+// Invariants every output must satisfy.
+void checkOutput(const Output &o, const Config &c) {
+  ASSERT_TRUE(o.arm.position.allFinite());
+  ASSERT_TRUE(o.arm.orientation.coeffs().allFinite());
+  ASSERT_TRUE(std::isfinite(o.arm.force));
+  ASSERT_GE(o.arm.force, 0.0);
+  ASSERT_LE(o.arm.force, c.forceSetpoint + 1e-12);
+  if (o.arm.mode != ArmMode::Contact) {
+    ASSERT_EQ(o.arm.force, 0.0);
+  }
+  ASSERT_TRUE(std::isfinite(o.status.progress));
+  ASSERT_GE(o.status.progress, 0.0);
+  ASSERT_LE(o.status.progress, 1.0);
+  ASSERT_TRUE(std::isfinite(o.pump.duration));
+  if (o.record) {
+    const MeasurementRecord &r = *o.record;
+    if (!r.ok) {
+      ASSERT_TRUE(std::isnan(r.thicknessMean) && std::isnan(r.thicknessStd) && std::isnan(r.thicknessMin) &&
+                  std::isnan(r.thicknessMax));
+      ASSERT_NE(r.reasonCode, 0);
+    } else {
+      ASSERT_TRUE(std::isfinite(r.thicknessMean));
+      ASSERT_EQ(r.reasonCode, 0);
+    }
+  }
+}
+
+class Harness {
+ public:
+  explicit Harness(Config c = Config{}) : config(c), mission(c) {}
+
+  const Output &step(std::vector<CommandRequest> commands = {}) {
+    const Output &o = mission.step(world.input(), commands);
+    checkOutput(o, config);
+    if (phases.empty() || phases.back() != o.status.phase) phases.push_back(o.status.phase);
+    if (o.record) records.push_back(*o.record);
+    for (const CommandResult &r : o.results) results.push_back(r);
+    for (const LogLine &l : o.log) log.push_back(l.text);
+    modes.push_back(o.arm.mode);
+    world.apply(o);
+    return o;
+  }
+  // Steps until pred() or `seconds`; returns whether pred() became true.
+  bool runUntil(const std::function<bool()> &pred, double seconds) {
+    const int n = static_cast<int>(seconds / kDt);
+    for (int i = 0; i < n; ++i) {
+      if (pred()) return true;
+      step();
+    }
+    return pred();
+  }
+  bool runUntilPhase(Phase p, double seconds = 30.0) {
+    return runUntil([&] { return mission.status().phase == p; }, seconds);
+  }
+  bool runUntilIdle(double seconds = 60.0) {
+    return runUntil([&] { return !mission.status().active; }, seconds);
+  }
+  CommandResult command(Action a, Source s = Source::Shell, int64_t point = -1) {
+    const Output &o = step({CommandRequest{a, s, point, 7}});
+    EXPECT_FALSE(o.results.empty());
+    return o.results.empty() ? CommandResult{} : o.results.back();
+  }
+  void settle(double seconds = 1.0) { runUntil([] { return false; }, seconds); }
+  void start() {
+    settle(0.2);
+    const CommandResult r = command(Action::Start);
+    ASSERT_TRUE(r.accepted) << r.message;
+  }
+  std::string logText() const {
+    std::string s;
+    for (const std::string &l : log) s += l + "\n";
+    return s;
+  }
+
+  Config config;
+  NdtMission mission;
+  World world;
+  std::vector<Phase> phases;
+  std::vector<MeasurementRecord> records;
+  std::vector<CommandResult> results;
+  std::vector<std::string> log;
+  std::vector<ArmMode> modes;
+};
+
+// Runs one cycle up to phase `p` (from a fresh harness).
+void reach(Harness &h, Phase p) {
+  h.start();
+  ASSERT_TRUE(h.runUntilPhase(p)) << "never reached " << toString(p) << "\n" << h.logText();
+}
+
+// Abort expectations: the reason, one failed record without thickness, retract (if the probe
+// may touch) then home, then IDLE with no force commanded.
+void expectAbortEndsHome(Harness &h, Reason reason, bool retractFirst) {
+  ASSERT_TRUE(h.runUntilIdle(40.0)) << h.logText();
+  EXPECT_EQ(h.mission.status().lastReason, reason) << toString(h.mission.status().lastReason) << "\n" << h.logText();
+  ASSERT_EQ(h.records.size(), 1u);
+  EXPECT_FALSE(h.records[0].ok);
+  EXPECT_EQ(h.records[0].reasonCode, static_cast<uint8_t>(reason));
+  EXPECT_EQ(h.records[0].reason, toString(reason));
+  EXPECT_EQ(h.mission.status().cyclesFailed, 1);
+  EXPECT_EQ(h.mission.status().cyclesOk, 0);
+  EXPECT_NE(std::find(h.phases.begin(), h.phases.end(), Phase::Abort), h.phases.end());
+  // After the abort started: Retract (if touching) then Home, never Contact again.
+  const auto first = std::find(h.phases.begin(), h.phases.end(), Phase::Abort);
+  EXPECT_EQ(std::find(first, h.phases.end(), Phase::Contact), h.phases.end());
+  const bool sawRetract = std::find(h.modes.begin(), h.modes.end(), ArmMode::Retract) != h.modes.end();
+  bool sawHomeAfter = false;
+  for (size_t i = h.modes.size(); i-- > 0;) {
+    if (h.modes[i] == ArmMode::Home) sawHomeAfter = true;
+    if (h.modes[i] == ArmMode::Retract || h.modes[i] == ArmMode::Contact) break;
+  }
+  EXPECT_EQ(sawRetract, retractFirst);
+  EXPECT_TRUE(sawHomeAfter || !h.world.armAlive);
+  EXPECT_EQ(h.modes.back(), ArmMode::Idle);
+  EXPECT_DOUBLE_EQ(h.mission.output().arm.force, 0.0);
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- nominal cycle
+
+TEST(NdtMission, NominalCycleVisitsEveryPhaseInOrderAndRecordsTheThickness) {
+  Harness h;
+  h.start();
+  ASSERT_TRUE(h.runUntilIdle(60.0)) << h.logText();
+  const std::vector<Phase> expected{Phase::Idle,    Phase::Home,    Phase::Prime,   Phase::Tare, Phase::Approach,
+                                    Phase::Contact, Phase::Measure, Phase::Retract, Phase::Home, Phase::Idle};
+  EXPECT_EQ(h.phases, expected) << h.logText();
+  ASSERT_EQ(h.records.size(), 1u);
+  const MeasurementRecord &r = h.records[0];
+  EXPECT_TRUE(r.ok);
+  EXPECT_EQ(r.reason, "none");
+  EXPECT_NEAR(r.thicknessMean, 19.0, 0.02);
+  EXPECT_GE(r.sampleCount, 5);
+  EXPECT_LE(r.thicknessMax - r.thicknessMin, 0.1 + 1e-9);
+  EXPECT_EQ(r.echoCount, 3);
+  EXPECT_DOUBLE_EQ(r.velocity, 5920.0);
+  EXPECT_NEAR(r.forceMean, kFd, 0.3);
+  EXPECT_LT(r.forceRmse, 0.3);
+  EXPECT_NEAR(r.alignmentErrorDeg, 0.0, 1e-6);
+  EXPECT_EQ(r.pointId, 0u);
+  EXPECT_EQ(r.cycle, 1);
+  EXPECT_EQ(r.source, "shell");
+  EXPECT_GT(r.windowEndUs, r.windowStartUs);
+  EXPECT_LE(r.windowEndUs - r.windowStartUs, 2'000'000u);
+  EXPECT_GT(r.windowStartUs, r.cycleStartUs);
+  EXPECT_NEAR(r.basePosition[2], -1.5, 1e-12);
+  EXPECT_NEAR(r.baseDriftMax, 0.0, 1e-12);
+  // Tip in NED: identity mount and attitude put it at vehicle + tip (at the wall).
+  EXPECT_NEAR(r.eePosition[0], 0.40, 1e-9);
+  EXPECT_NEAR(r.eePosition[2], -1.5 + 0.10, 1e-9);
+  EXPECT_EQ(h.mission.status().cyclesOk, 1);
+  EXPECT_EQ(h.mission.status().cyclesFailed, 0);
+  EXPECT_EQ(h.mission.status().lastReason, Reason::None);
+  EXPECT_EQ(h.world.pumpRuns, 1);
+  EXPECT_EQ(h.world.tareRequests, 1u);
+  EXPECT_EQ(h.modes.back(), ArmMode::Idle);
+}
+
+TEST(NdtMission, NoArmSetpointIsPublishedBeforeTheFirstCycle) {
+  Harness h;
+  for (int i = 0; i < 50; ++i) EXPECT_FALSE(h.step().arm.publish);
+  h.command(Action::Start);
+  EXPECT_TRUE(h.mission.output().arm.publish);
+  EXPECT_EQ(h.mission.output().arm.mode, ArmMode::Home);
+}
+
+TEST(NdtMission, EveryPhaseChangeLogsOneLine) {
+  Harness h;
+  h.start();
+  ASSERT_TRUE(h.runUntilIdle());
+  int transitions = 0;
+  for (const std::string &l : h.log) transitions += l.find(" -> ") != std::string::npos;
+  EXPECT_EQ(transitions, static_cast<int>(h.phases.size()) - 1) << h.logText();
+}
+
+TEST(NdtMission, PoseIsLatchedFromTheRestingTipAndForceRampsAtTheConfiguredRate) {
+  Harness h;
+  reach(h, Phase::Approach);
+  const Output &o = h.step();
+  EXPECT_EQ(o.arm.mode, ArmMode::Contact);
+  EXPECT_TRUE(o.arm.position.isApprox(h.world.homeTip));
+  EXPECT_DOUBLE_EQ(o.arm.force, h.config.touchForce);
+  ASSERT_TRUE(h.runUntilPhase(Phase::Contact));
+  double last = h.mission.output().arm.force;
+  int rising = 0;
+  while (h.mission.status().phase == Phase::Contact) {
+    const double f = h.step().arm.force;
+    EXPECT_LE(f - last, h.config.forceRate * kDt + 1e-9);
+    EXPECT_GE(f, last - 1e-12);
+    rising += f > last;
+    last = f;
+    EXPECT_TRUE(h.mission.output().arm.position.isApprox(h.world.homeTip));
+  }
+  EXPECT_GT(rising, 10);
+  EXPECT_DOUBLE_EQ(last, kFd);
+}
+
+TEST(NdtMission, RetractGoesBackToTheLatchedPoseThenHome) {
+  Harness h;
+  reach(h, Phase::Retract);
+  EXPECT_EQ(h.mission.output().arm.mode, ArmMode::Retract);
+  EXPECT_DOUBLE_EQ(h.mission.output().arm.force, 0.0);
+  ASSERT_TRUE(h.runUntilPhase(Phase::Home));
+  EXPECT_LT(h.world.lambda, h.config.freeForce);
+  EXPECT_LE((h.world.tip - h.world.homeTip).norm(), h.config.positionTolerance + 1e-9);
+}
+
+// ---------------------------------------------------------------- commands and counters
+
+TEST(NdtMission, NextRunsAnotherCycleOnTheSamePointAndStartANewPoint) {
+  Harness h;
+  h.start();
+  ASSERT_TRUE(h.runUntilIdle());
+  ASSERT_TRUE(h.command(Action::Next).accepted);
+  ASSERT_TRUE(h.runUntilIdle());
+  ASSERT_TRUE(h.command(Action::Start).accepted);
+  ASSERT_TRUE(h.runUntilIdle());
+  ASSERT_TRUE(h.command(Action::Next, Source::Command, 42).accepted);
+  ASSERT_TRUE(h.runUntilIdle());
+  ASSERT_EQ(h.records.size(), 4u);
+  EXPECT_EQ(h.records[0].pointId, 0u);
+  EXPECT_EQ(h.records[0].cycle, 1);
+  EXPECT_EQ(h.records[1].pointId, 0u);
+  EXPECT_EQ(h.records[1].cycle, 2);
+  EXPECT_EQ(h.records[2].pointId, 1u);
+  EXPECT_EQ(h.records[2].cycle, 1);
+  EXPECT_EQ(h.records[3].pointId, 42u);
+  EXPECT_EQ(h.records[3].cycle, 1);
+  EXPECT_EQ(h.records[3].source, "command");
+  EXPECT_EQ(h.mission.status().cyclesOk, 4);
+}
+
+TEST(NdtMission, NextBeforeAnyCycleStartsPointZero) {
+  Harness h;
+  h.settle(0.2);
+  ASSERT_TRUE(h.command(Action::Next).accepted);
+  EXPECT_EQ(h.mission.status().pointId, 0u);
+  EXPECT_EQ(h.mission.status().cycle, 1);
+}
+
+TEST(NdtMission, StartOrNextDuringACycleIsRefusedAsBusy) {
+  Harness h;
+  reach(h, Phase::Tare);
+  for (Action a : {Action::Start, Action::Next}) {
+    const CommandResult r = h.command(a);
+    EXPECT_FALSE(r.accepted);
+    EXPECT_NE(r.message.find("busy"), std::string::npos);
+    EXPECT_EQ(r.tag, 7u);
+  }
+  EXPECT_EQ(h.mission.status().phase, Phase::Tare);
+}
+
+TEST(NdtMission, AbortWhenIdleIsAcceptedAndChangesNothing) {
+  Harness h;
+  h.settle(0.2);
+  const CommandResult r = h.command(Action::Abort);
+  EXPECT_TRUE(r.accepted);
+  EXPECT_EQ(h.mission.status().phase, Phase::Idle);
+  EXPECT_TRUE(h.records.empty());
+  EXPECT_EQ(h.mission.status().lastReason, Reason::None);
+}
+
+TEST(NdtMission, PointIdBeyondUint32IsRefused) {
+  Harness h;
+  h.settle(0.2);
+  const CommandResult r = h.command(Action::Start, Source::Command, int64_t{1} << 33);
+  EXPECT_FALSE(r.accepted);
+  EXPECT_FALSE(h.mission.status().active);
+}
+
+TEST(NdtMission, AbortDuringTheFinalRetractKeepsTheGoodRecord) {
+  Harness h;
+  reach(h, Phase::Retract);
+  const CommandResult r = h.command(Action::Abort, Source::Command);
+  EXPECT_TRUE(r.accepted);
+  ASSERT_TRUE(h.runUntilIdle());
+  ASSERT_EQ(h.records.size(), 1u);
+  EXPECT_TRUE(h.records[0].ok);
+  EXPECT_EQ(h.mission.status().lastReason, Reason::None);
+  EXPECT_EQ(h.mission.status().cyclesOk, 1);
+  EXPECT_EQ(std::find(h.phases.begin(), h.phases.end(), Phase::Abort), h.phases.end());
+}
+
+TEST(NdtMission, ParametersApplyFromTheNextCycle) {
+  Harness h;
+  reach(h, Phase::Contact);
+  Config c = h.config;
+  c.forceSetpoint = 2.0;
+  c.touchForce = 0.8;
+  ASSERT_EQ(h.mission.setConfig(c), "");
+  ASSERT_TRUE(h.runUntilPhase(Phase::Measure));
+  EXPECT_DOUBLE_EQ(h.mission.output().arm.force, kFd);  // the running cycle keeps F_D
+}
+
+TEST(NdtMission, InvalidConfigurationIsRefusedAndTheOldOneKept) {
+  NdtMission m;
+  Config c;
+  c.forceSetpoint = kNaN;
+  EXPECT_NE(m.setConfig(c), "");
+  c = Config{};
+  c.touchForce = 5.0;  // above F_D
+  EXPECT_NE(m.setConfig(c), "");
+  c = Config{};
+  c.forceMax = 3.0;
+  EXPECT_NE(m.setConfig(c), "");
+  c = Config{};
+  c.mountRotation(0, 0) = 2.0;
+  EXPECT_NE(m.setConfig(c), "");
+  c = Config{};
+  c.tareTries = 0;
+  EXPECT_NE(m.setConfig(c), "");
+  EXPECT_DOUBLE_EQ(m.config().forceSetpoint, 3.5);
+  EXPECT_EQ(validate(Config{}), "");
+}
+
+// ---------------------------------------------------------------- start refusals
+
+TEST(NdtMission, StartIsRefusedUnlessHoveringWithFreshInputs) {
+  struct Case {
+    const char *name;
+    std::function<void(World &)> spoil;
+    Reason reason;
+  };
+  const std::vector<Case> cases{
+      {"landed", [](World &w) { w.flying = false; }, Reason::NotFlying},
+      {"moving", [](World &w) { w.velocity = {0.5, 0, 0}; }, Reason::NotFlying},
+      {"no status", [](World &w) { w.statusAlive = false; }, Reason::NotFlying},
+      {"rc lost", [](World &w) { w.rcLost = true; }, Reason::RcLoss},
+      {"vision lost", [](World &w) { w.visionLost = true; }, Reason::VisionLoss},
+      {"no pose", [](World &w) { w.poseAlive = false; }, Reason::VisionLoss},
+      {"nan pose", [](World &w) { w.position.x() = kNaN; }, Reason::VisionLoss},
+      {"battery low", [](World &w) { w.battery = 0.1; }, Reason::LowBattery},
+      {"battery warning", [](World &w) { w.batteryWarning = 2; }, Reason::LowBattery},
+      {"no arm", [](World &w) { w.armAlive = false; }, Reason::ArmFault},
+      {"nan tip", [](World &w) { w.tip.y() = kNaN; }, Reason::ArmFault},
+      {"nan force", [](World &w) { w.lambda = kNaN; }, Reason::ArmFault},
+      {"ft stale", [](World &w) { w.ftStale = true; }, Reason::FtStale},
+      {"ft silent", [](World &w) { w.ftAlive = false; }, Reason::FtStale},
+      {"ft nan", [](World &w) { w.ftNotFinite = true; }, Reason::FtStale},
+      {"ft saturated", [](World &w) { w.ftSaturated = true; }, Reason::FtSaturated},
+  };
+  for (const Case &c : cases) {
+    Harness h;
+    c.spoil(h.world);
+    h.settle(0.4);
+    const CommandResult r = h.command(Action::Start);
+    EXPECT_FALSE(r.accepted) << c.name;
+    EXPECT_EQ(r.reason, c.reason) << c.name << ": " << r.message;
+    EXPECT_EQ(h.mission.status().lastReason, c.reason) << c.name;
+    EXPECT_FALSE(h.mission.status().active) << c.name;
+    EXPECT_TRUE(h.records.empty()) << c.name;
+    for (int i = 0; i < 20; ++i) EXPECT_FALSE(h.step().arm.publish) << c.name << ": the arm was commanded";
+  }
+}
+
+TEST(NdtMission, BenchModeStartsOnTheGroundWithoutAVehicle) {
+  Config c;
+  c.requireFlying = false;
+  Harness h(c);
+  h.world.flying = false;
+  h.world.statusAlive = false;
+  h.world.poseAlive = false;
+  h.start();
+  ASSERT_TRUE(h.runUntilIdle());
+  ASSERT_EQ(h.records.size(), 1u);
+  EXPECT_TRUE(h.records[0].ok);
+  EXPECT_TRUE(std::isnan(h.records[0].basePosition[0]));
+}
+
+// ---------------------------------------------------------------- HOME, PRIME, TARE
+
+TEST(NdtMission, HomeNotSettledInTimeIsAnArmFaultWithoutRetract) {
+  Harness h;
+  h.world.armFollows = false;  // reports IDLE forever: never "at home"
+  h.world.armMode = ArmMode::Home;
+  h.world.tip = h.world.homeTip;
+  Config c;
+  c.homeTimeout = 1.0;
+  c.staleTimeout = 5.0;  // keep the mode check out of the way
+  ASSERT_EQ(h.mission.setConfig(c), "");
+  h.world.armMode = ArmMode::Idle;
+  h.start();
+  expectAbortEndsHome(h, Reason::ArmFault, false);
+}
+
+TEST(NdtMission, ArmExecutingAnotherModeIsAnArmFault) {
+  Harness h;
+  h.world.armFollows = false;
+  h.start();
+  expectAbortEndsHome(h, Reason::ArmFault, false);
+  EXPECT_NE(h.logText().find("commanded"), std::string::npos) << h.logText();
+}
+
+TEST(NdtMission, ArmHoldingForAnotherReasonIsAnArmFault) {
+  Harness h;
+  h.world.tared = true;
+  reach(h, Phase::Approach);
+  h.world.armHoldsAlways = true;
+  expectAbortEndsHome(h, Reason::ArmFault, true);
+}
+
+TEST(NdtMission, HoldForAnUntaredFtInFreeAirIsNotAFault) {
+  Harness h;  // tared false: the arm holds until the tare
+  h.start();
+  ASSERT_TRUE(h.runUntilPhase(Phase::Approach)) << h.logText();
+  EXPECT_TRUE(h.world.tared);
+}
+
+TEST(NdtMission, ZeroPrimeDurationSkipsPrime) {
+  Config c;
+  c.primeDuration = 0.0;
+  Harness h(c);
+  h.start();
+  ASSERT_TRUE(h.runUntilIdle());
+  EXPECT_EQ(std::find(h.phases.begin(), h.phases.end(), Phase::Prime), h.phases.end());
+  EXPECT_EQ(h.world.pumpRuns, 0);
+  EXPECT_TRUE(h.records.at(0).ok);
+}
+
+TEST(NdtMission, PrimeSendsOneDoseOfTheConfiguredDuration) {
+  Harness h;
+  reach(h, Phase::Prime);
+  EXPECT_TRUE(h.world.pumpRunning);
+  EXPECT_DOUBLE_EQ(h.world.pumpLeft + h.world.pumpRan, h.config.primeDuration);
+  EXPECT_EQ(h.mission.output().arm.mode, ArmMode::Home);
+  ASSERT_TRUE(h.runUntilPhase(Phase::Tare));
+  EXPECT_NEAR(h.world.pumpRan, h.config.primeDuration, 1e-9);
+}
+
+TEST(NdtMission, EmptyPumpFailsWithPumpFailed) {
+  Harness h;
+  h.world.pumpEmpty = true;
+  h.start();
+  expectAbortEndsHome(h, Reason::PumpFailed, false);
+}
+
+TEST(NdtMission, SilentPumpFailsWithPumpFailedAfterDoseAndTimeout) {
+  Harness h;
+  h.world.pumpAlive = false;
+  reach(h, Phase::Prime);
+  const uint64_t t0 = h.world.now;
+  expectAbortEndsHome(h, Reason::PumpFailed, false);
+  (void)t0;
+}
+
+TEST(NdtMission, AbortDuringPrimeStopsThePump) {
+  Harness h;
+  reach(h, Phase::Prime);
+  ASSERT_TRUE(h.world.pumpRunning);
+  h.command(Action::Abort, Source::Command);
+  EXPECT_FALSE(h.world.pumpRunning);
+  expectAbortEndsHome(h, Reason::CommandAbort, false);
+}
+
+TEST(NdtMission, TareRefusedThenRetriedSucceeds) {
+  Harness h;
+  h.world.tareOutcomes = {TareState::RefusedMoving, TareState::RefusedNoisy};
+  h.start();
+  ASSERT_TRUE(h.runUntilIdle()) << h.logText();
+  EXPECT_EQ(h.world.tareRequests, 3u);
+  ASSERT_EQ(h.records.size(), 1u);
+  EXPECT_TRUE(h.records[0].ok);
+  EXPECT_NE(h.logText().find("tare try 1 failed (refused: arm moving)"), std::string::npos) << h.logText();
+}
+
+TEST(NdtMission, TareRefusedEveryTryFailsWithTareFailed) {
+  Harness h;
+  h.world.tareOutcomes = {TareState::RefusedMoving, TareState::RefusedMoving, TareState::RefusedMoving};
+  h.start();
+  expectAbortEndsHome(h, Reason::TareFailed, false);
+  EXPECT_EQ(h.world.tareRequests, 3u);
+}
+
+TEST(NdtMission, TareWithoutAnAnswerTimesOutEachTry) {
+  Config c;
+  c.tareTimeout = 1.0;
+  Harness h(c);
+  h.world.tared = true;
+  h.world.ftAlive = true;
+  h.world.tareOutcomes = {};
+  reach(h, Phase::Tare);
+  h.world.tareSteps = -100;  // the F/T never acknowledges
+  h.world.pendingTare = 0;
+  // Swallow every request: the sensor never answers.
+  const auto silent = [&] {
+    h.world.pendingTare = 0;
+    return !h.mission.status().active;
+  };
+  ASSERT_TRUE(h.runUntil(silent, 20.0));
+  EXPECT_EQ(h.mission.status().lastReason, Reason::TareFailed);
+  EXPECT_EQ(h.world.tareRequests, 3u);
+}
+
+TEST(NdtMission, TareIsNotRequestedWhileTheArmMoves) {
+  Harness h;
+  reach(h, Phase::Tare);
+  // The tip keeps moving (1 cm per step): no request may go out.
+  const size_t before = h.world.tareRequests;
+  for (int i = 0; i < 40; ++i) {
+    h.world.tip.y() += 0.01;
+    h.step();
+  }
+  EXPECT_EQ(h.world.tareRequests, before);
+}
+
+// ---------------------------------------------------------------- APPROACH, CONTACT, MEASURE
+
+TEST(NdtMission, NoSurfaceWithinTheApproachDistanceIsNoContact) {
+  Harness h;
+  h.world.wallX = kNaN;
+  h.start();
+  expectAbortEndsHome(h, Reason::NoContact, true);
+  EXPECT_LE(h.world.tip.x() - h.world.homeTip.x(), h.config.approachDistance + 0.05 * kDt + 1e-9);
+}
+
+TEST(NdtMission, NoSurfaceWithinTheApproachTimeoutIsNoContact) {
+  Config c;
+  c.approachTimeout = 0.5;
+  Harness h(c);
+  h.world.wallX = kNaN;
+  h.start();
+  expectAbortEndsHome(h, Reason::NoContact, true);
+}
+
+TEST(NdtMission, MeasureWaitsForConsistentSamples) {
+  Harness h;
+  h.world.gaugeNoise = 0.2;  // spread 0.4 mm > 0.1 mm tolerance
+  reach(h, Phase::Measure);
+  h.settle(5.0);
+  EXPECT_EQ(h.mission.status().phase, Phase::Measure);
+  h.world.gaugeNoise = 0.02;
+  ASSERT_TRUE(h.runUntilPhase(Phase::Retract, 10.0));
+  EXPECT_TRUE(h.records.at(0).ok);
+  EXPECT_LE(h.records[0].thicknessMax - h.records[0].thicknessMin, 0.1 + 1e-9);
+}
+
+TEST(NdtMission, SilentGaugeReseatsThenFailsWithNoReadingAndNoThickness) {
+  Config c;
+  c.measureTimeout = 2.0;
+  Harness h(c);
+  h.world.gaugeReads = false;
+  h.start();
+  ASSERT_TRUE(h.runUntilIdle(80.0)) << h.logText();
+  EXPECT_EQ(h.mission.status().lastReason, Reason::NoReading);
+  ASSERT_EQ(h.records.size(), 1u);
+  const MeasurementRecord &r = h.records[0];
+  EXPECT_FALSE(r.ok);
+  EXPECT_TRUE(std::isnan(r.thicknessMean));
+  EXPECT_EQ(r.reseats, 2);
+  EXPECT_EQ(r.sampleCount, 0);
+  EXPECT_GT(r.noReadingCount, 0);
+  // The force went down by reseatDrop and back up twice.
+  int reseatLines = 0;
+  for (const std::string &l : h.log) reseatLines += l.find("-> CONTACT (re-seat") != std::string::npos;
+  EXPECT_EQ(reseatLines, 2);
+}
+
+TEST(NdtMission, AReseatThatGetsAReadingSucceeds) {
+  Config c;
+  c.measureTimeout = 2.0;
+  Harness h(c);
+  h.world.gaugeReads = false;
+  reach(h, Phase::Measure);
+  ASSERT_TRUE(h.runUntil([&] { return h.mission.status().reseats == 1; }, 5.0));
+  // During the re-seat the force command ramps down to F_D − drop and back.
+  double lowest = kFd;
+  while (h.mission.status().phase == Phase::Contact) lowest = std::min(lowest, h.step().arm.force);
+  EXPECT_NEAR(lowest, kFd - c.reseatDrop, 1e-9);
+  h.world.gaugeReads = true;
+  ASSERT_TRUE(h.runUntilIdle());
+  ASSERT_EQ(h.records.size(), 1u);
+  EXPECT_TRUE(h.records[0].ok);
+  EXPECT_EQ(h.records[0].reseats, 1);
+}
+
+TEST(NdtMission, SamplesAtTheWrongForceAreNotAccepted) {
+  Harness h;
+  reach(h, Phase::Measure);
+  // The gauge reads, but the mission sees the force far from F_D: nothing counts.
+  for (int i = 0; i < 100; ++i) {
+    h.world.lambda = 1.5;
+    h.world.contact = true;
+    h.world.gaugeValid = true;
+    h.world.gaugeValue = 19.0;
+    h.mission.step(h.world.input());
+    h.world.now += static_cast<uint64_t>(kDt * 1e6);
+    h.world.gaugeFresh = (i % 12) == 0;
+  }
+  EXPECT_EQ(h.mission.status().phase, Phase::Measure);
+}
+
+TEST(NdtMission, MisalignedContactForceGivesTheAlignmentError) {
+  Harness h;
+  h.world.lateral = Eigen::Vector3d(0.0, std::tan(5.0 * M_PI / 180.0) * kFd, 0.0);
+  h.start();
+  ASSERT_TRUE(h.runUntilIdle());
+  ASSERT_EQ(h.records.size(), 1u);
+  EXPECT_NEAR(h.records[0].alignmentErrorDeg, 5.0, 0.3);
+}
+
+// ---------------------------------------------------------------- abort reasons during contact
+
+struct AbortCase {
+  const char *name;
+  Phase phase;
+  std::function<void(Harness &)> inject;
+  Reason reason;
+  bool retract;
+};
+
+class NdtAbort : public ::testing::TestWithParam<AbortCase> {};
+
+TEST_P(NdtAbort, EndsInHomeWithTheReasonAndAFailedRecord) {
+  const AbortCase &c = GetParam();
+  Harness h;
+  reach(h, c.phase);
+  h.settle(0.1);
+  c.inject(h);
+  expectAbortEndsHome(h, c.reason, c.retract);
+}
+
+const std::vector<AbortCase> kAbortCases{
+    {"contact_lost_contact", Phase::Contact, [](Harness &h) { h.world.wallX = 1.0; }, Reason::ContactLost, true},
+    {"contact_lost_measure", Phase::Measure, [](Harness &h) { h.world.wallX = 1.0; }, Reason::ContactLost, true},
+    {"arm_flag_contact_lost", Phase::Measure, [](Harness &h) { h.world.contactLost = true; }, Reason::ContactLost, true},
+    {"force_limit", Phase::Contact, [](Harness &h) { h.world.commandedForce = 12.0; h.world.armFollows = false; h.world.lambda = 9.0; }, Reason::ForceLimit, true},
+    {"arm_over_force_latch", Phase::Approach, [](Harness &h) { h.world.armAborted = true; }, Reason::ForceLimit, true},
+    {"ft_stale", Phase::Measure, [](Harness &h) { h.world.ftStale = true; }, Reason::FtStale, true},
+    {"ft_silent", Phase::Contact, [](Harness &h) { h.world.ftAlive = false; }, Reason::FtStale, true},
+    {"ft_nan", Phase::Measure, [](Harness &h) { h.world.ftNotFinite = true; }, Reason::FtStale, true},
+    {"ft_saturated", Phase::Approach, [](Harness &h) { h.world.ftSaturated = true; }, Reason::FtSaturated, true},
+    {"rc_loss", Phase::Contact, [](Harness &h) { h.world.rcLost = true; }, Reason::RcLoss, true},
+    {"vision_loss", Phase::Measure, [](Harness &h) { h.world.visionLost = true; }, Reason::VisionLoss, true},
+    {"estimate_silent", Phase::Contact, [](Harness &h) { h.world.poseAlive = false; }, Reason::VisionLoss, true},
+    {"base_drift", Phase::Measure, [](Harness &h) { h.world.position.x() += 0.06; }, Reason::BaseDrift, true},
+    {"low_battery", Phase::Measure, [](Harness &h) { h.world.battery = 0.05; }, Reason::LowBattery, true},
+    {"battery_warning", Phase::Tare, [](Harness &h) { h.world.batteryWarning = 1; }, Reason::LowBattery, false},
+    {"landed", Phase::Approach, [](Harness &h) { h.world.flying = false; }, Reason::NotFlying, true},
+    {"command_abort", Phase::Measure, [](Harness &h) { h.command(Action::Abort, Source::Command); }, Reason::CommandAbort, true},
+    {"shell_abort", Phase::Home, [](Harness &h) { h.command(Action::Abort, Source::Shell); }, Reason::CommandAbort, false},
+    {"arm_silent", Phase::Contact, [](Harness &h) { h.world.armAlive = false; }, Reason::ArmFault, true},
+    {"arm_nan_tip", Phase::Measure, [](Harness &h) { h.world.tip.x() = kNaN; }, Reason::ArmFault, true},
+    {"arm_hold", Phase::Contact, [](Harness &h) { h.world.armHoldsAlways = true; }, Reason::ArmFault, true},
+};
+
+INSTANTIATE_TEST_SUITE_P(Reasons, NdtAbort, ::testing::ValuesIn(kAbortCases),
+                         [](const ::testing::TestParamInfo<AbortCase> &i) { return std::string(i.param.name); });
+
+TEST(NdtMission, EveryAbortReasonHasAName) {
+  for (int r = 1; r <= static_cast<int>(Reason::NoContact); ++r) {
+    EXPECT_STRNE(toString(static_cast<Reason>(r)), "?") << r;
+  }
+}
+
+TEST(NdtMission, AbortInFreeAirGoesHomeWithoutRetract) {
+  Harness h;
+  reach(h, Phase::Tare);
+  h.command(Action::Abort, Source::Command);
+  EXPECT_EQ(h.mission.output().arm.mode, ArmMode::Home);
+  expectAbortEndsHome(h, Reason::CommandAbort, false);
+}
+
+TEST(NdtMission, OnlyTheFirstAbortReasonIsRecorded) {
+  Harness h;
+  reach(h, Phase::Measure);
+  h.world.ftStale = true;
+  h.step();
+  h.world.visionLost = true;
+  h.command(Action::Abort, Source::Command);
+  expectAbortEndsHome(h, Reason::FtStale, true);
+}
+
+TEST(NdtMission, AbortWithTheArmSilentStillEndsIdle) {
+  Harness h;
+  reach(h, Phase::Measure);
+  h.world.armAlive = false;
+  ASSERT_TRUE(h.runUntilIdle(40.0));
+  EXPECT_EQ(h.mission.status().lastReason, Reason::ArmFault);
+  EXPECT_NE(h.logText().find("not confirmed home"), std::string::npos) << h.logText();
+}
+
+// ---------------------------------------------------------------- RC switch
+
+TEST(RcSwitch, EdgesNeedASeenOppositeLevelWithHysteresis) {
+  RcSwitch s;
+  EXPECT_EQ(s.update(true, 1.0), RcSwitch::Edge::None);  // boot with the switch on: no start
+  EXPECT_EQ(s.update(true, 0.2), RcSwitch::Edge::None);  // middle band keeps the level
+  EXPECT_TRUE(s.on());
+  EXPECT_EQ(s.update(true, -1.0), RcSwitch::Edge::Falling);
+  EXPECT_EQ(s.update(true, 0.4), RcSwitch::Edge::None);
+  EXPECT_EQ(s.update(true, 0.9), RcSwitch::Edge::Rising);
+  EXPECT_EQ(s.update(false, 0.9), RcSwitch::Edge::None);  // loss
+  EXPECT_FALSE(s.known());
+  EXPECT_EQ(s.update(true, -1.0), RcSwitch::Edge::None);  // first value after the loss: level only
+  EXPECT_EQ(s.update(true, 1.0), RcSwitch::Edge::Rising);
+  EXPECT_EQ(s.update(true, kNaN), RcSwitch::Edge::None);
+  EXPECT_FALSE(s.known());
+}
+
+TEST(NdtMission, RcSwitchOnStartsAndOffDuringACycleIsAPilotAbort) {
+  Harness h;
+  h.settle(0.2);
+  h.world.ndtSwitch = 1.0;
+  h.step();
+  EXPECT_TRUE(h.mission.status().active);
+  EXPECT_EQ(h.mission.status().source, Source::Rc);
+  ASSERT_TRUE(h.runUntilPhase(Phase::Contact));
+  h.world.ndtSwitch = -1.0;
+  expectAbortEndsHome(h, Reason::PilotAbort, true);
+  EXPECT_EQ(h.records[0].source, "rc");
+}
+
+TEST(NdtMission, RcSwitchOffAfterACompletedCycleDoesNothing) {
+  Harness h;
+  h.settle(0.2);
+  h.world.ndtSwitch = 1.0;
+  h.step();
+  ASSERT_TRUE(h.mission.status().active);
+  ASSERT_TRUE(h.runUntilIdle());
+  h.world.ndtSwitch = -1.0;
+  h.settle(1.0);
+  EXPECT_FALSE(h.mission.status().active);
+  ASSERT_EQ(h.records.size(), 1u);
+  EXPECT_TRUE(h.records[0].ok);
+}
+
+TEST(NdtMission, RcSwitchOnAgainNearTheSameSpotIsTheNextCycleFarIsANewPoint) {
+  Harness h;
+  h.settle(0.2);
+  h.world.ndtSwitch = 1.0;
+  h.step();
+  ASSERT_TRUE(h.mission.status().active);
+  ASSERT_TRUE(h.runUntilIdle());
+  h.world.ndtSwitch = -1.0;
+  h.settle(0.2);
+  h.world.position.y() += 0.1;  // within NDT_PT_RAD
+  h.world.ndtSwitch = 1.0;
+  h.step();
+  ASSERT_TRUE(h.mission.status().active);
+  ASSERT_TRUE(h.runUntilIdle());
+  h.world.ndtSwitch = -1.0;
+  h.settle(0.2);
+  h.world.position.y() += 2.0;  // elsewhere
+  h.world.ndtSwitch = 1.0;
+  h.step();
+  ASSERT_TRUE(h.mission.status().active);
+  ASSERT_TRUE(h.runUntilIdle());
+  ASSERT_EQ(h.records.size(), 3u);
+  EXPECT_EQ(h.records[1].pointId, 0u);
+  EXPECT_EQ(h.records[1].cycle, 2);
+  EXPECT_EQ(h.records[2].pointId, 1u);
+  EXPECT_EQ(h.records[2].cycle, 1);
+}
+
+TEST(NdtMission, RcSwitchHeldOnThroughAnRcLossDoesNotStartACycle) {
+  Harness h;
+  h.settle(0.2);
+  h.world.rcAlive = false;
+  h.settle(0.5);
+  h.world.ndtSwitch = 1.0;
+  h.world.rcAlive = true;
+  h.settle(1.0);
+  EXPECT_FALSE(h.mission.status().active);
+  h.world.ndtSwitch = -1.0;
+  h.step();
+  h.world.ndtSwitch = 1.0;
+  h.step();
+  EXPECT_TRUE(h.mission.status().active);
+}
+
+TEST(NdtMission, PilotAbortWinsOverACommandStartedCycle) {
+  Harness h;
+  h.world.ndtSwitch = 1.0;  // on from boot: no edge
+  h.settle(0.2);
+  ASSERT_TRUE(h.command(Action::Start, Source::Command).accepted);
+  ASSERT_TRUE(h.runUntilPhase(Phase::Approach));
+  h.world.ndtSwitch = -1.0;
+  expectAbortEndsHome(h, Reason::PilotAbort, true);
+}
+
+// ---------------------------------------------------------------- bad input never moves the arm
+
+TEST(NdtMission, NanEverywhereBeforeAStartNeverCommandsTheArm) {
+  Harness h;
+  h.world.tip.setConstant(kNaN);
+  h.world.lambda = kNaN;
+  h.world.position.setConstant(kNaN);
+  h.world.velocity.setConstant(kNaN);
+  h.world.battery = kNaN;
+  h.world.ndtSwitch = kNaN;
+  for (int i = 0; i < 50; ++i) {
+    const Output &o = h.step({CommandRequest{i % 2 ? Action::Start : Action::Next, Source::Command, -1, 0}});
+    EXPECT_FALSE(o.arm.publish);
+    EXPECT_FALSE(o.status.active);
+  }
+}
+
+TEST(NdtMission, StaleInputsMidCycleNeverAdvanceThePhase) {
+  // Each input going silent in APPROACH stops the cycle: never CONTACT or MEASURE afterwards.
+  for (int which = 0; which < 3; ++which) {
+    Harness h;
+    reach(h, Phase::Approach);
+    if (which == 0) h.world.armAlive = false;
+    if (which == 1) h.world.ftAlive = false;
+    if (which == 2) h.world.poseAlive = false;
+    ASSERT_TRUE(h.runUntilIdle(40.0)) << which;
+    const auto approach = std::find(h.phases.begin(), h.phases.end(), Phase::Approach);
+    EXPECT_EQ(std::find(approach, h.phases.end(), Phase::Contact), h.phases.end()) << which;
+    EXPECT_EQ(std::find(approach, h.phases.end(), Phase::Measure), h.phases.end()) << which;
+  }
+}
+
+TEST(NdtMission, RandomGarbageInputsKeepEveryOutputFiniteAndBounded) {
+  std::mt19937 rng(1234);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double specials[] = {kNaN, kInf, -kInf, 1e300, -1e300, 0.0};
+  auto garbage = [&](double normal) {
+    const int k = static_cast<int>(rng() % 10);
+    return k < 6 ? specials[k] : normal * u(rng) * 10.0;
+  };
+  Harness h;
+  int failedRecords = 0;
+  for (int i = 0; i < 5000; ++i) {
+    Input in = h.world.input();
+    if (rng() % 3 == 0) in.arm.tipPosition.x() = garbage(1.0);
+    if (rng() % 3 == 0) in.arm.contactForce = garbage(5.0);
+    if (rng() % 3 == 0) in.ft.force.y() = garbage(5.0);
+    if (rng() % 5 == 0) in.vehicle.position.z() = garbage(2.0);
+    if (rng() % 5 == 0) in.vehicle.batteryRemaining = garbage(1.0);
+    if (rng() % 5 == 0) in.rc.ndtSwitch = garbage(1.0);
+    if (rng() % 7 == 0) {
+      in.gauge.fresh = true;
+      in.gauge.valid = rng() % 2;
+      in.gauge.thickness = garbage(20.0);
+      in.gauge.velocity = garbage(6000.0);
+    }
+    if (rng() % 11 == 0) in.arm.tipOrientation.coeffs() << garbage(1), garbage(1), garbage(1), garbage(1);
+    std::vector<CommandRequest> cmds;
+    if (rng() % 50 == 0) cmds.push_back({static_cast<Action>(rng() % 3), Source::Command, static_cast<int64_t>(garbage(100.0)), 0});
+    const Output &o = h.mission.step(in, cmds);
+    checkOutput(o, h.config);
+    if (o.record && !o.record->ok) ++failedRecords;
+    h.world.apply(o);
+  }
+  SUCCEED() << failedRecords << " failed records";
+}
+
+TEST(NdtMission, StatusChangesAreFlaggedButProgressAloneIsNot) {
+  Harness h;
+  h.settle(0.2);
+  EXPECT_FALSE(h.step().statusChanged);
+  EXPECT_TRUE(h.step({CommandRequest{Action::Start, Source::Shell, -1, 0}}).statusChanged);
+  int changes = 0, steps = 0;
+  while (h.mission.status().active) {
+    changes += h.step().statusChanged;
+    ++steps;
+    ASSERT_LT(steps, 5000);
+  }
+  EXPECT_LT(changes, 20);
+}
