@@ -10,6 +10,7 @@ packages=(
   libfastrtps-dev libfastcdr-dev libfoonathan-memory-dev fastddsgen fastdds-tools default-jre-headless
   liburdfdom-dev liborocos-kdl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  nlohmann-json3-dev
   iproute2 util-linux
 )
 

@@ -44,7 +44,7 @@ bool readNumber(const json &j, const char *k, double &out, std::string &error) {
 template <typename T>
 bool readUnsigned(const json &j, const char *k, T &out, std::string &error) {
   const auto it = j.find(k);
-  if (it == j.end() || !it->is_number_unsigned()) {
+  if (it == j.end() || !it->is_number_integer() || (!it->is_number_unsigned() && it->get<int64_t>() < 0)) {
     error = std::string("key '") + k + "' missing or not an unsigned integer";
     return false;
   }
@@ -93,7 +93,7 @@ bool readString(const json &j, const char *k, std::string &out, std::string &err
 json toJson(const MeasurementRecord &r) {
   const auto thickness = [&](double v) { return r.ok ? number(v) : json(nullptr); };
   json j;
-  j["schema"] = kRecordSchema;
+  j["schema"] = static_cast<unsigned>(kRecordSchema);
   j["utc"] = r.utc;
   j["timestamp_us"] = r.timestampUs;
   j["cycle_start_us"] = r.cycleStartUs;
