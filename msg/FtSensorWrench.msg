@@ -10,6 +10,7 @@ bool saturated			# a raw channel beyond its FTS_SAT_* limit
 bool not_finite			# a raw channel NaN/Inf
 bool tared			# a tare has been completed
 uint8 tare_state		# TARE_*
+uint32 tare_command_id		# ft_sensor_command id of the last tare started from the bus (0: none)
 uint8 TARE_IDLE = 0
 uint8 TARE_COLLECTING = 1
 uint8 TARE_DONE = 2

@@ -40,5 +40,6 @@ uint8 REASON_COMMAND_ABORT = 11	# vehicle_command or shell abort
 uint8 REASON_ARM_FAULT = 12	# the arm controller holds or refused the setpoint
 uint8 REASON_TARE_FAILED = 13
 uint8 REASON_PUMP_FAILED = 14	# no gel (pump empty or not responding)
-uint8 REASON_NOT_FLYING = 15	# start refused: vehicle not hovering
+uint8 REASON_NOT_FLYING = 15	# start refused (or cycle ended): vehicle not hovering in a position mode
+uint8 REASON_NO_CONTACT = 16	# APPROACH found no surface within NDT_APPR_DIST / NDT_APPR_TMO
 bool active			# a cycle is running (any phase but IDLE)

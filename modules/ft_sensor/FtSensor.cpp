@@ -94,6 +94,13 @@ void FtSensor::Run() {
     if (q.coeffs().allFinite() && q.norm() > 0.5) attitude_ = q.normalized();
   }
 
+  ft_sensor_command_s command;
+  if (command_sub_.update(&command) && command.command == ft_sensor_command_s::COMMAND_TARE) {
+    // Same tare as the shell's; a moving arm makes the processor refuse it (TARE_REFUSED_MOVING).
+    tare_command_id_ = command.command_id;
+    processor_->startTare();
+  }
+
   sensor_ft_raw_s raw;
   bool any = false;
   while (raw_sub_.update(&raw)) {
@@ -133,6 +140,7 @@ void FtSensor::publish(const arm::FtOutput &out, hrt_abstime sample) {
   w.not_finite = (out.flags & arm::kFtNotFinite) != 0;
   w.tared = processor_->tared();
   w.tare_state = static_cast<uint8_t>(processor_->tareState());
+  w.tare_command_id = tare_command_id_;
   wrench_pub_.publish(w);
 }
 

@@ -2,7 +2,8 @@
 // ft_sensor: sensor_ft_raw -> ft_sensor_wrench through lib/arm FtProcessor (tare with the stored
 // payload gravity wrench, compensation from the URDF payload and the F/T frame's attitude, low-pass,
 // continuous deadband, stale/saturated/NaN flags). Runs on every raw sample and on a 10 ms check
-// (so a silent sensor is reported stale). `ft_sensor tare` starts a tare (refused while moving).
+// (so a silent sensor is reported stale). `ft_sensor tare` or an ft_sensor_command starts a tare
+// (refused while moving; the command's id comes back in ft_sensor_wrench.tare_command_id).
 // Limits: gravity from the vehicle attitude only (no vehicle/arm acceleration compensation).
 
 #include <memory>
@@ -18,6 +19,7 @@
 #include "uorb/Subscription.hpp"
 #include "uorb/SubscriptionCallback.hpp"
 #include "uorb/topics/arm_joint_state.hpp"
+#include "uorb/topics/ft_sensor_command.hpp"
 #include "uorb/topics/ft_sensor_wrench.hpp"
 #include "uorb/topics/parameter_update.hpp"
 #include "uorb/topics/sensor_ft_raw.hpp"
@@ -53,9 +55,11 @@ class FtSensor final : public platform::ModuleBase, public platform::ScheduledWo
   Eigen::Quaterniond attitude_{Eigen::Quaterniond::Identity()};
   std::string config_error_;
   uint64_t samples_{0};
+  uint32_t tare_command_id_{0};  // the last ft_sensor_command tare acted on
 
   uORB::SubscriptionCallbackWorkItem raw_sub_{this, ORB_ID(sensor_ft_raw)};
   uORB::Subscription joint_sub_{ORB_ID(arm_joint_state)};
+  uORB::Subscription command_sub_{ORB_ID(ft_sensor_command)};
   uORB::Subscription attitude_sub_{ORB_ID(vehicle_attitude)};
   uORB::Subscription attitude_gt_sub_{ORB_ID(vehicle_attitude_groundtruth)};
   uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100000};
