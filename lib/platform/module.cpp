@@ -84,10 +84,15 @@ int ModuleRegistry::command(Shell &shell, const ModuleInfo &info, const Args &ar
     return args.size() < 2 ? 1 : 0;
   }
   const std::string &verb = args[1];
+  ModuleBase *module = get(info.name);
   if (verb == "start") {
+    // A running module may give `start` a meaning of its own (ndt_mission start: a cycle).
+    if (module != nullptr) {
+      const int rc = module->custom_command(shell, args);
+      if (rc != -1) return rc;
+    }
     return start(shell, info.name, args);
   }
-  ModuleBase *module = get(info.name);
   if (verb == "stop") {
     return stop(shell, info.name);
   }

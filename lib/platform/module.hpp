@@ -22,7 +22,8 @@ class ModuleBase {
   virtual ~ModuleBase() = default;
   // Module-specific state for `status` (perf counters of its work item are printed after it).
   virtual void print_status(std::ostream &out) const;
-  // A command other than start/stop/status; return -1 if `args[1]` is not one of yours.
+  // A command other than stop/status (and `start` while running); return -1 if `args[1]` is
+  // not one of yours.
   virtual int custom_command(Shell &shell, const Args &args);
   // The work item to detach on stop (so no Run() races the destructor); nullptr if none.
   virtual WorkItem *work_item() { return nullptr; }
