@@ -19,4 +19,5 @@ set(OMNINDT_BOARD_MODULES
   battery_balancer
   gauge_sim
   echometer
+  ndt_mission
 )

@@ -1,6 +1,6 @@
 # SITL scenarios: whole flights in lockstep with pass/fail metrics.
 set(_mods simulator tilt_allocator omni_control estimator commander flight_mode_manager rc_sim
-  arm_sim ft_sensor arm_controller battery_balancer gauge_sim echometer)
+  arm_sim ft_sensor arm_controller battery_balancer gauge_sim echometer ndt_mission)
 set(_decls "")
 set(_calls "")
 set(_libs "")

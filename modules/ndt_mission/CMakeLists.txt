@@ -1,0 +1,10 @@
+omnindt_add_module(ndt_mission SOURCES NdtMissionModule.cpp DEPENDS omnindt_ndt omnindt_inspection omnindt_arm omnindt_ulog)
+target_compile_definitions(module_ndt_mission PRIVATE OMNINDT_ARM_URDF_DEFAULT="${PROJECT_SOURCE_DIR}/ROMFS/urdf/ndt_arm.urdf")
+
+# Functional tests on the real bus in lockstep: the module against fake inputs (and the real
+# ft_sensor for the tare command).
+omnindt_add_gtest(ndt_mission_test
+  SOURCES NdtMissionModule_test.cpp
+  LIBS module_ndt_mission module_ft_sensor
+  LABELS ndt)
+target_compile_definitions(ndt_mission_test PRIVATE OMNINDT_ARM_URDF="${PROJECT_SOURCE_DIR}/ROMFS/urdf/ndt_arm.urdf")

@@ -1,0 +1,484 @@
+#include "NdtMissionModule.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "arm/ArmModel.hpp"
+#include "ulog/log.hpp"
+
+#ifndef OMNINDT_ARM_URDF_DEFAULT
+#define OMNINDT_ARM_URDF_DEFAULT "ROMFS/urdf/ndt_arm.urdf"
+#endif
+
+namespace omnindt {
+
+using namespace time_literals;
+
+// The library's enums carry the message constants' values.
+static_assert(static_cast<uint8_t>(ndt::Phase::Abort) == ndt_mission_status_s::PHASE_ABORT);
+static_assert(static_cast<uint8_t>(ndt::Phase::Measure) == ndt_mission_status_s::PHASE_MEASURE);
+static_assert(static_cast<uint8_t>(ndt::Reason::NoContact) == ndt_mission_status_s::REASON_NO_CONTACT);
+static_assert(static_cast<uint8_t>(ndt::Reason::NotFlying) == ndt_mission_status_s::REASON_NOT_FLYING);
+static_assert(static_cast<uint8_t>(ndt::Reason::ArmFault) == ndt_mission_status_s::REASON_ARM_FAULT);
+static_assert(static_cast<uint8_t>(ndt::Source::Sortie) == ndt_mission_status_s::SOURCE_SORTIE);
+static_assert(static_cast<uint8_t>(ndt::ArmMode::Hold) == arm_setpoint_s::MODE_HOLD);
+static_assert(static_cast<uint8_t>(ndt::ArmMode::Retract) == arm_setpoint_s::MODE_RETRACT);
+static_assert(static_cast<uint8_t>(ndt::ArmHoldReason::Other) == arm_status_s::HOLD_OTHER);
+static_assert(static_cast<uint8_t>(ndt::TareState::RefusedNoisy) == ft_sensor_wrench_s::TARE_REFUSED_NOISY);
+static_assert(vehicle_command_s::NDT_ACTION_START == 1 && vehicle_command_s::NDT_ACTION_NEXT == 2 &&
+              vehicle_command_s::NDT_ACTION_ABORT == 3);
+
+namespace {
+
+constexpr hrt_abstime kStatusInterval = 100_ms;  // 10 Hz besides every change
+constexpr int kCommandsPerRun = 8;
+
+Eigen::Vector3d vec3(const float v[3]) {
+  return {static_cast<double>(v[0]), static_cast<double>(v[1]), static_cast<double>(v[2])};
+}
+Eigen::Quaterniond quat(const float q[4]) {
+  return {static_cast<double>(q[0]), static_cast<double>(q[1]), static_cast<double>(q[2]), static_cast<double>(q[3])};
+}
+void put(const Eigen::Vector3d &v, float out[3]) {
+  for (int k = 0; k < 3; ++k) out[k] = static_cast<float>(v[k]);
+}
+template <size_t N>
+void put(const std::array<double, N> &a, float *out) {
+  for (size_t k = 0; k < N; ++k) out[k] = static_cast<float>(a[k]);
+}
+
+}  // namespace
+
+NdtMissionModule::NdtMissionModule(std::string report, const Eigen::Matrix3d &ftToTool)
+    : WorkItem("ndt_mission", platform::wq_configurations::lp_default), report_path_(std::move(report)), ft_to_tool_(ftToTool) {
+  updateParams();
+}
+
+NdtMissionModule::~NdtMissionModule() { Deinit(); }
+
+std::unique_ptr<NdtMissionModule> NdtMissionModule::create(platform::Shell &, const platform::Args &args, std::string &error) {
+  // Default report: <workdir>/inspection/report.jsonl (the image puts parameters.txt in the workdir).
+  std::string report;
+  const std::string param_file = ParamStore::instance().default_file();
+  if (!param_file.empty()) {
+    report = (std::filesystem::path(param_file).parent_path() / "inspection" / "report.jsonl").string();
+  }
+  std::string urdf = OMNINDT_ARM_URDF_DEFAULT;
+  for (size_t i = 2; i < args.size(); ++i) {
+    const bool value = i + 1 < args.size();
+    if (args[i] == "-r" && value) {
+      report = args[++i];
+    } else if (args[i] == "-u" && value) {
+      urdf = args[++i];
+    } else {
+      error = "unknown option '" + args[i] + "' (usage: start [-r <report.jsonl>] [-u <urdf>])";
+      return nullptr;
+    }
+  }
+  auto model = arm::ArmModel::fromFile(urdf);
+  if (!model) {
+    error = "ndt_mission: " + model.error();
+    return nullptr;
+  }
+  // The F/T frame's axes in the tool frame (fixed joints between them: any joint angles do).
+  const arm::JointVector q = arm::JointVector::Zero();
+  const Eigen::Matrix3d ft_to_tool = model.value().toolPose(q).linear().transpose() * model.value().ftPose(q).linear();
+  auto module = std::make_unique<NdtMissionModule>(report, ft_to_tool);
+  if (!module->config_error_.empty()) {
+    error = "ndt_mission: parameters invalid: " + module->config_error_;
+    return nullptr;
+  }
+  module->rate_hz_ = module->param_rate_.get();
+  module->ScheduleOnInterval(static_cast<hrt_abstime>(1e6 / module->rate_hz_));
+  module->scheduled_ = true;
+  return module;
+}
+
+ndt::Config NdtMissionModule::buildConfig() const {
+  auto d = [](float v) { return static_cast<double>(v); };
+  ndt::Config c;
+  c.staleTimeout = d(param_stale_t_.get());
+  c.homeTimeout = d(param_home_tmo_.get());
+  c.stillSpeed = d(param_still_v_.get());
+  c.settleTime = d(param_settle_t_.get());
+  c.primeDuration = d(param_prime_t_.get());
+  c.pumpTimeout = d(param_pump_tmo_.get());
+  c.tareTries = param_tare_tries_.get();
+  c.tareTimeout = d(param_tare_tmo_.get());
+  c.touchForce = d(param_f_touch_.get());
+  c.touchTime = d(param_touch_t_.get());
+  c.approachTimeout = d(param_appr_tmo_.get());
+  c.approachDistance = d(param_appr_dist_.get());
+  c.forceSetpoint = d(param_fd_.get());
+  c.forceRate = d(param_f_rate_.get());
+  c.forceTolerance = d(param_f_tol_.get());
+  c.seatTime = d(param_seat_t_.get());
+  c.contactTimeout = d(param_cont_tmo_.get());
+  c.samplesRequired = param_meas_n_.get();
+  c.window = d(param_meas_win_.get());
+  c.thicknessTolerance = d(param_meas_tol_.get());
+  c.minEchoes = param_echo_min_.get();
+  c.measureTimeout = d(param_meas_tmo_.get());
+  c.reseats = param_reseats_.get();
+  c.reseatDrop = d(param_reseat_df_.get());
+  c.freeForce = d(param_f_free_.get());
+  c.positionTolerance = d(param_pos_tol_.get());
+  c.retractTimeout = d(param_retr_tmo_.get());
+  c.forceMax = d(param_f_max_.get());
+  c.lossForce = d(param_f_loss_.get());
+  c.lossTime = d(param_loss_t_.get());
+  c.driftMax = d(param_drift_max_.get());
+  c.batteryMin = d(param_bat_min_.get());
+  c.batteryWarning = param_bat_warn_.get();
+  c.armHoldTime = d(param_hold_t_.get());
+  c.requireFlying = param_req_fly_.get();
+  c.hoverSpeed = d(param_hover_v_.get());
+  c.pointRadius = d(param_pt_rad_.get());
+  c.mountTranslation = Eigen::Vector3d(d(param_mnt_x_.get()), d(param_mnt_y_.get()), d(param_mnt_z_.get()));
+  c.mountRotation = (Eigen::AngleAxisd(d(param_mnt_yaw_.get()), Eigen::Vector3d::UnitZ()) *
+                     Eigen::AngleAxisd(d(param_mnt_pitch_.get()), Eigen::Vector3d::UnitY()) *
+                     Eigen::AngleAxisd(d(param_mnt_roll_.get()), Eigen::Vector3d::UnitX()))
+                        .toRotationMatrix();
+  c.ftToTool = ft_to_tool_;
+  return c;
+}
+
+void NdtMissionModule::updateParams() {
+  ModuleParams::updateParams();
+  config_error_ = mission_.setConfig(buildConfig());
+  if (!config_error_.empty()) {
+    OMNI_WARN("ndt_mission: parameters refused (%s); keeping the previous ones", config_error_.c_str());
+  }
+  if (rate_hz_ != param_rate_.get() && scheduled_) {
+    rate_hz_ = param_rate_.get();
+    ScheduleOnInterval(static_cast<hrt_abstime>(1e6 / rate_hz_));
+  }
+  if (!param_report_en_.get()) {
+    writer_.close();
+  } else if (!writer_.isOpen() && !report_path_.empty()) {
+    report_error_ = writer_.open(report_path_);
+    if (!report_error_.empty()) {
+      OMNI_ERR("ndt_mission: inspection report unavailable: %s", report_error_.c_str());
+    } else if (writer_.tornBytesRemoved() > 0) {
+      OMNI_WARN("ndt_mission: report %s: cut a torn last record (%llu bytes)", report_path_.c_str(),
+                static_cast<unsigned long long>(writer_.tornBytesRemoved()));
+    }
+  }
+}
+
+void NdtMissionModule::Run() {
+  if (parameter_update_sub_.updated()) {
+    parameter_update_s u;
+    parameter_update_sub_.update(&u);
+    updateParams();
+  }
+  const hrt_abstime now = hrt_absolute_time();
+  const ndt::Input &in = gatherInputs(now);
+  const std::vector<ndt::CommandRequest> commands = gatherCommands(now);
+  publish(mission_.step(in, commands), now);
+}
+
+ndt::Input NdtMissionModule::gatherInputs(hrt_abstime now) {
+  ndt::Input &in = in_;
+  in.nowUs = now;
+  arm_status_s arm;
+  if (arm_status_sub_.update(&arm)) {
+    in.arm.receivedUs = now;
+    in.arm.mode = static_cast<ndt::ArmMode>(std::min<uint8_t>(arm.mode, arm_setpoint_s::MODE_HOLD));
+    in.arm.tipPosition = vec3(arm.ee_position);
+    in.arm.tipOrientation = quat(arm.ee_q);
+    in.arm.contactForce = static_cast<double>(arm.contact_force);
+    in.arm.contact = arm.contact;
+    in.arm.contactLost = arm.contact_lost;
+    in.arm.aborted = arm.aborted;
+    in.arm.hold = arm.hold;
+    in.arm.holdReason = static_cast<ndt::ArmHoldReason>(std::min<uint8_t>(arm.hold_reason, arm_status_s::HOLD_OTHER));
+  }
+  ft_sensor_wrench_s w;
+  if (wrench_sub_.update(&w)) {
+    in.ft.receivedUs = now;
+    in.ft.stale = w.stale;
+    in.ft.saturated = w.saturated;
+    in.ft.notFinite = w.not_finite;
+    in.ft.tared = w.tared;
+    in.ft.tareState = static_cast<ndt::TareState>(std::min<uint8_t>(w.tare_state, ft_sensor_wrench_s::TARE_REFUSED_NOISY));
+    in.ft.tareCommandId = w.tare_command_id;
+    in.ft.force = vec3(w.force);
+  }
+  thickness_sample_s t;
+  in.gauge.fresh = thickness_sub_.update(&t);
+  if (in.gauge.fresh) {
+    in.gauge.timestampUs = t.timestamp_sample;
+    in.gauge.valid = t.valid;
+    in.gauge.thickness = static_cast<double>(t.thickness);
+    in.gauge.echoCount = t.echo_count;
+    in.gauge.velocity = static_cast<double>(t.velocity);
+  }
+  couplant_pump_s p;
+  if (pump_status_sub_.update(&p)) {
+    in.pump.receivedUs = now;
+    in.pump.commandId = p.command_id;
+    in.pump.running = p.run;
+    in.pump.ranFor = static_cast<double>(p.duration);
+    in.pump.empty = p.empty;
+  }
+  vehicle_status_s vs;
+  if (vehicle_status_sub_.update(&vs)) {
+    in.vehicle.statusReceivedUs = now;
+    in.vehicle.armed = vs.arming_state == vehicle_status_s::ARMING_STATE_ARMED;
+    in.vehicle.landed = vs.landed;
+    in.vehicle.positionMode = vs.nav_state == vehicle_status_s::NAVIGATION_STATE_POSCTL ||
+                              vs.nav_state == vehicle_status_s::NAVIGATION_STATE_AUTO_LOITER ||
+                              vs.nav_state == vehicle_status_s::NAVIGATION_STATE_OFFBOARD;
+    in.vehicle.rcLost = vs.rc_signal_lost;
+    in.vehicle.visionLost = vs.vision_lost;
+  }
+  vehicle_odometry_s odo;
+  if (odometry_sub_.update(&odo)) {
+    constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+    in.vehicle.poseReceivedUs = now;
+    in.vehicle.attitude = quat(odo.q);
+    in.vehicle.position = odo.pose_frame == vehicle_odometry_s::POSE_FRAME_NED ? vec3(odo.position)
+                                                                              : Eigen::Vector3d::Constant(kNaN);
+    const Eigen::Vector3d v = vec3(odo.velocity);
+    if (odo.velocity_frame == vehicle_odometry_s::VELOCITY_FRAME_NED) {
+      in.vehicle.velocity = v;
+    } else if (odo.velocity_frame == vehicle_odometry_s::VELOCITY_FRAME_BODY_FRD && in.vehicle.attitude.norm() > 0.5) {
+      in.vehicle.velocity = in.vehicle.attitude.normalized() * v;
+    } else {
+      in.vehicle.velocity.setConstant(kNaN);
+    }
+  }
+  battery_status_s b;
+  if (battery_sub_.update(&b)) {
+    in.vehicle.batteryReceivedUs = now;
+    const double remaining = static_cast<double>(b.remaining);
+    in.vehicle.batteryRemaining = std::isfinite(remaining) && remaining >= 0.0 ? remaining : std::nan("");
+    in.vehicle.batteryWarning = b.warning;
+  }
+  manual_control_setpoint_s m;
+  if (manual_sub_.update(&m)) {
+    in.rc.receivedUs = now;
+    in.rc.valid = m.valid;
+    in.rc.ndtSwitch = static_cast<double>(m.aux1);
+  }
+  return in;
+}
+
+std::vector<ndt::CommandRequest> NdtMissionModule::gatherCommands(hrt_abstime now) {
+  std::vector<ndt::CommandRequest> requests;
+  pending_acks_.clear();
+  vehicle_command_s cmd;
+  for (int i = 0; i < kCommandsPerRun && command_sub_.update(&cmd); ++i) {
+    if (cmd.command != vehicle_command_s::VEHICLE_CMD_DO_NDT) continue;
+    const PendingAck ack{cmd.command, cmd.source_system, cmd.source_component, cmd.from_external};
+    const double action = static_cast<double>(cmd.param1);
+    const double point = static_cast<double>(cmd.param2);
+    const bool action_ok = std::isfinite(action) && (std::lround(action) >= vehicle_command_s::NDT_ACTION_START &&
+                                                      std::lround(action) <= vehicle_command_s::NDT_ACTION_ABORT);
+    const bool point_ok = !std::isfinite(point) || point < 0.0 ||
+                          (std::abs(point - std::round(point)) < 1e-3 && point <= 4294967295.0);
+    if (!action_ok || !point_ok) {
+      OMNI_WARN("ndt_mission: DO_NDT refused: %s (param1 %g, param2 %g)", action_ok ? "bad point id" : "unknown action",
+                action, point);
+      acknowledge(ack, vehicle_command_ack_s::VEHICLE_CMD_RESULT_DENIED, 0, now);
+      continue;
+    }
+    ndt::CommandRequest r;
+    const long a = std::lround(action);
+    r.action = a == vehicle_command_s::NDT_ACTION_START  ? ndt::Action::Start
+               : a == vehicle_command_s::NDT_ACTION_NEXT ? ndt::Action::Next
+                                                         : ndt::Action::Abort;
+    r.source = cmd.source_component == kShellComponent && !cmd.from_external ? ndt::Source::Shell : ndt::Source::Command;
+    r.pointId = std::isfinite(point) && point >= 0.0 ? static_cast<int64_t>(std::llround(point)) : -1;
+    r.tag = static_cast<uint32_t>(pending_acks_.size());
+    pending_acks_.push_back(ack);
+    requests.push_back(r);
+  }
+  return requests;
+}
+
+void NdtMissionModule::acknowledge(const PendingAck &ack, uint8_t result, int32_t reason, hrt_abstime now) {
+  vehicle_command_ack_s a{};
+  a.timestamp = now;
+  a.command = ack.command;
+  a.result = result;
+  a.result_param2 = reason;
+  a.target_system = ack.source_system;
+  a.target_component = ack.source_component;
+  a.from_external = ack.from_external;
+  ack_pub_.publish(a);
+}
+
+void NdtMissionModule::publish(const ndt::Output &out, hrt_abstime now) {
+  if (out.arm.publish) {
+    arm_setpoint_s s{};
+    s.timestamp = now;
+    s.mode = static_cast<uint8_t>(out.arm.mode);
+    put(out.arm.position, s.position);
+    s.q[0] = static_cast<float>(out.arm.orientation.w());
+    s.q[1] = static_cast<float>(out.arm.orientation.x());
+    s.q[2] = static_cast<float>(out.arm.orientation.y());
+    s.q[3] = static_cast<float>(out.arm.orientation.z());
+    s.force = static_cast<float>(out.arm.force);
+    arm_setpoint_pub_.publish(s);
+  }
+  if (out.pump.publish) {
+    couplant_pump_s p{};
+    p.timestamp = now;
+    p.command_id = out.pump.commandId;
+    p.run = out.pump.run;
+    p.duration = static_cast<float>(out.pump.duration);
+    p.gel_remaining = NAN;
+    pump_pub_.publish(p);
+  }
+  if (out.tare.publish) {
+    ft_sensor_command_s c{};
+    c.timestamp = now;
+    c.command_id = out.tare.commandId;
+    c.command = ft_sensor_command_s::COMMAND_TARE;
+    ft_command_pub_.publish(c);
+  }
+  for (const ndt::LogLine &line : out.log) {
+    if (line.warning) {
+      OMNI_WARN("%s", line.text.c_str());
+    } else {
+      OMNI_INFO("%s", line.text.c_str());
+    }
+  }
+  for (const ndt::CommandResult &r : out.results) {
+    if (r.source == ndt::Source::Rc || r.tag >= pending_acks_.size()) continue;
+    const uint8_t result = r.accepted                        ? vehicle_command_ack_s::VEHICLE_CMD_RESULT_ACCEPTED
+                           : r.reason != ndt::Reason::None || r.message.rfind("busy", 0) == 0
+                               ? vehicle_command_ack_s::VEHICLE_CMD_RESULT_TEMPORARILY_REJECTED
+                               : vehicle_command_ack_s::VEHICLE_CMD_RESULT_DENIED;
+    acknowledge(pending_acks_[r.tag], result, static_cast<int32_t>(r.reason), now);
+  }
+  if (out.statusChanged || now - last_status_publish_ >= kStatusInterval || last_status_publish_ == 0) {
+    const ndt::Status &st = out.status;
+    ndt_mission_status_s s{};
+    s.timestamp = now;
+    s.phase = static_cast<uint8_t>(st.phase);
+    s.progress = static_cast<float>(st.progress);
+    s.point_id = st.pointId;
+    s.cycle = st.cycle;
+    s.cycles_ok = st.cyclesOk;
+    s.cycles_failed = st.cyclesFailed;
+    s.reseats = st.reseats;
+    s.source = static_cast<uint8_t>(st.source);
+    s.last_reason = static_cast<uint8_t>(st.lastReason);
+    s.active = st.active;
+    status_pub_.publish(s);
+    last_status_publish_ = now;
+  }
+  if (out.record) writeRecord(*out.record, now);
+}
+
+void NdtMissionModule::writeRecord(const inspection::MeasurementRecord &record_in, hrt_abstime now) {
+  inspection::MeasurementRecord record = record_in;
+  record.utc = inspection::utcNow();
+  thickness_measurement_s m{};
+  m.timestamp = now;
+  m.timestamp_start = record.windowStartUs;
+  m.timestamp_end = record.windowEndUs;
+  m.point_id = record.pointId;
+  m.cycle = record.cycle;
+  m.status = record.ok ? thickness_measurement_s::STATUS_OK : thickness_measurement_s::STATUS_FAILED;
+  m.reason = record.reasonCode;
+  const float nan = NAN;
+  m.thickness_mean = record.ok ? static_cast<float>(record.thicknessMean) : nan;
+  m.thickness_std = record.ok ? static_cast<float>(record.thicknessStd) : nan;
+  m.thickness_min = record.ok ? static_cast<float>(record.thicknessMin) : nan;
+  m.thickness_max = record.ok ? static_cast<float>(record.thicknessMax) : nan;
+  m.sample_count = record.sampleCount;
+  m.no_reading_count = record.noReadingCount;
+  m.echo_count = record.echoCount;
+  m.velocity = static_cast<float>(record.velocity);
+  m.force_setpoint = static_cast<float>(record.forceSetpoint);
+  m.force_mean = static_cast<float>(record.forceMean);
+  m.force_std = static_cast<float>(record.forceStd);
+  m.alignment_error = static_cast<float>(record.alignmentErrorDeg);
+  put(record.eePosition, m.ee_position);
+  put(record.eeQ, m.ee_q);
+  put(record.basePosition, m.base_position);
+  put(record.baseQ, m.base_q);
+  measurement_pub_.publish(m);
+  ++records_;
+
+  if (!param_report_en_.get() || report_path_.empty()) return;
+  if (!writer_.isOpen()) {
+    report_error_ = writer_.open(report_path_);  // the disk may be back
+  }
+  const std::string error = report_error_.empty() ? writer_.append(record) : report_error_;
+  if (!error.empty()) {
+    ++report_errors_;
+    report_error_ = error;
+    writer_.close();
+    OMNI_ERR("ndt_mission: record p%u c%u not written: %s", record.pointId, record.cycle, error.c_str());
+  }
+}
+
+int NdtMissionModule::custom_command(platform::Shell &shell, const platform::Args &args) {
+  const std::string &verb = args[1];
+  float action = 0.f;
+  if (verb == "start") {
+    action = vehicle_command_s::NDT_ACTION_START;
+  } else if (verb == "next") {
+    action = vehicle_command_s::NDT_ACTION_NEXT;
+  } else if (verb == "abort") {
+    action = vehicle_command_s::NDT_ACTION_ABORT;
+  } else {
+    return -1;
+  }
+  float point = -1.f;
+  if (args.size() > 3 || (args.size() == 3 && verb == "abort")) {
+    return shell.usage("ndt_mission", verb == "abort" ? "abort" : verb + " [point_id]");
+  }
+  if (args.size() == 3) {
+    long long id = 0;
+    if (!platform::parse_int(args[2], id) || id < 0 || id > 16777216) {  // exact in param2 (float32)
+      return shell.usage("ndt_mission", verb + " [point_id 0..16777216]");
+    }
+    point = static_cast<float>(id);
+  }
+  vehicle_command_s cmd{};
+  cmd.timestamp = hrt_absolute_time();
+  cmd.command = vehicle_command_s::VEHICLE_CMD_DO_NDT;
+  cmd.param1 = action;
+  cmd.param2 = point;
+  cmd.param7 = NAN;
+  cmd.source_component = kShellComponent;
+  command_pub_.publish(cmd);
+  shell.out() << "ndt_mission: " << verb << " sent (result in the log and `ndt_mission status`)\n";
+  return 0;
+}
+
+void NdtMissionModule::print_status(std::ostream &out) const {
+  const ndt::Status &s = mission_.status();
+  char line[300];
+  std::snprintf(line, sizeof(line),
+                "%s %.0f %%, point %u cycle %u, reseats %u, source %s; cycles ok %u failed %u, last reason %s\n",
+                ndt::toString(s.phase), 100.0 * s.progress, s.pointId, s.cycle, s.reseats, ndt::toString(s.source),
+                s.cyclesOk, s.cyclesFailed, ndt::toString(s.lastReason));
+  out << line;
+  std::snprintf(line, sizeof(line), "  report %s: %s, %llu records written this boot, %llu write errors%s%s\n",
+                report_path_.empty() ? "(none)" : report_path_.c_str(),
+                writer_.isOpen() ? "open" : (param_report_en_.get() ? "NOT OPEN" : "disabled (NDT_REPORT_EN)"),
+                static_cast<unsigned long long>(writer_.recordsWritten()), static_cast<unsigned long long>(report_errors_),
+                report_error_.empty() ? "" : ", last: ", report_error_.c_str());
+  out << line;
+  if (!config_error_.empty()) out << "  last parameter error: " << config_error_ << '\n';
+}
+
+}  // namespace omnindt
+
+void register_module_ndt_mission(platform::ModuleRegistry &registry, platform::Shell &shell) {
+  registry.add(shell, platform::make_module_info<omnindt::NdtMissionModule>(
+                          "ndt_mission", "NDT inspection cycle: arm setpoints, pump, tare, records",
+                          "  start [-r <report.jsonl>] [-u <urdf>]   (not running) start the module\n"
+                          "  start [point_id]   a measurement cycle on a new point (or on point_id)\n"
+                          "  next [point_id]    another cycle on the same point (or on point_id)\n"
+                          "  abort              abort the cycle: safe retract to HOME\n"));
+}
