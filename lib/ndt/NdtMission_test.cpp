@@ -854,6 +854,8 @@ struct AbortCase {
   bool retract;
 };
 
+void PrintTo(const AbortCase &c, std::ostream *os) { *os << c.name; }
+
 class NdtAbort : public ::testing::TestWithParam<AbortCase> {};
 
 TEST_P(NdtAbort, EndsInHomeWithTheReasonAndAFailedRecord) {

@@ -151,6 +151,14 @@ void NdtMissionModule::updateParams() {
   if (!config_error_.empty()) {
     OMNI_WARN("ndt_mission: parameters refused (%s); keeping the previous ones", config_error_.c_str());
   }
+  if (param_f_touch_.get() <= param_arm_f_contact_.get()) {
+    OMNI_WARN("ndt_mission: NDT_F_TOUCH %.2f N <= ARM_F_CONTACT %.2f N: the arm may never flag contact",
+              static_cast<double>(param_f_touch_.get()), static_cast<double>(param_arm_f_contact_.get()));
+  }
+  if (param_fd_.get() > param_arm_fd_.get()) {
+    OMNI_WARN("ndt_mission: NDT_FD %.2f N > ARM_FD %.2f N: the arm clamps the force, seating may time out",
+              static_cast<double>(param_fd_.get()), static_cast<double>(param_arm_fd_.get()));
+  }
   if (rate_hz_ != param_rate_.get() && scheduled_) {
     rate_hz_ = param_rate_.get();
     ScheduleOnInterval(static_cast<hrt_abstime>(1e6 / rate_hz_));

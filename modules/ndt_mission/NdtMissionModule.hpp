@@ -151,6 +151,8 @@ class NdtMissionModule final : public platform::ModuleBase, public platform::Sch
   ParamFloat<params::ARM_MNT_ROLL> param_mnt_roll_{this};
   ParamFloat<params::ARM_MNT_PITCH> param_mnt_pitch_{this};
   ParamFloat<params::ARM_MNT_YAW> param_mnt_yaw_{this};
+  ParamFloat<params::ARM_F_CONTACT> param_arm_f_contact_{this};  // the arm's contact flag threshold
+  ParamFloat<params::ARM_FD> param_arm_fd_{this};                // the arm's clamp on the force command
 };
 
 }  // namespace omnindt
