@@ -36,6 +36,7 @@ struct World {
   double lambda{0.0};
   bool contact{false}, contactLost{false}, armAborted{false};
   double wallX{0.40};     // tip x of the wall; NaN: no wall
+  double forceCap{1e9};   // the contact force never exceeds this (a soft or slipping surface)
   bool armAlive{true};    // publishes arm_status
   bool armFollows{true};  // executes the commanded mode
   bool armHoldsAlways{false};
@@ -175,6 +176,7 @@ struct World {
           lambda = 0.0;
         } else {
           lambda += (commandedForce - lambda) * std::min(1.0, kDt / 0.1);
+          lambda = std::min(lambda, forceCap);
         }
         break;
       case ArmMode::Retract:
@@ -817,6 +819,38 @@ TEST(NdtMission, AReseatThatGetsAReadingSucceeds) {
   ASSERT_EQ(h.records.size(), 1u);
   EXPECT_TRUE(h.records[0].ok);
   EXPECT_EQ(h.records[0].reseats, 1);
+}
+
+TEST(NdtMission, AForceThatNeverSeatsGoesToMeasureAfterTheContactTimeoutThenFails) {
+  Config c;
+  c.contactTimeout = 2.0;
+  c.measureTimeout = 2.0;
+  c.reseats = 0;
+  Harness h(c);
+  h.world.forceCap = 2.5;  // 1 N short of F_D: never within the 0.5 N tolerance
+  h.start();
+  ASSERT_TRUE(h.runUntilPhase(Phase::Measure)) << h.logText();
+  EXPECT_NE(h.logText().find("force not settled"), std::string::npos) << h.logText();
+  ASSERT_TRUE(h.runUntilIdle());
+  EXPECT_EQ(h.mission.status().lastReason, Reason::NoReading);  // samples at the wrong force never count
+  ASSERT_EQ(h.records.size(), 1u);
+  EXPECT_NEAR(h.records[0].forceMean, 2.5, 1e-6);
+  EXPECT_NEAR(h.records[0].forceRmse, 1.0, 1e-6);
+}
+
+TEST(NdtMission, TheFinalLegEndsIdleEvenWhenTheArmNeverComesBack) {
+  Config c;
+  c.retractTimeout = 1.0;
+  c.homeTimeout = 1.0;
+  Harness h(c);
+  reach(h, Phase::Retract);
+  h.world.armFollows = false;  // stuck in CONTACT: the retract never completes, home never settles
+  ASSERT_TRUE(h.runUntilIdle(10.0));
+  EXPECT_NE(h.logText().find("retract incomplete"), std::string::npos) << h.logText();
+  EXPECT_NE(h.logText().find("arm not settled at home"), std::string::npos) << h.logText();
+  ASSERT_EQ(h.records.size(), 1u);
+  EXPECT_TRUE(h.records[0].ok);  // the measurement stands
+  EXPECT_EQ(h.mission.status().cyclesOk, 1);
 }
 
 TEST(NdtMission, SamplesAtTheWrongForceAreNotAccepted) {
