@@ -144,6 +144,7 @@ void Commander::Run() {
 
   vehicle_command_s cmd;
   for (int i = 0; i < 8 && command_sub_.update(&cmd); ++i) {
+    if (cmd.command == vehicle_command_s::VEHICLE_CMD_DO_NDT) continue;  // ndt_mission's, not ours
     commander::Command c;
     c.command = cmd.command;
     c.param1 = cmd.param1;

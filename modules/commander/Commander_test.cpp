@@ -353,6 +353,15 @@ TEST_F(CommanderTest, KillSwitchStopsTheMotorsAtOnce) {
   EXPECT_FALSE(mode_.flag_control_termination_enabled);  // released at t = 8 s
 }
 
+TEST_F(CommanderTest, NdtCommandsAreLeftToTheNdtMission) {
+  step();
+  sendCommand(vehicle_command_s::VEHICLE_CMD_DO_NDT, 1.f);
+  sendCommand(12345u, 1.f);  // a truly unknown command is still reported
+  for (int i = 0; i < 5; ++i) step();
+  EXPECT_FALSE(messageContains("31010"));
+  EXPECT_TRUE(messageContains("12345 unsupported"));
+}
+
 TEST_F(CommanderTest, ShellCommandsPublishVehicleCommands) {
   startRc();
   run(1.2);
