@@ -76,7 +76,7 @@ struct Config {
   int tareTries{3};
   double tareTimeout{3.0};    // per try, waiting for stillness included [s]
   // APPROACH
-  double touchForce{1.0};         // force command of the approach [N]
+  double touchForce{0.6};         // force command of the approach [N] (above the arm's contact flag, 0.5 N)
   double touchTime{0.1};          // contact flag held this long: contact [s]
   double approachTimeout{15.0};   // [s]
   double approachDistance{0.25};  // tip travel along the approach axis [m]
