@@ -1,5 +1,4 @@
-omnindt_add_module(ndt_mission SOURCES NdtMissionModule.cpp DEPENDS omnindt_ndt omnindt_inspection omnindt_arm omnindt_ulog)
-target_compile_definitions(module_ndt_mission PRIVATE OMNINDT_ARM_URDF_DEFAULT="${PROJECT_SOURCE_DIR}/ROMFS/urdf/ndt_arm.urdf")
+omnindt_add_module(ndt_mission SOURCES NdtMissionModule.cpp DEPENDS omnindt_ndt omnindt_inspection omnindt_armmod omnindt_ulog)
 
 # Functional tests on the real bus in lockstep: the module against fake inputs (and the real
 # ft_sensor for the tare command).

@@ -8,9 +8,6 @@
 #include "arm/ArmModel.hpp"
 #include "ulog/log.hpp"
 
-#ifndef OMNINDT_ARM_URDF_DEFAULT
-#define OMNINDT_ARM_URDF_DEFAULT "ROMFS/urdf/ndt_arm.urdf"
-#endif
 
 namespace omnindt {
 
@@ -65,7 +62,7 @@ std::unique_ptr<NdtMissionModule> NdtMissionModule::create(platform::Shell &, co
   if (!param_file.empty()) {
     report = (std::filesystem::path(param_file).parent_path() / "inspection" / "report.jsonl").string();
   }
-  std::string urdf = OMNINDT_ARM_URDF_DEFAULT;
+  std::string urdf = platform::romfs_path(armmod::kDefaultUrdf);
   for (size_t i = 2; i < args.size(); ++i) {
     const bool value = i + 1 < args.size();
     if (args[i] == "-r" && value) {
@@ -136,11 +133,9 @@ ndt::Config NdtMissionModule::buildConfig() const {
   c.requireFlying = param_req_fly_.get();
   c.hoverSpeed = d(param_hover_v_.get());
   c.pointRadius = d(param_pt_rad_.get());
-  c.mountTranslation = Eigen::Vector3d(d(param_mnt_x_.get()), d(param_mnt_y_.get()), d(param_mnt_z_.get()));
-  c.mountRotation = (Eigen::AngleAxisd(d(param_mnt_yaw_.get()), Eigen::Vector3d::UnitZ()) *
-                     Eigen::AngleAxisd(d(param_mnt_pitch_.get()), Eigen::Vector3d::UnitY()) *
-                     Eigen::AngleAxisd(d(param_mnt_roll_.get()), Eigen::Vector3d::UnitX()))
-                        .toRotationMatrix();
+  const arm::Pose mount = arm_geometry_.mount();
+  c.mountTranslation = mount.translation();
+  c.mountRotation = mount.linear();
   c.ftToTool = ft_to_tool_;
   return c;
 }

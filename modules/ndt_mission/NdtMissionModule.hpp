@@ -16,6 +16,7 @@
 
 #include <Eigen/Geometry>
 
+#include "armmod/ArmCommon.hpp"
 #include "inspection/ReportWriter.hpp"
 #include "ndt/NdtMission.hpp"
 #include "parameters/param.hpp"
@@ -144,13 +145,8 @@ class NdtMissionModule final : public platform::ModuleBase, public platform::Sch
   ParamFloat<params::NDT_HOVER_V> param_hover_v_{this};
   ParamFloat<params::NDT_PT_RAD> param_pt_rad_{this};
   ParamBool<params::NDT_REPORT_EN> param_report_en_{this};
-  // The arm's mounting pose (arm_controller's parameters): tip and probe poses in NED.
-  ParamFloat<params::ARM_MNT_X> param_mnt_x_{this};
-  ParamFloat<params::ARM_MNT_Y> param_mnt_y_{this};
-  ParamFloat<params::ARM_MNT_Z> param_mnt_z_{this};
-  ParamFloat<params::ARM_MNT_ROLL> param_mnt_roll_{this};
-  ParamFloat<params::ARM_MNT_PITCH> param_mnt_pitch_{this};
-  ParamFloat<params::ARM_MNT_YAW> param_mnt_yaw_{this};
+  // The arm's mounting pose (the vehicle description's VEH_ARM_*): tip and probe poses in NED.
+  armmod::ArmGeometryParams arm_geometry_{this};
   ParamFloat<params::ARM_F_CONTACT> param_arm_f_contact_{this};  // the arm's contact flag threshold
   ParamFloat<params::ARM_FD> param_arm_fd_{this};                // the arm's clamp on the force command
 };
