@@ -1,5 +1,9 @@
 #include "platform/shell.hpp"
 
+#include <filesystem>
+
+#include "platform/romfs.hpp"
+
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -32,12 +36,16 @@ Shell::Shell(std::ostream &out) : out_(out) {
                 sh.wait(static_cast<hrt_abstime>(seconds * 1e6));
                 return 0;
               });
-  add_command("source", "source <file>: run a script", [](Shell &sh, const Args &args) {
-    if (args.size() != 2) {
-      return sh.usage("source", "source <file>");
-    }
-    return sh.run_file(args[1], true);
-  });
+  add_command("source", "source <file>: run a script (a relative name not found here is one of the ROMFS's)",
+              [](Shell &sh, const Args &args) {
+                if (args.size() != 2) {
+                  return sh.usage("source", "source <file>");
+                }
+                std::error_code ec;
+                const bool here = std::filesystem::exists(args[1], ec);
+                const bool relative = std::filesystem::path(args[1]).is_relative();
+                return sh.run_file(!here && relative ? romfs_path(args[1]) : args[1], true);
+              });
   add_command("shutdown", "stop all modules and exit", [](Shell &sh, const Args &) {
     sh.request_shutdown();
     return 0;

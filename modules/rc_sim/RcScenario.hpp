@@ -53,7 +53,7 @@ bool loadScenario(const std::string &path, Scenario &out, std::string &error);
 // What the RC sends.
 struct RcState {
   std::array<float, 4> sticks{};                 // roll, pitch, yaw, throttle
-  std::array<float, 6> aux{0, -1.f, -1.f, 0, 0, 0};  // aux1 NDT off, aux2 position, aux3 kill off
+  std::array<float, 6> aux{-1.f, -1.f, -1.f, 0, 0, 0};  // aux1 NDT off, aux2 position, aux3 kill off
   uint8_t arm_switch{1};                         // 1 disarm, 2 arm
   bool transmitting{true};
 };

@@ -132,6 +132,7 @@ TEST(ScenarioPlayer, AppliesEventsOnTimeAndEndsRcLoss) {
   p.advance(100.5, st, cmds);
   EXPECT_EQ(st.arm_switch, 1);
   EXPECT_FLOAT_EQ(st.aux[1], -1.f);  // idle defaults: position mode
+  EXPECT_FLOAT_EQ(st.aux[0], -1.f);  // and the NDT switch off, so a first "ndt on" is an edge
   p.advance(101.0, st, cmds);
   EXPECT_EQ(st.arm_switch, 2);
   p.advance(102.0, st, cmds);
