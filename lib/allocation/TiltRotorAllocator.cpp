@@ -1,5 +1,7 @@
 #include "allocation/TiltRotorAllocator.hpp"
 
+#include "allocation/DualActiveSetQp.hpp"
+
 #include <Eigen/Cholesky>
 #include <Eigen/SVD>
 
@@ -12,18 +14,32 @@ namespace omnindt::allocation {
 namespace {
 
 constexpr double kExactTolerance = 1e-9;
-constexpr double kAngleConvergence = 1e-6;  // rad; curvature error of the last step ~ F·1e-12
 constexpr double kTiltMotionSoftening = 0.05;  // of unit max thrust, see reduceTiltMotion()
-
-constexpr double kSaturatedTiltPenalty = 1e-4;  // relative to the force rows, see solveReduced
-constexpr double kSaturatedThrustPenalty = 1e-4;  // likewise
 constexpr double kTiltMotionNegligible = 1e-14;  // (chord)², below this the null-space goal is met
 // Weight of the thrust deviation from the min-norm solution in the null-space goal, per
 // (mean unit max thrust)²: 1 N more squeeze on each of four 23.8 N units costs as much as
 // ~8 mrad of tilt motion. Without it a mode whose effect on the angles vanishes as sin(alpha)
 // (the alternating V "squeeze" of the octa at hover) gets a near-singular Gauss-Newton step
 // that drives rotors into their thrust limits to save micro-radians of tilt motion.
-constexpr double kThrustDeviationWeight = 1e-2;
+constexpr double kThrustDeviationWeight = 1e-1;
+
+// Torque-first solve: small penalties on the deviation from the min-norm answer, per mean squared
+// column norm of A, that pick one solution among those with the same weighted residual. The
+// thrust part keeps the rotors from a squeeze (alternating thrusts on tilted units) that buys a
+// little force with large thrust swings: at 1e-2, 1 N of force error is worth 10 N of thrust.
+constexpr double kTorqueFirstTiltPenalty = 1e-2;
+constexpr double kTorqueFirstThrustPenalty = 1e-2;
+
+// The limits are linear in the Voliro variables u_j = F_j (cos alpha_j, sin alpha_j) except the
+// thrust circle |u_j| <= F_max, which a solve replaces by its tangent at a linearisation angle and
+// later solves move to where the unit ended up (a few rounds reach 1e-12 relative).
+constexpr int kLinearisationRounds = 8;
+constexpr double kThrustOvershoot = 1e-12;  // relative: |u_j| above F_max that asks for another round
+constexpr double kLinearisationConverged = 1e-10;  // rad: angle change that no longer needs one
+// An angle window wider than this is narrowed around the linearisation angle for one solve, so
+// that "alpha in the window" stays a convex wedge (two half-planes); later rounds move it on.
+constexpr double kWidestWedge = 2.0 * std::numbers::pi / 3.0;
+constexpr double kEdgeTolerance = 1e-9;  // rad: an angle this close to its window edge is at it
 
 /// |(x, y)|; the values are forces in newtons, so no overflow care (std::hypot) is needed.
 double magnitude(double x, double y) { return std::sqrt(x * x + y * y); }
@@ -40,7 +56,6 @@ double angleNear(double vertical, double lateral, double previous) {
 }
 
 Eigen::Vector2d direction(double angle) { return {std::cos(angle), std::sin(angle)}; }
-Eigen::Vector2d tangent(double angle) { return {-std::sin(angle), std::cos(angle)}; }
 
 }  // namespace
 
@@ -50,50 +65,53 @@ const char* toString(AllocationError error) {
     case AllocationError::kNotConfigured: return "allocator not configured";
     case AllocationError::kNonFiniteSetpoint: return "non-finite wrench setpoint";
     case AllocationError::kInvalidTimeStep: return "invalid time step";
-    case AllocationError::kInvalidState: return "non-finite angle in the allocator state";
+    case AllocationError::kInvalidState: return "non-finite or negative value in the allocator state";
   }
   return "unknown";
 }
 
-// How each unit takes part in one constrained solve (the active set).
-struct TiltRotorAllocator::Plan {
-  enum class Mode : std::uint8_t {
-    kFree,       // V and L free
-    kDirection,  // angle pinned (window edge or hold), thrust free along it
-    kOnCircle,   // thrust pinned at a bound, angle free (linearised about `angle`)
-    kFixed,      // thrust and angle pinned
-    kInactive,   // no working rotor
-  };
-  static constexpr std::uint8_t kAngleBound = 1;
-  static constexpr std::uint8_t kRateBound = 2;
-
+// What each unit may do in this cycle.
+struct TiltRotorAllocator::CycleLimits {
   int unit_count{0};
-  std::array<Mode, kMaxTiltUnits> mode{};
-  std::array<double, kMaxTiltUnits> angle{};   // pinned / linearisation angle
-  std::array<double, kMaxTiltUnits> thrust{};  // pinned thrust (kOnCircle, kFixed)
-  std::array<double, kMaxTiltUnits> low{};     // angle window
+  std::array<bool, kMaxTiltUnits> active{};
+  std::array<bool, kMaxTiltUnits> held{};        // low thrust: angle kept at `previous`
+  std::array<double, kMaxTiltUnits> previous{};  // last angle, within the range
+  std::array<double, kMaxTiltUnits> low{};       // angle window: range ∩ previous ± rate·dt
   std::array<double, kMaxTiltUnits> high{};
   std::array<double, kMaxTiltUnits> range_min{};
   std::array<double, kMaxTiltUnits> range_max{};
-  std::array<double, kMaxTiltUnits> previous{};
   std::array<double, kMaxTiltUnits> thrust_min{};
   std::array<double, kMaxTiltUnits> thrust_max{};
-  std::array<bool, kMaxTiltUnits> held{};
-  std::array<std::uint8_t, kMaxTiltUnits> flags{};
-  Columns u{Columns::Zero()};
-  int iterations{0};
+  // (cos, sin) of previous, low and high: by addDirections(), for the constrained solves only.
+  std::array<Eigen::Vector2d, kMaxTiltUnits> previous_direction{};
+  std::array<Eigen::Vector2d, kMaxTiltUnits> low_direction{};
+  std::array<Eigen::Vector2d, kMaxTiltUnits> high_direction{};
 
-  // Final per-unit result.
-  std::array<double, kMaxTiltUnits> result_thrust{};
-  std::array<double, kMaxTiltUnits> result_angle{};
-  std::array<bool, kMaxTiltUnits> result_cached{};  // result_* computed from the final u
-  Vector6d achieved{Vector6d::Zero()};
-
-  void pinAngle(int j, double desired) {
-    const double pinned = std::clamp(desired, low[j], high[j]);
-    flags[j] |= (pinned == range_min[j] || pinned == range_max[j]) ? kAngleBound : kRateBound;
-    angle[j] = pinned;
+  void addDirections() {
+    for (int j = 0; j < unit_count; ++j) {
+      previous_direction[j] = direction(previous[j]);
+      low_direction[j] = direction(low[j]);
+      high_direction[j] = direction(high[j]);
+    }
   }
+};
+
+// A QP over u = offset + map x: exact solve x = null-space coordinates, torque-first x = the
+// working units' columns.
+struct TiltRotorAllocator::QpSpace {
+  Eigen::Matrix<double, kMaxColumns, Eigen::Dynamic, 0, kMaxColumns, kMaxColumns> map;
+  Eigen::Matrix<double, kMaxColumns, 1> offset{Eigen::Matrix<double, kMaxColumns, 1>::Zero()};
+  QpMatrix hessian;
+  QpVector gradient;
+};
+
+// One constraint of one unit, in that unit's (V, L): c' u_j >= d (or = d).
+struct TiltRotorAllocator::UnitConstraint {
+  int unit{0};
+  bool thrust_max{false};  // the tangent of the thrust circle
+  Eigen::Vector2d normal{Eigen::Vector2d::Zero()};
+  double bound{0.0};
+  bool equality{false};
 };
 
 ConfigureError TiltRotorAllocator::configure(const AirframeGeometry& geometry,
@@ -149,6 +167,9 @@ ConfigureError TiltRotorAllocator::configure(const AirframeGeometry& geometry,
   }
   thrust_scale = active_units > 0 ? thrust_scale / active_units : 1.0;
   null_prior_weight_ = kThrustDeviationWeight / (thrust_scale * thrust_scale);
+  double column_norms = 0.0;
+  for (int c = 0; c < columns; ++c) column_norms += effectiveness.matrix.col(column_index[c]).squaredNorm();
+  column_scale_ = columns > 0 ? column_norms / columns : 1.0;
   geometry_ = geometry;
   parameters_ = parameters;
   effectiveness_ = effectiveness;
@@ -157,6 +178,7 @@ ConfigureError TiltRotorAllocator::configure(const AirframeGeometry& geometry,
 }
 
 namespace {
+
 
 // The null-space goal for a null space of dimension K (Eigen::Dynamic: any, at most
 // kMaxColumns), see TiltRotorAllocator::reduceTiltMotion().
@@ -238,315 +260,304 @@ void TiltRotorAllocator::reduceTiltMotion(Columns& u, const AllocatorState& stat
   }
 }
 
-void TiltRotorAllocator::solveWithLimits(const Vector6d& wrench, const Columns& candidate,
-                                         double row_weight_torque, Plan& plan) const {
-  using Mode = Plan::Mode;
-  const int n = plan.unit_count;
-  const auto& a = effectiveness_.matrix;
-  // (cos, sin) of the last angle asked for per unit: the same pinned angles are used by the
-  // solve, the checks and the multipliers, so most calls need no new sincos.
-  std::array<double, kMaxTiltUnits> trig_angle;
-  trig_angle.fill(std::numeric_limits<double>::quiet_NaN());
-  std::array<Eigen::Vector2d, kMaxTiltUnits> trig{};
-  auto dir = [&](int j, double angle) -> Eigen::Vector2d {
-    if (!(trig_angle[j] == angle)) {
-      trig_angle[j] = angle;
-      trig[j] = direction(angle);
-    }
-    return trig[j];
-  };
-  auto tan_of = [&](int j, double angle) -> Eigen::Vector2d {
-    const Eigen::Vector2d e = dir(j, angle);
-    return {-e(1), e(0)};
-  };
-  auto unitColumn = [&](int j, double angle) -> Vector6d {
-    const Eigen::Vector2d e = dir(j, angle);
-    return e(0) * a.col(2 * j) + e(1) * a.col(2 * j + 1);
-  };
-  auto unitTangentColumn = [&](int j, double angle) -> Vector6d {
-    const Eigen::Vector2d e = dir(j, angle);
-    return -e(1) * a.col(2 * j) + e(0) * a.col(2 * j + 1);
-  };
+TiltRotorAllocator::CycleLimits TiltRotorAllocator::cycleLimits(const Columns& candidate, double dt_s,
+                                                                const AllocatorState& state) const {
+  CycleLimits limits;
+  limits.unit_count = effectiveness_.unit_count;
+  for (int j = 0; j < limits.unit_count; ++j) {
+    const TiltUnitGeometry& unit = geometry_.units[j];
+    const TiltUnitModel& model = effectiveness_.units[j];
+    const double previous = std::clamp(state.angle_rad[j], unit.angle_min_rad, unit.angle_max_rad);
+    const double step = unit.rate_limit_rad_s * dt_s;
+    limits.active[j] = model.active;
+    limits.previous[j] = previous;
+    limits.range_min[j] = unit.angle_min_rad;
+    limits.range_max[j] = unit.angle_max_rad;
+    limits.low[j] = std::max(unit.angle_min_rad, previous - step);
+    limits.high[j] = std::min(unit.angle_max_rad, previous + step);
+    limits.thrust_min[j] = model.thrust_min_n;
+    limits.thrust_max[j] = model.thrust_max_n;
+    if (!model.active) continue;
+    // Hold hysteresis on the candidate's thrust: the angle of a nearly idle unit is ill-defined.
+    const double demanded = candidate.segment<2>(2 * j).norm();
+    const double threshold =
+        (state.angle_held[j] ? parameters_.hold_exit_ratio : parameters_.hold_enter_ratio) * model.thrust_max_n;
+    limits.held[j] = demanded < threshold;
+  }
+  return limits;
+}
 
-  Vector6d row_weight;
-  row_weight << 1.0, 1.0, 1.0, row_weight_torque, row_weight_torque, row_weight_torque;
-
-  // Solve for the free part of the plan given the pinned contributions (feasible: dual
-  // min-norm; infeasible: primal weighted least squares, see below).
-  auto solveReduced = [&]() {
-    Eigen::Matrix<double, 6, kMaxColumns> b = Eigen::Matrix<double, 6, kMaxColumns>::Zero();
-    Vector6d remaining = wrench;
-    for (int j = 0; j < n; ++j) {
-      switch (plan.mode[j]) {
-        case Mode::kFree:
-          b.col(2 * j) = a.col(2 * j);
-          b.col(2 * j + 1) = a.col(2 * j + 1);
-          break;
-        case Mode::kDirection: b.col(2 * j) = unitColumn(j, plan.angle[j]); break;
-        case Mode::kOnCircle:
-          remaining -= plan.thrust[j] * unitColumn(j, plan.angle[j]);
-          b.col(2 * j) = unitTangentColumn(j, plan.angle[j]);
-          break;
-        case Mode::kFixed: remaining -= plan.thrust[j] * unitColumn(j, plan.angle[j]); break;
-        case Mode::kInactive: break;
-      }
-    }
-    Columns x = Columns::Zero();
-    if (row_weight_torque == 1.0) {
-      // Consistent (feasible) case: dual min-norm form, exact to ~1e-12 relative.
-      const auto used_b = b.leftCols(2 * n);
-      Eigen::Matrix<double, 6, 6> normal = used_b.lazyProduct(used_b.transpose());
-      const double mu = std::max(1e-12 * normal.trace() / 6.0, 1e-15);
-      normal.diagonal().array() += mu;
-      x.head(2 * n) = used_b.transpose() * normal.ldlt().solve(remaining);
-    } else {
-      // Infeasible case: the dual form would amplify the unreachable part of the wrench by
-      // 1/mu, so solve the primal weighted least squares over the used columns only. Its
-      // minimiser is not unique; a small tilt-motion penalty picks the one nearest the previous
-      // angles (instead of min-norm), which keeps saturated servos from chattering.
-      std::array<int, kMaxColumns> used{};
-      std::array<int, kMaxColumns> compressed{};
-      compressed.fill(-1);
-      int m = 0;
-      for (int c = 0; c < 2 * n; ++c) {
-        if (b.col(c).squaredNorm() > 0.0) {
-          compressed[c] = m;
-          used[m++] = c;
-        }
-      }
-      if (m > 0) {
-        Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMaxColumns> weighted(6, m);
-        for (int c = 0; c < m; ++c) weighted.col(c) = row_weight.cwiseProduct(b.col(used[c]));
-        // Small dynamic sizes: coefficient-based products (the default would call the blocked
-        // GEMM kernel above ~20 rows + columns + depth, several times slower here).
-        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxColumns, kMaxColumns> normal =
-            weighted.transpose().lazyProduct(weighted);
-        Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxColumns, 1> rhs =
-            weighted.transpose().lazyProduct(row_weight.cwiseProduct(remaining));
-        const double unweighted_trace = b.squaredNorm();
-        normal.diagonal().array() += std::max(1e-10 * unweighted_trace / m, 1e-15);
-        const double tilt_penalty = kSaturatedTiltPenalty * unweighted_trace / m;
-        // The same small weight on the thrust's deviation from the exact candidate's: otherwise
-        // a squeeze (alternating thrusts on units pinned near level) buys a few mN of lateral
-        // force with rotors driven to their limits (sin(alpha) ~ 1e-3 leverage).
-        const double thrust_penalty = kSaturatedThrustPenalty * unweighted_trace / m;
-        for (int j = 0; j < n; ++j) {
-          const int c = compressed[2 * j];
-          if (c < 0) continue;
-          const double reference = candidate.segment<2>(2 * j).norm();
-          if (plan.mode[j] == Mode::kFree && compressed[2 * j + 1] == c + 1) {
-            // Tangential component relative to the previous direction: n_prev' u_j; radial
-            // e_prev' u_j relative to the candidate's thrust.
-            const Eigen::Vector2d t = tangent(plan.previous[j]);
-            const Eigen::Vector2d e = direction(plan.previous[j]);
-            normal.block<2, 2>(c, c) += tilt_penalty * t * t.transpose() + thrust_penalty * e * e.transpose();
-            rhs.segment<2>(c) += thrust_penalty * reference * e;
-          } else if (plan.mode[j] == Mode::kDirection) {
-            normal(c, c) += thrust_penalty;
-            rhs(c) += thrust_penalty * reference;
-          } else if (plan.mode[j] == Mode::kOnCircle) {
-            // Tangential displacement from the previous angle: F (alpha_lin - alpha_prev) + delta.
-            normal(c, c) += tilt_penalty;
-            rhs(c) -= tilt_penalty * plan.thrust[j] * (plan.angle[j] - plan.previous[j]);
-          }
-        }
-        const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxColumns, 1> solution = normal.ldlt().solve(rhs);
-        for (int c = 0; c < m; ++c) x(used[c]) = solution(c);
-      }
-    }
-    if (!x.allFinite()) x.setZero();
-    for (int j = 0; j < n; ++j) {
-      const Eigen::Vector2d e = dir(j, plan.angle[j]);
-      const Eigen::Vector2d t(-e(1), e(0));
-      Eigen::Vector2d uj = Eigen::Vector2d::Zero();
-      switch (plan.mode[j]) {
-        case Mode::kFree: uj = x.segment<2>(2 * j); break;
-        case Mode::kDirection: uj = x(2 * j) * e; break;
-        case Mode::kOnCircle: uj = plan.thrust[j] * e + x(2 * j) * t; break;
-        case Mode::kFixed: uj = plan.thrust[j] * e; break;
-        case Mode::kInactive: break;
-      }
-      plan.u.segment<2>(2 * j) = uj;
-    }
-    ++plan.iterations;
-  };
-
-  plan.u = candidate;
-  bool need_solve = false;
-  for (int j = 0; j < n; ++j) need_solve = need_solve || plan.mode[j] == Mode::kDirection;
-  // The exact candidate says nothing about an infeasible request: start from the weighted one.
-  need_solve = need_solve || row_weight_torque != 1.0;
-
-  std::array<bool, kMaxTiltUnits> released_thrust{};
-  std::array<bool, kMaxTiltUnits> released_angle{};
-  const int max_iterations = 4 * n + 8;
-  for (int iteration = 0; iteration < max_iterations; ++iteration) {
-    if (need_solve) solveReduced();
-    need_solve = true;
-    bool refined = false;
-    int worst = -1;
-    double worst_violation = 0.0;
-    Mode worst_mode = Mode::kFree;
-    double worst_angle = 0.0;
-    double worst_thrust = 0.0;
-    auto consider = [&](int j, double violation, Mode mode, double angle, double thrust) {
-      if (violation > worst_violation) {
-        worst = j;
-        worst_violation = violation;
-        worst_mode = mode;
-        worst_angle = angle;
-        worst_thrust = thrust;
-      }
-    };
-    plan.result_cached.fill(false);
-    for (int j = 0; j < n; ++j) {
-      const Eigen::Vector2d uj = plan.u.segment<2>(2 * j);
-      switch (plan.mode[j]) {
-        case Mode::kFree: {
-          const double thrust = uj.norm();
-          const double angle = angleNear(uj(0), uj(1), plan.previous[j]);
-          // u only changes in solveReduced(), so this is also the read-back value if j stays free.
-          plan.result_thrust[j] = thrust;
-          plan.result_angle[j] = angle;
-          plan.result_cached[j] = true;
-          if (angle < plan.low[j] || angle > plan.high[j]) {
-            // Tangential distance to the window edge, comparable with a thrust excess.
-            const double excess = std::max(plan.low[j] - angle, angle - plan.high[j]);
-            consider(j, thrust * std::min(excess, std::numbers::pi / 2.0) + 1e-300, Mode::kDirection,
-                     angle, 0.0);
-          } else if (thrust > plan.thrust_max[j]) {
-            consider(j, thrust - plan.thrust_max[j], Mode::kOnCircle, angle, plan.thrust_max[j]);
-          } else if (thrust < plan.thrust_min[j]) {
-            consider(j, plan.thrust_min[j] - thrust, Mode::kOnCircle, angle, plan.thrust_min[j]);
-          }
-          break;
-        }
-        case Mode::kDirection: {
-          const double thrust = uj.dot(dir(j, plan.angle[j]));
-          if (thrust > plan.thrust_max[j]) {
-            consider(j, thrust - plan.thrust_max[j], Mode::kFixed, plan.angle[j], plan.thrust_max[j]);
-          } else if (thrust < plan.thrust_min[j]) {
-            consider(j, plan.thrust_min[j] - thrust, Mode::kFixed, plan.angle[j], plan.thrust_min[j]);
-          }
-          break;
-        }
-        case Mode::kOnCircle: {
-          const double offset = uj.dot(tan_of(j, plan.angle[j]));
-          const double angle = plan.angle[j] + std::atan2(offset, plan.thrust[j]);
-          if (angle < plan.low[j] || angle > plan.high[j]) {
-            plan.mode[j] = Mode::kFixed;
-            plan.pinAngle(j, angle);
-            refined = true;
-          } else if (std::abs(angle - plan.angle[j]) > kAngleConvergence) {
-            plan.angle[j] = angle;
-            refined = true;
-          }
-          break;
-        }
-        case Mode::kFixed:
-        case Mode::kInactive: break;
-      }
-    }
-    if (worst < 0 && !refined) {
-      // Nothing pinned: no multiplier to check, the candidate (or this solve) is the answer.
-      bool any_pinned = false;
-      for (int j = 0; j < n; ++j) any_pinned = any_pinned || (plan.mode[j] != Mode::kFree && plan.mode[j] != Mode::kInactive);
-      if (!any_pinned) break;
-    }
-    if (worst >= 0) {
-      plan.mode[worst] = worst_mode;
-      if (worst_mode == Mode::kDirection) {
-        plan.pinAngle(worst, worst_angle);
-      } else {
-        plan.angle[worst] = std::clamp(worst_angle, plan.low[worst], plan.high[worst]);
-        plan.thrust[worst] = worst_thrust;
-      }
-    } else if (!refined) {
-      // Converged for this active set. Release the bound with the largest multiplier (each
-      // bound once per unit, so the loop cannot cycle): a thrust pinned at max while moving
-      // inward would lower the weighted cost (or at min, outward), or an angle pinned at its
-      // window edge while moving back inside would.
-      Vector6d residual = wrench - a * plan.u;
-      residual = row_weight.cwiseAbs2().cwiseProduct(residual);
-      const double threshold = 1e-9 * (1.0 + residual.norm());
-      int release = -1;
-      bool release_angle = false;
-      double best_multiplier = threshold;
-      for (int j = 0; j < n; ++j) {
-        const Mode mode = plan.mode[j];
-        const bool thrust_pinned = mode == Mode::kOnCircle || mode == Mode::kFixed;
-        const bool angle_pinned = (mode == Mode::kDirection || mode == Mode::kFixed) && !plan.held[j];
-        if (thrust_pinned && !released_thrust[j]) {
-          const double gradient = unitColumn(j, plan.angle[j]).dot(residual);
-          const double multiplier = plan.thrust[j] >= plan.thrust_max[j] ? -gradient : gradient;
-          if (multiplier > best_multiplier) {
-            best_multiplier = multiplier;
-            release = j;
-            release_angle = false;
-          }
-        }
-        if (angle_pinned && !released_angle[j]) {
-          // Cost decreases along +alpha when the tangent column points along the residual.
-          const double thrust = plan.u.segment<2>(2 * j).norm();
-          const double gradient = thrust * unitTangentColumn(j, plan.angle[j]).dot(residual);
-          const double multiplier = plan.angle[j] >= plan.high[j] ? -gradient : gradient;
-          if (multiplier > best_multiplier) {
-            best_multiplier = multiplier;
-            release = j;
-            release_angle = true;
-          }
-        }
-      }
-      if (release >= 0 && release_angle) {
-        released_angle[release] = true;
-        plan.mode[release] = plan.mode[release] == Mode::kDirection ? Mode::kFree : Mode::kOnCircle;
-        plan.flags[release] = 0;
-        continue;
-      }
-      if (release < 0) break;
-      released_thrust[release] = true;
-      plan.mode[release] = plan.mode[release] == Mode::kOnCircle ? Mode::kFree : Mode::kDirection;
+bool TiltRotorAllocator::withinLimits(const Columns& u, const CycleLimits& limits) const {
+  for (int j = 0; j < limits.unit_count; ++j) {
+    if (!limits.active[j]) continue;
+    if (limits.held[j]) return false;
+    const double thrust = magnitude(u(2 * j), u(2 * j + 1));
+    const double angle = angleNear(u(2 * j), u(2 * j + 1), limits.previous[j]);
+    if (thrust > limits.thrust_max[j] || thrust < limits.thrust_min[j] || angle < limits.low[j] ||
+        angle > limits.high[j]) {
+      return false;
     }
   }
+  return true;
+}
 
-  // Read the result back into (F, alpha), always within limits whatever the loop reached.
-  plan.achieved.setZero();
-  for (int j = 0; j < n; ++j) {
-    const Eigen::Vector2d uj = plan.u.segment<2>(2 * j);
-    double thrust = 0.0;
-    double angle = plan.previous[j];
-    switch (plan.mode[j]) {
-      case Mode::kFree:
-        thrust = plan.result_cached[j] ? plan.result_thrust[j] : uj.norm();
-        angle = plan.result_cached[j] ? plan.result_angle[j] : angleNear(uj(0), uj(1), plan.previous[j]);
-        break;
-      case Mode::kDirection:
-        thrust = uj.dot(dir(j, plan.angle[j]));
-        angle = plan.angle[j];
-        break;
-      case Mode::kOnCircle:
-        thrust = plan.thrust[j];
-        angle = plan.angle[j] + std::atan2(uj.dot(tan_of(j, plan.angle[j])), plan.thrust[j]);
-        break;
-      case Mode::kFixed:
-        thrust = plan.thrust[j];
-        angle = plan.angle[j];
-        break;
-      case Mode::kInactive: break;
+std::array<double, kMaxTiltUnits> TiltRotorAllocator::initialLinearisation(const CycleLimits& limits) const {
+  // Where the unit is now: in steady saturation the answer stays there (one round); a unit that
+  // moves to its window edge at full thrust needs a second round.
+  std::array<double, kMaxTiltUnits> angle{};
+  for (int j = 0; j < limits.unit_count; ++j) angle[j] = limits.previous[j];
+  return angle;
+}
+
+int TiltRotorAllocator::unitConstraints(const CycleLimits& limits, int j, double linearisation,
+                                        std::array<UnitConstraint, 4>& out) const {
+  int count = 0;
+  auto add = [&](Eigen::Vector2d normal, double bound, bool equality, bool thrust_max = false) {
+    out[count++] = UnitConstraint{j, thrust_max, normal, bound, equality};
+  };
+  const bool at_previous = linearisation == limits.previous[j];
+  const Eigen::Vector2d e = at_previous ? limits.previous_direction[j] : direction(linearisation);
+  if (limits.held[j]) {
+    // Thrust along the previous direction only.
+    const Eigen::Vector2d& along = limits.previous_direction[j];
+    add({-along(1), along(0)}, 0.0, true);
+    add(along, limits.thrust_min[j], false);
+    add(-along, -limits.thrust_max[j], false);
+    return count;
+  }
+  Eigen::Vector2d low = limits.low_direction[j];
+  Eigen::Vector2d high = limits.high_direction[j];
+  if (limits.high[j] - limits.low[j] > kWidestWedge) {
+    low = direction(std::max(limits.low[j], linearisation - 0.5 * kWidestWedge));
+    high = direction(std::min(limits.high[j], linearisation + 0.5 * kWidestWedge));
+  }
+  // alpha >= low: sin(alpha - low) >= 0; alpha <= high: sin(high - alpha) >= 0 (wedge narrower than pi).
+  add({-low(1), low(0)}, 0.0, false);
+  add({high(1), -high(0)}, 0.0, false);
+  // Thrust circle by its tangent at the linearisation angle (outside the circle elsewhere, hence
+  // the rounds), and the minimum thrust by the same line (inside |u| >= F_min, conservative).
+  add(-e, -limits.thrust_max[j], false, true);
+  if (limits.thrust_min[j] > 0.0) add(e, limits.thrust_min[j], false);
+  return count;
+}
+
+bool TiltRotorAllocator::moveLinearisation(const Columns& u, const CycleLimits& limits,
+                                           std::array<double, kMaxTiltUnits>& linearisation) const {
+  bool moved = false;
+  for (int j = 0; j < limits.unit_count; ++j) {
+    if (!limits.active[j] || limits.held[j]) continue;
+    const double thrust = magnitude(u(2 * j), u(2 * j + 1));
+    const double angle = std::clamp(angleNear(u(2 * j), u(2 * j + 1), limits.previous[j]), limits.low[j],
+                                    limits.high[j]);
+    const bool over_circle = thrust > limits.thrust_max[j] * (1.0 + kThrustOvershoot);
+    const bool wide = limits.high[j] - limits.low[j] > kWidestWedge;
+    const bool at_narrowed_edge =
+        wide && ((angle <= linearisation[j] - 0.5 * kWidestWedge + kEdgeTolerance && angle > limits.low[j]) ||
+                 (angle >= linearisation[j] + 0.5 * kWidestWedge - kEdgeTolerance && angle < limits.high[j]));
+    if ((over_circle || at_narrowed_edge) && std::abs(angle - linearisation[j]) > kLinearisationConverged) {
+      linearisation[j] = angle;
+      moved = true;
     }
-    bool unchanged = plan.mode[j] == Mode::kFree;
-    if (plan.mode[j] != Mode::kInactive) {
-      const double clamped_thrust = std::clamp(thrust, plan.thrust_min[j], plan.thrust_max[j]);
-      const double clamped_angle = std::clamp(angle, plan.low[j], plan.high[j]);
-      unchanged = unchanged && clamped_thrust == thrust && clamped_angle == angle;
+  }
+  return moved;
+}
+
+void TiltRotorAllocator::nullSpaceGoal(const Vector6d& wrench, const Columns& candidate, const CycleLimits& limits,
+                                       QpMatrix& hessian, QpVector& gradient) const {
+  // The null-space goal of reduceTiltMotion(), linearised at the previous angles: over
+  // u = candidate + N z, sum_j (t_prev,j' u_j)² / (F_j + c_j)² (tangential motion, F_j the
+  // candidate's thrust) + prior |u - A+ w|². Not centred on the candidate: a limit-bound unit
+  // then settles where its own goal puts it instead of drifting along the null space.
+  const int k = null_dimension_;
+  const Columns min_norm = pinv_ * wrench;
+  const QpVector offset = null_basis_.leftCols(k).transpose() * (candidate - min_norm);  // z of the candidate
+  if (!parameters_.least_tilt_motion) {
+    hessian = QpMatrix::Identity(k, k);  // plain A+: min-norm
+    gradient = offset;
+    return;
+  }
+  hessian = null_prior_weight_ * QpMatrix::Identity(k, k);
+  gradient = null_prior_weight_ * offset;
+  for (int j = 0; j < limits.unit_count; ++j) {
+    if (!limits.active[j] || limits.held[j]) continue;
+    const double thrust = magnitude(candidate(2 * j), candidate(2 * j + 1));
+    const double weight = 1.0 / std::pow(thrust + kTiltMotionSoftening * limits.thrust_max[j], 2);
+    const Eigen::Vector2d& e = limits.previous_direction[j];
+    const Eigen::Vector2d t(-e(1), e(0));
+    const QpVector g = null_basis_.block(2 * j, 0, 2, k).transpose() * t;
+    hessian.noalias() += weight * g * g.transpose();
+    gradient.noalias() += weight * t.dot(candidate.segment<2>(2 * j)) * g;
+  }
+  hessian.diagonal().array() += 1e-9 * (1.0 + hessian.trace());
+}
+
+QpStatus TiltRotorAllocator::solveInRounds(const QpSpace& space, const CycleLimits& limits, Columns& u,
+                                           std::array<double, kMaxTiltUnits>& curvature, int& solves) const {
+  // Sequential QP over the thrust circles: each round replaces every unit's circle by its tangent
+  // at the linearisation angle, adds the circle's curvature times the tangent's last multiplier to
+  // the cost (without it a saturated unit hops between window edges from round to round and from
+  // cycle to cycle), solves, and moves the linearisation to where the unit ended up.
+  const int dim = static_cast<int>(space.hessian.rows());
+  std::array<double, kMaxTiltUnits> linearisation = initialLinearisation(limits);
+  const double tolerance = qpTolerance();
+  QpStatus status = QpStatus::kOptimal;
+  for (int round = 0; round < kLinearisationRounds; ++round) {
+    QpMatrix hessian = space.hessian;
+    QpConstraints constraints;
+    std::array<int, kMaxQpConstraints> circle_of{};  // unit whose thrust tangent a constraint is, or -1
+    for (int j = 0; j < limits.unit_count; ++j) {
+      if (!limits.active[j]) continue;
+      const auto block = space.map.block(2 * j, 0, 2, dim);
+      if (curvature[j] > 0.0) {
+        const Eigen::Vector2d e = direction(linearisation[j]);
+        const QpVector g = block.transpose() * Eigen::Vector2d(-e(1), e(0));
+        hessian.noalias() += curvature[j] * g * g.transpose();
+      }
+      std::array<UnitConstraint, 4> rows;
+      const int count = unitConstraints(limits, j, linearisation[j], rows);
+      for (int r = 0; r < count; ++r) {
+        const QpVector normal = block.transpose() * rows[r].normal;
+        const double bound = rows[r].bound - rows[r].normal.dot(space.offset.segment<2>(2 * j));
+        circle_of[constraints.add(normal, bound, rows[r].equality)] = rows[r].thrust_max ? j : -1;
+      }
+    }
+    QpMatrix hessian_inverse;
+    if (!invertPositiveDefinite(hessian, hessian_inverse)) return QpStatus::kInfeasible;
+    QpVector x = -(hessian_inverse * space.gradient);
+    QpActiveSet active;
+    ++solves;
+    status = solveDualActiveSetQp(hessian_inverse, constraints, tolerance, x, active);
+    if (status != QpStatus::kOptimal) {
+      u = space.offset + space.map.leftCols(dim) * x;
+      return status;
+    }
+    u = space.offset + space.map.leftCols(dim) * x;
+    curvature.fill(0.0);
+    for (int i = 0; i < active.size; ++i) {
+      const int j = circle_of[active.index[i]];
+      if (j >= 0) curvature[j] = active.multiplier[i] / limits.thrust_max[j];
+    }
+    if (!moveLinearisation(u, limits, linearisation)) break;
+  }
+  return status;
+}
+
+bool TiltRotorAllocator::solveExact(const Vector6d& wrench, const Columns& candidate, const CycleLimits& limits,
+                                    Columns& u, int& solves) const {
+  // u = candidate + N z meets the wrench for every z: the limits become a QP in the k null-space
+  // coordinates with the null-space goal as its cost. Infeasible = no exact answer.
+  const int k = null_dimension_;
+  if (k == 0) return false;  // the candidate is the only exact answer, and it is out of limits
+  // |sum_j u_j-force| <= sum_j F_max,j: a force beyond that has no exact answer (no QP needed).
+  double thrust_capacity = 0.0;
+  for (int j = 0; j < limits.unit_count; ++j) {
+    if (limits.active[j]) thrust_capacity += limits.thrust_max[j];
+  }
+  if (wrench.head<3>().norm() > thrust_capacity) return false;
+  QpSpace space;
+  space.map = null_basis_.leftCols(k);
+  space.offset = candidate;
+  nullSpaceGoal(wrench, candidate, limits, space.hessian, space.gradient);
+  Columns solution;
+  std::array<double, kMaxTiltUnits> curvature{};
+  if (solveInRounds(space, limits, solution, curvature, solves) != QpStatus::kOptimal) return false;
+  u = solution;
+  return true;
+}
+
+void TiltRotorAllocator::solveTorqueFirst(const Vector6d& wrench, const CycleLimits& limits, Columns& u,
+                                          std::array<double, kMaxTiltUnits>& curvature, int& solves) const {
+  // min |W (A u - w)|² + penalties, W = diag(1, 1, 1, k, k, k) (k: torque_priority_weight), over
+  // the working units' columns, subject to the same limits. Strictly convex: one answer, which
+  // moves continuously with the wrench (no switching between solutions under noise).
+  std::array<int, kMaxTiltUnits> units{};
+  int unit_count = 0;
+  for (int j = 0; j < limits.unit_count; ++j) {
+    if (limits.active[j]) units[unit_count++] = j;
+  }
+  u.setZero();
+  if (unit_count == 0) return;
+  const int m = 2 * unit_count;
+  QpSpace space;
+  space.map.setZero(kMaxColumns, m);
+  space.offset.setZero();
+  Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMaxColumns> columns(6, m);
+  for (int i = 0; i < unit_count; ++i) {
+    columns.middleCols<2>(2 * i) = effectiveness_.matrix.middleCols<2>(2 * units[i]);
+    space.map.block<2, 2>(2 * units[i], 2 * i).setIdentity();
+  }
+  const double torque_weight = parameters_.torque_priority_weight * parameters_.torque_priority_weight;
+  Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMaxColumns> weighted = columns;
+  weighted.bottomRows<3>() *= torque_weight;
+  // Small dynamic sizes: coefficient-based products (the blocked GEMM kernel is slower here).
+  space.hessian = weighted.transpose().lazyProduct(columns);
+  space.gradient = -(weighted.transpose() * wrench);
+  const Columns min_norm = pinv_ * wrench;
+  const double tilt_penalty = kTorqueFirstTiltPenalty * column_scale_;
+  const double thrust_penalty = kTorqueFirstThrustPenalty * column_scale_;
+  for (int i = 0; i < unit_count; ++i) {
+    // Deviation from the min-norm answer A+ w, tangential (tilt) and radial (thrust clamped to
+    // its range). Centred on neither the previous angles nor the least-tilt candidate (which
+    // depends on them): a steady request then has one answer that the servos reach and keep,
+    // instead of creeping toward it cycle after cycle.
+    const int j = units[i];
+    const Eigen::Vector2d uj = min_norm.segment<2>(2 * j);
+    const double thrust = uj.norm();
+    const bool defined = !limits.held[j] && thrust > 1e-9 * limits.thrust_max[j];
+    const Eigen::Vector2d e = defined ? Eigen::Vector2d(uj / thrust) : limits.previous_direction[j];
+    const Eigen::Vector2d t(-e(1), e(0));
+    const double reference = std::clamp(thrust, limits.thrust_min[j], limits.thrust_max[j]);
+    space.hessian.block<2, 2>(2 * i, 2 * i) += tilt_penalty * t * t.transpose() + thrust_penalty * e * e.transpose();
+    space.gradient.segment<2>(2 * i) -= thrust_penalty * reference * e;
+  }
+  // The limits of different units are independent and u = 0 meets all but a positive minimum
+  // thrust, so this QP is consistent; a degenerate stall still leaves a u the read-back clamps.
+  (void)solveInRounds(space, limits, u, curvature, solves);
+}
+
+double TiltRotorAllocator::qpTolerance() const {
+  double largest = 0.0;
+  for (int j = 0; j < effectiveness_.unit_count; ++j) {
+    if (effectiveness_.units[j].active) largest = std::max(largest, effectiveness_.units[j].thrust_max_n);
+  }
+  return 1e-12 * (1.0 + largest);
+}
+
+void TiltRotorAllocator::readBack(const Columns& u, const CycleLimits& limits, AllocatorOutput& out) const {
+  // (F, alpha) of each unit, always within its limits whatever the solve reached; the achieved
+  // wrench is that of the clamped values.
+  const auto& a = effectiveness_.matrix;
+  out.achieved_wrench.setZero();
+  for (int j = 0; j < limits.unit_count; ++j) {
+    const Eigen::Vector2d uj = u.segment<2>(2 * j);
+    double thrust = 0.0;
+    double angle = limits.previous[j];
+    if (limits.active[j]) {
+      thrust = limits.held[j] ? uj.dot(direction(limits.previous[j])) : uj.norm();
+      if (!limits.held[j]) angle = angleNear(uj(0), uj(1), limits.previous[j]);
+      const double clamped_thrust = std::clamp(thrust, limits.thrust_min[j], limits.thrust_max[j]);
+      const double clamped_angle = std::clamp(angle, limits.low[j], limits.high[j]);
+      const bool unchanged = !limits.held[j] && clamped_thrust == thrust && clamped_angle == angle;
       thrust = clamped_thrust;
       angle = clamped_angle;
+      // A free unit within its limits delivers u_j itself (F (cos, sin) of its own atan2).
+      out.achieved_wrench += unchanged ? Vector6d(uj(0) * a.col(2 * j) + uj(1) * a.col(2 * j + 1))
+                                       : Vector6d(thrust * (std::cos(angle) * a.col(2 * j) +
+                                                            std::sin(angle) * a.col(2 * j + 1)));
+      const auto bit = static_cast<std::uint16_t>(1U << j);
+      if (limits.held[j]) {
+        out.angle_held |= bit;
+      } else {
+        const bool at_low = angle <= limits.low[j] + kEdgeTolerance;
+        const bool at_high = angle >= limits.high[j] - kEdgeTolerance;
+        const bool at_range = (at_low && limits.low[j] == limits.range_min[j]) ||
+                              (at_high && limits.high[j] == limits.range_max[j]);
+        if (at_range) out.servo_saturated_angle |= bit;
+        else if (at_low || at_high) out.servo_saturated_rate |= bit;
+      }
     }
-    plan.result_thrust[j] = thrust;
-    plan.result_angle[j] = angle;
-    // A free unit within its limits delivers u_j itself (F (cos, sin) of its own atan2).
-    plan.achieved += unchanged ? Vector6d(uj(0) * a.col(2 * j) + uj(1) * a.col(2 * j + 1))
-                               : Vector6d(thrust * unitColumn(j, angle));
+    out.unit_thrust_n[j] = thrust;
+    out.unit_angle_rad[j] = angle;
   }
 }
 
@@ -555,81 +566,49 @@ AllocationError TiltRotorAllocator::allocate(const Vector6d& wrench_setpoint, do
   if (!configured_) return AllocationError::kNotConfigured;
   if (!wrench_setpoint.allFinite()) return AllocationError::kNonFiniteSetpoint;
   if (!std::isfinite(dt_s) || dt_s <= 0.0) return AllocationError::kInvalidTimeStep;
-
   const int n = effectiveness_.unit_count;
   for (int j = 0; j < n; ++j) {
-    if (!std::isfinite(state.angle_rad[j])) return AllocationError::kInvalidState;
+    if (!std::isfinite(state.angle_rad[j]) || !(state.torque_first_curvature[j] >= 0.0) ||
+        !std::isfinite(state.torque_first_curvature[j])) {
+      return AllocationError::kInvalidState;
+    }
   }
+
+  // 1. The exact candidate: min-norm, then least tilt motion in the null space.
   Columns candidate = pinv_ * wrench_setpoint;
   if (parameters_.least_tilt_motion && null_dimension_ > 0) reduceTiltMotion(candidate, state);
 
-  Plan initial;
-  initial.unit_count = n;
-  for (int j = 0; j < n; ++j) {
-    const TiltUnitGeometry& unit = geometry_.units[j];
-    const TiltUnitModel& model = effectiveness_.units[j];
-    const double previous = std::clamp(state.angle_rad[j], unit.angle_min_rad, unit.angle_max_rad);
-    const double step = unit.rate_limit_rad_s * dt_s;
-    initial.previous[j] = previous;
-    initial.range_min[j] = unit.angle_min_rad;
-    initial.range_max[j] = unit.angle_max_rad;
-    initial.low[j] = std::max(unit.angle_min_rad, previous - step);
-    initial.high[j] = std::min(unit.angle_max_rad, previous + step);
-    initial.thrust_min[j] = model.thrust_min_n;
-    initial.thrust_max[j] = model.thrust_max_n;
-    initial.angle[j] = previous;
-    if (!model.active) {
-      initial.mode[j] = Plan::Mode::kInactive;
-      continue;
-    }
-    const double demanded = candidate.segment<2>(2 * j).norm();
-    const double threshold =
-        (state.angle_held[j] ? parameters_.hold_exit_ratio : parameters_.hold_enter_ratio) * model.thrust_max_n;
-    initial.held[j] = demanded < threshold;
-    initial.mode[j] = initial.held[j] ? Plan::Mode::kDirection : Plan::Mode::kFree;
-  }
-
-  const double tolerance = kExactTolerance * (1.0 + wrench_setpoint.norm());
-  Plan plan = initial;
-  solveWithLimits(wrench_setpoint, candidate, 1.0, plan);
+  // 2. Within this cycle's limits it is the answer; otherwise the closest exact answer within
+  //    them, or, when there is none, the torque-first one.
+  CycleLimits limits = cycleLimits(candidate, dt_s, state);
+  Columns u = candidate;
+  int solves = 0;
   bool torque_priority = false;
-  if ((wrench_setpoint - plan.achieved).norm() > tolerance) {
-    // Two starts of the heuristic active set, the better one wins: from the weighted
-    // solution, and from "every angle kept" (freed only where the multiplier says it pays),
-    // which avoids servo chatter in steady saturation when it is as good.
-    const double weight = parameters_.torque_priority_weight;
-    Vector6d row_weight;
-    row_weight << 1.0, 1.0, 1.0, weight, weight, weight;
-    plan = initial;
-    solveWithLimits(wrench_setpoint, candidate, weight, plan);
-    Plan kept = initial;
-    for (int j = 0; j < n; ++j) {
-      if (kept.mode[j] == Plan::Mode::kFree) kept.mode[j] = Plan::Mode::kDirection;
-    }
-    solveWithLimits(wrench_setpoint, candidate, weight, kept);
-    const double cost = row_weight.cwiseProduct(wrench_setpoint - plan.achieved).squaredNorm();
-    const double cost_kept = row_weight.cwiseProduct(wrench_setpoint - kept.achieved).squaredNorm();
-    if (cost_kept <= cost * (1.0 + 1e-6) + 1e-18) plan = kept;
+  // The thrust circles' curvature of the last torque-first solve starts this one: in steady
+  // saturation its first round is then already the answer.
+  std::array<double, kMaxTiltUnits> curvature = state.torque_first_curvature;
+  const bool within = withinLimits(candidate, limits);
+  if (!within) limits.addDirections();
+  if (!within && !solveExact(wrench_setpoint, candidate, limits, u, solves)) {
+    solveTorqueFirst(wrench_setpoint, limits, u, curvature, solves);
     torque_priority = true;
+  } else {
+    curvature.fill(0.0);
   }
 
+  // 3. Outputs.
   AllocatorOutput result;
+  readBack(u, limits, result);
+  const double tolerance = kExactTolerance * (1.0 + wrench_setpoint.norm());
   result.torque_priority = torque_priority;
-  result.iterations = plan.iterations;
-  result.achieved_wrench = plan.achieved;
-  result.unallocated_wrench = wrench_setpoint - plan.achieved;
+  result.iterations = solves;
+  result.unallocated_wrench = wrench_setpoint - result.achieved_wrench;
   result.exact = result.unallocated_wrench.norm() <= tolerance;
   for (int j = 0; j < n; ++j) {
     const TiltUnitGeometry& unit = geometry_.units[j];
-    result.unit_thrust_n[j] = plan.result_thrust[j];
-    result.unit_angle_rad[j] = plan.result_angle[j];
-    const double servo = 2.0 * (plan.result_angle[j] - unit.servo_min_rad) /
+    const double servo = 2.0 * (result.unit_angle_rad[j] - unit.servo_min_rad) /
                              (unit.servo_max_rad - unit.servo_min_rad) - 1.0;
     result.servo_command[j] = std::clamp(servo, -1.0, 1.0);
-    const auto bit = static_cast<std::uint16_t>(1U << j);
-    if ((plan.flags[j] & Plan::kAngleBound) != 0) result.servo_saturated_angle |= bit;
-    if ((plan.flags[j] & Plan::kRateBound) != 0) result.servo_saturated_rate |= bit;
-    if (plan.held[j]) result.angle_held |= bit;
   }
   for (int i = 0; i < effectiveness_.rotor_count; ++i) {
     const RotorGeometry& rotor = geometry_.rotors[i];
@@ -638,7 +617,7 @@ AllocationError TiltRotorAllocator::allocate(const Vector6d& wrench_setpoint, do
       continue;
     }
     const double thrust_max = effectiveness_.rotor_thrust_max_n[i];
-    const double thrust = std::clamp(effectiveness_.rotor_share[i] * plan.result_thrust[rotor.tilt_unit],
+    const double thrust = std::clamp(effectiveness_.rotor_share[i] * result.unit_thrust_n[rotor.tilt_unit],
                                      rotor.min_thrust_n, thrust_max);
     const double speed = std::sqrt(thrust / (rotor.thrust_efficiency * rotor.thrust_coefficient));
     result.rotor_thrust_n[i] = thrust;
@@ -653,9 +632,10 @@ AllocationError TiltRotorAllocator::allocate(const Vector6d& wrench_setpoint, do
   }
 
   for (int j = 0; j < n; ++j) {
-    state.angle_rad[j] = plan.result_angle[j];
-    state.angle_held[j] = plan.held[j];
+    state.angle_rad[j] = result.unit_angle_rad[j];
+    state.angle_held[j] = limits.held[j];
   }
+  state.torque_first_curvature = curvature;
   out = result;
   return AllocationError::kOk;
 }

@@ -8,17 +8,19 @@
 // direction, s_j = F_j / (F_j + 0.05 F_max,j)), i.e. least tilt motion with the wrench exact,
 // plus a small thrust-deviation prior 1e-2 |z|² / F_max,mean² on the null-space coordinates z
 // (without it the octa's alternating-V "squeeze" mode, whose effect on the angles is ~sin(alpha),
-// got a near-singular step at hover and drove rotors to max thrust).
-// If a unit leaves its thrust range or its angle window (range ∩ prev ± rate·dt), an active
-// set pins the worst violator (angle at the window edge with thrust free, or thrust at its
-// bound with the angle re-linearised) and solves the rest again. If the wrench is still not
-// met, it is solved as weighted least squares with torque rows torque_priority_weight times
-// the force rows (attitude torque first, then the closest force, not a scaled one), from two
-// starts (weighted solution; all angles kept) keeping the better, with small penalties on
-// tilt motion and on thrust deviation from the exact candidate, bounds released by their
-// multipliers. Limits: a heuristic active set (each bound released once per unit), so under
-// saturation the result is feasible, finite and torque-first but not proven optimal, and it
-// depends on the servo history through the rate windows.
+// got a near-singular step at hover and drove rotors to max thrust). That candidate is the
+// answer when every unit is within its thrust range and angle window (range ∩ prev ± rate·dt).
+// Otherwise the limits are a convex QP in u (each unit's window is a wedge of two half-planes,
+// its thrust circle a tangent line moved over a few rounds), solved by a dual active-set method
+// (DualActiveSetQp.hpp):
+// 1. exact: u = candidate + N z, min of the null-space goal linearised at the previous angles
+//    (tangential motion² / (F_j + c_j)² + the prior); the QP proves when there is none;
+// 2. torque-first: min |W (A u - w)|² with torque rows torque_priority_weight times the force
+//    rows (attitude torque first, then the closest force, not a scaled one), plus small penalties
+//    on the tilt and thrust deviation from the min-norm answer A+ w (one answer per request, so
+//    steady saturation gives steady servos).
+// Both are strictly convex, so the answer is unique and moves continuously with the wrench and
+// the previous angles (no switching between solutions under noise).
 //
 // Outputs. Motor commands in [0, 1]: thrust-linear F_i / F_max,i (default) or speed-linear
 // omega_i / omega_max,i, with F_max,i = efficiency_i k_f,i omega_max,i^2; NaN stops a failed
@@ -26,6 +28,7 @@
 // [servo_min_rad, servo_max_rad]. Angle conventions: see AirframeGeometry.hpp.
 
 #include "allocation/AirframeGeometry.hpp"
+#include "allocation/DualActiveSetQp.hpp"
 #include "allocation/TiltRotorEffectiveness.hpp"
 
 #include <Eigen/Core>
@@ -40,7 +43,7 @@ enum class AllocationError : std::uint8_t {
   kNotConfigured,
   kNonFiniteSetpoint,  ///< NaN or Inf in the wrench: nothing changes
   kInvalidTimeStep,    ///< dt not finite or <= 0: nothing changes
-  kInvalidState,       ///< non-finite previous angle in the state: nothing changes
+  kInvalidState,       ///< non-finite angle or curvature (or a negative one) in the state: nothing changes
 };
 
 const char* toString(AllocationError error);
@@ -66,6 +69,9 @@ struct AllocatorParameters {
 struct AllocatorState {
   std::array<double, kMaxTiltUnits> angle_rad{};   ///< last commanded tilt angles
   std::array<bool, kMaxTiltUnits> angle_held{};   ///< unit in the low-thrust angle hold
+  /// Last torque-first solve: each unit's thrust-circle curvature (multiplier / F_max), so that
+  /// steady saturation needs one round; 0 = none (the first round then starts without it).
+  std::array<double, kMaxTiltUnits> torque_first_curvature{};
 };
 
 struct AllocatorOutput {
@@ -84,7 +90,7 @@ struct AllocatorOutput {
   std::uint16_t angle_held{0};                         ///< bit j: unit j holds its angle
   bool exact{false};            ///< |unallocated| <= 1e-9 (1 + |setpoint|)
   bool torque_priority{false};  ///< the torque-first fallback was used
-  int iterations{0};            ///< reduced solves done (0 = unconstrained path)
+  int iterations{0};            ///< QP solves done (0 = the candidate was within the limits)
 };
 
 class TiltRotorAllocator {
@@ -108,11 +114,31 @@ class TiltRotorAllocator {
 
  private:
   using Columns = Eigen::Matrix<double, kMaxColumns, 1>;
-  struct Plan;
+  struct CycleLimits;
+  struct UnitConstraint;
+  struct QpSpace;
 
   void reduceTiltMotion(Columns& u, const AllocatorState& state) const;
-  void solveWithLimits(const Vector6d& wrench, const Columns& candidate, double row_weight_torque,
-                       Plan& plan) const;
+  [[nodiscard]] CycleLimits cycleLimits(const Columns& candidate, double dt_s, const AllocatorState& state) const;
+  [[nodiscard]] bool withinLimits(const Columns& u, const CycleLimits& limits) const;
+  /// The exact answer within the limits closest to the candidate; false if there is none.
+  bool solveExact(const Vector6d& wrench, const Columns& candidate, const CycleLimits& limits, Columns& u,
+                  int& solves) const;
+  void solveTorqueFirst(const Vector6d& wrench, const CycleLimits& limits, Columns& u,
+                        std::array<double, kMaxTiltUnits>& curvature, int& solves) const;
+  QpStatus solveInRounds(const QpSpace& space, const CycleLimits& limits, Columns& u,
+                         std::array<double, kMaxTiltUnits>& curvature, int& solves) const;
+  // Steps of both solves: where each unit's thrust circle is linearised, its constraints there,
+  // and moving the linearisation to where the last solve put the unit.
+  [[nodiscard]] std::array<double, kMaxTiltUnits> initialLinearisation(const CycleLimits& limits) const;
+  int unitConstraints(const CycleLimits& limits, int unit, double linearisation,
+                      std::array<UnitConstraint, 4>& out) const;
+  bool moveLinearisation(const Columns& u, const CycleLimits& limits,
+                         std::array<double, kMaxTiltUnits>& linearisation) const;
+  void nullSpaceGoal(const Vector6d& wrench, const Columns& candidate, const CycleLimits& limits, QpMatrix& hessian,
+                     QpVector& gradient) const;
+  [[nodiscard]] double qpTolerance() const;
+  void readBack(const Columns& u, const CycleLimits& limits, AllocatorOutput& out) const;
 
   bool configured_{false};
   AirframeGeometry geometry_{};
@@ -123,6 +149,7 @@ class TiltRotorAllocator {
       Eigen::Matrix<double, kMaxColumns, kMaxColumns>::Zero()};
   int null_dimension_{0};
   double null_prior_weight_{0.0};  ///< weight of |z|² (thrust deviation) in the null-space goal
+  double column_scale_{1.0};       ///< mean squared norm of the working units' columns of A
 };
 
 }  // namespace omnindt::allocation
