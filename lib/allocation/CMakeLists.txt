@@ -3,7 +3,7 @@ omnindt_add_library(omnindt_allocation
   DEPENDS Eigen3::Eigen)
 
 omnindt_add_gtest(allocation_test
-  SOURCES TiltRotorEffectiveness_test.cpp TiltRotorAllocator_test.cpp NoAllocation_test.cpp
+  SOURCES TiltRotorEffectiveness_test.cpp TiltRotorAllocator_test.cpp NoAllocation_test.cpp DualActiveSetQp_test.cpp
   LIBS omnindt_allocation)
 # NoAllocation_test counts every heap call made from the objects of this binary.
 target_link_options(allocation_test PRIVATE "LINKER:--wrap=malloc,--wrap=calloc,--wrap=realloc")

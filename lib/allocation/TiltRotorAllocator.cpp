@@ -18,9 +18,11 @@ constexpr double kTiltMotionSoftening = 0.05;  // of unit max thrust, see reduce
 constexpr double kTiltMotionNegligible = 1e-14;  // (chord)², below this the null-space goal is met
 // Weight of the thrust deviation from the min-norm solution in the null-space goal, per
 // (mean unit max thrust)²: 1 N more squeeze on each of four 23.8 N units costs as much as
-// ~8 mrad of tilt motion. Without it a mode whose effect on the angles vanishes as sin(alpha)
+// ~25 mrad of tilt motion. Without it a mode whose effect on the angles vanishes as sin(alpha)
 // (the alternating V "squeeze" of the octa at hover) gets a near-singular Gauss-Newton step
-// that drives rotors into their thrust limits to save micro-radians of tilt motion.
+// that drives rotors into their thrust limits to save micro-radians of tilt motion. It is also
+// what pulls the null space back to min-norm: at 1e-2 a unit held at its thrust limit (a failed
+// rotor) let the others' angles creep for seconds; at 1e-1 they settle within ~0.1 s.
 constexpr double kThrustDeviationWeight = 1e-1;
 
 // Torque-first solve: small penalties on the deviation from the min-norm answer, per mean squared

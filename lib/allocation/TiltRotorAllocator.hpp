@@ -6,7 +6,7 @@
 // Method. u = A+ w (min sum F_j^2), then up to least_tilt_iterations Gauss-Newton steps in the
 // null space of A that minimise sum_j s_j^2 |e(alpha_j) - e(alpha_j,prev)|^2 (e = unit
 // direction, s_j = F_j / (F_j + 0.05 F_max,j)), i.e. least tilt motion with the wrench exact,
-// plus a small thrust-deviation prior 1e-2 |z|² / F_max,mean² on the null-space coordinates z
+// plus a thrust-deviation prior 1e-1 |z|² / F_max,mean² on the null-space coordinates z
 // (without it the octa's alternating-V "squeeze" mode, whose effect on the angles is ~sin(alpha),
 // got a near-singular step at hover and drove rotors to max thrust). That candidate is the
 // answer when every unit is within its thrust range and angle window (range ∩ prev ± rate·dt).

@@ -470,6 +470,12 @@ TEST(TiltRotorAllocator, NonFiniteInputRejectedAndNothingChanges) {
   AllocatorState corrupted = state;
   corrupted.angle_rad[2] = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(allocator.allocate(hoverWrench(), kDt, corrupted, out), AllocationError::kInvalidState);
+  for (const double bad_curvature : {std::numeric_limits<double>::quiet_NaN(), -1.0,
+                                     std::numeric_limits<double>::infinity()}) {
+    corrupted = state;
+    corrupted.torque_first_curvature[1] = bad_curvature;
+    EXPECT_EQ(allocator.allocate(hoverWrench(), kDt, corrupted, out), AllocationError::kInvalidState);
+  }
   EXPECT_EQ(out.motor_command[0], 0.123);
   EXPECT_EQ(allocator.allocate(hoverWrench(), 0.0, state, out), AllocationError::kInvalidTimeStep);
   EXPECT_EQ(allocator.allocate(hoverWrench(), -kDt, state, out), AllocationError::kInvalidTimeStep);
@@ -513,6 +519,99 @@ TEST(TiltRotorAllocator, HoverWithNoiseDoesNotSqueezeRotorsToTheirLimits) {
   }
   EXPECT_EQ(saturated, 0);
   EXPECT_LT(hover_rotor, 0.7 * rotor_max);
+}
+
+// Steady states with controller noise as the filtered rate loop should leave it (force 0.01 N,
+// roll/pitch torque 0.05 N·m, yaw 0.005 N·m, white at 500 Hz): the least-tilt answer must follow
+// the noise without touching the servo rate limit (pi rad/s over 2 ms = 6.3 mrad per cycle; the
+// least angle motion that meets this noise exactly, linearised, is 0.4 / 0.8 mrad on average and
+// 2.4 / 4.2 mrad at most over 20000 unit-cycles at hover / under the push: at 0.33 rad of tilt the
+// roll and pitch torque noise needs angle motion too) and without motor swings (the torque noise
+// needs ~1.5 % of full scale at most), and the null space must not drift into a squeeze. A switch between solutions (the old
+// fallback moved motors by 0.3-0.7 of full scale in one cycle), a drifting null space or an
+// allocator that chases the rate limit fails one of these bounds.
+TEST(TiltRotorAllocator, SteadyHoverAndSidePushWithNoiseGiveSmoothCommands) {
+  const AirframeGeometry g = makeReferenceCoaxialOcta();
+  TiltRotorAllocator allocator;
+  ASSERT_EQ(allocator.configure(g), ConfigureError::kOk);
+  constexpr double kStep = 0.002;
+  for (const double push : {0.0, 15.0}) {
+    Vector6d steady = hoverWrench();
+    steady(1) = push;
+    AllocatorState state;
+    AllocatorOutput out;
+    for (int k = 0; k < 1000; ++k) ASSERT_EQ(allocator.allocate(steady, kStep, state, out), AllocationError::kOk);
+    const AllocatorOutput settled = out;
+    std::mt19937 rng(23);
+    std::normal_distribution<double> noise(0.0, 1.0);
+    const std::array<double, 6> sigma{0.01, 0.01, 0.01, 0.05, 0.05, 0.005};
+    double max_servo_step = 0.0;
+    double max_motor_step = 0.0;
+    double max_drift = 0.0;
+    int rate_limited = 0;
+    int inexact = 0;
+    AllocatorOutput previous = out;
+    for (int k = 0; k < 5000; ++k) {
+      Vector6d w = steady;
+      for (int r = 0; r < 6; ++r) w(r) += sigma[r] * noise(rng);
+      ASSERT_EQ(allocator.allocate(w, kStep, state, out), AllocationError::kOk);
+      rate_limited += out.servo_saturated_rate != 0;
+      inexact += !out.exact;
+      for (int j = 0; j < 4; ++j) {
+        max_servo_step = std::max(max_servo_step, std::abs(out.unit_angle_rad[j] - previous.unit_angle_rad[j]));
+        max_drift = std::max(max_drift, std::abs(out.unit_angle_rad[j] - settled.unit_angle_rad[j]));
+      }
+      for (int i = 0; i < 8; ++i) {
+        max_motor_step = std::max(max_motor_step, std::abs(out.motor_command[i] - previous.motor_command[i]));
+      }
+      previous = out;
+    }
+    std::printf("Fy %.0f N + noise: max servo step %.2f mrad, max motor step %.4f, max drift %.1f mrad, "
+                "rate-limited %d, inexact %d of 5000\n",
+                push, 1e3 * max_servo_step, max_motor_step, 1e3 * max_drift, rate_limited, inexact);
+    EXPECT_EQ(rate_limited, 0) << "push " << push;
+    EXPECT_EQ(inexact, 0) << "push " << push;
+    EXPECT_LT(max_servo_step, 0.8 * std::numbers::pi * kStep) << "push " << push;
+    EXPECT_LT(max_motor_step, 0.02) << "push " << push;
+    EXPECT_LT(max_drift, 0.02) << "push " << push;
+  }
+}
+
+// The torque-first answer is the optimum of its weighted cost within the limits: in every
+// rate-limited cycle of a noisy side push it is at least as good as keeping the previous answer
+// (which is always within this cycle's limits), whatever the weight.
+TEST(TiltRotorAllocator, TorqueFirstAnswerIsNoWorseThanHoldingThePreviousOne) {
+  const AirframeGeometry g = makeReferenceCoaxialOcta();
+  for (const double weight : {1e4, 1e3, 30.0}) {
+    AllocatorParameters p;
+    p.torque_priority_weight = weight;
+    TiltRotorAllocator allocator;
+    ASSERT_EQ(allocator.configure(g, p), ConfigureError::kOk);
+    Vector6d steady = hoverWrench();
+    steady(1) = 15.0;
+    AllocatorState state;
+    AllocatorOutput out;
+    for (int k = 0; k < 1000; ++k) ASSERT_EQ(allocator.allocate(steady, 0.002, state, out), AllocationError::kOk);
+    std::mt19937 rng(29);
+    std::normal_distribution<double> noise(0.0, 1.0);
+    Vector6d row_weight;
+    row_weight << 1.0, 1.0, 1.0, weight, weight, weight;
+    int torque_first = 0;
+    for (int k = 0; k < 3000; ++k) {
+      Vector6d w = steady;
+      for (int r = 0; r < 6; ++r) w(r) += (r < 3 ? 0.3 : 0.05) * noise(rng);
+      const AllocatorOutput before = out;
+      ASSERT_EQ(allocator.allocate(w, 0.002, state, out), AllocationError::kOk);
+      if (!out.torque_priority) continue;
+      ++torque_first;
+      const Vector6d held = test::wrenchFromCommands(g, 0, before);
+      const double cost = row_weight.cwiseProduct(out.unallocated_wrench).squaredNorm();
+      const double cost_held = row_weight.cwiseProduct(w - held).squaredNorm();
+      EXPECT_LE(cost, cost_held * (1.0 + 1e-6) + 1e-9) << "weight " << weight << " cycle " << k;
+      EXPECT_LT((test::wrenchFromCommands(g, 0, out) - out.achieved_wrench).norm(), 1e-9);
+    }
+    EXPECT_GT(torque_first, 100) << "the case must exercise the torque-first solve";
+  }
 }
 
 TEST(WrenchNormalisation, ScalesPerAxisAndClamps) {
