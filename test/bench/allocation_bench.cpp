@@ -1,11 +1,32 @@
-// Tilt allocation cost (issue: tilting allocator). The module must sustain >= 400 Hz; the
-// baseline is the naive per-call approach: a fresh SVD pseudo-inverse of A every cycle.
+// Tilt allocation cost (issue: tilting allocator; issue 9 item 7). The module must sustain
+// >= 400 Hz; the baseline is the naive per-call approach: a fresh SVD pseudo-inverse of A every
+// cycle. The reference-mission case replays the wrenches the allocator was asked for while the
+// whole stack flew ROMFS/scenarios/takeoff_fly_hold_land.scenario in lockstep (recorded once, in
+// process, from tilt_allocator_status), with the allocator state carried from call to call.
 #include <Eigen/SVD>
 
+#include <algorithm>
+#include <chrono>
 #include <random>
+#include <sstream>
+#include <vector>
 
 #include "allocation/TiltRotorAllocator.hpp"
 #include "ratio_reporter.hpp"
+
+#ifdef OMNINDT_BENCH_SITL
+#include "parameters/param.hpp"
+#include "parameters/param_command.hpp"
+#include "platform/module.hpp"
+#include "platform/shell.hpp"
+#include "platform/work_queue.hpp"
+#include "uorb/DeviceNode.hpp"
+#include "uorb/Subscription.hpp"
+#include "uorb/topics/tilt_allocator_status.hpp"
+#include "uorb/uorb_commands.hpp"
+
+void register_sitl_modules(platform::ModuleRegistry &registry, platform::Shell &shell);
+#endif
 
 using namespace omnindt::allocation;
 
@@ -114,13 +135,142 @@ BENCHMARK(BM_Allocate_SitlLikeHoverNoise);
 BENCHMARK(BM_Allocate_RateLimitedSteps);
 BENCHMARK(BM_Allocate_Infeasible);
 
+// ---- The reference mission ------------------------------------------------------------------
+
+struct MissionSample {
+  Vector6d wrench;
+  double dt;
+};
+
+// Every allocation the module made while the stack flew the reference mission (30 s, 500 Hz):
+// the wrench it was given and the servo time step it used (from the setpoints' sample times,
+// bounded as the module bounds it). Empty without the SITL module table.
+const std::vector<MissionSample> &referenceMission() {
+  static const std::vector<MissionSample> samples = [] {
+    std::vector<MissionSample> out;
+#ifdef OMNINDT_BENCH_SITL
+    uORB::Manager::instance().reset_for_tests();
+    omnindt::ParamStore::instance().reset_for_tests();
+    platform::LockstepExecutor exec{0};
+    platform::set_executor(&exec);
+    std::ostringstream log;
+    platform::Shell shell(log);
+    omnindt::register_param_command(shell);
+    uORB::register_commands(shell);
+    platform::ModuleRegistry modules;
+    register_sitl_modules(modules, shell);
+    shell.execute(
+        "simulator start; tilt_allocator start; estimator start; omni_control start; commander start; "
+        "flight_mode_manager start; rc_sim start; rc_sim play " OMNINDT_SOURCE_DIR
+        "/ROMFS/scenarios/takeoff_fly_hold_land.scenario");
+    uORB::Subscription status_sub{ORB_ID(tilt_allocator_status)};
+    uint64_t last_sample = 0;
+    // 100 us steps: the allocator runs at most once per step, so no status is missed (lost() = 0).
+    for (hrt_abstime t = 100; t <= 30'000'000; t += 100) {
+      exec.run_until(t);
+      tilt_allocator_status_s status;
+      if (!status_sub.update(&status) || status.setpoint_rejected) continue;
+      MissionSample sample;
+      for (int k = 0; k < 6; ++k) sample.wrench(k) = status.wrench_setpoint[k];
+      const double dt = last_sample > 0 && status.timestamp_sample > last_sample
+                            ? static_cast<double>(status.timestamp_sample - last_sample) * 1e-6
+                            : 0.0025;
+      sample.dt = std::clamp(dt, 0.0005, 0.02);
+      last_sample = status.timestamp_sample;
+      out.push_back(sample);
+    }
+    if (status_sub.lost() != 0) out.clear();  // a gap would not be the mission's sequence
+    modules.stop_all(shell);
+    platform::set_executor(nullptr);
+    platform::clock_use_realtime();
+#endif
+    return out;
+  }();
+  return samples;
+}
+
+// Per-call wall time with steady_clock, over whole replays of the mission.
+struct CallTimes {
+  std::vector<double> us;
+  void report(benchmark::State &state) {
+    if (us.empty()) {
+      state.SkipWithError("no reference mission (built without the SITL module table)");
+      return;
+    }
+    std::sort(us.begin(), us.end());
+    state.counters["p50_us"] = us[us.size() / 2];
+    state.counters["p99_us"] = us[us.size() * 99 / 100];
+    state.counters["calls"] = static_cast<double>(us.size());
+  }
+};
+
+// The module's configuration: reference octa, TA_TRQ_PRIO = 1000.
+TiltRotorAllocator moduleAllocator() {
+  AllocatorParameters p;
+  p.torque_priority_weight = 1000.0;
+  TiltRotorAllocator alloc;
+  alloc.configure(makeReferenceCoaxialOcta(), p);
+  return alloc;
+}
+
+void BM_ReferenceMission(benchmark::State &state) {
+  const auto &mission = referenceMission();
+  const TiltRotorAllocator alloc = moduleAllocator();
+  CallTimes times;
+  long torque_first = 0, rate_limited = 0, calls = 0;
+  for (auto _ : state) {
+    AllocatorState s{};
+    AllocatorOutput out;
+    for (const MissionSample &m : mission) {
+      const auto begin = std::chrono::steady_clock::now();
+      alloc.allocate(m.wrench, m.dt, s, out);
+      const auto end = std::chrono::steady_clock::now();
+      benchmark::DoNotOptimize(out);
+      times.us.push_back(std::chrono::duration<double, std::micro>(end - begin).count());
+      torque_first += out.torque_priority;
+      rate_limited += out.servo_saturated_rate != 0;
+      ++calls;
+    }
+  }
+  times.report(state);
+  state.counters["torque_first_frac"] = calls ? static_cast<double>(torque_first) / static_cast<double>(calls) : 0.0;
+  state.counters["rate_limited_frac"] = calls ? static_cast<double>(rate_limited) / static_cast<double>(calls) : 0.0;
+}
+BENCHMARK(BM_ReferenceMission)->Unit(benchmark::kMillisecond)->Iterations(10);
+
+// The baseline over the same wrenches, timed the same way.
+void BM_Baseline_PerCallSvdPinv_Mission(benchmark::State &state) {
+  const auto &mission = referenceMission();
+  const TiltRotorAllocator alloc = moduleAllocator();
+  const Eigen::Matrix<double, 6, 8> a = alloc.effectiveness().matrix.leftCols<8>();
+  CallTimes times;
+  for (auto _ : state) {
+    for (const MissionSample &m : mission) {
+      const auto begin = std::chrono::steady_clock::now();
+      Eigen::JacobiSVD<Eigen::Matrix<double, 6, 8>> svd(a, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      Eigen::Matrix<double, 8, 1> u = svd.solve(m.wrench);
+      const auto end = std::chrono::steady_clock::now();
+      benchmark::DoNotOptimize(u);
+      times.us.push_back(std::chrono::duration<double, std::micro>(end - begin).count());
+    }
+  }
+  times.report(state);
+}
+BENCHMARK(BM_Baseline_PerCallSvdPinv_Mission)->Unit(benchmark::kMillisecond)->Iterations(10);
+
 }  // namespace
 
 int main(int argc, char **argv) {
   // 400 Hz leaves 2500 us per cycle; the allocator should use a tiny fraction of it. The ratio
   // to a per-call SVD shows what precomputing A+ buys (and what limits and null space cost).
-  return bench::run_with_ratios(argc, argv,
-                                {{"BM_Allocate_NoNullSpace", "BM_Baseline_PerCallSvdPinv", 0},
-                                 {"BM_Allocate_Full", "BM_Baseline_PerCallSvdPinv", 0},
-                                 {"BM_Allocate_SitlLikeHoverNoise", "BM_Baseline_PerCallSvdPinv", 0}});
+  // Issue 9's goals (median <= 1 us, p99 <= 5 us over the reference mission, infeasible <= 3 us)
+  // as ratios to the per-call SVD, which takes ~1.3 us on the reference machine: 0.75, 3.8, 2.3.
+  return bench::run_with_ratios(
+      argc, argv,
+      {{"BM_Allocate_NoNullSpace", "BM_Baseline_PerCallSvdPinv", 0},
+       {"BM_Allocate_Full", "BM_Baseline_PerCallSvdPinv", 0},
+       {"BM_Allocate_SitlLikeHoverNoise", "BM_Baseline_PerCallSvdPinv", 0},
+       {"BM_Allocate_Infeasible", "BM_Baseline_PerCallSvdPinv", 2.3},
+       {"BM_ReferenceMission/iterations:10", "BM_Baseline_PerCallSvdPinv_Mission/iterations:10", 0.75, "p50_us"},
+       {"BM_ReferenceMission/iterations:10", "BM_Baseline_PerCallSvdPinv_Mission/iterations:10", 3.8, "p99_us"}});
 }
