@@ -92,8 +92,14 @@ struct TiltRotorAllocator::CycleLimits {
   void addDirections() {
     for (int j = 0; j < unit_count; ++j) {
       previous_direction[j] = direction(previous[j]);
-      low_direction[j] = direction(low[j]);
-      high_direction[j] = direction(high[j]);
+      // Usually previous ∓ the same step: one rotation each instead of two more sincos.
+      const double down = previous[j] - low[j];
+      const double up = high[j] - previous[j];
+      const Eigen::Vector2d& e = previous_direction[j];
+      const Eigen::Vector2d turn_down = direction(down);
+      const Eigen::Vector2d turn_up = up == down ? turn_down : direction(up);
+      low_direction[j] = {e(0) * turn_down(0) + e(1) * turn_down(1), e(1) * turn_down(0) - e(0) * turn_down(1)};
+      high_direction[j] = {e(0) * turn_up(0) - e(1) * turn_up(1), e(1) * turn_up(0) + e(0) * turn_up(1)};
     }
   }
 };

@@ -15,17 +15,14 @@
 #include "ratio_reporter.hpp"
 
 #ifdef OMNINDT_BENCH_SITL
+#include <filesystem>
+
+#include "image/image.hpp"
 #include "parameters/param.hpp"
-#include "parameters/param_command.hpp"
-#include "platform/module.hpp"
-#include "platform/shell.hpp"
-#include "platform/work_queue.hpp"
+#include "sitl/board.hpp"
 #include "uorb/DeviceNode.hpp"
 #include "uorb/Subscription.hpp"
 #include "uorb/topics/tilt_allocator_status.hpp"
-#include "uorb/uorb_commands.hpp"
-
-void register_sitl_modules(platform::ModuleRegistry &registry, platform::Shell &shell);
 #endif
 
 using namespace omnindt::allocation;
@@ -151,38 +148,39 @@ const std::vector<MissionSample> &referenceMission() {
 #ifdef OMNINDT_BENCH_SITL
     uORB::Manager::instance().reset_for_tests();
     omnindt::ParamStore::instance().reset_for_tests();
-    platform::LockstepExecutor exec{0};
-    platform::set_executor(&exec);
+    const std::string workdir = std::filesystem::temp_directory_path() / "omnindt-allocation-bench";
+    std::error_code ec;
+    std::filesystem::remove_all(workdir, ec);
     std::ostringstream log;
-    platform::Shell shell(log);
-    omnindt::register_param_command(shell);
-    uORB::register_commands(shell);
-    platform::ModuleRegistry modules;
-    register_sitl_modules(modules, shell);
-    shell.execute(
-        "simulator start; tilt_allocator start; estimator start; omni_control start; commander start; "
-        "flight_mode_manager start; rc_sim start; rc_sim play " OMNINDT_SOURCE_DIR
-        "/ROMFS/scenarios/takeoff_fly_hold_land.scenario");
-    uORB::Subscription status_sub{ORB_ID(tilt_allocator_status)};
-    uint64_t last_sample = 0;
-    // 100 us steps: the allocator runs at most once per step, so no status is missed (lost() = 0).
-    for (hrt_abstime t = 100; t <= 30'000'000; t += 100) {
-      exec.run_until(t);
-      tilt_allocator_status_s status;
-      if (!status_sub.update(&status) || status.setpoint_rejected) continue;
-      MissionSample sample;
-      for (int k = 0; k < 6; ++k) sample.wrench(k) = status.wrench_setpoint[k];
-      const double dt = last_sample > 0 && status.timestamp_sample > last_sample
-                            ? static_cast<double>(status.timestamp_sample - last_sample) * 1e-6
-                            : 0.0025;
-      sample.dt = std::clamp(dt, 0.0005, 0.02);
-      last_sample = status.timestamp_sample;
-      out.push_back(sample);
+    omnindt::ImageOptions options;
+    options.workdir = workdir;
+    {
+      // The image as it boots (rcS, airframe, estimator feedback), as sitl_bench flies it.
+      omnindt::Image image(omnindt::boards::sitl(), options, log);
+      if (image.boot() != 0 || image.shell().execute("rc_sim play takeoff_fly_hold_land.scenario", true) != 0) {
+        std::fprintf(stderr, "allocation_bench: the reference mission did not start:\n%s\n", log.str().c_str());
+        return out;
+      }
+      uORB::Subscription status_sub{ORB_ID(tilt_allocator_status)};
+      uint64_t last_sample = 0;
+      const hrt_abstime start = hrt_absolute_time();
+      // 100 us steps: the allocator runs at most once per step, so no status is missed (lost() = 0).
+      for (hrt_abstime t = start + 100; t <= start + 30'000'000; t += 100) {
+        image.lockstep()->run_until(t);
+        tilt_allocator_status_s status;
+        if (!status_sub.update(&status) || status.setpoint_rejected) continue;
+        MissionSample sample;
+        for (int k = 0; k < 6; ++k) sample.wrench(k) = status.wrench_setpoint[k];
+        const double dt = last_sample > 0 && status.timestamp_sample > last_sample
+                              ? static_cast<double>(status.timestamp_sample - last_sample) * 1e-6
+                              : 0.0025;
+        sample.dt = std::clamp(dt, 0.0005, 0.02);
+        last_sample = status.timestamp_sample;
+        out.push_back(sample);
+      }
+      if (status_sub.lost() != 0) out.clear();  // a gap would not be the mission's sequence
     }
-    if (status_sub.lost() != 0) out.clear();  // a gap would not be the mission's sequence
-    modules.stop_all(shell);
-    platform::set_executor(nullptr);
-    platform::clock_use_realtime();
+    std::filesystem::remove_all(workdir, ec);
 #endif
     return out;
   }();
