@@ -435,11 +435,8 @@ QpStatus TiltRotorAllocator::solveInRounds(const QpSpace& space, const CycleLimi
     QpActiveSet active;
     ++solves;
     status = solveDualActiveSetQp(hessian_inverse, constraints, tolerance, x, active);
-    if (status != QpStatus::kOptimal) {
-      u = space.offset + space.map.leftCols(dim) * x;
-      return status;
-    }
     u = space.offset + space.map.leftCols(dim) * x;
+    if (status != QpStatus::kOptimal) return status;
     curvature.fill(0.0);
     for (int i = 0; i < active.size; ++i) {
       const int j = circle_of[active.index[i]];
@@ -618,6 +615,19 @@ AllocationError TiltRotorAllocator::allocate(const Vector6d& wrench_setpoint, do
                              (unit.servo_max_rad - unit.servo_min_rad) - 1.0;
     result.servo_command[j] = std::clamp(servo, -1.0, 1.0);
   }
+  motorCommands(result);
+
+  for (int j = 0; j < n; ++j) {
+    state.angle_rad[j] = result.unit_angle_rad[j];
+    state.angle_held[j] = limits.held[j];
+  }
+  state.torque_first_curvature = curvature;
+  out = result;
+  return AllocationError::kOk;
+}
+
+void TiltRotorAllocator::motorCommands(AllocatorOutput& result) const {
+  // Each unit's thrust split over its rotors, as PX4 ActuatorMotors commands.
   for (int i = 0; i < effectiveness_.rotor_count; ++i) {
     const RotorGeometry& rotor = geometry_.rotors[i];
     if (effectiveness_.rotor_failed[i]) {
@@ -638,14 +648,6 @@ AllocationError TiltRotorAllocator::allocate(const Vector6d& wrench_setpoint, do
     if (thrust >= thrust_max * (1.0 - 1e-9)) result.motor_saturated_upper |= bit;
     if (thrust <= rotor.min_thrust_n + 1e-9 * thrust_max) result.motor_saturated_lower |= bit;
   }
-
-  for (int j = 0; j < n; ++j) {
-    state.angle_rad[j] = result.unit_angle_rad[j];
-    state.angle_held[j] = limits.held[j];
-  }
-  state.torque_first_curvature = curvature;
-  out = result;
-  return AllocationError::kOk;
 }
 
 }  // namespace omnindt::allocation

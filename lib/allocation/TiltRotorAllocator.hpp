@@ -139,6 +139,7 @@ class TiltRotorAllocator {
                      QpVector& gradient) const;
   [[nodiscard]] double qpTolerance() const;
   void readBack(const Columns& u, const CycleLimits& limits, AllocatorOutput& out) const;
+  void motorCommands(AllocatorOutput& result) const;
 
   bool configured_{false};
   AirframeGeometry geometry_{};
