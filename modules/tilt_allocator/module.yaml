@@ -14,9 +14,9 @@ parameters:
       TA_TRQ_PRIO:
         description:
           short: Weight of torque over force when the wrench is infeasible
-          long: Row weight of the torque rows in the torque-first fallback.
+          long: "Row weight of the torque rows in the torque-first fallback (its cost weight is the square). 30 keeps attitude first without trading tens of newtons of force for a tenth of a newton metre of yaw in a rate-limited cycle: at 1000 the fallback made 0.3-0.7 full-scale motor jumps in single cycles."
         type: float
-        default: 1000.0
+        default: 30.0
         min: 1.0
         max: 1.0e6
         decimal: 0
