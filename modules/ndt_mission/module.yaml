@@ -223,9 +223,9 @@ parameters:
       NDT_SEAT_T:
         description:
           short: "Seat time"
-          long: "At F_D, the force within NDT_F_TOL this long (pushing seats the gel): CONTACT -> MEASURE."
+          long: "At F_D, the force within NDT_F_TOL this long (pushing seats the gel): CONTACT -> MEASURE. 3 s lets the first contact's transient die out before the measurement window (SITL reference experiment: window force RMSE 0.12 N at 1 s, 0.07 N at 3 s)."
         type: float
-        default: 1.0
+        default: 3.0
         min: 0.0
         max: 30.0
         unit: 's'

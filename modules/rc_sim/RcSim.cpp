@@ -111,6 +111,12 @@ void RcSim::print_status(std::ostream &out) const {
 }
 
 int RcSim::custom_command(platform::Shell &shell, const platform::Args &args) {
+  if (args[1] == "loss" || args[1] == "resume") {
+    // Fault injection on top of whatever is playing: the link drops (or comes back) now.
+    if (args.size() != 2) return shell.usage("rc_sim", "loss | resume");
+    state_.transmitting = args[1] == "resume";
+    return 0;
+  }
   if (args[1] != "play") return -1;
   if (args.size() != 3) return shell.usage("rc_sim", "play <scenario>");
   std::string error;
@@ -128,5 +134,6 @@ void register_module_rc_sim(platform::ModuleRegistry &registry, platform::Shell 
   registry.add(shell, platform::make_module_info<omnindt::RcSim>(
                           "rc_sim", "scripted pilot: plays a scenario as manual_control_setpoint at 50 Hz",
                           "  start [scenario]   start idle, or playing a scenario file (path or ROMFS/scenarios/<name>)\n"
+                          "  loss | resume      the RC link drops now / comes back (the scenario keeps playing)\n"
                           "  play <scenario>    play a scenario from now\n"));
 }

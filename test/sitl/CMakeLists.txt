@@ -17,3 +17,9 @@ omnindt_add_gtest(sitl_gauge_test
   SOURCES gauge_test.cpp
   LIBS omnindt_board_sitl
   TIMEOUT 300)
+
+# The NDT mission: the reference experiment and every abort path, as the image boots.
+omnindt_add_gtest(sitl_ndt_test
+  SOURCES ndt_test.cpp
+  LIBS omnindt_board_sitl omnindt_ulog
+  TIMEOUT 900)
