@@ -23,14 +23,17 @@ configure: setup
 omnindt: configure
 	@cmake --build $(BUILD_DIR) --target omnindt -j$(JOBS)
 
-# The default SITL job: boot the image in lockstep, fly the reference scenario, report, shut
-# down. PLOTS=1 also draws the flight's figures (Tools/plot_flight) from its ULog.
+# The default SITL job: boot the image in lockstep, fly the reference experiment (two NDT
+# cycles at the mock-up wall), shut down; then the measurement table recomputed from the
+# flight's ULog, and the paths of the log and the inspection report. PLOTS=1 also draws the
+# flight's figures (Tools/plot_flight) from the ULog.
 sitl: omnindt
 	@$(BUILD_DIR)/bin/omnindt -d $(SITL_DIR) -s ROMFS/sitl/default_job
-	@if [ "$(PLOTS)" = "1" ]; then \
-	  log=$$(ls -t $(SITL_DIR)/log/*/*.ulg | head -1); \
-	  $(PYTHON) Tools/plot_flight/plot_flight.py "$$log" && echo "plots: $${log%.ulg}_plots/"; \
-	fi
+	@log=$$(ls -t $(SITL_DIR)/log/*/*.ulg | head -1); \
+	  $(PYTHON) Tools/ndt_report/flight_summary.py "$$log" --report $(SITL_DIR)/inspection/report.jsonl; \
+	  if [ "$(PLOTS)" = "1" ]; then \
+	    $(PYTHON) Tools/plot_flight/plot_flight.py "$$log" && echo "plots: $${log%.ulg}_plots/"; \
+	  fi
 
 # Build everything and run every test (unit, functional, scenario, generator).
 test: configure

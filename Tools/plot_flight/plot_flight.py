@@ -7,9 +7,11 @@ Figures (each made only when its topics are in the log, otherwise skipped with t
   position.png     reference (trajectory_setpoint.position) vs actual (vehicle_local_position) per axis,
                    with vehicle_local_position_groundtruth when the simulator logged it
   arm_joints.png   arm joint positions (arm_joint_state or arm_status .position[])
-  thickness.png    echometer thickness over time (echometer_measurement.thickness)
-  force.png        interaction force with its reference, plus force_windows.png: a zoom on each
-                   measurement window (contiguous time with a force reference or a measurement)
+  thickness.png    echometer readings over time (thickness_sample), measurement windows and means
+                   (thickness_measurement)
+  force.png        contact force along the approach axis (arm_status.contact_force) with its
+                   reference, plus force_windows.png: a zoom on each measurement window
+                   (thickness_measurement's, else where a force reference is applied)
   tilt_thrust.png  tilt angles and unit/rotor thrusts (tilt_allocator_status), motor commands
                    (actuator_motors.control)
 Needs Python 3, numpy and matplotlib (Debian packages installed by Tools/setup.sh).
@@ -111,26 +113,37 @@ def fig_arm(log, out_dir, made):
 
 
 def fig_thickness(log, out_dir, made):
-    ds = need(log, "echometer_measurement")
-    if not ds.has("thickness"):
-        raise Skip("echometer_measurement has no thickness field")
-    th = ds.data["thickness"].astype(np.float64)
+    ds = need(log, "thickness_sample")
+    valid = ds.data["valid"].astype(bool)
+    t = t_of(ds)
     fig, ax = plt.subplots(figsize=(10, 4))
-    ax.plot(t_of(ds), th * 1e3 if np.nanmax(np.abs(th)) < 1.0 else th, ".-")
+    ax.plot(t[valid], ds.data["thickness"][valid], ".", label="reading (thickness_sample)")
+    if np.any(~valid):
+        y0 = np.nanmedian(ds.data["thickness"][valid]) if np.any(valid) else 0.0
+        ax.plot(t[~valid], np.full(np.count_nonzero(~valid), y0), "x", color="0.6", label="no reading")
+    rec = log.dataset("thickness_measurement")
+    if rec is not None and len(rec):
+        for i in range(len(rec)):
+            a, b = rec.data["timestamp_start"][i] * 1e-6, rec.data["timestamp_end"][i] * 1e-6
+            ok = rec.data["status"][i] == 0
+            ax.axvspan(a, b, color="tab:green" if ok else "tab:red", alpha=0.15)
+            if ok:
+                ax.hlines(rec.data["thickness_mean"][i], a, b, colors="tab:green", label="measurement mean" if i == 0 else None)
     ax.set_xlabel("time (s)")
     ax.set_ylabel("thickness (mm)")
-    ax.set_title("Echometer wall thickness")
+    ax.set_title("Echometer: wall thickness (measurement windows shaded)")
     ax.grid(True)
+    ax.legend(loc="upper right")
     save(fig, out_dir, "thickness.png", made)
 
 
 def _force_signals(log):
     """(t, measured force magnitude or normal component, t_ref, reference) from what the log has."""
-    for name in ("ft_sensor_wrench", "arm_status"):
+    for name in ("arm_status", "ft_sensor_wrench"):
         ds = log.dataset(name)
         if ds is None or not len(ds):
             continue
-        meas = first_field(ds, ["force_measured", "force", "contact_force", "force_normal"])
+        meas = first_field(ds, ["contact_force", "force_measured", "force", "force_normal"])
         if meas is None:
             continue
         m = vector(ds, meas)
@@ -178,8 +191,12 @@ def fig_force(log, out_dir, made):
     ax.grid(True)
     ax.legend(loc="upper right")
     save(fig, out_dir, "force.png", made)
-    # Measurement windows: where a reference is applied, else where contact force is felt.
-    if ref is not None:
+    # Measurement windows: the thickness measurements' own windows when logged, else where a
+    # reference is applied, else where contact force is felt.
+    rec = log.dataset("thickness_measurement")
+    if rec is not None and len(rec):
+        spans = [(rec.data["timestamp_start"][i] * 1e-6, rec.data["timestamp_end"][i] * 1e-6) for i in range(len(rec))]
+    elif ref is not None:
         spans = windows(t_ref, ref > 0.1)
     else:
         spans = windows(t, f > max(0.5, 0.1 * float(np.nanmax(f)) if f.size else 0.5))
