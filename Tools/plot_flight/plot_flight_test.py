@@ -95,13 +95,13 @@ def flight_log(path, cut=0):
     b.fmt("vehicle_local_position", "uint64_t timestamp;float x;float y;float z;uint8_t[4] _padding0;")
     b.fmt("trajectory_setpoint", "uint64_t timestamp;float[3] position;uint8_t[4] _padding0;")
     b.fmt("arm_joint_state", "uint64_t timestamp;float[5] position;uint8_t[4] _padding0;")
-    b.fmt("echometer_measurement", "uint64_t timestamp;float thickness;bool valid;uint8_t[3] _padding0;")
+    b.fmt("thickness_sample", "uint64_t timestamp;float thickness;bool valid;uint8_t[3] _padding0;")
     b.fmt("wrench", "float[3] force;float[3] torque;")
     b.fmt("ft_sensor_wrench", "uint64_t timestamp;wrench w;float[3] force;float[3] force_setpoint;")
     b.fmt("tilt_allocator_status", "uint64_t timestamp;float[8] unit_thrust;float[8] unit_angle;"
           "float[12] rotor_thrust;uint8_t unit_count;uint8_t[7] _padding0;")
     b.fmt("actuator_motors", "uint64_t timestamp;float[12] control;")
-    for t in ("vehicle_local_position", "trajectory_setpoint", "arm_joint_state", "echometer_measurement",
+    for t in ("vehicle_local_position", "trajectory_setpoint", "arm_joint_state", "thickness_sample",
               "ft_sensor_wrench", "tilt_allocator_status", "actuator_motors"):
         b.add(t)
     b.add("actuator_motors", multi_id=1)
@@ -113,7 +113,7 @@ def flight_log(path, cut=0):
         b.data("arm_joint_state", {"timestamp": ts, "position": [0.1 * j * s for j in range(5)]})
         contact = (2.0 < s < 4.0) or (6.0 < s < 8.0)
         if k % 10 == 0:
-            b.data("echometer_measurement", {"timestamp": ts, "thickness": 0.0062, "valid": 1})
+            b.data("thickness_sample", {"timestamp": ts, "thickness": 6.2, "valid": 1})
         b.data("ft_sensor_wrench", {"timestamp": ts, "w": {"torque": [0.5, 0, 0]}, "force": [0, 0, 9.5 if contact else 0.0],
                                     "force_setpoint": [0, 0, 10.0 if contact else 0.0]})
         b.data("tilt_allocator_status", {"timestamp": ts, "unit_thrust": [15.0] * 4 + [0.0] * 4,
