@@ -8,7 +8,7 @@
 vehicle_ground_truth_odometry 4
 vehicle_local_position_groundtruth 4
 vehicle_attitude_groundtruth 20
-# The 1 kHz arm topics at the arm controller's 500 Hz (the logger polls at LOG_RATE_HZ 500).
+# The arm plant's 1 kHz topics at the arm controller's 500 Hz (the logger polls at LOG_RATE_HZ 500).
 sim_arm_body_load 2
 sensor_ft_raw 2
 ft_sensor_wrench 2

@@ -380,16 +380,33 @@ Vector6 ArmModel::baseReactionWrench(const JointVector &q, const JointVector &qd
 
 void ArmModel::evaluatePlant(const JointVector &q, const JointVector &qd, const JointVector &qdd,
                              const Eigen::Vector3d &gravityBase, const Vector6 &toolContactWrench,
-                             PlantEvaluation &out) const {
+                             PlantEvaluation &out, bool withStatics) const {
   Pass pass;
   forwardPass(q, pass);
+  evaluatePass(pass, qd, qdd, gravityBase, toolContactWrench, out, withStatics);
+}
+
+void ArmModel::evaluatePlant(const Kinematics &kin, const JointVector &qd, const JointVector &qdd,
+                             const Eigen::Vector3d &gravityBase, const Vector6 &toolContactWrench,
+                             PlantEvaluation &out, bool withStatics) const {
+  Pass pass;
+  pass.frames = kin.jointFrames;
+  for (size_t i = 0; i < kJoints; ++i) pass.axes[i] = kin.jointFrames[i].linear() * axis_[i];  // a joint's axis is fixed in its frame
+  pass.ft = kin.ftPose;
+  pass.tool = kin.toolPose;
+  evaluatePass(pass, qd, qdd, gravityBase, toolContactWrench, out, withStatics);
+}
+
+void ArmModel::evaluatePass(const Pass &pass, const JointVector &qd, const JointVector &qdd,
+                            const Eigen::Vector3d &gravityBase, const Vector6 &toolContactWrench,
+                            PlantEvaluation &out, bool withStatics) const {
   Motion motion;
   motionPass(pass, qd, qdd, motion);
   out.toolPose = pass.tool;
   out.ftPose = pass.ft;
   const Eigen::Vector3d tip = pass.tool.translation();
   out.tipVelocity.setZero();
-  out.gravityTorques.setZero();
+  if (withStatics) out.gravityTorques.setZero();
   Eigen::Vector3d force = baseFixedBody_.mass * gravityBase;
   Eigen::Vector3d moment = baseFixedBody_.com.cross(force);
   Eigen::Vector3d first_moment = baseFixedBody_.mass * baseFixedBody_.com;
@@ -410,6 +427,7 @@ void ArmModel::evaluatePlant(const JointVector &q, const JointVector &qd, const 
     const Eigen::Vector3d f = body.mass * (gravityBase - comAcc);
     force += f;
     moment += com.cross(f) - inertias[k] * motion.alpha[k] - w.cross(inertias[k] * w);
+    if (!withStatics) continue;
     const Eigen::Vector3d weight = body.mass * gravityBase;
     for (size_t i = 0; i <= k; ++i) {
       out.gravityTorques[static_cast<Eigen::Index>(i)] -= pass.axes[i].dot((com - pass.frames[i].translation()).cross(weight));
@@ -423,6 +441,7 @@ void ArmModel::evaluatePlant(const JointVector &q, const JointVector &qd, const 
   MassProperties &c = out.composite;
   c.mass = totalMass_;
   c.com = totalMass_ > 0.0 ? Eigen::Vector3d(first_moment / totalMass_) : Eigen::Vector3d::Zero();
+  if (!withStatics) return;
   c.inertia = baseFixedBody_.inertia + parallelAxis(baseFixedBody_.mass, baseFixedBody_.com - c.com);
   for (size_t k = 0; k < kJoints; ++k) {
     c.inertia += inertias[k] + parallelAxis(bodies_[k].mass, coms[k] - c.com);

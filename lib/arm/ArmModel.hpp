@@ -97,9 +97,15 @@ public:
   Vector6 baseReactionWrench(const JointVector &q, const JointVector &qd, const JointVector &qdd,
                              const Eigen::Vector3d &gravityBase, const Vector6 &toolContactWrench) const;
   // All of the above that a plant needs, in one pass (same results as the separate calls).
+  // withStatics false skips the gravity torques and the composite inertia (the tool and F/T
+  // poses, the tip velocity, the reaction and the composite mass and CoM are always made).
   void evaluatePlant(const JointVector &q, const JointVector &qd, const JointVector &qdd,
                      const Eigen::Vector3d &gravityBase, const Vector6 &toolContactWrench,
-                     PlantEvaluation &out) const;
+                     PlantEvaluation &out, bool withStatics = true) const;
+  // The same from a configuration's kinematics already computed (no second forward pass).
+  void evaluatePlant(const Kinematics &kin, const JointVector &qd, const JointVector &qdd,
+                     const Eigen::Vector3d &gravityBase, const Vector6 &toolContactWrench,
+                     PlantEvaluation &out, bool withStatics = true) const;
 
   // --- model data ---
   double mass() const { return totalMass_; }
@@ -114,6 +120,8 @@ public:
 private:
   struct Pass;  // per-joint origins and axes in base frame
   void forwardPass(const JointVector &q, Pass &pass) const;
+  void evaluatePass(const Pass &pass, const JointVector &qd, const JointVector &qdd, const Eigen::Vector3d &gravityBase,
+                    const Vector6 &toolContactWrench, PlantEvaluation &out, bool withStatics) const;
 
   FrameNames names_;
   std::array<std::string, kJoints> jointNames_;

@@ -304,6 +304,14 @@ TEST(ArmModel, OnePassPlantEvaluationEqualsTheSeparateFunctions) {
     EXPECT_LT((e.gravityTorques - model.gravityTorques(q, g)).norm(), 1e-12);
     EXPECT_NEAR(e.composite.mass, model.mass(), 1e-12);
     EXPECT_LT((e.composite.com - model.centerOfMass(q)).norm(), 1e-12);
+    // From kinematics already computed: the same numbers.
+    Kinematics kin;
+    model.computeKinematics(q, qd, kin);
+    PlantEvaluation fromKin;
+    model.evaluatePlant(kin, qd, qdd, g, contact, fromKin);
+    EXPECT_LT((fromKin.reaction - e.reaction).norm(), 1e-12);
+    EXPECT_LT((fromKin.gravityTorques - e.gravityTorques).norm(), 1e-12);
+    EXPECT_LT((fromKin.composite.inertia - e.composite.inertia).norm(), 1e-12);
   }
   // Composite inertia: the static moment of the reaction under a rotation about the CoM equals
   // -I alpha (pure angular acceleration of the rigid arm, q fixed): check it through the

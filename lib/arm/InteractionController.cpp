@@ -407,7 +407,11 @@ const InteractionOutput &InteractionController::update(const InteractionSetpoint
   out_.toolPose = kin.toolPose;
   out_.taskError = e;
   out_.contactWrenchTask = fExt;
-  out_.baseReaction = model_.baseReactionWrench(q_, qd_, applied, in.gravityBase, contactBase);
+  // The reaction from this step's kinematics (the pose before the step's motion: 2 ms apart)
+  // with the motion just commanded: no second forward pass.
+  model_.evaluatePlant(kin, qd_, applied, in.gravityBase, contactBase, plant_, false);
+  out_.baseReaction = plant_.reaction;
+  out_.centerOfMass = plant_.composite.com;
   return out_;
 }
 

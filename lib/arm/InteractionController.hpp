@@ -127,6 +127,7 @@ struct InteractionOutput {
   Vector6 taskError{Vector6::Zero()};          // e, task frame
   Vector6 contactWrenchTask{Vector6::Zero()};  // F_ext (tool on environment), task frame, at tip
   Vector6 baseReaction{Vector6::Zero()};       // arm on airframe, base frame, moment about base origin
+  Eigen::Vector3d centerOfMass{Eigen::Vector3d::Zero()};  // the arm's CoM, base frame (commanded joints)
 };
 
 class InteractionController {
@@ -161,6 +162,7 @@ private:
   InteractionConfig target_;
   Gains gains_;
   bool initialised_{false};
+  PlantEvaluation plant_{};  // the reaction and CoM pass of the last step
   JointVector q_{JointVector::Zero()};
   JointVector qd_{JointVector::Zero()};
   InteractionPhase phase_{InteractionPhase::Approach};

@@ -194,18 +194,27 @@ void Ekf::advanceHorizon() {
   }
 }
 
+Covariance transitionCovariance(const Covariance &P, double dt, const Vector3d &dv, const Matrix3d &rdt) {
+  const Matrix3d dvx = skew(dv);
+  const Matrix3d pos_att = -0.5 * dt * dvx, pos_ab = -0.5 * dt * rdt, vel_att = -dvx, vel_ab = -rdt, att_gb = -rdt;
+  // A = F P (rows), then A Fᵀ (columns); F's non-identity blocks:
+  // pos <- vel dt, att pos_att, accel bias pos_ab;  vel <- att vel_att, accel bias vel_ab;  att <- gyro bias att_gb.
+  Covariance a = P;
+  a.middleRows<3>(kPos) += dt * P.middleRows<3>(kVel) + pos_att * P.middleRows<3>(kAtt) + pos_ab * P.middleRows<3>(kAccelBias);
+  a.middleRows<3>(kVel) += vel_att * P.middleRows<3>(kAtt) + vel_ab * P.middleRows<3>(kAccelBias);
+  a.middleRows<3>(kAtt) += att_gb * P.middleRows<3>(kGyroBias);
+  Covariance next = a;
+  next.middleCols<3>(kPos) += dt * a.middleCols<3>(kVel) + a.middleCols<3>(kAtt) * pos_att.transpose() +
+                              a.middleCols<3>(kAccelBias) * pos_ab.transpose();
+  next.middleCols<3>(kVel) += a.middleCols<3>(kAtt) * vel_att.transpose() + a.middleCols<3>(kAccelBias) * vel_ab.transpose();
+  next.middleCols<3>(kAtt) += a.middleCols<3>(kGyroBias) * att_gb.transpose();
+  return next;
+}
+
 void Ekf::propagateCovariance() {
   const double dt = acc_dt_;
   if (!(dt > 0.0)) return;
-  Covariance F = Covariance::Identity();
-  const Matrix3d dvx = skew(acc_dv_);
-  F.block<3, 3>(kPos, kVel) = Matrix3d::Identity() * dt;
-  F.block<3, 3>(kPos, kAtt) = -0.5 * dt * dvx;
-  F.block<3, 3>(kPos, kAccelBias) = -0.5 * dt * acc_rdt_;
-  F.block<3, 3>(kVel, kAtt) = -dvx;
-  F.block<3, 3>(kVel, kAccelBias) = -acc_rdt_;
-  F.block<3, 3>(kAtt, kGyroBias) = -acc_rdt_;
-  Covariance next = F * P_ * F.transpose();
+  Covariance next = transitionCovariance(P_, dt, acc_dv_, acc_rdt_);
   const double qa = params_.accel_noise * params_.accel_noise * dt;
   const double qg = params_.gyro_noise * params_.gyro_noise * dt;
   const double qbg = params_.gyro_bias_noise * params_.gyro_bias_noise * dt;

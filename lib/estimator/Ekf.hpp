@@ -30,6 +30,11 @@ using Covariance = Eigen::Matrix<double, kStates, kStates>;
 // Error-state layout.
 enum StateIndex : int { kPos = 0, kVel = 3, kAtt = 6, kGyroBias = 9, kAccelBias = 12 };
 
+// F P Fᵀ for the error-state transition over an interval dt with the accumulated velocity
+// increment dv (body -> world rotated, m/s) and ∫R dt (rdt): F is the identity plus six 3x3
+// blocks, so the product is done by blocks (a third of the dense product's work).
+Covariance transitionCovariance(const Covariance &P, double dt, const Vector3d &dv, const Matrix3d &rdt);
+
 constexpr double kGravity = 9.80665;
 
 struct EkfParams {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <random>
 
 #include "TrajectorySim_test.hpp"
 
@@ -343,4 +344,32 @@ TEST(EstimatorEkf, VisionOutsideTheHorizonIsDroppedAndCounted) {
   const SimResult r = runSim(longer, cfg);
   EXPECT_TRUE(longer.status().aligned);
   EXPECT_LT(r.pos_rmse, 0.02);
+}
+
+TEST(EkfCovariance, BlockTransitionEqualsTheDenseProduct) {
+  // F P Fᵀ by blocks against the product of the full 15x15 matrices, for a random SPD P.
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n(0.0, 1.0);
+  Covariance l = Covariance::Zero();
+  for (int i = 0; i < kStates; ++i) {
+    for (int j = 0; j <= i; ++j) l(i, j) = n(rng);
+  }
+  const Covariance P = l * l.transpose() + Covariance::Identity();
+  const double dt = 0.005;
+  const Vector3d dv(0.02, -0.01, -0.049);
+  const Matrix3d rdt = Eigen::AngleAxisd(0.3, Vector3d(1, 2, 3).normalized()).toRotationMatrix() * dt;
+  auto skew = [](const Vector3d &v) {
+    Matrix3d m;
+    m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+    return m;
+  };
+  Covariance F = Covariance::Identity();
+  F.block<3, 3>(kPos, kVel) = Matrix3d::Identity() * dt;
+  F.block<3, 3>(kPos, kAtt) = -0.5 * dt * skew(dv);
+  F.block<3, 3>(kPos, kAccelBias) = -0.5 * dt * rdt;
+  F.block<3, 3>(kVel, kAtt) = -skew(dv);
+  F.block<3, 3>(kVel, kAccelBias) = -rdt;
+  F.block<3, 3>(kAtt, kGyroBias) = -rdt;
+  const Covariance dense = F * P * F.transpose();
+  EXPECT_LT((transitionCovariance(P, dt, dv, rdt) - dense).cwiseAbs().maxCoeff(), 1e-12 * dense.cwiseAbs().maxCoeff());
 }

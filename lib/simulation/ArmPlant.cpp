@@ -164,7 +164,10 @@ bool ArmPlant::step(std::uint64_t time_us, double dt, const BodyKinematics &body
   // vehicle carries them as attached masses).
   Vector6 tool_wrench;
   tool_wrench << r_world_base.transpose() * (f_mean + push_), Vector3d::Zero();
-  model_.evaluatePlant(q_, qd_sum / n, qdd_sum / n, g_base, tool_wrench, eval_);
+  // The composite inertia and the holding torques move slowly: made with each F/T sample.
+  const std::uint64_t end_us = time_us + static_cast<std::uint64_t>(std::llround(dt * 1e6));
+  const bool sample_due = end_us >= next_ft_us_ && ft_time_ > 0.0;
+  model_.evaluatePlant(q_, qd_sum / n, qdd_sum / n, g_base, tool_wrench, eval_, sample_due);
   const arm::MassProperties &arm = eval_.composite;
   const Vector3d weight = arm.mass * g_base;
   const Vector3d force_base = eval_.reaction.head<3>() - weight;
@@ -182,11 +185,10 @@ bool ArmPlant::step(std::uint64_t time_us, double dt, const BodyKinematics &body
   load_.torque_nm += (load_.carriage_com_m - load_.point_m).cross(f_carriage);
   load_.arm.mass = arm.mass;
   load_.arm.com = params_.mount * arm.com;
-  load_.arm.inertia = r_mount * arm.inertia * r_mount.transpose();
+  if (sample_due) load_.arm.inertia = r_mount * arm.inertia * r_mount.transpose();
 
   // The F/T sensor: the interval's mean wrench, with the payload's weight and inertia.
-  const std::uint64_t end_us = time_us + static_cast<std::uint64_t>(std::llround(dt * 1e6));
-  if (end_us < next_ft_us_ || ft_time_ <= 0.0) return false;
+  if (!sample_due) return false;
   const Eigen::Matrix3d r_world_ft = r_world_base * eval_.ftPose.linear();
   const Vector3d f_ft = r_world_ft.transpose() * (ft_force_sum_ / ft_time_);
   const Vector3d tip_in_ft = eval_.ftPose.inverse() * eval_.toolPose.translation();
@@ -198,9 +200,12 @@ bool ArmPlant::step(std::uint64_t time_us, double dt, const BodyKinematics &body
   Vector6 raw;
   raw.head<3>() = f_ft + payload.mass * apparent_gravity;
   raw.tail<3>() = tip_in_ft.cross(f_ft) + payload.com.cross(payload.mass * apparent_gravity);
+  // The noise figures are per sample at 1 kHz: a sensor that averages over a longer interval
+  // has less (white noise: sigma scales with the square root of the rate).
+  const double noise_scale = std::sqrt(std::min(1.0, 1e-3 / ft_time_));
   for (int i = 0; i < 6; ++i) {
     bias_[i] += (i < 3 ? drift : 0.02 * drift) * rng_.normal();
-    raw[i] += bias_[i] + (i < 3 ? p.force_noise_n : p.torque_noise_nm) * rng_.normal();
+    raw[i] += bias_[i] + noise_scale * (i < 3 ? p.force_noise_n : p.torque_noise_nm) * rng_.normal();
   }
   ft_.time_us = end_us;
   ft_.wrench = raw;

@@ -57,7 +57,7 @@ struct ContactPlane {
 
 struct FtSensorPlantParams {
   double rate_hz{1000.0};          ///< output rate; each sample averages over its interval
-  double force_noise_n{0.01};      ///< σ per sample
+  double force_noise_n{0.01};      ///< σ per sample at 1 kHz (white: less at a lower rate)
   double torque_noise_nm{0.0005};
   double initial_bias_n{0.3};      ///< per channel, signs from the seed; torque bias 2 % of it (N m)
   double bias_drift_n_sqrt_s{0.001};

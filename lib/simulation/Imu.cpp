@@ -12,7 +12,14 @@ ImuModel::ImuModel(const ImuParams& params) : params_(params), rng_(params.seed)
     gyro_bias_[i] = params_.gyro.constant_bias[i] + params_.gyro.turn_on_bias_sigma * rng_.normal();
     accel_bias_[i] = params_.accel.constant_bias[i] + params_.accel.turn_on_bias_sigma * rng_.normal();
   }
-  for (double& p : phase_) p = 2.0 * std::numbers::pi * rng_.uniform();  // rotors start out of phase
+  for (int i = 0; i < kRotorCount; ++i) {  // rotors start out of phase
+    phase_[i] = 2.0 * std::numbers::pi * rng_.uniform();
+    phase_sin_[i] = std::sin(phase_[i]);
+    phase_cos_[i] = std::cos(phase_[i]);
+  }
+  for (Eigen::Vector3d& a : params_.vibration.tilt_axis) {
+    if (a.norm() > 1e-9) a.normalize();
+  }
 }
 
 Eigen::Vector3d ImuModel::measure(const Eigen::Vector3d& truth, const ImuAxisNoise& n, Eigen::Vector3d& bias,
@@ -35,28 +42,43 @@ Eigen::Vector3d ImuModel::measure(const Eigen::Vector3d& truth, const ImuAxisNoi
 void ImuModel::integrateVibration(const VehicleTruth& truth, double dt, Eigen::Vector3d& dv, Eigen::Vector3d& dtheta) {
   const ImuVibration& v = params_.vibration;
   if (v.accel_m_s2 == 0.0 && v.gyro_rad_s == 0.0) return;
+  // Each tilt unit's rotor plane, once per step: its tilt axis and the axis across it.
+  std::array<Eigen::Vector3d, kTiltUnitCount> across;
+  for (int j = 0; j < kTiltUnitCount; ++j) across[j].setZero();
+  std::array<bool, kTiltUnitCount> have{};
   for (int i = 0; i < kRotorCount; ++i) {
     const double w = 0.5 * (truth.rotor_speed_rad_s[i] + last_speed_[i]);
     last_speed_[i] = truth.rotor_speed_rad_s[i];
-    const double phi0 = phase_[i];
-    const double phi1 = phi0 + w * dt;
-    phase_[i] = std::fmod(phi1, 2.0 * std::numbers::pi);
+    // sin and cos of the phase are carried from step to step: one sincos per rotor and step.
+    const double phi1 = std::fmod(phase_[i] + w * dt, 2.0 * std::numbers::pi);
+    const double s0 = phase_sin_[i], c0 = phase_cos_[i];
+    const double s1 = std::sin(phi1), c1 = std::cos(phi1);
+    phase_[i] = phi1;
+    phase_sin_[i] = s1;
+    phase_cos_[i] = c1;
     const double s = (w / v.max_speed_rad_s) * (w / v.max_speed_rad_s);
     if (s <= 0.0) continue;
     double ic = 0.0, is = 0.0;  // ∫cos φ dt, ∫sin φ dt
     if (w * dt > 1e-6) {
-      ic = (std::sin(phi1) - std::sin(phi0)) / w;
-      is = (std::cos(phi0) - std::cos(phi1)) / w;
+      ic = (s1 - s0) / w;
+      is = (c0 - c1) / w;
     } else {
-      ic = std::cos(phi0) * dt;
-      is = std::sin(phi0) * dt;
+      ic = c0 * dt;
+      is = s0 * dt;
     }
     const int j = std::clamp(v.unit[i], 0, kTiltUnitCount - 1);
-    const Eigen::Vector3d e1 = v.tilt_axis[i].normalized();
-    const Eigen::Vector3d thrust_dir = Eigen::AngleAxisd(truth.tilt_angle_rad[j], e1) * Eigen::Vector3d(0.0, 0.0, -1.0);
-    const Eigen::Vector3d e2 = thrust_dir.cross(e1);
-    dv += v.accel_m_s2 * s * (ic * e1 + is * e2);
-    dtheta += v.gyro_rad_s * s * (ic * e1 + is * e2);
+    const Eigen::Vector3d& e1 = v.tilt_axis[i];
+    if (!have[j]) {
+      // t(α) = cos α (−Z) + sin α (a × −Z); across = t × a.
+      const Eigen::Vector3d minus_z(0.0, 0.0, -1.0);
+      const double a = truth.tilt_angle_rad[j];
+      const Eigen::Vector3d t = std::cos(a) * minus_z + std::sin(a) * e1.cross(minus_z);
+      across[j] = t.cross(e1);
+      have[j] = true;
+    }
+    const Eigen::Vector3d shake = ic * e1 + is * across[j];
+    dv += (v.accel_m_s2 * s) * shake;
+    dtheta += (v.gyro_rad_s * s) * shake;
   }
 }
 
@@ -79,11 +101,15 @@ bool ImuModel::update(const VehicleTruth& truth, ImuSample& out) {
   }
   if (truth.time_us <= last_us_) return false;
   const double dt = 1e-6 * static_cast<double>(truth.time_us - last_us_);
-  // This step's exact attitude change and velocity change, in the body frame at mid-step.
-  const Eigen::Quaterniond dq = (last_q_.conjugate() * truth.body.attitude).normalized();
-  const Eigen::AngleAxisd rotation(dq);
-  delta_angle_ += rotation.angle() * rotation.axis();
-  const Eigen::Quaterniond mid = last_q_.slerp(0.5, truth.body.attitude);
+  // This step's attitude change and velocity change, in the body frame at mid-step. The step's
+  // rotation is a few mrad: its rotation vector is 2 vec(dq) to 1e-6 relative (θ²/24), and the
+  // mid-step attitude is the normalised mean of the two ends.
+  Eigen::Quaterniond dq = last_q_.conjugate() * truth.body.attitude;
+  if (dq.w() < 0.0) dq.coeffs() = -dq.coeffs();
+  delta_angle_ += 2.0 * dq.vec();
+  Eigen::Quaterniond mid(last_q_.coeffs() + (last_q_.coeffs().dot(truth.body.attitude.coeffs()) < 0.0 ? -1.0 : 1.0) *
+                                               truth.body.attitude.coeffs());
+  mid.normalize();
   delta_velocity_ += mid.conjugate() * (truth.body.velocity_m_s - last_v_ - Eigen::Vector3d(0.0, 0.0, g * dt));
   integrateVibration(truth, dt, delta_velocity_, delta_angle_);
   last_q_ = truth.body.attitude;

@@ -88,6 +88,8 @@ private:
   Eigen::Vector3d delta_angle_{Eigen::Vector3d::Zero()};
   Eigen::Vector3d delta_velocity_{Eigen::Vector3d::Zero()};
   std::array<double, kRotorCount> phase_{};
+  std::array<double, kRotorCount> phase_sin_{};
+  std::array<double, kRotorCount> phase_cos_{};
   std::array<double, kRotorCount> last_speed_{};
   Eigen::Vector3d gyro_bias_{Eigen::Vector3d::Zero()};
   Eigen::Vector3d accel_bias_{Eigen::Vector3d::Zero()};

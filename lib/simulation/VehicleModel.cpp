@@ -107,6 +107,14 @@ bool VehicleModel::setMovingPart(int slot, const AttachedBody& b) {
     ++rejections_.attached_body;
     return false;
   }
+  // A part that has moved by less than kPartTolerance keeps its last mass properties: the arm
+  // and carriage move a little at every step, and refactoring the body's 6x6 inertia for a
+  // 0.1 mm shift of a 1.5 kg arm (a 0.02 mm CoM change) costs a fifth of the step.
+  const AttachedBody& current = attached_[slot];
+  const bool moved = !attached_active_[slot] || current.mass_kg != b.mass_kg ||
+                     (current.com_body_m - b.com_body_m).norm() > kPartTolerance_m ||
+                     (current.inertia_com_kg_m2 - b.inertia_com_kg_m2).cwiseAbs().maxCoeff() > kPartInertiaTolerance;
+  if (!moved) return true;
   attached_[slot] = b;
   attached_active_[slot] = true;
   mass_dirty_ = true;

@@ -22,6 +22,9 @@
 namespace omnindt::sim {
 
 inline constexpr int kMaxExternalWrenches = 4;
+/// A moving part is re-attached only once it moved by more than this (CoM, inertia entries).
+inline constexpr double kPartTolerance_m = 1e-4;
+inline constexpr double kPartInertiaTolerance = 1e-5;
 inline constexpr int kMaxAttachedBodies = 4;
 
 /// Inputs of one step, in the normalised units of ActuatorMotors / ActuatorServos.
@@ -104,8 +107,9 @@ public:
   void clearAttachedBody(int slot);
   /// A moving part of the described vehicle (the arm, the battery carriage): the params' mass
   /// properties include it, so its mass properties at the first call are taken out of the
-  /// base; later calls move it. false (counted, previous kept) if non-finite or if taking it out
-  /// would leave the base without positive mass or inertia. Shares the attached-body slots.
+  /// base; later calls move it (once it has moved by more than kPartTolerance_m). false
+  /// (counted, previous kept) if non-finite or if taking it out would leave the base without
+  /// positive mass or inertia. Shares the attached-body slots.
   bool setMovingPart(int slot, const AttachedBody& part);
 
   /// Test/initialisation helpers: set actuator states directly (clamped to their limits).

@@ -205,6 +205,7 @@ DeviceNode *Manager::get_or_create(const orb_metadata *meta, uint8_t instance) {
   }
   auto *n = new DeviceNode(meta, instance);
   slot.store(n, std::memory_order_release);
+  nodes_created_.fetch_add(1, std::memory_order_acq_rel);
   return n;
 }
 

@@ -116,6 +116,9 @@ class Manager {
   DeviceNode *get_or_create(const orb_metadata *meta, uint8_t instance);
   // Number of instances that exist for a topic.
   uint8_t instance_count(const orb_metadata *meta) const;
+  // Grows every time a node (topic instance) is created: a reader that waits for instances to
+  // appear rescans only when it changed.
+  uint32_t nodes_created() const { return nodes_created_.load(std::memory_order_acquire); }
   // Empties every node (no samples, generation 0). Nodes are kept, so publications and
   // subscriptions that outlive a test (e.g. a static one) stay valid. Tests only.
   void reset_for_tests();
@@ -123,6 +126,7 @@ class Manager {
  private:
   Manager();
   std::unique_ptr<std::atomic<DeviceNode *>[]> nodes_;
+  std::atomic<uint32_t> nodes_created_{0};
 };
 
 }  // namespace uORB

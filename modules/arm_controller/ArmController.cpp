@@ -192,13 +192,16 @@ void ArmController::publish(hrt_abstime now, hrt_abstime sample, const arm::Inte
     joint_sp_pub_.publish(js);
   }
 
-  const Pose tool = model_->toolPose(q);
-  const Vector3d com_body = mount_ * model_->centerOfMass(q);
   // The library's reaction includes the weight; the feed-forward carries the rest (contact and
-  // link motion), since the arm's weight is in OC_MASS and its torque in the balancer's instance.
+  // link motion), since the arm's weight is in VEH_MASS and its torque in the balancer's instance.
+  // The law's own pass gives the tip and the CoM; only a held or idle command needs one here.
   const bool fresh = commanding && !out.hold && synced_;
-  Vector6 reaction = fresh ? out.baseReaction : model_->baseReactionWrench(q, JointVector::Zero(), JointVector::Zero(), gravity_base, Vector6::Zero());
-  const Vector6 weight = model_->baseReactionWrench(q, JointVector::Zero(), JointVector::Zero(), gravity_base, Vector6::Zero());
+  const Pose tool = fresh ? out.toolPose : model_->toolPose(q);
+  const Vector3d com_base = fresh ? out.centerOfMass : model_->centerOfMass(q);
+  const Vector3d com_body = mount_ * com_base;
+  Vector6 weight;
+  weight << model_->mass() * gravity_base, com_base.cross(model_->mass() * gravity_base);
+  const Vector6 reaction = fresh ? out.baseReaction : weight;
   auto to_body = [&](const Vector6 &w, Vector3d &f, Vector3d &m) {
     f = mount_.linear() * w.head<3>();
     m = mount_.linear() * w.tail<3>() + mount_.translation().cross(f);

@@ -127,14 +127,16 @@ void ArmSim::publish(hrt_abstime now, bool ft_ready) {
     ft_pub_.publish(m);
   }
 
-  arm_joint_state_s js{};
-  js.timestamp = js.timestamp_sample = now;
-  for (int i = 0; i < arm::kJoints; ++i) {
-    js.position[i] = static_cast<float>(p.q()[i]);
-    js.velocity[i] = static_cast<float>(p.qd()[i]);
-    js.effort[i] = static_cast<float>(p.effort()[i]);
+  if (ft_ready) {  // the servos report on the same bus cycle as the F/T sensor
+    arm_joint_state_s js{};
+    js.timestamp = js.timestamp_sample = now;
+    for (int i = 0; i < arm::kJoints; ++i) {
+      js.position[i] = static_cast<float>(p.q()[i]);
+      js.velocity[i] = static_cast<float>(p.qd()[i]);
+      js.effort[i] = static_cast<float>(p.effort()[i]);
+    }
+    state_pub_.publish(js);
   }
-  state_pub_.publish(js);
 
   const sim::ArmBodyLoad &b = p.load();
   const sim::ContactTruth &c = p.contact();

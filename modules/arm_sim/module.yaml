@@ -185,8 +185,8 @@ parameters:
         decimal: 2
       ASIM_FT_RATE:
         description:
-          short: "F/T sensor output rate"
-          long: "Each sample is the mean wrench over its interval (an integrating, anti-aliased sensor)."
+          short: "F/T sensor and joint feedback rate"
+          long: "Each F/T sample is the mean wrench over its interval (an integrating, anti-aliased sensor); the servos report their joint state at the same rate. At the arm controller's 500 Hz the force input of its impedance is noisier per cycle (the live-gain-change jerk doubled): 1 kHz."
         type: float
         default: 1000.0
         min: 50.0

@@ -109,6 +109,7 @@ bool LoggerCore::start(std::unique_ptr<ulog::Sink> sink, const SessionInfo &info
   // Everything that allocates happens here, before the first sample.
   subs_.clear();
   announced_.clear();
+  nodes_seen_ = ~0u;
   size_t max_size = 0;
   for (const ProfileEntry &e : profile_.entries) {
     const orb_metadata *m = uORB::topic_by_name(e.topic.c_str());
@@ -237,10 +238,17 @@ void LoggerCore::write_samples(Sub &s, hrt_abstime now) {
 void LoggerCore::update() {
   if (!logging()) return;
   const hrt_abstime now = hrt_absolute_time();
+  // Instances not yet announced: a bound subscription is checked at every poll (its first
+  // sample must not be missed); an unbound one (no such instance yet, most of the topic x
+  // instance pairs) only when a topic instance was created since the last look.
+  const uint32_t created = uORB::Manager::instance().nodes_created();
+  const bool look_unbound = created != nodes_seen_;
+  nodes_seen_ = created;
   if (announced_.size() < subs_.size()) {
     for (size_t i = 0; i < subs_.size(); ++i) {
       Sub &s = subs_[i];
-      if (s.announced || !s.sub->updated()) continue;  // binds the instance as soon as it exists
+      if (s.announced || (!s.sub->subscribed() && !look_unbound)) continue;
+      if (!s.sub->updated()) continue;  // binds the instance as soon as it exists
       if (s.msg_id == kNoId) s.msg_id = next_msg_id_++;
       if (!writer_.write_add_logged(s.instance, s.msg_id, s.meta->o_name)) continue;  // retry next poll
       s.announced = true;

@@ -77,6 +77,7 @@ class LoggerCore {
   void log_parameter_changes();
   void write_samples(Sub &s, hrt_abstime now);
   std::vector<size_t> announced_;  // indices into subs_, in announcement order
+  uint32_t nodes_seen_{~0u};       // uORB nodes_created() at the last look for new instances
 
   Profile profile_;
   ulog::LogWriter writer_;

@@ -26,7 +26,11 @@ double thread_cpu_s() {
   return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
 }
 
-void BM_ReferenceMissionFullStack(benchmark::State &state) {
+// The reference flight (takeoff, 3 m forward, 10 s hold, land) booted as the image boots. With
+// the arm: everything rcS starts. Flight stack only: rcS's flight modules (simulator, estimator,
+// control, allocation, commander, flight modes, scripted pilot), no arm, gauge or logger: the
+// set issue 4's benchmark measured, for comparison over time.
+void flyReference(benchmark::State &state, bool whole_image) {
   double simulated = 0, wall = 0;
   const std::string workdir = std::filesystem::temp_directory_path() / "omnindt-sitl-bench";
   for (auto _ : state) {
@@ -37,9 +41,14 @@ void BM_ReferenceMissionFullStack(benchmark::State &state) {
     std::ostringstream out;
     omnindt::ImageOptions options;
     options.workdir = workdir;
+    options.run_rcs = whole_image;
     {
       omnindt::Image image(omnindt::boards::sitl(), options, out);
-      if (image.boot() != 0 || image.shell().execute("rc_sim play takeoff_fly_hold_land.scenario", true) != 0) {
+      const char *flight_stack =
+          "airframe load; simulator start; tilt_allocator start; estimator start; omni_control start; "
+          "commander start; flight_mode_manager start; rc_sim start";
+      if (image.boot() != 0 || (!whole_image && image.shell().execute(flight_stack, true) != 0) ||
+          image.shell().execute("rc_sim play takeoff_fly_hold_land.scenario", true) != 0) {
         state.SkipWithError(out.str().c_str());
         break;
       }
@@ -53,6 +62,10 @@ void BM_ReferenceMissionFullStack(benchmark::State &state) {
   std::filesystem::remove_all(workdir, ec);
   state.counters["sim_s_per_cpu_s"] = simulated / wall;
 }
+
+void BM_ReferenceMissionFullStack(benchmark::State &state) { flyReference(state, true); }
+void BM_ReferenceMissionFlightStackOnly(benchmark::State &state) { flyReference(state, false); }
+BENCHMARK(BM_ReferenceMissionFlightStackOnly)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_ReferenceMissionFullStack)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 void BM_Baseline_DynamicsOnly(benchmark::State &state) {
@@ -77,5 +90,7 @@ int main(int argc, char **argv) {
   // Ratio = stack speed / dynamics-only speed (how much of the budget the stack uses).
   return bench::run_with_ratios(argc, argv,
                                 {{"BM_ReferenceMissionFullStack/iterations:3", "BM_Baseline_DynamicsOnly/iterations:3", 0,
+                                  "sim_s_per_cpu_s"},
+                                 {"BM_ReferenceMissionFlightStackOnly/iterations:3", "BM_Baseline_DynamicsOnly/iterations:3", 0,
                                   "sim_s_per_cpu_s"}});
 }
