@@ -40,9 +40,11 @@ add_custom_target(omnindt_benchmarks)
 include(cmake/omnindt.cmake)
 enable_testing()
 
-# OMNINDT_SKIP (a list of folder names) leaves lib/ or modules/ folders out of the build (their
-# module.yaml too), e.g. one under construction.
-set(OMNINDT_SKIP "" CACHE STRING "lib/ or modules/ folder names to leave out of the build")
+# OMNINDT_SKIP leaves folders out of the build (their module.yaml too), e.g. one under
+# construction. Entries are paths, `lib/<name>` or `modules/<name>`: the two trees share names
+# (lib/ndt and modules/ndt_mission, lib/simulation and the simulator modules).
+set(OMNINDT_SKIP "" CACHE STRING "folders to leave out of the build, as lib/<name> or modules/<name>")
+omnindt_check_skip_list("${OMNINDT_SKIP}")
 
 # Generated message and parameter code comes first: everything else builds on it.
 foreach(_gen msg Tools/params)
@@ -56,11 +58,13 @@ endforeach()
 file(GLOB _lib_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/lib/*)
 file(GLOB _module_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/modules/*)
 foreach(_dir ${_lib_dirs} ${_module_dirs})
-  get_filename_component(_leaf ${_dir} NAME)
-  if(EXISTS ${_dir}/CMakeLists.txt AND NOT _leaf IN_LIST OMNINDT_SKIP)
+  file(RELATIVE_PATH _rel ${PROJECT_SOURCE_DIR} ${_dir})
+  if(EXISTS ${_dir}/CMakeLists.txt AND NOT _rel IN_LIST OMNINDT_SKIP)
     add_subdirectory(${_dir})
   endif()
 endforeach()
+# A skipped folder that others still need fails here, naming both, rather than at link time.
+omnindt_check_project_dependencies()
 
 if(EXISTS ${PROJECT_SOURCE_DIR}/boards/sitl/CMakeLists.txt)
   add_subdirectory(boards/sitl)

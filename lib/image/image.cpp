@@ -1,5 +1,6 @@
 #include "image/image.hpp"
 
+#include <algorithm>
 #include <poll.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -241,8 +242,35 @@ int Image::boot() {
 int Image::run() {
   if (!options_.commands.empty()) return shell_->execute(options_.commands, true);
   if (!options_.script.empty()) return shell_->run_file(options_.script, true);
-  if (lockstep_ && isatty(STDIN_FILENO)) return interactive_lockstep(*shell_, *lockstep_, options_.speed);
-  return shell_->run_interactive(std::cin, isatty(STDIN_FILENO) != 0);
+  const bool terminal = isatty(STDIN_FILENO) != 0;
+  if (terminal) {
+    // A line typed while a command refreshes (uorb top) stops it, as a key does in PX4's shell.
+    shell_->set_interrupt_check([] {
+      pollfd pfd{STDIN_FILENO, POLLIN, 0};
+      if (::poll(&pfd, 1, 0) <= 0) return false;
+      std::string discarded;
+      std::getline(std::cin, discarded);
+      return true;
+    });
+  }
+  if (lockstep_ && terminal) {
+    // At the prompt virtual time follows the wall clock: so does a command that waits.
+    platform::LockstepExecutor *exec = lockstep_.get();
+    const double speed = options_.speed;
+    shell_->set_waiter([exec, speed](hrt_abstime us) {
+      const hrt_abstime target = hrt_absolute_time() + us;
+      hrt_abstime wall_prev = platform::wall_time_us();
+      while (hrt_absolute_time() < target) {
+        ::poll(nullptr, 0, 2);
+        const hrt_abstime wall_now = platform::wall_time_us();
+        const auto step = static_cast<hrt_abstime>(static_cast<double>(wall_now - wall_prev) * speed);
+        exec->run_until(std::min(target, hrt_absolute_time() + step));
+        wall_prev = wall_now;
+      }
+    });
+    return interactive_lockstep(*shell_, *lockstep_, options_.speed);
+  }
+  return shell_->run_interactive(std::cin, terminal);
 }
 
 int image_main(int argc, char **argv, const BoardDescription &board) {

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include "platform/shell.hpp"
 
 #include <filesystem>
@@ -59,10 +60,15 @@ void Shell::add_command(const std::string &name, const std::string &help, Comman
 bool Shell::has_command(const std::string &name) const { return commands_.count(name) != 0; }
 
 void Shell::print_help() {
+  // The name column is as wide as the longest name plus two: no name runs into its text.
+  size_t width = 0;
+  for (const auto &entry : commands_) {
+    width = std::max(width, entry.first.size());
+  }
   out_ << "commands:\n";
   for (const auto &[name, cmd] : commands_) {
     out_ << "  " << name;
-    for (size_t i = name.size(); i < 18; ++i) {
+    for (size_t i = name.size(); i < width + 2; ++i) {
       out_ << ' ';
     }
     out_ << cmd.help << '\n';

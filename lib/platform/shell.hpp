@@ -46,6 +46,11 @@ class Shell {
   // in lockstep it advances virtual time; on real time it sleeps.
   void set_waiter(std::function<void(hrt_abstime)> waiter) { waiter_ = std::move(waiter); }
   void wait(hrt_abstime duration_us);
+  // A command that refreshes until the user asks it to stop (uorb top) polls this. The image
+  // installs a check of its terminal; without one (scripts, tests) nobody can interrupt.
+  void set_interrupt_check(std::function<bool()> check) { interrupt_check_ = std::move(check); }
+  bool can_be_interrupted() const { return static_cast<bool>(interrupt_check_); }
+  bool interrupted() { return interrupt_check_ && interrupt_check_(); }
   // Runs `poll` every `step_us` of platform time until it returns true or `timeout_us` passes.
   bool wait_until(const std::function<bool()> &poll, hrt_abstime timeout_us, hrt_abstime step_us = 1000);
 
@@ -66,6 +71,7 @@ class Shell {
   std::ostream &out_;
   std::map<std::string, Command> commands_;
   std::function<void(hrt_abstime)> waiter_;
+  std::function<bool()> interrupt_check_;
   bool shutdown_{false};
   int depth_{0};
 };

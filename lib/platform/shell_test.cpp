@@ -123,3 +123,13 @@ TEST(ModuleRegistry, StartStopStatusAndCustomCommands) {
   EXPECT_EQ(sh.execute("dummy stop"), 1);
   EXPECT_FALSE(reg.is_running("dummy"));
 }
+
+TEST(Shell, HelpKeepsEveryNameApartFromItsDescription) {
+  std::ostringstream out;
+  Shell sh(out);
+  sh.add_command("a_command_name_of_twenty_five", "what it does", [](Shell &, const Args &) { return 0; });
+  ASSERT_EQ(sh.execute("help"), 0);
+  EXPECT_NE(out.str().find("  a_command_name_of_twenty_five  what it does\n"), std::string::npos) << out.str();
+  // Shorter names line their descriptions up in the same column.
+  EXPECT_NE(out.str().find("  help                           list commands\n"), std::string::npos) << out.str();
+}

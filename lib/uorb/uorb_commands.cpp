@@ -82,45 +82,92 @@ int listener(platform::Shell &sh, const platform::Args &args) {
   return 0;
 }
 
-struct Snapshot {
-  uint64_t generation;
-  hrt_abstime time;
+constexpr const char *kUorbUsage =
+    "uorb top [-1] [-n <refreshes>] | uorb status\n"
+    "  topics, instances, subscribers, queue, messages, rate over the last refresh.\n"
+    "  top refreshes every second until Enter is pressed; -1 prints once, -n a given number\n"
+    "  of times (scripts: without a terminal nothing can stop it, so it prints once)";
+
+// Rates are differences against the previous print of the same table.
+class TopicTable {
+ public:
+  void print(std::ostream &out) {
+    const hrt_abstime now = hrt_absolute_time();
+    char line[200];
+    std::snprintf(line, sizeof(line), "%-36s %4s %4s %4s %10s %9s\n", "TOPIC NAME", "INST", "#SUB", "#Q", "#MSG",
+                  "RATE(Hz)");
+    out << line;
+    int shown = 0;
+    for (size_t t = 0; t < kTopicCount; ++t) {
+      const orb_metadata *meta = topics()[t];
+      for (uint8_t i = 0; i < ORB_MULTI_MAX_INSTANCES; ++i) {
+        const DeviceNode *node = Manager::instance().node(meta, i);
+        if (node == nullptr || !node->advertised()) {
+          continue;
+        }
+        const uint64_t generation = node->generation();
+        Snapshot before{0, 0};
+        if (auto it = previous_.find(node); it != previous_.end()) {
+          before = it->second;
+        }
+        const double dt = static_cast<double>(now - before.time) * 1e-6;
+        const double rate = dt > 0 ? static_cast<double>(generation - before.generation) / dt : 0.0;
+        previous_[node] = {generation, now};
+        std::snprintf(line, sizeof(line), "%-36s %4u %4d %4u %10llu %9.1f\n", meta->o_name, i,
+                      node->subscriber_count(), node->queue_size(), static_cast<unsigned long long>(generation),
+                      rate);
+        out << line;
+        ++shown;
+      }
+    }
+    std::snprintf(line, sizeof(line), "%d topic instances advertised of %zu topics\n", shown, kTopicCount);
+    out << line;
+  }
+
+ private:
+  struct Snapshot {
+    uint64_t generation;
+    hrt_abstime time;
+  };
+  std::map<const DeviceNode *, Snapshot> previous_;
 };
 
 int uorb_command(platform::Shell &sh, const platform::Args &args) {
   if (args.size() < 2 || (args[1] != "top" && args[1] != "status")) {
-    return sh.usage("uorb", "uorb top [-1] | uorb status\n  topics, instances, subscribers, queue, messages, rate");
+    return sh.usage("uorb", kUorbUsage);
   }
-  static std::map<const DeviceNode *, Snapshot> previous;
-  const hrt_abstime now = hrt_absolute_time();
-  char line[200];
-  std::snprintf(line, sizeof(line), "%-36s %4s %4s %4s %10s %9s\n", "TOPIC NAME", "INST", "#SUB", "#Q", "#MSG",
-                "RATE(Hz)");
-  sh.out() << line;
-  int shown = 0;
-  for (size_t t = 0; t < kTopicCount; ++t) {
-    const orb_metadata *meta = topics()[t];
-    for (uint8_t i = 0; i < ORB_MULTI_MAX_INSTANCES; ++i) {
-      const DeviceNode *node = Manager::instance().node(meta, i);
-      if (node == nullptr || !node->advertised()) {
-        continue;
-      }
-      const uint64_t g = node->generation();
-      Snapshot before{0, 0};
-      if (auto it = previous.find(node); it != previous.end()) {
-        before = it->second;
-      }
-      const double dt = static_cast<double>(now - before.time) * 1e-6;
-      const double rate = dt > 0 ? static_cast<double>(g - before.generation) / dt : 0.0;
-      previous[node] = {g, now};
-      std::snprintf(line, sizeof(line), "%-36s %4u %4d %4u %10llu %9.1f\n", meta->o_name, i,
-                    node->subscriber_count(), node->queue_size(), static_cast<unsigned long long>(g), rate);
-      sh.out() << line;
-      ++shown;
+  long long refreshes = 0;  // 0: until interrupted
+  bool once = args[1] == "status";
+  for (size_t i = 2; i < args.size(); ++i) {
+    if (args[i] == "-1") {
+      once = true;
+    } else if (args[i] == "-n" && i + 1 < args.size() && platform::parse_int(args[i + 1], refreshes) &&
+               refreshes >= 1 && refreshes <= 100000) {
+      ++i;
+    } else {
+      return sh.usage("uorb", kUorbUsage);
     }
   }
-  std::snprintf(line, sizeof(line), "%d topic instances advertised of %zu topics\n", shown, kTopicCount);
-  sh.out() << line;
+  // One table for the whole image: `uorb top -1` twice shows the rate between the two calls.
+  static TopicTable table;
+  if (once || (refreshes == 0 && !sh.can_be_interrupted())) {
+    table.print(sh.out());
+    return 0;
+  }
+  constexpr hrt_abstime kRefreshPeriod = 1000000;
+  for (long long shown = 0; refreshes == 0 || shown < refreshes; ++shown) {
+    if (sh.can_be_interrupted()) {
+      sh.out() << "\033[2J\033[H";  // clear the terminal and home the cursor, like PX4's top
+    }
+    table.print(sh.out());
+    sh.out() << std::flush;
+    if (refreshes != 0 && shown + 1 == refreshes) {
+      break;
+    }
+    if (sh.wait_until([&sh] { return sh.interrupted(); }, kRefreshPeriod, 10000)) {
+      break;
+    }
+  }
   return 0;
 }
 
@@ -128,7 +175,7 @@ int uorb_command(platform::Shell &sh, const platform::Args &args) {
 
 void register_commands(platform::Shell &shell) {
   shell.add_command("listener", "print samples of a topic by field", listener);
-  shell.add_command("uorb", "uorb top: topics, instances, rates, subscribers", uorb_command);
+  shell.add_command("uorb", "uorb top [-1] [-n N]: topics, instances, rates, subscribers (refreshing)", uorb_command);
 }
 
 }  // namespace uORB

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -363,6 +364,49 @@ TEST_F(Bus, ListenerAndTopCommands) {
   EXPECT_EQ(sh.execute("uorb top"), 0);
   EXPECT_NE(out.str().find("cpuload"), std::string::npos);
   EXPECT_EQ(sh.execute("uorb bogus"), 1);
+  EXPECT_EQ(sh.execute("uorb top -n 0"), 1);
+  platform::set_executor(nullptr);
+  platform::clock_use_realtime();
+}
+
+TEST_F(Bus, TopRefreshesEverySecondUntilInterruptedAndShowsTheRateOfEachRefresh) {
+  platform::LockstepExecutor exec{0};
+  platform::set_executor(&exec);
+  std::ostringstream out;
+  platform::Shell sh(out);
+  Publication<cpuload_s> pub{ORB_ID(cpuload)};
+  // A publisher at 10 Hz of virtual time, driven by the shell's waiting.
+  sh.set_waiter([&](hrt_abstime us) {
+    const hrt_abstime end = hrt_absolute_time() + us;
+    while (hrt_absolute_time() < end) {
+      const hrt_abstime next = std::min(end, (hrt_absolute_time() / 100000 + 1) * 100000);
+      exec.run_until(next);
+      if (next % 100000 == 0) pub.publish(load(0.5f));
+    }
+  });
+  register_commands(sh);
+  EXPECT_EQ(sh.execute("uorb top -1"), 0);  // the baseline for the rates
+  out.str("");
+  // -n 3: three tables, one second of virtual time apart, each with the rate since the last.
+  const hrt_abstime start = hrt_absolute_time();
+  EXPECT_EQ(sh.execute("uorb top -n 3"), 0);
+  EXPECT_EQ(hrt_absolute_time() - start, 2000000u);
+  const std::string text = out.str();
+  size_t tables = 0;
+  for (size_t at = text.find("TOPIC NAME"); at != std::string::npos; at = text.find("TOPIC NAME", at + 1)) ++tables;
+  EXPECT_EQ(tables, 3u);
+  EXPECT_NE(text.rfind("10.0\n"), std::string::npos) << text;
+  EXPECT_EQ(text.find("\033[2J"), std::string::npos);  // no terminal: no screen clearing
+
+  // With a terminal and no -n it refreshes until a key arrives.
+  int polls = 0;
+  sh.set_interrupt_check([&polls] { return ++polls > 250; });  // 10 ms polls: 2.5 s
+  out.str("");
+  const hrt_abstime before = hrt_absolute_time();
+  EXPECT_EQ(sh.execute("uorb top"), 0);
+  EXPECT_GE(hrt_absolute_time() - before, 2000000u);
+  EXPECT_LT(hrt_absolute_time() - before, 3000000u);
+  EXPECT_NE(out.str().find("\033[2J"), std::string::npos);
   platform::set_executor(nullptr);
   platform::clock_use_realtime();
 }
