@@ -9,7 +9,7 @@ SITL_DIR ?= $(BUILD_DIR)/sitl-run
 # first on PATH (pyenv, venv) may not.
 PYTHON ?= $(shell [ -x /usr/bin/python3 ] && echo /usr/bin/python3 || echo python3)
 
-.PHONY: all omnindt sitl test bench tsan setup configure clean
+.PHONY: all omnindt sitl test bench tsan check-howto setup configure clean
 
 all: omnindt
 
@@ -51,6 +51,13 @@ tsan: setup
 	@cmake --build $(TSAN_DIR) --target uorb_test platform_test -j$(JOBS)
 	@TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" $(TSAN_DIR)/lib/uorb/uorb_test
 	@TSAN_OPTIONS="halt_on_error=1" $(TSAN_DIR)/lib/platform/platform_test
+
+# The README's how-tos, run literally in a scratch copy of the tree: each must do what it says.
+# The module how-to builds its own copy from nothing; the others use this build's image.
+check-howto: omnindt
+	@$(PYTHON) Tools/howto/check_howto.py "How to add a module" --fresh-build
+	@$(PYTHON) Tools/howto/check_howto.py "How to add an airframe" --binaries $(BUILD_DIR)
+	@$(PYTHON) Tools/howto/check_howto.py "How to add a scenario test" --binaries $(BUILD_DIR)
 
 clean:
 	rm -rf $(BUILD_DIR) $(TSAN_DIR)

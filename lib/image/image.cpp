@@ -1,6 +1,7 @@
 #include "image/image.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <poll.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -35,7 +36,7 @@ constexpr const char *kUsage =
     "  -c \"a; b\"      run commands after boot, then shut down (exit code: first failure)\n"
     "  -s <file>      run a script after boot, then shut down\n"
     "  -d <dir>       working directory for parameters and logs (default: ./omnindt-run)\n"
-    "  -r <dir>       ROMFS root (default: the source tree's ROMFS)\n"
+    "  -r <dir>       ROMFS root (default: $OMNINDT_ROMFS if set, else the source tree's ROMFS)\n"
     "  --realtime     real-time clock and one thread per work queue (as on hardware)\n"
     "  --speed <x>    interactive lockstep: simulated seconds per wall second (default 1)\n"
     "  --no-rcS       do not run the startup script\n"
@@ -143,7 +144,11 @@ int interactive_lockstep(platform::Shell &sh, platform::LockstepExecutor &exec, 
 
 Image::Image(const BoardDescription &board, ImageOptions options, std::ostream &out)
     : board_(board), options_(std::move(options)) {
-  if (options_.romfs.empty()) options_.romfs = OMNINDT_DEFAULT_ROMFS;
+  if (options_.romfs.empty()) {
+    // OMNINDT_ROMFS lets one build boot another ROMFS (a copy being edited, an installed one).
+    const char *from_environment = std::getenv("OMNINDT_ROMFS");
+    options_.romfs = from_environment != nullptr && *from_environment != '\0' ? from_environment : OMNINDT_DEFAULT_ROMFS;
+  }
   platform::set_romfs_root(options_.romfs);
   if (options_.realtime) {
     platform::clock_use_realtime();

@@ -23,3 +23,6 @@ omnindt_add_gtest(sitl_ndt_test
   SOURCES ndt_test.cpp
   LIBS omnindt_board_sitl omnindt_ulog
   TIMEOUT 900)
+
+# The README's example of a scenario test (ROMFS/scenarios/hover_turn.scenario).
+omnindt_add_gtest(sitl_howto_test SOURCES howto_test.cpp LIBS omnindt_board_sitl omnindt_ulog TIMEOUT 300)
