@@ -6,6 +6,10 @@ explicit trailing padding), its constants, and one topic metadata object per top
 declares (`# TOPICS a b`, default: the snake_case file name). The metadata carries the ULog field
 description string, so the logger writes exactly the bytes the struct holds.
 
+With --idl-out / --dds-out / --ros-package it also writes the DDS side of the same messages
+(Tools/msg/interfaces.py): IDL in rosidl layout, the bridge's type table with the ROS 2 type
+hashes, and the ROS 2 package omnindt_msgs; --px4-msgs adds the px4_msgs wire layouts.
+
 Errors are reported as `file:line: error: what` and the exit code is 1, so CMake fails the build.
 Only the Python standard library is used.
 """
@@ -13,6 +17,9 @@ import argparse
 import os
 import re
 import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import interfaces  # noqa: E402  (the DDS / ROS 2 outputs of the same parse)
 
 PRIMITIVES = {
     # msg type: (C++ type, ULog type, size)
@@ -35,6 +42,14 @@ NAME_RE = re.compile(r"^[a-z][a-z0-9_]*$")
 CONST_RE = re.compile(r"^[A-Z][A-Z0-9_]*$")
 TYPE_RE = re.compile(r"^([A-Za-z][A-Za-z0-9]*)(?:\[(\d+)\])?$")
 MAX_QUEUE = 64
+# IDL 4.2 keywords (case-insensitive there): a field or constant with one of these names cannot be
+# put on DDS (fastddsgen and rosidl refuse the IDL), so it is refused here with its line.
+IDL_KEYWORDS = set("""abstract any alias attribute bitfield bitmask bitset boolean case char component connector
+const consumes context custom default double exception emits enum eventtype factory false finder fixed float
+getraises getter home import in inout interface local long manages map mirrorport module multiple native object
+octet oneway out primarykey private port porttype provides public publishes raises readonly setraises setter
+sequence short string struct supports switch true truncatable typedef typeid typename typeprefix unsigned union
+uses valuebase valuetype void wchar wstring int8 uint8 int16 uint16 int32 uint32 int64 uint64""".split())
 
 
 class MsgError(Exception):
@@ -117,6 +132,8 @@ def parse_msg(path):
                 raise MsgError(path, lineno, f"constant name '{cname}' must be UPPER_CASE")
             if cname in seen:
                 raise MsgError(path, lineno, f"'{cname}' defined twice")
+            if cname.lower() in IDL_KEYWORDS:
+                raise MsgError(path, lineno, f"'{cname}' is an IDL keyword: it cannot go on DDS, rename it")
             seen.add(cname)
             try:
                 num = int(value, 0) if ctype in INTEGER_TYPES and ctype not in ("bool",) else None
@@ -157,6 +174,8 @@ def parse_msg(path):
             raise MsgError(path, lineno, "field names starting with '_' are reserved for padding")
         if fname in seen:
             raise MsgError(path, lineno, f"'{fname}' defined twice")
+        if fname in IDL_KEYWORDS:
+            raise MsgError(path, lineno, f"'{fname}' is an IDL keyword: it cannot go on DDS, rename it")
         seen.add(fname)
         if ftype not in PRIMITIVES and not re.match(r"^[A-Z][A-Za-z0-9]*$", ftype):
             raise MsgError(path, lineno, f"unknown type '{ftype}' (primitives: {', '.join(sorted(PRIMITIVES))}; nested messages are CamelCase)")
@@ -343,19 +362,40 @@ def write_if_changed(path, text):
     os.replace(tmp, path)
 
 
+def parse_all(paths):
+    messages = [parse_msg(p) for p in sorted(paths)]
+    names = {}
+    for m in messages:
+        if m.name in names:
+            raise MsgError(m.path, 1, f"message name '{m.name}' clashes with {names[m.name]}")
+        names[m.name] = m.path
+    resolve(messages)
+    return messages
+
+
+def write_tree(root, files):
+    for rel, text in files.items():
+        path = os.path.join(root, rel)
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        write_if_changed(path, text)
+
+
 def main(argv):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--out", required=True, help="output directory (gets uorb/topics/*.hpp and uorb_topics.cpp)")
+    ap.add_argument("--px4-msgs", metavar="DIR",
+                    help="px4_msgs wire layouts (*.msg) for the DDS outputs; no uORB code is generated for them")
+    ap.add_argument("--idl-out", metavar="DIR", help="also write IDL in rosidl layout: DIR/<package>/msg/<Name>.idl")
+    ap.add_argument("--dds-out", metavar="DIR", help="also write the DDS type table: DIR/dds_type_table.cpp")
+    ap.add_argument("--ros-package", metavar="DIR", help="also write the ROS 2 package DIR/omnindt_msgs")
+    ap.add_argument("--version", default="0.0.0", help="package version for the ROS 2 package.xml")
     ap.add_argument("msgs", nargs="+", help=".msg files")
     args = ap.parse_args(argv)
     try:
-        messages = [parse_msg(p) for p in sorted(args.msgs)]
-        names = {}
-        for m in messages:
-            if m.name in names:
-                raise MsgError(m.path, 1, f"message name '{m.name}' clashes with {names[m.name]}")
-            names[m.name] = m.path
-        resolve(messages)
+        messages = parse_all(args.msgs)
+        px4 = []
+        if args.px4_msgs:
+            px4 = parse_all(os.path.join(args.px4_msgs, f) for f in os.listdir(args.px4_msgs) if f.endswith(".msg"))
     except MsgError as e:
         print(e, file=sys.stderr)
         return 1
@@ -369,6 +409,14 @@ def main(argv):
     hdr, src = emit_topics(messages, args.out)
     write_if_changed(os.path.join(topic_dir, "uorb_topics.hpp"), hdr)
     write_if_changed(os.path.join(args.out, "uorb_topics.cpp"), src)
+    if args.idl_out:
+        for package, msgs in ((interfaces.OUR_PACKAGE, messages), (interfaces.PX4_PACKAGE, px4)):
+            write_tree(args.idl_out, {f"{package}/msg/{m.file_stem}.idl": interfaces.emit_idl(package, m) for m in msgs})
+    if args.dds_out:
+        write_tree(args.dds_out, {"dds_type_table.cpp": interfaces.emit_type_table(messages, px4)})
+    if args.ros_package:
+        write_tree(os.path.join(args.ros_package, "omnindt_msgs"),
+                   interfaces.emit_ros_package(messages, args.ros_package, args.version))
     return 0
 
 
