@@ -17,6 +17,7 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
+#include <fastrtps/xmlparser/XMLProfileManager.h>
 
 #include <chrono>
 #include <map>
@@ -462,6 +463,12 @@ Expected<std::unique_ptr<DdsParticipant>> DdsParticipant::create(const Participa
   auto p = std::make_unique<ParticipantImpl>();
   std::string error;
   if (!p->init(config, error)) return Expected<std::unique_ptr<DdsParticipant>>::failure(error);
+  // No intra-process shortcut: Fast DDS would otherwise run an in-process reader's listener on the
+  // writer's thread, so a stuck reader in the same process could block the bridge. Set after the
+  // XML is loaded, which may carry its own library settings.
+  eprosima::fastrtps::LibrarySettingsAttributes library;
+  library.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
+  eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(library);
   std::unique_ptr<DdsParticipant> out = std::move(p);
   return out;
 }

@@ -13,7 +13,9 @@
 // - Writers never block: data-sharing off (2.9 blocks write() when its pool has no acknowledged
 //   sample, whatever the reliability), KEEP_LAST history (the oldest sample is replaced), zero
 //   max_blocking_time, non-blocking UDP sends. A stalled or vanished reader loses samples, never
-//   delays the writer (test: DdsParticipant_test.StalledReaderNeverBlocksTheWriter).
+//   delays the writer (test: DdsParticipant_test.StalledReaderNeverBlocksTheWriter). Intra-process
+//   delivery is off (process-wide), so even a reader in the same process cannot run its listener
+//   on the writer's thread.
 // - Every endpoint carries the ROS 2 type hash in USER_DATA ("typehash=RIHS01_<hex>;", as Jazzy's
 //   rmw does). Remote endpoints on our topics whose hash differs are counted and reported, and
 //   samples from such writers are flagged so the bridge can refuse them.
