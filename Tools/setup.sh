@@ -10,7 +10,7 @@ packages=(
   libfastrtps-dev libfastcdr-dev libfoonathan-memory-dev fastddsgen fastdds-tools default-jre-headless
   liburdfdom-dev liborocos-kdl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  nlohmann-json3-dev
+  nlohmann-json3-dev libyaml-cpp-dev
   iproute2 util-linux
 )
 

@@ -9,8 +9,8 @@ find_program(FASTDDSGEN fastddsgen REQUIRED)
 
 set_source_files_properties(${OMNINDT_DDS_TABLE} PROPERTIES GENERATED TRUE)
 omnindt_add_library(omnindt_dds_types
-  SOURCES ${OMNINDT_DDS_TABLE} CdrCodec.cpp
-  DEPENDS omnindt_msgs)
+  SOURCES ${OMNINDT_DDS_TABLE} CdrCodec.cpp InboundChecks.cpp TimeSync.cpp TopicTable.cpp
+  DEPENDS omnindt_msgs yaml-cpp)
 add_dependencies(omnindt_dds_types omnindt_interfaces)
 
 # fastddsgen -typeros2: one call per package (the two packages share type names, and fastddsgen
@@ -52,6 +52,11 @@ omnindt_add_library(omnindt_dds
 omnindt_add_gtest(dds_codec_test
   SOURCES CdrCodec_test.cpp FastddsgenGolden_test.cpp
   LIBS omnindt_dds_types omnindt_dds_fastddsgen)
+
+omnindt_add_gtest(dds_inbound_test
+  SOURCES InboundChecks_test.cpp TopicTable_test.cpp
+  LIBS omnindt_dds_types)
+target_compile_definitions(dds_inbound_test PRIVATE OMNINDT_DDS_TOPICS="${PROJECT_SOURCE_DIR}/ROMFS/dds/dds_topics.yaml")
 
 # A table of every fastddsgen type by ROS type name, for the golden tests and the benchmark.
 set(_inc "")
