@@ -129,3 +129,10 @@ function(omnindt_add_module name)
   target_link_libraries(module_${name} PUBLIC omnindt_platform omnindt_uorb omnindt_parameters ${A_DEPENDS}
                         PRIVATE omnindt_warnings)
 endfunction()
+
+# omnindt_dds_netns(TARGET): a gtest that uses DDS runs in its own network namespace
+# (test/support/dds_netns.sh), as ../shared/DESIGN.md section 3 asks; each test uses its own
+# domain ids. The emulator property wraps both test discovery and every test case.
+function(omnindt_dds_netns target)
+  set_target_properties(${target} PROPERTIES CROSSCOMPILING_EMULATOR ${PROJECT_SOURCE_DIR}/test/support/dds_netns.sh)
+endfunction()

@@ -89,12 +89,6 @@ target_include_directories(omnindt_dds_fastddsgen PUBLIC ${CMAKE_CURRENT_SOURCE_
 target_link_libraries(omnindt_dds_fastddsgen PUBLIC omnindt_dds_idl)
 target_compile_options(omnindt_dds_fastddsgen PRIVATE -w)
 
-# DDS tests run in their own network namespace (test/support/dds_netns.sh), each with its own
-# domain ids. The emulator property wraps both test discovery and every test case.
-function(omnindt_dds_netns target)
-  set_target_properties(${target} PROPERTIES CROSSCOMPILING_EMULATOR ${PROJECT_SOURCE_DIR}/test/support/dds_netns.sh)
-endfunction()
-
 omnindt_add_gtest(dds_participant_test
   SOURCES DdsParticipant_test.cpp
   LIBS omnindt_dds omnindt_dds_fastddsgen

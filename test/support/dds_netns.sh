@@ -16,10 +16,13 @@ clean() {
   done
 }
 clean
+# Multicast on lo, inside the namespace only, so that profiles with multicast discovery (the
+# network profile) can be tested without anything leaving it.
+inner='ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo && exec "$0" "$@"'
 if [ "$(id -u)" -eq 0 ]; then
-  set -- unshare -n sh -c 'ip link set lo up && exec "$0" "$@"' "$@"
+  set -- unshare -n sh -c "$inner" "$@"
 else
-  set -- unshare -rn sh -c 'ip link set lo up && exec "$0" "$@"' "$@"
+  set -- unshare -rn sh -c "$inner" "$@"
 fi
 rc=0
 "$@" || rc=$?
