@@ -20,4 +20,5 @@ set(OMNINDT_BOARD_MODULES
   gauge_sim
   echometer
   ndt_mission
+  dds_bridge
 )

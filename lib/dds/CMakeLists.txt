@@ -46,8 +46,13 @@ set_target_properties(omnindt_dds_idl PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATC
 target_compile_options(omnindt_dds_idl PRIVATE -w)
 
 omnindt_add_library(omnindt_dds
-  SOURCES DdsParticipant.cpp
+  SOURCES DdsParticipant.cpp VehicleLink.cpp
   DEPENDS omnindt_dds_types fastrtps fastcdr)
+
+# The companion-side monitor (no ROS): build/bin/ndt_monitor.
+add_executable(ndt_monitor ${PROJECT_SOURCE_DIR}/Tools/ndt_monitor/ndt_monitor.cpp)
+target_link_libraries(ndt_monitor PRIVATE omnindt_dds omnindt_warnings)
+set_target_properties(ndt_monitor PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 omnindt_add_gtest(dds_codec_test
   SOURCES CdrCodec_test.cpp FastddsgenGolden_test.cpp

@@ -410,3 +410,37 @@ TEST_F(Bus, TopRefreshesEverySecondUntilInterruptedAndShowsTheRateOfEachRefresh)
   platform::set_executor(nullptr);
   platform::clock_use_realtime();
 }
+
+TEST_F(Bus, PublishCommandSetsFieldsByNameAndRefusesWhatDoesNotFit) {
+  platform::LockstepExecutor exec{0};
+  platform::set_executor(&exec);
+  std::ostringstream out;
+  platform::Shell sh(out);
+  sh.set_waiter([&](hrt_abstime us) { exec.run_until(hrt_absolute_time() + us); });
+  register_commands(sh);
+  Subscription sub{ORB_ID(vehicle_command)};
+  EXPECT_EQ(sh.execute("uorb publish vehicle_command command=31010 param1=1 param5=2.5 from_external=true -n 3 -r 10"), 0);
+  vehicle_command_s c{};
+  int got = 0;
+  while (sub.update(&c)) ++got;
+  EXPECT_EQ(got, 3);
+  EXPECT_EQ(c.command, 31010u);
+  EXPECT_EQ(c.param1, 1.f);
+  EXPECT_EQ(c.param5, 2.5);
+  EXPECT_TRUE(c.from_external);
+  EXPECT_GE(hrt_absolute_time(), 200_ms) << "-r paces the repeats in platform time";
+  Subscription load_sub{ORB_ID(cpuload)};
+  EXPECT_EQ(sh.execute("uorb publish cpuload timestamp=77 load=0.5"), 0);
+  cpuload_s l{};
+  ASSERT_TRUE(load_sub.update(&l));
+  EXPECT_EQ(l.timestamp, 77u);
+  for (const char *bad : {"uorb publish", "uorb publish no_topic", "uorb publish vehicle_command nofield=1",
+                          "uorb publish vehicle_command command=-1", "uorb publish vehicle_command target_system=256",
+                          "uorb publish vehicle_command confirmation=1.5", "uorb publish vehicle_command from_external=2",
+                          "uorb publish vehicle_command param1=1e300", "uorb publish vehicle_command command",
+                          "uorb publish vehicle_command -n 0"}) {
+    EXPECT_EQ(sh.execute(bad), 1) << bad;
+  }
+  platform::set_executor(nullptr);
+  platform::clock_use_realtime();
+}
