@@ -36,6 +36,12 @@ Expected<bool> VehicleLink::subscribe(const std::string &name, const char *uorb_
   return true;
 }
 
+int VehicleLink::matched_subscriptions() const {
+  int n = 0;
+  for (const auto &r : readers_) n += r->matched_writers() > 0 ? 1 : 0;
+  return n;
+}
+
 Expected<DdsWriter *> VehicleLink::publisher(const std::string &name, const char *uorb_message, const char *wire_type,
                                              const QosSpec &qos) {
   const MessageDesc *uorb = find_uorb_message(uorb_message);
@@ -84,7 +90,9 @@ void VehicleLink::on_reply(const timesync_s &reply) {
 
 bool VehicleLink::synced() const {
   std::lock_guard lock(mutex_);
-  return estimator_.converged(companion_clock_us());
+  // The vehicle completes each exchange one request later than we do (it learns t3 from the
+  // next request): two exchanges more than convergence needs, and its estimate has converged too.
+  return estimator_.converged(companion_clock_us()) && estimator_.samples() >= TimeSyncConfig{}.converge_samples + 2;
 }
 
 int64_t VehicleLink::offset_us() const {

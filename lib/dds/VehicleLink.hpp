@@ -39,9 +39,13 @@ class VehicleLink {
   Expected<DdsWriter *> publisher(const std::string &name, const char *uorb_message, const char *wire_type,
                                   const QosSpec &qos = QosSpec{true, false, 8});
 
+  // Subscriptions that have matched at least one of the vehicle's writers.
+  int matched_subscriptions() const;
+
   // Time sync: sends one request (call it at a few Hz); replies update the estimate.
   Expected<bool> start_timesync();
   void send_timesync_request();
+  // Both ends have a converged offset: stamped samples will be accepted.
   bool synced() const;
   int64_t offset_us() const;  // companion minus vehicle
   // Vehicle time (us since its boot) to companion time, with the current offset.

@@ -1,0 +1,22 @@
+# End-to-end DDS: the SITL image (build/bin/omnindt, real time) with its bridge, and companions as
+# separate processes (ndt_monitor, test/dds/dds_peer), inside their own network namespace.
+add_executable(dds_peer dds_peer.cpp)
+target_link_libraries(dds_peer PRIVATE omnindt_dds omnindt_warnings)
+target_compile_definitions(dds_peer PRIVATE OMNINDT_DDS_TOPICS="${PROJECT_SOURCE_DIR}/ROMFS/dds/dds_topics.yaml")
+set_target_properties(dds_peer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+add_dependencies(omnindt_tests dds_peer ndt_monitor omnindt omnindt-ulog)
+
+set(_cases
+  StatusRatesMeasurementsAndTrigger
+  LateJoiningMonitorGetsTheLastMeasurements
+  OffboardTrajectoryMovesTheVehicle
+  InvalidInboundSamplesAreRefusedAndCounted
+  StalledReaderDoesNotChangeControlTiming
+  ThreeVehiclesOneDomainOneMonitor)
+foreach(_c ${_cases})
+  add_test(NAME dds_e2e.${_c}
+    COMMAND ${PROJECT_SOURCE_DIR}/test/support/dds_netns.sh ${OMNINDT_PYTHON} -m unittest -v dds_e2e_test.E2E.test_${_c}
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(dds_e2e.${_c} PROPERTIES TIMEOUT 300 LABELS "dds;e2e"
+    ENVIRONMENT "OMNINDT_BIN=$<TARGET_FILE:omnindt>;NDT_MONITOR=$<TARGET_FILE:ndt_monitor>;DDS_PEER=$<TARGET_FILE:dds_peer>;OMNINDT_ULOG_BIN=$<TARGET_FILE:omnindt-ulog>;E2E_WORKDIR=${CMAKE_CURRENT_BINARY_DIR}/e2e")
+endforeach()
