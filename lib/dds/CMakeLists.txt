@@ -9,9 +9,11 @@ find_program(FASTDDSGEN fastddsgen REQUIRED)
 
 set_source_files_properties(${OMNINDT_DDS_TABLE} PROPERTIES GENERATED TRUE)
 omnindt_add_library(omnindt_dds_types
-  SOURCES ${OMNINDT_DDS_TABLE} CdrCodec.cpp InboundChecks.cpp TimeSync.cpp TopicTable.cpp
+  SOURCES ${OMNINDT_DDS_TABLE} CdrCodec.cpp InboundChecks.cpp TimeSync.cpp TopicTable.cpp InboundFuzz.cpp
   DEPENDS omnindt_msgs yaml-cpp)
 add_dependencies(omnindt_dds_types omnindt_interfaces)
+set_source_files_properties(InboundFuzz.cpp PROPERTIES
+  COMPILE_DEFINITIONS OMNINDT_DDS_TOPICS_FILE="${PROJECT_SOURCE_DIR}/ROMFS/dds/dds_topics.yaml")
 
 # fastddsgen -typeros2: one call per package (the two packages share type names, and fastddsgen
 # writes every file into one flat folder). Compiled as one unity translation unit per package.
@@ -59,7 +61,7 @@ omnindt_add_gtest(dds_codec_test
   LIBS omnindt_dds_types omnindt_dds_fastddsgen)
 
 omnindt_add_gtest(dds_inbound_test
-  SOURCES InboundChecks_test.cpp TopicTable_test.cpp
+  SOURCES InboundChecks_test.cpp TopicTable_test.cpp InboundFuzz_test.cpp
   LIBS omnindt_dds_types)
 target_compile_definitions(dds_inbound_test PRIVATE OMNINDT_DDS_TOPICS="${PROJECT_SOURCE_DIR}/ROMFS/dds/dds_topics.yaml")
 
@@ -89,10 +91,10 @@ ${_rows}  };
 }
 }  // namespace omnindt::dds
 ")
-add_library(omnindt_dds_fastddsgen STATIC ${CMAKE_CURRENT_BINARY_DIR}/fastddsgen_registry.cpp)
+add_library(omnindt_dds_fastddsgen STATIC ${CMAKE_CURRENT_BINARY_DIR}/fastddsgen_registry.cpp BareFastdds.cpp)
 target_include_directories(omnindt_dds_fastddsgen PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(omnindt_dds_fastddsgen PUBLIC omnindt_dds_idl)
-target_compile_options(omnindt_dds_fastddsgen PRIVATE -w)
+target_link_libraries(omnindt_dds_fastddsgen PUBLIC omnindt_dds_idl omnindt_dds_types PRIVATE omnindt_warnings)
+set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/fastddsgen_registry.cpp PROPERTIES COMPILE_OPTIONS -w)
 
 omnindt_add_gtest(dds_participant_test
   SOURCES DdsParticipant_test.cpp

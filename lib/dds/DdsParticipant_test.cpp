@@ -123,6 +123,38 @@ TEST(DdsParticipant, LoopbackParticipantAnnouncesOnlyLoopbackAndSharedMemory) {
   EXPECT_TRUE(shm) << "shared memory is offered for data";
 }
 
+// What a ROS 2 node on the companion is: a participant with Fast DDS's defaults (multicast
+// discovery, every interface). It finds the loopback-only vehicle through the vehicle's unicast
+// announcements to 127.0.0.1, and they exchange data.
+TEST(DdsParticipant, ADefaultParticipantOnTheSameMachineFindsTheLoopbackOne) {
+  auto vehicle = participant(158, "vehicle");
+  fdds::DomainParticipant *ros_like =
+      fdds::DomainParticipantFactory::get_instance()->create_participant(158, fdds::PARTICIPANT_QOS_DEFAULT);
+  ASSERT_NE(ros_like, nullptr);
+  const CdrCodec codec = codec_for("vehicle_odometry", "px4_msgs/msg/VehicleOdometry");
+  auto writer = vehicle->create_writer("rt/fmu/out/vehicle_odometry", codec, QosSpec{false, true, 1});
+  ASSERT_TRUE(writer.ok());
+  fdds::TypeSupport ts(new px4_msgs::msg::VehicleOdometryPubSubType());
+  ts.register_type(ros_like);
+  fdds::Topic *t = ros_like->create_topic("rt/fmu/out/vehicle_odometry", ts.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  fdds::Subscriber *sub = ros_like->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  fdds::DataReaderQos rq = fdds::DATAREADER_QOS_DEFAULT;
+  rq.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
+  fdds::DataReader *r = sub->create_datareader(t, rq);
+  ASSERT_TRUE(eventually([&] { return writer.value()->matched_readers() == 1; }, 10000ms));
+  vehicle_odometry_s o{};
+  o.timestamp = 99;
+  px4_msgs::msg::VehicleOdometry got;
+  fdds::SampleInfo info;
+  EXPECT_TRUE(eventually([&] {
+    writer.value()->write(&o);
+    return r->take_next_sample(&got, &info) == ReturnCode_t::RETCODE_OK;
+  }));
+  EXPECT_EQ(got.timestamp(), 99u);
+  ros_like->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(ros_like);
+}
+
 TEST(DdsParticipant, RefusesDomainIdsOutsideTheDdsRange) {
   ParticipantConfig cfg;
   cfg.domain_id = 233;

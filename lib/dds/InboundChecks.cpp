@@ -254,9 +254,12 @@ bool RateLimiter::allow(uint64_t now_us) {
     started_ = true;
     last_ = now_us;
   }
-  tokens_ += static_cast<double>(now_us - last_) * 1e-6 * rate_;
+  // Time never runs backwards for the bucket (callers may mix sample and arrival times).
+  if (now_us > last_) {
+    tokens_ += static_cast<double>(now_us - last_) * 1e-6 * rate_;
+    last_ = now_us;
+  }
   if (tokens_ > burst_) tokens_ = burst_;
-  last_ = now_us;
   if (tokens_ < 1.0) return false;
   tokens_ -= 1.0;
   return true;

@@ -259,6 +259,9 @@ TEST(RateLimiter, AllowsTheRateWithBurstsAndNoMore) {
   allowed = 0;
   for (int i = 0; i < 1000; ++i) allowed += r.allow(t += 10'000);  // 100 Hz for 10 s
   EXPECT_NEAR(allowed, 100, 2);
+  RateLimiter back(10.0, 1.0);
+  EXPECT_TRUE(back.allow(5'000'000));
+  EXPECT_FALSE(back.allow(4'000'000)) << "an earlier time gives no tokens";
   RateLimiter unlimited(0, 1);
   for (int i = 0; i < 100; ++i) EXPECT_TRUE(unlimited.allow(t));
 }

@@ -157,7 +157,6 @@ bool DdsBridge::init(const DdsBridgeOptions &o, std::string &error) {
   }
   participant_ = std::move(participant.value());
 
-  const double loop_hz = param_rate_.get();
   for (dds::TopicEntry &e : table.value().publications) {
     // Parameters named in `fill` (e.g. system_id: param DDS_SYS_ID) take their value now.
     if (!e.fill_params.empty()) {
@@ -187,11 +186,13 @@ bool DdsBridge::init(const DdsBridgeOptions &o, std::string &error) {
       return false;
     }
     out->writer = std::move(writer.value());
-    out->sub = std::make_unique<uORB::Subscription>(e.meta, e.instance);
+    // 5 % slack: a topic published at exactly the limit is not thinned by jitter.
+    out->interval = e.rate_limit_hz > 0 ? static_cast<hrt_abstime>(1e6 / e.rate_limit_hz) : 0;
+    out->limiter = dds::RateLimiter(e.rate_limit_hz, 2.0);
+    // Woken at most twice per rate-limit interval: a topic at the limit wakes us every time, a
+    // faster one (sensor_combined at 1 kHz behind a 100 Hz limit) not at every publication.
+    out->sub = std::make_unique<WakeOnPublish>(this, e.meta, out->interval / 2, e.instance);
     out->buffer.resize(e.meta->o_size / 8 + 1);
-    const double hz = e.rate_limit_hz > 0 ? std::min(e.rate_limit_hz, loop_hz) : 0;
-    // 5 % slack: a topic published at exactly the limit is not thinned by loop jitter.
-    out->interval = hz > 0 ? static_cast<hrt_abstime>(0.95e6 / hz) : 0;
     if (std::strcmp(e.meta->o_name, "timesync_reply") == 0) timesync_reply_ = out.get();
     outbound_.push_back(std::move(out));
   }
@@ -203,7 +204,7 @@ bool DdsBridge::init(const DdsBridgeOptions &o, std::string &error) {
     Inbound *raw = in.get();
     const size_t size = e.meta->o_size;
     const std::string wire = dds::wire_topic(ns_, false, e.wire_name);
-    auto reader = participant_->create_reader(wire, *in->entry.codec, e.qos, [raw, size](const void *s, const dds::SampleMeta &meta) {
+    auto reader = participant_->create_reader(wire, *in->entry.codec, e.qos, [this, raw, size](const void *s, const dds::SampleMeta &meta) {
       InboundSample sample{hrt_absolute_time(), meta, std::vector<uint64_t>(size / 8 + 1)};
       std::memcpy(sample.data.data(), s, size);
       std::lock_guard lock(raw->mutex);
@@ -212,6 +213,7 @@ bool DdsBridge::init(const DdsBridgeOptions &o, std::string &error) {
         return;
       }
       raw->queue.push_back(std::move(sample));
+      ScheduleNow();  // published at the bridge's next turn, not the next tick
     });
     if (!reader.ok()) {
       error = reader.error();
@@ -222,9 +224,14 @@ bool DdsBridge::init(const DdsBridgeOptions &o, std::string &error) {
   }
   status_node_ = advertise(ORB_ID(dds_bridge_status));
   timesync_status_node_ = advertise(ORB_ID(timesync_status));
+  // Only now may Run() look at the tables (a reader's callback may already have scheduled it).
+  ready_.store(true, std::memory_order_release);
+  for (auto &out : outbound_) out->sub->registerCallback();
   OMNI_INFO("dds_bridge: domain %d, %s%s, %zu out, %zu in, %s", domain_id_, ns_.empty() ? "no namespace" : "namespace ",
             ns_.c_str(), outbound_.size(), inbound_.size(), profile_.c_str());
-  ScheduleOnInterval(static_cast<hrt_abstime>(1e6 / loop_hz));
+  // Publications and arrivals wake the bridge; the tick sends what a rate limit held back and
+  // publishes the status.
+  ScheduleOnInterval(static_cast<hrt_abstime>(1e6 / param_rate_.get()));
   return true;
 }
 
@@ -233,6 +240,7 @@ dds::InboundClock DdsBridge::clock_at(hrt_abstime arrival) const {
 }
 
 void DdsBridge::Run() {
+  if (!ready_.load(std::memory_order_acquire)) return;
   if (parameter_update_sub_.updated()) {
     parameter_update_s u;
     parameter_update_sub_.update(&u);
@@ -241,9 +249,11 @@ void DdsBridge::Run() {
   const hrt_abstime now = hrt_absolute_time();
   for (auto &in : inbound_) drain(*in, now);
   for (auto &out : outbound_) send(*out, now);
-  if (now - last_status_ >= kStatusInterval || last_status_ == 0) {
+  if (!status_sent_ || now - last_status_ >= kStatusInterval) {
+    // (dds_bridge_status is one of the topics we send: its publication wakes us once more.)
     publish_status(now);
     last_status_ = now;
+    status_sent_ = true;
     for (const std::string &report : participant_->take_mismatch_reports()) {
       OMNI_WARN("dds_bridge: %s", report.c_str());
     }
@@ -327,18 +337,26 @@ void DdsBridge::answer_timesync(const timesync_s &request, hrt_abstime arrival, 
 void DdsBridge::send(Outbound &out, hrt_abstime now) {
   if (out.sub == nullptr || out.writer == nullptr) return;
   if (&out == timesync_reply_) return;  // written by answer_timesync
-  const bool queued = out.entry.meta->o_queue > 1 && out.interval == 0;
-  // Rate-limited topics keep their newest sample until their slot comes, so the latest state
-  // always goes out; queued topics without a limit go out sample by sample.
-  for (int i = 0; i < 64; ++i) {
-    if (out.interval != 0 && out.last_sent != 0 && now - out.last_sent < out.interval) return;
-    if (queued ? !out.sub->update(out.buffer.data()) : !(out.sub->updated() && out.sub->update(out.buffer.data()))) {
-      return;
-    }
-    out.writer->write(out.buffer.data());
-    out.last_sent = now;
-    if (!queued) return;
+  if (out.interval == 0) {
+    // Every sample, queued ones one by one (thickness_measurement, vehicle_command, ...).
+    for (int i = 0; i < 64 && out.sub->update(out.buffer.data()); ++i) out.writer->write(out.buffer.data());
+    return;
   }
+  // Rate-limited: a token bucket at the limit with a burst of 2, fed by the samples' own
+  // timestamps, so a topic published at the limit goes out sample for sample whatever the jitter
+  // of its publisher or of the bridge. A sample without a token waits (the tick retries it in
+  // bridge time) unless a newer one replaces it.
+  bool fresh = false;
+  if (out.sub->update(out.buffer.data())) {
+    out.pending = true;
+    fresh = true;
+  }
+  if (!out.pending) return;
+  uint64_t stamp;
+  std::memcpy(&stamp, out.buffer.data(), sizeof stamp);  // every message starts with its timestamp
+  if (!out.limiter.allow(fresh && stamp != 0 ? stamp : now)) return;
+  out.writer->write(out.buffer.data());
+  out.pending = false;
 }
 
 void DdsBridge::publish_status(hrt_abstime now) {
@@ -370,6 +388,9 @@ void DdsBridge::publish_status(hrt_abstime now) {
   s.timesync_offset_us = timesync_.offset_us();
   s.timesync_rtt_us = timesync_.rtt_us();
   if (status_node_ != nullptr) status_node_->publish(&s);
+  std::lock_guard lock(snapshot_mutex_);
+  snapshot_ = s;
+  snapshot_samples_ = timesync_.samples();
 }
 
 void DdsBridge::print_status(std::ostream &os) const {
@@ -377,10 +398,13 @@ void DdsBridge::print_status(std::ostream &os) const {
   std::snprintf(line, sizeof line, "domain %d, %s%s, %s\n", domain_id_, ns_.empty() ? "no namespace" : "namespace ",
                 ns_.c_str(), profile_.c_str());
   os << line;
-  const hrt_abstime now = hrt_absolute_time();
-  std::snprintf(line, sizeof line, "time sync: %s, offset %" PRId64 " us, rtt %u us, %d exchanges\n",
-                timesync_.converged(now) ? "converged" : "none", timesync_.offset_us(), timesync_.rtt_us(),
-                timesync_.samples());
+  {
+    // The time sync as of the last status (1 Hz): Run() owns the estimator.
+    std::lock_guard lock(snapshot_mutex_);
+    std::snprintf(line, sizeof line, "time sync: %s, offset %" PRId64 " us, rtt %u us, %d exchanges\n",
+                  snapshot_.timesync_converged ? "converged" : "none", snapshot_.timesync_offset_us,
+                  snapshot_.timesync_rtt_us, snapshot_samples_);
+  }
   os << line;
   os << "out (vehicle -> companion):\n";
   for (const auto &out : outbound_) {

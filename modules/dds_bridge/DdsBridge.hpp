@@ -2,13 +2,15 @@
 // dds_bridge: the vehicle's topics to and from companion computers over DDS (Fast DDS 2.9),
 // ROS 2-compatible (rt/ names, -typeros2 type names, plain CDR, RIHS01 type hashes).
 //
-// Runs on its own work queue (wq:dds_bridge, low priority): every 1/DDS_RATE_HZ it copies the
-// uORB topics of ROMFS/dds/dds_topics.yaml to their DataWriters (at most at each topic's rate
-// limit; queued topics such as thickness_measurement are drained sample by sample) and publishes
-// what companions sent. Fast DDS delivers inbound samples on its own threads; they only land in
-// a bounded queue per topic, stamped with their arrival time, and are checked, converted to
-// vehicle time and published here (lib/dds/InboundChecks.hpp), so the bus sees them at the
-// bridge's pace and in lockstep order. Writers never block (lib/dds/DdsParticipant.hpp), so a
+// Runs on its own work queue (wq:dds_bridge, low priority), woken by every publication of a topic
+// it sends (at most at the topic's rate limit) and every sample a companion sends, plus a tick at
+// DDS_RATE_HZ: it copies the uORB topics of ROMFS/dds/dds_topics.yaml to their DataWriters
+// (queued topics such as thickness_measurement sample by sample; a rate-limited one keeps its
+// newest sample until its slot) and publishes what companions sent. Fast DDS delivers inbound
+// samples on its own threads; they only land in a bounded queue per topic, stamped with their
+// arrival time, and are checked, converted to vehicle time and published here
+// (lib/dds/InboundChecks.hpp), so the bus sees them from the bridge's thread and, in lockstep,
+// in a deterministic order. Writers never block (lib/dds/DdsParticipant.hpp), so a
 // stalled or vanished companion costs dropped samples, never a late control loop.
 //
 // Time sync: a companion sends timesync_request (msg/Timesync.msg); the bridge answers on
@@ -35,6 +37,7 @@
 #include "platform/module.hpp"
 #include "uorb/DeviceNode.hpp"
 #include "uorb/Subscription.hpp"
+#include "uorb/SubscriptionCallback.hpp"
 #include "uorb/topics/dds_bridge_status.hpp"
 #include "uorb/topics/timesync.hpp"
 #include "uorb/topics/timesync_status.hpp"
@@ -71,13 +74,26 @@ class DdsBridge final : public platform::ModuleBase, public platform::ScheduledW
   const dds::CdrCodec *outbound_codec(const std::string &wire_name) const;
 
  private:
+  // Wakes the bridge when a topic it sends is published (at most once per `min_interval`).
+  class WakeOnPublish final : public uORB::SubscriptionCallback {
+   public:
+    WakeOnPublish(platform::WorkItem *item, const orb_metadata *meta, hrt_abstime min_interval, uint8_t instance)
+        : SubscriptionCallback(meta, min_interval, instance), item_(item) {}
+    void call() override {
+      if (interval_elapsed()) item_->ScheduleNow();
+    }
+
+   private:
+    platform::WorkItem *item_;
+  };
   struct Outbound {
     dds::TopicEntry entry;
-    std::unique_ptr<uORB::Subscription> sub;
+    std::unique_ptr<WakeOnPublish> sub;
     std::unique_ptr<dds::DdsWriter> writer;
     std::vector<uint64_t> buffer;
-    hrt_abstime last_sent{0};
-    hrt_abstime interval{0};
+    bool pending{false};          // buffer holds a sample its rate limit has not let out yet
+    dds::RateLimiter limiter;     // the topic's rate limit, in sample time
+    hrt_abstime interval{0};      // 1 / rate limit (0: every sample)
   };
   struct InboundSample {
     hrt_abstime arrival;
@@ -127,6 +143,11 @@ class DdsBridge final : public platform::ModuleBase, public platform::ScheduledW
   std::atomic<uint64_t> rejected_total_{0};
   std::array<std::atomic<uint64_t>, static_cast<size_t>(dds::Reject::Count)> rejects_{};
   hrt_abstime last_status_{0};
+  bool status_sent_{false};
+  std::atomic<bool> ready_{false};
+  mutable std::mutex snapshot_mutex_;
+  dds_bridge_status_s snapshot_{};  // the last status, for `dds_bridge status` on the shell's thread
+  int snapshot_samples_{0};  // init() complete: the tables are not changed any more
   uORB::DeviceNode *status_node_{nullptr};
   uORB::DeviceNode *timesync_status_node_{nullptr};
 

@@ -103,13 +103,15 @@ parameters:
         decimal: 1
       DDS_RATE_HZ:
         description:
-          short: Bridge loop rate
+          short: Bridge tick rate
           long: >-
-            How often the bridge copies new samples from the bus to DDS and publishes what
-            companions sent. Outbound rate limits above it are capped by it.
+            The bridge runs on every publication of a topic it sends and every sample a companion
+            sends; this tick also sends the newest sample of a rate-limited topic that was held
+            back and not replaced by a newer one (rare: the limit is a token bucket with a burst of
+            2), and the 1 Hz status.
         type: int32
-        default: 200
-        min: 20
+        default: 10
+        min: 5
         max: 1000
         unit: Hz
         reboot_required: true

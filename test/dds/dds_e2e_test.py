@@ -65,9 +65,21 @@ def ulog_rows(wd, topic):
     return list(csv.DictReader(r.stdout.splitlines()))
 
 
+def rate_from_log(rows):
+    t = [int(r["timestamp"]) for r in rows]
+    return (len(t) - 1) * 1e6 / (t[-1] - t[0]) if len(t) > 1 else 0.0
+
+
 def bridge_in(text, topic):
     m = re.search(rf"rt/\S*fmu/in/{topic}\s+\S+\s+accepted\s+(\d+)\s+rejected\s+(\d+)", text)
     return (int(m.group(1)), int(m.group(2))) if m else (None, None)
+
+
+def readline(proc, timeout):
+    """A line of the process's stdout, or '' after `timeout` seconds."""
+    import select
+    ready, _, _ = select.select([proc.stdout], [], [], timeout)
+    return proc.stdout.readline() if ready else ""
 
 
 def perf(text, item):
@@ -85,19 +97,27 @@ class E2E(unittest.TestCase):
                     "uorb publish thickness_measurement point_id=1 cycle=1 thickness_mean=5.01 sample_count=40; "
                     "uorb publish thickness_measurement point_id=2 cycle=1 thickness_mean=5.02 sample_count=41; "
                     "uorb publish thickness_measurement point_id=3 cycle=1 status=1 reason=5 thickness_mean=nan; "
-                    "uorb publish ndt_mission_status phase=0 point_id=3 -n 20 -r 10; dds_bridge status")
+                    "sleep 0.1; uorb publish ndt_mission_status phase=0 point_id=3 -n 20 -r 10; sleep 1; dds_bridge status")
         mon = run([MONITOR, "--domain", "121", "--duration", "9", "--csv", os.path.join(wd, "mon.csv"),
                    "--trigger", "start:4@1"], timeout=60)
         self.assertEqual(finish(img), 0, read(os.path.join(wd, "image.log")))
         out = mon.stdout
         print(out)
         self.assertEqual(mon.returncode, 0, mon.stderr)
+        # Against what the vehicle published (its flight log): ndt_mission_status (60 samples at
+        # the shell's 10 Hz, the topic's limit, never faster) arrives complete and at the source's rate;
+        # vehicle_status (the commander's 10 Hz) at the source's rate.
+        logged = ulog_rows(wd, "ndt_mission_status")
+        src = rate_from_log(logged)
         n, hz = summary(out, "vehicle", "ndt_mission_status")
-        self.assertGreaterEqual(n, 55, out)  # 60 published at 10 Hz, every one through the 10 Hz limit
-        self.assertAlmostEqual(hz, 10.0, delta=1.0)
+        self.assertGreaterEqual(len(logged), 55)
+        self.assertEqual(n, len(logged), out)
+        self.assertAlmostEqual(hz, src, delta=0.03 * src)
         n, hz = summary(out, "vehicle", "vehicle_status")
-        self.assertGreaterEqual(n, 60, out)  # the commander's 10 Hz, for most of the 9 s
-        self.assertAlmostEqual(hz, 10.0, delta=1.0)
+        src = rate_from_log(ulog_rows(wd, "vehicle_status"))
+        self.assertGreaterEqual(n, 60, out)
+        self.assertAlmostEqual(src, 10.0, delta=1.0)
+        self.assertAlmostEqual(hz, src, delta=0.05 * src)
         self.assertIn("mission APPROACH, point 3 cycle 1", out)
         self.assertIn("measurement point 1 cycle 1: 5.010 mm", out)
         self.assertIn("measurement point 3 cycle 1: FAILED (reason 5)", out)
@@ -117,7 +137,7 @@ class E2E(unittest.TestCase):
     def test_LateJoiningMonitorGetsTheLastMeasurements(self):
         wd = workdir("latejoin")
         script = "sleep 1; " + "; ".join(
-            f"uorb publish thickness_measurement point_id={i} cycle=1 thickness_mean=5.{i}" for i in range(1, 6))
+            f"uorb publish thickness_measurement point_id={i} cycle=1 thickness_mean=5.{i}; sleep 0.05" for i in range(1, 6))
         img = image(wd, 122, script + "; sleep 9")
         time.sleep(6)  # the measurements are long sent when the monitor starts
         mon = run([MONITOR, "--domain", "122", "--duration", "3", "--csv", os.path.join(wd, "mon.csv")], timeout=30)
@@ -176,7 +196,11 @@ class E2E(unittest.TestCase):
             peer = None
             if case != "no_reader":
                 peer = subprocess.Popen([PEER, "stall", "--domain", "125"], stdout=subprocess.PIPE, text=True)
-                self.assertEqual(peer.stdout.readline().strip(), "ready 13 of 13")
+                line = readline(peer, 40).strip()
+                if line != "ready 13 of 13":
+                    peer.kill()
+                    img.kill()
+                self.assertEqual(line, "ready 13 of 13")
                 peer.stdout.close()
                 if case == "frozen_reader":
                     os.kill(peer.pid, signal.SIGSTOP)  # frozen with every writer matched
