@@ -244,7 +244,7 @@ TEST_F(DdsBridgeTest, InvalidInboundSamplesAreRefusedCountedAndReported) {
   EXPECT_FALSE(sub.update(&nothing)) << "nothing refused reaches the bus";
   offboard_trajectory_setpoint_s nothing_sp;
   EXPECT_FALSE(sp_sub.update(&nothing_sp));
-  advance(1_s);
+  advance(1200_ms);  // the next 1 Hz status (on the first tick after a second)
   const dds_bridge_status_s s = status();
   EXPECT_EQ(s.samples_rejected, 4u);
   EXPECT_EQ(s.rejects[dds_bridge_status_s::REJECT_WRONG_TARGET], 1u);
@@ -297,7 +297,7 @@ TEST_F(DdsBridgeTest, TimeSyncConvergesAndConvertsStampedSamples) {
     EXPECT_EQ(last.client_send, r.client_send);
     EXPECT_GE(last.server_send, last.server_receive);
   }
-  advance(1_s);
+  advance(1200_ms);  // the next 1 Hz status (on the first tick after a second)
   const dds_bridge_status_s s = status();
   EXPECT_TRUE(s.timesync_converged);
   EXPECT_LE(std::llabs(s.timesync_offset_us - kOffset), 20'000) << s.timesync_offset_us;
