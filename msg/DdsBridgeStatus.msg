@@ -13,7 +13,7 @@ uint16 matched_writers		# remote writers matched, all subscriptions together
 uint16 type_mismatches		# remote endpoints on our topics whose type hash differs from ours
 uint64 samples_sent
 uint32 write_errors
-uint32 write_time_max_us	# longest DataWriter::write() since start: a blocking write shows here
+uint32 compute_time_us		# longest DataWriter::write() since start, wall clock (us): a blocking write shows here (the name is the project's for wall-clock fields, left out of lockstep digests)
 uint64 samples_accepted		# inbound samples published to the bus
 uint64 samples_rejected		# inbound samples refused, all reasons
 uint32[16] rejects		# refused inbound samples by REJECT_* reason

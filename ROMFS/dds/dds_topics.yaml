@@ -43,6 +43,10 @@ publications:
     qos: state
     drop: [failure_detector_status]   # ours: RC/vision/estimate/actuator bits; PX4's: roll, pitch, ...
     fill: {vehicle_type: 1, system_type: 14, system_id: param DDS_SYS_ID, component_id: 1}
+  - topic: vehicle_command_ack         # the answer to every command (queued: each one goes out)
+    type: px4_msgs/msg/VehicleCommandAck
+    qos: state
+    depth: 8
   - topic: vehicle_control_mode
     type: px4_msgs/msg/VehicleControlMode
     rate_limit: 10

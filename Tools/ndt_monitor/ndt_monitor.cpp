@@ -34,6 +34,7 @@
 #include "uorb/topics/ndt_mission_status.hpp"
 #include "uorb/topics/thickness_measurement.hpp"
 #include "uorb/topics/vehicle_command.hpp"
+#include "uorb/topics/vehicle_command_ack.hpp"
 #include "uorb/topics/vehicle_status.hpp"
 
 using namespace omnindt;
@@ -82,7 +83,7 @@ class Monitor {
  public:
   Monitor(bool quiet, std::ofstream *csv) : quiet_(quiet), csv_(csv) {
     if (csv_ != nullptr) {
-      *csv_ << "vehicle,topic,companion_time_us,vehicle_time_us,phase,point_id,cycle,active,status,reason,"
+      *csv_ << "vehicle,topic,companion_time_us,vehicle_time_us,phase,point_id,cycle,active,source,status,reason,"
                "thickness_mean_mm,thickness_std_mm,thickness_min_mm,thickness_max_mm,sample_count,force_mean_n,"
                "nav_state,arming_state\n";
     }
@@ -93,7 +94,7 @@ class Monitor {
     dds::VehicleLink *l = link.get();
     const std::string label = ns.empty() ? "vehicle" : ns;
     bool ok = true;
-    auto report = [&](dds::Expected<bool> r) {
+    auto report = [&](Expected<bool> r) {
       if (!r.ok()) {
         std::fprintf(stderr, "ndt_monitor: %s: %s\n", label.c_str(), r.error().c_str());
         ok = false;
@@ -108,6 +109,9 @@ class Monitor {
     report(l->subscribe("vehicle_status", "vehicle_status", "px4_msgs/msg/VehicleStatus", dds::QosSpec{true, true, 1},
                         [this, label, l](const void *s) { on_vehicle(label, *l, *static_cast<const vehicle_status_s *>(s)); },
                         dds::MappingOptions{{"failure_detector_status"}, {}}));
+    report(l->subscribe("vehicle_command_ack", "vehicle_command_ack", "px4_msgs/msg/VehicleCommandAck",
+                        dds::QosSpec{true, false, 8},
+                        [this, label](const void *s) { on_ack(label, *static_cast<const vehicle_command_ack_s *>(s)); }));
     report(l->subscribe("dds_bridge_status", "dds_bridge_status", nullptr, dds::QosSpec{true, true, 1},
                         [this, label](const void *s) { on_bridge(label, *static_cast<const dds_bridge_status_s *>(s)); }));
     report(l->start_timesync());
@@ -174,8 +178,8 @@ class Monitor {
     std::lock_guard lock(print_);
     stats_[label]["ndt_mission_status"].add(s.timestamp);
     char rest[256];
-    std::snprintf(rest, sizeof rest, "%s,%u,%u,%d,,%u,,,,,,,,", phase_name(s.phase), s.point_id, s.cycle, s.active ? 1 : 0,
-                  s.last_reason);
+    std::snprintf(rest, sizeof rest, "%s,%u,%u,%d,%u,,%u,,,,,,,,", phase_name(s.phase), s.point_id, s.cycle,
+                  s.active ? 1 : 0, s.source, s.last_reason);
     row(label, "ndt_mission_status", s.timestamp, rest);
     auto &last = phase_[label];
     if (last.first && last.second == s.phase) return;
@@ -191,7 +195,7 @@ class Monitor {
     std::lock_guard lock(print_);
     stats_[label]["thickness_measurement"].add(m.timestamp);
     char rest[256];
-    std::snprintf(rest, sizeof rest, ",%u,%u,,%s,%u,%.4f,%.4f,%.4f,%.4f,%u,%.3f,,", m.point_id, m.cycle,
+    std::snprintf(rest, sizeof rest, ",%u,%u,,,%s,%u,%.4f,%.4f,%.4f,%.4f,%u,%.3f,,", m.point_id, m.cycle,
                   m.status == thickness_measurement_s::STATUS_OK ? "OK" : "FAILED", m.reason,
                   static_cast<double>(m.thickness_mean), static_cast<double>(m.thickness_std),
                   static_cast<double>(m.thickness_min), static_cast<double>(m.thickness_max), m.sample_count,
@@ -211,7 +215,7 @@ class Monitor {
     std::lock_guard lock(print_);
     stats_[label]["vehicle_status"].add(v.timestamp);
     char rest[64];
-    std::snprintf(rest, sizeof rest, ",,,,,,,,,,,,%u,%u", v.nav_state, v.arming_state);
+    std::snprintf(rest, sizeof rest, ",,,,,,,,,,,,,%u,%u", v.nav_state, v.arming_state);
     row(label, "vehicle_status", v.timestamp, rest);
     auto &last = nav_[label];
     const int key = v.nav_state * 10 + v.arming_state;
@@ -222,6 +226,16 @@ class Monitor {
                   v.arming_state == vehicle_status_s::ARMING_STATE_ARMED ? "armed" : "disarmed", nav_name(v.nav_state));
       std::fflush(stdout);
     }
+  }
+
+  void on_ack(const std::string &label, const vehicle_command_ack_s &a) {
+    if (a.command != vehicle_command_s::VEHICLE_CMD_DO_NDT) return;
+    static const char *results[] = {"accepted", "temporarily rejected", "denied", "unsupported", "failed",
+                                    "in progress", "cancelled"};
+    std::lock_guard lock(print_);
+    std::printf("[%s] NDT command %s (reason %d)\n", label.c_str(), a.result < 7 ? results[a.result] : "?",
+                static_cast<int>(a.result_param2));
+    std::fflush(stdout);
   }
 
   void on_bridge(const std::string &label, const dds_bridge_status_s &s) {

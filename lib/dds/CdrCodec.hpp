@@ -20,13 +20,10 @@
 #include <utility>
 #include <vector>
 
-#include "arm/Expected.hpp"
+#include "util/Expected.hpp"
 #include "dds/TypeDescriptor.hpp"
 
 namespace omnindt::dds {
-
-template <class T>
-using Expected = omnindt::arm::Expected<T>;
 
 struct MappingOptions {
   std::vector<std::string> drop;                      // wire fields not taken from the uORB message

@@ -380,7 +380,7 @@ void DdsBridge::publish_status(hrt_abstime now) {
   s.type_mismatches = static_cast<uint16_t>(participant_->type_mismatches());
   s.samples_sent = sent;
   s.write_errors = errors;
-  s.write_time_max_us = max_write;
+  s.compute_time_us = max_write;
   s.samples_accepted = accepted_.load();
   s.samples_rejected = rejected_total_.load();
   for (size_t i = 0; i < rejects_.size(); ++i) s.rejects[i] = static_cast<uint32_t>(rejects_[i].load());

@@ -12,6 +12,8 @@ set(_cases
   OffboardTrajectoryMovesTheVehicle
   InvalidInboundSamplesAreRefusedAndCounted
   StalledReaderDoesNotChangeControlTiming
+  ReferenceMissionOverDds
+  CompanionCommandStartsAMeasurementCycle
   ThreeVehiclesOneDomainOneMonitor)
 foreach(_c ${_cases})
   add_test(NAME dds_e2e.${_c}

@@ -2,9 +2,9 @@
 companion programs as separate processes (ndt_monitor, dds_peer). Run by ctest inside
 test/support/dds_netns.sh (own network namespace); each test uses its own domain id.
 
-The NDT mission module is not in the image yet: its topics (ndt_mission_status,
-thickness_measurement) are published from the image's shell with `uorb publish`, and the inbound
-trigger is checked on the bus (vehicle_command in the flight log), not by a measurement cycle.
+Most tests publish the mission's topics from the image's shell (`uorb publish`) to control what
+is sent; ReferenceMissionOverDds and CompanionCommandStartsAMeasurementCycle fly the real
+ndt_mission on the mock-up wall (about 100 s and 65 s of real time).
 """
 import csv
 import os
@@ -223,6 +223,51 @@ class E2E(unittest.TestCase):
             self.assertAlmostEqual(b["avg"], a["avg"], delta=0.05 * a["avg"], msg=item)
             self.assertLess(b["rms"], 2.0 * a["rms"] + 300.0, f"{item}: jitter with a frozen reader")
         self.assertLess(figures["frozen_reader"]["write_max_us"], 20000, "no write() waited for the frozen reader")
+
+    def test_ReferenceMissionOverDds(self):
+        # The reference experiment (make sitl's job, in real time): every measurement the vehicle
+        # records reaches the monitor, the mission status at its rate.
+        wd = workdir("reference")
+        img = image(wd, 127, "source sitl/mockup_wall; rc_sim play ndt_reference.scenario; sleep 97; ndt_mission status")
+        mon = run([MONITOR, "--domain", "127", "--duration", "99", "--csv", os.path.join(wd, "mon.csv")], timeout=150)
+        self.assertEqual(finish(img, 150), 0)
+        print(mon.stdout)
+        logged = ulog_rows(wd, "thickness_measurement")
+        self.assertEqual(len(logged), 2, "the reference experiment records two cycles")
+        rows = list(csv.DictReader(open(os.path.join(wd, "mon.csv"))))
+        got = [r for r in rows if r["topic"] == "thickness_measurement"]
+        self.assertEqual([r["cycle"] for r in got], [r["cycle"] for r in logged])
+        for mine, theirs in zip(got, logged):
+            self.assertEqual(mine["status"], "OK")
+            self.assertAlmostEqual(float(mine["thickness_mean_mm"]), float(theirs["thickness_mean"]), places=3)
+            self.assertAlmostEqual(float(mine["thickness_mean_mm"]), 19.0, delta=0.1)
+        status = ulog_rows(wd, "ndt_mission_status")
+        n, hz = summary(mon.stdout, "vehicle", "ndt_mission_status")
+        src = rate_from_log(status)
+        self.assertAlmostEqual(hz, min(src, 10.0), delta=0.1 * min(src, 10.0))
+        phases = [r["phase"] for r in rows if r["topic"] == "ndt_mission_status"]
+        for p in ("APPROACH", "CONTACT", "MEASURE", "RETRACT"):
+            self.assertIn(p, phases)
+
+    def test_CompanionCommandStartsAMeasurementCycle(self):
+        # No NDT switch: the companion's DO_NDT start (time-synced, over DDS) runs the cycle.
+        wd = workdir("companion_trigger")
+        scenario = os.path.join(os.path.dirname(os.path.abspath(__file__)), "ndt_companion.scenario")
+        img = image(wd, 128, f"source sitl/mockup_wall; rc_sim play {scenario}; sleep 64; ndt_mission status")
+        mon = run([MONITOR, "--domain", "128", "--duration", "62", "--csv", os.path.join(wd, "mon.csv"),
+                   "--trigger", "start@13"], timeout=120)
+        self.assertEqual(finish(img, 120), 0)
+        print(mon.stdout)
+        self.assertIn("[vehicle] sent NDT start", mon.stdout)
+        self.assertIn("[vehicle] NDT command accepted", mon.stdout)
+        rows = list(csv.DictReader(open(os.path.join(wd, "mon.csv"))))
+        measured = [r for r in rows if r["topic"] == "thickness_measurement"]
+        self.assertEqual(len(measured), 1, measured)
+        self.assertEqual(measured[0]["status"], "OK")
+        self.assertAlmostEqual(float(measured[0]["thickness_mean_mm"]), 19.0, delta=0.1)
+        started = [r for r in rows if r["topic"] == "ndt_mission_status" and r["active"] == "1"]
+        self.assertTrue(started)
+        self.assertEqual({r["source"] for r in started}, {"2"}, "SOURCE_COMMAND: started by the companion")
 
     def test_ThreeVehiclesOneDomainOneMonitor(self):
         wds, imgs = [], []
