@@ -89,6 +89,9 @@ class Monitor {
     }
   }
 
+  // The readers go first: their callbacks (Fast DDS threads) use everything below.
+  ~Monitor() { links_.clear(); }
+
   bool add_vehicle(dds::DdsParticipant &p, const std::string &ns) {
     auto link = std::make_unique<dds::VehicleLink>(p, ns);
     dds::VehicleLink *l = link.get();

@@ -25,6 +25,8 @@ uint64_t companion_clock_us();
 class VehicleLink {
  public:
   VehicleLink(DdsParticipant &participant, std::string ns);
+  // Readers first: their callbacks (Fast DDS threads) use the members below.
+  ~VehicleLink() { readers_.clear(); }
 
   const std::string &ns() const { return ns_; }
   // "rt/<ns>/fmu/out/<name>" and "rt/<ns>/fmu/in/<name>".

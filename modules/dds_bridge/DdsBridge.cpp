@@ -50,6 +50,15 @@ DdsBridge::DdsBridge()
     : WorkItem("dds_bridge", kDdsBridgeQueue), parameter_update_sub_(ORB_ID(parameter_update), 1_s) {}
 
 DdsBridge::~DdsBridge() {
+  // Nothing may schedule us once Deinit() starts (a ScheduleNow racing it could queue a Run()
+  // on a destroyed module): uORB callbacks off (unregistering waits for one in flight), inbound
+  // queues closed (their callbacks schedule under the queue's lock).
+  for (auto &out : outbound_) out->sub->unregisterCallback();
+  for (auto &in : inbound_) {
+    std::lock_guard lock(in->mutex);
+    in->closed = true;
+  }
+  ScheduleClear();
   Deinit();
   // Readers first: their callbacks use the queues of their Inbound.
   for (auto &in : inbound_) in->reader.reset();
@@ -208,12 +217,13 @@ bool DdsBridge::init(const DdsBridgeOptions &o, std::string &error) {
       InboundSample sample{hrt_absolute_time(), meta, std::vector<uint64_t>(size / 8 + 1)};
       std::memcpy(sample.data.data(), s, size);
       std::lock_guard lock(raw->mutex);
+      if (raw->closed) return;  // the bridge is stopping
       if (raw->queue.size() >= kInboundQueue) {
         raw->overflow.fetch_add(1, std::memory_order_relaxed);  // counted as QUEUE_FULL in Run()
         return;
       }
       raw->queue.push_back(std::move(sample));
-      ScheduleNow();  // published at the bridge's next turn, not the next tick
+      ScheduleNow();  // published at the bridge's next turn, not the next tick (under the lock: see ~DdsBridge)
     });
     if (!reader.ok()) {
       error = reader.error();

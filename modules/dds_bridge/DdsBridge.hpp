@@ -108,6 +108,7 @@ class DdsBridge final : public platform::ModuleBase, public platform::ScheduledW
     std::mutex mutex;
     std::deque<InboundSample> queue;  // filled on Fast DDS threads, drained in Run()
     std::atomic<uint32_t> overflow{0};  // samples dropped because the queue was full
+    bool closed{false};                 // (under mutex) the bridge is stopping: take nothing more
     std::atomic<uint64_t> accepted{0};
     std::atomic<uint64_t> rejected{0};
     std::array<std::atomic<uint32_t>, static_cast<size_t>(dds::Reject::Count)> rejects{};

@@ -2,7 +2,7 @@
 companion programs as separate processes (ndt_monitor, dds_peer). Run by ctest inside
 test/support/dds_netns.sh (own network namespace); each test uses its own domain id.
 
-Most tests publish the mission's topics from the image's shell (`uorb publish`) to control what
+Most tests stop ndt_mission and publish its topics from the image's shell (`uorb publish`) to control what
 is sent; ReferenceMissionOverDds and CompanionCommandStartsAMeasurementCycle fly the real
 ndt_mission on the mock-up wall (about 100 s and 65 s of real time).
 """
@@ -92,7 +92,7 @@ class E2E(unittest.TestCase):
 
     def test_StatusRatesMeasurementsAndTrigger(self):
         wd = workdir("status")
-        img = image(wd, 121, "sleep 2; "
+        img = image(wd, 121, "ndt_mission stop; sleep 2; "
                     "uorb publish ndt_mission_status phase=4 point_id=3 cycle=1 active=true -n 40 -r 10; "
                     "uorb publish thickness_measurement point_id=1 cycle=1 thickness_mean=5.01 sample_count=40; "
                     "uorb publish thickness_measurement point_id=2 cycle=1 thickness_mean=5.02 sample_count=41; "
@@ -121,7 +121,8 @@ class E2E(unittest.TestCase):
         self.assertIn("mission APPROACH, point 3 cycle 1", out)
         self.assertIn("measurement point 1 cycle 1: 5.010 mm", out)
         self.assertIn("measurement point 3 cycle 1: FAILED (reason 5)", out)
-        rows = list(csv.DictReader(open(os.path.join(wd, "mon.csv"))))
+        with open(os.path.join(wd, "mon.csv")) as f:
+            rows = list(csv.DictReader(f))
         measured = [r for r in rows if r["topic"] == "thickness_measurement"]
         self.assertEqual([r["point_id"] for r in measured], ["1", "2", "3"], "every measurement, in order")
         self.assertEqual(measured[2]["status"], "FAILED")
@@ -136,7 +137,7 @@ class E2E(unittest.TestCase):
 
     def test_LateJoiningMonitorGetsTheLastMeasurements(self):
         wd = workdir("latejoin")
-        script = "sleep 1; " + "; ".join(
+        script = "ndt_mission stop; sleep 1; " + "; ".join(
             f"uorb publish thickness_measurement point_id={i} cycle=1 thickness_mean=5.{i}; sleep 0.05" for i in range(1, 6))
         img = image(wd, 122, script + "; sleep 9")
         time.sleep(6)  # the measurements are long sent when the monitor starts
@@ -197,10 +198,12 @@ class E2E(unittest.TestCase):
             if case != "no_reader":
                 peer = subprocess.Popen([PEER, "stall", "--domain", "125"], stdout=subprocess.PIPE, text=True)
                 line = readline(peer, 40).strip()
-                if line != "ready 13 of 13":
+                m = re.fullmatch(r"ready (\d+) of (\d+)", line)
+                if not m or m.group(1) != m.group(2):
                     peer.kill()
                     img.kill()
-                self.assertEqual(line, "ready 13 of 13")
+                self.assertTrue(m and m.group(1) == m.group(2), line)
+                topics = int(m.group(2))
                 peer.stdout.close()
                 if case == "frozen_reader":
                     os.kill(peer.pid, signal.SIGSTOP)  # frozen with every writer matched
@@ -215,7 +218,7 @@ class E2E(unittest.TestCase):
             figures[case]["readers"] = sum(int(r) for r in re.findall(r"readers (\d+)", log))
         for case, f in figures.items():
             print(case, f)
-        self.assertEqual(figures["frozen_reader"]["readers"], 13, "the frozen companion still matches every writer")
+        self.assertEqual(figures["frozen_reader"]["readers"], topics, "the frozen companion still matches every writer")
         for item in ("simulator", "omni_control", "estimator"):
             a, b = figures["live_reader"][item], figures["frozen_reader"][item]
             self.assertIsNotNone(a, item)
@@ -234,7 +237,8 @@ class E2E(unittest.TestCase):
         print(mon.stdout)
         logged = ulog_rows(wd, "thickness_measurement")
         self.assertEqual(len(logged), 2, "the reference experiment records two cycles")
-        rows = list(csv.DictReader(open(os.path.join(wd, "mon.csv"))))
+        with open(os.path.join(wd, "mon.csv")) as f:
+            rows = list(csv.DictReader(f))
         got = [r for r in rows if r["topic"] == "thickness_measurement"]
         self.assertEqual([r["cycle"] for r in got], [r["cycle"] for r in logged])
         for mine, theirs in zip(got, logged):
@@ -260,7 +264,8 @@ class E2E(unittest.TestCase):
         print(mon.stdout)
         self.assertIn("[vehicle] sent NDT start", mon.stdout)
         self.assertIn("[vehicle] NDT command accepted", mon.stdout)
-        rows = list(csv.DictReader(open(os.path.join(wd, "mon.csv"))))
+        with open(os.path.join(wd, "mon.csv")) as f:
+            rows = list(csv.DictReader(f))
         measured = [r for r in rows if r["topic"] == "thickness_measurement"]
         self.assertEqual(len(measured), 1, measured)
         self.assertEqual(measured[0]["status"], "OK")
@@ -274,7 +279,7 @@ class E2E(unittest.TestCase):
         for k in (1, 2, 3):
             wd = workdir(f"fleet_{k}")
             wds.append(wd)
-            imgs.append(image(wd, 126, f"param set DDS_SYS_ID {k}; sleep 2; "
+            imgs.append(image(wd, 126, f"ndt_mission stop; param set DDS_SYS_ID {k}; sleep 2; "
                               f"uorb publish ndt_mission_status phase={k + 3} point_id={10 * k} active=true -n 60 -r 10; "
                               f"dds_bridge status", ns=f"uav_{k}"))
         mon = run([MONITOR, "--domain", "126", "--vehicle", "uav_1", "--vehicle", "uav_2", "--vehicle", "uav_3",
@@ -282,9 +287,11 @@ class E2E(unittest.TestCase):
         for img in imgs:
             self.assertEqual(finish(img), 0)
         print(mon.stdout)
-        rows = list(csv.DictReader(open(os.path.join(wds[0], "mon.csv"))))
+        with open(os.path.join(wds[0], "mon.csv")) as f:
+            rows = list(csv.DictReader(f))
         for k in (1, 2, 3):
-            mine = [r for r in rows if r["vehicle"] == f"uav_{k}" and r["topic"] == "ndt_mission_status"]
+            # (active: the shell's samples; the first may be the stopped mission's idle state)
+            mine = [r for r in rows if r["vehicle"] == f"uav_{k}" and r["topic"] == "ndt_mission_status" and r["active"] == "1"]
             self.assertGreater(len(mine), 40, f"uav_{k}")
             self.assertEqual({r["point_id"] for r in mine}, {str(10 * k)}, f"uav_{k}'s status only")
             n, hz = summary(mon.stdout, f"uav_{k}", "vehicle_status")

@@ -83,11 +83,11 @@ vehicle_command_s command(uint32_t id, float p1, float p2 = NAN) {
 }
 
 int offboard(dds::DdsParticipant &p, const Options &o) {
-  dds::VehicleLink link(p, o.ns);
-  std::mutex m;
+  std::mutex m;  // (before the link: its callbacks use these until it is gone)
   vehicle_local_position_s pos{};
   vehicle_status_s status{};
   bool have_pos = false;
+  dds::VehicleLink link(p, o.ns);
   if (!link.start_timesync().ok()) return 2;
   link.subscribe("vehicle_local_position", "vehicle_local_position", "px4_msgs/msg/VehicleLocalPosition",
                  dds::QosSpec{false, false, 1}, [&](const void *s) {
@@ -150,10 +150,10 @@ int offboard(dds::DdsParticipant &p, const Options &o) {
 }
 
 int invalid(dds::DdsParticipant &p, const Options &o) {
-  dds::VehicleLink link(p, o.ns);
-  std::mutex m;
+  std::mutex m;  // (before the link: its callbacks use these until it is gone)
   dds_bridge_status_s bridge{};
   bool have_bridge = false;
+  dds::VehicleLink link(p, o.ns);
   if (!link.start_timesync().ok()) return 2;
   link.subscribe("dds_bridge_status", "dds_bridge_status", nullptr, dds::QosSpec{true, true, 1}, [&](const void *s) {
     std::lock_guard l(m);
