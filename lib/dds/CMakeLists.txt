@@ -101,3 +101,9 @@ omnindt_add_gtest(dds_participant_test
   LIBS omnindt_dds omnindt_dds_fastddsgen
   LABELS dds)
 omnindt_dds_netns(dds_participant_test)
+
+# The companion-side echo of one vehicle topic (no ROS): build/bin/dds_echo.
+add_executable(dds_echo ${PROJECT_SOURCE_DIR}/Tools/dds_echo/dds_echo.cpp)
+target_link_libraries(dds_echo PRIVATE omnindt_dds omnindt_uorb omnindt_warnings)
+target_compile_definitions(dds_echo PRIVATE OMNINDT_DDS_TOPICS="${PROJECT_SOURCE_DIR}/ROMFS/dds/dds_topics.yaml")
+set_target_properties(dds_echo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

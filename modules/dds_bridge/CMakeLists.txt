@@ -1,5 +1,4 @@
 omnindt_add_module(dds_bridge SOURCES DdsBridge.cpp DEPENDS omnindt_dds omnindt_ulog)
-target_compile_definitions(module_dds_bridge PRIVATE OMNINDT_DDS_ROMFS="${PROJECT_SOURCE_DIR}/ROMFS")
 
 # Functional tests: the bridge on the real bus in lockstep, companions as DDS peers in the same
 # process (in its own network namespace: test/support/dds_netns.sh).
@@ -8,4 +7,3 @@ omnindt_add_gtest(dds_bridge_test
   LIBS module_dds_bridge
   LABELS dds)
 omnindt_dds_netns(dds_bridge_test)
-target_compile_definitions(dds_bridge_test PRIVATE OMNINDT_DDS_ROMFS="${PROJECT_SOURCE_DIR}/ROMFS")

@@ -5,13 +5,11 @@
 #include <cstdio>
 #include <cstring>
 
+#include "platform/romfs.hpp"
 #include "uorb/topics/parameter_update.hpp"
 #include "uorb/topics/uorb_topics.hpp"
 #include "ulog/log.hpp"
 
-#ifndef OMNINDT_DDS_ROMFS
-#define OMNINDT_DDS_ROMFS "ROMFS"
-#endif
 
 namespace omnindt {
 
@@ -143,7 +141,7 @@ bool DdsBridge::init(const DdsBridgeOptions &o, std::string &error) {
   }
   ns_ = normalized.value();
   domain_id_ = o.domain_id >= 0 ? o.domain_id : param_domain_.get();
-  const std::string topics = o.topics_file.empty() ? std::string(OMNINDT_DDS_ROMFS) + "/dds/dds_topics.yaml" : o.topics_file;
+  const std::string topics = o.topics_file.empty() ? platform::romfs_path("dds/dds_topics.yaml") : o.topics_file;
   auto table = dds::load_topic_table(topics);
   if (!table.ok()) {
     error = table.error();
@@ -153,7 +151,7 @@ bool DdsBridge::init(const DdsBridgeOptions &o, std::string &error) {
   cfg.domain_id = domain_id_;
   cfg.name = ns_.empty() ? "omnindt" : "omnindt/" + ns_;
   if (!o.xml_file.empty() || param_net_prof_.get()) {
-    cfg.xml_file = o.xml_file.empty() ? std::string(OMNINDT_DDS_ROMFS) + "/dds/network_profile.xml" : o.xml_file;
+    cfg.xml_file = o.xml_file.empty() ? platform::romfs_path("dds/network_profile.xml") : o.xml_file;
     cfg.xml_profile = o.xml_profile;
     profile_ = cfg.xml_file + " (profile " + cfg.xml_profile + ")";
   } else {

@@ -12,3 +12,8 @@ foreach(_howto "airframe:How to add an airframe" "scenario:How to add a scenario
 endforeach()
 add_test(NAME howto.checker_unit
   COMMAND ${OMNINDT_PYTHON} -m unittest discover -s ${PROJECT_SOURCE_DIR}/Tools/howto -p "*_test.py")
+# The DDS one boots the image in real time with a companion: in its own network namespace, alone.
+add_test(NAME howto.dds
+  COMMAND ${PROJECT_SOURCE_DIR}/test/support/dds_netns.sh ${OMNINDT_PYTHON} ${PROJECT_SOURCE_DIR}/Tools/howto/check_howto.py
+          "How to export a topic over DDS" --root ${PROJECT_SOURCE_DIR} --binaries ${PROJECT_BINARY_DIR})
+set_tests_properties(howto.dds PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS "dds")
