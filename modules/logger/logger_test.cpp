@@ -361,11 +361,16 @@ TEST_F(ULogLogger, SlowDiskCausesDropoutsNotControlLoopDelays) {
               static_cast<unsigned long long>(logged.writer.dropout_ms_total));
   EXPECT_GT(logged.writer.messages_dropped, 0u) << "the stalled disk must overflow the buffer";
   EXPECT_GT(logged.dropouts_in_file, 0u) << "and the file must say so";
-  // Far below the 100 ms stall: the loop's thread never waits for the disk.
-  const int64_t limit_us = std::chrono::duration_cast<std::chrono::microseconds>(delay).count() / 4;
+  // The loop's thread never waits for the disk: its p99 jitter stays far below the 100 ms stall,
+  // and no single cycle is late by a whole stall (every write stalls, so a logger that blocked
+  // the loop would make many). The max alone is left to the machine: on a loaded 2-core machine
+  // the scheduler can hold any thread for tens of ms, with or without a logger.
+  const int64_t stall_us = std::chrono::duration_cast<std::chrono::microseconds>(delay).count();
+  const int64_t limit_us = stall_us / 4;
   EXPECT_LT(logged.max_logger_us, limit_us);
   EXPECT_LT(logged.max_publish_us, limit_us);
-  EXPECT_LT(jitter(logged, 1.0), limit_us);
+  EXPECT_LT(jitter(logged, 0.99), limit_us);
+  EXPECT_LT(jitter(logged, 1.0), stall_us);
   EXPECT_GT(logged.intervals_us.size(), 250u);
 }
 

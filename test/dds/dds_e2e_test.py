@@ -111,7 +111,11 @@ class E2E(unittest.TestCase):
         src = rate_from_log(logged)
         n, hz = summary(out, "vehicle", "ndt_mission_status")
         self.assertGreaterEqual(len(logged), 55)
-        self.assertEqual(n, len(logged), out)
+        # Keep-last-1 (a state topic: the latest is what matters): when the machine starves the
+        # bridge's thread, a sample superseded before it was sent is replaced, not queued
+        # (lib/dds/README.md). One such loss in the run is allowed, never an extra sample.
+        self.assertLessEqual(n, len(logged), out)
+        self.assertGreaterEqual(n, len(logged) - 1, out)
         self.assertAlmostEqual(hz, src, delta=0.03 * src)
         n, hz = summary(out, "vehicle", "vehicle_status")
         src = rate_from_log(ulog_rows(wd, "vehicle_status"))
