@@ -1,0 +1,84 @@
+#pragma once
+// The inspection plan: the structure (lib/sortie/Structure), its condition-monitoring locations
+// (points with nominal and minimum thickness and earlier readings), per-point overrides and the
+// sortie's limits, read from YAML (format: lib/sortie/README.md, example:
+// ROMFS/sortie/two_walls.plan.yaml).
+//
+// Validation is complete before anything flies: unknown keys, wrong types, missing fields, a
+// point off or behind its surface or outside its extent, a missing or disagreeing normal, a
+// negative thickness, t_required above nominal, readings in the future of the survey... each
+// refused with "<file>:<line>:<column>: <what is wrong>" (yaml-cpp's mark of the offending node).
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "sortie/Corrosion.hpp"
+#include "sortie/Structure.hpp"
+#include "util/Expected.hpp"
+
+namespace omnindt::sortie {
+
+struct PlanPoint {
+  std::string id;       // CML name
+  std::string surface;  // id of its Surface
+  size_t surfaceIndex{0};
+  Eigen::Vector3d position{Eigen::Vector3d::Zero()};  // on the surface, NED [m]
+  Eigen::Vector3d normal{-Eigen::Vector3d::UnitX()};  // outward, unit (the surface's, checked)
+  double nominal{0.0};     // mm
+  double tRequired{0.0};   // mm, minimum allowed
+  std::vector<Reading> readings;  // earlier surveys
+  double force{0.0};       // N: the contact force (the plan default unless overridden)
+  double standoff{0.0};    // m: probe tip at home to the surface before the cycle
+  int line{0};             // where the point starts in the file (1-based), for messages
+};
+
+struct SortieLimits {
+  double batteryReserve{0.25};  // remaining fraction that must be left on landing
+  double maxWind{8.0};          // m/s: wind estimate above this ends the sortie
+  double timeBudget{1200.0};    // s from take-off to landing
+};
+
+struct FlightSettings {
+  double takeoffAltitude{1.5};  // m above home
+  double clearance{1.0};        // m: the path keeps this from the structure
+  double cruiseSpeed{1.0};      // m/s along the path
+  int maxTries{3};              // NDT cycles per point before it is skipped
+  double reseatOffset{0.01};    // m: a retry moves the standoff pose this far along the surface
+  bool nearestNext{false};      // false: the listed order; true: nearest unvisited point next
+};
+
+struct ReportSettings {
+  double maxIntervalYears{10.0};     // next inspection at most this far from the survey
+  double flagRemainingLife{4.0};     // years: a shorter remaining life is flagged
+};
+
+struct InspectionPlan {
+  std::string name;
+  std::string source;  // the file it was read from
+  std::optional<Date> installed;  // nominal thickness at this date is the initial reading
+  std::vector<Surface> structure;
+  std::vector<PlanPoint> points;
+  SortieLimits limits;
+  FlightSettings flight;
+  ReportSettings report;
+};
+
+// `name` is used in messages (the file path).
+Expected<InspectionPlan> parsePlan(const std::string &yamlText, const std::string &name);
+Expected<InspectionPlan> loadPlan(const std::string &path);
+
+// The SITL world's truth, kept apart from the plan: the true thickness at each point (a
+// corroded point reads thinner) and away from every point. Format: lib/sortie/README.md.
+struct WorldTruth {
+  std::string plan;  // the plan file it belongs to (relative to the truth file or ROMFS)
+  double defaultThickness{0.0};  // mm, away from every point
+  double pointRadius{0.1};       // m: within this of a point the point's thickness is read
+  std::vector<std::pair<std::string, double>> thickness;  // point id -> mm
+};
+Expected<WorldTruth> parseTruth(const std::string &yamlText, const std::string &name);
+Expected<WorldTruth> loadTruth(const std::string &path);
+
+}  // namespace omnindt::sortie
