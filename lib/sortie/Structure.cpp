@@ -74,4 +74,14 @@ const Surface *nearest(const std::vector<Surface> &structure, const Eigen::Vecto
   return best;
 }
 
+LocalPlane planeUnder(const std::vector<Surface> &structure, const Eigen::Vector3d &tip, double extentMargin) {
+  LocalPlane plane;
+  plane.surface = nearest(structure, tip);
+  if (plane.surface == nullptr || !tip.allFinite()) return plane;
+  plane.valid = plane.surface->outsideExtent(tip) <= extentMargin;
+  plane.normal = plane.surface->normalAt(tip);
+  plane.point = plane.surface->kind == Surface::Kind::kWall ? plane.surface->wall.center : plane.surface->closestPoint(tip);
+  return plane;
+}
+
 }  // namespace omnindt::sortie

@@ -53,4 +53,15 @@ struct Surface {
 // The surface nearest p (by distance), or nullptr for an empty structure.
 const Surface *nearest(const std::vector<Surface> &structure, const Eigen::Vector3d &p);
 
+// The plane a probe tip at `tip` would touch: the nearest surface's tangent plane at the point
+// nearest the tip, valid when the tip lies within that surface's extent (+ margin), so that a
+// wall's infinite plane never acts beyond the wall's edge (e.g. near a corner of two walls).
+struct LocalPlane {
+  bool valid{false};
+  const Surface *surface{nullptr};
+  Eigen::Vector3d point{Eigen::Vector3d::Zero()};
+  Eigen::Vector3d normal{-Eigen::Vector3d::UnitX()};
+};
+LocalPlane planeUnder(const std::vector<Surface> &structure, const Eigen::Vector3d &tip, double extentMargin);
+
 }  // namespace omnindt::sortie

@@ -4,6 +4,9 @@
 #include <cmath>
 #include <cstdio>
 
+#include "sortie/InspectionPlan.hpp"
+#include "ulog/log.hpp"
+
 namespace omnindt {
 
 using arm::JointVector;
@@ -71,7 +74,57 @@ void ArmSim::updateParams() {
   ModuleParams::updateParams();
   if (!plant_) return;
   plant_->setParams(plantParams());
-  plant_->setSurface(surfaceFromParams());
+  if (structure_.empty()) {
+    plant_->setSurface(surfaceFromParams());
+  } else {
+    structure_surface_ = nullptr;  // re-select with the new stiffness, damping and friction
+    followStructure();
+  }
+}
+
+// The plane under the tip (as the last step left it): set only when it changes, so that the
+// plant's friction anchor survives while the tip stays on one wall.
+void ArmSim::followStructure() {
+  constexpr double kExtentMargin = 0.02;  // m beyond a surface's edge still touches it
+  constexpr double kMoveTolerance = 1e-3;  // a cylinder's tangent point follows the tip by this
+  const sortie::LocalPlane local = sortie::planeUnder(structure_, plant_->contact().tip_ned_m, kExtentMargin);
+  sim::ContactPlane c = surfaceFromParams();
+  c.enabled = local.valid;
+  c.point_ned = local.point;
+  c.normal_ned = local.normal;
+  const bool changed = local.surface != structure_surface_ || c.enabled != structure_plane_.enabled ||
+                       (c.point_ned - structure_plane_.point_ned).norm() > kMoveTolerance ||
+                       (c.normal_ned - structure_plane_.normal_ned).norm() > kMoveTolerance;
+  if (!changed) return;
+  structure_surface_ = local.surface;
+  structure_plane_ = c;
+  plant_->setSurface(c);
+}
+
+int ArmSim::structureCommand(platform::Shell &shell, const platform::Args &args) {
+  if (args.size() != 3) return shell.usage("arm_sim", "arm_sim structure <plan.yaml> | off   (relative names under ROMFS)");
+  if (args[2] == "off") {
+    structure_.clear();
+    structure_file_.clear();
+    structure_surface_ = nullptr;
+    plant_->setSurface(surfaceFromParams());
+    OMNI_INFO("arm_sim: structure off, surface from ASIM_SURF_*");
+    return 0;
+  }
+  const std::string path = platform::romfs_path(args[2]);
+  const auto plan = sortie::loadPlan(path);
+  if (!plan) {
+    OMNI_ERR("arm_sim: structure refused: %s", plan.error().c_str());
+    shell.out() << "arm_sim: structure refused: " << plan.error() << '\n';
+    return 1;
+  }
+  structure_ = plan.value().structure;
+  structure_file_ = path;
+  structure_surface_ = nullptr;
+  structure_plane_ = sim::ContactPlane{};
+  followStructure();
+  OMNI_INFO("arm_sim: structure of %s: %zu surfaces", path.c_str(), structure_.size());
+  return 0;
 }
 
 void ArmSim::Run() {
@@ -110,6 +163,7 @@ void ArmSim::Run() {
   if (truth_accel_sub_.update(&lp)) {
     body_.acceleration_m_s2 = Vector3d(static_cast<double>(lp.ax), static_cast<double>(lp.ay), static_cast<double>(lp.az));
   }
+  if (!structure_.empty()) followStructure();
   const bool ft_ready = plant_->step(now, static_cast<double>(kStepUs) * 1e-6, body_);
   publish(now, ft_ready);
 }
@@ -206,6 +260,7 @@ int ArmSim::custom_command(platform::Shell &shell, const platform::Args &args) {
     if (args.size() >= 3 && args[2] == "at") return surfaceAt(shell, args);
     return shell.usage("arm_sim", "arm_sim surface on|off | surface at <gap_m> [stiffness_N_m] [damping_N_s_m]");
   }
+  if (args[1] == "structure") return structureCommand(shell, args);
   if (args[1] == "push") {
     double f[3] = {0, 0, 0}, seconds = 0;
     if (args.size() != 6 || !platform::parse_double(args[2], f[0]) || !platform::parse_double(args[3], f[1]) ||
@@ -238,6 +293,10 @@ void ArmSim::print_status(std::ostream &out) const {
                 c.in_contact ? "yes" : "no", c.normal_force_n, 1e3 * c.penetration_m, c.tip_ned_m.x(), c.tip_ned_m.y(),
                 c.tip_ned_m.z(), p.carriageX(), static_cast<int>(ft_fault_));
   out << line;
+  if (!structure_.empty()) {
+    out << "  structure " << structure_file_ << ": " << structure_.size() << " surfaces, under the tip: "
+        << (structure_surface_ && structure_plane_.enabled ? structure_surface_->id : std::string("none")) << '\n';
+  }
 }
 
 }  // namespace omnindt
@@ -248,5 +307,6 @@ void register_module_arm_sim(platform::ModuleRegistry &registry, platform::Shell
                           "  start [-u <urdf>]\n  surface on|off          add/remove the contact plane (ASIM_SURF_*)\n"
                           "  surface at <gap_m> [k_N_m] [c_N_s_m]  the plane gap ahead of the probe tip, normal to its axis\n"
                           "  push <fn> <fe> <fd> <s>  force on the probe tip (N, world NED) for s seconds\n"
-                          "  ft ok|nan|stale          F/T fault injection\n"));
+                          "  ft ok|nan|stale          F/T fault injection\n"
+                          "  structure <plan.yaml>|off  contact world from an inspection plan's structure\n"));
 }

@@ -5,6 +5,10 @@
 // next, from the vehicle's ground truth (the plant may see the truth; no controller does), and
 // publishes arm_joint_state, sensor_ft_raw and sim_arm_body_load (which the simulator applies
 // to the vehicle, with the contact truth for metrics and the simulated gauge).
+// `arm_sim structure <plan.yaml>` builds the contact world from an inspection plan's structure
+// (lib/sortie: walls, cylinders): each step the plane under the probe tip is the nearest
+// surface's tangent plane, present only within that surface's extent; stiffness, damping and
+// friction stay ASIM_SURF_K/C/MU. `structure off` returns to the single ASIM_SURF_* plane.
 
 #include <memory>
 #include <ostream>
@@ -14,6 +18,7 @@
 #include "parameters/param.hpp"
 #include "platform/module.hpp"
 #include "simulation/ArmPlant.hpp"
+#include "sortie/Structure.hpp"
 #include "uorb/Publication.hpp"
 #include "uorb/Subscription.hpp"
 #include "uorb/topics/arm_joint_setpoint.hpp"
@@ -48,6 +53,8 @@ class ArmSim final : public platform::ModuleBase, public platform::ScheduledWork
   sim::ArmPlantParams plantParams() const;
   sim::ContactPlane surfaceFromParams() const;
   int surfaceAt(platform::Shell &shell, const platform::Args &args);
+  int structureCommand(platform::Shell &shell, const platform::Args &args);
+  void followStructure();
   void publish(hrt_abstime now, bool ft_ready);
 
   std::unique_ptr<sim::ArmPlant> plant_;
@@ -56,6 +63,10 @@ class ArmSim final : public platform::ModuleBase, public platform::ScheduledWork
   bool have_truth_{false};
   sim::BodyKinematics body_{};
   uint64_t setpoint_sequence_{0};
+  std::vector<sortie::Surface> structure_;  // empty: the ASIM_SURF_* plane
+  std::string structure_file_;
+  const sortie::Surface *structure_surface_{nullptr};
+  sim::ContactPlane structure_plane_{};
 
   uORB::Subscription setpoint_sub_{ORB_ID(arm_joint_setpoint)};
   uORB::Subscription truth_sub_{ORB_ID(vehicle_ground_truth_odometry)};

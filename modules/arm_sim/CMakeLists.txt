@@ -1,1 +1,1 @@
-omnindt_add_module(arm_sim SOURCES ArmSim.cpp DEPENDS omnindt_armmod omnindt_simulation)
+omnindt_add_module(arm_sim SOURCES ArmSim.cpp DEPENDS omnindt_armmod omnindt_simulation omnindt_sortie omnindt_ulog)

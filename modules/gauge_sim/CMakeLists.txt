@@ -1,1 +1,1 @@
-omnindt_add_module(gauge_sim SOURCES GaugeSimModule.cpp DEPENDS omnindt_echometer omnindt_simulation omnindt_ulog)
+omnindt_add_module(gauge_sim SOURCES GaugeSimModule.cpp DEPENDS omnindt_echometer omnindt_simulation omnindt_sortie omnindt_ulog)

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 #include "echometer/SitlDevice.hpp"
+#include "platform/romfs.hpp"
 #include "ulog/log.hpp"
 
 namespace omnindt {
@@ -15,7 +17,8 @@ constexpr const char *kUsage =
     "  start [-l <link>]   link: where the gauge's pty appears (default <workdir>/gauge_pty)\n"
     "  ok | silent | garbage   the gauge's line: packets, nothing, random bytes\n"
     "  thickness <mm>      sets GSIM_THICK (the plate)\n"
-    "  wipe                removes the gel from the probe tip\n";
+    "  wipe                removes the gel from the probe tip\n"
+    "  truth <truth.yaml> | off   per-point true thickness of an inspection plan's structure\n";
 
 const char *mode_name(GaugeSimModule::Mode m) {
   switch (m) {
@@ -92,7 +95,9 @@ sim::GaugeSimConfig GaugeSimModule::buildConfig() const {
 
 void GaugeSimModule::updateParams() {
   ModuleParams::updateParams();
-  if (!model_->setConfig(buildConfig(), config_error_)) {
+  sim::GaugeSimConfig c = buildConfig();
+  if (std::isfinite(plate_mm_)) c.plateThicknessMm = plate_mm_;
+  if (!model_->setConfig(c, config_error_)) {
     OMNI_WARN("gauge_sim: parameters refused (%s); keeping the previous ones", config_error_.c_str());
   }
 }
@@ -133,6 +138,7 @@ void GaugeSimModule::readContact(hrt_abstime now) {
     t.probeAxis = vec(load.probe_axis);
     t.surfaceNormal = vec(load.surface_normal);
     last_force_ = t.normalForce;
+    if (have_truth_) applyPlate(plateAt(vec(load.tip_position)));
     model_->update(now, &t);
   } else {
     model_->update(now, nullptr);
@@ -206,8 +212,72 @@ void GaugeSimModule::publishPump(hrt_abstime now) {
   next_pump_status_ = now + (p.running ? 100000u : 1000000u);  // 10 Hz while pumping, else 1 Hz
 }
 
+double GaugeSimModule::plateAt(const Eigen::Vector3d &tip) const {
+  double best = truth_.pointRadius;
+  double mm = truth_.defaultThickness;
+  for (const auto &[position, thickness] : truth_points_) {
+    const double d = (position - tip).norm();
+    if (d <= best) {
+      best = d;
+      mm = thickness;
+    }
+  }
+  return mm;
+}
+
+void GaugeSimModule::applyPlate(double mm) {
+  if (mm == plate_mm_) return;
+  plate_mm_ = mm;
+  updateParams();
+}
+
+int GaugeSimModule::truthCommand(platform::Shell &shell, const platform::Args &args) {
+  if (args.size() != 3) return shell.usage("gauge_sim", "gauge_sim truth <truth.yaml> | off   (relative names under ROMFS)");
+  if (args[2] == "off") {
+    have_truth_ = false;
+    truth_points_.clear();
+    plate_mm_ = NAN;
+    updateParams();
+    OMNI_INFO("gauge_sim: truth off, plate GSIM_THICK");
+    return 0;
+  }
+  const std::string path = platform::romfs_path(args[2]);
+  auto refuse = [&](const std::string &why) {
+    OMNI_ERR("gauge_sim: truth refused: %s", why.c_str());
+    shell.out() << "gauge_sim: truth refused: " << why << '\n';
+    return 1;
+  };
+  const auto truth = sortie::loadTruth(path);
+  if (!truth) return refuse(truth.error());
+  const std::string planPath = truth.value().plan.empty() || truth.value().plan[0] == '/'
+                                   ? truth.value().plan
+                                   : (std::filesystem::path(path).parent_path() / truth.value().plan).string();
+  const auto plan = sortie::loadPlan(planPath);
+  if (!plan) return refuse(plan.error());
+  std::vector<std::pair<Eigen::Vector3d, double>> points;
+  for (const auto &[id, mm] : truth.value().thickness) {
+    bool found = false;
+    for (const sortie::PlanPoint &p : plan.value().points) {
+      if (p.id == id) {
+        points.emplace_back(p.position, mm);
+        found = true;
+      }
+    }
+    if (!found) return refuse(path + ": point '" + id + "' is not in " + planPath);
+  }
+  truth_ = truth.value();
+  truth_points_ = std::move(points);
+  truth_file_ = path;
+  have_truth_ = true;
+  applyPlate(truth_.defaultThickness);
+  OMNI_INFO("gauge_sim: truth of %s: %zu points, %.2f mm elsewhere", path.c_str(), truth_points_.size(),
+            truth_.defaultThickness);
+  return 0;
+}
+
 int GaugeSimModule::custom_command(platform::Shell &shell, const platform::Args &args) {
   const std::string &c = args[1];
+  if (c == "truth") return truthCommand(shell, args);
   if (c == "ok" || c == "silent" || c == "garbage") {
     if (args.size() != 2) return shell.usage("gauge_sim", kUsage);
     mode_ = c == "ok" ? Mode::kOk : c == "silent" ? Mode::kSilent : Mode::kGarbage;
@@ -246,7 +316,8 @@ void GaugeSimModule::print_status(std::ostream &out) const {
                 static_cast<double>(param_rate_.get()), static_cast<unsigned long long>(readings_),
                 static_cast<unsigned long long>(no_readings_), static_cast<unsigned long long>(garbage_bytes_),
                 static_cast<unsigned long long>(bytes_), static_cast<unsigned long long>(dropped_),
-                static_cast<unsigned long long>(late_), max_wait_us_, static_cast<double>(param_thick_.get()),
+                static_cast<unsigned long long>(late_), max_wait_us_,
+                std::isfinite(plate_mm_) ? plate_mm_ : static_cast<double>(param_thick_.get()),
                 static_cast<double>(param_vel_.get()), last_raw_, sim::to_string(model_->coupling(now)), last_force_,
                 model_->misalignmentDeg(), model_->gelApplied() ? "applied" : "dry", model_->gelUsesLeft(),
                 model_->tipGel(), static_cast<unsigned>(model_->contacts()), p.running ? "running" : "off",

@@ -9,6 +9,9 @@
 // the step ends (PseudoTerminal::write), so the driver reads it at its next poll (the same virtual
 // instant when their periods coincide), whatever the ratio of virtual to wall time.
 // Faults from the shell: `gauge_sim silent|garbage|ok`, `gauge_sim thickness <mm>`, `gauge_sim wipe`.
+// `gauge_sim truth <truth.yaml>` (lib/sortie WorldTruth): the plate's thickness where the probe
+// touches is the true thickness of the plan point within the truth's point radius of the tip,
+// else the truth's default (GSIM_THICK no longer applies); `truth off` returns to GSIM_THICK.
 
 #include <memory>
 #include <ostream>
@@ -20,6 +23,7 @@
 #include "platform/module.hpp"
 #include "simulation/GaugeSim.hpp"
 #include "simulation/Random.hpp"
+#include "sortie/InspectionPlan.hpp"
 #include "uorb/Publication.hpp"
 #include "uorb/Subscription.hpp"
 #include "uorb/topics/couplant_pump.hpp"
@@ -55,6 +59,9 @@ class GaugeSimModule final : public platform::ModuleBase, public platform::Sched
   void emitPacket(hrt_abstime now);
   void write(std::span<const uint8_t> bytes);
   void publishPump(hrt_abstime now);  // on every change, else 10 Hz pumping / 1 Hz idle
+  int truthCommand(platform::Shell &shell, const platform::Args &args);
+  double plateAt(const Eigen::Vector3d &tip) const;  // the truth's thickness there [mm]
+  void applyPlate(double mm);
 
   std::unique_ptr<echometer::PseudoTerminal> pty_;
   std::unique_ptr<sim::GaugeSim> model_;  // made once the parameters are read (the reservoir's start level)
@@ -71,6 +78,12 @@ class GaugeSimModule final : public platform::ModuleBase, public platform::Sched
   uint64_t readings_{0}, no_readings_{0}, garbage_bytes_{0}, bytes_{0}, dropped_{0}, late_{0}, write_errors_{0};
   double max_wait_us_{0.0};  // wall-clock wait for the kernel to deliver a write (lockstep)
   bool warned_encode_{false};
+  // The world's truth (gauge_sim truth): the points' positions (from the plan) and thicknesses.
+  bool have_truth_{false};
+  std::string truth_file_;
+  sortie::WorldTruth truth_;
+  std::vector<std::pair<Eigen::Vector3d, double>> truth_points_;
+  double plate_mm_{NAN};  // the plate under the probe now (truth), NaN: GSIM_THICK
 
   uORB::Subscription load_sub_{ORB_ID(sim_arm_body_load)};
   uORB::Subscription pump_sub_{ORB_ID(couplant_pump)};
