@@ -4,7 +4,7 @@
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 omnindt_add_library(omnindt_sortie
-  SOURCES Structure.cpp Corrosion.cpp InspectionPlan.cpp SortieReport.cpp PathPlanner.cpp
+  SOURCES Structure.cpp Corrosion.cpp InspectionPlan.cpp SortieReport.cpp PathPlanner.cpp Route.cpp Sortie.cpp
   DEPENDS Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json omnindt_inspection)
 
 add_executable(omnindt-sortie-report ${PROJECT_SOURCE_DIR}/Tools/sortie_report/sortie_report.cpp)
@@ -12,7 +12,7 @@ target_link_libraries(omnindt-sortie-report PRIVATE omnindt_sortie omnindt_warni
 set_target_properties(omnindt-sortie-report PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 omnindt_add_gtest(sortie_test
-  SOURCES Corrosion_test.cpp InspectionPlan_test.cpp SortieReport_test.cpp Structure_test.cpp PathPlanner_test.cpp
+  SOURCES Corrosion_test.cpp InspectionPlan_test.cpp SortieReport_test.cpp Structure_test.cpp PathPlanner_test.cpp Sortie_test.cpp
   LIBS omnindt_sortie
   LABELS sortie)
 target_compile_definitions(sortie_test PRIVATE OMNINDT_ROMFS="${PROJECT_SOURCE_DIR}/ROMFS"

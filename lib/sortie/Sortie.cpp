@@ -1,0 +1,612 @@
+#include "sortie/Sortie.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <limits>
+
+#include <Eigen/Geometry>
+
+namespace omnindt::sortie {
+
+namespace {
+
+Eigen::Vector2d xy(const Eigen::Vector3d &v) { return {v.x(), v.y()}; }
+
+template <class... A>
+std::string fmt(const char *format, A... args) {
+  char buf[160];
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wformat-nonliteral"
+  std::snprintf(buf, sizeof(buf), format, args...);
+#pragma GCC diagnostic pop
+  return buf;
+}
+
+// The re-seat offsets along the surface: 0, +d, −d, +2d, ...
+double reseatAlong(int attempt, double d) {
+  if (attempt <= 0) return 0.0;
+  const int k = (attempt + 1) / 2;
+  return (attempt % 2 == 1 ? 1.0 : -1.0) * k * d;
+}
+
+}  // namespace
+
+const char *toString(SortiePhase phase) {
+  static const char *const names[] = {"idle", "takeoff", "transit", "settle", "measure", "return", "land", "done",
+                                      "pilot_control"};
+  const auto i = static_cast<size_t>(phase);
+  return i < sizeof(names) / sizeof(names[0]) ? names[i] : "?";
+}
+
+std::string validate(const SortieConfig &c) {
+  auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  if (!c.tipHomeBody.allFinite()) return "tip position not finite";
+  if (!std::isfinite(c.probeYaw)) return "probe yaw not finite";
+  if (!positive(c.route.speed) || !positive(c.route.accel) || !positive(c.route.yawRate) || !positive(c.route.yawAccel)) {
+    return "route speed and acceleration limits must be finite and > 0";
+  }
+  if (!positive(c.approachSpeed) || !positive(c.settlePosition) || !positive(c.settleSpeed) || !positive(c.settleTimeout) ||
+      !positive(c.requestRetry) || !positive(c.startTimeout) || !positive(c.measureEstimate) || !positive(c.landSpeed)) {
+    return "speeds, tolerances and timeouts must be finite and > 0";
+  }
+  if (!std::isfinite(c.entryMargin) || c.entryMargin < 0 || !std::isfinite(c.settleTime) || c.settleTime < 0 ||
+      !std::isfinite(c.rateAfter) || c.rateAfter < 0) {
+    return "margins and times must be finite and >= 0";
+  }
+  if (c.requestTries < 1) return "request tries must be >= 1";
+  return {};
+}
+
+Waypoint standoffPose(const PlanPoint &p, const SortieConfig &config, double along) {
+  const Eigen::Vector3d n = p.normal.normalized();
+  const Eigen::Vector3d tangent(-n.y(), n.x(), 0.0);
+  Waypoint w;
+  w.yaw = wrapPi(std::atan2(-n.y(), -n.x()) - config.probeYaw);
+  const Eigen::Vector3d tip = p.position + along * tangent + p.standoff * n;
+  w.position = tip - Eigen::AngleAxisd(w.yaw, Eigen::Vector3d::UnitZ()) * config.tipHomeBody;
+  return w;
+}
+
+Waypoint entryPose(const PlanPoint &p, const Surface &surface, const Waypoint &standoff, double clearance, double margin) {
+  Waypoint w = standoff;
+  const double d = surface.signedDistance(standoff.position);
+  w.position += std::max(0.0, clearance + margin - d) * p.normal.normalized();
+  return w;
+}
+
+Waypoint Sortie::hoverHome() const {
+  Waypoint w;
+  w.position = home_ - plan_.flight.takeoffAltitude * Eigen::Vector3d::UnitZ();
+  w.yaw = home_yaw_;
+  return w;
+}
+
+Waypoint Sortie::here(const SortieInput &in) const {
+  Waypoint w;
+  w.position = in.position;
+  w.yaw = in.yaw;
+  return w;
+}
+
+Expected<std::vector<Waypoint>> Sortie::legBetween(const Waypoint &from, const std::optional<size_t> &fromPoint,
+                                                   const Waypoint &to, const std::optional<size_t> &toPoint,
+                                                   bool toHome) const {
+  using Leg = std::vector<Waypoint>;
+  const double clearance = plan_.flight.clearance;
+  Leg leg = {from};
+  Waypoint a = from, b = to;
+  if (fromPoint) {
+    const PlanPoint &p = plan_.points[*fromPoint];
+    a = entryPose(p, plan_.structure[p.surfaceIndex], from, clearance, config_.entryMargin);
+    a.speed = config_.approachSpeed;
+    leg.push_back(a);
+  }
+  if (toPoint) {
+    const PlanPoint &p = plan_.points[*toPoint];
+    b = entryPose(p, plan_.structure[p.surfaceIndex], to, clearance, config_.entryMargin);
+  }
+  (void)toHome;
+  const auto path = planner_->plan(xy(a.position), xy(b.position));
+  if (!path) return Expected<Leg>::failure(path.error());
+  const double total = pathLength(path.value());
+  double s = 0;
+  const double turn = wrapPi(b.yaw - a.yaw);
+  for (size_t i = 1; i + 1 < path.value().size(); ++i) {
+    s += (path.value()[i] - path.value()[i - 1]).norm();
+    const double f = total > 0 ? s / total : 1.0;
+    Waypoint w;
+    w.position << path.value()[i].x(), path.value()[i].y(), a.position.z() + f * (b.position.z() - a.position.z());
+    w.yaw = wrapPi(a.yaw + f * turn);
+    leg.push_back(w);
+  }
+  b.speed = std::numeric_limits<double>::infinity();
+  leg.push_back(b);
+  if (toPoint) {
+    Waypoint last = to;
+    last.speed = config_.approachSpeed;
+    leg.push_back(last);
+  }
+  return leg;
+}
+
+Status Sortie::start(const InspectionPlan &plan, const SortieConfig &config, const SortieInput &in, std::string startUtc) {
+  if (active()) return Status::failure("a sortie is under way");
+  if (const std::string e = validate(config); !e.empty()) return Status::failure("sortie settings invalid: " + e);
+  if (plan.points.empty()) return Status::failure(plan.source + ": the plan has no point");
+  if (!in.poseValid || !in.position.allFinite() || !std::isfinite(in.yaw)) return Status::failure("no valid position estimate");
+  if (!in.landed) return Status::failure("the vehicle is not on the ground (a sortie starts landed)");
+  if (std::isfinite(in.battery) && in.battery <= plan.limits.batteryReserve) {
+    return Status::failure(fmt("battery %.0f %% is at or below the reserve %.0f %%", 100 * in.battery,
+                               100 * plan.limits.batteryReserve));
+  }
+  plan_ = plan;
+  config_ = config;
+  config_.route.speed = plan.flight.cruiseSpeed;
+  if (const std::string e = validate(config_); !e.empty()) return Status::failure("sortie settings invalid: " + e);
+  planner_.emplace(plan_.structure, plan_.flight.clearance);
+  home_ = in.position;
+  home_yaw_ = in.yaw;
+  const size_t n = plan_.points.size();
+  standoffs_.clear();
+  entries_.clear();
+  auto where = [&](size_t i) { return plan_.source + ":" + std::to_string(plan_.points[i].line) + ": point " + plan_.points[i].id; };
+  for (size_t i = 0; i < n; ++i) {
+    const PlanPoint &p = plan_.points[i];
+    standoffs_.push_back(standoffPose(p, config_));
+    entries_.push_back(entryPose(p, plan_.structure[p.surfaceIndex], standoffs_.back(), plan_.flight.clearance, config_.entryMargin));
+    if (planner_->blocked(xy(entries_.back().position))) {
+      return Status::failure(where(i) + ": its entry pose is within the clearance of another surface");
+    }
+    for (size_t k = 0; k < plan_.structure.size(); ++k) {
+      if (k != p.surfaceIndex && plan_.structure[k].distance(standoffs_.back().position) < 0.5 * plan_.flight.clearance) {
+        return Status::failure(where(i) + ": at its standoff pose the vehicle is within half the clearance of " +
+                               plan_.structure[k].id);
+      }
+    }
+    if (standoffs_.back().position.z() > home_.z() - 0.3) {
+      return Status::failure(where(i) + ": its standoff pose is less than 0.3 m above the ground");
+    }
+  }
+  // The order: listed, or the nearest unvisited entry next (by path length).
+  order_.clear();
+  std::vector<bool> used(n, false);
+  Waypoint from = hoverHome();
+  for (size_t k = 0; k < n; ++k) {
+    size_t best = k;
+    if (plan_.flight.nearestNext) {
+      double bestLength = std::numeric_limits<double>::infinity();
+      for (size_t i = 0; i < n; ++i) {
+        if (used[i]) continue;
+        const auto path = planner_->plan(xy(from.position), xy(entries_[i].position));
+        if (path && pathLength(path.value()) < bestLength) {
+          bestLength = pathLength(path.value());
+          best = i;
+        }
+      }
+    }
+    used[best] = true;
+    order_.push_back(best);
+    from = entries_[best];
+  }
+  // Every leg flies, and what it takes to get home from each point.
+  return_s_.assign(n, 0.0);
+  const double landS = plan_.flight.takeoffAltitude / config_.landSpeed + 3.0;
+  std::optional<size_t> previous;
+  for (size_t k = 0; k <= n; ++k) {
+    const std::optional<size_t> next = k < n ? std::optional<size_t>(order_[k]) : std::nullopt;
+    const auto leg = legBetween(previous ? standoffs_[*previous] : hoverHome(), previous,
+                                next ? standoffs_[*next] : hoverHome(), next, !next);
+    if (!leg) {
+      return Status::failure((next ? where(*next) : std::string("home")) + ": no path from " +
+                             (previous ? plan_.points[*previous].id : std::string("home")) + ": " + leg.error());
+    }
+    if (next) {
+      const auto back = legBetween(standoffs_[*next], next, hoverHome(), std::nullopt, true);
+      if (!back) return Status::failure(where(*next) + ": no path home: " + back.error());
+      return_s_[*next] = Route(back.value(), config_.route).duration() + landS;
+    }
+    previous = next;
+  }
+  return_home_s_ = landS;
+
+  log_ = SortieLog{};
+  log_.plan = plan_.source;
+  log_.startUtc = std::move(startUtc);
+  log_.startUs = in.nowUs;
+  log_.batteryStart = in.battery;
+  for (const PlanPoint &p : plan_.points) {
+    PointLog pl;
+    pl.id = p.id;
+    log_.points.push_back(pl);
+  }
+  cursor_ = 0;
+  tries_ = 0;
+  at_point_.reset();
+  in_offboard_ = false;
+  abort_requested_ = false;
+  pending_return_.clear();
+  measured_cycle_s_ = 0;
+  measured_cycles_ = 0;
+  battery_rate_ = NAN;
+  battery_start_ = in.battery;
+  start_time_ = t(in);
+  airborne_since_ = NAN;
+  SortieOutput ignored;
+  enter(SortiePhase::Takeoff, ignored);
+  setSub(Sub::Arming, in);
+  return Status::success();
+}
+
+void Sortie::abort() {
+  if (active()) abort_requested_ = true;
+}
+
+void Sortie::enter(SortiePhase phase, SortieOutput &out, const std::string &why) {
+  phase_ = phase;
+  out.statusChanged = true;
+  if (phase == SortiePhase::Idle || phase == SortiePhase::Done || phase == SortiePhase::PilotControl) return;
+  std::string text = "sortie: ";
+  if (phase == SortiePhase::Transit || phase == SortiePhase::Settle || phase == SortiePhase::Measure) {
+    text += "point " + std::to_string(cursor_ + 1) + "/" + std::to_string(order_.size()) + " " +
+            plan_.points[pointIndex()].id + ": ";
+  }
+  text += toString(phase);
+  if (!why.empty()) text += " (" + why + ")";
+  out.log.push_back({false, text});
+}
+
+void Sortie::info(SortieOutput &out, std::string text, bool warning) { out.log.push_back({warning, "sortie: " + std::move(text)}); }
+
+void Sortie::setSub(Sub sub, const SortieInput &in) {
+  sub_ = sub;
+  sub_start_ = t(in);
+  request_time_ = -1e9;
+  request_count_ = 0;
+}
+
+bool Sortie::request(const SortieInput &in, SortieOutput &out, VehicleRequest::Kind kind, double altitude) {
+  if (t(in) - request_time_ < config_.requestRetry) return true;
+  if (request_count_ >= config_.requestTries) return false;
+  out.vehicle.push_back({kind, altitude});
+  request_time_ = t(in);
+  ++request_count_;
+  return true;
+}
+
+std::optional<std::string> Sortie::earlyReturnReason(const SortieInput &in, double extraS, double returnS) const {
+  if (abort_requested_) return std::string("aborted");
+  if (std::isfinite(in.wind) && in.wind > plan_.limits.maxWind) return std::string("wind");
+  if (std::isfinite(in.battery)) {
+    if (in.batteryWarning >= 1) return std::string("low_battery");
+    const double need = std::isfinite(battery_rate_) ? battery_rate_ * (extraS + returnS) : 0.0;
+    if (in.battery - need < plan_.limits.batteryReserve) return std::string("low_battery");
+  }
+  if (t(in) - start_time_ + extraS + returnS > plan_.limits.timeBudget) return std::string("time_budget");
+  return std::nullopt;
+}
+
+double Sortie::cycleEstimate() const {
+  return measured_cycles_ > 0 ? std::max(measured_cycle_s_ / measured_cycles_, 1.0) : config_.measureEstimate;
+}
+
+void Sortie::goToPoint(const SortieInput &in, SortieOutput &out) {
+  if (cursor_ >= order_.size()) {
+    startReturn(in, out, "complete");
+    return;
+  }
+  const size_t i = order_[cursor_];
+  const auto leg = legBetween(at_point_ ? hold_ : here(in), at_point_, standoffs_[i], i, false);
+  if (!leg) {  // planned at start from the same poses: only a re-seat offset could change it
+    PointLog &pl = log_.points[i];
+    pl.status = "skipped";
+    pl.reason = "no path: " + leg.error();
+    info(out, plan_.points[i].id + ": skipped, " + pl.reason, true);
+    ++cursor_;
+    goToPoint(in, out);
+    return;
+  }
+  const Route route(leg.value(), config_.route);
+  if (const auto why = earlyReturnReason(in, route.duration() + cycleEstimate(), return_s_[i])) {
+    startReturn(in, out, *why);
+    return;
+  }
+  route_ = route;
+  route_start_ = t(in);
+  point_leave_ = t(in);
+  tries_ = 0;
+  cycle_first_start_ = NAN;
+  at_ = standoffs_[i];
+  enter(SortiePhase::Transit, out, fmt("%.1f m, %.0f s", route_.length(), route_.duration()));
+}
+
+void Sortie::startReturn(const SortieInput &in, SortieOutput &out, const std::string &reason) {
+  log_.endReason = reason;
+  for (size_t k = cursor_; k < order_.size(); ++k) {
+    PointLog &pl = log_.points[order_[k]];
+    if (pl.status == "not_reached") pl.reason = reason;
+  }
+  Waypoint start = phase_ == SortiePhase::Transit ? here(in) : hold_;
+  if (phase_ == SortiePhase::Transit) {
+    // Mid-leg: from the setpoint where it is now (no jump back to the last point).
+    const RouteSetpoint sp = route_.at(t(in) - route_start_);
+    start.position = sp.position;
+    start.yaw = sp.yaw;
+  }
+  const std::optional<size_t> atPoint = phase_ == SortiePhase::Transit ? std::nullopt : at_point_;
+  auto leg = legBetween(start, atPoint, hoverHome(), std::nullopt, true);
+  if (!leg) {
+    info(out, "no path home keeping the clearance (" + leg.error() + "): straight back", true);
+    leg = std::vector<Waypoint>{start, hoverHome()};
+  }
+  route_ = Route(leg.value(), config_.route);
+  route_start_ = t(in);
+  enter(SortiePhase::Return, out, reason);
+}
+
+void Sortie::finish(const SortieInput &in, SortieOutput &out, const std::string &reason) {
+  if (log_.endReason.empty() || phase_ != SortiePhase::Land) log_.endReason = reason;
+  for (PointLog &pl : log_.points) {
+    if (pl.status == "not_reached" && pl.reason.empty()) pl.reason = log_.endReason;
+  }
+  log_.endUs = in.nowUs;
+  log_.totalS = t(in) - start_time_;
+  log_.batteryEnd = in.battery;
+  in_offboard_ = false;
+  const bool pilot = reason == "pilot_takeover" || reason == "failsafe" || reason == "pilot_abort" || reason == "disarmed";
+  info(out, "ended: " + log_.endReason + fmt(", %.0f s", log_.totalS), pilot);
+  enter(pilot ? SortiePhase::PilotControl : SortiePhase::Done, out);
+  out.finished = true;
+}
+
+void Sortie::cycleFailed(const SortieInput &in, SortieOutput &out, const std::string &reason) {
+  const size_t i = pointIndex();
+  PointLog &pl = log_.points[i];
+  pl.reason = pending_return_.empty() ? reason : pending_return_;
+  pl.measureS = t(in) - cycle_first_start_;
+  if (reason == "pilot_abort") {  // the pilot's NDT switch: the pilot wins
+    pl.status = "skipped";
+    ++cursor_;
+    out.vehicle.push_back({VehicleRequest::Kind::Hold, NAN});
+    finish(in, out, "pilot_abort");
+    return;
+  }
+  if (reason == "low_battery" || !pending_return_.empty()) {
+    pl.status = "skipped";
+    ++cursor_;
+    startReturn(in, out, pending_return_.empty() ? reason : pending_return_);
+    return;
+  }
+  if (tries_ < plan_.flight.maxTries) {
+    const double along = reseatAlong(tries_, plan_.flight.reseatOffset);
+    at_ = standoffPose(plan_.points[i], config_, along);
+    Waypoint to = at_;
+    to.speed = config_.approachSpeed;
+    route_ = Route({hold_, to}, config_.route);
+    route_start_ = t(in);
+    info(out, plan_.points[i].id + ": try " + std::to_string(tries_) + " failed (" + reason + "), re-seat " +
+                  fmt("%+.0f mm along the surface", 1e3 * along),
+         true);
+    enter(SortiePhase::Transit, out, "re-seat");
+    return;
+  }
+  pl.status = "skipped";
+  info(out, plan_.points[i].id + ": skipped after " + std::to_string(tries_) + " tries (" + reason + ")", true);
+  ++cursor_;
+  goToPoint(in, out);
+}
+
+SortieOutput Sortie::step(const SortieInput &in) {
+  SortieOutput out;
+  if (!active()) return out;
+  const double now = t(in);
+  // The battery's rate, once in the air long enough to mean something.
+  if (!in.landed && std::isnan(airborne_since_)) airborne_since_ = now;
+  if (std::isfinite(airborne_since_) && now - airborne_since_ >= config_.rateAfter && std::isfinite(in.battery) &&
+      std::isfinite(battery_start_)) {
+    battery_rate_ = std::max(0.0, (battery_start_ - in.battery) / (now - start_time_));
+  }
+  // The pilot wins: in offboard, any mode the sortie did not ask for ends it.
+  const bool landing = phase_ == SortiePhase::Land && in.nav == NavMode::Land;  // as asked
+  if (in_offboard_ && in.nav != NavMode::Offboard && !landing) {
+    if (in.ndtActive) out.ndt = NdtRequest{NdtRequest::Kind::Abort, static_cast<uint32_t>(pointIndex()), 0.0};
+    const bool pilot = in.nav == NavMode::Position || in.nav == NavMode::Hold;
+    info(out, pilot ? "the pilot took over" : "a failsafe took over", true);
+    finish(in, out, pilot ? "pilot_takeover" : "failsafe");
+    return out;
+  }
+  if (phase_ != SortiePhase::Takeoff && !in.armed) {
+    if (phase_ == SortiePhase::Land && in.landed) {
+      finish(in, out, log_.endReason.empty() ? "complete" : log_.endReason);
+    } else {
+      finish(in, out, "disarmed");
+    }
+    return out;
+  }
+
+  switch (phase_) {
+    case SortiePhase::Takeoff: {
+      if (abort_requested_ && in.landed) {
+        finish(in, out, "aborted");
+        break;
+      }
+      if (sub_ == Sub::Arming) {
+        if (in.armed) {
+          setSub(Sub::TakeoffRequested, in);
+        } else if (!request(in, out, VehicleRequest::Kind::Arm)) {
+          finish(in, out, "arming_refused");
+        }
+      }
+      if (sub_ == Sub::TakeoffRequested) {
+        if (in.nav == NavMode::Takeoff || !in.landed) {
+          setSub(Sub::Climbing, in);
+        } else if (!request(in, out, VehicleRequest::Kind::Takeoff, plan_.flight.takeoffAltitude)) {
+          finish(in, out, "takeoff_refused");
+        }
+      }
+      if (sub_ == Sub::Climbing) {
+        if (in.nav == NavMode::Position || !in.armed) {
+          finish(in, out, in.armed ? "pilot_takeover" : "disarmed");
+          break;
+        }
+        if (in.nav == NavMode::Hold && !in.landed) {
+          hold_ = hoverHome();
+          hold_.position.head<2>() = in.position.head<2>();
+          hold_.yaw = in.yaw;
+          setSub(Sub::OffboardRequested, in);
+        }
+      }
+      if (sub_ == Sub::OffboardRequested) {
+        out.setpointValid = true;
+        out.setpoint.position = hold_.position;
+        out.setpoint.yaw = hold_.yaw;
+        if (in.nav == NavMode::Offboard) {
+          in_offboard_ = true;
+          at_point_.reset();
+          if (abort_requested_) {
+            startReturn(in, out, "aborted");
+          } else {
+            goToPoint(in, out);
+          }
+        } else if (in.nav == NavMode::Position) {
+          finish(in, out, "pilot_takeover");
+        } else if (now - sub_start_ >= 0.3 && !request(in, out, VehicleRequest::Kind::Offboard)) {
+          finish(in, out, "offboard_refused");
+        }
+      }
+      break;
+    }
+    case SortiePhase::Transit: {
+      const RouteSetpoint sp = route_.at(now - route_start_);
+      out.setpointValid = true;
+      out.setpoint = sp;
+      if (const auto why = earlyReturnReason(in, 0.0, return_s_[pointIndex()])) {
+        startReturn(in, out, *why);
+        break;
+      }
+      if (sp.done) {
+        hold_ = at_;
+        at_point_ = pointIndex();
+        settled_since_ = NAN;
+        enter(SortiePhase::Settle, out);
+      }
+      break;
+    }
+    case SortiePhase::Settle: {
+      out.setpointValid = true;
+      out.setpoint.position = hold_.position;
+      out.setpoint.yaw = hold_.yaw;
+      if (const auto why = earlyReturnReason(in, 0.0, return_s_[pointIndex()])) {
+        startReturn(in, out, *why);
+        break;
+      }
+      const bool still = in.poseValid && (in.position - hold_.position).norm() < config_.settlePosition &&
+                         in.velocity.norm() < config_.settleSpeed;
+      if (!still) {
+        settled_since_ = NAN;
+      } else if (std::isnan(settled_since_)) {
+        settled_since_ = now;
+      }
+      const bool settled = std::isfinite(settled_since_) && now - settled_since_ >= config_.settleTime;
+      if (settled || now - routeEnd() >= config_.settleTimeout) {
+        if (!settled) info(out, plan_.points[pointIndex()].id + ": not settled, the cycle starts anyway", true);
+        const size_t i = pointIndex();
+        ++tries_;
+        PointLog &pl = log_.points[i];
+        pl.tries = tries_;
+        if (std::isnan(cycle_first_start_)) {
+          cycle_first_start_ = now;
+          pl.flightS = now - point_leave_;
+        }
+        cycle_start_ = now;
+        out.ndt = NdtRequest{NdtRequest::Kind::Start, static_cast<uint32_t>(i), plan_.points[i].force};
+        setSub(Sub::StartRequested, in);
+        enter(SortiePhase::Measure, out, "try " + std::to_string(tries_) + "/" + std::to_string(plan_.flight.maxTries));
+      }
+      break;
+    }
+    case SortiePhase::Measure: {
+      out.setpointValid = true;
+      out.setpoint.position = hold_.position;
+      out.setpoint.yaw = hold_.yaw;
+      if (in.startRefused) {
+        cycleFailed(in, out, "start refused: " + *in.startRefused);
+        break;
+      }
+      if (sub_ == Sub::StartRequested && in.ndtActive) setSub(Sub::None, in);
+      if (in.cycleEnded) {
+        measured_cycle_s_ += now - cycle_start_;
+        ++measured_cycles_;
+        const size_t i = pointIndex();
+        if (in.cycleEnded->ok) {
+          PointLog &pl = log_.points[i];
+          pl.status = "measured";
+          pl.reason.clear();
+          pl.measureS = now - cycle_first_start_;
+          info(out, plan_.points[i].id + fmt(": measured (flight %.1f s, measurement %.1f s)", pl.flightS, pl.measureS));
+          ++cursor_;
+          if (!pending_return_.empty()) {
+            startReturn(in, out, pending_return_);
+          } else {
+            goToPoint(in, out);
+          }
+        } else {
+          cycleFailed(in, out, in.cycleEnded->reason);
+        }
+        break;
+      }
+      if (sub_ == Sub::StartRequested && !in.ndtActive && now - sub_start_ > config_.startTimeout) {
+        cycleFailed(in, out, "start not taken");
+        break;
+      }
+      if (pending_return_.empty()) {
+        if (const auto why = earlyReturnReason(in, 0.0, return_s_[pointIndex()])) {
+          pending_return_ = *why;
+          if (in.ndtActive) {
+            out.ndt = NdtRequest{NdtRequest::Kind::Abort, static_cast<uint32_t>(pointIndex()), 0.0};
+            info(out, "returning early (" + *why + "): the cycle under way is aborted", true);
+          } else {
+            PointLog &pl = log_.points[pointIndex()];
+            if (pl.status == "not_reached" && tries_ > 0) pl.status = "skipped";
+            ++cursor_;
+            startReturn(in, out, *why);
+          }
+        }
+      }
+      break;
+    }
+    case SortiePhase::Return: {
+      const RouteSetpoint sp = route_.at(now - route_start_);
+      out.setpointValid = true;
+      out.setpoint = sp;
+      if (sp.done) {
+        hold_ = hoverHome();
+        setSub(Sub::LandRequested, in);
+        enter(SortiePhase::Land, out);
+      }
+      break;
+    }
+    case SortiePhase::Land: {
+      if (in.nav == NavMode::Land || in.landed) {
+        in_offboard_ = false;  // landing is what the sortie asked for
+      } else {
+        out.setpointValid = true;
+        out.setpoint.position = hold_.position;
+        out.setpoint.yaw = hold_.yaw;
+        if (!request(in, out, VehicleRequest::Kind::Land)) {
+          info(out, "land refused: hovering above home, the vehicle is the pilot's", true);
+          finish(in, out, "land_refused");
+          break;
+        }
+      }
+      if (in.landed && now - sub_start_ > 1.0) finish(in, out, log_.endReason.empty() ? "complete" : log_.endReason);
+      break;
+    }
+    case SortiePhase::Idle:
+    case SortiePhase::Done:
+    case SortiePhase::PilotControl:
+      break;
+  }
+  return out;
+}
+
+}  // namespace omnindt::sortie

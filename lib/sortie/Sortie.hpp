@@ -1,0 +1,202 @@
+#pragma once
+// The sortie: an inspection plan flown without a pilot, as a pure state machine (no bus; the
+// NDT mission module runs it and wires it to the topics). One step() per mission period with a
+// plain input; it returns the offboard setpoint, requests to the vehicle (arm, takeoff, offboard,
+// hold, land), requests to the NDT cycle (start on a point with its force, abort), the status
+// and, when it ends, the final SortieLog (lib/sortie/SortieReport).
+//
+//   IDLE -start-> TAKEOFF (arm, commander takeoff, then offboard on a streamed hold setpoint)
+//     -> for each point: TRANSIT (standoff -> entry -> around the structure -> entry -> standoff)
+//        -> SETTLE (still at the standoff pose) -> MEASURE (one NDT cycle; a failure retries
+//        from a standoff offset along the surface by reseat_offset, skipped after max_tries)
+//     -> RETURN (to above home) -> LAND -> DONE
+//
+// Standoff pose: facing the point's normal (the probe axis along −normal), the probe tip at the
+// arm's home `standoff` in front of the point. Entry pose: the standoff pose backed off along the
+// normal to the plan's clearance; between entries the path keeps the clearance (PathPlanner).
+// start() plans every leg before take-off and refuses a plan it cannot fly.
+//
+// Ending early: the battery reserve would be crossed (remaining − rate × time to get home and
+// land < reserve, with the rate measured in flight; checked before each point and all along),
+// the time budget, the wind (when an estimate is given), a shell abort: an NDT cycle under way is
+// aborted first, then RETURN. The pilot wins at any time: once the vehicle is in offboard, any
+// other mode the sortie did not ask for (the pilot's mode switch, a failsafe) ends the sortie at
+// once (PILOT_CONTROL): the setpoint stops, an NDT cycle under way is aborted (the arm retracts)
+// and the vehicle is the pilot's (or the failsafe's). A pilot abort of a cycle (NDT switch) ends
+// the sortie too and asks the commander to hold.
+
+#include <cmath>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "sortie/InspectionPlan.hpp"
+#include "sortie/PathPlanner.hpp"
+#include "sortie/Route.hpp"
+#include "sortie/SortieReport.hpp"
+#include "util/Expected.hpp"
+
+namespace omnindt::sortie {
+
+// Values mirror msg/NdtMissionStatus.msg SORTIE_* (the module static_asserts them).
+enum class SortiePhase : uint8_t { Idle = 0, Takeoff, Transit, Settle, Measure, Return, Land, Done, PilotControl };
+const char *toString(SortiePhase phase);  // "idle", "takeoff", ...
+
+enum class NavMode : uint8_t { Other = 0, Position, Hold, Offboard, Takeoff, Land, Descend };
+
+struct SortieConfig {
+  // The probe tip at the arm's home in the body frame (FRD) and the probe axis's heading in the
+  // body (0: body x).
+  Eigen::Vector3d tipHomeBody{0.6, 0.0, 0.0};
+  double probeYaw{0.0};
+  RouteLimits route{};          // speed is the plan's cruise speed
+  double approachSpeed{0.3};    // entry -> standoff and re-seat moves [m/s]
+  double entryMargin{0.05};     // entry poses this far beyond the clearance [m]
+  double settlePosition{0.03};  // within this of the standoff pose ... [m]
+  double settleSpeed{0.05};     // ... slower than this ... [m/s]
+  double settleTime{1.0};       // ... for this long: start the cycle [s]
+  double settleTimeout{15.0};   // not settled: start anyway (the NDT cycle checks hovering) [s]
+  double requestRetry{1.0};     // a vehicle request not in effect is repeated after this [s]
+  int requestTries{5};          // then the sortie ends (e.g. arming refused)
+  double startTimeout{1.0};     // NDT start neither active nor refused after this: a failed try [s]
+  double measureEstimate{45.0}; // one NDT cycle, until one was measured [s]
+  double landSpeed{0.5};        // for the time to land [m/s]
+  double rateAfter{20.0};       // the battery rate counts after this long in flight [s]
+};
+// Empty when valid, else what is wrong.
+std::string validate(const SortieConfig &config);
+
+struct SortieInput {
+  uint64_t nowUs{0};
+  bool armed{false}, landed{true};
+  NavMode nav{NavMode::Other};
+  bool poseValid{false};
+  Eigen::Vector3d position{Eigen::Vector3d::Zero()};  // NED [m]
+  Eigen::Vector3d velocity{Eigen::Vector3d::Zero()};  // NED [m/s]
+  double yaw{0.0};                                    // [rad]
+  double battery{NAN};      // remaining [0, 1]; NaN unknown (not checked)
+  int batteryWarning{0};    // BATTERY_WARNING_*: LOW (1) or above returns
+  double wind{NAN};         // horizontal wind estimate [m/s]; NaN unknown (not checked)
+  bool ndtActive{false};    // an NDT cycle is running
+  struct CycleEnd {
+    bool ok{false};
+    std::string reason;  // ndt::toString(Reason) of a failed cycle
+  };
+  std::optional<CycleEnd> cycleEnded;    // a cycle's record came out this step
+  std::optional<std::string> startRefused;  // the NDT start was refused this step (why)
+};
+
+struct VehicleRequest {
+  enum class Kind : uint8_t { Arm, Takeoff, Offboard, Hold, Land } kind{Kind::Arm};
+  double altitude{NAN};  // takeoff [m above home]
+};
+struct NdtRequest {
+  enum class Kind : uint8_t { Start, Abort } kind{Kind::Start};
+  uint32_t point{0};  // plan index
+  double force{0.0};  // F_D of the point [N]
+};
+struct SortieLogLine {
+  bool warning{false};
+  std::string text;
+};
+
+struct SortieOutput {
+  bool setpointValid{false};  // publish `setpoint` as the offboard setpoint
+  RouteSetpoint setpoint{};
+  std::vector<VehicleRequest> vehicle;
+  std::optional<NdtRequest> ndt;
+  bool statusChanged{false};
+  std::vector<SortieLogLine> log;
+  bool finished{false};  // ended this step: log() is final
+};
+
+// The pose from which point `p` is measured (see the header comment), offset along the surface
+// by `along` [m].
+Waypoint standoffPose(const PlanPoint &p, const SortieConfig &config, double along = 0.0);
+// The standoff pose backed off along the normal until the clearance (+ margin).
+Waypoint entryPose(const PlanPoint &p, const Surface &surface, const Waypoint &standoff, double clearance,
+                   double margin);
+
+class Sortie {
+ public:
+  // Plans every leg (home -> each point -> home) and starts: refused (nothing changes) if a
+  // sortie runs, the vehicle is not on the ground with a valid pose, the config is invalid, the
+  // plan has no point, a standoff or entry pose is within the clearance of another surface or
+  // unreachable, or the battery is already at the reserve.
+  Status start(const InspectionPlan &plan, const SortieConfig &config, const SortieInput &in, std::string startUtc);
+  SortieOutput step(const SortieInput &in);
+  // A shell abort: the cycle under way is aborted, then home and land ("aborted").
+  void abort();
+
+  bool active() const { return phase_ != SortiePhase::Idle && phase_ != SortiePhase::Done && phase_ != SortiePhase::PilotControl; }
+  SortiePhase phase() const { return phase_; }
+  size_t pointIndex() const { return order_.empty() ? 0 : order_[std::min(cursor_, order_.size() - 1)]; }
+  size_t pointsDone() const { return cursor_; }
+  size_t pointCount() const { return plan_.points.size(); }
+  int tries() const { return tries_; }
+  const SortieLog &log() const { return log_; }
+  const InspectionPlan &plan() const { return plan_; }
+  const Route &route() const { return route_; }
+  double batteryRate() const { return battery_rate_; }  // fraction per second (NaN unknown)
+
+ private:
+  enum class Sub : uint8_t { None, Arming, TakeoffRequested, Climbing, OffboardRequested, StartRequested, Aborting,
+                             LandRequested, Landed };
+  void enter(SortiePhase phase, SortieOutput &out, const std::string &why = "");
+  void info(SortieOutput &out, std::string text, bool warning = false);
+  bool request(const SortieInput &in, SortieOutput &out, VehicleRequest::Kind kind, double altitude = NAN);
+  void goToPoint(const SortieInput &in, SortieOutput &out);
+  void startReturn(const SortieInput &in, SortieOutput &out, const std::string &reason);
+  void finish(const SortieInput &in, SortieOutput &out, const std::string &reason);
+  void cycleFailed(const SortieInput &in, SortieOutput &out, const std::string &reason);
+  void setSub(Sub sub, const SortieInput &in);
+  // Why the sortie must go home now, if it must, given `extraS` more seconds of work and then
+  // `returnS` to get home and land.
+  std::optional<std::string> earlyReturnReason(const SortieInput &in, double extraS, double returnS) const;
+  double cycleEstimate() const;  // one NDT cycle [s]
+  double routeEnd() const { return route_start_ + route_.duration(); }
+  Expected<std::vector<Waypoint>> legBetween(const Waypoint &from, const std::optional<size_t> &fromPoint,
+                                             const Waypoint &to, const std::optional<size_t> &toPoint,
+                                             bool toHome) const;
+  Waypoint hoverHome() const;
+  Waypoint here(const SortieInput &in) const;
+  double t(const SortieInput &in) const { return 1e-6 * static_cast<double>(in.nowUs); }
+  PointLog &pointLog() { return log_.points[pointIndex()]; }
+
+  InspectionPlan plan_;
+  SortieConfig config_;
+  std::optional<PathPlanner> planner_;
+  std::vector<Waypoint> standoffs_, entries_;
+  std::vector<size_t> order_;
+  size_t cursor_{0};
+  SortiePhase phase_{SortiePhase::Idle};
+  Sub sub_{Sub::None};
+  Eigen::Vector3d home_{Eigen::Vector3d::Zero()};
+  double home_yaw_{0.0};
+  Route route_;
+  double route_start_{0};
+  Waypoint hold_{};           // the setpoint when not on a route
+  Waypoint at_{};             // the standoff pose of the current try
+  std::optional<size_t> at_point_;  // hold_ is this point's standoff pose (else home or mid-air)
+  bool in_offboard_{false};   // the sortie flies the vehicle: any other mode is the pilot's
+  std::vector<double> return_s_;  // from each point's standoff pose home and landed [s]
+  double return_home_s_{0};
+  double start_time_{0}, airborne_since_{NAN};
+  double phase_start_{0}, sub_start_{0}, request_time_{-1e9};
+  int request_count_{0};
+  double settled_since_{NAN};
+  int tries_{0};
+  double point_leave_{0}, cycle_first_start_{NAN};
+  std::string pending_return_;  // a return waits for the cycle under way to end
+  bool abort_requested_{false};
+  double battery_start_{NAN}, battery_rate_{NAN};
+  double measured_cycle_s_{0};
+  int measured_cycles_{0};
+  double cycle_start_{0};
+  SortieLog log_;
+};
+
+}  // namespace omnindt::sortie

@@ -1,0 +1,325 @@
+// The sortie's logic against a fake world (a vehicle that follows the offboard setpoint, a
+// commander that honours the requests, an NDT cycle that takes 30 s and fails where told to, a
+// battery that drains at a constant rate): the bundled plan flown point by point, the clearance
+// kept, retries with re-seat offsets then a skip with the reason, the early return on the
+// battery reserve, the pilot's takeover, and the plans refused before take-off.
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <map>
+#include <set>
+
+#include <Eigen/Geometry>
+
+#include "sortie/Sortie.hpp"
+
+using namespace omnindt::sortie;
+using Eigen::Vector3d;
+using omnindt::Status;
+
+namespace {
+
+const std::string kExample = std::string(OMNINDT_ROMFS) + "/sortie/two_walls.plan.yaml";
+
+InspectionPlan examplePlan() {
+  auto p = loadPlan(kExample);
+  EXPECT_TRUE(p) << p.error();
+  return p.value();
+}
+
+SortieConfig config() {
+  SortieConfig c;
+  c.tipHomeBody = Vector3d(0.62, 0.0, 0.05);
+  return c;
+}
+
+// Steps the sortie at 50 Hz in a fake world.
+struct FakeWorld {
+  Sortie sortie;
+  SortieInput in;
+  double t{0};
+  double cycleS{30.0};
+  double drainPerS{0.0};  // battery fraction per second while armed
+  std::function<bool(size_t point, int attempt)> cycleOk = [](size_t, int) { return true; };
+  std::function<void(FakeWorld &)> each;  // after every step
+  std::map<size_t, int> attempts;
+  std::vector<Vector3d> startPositions;  // where each cycle started
+  std::vector<RouteSetpoint> setpoints;
+  std::vector<SortiePhase> phases;
+  bool aborted{false};
+  std::optional<double> cycleEnd;
+  size_t cyclePoint{0};
+  double offboardSetpointAt{-1};
+  bool finished{false};
+
+  FakeWorld() {
+    in.poseValid = true;
+    in.landed = true;
+    in.battery = 1.0;
+    in.nav = NavMode::Position;
+  }
+  Status start(const InspectionPlan &plan) { return sortie.start(plan, config(), in, "2026-12-16T10:00:00Z"); }
+
+  void run(double seconds) {
+    const double end = t + seconds;
+    while (t < end && !finished) {
+      in.nowUs = static_cast<uint64_t>(t * 1e6);
+      SortieOutput out = sortie.step(in);
+      in.cycleEnded.reset();
+      in.startRefused.reset();
+      if (out.statusChanged) phases.push_back(sortie.phase());
+      if (out.finished) finished = true;
+      for (const VehicleRequest &r : out.vehicle) apply(r);
+      if (out.ndt) {
+        if (out.ndt->kind == NdtRequest::Kind::Start && !in.ndtActive) {
+          in.ndtActive = true;
+          cyclePoint = out.ndt->point;
+          cycleEnd = t + cycleS;
+          startPositions.push_back(in.position);
+        } else if (out.ndt->kind == NdtRequest::Kind::Abort && in.ndtActive) {
+          aborted = true;
+          cycleEnd = t + 2.0;  // the retract
+        }
+      }
+      if (out.setpointValid) {
+        setpoints.push_back(out.setpoint);
+        offboardSetpointAt = t;
+        if (in.nav == NavMode::Offboard) {  // a perfect position controller
+          in.position = out.setpoint.position;
+          in.velocity = out.setpoint.velocity;
+          in.yaw = out.setpoint.yaw;
+        }
+      }
+      if (in.nav == NavMode::Takeoff) {
+        in.landed = false;
+        in.position.z() -= 0.7 * 0.02;
+        if (in.position.z() <= -1.5) in.nav = NavMode::Hold;
+      }
+      if (in.nav == NavMode::Land) {
+        in.position.z() = std::min(0.0, in.position.z() + 0.5 * 0.02);
+        if (in.position.z() >= 0.0) in.landed = true;
+      }
+      if (in.ndtActive && cycleEnd && t >= *cycleEnd) {
+        in.ndtActive = false;
+        const int attempt = attempts[cyclePoint]++;
+        SortieInput::CycleEnd e;
+        e.ok = !aborted && cycleOk(cyclePoint, attempt);
+        e.reason = aborted ? "command_abort" : (e.ok ? "" : "no_reading");
+        in.cycleEnded = e;
+        aborted = false;
+        cycleEnd.reset();
+      }
+      if (in.armed && std::isfinite(in.battery)) in.battery -= drainPerS * 0.02;
+      if (each) each(*this);
+      t += 0.02;
+    }
+  }
+  void apply(const VehicleRequest &r) {
+    switch (r.kind) {
+      case VehicleRequest::Kind::Arm: in.armed = true; break;
+      case VehicleRequest::Kind::Takeoff: if (in.armed) in.nav = NavMode::Takeoff; break;
+      case VehicleRequest::Kind::Offboard: if (t - offboardSetpointAt < 0.5) in.nav = NavMode::Offboard; break;
+      case VehicleRequest::Kind::Hold: in.nav = NavMode::Hold; break;
+      case VehicleRequest::Kind::Land: in.nav = NavMode::Land; break;
+    }
+  }
+};
+
+}  // namespace
+
+TEST(SortieRoute, ConsistentWithinTheLimitsAndEndsAtTheLastWaypoint) {
+  RouteLimits limits;
+  limits.speed = 1.0;
+  limits.accel = 0.5;
+  const Route route({{Vector3d(0, 0, -1.5), 0.0}, {Vector3d(3, 0, -1.5), 0.0}, {Vector3d(3, 0.2, -2.0), M_PI / 2}},
+                    limits);
+  EXPECT_NEAR(route.length(), 3.0 + std::hypot(0.2, 0.5), 1e-12);
+  const double dt = 1e-3;
+  double maxSpeed = 0, maxAccel = 0, maxYawRate = 0;
+  for (double t = dt; t < route.duration() - dt; t += 0.01) {
+    const RouteSetpoint a = route.at(t - dt), b = route.at(t + dt), s = route.at(t);
+    EXPECT_LT(((b.position - a.position) / (2 * dt) - s.velocity).norm(), 1e-3) << t;  // v is dp/dt
+    EXPECT_NEAR(wrapPi(b.yaw - a.yaw) / (2 * dt), s.yawspeed, 1e-3) << t;
+    maxSpeed = std::max(maxSpeed, s.velocity.norm());
+    maxAccel = std::max(maxAccel, s.acceleration.norm());
+    maxYawRate = std::max(maxYawRate, std::abs(s.yawspeed));
+  }
+  EXPECT_LE(maxSpeed, 1.0 + 1e-9);
+  EXPECT_GT(maxSpeed, 0.95);  // the 3 m leg reaches the cruise speed
+  EXPECT_LE(maxAccel, 0.5 + 1e-9);
+  EXPECT_LE(maxYawRate, 0.5 + 1e-9);
+  const RouteSetpoint end = route.at(route.duration() + 1.0);
+  EXPECT_TRUE(end.done);
+  EXPECT_TRUE(end.position.isApprox(Vector3d(3, 0.2, -2.0)));
+  EXPECT_TRUE(route.at(NAN).done);  // bad time: hold the end, never NaN
+  // Stops at each vertex: the corner is passed at rest.
+  const Route corner({{Vector3d(0, 0, 0), 0}, {Vector3d(1, 0, 0), 0}, {Vector3d(1, 1, 0), 0}}, limits);
+  double atCorner = INFINITY;
+  for (double t = 0; t < corner.duration(); t += 0.001) {
+    const RouteSetpoint s = corner.at(t);
+    if ((s.position - Vector3d(1, 0, 0)).norm() < 1e-3) atCorner = std::min(atCorner, s.velocity.norm());
+  }
+  EXPECT_LT(atCorner, 0.05);
+}
+
+TEST(SortieGeometry, StandoffPoseFacesTheNormalWithTheTipAtTheStandoff) {
+  const InspectionPlan plan = examplePlan();
+  const SortieConfig c = config();
+  for (const PlanPoint &p : plan.points) {
+    const Waypoint w = standoffPose(p, c);
+    const Vector3d tip = w.position + Eigen::AngleAxisd(w.yaw, Vector3d::UnitZ()) * c.tipHomeBody;
+    EXPECT_LT((tip - (p.position + p.standoff * p.normal)).norm(), 1e-9) << p.id;
+    const Vector3d probe = Eigen::AngleAxisd(w.yaw, Vector3d::UnitZ()) * Vector3d::UnitX();
+    EXPECT_NEAR(probe.dot(-p.normal), 1.0, 1e-9) << p.id;
+    const Waypoint e = entryPose(p, plan.structure[p.surfaceIndex], w, plan.flight.clearance, c.entryMargin);
+    EXPECT_NEAR(plan.structure[p.surfaceIndex].signedDistance(e.position), plan.flight.clearance + c.entryMargin, 1e-9);
+  }
+}
+
+TEST(SortieRun, FliesTheBundledPlanPointByPointKeepingTheClearanceAndLandsHome) {
+  const InspectionPlan plan = examplePlan();
+  FakeWorld w;
+  ASSERT_TRUE(w.start(plan));
+  w.run(2000);
+  ASSERT_TRUE(w.finished);
+  const SortieLog &log = w.sortie.log();
+  EXPECT_EQ(log.endReason, "complete");
+  EXPECT_EQ(w.sortie.phase(), SortiePhase::Done);
+  ASSERT_EQ(log.points.size(), 10u);
+  for (const PointLog &p : log.points) {
+    EXPECT_EQ(p.status, "measured") << p.id;
+    EXPECT_EQ(p.tries, 1) << p.id;
+    EXPECT_GT(p.flightS, 1.0) << p.id;
+    EXPECT_NEAR(p.measureS, 30.0, 0.1) << p.id;
+  }
+  // Each cycle started at its point's standoff pose, in the listed order.
+  ASSERT_EQ(w.startPositions.size(), 10u);
+  for (size_t i = 0; i < 10; ++i) {
+    EXPECT_LT((w.startPositions[i] - standoffPose(plan.points[i], config()).position).norm(), 1e-6) << i;
+  }
+  // The vehicle never came closer to a surface than its standoff, and kept the clearance from
+  // every surface but the one it measures on.
+  for (const RouteSetpoint &s : w.setpoints) {
+    for (const Surface &f : plan.structure) EXPECT_GT(f.distance(s.position), 0.55) << s.position.transpose();
+    EXPECT_TRUE(s.position.allFinite() && s.velocity.allFinite() && s.acceleration.allFinite() && std::isfinite(s.yaw));
+  }
+  EXPECT_TRUE(w.in.landed);
+  EXPECT_LT(w.in.position.head<2>().norm(), 1e-6);  // home
+  EXPECT_GT(log.totalS, 10 * 30.0);
+  EXPECT_LT(log.totalS, plan.limits.timeBudget);
+}
+
+TEST(SortieRun, RetriesWithAReseatOffsetThenSkipsWithTheReason) {
+  const InspectionPlan plan = examplePlan();
+  FakeWorld w;
+  w.cycleOk = [](size_t point, int attempt) { return point != 2 && !(point == 4 && attempt == 0); };
+  ASSERT_TRUE(w.start(plan));
+  w.run(2500);
+  ASSERT_TRUE(w.finished);
+  const SortieLog &log = w.sortie.log();
+  EXPECT_EQ(log.endReason, "complete");
+  EXPECT_EQ(log.points[2].status, "skipped");
+  EXPECT_EQ(log.points[2].reason, "no_reading");
+  EXPECT_EQ(log.points[2].tries, plan.flight.maxTries);
+  EXPECT_EQ(log.points[4].status, "measured");  // the second try
+  EXPECT_EQ(log.points[4].tries, 2);
+  // Point 2's three starts: the standoff pose, then +1 cm and −1 cm along the wall.
+  ASSERT_EQ(w.startPositions.size(), 9u + 3u + 1u);
+  const Vector3d s0 = w.startPositions[2], s1 = w.startPositions[3], s2 = w.startPositions[4];
+  EXPECT_NEAR((s1 - s0).norm(), plan.flight.reseatOffset, 1e-6);
+  EXPECT_NEAR((s2 - s0).norm(), plan.flight.reseatOffset, 1e-6);
+  EXPECT_NEAR((s2 - s1).norm(), 2 * plan.flight.reseatOffset, 1e-6);
+  EXPECT_NEAR((s1 - s0).dot(plan.points[2].normal), 0.0, 1e-9);  // along the surface
+}
+
+TEST(SortieRun, ReturnsEarlyWithTheBatteryReserveIntact) {
+  const InspectionPlan plan = examplePlan();  // reserve 0.30
+  FakeWorld w;
+  w.drainPerS = 1.0 / 450;  // flat in 7.5 min: the reserve would be crossed after ~5 min
+  ASSERT_TRUE(w.start(plan));
+  w.run(2000);
+  ASSERT_TRUE(w.finished);
+  const SortieLog &log = w.sortie.log();
+  EXPECT_EQ(log.endReason, "low_battery") << "battery " << log.batteryEnd << " rate " << w.sortie.batteryRate();
+  EXPECT_TRUE(w.in.landed);
+  EXPECT_LT(w.in.position.head<2>().norm(), 1e-6);
+  EXPECT_GE(log.batteryEnd, plan.limits.batteryReserve);
+  EXPECT_LT(log.batteryEnd, plan.limits.batteryReserve + 0.15);  // not absurdly early
+  int measured = 0, notReached = 0;
+  for (const PointLog &p : log.points) {
+    if (p.status == "measured") ++measured;
+    if (p.status == "not_reached") {
+      ++notReached;
+      EXPECT_EQ(p.reason, "low_battery") << p.id;
+    }
+  }
+  EXPECT_GE(measured, 4);
+  EXPECT_GE(notReached, 1);
+  EXPECT_EQ(measured + notReached + 0, static_cast<int>(log.points.size()) -
+                                           static_cast<int>(std::count_if(log.points.begin(), log.points.end(),
+                                                                          [](const PointLog &p) { return p.status == "skipped"; })));
+}
+
+TEST(SortieRun, ThePilotTakesOverMidApproachAndWins) {
+  const InspectionPlan plan = examplePlan();
+  FakeWorld w;
+  bool tookOver = false;
+  size_t setpointsAtTakeover = 0;
+  w.each = [&](FakeWorld &f) {
+    // On the way to the second point: the pilot flips the mode switch to position.
+    if (!tookOver && f.sortie.phase() == SortiePhase::Transit && f.sortie.pointsDone() == 1) {
+      f.in.nav = NavMode::Position;
+      tookOver = true;
+      setpointsAtTakeover = f.setpoints.size();
+    }
+  };
+  ASSERT_TRUE(w.start(plan));
+  w.run(1000);
+  ASSERT_TRUE(tookOver);
+  ASSERT_TRUE(w.finished);
+  EXPECT_EQ(w.sortie.phase(), SortiePhase::PilotControl);
+  EXPECT_EQ(w.sortie.log().endReason, "pilot_takeover");
+  EXPECT_EQ(w.setpoints.size(), setpointsAtTakeover);  // not one setpoint after it
+  EXPECT_EQ(w.in.nav, NavMode::Position);             // no request took the vehicle back
+  EXPECT_EQ(w.sortie.log().points[0].status, "measured");
+  EXPECT_EQ(w.sortie.log().points[1].status, "not_reached");
+  EXPECT_EQ(w.sortie.log().points[1].reason, "pilot_takeover");
+}
+
+TEST(SortieRun, ThePilotTakingOverDuringACycleAbortsIt) {
+  const InspectionPlan plan = examplePlan();
+  FakeWorld w;
+  bool abortAsked = false;
+  w.each = [&](FakeWorld &f) {
+    if (f.in.ndtActive && f.t > 60 && f.in.nav == NavMode::Offboard) f.in.nav = NavMode::Position;
+    if (f.aborted) abortAsked = true;
+  };
+  ASSERT_TRUE(w.start(plan));
+  w.run(1000);
+  EXPECT_TRUE(abortAsked);
+  EXPECT_EQ(w.sortie.log().endReason, "pilot_takeover");
+}
+
+TEST(SortieStart, RefusedWhenFlyingOrWhenAPointCannotBeReached) {
+  InspectionPlan plan = examplePlan();
+  FakeWorld flying;
+  flying.in.landed = false;
+  EXPECT_FALSE(flying.start(plan));
+  FakeWorld low;
+  low.in.battery = 0.25;
+  const Status s = low.start(plan);
+  ASSERT_FALSE(s);
+  EXPECT_NE(s.error().find("reserve"), std::string::npos) << s.error();
+  // A pillar in front of S-03 and S-04 (the first in the plan is named).
+  Surface pillar = plan.structure[0];
+  pillar.id = "pillar";
+  pillar.wall.center = Vector3d(3.2, 0.0, -2.0);
+  pillar.wall.width = 0.4;
+  plan.structure.push_back(pillar);
+  FakeWorld corner;
+  const Status c = corner.start(plan);
+  ASSERT_FALSE(c);
+  EXPECT_NE(c.error().find("S-03"), std::string::npos) << c.error();
+  EXPECT_NE(c.error().find(":" + std::to_string(plan.points[2].line) + ":"), std::string::npos) << c.error();
+  EXPECT_FALSE(corner.sortie.active());
+}
