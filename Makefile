@@ -26,14 +26,19 @@ omnindt: configure
 # The default SITL job: boot the image in lockstep, fly the reference experiment (two NDT
 # cycles at the mock-up wall), shut down; then the measurement table recomputed from the
 # flight's ULog, and the paths of the log and the inspection report. PLOTS=1 also draws the
-# flight's figures (Tools/plot_flight) from the ULog.
+# flight's figures (Tools/plot_flight) from the ULog. MISSION=sortie flies the bundled 10-point
+# inspection plan without a pilot (ROMFS/sitl/sortie_job) and ends with the sortie report's path.
+MISSION ?= reference
+SITL_JOB = $(if $(filter sortie,$(MISSION)),ROMFS/sitl/sortie_job,ROMFS/sitl/default_job)
 sitl: omnindt
-	@$(BUILD_DIR)/bin/omnindt -d $(SITL_DIR) -s ROMFS/sitl/default_job
+	@case "$(MISSION)" in reference|sortie) ;; *) echo "MISSION=$(MISSION): reference or sortie"; exit 2;; esac
+	@$(BUILD_DIR)/bin/omnindt -d $(SITL_DIR) -s $(SITL_JOB)
 	@log=$$(ls -t $(SITL_DIR)/log/*/*.ulg | head -1); \
 	  $(PYTHON) Tools/ndt_report/flight_summary.py "$$log" --report $(SITL_DIR)/inspection/report.jsonl; \
 	  if [ "$(PLOTS)" = "1" ]; then \
 	    $(PYTHON) Tools/plot_flight/plot_flight.py "$$log" && echo "plots: $${log%.ulg}_plots/"; \
 	  fi
+	@if [ "$(MISSION)" = "sortie" ]; then echo "sortie report: $(SITL_DIR)/inspection/sortie_report.html (and .json)"; fi
 
 # Build everything and run every test (unit, functional, scenario, generator).
 test: configure

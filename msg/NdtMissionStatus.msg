@@ -17,6 +17,17 @@ uint16 cycles_ok		# cycles that produced a valid measurement (since boot)
 uint16 cycles_failed		# cycles that ended without one (since boot)
 uint16 point_index		# sortie: index of the current point (0-based)
 uint16 point_count		# sortie: points in the plan; 0 outside a sortie
+uint16 points_done		# sortie: points measured or skipped so far
+uint8 sortie_phase		# SORTIE_* (lib/sortie Sortie)
+uint8 SORTIE_IDLE = 0		# no sortie (or none yet)
+uint8 SORTIE_TAKEOFF = 1	# arming, taking off, switching to offboard
+uint8 SORTIE_TRANSIT = 2	# flying to the point's standoff pose (or a re-seat offset)
+uint8 SORTIE_SETTLE = 3		# holding still at the standoff pose
+uint8 SORTIE_MEASURE = 4	# the NDT cycle on the point
+uint8 SORTIE_RETURN = 5		# flying home
+uint8 SORTIE_LAND = 6		# landing at home
+uint8 SORTIE_DONE = 7		# ended by itself (complete, low battery, time budget, wind, aborted)
+uint8 SORTIE_PILOT = 8		# ended by the pilot or a failsafe: the vehicle is theirs
 uint16 reseats			# re-seat attempts in the current cycle
 uint8 source			# SOURCE_* of the command that started the cycle
 uint8 SOURCE_NONE = 0

@@ -41,7 +41,7 @@ points:
   - {id: S-03, surface: south_face, position: [4.0, 1.0, -1.5], normal: [-1, 0, 0], nominal: 12.7, t_required: 9.5,
      readings: [{date: 2016-06-01, thickness: 11.9}, {date: 2020-06-01, thickness: 10.9}]}
   - {id: S-04, surface: south_face, position: [4.0, 0.0, -1.5], normal: [-1, 0, 0], nominal: 12.7, t_required: 9.5,
-     force: 4.0}
+     force: 3.0}
   - {id: S-05, surface: south_face, position: [4.0, 0.5, -2.2], normal: [-1, 0, 0], nominal: 12.7, t_required: 9.5,
      readings: [{date: 2020-06-01, thickness: 12.4}]}
   - {id: S-06, surface: south_face, position: [4.0, 2.5, -2.2], normal: [-1, 0, 0], nominal: 12.7, t_required: 9.5,

@@ -56,7 +56,7 @@ TEST(SortiePlan, TheBundledExampleLoads) {
   EXPECT_EQ(plan.structure.size(), 2u);
   ASSERT_EQ(plan.points.size(), 10u);
   EXPECT_EQ(plan.points[0].id, "S-01");
-  EXPECT_EQ(plan.points[3].force, 4.0);     // override
+  EXPECT_EQ(plan.points[3].force, 3.0);     // override
   EXPECT_EQ(plan.points[0].force, 3.5);     // default
   EXPECT_EQ(plan.points[5].standoff, 0.03);
   EXPECT_EQ(plan.points[6].surfaceIndex, 1u);

@@ -1,4 +1,4 @@
-omnindt_add_module(ndt_mission SOURCES NdtMissionModule.cpp DEPENDS omnindt_ndt omnindt_inspection omnindt_armmod omnindt_ulog)
+omnindt_add_module(ndt_mission SOURCES NdtMissionModule.cpp DEPENDS omnindt_ndt omnindt_inspection omnindt_sortie omnindt_armmod omnindt_ulog)
 
 # Functional tests on the real bus in lockstep: the module against fake inputs (and the real
 # ft_sensor for the tare command).

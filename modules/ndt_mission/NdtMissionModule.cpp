@@ -6,6 +6,8 @@
 #include <filesystem>
 
 #include "arm/ArmModel.hpp"
+#include "platform/romfs.hpp"
+#include "sortie/SortieReport.hpp"
 #include "ulog/log.hpp"
 
 
@@ -24,6 +26,8 @@ static_assert(static_cast<uint8_t>(ndt::ArmMode::Hold) == arm_setpoint_s::MODE_H
 static_assert(static_cast<uint8_t>(ndt::ArmMode::Retract) == arm_setpoint_s::MODE_RETRACT);
 static_assert(static_cast<uint8_t>(ndt::ArmHoldReason::Other) == arm_status_s::HOLD_OTHER);
 static_assert(static_cast<uint8_t>(ndt::TareState::RefusedNoisy) == ft_sensor_wrench_s::TARE_REFUSED_NOISY);
+static_assert(static_cast<uint8_t>(sortie::SortiePhase::PilotControl) == ndt_mission_status_s::SORTIE_PILOT);
+static_assert(static_cast<uint8_t>(sortie::SortiePhase::Measure) == ndt_mission_status_s::SORTIE_MEASURE);
 static_assert(vehicle_command_s::NDT_ACTION_START == 1 && vehicle_command_s::NDT_ACTION_NEXT == 2 &&
               vehicle_command_s::NDT_ACTION_ABORT == 3);
 
@@ -31,6 +35,8 @@ namespace {
 
 constexpr hrt_abstime kStatusInterval = 100_ms;  // 10 Hz besides every change
 constexpr int kCommandsPerRun = 8;
+constexpr uint16_t kSortieComponent = 2;  // vehicle_command.source_component of the sortie's requests
+constexpr uint32_t kNoAck = 0xffffffffu;  // a command request nobody acknowledges (the sortie's own)
 
 Eigen::Vector3d vec3(const float v[3]) {
   return {static_cast<double>(v[0]), static_cast<double>(v[1]), static_cast<double>(v[2])};
@@ -83,6 +89,7 @@ std::unique_ptr<NdtMissionModule> NdtMissionModule::create(platform::Shell &, co
   const arm::JointVector q = arm::JointVector::Zero();
   const Eigen::Matrix3d ft_to_tool = model.value().toolPose(q).linear().transpose() * model.value().ftPose(q).linear();
   auto module = std::make_unique<NdtMissionModule>(report, ft_to_tool);
+  module->home_tool_ = model.value().toolPose(module->arm_geometry_.home());
   if (!module->config_error_.empty()) {
     error = "ndt_mission: parameters invalid: " + module->config_error_;
     return nullptr;
@@ -133,6 +140,7 @@ ndt::Config NdtMissionModule::buildConfig() const {
   c.requireFlying = param_req_fly_.get();
   c.hoverSpeed = d(param_hover_v_.get());
   c.pointRadius = d(param_pt_rad_.get());
+  if (std::isfinite(sortie_force_)) c.forceSetpoint = sortie_force_;
   const arm::Pose mount = arm_geometry_.mount();
   c.mountTranslation = mount.translation();
   c.mountRotation = mount.linear();
@@ -179,8 +187,223 @@ void NdtMissionModule::Run() {
   }
   const hrt_abstime now = hrt_absolute_time();
   const ndt::Input &in = gatherInputs(now);
-  const std::vector<ndt::CommandRequest> commands = gatherCommands(now);
-  publish(mission_.step(in, commands), now);
+  std::vector<ndt::CommandRequest> commands = gatherCommands(now);
+  startPendingSortie(now);
+  if (sortie_.active()) applySortie(sortie_.step(sortieInput(now)), now, commands);
+  const ndt::Output out = mission_.step(in, commands);
+  for (const ndt::CommandResult &r : out.results) {
+    if (r.source == ndt::Source::Sortie && r.action == ndt::Action::Start && !r.accepted) sortie_refused_ = r.message;
+  }
+  if (out.record && out.record->source == ndt::toString(ndt::Source::Sortie)) {
+    sortie_cycle_end_ = sortie::SortieInput::CycleEnd{
+        out.record->ok, ndt::toString(static_cast<ndt::Reason>(out.record->reasonCode))};
+  }
+  publish(out, now);
+}
+
+// ---- Sortie mode
+
+void NdtMissionModule::startPendingSortie(hrt_abstime now) {
+  std::optional<sortie::InspectionPlan> plan;
+  bool abort = false;
+  {
+    std::lock_guard<std::mutex> lock(sortie_mutex_);
+    plan.swap(pending_plan_);
+    abort = std::exchange(pending_abort_, false);
+  }
+  if (abort) {
+    if (sortie_.active()) {
+      OMNI_WARN("ndt_mission: sortie abort: home and land");
+      sortie_.abort();
+    } else {
+      OMNI_WARN("ndt_mission: sortie abort: no sortie under way");
+    }
+  }
+  if (!plan) return;
+  // The arm clamps arm_setpoint.force to ARM_FD: a point asking for more could never seat.
+  for (const sortie::PlanPoint &p : plan->points) {
+    if (p.force > static_cast<double>(param_arm_fd_.get()) + 1e-6 || p.force > static_cast<double>(param_f_max_.get())) {
+      OMNI_ERR("ndt_mission: sortie refused: %s:%d: point %s: force %.2f N above ARM_FD %.2f N or NDT_F_MAX %.2f N",
+               plan->source.c_str(), p.line, p.id.c_str(), p.force, static_cast<double>(param_arm_fd_.get()),
+               static_cast<double>(param_f_max_.get()));
+      return;
+    }
+  }
+  sortie::SortieConfig c;
+  const arm::Pose mount = arm_geometry_.mount();
+  c.tipHomeBody = mount * home_tool_.translation();
+  const Eigen::Vector3d probe = mount.linear() * home_tool_.linear().col(0);
+  c.probeYaw = std::atan2(probe.y(), probe.x());
+  const Status started = sortie_.start(*plan, c, sortieInput(now), inspection::utcNow());
+  if (!started) {
+    OMNI_ERR("ndt_mission: sortie refused: %s", started.error().c_str());
+    return;
+  }
+  sortie_status_changed_ = true;
+  sortie_html_.clear();
+  sortie_json_.clear();
+  OMNI_INFO("ndt_mission: sortie of %s: %zu points, tip at home %.2f %.2f %.2f m in the body", plan->source.c_str(),
+            plan->points.size(), c.tipHomeBody.x(), c.tipHomeBody.y(), c.tipHomeBody.z());
+}
+
+sortie::SortieInput NdtMissionModule::sortieInput(hrt_abstime now) {
+  const ndt::VehicleInput &v = in_.vehicle;
+  sortie::SortieInput s;
+  s.nowUs = now;
+  s.armed = v.armed;
+  s.landed = v.landed;
+  switch (nav_state_) {
+    case vehicle_status_s::NAVIGATION_STATE_POSCTL: s.nav = sortie::NavMode::Position; break;
+    case vehicle_status_s::NAVIGATION_STATE_AUTO_LOITER: s.nav = sortie::NavMode::Hold; break;
+    case vehicle_status_s::NAVIGATION_STATE_OFFBOARD: s.nav = sortie::NavMode::Offboard; break;
+    case vehicle_status_s::NAVIGATION_STATE_AUTO_TAKEOFF: s.nav = sortie::NavMode::Takeoff; break;
+    case vehicle_status_s::NAVIGATION_STATE_AUTO_LAND: s.nav = sortie::NavMode::Land; break;
+    case vehicle_status_s::NAVIGATION_STATE_DESCEND: s.nav = sortie::NavMode::Descend; break;
+    default: s.nav = sortie::NavMode::Other; break;
+  }
+  const bool fresh = v.poseReceivedUs != 0 && now - v.poseReceivedUs < 200_ms;
+  s.poseValid = fresh && v.position.allFinite() && v.velocity.allFinite() && v.attitude.coeffs().allFinite();
+  s.position = v.position;
+  s.velocity = v.velocity;
+  const Eigen::Quaterniond q = v.attitude.normalized();
+  s.yaw = std::atan2(2.0 * (q.w() * q.z() + q.x() * q.y()), 1.0 - 2.0 * (q.y() * q.y() + q.z() * q.z()));
+  const bool battery = v.batteryReceivedUs != 0 && now - v.batteryReceivedUs < 2_s;
+  s.battery = battery ? v.batteryRemaining : std::nan("");
+  s.batteryWarning = battery ? v.batteryWarning : 0;
+  s.ndtActive = mission_.status().active;
+  s.cycleEnded = std::exchange(sortie_cycle_end_, std::nullopt);
+  s.startRefused = std::exchange(sortie_refused_, std::nullopt);
+  return s;
+}
+
+void NdtMissionModule::sendVehicleCommand(const sortie::VehicleRequest &r, hrt_abstime now) {
+  vehicle_command_s cmd{};
+  cmd.timestamp = now;
+  cmd.param7 = NAN;
+  cmd.source_component = kSortieComponent;
+  switch (r.kind) {
+    case sortie::VehicleRequest::Kind::Arm:
+      cmd.command = vehicle_command_s::VEHICLE_CMD_COMPONENT_ARM_DISARM;
+      cmd.param1 = 1.f;
+      break;
+    case sortie::VehicleRequest::Kind::Takeoff:
+      cmd.command = vehicle_command_s::VEHICLE_CMD_NAV_TAKEOFF;
+      cmd.param7 = static_cast<float>(r.altitude);
+      break;
+    case sortie::VehicleRequest::Kind::Offboard:
+      cmd.command = vehicle_command_s::VEHICLE_CMD_DO_SET_MODE;
+      cmd.param1 = 1.f;
+      cmd.param2 = 6.f;  // PX4 custom main mode OFFBOARD
+      break;
+    case sortie::VehicleRequest::Kind::Hold:
+      cmd.command = vehicle_command_s::VEHICLE_CMD_DO_SET_MODE;
+      cmd.param1 = 1.f;
+      cmd.param2 = 4.f;  // AUTO
+      cmd.param3 = 3.f;  // LOITER
+      break;
+    case sortie::VehicleRequest::Kind::Land:
+      cmd.command = vehicle_command_s::VEHICLE_CMD_NAV_LAND;
+      break;
+  }
+  command_pub_.publish(cmd);
+}
+
+void NdtMissionModule::applySortie(const sortie::SortieOutput &out, hrt_abstime now, std::vector<ndt::CommandRequest> &commands) {
+  if (out.setpointValid) {
+    offboard_trajectory_setpoint_s sp{};
+    sp.timestamp = now;
+    put(out.setpoint.position, sp.position);
+    put(out.setpoint.velocity, sp.velocity);
+    put(out.setpoint.acceleration, sp.acceleration);
+    for (float &j : sp.jerk) j = NAN;
+    sp.yaw = static_cast<float>(out.setpoint.yaw);
+    sp.yawspeed = static_cast<float>(out.setpoint.yawspeed);
+    offboard_pub_.publish(sp);
+  }
+  for (const sortie::VehicleRequest &r : out.vehicle) sendVehicleCommand(r, now);
+  if (out.ndt) {
+    ndt::CommandRequest r;
+    r.source = ndt::Source::Sortie;
+    r.tag = kNoAck;
+    r.pointId = out.ndt->point;
+    if (out.ndt->kind == sortie::NdtRequest::Kind::Start) {
+      r.action = ndt::Action::Start;
+      sortie_force_ = out.ndt->force;
+      const std::string error = mission_.setConfig(buildConfig());
+      if (!error.empty()) OMNI_WARN("ndt_mission: sortie force %.2f N refused (%s)", out.ndt->force, error.c_str());
+    } else {
+      r.action = ndt::Action::Abort;
+    }
+    commands.push_back(r);
+  }
+  for (const sortie::SortieLogLine &line : out.log) {
+    if (line.warning) {
+      OMNI_WARN("%s", line.text.c_str());
+    } else {
+      OMNI_INFO("%s", line.text.c_str());
+    }
+  }
+  if (out.statusChanged) sortie_status_changed_ = true;
+  if (out.finished) finishSortie();
+}
+
+void NdtMissionModule::finishSortie() {
+  sortie_force_ = NAN;
+  mission_.setConfig(buildConfig());
+  if (report_path_.empty()) {
+    OMNI_WARN("ndt_mission: sortie ended (%s); no report (no records file)", sortie_.log().endReason.c_str());
+    return;
+  }
+  const std::string dir = std::filesystem::path(report_path_).parent_path().string();
+  sortie_log_path_ = dir + "/sortie_log.json";
+  const Status saved = sortie::saveSortieLog(sortie_.log(), sortie_log_path_);
+  if (!saved) OMNI_ERR("ndt_mission: sortie log not written: %s", saved.error().c_str());
+  const auto files = sortie::writeReportFiles(sortie_.plan(), report_path_, saved ? sortie_log_path_ : "", dir);
+  if (!files) {
+    OMNI_ERR("ndt_mission: sortie report not written: %s", files.error().c_str());
+    return;
+  }
+  sortie_json_ = files.value().json;
+  sortie_html_ = files.value().html;
+  size_t measured = 0;
+  for (const sortie::PointLog &p : sortie_.log().points) measured += p.status == "measured";
+  OMNI_INFO("ndt_mission: sortie %s: %zu/%zu points measured in %.0f s; report %s", sortie_.log().endReason.c_str(),
+            measured, sortie_.log().points.size(), sortie_.log().totalS, sortie_html_.c_str());
+}
+
+int NdtMissionModule::sortieCommand(platform::Shell &shell, const platform::Args &args) {
+  const char *usage = "sortie <plan.yaml> | abort | wait <timeout_s>   (plan names relative to ROMFS)";
+  if (args.size() == 4 && args[2] == "wait") {
+    // Lets time pass until the sortie has ended (lockstep: simulated time); 1 on the timeout.
+    double seconds = 0;
+    if (!platform::parse_double(args[3], seconds) || !(seconds > 0 && seconds <= 1e5)) return shell.usage("ndt_mission", usage);
+    auto ended = [this] {
+      std::lock_guard<std::mutex> lock(sortie_mutex_);
+      return !pending_plan_ && !sortie_.active();
+    };
+    const bool done = shell.wait_until(ended, static_cast<hrt_abstime>(seconds * 1e6), 100000);
+    if (!done) shell.out() << "ndt_mission: sortie still under way after " << args[3] << " s\n";
+    return done ? 0 : 1;
+  }
+  if (args.size() != 3) return shell.usage("ndt_mission", usage);
+  if (args[2] == "abort") {
+    std::lock_guard<std::mutex> lock(sortie_mutex_);
+    pending_abort_ = true;
+    shell.out() << "ndt_mission: sortie abort sent\n";
+    return 0;
+  }
+  auto plan = sortie::loadPlan(platform::romfs_path(args[2]));
+  if (!plan) {
+    OMNI_ERR("ndt_mission: sortie refused before take-off: %s", plan.error().c_str());
+    shell.out() << "ndt_mission: sortie refused before take-off: " << plan.error() << '\n';
+    return 1;
+  }
+  {
+    std::lock_guard<std::mutex> lock(sortie_mutex_);
+    pending_plan_ = std::move(plan.value());
+  }
+  shell.out() << "ndt_mission: sortie of " << args[2] << " sent (progress in the log and `ndt_mission status`)\n";
+  return 0;
 }
 
 ndt::Input NdtMissionModule::gatherInputs(hrt_abstime now) {
@@ -237,6 +460,7 @@ ndt::Input NdtMissionModule::gatherInputs(hrt_abstime now) {
                               vs.nav_state == vehicle_status_s::NAVIGATION_STATE_OFFBOARD;
     in.vehicle.rcLost = vs.rc_signal_lost;
     in.vehicle.visionLost = vs.vision_lost;
+    nav_state_ = vs.nav_state;
   }
   vehicle_odometry_s odo;
   if (odometry_sub_.update(&odo)) {
@@ -359,7 +583,8 @@ void NdtMissionModule::publish(const ndt::Output &out, hrt_abstime now) {
                                : vehicle_command_ack_s::VEHICLE_CMD_RESULT_DENIED;
     acknowledge(pending_acks_[r.tag], result, static_cast<int32_t>(r.reason), now);
   }
-  if (out.statusChanged || now - last_status_publish_ >= kStatusInterval || last_status_publish_ == 0) {
+  if (out.statusChanged || sortie_status_changed_ || now - last_status_publish_ >= kStatusInterval || last_status_publish_ == 0) {
+    sortie_status_changed_ = false;
     const ndt::Status &st = out.status;
     ndt_mission_status_s s{};
     s.timestamp = now;
@@ -373,6 +598,11 @@ void NdtMissionModule::publish(const ndt::Output &out, hrt_abstime now) {
     s.source = static_cast<uint8_t>(st.source);
     s.last_reason = static_cast<uint8_t>(st.lastReason);
     s.active = st.active;
+    const bool sortie = sortie_.phase() != sortie::SortiePhase::Idle;
+    s.point_index = sortie ? static_cast<uint16_t>(sortie_.pointIndex()) : 0;
+    s.point_count = sortie ? static_cast<uint16_t>(sortie_.pointCount()) : 0;
+    s.points_done = sortie ? static_cast<uint16_t>(sortie_.pointsDone()) : 0;
+    s.sortie_phase = static_cast<uint8_t>(sortie_.phase());
     status_pub_.publish(s);
     last_status_publish_ = now;
   }
@@ -425,6 +655,7 @@ void NdtMissionModule::writeRecord(const inspection::MeasurementRecord &record_i
 
 int NdtMissionModule::custom_command(platform::Shell &shell, const platform::Args &args) {
   const std::string &verb = args[1];
+  if (verb == "sortie") return sortieCommand(shell, args);
   float action = 0.f;
   if (verb == "start") {
     action = vehicle_command_s::NDT_ACTION_START;
@@ -473,6 +704,16 @@ void NdtMissionModule::print_status(std::ostream &out) const {
                 report_error_.empty() ? "" : ", last: ", report_error_.c_str());
   out << line;
   if (!config_error_.empty()) out << "  last parameter error: " << config_error_ << '\n';
+  if (sortie_.phase() != sortie::SortiePhase::Idle) {
+    std::snprintf(line, sizeof(line), "  sortie %s: %s, point %zu/%zu (%s), %zu done, try %d%s%s\n",
+                  sortie_.plan().source.c_str(), sortie::toString(sortie_.phase()),
+                  std::min(sortie_.pointsDone() + 1, sortie_.pointCount()),
+                  sortie_.pointCount(), sortie_.plan().points[sortie_.pointIndex()].id.c_str(), sortie_.pointsDone(),
+                  sortie_.tries(), sortie_.log().endReason.empty() ? "" : ", ended: ",
+                  sortie_.log().endReason.c_str());
+    out << line;
+    if (!sortie_html_.empty()) out << "  sortie report " << sortie_html_ << '\n';
+  }
 }
 
 }  // namespace omnindt
@@ -483,5 +724,8 @@ void register_module_ndt_mission(platform::ModuleRegistry &registry, platform::S
                           "  start [-r <report.jsonl>] [-u <urdf>]   (not running) start the module\n"
                           "  start [point_id]   a measurement cycle on a new point (or on point_id)\n"
                           "  next [point_id]    another cycle on the same point (or on point_id)\n"
-                          "  abort              abort the cycle: safe retract to HOME\n"));
+                          "  abort              abort the cycle: safe retract to HOME\n"
+                          "  sortie <plan.yaml>  fly an inspection plan (ROMFS-relative): take off, every point, land\n"
+                          "  sortie abort       end the sortie: home and land\n"
+                          "  sortie wait <s>    let time pass until the sortie ended (1 after <s>)\n"));
 }

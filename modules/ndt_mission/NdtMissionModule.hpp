@@ -7,9 +7,20 @@
 // vehicle_command_ack, and one JSON line per record in the inspection report.
 // Shell: `ndt_mission start [point] | next [point] | abort` publish the same DO_NDT command a
 // companion would (handled on the module's own thread); `status` prints the state.
+// Sortie mode (issue 12): `ndt_mission sortie <plan.yaml>` reads and checks the inspection plan
+// at once (refused with file:line:column), then, on the module's thread, lib/sortie Sortie flies
+// it: vehicle_command (arm, takeoff, offboard, land) and offboard_trajectory_setpoint go the way
+// a companion's would (commander, flight_mode_manager, the position controller), each point's
+// NDT cycle is started here with the point's force (source sortie, point id = plan index), and
+// ndt_mission_status carries the progress (point_index of point_count, points_done,
+// sortie_phase). At the end the sortie log (<report dir>/sortie_log.json) and the report
+// (sortie_report.json / .html) are written beside the records. `ndt_mission sortie abort` goes
+// home and lands. The pilot's mode switch wins at any time.
 // Limits: the report's fsync (a few ms, once per cycle) runs on wq:lp_default.
 
 #include <memory>
+#include <mutex>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -19,6 +30,7 @@
 #include "armmod/ArmCommon.hpp"
 #include "inspection/ReportWriter.hpp"
 #include "ndt/NdtMission.hpp"
+#include "sortie/Sortie.hpp"
 #include "parameters/param.hpp"
 #include "platform/module.hpp"
 #include "uorb/Publication.hpp"
@@ -31,6 +43,7 @@
 #include "uorb/topics/ft_sensor_wrench.hpp"
 #include "uorb/topics/manual_control_setpoint.hpp"
 #include "uorb/topics/ndt_mission_status.hpp"
+#include "uorb/topics/offboard_trajectory_setpoint.hpp"
 #include "uorb/topics/parameter_update.hpp"
 #include "uorb/topics/thickness_measurement.hpp"
 #include "uorb/topics/thickness_sample.hpp"
@@ -55,6 +68,9 @@ class NdtMissionModule final : public platform::ModuleBase, public platform::Sch
 
   const ndt::NdtMission &mission() const { return mission_; }
   const inspection::ReportWriter &report() const { return writer_; }
+  const sortie::Sortie &sortie() const { return sortie_; }
+  // The report files of the last sortie (empty until one ended).
+  const std::string &sortieReportHtml() const { return sortie_html_; }
   uint64_t reportErrors() const { return report_errors_; }
 
  private:
@@ -73,6 +89,12 @@ class NdtMissionModule final : public platform::ModuleBase, public platform::Sch
   void publish(const ndt::Output &out, hrt_abstime now);
   void acknowledge(const PendingAck &ack, uint8_t result, int32_t reason, hrt_abstime now);
   void writeRecord(const inspection::MeasurementRecord &record, hrt_abstime now);
+  int sortieCommand(platform::Shell &shell, const platform::Args &args);
+  void startPendingSortie(hrt_abstime now);
+  sortie::SortieInput sortieInput(hrt_abstime now);
+  void applySortie(const sortie::SortieOutput &out, hrt_abstime now, std::vector<ndt::CommandRequest> &commands);
+  void finishSortie();
+  void sendVehicleCommand(const sortie::VehicleRequest &request, hrt_abstime now);
 
   ndt::NdtMission mission_;
   inspection::ReportWriter writer_;
@@ -87,6 +109,19 @@ class NdtMissionModule final : public platform::ModuleBase, public platform::Sch
   std::vector<PendingAck> pending_acks_;
   ndt::Input in_{};
   uint64_t records_{0};
+
+  // Sortie mode. The shell hands a checked plan (or an abort) to the module's thread.
+  std::mutex sortie_mutex_;
+  std::optional<sortie::InspectionPlan> pending_plan_;
+  bool pending_abort_{false};
+  sortie::Sortie sortie_;
+  std::optional<sortie::SortieInput::CycleEnd> sortie_cycle_end_;
+  std::optional<std::string> sortie_refused_;
+  double sortie_force_{NAN};  // F_D of the sortie's point (NaN: NDT_FD)
+  arm::Pose home_tool_{arm::Pose::Identity()};  // the tool at the home joint angles, arm base frame
+  uint8_t nav_state_{0};
+  bool sortie_status_changed_{false};
+  std::string sortie_html_, sortie_json_, sortie_log_path_;
 
   uORB::Subscription arm_status_sub_{ORB_ID(arm_status)};
   uORB::Subscription wrench_sub_{ORB_ID(ft_sensor_wrench)};
@@ -104,7 +139,8 @@ class NdtMissionModule final : public platform::ModuleBase, public platform::Sch
   uORB::Publication<ndt_mission_status_s> status_pub_{ORB_ID(ndt_mission_status)};
   uORB::Publication<thickness_measurement_s> measurement_pub_{ORB_ID(thickness_measurement)};
   uORB::Publication<vehicle_command_ack_s> ack_pub_{ORB_ID(vehicle_command_ack)};
-  uORB::Publication<vehicle_command_s> command_pub_{ORB_ID(vehicle_command)};  // shell commands
+  uORB::Publication<vehicle_command_s> command_pub_{ORB_ID(vehicle_command)};  // shell commands, the sortie's requests
+  uORB::Publication<offboard_trajectory_setpoint_s> offboard_pub_{ORB_ID(offboard_trajectory_setpoint)};
 
   ParamInt<params::NDT_RATE_HZ> param_rate_{this};
   ParamFloat<params::NDT_FD> param_fd_{this};

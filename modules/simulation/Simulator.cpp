@@ -160,6 +160,30 @@ void Simulator::Run() {
     publish_ground_truth();
     next_gt_ = truth.time_us + t0_ + gt_period_us_;
   }
+  update_battery(truth.time_us + t0_);
+}
+
+void Simulator::update_battery(hrt_abstime now) {
+  if (battery_last_ == 0) battery_ = static_cast<double>(param_bat_start_.get());
+  if (armed_ && battery_last_ != 0) {
+    battery_ -= static_cast<double>(now - battery_last_) * 1e-6 / std::max(10.0, static_cast<double>(param_bat_t_.get()));
+    battery_ = std::max(0.0, battery_);
+  }
+  battery_last_ = now;
+  if (now < next_battery_) return;
+  next_battery_ = now + 100000;
+  battery_status_s b{};
+  b.timestamp = now;
+  b.connected = true;
+  b.voltage_v = static_cast<float>(13.6 + 3.2 * battery_);  // 4S, roughly linear in the usable range
+  b.current_a = -1.f;
+  b.discharged_mah = -1.f;
+  b.remaining = static_cast<float>(battery_);
+  b.warning = battery_ < 0.03   ? battery_status_s::BATTERY_WARNING_EMERGENCY
+              : battery_ < 0.07 ? battery_status_s::BATTERY_WARNING_CRITICAL
+              : battery_ < 0.15 ? battery_status_s::BATTERY_WARNING_LOW
+                                : battery_status_s::BATTERY_WARNING_NONE;
+  battery_pub_.publish(b);
 }
 
 void Simulator::publish_imu(const sim::ImuSample &s) {
@@ -270,6 +294,15 @@ int Simulator::custom_command(platform::Shell &shell, const platform::Args &args
     push_until_ = seconds > 0 ? hrt_absolute_time() + static_cast<hrt_abstime>(seconds * 1e6) : 0;
     return 0;
   }
+  if (args[1] == "battery") {
+    double remaining = 0;
+    if (args.size() != 3 || !platform::parse_double(args[2], remaining) || !(remaining >= 0.0 && remaining <= 1.0)) {
+      return shell.usage("simulator", "simulator battery <remaining 0..1>");
+    }
+    battery_ = remaining;
+    if (battery_last_ == 0) battery_last_ = hrt_absolute_time();  // keep it over the boot value
+    return 0;
+  }
   if (args[1] == "fail" || args[1] == "repair") {
     long long rotor = -1;
     if (args.size() != 3 || !platform::parse_int(args[2], rotor) || !set_rotor_failed(static_cast<int>(rotor), args[1] == "fail")) {
@@ -300,5 +333,6 @@ void register_module_simulator(platform::ModuleRegistry &registry, platform::She
                           "simulator", "SITL dynamics, sensors and ground truth (owns lockstep time)",
                           "  fail <rotor>    stop a rotor and report it failed\n  repair <rotor>  undo it\n"
                           "  push <fn> <fe> <fd> <s>  apply a world-frame force (N) for s seconds\n"
-                          "  vision_jump <dn> <de> <dd>  shift the vision frame (m) and count a reset\n"));
+                          "  vision_jump <dn> <de> <dd>  shift the vision frame (m) and count a reset\n"
+                          "  battery <fraction>  set the simulated battery's remaining charge\n"));
 }

@@ -21,6 +21,7 @@
 #include "uorb/Subscription.hpp"
 #include "uorb/topics/actuator_motors.hpp"
 #include "uorb/topics/actuator_servos.hpp"
+#include "uorb/topics/battery_status.hpp"
 #include "uorb/topics/failure_detector_status.hpp"
 #include "uorb/topics/sensor_combined.hpp"
 #include "uorb/topics/sim_arm_body_load.hpp"
@@ -55,6 +56,7 @@ class Simulator final : public platform::ModuleBase, public platform::ScheduledW
   void publish_imu(const sim::ImuSample &s);
   void publish_vision(const sim::OdometrySample &s);
   void publish_ground_truth();
+  void update_battery(hrt_abstime now);
 
   std::unique_ptr<sim::VehicleModel> model_;
   std::unique_ptr<sim::ImuModel> imu_;
@@ -68,6 +70,8 @@ class Simulator final : public platform::ModuleBase, public platform::ScheduledW
   hrt_abstime push_until_{0};
   Eigen::Vector3d vision_offset_{Eigen::Vector3d::Zero()};
   uint8_t vision_reset_counter_{0};
+  double battery_{1.0};  // remaining fraction
+  hrt_abstime battery_last_{0}, next_battery_{0};
 
   uORB::Subscription motors_sub_{ORB_ID(actuator_motors)};
   uORB::Subscription servos_sub_{ORB_ID(actuator_servos)};
@@ -81,6 +85,7 @@ class Simulator final : public platform::ModuleBase, public platform::ScheduledW
   uORB::Publication<vehicle_local_position_s> gt_lpos_pub_{ORB_ID(vehicle_local_position_groundtruth)};
   uORB::Publication<vehicle_attitude_s> gt_att_pub_{ORB_ID(vehicle_attitude_groundtruth)};
   uORB::Publication<failure_detector_status_s> failure_pub_{ORB_ID(failure_detector_status)};
+  uORB::Publication<battery_status_s> battery_pub_{ORB_ID(battery_status)};
 
   vehicle::VehicleDescriptionParams description_{this};
   ParamInt<params::SIM_SEED> param_seed_{this};
@@ -109,6 +114,8 @@ class Simulator final : public platform::ModuleBase, public platform::ScheduledW
   ParamFloat<params::SIM_VIO_DROP_T> param_vio_drop_t_{this};
   ParamFloat<params::SIM_VIO_DROP_D> param_vio_drop_d_{this};
   ParamFloat<params::SIM_GT_RATE> param_gt_rate_{this};
+  ParamFloat<params::SIM_BAT_START> param_bat_start_{this};
+  ParamFloat<params::SIM_BAT_T> param_bat_t_{this};
 };
 
 }  // namespace omnindt

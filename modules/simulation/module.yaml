@@ -142,6 +142,24 @@ parameters:
         max: 100000.0
         unit: s
         reboot_required: true
+      SIM_BAT_START:
+        description:
+          short: Battery charge at boot
+          long: "The simulated battery's remaining fraction at boot (battery_status at 10 Hz). `simulator battery <fraction>` sets it at any time."
+        type: float
+        default: 1.0
+        min: 0.0
+        max: 1.0
+        decimal: 3
+      SIM_BAT_T:
+        description:
+          short: Battery endurance
+          long: "Seconds armed from full to empty: the battery drains at a constant 1/SIM_BAT_T per second while armed (the hover draw; manoeuvres and contact are not modelled). Warnings: LOW below 15 %, CRITICAL below 7 %, EMERGENCY below 3 %."
+        type: float
+        default: 1500.0
+        min: 10.0
+        max: 100000.0
+        unit: s
       SIM_GT_RATE:
         description:
           short: Ground-truth publication rate
