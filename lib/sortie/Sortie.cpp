@@ -12,6 +12,8 @@ namespace {
 
 Eigen::Vector2d xy(const Eigen::Vector3d &v) { return {v.x(), v.y()}; }
 
+constexpr double kArmHomeTimeout = 30.0;  // s after a record for the NDT cycle to be idle
+
 template <class... A>
 std::string fmt(const char *format, A... args) {
   char buf[160];
@@ -225,6 +227,7 @@ Status Sortie::start(const InspectionPlan &plan, const SortieConfig &config, con
   in_offboard_ = false;
   abort_requested_ = false;
   pending_return_.clear();
+  cycle_result_.reset();
   measured_cycle_s_ = 0;
   measured_cycles_ = 0;
   battery_rate_ = NAN;
@@ -533,11 +536,21 @@ SortieOutput Sortie::step(const SortieInput &in) {
         break;
       }
       if (sub_ == Sub::StartRequested && in.ndtActive) setSub(Sub::None, in);
+      // The record comes out when the cycle's outcome is known; the arm then still retracts and
+      // goes home: the vehicle stays where it is until the cycle is over (IDLE).
       if (in.cycleEnded) {
+        cycle_result_ = in.cycleEnded;
+        setSub(Sub::ArmHome, in);
+      }
+      if (cycle_result_) {
+        if (in.ndtActive && now - sub_start_ < kArmHomeTimeout) break;
+        if (in.ndtActive) info(out, "the NDT cycle is not idle " + fmt("%.0f s", kArmHomeTimeout) + " after its record; moving on", true);
+        const SortieInput::CycleEnd result = *std::exchange(cycle_result_, std::nullopt);
+        setSub(Sub::None, in);
         measured_cycle_s_ += now - cycle_start_;
         ++measured_cycles_;
         const size_t i = pointIndex();
-        if (in.cycleEnded->ok) {
+        if (result.ok) {
           PointLog &pl = log_.points[i];
           pl.status = "measured";
           pl.reason.clear();
@@ -550,7 +563,7 @@ SortieOutput Sortie::step(const SortieInput &in) {
             goToPoint(in, out);
           }
         } else {
-          cycleFailed(in, out, in.cycleEnded->reason);
+          cycleFailed(in, out, result.reason);
         }
         break;
       }
@@ -558,7 +571,7 @@ SortieOutput Sortie::step(const SortieInput &in) {
         cycleFailed(in, out, "start not taken");
         break;
       }
-      if (pending_return_.empty()) {
+      if (pending_return_.empty() && sub_ != Sub::ArmHome) {
         if (const auto why = earlyReturnReason(in, 0.0, return_s_[pointIndex()])) {
           pending_return_ = *why;
           if (in.ndtActive) {

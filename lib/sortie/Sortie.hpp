@@ -7,7 +7,8 @@
 //
 //   IDLE -start-> TAKEOFF (arm, commander takeoff, then offboard on a streamed hold setpoint)
 //     -> for each point: TRANSIT (standoff -> entry -> around the structure -> entry -> standoff)
-//        -> SETTLE (still at the standoff pose) -> MEASURE (one NDT cycle; a failure retries
+//        -> SETTLE (still at the standoff pose) -> MEASURE (one NDT cycle, until it is idle again
+//        with the arm home: the vehicle never moves while the probe may touch; a failure retries
 //        from a standoff offset along the surface by reseat_offset, skipped after max_tries)
 //     -> RETURN (to above home) -> LAND -> DONE
 //
@@ -57,7 +58,7 @@ struct SortieConfig {
   double entryMargin{0.05};     // entry poses this far beyond the clearance [m]
   double settlePosition{0.03};  // within this of the standoff pose ... [m]
   double settleSpeed{0.05};     // ... slower than this ... [m/s]
-  double settleTime{1.0};       // ... for this long: start the cycle [s]
+  double settleTime{3.0};       // ... for this long: start the cycle [s]
   double settleTimeout{15.0};   // not settled: start anyway (the NDT cycle checks hovering) [s]
   double requestRetry{1.0};     // a vehicle request not in effect is repeated after this [s]
   int requestTries{5};          // then the sortie ends (e.g. arming refused)
@@ -143,7 +144,7 @@ class Sortie {
   double batteryRate() const { return battery_rate_; }  // fraction per second (NaN unknown)
 
  private:
-  enum class Sub : uint8_t { None, Arming, TakeoffRequested, Climbing, OffboardRequested, StartRequested, Aborting,
+  enum class Sub : uint8_t { None, Arming, TakeoffRequested, Climbing, OffboardRequested, StartRequested, ArmHome,
                              LandRequested, Landed };
   void enter(SortiePhase phase, SortieOutput &out, const std::string &why = "");
   void info(SortieOutput &out, std::string text, bool warning = false);
@@ -190,6 +191,7 @@ class Sortie {
   double settled_since_{NAN};
   int tries_{0};
   double point_leave_{0}, cycle_first_start_{NAN};
+  std::optional<SortieInput::CycleEnd> cycle_result_;  // the record is out, the cycle not yet idle
   std::string pending_return_;  // a return waits for the cycle under way to end
   bool abort_requested_{false};
   double battery_start_{NAN}, battery_rate_{NAN};

@@ -47,7 +47,9 @@ struct FakeWorld {
   std::vector<RouteSetpoint> setpoints;
   std::vector<SortiePhase> phases;
   bool aborted{false};
-  std::optional<double> cycleEnd;
+  std::optional<double> cycleEnd, idleAt;  // the record, then the arm home (3 s later)
+  double movedWhileActive{0};  // largest setpoint move while an NDT cycle ran [m]
+  std::optional<Vector3d> activeAt;
   size_t cyclePoint{0};
   double offboardSetpointAt{-1};
   bool finished{false};
@@ -82,6 +84,8 @@ struct FakeWorld {
         }
       }
       if (out.setpointValid) {
+        if (in.ndtActive && activeAt) movedWhileActive = std::max(movedWhileActive, (out.setpoint.position - *activeAt).norm());
+        activeAt = in.ndtActive ? std::optional<Vector3d>(activeAt.value_or(out.setpoint.position)) : std::nullopt;
         setpoints.push_back(out.setpoint);
         offboardSetpointAt = t;
         if (in.nav == NavMode::Offboard) {  // a perfect position controller
@@ -99,8 +103,12 @@ struct FakeWorld {
         in.position.z() = std::min(0.0, in.position.z() + 0.5 * 0.02);
         if (in.position.z() >= 0.0) in.landed = true;
       }
-      if (in.ndtActive && cycleEnd && t >= *cycleEnd) {
+      if (idleAt && t >= *idleAt) {
         in.ndtActive = false;
+        idleAt.reset();
+      }
+      if (in.ndtActive && cycleEnd && t >= *cycleEnd) {
+        idleAt = t + 3.0;
         const int attempt = attempts[cyclePoint]++;
         SortieInput::CycleEnd e;
         e.ok = !aborted && cycleOk(cyclePoint, attempt);
@@ -190,7 +198,7 @@ TEST(SortieRun, FliesTheBundledPlanPointByPointKeepingTheClearanceAndLandsHome) 
     EXPECT_EQ(p.status, "measured") << p.id;
     EXPECT_EQ(p.tries, 1) << p.id;
     EXPECT_GT(p.flightS, 1.0) << p.id;
-    EXPECT_NEAR(p.measureS, 30.0, 0.1) << p.id;
+    EXPECT_NEAR(p.measureS, 33.0, 0.1) << p.id;  // the cycle until the arm is home
   }
   // Each cycle started at its point's standoff pose, in the listed order.
   ASSERT_EQ(w.startPositions.size(), 10u);
@@ -203,6 +211,7 @@ TEST(SortieRun, FliesTheBundledPlanPointByPointKeepingTheClearanceAndLandsHome) 
     for (const Surface &f : plan.structure) EXPECT_GT(f.distance(s.position), 0.55) << s.position.transpose();
     EXPECT_TRUE(s.position.allFinite() && s.velocity.allFinite() && s.acceleration.allFinite() && std::isfinite(s.yaw));
   }
+  EXPECT_EQ(w.movedWhileActive, 0.0);  // never a move while the probe may touch
   EXPECT_TRUE(w.in.landed);
   EXPECT_LT(w.in.position.head<2>().norm(), 1e-6);  // home
   EXPECT_GT(log.totalS, 10 * 30.0);
@@ -298,6 +307,7 @@ TEST(SortieRun, ThePilotTakingOverDuringACycleAbortsIt) {
   w.run(1000);
   EXPECT_TRUE(abortAsked);
   EXPECT_EQ(w.sortie.log().endReason, "pilot_takeover");
+  EXPECT_EQ(w.movedWhileActive, 0.0);
 }
 
 TEST(SortieStart, RefusedWhenFlyingOrWhenAPointCannotBeReached) {

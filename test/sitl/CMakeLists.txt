@@ -26,3 +26,11 @@ omnindt_add_gtest(sitl_ndt_test
 
 # The README's example of a scenario test (ROMFS/scenarios/hover_turn.scenario).
 omnindt_add_gtest(sitl_howto_test SOURCES howto_test.cpp LIBS omnindt_board_sitl omnindt_ulog TIMEOUT 300)
+
+# The autonomous inspection sortie (issue 12): the bundled plan in its world, as the image boots.
+# Each flight takes 5-20 s of wall time; lockstep, so not timing sensitive (no need to run serially).
+omnindt_add_gtest(sitl_sortie_test
+  SOURCES sortie_test.cpp
+  LIBS omnindt_board_sitl omnindt_ulog omnindt_sortie
+  TIMEOUT 900)
+target_compile_definitions(sitl_sortie_test PRIVATE OMNINDT_ROMFS="${PROJECT_SOURCE_DIR}/ROMFS")
