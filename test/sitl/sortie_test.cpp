@@ -356,3 +356,22 @@ TEST(Sortie, FiveMetrePerSecondGustsEveryFailureItsReasonNeverAValue) {
     }
   }
 }
+
+TEST(SortieWorld, BuiltFromThePlanAndRefusedWhenTheFilesDisagree) {
+  test::SitlHarness sitl;
+  sitl.run("source sitl/sortie_world");
+  sitl.run("arm_sim status; gauge_sim status");
+  EXPECT_NE(sitl.output().find("two_walls.plan.yaml: 2 surfaces"), std::string::npos) << sitl.output();
+  // A truth naming a point the plan does not have is refused, naming it; so is a bad plan.
+  const std::string truthFile = sitl.workdir() + "/bad.truth.yaml";
+  std::ofstream(truthFile) << "plan: " << kRomfs << "/" << kPlan << "\ndefault_thickness: 12.7\nthickness: {S-01: 12.4, X-99: 3.0}\n";
+  EXPECT_EQ(sitl.try_run("gauge_sim truth " + truthFile), 1);
+  EXPECT_NE(sitl.output().find("point 'X-99' is not in"), std::string::npos) << sitl.output();
+  const std::string planFile = sitl.workdir() + "/bad.plan.yaml";
+  std::ofstream(planFile) << "name: x\nstructure:\n  - {id: w, type: wall, center: [4, 0, -2], normal: [-1, 0, 0], width: 4, height: -4}\npoints: []\n";
+  EXPECT_EQ(sitl.try_run("arm_sim structure " + planFile), 1);
+  EXPECT_NE(sitl.output().find("structure refused: " + planFile + ":3:"), std::string::npos) << sitl.output();
+  // The earlier world stays.
+  sitl.run("arm_sim status");
+  EXPECT_NE(sitl.output().rfind("2 surfaces"), std::string::npos);
+}
