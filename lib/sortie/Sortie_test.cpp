@@ -333,3 +333,32 @@ TEST(SortieStart, RefusedWhenFlyingOrWhenAPointCannotBeReached) {
   EXPECT_NE(c.error().find(":" + std::to_string(plan.points[2].line) + ":"), std::string::npos) << c.error();
   EXPECT_FALSE(corner.sortie.active());
 }
+
+TEST(SortieRun, AShellAbortAbortsTheCycleThenGoesHomeAndLands) {
+  const InspectionPlan plan = examplePlan();
+  FakeWorld w;
+  bool sent = false;
+  w.each = [&](FakeWorld &f) {
+    if (!sent && f.in.ndtActive && f.sortie.pointsDone() == 2) {
+      f.sortie.abort();
+      sent = true;
+    }
+  };
+  ASSERT_TRUE(w.start(plan));
+  w.run(1000);
+  ASSERT_TRUE(sent);
+  ASSERT_TRUE(w.finished);
+  const SortieLog &log = w.sortie.log();
+  EXPECT_EQ(log.endReason, "aborted");
+  EXPECT_EQ(w.sortie.phase(), SortiePhase::Done);
+  EXPECT_TRUE(w.in.landed);
+  EXPECT_LT(w.in.position.head<2>().norm(), 1e-6);
+  EXPECT_EQ(w.movedWhileActive, 0.0);
+  EXPECT_EQ(log.points[1].status, "measured");
+  EXPECT_EQ(log.points[2].status, "skipped");  // its cycle was aborted
+  EXPECT_EQ(log.points[2].reason, "aborted");
+  for (size_t i = 3; i < log.points.size(); ++i) {
+    EXPECT_EQ(log.points[i].status, "not_reached");
+    EXPECT_EQ(log.points[i].reason, "aborted");
+  }
+}
