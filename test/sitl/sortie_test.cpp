@@ -87,8 +87,10 @@ nlohmann::json report(const test::SitlHarness &sitl) {
 }
 
 // Starts the sortie in the plan's world and lets time pass until it ended (or `limit` s);
-// `during(t, status)` runs every 0.1 s. Returns the flight's ULog.
-FlightLog flySortie(test::SitlHarness &sitl, double limit, const std::function<void(double, const ndt_mission_status_s &)> &during = {}) {
+// `during(t, status)` runs every 0.1 s; the log goes on `after` s past the end. Returns the
+// flight's ULog.
+FlightLog flySortie(test::SitlHarness &sitl, double limit, const std::function<void(double, const ndt_mission_status_s &)> &during = {},
+                    double after = 1.0) {
   sitl.run("source sitl/sortie_world");
   sitl.run("ndt_mission sortie " + kPlan);
   uORB::Subscription status_sub{ORB_ID(ndt_mission_status)};
@@ -103,7 +105,7 @@ FlightLog flySortie(test::SitlHarness &sitl, double limit, const std::function<v
     if (started && (s.sortie_phase == ndt_mission_status_s::SORTIE_DONE || s.sortie_phase == ndt_mission_status_s::SORTIE_PILOT)) break;
   }
   EXPECT_TRUE(started) << sitl.output();
-  sitl.advance(1.0);
+  sitl.advance(after);
   sitl.run("logger stop");
   FlightLog log = FlightLog::fromWorkdir(sitl.workdir());
   EXPECT_TRUE(log.ok()) << log.error();
@@ -257,7 +259,7 @@ TEST(Sortie, PilotTakeoverMidApproachRetractsTheArmAndHoldsUnderThePilot) {
       sitl.run("rc_sim play pilot_takes_over.scenario");
       takeover = t;
     }
-  });
+  }, 10.0);
   ASSERT_TRUE(std::isfinite(takeover));
   sitl.advance(0.0);
   const std::vector<Measurement> ms = measurements(log);
@@ -275,7 +277,8 @@ TEST(Sortie, PilotTakeoverMidApproachRetractsTheArmAndHoldsUnderThePilot) {
   const double seen = test::firstTime(sortiePhase, ndt_mission_status_s::SORTIE_PILOT);
   ASSERT_TRUE(std::isfinite(seen));
   EXPECT_LE(off.t.back(), seen + 0.021);
-  // The arm back home, no force on the wall, the vehicle holding (ground truth over the last s).
+  // 10 s later: the arm back home, no force on the wall, the vehicle holding (ground truth over
+  // the last 5 s).
   const Series phase = log.series("ndt_mission_status", "phase");
   EXPECT_EQ(phase.v.back(), ndt_mission_status_s::PHASE_IDLE);
   const Series force = log.series("sim_arm_body_load", "contact_normal_force");
@@ -284,7 +287,7 @@ TEST(Sortie, PilotTakeoverMidApproachRetractsTheArmAndHoldsUnderThePilot) {
   const Series e = log.series("vehicle_ground_truth_odometry", "position[1]");
   const Series d = log.series("vehicle_ground_truth_odometry", "position[2]");
   const double end = n.t.back();
-  EXPECT_LT(std::hypot(n.v.back() - n.at(end - 1.0), e.v.back() - e.at(end - 1.0)), 0.05);
+  EXPECT_LT(std::hypot(n.v.back() - n.at(end - 5.0), e.v.back() - e.at(end - 5.0)), 0.05);
   EXPECT_LT(d.v.back(), -1.0);  // still in the air
 }
 
