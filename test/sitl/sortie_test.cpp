@@ -378,3 +378,26 @@ TEST(SortieWorld, BuiltFromThePlanAndRefusedWhenTheFilesDisagree) {
   sitl.run("arm_sim status");
   EXPECT_NE(sitl.output().rfind("2 surfaces"), std::string::npos);
 }
+
+TEST(Sortie, APointForceTheArmWouldClampIsRefusedBeforeTakeoff) {
+  test::SitlHarness sitl;  // ARM_FD 3.5 N
+  const std::string file = sitl.workdir() + "/strong.plan.yaml";
+  std::ifstream in(kRomfs + "/" + kPlan);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string from = "     force: 3.0}";
+  ASSERT_NE(text.find(from), std::string::npos);
+  text.replace(text.find(from), from.size(), "     force: 5.0}");
+  std::ofstream(file) << text;
+  sitl.run("source sitl/sortie_world");
+  sitl.run("ndt_mission sortie " + file);  // the file itself is valid: refused on the module's thread
+  sitl.advance(5.0);
+  uORB::Subscription status_sub{ORB_ID(vehicle_status)};
+  vehicle_status_s vs{};
+  ASSERT_TRUE(status_sub.copy(&vs));
+  EXPECT_NE(vs.arming_state, vehicle_status_s::ARMING_STATE_ARMED);
+  uORB::Subscription ndt_sub{ORB_ID(ndt_mission_status)};
+  ndt_mission_status_s s{};
+  ndt_sub.copy(&s);
+  EXPECT_EQ(s.sortie_phase, ndt_mission_status_s::SORTIE_IDLE);
+  EXPECT_EQ(s.point_count, 0);
+}
