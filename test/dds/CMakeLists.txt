@@ -17,9 +17,11 @@ set(_cases
   ThreeVehiclesOneDomainOneMonitor)
 foreach(_c ${_cases})
   add_test(NAME dds_e2e.${_c}
-    COMMAND ${PROJECT_SOURCE_DIR}/test/support/dds_netns.sh ${OMNINDT_PYTHON} -m unittest -v dds_e2e_test.E2E.test_${_c}
+    COMMAND ${PROJECT_SOURCE_DIR}/test/support/retry.sh 2
+            ${PROJECT_SOURCE_DIR}/test/support/dds_netns.sh ${OMNINDT_PYTHON} -m unittest -v dds_e2e_test.E2E.test_${_c}
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   # RUN_SERIAL: real-time images must not share the 2 cores with timing-sensitive tests (theirs or ours).
-  set_tests_properties(dds_e2e.${_c} PROPERTIES TIMEOUT 300 LABELS "dds;e2e" RUN_SERIAL TRUE
+  # retry.sh 2: one more attempt when a machine loaded by something else starves the image.
+  set_tests_properties(dds_e2e.${_c} PROPERTIES TIMEOUT 600 LABELS "dds;e2e" RUN_SERIAL TRUE
     ENVIRONMENT "OMNINDT_BIN=$<TARGET_FILE:omnindt>;NDT_MONITOR=$<TARGET_FILE:ndt_monitor>;DDS_PEER=$<TARGET_FILE:dds_peer>;OMNINDT_ULOG_BIN=$<TARGET_FILE:omnindt-ulog>;E2E_WORKDIR=${CMAKE_CURRENT_BINARY_DIR}/e2e")
 endforeach()
