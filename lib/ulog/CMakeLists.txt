@@ -3,7 +3,7 @@
 find_package(Threads REQUIRED)
 omnindt_add_library(omnindt_ulog
   SOURCES ulog_writer.cpp ulog_reader.cpp ulog_formats.cpp log.cpp
-  DEPENDS omnindt_uorb omnindt_platform Threads::Threads)
+  DEPENDS omnindt_uorb omnindt_platform omnindt_util Threads::Threads)
 
 add_executable(omnindt-ulog ${PROJECT_SOURCE_DIR}/Tools/ulog/omnindt_ulog.cpp)
 target_link_libraries(omnindt-ulog PRIVATE omnindt_ulog omnindt_warnings)

@@ -73,8 +73,7 @@ void BM_LogWriterFile(benchmark::State &state) {
     ulog::LogWriter::Options opt;
     opt.wait_for_space_us = 1000000;  // lockstep behaviour: measure throughput, not drops
     ulog::LogWriter w(opt);
-    std::string error;
-    w.start_file(path, 0, error);
+    if (!w.start_file(path, 0)) state.SkipWithError("cannot create the file");
     for (size_t n = 0; n < kFileBytes; n += payload.size() + 5) w.write_data(1, payload.data(), payload.size());
     w.stop();
     dropped += w.stats().messages_dropped;

@@ -3,14 +3,17 @@
 
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -49,6 +52,34 @@ class MemorySink final : public Sink {
   std::vector<uint8_t> bytes_;
   size_t writes_{0};
 };
+
+// The file must read as a whole: every message intact, no cut tail, no warning (what pyulog and
+// Flight Review need), and each sample of "t" carries its own seq-derived pattern.
+void expect_intact(const Reader &r, size_t blob_bytes) {
+  EXPECT_TRUE(r.warnings().empty()) << r.warnings().front();
+  EXPECT_FALSE(r.truncated());
+  const LoggedSubscription *sub = r.subscription("t");
+  ASSERT_NE(sub, nullptr);
+  uint32_t prev = 0;
+  for (size_t i = 0; i < sub->samples.size(); ++i) {
+    const std::vector<uint8_t> &s = sub->samples[i];
+    ASSERT_EQ(s.size(), 12 + blob_bytes) << "sample " << i;
+    uint32_t seq = 0;
+    std::memcpy(&seq, s.data() + 8, 4);
+    if (i > 0) {
+      ASSERT_GT(seq, prev) << "sample " << i;
+    }
+    for (size_t k = 0; k < blob_bytes; ++k) ASSERT_EQ(s[12 + k], static_cast<uint8_t>(seq * 7 + k)) << "sample " << i;
+    prev = seq;
+  }
+}
+
+void fill_sample(std::vector<uint8_t> &s, uint32_t seq) {
+  const uint64_t ts = 1000 + seq;
+  std::memcpy(s.data(), &ts, 8);
+  std::memcpy(s.data() + 8, &seq, 4);
+  for (size_t k = 12; k < s.size(); ++k) s[k] = static_cast<uint8_t>(seq * 7 + (k - 12));
+}
 
 // Runs a writer on a MemorySink, returns the bytes after stop().
 template <typename F>
@@ -452,6 +483,11 @@ TEST(ULogWriter, SlowSinkDropsCountsAndMarksDropouts) {
         w.write_add_logged(0, 0, "t");
         std::vector<uint8_t> s(112, 0);
         for (uint32_t i = 0; i < kSamples; ++i) {
+          if (i == kSamples / 2) {
+            // Let the backlog drain once mid-run, so that data follows a gap however the threads
+            // are scheduled (on a loaded machine the whole loop can fit in the sink's first write).
+            for (int k = 0; k < 2000 && w.stats().buffer_used > 0; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+          }
           const uint64_t ts = hrt_absolute_time();
           std::memcpy(s.data(), &ts, 8);
           std::memcpy(s.data() + 8, &i, 4);
@@ -563,7 +599,7 @@ TEST(ULogWriter, KilledProcessLeavesValidPrefix) {
     opt.max_write_bytes = 200;  // small batches: many writes, so the kill lands between or inside them
     LogWriter w(opt);
     std::string error;
-    if (!w.start_file(path, 1, error)) _exit(3);
+    if (!w.start_file(path, 1)) _exit(3);
     w.write_flag_bits(0, 0);
     w.write_format("t", "uint64_t timestamp;uint32_t seq;uint8_t[52] blob;");
     w.write_add_logged(0, 0, "t");
@@ -590,6 +626,192 @@ TEST(ULogWriter, KilledProcessLeavesValidPrefix) {
     ASSERT_EQ(at<uint32_t>(sub->samples[i], 8), i);
   }
   EXPECT_TRUE(r.warnings().empty() || r.truncated());
+}
+
+// The disk refuses writes (here: the file size limit, RLIMIT_FSIZE, which cuts a write() in the
+// middle like a full disk does) and later accepts them again. The part of a message that did go
+// out is taken back, the lost data is marked by a dropout message, and writing resumes at a
+// message boundary: the whole file stays readable.
+TEST(ULogWriter, FullDiskLeavesAValidFileThatResumesAtAMessageBoundary) {
+  const std::string path = (std::filesystem::temp_directory_path() / ("ulog_fsize_" + std::to_string(getpid()) + ".ulg")).string();
+  constexpr uint32_t kSamples = 2000;
+  constexpr size_t kBlob = 52;
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    signal(SIGXFSZ, SIG_IGN);  // a write beyond the limit then fails with EFBIG instead of killing
+    rlimit lim{};
+    getrlimit(RLIMIT_FSIZE, &lim);
+    const rlim_t unlimited = lim.rlim_cur;
+    lim.rlim_cur = 20011;
+    if (setrlimit(RLIMIT_FSIZE, &lim) != 0) _exit(3);
+    LogWriter::Options opt;
+    opt.max_write_bytes = 333;  // batches that straddle the limit
+    LogWriter w(opt);
+    std::string error;
+    if (!w.start_file(path, 1)) _exit(4);
+    w.write_flag_bits(0, 0);
+    w.write_format("t", "uint64_t timestamp;uint32_t seq;uint8_t[52] blob;");
+    w.write_add_logged(0, 0, "t");
+    std::vector<uint8_t> s(12 + kBlob);
+    for (uint32_t i = 0; i < kSamples; ++i) {
+      if (i == kSamples / 2) {
+        // The file has hit the limit by now: wait for the writer to fail, then "free space".
+        for (int k = 0; k < 2000 && w.stats().write_errors == 0; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        for (int k = 0; k < 2000 && w.stats().buffer_used > 0; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        lim.rlim_cur = unlimited;
+        if (setrlimit(RLIMIT_FSIZE, &lim) != 0) _exit(5);
+      }
+      fill_sample(s, i);
+      while (!w.write_data(0, s.data(), s.size())) std::this_thread::sleep_for(std::chrono::microseconds(50));
+    }
+    w.stop();
+    _exit(w.stats().write_errors > 0 ? 0 : 6);
+  }
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  ASSERT_EQ(WEXITSTATUS(status), 0) << "3-5: setup failed, 6: the size limit was never hit";
+  Reader r;
+  std::string error;
+  ASSERT_TRUE(r.load_file(path, error)) << error;
+  std::filesystem::remove(path);
+  expect_intact(r, kBlob);
+  const LoggedSubscription *sub = r.subscription("t");
+  ASSERT_NE(sub, nullptr);
+  ASSERT_GT(sub->samples.size(), 100u);
+  EXPECT_LT(sub->samples.size(), kSamples) << "some samples were lost at the limit";
+  uint32_t last = 0;
+  std::memcpy(&last, sub->samples.back().data() + 8, 4);
+  EXPECT_EQ(last, kSamples - 1) << "writing resumed after space came back";
+  EXPECT_EQ(r.dropouts().size(), 1u) << "the lost stretch is marked by one dropout";
+}
+
+// A sink that can be made to fail (all or nothing, as the Sink contract requires) and to report
+// little free space.
+class FlakySink final : public Sink {
+ public:
+  std::atomic<bool> fail{false};
+  std::atomic<int64_t> free{int64_t{1} << 40};
+  bool write(const uint8_t *data, size_t size) override {
+    if (fail) {
+      errno_ = ENOSPC;
+      return false;
+    }
+    std::lock_guard<std::mutex> lock(m_);
+    bytes_.insert(bytes_.end(), data, data + size);
+    return true;
+  }
+  bool sync() override { return true; }
+  void close() override { closed = true; }
+  int64_t free_bytes() override { return free; }
+  int last_error() const override { return errno_; }
+  std::vector<uint8_t> bytes() const {
+    std::lock_guard<std::mutex> lock(m_);
+    return bytes_;
+  }
+  std::atomic<bool> closed{false};
+
+ private:
+  mutable std::mutex m_;
+  std::vector<uint8_t> bytes_;
+  std::atomic<int> errno_{0};
+};
+
+bool wait_for(const std::function<bool()> &done) {
+  for (int k = 0; k < 3000; ++k) {
+    if (done()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return done();
+}
+
+// Write errors are counted and reported (state, errno), the lost data becomes one dropout when
+// writing works again, and free space under the floor stops the log cleanly: a last text message
+// says why, the file is closed, and nothing after it reaches the disk.
+TEST(ULogWriter, WriteErrorsAreCountedAndTheFreeSpaceFloorClosesTheFileCleanly) {
+  platform::clock_use_realtime();
+  LogWriter::Options opt;
+  opt.min_free_bytes = 1 << 20;
+  opt.free_check_interval_us = 1000;
+  auto owned = std::make_unique<FlakySink>();
+  FlakySink *sink = owned.get();
+  LogWriter w(opt);
+  ASSERT_TRUE(w.start(std::move(owned), 1));
+  w.write_flag_bits(0, 0);
+  w.write_format("t", "uint64_t timestamp;uint32_t seq;uint8_t[20] blob;");
+  w.write_add_logged(0, 0, "t");
+  std::vector<uint8_t> s(32);
+  auto write_range = [&](uint32_t from, uint32_t to) {
+    for (uint32_t i = from; i < to; ++i) {
+      fill_sample(s, i);
+      w.write_data(0, s.data(), s.size());
+    }
+    ASSERT_TRUE(wait_for([&] { return w.stats().buffer_used == 0; }));
+  };
+  write_range(0, 100);
+  sink->fail = true;
+  write_range(100, 200);
+  WriterStats st = w.stats();
+  EXPECT_GT(st.write_errors, 0u);
+  EXPECT_EQ(st.state, WriterState::Failing);
+  EXPECT_EQ(st.last_errno, ENOSPC);
+  EXPECT_GE(st.messages_dropped, 100u) << "what the disk refused is counted as dropped";
+  sink->fail = false;
+  write_range(200, 300);
+  st = w.stats();
+  EXPECT_EQ(st.state, WriterState::Writing);
+  EXPECT_EQ(st.dropouts, 1u);
+  sink->free = 1000;  // below the 1 MiB floor
+  ASSERT_TRUE(wait_for([&] { return w.stats().state == WriterState::StoppedNoSpace; }));
+  EXPECT_TRUE(sink->closed) << "the file is closed as soon as the floor is reached";
+  write_range(300, 400);
+  EXPECT_EQ(w.stats().free_bytes, 1000);
+  w.stop();
+
+  const std::vector<uint8_t> f = sink->bytes();
+  Reader r;
+  std::string error;
+  ASSERT_TRUE(r.parse(f.data(), f.size(), error)) << error;
+  expect_intact(r, 20);
+  const LoggedSubscription *sub = r.subscription("t");
+  ASSERT_NE(sub, nullptr);
+  EXPECT_EQ(sub->samples.size(), 200u) << "0..99 and 200..299";
+  ASSERT_EQ(r.dropouts().size(), 1u);
+  ASSERT_FALSE(r.logged().empty());
+  EXPECT_NE(r.logged().back().text.find("free"), std::string::npos) << r.logged().back().text;
+  EXPECT_EQ(r.logged().back().level, static_cast<uint8_t>(LogLevel::Err));
+}
+
+// Below the floor a log does not start; a sink that fails before the data section (the
+// definitions are lost, so nothing after them could be read) stops the file for good.
+TEST(ULogWriter, RefusesToStartBelowTheFloorAndStopsWhenDefinitionsAreLost) {
+  LogWriter::Options opt;
+  opt.min_free_bytes = 1 << 20;
+  {
+    auto sink = std::make_unique<FlakySink>();
+    sink->free = 4096;
+    LogWriter w(opt);
+    const omnindt::Status started = w.start(std::move(sink), 1);
+    EXPECT_FALSE(started.ok());
+    EXPECT_NE(started.error().find("free"), std::string::npos) << started.error();
+    EXPECT_FALSE(w.running());
+  }
+  auto owned = std::make_unique<FlakySink>();
+  FlakySink *sink = owned.get();
+  sink->fail = true;
+  LogWriter w(opt);
+  ASSERT_TRUE(w.start(std::move(owned), 1));
+  w.write_flag_bits(0, 0);
+  w.write_format("t", "uint64_t timestamp;uint32_t seq;uint8_t[20] blob;");
+  ASSERT_TRUE(wait_for([&] { return w.stats().state == WriterState::StoppedFailed; }));
+  sink->fail = false;
+  w.write_add_logged(0, 0, "t");
+  std::vector<uint8_t> s(32);
+  fill_sample(s, 1);
+  w.write_data(0, s.data(), s.size());
+  w.stop();
+  EXPECT_TRUE(sink->bytes().empty()) << "nothing is written after the definitions were lost";
 }
 
 }  // namespace

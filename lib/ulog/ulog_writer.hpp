@@ -6,6 +6,15 @@
 // duration is written as soon as space returns. Only whole messages enter the ring and each
 // batch leaves it with one write(), so a killed process leaves a file that is valid up to its
 // last complete message (the reader tolerates a cut tail).
+//
+// The disk can refuse a batch (full, quota, file size limit): the sink takes back whatever part
+// of it reached the file, so the file always ends on a message boundary. The writer counts the
+// error, drops the batch and keeps trying; the first batch that goes through again is preceded
+// by a dropout message covering the gap. Free space is checked when the log starts and every
+// free_check_interval_us while writing: under min_free_bytes the writer appends a last text
+// message saying so and closes the file (state StoppedNoSpace). A failure before the data
+// section (the definitions are lost: nothing after them could be decoded) stops the file too
+// (StoppedFailed). A stopped writer discards what it is given, so producers never stall.
 
 #include <atomic>
 #include <cstddef>
@@ -18,29 +27,43 @@
 #include <vector>
 
 #include "ulog/ulog_messages.hpp"
+#include "util/Expected.hpp"
 
 namespace ulog {
 
-// Where the bytes go. write() must write everything or fail; it runs on the writer thread only.
+// Where the bytes go; runs on the writer thread only. write() writes everything or, on failure,
+// leaves the destination as it was before the call (a partial write is undone).
 class Sink {
  public:
   virtual ~Sink() = default;
   virtual bool write(const uint8_t *data, size_t size) = 0;
   virtual bool sync() = 0;
   virtual void close() = 0;
+  // Bytes available to this sink on its file system; -1 if unknown (no floor applies).
+  virtual int64_t free_bytes() { return -1; }
+  // errno of the last failed write; 0 if none or unknown.
+  virtual int last_error() const { return 0; }
 };
 
-// A regular file (created, truncated). Retries short writes and EINTR.
+// A regular file (created or truncated; a symlink at the path is refused). Retries short writes and EINTR; a write
+// that fails part-way is cut back off the file (ftruncate to the last whole batch). If even that
+// fails, the sink refuses every further write: the file then ends in a cut tail, which readers
+// tolerate, never in a message followed by unrelated bytes.
 class FileSink final : public Sink {
  public:
   ~FileSink() override;
-  bool open(const std::string &path, std::string &error);
+  omnindt::Status open(const std::string &path);
   bool write(const uint8_t *data, size_t size) override;
   bool sync() override;
   void close() override;
+  int64_t free_bytes() override;  // fstatvfs: blocks available to unprivileged users
+  int last_error() const override { return last_errno_; }
 
  private:
   int fd_{-1};
+  uint64_t size_{0};  // bytes of whole batches in the file
+  bool broken_{false};
+  int last_errno_{0};
 };
 
 // One piece of a message payload.
@@ -77,6 +100,15 @@ class MessageRing {
   alignas(64) uint64_t cached_tail_{0};  // producer's last view of tail_: reloaded only when it looks full
 };
 
+enum class WriterState : uint8_t {
+  Idle,            // not started
+  Writing,
+  Failing,         // the last batch was refused by the sink; data is dropped until one succeeds
+  StoppedNoSpace,  // free space fell under the floor: the file was closed with a last message
+  StoppedFailed,   // the file cannot be continued (definitions lost or the sink broken)
+};
+const char *to_string(WriterState state);
+
 struct WriterStats {
   uint64_t bytes_queued{0};     // accepted into the ring
   uint64_t bytes_written{0};    // handed to the sink successfully
@@ -85,6 +117,9 @@ struct WriterStats {
   uint64_t dropouts{0};         // 'O' messages written
   uint64_t dropout_ms_total{0};
   uint64_t write_errors{0};
+  int last_errno{0};            // of the last failed write
+  int64_t free_bytes{-1};       // at the last check; -1: unknown or never checked
+  WriterState state{WriterState::Idle};
   size_t buffer_used{0};
   size_t buffer_max_used{0};
   size_t buffer_capacity{0};
@@ -102,6 +137,9 @@ class LogWriter {
     // so no deadline is missed and the log stays complete and deterministic; only a disk stalled
     // longer than this still produces a dropout.
     uint64_t wait_for_space_us{0};
+    // Free space under which the log is closed (and does not start); 0: no floor.
+    uint64_t min_free_bytes{0};
+    uint64_t free_check_interval_us{1000000};  // wall clock
   };
   LogWriter();  // default Options
   explicit LogWriter(Options options);
@@ -110,12 +148,17 @@ class LogWriter {
   LogWriter &operator=(const LogWriter &) = delete;
 
   // Starts the writer thread on a sink (allocates the ring); the thread writes the 16-byte file
-  // header (magic, version, start_timestamp) first. False if already running.
-  bool start(std::unique_ptr<Sink> sink, uint64_t start_timestamp);
-  bool start_file(const std::string &path, uint64_t start_timestamp, std::string &error);
+  // header (magic, version, start_timestamp) first. Refused if already running or if the sink
+  // has less than min_free_bytes free.
+  omnindt::Status start(std::unique_ptr<Sink> sink, uint64_t start_timestamp);
+  // The same on a new file at `path`; a file that could not be started is removed again.
+  omnindt::Status start_file(const std::string &path, uint64_t start_timestamp);
   // Drains everything, fsyncs, closes and joins the thread. Idempotent.
   void stop();
   bool running() const { return thread_.joinable(); }
+  // Options for the next start(); refused (false) while running.
+  bool set_options(const Options &options);
+  const Options &options() const { return options_; }
 
   // --- Definitions section: may wait for ring space (the writer thread drains meanwhile);
   // call from the logging thread before data, never from a control loop.
@@ -144,12 +187,21 @@ class LogWriter {
 
  private:
   void writer_loop();
+  // Writer thread: one batch of whole messages to the sink, with the failure handling above.
+  // data has kDropoutMessageSize writable bytes in front of it (room for a dropout marker).
+  void write_batch(uint8_t *data, size_t n);
+  static constexpr size_t kDropoutMessageSize = kMessageHeaderSize + 2;
+  void make_dropout_marker(uint8_t *out, uint16_t &duration) const;
+  void count_dropout(uint16_t duration);
+  void check_free_space();
+  void stop_for_space(int64_t free_bytes);
+  void set_state(WriterState s) { state_.store(s, std::memory_order_release); }
   bool push_nonblocking(uint8_t type, const Part *parts, size_t count);
 
   Options options_;
   std::unique_ptr<MessageRing> ring_;
   std::unique_ptr<Sink> sink_;
-  std::unique_ptr<uint8_t[]> scratch_;  // the writer thread's linear copy for one write()
+  std::unique_ptr<uint8_t[]> scratch_;  // the writer thread's linear copy for one write(), after a marker's room
   uint8_t file_header_[kFileHeaderSize]{};
   std::thread thread_;
   std::atomic<bool> stop_requested_{false};
@@ -158,8 +210,13 @@ class LogWriter {
   std::atomic<size_t> max_used_{0};
   uint64_t drop_start_us_{0};  // platform time of the first drop of the current gap, 0 = none
   bool dropping_{false};
-  // Writer-thread counters.
+  // Writer-thread counters and state.
   std::atomic<uint64_t> bytes_written_{0}, write_errors_{0};
+  std::atomic<int> last_errno_{0};
+  std::atomic<int64_t> free_bytes_{-1};
+  std::atomic<WriterState> state_{WriterState::Idle};
+  bool data_section_written_{false};  // a batch holding an 'A' message reached the sink
+  uint64_t failing_since_us_{0};      // platform time of the first refused batch of a gap
 };
 
 }  // namespace ulog
