@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <poll.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -279,6 +280,9 @@ int Image::run() {
 }
 
 int image_main(int argc, char **argv, const BoardDescription &board) {
+  // A file that reaches the size limit (ulimit -f) must fail its write (EFBIG), which the logger
+  // reports and survives, rather than kill the flight stack.
+  ::signal(SIGXFSZ, SIG_IGN);
   ImageOptions opt;
   if (!parse_options(argc, argv, opt, board.lockstep_by_default)) {
     std::cerr << kUsage;

@@ -1,8 +1,11 @@
 // logger: writes the bus to ULog files (modules/logger/LoggerCore does the work). One file per
 // flight in <workdir>/log/sessNNN/logNNN.ulg, from boot (LOG_MODE 0) or from arming to
-// disarming (LOG_MODE 1). Runs on the low-priority queue; the disk is touched only by the
-// writer thread, so a slow disk costs dropouts, never a control-loop deadline.
+// disarming (LOG_MODE 1); a file that reaches LOG_MAX_MB goes on in the next one. Runs on the
+// low-priority queue; the disk is touched only by the writer thread, so a slow disk costs
+// dropouts, never a control-loop deadline. A failing disk is reported on the console (and in
+// the log, once it writes again); under LOG_MIN_FREE_MB of free space the file is closed.
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <ostream>
@@ -29,7 +32,8 @@ constexpr const char *kUsage =
     "  default log dir: <workdir>/log (workdir: omnindt -d); profile: one 'topic [interval_ms]' a line,\n"
     "  '* [interval_ms]' for every topic not named (a relative path not found is under the ROMFS);\n"
     "  default: every topic at full rate, topics of 512 bytes or more every 100 ms\n"
-    "logger status | stop | on (close the current file, start a new one) | off (close the file)";
+    "logger status | stop | on (close the current file, start a new one) | off (close the file)\n"
+    "  LOG_MAX_MB: size at which a file goes on in the next one; LOG_MIN_FREE_MB: free-space floor";
 
 // Next free session number in dir: deterministic for a given directory state.
 int next_session(const fs::path &dir) {
@@ -108,13 +112,17 @@ class Logger final : public platform::ModuleBase, public platform::ScheduledWork
       return;
     }
     const double secs = static_cast<double>(hrt_absolute_time() - core_.started_at()) * 1e-6;
-    out << "file " << core_.path() << '\n'
+    out << "file " << core_.path() << " (" << ulog::to_string(s.state) << ")\n"
         << "  " << core_.announced_count() << " topic instances, " << core_.samples_logged() << " samples in "
         << secs << " s\n"
         << "  written " << s.bytes_written << " B (" << (secs > 0 ? static_cast<double>(s.bytes_written) / secs : 0.0)
         << " B/s of flight time), queued " << s.bytes_queued << " B\n"
         << "  dropouts " << s.dropouts << " (" << s.dropout_ms_total << " ms), dropped " << s.messages_dropped
-        << " messages / " << s.bytes_dropped << " B, write errors " << s.write_errors << '\n'
+        << " messages / " << s.bytes_dropped << " B, write errors " << s.write_errors
+        << (s.write_errors > 0 ? std::string(" (last: ") + std::strerror(s.last_errno) + ")" : std::string()) << '\n'
+        << "  free " << (s.free_bytes >= 0 ? std::to_string(s.free_bytes / kMiB) + " MiB" : std::string("unknown"))
+        << " (floor " << min_free_mb_.get() << " MiB), file limit "
+        << (max_mb_.get() > 0 ? std::to_string(max_mb_.get()) + " MiB" : std::string("none")) << '\n'
         << "  buffer " << s.buffer_used << " / " << s.buffer_capacity << " B (max " << s.buffer_max_used << ")\n";
   }
 
@@ -122,6 +130,7 @@ class Logger final : public platform::ModuleBase, public platform::ScheduledWork
     if (args.size() == 2 && args[1] == "on") {
       close_file();
       manual_off_ = false;
+      blocked_ = false;
       return open_file(sh.out()) ? 0 : 1;
     }
     if (args.size() == 2 && args[1] == "off") {
@@ -139,6 +148,7 @@ class Logger final : public platform::ModuleBase, public platform::ScheduledWork
     // Lockstep runs faster than real time and must give the same log every run: wait for the
     // disk rather than drop (virtual time does not advance meanwhile).
     if (platform::executor().is_lockstep()) o.wait_for_space_us = 5000000;
+    o.min_free_bytes = static_cast<uint64_t>(min_free_mb_.get()) * kMiB;
     return o;
   }
 
@@ -175,19 +185,58 @@ class Logger final : public platform::ModuleBase, public platform::ScheduledWork
   }
 
   void Run() override {
+    supervise_writer();
     if (mode_.get() >= 0 && !manual_off_) {
       const bool want = arming_sub_ == nullptr || armed();
-      if (want && !core_.logging() && !(arming_sub_ == nullptr && files_ > 0)) {
+      if (want && !core_.logging() && !blocked_ && !(arming_sub_ == nullptr && files_ > 0)) {
         std::ostringstream msg;
         open_file(msg);
-      } else if (!want && core_.logging()) {
-        close_file();  // disarmed: the flight's file is complete
+      } else if (!want) {
+        blocked_ = false;  // the next flight tries again
+        if (core_.logging()) close_file();  // disarmed: the flight's file is complete
       }
     }
     core_.update();
   }
 
+  // What the writer thread found: a failing disk is reported once when it starts failing and
+  // once when it writes again; a writer that stopped (floor reached, definitions lost) has its
+  // file closed here; a file at LOG_MAX_MB goes on in the next one.
+  void supervise_writer() {
+    if (!core_.logging()) return;
+    const ulog::WriterStats s = core_.stats();
+    const char *path = core_.path().c_str();
+    if (s.state == ulog::WriterState::Failing && !reported_failing_) {
+      OMNI_ERR("logger: cannot write %s: %s; data is dropped until writes succeed", path, std::strerror(s.last_errno));
+      reported_failing_ = true;
+    } else if (s.state == ulog::WriterState::Writing && reported_failing_) {
+      OMNI_WARN("logger: writing %s again; the gap is marked as a dropout", path);
+      reported_failing_ = false;
+    }
+    if (s.state == ulog::WriterState::StoppedNoSpace) {
+      OMNI_ERR("logger: %s closed: %lld MiB free, under LOG_MIN_FREE_MB (%d MiB)", path,
+               static_cast<long long>(s.free_bytes / kMiB), static_cast<int>(min_free_mb_.get()));
+    } else if (s.state == ulog::WriterState::StoppedFailed) {
+      OMNI_ERR("logger: %s closed: writing its definitions failed (%s)", path, std::strerror(s.last_errno));
+    }
+    if (s.state == ulog::WriterState::StoppedNoSpace || s.state == ulog::WriterState::StoppedFailed) {
+      close_file();
+      blocked_ = true;  // until the next arming or `logger on`
+      return;
+    }
+    if (max_mb_.get() > 0 && s.bytes_queued >= static_cast<uint64_t>(max_mb_.get()) * kMiB) {
+      OMNI_INFO("logger: %s reached LOG_MAX_MB (%d MiB): going on in the next file", path, static_cast<int>(max_mb_.get()));
+      close_file();
+      std::ostringstream msg;
+      open_file(msg);
+    }
+  }
+
   bool open_file(std::ostream &out) {
+    max_mb_.update();
+    min_free_mb_.update();
+    core_.set_writer_options(writer_options());
+    reported_failing_ = false;
     std::error_code ec;
     if (session_ == 0) {
       fs::create_directories(dir_, ec);
@@ -201,10 +250,11 @@ class Logger final : public platform::ModuleBase, public platform::ScheduledWork
     info.ver_hw = platform::executor().is_lockstep() ? "SITL" : "LINUX";
     info.autostart = omnindt::ParamStore::instance().get_int32(omnindt::ParamStore::instance().find("SYS_AUTOSTART"));
     find_airframe(info);
-    std::string error;
-    if (!core_.start_file(file.string(), info, error)) {
-      out << "logger: " << error << '\n';
-      OMNI_ERR("logger: %s", error.c_str());
+    if (const omnindt::Status started = core_.start_file(file.string(), info); !started) {
+      --files_;  // the number is free again
+      out << "logger: " << started.error() << '\n';
+      OMNI_ERR("logger: %s: %s", file.string().c_str(), started.error().c_str());
+      blocked_ = true;
       return false;
     }
     OMNI_INFO("logger: writing %s", file.string().c_str());
@@ -213,8 +263,8 @@ class Logger final : public platform::ModuleBase, public platform::ScheduledWork
 
   void close_file() {
     if (!core_.logging()) return;
-    const ulog::WriterStats s = core_.stats();
     core_.stop();
+    const ulog::WriterStats s = core_.stats();  // after the last drain
     OMNI_INFO("logger: closed %s (%llu bytes, %llu dropouts)", core_.path().c_str(),
               static_cast<unsigned long long>(s.bytes_written), static_cast<unsigned long long>(s.dropouts));
   }
@@ -234,10 +284,13 @@ class Logger final : public platform::ModuleBase, public platform::ScheduledWork
   }
 
   static constexpr uint8_t kArmingStateArmed = 2;  // PX4 vehicle_status ARMING_STATE_ARMED
+  static constexpr uint64_t kMiB = 1024 * 1024;
 
   omnindt::ParamInt<omnindt::params::LOG_MODE> mode_{this};
   omnindt::ParamInt<omnindt::params::LOG_RATE_HZ> rate_{this};
   omnindt::ParamInt<omnindt::params::LOG_BUF_KB> buf_kb_{this};
+  omnindt::ParamInt<omnindt::params::LOG_MAX_MB> max_mb_{this};
+  omnindt::ParamInt<omnindt::params::LOG_MIN_FREE_MB> min_free_mb_{this};
   fs::path dir_;
   std::string romfs_;
   logger::LoggerCore core_;
@@ -247,6 +300,8 @@ class Logger final : public platform::ModuleBase, public platform::ScheduledWork
   std::vector<uint8_t> status_buf_;
   bool armed_{false};
   bool manual_off_{false};
+  bool blocked_{false};           // a file failed: no new one until disarming or `logger on`
+  bool reported_failing_{false};  // the console has been told that writes fail
   int session_{0};
   int files_{0};
 };

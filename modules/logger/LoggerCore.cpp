@@ -3,6 +3,7 @@
 #include <sys/utsname.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
 #include <set>
 #include <sstream>
@@ -94,18 +95,17 @@ size_t LoggerCore::announced_count() const {
   return static_cast<size_t>(std::count_if(subs_.begin(), subs_.end(), [](const Sub &s) { return s.announced; }));
 }
 
-bool LoggerCore::start_file(const std::string &path, const SessionInfo &info, std::string &error) {
+omnindt::Status LoggerCore::start_file(const std::string &path, const SessionInfo &info) {
   auto sink = std::make_unique<ulog::FileSink>();
-  if (!sink->open(path, error)) return false;
+  if (omnindt::Status opened = sink->open(path); !opened) return opened;
   path_ = path;
-  return start(std::move(sink), info, error);
+  omnindt::Status started = start(std::move(sink), info);
+  if (!started) std::remove(path.c_str());  // nothing was written to it
+  return started;
 }
 
-bool LoggerCore::start(std::unique_ptr<ulog::Sink> sink, const SessionInfo &info, std::string &error) {
-  if (logging()) {
-    error = "already logging";
-    return false;
-  }
+omnindt::Status LoggerCore::start(std::unique_ptr<ulog::Sink> sink, const SessionInfo &info) {
+  if (logging()) return omnindt::Status::failure("already logging");
   // Everything that allocates happens here, before the first sample.
   subs_.clear();
   announced_.clear();
@@ -129,12 +129,9 @@ bool LoggerCore::start(std::unique_ptr<ulog::Sink> sink, const SessionInfo &info
   samples_logged_ = 0;
   started_at_ = hrt_absolute_time();
   last_sync_ = started_at_;
-  if (!writer_.start(std::move(sink), started_at_)) {
-    error = "writer did not start";
-    return false;
-  }
+  if (omnindt::Status started = writer_.start(std::move(sink), started_at_); !started) return started;
   write_definitions(info);
-  return true;
+  return omnindt::Status::success();
 }
 
 void LoggerCore::write_definitions(const SessionInfo &info) {

@@ -47,9 +47,14 @@ class LoggerCore {
   LoggerCore(const LoggerCore &) = delete;
   LoggerCore &operator=(const LoggerCore &) = delete;
 
-  // Opens a log on `sink` (the file already created) and writes header and definitions.
-  bool start(std::unique_ptr<ulog::Sink> sink, const SessionInfo &info, std::string &error);
-  bool start_file(const std::string &path, const SessionInfo &info, std::string &error);
+  // Opens a log on `sink` (the file already created) and writes header and definitions. Fails
+  // (with the reason) if the sink has less free space than the writer's floor.
+  omnindt::Status start(std::unique_ptr<ulog::Sink> sink, const SessionInfo &info);
+  // The same on a new file at `path`; a file that could not be started is removed again.
+  omnindt::Status start_file(const std::string &path, const SessionInfo &info);
+  // Writer options (buffer, free-space floor) for the next start; false while logging.
+  bool set_writer_options(const ulog::LogWriter::Options &options) { return writer_.set_options(options); }
+  const ulog::LogWriter::Options &writer_options() const { return writer_.options(); }
   // One poll of the bus. Never waits; allocates nothing.
   void update();
   // Drains and closes the file.

@@ -76,7 +76,7 @@ TEST_F(ULogLogger, LogsEveryInstanceLateInstancesTextAndParameterChanges) {
     info.ver_sw = "9.9.9";
     info.airframe = "4100_omnindt_octa";
     std::string error;
-    ASSERT_TRUE(core.start(std::make_unique<MemorySink>(&file), info, error)) << error;
+    ASSERT_TRUE(core.start(std::make_unique<MemorySink>(&file), info).ok());
     core.update();
     // A queued topic: all 5 samples published between two polls are logged.
     for (int i = 0; i < 5; ++i) {
@@ -187,7 +187,7 @@ TEST_F(ULogLogger, TopicsSharingAMessageTypeStayApart) {
     nb->add_publisher();
     logger::LoggerCore core(logger::Profile::default_profile(), {});
     std::string error;
-    ASSERT_TRUE(core.start(std::make_unique<MemorySink>(&file), {}, error));
+    ASSERT_TRUE(core.start(std::make_unique<MemorySink>(&file), {}).ok());
     std::vector<uint64_t> msg(a->o_size / 8, 0);
     for (uint64_t k = 1; k <= 3; ++k) {
       advance(1000);
@@ -234,7 +234,7 @@ TEST_F(ULogLogger, ProfileIntervalThrottlesBigTopics) {
   {
     uORB::Publication<echometer_ascan_s> pub{ORB_ID(echometer_ascan)};
     logger::LoggerCore core(p, {});
-    ASSERT_TRUE(core.start(std::make_unique<MemorySink>(&file), {}, error));
+    ASSERT_TRUE(core.start(std::make_unique<MemorySink>(&file), {}).ok());
     for (int i = 0; i < 1000; ++i) {  // 1 kHz for 1 s, polled at 200 Hz
       advance(1000);
       echometer_ascan_s a{};
@@ -308,7 +308,7 @@ LoopStats run_loop(bool with_logger, std::chrono::milliseconds disk_delay) {
     opt.buffer_bytes = 32 * 1024;  // ~30 ms of this data rate: a 100 ms stall must overflow it
     logger::LoggerCore core(profile, opt);
     if (with_logger) {
-      EXPECT_TRUE(core.start(std::make_unique<MemorySink>(&file, disk_delay), {}, error));
+      EXPECT_TRUE(core.start(std::make_unique<MemorySink>(&file, disk_delay), {}).ok());
     }
     Control ctrl(st);
     LogItem log(core, st);

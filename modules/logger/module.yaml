@@ -39,3 +39,29 @@ parameters:
         max: 65536
         unit: KiB
         reboot_required: true
+      LOG_MAX_MB:
+        description:
+          short: Largest log file
+          long: >-
+            When the file being written reaches this size, the logger closes it and goes on in
+            the next file of the session (logNNN+1.ulg, with its own definitions), so that no
+            file grows without bound. 0: no limit.
+        type: int32
+        default: 1024
+        min: 0
+        max: 65535
+        unit: MiB
+      LOG_MIN_FREE_MB:
+        description:
+          short: Free-space floor of the log disk
+          long: >-
+            The logger does not start a file with less free space than this on the log disk,
+            and closes the file it writes (with a last message saying why, and an error on the
+            console) when free space falls under it while writing (checked every second and
+            after every failed write). 0: no floor (a full disk then only drops data, marked by
+            dropouts, until writes succeed again).
+        type: int32
+        default: 50
+        min: 0
+        max: 10000000
+        unit: MiB

@@ -113,3 +113,50 @@ if(help MATCHES "\n  commander ")
 else()
   message("no commander in this image: LOG_MODE 1 not checked")
 endif()
+
+# LOG_MAX_MB: a file that reaches the limit goes on in the next one; every file is a whole log
+# (its own definitions, no cut tail) of at most the limit plus what was queued meanwhile.
+file(REMOVE_RECURSE ${WORKDIR}5)
+execute_process(COMMAND ${OMNINDT} -d ${WORKDIR}5 -c "param set LOG_MAX_MB 1; logger off; logger on; sleep 8; logger stop"
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+file(GLOB parts ${WORKDIR}5/log/sess001/*.ulg)
+list(LENGTH parts n)
+if(NOT rc EQUAL 0 OR n LESS 3 OR NOT "${out}${err}" MATCHES "reached LOG_MAX_MB")
+  message(FATAL_ERROR "LOG_MAX_MB 1: expected 3 or more files, found ${n} (rc ${rc})\n${out}${err}")
+endif()
+foreach(part ${parts})
+  file(SIZE ${part} size)
+  execute_process(COMMAND ${ULOG} info ${part} RESULT_VARIABLE rc OUTPUT_VARIABLE info)
+  if(NOT rc EQUAL 0 OR info MATCHES "truncated|warning" OR NOT info MATCHES "sys_name" OR size GREATER 1179648)
+    message(FATAL_ERROR "${part} (${size} B): ${info}")
+  endif()
+endforeach()
+
+# LOG_MIN_FREE_MB: with less free space than the floor no file is started, and the console
+# says why.
+file(REMOVE_RECURSE ${WORKDIR}6)
+execute_process(COMMAND ${OMNINDT} -d ${WORKDIR}6 -c "param set LOG_MIN_FREE_MB 10000000; logger off; logger on"
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+file(GLOB_RECURSE none ${WORKDIR}6/log/*.ulg)
+if(rc EQUAL 0 OR NOT "${out}${err}" MATCHES "under the floor of 10000000 MiB: not logging" OR none)
+  message(FATAL_ERROR "LOG_MIN_FREE_MB: logger on must fail and leave no file (rc ${rc}, files ${none})\n${out}${err}")
+endif()
+
+# The disk refuses writes (the file size limit, which cuts a write like a full disk does): the
+# image survives (no SIGXFSZ), the console says so, and the file stays a valid log with the
+# lost stretches marked as dropouts.
+find_program(PRLIMIT prlimit)
+if(PRLIMIT)
+  file(REMOVE_RECURSE ${WORKDIR}7)
+  execute_process(COMMAND ${PRLIMIT} --fsize=3000000 ${OMNINDT} -d ${WORKDIR}7 -c "sleep 10; logger status"
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0 OR NOT "${out}${err}" MATCHES "logger: cannot write [^\n]*File too large" OR NOT out MATCHES "write errors [1-9]")
+    message(FATAL_ERROR "file size limit: the image must survive and report it (rc ${rc})\n${out}${err}")
+  endif()
+  execute_process(COMMAND ${ULOG} info ${WORKDIR}7/log/sess001/log001.ulg RESULT_VARIABLE rc OUTPUT_VARIABLE info)
+  if(NOT rc EQUAL 0 OR info MATCHES "truncated|warning" OR NOT info MATCHES "dropouts: [1-9]")
+    message(FATAL_ERROR "the log of a refused disk must stay valid and mark its gaps: ${info}")
+  endif()
+else()
+  message("no prlimit: the full-disk case is not checked")
+endif()
