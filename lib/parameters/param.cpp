@@ -3,6 +3,8 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <sys/stat.h>
+
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -218,7 +220,7 @@ std::string ParamStore::format(int index, double value) const {
   return buf;
 }
 
-bool ParamStore::save(const std::string &path, std::string &error) const {
+Status ParamStore::save(const std::string &path) const {
   std::string body = std::string(kHeader) + "\n";
   for (size_t i = 0; i < kParamCount; ++i) {
     const int idx = static_cast<int>(i);
@@ -230,34 +232,39 @@ bool ParamStore::save(const std::string &path, std::string &error) const {
   std::snprintf(trailer, sizeof(trailer), "# crc32 %08x\n", crc32(body));
   body += trailer;
 
-  const std::string tmp = path + ".tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) {
-    error = tmp + ": " + std::strerror(errno);
-    return false;
+  // A temporary name of our own, created exclusively (mkstemp: O_CREAT | O_EXCL): a symlink
+  // planted at a predictable name is never followed, and two images saving at once never write
+  // into one file. The rename then replaces the file whole.
+  std::string tmp = path + ".XXXXXX";
+  const int fd = ::mkostemp(tmp.data(), O_CLOEXEC);
+  if (fd < 0) return Status::failure(path + ": cannot create a temporary file beside it: " + std::strerror(errno));
+  auto fail = [&](const std::string &what) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    return Status::failure(what + ": " + std::strerror(err));
+  };
+  if (::fchmod(fd, 0644) != 0) {
+    ::close(fd);
+    return fail(tmp);
   }
   size_t written = 0;
   while (written < body.size()) {
     const ssize_t n = ::write(fd, body.data() + written, body.size() - written);
     if (n < 0) {
       if (errno == EINTR) continue;
-      error = tmp + ": " + std::strerror(errno);
+      const Status failed = fail(tmp);
       ::close(fd);
-      ::unlink(tmp.c_str());
-      return false;
+      return failed;
     }
     written += static_cast<size_t>(n);
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    error = tmp + ": " + std::strerror(errno);
-    ::unlink(tmp.c_str());
-    return false;
+  if (::fsync(fd) != 0) {
+    const Status failed = fail(tmp);
+    ::close(fd);
+    return failed;
   }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    error = path + ": " + std::strerror(errno);
-    ::unlink(tmp.c_str());
-    return false;
-  }
+  if (::close(fd) != 0) return fail(tmp);
+  if (::rename(tmp.c_str(), path.c_str()) != 0) return fail(path);
   // Make the rename itself durable.
   const size_t slash = path.rfind('/');
   const std::string dir = slash == std::string::npos ? "." : path.substr(0, slash + 1);
@@ -265,7 +272,7 @@ bool ParamStore::save(const std::string &path, std::string &error) const {
     ::fsync(dfd);
     ::close(dfd);
   }
-  return true;
+  return Status::success();
 }
 
 bool ParamStore::load(const std::string &path, std::string &error, std::vector<std::string> *warnings) {

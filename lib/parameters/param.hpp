@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "parameters/param_table.hpp"
+#include "util/Expected.hpp"
 
 namespace omnindt {
 
@@ -55,7 +56,9 @@ class ParamStore {
     reset_all();
   }
 
-  bool save(const std::string &path, std::string &error) const;
+  // Writes the changed parameters to `path` atomically (a private temporary file, fsync, rename):
+  // the file is always one whole save, whoever else saves to it at the same time.
+  Status save(const std::string &path) const;
   // Applies a saved file. A file that fails its checks (header, syntax, CRC) changes nothing.
   // Lines naming unknown parameters or out-of-range values are skipped and reported in `warnings`.
   bool load(const std::string &path, std::string &error, std::vector<std::string> *warnings = nullptr);

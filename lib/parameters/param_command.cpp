@@ -115,8 +115,8 @@ int param(platform::Shell &sh, const platform::Args &args) {
     }
     const std::string path = args.size() == 3 ? args[2] : s.default_file();
     if (verb == "save") {
-      if (!s.save(path, error)) {
-        sh.out() << "param save: " << error << '\n';
+      if (const Status saved = s.save(path); !saved) {
+        sh.out() << "param save: " << saved.error() << '\n';
         return 1;
       }
       return 0;

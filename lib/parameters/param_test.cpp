@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -102,22 +106,21 @@ TEST_F(Params, SaveLoadRoundTripAndTheSaveIsAtomic) {
   std::string error;
   const std::string file = path("params_roundtrip.txt");
   ASSERT_TRUE(s.set(idx("SYS_AUTOSTART"), 4001, error));
-  ASSERT_TRUE(s.save(file, error)) << error;
-  std::ifstream tmp(file + ".tmp");
-  EXPECT_FALSE(tmp.good());  // the temporary was renamed over the target
+  { const Status saved = s.save(file); ASSERT_TRUE(saved.ok()) << saved.error(); }
   s.reset_all();
   ASSERT_TRUE(s.load(file, error)) << error;
   EXPECT_EQ(s.get_int32(idx("SYS_AUTOSTART")), 4001);
-  // A save that cannot be written leaves the previous file intact.
-  EXPECT_FALSE(s.save("/nonexistent-dir/params.txt", error));
-  EXPECT_FALSE(error.empty());
+  // A save that cannot be written says where and why.
+  const Status refused = s.save("/nonexistent-dir/params.txt");
+  EXPECT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().find("/nonexistent-dir/params.txt"), std::string::npos) << refused.error();
 }
 
 TEST_F(Params, CorruptFileIsReportedAndDefaultsStay) {
   std::string error;
   const std::string file = path("params_corrupt.txt");
   ASSERT_TRUE(s.set(idx("SYS_AUTOSTART"), 4001, error));
-  ASSERT_TRUE(s.save(file, error));
+  ASSERT_TRUE(s.save(file).ok());
   s.reset_all();
   {
     std::fstream f(file, std::ios::in | std::ios::out);
@@ -134,4 +137,71 @@ TEST_F(Params, CorruptFileIsReportedAndDefaultsStay) {
   EXPECT_FALSE(s.load(path("missing.txt"), error));
   EXPECT_EQ(sh.execute("param load " + path("garbage.txt")), 1);
   EXPECT_NE(out.str().find("parameters unchanged"), std::string::npos);
+}
+
+// A symlink planted where a predictable temporary file would go (another user's trick to make
+// `param save` overwrite a file of their choice) is not followed: its target stays as it was.
+TEST_F(Params, SaveDoesNotFollowASymlinkPlantedAtTheTemporaryPath) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(path("")) / ("param_symlink_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string file = (dir / "parameters.txt").string();
+  const std::string victim = (dir / "victim.txt").string();
+  std::ofstream(victim) << "precious\n";
+  fs::create_symlink(victim, file + ".tmp");
+  std::string error;
+  ASSERT_TRUE(s.set(idx("SYS_AUTOSTART"), 4001, error));
+  { const Status saved = s.save(file); ASSERT_TRUE(saved.ok()) << saved.error(); }
+  std::ifstream in(victim);
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_EQ(text, "precious\n");
+  EXPECT_FALSE(fs::is_symlink(file));
+  s.reset_all();
+  ASSERT_TRUE(s.load(file, error)) << error;
+  EXPECT_EQ(s.get_int32(idx("SYS_AUTOSTART")), 4001);
+  fs::remove_all(dir);
+}
+
+// Two images saving to one file at the same time: every save succeeds, the file is always one
+// whole save (its CRC holds) of one of them, and no temporary file is left behind.
+TEST_F(Params, ConcurrentSavesFromTwoProcessesAllSucceedAndLeaveOneWholeFile) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(path("")) / ("param_race_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string file = (dir / "parameters.txt").string();
+  pid_t children[2];
+  for (int c = 0; c < 2; ++c) {
+    children[c] = fork();
+    ASSERT_GE(children[c], 0);
+    if (children[c] == 0) {
+      std::string error;
+      // Different sizes, so that interleaved writes would show in the CRC.
+      s.set(idx("SYS_AUTOSTART"), c == 0 ? 4001 : 4100, error);
+      if (c == 1) s.set(idx("SYS_AUTOCONFIG"), 1, error);
+      int failures = 0;
+      for (int i = 0; i < 300; ++i) {
+        if (!s.save(file).ok()) ++failures;
+      }
+      _exit(std::min(failures, 100));
+    }
+  }
+  for (pid_t child : children) {
+    int status = 0;
+    waitpid(child, &status, 0);
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 0) << "saves that failed in one of the two processes";
+  }
+  std::string error;
+  ASSERT_TRUE(s.load(file, error)) << error;
+  const int autostart = s.get_int32(idx("SYS_AUTOSTART"));
+  EXPECT_TRUE(autostart == 4001 || autostart == 4100) << autostart;
+  size_t entries = 0;
+  for (const auto &e : fs::directory_iterator(dir)) {
+    ++entries;
+    EXPECT_EQ(e.path().filename(), "parameters.txt") << "left behind";
+  }
+  EXPECT_EQ(entries, 1u);
+  fs::remove_all(dir);
 }
