@@ -2,11 +2,19 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 #include <vector>
 
+#include <Eigen/Eigenvalues>
+
+#include <sys/stat.h>
+
+#include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 
 namespace omnindt::arm {
@@ -58,6 +66,140 @@ MassProperties combined(const MassProperties &a, const MassProperties &b) {
   return out;
 }
 
+// Bounds on untrusted input, checked before the parser sees it. The XML parser recurses once
+// per nesting level: without a bound, a file of nested elements overflows the stack.
+constexpr size_t kMaxUrdfBytes = 4 * 1024 * 1024;
+constexpr int kMaxXmlDepth = 64;
+// Plausible mass properties of one link of an arm a drone carries.
+constexpr double kMaxLinkMassKg = 100.0;
+constexpr double kMaxPrincipalMomentKgM2 = 1000.0;
+constexpr double kTriangleSlack = 0.01;
+
+// Size and element nesting depth by a linear scan that skips comments, CDATA, processing
+// instructions, declarations and quoted attribute values. Text it cannot read as XML is left
+// for the parser to refuse.
+Status checkXmlBounds(std::string_view xml) {
+  if (xml.size() > kMaxUrdfBytes) {
+    return Status::failure("URDF of " + std::to_string(xml.size() / (1024 * 1024)) + " MiB is larger than the " +
+                           std::to_string(kMaxUrdfBytes / (1024 * 1024)) + " MiB allowed");
+  }
+  auto skipPast = [&](size_t from, std::string_view end) {
+    const size_t at = xml.find(end, from);
+    return at == std::string_view::npos ? xml.size() : at + end.size();
+  };
+  int depth = 0;
+  size_t i = 0;
+  while ((i = xml.find('<', i)) != std::string_view::npos) {
+    const std::string_view rest = xml.substr(i);
+    if (rest.starts_with("<!--")) {
+      i = skipPast(i + 4, "-->");
+    } else if (rest.starts_with("<![CDATA[")) {
+      i = skipPast(i + 9, "]]>");
+    } else if (rest.starts_with("<?")) {
+      i = skipPast(i + 2, "?>");
+    } else if (rest.starts_with("<!")) {
+      i = skipPast(i + 2, ">");
+    } else if (rest.starts_with("</")) {
+      --depth;
+      i = skipPast(i + 2, ">");
+    } else {
+      // A start tag: find its end outside quoted attribute values; "/>" closes it at once.
+      char quote = 0;
+      size_t j = i + 1;
+      for (; j < xml.size(); ++j) {
+        const char c = xml[j];
+        if (quote != 0) {
+          if (c == quote) quote = 0;
+        } else if (c == '"' || c == '\'') {
+          quote = c;
+        } else if (c == '>') {
+          break;
+        }
+      }
+      if (j >= xml.size()) break;
+      if (xml[j - 1] != '/' && ++depth > kMaxXmlDepth) {
+        return Status::failure("URDF elements nested deeper than " + std::to_string(kMaxXmlDepth) + " levels");
+      }
+      i = j + 1;
+    }
+  }
+  return Status::success();
+}
+
+bool finite(const urdf::Pose &p) {
+  return std::isfinite(p.position.x) && std::isfinite(p.position.y) && std::isfinite(p.position.z) &&
+         std::isfinite(p.rotation.x) && std::isfinite(p.rotation.y) && std::isfinite(p.rotation.z) &&
+         std::isfinite(p.rotation.w);
+}
+
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.6g", v);
+  return buf;
+}
+
+// A link's <inertial> must describe a physical body: finite, 0 < mass < kMaxLinkMassKg, an
+// inertia tensor that is positive definite, not implausibly large, and whose principal moments
+// satisfy the triangle inequality (I1 + I2 >= I3; every rigid body does).
+Status checkInertial(const urdf::Link &link) {
+  const urdf::Inertial &in = *link.inertial;
+  const std::string where = "link '" + link.name + "': ";
+  if (!finite(in.origin)) return Status::failure(where + "inertial origin is not finite");
+  if (!std::isfinite(in.mass) || !(in.mass > 0.0) || !(in.mass < kMaxLinkMassKg)) {
+    return Status::failure(where + "mass " + number(in.mass) + " kg is not in (0, " + number(kMaxLinkMassKg) + ") kg");
+  }
+  Eigen::Matrix3d inertia;
+  inertia << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+  if (!inertia.allFinite()) return Status::failure(where + "inertia is not finite");
+  const Eigen::Vector3d moments = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(inertia, Eigen::EigenvaluesOnly).eigenvalues();
+  const std::string listed = " (principal moments " + number(moments[0]) + ", " + number(moments[1]) + ", " +
+                             number(moments[2]) + " kg m^2)";
+  if (!(moments[0] > 0.0)) return Status::failure(where + "inertia is not positive definite" + listed);
+  if (moments[2] > kMaxPrincipalMomentKgM2) {
+    return Status::failure(where + "inertia is implausibly large" + listed);
+  }
+  // Ascending order: only the largest can exceed the sum of the others. 1 % of slack for
+  // hand-rounded values (a thin rod sits on the boundary, I1 ~ 0 and I2 = I3).
+  if (moments[0] + moments[1] < moments[2] * (1.0 - kTriangleSlack)) {
+    return Status::failure(where + "inertia violates the triangle inequality I1 + I2 >= I3" + listed);
+  }
+  return Status::success();
+}
+
+// urdfdom reports what it cannot read (an unparsable <inertial>, origin, limit) through
+// console_bridge and then keeps the element half-read (a mass of 0, a default origin): its
+// errors are collected here and make the load fail with the parser's own words.
+class ParserErrors final : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string &text, console_bridge::LogLevel level, const char *, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR && messages_.size() < kMaxKept) messages_.push_back(text);
+  }
+  bool empty() const { return messages_.empty(); }
+  std::string joined() const {
+    std::string all;
+    for (const std::string &m : messages_) all += (all.empty() ? "" : "; ") + m;
+    return all;
+  }
+
+ private:
+  static constexpr size_t kMaxKept = 8;
+  std::vector<std::string> messages_;
+};
+
+// Parses with the parser's messages captured instead of printed. console_bridge has one global
+// handler: parses are serialised so that each sees only its own messages.
+urdf::ModelInterfaceSharedPtr parseCapturingErrors(const std::string &xml, ParserErrors &errors) {
+  static std::mutex parseMutex;
+  std::lock_guard lock(parseMutex);
+  console_bridge::OutputHandler *previous = console_bridge::getOutputHandler();
+  console_bridge::useOutputHandler(&errors);
+  struct Restore {
+    console_bridge::OutputHandler *handler;
+    ~Restore() { console_bridge::useOutputHandler(handler); }
+  } restore{previous};
+  return urdf::parseURDF(xml);
+}
+
 std::string joinChildNames(const urdf::Link &link) {
   std::string names;
   for (const auto &child : link.child_links) {
@@ -76,6 +218,18 @@ struct ArmModel::Pass {
 };
 
 Expected<ArmModel> ArmModel::fromFile(const std::string &path, const FrameNames &names) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) {
+    return Expected<ArmModel>::failure("cannot open URDF file '" + path + "'");
+  }
+  if (!S_ISREG(st.st_mode)) {
+    return Expected<ArmModel>::failure("URDF '" + path + "' is not a regular file");
+  }
+  if (static_cast<uint64_t>(st.st_size) > kMaxUrdfBytes) {
+    return Expected<ArmModel>::failure(path + ": URDF of " + std::to_string(st.st_size / (1024 * 1024)) +
+                                       " MiB is larger than the " + std::to_string(kMaxUrdfBytes / (1024 * 1024)) +
+                                       " MiB allowed");
+  }
   std::ifstream file(path);
   if (!file) {
     return Expected<ArmModel>::failure("cannot open URDF file '" + path + "'");
@@ -91,14 +245,30 @@ Expected<ArmModel> ArmModel::fromFile(const std::string &path, const FrameNames 
 
 Expected<ArmModel> ArmModel::fromString(const std::string &urdfXml, const FrameNames &names) {
   using Result = Expected<ArmModel>;
+  if (const Status bounded = checkXmlBounds(urdfXml); !bounded.ok()) {
+    return Result::failure(bounded.error());
+  }
   urdf::ModelInterfaceSharedPtr urdfModel;
+  ParserErrors parserErrors;
   try {
-    urdfModel = urdf::parseURDF(urdfXml);
+    urdfModel = parseCapturingErrors(urdfXml, parserErrors);
   } catch (const std::exception &e) {  // urdfdom throws on some malformed numbers
     return Result::failure(std::string("URDF could not be parsed: ") + e.what());
   }
   if (!urdfModel) {
-    return Result::failure("URDF could not be parsed (malformed XML or invalid robot description)");
+    return Result::failure("URDF could not be parsed (malformed XML or invalid robot description)" +
+                           (parserErrors.empty() ? std::string() : ": " + parserErrors.joined()));
+  }
+  if (!parserErrors.empty()) {
+    return Result::failure("URDF could not be parsed as written: " + parserErrors.joined());
+  }
+  // Every link with mass, used or not: a description with an impossible body is wrong as a whole.
+  for (const auto &[name, link] : urdfModel->links_) {
+    if (link && link->inertial) {
+      if (const Status plausible = checkInertial(*link); !plausible.ok()) {
+        return Result::failure(plausible.error());
+      }
+    }
   }
   const auto base = urdfModel->getLink(names.base);
   const auto tool = urdfModel->getLink(names.tool);
@@ -144,6 +314,9 @@ Expected<ArmModel> ArmModel::fromString(const std::string &urdfXml, const FrameN
   for (size_t i = 0; i < path.size(); ++i) {
     const urdf::Link &link = *path[i];
     const urdf::Joint &joint = *link.parent_joint;
+    if (!finite(joint.parent_to_joint_origin_transform)) {
+      return Result::failure("joint '" + joint.name + "' (link '" + link.name + "'): origin is not finite");
+    }
     const Pose origin = toPose(joint.parent_to_joint_origin_transform);
     if (joint.type == urdf::Joint::REVOLUTE) {
       ++segment;
@@ -153,15 +326,17 @@ Expected<ArmModel> ArmModel::fromString(const std::string &urdfXml, const FrameN
       const auto s = static_cast<size_t>(segment);
       m.parentToJoint_[s] = accumulated * origin;
       Eigen::Vector3d axis(joint.axis.x, joint.axis.y, joint.axis.z);
-      if (axis.norm() < 1e-9) {
-        return Result::failure("joint '" + joint.name + "' has a zero axis");
+      if (!axis.allFinite() || axis.norm() < 1e-9) {
+        return Result::failure("joint '" + joint.name + "' has a zero or non-finite axis");
       }
       m.axis_[s] = axis.normalized();
       m.jointNames_[s] = joint.name;
       if (!joint.limits || !(joint.limits->lower < joint.limits->upper) ||
-          !(joint.limits->velocity > 0.0) || !(joint.limits->effort > 0.0)) {
+          !(joint.limits->velocity > 0.0) || !(joint.limits->effort > 0.0) || !std::isfinite(joint.limits->lower) ||
+          !std::isfinite(joint.limits->upper) || !std::isfinite(joint.limits->velocity) ||
+          !std::isfinite(joint.limits->effort)) {
         return Result::failure("joint '" + joint.name +
-                               "' needs limits with lower < upper, velocity > 0 and effort > 0");
+                               "' needs finite limits with lower < upper, velocity > 0 and effort > 0");
       }
       m.limits_.lower[segment] = joint.limits->lower;
       m.limits_.upper[segment] = joint.limits->upper;

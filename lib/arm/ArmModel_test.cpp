@@ -348,7 +348,10 @@ TEST(ArmModelErrors, MalformedXmlIsAClearError) {
   EXPECT_NO_THROW({
     const auto broken = ArmModel::fromString(text);
     ASSERT_FALSE(broken.ok());
-    EXPECT_NE(broken.error().find("joint 'shoulder_pitch' have no valid mass"), std::string::npos) << broken.error();
+    // urdfdom logs the element it cannot read and keeps it half-read (mass 0): its message is
+    // the error, naming the link.
+    EXPECT_NE(broken.error().find("upper_arm_link"), std::string::npos) << broken.error();
+    EXPECT_NE(broken.error().find("inertial"), std::string::npos) << broken.error();
   });
   EXPECT_FALSE(ArmModel::fromString("<robot name='x'><link name='a'/></robot>").ok());
 }
@@ -408,6 +411,74 @@ TEST(ArmModelErrors, WrongJointTypeAndCountAreRejected) {
   model = ArmModel::fromFile(kTestData + "/four_joints.urdf");
   ASSERT_FALSE(model.ok());
   EXPECT_NE(model.error().find("found 4"), std::string::npos) << model.error();
+}
+
+// The shipped URDF with one attribute of one link's <inertial> replaced.
+std::string shippedWith(const std::string &from, const std::string &to) {
+  std::ifstream file(kArmUrdf);
+  std::string text((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  const size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+TEST(ArmModelErrors, ImplausibleMassAndInertiaAreRefusedWithTheLinkNamed) {
+  ASSERT_TRUE(ArmModel::fromString(shippedWith("", "")).ok());
+  const std::string inertia = "<inertia ixx=\"1.0e-4\" ixy=\"0\" ixz=\"0\" iyy=\"2.2e-3\" iyz=\"0\" izz=\"2.2e-3\"/>";
+  const struct {
+    std::string from, to, expected;
+  } cases[] = {
+      {"<mass value=\"0.40\"/>", "<mass value=\"1e300\"/>", "mass"},
+      {"<mass value=\"0.40\"/>", "<mass value=\"150\"/>", "mass"},
+      {"<mass value=\"0.40\"/>", "<mass value=\"-0.4\"/>", "mass"},
+      {"<mass value=\"0.40\"/>", "<mass value=\"nan\"/>", "mass"},
+      {"<mass value=\"0.40\"/>", "<mass value=\"inf\"/>", "mass"},
+      {inertia, "<inertia ixx=\"nan\" ixy=\"0\" ixz=\"0\" iyy=\"2.2e-3\" iyz=\"0\" izz=\"2.2e-3\"/>", "inertia"},
+      {inertia, "<inertia ixx=\"1.0e-4\" ixy=\"0\" ixz=\"0\" iyy=\"-5\" iyz=\"0\" izz=\"2.2e-3\"/>", "positive definite"},
+      {inertia, "<inertia ixx=\"1.0e-4\" ixy=\"0\" ixz=\"0\" iyy=\"0\" iyz=\"0\" izz=\"2.2e-3\"/>", "positive definite"},
+      {inertia, "<inertia ixx=\"1.0e-4\" ixy=\"1\" ixz=\"0\" iyy=\"2.2e-3\" iyz=\"0\" izz=\"2.2e-3\"/>", "positive definite"},
+      {inertia, "<inertia ixx=\"1.0e-4\" ixy=\"0\" ixz=\"0\" iyy=\"2.2e-3\" iyz=\"0\" izz=\"5e-3\"/>", "triangle inequality"},
+      {inertia, "<inertia ixx=\"1e300\" ixy=\"0\" ixz=\"0\" iyy=\"1e300\" iyz=\"0\" izz=\"1e300\"/>", "inertia"},
+      // urdfdom itself refuses a non-finite origin; its message names the element.
+      {"<origin xyz=\"0.125 0 0\"", "<origin xyz=\"nan 0 0\"", "inertial"},
+      {"<origin xyz=\"0.125 0 0\"", "<origin xyz=\"1e400 0 0\"", "inertial"},
+  };
+  for (const auto &c : cases) {
+    const auto model = ArmModel::fromString(shippedWith(c.from, c.to));
+    ASSERT_FALSE(model.ok()) << c.to;
+    EXPECT_NE(model.error().find(c.expected), std::string::npos) << c.to << ": " << model.error();
+    EXPECT_NE(model.error().find("upper_arm_link"), std::string::npos) << c.to << ": " << model.error();
+  }
+}
+
+// Untrusted XML is bounded before the (recursive) parser sees it: a deeply nested file would
+// otherwise overflow the stack and take the image down.
+TEST(ArmModelErrors, DeeplyNestedOrHugeXmlIsRefusedBeforeParsing) {
+  std::string deep = "<robot name='x'>";
+  for (int i = 0; i < 200000; ++i) deep += "<a>";
+  for (int i = 0; i < 200000; ++i) deep += "</a>";
+  deep += "</robot>";
+  auto model = ArmModel::fromString(deep);
+  ASSERT_FALSE(model.ok());
+  EXPECT_NE(model.error().find("nested"), std::string::npos) << model.error();
+  // Comments, CDATA, self-closing elements and '>' inside quoted attributes do not count.
+  std::string shallow = shippedWith("<robot", "<!-- <a><b><c> --><robot");
+  for (int i = 0; i < 1000; ++i) shallow.insert(shallow.rfind("</robot>"), "<gazebo reference='l" + std::to_string(i) + "' note='a>b'/>");
+  model = ArmModel::fromString(shallow);
+  EXPECT_TRUE(model.ok()) << model.error();
+  const std::string huge = shippedWith("<robot", "<!--" + std::string(20 * 1024 * 1024, ' ') + "--><robot");
+  model = ArmModel::fromString(huge);
+  ASSERT_FALSE(model.ok());
+  EXPECT_NE(model.error().find("MiB"), std::string::npos) << model.error();
+  const std::string path = testing::TempDir() + "/huge.urdf";
+  std::ofstream(path) << huge;
+  model = ArmModel::fromFile(path);
+  ASSERT_FALSE(model.ok());
+  EXPECT_NE(model.error().find("MiB"), std::string::npos) << model.error();
+  model = ArmModel::fromFile("/dev/zero");
+  ASSERT_FALSE(model.ok());
+  EXPECT_NE(model.error().find("not a regular file"), std::string::npos) << model.error();
 }
 
 }  // namespace
