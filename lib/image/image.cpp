@@ -45,6 +45,12 @@ constexpr const char *kUsage =
     "Without -c or -s the shell reads commands from stdin.\n";
 
 
+// SYS_AUTOSTART's range; interactive speed: from a thousandth of real time to as fast as the
+// machine goes (virtual time steps stay bounded by the wall clock between polls).
+constexpr long long kMaxAirframeId = 9999999;
+constexpr double kMinSpeed = 1e-3;
+constexpr double kMaxSpeed = 1e4;
+
 bool parse_options(int argc, char **argv, ImageOptions &o, bool lockstep_default) {
   o.realtime = !lockstep_default;
   for (int i = 1; i < argc; ++i) {
@@ -59,9 +65,13 @@ bool parse_options(int argc, char **argv, ImageOptions &o, bool lockstep_default
       std::cout << kUsage;
       std::exit(0);
     } else if (a == "-a") {
-      long long id = 0;
-      if (!value(v) || !platform::parse_int(v, id) || id < 0) return false;
-      o.airframe = static_cast<int>(id);
+      if (!value(v)) return false;
+      const omnindt::Expected<long long> id = platform::parse_int_in(v, 0, kMaxAirframeId);
+      if (!id) {
+        std::cerr << "omnindt: -a: " << id.error() << '\n';
+        return false;
+      }
+      o.airframe = static_cast<int>(id.value());
     } else if (a == "-c") {
       if (!value(o.commands)) return false;
     } else if (a == "-s") {
@@ -73,7 +83,13 @@ bool parse_options(int argc, char **argv, ImageOptions &o, bool lockstep_default
     } else if (a == "--realtime") {
       o.realtime = true;
     } else if (a == "--speed") {
-      if (!value(v) || !platform::parse_double(v, o.speed) || o.speed <= 0) return false;
+      if (!value(v)) return false;
+      const omnindt::Expected<double> speed = platform::parse_double_in(v, kMinSpeed, kMaxSpeed);
+      if (!speed) {
+        std::cerr << "omnindt: --speed: " << speed.error() << '\n';
+        return false;
+      }
+      o.speed = speed.value();
     } else if (a == "--no-rcS") {
       o.run_rcs = false;
     } else {
@@ -100,8 +116,13 @@ int airframe_command(platform::Shell &sh, const platform::Args &args, const std:
   }
   ParamStore &params = ParamStore::instance();
   long long id = params.get_int32(params.find("SYS_AUTOSTART"));
-  if (args.size() == 3 && (!platform::parse_int(args[2], id) || id < 0)) {
-    return sh.usage("airframe", "airframe load [id]");
+  if (args.size() == 3) {
+    const omnindt::Expected<long long> given = platform::parse_int_in(args[2], 0, kMaxAirframeId);
+    if (!given) {
+      sh.out() << "airframe: " << given.error() << '\n';
+      return sh.usage("airframe", "airframe load [id]");
+    }
+    id = given.value();
   }
   if (id == 0) {
     id = board_default;
@@ -111,7 +132,11 @@ int airframe_command(platform::Shell &sh, const platform::Args &args, const std:
     const std::string name = entry.path().filename().string();
     if (name.rfind(std::to_string(id) + "_", 0) == 0) {
       sh.out() << "airframe: " << name << '\n';
-      return sh.run_file(entry.path().string(), false);
+      // An airframe sets parameters; a `shutdown` in it would end the image before the job.
+      const std::string previous = sh.refuse_shutdown("an airframe file cannot end the image");
+      const int rc = sh.run_file(entry.path().string(), false);
+      sh.refuse_shutdown(previous);
+      return rc;
     }
   }
   sh.out() << "airframe: no airframe " << id << " in " << dir.string() << '\n';
@@ -209,6 +234,10 @@ void Image::addSystemCommands() {
 int Image::boot() {
   std::ostream &out = shell_->out();
   std::error_code ec;
+  if (!std::filesystem::is_directory(options_.romfs, ec)) {
+    out << "omnindt: ROMFS root '" << options_.romfs << "' is not a directory\n";
+    return 1;
+  }
   std::filesystem::create_directories(options_.workdir, ec);
   if (ec) {
     out << "omnindt: cannot create " << options_.workdir << ": " << ec.message() << '\n';
@@ -225,8 +254,18 @@ int Image::boot() {
     for (const auto &w : warnings) out << "param: " << w << '\n';
   }
   if (params.get_bool(params.find("SYS_AUTOCONFIG"))) {
+    // Everything back to its default except the airframe choice, and the file rewritten so that
+    // the flag is cleared: the reset happens once, not at every boot.
+    const int autostart_index = params.find("SYS_AUTOSTART");
+    const int32_t autostart = params.get_int32(autostart_index);
     params.reset_all();
-    out << "param: SYS_AUTOCONFIG set: parameters reset to defaults\n";
+    std::string error;
+    params.set(autostart_index, autostart, error);
+    if (const Status saved = params.save(params.default_file()); !saved) {
+      out << "param: " << saved.error() << '\n';
+      return 1;
+    }
+    out << "param: SYS_AUTOCONFIG set: parameters reset to defaults (SYS_AUTOSTART kept), flag cleared\n";
   }
   if (options_.airframe >= 0) {
     std::string error;
@@ -237,7 +276,10 @@ int Image::boot() {
   }
   if (options_.run_rcs) {
     const std::string rcs = options_.romfs + "/init.d/rcS";
-    if (shell_->run_file(rcs, false) != 0) {
+    const std::string previous = shell_->refuse_shutdown("the startup script cannot end the image");
+    const int rc = shell_->run_file(rcs, false);
+    shell_->refuse_shutdown(previous);
+    if (rc != 0) {
       out << "rcS: finished with errors (see above)\n";
       return 1;
     }

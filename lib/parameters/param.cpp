@@ -276,14 +276,12 @@ Status ParamStore::save(const std::string &path) const {
 }
 
 bool ParamStore::load(const std::string &path, std::string &error, std::vector<std::string> *warnings) {
-  std::ifstream file(path, std::ios::binary);
-  if (!file) {
-    error = path + ": cannot open";
+  const Expected<std::string> read = platform::read_text_file(path, 1024 * 1024);
+  if (!read) {
+    error = read.error();
     return false;
   }
-  std::stringstream buffer;
-  buffer << file.rdbuf();
-  const std::string text = buffer.str();
+  const std::string &text = read.value();
   // Check the whole file before applying anything.
   const size_t trailer = text.rfind("# crc32 ");
   if (text.rfind(kHeader, 0) != 0 || trailer == std::string::npos) {

@@ -1,7 +1,11 @@
-#include <algorithm>
 #include "platform/shell.hpp"
 
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cstdio>
 #include <filesystem>
+#include <utility>
 
 #include "platform/romfs.hpp"
 
@@ -48,6 +52,10 @@ Shell::Shell(std::ostream &out) : out_(out) {
                 return sh.run_file(!here && relative ? romfs_path(args[1]) : args[1], true);
               });
   add_command("shutdown", "stop all modules and exit", [](Shell &sh, const Args &) {
+    if (!sh.shutdown_refusal_.empty()) {
+      sh.out() << "shutdown: refused: " << sh.shutdown_refusal_ << '\n';
+      return 1;
+    }
     sh.request_shutdown();
     return 0;
   });
@@ -202,12 +210,13 @@ int Shell::run_file(const std::string &path, bool stop_on_error) {
     out_ << "source: " << path << ": scripts nested too deep\n";
     return 1;
   }
-  std::ifstream file(path);
-  if (!file) {
-    out_ << "source: " << path << ": cannot open\n";
+  const omnindt::Expected<std::string> text = read_text_file(path, kMaxScriptBytes);
+  if (!text) {
+    out_ << "source: " << text.error() << '\n';
     return 1;
   }
   ++depth_;
+  std::istringstream file(text.value());
   std::string line;
   int lineno = 0;
   int first_failure = 0;
@@ -269,6 +278,51 @@ bool parse_int(const std::string &text, long long &value) {
   }
   value = v;
   return true;
+}
+
+namespace {
+std::string number_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%g", v);
+  return buf;
+}
+}  // namespace
+
+omnindt::Expected<long long> parse_int_in(const std::string &text, long long min, long long max) {
+  long long v = 0;
+  if (!parse_int(text, v) || v < min || v > max) {
+    return omnindt::Expected<long long>::failure("'" + text + "' is not an integer in [" + std::to_string(min) + ", " +
+                                                 std::to_string(max) + "]");
+  }
+  return v;
+}
+
+omnindt::Expected<double> parse_double_in(const std::string &text, double min, double max) {
+  double v = 0;
+  if (!parse_double(text, v) || !(v >= min) || !(v <= max)) {
+    return omnindt::Expected<double>::failure("'" + text + "' is not a number in [" + number_text(min) + ", " +
+                                              number_text(max) + "]");
+  }
+  return v;
+}
+
+omnindt::Expected<std::string> read_text_file(const std::string &path, size_t max_bytes) {
+  using Result = omnindt::Expected<std::string>;
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return Result::failure(path + ": cannot open");
+  if (S_ISDIR(st.st_mode)) return Result::failure(path + ": is a directory");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Result::failure(path + ": cannot open");
+  // Read one byte more than allowed: a device that never ends (/dev/zero) stops there.
+  std::string text(max_bytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  const auto got = static_cast<size_t>(in.gcount());
+  if (got > max_bytes) {
+    return Result::failure(path + ": larger than " + std::to_string(max_bytes / 1024) + " KiB");
+  }
+  if (in.bad()) return Result::failure(path + ": read error");
+  text.resize(got);
+  return text;
 }
 
 }  // namespace platform

@@ -11,9 +11,11 @@
 #include <map>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "platform/time.hpp"
+#include "util/Expected.hpp"
 
 namespace platform {
 
@@ -33,7 +35,9 @@ class Shell {
   // (script and -c mode); otherwise run all and return the first failure code.
   int execute(std::string_view text, bool stop_on_error = true);
   // Runs a script file; `where` prefixes error messages (e.g. "rcS").
+  // A script larger than kMaxScriptBytes, a directory or an unreadable file is refused.
   int run_file(const std::string &path, bool stop_on_error);
+  static constexpr size_t kMaxScriptBytes = 1024 * 1024;
   // Reads statements from `in` until EOF or `shutdown`; prompt printed when interactive.
   int run_interactive(std::istream &in, bool show_prompt);
 
@@ -41,6 +45,9 @@ class Shell {
 
   void request_shutdown() { shutdown_ = true; }
   bool shutdown_requested() const { return shutdown_; }
+  // While a reason is set, `shutdown` is refused with it (a boot or airframe script that ended
+  // the image would silently skip the job). Returns the previous reason, to restore.
+  std::string refuse_shutdown(std::string reason) { return std::exchange(shutdown_refusal_, std::move(reason)); }
 
   // Lets time pass for commands that wait (sleep, listener -n). The image installs a waiter:
   // in lockstep it advances virtual time; on real time it sleeps.
@@ -73,11 +80,20 @@ class Shell {
   std::function<void(hrt_abstime)> waiter_;
   std::function<bool()> interrupt_check_;
   bool shutdown_{false};
+  std::string shutdown_refusal_;
   int depth_{0};
 };
 
 // Parses a number; false unless the whole string is a finite number.
 bool parse_double(const std::string &text, double &value);
 bool parse_int(const std::string &text, long long &value);
+// The same within [min, max]; the failure says what was expected ("'x' is not an integer in
+// [0, 7]"). Use these wherever the value is then cast or scaled: nothing wraps or overflows.
+omnindt::Expected<long long> parse_int_in(const std::string &text, long long min, long long max);
+omnindt::Expected<double> parse_double_in(const std::string &text, double min, double max);
+
+// The whole content of a regular file of at most max_bytes (directories, devices that never
+// end, unreadable or larger files are refused with the reason).
+omnindt::Expected<std::string> read_text_file(const std::string &path, size_t max_bytes);
 
 }  // namespace platform

@@ -133,3 +133,56 @@ TEST(Shell, HelpKeepsEveryNameApartFromItsDescription) {
   // Shorter names line their descriptions up in the same column.
   EXPECT_NE(out.str().find("  help                           list commands\n"), std::string::npos) << out.str();
 }
+
+// Numbers that are then cast or scaled are checked against their range: nothing wraps
+// (4294967296 is not rotor 0) and nothing overflows a later cast (1e300 seconds).
+TEST(Shell, RangedParsersRefuseWhatWouldWrapOrOverflow) {
+  EXPECT_EQ(parse_int_in("7", 0, 7).value(), 7);
+  EXPECT_EQ(parse_int_in("0x10", 0, 100).value(), 16);
+  for (const char *bad : {"4294967296", "4294971396", "-1", "8", "99999999999999999999", "1.5", "", "7 "}) {
+    const auto v = parse_int_in(bad, 0, 7);
+    ASSERT_FALSE(v.ok()) << bad;
+    EXPECT_NE(v.error().find("[0, 7]"), std::string::npos) << v.error();
+  }
+  EXPECT_DOUBLE_EQ(parse_double_in("2.5", 0, 1e6).value(), 2.5);
+  for (const char *bad : {"1e300", "-1", "nan", "inf", "1e309", "x"}) {
+    const auto v = parse_double_in(bad, 0, 1e6);
+    ASSERT_FALSE(v.ok()) << bad;
+    EXPECT_NE(v.error().find("not a number in [0, 1e+06]"), std::string::npos) << v.error();
+  }
+}
+
+// A script is a regular file of bounded size: a directory is not an empty script, and an
+// endless device (/dev/zero) is refused after the limit instead of filling memory.
+TEST(Shell, ScriptsThatAreDirectoriesOrEndlessAreRefused) {
+  std::ostringstream out;
+  Shell sh(out);
+  EXPECT_EQ(sh.execute("source /tmp"), 1);
+  EXPECT_NE(out.str().find("/tmp: is a directory"), std::string::npos) << out.str();
+  EXPECT_EQ(sh.execute("source /dev/zero"), 1);
+  EXPECT_NE(out.str().find("/dev/zero: larger than 1024 KiB"), std::string::npos) << out.str();
+  const auto text = read_text_file("/dev/zero", 4096);
+  ASSERT_FALSE(text.ok());
+  const std::string path = testing::TempDir() + "/shell_small_script";
+  std::ofstream(path) << "echo from the file\n";
+  out.str("");
+  EXPECT_EQ(sh.execute("source " + path), 0);
+  EXPECT_EQ(out.str(), "from the file\n");
+  EXPECT_EQ(read_text_file(path, 19).value(), "echo from the file\n");
+  EXPECT_FALSE(read_text_file(path, 18).ok());
+  std::remove(path.c_str());
+}
+
+// While a script must not end the image (rcS, an airframe), `shutdown` fails with the reason;
+// the reason is restored afterwards, so that a later `shutdown` works.
+TEST(Shell, ShutdownCanBeRefusedWithAReason) {
+  std::ostringstream out;
+  Shell sh(out);
+  const std::string previous = sh.refuse_shutdown("an airframe file cannot end the image");
+  EXPECT_EQ(sh.execute("shutdown"), 1);
+  EXPECT_FALSE(sh.shutdown_requested());
+  EXPECT_NE(out.str().find("shutdown: refused: an airframe file cannot end the image"), std::string::npos) << out.str();
+  sh.refuse_shutdown(previous);
+  EXPECT_EQ(sh.execute("shutdown"), 0);
+  EXPECT_TRUE(sh.shutdown_requested());
+}

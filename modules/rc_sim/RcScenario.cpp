@@ -1,5 +1,7 @@
 #include "rc_sim/RcScenario.hpp"
 
+#include "platform/shell.hpp"
+
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -170,14 +172,13 @@ bool parseScenario(std::string_view text, const std::string &name, Scenario &out
 }
 
 bool loadScenario(const std::string &path, Scenario &out, std::string &error) {
-  std::ifstream in(path);
-  if (!in) {
-    error = path + ": cannot open";
+  // A scenario is a short text: a directory, an endless device or a huge file is refused.
+  const omnindt::Expected<std::string> text = platform::read_text_file(path, 1024 * 1024);
+  if (!text) {
+    error = text.error();
     return false;
   }
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return parseScenario(buffer.str(), path, out, error);
+  return parseScenario(text.value(), path, out, error);
 }
 
 void ScenarioPlayer::load(Scenario s, double start_s) {

@@ -269,10 +269,17 @@ void Simulator::publish_ground_truth() {
 int Simulator::custom_command(platform::Shell &shell, const platform::Args &args) {
   if (args[1] == "vision_jump") {
     // The companion's SLAM re-localises: its frame jumps and it says so (reset_counter).
+    // Bounded so that the offset position still fits vehicle_odometry's float32.
     double d[3] = {0, 0, 0};
-    if (args.size() != 5 || !platform::parse_double(args[2], d[0]) || !platform::parse_double(args[3], d[1]) ||
-        !platform::parse_double(args[4], d[2])) {
-      return shell.usage("simulator", "simulator vision_jump <dn> <de> <dd>   (m)");
+    const char *usage = "simulator vision_jump <dn> <de> <dd>   (m, each within +-1000)";
+    if (args.size() != 5) return shell.usage("simulator", usage);
+    for (int k = 0; k < 3; ++k) {
+      const Expected<double> v = platform::parse_double_in(args[2 + k], -1000.0, 1000.0);
+      if (!v) {
+        shell.out() << "simulator: " << v.error() << '\n';
+        return shell.usage("simulator", usage);
+      }
+      d[k] = v.value();
     }
     vision_offset_ += Eigen::Vector3d(d[0], d[1], d[2]);
     ++vision_reset_counter_;
@@ -282,10 +289,16 @@ int Simulator::custom_command(platform::Shell &shell, const platform::Args &args
     // A world-frame force at the body origin for a while: a test disturbance (wind on a panel,
     // a bump). Slot 3 is reserved for it; the arm uses the others.
     double f[3] = {0, 0, 0}, seconds = 0;
-    if (args.size() != 6 || !platform::parse_double(args[2], f[0]) || !platform::parse_double(args[3], f[1]) ||
-        !platform::parse_double(args[4], f[2]) || !platform::parse_double(args[5], seconds) || seconds < 0 ||
-        std::abs(f[0]) > 500 || std::abs(f[1]) > 500 || std::abs(f[2]) > 500) {
-      return shell.usage("simulator", "simulator push <fn> <fe> <fd> <seconds>   (N, world NED, |f| <= 500; 0 s = until cleared)");
+    const char *usage = "simulator push <fn> <fe> <fd> <seconds>   (N, world NED, each |f| <= 500; 0 .. 1e6 s, 0 = until cleared)";
+    if (args.size() != 6) return shell.usage("simulator", usage);
+    for (int k = 0; k < 4; ++k) {
+      const Expected<double> v =
+          k < 3 ? platform::parse_double_in(args[2 + k], -500.0, 500.0) : platform::parse_double_in(args[5], 0.0, 1e6);
+      if (!v) {
+        shell.out() << "simulator: " << v.error() << '\n';
+        return shell.usage("simulator", usage);
+      }
+      (k < 3 ? f[k] : seconds) = v.value();
     }
     sim::ExternalWrench w;
     w.force_n = Eigen::Vector3d(f[0], f[1], f[2]);
@@ -304,10 +317,14 @@ int Simulator::custom_command(platform::Shell &shell, const platform::Args &args
     return 0;
   }
   if (args[1] == "fail" || args[1] == "repair") {
-    long long rotor = -1;
-    if (args.size() != 3 || !platform::parse_int(args[2], rotor) || !set_rotor_failed(static_cast<int>(rotor), args[1] == "fail")) {
-      return shell.usage("simulator", "simulator fail|repair <rotor 0..7>");
+    const char *usage = "simulator fail|repair <rotor 0..7>";
+    if (args.size() != 3) return shell.usage("simulator", usage);
+    const Expected<long long> rotor = platform::parse_int_in(args[2], 0, sim::kRotorCount - 1);
+    if (!rotor) {
+      shell.out() << "simulator: " << rotor.error() << '\n';
+      return shell.usage("simulator", usage);
     }
+    set_rotor_failed(static_cast<int>(rotor.value()), args[1] == "fail");
     return 0;
   }
   return -1;

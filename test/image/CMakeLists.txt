@@ -39,3 +39,43 @@ add_test(NAME image.sitl_gauge_reaches_the_driver
   COMMAND ${_img} -d ${_wd}/gauge -c "sleep 3; echometer status")
 set_tests_properties(image.sitl_gauge_reaches_the_driver PROPERTIES
   PASS_REGULAR_EXPRESSION "gauge_pty \\(cygnus, 2400 baud\\): open\npackets 12: 0 readings, 12 no-readings; errors 0")
+
+# Inputs that would wrap, overflow or end the job silently are refused: the job fails and the
+# output says why (issue 13).
+function(omnindt_image_refuses name args expect)
+  add_test(NAME image.refuses_${name}
+    COMMAND ${CMAKE_COMMAND} -DIMG=${_img} -DWORKDIR=${_wd}/refuse_${name} "-DARGS=${args}" "-DEXPECT=${expect}"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_failure.cmake)
+endfunction()
+omnindt_image_refuses(airframe_id_that_wraps "-a|4294971396|-c|echo booted" "-a: '4294971396' is not an integer in \\[0, 9999999\\]")
+omnindt_image_refuses(speed_that_overflows "--speed|1e300|-c|echo booted" "--speed: '1e300' is not a number in")
+omnindt_image_refuses(missing_romfs "-r|/nonexistent|-c|echo booted" "ROMFS root '/nonexistent' is not a directory")
+omnindt_image_refuses(missing_airframe "-a|4101|-c|echo booted" "no airframe 4101")
+omnindt_image_refuses(rotor_that_wraps "-c|simulator fail 4294967296" "'4294967296' is not an integer in \\[0, 7\\]")
+omnindt_image_refuses(push_forever "-c|simulator push 0 0 0 1e300" "'1e300' is not a number in \\[0, 1e\\+06\\]")
+omnindt_image_refuses(push_infinite_force "-c|simulator push 1e300 0 0 1" "'1e300' is not a number in \\[-500, 500\\]")
+omnindt_image_refuses(vision_jump_too_far "-c|simulator vision_jump 1e300 0 0" "'1e300' is not a number in \\[-1000, 1000\\]")
+omnindt_image_refuses(arm_push_overflow "-c|arm_sim push 0 0 0 1e300" "usage: arm_sim push")
+omnindt_image_refuses(arm_push_infinite_force "-c|arm_sim push 1e300 0 0 1" "usage: arm_sim push")
+omnindt_image_refuses(endless_script "-c|source /dev/zero" "/dev/zero: larger than 1024 KiB")
+omnindt_image_refuses(directory_as_script "-c|source /tmp" "/tmp: is a directory")
+omnindt_image_refuses(directory_as_scenario "-c|rc_sim play /tmp" "/tmp: is a directory")
+
+# An airframe (or rcS) that says `shutdown` would end the image before its job ran: refused, the
+# boot fails.
+add_test(NAME image.refuses_shutdown_in_an_airframe
+  COMMAND sh -c "rm -rf ${_wd}/sd_romfs && cp -r ${PROJECT_SOURCE_DIR}/ROMFS ${_wd}/sd_romfs && echo shutdown >> ${_wd}/sd_romfs/init.d/airframes/4100_omnindt_octa && ${CMAKE_COMMAND} -DIMG=${_img} -DWORKDIR=${_wd}/sd_run '-DARGS=-r|${_wd}/sd_romfs|-c|echo the job ran' '-DEXPECT=shutdown: refused: an airframe file cannot end the image' -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_failure.cmake")
+
+# SYS_AUTOCONFIG resets the parameters once: the flag is cleared in the saved file, so the next
+# boot keeps what was set after the reset (and SYS_AUTOSTART survives the reset).
+add_test(NAME image.autoconfig_resets_once
+  COMMAND sh -c "rm -rf ${_wd}/autoconf && ${_img} -d ${_wd}/autoconf -c 'param set SYS_AUTOCONFIG 1; param set LM_INTERVAL 1.5; param save' >/dev/null 2>&1 && ${_img} -d ${_wd}/autoconf -c 'param show LM_INTERVAL; param set LM_INTERVAL 2.5; param save' && ${_img} -d ${_wd}/autoconf -c 'param show LM_INTERVAL; param show SYS_AUTOCONFIG'")
+set_tests_properties(image.autoconfig_resets_once PROPERTIES
+  PASS_REGULAR_EXPRESSION "SYS_AUTOCONFIG set: parameters reset[^\n]*flag cleared.*  LM_INTERVAL +\\[float\\] 0.5.*\\* LM_INTERVAL +\\[float\\] 2.5.*  SYS_AUTOCONFIG +\\[bool\\] 0"
+  FAIL_REGULAR_EXPRESSION "(SYS_AUTOCONFIG set.*){2}")
+
+# A scenario named without a path is the ROMFS's, wherever the image was started from.
+add_test(NAME image.scenario_found_in_the_romfs_from_any_directory
+  COMMAND sh -c "cd / && ${_img} -d ${_wd}/anydir -c 'rc_sim play takeoff_hold.scenario'")
+set_tests_properties(image.scenario_found_in_the_romfs_from_any_directory PROPERTIES
+  PASS_REGULAR_EXPRESSION "rc_sim: playing [^\n]*ROMFS/scenarios/takeoff_hold.scenario")
