@@ -1,5 +1,6 @@
 #include "commander/StateMachine.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <utility>
@@ -53,6 +54,7 @@ std::string describeChecks(uint32_t bits) {
       {kCheckOffboard, "offboard selected without offboard setpoints"},
       {kCheckFailsafe, "failsafe active"},
       {kCheckRecovering, "vision/estimate recovering"},
+      {kCheckChain, "controller or allocator silent, or a rotor failed"},
   };
   std::string text;
   for (const auto &[bit, name] : kNames) {
@@ -129,6 +131,39 @@ void StateMachine::update(const Inputs &in) {
   }
   status_.offboard_lost = age_s(now, in.offboard_timestamp_us) > static_cast<double>(config_.offboard_timeout_s);
 
+  // The chain estimate -> controller -> allocator -> actuators. A link that fell silent leaves
+  // the actuators holding (or the ESCs dropping) its last command: nothing can fly the vehicle,
+  // so the defined action is flight termination (disarm: motors off), with the link named.
+  // All rotors failed is the same, and is said so instead of ending as a "landing".
+  const double chain_timeout = static_cast<double>(config_.chain_timeout_s);
+  const bool controller_silent = in.controller_timestamp_us != 0 && age_s(now, in.controller_timestamp_us) > chain_timeout;
+  const bool allocator_silent = in.actuator_timestamp_us != 0 && age_s(now, in.actuator_timestamp_us) > chain_timeout;
+  const uint16_t all_rotors = static_cast<uint16_t>((1u << std::clamp(in.rotor_count, 1, 16)) - 1u);
+  const bool all_rotors_failed = (in.failed_rotor_mask & all_rotors) == all_rotors;
+  if (in.failed_rotor_mask != status_.failed_rotors) {
+    char text[80];
+    std::snprintf(text, sizeof(text), "rotor failure: mask 0x%02x%s", static_cast<unsigned>(in.failed_rotor_mask),
+                  in.failed_rotor_mask == 0 ? " (all rotors back)" : "");
+    message(text);
+    status_.failed_rotors = in.failed_rotor_mask;
+  }
+  status_.chain_lost = controller_silent || allocator_silent;
+  if (status_.armed && (status_.chain_lost || all_rotors_failed)) {
+    char why[160];
+    if (all_rotors_failed) {
+      std::snprintf(why, sizeof(why), "flight termination: all %d rotors failed", in.rotor_count);
+    } else {
+      // The controller runs on the estimate: both silent for as long means the estimator stopped.
+      const bool estimate_silent = age_s(now, in.estimate_timestamp_us) > chain_timeout;
+      const char *link = estimate_silent     ? "estimator (vehicle_local_position)"
+                         : controller_silent ? "controller (vehicle_thrust_setpoint)"
+                                             : "allocator (actuator_motors)";
+      std::snprintf(why, sizeof(why), "flight termination: %s silent > %.2f s", link, chain_timeout);
+    }
+    message(std::string("failsafe: ") + why);
+    disarm(why);
+  }
+
   if (rc_usable_sample) handleSwitches(in.rc);
 
   // Landed detection.
@@ -136,7 +171,15 @@ void StateMachine::update(const Inputs &in) {
   LandDetectorInput ld;
   ld.now_us = now;
   ld.armed = status_.armed;
-  ld.estimate_ok = !status_.estimate_lost && in.v_z_valid && in.v_xy_valid;
+  // During the no-position descent the estimate dead-reckons and drifts (it once read 0.9 m/s
+  // of sliding on the ground): the detector then judges by thrust and IMU instead.
+  ld.estimate_ok = !status_.estimate_lost && in.v_z_valid && in.v_xy_valid && !vision_failsafe_;
+  const double chain_timeout_s = static_cast<double>(config_.chain_timeout_s);
+  ld.thrust_ok = std::isfinite(in.thrust_z) && age_s(now, in.controller_timestamp_us) <= chain_timeout_s;
+  ld.thrust_z = in.thrust_z;
+  ld.inertial_ok = age_s(now, in.imu_timestamp_us) <= chain_timeout_s;
+  ld.specific_force_m_s2 = in.specific_force_m_s2;
+  ld.rate_rad_s = in.rate_rad_s;
   ld.altitude_m = status_.home_z - in.z;
   ld.vz_m_s = in.vz;
   ld.vxy_m_s = std::hypot(in.vx, in.vy);
@@ -210,6 +253,7 @@ uint32_t StateMachine::evaluateChecks() const {
   if (status_.killed) bits |= kCheckKillSwitch;
   if (vision_failsafe_ && !status_.vision_lost && !status_.estimate_lost) bits |= kCheckRecovering;
   if (status_.user_intention == NavState::kOffboard && status_.offboard_lost) bits |= kCheckOffboard;
+  if (status_.chain_lost || status_.failed_rotors != 0) bits |= kCheckChain;
   NavState nav;
   if (failsafeConditions(status_.user_intention, nav)) bits |= kCheckFailsafe;
   return bits;
@@ -249,6 +293,7 @@ void StateMachine::evaluateNavState() {
   if (status_.rc_lost) bits |= kFailureRcLost;
   if (status_.vision_lost) bits |= kFailureVisionLost;
   if (status_.estimate_lost) bits |= kFailureEstimate;
+  if (status_.chain_lost || status_.failed_rotors != 0) bits |= kFailureActuator;
   status_.failure_bits = bits;
 }
 

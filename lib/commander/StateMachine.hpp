@@ -6,6 +6,7 @@
 // Pure: time and every input arrive in update(); refusals come back with a reason. Limits: one
 // vehicle, local frame only (home is the arming point), no geofence, no battery failsafe.
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -32,12 +33,15 @@ enum ArmingCheck : uint32_t {
   kCheckOffboard = 1u << 6,        // offboard selected without recent offboard setpoints
   kCheckFailsafe = 1u << 7,        // a failsafe would be active right after arming
   kCheckRecovering = 1u << 8,      // vision/estimate good again, but not yet for COM_VIS_REC_T
+  kCheckChain = 1u << 9,           // the controller or the allocator fell silent, or a rotor failed
 };
 // "estimate stale, RC missing" for the set bits; "none" for 0.
 std::string describeChecks(uint32_t bits);
 
 // vehicle_status.failure_detector_status bits (same values as FAILURE_*).
-enum FailureBit : uint8_t { kFailureRcLost = 1, kFailureVisionLost = 2, kFailureEstimate = 4 };
+// kFailureActuator: the actuators are no longer commanded (controller or allocator output silent)
+// or a rotor failed.
+enum FailureBit : uint8_t { kFailureRcLost = 1, kFailureVisionLost = 2, kFailureEstimate = 4, kFailureActuator = 8 };
 
 struct Config {
   float rc_loss_timeout_s{0.5f};      // no usable RC for this long -> RC lost
@@ -47,6 +51,9 @@ struct Config {
   float vision_recover_s{1.f};        // feed and estimate good this long -> recovered
   float estimate_timeout_s{0.5f};     // vehicle_local_position older than this -> stale
   float offboard_timeout_s{0.5f};     // offboard setpoint older than this -> offboard lost
+  // Controller (vehicle_thrust_setpoint) or allocator (actuator_motors) output older than this,
+  // once seen, while armed: the actuators are no longer commanded -> flight termination.
+  float chain_timeout_s{0.3f};
   float disarm_land_s{2.f};           // auto-disarm after landing (0: off)
   float disarm_preflight_s{10.f};     // auto-disarm when armed but never took off (0: off)
   float takeoff_alt_m{1.5f};          // default takeoff altitude above home
@@ -74,6 +81,16 @@ struct Inputs {
   float z{0}, vx{0}, vy{0}, vz{0};    // NED
   uint64_t vision_timestamp_us{0};    // last vehicle_visual_odometry (0: never; then not "lost")
   uint64_t offboard_timestamp_us{0};  // last offboard setpoint (0: never)
+  uint64_t controller_timestamp_us{0};  // last vehicle_thrust_setpoint (0: never; then not monitored)
+  uint64_t actuator_timestamp_us{0};    // last actuator_motors (0: never; then not monitored)
+  uint16_t failed_rotor_mask{0};        // failure_detector_status: bit i, rotor i failed
+  int rotor_count{8};
+  // For the land detector without an estimate: |body-z thrust setpoint| (normalised; NaN: none),
+  // low-passed specific force magnitude and body rate magnitude from the IMU (0: no IMU yet).
+  float thrust_z{NAN};
+  uint64_t imu_timestamp_us{0};
+  float specific_force_m_s2{0.f};
+  float rate_rad_s{0.f};
 };
 
 struct Command {
@@ -109,6 +126,8 @@ struct Status {
   float takeoff_z{0.f};        // takeoff target (NED)
   uint32_t mode_sequence{0};   // changes on every nav_state change and every new takeoff target
   uint64_t rc_lost_since_us{0};
+  bool chain_lost{false};      // controller or allocator output silent (once seen)
+  uint16_t failed_rotors{0};
 };
 
 class StateMachine {

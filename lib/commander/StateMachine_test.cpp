@@ -36,6 +36,8 @@ class StateMachineTest : public ::testing::Test {
       if (estimate_on_) in_.estimate_timestamp_us = now_;
       if (vision_on_) in_.vision_timestamp_us = now_;
       if (offboard_on_) in_.offboard_timestamp_us = now_;
+      if (controller_on_) in_.controller_timestamp_us = now_;
+      if (allocator_on_) in_.actuator_timestamp_us = now_;
       sm_.update(in_);
     }
   }
@@ -72,6 +74,25 @@ class StateMachineTest : public ::testing::Test {
   ManualInput rc_{};
   uint64_t now_{0};
   bool rc_on_{true}, estimate_on_{true}, vision_on_{true}, offboard_on_{false};
+  bool controller_on_{false}, allocator_on_{false};  // the chain's outputs (not watched until seen)
+
+  // Flying with the whole chain, then the given links fall silent.
+  void silenceInFlight(bool estimate, bool controller, bool allocator, const char *named) {
+    controller_on_ = allocator_on_ = true;
+    armBySwitch();
+    takeOffAndClimb();
+    sm_.takeMessages();
+    estimate_on_ = !estimate;
+    controller_on_ = !controller;
+    allocator_on_ = !allocator;
+    run(280 * kMs);
+    EXPECT_TRUE(st().armed) << named << ": not before the timeout";
+    run(60 * kMs);
+    EXPECT_FALSE(st().armed) << named;
+    EXPECT_TRUE(st().failure_bits & kFailureActuator) << named;
+    EXPECT_TRUE(contains(std::string("flight termination: ") + named)) << named;
+    EXPECT_NE(st().checks_failed & kCheckChain, 0u) << "arming refused while the link is silent";
+  }
 };
 
 }  // namespace
@@ -478,5 +499,78 @@ TEST(LandDetector, LandedAfterStillNearGroundAndAirborneOnClimb) {
   in.vz_m_s = NAN;
   EXPECT_TRUE(ld.update(in));
   in.armed = false;
+  EXPECT_TRUE(ld.update(in));
+}
+
+// A controller or allocator output that was flowing and stops, while armed: flight termination
+// (disarm) within chain_timeout_s, the link named, FAILURE_ACTUATOR set, arming refused until the
+// link is back. A link never seen is not watched (the other tests run without the chain).
+TEST_F(StateMachineTest, SilentAllocatorTerminatesTheFlight) { silenceInFlight(false, false, true, "allocator"); }
+TEST_F(StateMachineTest, SilentControllerTerminatesTheFlight) { silenceInFlight(false, true, true, "controller"); }
+TEST_F(StateMachineTest, SilentEstimatorTerminatesTheFlight) { silenceInFlight(true, true, true, "estimator"); }
+
+TEST_F(StateMachineTest, RotorFailuresAreReportedAndAllFailedTerminates) {
+  armBySwitch();
+  takeOffAndClimb();
+  sm_.takeMessages();
+  in_.failed_rotor_mask = 0x01;
+  run(40 * kMs);
+  EXPECT_TRUE(st().armed) << "one rotor: the allocator flies on";
+  EXPECT_TRUE(st().failure_bits & kFailureActuator);
+  EXPECT_TRUE(contains("rotor failure: mask 0x01"));
+  in_.failed_rotor_mask = 0xff;
+  run(40 * kMs);
+  EXPECT_FALSE(st().armed);
+  EXPECT_TRUE(contains("flight termination: all 8 rotors failed"));
+}
+
+// Without an estimate: thrust well under the learned hover thrust while the accelerometer reads
+// one g and the body is still means the ground holds the vehicle; thrust under hover with the
+// accelerometer under g (falling, or descending faster) is still airborne.
+TEST(LandDetector, WithoutAnEstimateThrustAndImuDetectTheGround) {
+  LandDetector ld;
+  LandDetectorInput in;
+  in.armed = true;
+  in.estimate_ok = true;
+  in.thrust_ok = in.inertial_ok = true;
+  in.specific_force_m_s2 = 9.81f;
+  ld.reset(0);
+  in.now_us = 10 * kMs;
+  in.vz_m_s = -0.5f;
+  ASSERT_FALSE(ld.update(in));
+  in.vz_m_s = 0.f;
+  in.altitude_m = 1.5f;
+  in.thrust_z = 0.67f;
+  for (int i = 0; i < 200; ++i) {
+    in.now_us += 20 * kMs;
+    ld.update(in);
+  }
+  EXPECT_NEAR(ld.hover_thrust(), 0.67f, 1e-3f) << "learned in a still hover";
+  in.estimate_ok = false;  // vision lost: the estimate drifts
+  in.vxy_m_s = 0.9f;
+  in.thrust_z = 0.50f;
+  in.specific_force_m_s2 = 8.2f;  // under g: descending faster, not on the ground
+  for (int i = 0; i < 100; ++i) {
+    in.now_us += 20 * kMs;
+    EXPECT_FALSE(ld.update(in));
+  }
+  in.specific_force_m_s2 = 9.85f;  // the ground carries what the rotors do not
+  in.rate_rad_s = 1.f;             // but tumbling: not landed
+  for (int i = 0; i < 100; ++i) {
+    in.now_us += 20 * kMs;
+    EXPECT_FALSE(ld.update(in));
+  }
+  in.rate_rad_s = 0.05f;
+  for (int i = 0; i < 45; ++i) {
+    in.now_us += 20 * kMs;
+    EXPECT_FALSE(ld.update(in)) << "not before trigger_s";
+  }
+  for (int i = 0; i < 10; ++i) {
+    in.now_us += 20 * kMs;
+    ld.update(in);
+  }
+  EXPECT_TRUE(ld.landed());
+  in.thrust_z = 0.9f;  // without an estimate, a take-off is never inferred
+  in.now_us += 20 * kMs;
   EXPECT_TRUE(ld.update(in));
 }

@@ -82,6 +82,7 @@ void Commander::updateParams() {
   c.vision_recover_s = param_vis_rec_t_.get();
   c.estimate_timeout_s = param_pos_stale_t_.get();
   c.offboard_timeout_s = param_of_loss_t_.get();
+  c.chain_timeout_s = param_chain_t_.get();
   c.disarm_land_s = param_disarm_land_.get();
   c.disarm_preflight_s = param_disarm_prflt_.get();
   c.takeoff_alt_m = param_tko_alt_.get();
@@ -139,6 +140,29 @@ void Commander::Run() {
   if (vision_sub_.update(&vision)) inputs_.vision_timestamp_us = now;
   offboard_trajectory_setpoint_s offboard;
   if (offboard_sub_.update(&offboard)) inputs_.offboard_timestamp_us = now;
+  vehicle_thrust_setpoint_s thrust_sp;
+  if (thrust_sp_sub_.update(&thrust_sp)) {
+    inputs_.controller_timestamp_us = now;
+    inputs_.thrust_z = std::fabs(thrust_sp.xyz[2]);
+  }
+  sensor_combined_s imu;
+  if (imu_sub_.update(&imu)) {
+    // The latest sample each cycle, low-passed (tau ~0.3 s): rotor vibration averages out.
+    constexpr float kAlpha = 0.067f;
+    for (int k = 0; k < 3; ++k) {
+      const float a = imu.accelerometer_m_s2[k];
+      if (!std::isfinite(a)) continue;
+      accel_lp_[k] = accel_lp_init_ ? accel_lp_[k] + kAlpha * (a - accel_lp_[k]) : a;
+    }
+    accel_lp_init_ = true;
+    inputs_.imu_timestamp_us = now;
+    inputs_.specific_force_m_s2 = std::sqrt(accel_lp_[0] * accel_lp_[0] + accel_lp_[1] * accel_lp_[1] + accel_lp_[2] * accel_lp_[2]);
+    inputs_.rate_rad_s = std::sqrt(imu.gyro_rad[0] * imu.gyro_rad[0] + imu.gyro_rad[1] * imu.gyro_rad[1] + imu.gyro_rad[2] * imu.gyro_rad[2]);
+  }
+  actuator_motors_s motors;
+  if (motors_sub_.update(&motors)) inputs_.actuator_timestamp_us = now;
+  failure_detector_status_s failure;
+  if (failure_sub_.update(&failure)) inputs_.failed_rotor_mask = failure.motor_failure_mask;
 
   sm_.update(inputs_);
 

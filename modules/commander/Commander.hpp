@@ -14,15 +14,19 @@
 #include "platform/module.hpp"
 #include "uorb/Publication.hpp"
 #include "uorb/Subscription.hpp"
+#include "uorb/topics/actuator_motors.hpp"
 #include "uorb/topics/commander_status.hpp"
+#include "uorb/topics/failure_detector_status.hpp"
 #include "uorb/topics/manual_control_setpoint.hpp"
 #include "uorb/topics/offboard_trajectory_setpoint.hpp"
+#include "uorb/topics/sensor_combined.hpp"
 #include "uorb/topics/parameter_update.hpp"
 #include "uorb/topics/vehicle_command.hpp"
 #include "uorb/topics/vehicle_control_mode.hpp"
 #include "uorb/topics/vehicle_local_position.hpp"
 #include "uorb/topics/vehicle_odometry.hpp"
 #include "uorb/topics/vehicle_status.hpp"
+#include "uorb/topics/vehicle_thrust_setpoint.hpp"
 
 namespace omnindt {
 
@@ -60,6 +64,13 @@ class Commander final : public platform::ModuleBase, public platform::ScheduledW
   uORB::Subscription vision_sub_{ORB_ID(vehicle_visual_odometry)};
   uORB::Subscription offboard_sub_{ORB_ID(offboard_trajectory_setpoint)};
   uORB::Subscription command_sub_{ORB_ID(vehicle_command)};
+  // The control chain's outputs, watched for silence (arrival time only).
+  uORB::Subscription thrust_sp_sub_{ORB_ID(vehicle_thrust_setpoint)};
+  uORB::Subscription motors_sub_{ORB_ID(actuator_motors)};
+  uORB::Subscription failure_sub_{ORB_ID(failure_detector_status)};
+  uORB::Subscription imu_sub_{ORB_ID(sensor_combined)};
+  float accel_lp_[3]{0.f, 0.f, 0.f};  // low-passed specific force (body, m/s^2)
+  bool accel_lp_init_{false};
   uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100000};
   uORB::Publication<vehicle_status_s> status_pub_{ORB_ID(vehicle_status)};
   uORB::Publication<vehicle_control_mode_s> control_mode_pub_{ORB_ID(vehicle_control_mode)};
@@ -73,6 +84,7 @@ class Commander final : public platform::ModuleBase, public platform::ScheduledW
   ParamFloat<params::COM_VIS_REC_T> param_vis_rec_t_{this};
   ParamFloat<params::COM_POS_STALE_T> param_pos_stale_t_{this};
   ParamFloat<params::COM_OF_LOSS_T> param_of_loss_t_{this};
+  ParamFloat<params::COM_CHAIN_T> param_chain_t_{this};
   ParamFloat<params::COM_DISARM_LAND> param_disarm_land_{this};
   ParamFloat<params::COM_DISARM_PRFLT> param_disarm_prflt_{this};
   ParamFloat<params::COM_TKO_ALT> param_tko_alt_{this};

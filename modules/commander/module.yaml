@@ -71,6 +71,20 @@ parameters:
         max: 10.0
         unit: s
         decimal: 2
+      COM_CHAIN_T:
+        description:
+          short: Control chain silence timeout
+          long: >-
+            While armed, the controller's vehicle_thrust_setpoint or the allocator's
+            actuator_motors older than this (once seen) means the actuators are no longer
+            commanded (a module stopped or hung): flight termination (disarm, motors off), with
+            the silent link named. All rotors failed terminates the flight too.
+        type: float
+        default: 0.3
+        min: 0.05
+        max: 5.0
+        unit: s
+        decimal: 2
       COM_DISARM_LAND:
         description:
           short: Auto-disarm delay after landing

@@ -1,1 +1,1 @@
-omnindt_add_module(simulator SOURCES Simulator.cpp DEPENDS omnindt_simulation)
+omnindt_add_module(simulator SOURCES Simulator.cpp DEPENDS omnindt_simulation omnindt_ulog)

@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <limits>
 
+#include "ulog/log.hpp"
+
 namespace omnindt {
 
 Simulator::Simulator() : WorkItem("simulator", platform::wq_configurations::sim) {}
@@ -108,13 +110,22 @@ void Simulator::Run() {
   if (control_mode_sub_.update(&mode)) {
     armed_ = mode.flag_armed && !mode.flag_control_termination_enabled;
   }
-  motors_sub_.update(&motors_);
+  const hrt_abstime now = hrt_absolute_time();
+  if (motors_sub_.update(&motors_)) motors_received_at_ = now;
   servos_sub_.update(&servos_);
+  // An ESC that gets no command for kEscSignalTimeout stops its motor (signal loss), as real
+  // ESCs do: a stopped or hung allocator must not leave the rotors at their last command.
+  const bool esc_signal = motors_received_at_ != 0 && now - motors_received_at_ <= kEscSignalTimeout;
+  if (armed_ && motors_received_at_ != 0 && !esc_signal && !esc_signal_lost_) {
+    OMNI_WARN("simulator: no actuator_motors for %.0f ms: the ESCs stop the motors (signal loss)",
+              static_cast<double>(kEscSignalTimeout) * 1e-3);
+  }
+  esc_signal_lost_ = motors_received_at_ != 0 && !esc_signal;
 
   // The ESCs and servos: stopped unless armed; a failed rotor produces nothing.
   sim::ActuatorCommand cmd;
   for (int i = 0; i < sim::kRotorCount; ++i) {
-    const bool running = armed_ && !(failed_rotors_ & (1u << i)) && motors_.timestamp != 0;
+    const bool running = armed_ && !(failed_rotors_ & (1u << i)) && motors_.timestamp != 0 && esc_signal;
     cmd.motors[static_cast<size_t>(i)] = running ? static_cast<double>(motors_.control[i]) : std::numeric_limits<double>::quiet_NaN();
   }
   for (int j = 0; j < sim::kTiltUnitCount; ++j) {

@@ -65,6 +65,9 @@ class Simulator final : public platform::ModuleBase, public platform::ScheduledW
   hrt_abstime gt_period_us_{4000};
   hrt_abstime next_gt_{0};
   uint16_t failed_rotors_{0};
+  static constexpr hrt_abstime kEscSignalTimeout = 100000;  // us without actuator_motors
+  hrt_abstime motors_received_at_{0};
+  bool esc_signal_lost_{false};
   bool armed_{false};
   uint64_t steps_{0};
   hrt_abstime push_until_{0};

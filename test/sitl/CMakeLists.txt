@@ -34,3 +34,6 @@ omnindt_add_gtest(sitl_sortie_test
   LIBS omnindt_board_sitl omnindt_ulog omnindt_sortie
   TIMEOUT 900)
 target_compile_definitions(sitl_sortie_test PRIVATE OMNINDT_ROMFS="${PROJECT_SOURCE_DIR}/ROMFS")
+
+# Failsafes that end (issue 13): a chain module stopped in flight, all rotors failed, vision lost.
+omnindt_add_gtest(sitl_failsafe_test SOURCES failsafe_test.cpp LIBS omnindt_board_sitl omnindt_ulog TIMEOUT 600)
