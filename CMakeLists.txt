@@ -14,6 +14,14 @@ if(OMNINDT_TSAN)
   add_compile_options(-fsanitize=thread -g -O1)
   add_link_options(-fsanitize=thread)
 endif()
+# AddressSanitizer (leaks included) and UndefinedBehaviorSanitizer, float-cast-overflow too (not
+# in -fsanitize=undefined); any report fails the test (no recovery). `make asan` runs the suite.
+option(OMNINDT_ASAN "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(OMNINDT_ASAN)
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g -O1)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
+endif()
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)

@@ -2,6 +2,7 @@
 # idempotent and takes well under a second when nothing is missing).
 BUILD_DIR ?= build
 TSAN_DIR ?= build-tsan
+ASAN_DIR ?= build-asan
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=RelWithDebInfo
 SITL_DIR ?= $(BUILD_DIR)/sitl-run
@@ -9,7 +10,7 @@ SITL_DIR ?= $(BUILD_DIR)/sitl-run
 # first on PATH (pyenv, venv) may not.
 PYTHON ?= $(shell [ -x /usr/bin/python3 ] && echo /usr/bin/python3 || echo python3)
 
-.PHONY: all omnindt sitl test bench tsan check-howto setup configure clean
+.PHONY: all omnindt sitl test bench tsan asan check-howto setup configure clean
 
 all: omnindt
 
@@ -64,5 +65,14 @@ check-howto: omnindt
 	@$(PYTHON) Tools/howto/check_howto.py "How to add an airframe" --binaries $(BUILD_DIR)
 	@$(PYTHON) Tools/howto/check_howto.py "How to add a scenario test" --binaries $(BUILD_DIR)
 
+# The whole suite under AddressSanitizer (leaks on) + UndefinedBehaviorSanitizer (with
+# float-cast-overflow) in a build tree of its own; any report fails its test. Much slower than
+# `make test`: a nightly job, not CI (README).
+asan: setup
+	@cmake -S . -B $(ASAN_DIR) -DCMAKE_BUILD_TYPE=Debug -DOMNINDT_ASAN=ON >/dev/null
+	@cmake --build $(ASAN_DIR) -j$(JOBS)
+	@cd $(ASAN_DIR) && ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1" \
+	  UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" ctest --output-on-failure -j$(JOBS) --timeout 1800
+
 clean:
-	rm -rf $(BUILD_DIR) $(TSAN_DIR)
+	rm -rf $(BUILD_DIR) $(TSAN_DIR) $(ASAN_DIR)

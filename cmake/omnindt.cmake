@@ -95,6 +95,9 @@ function(omnindt_add_gtest name)
   if(NOT A_TIMEOUT)
     set(A_TIMEOUT 120)
   endif()
+  if(OMNINDT_ASAN)
+    math(EXPR A_TIMEOUT "${A_TIMEOUT} * 6")  # Debug + ASan runs several times slower
+  endif()
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     PROPERTIES TIMEOUT ${A_TIMEOUT} LABELS "${A_LABELS}")

@@ -178,8 +178,11 @@ void DeviceNode::unregister_callback(SubscriptionCallback *cb) {
 // ---------------------------------------------------------------------------------------------
 
 Manager &Manager::instance() {
-  static Manager manager;
-  return manager;
+  // Never destroyed: publications and subscriptions with static storage may outlive any other
+  // static, and must find their node at exit. The registry stays reachable, so its nodes are
+  // not leaks (LeakSanitizer reports only unreachable memory).
+  static Manager *const manager = new Manager;
+  return *manager;
 }
 
 Manager::Manager() : nodes_(new std::atomic<DeviceNode *>[kTopicCount * ORB_MULTI_MAX_INSTANCES]()) {}
