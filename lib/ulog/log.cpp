@@ -6,6 +6,7 @@
 
 #include "platform/time.hpp"
 #include "uorb/Publication.hpp"
+#include "uorb/TypeCheck.hpp"
 #include "uorb/topics/log_message.hpp"
 
 namespace ulog {
@@ -16,6 +17,12 @@ constexpr const char *kNames[] = {"EMERG", "ALERT", "CRIT", "ERROR", "WARN", "NO
 }  // namespace
 
 void log_set_echo(bool echo) { g_echo = echo; }
+
+namespace {
+// Bus misuse (a typed accessor with the wrong struct) reaches the flight log like any error.
+void report_bus_misuse(const char *text) { log_printf(Severity::Err, "%s", text); }
+[[maybe_unused]] const bool g_bus_reporter_installed = (uORB::set_misuse_reporter(&report_bus_misuse), true);
+}  // namespace
 
 void log_printf(Severity severity, const char *fmt, ...) {
   // One publication for the process; concurrent publishers are serialised by the bus.

@@ -18,7 +18,12 @@
 #include "platform/time.hpp"
 #include "ulog/ulog_formats.hpp"
 #include "ulog/ulog_reader.hpp"
+#include "ulog/log.hpp"
 #include "ulog/ulog_writer.hpp"
+#include "uorb/Publication.hpp"
+#include "uorb/Subscription.hpp"
+#include "uorb/topics/cpuload.hpp"
+#include "uorb/topics/log_message.hpp"
 #include "uorb/topics/uorb_topics.hpp"
 
 namespace {
@@ -593,3 +598,24 @@ TEST(ULogWriter, KilledProcessLeavesValidPrefix) {
 }
 
 }  // namespace
+
+TEST(LogMacros, BusMisuseReachesTheFlightLogAsAnError) {
+  uORB::Subscription log_sub{ORB_ID(log_message)};
+  log_set_echo(false);
+  struct WrongSize {
+    uint64_t words[9];
+  };
+  static_assert(sizeof(WrongSize) != sizeof(cpuload_s));
+  uORB::Publication<WrongSize> wrong{ORB_ID(cpuload)};
+  EXPECT_FALSE(wrong.publish(WrongSize{}));
+  log_set_echo(true);
+  log_message_s msg{};
+  bool found = false;
+  while (log_sub.update(&msg)) {
+    if (std::strstr(msg.text, "cpuload") != nullptr && std::strstr(msg.text, "refused") != nullptr) {
+      found = true;
+      EXPECT_EQ(msg.severity, static_cast<uint8_t>(Severity::Err));
+    }
+  }
+  EXPECT_TRUE(found) << "the size mismatch was not logged";
+}

@@ -8,6 +8,7 @@
 #include <type_traits>
 
 #include "uorb/DeviceNode.hpp"
+#include "uorb/TypeCheck.hpp"
 
 namespace uORB {
 
@@ -56,6 +57,7 @@ class PublicationBase {
 
   const orb_metadata *meta_;
   DeviceNode *node_{nullptr};
+  std::atomic<bool> type_error_reported_{false};
 };
 
 // Publishes to instance 0 of a topic; several Publications of one topic share that instance.
@@ -63,9 +65,14 @@ template <typename T>
 class Publication : public PublicationBase {
  public:
   explicit Publication(const orb_metadata *meta) : PublicationBase(meta) {}
-  bool advertise() { return advertise_instance(0); }
+  bool advertise() {
+    return message_type_matches<T>(meta_, type_error_reported_, "Publication::advertise") && advertise_instance(0);
+  }
+  // Refuses (false, reported once) a T whose size is not the topic's: nothing is published.
   bool publish(const T &data) {
-    static_assert(std::is_trivially_copyable_v<T> && sizeof(T) % 8 == 0, "uORB messages are generated structs");
+    if (!message_type_matches<T>(meta_, type_error_reported_, "Publication::publish")) {
+      return false;
+    }
     if (!node_ && !advertise()) {
       return false;
     }
@@ -78,9 +85,14 @@ template <typename T>
 class PublicationMulti : public PublicationBase {
  public:
   explicit PublicationMulti(const orb_metadata *meta) : PublicationBase(meta) {}
-  bool advertise() { return advertise_multi(); }
+  bool advertise() {
+    return message_type_matches<T>(meta_, type_error_reported_, "PublicationMulti::advertise") && advertise_multi();
+  }
+  // Refuses (false, reported once) a T whose size is not the topic's: nothing is published.
   bool publish(const T &data) {
-    static_assert(std::is_trivially_copyable_v<T> && sizeof(T) % 8 == 0, "uORB messages are generated structs");
+    if (!message_type_matches<T>(meta_, type_error_reported_, "PublicationMulti::publish")) {
+      return false;
+    }
     if (!node_ && !advertise()) {
       return false;
     }

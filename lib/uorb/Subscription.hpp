@@ -8,10 +8,12 @@
 // it missed. For single-slot topics update() returns the latest and lost() counts what it
 // skipped. Reads are lock-free (see DeviceNode.hpp).
 
+#include <atomic>
 #include <cstdint>
 
 #include "platform/time.hpp"
 #include "uorb/DeviceNode.hpp"
+#include "uorb/TypeCheck.hpp"
 
 namespace uORB {
 
@@ -37,15 +39,14 @@ class Subscription {
   // Copies the latest sample, read or not; false if nothing was ever published.
   bool copy(void *dst);
 
+  // Typed forms: refuse (false, reported once) a struct whose size is not the topic's.
   template <typename T>
   bool update(T *dst) {
-    check<T>();
-    return update(static_cast<void *>(dst));
+    return type_matches<T>("Subscription::update") && update(static_cast<void *>(dst));
   }
   template <typename T>
   bool copy(T *dst) {
-    check<T>();
-    return copy(static_cast<void *>(dst));
+    return type_matches<T>("Subscription::copy") && copy(static_cast<void *>(dst));
   }
 
   uint32_t lost() const { return lost_; }
@@ -57,8 +58,8 @@ class Subscription {
 
  protected:
   template <typename T>
-  void check() const {
-    static_assert(sizeof(T) % 8 == 0, "uORB messages are generated structs");
+  bool type_matches(const char *accessor) {
+    return message_type_matches<T>(meta_, type_error_reported_, accessor);
   }
 
   const orb_metadata *meta_;
@@ -67,6 +68,7 @@ class Subscription {
   uint64_t last_generation_{0};
   uint32_t lost_{0};
   bool existed_before_topic_{false};
+  std::atomic<bool> type_error_reported_{false};
 };
 
 // A subscription that reports updates at most once per interval (PX4's SubscriptionInterval),
@@ -90,10 +92,18 @@ class SubscriptionInterval {
     return false;
   }
   bool copy(void *dst) { return sub_.copy(dst); }
+  // Typed forms: checked against the topic's size like Subscription's (a mismatch consumes
+  // nothing and does not restart the interval).
   template <typename T>
   bool update(T *dst) {
-    return update(static_cast<void *>(dst));
+    return message_type_matches<T>(sub_.get_topic(), type_error_reported_, "SubscriptionInterval::update") &&
+           update(static_cast<void *>(dst));
   }
+  template <typename T>
+  bool copy(T *dst) {
+    return sub_.copy(dst);
+  }
+  const orb_metadata *get_topic() const { return sub_.get_topic(); }
   bool advertised() { return sub_.advertised(); }
   void set_interval_us(hrt_abstime interval) { interval_us_ = interval; }
   hrt_abstime get_interval_us() const { return interval_us_; }
@@ -113,6 +123,7 @@ class SubscriptionInterval {
     }
   }
   Subscription sub_;
+  std::atomic<bool> type_error_reported_{false};
   hrt_abstime interval_us_;
   hrt_abstime last_update_{0};
 };

@@ -66,11 +66,11 @@ int listener(platform::Shell &sh, const platform::Args &args) {
     print_message(sh.out(), meta, buffer.data());
     ++printed;
   };
-  if (sub.update(buffer.data())) {
+  if (sub.update(static_cast<void *>(buffer.data()))) {
     print_one();
   }
   while (printed < count) {
-    const bool got = sh.wait_until([&] { return sub.update(buffer.data()); },
+    const bool got = sh.wait_until([&] { return sub.update(static_cast<void *>(buffer.data())); },
                                    static_cast<hrt_abstime>(timeout_s * 1e6), 1000);
     if (!got) {
       sh.out() << "listener: no new sample of " << meta->o_name << " within " << timeout_s << " s\n";
