@@ -4,5 +4,5 @@ omnindt_add_library(omnindt_uorb
   DEPENDS omnindt_msgs omnindt_platform)
 
 omnindt_add_gtest(uorb_test
-  SOURCES uorb_test.cpp TypeCheck_test.cpp SubscriptionMultiArray_test.cpp
+  SOURCES uorb_test.cpp TypeCheck_test.cpp
   LIBS omnindt_uorb)

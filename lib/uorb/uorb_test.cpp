@@ -13,6 +13,7 @@
 #include "uorb/Publication.hpp"
 #include "uorb/Subscription.hpp"
 #include "uorb/SubscriptionCallback.hpp"
+#include "uorb/SubscriptionMultiArray.hpp"
 #include "uorb/message_format.hpp"
 #include "uorb/topics/cpuload.hpp"
 #include "uorb/topics/echometer_ascan.hpp"
@@ -443,4 +444,50 @@ TEST_F(Bus, PublishCommandSetsFieldsByNameAndRefusesWhatDoesNotFit) {
   }
   platform::set_executor(nullptr);
   platform::clock_use_realtime();
+}
+
+// SubscriptionMultiArray: the instances of one topic as one object.
+TEST_F(Bus, MultiArrayElementIIsInstanceIAndBindsWhenThatInstanceAppears) {
+  SubscriptionMultiArray<cpuload_s> subs{ORB_ID(cpuload)};
+  static_assert(SubscriptionMultiArray<cpuload_s>::size() == ORB_MULTI_MAX_INSTANCES);
+  for (uint8_t i = 0; i < subs.size(); ++i) EXPECT_EQ(subs[i].get_instance(), i);
+  EXPECT_FALSE(subs.advertised());
+  EXPECT_FALSE(subs.updated());
+
+  PublicationMulti<cpuload_s> first{ORB_ID(cpuload)}, second{ORB_ID(cpuload)};
+  ASSERT_TRUE(first.publish(load(0.1f)));
+  EXPECT_EQ(subs.advertised_count(), 1);
+  ASSERT_TRUE(second.publish(load(0.2f)));
+  EXPECT_EQ(subs.advertised_count(), 2);
+  EXPECT_TRUE(subs.updated());
+
+  cpuload_s out{};
+  ASSERT_TRUE(subs.update(1, &out));
+  EXPECT_FLOAT_EQ(out.load, 0.2f);
+  ASSERT_TRUE(subs.update(0, &out));
+  EXPECT_FLOAT_EQ(out.load, 0.1f);
+  EXPECT_FALSE(subs.updated());
+  EXPECT_FALSE(subs.update(2, &out));
+  EXPECT_FALSE(subs.update(7, &out)) << "an instance beyond the array is refused, not read out of bounds";
+  EXPECT_TRUE(subs.copy(0, &out));
+}
+
+TEST_F(Bus, MultiArrayIteratesEveryInstanceAndSmallerArraysStopAtN) {
+  SubscriptionMultiArray<cpuload_s, 2> subs{ORB_ID(cpuload)};
+  PublicationMulti<cpuload_s> a{ORB_ID(cpuload)}, b{ORB_ID(cpuload)}, c{ORB_ID(cpuload)};
+  a.publish(load(1.f));
+  b.publish(load(2.f));
+  c.publish(load(3.f));  // instance 2: outside a two-element array
+  float sum = 0.f;
+  int count = 0;
+  for (Subscription &s : subs) {
+    cpuload_s m{};
+    if (s.update(&m)) {
+      sum += m.load;
+      ++count;
+    }
+  }
+  EXPECT_EQ(count, 2);
+  EXPECT_FLOAT_EQ(sum, 3.f);
+  EXPECT_EQ(subs.advertised_count(), 2);
 }
