@@ -232,18 +232,65 @@ void InteractionController::updatePhase(const InteractionSetpoint &sp, double la
   }
 }
 
+namespace {
+
+// S_f, S_v and their pseudo-inverses: constants of the law, built once.
+struct Selections {
+  ForceSelection sf{forceSelection()};
+  ImpedanceSelection sv{impedanceSelection()};
+  Eigen::Matrix<double, 1, 6> sfPinv{selectionPinv<1>(sf)};
+  Eigen::Matrix<double, 5, 6> svPinv{selectionPinv<5>(sv)};
+};
+const Selections &selections() {
+  static const Selections s;
+  return s;
+}
+
+}  // namespace
+
+// One control step, in the order the law needs its pieces:
+//   refuse bad input -> filter live gains -> measure in the task frame -> learn the contact
+//   (stiffness, force rate) -> abort and phase logic -> approach-axis reference -> task
+//   acceleration (approach impedance blended with the parallel law) -> joint acceleration
+//   (weighted damped least squares) -> double integration within the joint limits -> output.
 const InteractionOutput &InteractionController::update(const InteractionSetpoint &sp, const InteractionInput &in) {
-  const InteractionConfig &c = target_;
-  if (!initialised_) return hold("not initialised");
-  if (!in.ftValid) return hold("F/T wrench invalid");
-  if (!in.ftWrench.allFinite()) return hold("F/T wrench not finite");
-  if (!in.gravityBase.allFinite()) return hold("gravity not finite");
+  if (const std::string_view reason = inputRefusal(sp, in); !reason.empty()) return hold(reason);
+  filterGains();
+
+  Kinematics kin;
+  model_.computeKinematics(q_, qd_, kin);
+  const TaskMeasurement m = measureInTaskFrame(sp, in, kin);
+  learnContact(sp, m);
+
+  const InteractionPhase phaseBefore = phase_;
+  updatePhase(withAbort(sp, m.contactWrench), m.lambda);
+  const Vector6 eApproach = approachAxisError(sp, m, phaseBefore);
+  const TaskCommand command = taskAcceleration(sp, m, eApproach);
+
+  const PseudoInverseResult pinv = weightedPseudoInverse(m.rTask, kin);
+  const Vector6 demand = command.acceleration - rotateToTask(m.rTask, kin.jacobianDotQdot);
+  const JointVector u = pinv.pinv * target_.taskWeights.cwiseSqrt().asDiagonal() * demand;
+  const JointVector applied = integrateWithinJointLimits(u);
+
+  writeOutput(in, kin, m, command, applied, pinv.smallestSingularValue);
+  return out_;
+}
+
+std::string_view InteractionController::inputRefusal(const InteractionSetpoint &sp, const InteractionInput &in) const {
+  if (!initialised_) return "not initialised";
+  if (!in.ftValid) return "F/T wrench invalid";
+  if (!in.ftWrench.allFinite()) return "F/T wrench not finite";
+  if (!in.gravityBase.allFinite()) return "gravity not finite";
   if (!isRotation(sp.desiredTool.linear()) || !sp.desiredTool.translation().allFinite() ||
       !sp.desiredVelocity.allFinite() || !sp.desiredAcceleration.allFinite())
-    return hold("setpoint pose/velocity/acceleration invalid");
-  if (!nonNegative(sp.desiredForce)) return hold("desired force invalid");
+    return "setpoint pose/velocity/acceleration invalid";
+  if (!nonNegative(sp.desiredForce)) return "desired force invalid";
+  return {};
+}
 
-  // Live gain changes reach the law through a first-order filter (no step in u).
+// Live gain changes reach the law through a first-order filter (no step in u).
+void InteractionController::filterGains() {
+  const InteractionConfig &c = target_;
   const double alpha = c.gainFilterTime > 0.0 ? 1.0 - std::exp(-c.dt / c.gainFilterTime) : 1.0;
   const Gains target = gainsOf(c);
   gains_.mass += alpha * (target.mass - gains_.mass);
@@ -252,138 +299,172 @@ const InteractionOutput &InteractionController::update(const InteractionSetpoint
   gains_.forceP += alpha * (target.forceP - gains_.forceP);
   gains_.forceD += alpha * (target.forceD - gains_.forceD);
   gains_.loopGain += alpha * (target.loopGain - gains_.loopGain);
+}
 
-  Kinematics kin;
-  model_.computeKinematics(q_, qd_, kin);
-  const Eigen::Matrix3d rTask = sp.desiredTool.linear();
-  const Eigen::Vector3d tip = kin.toolPose.translation();
+InteractionController::TaskMeasurement InteractionController::measureInTaskFrame(const InteractionSetpoint &sp,
+                                                                                 const InteractionInput &in,
+                                                                                 const Kinematics &kin) const {
+  TaskMeasurement m;
+  m.rTask = sp.desiredTool.linear();
+  m.tip = kin.toolPose.translation();
 
   // Errors in the task frame.
-  Vector6 e;
   const Eigen::AngleAxisd rotationError(sp.desiredTool.linear() * kin.toolPose.linear().transpose());
-  e << rTask.transpose() * (sp.desiredTool.translation() - tip),
-      rTask.transpose() * (rotationError.angle() * rotationError.axis());
-  const Vector6 velocityTask = rotateToTask(rTask, kin.jacobian * qd_);
-  const Vector6 edot = sp.desiredVelocity - velocityTask;
+  m.error << m.rTask.transpose() * (sp.desiredTool.translation() - m.tip),
+      m.rTask.transpose() * (rotationError.angle() * rotationError.axis());
+  m.velocity = rotateToTask(m.rTask, kin.jacobian * qd_);
+  m.errorRate = sp.desiredVelocity - m.velocity;
 
   // Measured wrench: environment on tool at the F/T origin -> tool on environment at the tip.
   const Eigen::Matrix3d rFt = kin.ftPose.linear();
-  Vector6 contactBase;  // environment on tool, base frame, moment about the tip
-  contactBase.head<3>() = rFt * in.ftWrench.head<3>();
-  contactBase.tail<3>() = rFt * in.ftWrench.tail<3>() + (kin.ftPose.translation() - tip).cross(contactBase.head<3>());
-  const Vector6 fExt = -rotateToTask(rTask, contactBase);
+  m.contactBase.head<3>() = rFt * in.ftWrench.head<3>();
+  m.contactBase.tail<3>() = rFt * in.ftWrench.tail<3>() + (kin.ftPose.translation() - m.tip).cross(m.contactBase.head<3>());
+  m.contactWrench = -rotateToTask(m.rTask, m.contactBase);
 
-  const ForceSelection sf = forceSelection();
-  const ImpedanceSelection sv = impedanceSelection();
-  const Eigen::Matrix<double, 1, 6> sfPinv = selectionPinv<1>(sf);
-  const Eigen::Matrix<double, 5, 6> svPinv = selectionPinv<5>(sv);
-  const double lambda = (sfPinv * fExt).value();
-  const double approachPosition = (rTask.transpose() * tip).x();
+  m.lambda = (selections().sfPinv * m.contactWrench).value();
+  m.approachPosition = (m.rTask.transpose() * m.tip).x();
+  return m;
+}
 
-  updateStiffnessEstimate(approachPosition, lambda);
+// The contact stiffness estimate, its freeze, and the filtered rate of the contact force.
+void InteractionController::learnContact(const InteractionSetpoint &sp, const TaskMeasurement &m) {
+  const InteractionConfig &c = target_;
+  updateStiffnessEstimate(m.approachPosition, m.lambda);
   // Identify k_e while the contact loads up, then freeze: near the setpoint the arm's motion is
   // driven by the force noise itself, and a closed-loop estimate from it would be biased.
-  if (phase_ == InteractionPhase::Contact && lambda >= c.stiffnessFreezeFraction * sp.desiredForce) {
+  if (phase_ == InteractionPhase::Contact && m.lambda >= c.stiffnessFreezeFraction * sp.desiredForce) {
     stiffnessFrozen_ = true;
   }
   if (havePrevious_) {
-    const double rawRate = (lambda - previousLambda_) / c.dt;
+    const double rawRate = (m.lambda - previousLambda_) / c.dt;
     lambdaRate_ += (1.0 - std::exp(-2.0 * M_PI * c.forceRateCutoff * c.dt)) * (rawRate - lambdaRate_);
   }
-  previousLambda_ = lambda;
-  previousApproachPosition_ = approachPosition;
+  previousLambda_ = m.lambda;
+  previousApproachPosition_ = m.approachPosition;
   havePrevious_ = true;
+}
 
-  // Latched abort on excessive contact wrench: force control backs off as in Retract until
-  // clearAbort() (or reset()).
-  if (fExt.head<3>().norm() > c.abortForce || fExt.tail<3>().norm() > c.abortTorque) {
+// Latched abort on excessive contact wrench: force control backs off as in Retract until
+// clearAbort() (or reset()).
+InteractionSetpoint InteractionController::withAbort(const InteractionSetpoint &sp, const Vector6 &contactWrench) {
+  if (contactWrench.head<3>().norm() > target_.abortForce || contactWrench.tail<3>().norm() > target_.abortTorque) {
     aborted_ = true;
   }
   InteractionSetpoint effective = sp;
   if (aborted_ && effective.requested == InteractionPhase::Contact) {
     effective.requested = InteractionPhase::Retract;
   }
-  const InteractionPhase phaseBefore = phase_;
-  updatePhase(effective, lambda);
-  // Leaving force control, the approach-axis impedance starts from where the arm is, and its
-  // reference then moves to the setpoint at the approach speed limit (no bump on release).
-  // After a contact loss it stays where contact was lost while Contact is still requested.
+  return effective;
+}
+
+// Leaving force control, the approach-axis impedance starts from where the arm is, and its
+// reference then moves to the setpoint at the approach speed limit (no bump on release).
+// After a contact loss it stays where contact was lost while Contact is still requested.
+Vector6 InteractionController::approachAxisError(const InteractionSetpoint &sp, const TaskMeasurement &m,
+                                                 InteractionPhase phaseBefore) {
+  const InteractionConfig &c = target_;
   const bool forceReleased = phase_ == InteractionPhase::Approach ||
                              (phase_ == InteractionPhase::Retract && forceReleased_);
   if (!forceReleased) {
     holdApproachPosition_ = false;
   } else if (!holdApproachPosition_ && (blend_ > 0.0 || phaseBefore != phase_)) {
     holdApproachPosition_ = true;
-    heldApproachPosition_ = approachPosition;
+    heldApproachPosition_ = m.approachPosition;
     heldApproachRate_ = 0.0;
   }
-  Vector6 eApproach = e;
+  Vector6 eApproach = m.error;
   if (holdApproachPosition_) {
     // Critically damped second-order reference (no kink at start or end), speed limited.
-    const double setpointPosition = (rTask.transpose() * sp.desiredTool.translation()).x();
+    const double setpointPosition = (m.rTask.transpose() * sp.desiredTool.translation()).x();
     if (!(contactLost_ && sp.requested == InteractionPhase::Contact)) {
       const double omega = c.releaseBandwidth;
       heldApproachRate_ += c.dt * (omega * omega * (setpointPosition - heldApproachPosition_) - 2.0 * omega * heldApproachRate_);
       heldApproachRate_ = std::clamp(heldApproachRate_, -c.releaseSpeed, c.releaseSpeed);
       heldApproachPosition_ += c.dt * heldApproachRate_;
     }
-    eApproach[0] = heldApproachPosition_ - approachPosition;
+    eApproach[0] = heldApproachPosition_ - m.approachPosition;
     if (phase_ == InteractionPhase::Approach && std::abs(setpointPosition - heldApproachPosition_) < 1e-5 &&
         std::abs(heldApproachRate_) < 1e-4) {
       holdApproachPosition_ = false;
     }
   }
+  return eApproach;
+}
 
+// The approach impedance (all six directions) blended into the parallel law by the phase's
+// blend weight, with the approach-axis speed limited while force control has any weight.
+InteractionController::TaskCommand InteractionController::taskAcceleration(const InteractionSetpoint &sp,
+                                                                           const TaskMeasurement &m,
+                                                                           const Vector6 &eApproach) const {
+  const InteractionConfig &c = target_;
+  const Selections &sel = selections();
   // Approach: impedance in all six directions (S_v = I).
   const Vector6 aApproach =
-      sp.desiredAcceleration + impedanceCorrection<6>(eApproach, edot, fExt, gains_.mass, gains_.damping,
-                                                      gains_.stiffness, c.dt, c.implicitImpedance);
+      sp.desiredAcceleration + impedanceCorrection<6>(eApproach, m.errorRate, m.contactWrench, gains_.mass,
+                                                      gains_.damping, gains_.stiffness, c.dt, c.implicitImpedance);
   // Contact: the parallel law.
-  const Eigen::Matrix<double, 5, 1> s5 =
-      impedanceCorrection<5>(svPinv * e, svPinv * edot, svPinv * fExt, svPinv * gains_.mass, svPinv * gains_.damping,
-                             svPinv * gains_.stiffness, c.dt, c.implicitImpedance);
-  const Vector6 aImpedance = sv * (svPinv * sp.desiredAcceleration + s5);
+  const Eigen::Matrix<double, 5, 1> s5 = impedanceCorrection<5>(
+      sel.svPinv * m.error, sel.svPinv * m.errorRate, sel.svPinv * m.contactWrench, sel.svPinv * gains_.mass,
+      sel.svPinv * gains_.damping, sel.svPinv * gains_.stiffness, c.dt, c.implicitImpedance);
+  const Vector6 aImpedance = sel.sv * (sel.svPinv * sp.desiredAcceleration + s5);
   Matrix6 compliance = Matrix6::Zero();
   // Only C_xx survives (I − S_v S_v⁺) C S_f; it is scheduled on the estimated contact stiffness.
   compliance(0, 0) = gains_.loopGain / scheduledStiffness_;
-  const Vector6 forceErrorWrench = sf * forceSetpoint_ - fExt;
-  const double forceLaw = gains_.forceP * (sfPinv * forceErrorWrench).value() - gains_.forceD * lambdaRate_;
-  const Vector6 aForce = (Matrix6::Identity() - sv * svPinv) * compliance * sf * forceLaw;
+  const Vector6 forceErrorWrench = sel.sf * forceSetpoint_ - m.contactWrench;
+  const double forceLaw = gains_.forceP * (sel.sfPinv * forceErrorWrench).value() - gains_.forceD * lambdaRate_;
+  const Vector6 aForce = (Matrix6::Identity() - sel.sv * sel.svPinv) * compliance * sel.sf * forceLaw;
 
   // Smoothstep: the blend weight starts and ends with zero slope (no kink in u).
-  const double w = blend_ * blend_ * (3.0 - 2.0 * blend_);
-  Vector6 aTask = (1.0 - w) * aApproach + w * (aImpedance + aForce);
+  TaskCommand command;
+  command.blendWeight = blend_ * blend_ * (3.0 - 2.0 * blend_);
+  command.compliance = compliance(0, 0);
+  const double w = command.blendWeight;
+  command.acceleration = (1.0 - w) * aApproach + w * (aImpedance + aForce);
   if (w > 0.0) {
-    const double next = velocityTask[0] + aTask[0] * c.dt;
+    const double next = m.velocity[0] + command.acceleration[0] * c.dt;
     if (std::abs(next) > c.approachSpeedLimit) {
-      aTask[0] = (std::copysign(c.approachSpeedLimit, next) - velocityTask[0]) / c.dt;
+      command.acceleration[0] = (std::copysign(c.approachSpeedLimit, next) - m.velocity[0]) / c.dt;
     }
   }
+  return command;
+}
 
-  // Weighted damped least squares in the task frame: J_W = W^½ J_task, u = J_W⁺ W^½ (a − J̇q̇).
+// Weighted damped least squares in the task frame: J_W = W^½ J_task, u = J_W⁺ W^½ (a − J̇q̇).
+PseudoInverseResult InteractionController::weightedPseudoInverse(const Eigen::Matrix3d &rTask,
+                                                                 const Kinematics &kin) const {
   Jacobian jTask;
   jTask << rTask.transpose() * kin.jacobian.topRows<3>(), rTask.transpose() * kin.jacobian.bottomRows<3>();
-  const Vector6 sqrtWeights = c.taskWeights.cwiseSqrt();
+  const Vector6 sqrtWeights = target_.taskWeights.cwiseSqrt();
   const Jacobian jWeighted = sqrtWeights.asDiagonal() * jTask;
-  const PseudoInverseResult pinv = dampedPseudoInverse(jWeighted, c.singularThreshold, c.maxDamping);
-  const Vector6 demand = aTask - rotateToTask(rTask, kin.jacobianDotQdot);
-  const JointVector u = pinv.pinv * sqrtWeights.asDiagonal() * demand;
+  return dampedPseudoInverse(jWeighted, target_.singularThreshold, target_.maxDamping);
+}
 
-  // Double integration with the joint limits.
+// Double integration of u into the joint commands, within the velocity limits and the position
+// limits less the margin (a joint already beyond it may stay, never go further). Returns the
+// acceleration actually applied.
+JointVector InteractionController::integrateWithinJointLimits(const JointVector &u) {
+  const double dt = target_.dt;
   const JointLimits &limits = model_.limits();
-  JointVector qdNext = qd_ + u * c.dt;
+  JointVector qdNext = qd_ + u * dt;
   JointVector qNext;
   for (int i = 0; i < kJoints; ++i) {
     qdNext[i] = std::clamp(qdNext[i], -limits.velocity[i], limits.velocity[i]);
-    const double lo = std::min(limits.lower[i] + c.jointLimitMargin, q_[i]);
-    const double hi = std::max(limits.upper[i] - c.jointLimitMargin, q_[i]);
-    qNext[i] = std::clamp(q_[i] + qdNext[i] * c.dt, lo, hi);
-    qdNext[i] = (qNext[i] - q_[i]) / c.dt;
+    const double lo = std::min(limits.lower[i] + target_.jointLimitMargin, q_[i]);
+    const double hi = std::max(limits.upper[i] - target_.jointLimitMargin, q_[i]);
+    qNext[i] = std::clamp(q_[i] + qdNext[i] * dt, lo, hi);
+    qdNext[i] = (qNext[i] - q_[i]) / dt;
   }
-  const JointVector applied = (qdNext - qd_) / c.dt;
+  const JointVector applied = (qdNext - qd_) / dt;
   q_ = qNext;
   qd_ = qdNext;
+  return applied;
+}
 
+void InteractionController::writeOutput(const InteractionInput &in, const Kinematics &kin, const TaskMeasurement &m,
+                                        const TaskCommand &command, const JointVector &applied,
+                                        double smallestSingularValue) {
+  const InteractionConfig &c = target_;
+  const double w = command.blendWeight;
   out_.position = q_;
   out_.velocity = qd_;
   out_.acceleration = applied;
@@ -392,27 +473,26 @@ const InteractionOutput &InteractionController::update(const InteractionSetpoint
   out_.phase = phase_;
   out_.blend = w;
   out_.forceSetpoint = forceSetpoint_;
-  out_.contactForce = lambda;
-  out_.forceError = forceSetpoint_ - lambda;
-  out_.contact = w > 0.0 && lambda >= c.contactForce && !contactLost_;
+  out_.contactForce = m.lambda;
+  out_.forceError = forceSetpoint_ - m.lambda;
+  out_.contact = w > 0.0 && m.lambda >= c.contactForce && !contactLost_;
   out_.contactLost = contactLost_;
   out_.aborted = aborted_;
   out_.stiffnessEstimate = stiffness_;
-  out_.compliance = compliance(0, 0);
+  out_.compliance = command.compliance;
   const bool loaded = phase_ != InteractionPhase::Approach && w > 0.0 && touchRecorded_ && !contactLost_ &&
-                      lambda > c.stiffnessMinForce;
+                      m.lambda > c.stiffnessMinForce;
   out_.contactForceRate =
-      loaded ? scheduledStiffness_ * (rTask.transpose() * (kin.jacobian.topRows<3>() * qd_)).x() : 0.0;
-  out_.smallestSingularValue = pinv.smallestSingularValue;
+      loaded ? scheduledStiffness_ * (m.rTask.transpose() * (kin.jacobian.topRows<3>() * qd_)).x() : 0.0;
+  out_.smallestSingularValue = smallestSingularValue;
   out_.toolPose = kin.toolPose;
-  out_.taskError = e;
-  out_.contactWrenchTask = fExt;
+  out_.taskError = m.error;
+  out_.contactWrenchTask = m.contactWrench;
   // The reaction from this step's kinematics (the pose before the step's motion: 2 ms apart)
   // with the motion just commanded: no second forward pass.
-  model_.evaluatePlant(kin, qd_, applied, in.gravityBase, contactBase, plant_, false);
+  model_.evaluatePlant(kin, qd_, applied, in.gravityBase, m.contactBase, plant_, false);
   out_.baseReaction = plant_.reaction;
   out_.centerOfMass = plant_.composite.com;
-  return out_;
 }
 
 }  // namespace omnindt::arm

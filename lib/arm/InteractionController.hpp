@@ -35,6 +35,7 @@
 #include <string_view>
 
 #include "arm/ArmModel.hpp"
+#include "arm/DampedPseudoInverse.hpp"
 
 namespace omnindt::arm {
 
@@ -153,10 +154,41 @@ private:
     Vector6 mass, damping, stiffness;
     double forceP, forceD, loopGain;
   };
+  // What one step measures, in the task frame (the frame of the desired tool pose).
+  struct TaskMeasurement {
+    Eigen::Matrix3d rTask;     // task frame in base
+    Eigen::Vector3d tip;       // tool tip, base [m]
+    Vector6 error;             // e: pose error
+    Vector6 velocity;          // tool velocity
+    Vector6 errorRate;         // ė = ẋ_D − ẋ
+    Vector6 contactBase;       // environment on tool, base frame, moment about the tip
+    Vector6 contactWrench;     // F_ext: tool on environment, task frame, at the tip
+    double lambda;             // λ: contact force along the approach axis [N]
+    double approachPosition;   // tip along the approach axis [m]
+  };
+  // The task-space acceleration of one step and the law's values the output reports.
+  struct TaskCommand {
+    Vector6 acceleration;  // ẍ commanded, task frame
+    double blendWeight;    // smoothstep of the phase blend: 0 approach impedance, 1 parallel law
+    double compliance;     // C_xx in use
+  };
   static Gains gainsOf(const InteractionConfig &c);
   const InteractionOutput &hold(std::string_view reason);
-  void updatePhase(const InteractionSetpoint &sp, double lambda);
+  // The steps of update(), in order.
+  std::string_view inputRefusal(const InteractionSetpoint &sp, const InteractionInput &in) const;  // empty: OK
+  void filterGains();
+  TaskMeasurement measureInTaskFrame(const InteractionSetpoint &sp, const InteractionInput &in,
+                                     const Kinematics &kin) const;
+  void learnContact(const InteractionSetpoint &sp, const TaskMeasurement &m);
   void updateStiffnessEstimate(double approachPosition, double lambda);
+  InteractionSetpoint withAbort(const InteractionSetpoint &sp, const Vector6 &contactWrench);
+  void updatePhase(const InteractionSetpoint &sp, double lambda);
+  Vector6 approachAxisError(const InteractionSetpoint &sp, const TaskMeasurement &m, InteractionPhase phaseBefore);
+  TaskCommand taskAcceleration(const InteractionSetpoint &sp, const TaskMeasurement &m, const Vector6 &eApproach) const;
+  PseudoInverseResult weightedPseudoInverse(const Eigen::Matrix3d &rTask, const Kinematics &kin) const;
+  JointVector integrateWithinJointLimits(const JointVector &u);
+  void writeOutput(const InteractionInput &in, const Kinematics &kin, const TaskMeasurement &m,
+                   const TaskCommand &command, const JointVector &applied, double smallestSingularValue);
 
   const ArmModel &model_;
   InteractionConfig target_;
