@@ -12,11 +12,13 @@
 #include <string>
 
 #include "control/OmniControl.hpp"
+#include "control/SetpointHandler.hpp"
 #include "parameters/param.hpp"
 #include "platform/module.hpp"
 #include "uorb/Publication.hpp"
 #include "uorb/Subscription.hpp"
 #include "uorb/SubscriptionCallback.hpp"
+#include "uorb/SubscriptionMultiArray.hpp"
 #include "uorb/topics/external_wrench_feedforward.hpp"
 #include "uorb/topics/parameter_update.hpp"
 #include "uorb/topics/tilt_allocator_status.hpp"
@@ -47,24 +49,11 @@ class OmniControlModule final : public platform::ModuleBase, public platform::Sc
   void publish(const control::Output &out, hrt_abstime sample);
 
   control::OmniController controller_;
+  control::SetpointHandler setpoints_;
   control::Output last_out_{};
-  hrt_abstime last_sample_{0};
   bool armed_{false};
   bool have_mode_{false};
-  bool hold_valid_{false};
-  Eigen::Vector3d hold_position_{Eigen::Vector3d::Zero()};
-  double hold_yaw_{0.0};
-  uint32_t rejected_{0};
-  hrt_abstime last_rejected_attitude_{0};
-  // Estimator resets: the estimate jumps; setpoints made before the jump are shifted with it.
-  bool have_prev_estimate_{false};
-  uint8_t prev_reset_counter_{0};
-  Eigen::Vector3d prev_position_{Eigen::Vector3d::Zero()};
-  Eigen::Vector3d prev_velocity_{Eigen::Vector3d::Zero()};
-  hrt_abstime prev_sample_{0};
-  Eigen::Vector3d reset_shift_{Eigen::Vector3d::Zero()};
-  hrt_abstime reset_trajectory_stamp_{0};
-  uint32_t resets_seen_{0};
+  uint32_t refused_by_cascade_{0};
 
   uORB::SubscriptionCallbackWorkItem odometry_sub_{this, ORB_ID(vehicle_odometry)};
   uORB::Subscription angular_velocity_sub_{ORB_ID(vehicle_angular_velocity)};
@@ -72,10 +61,10 @@ class OmniControlModule final : public platform::ModuleBase, public platform::Sc
   uORB::Subscription attitude_sp_sub_{ORB_ID(vehicle_attitude_setpoint)};
   uORB::Subscription allocator_sub_{ORB_ID(tilt_allocator_status)};
   uORB::Subscription control_mode_sub_{ORB_ID(vehicle_control_mode)};
-  uORB::Subscription wrench_ff_sub_[4]{uORB::Subscription(ORB_ID(external_wrench_feedforward), 0),
-                                       uORB::Subscription(ORB_ID(external_wrench_feedforward), 1),
-                                       uORB::Subscription(ORB_ID(external_wrench_feedforward), 2),
-                                       uORB::Subscription(ORB_ID(external_wrench_feedforward), 3)};
+  // Every feed-forward source (the arm, the battery balancer, ...), one instance each.
+  static constexpr uint8_t kWrenchSources = uORB::ORB_MULTI_MAX_INSTANCES;
+  uORB::SubscriptionMultiArray<external_wrench_feedforward_s, kWrenchSources> wrench_ff_sub_{
+      ORB_ID(external_wrench_feedforward)};
   uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100000};
   uORB::Publication<vehicle_thrust_setpoint_s> thrust_pub_{ORB_ID(vehicle_thrust_setpoint)};
   uORB::Publication<vehicle_torque_setpoint_s> torque_pub_{ORB_ID(vehicle_torque_setpoint)};
@@ -86,7 +75,7 @@ class OmniControlModule final : public platform::ModuleBase, public platform::Sc
   std::string config_error_;
   vehicle_attitude_setpoint_s attitude_sp_{};
   tilt_allocator_status_s allocator_{};
-  external_wrench_feedforward_s wrench_ff_[4]{};
+  external_wrench_feedforward_s wrench_ff_[kWrenchSources]{};
 
   ParamFloat<params::OC_XY_P> p_xy_p_{this};
   ParamFloat<params::OC_Z_P> p_z_p_{this};
