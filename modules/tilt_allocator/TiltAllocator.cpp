@@ -77,13 +77,22 @@ void TiltAllocator::Run() {
     reconfigure(error);
   }
 
-  bool new_setpoint = false;
-  new_setpoint |= thrust_sub_.update(&thrust_sp_);
-  new_setpoint |= torque_sub_.update(&torque_sp_);
-  if (!new_setpoint) {
+  // One allocation per setpoint pair: thrust and torque computed from the same estimate carry
+  // the same timestamp_sample. Runs on either callback; whichever half comes first waits for
+  // the other, so the order of the controller's two publishes does not matter and a mixed pair
+  // (new thrust, old torque) is never allocated.
+  const bool new_thrust = thrust_sub_.update(&thrust_sp_);
+  const bool new_torque = torque_sub_.update(&torque_sp_);
+  if (!new_thrust && !new_torque) {
     return;
   }
-  const hrt_abstime sample = std::max(thrust_sp_.timestamp_sample, torque_sp_.timestamp_sample);
+  if (!isNewPair(thrust_sp_, torque_sp_)) {
+    ++unpaired_;
+    return;
+  }
+  const hrt_abstime sample = thrust_sp_.timestamp_sample;
+  have_pair_ = true;
+  last_pair_sample_ = sample;
   // dt for the servo rate limit: from the setpoints' sample times, bounded so that a gap
   // (first cycle, a pause) never allows a jump larger than 20 ms of motion.
   double dt = last_sample_ > 0 && sample > last_sample_ ? static_cast<double>(sample - last_sample_) * 1e-6 : 0.0025;
@@ -115,6 +124,12 @@ void TiltAllocator::Run() {
   have_output_ = true;
   last_sample_ = sample;
   publish(sample);
+}
+
+bool TiltAllocator::isNewPair(const vehicle_thrust_setpoint_s &thrust, const vehicle_torque_setpoint_s &torque) const {
+  const bool both_received = thrust.timestamp != 0 && torque.timestamp != 0;
+  const bool same_sample = thrust.timestamp_sample == torque.timestamp_sample;
+  return both_received && same_sample && (!have_pair_ || thrust.timestamp_sample > last_pair_sample_);
 }
 
 void TiltAllocator::publish(hrt_abstime timestamp_sample) {
@@ -171,8 +186,9 @@ void TiltAllocator::publish(hrt_abstime timestamp_sample) {
 void TiltAllocator::print_status(std::ostream &out) const {
   const Effectiveness &eff = allocator_.effectiveness();
   char line[256];
-  std::snprintf(line, sizeof(line), "%d rotors on %d tilt units, null space %d, failed mask 0x%x, %u rejected%s%s\n",
-                eff.rotor_count, eff.unit_count, allocator_.nullSpaceDimension(), failed_rotors_, rejected_,
+  std::snprintf(line, sizeof(line),
+                "%d rotors on %d tilt units, null space %d, failed mask 0x%x, %u rejected, %u half pairs waited%s%s\n",
+                eff.rotor_count, eff.unit_count, allocator_.nullSpaceDimension(), failed_rotors_, rejected_, unpaired_,
                 config_error_.empty() ? "" : ", last parameter error: ", config_error_.c_str());
   out << line;
   std::snprintf(line, sizeof(line), "  setpoint   [%7.2f %7.2f %7.2f | %6.3f %6.3f %6.3f]\n  unallocated[%7.3f %7.3f %7.3f | %6.3f %6.3f %6.3f]\n",

@@ -1,6 +1,8 @@
 #pragma once
 // tilt_allocator: vehicle_thrust_setpoint + vehicle_torque_setpoint -> actuator_motors,
-// actuator_servos and tilt_allocator_status. Runs on every new setpoint (callbacks on both).
+// actuator_servos and tilt_allocator_status. Runs on callbacks of both and allocates once per
+// consistent pair: a thrust and a torque setpoint with the same timestamp_sample (the estimate
+// both were computed from), whichever was published first.
 // The law lives in lib/allocation; the geometry, limits, motor map and normalisation come from
 // the vehicle description (VEH_*, lib/vehicle). This module converts units, rebuilds the
 // allocator when parameters or the failed-rotor set change, and rejects non-finite setpoints
@@ -39,12 +41,16 @@ class TiltAllocator final : public platform::ModuleBase, public platform::Schedu
 
   const allocation::TiltRotorAllocator &allocator() const { return allocator_; }
   uint32_t rejected_count() const { return rejected_; }
+  // Runs that had one half of a pair only (waiting for the other half).
+  uint32_t unpaired_count() const { return unpaired_; }
 
  private:
   void Run() override;
   void updateParams() override;
   bool reconfigure(std::string &error);
   void publish(hrt_abstime timestamp_sample);
+  // Both setpoints received, from the same sample, newer than the last pair allocated.
+  bool isNewPair(const vehicle_thrust_setpoint_s &thrust, const vehicle_torque_setpoint_s &torque) const;
 
   allocation::TiltRotorAllocator allocator_;
   allocation::AllocatorState state_{};
@@ -57,6 +63,9 @@ class TiltAllocator final : public platform::ModuleBase, public platform::Schedu
   std::string config_error_;
   allocation::Vector6d wrench_sp_{allocation::Vector6d::Zero()};
   hrt_abstime last_sample_{0};
+  bool have_pair_{false};
+  hrt_abstime last_pair_sample_{0};
+  uint32_t unpaired_{0};
   float compute_time_us_{0.f};
 
   uORB::SubscriptionCallbackWorkItem thrust_sub_{this, ORB_ID(vehicle_thrust_setpoint)};

@@ -41,6 +41,35 @@ class TiltAllocatorTest : public test::FunctionalTest {
     torque_pub_.publish(m);
     advance(2500);
   }
+  // One setpoint pair published half by half, the allocator running between the halves.
+  void command_in_halves(bool torque_first, double fx, double fz, double my) {
+    sample_ += 2500;
+    vehicle_thrust_setpoint_s t{};
+    t.timestamp = t.timestamp_sample = sample_;
+    t.xyz[0] = static_cast<float>(fx / 60.0);
+    t.xyz[2] = static_cast<float>(fz / 100.0);
+    vehicle_torque_setpoint_s m{};
+    m.timestamp = m.timestamp_sample = sample_;
+    m.xyz[1] = static_cast<float>(my / 10.0);
+    actuator_motors_s drained{};
+    while (motors_sub_.update(&drained)) {
+    }
+    if (torque_first) {
+      torque_pub_.publish(m);
+    } else {
+      thrust_pub_.publish(t);
+    }
+    advance(1000);
+    first_half_allocated_ |= motors_sub_.updated();
+    if (torque_first) {
+      thrust_pub_.publish(t);
+    } else {
+      torque_pub_.publish(m);
+    }
+    advance(1500);
+  }
+  bool first_half_allocated_{false};
+  void expectHalvesAllocatedAsPairs(bool torque_first);
   tilt_allocator_status_s status() {
     tilt_allocator_status_s s{};
     EXPECT_TRUE(status_sub_.copy(&s));
@@ -133,4 +162,68 @@ TEST_F(TiltAllocatorTest, RotorFailureIsExcludedAndHoverStillHeld) {
 TEST_F(TiltAllocatorTest, FastEnoughForFourHundredHertz) {
   for (int i = 0; i < 50; ++i) command(3, -2, -kHover, 0.1, -0.2, 0.05);
   EXPECT_LT(status().compute_time_us, 2500.f);  // one 400 Hz period; benchmarks track the real figure
+}
+
+// The allocation must not depend on which half of a setpoint pair is published first: each
+// pair is allocated once, from both halves of the same sample, never as a mixed pair (new
+// half + old half). Reference: the library fed the same pairs directly. The sequence is a step
+// in lateral force and pitch torque, so a mixed pair gives other servo angles and motor
+// commands, and moves the rate-limited servos differently from then on.
+void TiltAllocatorTest::expectHalvesAllocatedAsPairs(bool torque_first) {
+  allocation::TiltRotorAllocator reference = module_->allocator();
+  allocation::AllocatorState state{};
+  allocation::AllocatorOutput out{};
+  allocation::WrenchScale scale;
+  scale.max_force_n = Eigen::Vector3d(60, 60, 100);
+  scale.max_torque_nm = Eigen::Vector3d(10, 10, 10);
+  auto step = [&](double fx, double fz, double my) {
+    command_in_halves(torque_first, fx, fz, my);
+    const Eigen::Vector3d thrust(static_cast<float>(fx / 60.0), 0.0, static_cast<float>(fz / 100.0));
+    const Eigen::Vector3d torque(0.0, static_cast<float>(my / 10.0), 0.0);
+    ASSERT_EQ(reference.allocate(allocation::wrenchFromNormalised(thrust, torque, scale), 0.0025, state, out),
+              allocation::AllocationError::kOk);
+  };
+  for (int i = 0; i < 5; ++i) step(0, -kHover, 0);
+  for (int i = 0; i < 20; ++i) step(15, -kHover, 1.5);
+  EXPECT_FALSE(first_half_allocated_) << (torque_first ? "torque" : "thrust")
+                                      << " alone was allocated with the other half of the previous sample";
+  actuator_motors_s motors{};
+  actuator_servos_s servos{};
+  ASSERT_TRUE(motors_sub_.copy(&motors));
+  ASSERT_TRUE(servos_sub_.copy(&servos));
+  EXPECT_EQ(motors.timestamp_sample, sample_);
+  for (size_t i = 0; i < 8; ++i) EXPECT_FLOAT_EQ(motors.control[i], static_cast<float>(out.motor_command[i])) << "motor " << i;
+  for (size_t j = 0; j < 4; ++j) EXPECT_FLOAT_EQ(servos.control[j], static_cast<float>(out.servo_command[j])) << "servo " << j;
+  EXPECT_GT(std::abs(out.servo_command[0]) + std::abs(out.servo_command[1]), 0.01) << "the step tilted the units";
+}
+
+TEST_F(TiltAllocatorTest, ThrustPublishedFirstIsAllocatedOncePerPair) { expectHalvesAllocatedAsPairs(false); }
+TEST_F(TiltAllocatorTest, TorquePublishedFirstIsAllocatedOncePerPair) { expectHalvesAllocatedAsPairs(true); }
+
+TEST_F(TiltAllocatorTest, HalvesOfDifferentSamplesAreNeverAllocatedTogether) {
+  for (int i = 0; i < 5; ++i) command(0, 0, -kHover, 0, 0, 0);
+  actuator_motors_s before{};
+  ASSERT_TRUE(motors_sub_.update(&before));
+  // A thrust setpoint of a newer sample alone: no allocation until its torque arrives.
+  vehicle_thrust_setpoint_s t{};
+  t.timestamp = t.timestamp_sample = sample_ + 2500;
+  t.xyz[0] = 10.f / 60.f;
+  t.xyz[2] = static_cast<float>(-kHover / 100.0);
+  thrust_pub_.publish(t);
+  advance(2500);
+  EXPECT_FALSE(motors_sub_.updated());
+  EXPECT_GE(module_->unpaired_count(), 1u);
+  // A torque of yet another sample does not complete it either.
+  vehicle_torque_setpoint_s m{};
+  m.timestamp = m.timestamp_sample = sample_ + 5000;
+  torque_pub_.publish(m);
+  advance(2500);
+  EXPECT_FALSE(motors_sub_.updated());
+  // The matching torque does.
+  m.timestamp = m.timestamp_sample = t.timestamp_sample;
+  torque_pub_.publish(m);
+  advance(2500);
+  actuator_motors_s after{};
+  ASSERT_TRUE(motors_sub_.update(&after));
+  EXPECT_EQ(after.timestamp_sample, t.timestamp_sample);
 }
