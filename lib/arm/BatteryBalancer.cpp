@@ -5,28 +5,30 @@
 
 namespace omnindt::arm {
 
-std::string validate(const BalancerConfig &c) {
+Status validate(const BalancerConfig &c) {
   if (!(c.armMass >= 0.0) || !(c.batteryMass > 0.0) || !std::isfinite(c.armMass) || !std::isfinite(c.batteryMass))
-    return "masses must be finite, battery mass > 0";
+    return Status::failure("masses must be finite, battery mass > 0");
   if (!std::isfinite(c.gain) || !std::isfinite(c.neutralPosition) || !c.armReferenceCom.allFinite())
-    return "gain, neutral position and reference CoM must be finite";
+    return Status::failure("gain, neutral position and reference CoM must be finite");
   if (!(c.strokeMin < c.strokeMax) || !std::isfinite(c.strokeMin) || !std::isfinite(c.strokeMax))
-    return "stroke must satisfy min < max";
-  if (!(c.neutralPosition >= c.strokeMin && c.neutralPosition <= c.strokeMax)) return "x0 must lie within the stroke";
-  if (!(c.maxSpeed > 0.0) || !std::isfinite(c.maxSpeed)) return "max speed must be > 0";
-  return {};
+    return Status::failure("stroke must satisfy min < max");
+  if (!(c.neutralPosition >= c.strokeMin && c.neutralPosition <= c.strokeMax)) {
+    return Status::failure("x0 must lie within the stroke");
+  }
+  if (!(c.maxSpeed > 0.0) || !std::isfinite(c.maxSpeed)) return Status::failure("max speed must be > 0");
+  return Status::success();
 }
 
 BatteryBalancer::BatteryBalancer(const BalancerConfig &config) : config_(config), position_(config.neutralPosition) {
   out_.position = position_;
 }
 
-std::string BatteryBalancer::setConfig(const BalancerConfig &config) {
-  std::string error = validate(config);
-  if (error.empty()) {
+Status BatteryBalancer::setConfig(const BalancerConfig &config) {
+  Status status = validate(config);
+  if (status) {
     config_ = config;
   }
-  return error;
+  return status;
 }
 
 void BatteryBalancer::reset(double carriagePosition) {

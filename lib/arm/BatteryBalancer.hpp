@@ -14,6 +14,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "util/Expected.hpp"
+
 namespace omnindt::arm {
 
 struct BalancerConfig {
@@ -27,7 +29,8 @@ struct BalancerConfig {
   double maxSpeed{0.25};      // [m/s]
 };
 
-std::string validate(const BalancerConfig &config);
+// Refused with the first problem found.
+Status validate(const BalancerConfig &config);
 
 struct BalancerOutput {
   double position{0.0};         // carriage setpoint [m]
@@ -43,7 +46,7 @@ class BatteryBalancer {
 public:
   explicit BatteryBalancer(const BalancerConfig &config);
   static double balancingGain(double armMass, double batteryMass) { return -armMass / batteryMass; }
-  std::string setConfig(const BalancerConfig &config);
+  Status setConfig(const BalancerConfig &config);
   void reset(double carriagePosition);
   // armComBody: arm centre of mass in the body frame [m]; gravityBody: gravity acceleration in
   // the body frame [m/s²]; dt [s].

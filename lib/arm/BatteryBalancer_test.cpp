@@ -79,11 +79,11 @@ TEST(BatteryBalancer, BadInputHoldsTheCarriage) {
   EXPECT_EQ(out.position, before);
   BalancerConfig bad = configFromModel();
   bad.strokeMin = 0.5;
-  EXPECT_FALSE(balancer.setConfig(bad).empty());
+  EXPECT_FALSE(balancer.setConfig(bad).ok());
   bad = configFromModel();
   bad.batteryMass = 0.0;
-  EXPECT_FALSE(validate(bad).empty());
-  EXPECT_TRUE(validate(configFromModel()).empty());
+  EXPECT_FALSE(validate(bad).ok());
+  EXPECT_TRUE(validate(configFromModel()).ok());
 }
 
 }  // namespace

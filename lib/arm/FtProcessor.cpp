@@ -10,26 +10,28 @@ bool positive(double v) { return std::isfinite(v) && v > 0.0; }
 bool nonNegative(double v) { return std::isfinite(v) && v >= 0.0; }
 }  // namespace
 
-std::string validate(const FtConfig &c) {
-  if (!positive(c.lowPassCutoff)) return "low-pass cutoff must be > 0";
-  if (!nonNegative(c.forceDeadband) || !nonNegative(c.torqueDeadband)) return "deadbands must be >= 0";
-  if (!positive(c.staleTimeout)) return "stale timeout must be > 0";
-  if (!(c.saturation.array() > 0.0).all() || !c.saturation.allFinite()) return "saturation limits must be > 0";
-  if (c.tareSamples < 2) return "tare needs at least 2 samples";
+Status validate(const FtConfig &c) {
+  if (!positive(c.lowPassCutoff)) return Status::failure("low-pass cutoff must be > 0");
+  if (!nonNegative(c.forceDeadband) || !nonNegative(c.torqueDeadband)) return Status::failure("deadbands must be >= 0");
+  if (!positive(c.staleTimeout)) return Status::failure("stale timeout must be > 0");
+  if (!(c.saturation.array() > 0.0).all() || !c.saturation.allFinite()) {
+    return Status::failure("saturation limits must be > 0");
+  }
+  if (c.tareSamples < 2) return Status::failure("tare needs at least 2 samples");
   if (!nonNegative(c.tareMaxJointSpeed) || !nonNegative(c.tareMaxForceStd) || !nonNegative(c.tareMaxTorqueStd))
-    return "tare thresholds must be >= 0";
-  if (!nonNegative(c.tareBlendTime)) return "tare blend time must be >= 0";
-  return {};
+    return Status::failure("tare thresholds must be >= 0");
+  if (!nonNegative(c.tareBlendTime)) return Status::failure("tare blend time must be >= 0");
+  return Status::success();
 }
 
 FtProcessor::FtProcessor(const MassProperties &payload, const FtConfig &config) : payload_(payload), config_(config) {}
 
-std::string FtProcessor::setConfig(const FtConfig &config) {
-  std::string error = validate(config);
-  if (error.empty()) {
+Status FtProcessor::setConfig(const FtConfig &config) {
+  Status status = validate(config);
+  if (status) {
     config_ = config;
   }
-  return error;
+  return status;
 }
 
 void FtProcessor::startTare() {

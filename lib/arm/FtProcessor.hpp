@@ -18,6 +18,7 @@
 #include <string>
 
 #include "arm/ArmModel.hpp"
+#include "util/Expected.hpp"
 
 namespace omnindt::arm {
 
@@ -34,7 +35,8 @@ struct FtConfig {
   double tareBlendTime{0.5};       // a re-tare moves the bias over this time [s]
 };
 
-std::string validate(const FtConfig &config);
+// Refused with the first problem found.
+Status validate(const FtConfig &config);
 
 struct FtSample {
   uint64_t timestampUs{0};
@@ -62,7 +64,7 @@ enum class TareState : uint8_t { Idle, Collecting, Done, RefusedMoving, RefusedN
 class FtProcessor {
 public:
   FtProcessor(const MassProperties &payload, const FtConfig &config);
-  std::string setConfig(const FtConfig &config);
+  Status setConfig(const FtConfig &config);
 
   void startTare();
   TareState tareState() const { return tareState_; }

@@ -207,11 +207,11 @@ TEST(FtProcessor, InvalidConfigIsRefused) {
   FtProcessor ft(model().ftPayload(), FtConfig{});
   FtConfig bad;
   bad.lowPassCutoff = -1.0;
-  EXPECT_FALSE(ft.setConfig(bad).empty());
+  EXPECT_FALSE(ft.setConfig(bad).ok());
   bad = FtConfig{};
   bad.tareSamples = 1;
-  EXPECT_FALSE(ft.setConfig(bad).empty());
-  EXPECT_TRUE(ft.setConfig(FtConfig{}).empty());
+  EXPECT_FALSE(ft.setConfig(bad).ok());
+  EXPECT_TRUE(ft.setConfig(FtConfig{}).ok());
 }
 
 TEST(FtProcessor, UpdateDoesNotAllocate) {

@@ -50,35 +50,51 @@ bool isRotation(const Eigen::Matrix3d &r) {
 
 }  // namespace
 
-std::string validate(const InteractionConfig &c) {
-  if (!positive(c.dt) || c.dt > 0.1) return "dt must be in (0, 0.1] s";
+Status validate(const InteractionConfig &c) {
+  if (!positive(c.dt) || c.dt > 0.1) return Status::failure("dt must be in (0, 0.1] s");
   for (int i = 0; i < 6; ++i) {
-    if (!positive(c.impedanceMass[i])) return "impedance mass must be > 0";
-    if (!nonNegative(c.impedanceDamping[i])) return "impedance damping must be >= 0";
-    if (!nonNegative(c.impedanceStiffness[i])) return "impedance stiffness must be >= 0";
+    if (!positive(c.impedanceMass[i])) return Status::failure("impedance mass must be > 0");
+    if (!nonNegative(c.impedanceDamping[i])) return Status::failure("impedance damping must be >= 0");
+    if (!nonNegative(c.impedanceStiffness[i])) return Status::failure("impedance stiffness must be >= 0");
   }
-  if (!nonNegative(c.forceGainP) || !nonNegative(c.forceGainD)) return "force gains must be >= 0";
-  if (!positive(c.forceLoopGain)) return "force loop gain must be > 0";
+  if (!nonNegative(c.forceGainP) || !nonNegative(c.forceGainD)) return Status::failure("force gains must be >= 0");
+  if (!positive(c.forceLoopGain)) return Status::failure("force loop gain must be > 0");
   if (!positive(c.stiffnessMin) || !(c.stiffnessMax >= c.stiffnessMin) || !std::isfinite(c.stiffnessMax) ||
       !(c.stiffnessInitial >= c.stiffnessMin && c.stiffnessInitial <= c.stiffnessMax))
-    return "stiffness bounds must satisfy 0 < min <= initial <= max";
-  if (!(c.stiffnessFreezeFraction > 0.0 && c.stiffnessFreezeFraction <= 1.0)) return "stiffness freeze fraction must be in (0, 1]";
-  if (!nonNegative(c.stiffnessMinForce)) return "stiffness estimator force threshold must be >= 0";
-  if (!positive(c.stiffnessMinForceSpan)) return "stiffness estimator force span must be > 0";
-  if (!positive(c.forceRateCutoff) || c.forceRateCutoff >= 0.5 / c.dt) return "force rate cutoff must be in (0, Nyquist)";
-  if (!positive(c.releaseBandwidth) || c.releaseBandwidth * c.dt > 0.5) return "release bandwidth must be in (0, 0.5/dt)";
-  if (!positive(c.approachSpeedLimit) || !positive(c.releaseSpeed)) return "approach/release speeds must be > 0";
-  if (!nonNegative(c.blendTime) || !nonNegative(c.contactLossBlendTime) || !nonNegative(c.releaseBlendTime)) return "blend times must be >= 0";
-  if (!positive(c.forceRiseRate) || !positive(c.forceReleaseRate)) return "force ramp rates must be > 0";
+    return Status::failure("stiffness bounds must satisfy 0 < min <= initial <= max");
+  if (!(c.stiffnessFreezeFraction > 0.0 && c.stiffnessFreezeFraction <= 1.0)) {
+    return Status::failure("stiffness freeze fraction must be in (0, 1]");
+  }
+  if (!nonNegative(c.stiffnessMinForce)) return Status::failure("stiffness estimator force threshold must be >= 0");
+  if (!positive(c.stiffnessMinForceSpan)) return Status::failure("stiffness estimator force span must be > 0");
+  if (!positive(c.forceRateCutoff) || c.forceRateCutoff >= 0.5 / c.dt) {
+    return Status::failure("force rate cutoff must be in (0, Nyquist)");
+  }
+  if (!positive(c.releaseBandwidth) || c.releaseBandwidth * c.dt > 0.5) {
+    return Status::failure("release bandwidth must be in (0, 0.5/dt)");
+  }
+  if (!positive(c.approachSpeedLimit) || !positive(c.releaseSpeed)) {
+    return Status::failure("approach/release speeds must be > 0");
+  }
+  if (!nonNegative(c.blendTime) || !nonNegative(c.contactLossBlendTime) || !nonNegative(c.releaseBlendTime)) {
+    return Status::failure("blend times must be >= 0");
+  }
+  if (!positive(c.forceRiseRate) || !positive(c.forceReleaseRate)) {
+    return Status::failure("force ramp rates must be > 0");
+  }
   if (!positive(c.contactForce) || !nonNegative(c.contactLossForce) || !(c.contactLossForce < c.contactForce))
-    return "need 0 <= contact loss force < contact force";
-  if (!nonNegative(c.contactLossTime) || !nonNegative(c.gainFilterTime)) return "times must be >= 0";
-  if (!(c.taskWeights.array() > 0.0).all() || !c.taskWeights.allFinite()) return "task weights must be > 0";
-  if (!nonNegative(c.stiffnessSmoothing)) return "stiffness smoothing must be >= 0";
-  if (!positive(c.singularThreshold) || !nonNegative(c.maxDamping)) return "pseudo-inverse damping settings invalid";
-  if (!positive(c.abortForce) || !positive(c.abortTorque)) return "abort limits must be > 0";
-  if (!nonNegative(c.jointLimitMargin)) return "joint limit margin must be >= 0";
-  return {};
+    return Status::failure("need 0 <= contact loss force < contact force");
+  if (!nonNegative(c.contactLossTime) || !nonNegative(c.gainFilterTime)) return Status::failure("times must be >= 0");
+  if (!(c.taskWeights.array() > 0.0).all() || !c.taskWeights.allFinite()) {
+    return Status::failure("task weights must be > 0");
+  }
+  if (!nonNegative(c.stiffnessSmoothing)) return Status::failure("stiffness smoothing must be >= 0");
+  if (!positive(c.singularThreshold) || !nonNegative(c.maxDamping)) {
+    return Status::failure("pseudo-inverse damping settings invalid");
+  }
+  if (!positive(c.abortForce) || !positive(c.abortTorque)) return Status::failure("abort limits must be > 0");
+  if (!nonNegative(c.jointLimitMargin)) return Status::failure("joint limit margin must be >= 0");
+  return Status::success();
 }
 
 InteractionController::Gains InteractionController::gainsOf(const InteractionConfig &c) {
@@ -89,14 +105,14 @@ InteractionController::InteractionController(const ArmModel &model, const Intera
     : model_(model), target_(config), gains_(gainsOf(config)), stiffness_(config.stiffnessInitial),
       scheduledStiffness_(config.stiffnessInitial) {}
 
-std::string InteractionController::setConfig(const InteractionConfig &config) {
-  std::string error = validate(config);
-  if (error.empty()) {
+Status InteractionController::setConfig(const InteractionConfig &config) {
+  Status status = validate(config);
+  if (status) {
     target_ = config;
     stiffness_ = std::clamp(stiffness_, config.stiffnessMin, config.stiffnessMax);
     scheduledStiffness_ = std::clamp(scheduledStiffness_, config.stiffnessMin, config.stiffnessMax);
   }
-  return error;
+  return status;
 }
 
 void InteractionController::reset(const JointVector &measuredPosition) {

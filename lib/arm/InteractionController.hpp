@@ -86,8 +86,8 @@ struct InteractionConfig {
   bool implicitImpedance{true};    // false: explicit (semi-implicit Euler) reference, for tests
 };
 
-// Empty string when valid, else what is wrong.
-std::string validate(const InteractionConfig &config);
+// Refused with the first problem found.
+Status validate(const InteractionConfig &config);
 
 struct InteractionSetpoint {
   Pose desiredTool{Pose::Identity()};        // desired tool pose in base; defines the task frame
@@ -136,8 +136,8 @@ public:
   InteractionController(const ArmModel &model, const InteractionConfig &config);
 
   // Live parameter change: gains move to the new values through a first-order filter
-  // (no step); dt and thresholds apply at once. Refused (returns the reason) when invalid.
-  std::string setConfig(const InteractionConfig &config);
+  // (no step); dt and thresholds apply at once. Refused (the reason, and the config kept) when invalid.
+  Status setConfig(const InteractionConfig &config);
   const InteractionConfig &config() const { return target_; }
 
   // Start (or resync) from measured joint positions; velocity state zeroed.

@@ -422,15 +422,15 @@ TEST(Inputs, InvalidConfigIsRefusedLoudly) {
   InteractionController controller(model(), InteractionConfig{});
   InteractionConfig bad;
   bad.impedanceMass[3] = 0.0;
-  EXPECT_FALSE(controller.setConfig(bad).empty());
+  EXPECT_FALSE(controller.setConfig(bad).ok());
   bad = InteractionConfig{};
   bad.forceRateCutoff = 1000.0;  // above Nyquist at 250 Hz
-  EXPECT_FALSE(controller.setConfig(bad).empty());
+  EXPECT_FALSE(controller.setConfig(bad).ok());
   bad = InteractionConfig{};
   bad.stiffnessInitial = 1e9;
-  EXPECT_FALSE(controller.setConfig(bad).empty());
+  EXPECT_FALSE(controller.setConfig(bad).ok());
   EXPECT_EQ(controller.config().impedanceMass[3], 0.001);
-  EXPECT_TRUE(validate(InteractionConfig{}).empty());
+  EXPECT_TRUE(validate(InteractionConfig{}).ok());
 }
 
 double lateralGainChangeStep(double filterTime) {
@@ -444,7 +444,7 @@ double lateralGainChangeStep(double filterTime) {
   InteractionConfig stiffer = config;
   stiffer.impedanceStiffness << 30, 60, 60, 0.2, 0.2, 0.2;
   stiffer.forceGainP = 0.3;
-  EXPECT_TRUE(sim.controller.setConfig(stiffer).empty());
+  EXPECT_TRUE(sim.controller.setConfig(stiffer).ok());
   std::vector<JointVector> u;
   for (int i = 0; i < 1000; ++i) u.push_back(sim.step().acceleration);
   const Eigen::Vector3d tip = sim.model().toolPose(sim.q).translation();

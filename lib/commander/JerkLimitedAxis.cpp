@@ -24,11 +24,16 @@ bool positiveFinite(double v) { return std::isfinite(v) && v > 0.0; }
 
 }  // namespace
 
-std::string validate(const AxisLimits &l) {
-  if (!positiveFinite(l.jerk)) return "jerk limit must be finite and > 0";
-  if (!positiveFinite(l.accel_pos) || !positiveFinite(l.accel_neg)) return "acceleration limits must be finite and > 0";
-  if (!positiveFinite(l.vel_pos) || !positiveFinite(l.vel_neg)) return "velocity limits must be finite and > 0";
-  return {};
+omnindt::Status validate(const AxisLimits &l) {
+  using omnindt::Status;  // commander::Status is the vehicle's status
+  if (!positiveFinite(l.jerk)) return Status::failure("jerk limit must be finite and > 0");
+  if (!positiveFinite(l.accel_pos) || !positiveFinite(l.accel_neg)) {
+    return Status::failure("acceleration limits must be finite and > 0");
+  }
+  if (!positiveFinite(l.vel_pos) || !positiveFinite(l.vel_neg)) {
+    return Status::failure("velocity limits must be finite and > 0");
+  }
+  return Status::success();
 }
 
 VelocityProfile planVelocity(const MotionState &s, double v_target, const AxisLimits &l) {

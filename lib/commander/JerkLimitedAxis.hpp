@@ -13,7 +13,7 @@
 // Limits: an initial acceleration beyond its limit only decreases (at the jerk limit, not
 // faster); axes are independent except through stepVelocitySynchronised (equal durations).
 
-#include <string>
+#include "util/Expected.hpp"
 
 namespace commander {
 
@@ -24,8 +24,8 @@ struct AxisLimits {
   double vel_pos{2.0};    // largest velocity along +axis (m/s)
   double vel_neg{2.0};    // largest velocity along -axis, as a magnitude (m/s)
 };
-// Empty if usable; else what is wrong (every limit must be finite and > 0).
-std::string validate(const AxisLimits &limits);
+// Refused with what is wrong unless every limit is finite and > 0.
+omnindt::Status validate(const AxisLimits &limits);
 
 struct MotionState {
   double x{0}, v{0}, a{0};

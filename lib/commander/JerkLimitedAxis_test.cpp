@@ -56,13 +56,13 @@ int runUntilRest(JerkLimitedAxis &axis, Step step, int n = 5000) {
 }  // namespace
 
 TEST(JerkLimitedAxis, ValidateRefusesNonPositiveAndNonFiniteLimits) {
-  EXPECT_EQ(validate(AxisLimits{}), "");
-  EXPECT_NE(validate(AxisLimits{0.0, 3, 3, 2, 2}), "");
-  EXPECT_NE(validate(AxisLimits{NAN, 3, 3, 2, 2}), "");
-  EXPECT_NE(validate(AxisLimits{4, -1, 3, 2, 2}), "");
-  EXPECT_NE(validate(AxisLimits{4, 3, INFINITY, 2, 2}), "");
-  EXPECT_NE(validate(AxisLimits{4, 3, 3, 0, 2}), "");
-  EXPECT_NE(validate(AxisLimits{4, 3, 3, 2, NAN}), "");
+  EXPECT_TRUE(validate(AxisLimits{}).ok());
+  EXPECT_EQ(validate(AxisLimits{0.0, 3, 3, 2, 2}).error(), "jerk limit must be finite and > 0");
+  EXPECT_FALSE(validate(AxisLimits{NAN, 3, 3, 2, 2}).ok());
+  EXPECT_FALSE(validate(AxisLimits{4, -1, 3, 2, 2}).ok());
+  EXPECT_FALSE(validate(AxisLimits{4, 3, INFINITY, 2, 2}).ok());
+  EXPECT_FALSE(validate(AxisLimits{4, 3, 3, 0, 2}).ok());
+  EXPECT_FALSE(validate(AxisLimits{4, 3, 3, 2, NAN}).ok());
 }
 
 TEST(JerkLimitedAxis, VelocityChangeTakesTheTimeOptimalDuration) {

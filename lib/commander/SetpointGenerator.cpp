@@ -61,27 +61,34 @@ bool offboardSetpointSane(const Setpoint &sp) {
   return any;
 }
 
-std::string validate(const GeneratorConfig &c) {
-  if (!(std::isfinite(c.deadband) && c.deadband >= 0.f && c.deadband < 1.f)) return "deadband must be in [0, 1)";
+omnindt::Status validate(const GeneratorConfig &c) {
+  using omnindt::Status;  // commander::Status is the vehicle's status
+  if (!(std::isfinite(c.deadband) && c.deadband >= 0.f && c.deadband < 1.f)) {
+    return Status::failure("deadband must be in [0, 1)");
+  }
   if (!positiveFinite(c.vel_xy_max) || !positiveFinite(c.vel_up_max) || !positiveFinite(c.vel_down_max) ||
       !positiveFinite(c.yawrate_max))
-    return "stick speeds must be finite and > 0";
-  if (!positiveFinite(c.ref_max_xy) || !positiveFinite(c.ref_max_z)) return "reference lead limits must be finite and > 0";
-  if (!positiveFinite(c.jerk_manual) || !positiveFinite(c.jerk_auto)) return "jerk limits must be finite and > 0";
+    return Status::failure("stick speeds must be finite and > 0");
+  if (!positiveFinite(c.ref_max_xy) || !positiveFinite(c.ref_max_z)) {
+    return Status::failure("reference lead limits must be finite and > 0");
+  }
+  if (!positiveFinite(c.jerk_manual) || !positiveFinite(c.jerk_auto)) {
+    return Status::failure("jerk limits must be finite and > 0");
+  }
   if (!positiveFinite(c.acc_hor) || !positiveFinite(c.acc_up) || !positiveFinite(c.acc_down))
-    return "acceleration limits must be finite and > 0";
+    return Status::failure("acceleration limits must be finite and > 0");
   if (!positiveFinite(c.takeoff_speed) || !positiveFinite(c.land_speed) || !positiveFinite(c.descend_speed))
-    return "takeoff, land and descend speeds must be finite and > 0";
-  return {};
+    return Status::failure("takeoff, land and descend speeds must be finite and > 0");
+  return Status::success();
 }
 
-std::string SetpointGenerator::setConfig(const GeneratorConfig &config) {
-  std::string error = validate(config);
-  if (error.empty()) {
+omnindt::Status SetpointGenerator::setConfig(const GeneratorConfig &config) {
+  omnindt::Status status = validate(config);
+  if (status) {
     config_ = config;
     applyModeLimits();  // a running trajectory goes on under the new limits
   }
-  return error;
+  return status;
 }
 
 void SetpointGenerator::applyModeLimits() {

@@ -40,8 +40,8 @@ struct GeneratorConfig {
   float land_speed{0.5f};        // (m/s)
   float descend_speed{0.3f};     // vision-loss descent (m/s)
 };
-// Empty if usable; else what is wrong (speeds, limits and lead distances finite and > 0).
-std::string validate(const GeneratorConfig &config);
+// Refused with what is wrong unless speeds, limits and lead distances are finite and > 0.
+omnindt::Status validate(const GeneratorConfig &config);
 
 struct Estimate {
   bool xy_valid{false}, z_valid{false}, v_xy_valid{false}, v_z_valid{false};
@@ -84,7 +84,7 @@ class SetpointGenerator {
  public:
   // An invalid config (see validate) is refused: the previous one stays and the error is returned.
   explicit SetpointGenerator(const GeneratorConfig &config = {}) { setConfig(config); }
-  std::string setConfig(const GeneratorConfig &config);
+  omnindt::Status setConfig(const GeneratorConfig &config);
   const GeneratorConfig &config() const { return config_; }
   // Forget the mode and the trajectory: the next step starts from the estimate (call on disarm).
   void reset() { initialised_ = trajectory_ = false; }

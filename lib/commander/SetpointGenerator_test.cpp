@@ -74,24 +74,24 @@ TEST(Deadband, ZeroInsideContinuousAtEdgeAndFullAtEnd) {
 
 TEST(GeneratorConfig, InvalidConfigIsRefusedAndThePreviousKept) {
   SetpointGenerator gen;
-  EXPECT_EQ(validate(GeneratorConfig{}), "");
+  EXPECT_TRUE(validate(GeneratorConfig{}).ok());
   GeneratorConfig c;
   c.jerk_manual = 5.f;
-  EXPECT_EQ(gen.setConfig(c), "");
+  EXPECT_TRUE(gen.setConfig(c).ok());
   for (auto bad : {NAN, 0.f, -1.f, INFINITY}) {
     GeneratorConfig b = c;
     b.jerk_auto = bad;
-    EXPECT_NE(gen.setConfig(b), "") << bad;
+    EXPECT_FALSE(gen.setConfig(b).ok()) << bad;
     b = c;
     b.acc_up = bad;
-    EXPECT_NE(gen.setConfig(b), "") << bad;
+    EXPECT_FALSE(gen.setConfig(b).ok()) << bad;
     b = c;
     b.takeoff_speed = bad;
-    EXPECT_NE(gen.setConfig(b), "") << bad;
+    EXPECT_FALSE(gen.setConfig(b).ok()) << bad;
   }
   GeneratorConfig b = c;
   b.deadband = 1.f;
-  EXPECT_NE(gen.setConfig(b), "");
+  EXPECT_FALSE(gen.setConfig(b).ok());
   EXPECT_EQ(gen.config().jerk_manual, 5.f);
   EXPECT_EQ(gen.config().jerk_auto, GeneratorConfig{}.jerk_auto);
 }

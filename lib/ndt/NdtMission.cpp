@@ -61,7 +61,8 @@ const char *toString(Source source) {
   return i < std::size(names) ? names[i] : "?";
 }
 
-std::string validate(const Config &c) {
+omnindt::Status validate(const Config &c) {
+  using omnindt::Status;  // ndt::Status is the mission's status
   const double values[] = {c.staleTimeout, c.homeTimeout, c.stillSpeed, c.settleTime, c.primeDuration, c.pumpTimeout,
                            c.tareTimeout, c.touchForce, c.touchTime, c.approachTimeout, c.approachDistance,
                            c.forceSetpoint, c.forceRate, c.forceTolerance, c.seatTime, c.contactTimeout, c.window,
@@ -69,29 +70,33 @@ std::string validate(const Config &c) {
                            c.retractTimeout, c.forceMax, c.lossForce, c.lossTime, c.driftMax, c.batteryMin,
                            c.armHoldTime, c.hoverSpeed, c.pointRadius};
   for (double v : values) {
-    if (!std::isfinite(v) || v < 0.0) return "every time, force, distance and threshold must be finite and >= 0";
+    if (!std::isfinite(v) || v < 0.0) {
+      return Status::failure("every time, force, distance and threshold must be finite and >= 0");
+    }
   }
   if (c.staleTimeout <= 0 || c.homeTimeout <= 0 || c.stillSpeed <= 0 || c.pumpTimeout <= 0 || c.tareTimeout <= 0 ||
       c.approachTimeout <= 0 || c.approachDistance <= 0 || c.forceRate <= 0 || c.forceTolerance <= 0 ||
       c.contactTimeout <= 0 || c.window <= 0 || c.measureTimeout <= 0 || c.freeForce <= 0 ||
       c.positionTolerance <= 0 || c.retractTimeout <= 0 || c.driftMax <= 0 || c.hoverSpeed <= 0) {
-    return "timeouts, speeds, rates, tolerances and limits must be > 0";
+    return Status::failure("timeouts, speeds, rates, tolerances and limits must be > 0");
   }
-  if (c.forceSetpoint <= 0) return "F_D must be > 0";
-  if (c.touchForce <= 0 || c.touchForce > c.forceSetpoint) return "touch force must be in (0, F_D]";
-  if (c.lossForce >= c.touchForce) return "contact loss force must be below the touch force";
-  if (c.reseatDrop >= c.forceSetpoint) return "re-seat drop must be below F_D";
-  if (c.forceMax <= c.forceSetpoint + c.forceTolerance) return "force limit must exceed F_D + tolerance";
-  if (c.tareTries < 1) return "tare tries must be >= 1";
-  if (c.samplesRequired < 1) return "samples required must be >= 1";
-  if (c.minEchoes < 0 || c.minEchoes > 3) return "minimum echo count must be in [0, 3]";
-  if (c.reseats < 0) return "re-seats must be >= 0";
-  if (c.batteryMin >= 1.0) return "battery minimum must be below 1";
-  if (c.batteryWarning < 0 || c.batteryWarning > 4) return "battery warning level must be in [0, 4]";
+  if (c.forceSetpoint <= 0) return Status::failure("F_D must be > 0");
+  if (c.touchForce <= 0 || c.touchForce > c.forceSetpoint) return Status::failure("touch force must be in (0, F_D]");
+  if (c.lossForce >= c.touchForce) return Status::failure("contact loss force must be below the touch force");
+  if (c.reseatDrop >= c.forceSetpoint) return Status::failure("re-seat drop must be below F_D");
+  if (c.forceMax <= c.forceSetpoint + c.forceTolerance) {
+    return Status::failure("force limit must exceed F_D + tolerance");
+  }
+  if (c.tareTries < 1) return Status::failure("tare tries must be >= 1");
+  if (c.samplesRequired < 1) return Status::failure("samples required must be >= 1");
+  if (c.minEchoes < 0 || c.minEchoes > 3) return Status::failure("minimum echo count must be in [0, 3]");
+  if (c.reseats < 0) return Status::failure("re-seats must be >= 0");
+  if (c.batteryMin >= 1.0) return Status::failure("battery minimum must be below 1");
+  if (c.batteryWarning < 0 || c.batteryWarning > 4) return Status::failure("battery warning level must be in [0, 4]");
   if (!c.mountTranslation.allFinite() || !orthonormal(c.mountRotation) || !orthonormal(c.ftToTool)) {
-    return "mount pose or F/T rotation not finite / not a rotation";
+    return Status::failure("mount pose or F/T rotation not finite / not a rotation");
   }
-  return {};
+  return Status::success();
 }
 
 bool Status::sameAs(const Status &o) const {
@@ -130,14 +135,14 @@ struct NdtMission::Health {
 };
 
 NdtMission::NdtMission(const Config &config) {
-  if (validate(config).empty()) pending_ = config;
+  if (validate(config)) pending_ = config;
   c_ = pending_;
 }
 
-std::string NdtMission::setConfig(const Config &config) {
-  std::string why = validate(config);
-  if (why.empty()) pending_ = config;
-  return why;
+omnindt::Status NdtMission::setConfig(const Config &config) {
+  omnindt::Status status = validate(config);
+  if (status) pending_ = config;
+  return status;
 }
 
 NdtMission::Health NdtMission::assess(const Input &in) const {

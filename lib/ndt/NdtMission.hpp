@@ -42,6 +42,7 @@
 
 #include "inspection/MeasurementRecord.hpp"
 #include "ndt/MeasurementStats.hpp"
+#include "util/Expected.hpp"
 
 namespace omnindt::ndt {
 
@@ -116,8 +117,8 @@ struct Config {
   Eigen::Matrix3d ftToTool{Eigen::Matrix3d::Identity()};
 };
 
-// Empty when valid, else what is wrong (the first problem found).
-std::string validate(const Config &config);
+// Refused with what is wrong (the first problem found) when invalid.
+omnindt::Status validate(const Config &config);
 
 // ---- Input: one plain struct per step. `receivedUs` = arrival time of the latest message (0:
 // never); freshness is judged against it, never against a producer's own clock.
@@ -261,7 +262,7 @@ class NdtMission {
   explicit NdtMission(const Config &config = Config{});
 
   // Takes effect at the next cycle start. Refused (returns the reason) when invalid.
-  std::string setConfig(const Config &config);
+  omnindt::Status setConfig(const Config &config);
   const Config &config() const { return pending_; }
 
   const Output &step(const Input &input, const std::vector<CommandRequest> &commands = {});

@@ -535,7 +535,7 @@ TEST(NdtMission, ParametersApplyFromTheNextCycle) {
   Config c = h.config;
   c.forceSetpoint = 2.0;
   c.touchForce = 0.8;
-  ASSERT_EQ(h.mission.setConfig(c), "");
+  ASSERT_TRUE(h.mission.setConfig(c).ok());
   ASSERT_TRUE(h.runUntilPhase(Phase::Measure));
   EXPECT_DOUBLE_EQ(h.mission.output().arm.force, kFd);  // the running cycle keeps F_D
 }
@@ -544,21 +544,21 @@ TEST(NdtMission, InvalidConfigurationIsRefusedAndTheOldOneKept) {
   NdtMission m;
   Config c;
   c.forceSetpoint = kNaN;
-  EXPECT_NE(m.setConfig(c), "");
+  EXPECT_FALSE(m.setConfig(c).ok());
   c = Config{};
   c.touchForce = 5.0;  // above F_D
-  EXPECT_NE(m.setConfig(c), "");
+  EXPECT_FALSE(m.setConfig(c).ok());
   c = Config{};
   c.forceMax = 3.0;
-  EXPECT_NE(m.setConfig(c), "");
+  EXPECT_FALSE(m.setConfig(c).ok());
   c = Config{};
   c.mountRotation(0, 0) = 2.0;
-  EXPECT_NE(m.setConfig(c), "");
+  EXPECT_FALSE(m.setConfig(c).ok());
   c = Config{};
   c.tareTries = 0;
-  EXPECT_NE(m.setConfig(c), "");
+  EXPECT_FALSE(m.setConfig(c).ok());
   EXPECT_DOUBLE_EQ(m.config().forceSetpoint, 3.5);
-  EXPECT_EQ(validate(Config{}), "");
+  EXPECT_TRUE(validate(Config{}).ok());
 }
 
 // ---------------------------------------------------------------- start refusals
@@ -625,7 +625,7 @@ TEST(NdtMission, HomeNotSettledInTimeIsAnArmFaultWithoutRetract) {
   Config c;
   c.homeTimeout = 1.0;
   c.staleTimeout = 5.0;  // keep the mode check out of the way
-  ASSERT_EQ(h.mission.setConfig(c), "");
+  ASSERT_TRUE(h.mission.setConfig(c).ok());
   h.world.armMode = ArmMode::Idle;
   h.start();
   expectAbortEndsHome(h, Reason::ArmFault, false);

@@ -13,22 +13,32 @@ double seconds(uint64_t us) { return static_cast<double>(us) * 1e-6; }
 uint64_t micros(double s) { return static_cast<uint64_t>(std::llround(s * 1e6)); }
 }  // namespace
 
-std::string validate(const GaugeSimConfig &c) {
+Status validate(const GaugeSimConfig &c) {
   auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
-  if (!positive(c.plateThicknessMm)) return "plate thickness must be positive";
-  if (!positive(c.materialVelocity) || !positive(c.referenceVelocity)) return "sound velocities must be positive";
-  if (!std::isfinite(c.noiseStdMm) || c.noiseStdMm < 0.0) return "noise must be finite and >= 0";
-  if (!std::isfinite(c.forceMin) || !std::isfinite(c.forceMax) || c.forceMin < 0.0 || c.forceMax <= c.forceMin) {
-    return "coupling force band must satisfy 0 <= min < max";
+  if (!positive(c.plateThicknessMm)) return Status::failure("plate thickness must be positive");
+  if (!positive(c.materialVelocity) || !positive(c.referenceVelocity)) {
+    return Status::failure("sound velocities must be positive");
   }
-  if (!positive(c.maxMisalignmentDeg) || c.maxMisalignmentDeg >= 90.0) return "misalignment limit must be in (0, 90) deg";
-  if (!positive(c.pumpRate) || !positive(c.doseVolume)) return "pump rate and dose volume must be positive";
-  if (!std::isfinite(c.reservoirVolume) || c.reservoirVolume < 0.0) return "reservoir must be finite and >= 0";
-  if (!positive(c.maxRunTime)) return "maximum run time must be positive";
-  if (c.gelUses < 1) return "a dose must last at least one contact";
-  if (!std::isfinite(c.contactEndTime) || c.contactEndTime < 0.0) return "contact end time must be >= 0";
-  if (!positive(c.truthTimeout)) return "truth timeout must be positive";
-  return {};
+  if (!std::isfinite(c.noiseStdMm) || c.noiseStdMm < 0.0) return Status::failure("noise must be finite and >= 0");
+  if (!std::isfinite(c.forceMin) || !std::isfinite(c.forceMax) || c.forceMin < 0.0 || c.forceMax <= c.forceMin) {
+    return Status::failure("coupling force band must satisfy 0 <= min < max");
+  }
+  if (!positive(c.maxMisalignmentDeg) || c.maxMisalignmentDeg >= 90.0) {
+    return Status::failure("misalignment limit must be in (0, 90) deg");
+  }
+  if (!positive(c.pumpRate) || !positive(c.doseVolume)) {
+    return Status::failure("pump rate and dose volume must be positive");
+  }
+  if (!std::isfinite(c.reservoirVolume) || c.reservoirVolume < 0.0) {
+    return Status::failure("reservoir must be finite and >= 0");
+  }
+  if (!positive(c.maxRunTime)) return Status::failure("maximum run time must be positive");
+  if (c.gelUses < 1) return Status::failure("a dose must last at least one contact");
+  if (!std::isfinite(c.contactEndTime) || c.contactEndTime < 0.0) {
+    return Status::failure("contact end time must be >= 0");
+  }
+  if (!positive(c.truthTimeout)) return Status::failure("truth timeout must be positive");
+  return Status::success();
 }
 
 const char *to_string(Coupling c) {
@@ -49,33 +59,31 @@ GaugeSim::GaugeSim(const GaugeSimConfig &config) : config_(config) {
   pump_.empty = pump_.reservoir <= 0.0;
 }
 
-bool GaugeSim::setConfig(const GaugeSimConfig &config, std::string &error) {
-  error = validate(config);
-  if (!error.empty()) return false;
+Status GaugeSim::setConfig(const GaugeSimConfig &config) {
+  Status status = validate(config);
+  if (!status) return status;
   config_ = config;
   uses_left_ = std::min(uses_left_, config_.gelUses);
-  return true;
+  return status;
 }
 
-bool GaugeSim::command(const PumpCommand &cmd, uint64_t t_us, std::string &why) {
-  why.clear();
-  if (cmd.id == pump_.commandId) return true;  // already acted on (re-published or stale)
+Status GaugeSim::command(const PumpCommand &cmd, uint64_t t_us) {
+  if (cmd.id == pump_.commandId) return Status::success();  // already acted on (re-published or stale)
   advancePump(t_us);
   pump_.commandId = cmd.id;
   if (!cmd.run) {
     pump_.running = false;
-    return true;
+    return Status::success();
   }
   if (!std::isfinite(cmd.duration) || cmd.duration <= 0.0 || cmd.duration > config_.maxRunTime) {
     pump_.running = false;
     pump_.runTime = 0.0;
-    why = "run duration must be in (0, " + std::to_string(config_.maxRunTime) + "] s";
-    return false;
+    return Status::failure("run duration must be in (0, " + std::to_string(config_.maxRunTime) + "] s");
   }
   pump_.running = true;
   pump_.runTime = 0.0;
   pump_until_us_ = t_us + micros(cmd.duration);
-  return true;
+  return Status::success();
 }
 
 void GaugeSim::advancePump(uint64_t t_us) {

@@ -19,6 +19,7 @@
 #include <string>
 
 #include "simulation/Random.hpp"
+#include "util/Expected.hpp"
 
 namespace omnindt::sim {
 
@@ -39,8 +40,8 @@ struct GaugeSimConfig {
   double truthTimeout{0.05};         // s; older contact truth: not coupled
 };
 
-// Empty if the configuration is usable, else why not.
-std::string validate(const GaugeSimConfig &c);
+// Refused with why unless the configuration is usable.
+Status validate(const GaugeSimConfig &c);
 
 struct ContactTruth {
   double normalForce{0.0};  // N
@@ -71,14 +72,14 @@ class GaugeSim {
  public:
   explicit GaugeSim(const GaugeSimConfig &config);
 
-  // Takes a new configuration (the reservoir keeps its level); false with a reason if invalid.
-  bool setConfig(const GaugeSimConfig &config, std::string &error);
+  // Takes a new configuration (the reservoir keeps its level); refused with the reason if invalid.
+  Status setConfig(const GaugeSimConfig &config);
   const GaugeSimConfig &config() const { return config_; }
 
   // A pump command at t_us. Repeated ids are ignored; run with a duration that is not finite, not
-  // positive or above maxRunTime is refused (false, `why`): the pump stays off and the id is
+  // positive or above maxRunTime is refused (with the reason): the pump stays off and the id is
   // acknowledged, so the commander sees the refusal instead of waiting. run = false stops.
-  bool command(const PumpCommand &cmd, uint64_t t_us, std::string &why);
+  Status command(const PumpCommand &cmd, uint64_t t_us);
   // Advances the pump and the gel to t_us; `truth` is the latest contact truth if a new one came.
   void update(uint64_t t_us, const ContactTruth *truth);
 

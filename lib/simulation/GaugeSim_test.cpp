@@ -8,6 +8,7 @@
 #include <cmath>
 
 using namespace omnindt::sim;
+using omnindt::Status;
 
 namespace {
 
@@ -30,8 +31,8 @@ ContactTruth free_air() {
 
 // Pumps one full dose (1 s at 0.5 ml/s), stepping 10 ms.
 uint64_t prime(GaugeSim &g, uint64_t t, uint32_t id) {
-  std::string why;
-  EXPECT_TRUE(g.command({id, true, 1.0}, t, why)) << why;
+  const Status accepted = g.command({id, true, 1.0}, t);
+  EXPECT_TRUE(accepted) << accepted.error();
   const ContactTruth air = free_air();
   for (int i = 0; i < 110; ++i) g.update(t += 10 * kMs, &air);
   return t;
@@ -83,8 +84,7 @@ TEST(GaugeSim, StaleTruthIsNotCoupled) {
 TEST(GaugeSim, PumpRunsExactlyItsDurationWhateverTheStep) {
   for (const uint64_t step : {1 * kMs, 7 * kMs, 10 * kMs, 333 * kMs}) {
     GaugeSim g{GaugeSimConfig{}};
-    std::string why;
-    ASSERT_TRUE(g.command({1, true, 1.5}, 0, why));
+    ASSERT_TRUE(g.command({1, true, 1.5}, 0));
     EXPECT_TRUE(g.pump().running);
     for (uint64_t t = step; t < 3000 * kMs; t += step) g.update(t, nullptr);
     EXPECT_FALSE(g.pump().running);
@@ -98,19 +98,19 @@ TEST(GaugeSim, PumpRunsExactlyItsDurationWhateverTheStep) {
 
 TEST(GaugeSim, PumpRefusesBadCommandsAndStopsOnRequest) {
   GaugeSim g{GaugeSimConfig{}};
-  std::string why;
   uint32_t id = 0;
   for (const double d : {double(NAN), double(INFINITY), 0.0, -1.0, 10.5}) {
-    EXPECT_FALSE(g.command({++id, true, d}, 0, why)) << d;
-    EXPECT_FALSE(why.empty());
+    const Status refused = g.command({++id, true, d}, 0);
+    EXPECT_FALSE(refused) << d;
+    EXPECT_FALSE(refused.error().empty());
     EXPECT_EQ(g.pump().commandId, id);  // acknowledged as refused
     EXPECT_FALSE(g.pump().running);
   }
-  ASSERT_TRUE(g.command({++id, true, 4.0}, 0, why));
+  ASSERT_TRUE(g.command({++id, true, 4.0}, 0));
   g.update(400 * kMs, nullptr);
-  EXPECT_TRUE(g.command({id, false, 0.0}, 400 * kMs, why));  // same id: ignored, still running
+  EXPECT_TRUE(g.command({id, false, 0.0}, 400 * kMs));  // same id: ignored, still running
   EXPECT_TRUE(g.pump().running);
-  EXPECT_TRUE(g.command({++id, false, 0.0}, 600 * kMs, why));  // stop
+  EXPECT_TRUE(g.command({++id, false, 0.0}, 600 * kMs));  // stop
   EXPECT_FALSE(g.pump().running);
   g.update(2000 * kMs, nullptr);
   EXPECT_NEAR(g.pump().runTime, 0.6, 1e-9);
@@ -123,15 +123,14 @@ TEST(GaugeSim, AnEmptyReservoirDispensesNothing) {
   GaugeSimConfig c;
   c.reservoirVolume = 0.75;
   GaugeSim g{c};
-  std::string why;
-  ASSERT_TRUE(g.command({1, true, 2.0}, 0, why));
+  ASSERT_TRUE(g.command({1, true, 2.0}, 0));
   g.update(3000 * kMs, nullptr);
   EXPECT_TRUE(g.pump().empty);
   EXPECT_NEAR(g.pump().reservoir, 0.0, 1e-12);
   EXPECT_EQ(g.pump().doses, 1);
   EXPECT_NEAR(g.tipGel(), 0.25, 1e-9);
   g.wipeGel();
-  ASSERT_TRUE(g.command({2, true, 2.0}, 3000 * kMs, why));  // the motor runs dry
+  ASSERT_TRUE(g.command({2, true, 2.0}, 3000 * kMs));  // the motor runs dry
   g.update(6000 * kMs, nullptr);
   EXPECT_FALSE(g.gelApplied());
   EXPECT_EQ(g.pump().doses, 1);
@@ -190,11 +189,11 @@ TEST(GaugeSim, ReadingIsThePlateAtTheReferenceVelocityWithSeededNoise) {
 
 TEST(GaugeSim, InvalidConfigurationsAreRefused) {
   GaugeSim g{GaugeSimConfig{}};
-  std::string error;
   auto bad = [&](auto edit) {
     GaugeSimConfig c;
     edit(c);
-    return !g.setConfig(c, error) && !error.empty();
+    const Status status = g.setConfig(c);
+    return !status && !status.error().empty();
   };
   EXPECT_TRUE(bad([](GaugeSimConfig &c) { c.plateThicknessMm = 0; }));
   EXPECT_TRUE(bad([](GaugeSimConfig &c) { c.materialVelocity = NAN; }));
@@ -202,7 +201,8 @@ TEST(GaugeSim, InvalidConfigurationsAreRefused) {
   EXPECT_TRUE(bad([](GaugeSimConfig &c) { c.maxMisalignmentDeg = 90; }));
   EXPECT_TRUE(bad([](GaugeSimConfig &c) { c.gelUses = 0; }));
   EXPECT_TRUE(bad([](GaugeSimConfig &c) { c.noiseStdMm = -1; }));
-  EXPECT_TRUE(g.setConfig(GaugeSimConfig{}, error)) << error;
+  const Status accepted = g.setConfig(GaugeSimConfig{});
+  EXPECT_TRUE(accepted) << accepted.error();
 }
 
 }  // namespace

@@ -17,8 +17,8 @@ Eigen::Matrix3d parallelAxis(double m, const Eigen::Vector3d& c) {
 }  // namespace
 
 VehicleModel::VehicleModel(const VehicleParams& params, const WindParams& wind) : params_(params), wind_(wind) {
-  if (const char* why = validate(params_)) {
-    throw std::invalid_argument(why);
+  if (const Status valid = validate(params_); !valid) {
+    throw std::invalid_argument(valid.error());
   }
   base_.mass_kg = params_.mass_kg;
   base_.com_m = params_.com_m;

@@ -42,7 +42,7 @@ double lowestFootZ(const VehicleModel& sim) {
 
 TEST(VehicleModel, ReferenceParamsValidateAndMatchDesign) {
   const VehicleParams p = makeReferenceOcta();
-  EXPECT_EQ(validate(p), nullptr);
+  EXPECT_TRUE(validate(p).ok());
   EXPECT_NEAR(p.rotors[0].position_m.x(), 0.35, 1e-12);
   EXPECT_NEAR(p.rotors[0].position_m.y(), 0.35, 1e-12);
   EXPECT_NEAR(p.rotors[0].position_m.z(), -0.05, 1e-12);
@@ -52,7 +52,7 @@ TEST(VehicleModel, ReferenceParamsValidateAndMatchDesign) {
   EXPECT_EQ(spin_sum, 0);
   VehicleParams bad = p;
   bad.mass_kg = kNaN;
-  EXPECT_NE(validate(bad), nullptr);
+  EXPECT_EQ(validate(bad).error(), "mass_kg must be finite and > 0");
   EXPECT_THROW(VehicleModel{bad}, std::invalid_argument);
 }
 

@@ -25,6 +25,7 @@
 #include <cstdint>
 #include <numbers>
 
+#include "util/Expected.hpp"
 #include "vehicle/VehicleDescription.hpp"
 
 namespace omnindt::sim {
@@ -135,7 +136,7 @@ Expected<VehicleParams> plantFromDescription(const vehicle::VehicleDescription &
 /// (z = +0.05) of arm j, counter-rotating (allocation::makeReferenceCoaxialOcta's numbering).
 VehicleParams makeReferenceOcta();
 
-/// nullptr if usable, otherwise what is wrong (non-finite, non-positive mass/step/time constant…).
-const char* validate(const VehicleParams& params);
+/// Refused with what is wrong (non-finite, non-positive mass/step/time constant…) unless usable.
+Status validate(const VehicleParams& params);
 
 }  // namespace omnindt::sim

@@ -46,9 +46,8 @@ std::unique_ptr<ArmController> ArmController::create(platform::Shell &, const pl
     return nullptr;
   }
   auto module = std::make_unique<ArmController>(std::make_unique<arm::ArmModel>(std::move(model).value()));
-  const std::string why = arm::validate(module->buildConfig());
-  if (!why.empty()) {
-    error = "arm_controller: parameters invalid: " + why;
+  if (const Status valid = arm::validate(module->buildConfig()); !valid) {
+    error = "arm_controller: parameters invalid: " + valid.error();
     return nullptr;
   }
   module->rate_hz_ = module->param_rate_.get();
@@ -80,8 +79,9 @@ void ArmController::updateParams() {
   mount_ = arm_geometry_.mount();
   home_ = arm_geometry_.home();
   // Gains reach the law through its first-order filter (no step); a refused set keeps the old one.
-  config_error_ = controller_->setConfig(buildConfig());
-  if (!config_error_.empty()) {
+  const Status status = controller_->setConfig(buildConfig());
+  config_error_ = status.error();  // empty once a set is accepted
+  if (!status) {
     OMNI_WARN("arm_controller: parameters refused (%s); keeping the previous configuration", config_error_.c_str());
   } else if (rate_hz_ != param_rate_.get()) {
     rate_hz_ = param_rate_.get();

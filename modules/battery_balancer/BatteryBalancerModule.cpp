@@ -32,9 +32,8 @@ std::unique_ptr<BatteryBalancerModule> BatteryBalancerModule::create(platform::S
     return nullptr;
   }
   auto module = std::make_unique<BatteryBalancerModule>(std::make_unique<arm::ArmModel>(std::move(model).value()));
-  const std::string why = arm::validate(module->buildConfig());
-  if (!why.empty()) {
-    error = "battery_balancer: parameters invalid: " + why;
+  if (const Status valid = arm::validate(module->buildConfig()); !valid) {
+    error = "battery_balancer: parameters invalid: " + valid.error();
     return nullptr;
   }
   module->rate_hz_ = module->param_rate_.get();
@@ -63,8 +62,9 @@ arm::BalancerConfig BatteryBalancerModule::buildConfig() const {
 
 void BatteryBalancerModule::updateParams() {
   ModuleParams::updateParams();
-  config_error_ = balancer_->setConfig(buildConfig());
-  if (!config_error_.empty()) {
+  const Status status = balancer_->setConfig(buildConfig());
+  config_error_ = status.error();  // empty once a set is accepted
+  if (!status) {
     OMNI_WARN("battery_balancer: parameters refused (%s); keeping the previous configuration", config_error_.c_str());
   }
 }

@@ -61,8 +61,8 @@ void FlightModeManager::updateParams() {
   c.takeoff_speed = param_tko_spd_.get();
   c.land_speed = param_land_spd_.get();
   c.descend_speed = param_desc_spd_.get();
-  const std::string error = generator_.setConfig(c);
-  if (!error.empty()) OMNI_WARN("flight_mode_manager: parameters refused, previous ones kept: %s", error.c_str());
+  const omnindt::Status status = generator_.setConfig(c);
+  if (!status) OMNI_WARN("flight_mode_manager: parameters refused, previous ones kept: %s", status.error().c_str());
 }
 
 void FlightModeManager::Run() {

@@ -30,9 +30,8 @@ std::unique_ptr<FtSensor> FtSensor::create(platform::Shell &, const platform::Ar
     return nullptr;
   }
   auto module = std::make_unique<FtSensor>(std::make_unique<arm::ArmModel>(std::move(model).value()));
-  const std::string why = arm::validate(module->buildConfig());
-  if (!why.empty()) {
-    error = "ft_sensor: parameters invalid: " + why;
+  if (const Status valid = arm::validate(module->buildConfig()); !valid) {
+    error = "ft_sensor: parameters invalid: " + valid.error();
     return nullptr;
   }
   if (!module->raw_sub_.registerCallback()) {
@@ -63,8 +62,9 @@ arm::FtConfig FtSensor::buildConfig() const {
 void FtSensor::updateParams() {
   ModuleParams::updateParams();
   mount_ = arm_geometry_.mount();
-  config_error_ = processor_->setConfig(buildConfig());
-  if (!config_error_.empty()) {
+  const Status status = processor_->setConfig(buildConfig());
+  config_error_ = status.error();  // empty once a set is accepted
+  if (!status) {
     OMNI_WARN("ft_sensor: parameters refused (%s); keeping the previous configuration", config_error_.c_str());
   }
 }

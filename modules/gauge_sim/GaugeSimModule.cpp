@@ -37,7 +37,7 @@ GaugeSimModule::GaugeSimModule(std::unique_ptr<echometer::PseudoTerminal> pty)
     : WorkItem("gauge_sim", platform::wq_configurations::sim), pty_(std::move(pty)) {
   ModuleParams::updateParams();
   sim::GaugeSimConfig c = buildConfig();
-  config_error_ = sim::validate(c);
+  config_error_ = sim::validate(c).error();
   if (!config_error_.empty()) c = sim::GaugeSimConfig{};  // create() refuses to start with it
   model_ = std::make_unique<sim::GaugeSim>(c);
   const auto seed = static_cast<uint64_t>(param_seed_.get());
@@ -97,7 +97,9 @@ void GaugeSimModule::updateParams() {
   ModuleParams::updateParams();
   sim::GaugeSimConfig c = buildConfig();
   if (std::isfinite(plate_mm_)) c.plateThicknessMm = plate_mm_;
-  if (!model_->setConfig(c, config_error_)) {
+  const Status status = model_->setConfig(c);
+  config_error_ = status.error();  // empty once a set is accepted
+  if (!status) {
     OMNI_WARN("gauge_sim: parameters refused (%s); keeping the previous ones", config_error_.c_str());
   }
 }
@@ -123,9 +125,9 @@ void GaugeSimModule::Run() {
 void GaugeSimModule::readPumpCommand(hrt_abstime now) {
   couplant_pump_s cmd;
   if (!pump_sub_.update(&cmd)) return;
-  std::string why;
-  if (!model_->command({cmd.command_id, cmd.run, static_cast<double>(cmd.duration)}, now, why)) {
-    OMNI_WARN("gauge_sim: pump command %u refused: %s", static_cast<unsigned>(cmd.command_id), why.c_str());
+  const Status status = model_->command({cmd.command_id, cmd.run, static_cast<double>(cmd.duration)}, now);
+  if (!status) {
+    OMNI_WARN("gauge_sim: pump command %u refused: %s", static_cast<unsigned>(cmd.command_id), status.error().c_str());
   }
 }
 

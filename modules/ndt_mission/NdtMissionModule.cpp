@@ -150,7 +150,7 @@ ndt::Config NdtMissionModule::buildConfig() const {
 
 void NdtMissionModule::updateParams() {
   ModuleParams::updateParams();
-  config_error_ = mission_.setConfig(buildConfig());
+  config_error_ = mission_.setConfig(buildConfig()).error();  // empty once a set is accepted
   if (!config_error_.empty()) {
     OMNI_WARN("ndt_mission: parameters refused (%s); keeping the previous ones", config_error_.c_str());
   }
