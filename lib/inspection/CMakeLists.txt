@@ -2,7 +2,7 @@
 find_package(nlohmann_json 3.10 REQUIRED)
 omnindt_add_library(omnindt_inspection
   SOURCES MeasurementRecord.cpp ReportWriter.cpp
-  DEPENDS nlohmann_json::nlohmann_json)
+  DEPENDS nlohmann_json::nlohmann_json omnindt_util)
 
 omnindt_add_gtest(inspection_test
   SOURCES ReportWriter_test.cpp

@@ -22,71 +22,71 @@ json array(const std::array<double, N> &a) {
   return out;
 }
 
-// Reads key `k` into `out`; null -> NaN. Returns false (with error) on a missing key or a type mismatch.
-bool readNumber(const json &j, const char *k, double &out, std::string &error) {
-  const auto it = j.find(k);
-  if (it == j.end()) {
-    error = std::string("missing key '") + k + "'";
-    return false;
+// Reads the keys of one object; the first missing key or type mismatch is kept (later reads do
+// nothing), so a record is read as a list of fields and checked once. null -> NaN.
+class FieldReader {
+ public:
+  explicit FieldReader(const json &j) : j_(j) {}
+  const std::string &error() const { return error_; }
+  bool ok() const { return error_.empty(); }
+  void fail(std::string message) {
+    if (ok()) error_ = std::move(message);
   }
-  if (it->is_null()) {
-    out = MeasurementRecord::kNaN;
-    return true;
-  }
-  if (!it->is_number()) {
-    error = std::string("key '") + k + "' is not a number";
-    return false;
-  }
-  out = it->get<double>();
-  return true;
-}
 
-template <typename T>
-bool readUnsigned(const json &j, const char *k, T &out, std::string &error) {
-  const auto it = j.find(k);
-  if (it == j.end() || !it->is_number_integer() || (!it->is_number_unsigned() && it->get<int64_t>() < 0)) {
-    error = std::string("key '") + k + "' missing or not an unsigned integer";
-    return false;
+  void number(const char *k, double &out) {
+    if (!ok()) return;
+    const auto it = j_.find(k);
+    if (it == j_.end()) return fail(std::string("missing key '") + k + "'");
+    if (it->is_null()) {
+      out = MeasurementRecord::kNaN;
+      return;
+    }
+    if (!it->is_number()) return fail(std::string("key '") + k + "' is not a number");
+    out = it->get<double>();
   }
-  const uint64_t v = it->get<uint64_t>();
-  if (v > std::numeric_limits<T>::max()) {
-    error = std::string("key '") + k + "' out of range";
-    return false;
-  }
-  out = static_cast<T>(v);
-  return true;
-}
 
-template <size_t N>
-bool readArray(const json &j, const char *k, std::array<double, N> &out, std::string &error) {
-  const auto it = j.find(k);
-  if (it == j.end() || !it->is_array() || it->size() != N) {
-    error = std::string("key '") + k + "' missing or not an array of " + std::to_string(N);
-    return false;
+  template <typename T>
+  void unsignedInteger(const char *k, T &out) {
+    if (!ok()) return;
+    const auto it = j_.find(k);
+    if (it == j_.end() || !it->is_number_integer() || (!it->is_number_unsigned() && it->get<int64_t>() < 0)) {
+      return fail(std::string("key '") + k + "' missing or not an unsigned integer");
+    }
+    const uint64_t v = it->get<uint64_t>();
+    if (v > std::numeric_limits<T>::max()) return fail(std::string("key '") + k + "' out of range");
+    out = static_cast<T>(v);
   }
-  for (size_t i = 0; i < N; ++i) {
-    const json &v = (*it)[i];
-    if (v.is_null()) {
-      out[i] = MeasurementRecord::kNaN;
-    } else if (v.is_number()) {
-      out[i] = v.get<double>();
-    } else {
-      error = std::string("key '") + k + "' has a non-number element";
-      return false;
+
+  template <size_t N>
+  void array(const char *k, std::array<double, N> &out) {
+    if (!ok()) return;
+    const auto it = j_.find(k);
+    if (it == j_.end() || !it->is_array() || it->size() != N) {
+      return fail(std::string("key '") + k + "' missing or not an array of " + std::to_string(N));
+    }
+    for (size_t i = 0; i < N; ++i) {
+      const json &v = (*it)[i];
+      if (v.is_null()) {
+        out[i] = MeasurementRecord::kNaN;
+      } else if (v.is_number()) {
+        out[i] = v.get<double>();
+      } else {
+        return fail(std::string("key '") + k + "' has a non-number element");
+      }
     }
   }
-  return true;
-}
 
-bool readString(const json &j, const char *k, std::string &out, std::string &error) {
-  const auto it = j.find(k);
-  if (it == j.end() || !it->is_string()) {
-    error = std::string("key '") + k + "' missing or not a string";
-    return false;
+  void string(const char *k, std::string &out) {
+    if (!ok()) return;
+    const auto it = j_.find(k);
+    if (it == j_.end() || !it->is_string()) return fail(std::string("key '") + k + "' missing or not a string");
+    out = it->get<std::string>();
   }
-  out = it->get<std::string>();
-  return true;
-}
+
+ private:
+  const json &j_;
+  std::string error_;
+};
 
 }  // namespace
 
@@ -128,56 +128,53 @@ json toJson(const MeasurementRecord &r) {
   return j;
 }
 
-bool fromJson(const json &j, MeasurementRecord &r, std::string &error) {
-  if (!j.is_object()) {
-    error = "not a JSON object";
-    return false;
-  }
+Expected<MeasurementRecord> fromJson(const json &j) {
+  using Result = Expected<MeasurementRecord>;
+  if (!j.is_object()) return Result::failure("not a JSON object");
+  FieldReader in(j);
   int schema = 0;
-  if (!readUnsigned(j, "schema", schema, error)) return false;
-  if (schema != kRecordSchema) {
-    error = "unsupported schema " + std::to_string(schema);
-    return false;
-  }
+  in.unsignedInteger("schema", schema);
+  if (!in.ok()) return Result::failure(in.error());
+  if (schema != kRecordSchema) return Result::failure("unsupported schema " + std::to_string(schema));
+  MeasurementRecord r;
   std::string status;
   double ignored = 0.0;
-  const bool read = readString(j, "utc", r.utc, error) && readUnsigned(j, "timestamp_us", r.timestampUs, error) &&
-                    readUnsigned(j, "cycle_start_us", r.cycleStartUs, error) &&
-                    readUnsigned(j, "window_start_us", r.windowStartUs, error) &&
-                    readUnsigned(j, "window_end_us", r.windowEndUs, error) &&
-                    readNumber(j, "duration_s", ignored, error) && readUnsigned(j, "point_id", r.pointId, error) &&
-                    readUnsigned(j, "cycle", r.cycle, error) && readString(j, "status", status, error) &&
-                    readString(j, "reason", r.reason, error) && readUnsigned(j, "reason_code", r.reasonCode, error) &&
-                    readString(j, "source", r.source, error) &&
-                    readNumber(j, "thickness_mean_mm", r.thicknessMean, error) &&
-                    readNumber(j, "thickness_std_mm", r.thicknessStd, error) &&
-                    readNumber(j, "thickness_min_mm", r.thicknessMin, error) &&
-                    readNumber(j, "thickness_max_mm", r.thicknessMax, error) &&
-                    readUnsigned(j, "sample_count", r.sampleCount, error) &&
-                    readUnsigned(j, "no_reading_count", r.noReadingCount, error) &&
-                    readUnsigned(j, "echo_count", r.echoCount, error) &&
-                    readNumber(j, "velocity_m_s", r.velocity, error) &&
-                    readNumber(j, "force_setpoint_n", r.forceSetpoint, error) &&
-                    readNumber(j, "force_mean_n", r.forceMean, error) &&
-                    readNumber(j, "force_std_n", r.forceStd, error) &&
-                    readNumber(j, "force_rmse_n", r.forceRmse, error) &&
-                    readNumber(j, "alignment_error_deg", r.alignmentErrorDeg, error) &&
-                    readArray(j, "ee_position_ned_m", r.eePosition, error) && readArray(j, "ee_q_ned", r.eeQ, error) &&
-                    readArray(j, "base_position_ned_m", r.basePosition, error) &&
-                    readArray(j, "base_q_ned", r.baseQ, error) &&
-                    readNumber(j, "base_drift_max_m", r.baseDriftMax, error) &&
-                    readUnsigned(j, "reseats", r.reseats, error);
-  if (!read) return false;
-  if (status != "ok" && status != "failed") {
-    error = "status '" + status + "' is neither ok nor failed";
-    return false;
-  }
+  in.string("utc", r.utc);
+  in.unsignedInteger("timestamp_us", r.timestampUs);
+  in.unsignedInteger("cycle_start_us", r.cycleStartUs);
+  in.unsignedInteger("window_start_us", r.windowStartUs);
+  in.unsignedInteger("window_end_us", r.windowEndUs);
+  in.number("duration_s", ignored);
+  in.unsignedInteger("point_id", r.pointId);
+  in.unsignedInteger("cycle", r.cycle);
+  in.string("status", status);
+  in.string("reason", r.reason);
+  in.unsignedInteger("reason_code", r.reasonCode);
+  in.string("source", r.source);
+  in.number("thickness_mean_mm", r.thicknessMean);
+  in.number("thickness_std_mm", r.thicknessStd);
+  in.number("thickness_min_mm", r.thicknessMin);
+  in.number("thickness_max_mm", r.thicknessMax);
+  in.unsignedInteger("sample_count", r.sampleCount);
+  in.unsignedInteger("no_reading_count", r.noReadingCount);
+  in.unsignedInteger("echo_count", r.echoCount);
+  in.number("velocity_m_s", r.velocity);
+  in.number("force_setpoint_n", r.forceSetpoint);
+  in.number("force_mean_n", r.forceMean);
+  in.number("force_std_n", r.forceStd);
+  in.number("force_rmse_n", r.forceRmse);
+  in.number("alignment_error_deg", r.alignmentErrorDeg);
+  in.array("ee_position_ned_m", r.eePosition);
+  in.array("ee_q_ned", r.eeQ);
+  in.array("base_position_ned_m", r.basePosition);
+  in.array("base_q_ned", r.baseQ);
+  in.number("base_drift_max_m", r.baseDriftMax);
+  in.unsignedInteger("reseats", r.reseats);
+  if (!in.ok()) return Result::failure(in.error());
+  if (status != "ok" && status != "failed") return Result::failure("status '" + status + "' is neither ok nor failed");
   r.ok = status == "ok";
-  if (!r.ok && std::isfinite(r.thicknessMean)) {
-    error = "a failed record carries a thickness";
-    return false;
-  }
-  return true;
+  if (!r.ok && std::isfinite(r.thicknessMean)) return Result::failure("a failed record carries a thickness");
+  return r;
 }
 
 std::string utcNow() {

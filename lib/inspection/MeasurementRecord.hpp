@@ -12,6 +12,8 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "util/Expected.hpp"
+
 namespace omnindt::inspection {
 
 inline constexpr int kRecordSchema = 1;
@@ -50,8 +52,8 @@ struct MeasurementRecord {
 
 // JSON object of a record (NaN -> null; a failed record's thickness fields are always null).
 nlohmann::json toJson(const MeasurementRecord &record);
-// Back from JSON (null -> NaN); false with a message when a key is missing or has the wrong type.
-bool fromJson(const nlohmann::json &j, MeasurementRecord &record, std::string &error);
+// Back from JSON (null -> NaN); refused with a message when a key is missing or has the wrong type.
+Expected<MeasurementRecord> fromJson(const nlohmann::json &j);
 
 // The current wall-clock time as ISO 8601 UTC with milliseconds ("2026-12-16T11:01:06.123Z").
 std::string utcNow();

@@ -17,8 +17,8 @@ namespace omnindt::inspection {
 
 namespace {
 
-std::string errnoText(const std::string &what, const std::string &path) {
-  return what + " " + path + ": " + std::strerror(errno);
+Status errnoFailure(const std::string &what, const std::string &path) {
+  return Status::failure(what + " " + path + ": " + std::strerror(errno));
 }
 
 // Holds an exclusive advisory lock for the scope.
@@ -71,7 +71,7 @@ void ReportWriter::close() {
   fd_ = -1;
 }
 
-std::string ReportWriter::open(const std::string &path) {
+Status ReportWriter::open(const std::string &path) {
   close();
   path_ = path;
   records_ = 0;
@@ -80,32 +80,32 @@ std::string ReportWriter::open(const std::string &path) {
   std::error_code ec;
   if (p.has_parent_path()) {
     std::filesystem::create_directories(p.parent_path(), ec);
-    if (ec) return "cannot create " + p.parent_path().string() + ": " + ec.message();
+    if (ec) return Status::failure("cannot create " + p.parent_path().string() + ": " + ec.message());
   }
   const bool existed = std::filesystem::exists(std::filesystem::symlink_status(p, ec));
   const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_APPEND | O_NOFOLLOW | O_CLOEXEC, 0644);
-  if (fd < 0) return errnoText("cannot open", path);
+  if (fd < 0) return errnoFailure("cannot open", path);
   struct stat st{};
   if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
     ::close(fd);
-    return "cannot use " + path + ": not a regular file";
+    return Status::failure("cannot use " + path + ": not a regular file");
   }
   {
     FileLock lock(fd);
     if (fstat(fd, &st) != 0) {
-      const std::string e = errnoText("cannot stat", path);
+      const Status e = errnoFailure("cannot stat", path);
       ::close(fd);
       return e;
     }
     off_t complete = 0;
     if (!completeLength(fd, st.st_size, complete)) {
-      const std::string e = errnoText("cannot read", path);
+      const Status e = errnoFailure("cannot read", path);
       ::close(fd);
       return e;
     }
     if (complete < st.st_size) {
       if (ftruncate(fd, complete) != 0 || fsync(fd) != 0) {
-        const std::string e = errnoText("cannot cut the torn tail of", path);
+        const Status e = errnoFailure("cannot cut the torn tail of", path);
         ::close(fd);
         return e;
       }
@@ -122,45 +122,43 @@ std::string ReportWriter::open(const std::string &path) {
     }
   }
   fd_ = fd;
-  return {};
+  return Status::success();
 }
 
-std::string ReportWriter::appendLine(std::string_view line) {
-  if (fd_ < 0) return "report not open";
-  if (line.find('\n') != std::string_view::npos) return "a record line must not contain a newline";
+Status ReportWriter::appendLine(std::string_view line) {
+  if (fd_ < 0) return Status::failure("report not open");
+  if (line.find('\n') != std::string_view::npos) return Status::failure("a record line must not contain a newline");
   std::string buffer;
   buffer.reserve(line.size() + 1);
   buffer.append(line);
   buffer.push_back('\n');
   FileLock lock(fd_);
   struct stat st{};
-  if (fstat(fd_, &st) != 0) return errnoText("cannot stat", path_);
+  if (fstat(fd_, &st) != 0) return errnoFailure("cannot stat", path_);
   size_t done = 0;
   while (done < buffer.size()) {
     const ssize_t n = ::write(fd_, buffer.data() + done, buffer.size() - done);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
-      const std::string e = errnoText("cannot write", path_);
+      const Status e = errnoFailure("cannot write", path_);
       // No partial record may stay behind: back to the length before this record.
       if (ftruncate(fd_, st.st_size) == 0) fsync(fd_);
       return e;
     }
     done += static_cast<size_t>(n);
   }
-  if (fsync(fd_) != 0) return errnoText("cannot fsync", path_);
+  if (fsync(fd_) != 0) return errnoFailure("cannot fsync", path_);
   ++records_;
-  return {};
+  return Status::success();
 }
 
-std::string ReportWriter::append(const MeasurementRecord &record) { return appendLine(toJson(record).dump()); }
+Status ReportWriter::append(const MeasurementRecord &record) { return appendLine(toJson(record).dump()); }
 
-bool readReport(const std::string &path, ReportContents &out, std::string &error) {
-  out = ReportContents{};
+Expected<ReportContents> readReport(const std::string &path) {
+  using Result = Expected<ReportContents>;
+  ReportContents out;
   std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    error = "cannot read " + path;
-    return false;
-  }
+  if (!in) return Result::failure("cannot read " + path);
   std::stringstream text;
   text << in.rdbuf();
   const std::string all = text.str();
@@ -177,20 +175,13 @@ bool readReport(const std::string &path, ReportContents &out, std::string &error
     begin = end + 1;
     if (line.empty()) continue;
     const nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
-    MeasurementRecord r;
-    std::string why;
-    if (j.is_discarded()) {
-      why = "not JSON";
-    } else if (!fromJson(j, r, why)) {
-      // why is set
-    } else {
-      out.records.push_back(std::move(r));
-      continue;
-    }
-    error = path + ":" + std::to_string(line_no) + ": " + why;
-    return false;
+    const auto where = [&] { return path + ":" + std::to_string(line_no) + ": "; };
+    if (j.is_discarded()) return Result::failure(where() + "not JSON");
+    Expected<MeasurementRecord> record = fromJson(j);
+    if (!record) return Result::failure(where() + record.error());
+    out.records.push_back(std::move(record).value());
   }
-  return true;
+  return out;
 }
 
 }  // namespace omnindt::inspection

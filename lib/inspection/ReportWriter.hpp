@@ -30,16 +30,16 @@ class ReportWriter {
   ReportWriter &operator=(const ReportWriter &) = delete;
 
   // Opens `path` for appending (creating it and its directories), after cutting a trailing
-  // partial line. Returns an empty string on success, else what went wrong (nothing is open).
-  std::string open(const std::string &path);
+  // partial line. Refused with what went wrong (nothing is open then).
+  Status open(const std::string &path);
   void close();
   bool isOpen() const { return fd_ >= 0; }
   const std::string &path() const { return path_; }
 
-  // Appends one record (toJson) as one line and fsyncs it. Empty string on success.
-  std::string append(const MeasurementRecord &record);
-  // Appends `line` plus '\n' (line must not contain '\n'). Empty string on success.
-  std::string appendLine(std::string_view line);
+  // Appends one record (toJson) as one line and fsyncs it; refused with the reason.
+  Status append(const MeasurementRecord &record);
+  // Appends `line` plus '\n' (line must not contain '\n'); refused with the reason.
+  Status appendLine(std::string_view line);
 
   uint64_t recordsWritten() const { return records_; }
   uint64_t tornBytesRemoved() const { return tornBytes_; }  // cut by the last open()
@@ -58,6 +58,6 @@ struct ReportContents {
   std::vector<MeasurementRecord> records;
   uint64_t partialTailBytes{0};
 };
-bool readReport(const std::string &path, ReportContents &out, std::string &error);
+Expected<ReportContents> readReport(const std::string &path);
 
 }  // namespace omnindt::inspection

@@ -24,6 +24,8 @@
 #include <nlohmann/json.hpp>
 
 using namespace omnindt::inspection;
+using omnindt::Expected;
+using omnindt::Status;
 namespace fs = std::filesystem;
 
 namespace {
@@ -106,17 +108,17 @@ TEST(ReportWriter, AppendsOneLinePerRecordThatReadsBackEqual) {
   TempDir dir;
   const std::string path = dir.file("inspection/report.jsonl");  // the directory is created
   ReportWriter w;
-  ASSERT_EQ(w.open(path), "");
-  ASSERT_EQ(w.append(goodRecord(1, 1)), "");
-  ASSERT_EQ(w.append(failedRecord()), "");
+  ASSERT_TRUE(w.open(path).ok());
+  ASSERT_TRUE(w.append(goodRecord(1, 1)).ok());
+  ASSERT_TRUE(w.append(failedRecord()).ok());
   EXPECT_EQ(w.recordsWritten(), 2u);
   const std::string text = slurp(path);
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 2);
   EXPECT_EQ(text.back(), '\n');
 
-  ReportContents c;
-  std::string error;
-  ASSERT_TRUE(readReport(path, c, error)) << error;
+  const Expected<ReportContents> read_c = readReport(path);
+  ASSERT_TRUE(read_c) << read_c.error();
+  const ReportContents &c = read_c.value();
   ASSERT_EQ(c.records.size(), 2u);
   EXPECT_EQ(c.partialTailBytes, 0u);
   const MeasurementRecord &a = c.records[0];
@@ -142,10 +144,9 @@ TEST(ReportWriter, AFailedRecordNeverCarriesAThicknessAndNaNIsNull) {
   // A reader refuses a failed record that carries a thickness.
   nlohmann::json bad = j;
   bad["thickness_mean_mm"] = 19.0;
-  MeasurementRecord back;
-  std::string error;
-  EXPECT_FALSE(fromJson(bad, back, error));
-  EXPECT_NE(error.find("failed record"), std::string::npos) << error;
+  const Expected<MeasurementRecord> back = fromJson(bad);
+  EXPECT_FALSE(back);
+  EXPECT_NE(back.error().find("failed record"), std::string::npos) << back.error();
 }
 
 TEST(ReportWriter, TornTailIsCutOnOpenAndTheNextRecordStartsOnItsOwnLine) {
@@ -153,27 +154,28 @@ TEST(ReportWriter, TornTailIsCutOnOpenAndTheNextRecordStartsOnItsOwnLine) {
   const std::string path = dir.file("report.jsonl");
   {
     ReportWriter w;
-    ASSERT_EQ(w.open(path), "");
-    ASSERT_EQ(w.append(goodRecord(1)), "");
-    ASSERT_EQ(w.append(goodRecord(2)), "");
+    ASSERT_TRUE(w.open(path).ok());
+    ASSERT_TRUE(w.append(goodRecord(1)).ok());
+    ASSERT_TRUE(w.append(goodRecord(2)).ok());
   }
   const std::string complete = slurp(path);
   const std::string torn = toJson(goodRecord(3)).dump().substr(0, 57);  // what a kill mid-write leaves
   spit(path, complete + torn);
 
-  ReportContents before;
-  std::string error;
-  ASSERT_TRUE(readReport(path, before, error)) << error;  // a reader ignores the torn tail
+  const Expected<ReportContents> read_before = readReport(path);  // a reader ignores the torn tail
+  ASSERT_TRUE(read_before) << read_before.error();
+  const ReportContents &before = read_before.value();
   EXPECT_EQ(before.records.size(), 2u);
   EXPECT_EQ(before.partialTailBytes, torn.size());
 
   ReportWriter w;
-  ASSERT_EQ(w.open(path), "");
+  ASSERT_TRUE(w.open(path).ok());
   EXPECT_EQ(w.tornBytesRemoved(), torn.size());
   EXPECT_EQ(slurp(path), complete);
-  ASSERT_EQ(w.append(goodRecord(4)), "");
-  ReportContents after;
-  ASSERT_TRUE(readReport(path, after, error)) << error;
+  ASSERT_TRUE(w.append(goodRecord(4)).ok());
+  const Expected<ReportContents> read_after = readReport(path);
+  ASSERT_TRUE(read_after) << read_after.error();
+  const ReportContents &after = read_after.value();
   ASSERT_EQ(after.records.size(), 3u);
   EXPECT_EQ(after.records[2].pointId, 4u);
   EXPECT_EQ(after.partialTailBytes, 0u);
@@ -185,7 +187,7 @@ TEST(ReportWriter, NulBytesLeftByACrashAreCutToo) {
   const std::string line = toJson(goodRecord()).dump() + "\n";
   spit(path, line + std::string(4096 + 17, '\0'));  // crosses a read block
   ReportWriter w;
-  ASSERT_EQ(w.open(path), "");
+  ASSERT_TRUE(w.open(path).ok());
   EXPECT_EQ(w.tornBytesRemoved(), 4096u + 17u);
   EXPECT_EQ(slurp(path), line);
 }
@@ -195,7 +197,7 @@ TEST(ReportWriter, ATornFirstRecordLeavesAnEmptyReport) {
   const std::string path = dir.file("report.jsonl");
   spit(path, "{\"schema\":1,\"utc\":\"20");
   ReportWriter w;
-  ASSERT_EQ(w.open(path), "");
+  ASSERT_TRUE(w.open(path).ok());
   EXPECT_EQ(slurp(path), "");
 }
 
@@ -204,13 +206,13 @@ TEST(ReportWriter, ARestartAppends) {
   const std::string path = dir.file("report.jsonl");
   for (uint32_t boot = 0; boot < 3; ++boot) {
     ReportWriter w;
-    ASSERT_EQ(w.open(path), "");
-    ASSERT_EQ(w.append(goodRecord(boot, 1)), "");
-    ASSERT_EQ(w.append(goodRecord(boot, 2)), "");
+    ASSERT_TRUE(w.open(path).ok());
+    ASSERT_TRUE(w.append(goodRecord(boot, 1)).ok());
+    ASSERT_TRUE(w.append(goodRecord(boot, 2)).ok());
   }
-  ReportContents c;
-  std::string error;
-  ASSERT_TRUE(readReport(path, c, error)) << error;
+  const Expected<ReportContents> read_c = readReport(path);
+  ASSERT_TRUE(read_c) << read_c.error();
+  const ReportContents &c = read_c.value();
   ASSERT_EQ(c.records.size(), 6u);
   for (size_t i = 0; i < 6; ++i) EXPECT_EQ(c.records[i].pointId, i / 2);
 }
@@ -227,11 +229,11 @@ TEST(ReportWriter, KilledWritersLeaveOnlyCompleteRecords) {
     ASSERT_GE(child, 0);
     if (child == 0) {
       ReportWriter w;
-      if (!w.open(path).empty()) _exit(2);
+      if (!w.open(path)) _exit(2);
       for (uint16_t i = 0;; ++i) {
         MeasurementRecord r = goodRecord(static_cast<uint32_t>(round), i);
         r.utc.assign(200u + (i % 7) * 300u, 'x');  // records of varied length
-        if (!w.append(r).empty()) _exit(3);
+        if (!w.append(r)) _exit(3);
       }
     }
     std::this_thread::sleep_for(std::chrono::microseconds(2000 + rng() % 20000));
@@ -241,16 +243,16 @@ TEST(ReportWriter, KilledWritersLeaveOnlyCompleteRecords) {
     ASSERT_TRUE(WIFSIGNALED(status)) << "writer exited on its own: " << WEXITSTATUS(status);
 
     ReportWriter w;
-    ASSERT_EQ(w.open(path), "");
+    ASSERT_TRUE(w.open(path).ok());
     cut += w.tornBytesRemoved();
-    ReportContents c;
-    std::string error;
-    ASSERT_TRUE(readReport(path, c, error)) << error;
+    const Expected<ReportContents> read_c = readReport(path);
+    ASSERT_TRUE(read_c) << read_c.error();
+    const ReportContents &c = read_c.value();
     EXPECT_EQ(c.partialTailBytes, 0u);
   }
-  ReportContents c;
-  std::string error;
-  ASSERT_TRUE(readReport(path, c, error)) << error;
+  const Expected<ReportContents> read_c = readReport(path);
+  ASSERT_TRUE(read_c) << read_c.error();
+  const ReportContents &c = read_c.value();
   EXPECT_GT(c.records.size(), 12u);
   // Within each writer's run the cycles are consecutive from 0: no record lost in the middle.
   std::map<uint32_t, uint16_t> next;
@@ -267,8 +269,8 @@ TEST(ReportWriter, AShortWriteIsRolledBackAndReported) {
   const std::string path = dir.file("report.jsonl");
   {
     ReportWriter w;
-    ASSERT_EQ(w.open(path), "");
-    ASSERT_EQ(w.append(goodRecord(1)), "");
+    ASSERT_TRUE(w.open(path).ok());
+    ASSERT_TRUE(w.append(goodRecord(1)).ok());
   }
   const std::string before = slurp(path);
   const pid_t child = fork();
@@ -276,10 +278,10 @@ TEST(ReportWriter, AShortWriteIsRolledBackAndReported) {
   if (child == 0) {
     signal(SIGXFSZ, SIG_IGN);
     ReportWriter w;
-    if (!w.open(path).empty()) _exit(2);
+    if (!w.open(path)) _exit(2);
     rlimit limit{static_cast<rlim_t>(before.size() + 100), static_cast<rlim_t>(before.size() + 100)};
     if (setrlimit(RLIMIT_FSIZE, &limit) != 0) _exit(3);
-    const std::string error = w.append(goodRecord(2));
+    const std::string error = w.append(goodRecord(2)).error();
     _exit(error.find("cannot write") != std::string::npos ? 0 : 4);
   }
   int status = 0;
@@ -296,22 +298,23 @@ TEST(ReportWriter, RefusesASymlinkAndANonDirectoryParent) {
   const std::string link = dir.file("report.jsonl");
   fs::create_symlink(target, link);
   ReportWriter w;
-  EXPECT_NE(w.open(link), "");
+  EXPECT_FALSE(w.open(link).ok());
   EXPECT_FALSE(w.isOpen());
   EXPECT_EQ(slurp(target), "precious\n");
 
   const std::string file = dir.file("plain");
   spit(file, "");
-  const std::string error = w.open(file + "/report.jsonl");
-  EXPECT_NE(error, "");
-  EXPECT_NE(w.append(goodRecord()), "");  // not open: refused, no crash
+  const Status refused = w.open(file + "/report.jsonl");
+  EXPECT_FALSE(refused);
+  EXPECT_NE(refused.error(), "");
+  EXPECT_FALSE(w.append(goodRecord()).ok());  // not open: refused, no crash
 }
 
 TEST(ReportWriter, ALineWithANewlineIsRefused) {
   TempDir dir;
   ReportWriter w;
-  ASSERT_EQ(w.open(dir.file("r.jsonl")), "");
-  EXPECT_NE(w.appendLine("{\"a\":1}\n{\"b\":2}"), "");
+  ASSERT_TRUE(w.open(dir.file("r.jsonl")).ok());
+  EXPECT_FALSE(w.appendLine("{\"a\":1}\n{\"b\":2}").ok());
   EXPECT_EQ(slurp(dir.file("r.jsonl")), "");
 }
 
@@ -319,17 +322,16 @@ TEST(ReportWriter, AMalformedCompleteLineIsAnErrorNamingItsLine) {
   TempDir dir;
   const std::string path = dir.file("r.jsonl");
   spit(path, toJson(goodRecord()).dump() + "\n{not json}\n");
-  ReportContents c;
-  std::string error;
-  EXPECT_FALSE(readReport(path, c, error));
-  EXPECT_NE(error.find(":2:"), std::string::npos) << error;
+  const Expected<ReportContents> read = readReport(path);
+  EXPECT_FALSE(read);
+  EXPECT_NE(read.error().find(":2:"), std::string::npos) << read.error();
 }
 
 // The report tool's test data is what this writer produces: same keys, readable records.
 TEST(ReportWriter, ToolSampleDataHasTheWritersSchema) {
-  ReportContents c;
-  std::string error;
-  ASSERT_TRUE(readReport(OMNINDT_REPORT_SAMPLE, c, error)) << error;
+  const Expected<ReportContents> read_c = readReport(OMNINDT_REPORT_SAMPLE);
+  ASSERT_TRUE(read_c) << read_c.error();
+  const ReportContents &c = read_c.value();
   EXPECT_GE(c.records.size(), 3u);
   std::set<std::string> keys;
   const nlohmann::json written = toJson(goodRecord());

@@ -169,7 +169,7 @@ void NdtMissionModule::updateParams() {
   if (!param_report_en_.get()) {
     writer_.close();
   } else if (!writer_.isOpen() && !report_path_.empty()) {
-    report_error_ = writer_.open(report_path_);
+    report_error_ = writer_.open(report_path_).error();
     if (!report_error_.empty()) {
       OMNI_ERR("ndt_mission: inspection report unavailable: %s", report_error_.c_str());
     } else if (writer_.tornBytesRemoved() > 0) {
@@ -642,9 +642,9 @@ void NdtMissionModule::writeRecord(const inspection::MeasurementRecord &record_i
 
   if (!param_report_en_.get() || report_path_.empty()) return;
   if (!writer_.isOpen()) {
-    report_error_ = writer_.open(report_path_);  // the disk may be back
+    report_error_ = writer_.open(report_path_).error();  // the disk may be back
   }
-  const std::string error = report_error_.empty() ? writer_.append(record) : report_error_;
+  const std::string error = report_error_.empty() ? writer_.append(record).error() : report_error_;
   if (!error.empty()) {
     ++report_errors_;
     report_error_ = error;

@@ -327,9 +327,9 @@ TEST_F(NdtMissionModuleTest, ACompanionCommandRunsAFullCycleWithAckRecordAndRepo
   step();
   EXPECT_EQ(rig_->mode, arm_setpoint_s::MODE_IDLE);
 
-  inspection::ReportContents c;
-  std::string error;
-  ASSERT_TRUE(inspection::readReport(report_, c, error)) << error;
+  const Expected<inspection::ReportContents> read = inspection::readReport(report_);
+  ASSERT_TRUE(read) << read.error();
+  const inspection::ReportContents &c = read.value();
   ASSERT_EQ(c.records.size(), 1u);
   EXPECT_TRUE(c.records[0].ok);
   EXPECT_EQ(c.records[0].pointId, 12u);
@@ -466,9 +466,9 @@ TEST_F(NdtMissionModuleTest, ARestartAppendsToTheReport) {
   runUntil([] { return false; }, 0.3);
   rig_->command(vehicle_command_s::NDT_ACTION_NEXT);
   ASSERT_TRUE(runUntilIdleAfterActive());
-  inspection::ReportContents c;
-  std::string error;
-  ASSERT_TRUE(inspection::readReport(report_, c, error)) << error;
+  const Expected<inspection::ReportContents> read = inspection::readReport(report_);
+  ASSERT_TRUE(read) << read.error();
+  const inspection::ReportContents &c = read.value();
   ASSERT_EQ(c.records.size(), 2u);
   EXPECT_EQ(c.partialTailBytes, 0u);
   EXPECT_TRUE(c.records[0].ok && c.records[1].ok);
