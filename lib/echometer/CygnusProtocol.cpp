@@ -36,12 +36,12 @@ int decimals(const Status &s) {
   return (s.high_resolution && !s.high_range) ? 2 : 1;
 }
 
-double resolution_mm(const Status &s) {
+double resolutionMm(const Status &s) {
   if (s.units == Units::kInch) return (s.high_resolution ? 0.002 : 0.005) * kMillimetresPerInch;
   return s.high_resolution ? 0.05 : 0.1;
 }
 
-const char *to_string(FrameError e) {
+const char *toString(FrameError e) {
   switch (e) {
     case FrameError::kMark1Status: return "status without the Mark2+ bit";
     case FrameError::kBadStatus: return "SOH or ETB as status";
@@ -57,8 +57,8 @@ const char *to_string(FrameError e) {
   return "?";
 }
 
-const char *Parser::last_error() const {
-  return last_error_ < 0 ? "" : to_string(static_cast<FrameError>(last_error_));
+const char *Parser::lastError() const {
+  return last_error_ < 0 ? "" : toString(static_cast<FrameError>(last_error_));
 }
 
 void Parser::reject(FrameError e) {
@@ -152,7 +152,7 @@ void Parser::emit(uint64_t now_us, std::vector<GaugePacket> &out) {
   GaugePacket p;
   p.reading = !s.no_reading;
   p.units = s.units;
-  p.resolution_mm = resolution_mm(s);
+  p.resolution_mm = resolutionMm(s);
   p.reference_velocity = kReferenceVelocity;
   p.echo_count = s.echo_count;
   p.raw_status = status_;
@@ -181,7 +181,7 @@ long long quantise(double value, int dec, int step) {
 
 }  // namespace
 
-Expected<Frame> encode_reading(double thickness_mm, uint8_t echo_count, const Settings &settings) {
+Expected<Frame> encodeReading(double thickness_mm, uint8_t echo_count, const Settings &settings) {
   if (!std::isfinite(thickness_mm)) return Expected<Frame>::failure("thickness is not finite");
   if (echo_count > 3) return Expected<Frame>::failure("echo count " + std::to_string(echo_count) + " > 3");
   Status s;
@@ -218,7 +218,7 @@ Expected<Frame> encode_reading(double thickness_mm, uint8_t echo_count, const Se
   return f;
 }
 
-Frame encode_no_reading(const Settings &settings, uint8_t echo_count) {
+Frame encodeNoReading(const Settings &settings, uint8_t echo_count) {
   Status s;
   s.mark2 = settings.mark2;
   s.high_resolution = settings.high_resolution;
@@ -240,7 +240,7 @@ Frame encode_no_reading(const Settings &settings, uint8_t echo_count) {
 
 namespace omnindt::echometer {
 
-Expected<std::unique_ptr<GaugeParser>> make_parser(std::string_view name, const ParserOptions &options) {
+Expected<std::unique_ptr<GaugeParser>> makeParser(std::string_view name, const ParserOptions &options) {
   if (name == "cygnus") {
     cygnus::Parser::Options o;
     o.common = options;

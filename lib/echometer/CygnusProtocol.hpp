@@ -47,7 +47,7 @@ struct Status {
 // Digits after the implied decimal point for a status (the table above).
 int decimals(const Status &s);
 // The nominal resolution the status announces, in mm (0.05 / 0.1 mm, 0.002 / 0.005 in).
-double resolution_mm(const Status &s);
+double resolutionMm(const Status &s);
 
 // Why a frame was rejected.
 enum class FrameError : uint8_t {
@@ -62,7 +62,7 @@ enum class FrameError : uint8_t {
   kTimeout,         // the rest of a partial frame never came (ParserOptions::frame_timeout_us)
   kCount
 };
-const char *to_string(FrameError e);
+const char *toString(FrameError e);
 
 class Parser final : public GaugeParser {
  public:
@@ -79,9 +79,9 @@ class Parser final : public GaugeParser {
   void reset() override { state_ = State::kHunt; }
   void configure(const ParserOptions &options) override { options_.common = options; }
   const ParserCounters &counters() const override { return counters_; }
-  const char *last_error() const override;
+  const char *lastError() const override;
 
-  uint64_t frame_errors(FrameError e) const { return frame_errors_[static_cast<size_t>(e)]; }
+  uint64_t frameErrors(FrameError e) const { return frame_errors_[static_cast<size_t>(e)]; }
 
  private:
   enum class State : uint8_t { kHunt, kStatus, kBody, kReadingEnd, kNoReadingEnd };
@@ -119,7 +119,7 @@ struct Settings {
 // A reading of `thickness_mm` (at the 6400 m/s reference) as the gauge sends it: converted to
 // the units, rounded to the resolution, range chosen as the gauge auto-ranges, leading zeros as
 // spaces. Refused: not finite, rounds to zero or below, beyond 999.9 mm / 99.99 in, echo count > 3.
-Expected<Frame> encode_reading(double thickness_mm, uint8_t echo_count, const Settings &settings);
-Frame encode_no_reading(const Settings &settings, uint8_t echo_count = 0);
+Expected<Frame> encodeReading(double thickness_mm, uint8_t echo_count, const Settings &settings);
+Frame encodeNoReading(const Settings &settings, uint8_t echo_count = 0);
 
 }  // namespace omnindt::echometer::cygnus

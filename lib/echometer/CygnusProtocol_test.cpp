@@ -78,13 +78,13 @@ Bytes reference_stream(size_t &frames) {
     for (const Units u : {Units::kMillimetre, Units::kInch}) {
       Settings s{hi, u, true, true};
       for (const double v : values) {
-        const auto f = encode_reading(v, static_cast<uint8_t>(frames % 4), s);
+        const auto f = encodeReading(v, static_cast<uint8_t>(frames % 4), s);
         if (!f) continue;
         const Bytes b = frame_bytes(f.value());
         all.insert(all.end(), b.begin(), b.end());
         ++frames;
       }
-      const Bytes n = frame_bytes(encode_no_reading(s, static_cast<uint8_t>(frames % 4)));
+      const Bytes n = frame_bytes(encodeNoReading(s, static_cast<uint8_t>(frames % 4)));
       all.insert(all.end(), n.begin(), n.end());
       ++frames;
     }
@@ -97,19 +97,19 @@ Bytes reference_stream(size_t &frames) {
 
 TEST(CygnusEncoder, ReadingHasTheExactBytes) {
   // 19.00 mm of steel (5920 m/s) as a 6400 m/s gauge reads it: 20.5405 mm, shown as 20.55.
-  const auto f = encode_reading(19.0 * 6400.0 / 5920.0, 3, Settings{});
+  const auto f = encodeReading(19.0 * 6400.0 / 5920.0, 3, Settings{});
   ASSERT_TRUE(f) << f.error();
   EXPECT_EQ(frame_bytes(f.value()), (Bytes{0x01, 0xCE, '2', '0', '5', '5', 0x17}));
 }
 
 TEST(CygnusEncoder, NoReadingHasTheExactBytes) {
-  EXPECT_EQ(frame_bytes(encode_no_reading(Settings{})), (Bytes{0x01, 0xC3, 0x17}));
-  EXPECT_EQ(frame_bytes(encode_no_reading(Settings{false, Units::kInch, false, true}, 2)), (Bytes{0x01, 0xA9, 0x17}));
+  EXPECT_EQ(frame_bytes(encodeNoReading(Settings{})), (Bytes{0x01, 0xC3, 0x17}));
+  EXPECT_EQ(frame_bytes(encodeNoReading(Settings{false, Units::kInch, false, true}, 2)), (Bytes{0x01, 0xA9, 0x17}));
 }
 
 TEST(CygnusEncoder, RoundsToTheResolutionAndSendsLeadingZerosAsSpaces) {
   auto digits = [](double mm, const Settings &s) {
-    const auto f = encode_reading(mm, 0, s);
+    const auto f = encodeReading(mm, 0, s);
     EXPECT_TRUE(f) << f.error();
     return f ? std::string(f.value().bytes.begin() + 2, f.value().bytes.begin() + 6) : std::string();
   };
@@ -124,39 +124,39 @@ TEST(CygnusEncoder, RoundsToTheResolutionAndSendsLeadingZerosAsSpaces) {
 }
 
 TEST(CygnusEncoder, AutoRangesValuesThatNeedFiveDigits) {
-  const auto lo = encode_reading(99.95, 0, Settings{});  // the largest low-range value at 0.05 mm
+  const auto lo = encodeReading(99.95, 0, Settings{});  // the largest low-range value at 0.05 mm
   ASSERT_TRUE(lo);
   EXPECT_FALSE(Status::unpack(lo.value().bytes[1]).high_range);
-  const auto hi = encode_reading(123.456, 0, Settings{});
+  const auto hi = encodeReading(123.456, 0, Settings{});
   ASSERT_TRUE(hi);
   EXPECT_TRUE(Status::unpack(hi.value().bytes[1]).high_range);
   EXPECT_EQ(frame_bytes(hi.value()), (Bytes{0x01, 0xD2, '1', '2', '3', '5', 0x17}));
-  const auto edge = encode_reading(99.98, 0, Settings{});  // rounds to 100.00: needs the high range
+  const auto edge = encodeReading(99.98, 0, Settings{});  // rounds to 100.00: needs the high range
   ASSERT_TRUE(edge);
   EXPECT_EQ(frame_bytes(edge.value()), (Bytes{0x01, 0xD2, '1', '0', '0', '0', 0x17}));
 }
 
 TEST(CygnusEncoder, InchReadings) {
-  const auto f = encode_reading(0.748 * 25.4, 1, Settings{true, Units::kInch, true, true});
+  const auto f = encodeReading(0.748 * 25.4, 1, Settings{true, Units::kInch, true, true});
   ASSERT_TRUE(f);
   EXPECT_EQ(frame_bytes(f.value()), (Bytes{0x01, 0xE6, ' ', '7', '4', '8', 0x17}));
-  const auto lo_res = encode_reading(0.748 * 25.4, 1, Settings{false, Units::kInch, true, true});
+  const auto lo_res = encodeReading(0.748 * 25.4, 1, Settings{false, Units::kInch, true, true});
   ASSERT_TRUE(lo_res);
   EXPECT_EQ(std::string(lo_res.value().bytes.begin() + 2, lo_res.value().bytes.begin() + 6), " 750");  // 0.005 in steps
-  const auto hi = encode_reading(12.5 * 25.4, 0, Settings{true, Units::kInch, true, true});
+  const auto hi = encodeReading(12.5 * 25.4, 0, Settings{true, Units::kInch, true, true});
   ASSERT_TRUE(hi);
   EXPECT_EQ(frame_bytes(hi.value()), (Bytes{0x01, 0xF2, '1', '2', '5', '0', 0x17}));
 }
 
 TEST(CygnusEncoder, RefusesWhatTheGaugeCannotSend) {
   for (const double bad : {double(NAN), double(INFINITY), -double(INFINITY), -1.0, 0.0, 0.02, 1000.0, 1e9}) {
-    const auto f = encode_reading(bad, 0, Settings{});
+    const auto f = encodeReading(bad, 0, Settings{});
     EXPECT_FALSE(f) << bad;
     EXPECT_FALSE(f.error().empty());
   }
-  EXPECT_FALSE(encode_reading(100.0 * 25.4, 0, Settings{true, Units::kInch, true, true}));  // > 99.99 in
-  EXPECT_FALSE(encode_reading(19.0, 4, Settings{}));
-  EXPECT_TRUE(encode_reading(999.9, 0, Settings{}));
+  EXPECT_FALSE(encodeReading(100.0 * 25.4, 0, Settings{true, Units::kInch, true, true}));  // > 99.99 in
+  EXPECT_FALSE(encodeReading(19.0, 4, Settings{}));
+  EXPECT_TRUE(encodeReading(999.9, 0, Settings{}));
 }
 
 TEST(CygnusEncoder, RoundTripsThroughTheParserForEverySetting) {
@@ -164,7 +164,7 @@ TEST(CygnusEncoder, RoundTripsThroughTheParserForEverySetting) {
     for (const Units u : {Units::kMillimetre, Units::kInch}) {
       const Settings s{hi, u, true, true};
       for (double v = 0.1; v < 900.0; v *= 1.013) {
-        const auto f = encode_reading(v, 2, s);
+        const auto f = encodeReading(v, 2, s);
         if (!f) {
           EXPECT_EQ(u, Units::kInch) << "mm values up to 999.9 are representable: " << v;
           continue;
@@ -181,7 +181,7 @@ TEST(CygnusEncoder, RoundTripsThroughTheParserForEverySetting) {
         const double step = std::max(p.resolution_mm, last_digit);
         EXPECT_LE(std::abs(p.thickness_mm - v), 0.5 * step + 1e-9) << v;
         // Encoding what was decoded gives the same bytes: the quantisation is a fixed point.
-        const auto again = encode_reading(p.thickness_mm, 2, s);
+        const auto again = encodeReading(p.thickness_mm, 2, s);
         ASSERT_TRUE(again);
         EXPECT_EQ(frame_bytes(again.value()), frame_bytes(f.value())) << v;
       }
@@ -318,14 +318,14 @@ TEST(CygnusCorpus, WrongTerminatorDropsTheFrame) {
     ASSERT_EQ(out.size(), 1u) << int(t);
     EXPECT_DOUBLE_EQ(out[0].thickness_mm, 19.0);
     EXPECT_EQ(p.counters().bad_frames, 1u);
-    EXPECT_EQ(p.frame_errors(FrameError::kWrongTerminator), 1u);
-    EXPECT_STREQ(p.last_error(), "wrong terminator");
+    EXPECT_EQ(p.frameErrors(FrameError::kWrongTerminator), 1u);
+    EXPECT_STREQ(p.lastError(), "wrong terminator");
   }
   // A no-reading frame with a wrong terminator, and a reading frame one digit too long.
   Parser p;
   EXPECT_TRUE(same_packets(parse(p, cat({Bytes{kSoh, 0xC3, 0x00}, reading_frame(kHiMmRemote, "19000"), good})),
                            parse(good)));
-  EXPECT_EQ(p.frame_errors(FrameError::kWrongTerminator), 2u);
+  EXPECT_EQ(p.frameErrors(FrameError::kWrongTerminator), 2u);
 }
 
 TEST(CygnusCorpus, NoReadingPackets) {
@@ -359,7 +359,7 @@ TEST(CygnusCorpus, DigitsWithLeadingSpaces) {
     const auto out = parse(p, reading_frame(kHiMmRemote, c.digits));
     if (std::isnan(c.mm)) {
       EXPECT_TRUE(out.empty()) << c.digits;
-      EXPECT_EQ(p.frame_errors(c.why), 1u) << c.digits;
+      EXPECT_EQ(p.frameErrors(c.why), 1u) << c.digits;
     } else {
       ASSERT_EQ(out.size(), 1u) << c.digits;
       EXPECT_NEAR(out[0].thickness_mm, c.mm, 1e-12) << c.digits;
@@ -374,7 +374,7 @@ TEST(CygnusCorpus, NonDigitGarbageInsideAFrame) {
     const auto out = parse(p, cat({reading_frame(kHiMmRemote, digits), good}));
     ASSERT_EQ(out.size(), 1u);
     EXPECT_DOUBLE_EQ(out[0].thickness_mm, 19.0);
-    EXPECT_EQ(p.frame_errors(FrameError::kBadDigit), 1u);
+    EXPECT_EQ(p.frameErrors(FrameError::kBadDigit), 1u);
   }
 }
 
@@ -384,7 +384,7 @@ TEST(CygnusCorpus, SohInsideABrokenFrameStartsTheNextOne) {
   auto out = parse(p, cat({broken, reading_frame(kHiMmRemote, "2000")}));
   ASSERT_EQ(out.size(), 1u);
   EXPECT_DOUBLE_EQ(out[0].thickness_mm, 20.0);
-  EXPECT_EQ(p.frame_errors(FrameError::kTruncated), 1u);
+  EXPECT_EQ(p.frameErrors(FrameError::kTruncated), 1u);
   // SOH in every position of a frame, each followed by a good frame.
   for (size_t pos = 1; pos < 7; ++pos) {
     Parser q;
@@ -414,7 +414,7 @@ TEST(CygnusCorpus, FrameShapeMustMatchTheStatus) {
     const auto out = parse(p, cat({c.bad, good}));
     ASSERT_EQ(out.size(), 1u);
     EXPECT_DOUBLE_EQ(out[0].thickness_mm, 19.0);
-    EXPECT_EQ(p.frame_errors(c.why), 1u) << to_string(c.why);
+    EXPECT_EQ(p.frameErrors(c.why), 1u) << toString(c.why);
   }
 }
 
@@ -430,7 +430,7 @@ TEST(CygnusCorpus, APartialFrameTimesOut) {
     Parser p;  // rest after the timeout: dropped, the tail is skipped
     parse(p, head, 0);
     EXPECT_TRUE(parse(p, tail, 150000).empty());
-    EXPECT_EQ(p.frame_errors(FrameError::kTimeout), 1u);
+    EXPECT_EQ(p.frameErrors(FrameError::kTimeout), 1u);
     EXPECT_EQ(p.counters().skipped_bytes, tail.size());
     EXPECT_EQ(parse(p, f, 160000).size(), 1u);  // and the next frame is whole again
   }
@@ -466,10 +466,10 @@ TEST(CygnusProperty, GarbageBetweenPacketsNeverForgesOrLosesAPacket) {
     const Settings s{(rng() & 1) != 0, (rng() % 4 == 0) ? Units::kInch : Units::kMillimetre, true, true};
     Frame f;
     if (kind == 0) {
-      f = encode_no_reading(s, static_cast<uint8_t>(rng() % 4));
+      f = encodeNoReading(s, static_cast<uint8_t>(rng() % 4));
     } else {
       const double mm = 0.5 + static_cast<double>(rng() % 100000) * 0.002;
-      f = encode_reading(mm, static_cast<uint8_t>(rng() % 4), s).value();
+      f = encodeReading(mm, static_cast<uint8_t>(rng() % 4), s).value();
     }
     const Bytes b = frame_bytes(f);
     const auto p = parse(b);
@@ -525,10 +525,10 @@ TEST(CygnusProperty, RandomBytesNeverCrashAndCountersAddUp) {
 }
 
 TEST(GaugeProtocol, MakeParserByName) {
-  auto p = make_parser("cygnus");
+  auto p = makeParser("cygnus");
   ASSERT_TRUE(p) << p.error();
   EXPECT_STREQ(p.value()->name(), "cygnus");
-  auto bad = make_parser("tritex");
+  auto bad = makeParser("tritex");
   EXPECT_FALSE(bad);
   EXPECT_NE(bad.error().find("known: cygnus"), std::string::npos);
 }

@@ -4,7 +4,7 @@
 // throw away; it never throws and never emits a packet from a frame that failed a check. The
 // Cygnus protocol is one implementation (CygnusProtocol.hpp); a Tritex Multigauge (19200 baud,
 // alternating measurement/status frames) or an Olympus 38DL (command set) is another parser
-// behind this interface, chosen by name with make_parser().
+// behind this interface, chosen by name with makeParser().
 
 #include <cmath>
 #include <cstdint>
@@ -68,10 +68,10 @@ class GaugeParser {
   virtual void configure(const ParserOptions &options) = 0;
   virtual const ParserCounters &counters() const = 0;
   // Why the last rejected frame was rejected ("" if none was).
-  virtual const char *last_error() const = 0;
+  virtual const char *lastError() const = 0;
 };
 
 // The parser for a protocol by name ("cygnus"); an error lists the known names.
-Expected<std::unique_ptr<GaugeParser>> make_parser(std::string_view name, const ParserOptions &options = {});
+Expected<std::unique_ptr<GaugeParser>> makeParser(std::string_view name, const ParserOptions &options = {});
 
 }  // namespace omnindt::echometer

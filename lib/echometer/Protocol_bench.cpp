@@ -21,8 +21,8 @@ std::vector<uint8_t> frames_stream() {
   std::vector<uint8_t> s;
   std::mt19937_64 rng(1);
   while (s.size() < kBytes) {
-    const cygnus::Frame f = (rng() % 4 == 0) ? cygnus::encode_no_reading(cygnus::Settings{})
-                                             : cygnus::encode_reading(1.0 + static_cast<double>(rng() % 9000) * 0.01, 3,
+    const cygnus::Frame f = (rng() % 4 == 0) ? cygnus::encodeNoReading(cygnus::Settings{})
+                                             : cygnus::encodeReading(1.0 + static_cast<double>(rng() % 9000) * 0.01, 3,
                                                                       cygnus::Settings{})
                                                    .value();
     s.insert(s.end(), f.span().begin(), f.span().end());
@@ -75,7 +75,7 @@ void BM_CygnusRandomBytes(benchmark::State &state) {
 BENCHMARK(BM_CygnusRandomBytes);
 
 void BM_InterfaceFrames(benchmark::State &state) {
-  auto p = make_parser("cygnus").value();
+  auto p = makeParser("cygnus").value();
   run_parser(state, *p, frames_stream());
 }
 BENCHMARK(BM_InterfaceFrames);

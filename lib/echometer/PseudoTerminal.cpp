@@ -22,24 +22,20 @@ std::string errno_text(const std::string &what) { return what + ": " + std::stre
 
 // Points link_path at target, replacing an existing symbolic link atomically (a stale one from a
 // killed run) and refusing to replace anything else.
-bool make_link(const std::string &target, const std::string &link_path, std::string &error) {
+Status makeLink(const std::string &target, const std::string &link_path) {
   struct stat st{};
   if (lstat(link_path.c_str(), &st) == 0 && !S_ISLNK(st.st_mode)) {
-    error = link_path + " exists and is not a symbolic link; not replacing it";
-    return false;
+    return Status::failure(link_path + " exists and is not a symbolic link; not replacing it");
   }
   const std::string tmp = link_path + ".tmp" + std::to_string(getpid());
   ::unlink(tmp.c_str());
-  if (::symlink(target.c_str(), tmp.c_str()) != 0) {
-    error = errno_text("symlink " + tmp);
-    return false;
-  }
+  if (::symlink(target.c_str(), tmp.c_str()) != 0) return Status::failure(errno_text("symlink " + tmp));
   if (::rename(tmp.c_str(), link_path.c_str()) != 0) {
-    error = errno_text("rename to " + link_path);
+    const Status failed = Status::failure(errno_text("rename to " + link_path));
     ::unlink(tmp.c_str());
-    return false;
+    return failed;
   }
-  return true;
+  return Status::success();
 }
 
 }  // namespace
@@ -71,11 +67,12 @@ Expected<std::unique_ptr<PseudoTerminal>> PseudoTerminal::create(const std::stri
     ::close(master);
     return R::failure(e);
   }
-  std::string error;
-  if (!link_path.empty() && !make_link(name, link_path, error)) {
-    ::close(slave);
-    ::close(master);
-    return R::failure(error);
+  if (!link_path.empty()) {
+    if (const Status linked = makeLink(name, link_path); !linked) {
+      ::close(slave);
+      ::close(master);
+      return R::failure(linked.error());
+    }
   }
   return std::unique_ptr<PseudoTerminal>(new PseudoTerminal(master, slave, name, link_path));
 }

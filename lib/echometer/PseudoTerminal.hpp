@@ -42,8 +42,8 @@ class PseudoTerminal {
   // Bytes written and not yet read by whoever holds the slave (-1 if unknown).
   int pending() const;
 
-  const std::string &slave_path() const { return slave_path_; }
-  const std::string &link_path() const { return link_path_; }
+  const std::string &slavePath() const { return slave_path_; }
+  const std::string &linkPath() const { return link_path_; }
 
  private:
   PseudoTerminal(int master, int slave, std::string slave_path, std::string link_path)

@@ -18,6 +18,7 @@
 #include "echometer/SerialPort.hpp"
 
 using namespace omnindt::echometer;
+using omnindt::Status;
 namespace fs = std::filesystem;
 
 namespace {
@@ -115,10 +116,12 @@ TEST_F(SerialIo, BadPathsFilesAndBaudRatesAreRefused) {
   }
   auto port = SerialPort::open(path("gauge"), 2400);
   ASSERT_TRUE(port);
-  std::string error;
-  EXPECT_TRUE(port.value().set_baud(19200, error)) << error;
+  const Status accepted = port.value().setBaud(19200);
+  EXPECT_TRUE(accepted) << accepted.error();
   EXPECT_EQ(port.value().baud(), 19200);
-  EXPECT_FALSE(port.value().set_baud(12345, error));
+  const Status refused = port.value().setBaud(12345);
+  EXPECT_FALSE(refused);
+  EXPECT_NE(refused.error().find("not supported"), std::string::npos) << refused.error();
   EXPECT_EQ(port.value().baud(), 19200);
 }
 
@@ -126,7 +129,7 @@ TEST_F(SerialIo, TheLinkReplacesAStaleLinkButNothingElse) {
   fs::create_symlink("/dev/pts/does-not-exist", path("stale"));
   auto pty = PseudoTerminal::create(path("stale"));
   ASSERT_TRUE(pty) << pty.error();
-  EXPECT_EQ(fs::read_symlink(path("stale")).string(), pty.value()->slave_path());
+  EXPECT_EQ(fs::read_symlink(path("stale")).string(), pty.value()->slavePath());
   std::ofstream(path("precious")) << "data";
   auto refused = PseudoTerminal::create(path("precious"));
   ASSERT_FALSE(refused);
@@ -134,7 +137,7 @@ TEST_F(SerialIo, TheLinkReplacesAStaleLinkButNothingElse) {
   EXPECT_TRUE(fs::is_regular_file(path("precious")));
   auto nolink = PseudoTerminal::create("");
   ASSERT_TRUE(nolink);
-  EXPECT_TRUE(SerialPort::open(nolink.value()->slave_path(), 2400));
+  EXPECT_TRUE(SerialPort::open(nolink.value()->slavePath(), 2400));
 }
 
 TEST_F(SerialIo, PendingCountsUnreadBytes) {

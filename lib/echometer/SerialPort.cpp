@@ -28,12 +28,9 @@ speed_t speed_constant(int baud) {
 
 std::string errno_text(const char *what) { return std::string(what) + ": " + std::strerror(errno); }
 
-bool configure(int fd, int baud, std::string &error) {
+Status configureLine(int fd, int baud) {
   termios t{};
-  if (tcgetattr(fd, &t) != 0) {
-    error = errno_text("tcgetattr");
-    return false;
-  }
+  if (tcgetattr(fd, &t) != 0) return Status::failure(errno_text("tcgetattr"));
   cfmakeraw(&t);                                   // no echo, no line editing, no CR/NL mapping, 8 bits
   t.c_cflag &= ~static_cast<tcflag_t>(PARENB | CSTOPB | CSIZE | CRTSCTS);
   t.c_cflag |= CS8 | CLOCAL | CREAD;               // 8N1, ignore modem lines
@@ -41,24 +38,18 @@ bool configure(int fd, int baud, std::string &error) {
   t.c_cc[VMIN] = 1;                                // with O_NONBLOCK: EAGAIN when empty, 0 = hang-up
   t.c_cc[VTIME] = 0;
   const speed_t speed = speed_constant(baud);
-  if (cfsetispeed(&t, speed) != 0 || cfsetospeed(&t, speed) != 0) {
-    error = errno_text("cfsetspeed");
-    return false;
-  }
-  if (tcsetattr(fd, TCSANOW, &t) != 0) {           // TCSANOW: keep what already arrived
-    error = errno_text("tcsetattr");
-    return false;
-  }
-  return true;
+  if (cfsetispeed(&t, speed) != 0 || cfsetospeed(&t, speed) != 0) return Status::failure(errno_text("cfsetspeed"));
+  if (tcsetattr(fd, TCSANOW, &t) != 0) return Status::failure(errno_text("tcsetattr"));  // TCSANOW: keep what arrived
+  return Status::success();
 }
 
 }  // namespace
 
-bool SerialPort::baud_supported(int baud) { return speed_constant(baud) != B0; }
+bool SerialPort::baudSupported(int baud) { return speed_constant(baud) != B0; }
 
 Expected<SerialPort> SerialPort::open(const std::string &path, int baud) {
   using R = Expected<SerialPort>;
-  if (!baud_supported(baud)) {
+  if (!baudSupported(baud)) {
     return R::failure("baud " + std::to_string(baud) + " not supported (1200, 2400, 4800, 9600, 19200, 38400, 57600, 115200)");
   }
   // O_NONBLOCK also keeps open() itself from waiting for carrier on a modem line.
@@ -68,10 +59,9 @@ Expected<SerialPort> SerialPort::open(const std::string &path, int baud) {
     ::close(fd);
     return R::failure(path + ": not a serial device (terminal)");
   }
-  std::string error;
-  if (!configure(fd, baud, error)) {
+  if (const Status configured = configureLine(fd, baud); !configured) {
     ::close(fd);
-    return R::failure(path + ": " + error);
+    return R::failure(path + ": " + configured.error());
   }
   return SerialPort(fd, path, baud);
 }
@@ -121,14 +111,11 @@ SerialPort::ReadResult SerialPort::read(std::span<uint8_t> buffer) {
   return r;
 }
 
-bool SerialPort::set_baud(int baud, std::string &error) {
-  if (!baud_supported(baud)) {
-    error = "baud " + std::to_string(baud) + " not supported";
-    return false;
-  }
-  if (!configure(fd_, baud, error)) return false;
-  baud_ = baud;
-  return true;
+Status SerialPort::setBaud(int baud) {
+  if (!baudSupported(baud)) return Status::failure("baud " + std::to_string(baud) + " not supported");
+  Status configured = configureLine(fd_, baud);
+  if (configured) baud_ = baud;
+  return configured;
 }
 
 }  // namespace omnindt::echometer

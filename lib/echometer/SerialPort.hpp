@@ -4,7 +4,7 @@
 // when there is nothing, 0 only on hang-up), so polling it never stalls a work queue. The same
 // code opens a USB/RS-422 adapter on the vehicle and the slave side of a pseudo-terminal in SITL.
 // Limits: no exclusive lock (TIOCEXCL) and no input flush at open (stale bytes are resynchronised
-// by the parser); the baud rate must be one of baud_supported().
+// by the parser); the baud rate must be one of baudSupported().
 
 #include <cstddef>
 #include <cstdint>
@@ -30,7 +30,7 @@ class SerialPort {
   };
 
   static Expected<SerialPort> open(const std::string &path, int baud);
-  static bool baud_supported(int baud);
+  static bool baudSupported(int baud);
 
   SerialPort(SerialPort &&other) noexcept;
   SerialPort &operator=(SerialPort &&other) noexcept;
@@ -41,7 +41,7 @@ class SerialPort {
   // Reads what is available now into `buffer`; never blocks.
   ReadResult read(std::span<uint8_t> buffer);
   // Changes the line speed of the open port.
-  bool set_baud(int baud, std::string &error);
+  Status setBaud(int baud);
 
   const std::string &path() const { return path_; }
   int baud() const { return baud_; }

@@ -11,7 +11,7 @@
 
 namespace omnindt::echometer {
 
-inline std::string default_sitl_device(const std::string &parameter_file) {
+inline std::string defaultSitlDevice(const std::string &parameter_file) {
   const std::filesystem::path dir = std::filesystem::path(parameter_file).parent_path();
   if (dir.empty()) return "/tmp/omnindt-" + std::to_string(getpid()) + "-gauge_pty";
   return (dir / "gauge_pty").string();

@@ -41,7 +41,7 @@ Status validate(const GaugeSimConfig &c) {
   return Status::success();
 }
 
-const char *to_string(Coupling c) {
+const char *toString(Coupling c) {
   switch (c) {
     case Coupling::kCoupled: return "coupled";
     case Coupling::kNoTruth: return "no contact truth";

@@ -51,7 +51,7 @@ struct ContactTruth {
 };
 
 enum class Coupling : uint8_t { kCoupled, kNoTruth, kNoContact, kNoGel, kForceLow, kForceHigh, kMisaligned };
-const char *to_string(Coupling c);
+const char *toString(Coupling c);
 
 struct PumpCommand {
   uint32_t id{0};  // a new id is a new command; ids start at 1

@@ -61,7 +61,7 @@ TEST(GaugeSim, CouplesOnlyWithGelForceInBandAndAlignment) {
   for (const Case &c : cases) {
     const ContactTruth p = pressing(c.force, c.misalignment);
     g.update(t += kMs, &p);  // in contact throughout: no contact ends, the gel stays
-    EXPECT_EQ(g.coupling(t), c.want) << c.force << " N, " << c.misalignment << " deg: " << to_string(g.coupling(t));
+    EXPECT_EQ(g.coupling(t), c.want) << c.force << " N, " << c.misalignment << " deg: " << toString(g.coupling(t));
   }
   ContactTruth bad_axis = pressing(3.5);
   bad_axis.probeAxis = Eigen::Vector3d(NAN, 0, 0);

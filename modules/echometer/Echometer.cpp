@@ -16,31 +16,29 @@ constexpr const char *kUsage =
     "        baud: overrides ECHO_BAUD; protocol: cygnus (default)\n";
 constexpr int kMaxReadsPerCycle = 8;  // 4 KB per poll: far above any gauge's line rate
 
-bool parse_options(const platform::Args &args, Echometer::Options &o, std::string &error) {
-  o.device = echometer::default_sitl_device(ParamStore::instance().default_file());
+Expected<Echometer::Options> parseOptions(const platform::Args &args) {
+  using Result = Expected<Echometer::Options>;
+  Echometer::Options o;
+  o.device = echometer::defaultSitlDevice(ParamStore::instance().default_file());
   for (size_t i = 2; i < args.size(); ++i) {
     const bool has_value = i + 1 < args.size();
     if (args[i] == "-d" && has_value) {
       o.device = args[++i];
     } else if (args[i] == "-b" && has_value) {
       long long baud = 0;
-      if (!platform::parse_int(args[++i], baud) || !echometer::SerialPort::baud_supported(static_cast<int>(baud))) {
-        error = "echometer: baud '" + args[i] + "' not supported (1200, 2400, 4800, 9600, 19200, 38400, 57600, 115200)";
-        return false;
+      if (!platform::parse_int(args[++i], baud) || !echometer::SerialPort::baudSupported(static_cast<int>(baud))) {
+        return Result::failure("echometer: baud '" + args[i] +
+                               "' not supported (1200, 2400, 4800, 9600, 19200, 38400, 57600, 115200)");
       }
       o.baud_override = static_cast<int>(baud);
     } else if (args[i] == "-p" && has_value) {
       o.protocol = args[++i];
     } else {
-      error = "echometer: unknown or incomplete option '" + args[i] + "'\nusage:\n" + kUsage;
-      return false;
+      return Result::failure("echometer: unknown or incomplete option '" + args[i] + "'\nusage:\n" + kUsage);
     }
   }
-  if (o.device.empty()) {
-    error = "echometer: empty device path";
-    return false;
-  }
-  return true;
+  if (o.device.empty()) return Result::failure("echometer: empty device path");
+  return o;
 }
 
 echometer::ParserOptions parser_options(int gap_ms) {
@@ -62,15 +60,19 @@ Echometer::Echometer(Options options, std::unique_ptr<echometer::GaugeParser> pa
 Echometer::~Echometer() { Deinit(); }
 
 std::unique_ptr<Echometer> Echometer::create(platform::Shell &, const platform::Args &args, std::string &error) {
-  Options o;
-  if (!parse_options(args, o, error)) return nullptr;
-  auto parser = echometer::make_parser(o.protocol);
+  Expected<Options> parsed = parseOptions(args);
+  if (!parsed) {
+    error = parsed.error();
+    return nullptr;
+  }
+  Options o = std::move(parsed).value();
+  auto parser = echometer::makeParser(o.protocol);
   if (!parser) {
     error = "echometer: " + parser.error();
     return nullptr;
   }
   auto module = std::make_unique<Echometer>(std::move(o), std::move(parser).value());
-  if (!echometer::SerialPort::baud_supported(module->baud())) {
+  if (!echometer::SerialPort::baudSupported(module->baud())) {
     error = "echometer: ECHO_BAUD " + std::to_string(module->baud()) +
             " not supported (1200, 2400, 4800, 9600, 19200, 38400, 57600, 115200)";
     return nullptr;
@@ -88,9 +90,8 @@ void Echometer::updateParams() {
     ScheduleOnInterval(static_cast<hrt_abstime>(poll_ms_) * 1000u);
   }
   if (port_ && port_->baud() != baud()) {
-    std::string error;
-    if (!port_->set_baud(baud(), error)) {
-      OMNI_WARN("echometer: baud %d refused (%s); keeping %d", baud(), error.c_str(), port_->baud());
+    if (const Status changed = port_->setBaud(baud()); !changed) {
+      OMNI_WARN("echometer: baud %d refused (%s); keeping %d", baud(), changed.error().c_str(), port_->baud());
     }
   }
 }
@@ -185,7 +186,7 @@ void Echometer::print_status(std::ostream &out) const {
                 static_cast<unsigned long long>(c.packets), static_cast<unsigned long long>(c.readings),
                 static_cast<unsigned long long>(c.no_readings), static_cast<unsigned long long>(c.errors()),
                 static_cast<unsigned long long>(c.skipped_bytes), static_cast<unsigned long long>(c.bad_frames),
-                *parser_->last_error() ? ", last: " : "", parser_->last_error(),
+                *parser_->lastError() ? ", last: " : "", parser_->lastError(),
                 static_cast<unsigned long long>(device_errors_), static_cast<unsigned long long>(opens_),
                 static_cast<double>(param_vel_.get()));
   out << line;

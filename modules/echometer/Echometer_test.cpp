@@ -31,7 +31,7 @@ namespace {
 using Bytes = std::vector<uint8_t>;
 
 Bytes reading(double raw_mm, uint8_t echoes = 3, cyg::Settings s = {}) {
-  const cyg::Frame f = cyg::encode_reading(raw_mm, echoes, s).value();
+  const cyg::Frame f = cyg::encodeReading(raw_mm, echoes, s).value();
   return Bytes(f.span().begin(), f.span().end());
 }
 
@@ -125,7 +125,7 @@ TEST_F(EchometerDriver, VelocityParameterChangesTheScale) {
 TEST_F(EchometerDriver, NoReadingAndInchPacketsAreNotValid) {
   plug();
   ASSERT_TRUE(start());
-  const cyg::Frame none = cyg::encode_no_reading(cyg::Settings{});
+  const cyg::Frame none = cyg::encodeNoReading(cyg::Settings{});
   write(Bytes(none.span().begin(), none.span().end()));
   thickness_sample_s s{};
   ASSERT_TRUE(next_sample(s));
@@ -269,7 +269,7 @@ TEST_F(EchometerDriver, BaudParameterReachesTheOpenPort) {
   ASSERT_TRUE(start());
   auto line_speed = [this] {
     termios t{};
-    const int fd = ::open(pty_->slave_path().c_str(), O_RDONLY | O_NOCTTY | O_NONBLOCK);
+    const int fd = ::open(pty_->slavePath().c_str(), O_RDONLY | O_NOCTTY | O_NONBLOCK);
     EXPECT_GE(fd, 0);
     tcgetattr(fd, &t);
     ::close(fd);

@@ -49,7 +49,7 @@ GaugeSimModule::GaugeSimModule(std::unique_ptr<echometer::PseudoTerminal> pty)
 GaugeSimModule::~GaugeSimModule() { Deinit(); }
 
 std::unique_ptr<GaugeSimModule> GaugeSimModule::create(platform::Shell &, const platform::Args &args, std::string &error) {
-  std::string link = echometer::default_sitl_device(ParamStore::instance().default_file());
+  std::string link = echometer::defaultSitlDevice(ParamStore::instance().default_file());
   for (size_t i = 2; i < args.size(); ++i) {
     if (args[i] == "-l" && i + 1 < args.size() && !args[i + 1].empty()) {
       link = args[++i];
@@ -71,7 +71,7 @@ std::unique_ptr<GaugeSimModule> GaugeSimModule::create(platform::Shell &, const 
   const hrt_abstime now = hrt_absolute_time();
   module->next_packet_ = now + static_cast<hrt_abstime>(1e6 / static_cast<double>(module->param_rate_.get()));
   module->ScheduleOnInterval(kStepUs);
-  OMNI_INFO("gauge_sim: gauge on %s -> %s", module->pty_->link_path().c_str(), module->pty_->slave_path().c_str());
+  OMNI_INFO("gauge_sim: gauge on %s -> %s", module->pty_->linkPath().c_str(), module->pty_->slavePath().c_str());
   return module;
 }
 
@@ -163,7 +163,7 @@ void GaugeSimModule::emitPacket(hrt_abstime now) {
   last_coupling_ = model_->coupling(now);
   if (last_coupling_ == sim::Coupling::kCoupled) {
     last_raw_ = model_->reading(noise_rng_);
-    const auto frame = echometer::cygnus::encode_reading(last_raw_, static_cast<uint8_t>(param_echoes_.get()), settings);
+    const auto frame = echometer::cygnus::encodeReading(last_raw_, static_cast<uint8_t>(param_echoes_.get()), settings);
     if (frame) {
       ++readings_;
       write(frame.value().span());
@@ -175,7 +175,7 @@ void GaugeSimModule::emitPacket(hrt_abstime now) {
     }
   }
   ++no_readings_;
-  write(echometer::cygnus::encode_no_reading(settings).span());
+  write(echometer::cygnus::encodeNoReading(settings).span());
 }
 
 void GaugeSimModule::write(std::span<const uint8_t> bytes) {
@@ -314,13 +314,13 @@ void GaugeSimModule::print_status(std::ostream &out) const {
                 "coupling: %s (force %.3f N, misalignment %.2f deg); gel %s, %d uses left, %.3f ml towards the next "
                 "dose, %u contacts\n"
                 "pump: %s, command %u, ran %.2f s, reservoir %.2f ml%s, %u doses\n",
-                pty_->link_path().c_str(), pty_->slave_path().c_str(), mode_name(mode_),
+                pty_->linkPath().c_str(), pty_->slavePath().c_str(), mode_name(mode_),
                 static_cast<double>(param_rate_.get()), static_cast<unsigned long long>(readings_),
                 static_cast<unsigned long long>(no_readings_), static_cast<unsigned long long>(garbage_bytes_),
                 static_cast<unsigned long long>(bytes_), static_cast<unsigned long long>(dropped_),
                 static_cast<unsigned long long>(late_), max_wait_us_,
                 std::isfinite(plate_mm_) ? plate_mm_ : static_cast<double>(param_thick_.get()),
-                static_cast<double>(param_vel_.get()), last_raw_, sim::to_string(model_->coupling(now)), last_force_,
+                static_cast<double>(param_vel_.get()), last_raw_, sim::toString(model_->coupling(now)), last_force_,
                 model_->misalignmentDeg(), model_->gelApplied() ? "applied" : "dry", model_->gelUsesLeft(),
                 model_->tipGel(), static_cast<unsigned>(model_->contacts()), p.running ? "running" : "off",
                 static_cast<unsigned>(p.commandId), p.runTime, p.reservoir, p.empty ? " (empty)" : "",

@@ -47,7 +47,7 @@ class GaugeSimModule final : public platform::ModuleBase, public platform::Sched
   int custom_command(platform::Shell &shell, const platform::Args &args) override;
 
   const sim::GaugeSim &model() const { return *model_; }
-  const std::string &device() const { return pty_->link_path(); }
+  const std::string &device() const { return pty_->linkPath(); }
   uint64_t late_writes() const { return late_; }
 
  private:
