@@ -13,6 +13,7 @@
 #include "parameters/param.hpp"
 #include "platform/romfs.hpp"
 #include "platform/shell.hpp"
+#include "util/Expected.hpp"
 #include "vehicle/VehicleDescription.hpp"
 
 namespace omnindt::armmod {
@@ -21,17 +22,16 @@ inline constexpr double kGravity = 9.80665;
 inline constexpr const char *kDefaultUrdf = "urdf/ndt_arm.urdf";  // under the ROMFS root
 
 // `<module> start [-u <urdf>]`: the URDF path (default: ROMFS/urdf/ndt_arm.urdf of the image).
-inline bool urdf_path_from_args(const platform::Args &args, std::string &path, std::string &error) {
-  path = platform::romfs_path(kDefaultUrdf);
+inline Expected<std::string> urdfPathFromArgs(const platform::Args &args) {
+  std::string path = platform::romfs_path(kDefaultUrdf);
   for (size_t i = 2; i < args.size(); ++i) {
     if (args[i] == "-u" && i + 1 < args.size()) {
       path = args[++i];
     } else {
-      error = "unknown option '" + args[i] + "' (usage: start [-u <urdf>])";
-      return false;
+      return Expected<std::string>::failure("unknown option '" + args[i] + "' (usage: start [-u <urdf>])");
     }
   }
-  return true;
+  return path;
 }
 
 // The arm's mounting pose on the body (VEH_ARM_*, part of the vehicle description) and its home

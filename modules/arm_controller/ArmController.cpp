@@ -38,9 +38,12 @@ ArmController::ArmController(std::unique_ptr<arm::ArmModel> model)
 ArmController::~ArmController() { Deinit(); }
 
 std::unique_ptr<ArmController> ArmController::create(platform::Shell &, const platform::Args &args, std::string &error) {
-  std::string path;
-  if (!armmod::urdf_path_from_args(args, path, error)) return nullptr;
-  auto model = arm::ArmModel::fromFile(path);
+  const Expected<std::string> path = armmod::urdfPathFromArgs(args);
+  if (!path) {
+    error = path.error();
+    return nullptr;
+  }
+  auto model = arm::ArmModel::fromFile(path.value());
   if (!model) {
     error = "arm_controller: " + model.error();
     return nullptr;

@@ -21,9 +21,12 @@ ArmSim::ArmSim(arm::ArmModel model) : WorkItem("arm_sim", platform::wq_configura
 ArmSim::~ArmSim() { Deinit(); }
 
 std::unique_ptr<ArmSim> ArmSim::create(platform::Shell &, const platform::Args &args, std::string &error) {
-  std::string path;
-  if (!armmod::urdf_path_from_args(args, path, error)) return nullptr;
-  auto model = arm::ArmModel::fromFile(path);
+  const Expected<std::string> path = armmod::urdfPathFromArgs(args);
+  if (!path) {
+    error = path.error();
+    return nullptr;
+  }
+  auto model = arm::ArmModel::fromFile(path.value());
   if (!model) {
     error = "arm_sim: " + model.error();
     return nullptr;

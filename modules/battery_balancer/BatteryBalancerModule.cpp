@@ -24,9 +24,12 @@ BatteryBalancerModule::~BatteryBalancerModule() { Deinit(); }
 
 std::unique_ptr<BatteryBalancerModule> BatteryBalancerModule::create(platform::Shell &, const platform::Args &args,
                                                                      std::string &error) {
-  std::string path;
-  if (!armmod::urdf_path_from_args(args, path, error)) return nullptr;
-  auto model = arm::ArmModel::fromFile(path);
+  const Expected<std::string> path = armmod::urdfPathFromArgs(args);
+  if (!path) {
+    error = path.error();
+    return nullptr;
+  }
+  auto model = arm::ArmModel::fromFile(path.value());
   if (!model) {
     error = "battery_balancer: " + model.error();
     return nullptr;

@@ -42,15 +42,15 @@ class CommanderTest : public test::FunctionalTest {
   void startRc(const std::string &scenario_text = "") {
     rc_ = std::make_unique<RcSim>();
     if (!scenario_text.empty()) {
-      std::string error;
-      ASSERT_TRUE(rc_->play_text(scenario_text, "test", error)) << error;
+      const Status playing = rc_->playText(scenario_text, "test");
+      ASSERT_TRUE(playing) << playing.error();
     }
     rc_->start();
   }
   void playFile(const std::string &path) {
     rc_ = std::make_unique<RcSim>();
-    std::string error;
-    ASSERT_TRUE(rc_->play(path, error)) << error;
+    const Status playing = rc_->play(path);
+    ASSERT_TRUE(playing) << playing.error();
     rc_->start();
   }
   // One 20 ms step: publish the estimate (and vision at ~30 Hz), run, follow the new setpoint.

@@ -93,19 +93,17 @@ Estimator::~Estimator() { Deinit(); }
 
 std::unique_ptr<Estimator> Estimator::create(platform::Shell &, const platform::Args &, std::string &error) {
   auto module = std::make_unique<Estimator>();
-  if (!module->init(error)) {
+  if (const Status started = module->init(); !started) {
+    error = started.error();
     return nullptr;
   }
   return module;
 }
 
-bool Estimator::init(std::string &error) {
+Status Estimator::init() {
   updateParams();
-  if (!imu_sub_.registerCallback()) {
-    error = "cannot register the sensor_combined callback";
-    return false;
-  }
-  return true;
+  if (!imu_sub_.registerCallback()) return Status::failure("cannot register the sensor_combined callback");
+  return Status::success();
 }
 
 void Estimator::updateParams() {

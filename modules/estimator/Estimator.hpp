@@ -14,6 +14,7 @@
 #include "sensors/AngularVelocityFilter.hpp"
 #include "parameters/param.hpp"
 #include "platform/module.hpp"
+#include "util/Expected.hpp"
 #include "uorb/Publication.hpp"
 #include "uorb/Subscription.hpp"
 #include "uorb/SubscriptionCallback.hpp"
@@ -38,7 +39,7 @@ class Estimator final : public platform::ModuleBase, public platform::ScheduledW
   ~Estimator() override;
 
   static std::unique_ptr<Estimator> create(platform::Shell &shell, const platform::Args &args, std::string &error);
-  bool init(std::string &error);
+  Status init();
   platform::WorkItem *work_item() override { return this; }
   void print_status(std::ostream &out) const override;
 

@@ -25,8 +25,8 @@ class EstimatorModuleTest : public test::FunctionalTest {
     FunctionalTest::SetUp();
     advance(1_s);  // a clock that does not start at 0, like a booted system
     module_ = std::make_unique<Estimator>();
-    std::string error;
-    ASSERT_TRUE(module_->init(error)) << error;
+    const Status started = module_->init();
+    ASSERT_TRUE(started) << started.error();
   }
   void TearDown() override {
     module_.reset();

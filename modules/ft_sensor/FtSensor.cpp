@@ -22,9 +22,12 @@ FtSensor::FtSensor(std::unique_ptr<arm::ArmModel> model)
 FtSensor::~FtSensor() { Deinit(); }
 
 std::unique_ptr<FtSensor> FtSensor::create(platform::Shell &, const platform::Args &args, std::string &error) {
-  std::string path;
-  if (!armmod::urdf_path_from_args(args, path, error)) return nullptr;
-  auto model = arm::ArmModel::fromFile(path);
+  const Expected<std::string> path = armmod::urdfPathFromArgs(args);
+  if (!path) {
+    error = path.error();
+    return nullptr;
+  }
+  auto model = arm::ArmModel::fromFile(path.value());
   if (!model) {
     error = "ft_sensor: " + model.error();
     return nullptr;

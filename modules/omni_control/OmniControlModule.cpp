@@ -16,21 +16,18 @@ OmniControlModule::~OmniControlModule() { Deinit(); }
 
 std::unique_ptr<OmniControlModule> OmniControlModule::create(platform::Shell &, const platform::Args &, std::string &error) {
   auto m = std::make_unique<OmniControlModule>();
-  if (!m->init(error)) return nullptr;
+  if (const Status started = m->init(); !started) {
+    error = started.error();
+    return nullptr;
+  }
   return m;
 }
 
-bool OmniControlModule::init(std::string &error) {
+Status OmniControlModule::init() {
   updateParams();
-  if (!config_error_.empty()) {
-    error = config_error_;
-    return false;
-  }
-  if (!odometry_sub_.registerCallback()) {
-    error = "cannot register the estimate callback";
-    return false;
-  }
-  return true;
+  if (!config_error_.empty()) return Status::failure(config_error_);
+  if (!odometry_sub_.registerCallback()) return Status::failure("cannot register the estimate callback");
+  return Status::success();
 }
 
 void OmniControlModule::updateParams() {

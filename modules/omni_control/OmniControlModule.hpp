@@ -15,6 +15,7 @@
 #include "control/SetpointHandler.hpp"
 #include "parameters/param.hpp"
 #include "platform/module.hpp"
+#include "util/Expected.hpp"
 #include "uorb/Publication.hpp"
 #include "uorb/Subscription.hpp"
 #include "uorb/SubscriptionCallback.hpp"
@@ -39,7 +40,7 @@ class OmniControlModule final : public platform::ModuleBase, public platform::Sc
   OmniControlModule();
   ~OmniControlModule() override;
   static std::unique_ptr<OmniControlModule> create(platform::Shell &shell, const platform::Args &args, std::string &error);
-  bool init(std::string &error);
+  Status init();
   platform::WorkItem *work_item() override { return this; }
   void print_status(std::ostream &out) const override;
 

@@ -8,6 +8,8 @@
 
 namespace rc_sim {
 
+using omnindt::Expected;
+
 namespace {
 
 std::vector<std::string> splitWords(std::string_view line) {
@@ -51,8 +53,9 @@ int stickIndex(const std::string &name) {
 
 }  // namespace
 
-bool parseScenario(std::string_view text, const std::string &name, Scenario &out, std::string &error) {
-  out = Scenario{};
+Expected<Scenario> parseScenario(std::string_view text, const std::string &name) {
+  using Result = Expected<Scenario>;
+  Scenario out;
   out.name = name;
   int line_no = 0;
   double last_t = 0;
@@ -66,11 +69,7 @@ bool parseScenario(std::string_view text, const std::string &name, Scenario &out
     if (const size_t hash = line.find('#'); hash != std::string_view::npos) line = line.substr(0, hash);
     std::vector<std::string> w = splitWords(line);
     if (w.empty()) continue;
-    auto fail = [&](const std::string &what) {
-      error = name + ":" + std::to_string(line_no) + ": " + what;
-      return false;
-    };
-    auto noArgs = [&](const char *action) { return w.size() == 2 || (fail(std::string("'") + action + "' takes no arguments"), false); };
+    auto fail = [&](const std::string &what) { return Result::failure(name + ":" + std::to_string(line_no) + ": " + what); };
 
     if (w[0].rfind("t=", 0) != 0) return fail("expected 't=<seconds>' or 't=+<seconds>' first, got '" + w[0] + "'");
     std::string tt = w[0].substr(2);
@@ -89,22 +88,22 @@ bool parseScenario(std::string_view text, const std::string &name, Scenario &out
     e.line = line_no;
     const std::string &a = w[1];
     if (a == "arm") {
-      if (!noArgs("arm")) return false;
+      if (w.size() != 2) return fail("'arm' takes no arguments");
       e.action = Action::kArm;
     } else if (a == "disarm") {
-      if (!noArgs("disarm")) return false;
+      if (w.size() != 2) return fail("'disarm' takes no arguments");
       e.action = Action::kDisarm;
     } else if (a == "center") {
-      if (!noArgs("center")) return false;
+      if (w.size() != 2) return fail("'center' takes no arguments");
       e.action = Action::kCenter;
     } else if (a == "land") {
-      if (!noArgs("land")) return false;
+      if (w.size() != 2) return fail("'land' takes no arguments");
       e.action = Action::kLand;
     } else if (a == "rc_resume") {
-      if (!noArgs("rc_resume")) return false;
+      if (w.size() != 2) return fail("'rc_resume' takes no arguments");
       e.action = Action::kRcResume;
     } else if (a == "end") {
-      if (!noArgs("end")) return false;
+      if (w.size() != 2) return fail("'end' takes no arguments");
       e.action = Action::kEnd;
       ended = true;
     } else if (a == "sticks") {
@@ -166,18 +165,15 @@ bool parseScenario(std::string_view text, const std::string &name, Scenario &out
     out.events.push_back(e);
     last_t = t;
   }
-  return true;
+  return out;
 }
 
-bool loadScenario(const std::string &path, Scenario &out, std::string &error) {
+Expected<Scenario> loadScenario(const std::string &path) {
   std::ifstream in(path);
-  if (!in) {
-    error = path + ": cannot open";
-    return false;
-  }
+  if (!in) return Expected<Scenario>::failure(path + ": cannot open");
   std::stringstream buffer;
   buffer << in.rdbuf();
-  return parseScenario(buffer.str(), path, out, error);
+  return parseScenario(buffer.str(), path);
 }
 
 void ScenarioPlayer::load(Scenario s, double start_s) {

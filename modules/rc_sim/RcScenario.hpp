@@ -10,6 +10,8 @@
 #include <string_view>
 #include <vector>
 
+#include "util/Expected.hpp"
+
 namespace rc_sim {
 
 enum class Action : uint8_t {
@@ -46,9 +48,9 @@ struct Scenario {
   std::vector<Event> events;  // in time order
 };
 
-// Parses scenario text; on failure returns false and "<name>:<line>: <message>" in `error`.
-bool parseScenario(std::string_view text, const std::string &name, Scenario &out, std::string &error);
-bool loadScenario(const std::string &path, Scenario &out, std::string &error);
+// Parses scenario text; refused with "<name>:<line>: <message>".
+omnindt::Expected<Scenario> parseScenario(std::string_view text, const std::string &name);
+omnindt::Expected<Scenario> loadScenario(const std::string &path);
 
 // What the RC sends.
 struct RcState {

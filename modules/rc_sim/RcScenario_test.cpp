@@ -11,10 +11,9 @@ using namespace rc_sim;
 namespace {
 
 std::string parseError(const std::string &text) {
-  Scenario s;
-  std::string error;
-  EXPECT_FALSE(parseScenario(text, "bad.scenario", s, error)) << text;
-  return error;
+  const omnindt::Expected<Scenario> parsed = parseScenario(text, "bad.scenario");
+  EXPECT_FALSE(parsed) << text;
+  return parsed.error();
 }
 
 }  // namespace
@@ -39,9 +38,9 @@ TEST(ScenarioParser, ValidFileWithEveryAction) {
       "\tt=30   land\r\n"
       "t=31 disarm\n"
       "t=31 end\n";
-  Scenario s;
-  std::string error;
-  ASSERT_TRUE(parseScenario(text, "ok.scenario", s, error)) << error;
+  const omnindt::Expected<Scenario> parsed = parseScenario(text, "ok.scenario");
+  ASSERT_TRUE(parsed) << parsed.error();
+  const Scenario &s = parsed.value();
   ASSERT_EQ(s.events.size(), 16u);
   EXPECT_EQ(s.events[0].action, Action::kCenter);
   EXPECT_EQ(s.events[0].line, 3);
@@ -104,27 +103,27 @@ TEST(ScenarioParser, MalformedLinesReportTheirLineNumber) {
 }
 
 TEST(ScenarioParser, MissingFileAndShippedScenariosParse) {
-  Scenario s;
-  std::string error;
-  EXPECT_FALSE(loadScenario("/nonexistent/x.scenario", s, error));
-  EXPECT_NE(error.find("cannot open"), std::string::npos);
+  const omnindt::Expected<Scenario> missing = loadScenario("/nonexistent/x.scenario");
+  EXPECT_FALSE(missing);
+  EXPECT_NE(missing.error().find("cannot open"), std::string::npos);
   // Every scenario in the repository parses (tests run from the source root).
   int count = 0;
   for (const auto &entry : std::filesystem::directory_iterator("ROMFS/scenarios")) {
     if (entry.path().extension() != ".scenario") continue;
-    EXPECT_TRUE(loadScenario(entry.path().string(), s, error)) << error;
+    const omnindt::Expected<Scenario> loaded = loadScenario(entry.path().string());
+    EXPECT_TRUE(loaded) << loaded.error();
     ++count;
   }
   EXPECT_GE(count, 3);
 }
 
 TEST(ScenarioPlayer, AppliesEventsOnTimeAndEndsRcLoss) {
-  Scenario s;
-  std::string error;
-  ASSERT_TRUE(parseScenario("t=1 arm\nt=2 sticks pitch=0.5\nt=2 sticks yaw=0.1\nt=3 takeoff 2\n"
-                            "t=4 rc_loss 1.5\nt=7 kill on\nt=8 center\nt=9 rc_loss\nt=10 rc_resume\n",
-                            "p", s, error))
-      << error;
+  const omnindt::Expected<Scenario> parsed =
+      parseScenario("t=1 arm\nt=2 sticks pitch=0.5\nt=2 sticks yaw=0.1\nt=3 takeoff 2\n"
+                    "t=4 rc_loss 1.5\nt=7 kill on\nt=8 center\nt=9 rc_loss\nt=10 rc_resume\n",
+                    "p");
+  ASSERT_TRUE(parsed) << parsed.error();
+  const Scenario &s = parsed.value();
   ScenarioPlayer p;
   p.load(s, 100.0);  // started at t = 100 s
   RcState st;

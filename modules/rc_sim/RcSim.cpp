@@ -25,32 +25,37 @@ std::unique_ptr<RcSim> RcSim::create(platform::Shell &, const platform::Args &ar
     error = "usage: rc_sim start [scenario]";
     return nullptr;
   }
-  if (args.size() == 3 && !module->play(args[2], error)) return nullptr;
+  if (args.size() == 3) {
+    if (const Status playing = module->play(args[2]); !playing) {
+      error = playing.error();
+      return nullptr;
+    }
+  }
   module->start();
   return module;
 }
 
 void RcSim::start() { ScheduleOnInterval(kInterval); }
 
-bool RcSim::play(const std::string &file, std::string &error) {
+Status RcSim::play(const std::string &file) {
   namespace fs = std::filesystem;
   std::string path = file;
   // A bare name is a scenario of the image's ROMFS (-r), wherever the image was started from.
   const std::string in_romfs = platform::romfs_path("scenarios/" + file);
   if (!fs::exists(path) && fs::path(file).is_relative() && fs::exists(in_romfs)) path = in_romfs;
-  rc_sim::Scenario s;
-  if (!rc_sim::loadScenario(path, s, error)) return false;
-  player_.load(std::move(s), now_s());
+  Expected<rc_sim::Scenario> s = rc_sim::loadScenario(path);
+  if (!s) return Status::failure(s.error());
+  player_.load(std::move(s).value(), now_s());
   playing_ = true;
-  return true;
+  return Status::success();
 }
 
-bool RcSim::play_text(const std::string &text, const std::string &name, std::string &error) {
-  rc_sim::Scenario s;
-  if (!rc_sim::parseScenario(text, name, s, error)) return false;
-  player_.load(std::move(s), now_s());
+Status RcSim::playText(const std::string &text, const std::string &name) {
+  Expected<rc_sim::Scenario> s = rc_sim::parseScenario(text, name);
+  if (!s) return Status::failure(s.error());
+  player_.load(std::move(s).value(), now_s());
   playing_ = true;
-  return true;
+  return Status::success();
 }
 
 void RcSim::Run() {
@@ -119,9 +124,8 @@ int RcSim::custom_command(platform::Shell &shell, const platform::Args &args) {
   }
   if (args[1] != "play") return -1;
   if (args.size() != 3) return shell.usage("rc_sim", "play <scenario>");
-  std::string error;
-  if (!play(args[2], error)) {
-    shell.out() << "rc_sim: " << error << '\n';
+  if (const Status playing = play(args[2]); !playing) {
+    shell.out() << "rc_sim: " << playing.error() << '\n';
     return 1;
   }
   shell.out() << "rc_sim: playing " << player_.scenario().name << " (" << player_.scenario().events.size() << " events)\n";

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "platform/module.hpp"
+#include "util/Expected.hpp"
 #include "rc_sim/RcScenario.hpp"
 #include "uorb/Publication.hpp"
 #include "uorb/topics/manual_control_setpoint.hpp"
@@ -22,9 +23,9 @@ class RcSim final : public platform::ModuleBase, public platform::ScheduledWorkI
 
   static std::unique_ptr<RcSim> create(platform::Shell &shell, const platform::Args &args, std::string &error);
   // Loads a scenario file (a path, or a name under ROMFS/scenarios/) and plays it from now.
-  bool play(const std::string &file, std::string &error);
+  Status play(const std::string &file);
   // Plays scenario text from now (tests).
-  bool play_text(const std::string &text, const std::string &name, std::string &error);
+  Status playText(const std::string &text, const std::string &name);
   void start();
   platform::WorkItem *work_item() override { return this; }
   void print_status(std::ostream &out) const override;

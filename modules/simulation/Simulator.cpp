@@ -12,18 +12,16 @@ Simulator::~Simulator() { Deinit(); }
 
 std::unique_ptr<Simulator> Simulator::create(platform::Shell &, const platform::Args &, std::string &error) {
   auto module = std::make_unique<Simulator>();
-  if (!module->init(error)) {
+  if (const Status started = module->init(); !started) {
+    error = started.error();
     return nullptr;
   }
   return module;
 }
 
-bool Simulator::init(std::string &error) {
+Status Simulator::init() {
   const auto description = description_.describe();
-  if (!description) {
-    error = description.error();
-    return false;
-  }
+  if (!description) return Status::failure(description.error());
   const auto seed = static_cast<uint64_t>(param_seed_.get());
   auto d = [](float f) { return static_cast<double>(f); };
   sim::PlantErrors errors;
@@ -36,10 +34,7 @@ bool Simulator::init(std::string &error) {
   errors.servo_backlash_rad = d(param_srv_blash_.get());
   errors.seed = seed;
   const auto plant = sim::plantFromDescription(description.value(), errors);
-  if (!plant) {
-    error = plant.error();
-    return false;
-  }
+  if (!plant) return Status::failure(plant.error());
   const sim::VehicleParams &vp = plant.value();
   sim::WindParams wind;
   wind.mean_m_s = Eigen::Vector3d(param_wind_n_.get(), param_wind_e_.get(), 0.0);
@@ -77,8 +72,7 @@ bool Simulator::init(std::string &error) {
   try {
     model_ = std::make_unique<sim::VehicleModel>(vp, wind);
   } catch (const std::exception &e) {
-    error = e.what();
-    return false;
+    return Status::failure(e.what());
   }
   model_->reset(model_->restingState());
   imu_ = std::make_unique<sim::ImuModel>(ip);
@@ -86,7 +80,7 @@ bool Simulator::init(std::string &error) {
   gt_period_us_ = static_cast<hrt_abstime>(1e6 / static_cast<double>(param_gt_rate_.get()));
   t0_ = hrt_absolute_time();
   ScheduleOnInterval(kStepUs);
-  return true;
+  return Status::success();
 }
 
 bool Simulator::set_rotor_failed(int rotor, bool failed) {

@@ -14,6 +14,7 @@
 
 #include "parameters/param.hpp"
 #include "platform/module.hpp"
+#include "util/Expected.hpp"
 #include "simulation/Imu.hpp"
 #include "simulation/VehicleModel.hpp"
 #include "simulation/VisualOdometry.hpp"
@@ -42,7 +43,7 @@ class Simulator final : public platform::ModuleBase, public platform::ScheduledW
   Simulator();
   ~Simulator() override;
   static std::unique_ptr<Simulator> create(platform::Shell &shell, const platform::Args &args, std::string &error);
-  bool init(std::string &error);
+  Status init();
   platform::WorkItem *work_item() override { return this; }
   void print_status(std::ostream &out) const override;
   int custom_command(platform::Shell &shell, const platform::Args &args) override;

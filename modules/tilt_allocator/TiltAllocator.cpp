@@ -15,37 +15,33 @@ TiltAllocator::~TiltAllocator() { Deinit(); }
 
 std::unique_ptr<TiltAllocator> TiltAllocator::create(platform::Shell &, const platform::Args &, std::string &error) {
   auto module = std::make_unique<TiltAllocator>();
-  if (!module->init(error)) {
+  if (const Status started = module->init(); !started) {
+    error = started.error();
     return nullptr;
   }
   return module;
 }
 
-bool TiltAllocator::init(std::string &error) {
-  if (!reconfigure(error)) {
-    return false;
-  }
+Status TiltAllocator::init() {
+  if (Status configured = reconfigure(); !configured) return configured;
   if (!thrust_sub_.registerCallback() || !torque_sub_.registerCallback()) {
-    error = "cannot register setpoint callbacks";
-    return false;
+    return Status::failure("cannot register setpoint callbacks");
   }
-  return true;
+  return Status::success();
 }
 
 void TiltAllocator::updateParams() {
   ModuleParams::updateParams();
-  std::string error;
-  if (!reconfigure(error) || !config_error_.empty()) {
+  if (!reconfigure()) {
     OMNI_WARN("tilt_allocator: parameters refused (%s); keeping the previous configuration", config_error_.c_str());
   }
 }
 
-bool TiltAllocator::reconfigure(std::string &error) {
+Status TiltAllocator::reconfigure() {
   const auto description = description_.describe();
   if (!description) {
-    error = description.error();
-    config_error_ = error;
-    return allocator_.configured();  // the previous configuration stays in use
+    config_error_ = description.error();
+    return Status::failure(config_error_);  // the previous configuration (if any) stays in use
   }
   const vehicle::VehicleDescription &d = description.value();
   AllocatorParameters p;
@@ -55,13 +51,12 @@ bool TiltAllocator::reconfigure(std::string &error) {
   p.torque_priority_weight = param_trq_prio_.get();
   const ConfigureError result = allocator_.configure(d.geometry, p, failed_rotors_);
   if (result != ConfigureError::kOk) {
-    error = toString(result);
-    config_error_ = error;
-    return allocator_.configured();  // the previous configuration stays in use
+    config_error_ = toString(result);
+    return Status::failure(config_error_);  // the previous configuration (if any) stays in use
   }
   config_error_.clear();
   scale_ = d.wrench_scale;
-  return true;
+  return Status::success();
 }
 
 void TiltAllocator::Run() {
@@ -73,8 +68,7 @@ void TiltAllocator::Run() {
   failure_detector_status_s failure;
   if (failure_sub_.update(&failure) && failure.motor_failure_mask != failed_rotors_) {
     failed_rotors_ = failure.motor_failure_mask;
-    std::string error;
-    reconfigure(error);
+    (void)reconfigure();  // a refusal keeps the previous allocator and shows in print_status
   }
 
   // One allocation per setpoint pair: thrust and torque computed from the same estimate carry

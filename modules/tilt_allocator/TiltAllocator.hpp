@@ -14,6 +14,7 @@
 #include "allocation/TiltRotorAllocator.hpp"
 #include "allocation/WrenchNormalisation.hpp"
 #include "parameters/param.hpp"
+#include "util/Expected.hpp"
 #include "platform/module.hpp"
 #include "uorb/Publication.hpp"
 #include "uorb/Subscription.hpp"
@@ -35,7 +36,7 @@ class TiltAllocator final : public platform::ModuleBase, public platform::Schedu
   ~TiltAllocator() override;
 
   static std::unique_ptr<TiltAllocator> create(platform::Shell &shell, const platform::Args &args, std::string &error);
-  bool init(std::string &error);
+  Status init();
   platform::WorkItem *work_item() override { return this; }
   void print_status(std::ostream &out) const override;
 
@@ -47,7 +48,8 @@ class TiltAllocator final : public platform::ModuleBase, public platform::Schedu
  private:
   void Run() override;
   void updateParams() override;
-  bool reconfigure(std::string &error);
+  // Refused (the previous configuration, if any, stays in use) with the reason, also kept in config_error_.
+  Status reconfigure();
   void publish(hrt_abstime timestamp_sample);
   // Both setpoints received, from the same sample, newer than the last pair allocated.
   bool isNewPair(const vehicle_thrust_setpoint_s &thrust, const vehicle_torque_setpoint_s &torque) const;

@@ -17,8 +17,8 @@ class TiltAllocatorTest : public test::FunctionalTest {
   void SetUp() override {
     FunctionalTest::SetUp();
     module_ = std::make_unique<TiltAllocator>();
-    std::string error;
-    ASSERT_TRUE(module_->init(error)) << error;
+    const Status started = module_->init();
+    ASSERT_TRUE(started) << started.error();
   }
   void TearDown() override {
     module_.reset();
