@@ -347,7 +347,10 @@ void DdsBridge::send(Outbound &out, hrt_abstime now) {
   if (&out == timesync_reply_) return;  // written by answer_timesync
   if (out.interval == 0) {
     // Every sample, queued ones one by one (thickness_measurement, vehicle_command, ...).
-    for (int i = 0; i < 64 && out.sub->update(out.buffer.data()); ++i) out.writer->write(out.buffer.data());
+    // The buffer is raw storage sized by the topic table: untyped accessors (the bus checks typed ones).
+    for (int i = 0; i < 64 && out.sub->update(static_cast<void *>(out.buffer.data())); ++i) {
+      out.writer->write(out.buffer.data());
+    }
     return;
   }
   // Rate-limited: a token bucket at the limit with a burst of 2, fed by the samples' own
@@ -355,7 +358,7 @@ void DdsBridge::send(Outbound &out, hrt_abstime now) {
   // of its publisher or of the bridge. A sample without a token waits (the tick retries it in
   // bridge time) unless a newer one replaces it.
   bool fresh = false;
-  if (out.sub->update(out.buffer.data())) {
+  if (out.sub->update(static_cast<void *>(out.buffer.data()))) {
     out.pending = true;
     fresh = true;
   }
