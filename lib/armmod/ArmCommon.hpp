@@ -40,31 +40,31 @@ inline Expected<std::string> urdfPathFromArgs(const platform::Args &args) {
 class ArmGeometryParams {
  public:
   explicit ArmGeometryParams(ModuleParams *owner)
-      : x_{owner}, y_{owner}, z_{owner}, roll_{owner}, pitch_{owner}, yaw_{owner},
-        q0_{owner}, q1_{owner}, q2_{owner}, q3_{owner}, q4_{owner} {}
+      : param_x_{owner}, param_y_{owner}, param_z_{owner}, param_roll_{owner}, param_pitch_{owner}, param_yaw_{owner},
+        param_q0_{owner}, param_q1_{owner}, param_q2_{owner}, param_q3_{owner}, param_q4_{owner} {}
   arm::Pose mount() const {
     auto d = [](float f) { return static_cast<double>(f); };
-    return vehicle::mountPose(Eigen::Vector3d(d(x_.get()), d(y_.get()), d(z_.get())),
-                              Eigen::Vector3d(d(roll_.get()), d(pitch_.get()), d(yaw_.get())));
+    return vehicle::mountPose(Eigen::Vector3d(d(param_x_.get()), d(param_y_.get()), d(param_z_.get())),
+                              Eigen::Vector3d(d(param_roll_.get()), d(param_pitch_.get()), d(param_yaw_.get())));
   }
   arm::JointVector home() const {
     arm::JointVector q;
-    q << q0_.get(), q1_.get(), q2_.get(), q3_.get(), q4_.get();
+    q << param_q0_.get(), param_q1_.get(), param_q2_.get(), param_q3_.get(), param_q4_.get();
     return q;
   }
 
  private:
-  ParamFloat<params::VEH_ARM_X> x_;
-  ParamFloat<params::VEH_ARM_Y> y_;
-  ParamFloat<params::VEH_ARM_Z> z_;
-  ParamFloat<params::VEH_ARM_ROLL> roll_;
-  ParamFloat<params::VEH_ARM_PITCH> pitch_;
-  ParamFloat<params::VEH_ARM_YAW> yaw_;
-  ParamFloat<params::ARM_HOME_Q0> q0_;
-  ParamFloat<params::ARM_HOME_Q1> q1_;
-  ParamFloat<params::ARM_HOME_Q2> q2_;
-  ParamFloat<params::ARM_HOME_Q3> q3_;
-  ParamFloat<params::ARM_HOME_Q4> q4_;
+  ParamFloat<params::VEH_ARM_X> param_x_;
+  ParamFloat<params::VEH_ARM_Y> param_y_;
+  ParamFloat<params::VEH_ARM_Z> param_z_;
+  ParamFloat<params::VEH_ARM_ROLL> param_roll_;
+  ParamFloat<params::VEH_ARM_PITCH> param_pitch_;
+  ParamFloat<params::VEH_ARM_YAW> param_yaw_;
+  ParamFloat<params::ARM_HOME_Q0> param_q0_;
+  ParamFloat<params::ARM_HOME_Q1> param_q1_;
+  ParamFloat<params::ARM_HOME_Q2> param_q2_;
+  ParamFloat<params::ARM_HOME_Q3> param_q3_;
+  ParamFloat<params::ARM_HOME_Q4> param_q4_;
 };
 
 // Gravity acceleration in the body frame for attitude q (body -> NED).

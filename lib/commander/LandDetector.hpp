@@ -34,7 +34,7 @@ class LandDetector {
   bool update(const LandDetectorInput &in);
   bool landed() const { return landed_; }
   // Time since the vehicle was last detected landed (0 while airborne).
-  uint64_t landed_since_us() const { return landed_ ? landed_since_us_ : 0; }
+  uint64_t landedSinceUs() const { return landed_ ? landed_since_us_ : 0; }
   void reset(uint64_t now_us);
 
  private:

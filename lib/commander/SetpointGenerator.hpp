@@ -90,7 +90,7 @@ class SetpointGenerator {
   void reset() { initialised_ = trajectory_ = false; }
   // One step; false if no setpoint can be made (no valid estimate yet to enter the mode from).
   bool step(const GeneratorInput &in, Setpoint &out);
-  uint32_t rejected_offboard() const { return rejected_offboard_; }
+  uint32_t rejectedOffboard() const { return rejected_offboard_; }
   // Whether the last setpoint came from the trajectory (not descend, offboard or disarmed).
   bool trajectoryActive() const { return initialised_ && trajectory_; }
   // Position target of axis i in hold, takeoff (the column and the target z) and land (x, y).

@@ -433,7 +433,7 @@ TEST_F(GeneratorTest, OffboardPassesSaneSetpointsAndRejectsInfinite) {
   in_.offboard = emptySetpoint();  // nothing set at all
   sp = step();
   EXPECT_FLOAT_EQ(sp.position[0], 1.f);
-  EXPECT_EQ(gen_.rejected_offboard(), 2u);
+  EXPECT_EQ(gen_.rejectedOffboard(), 2u);
 }
 
 TEST_F(GeneratorTest, HoldAfterOffboardStartsFromTheEstimate) {

@@ -160,7 +160,7 @@ void StateMachine::update(const Inputs &in) {
   // Auto-disarm on the ground.
   if (status_.armed && status_.landed) {
     if (has_flown_ && config_.disarm_land_s > 0.f &&
-        age_s(now, land_detector_.landed_since_us()) >= static_cast<double>(config_.disarm_land_s)) {
+        age_s(now, land_detector_.landedSinceUs()) >= static_cast<double>(config_.disarm_land_s)) {
       disarm("auto-disarm after landing");
     } else if (!has_flown_ && config_.disarm_preflight_s > 0.f &&
                age_s(now, status_.armed_time_us) >= static_cast<double>(config_.disarm_preflight_s)) {

@@ -86,13 +86,13 @@ struct Output {
 
 class OmniController {
  public:
-  void set_gains(const PositionGains &p, const AttitudeGains &a) {
+  void setGains(const PositionGains &p, const AttitudeGains &a) {
     pos_ = p;
     att_ = a;
   }
-  void set_vehicle(const VehicleProperties &v) { vehicle_ = v; }
-  const PositionGains &position_gains() const { return pos_; }
-  const AttitudeGains &attitude_gains() const { return att_; }
+  void setVehicle(const VehicleProperties &v) { vehicle_ = v; }
+  const PositionGains &positionGains() const { return pos_; }
+  const AttitudeGains &attitudeGains() const { return att_; }
 
   // One cycle. external_force/torque_body: known wrench acting on the body (the arm's reaction),
   // cancelled by feed-forward. unallocated: last allocator report (body, [F; M]) for anti-windup.
@@ -101,13 +101,13 @@ class OmniController {
               const Eigen::Vector3d &external_torque_body, const Eigen::Matrix<double, 6, 1> &unallocated, double dt,
               Output &out);
 
-  void reset_integrators() {
+  void resetIntegrators() {
     vel_int_.setZero();
     rate_int_.setZero();
   }
   // The velocity derivative (vel_d term) restarts from the next estimate.
-  void reset_derivative() { have_prev_velocity_ = false; }
-  const Eigen::Vector3d &velocity_integral() const { return vel_int_; }
+  void resetDerivative() { have_prev_velocity_ = false; }
+  const Eigen::Vector3d &velocityIntegral() const { return vel_int_; }
 
  private:
   PositionGains pos_{};

@@ -120,7 +120,7 @@ TEST(OmniControl, FeedForwardCancelsAKnownExternalForceWithoutIntegrator) {
     b.step(o, b.q * push_body, kDt);
   }
   EXPECT_LT(b.p.norm(), 1e-6);
-  EXPECT_LT(c.velocity_integral().norm(), 1e-6);
+  EXPECT_LT(c.velocityIntegral().norm(), 1e-6);
 }
 
 TEST(OmniControl, IntegratorFreezesWhileTheAllocatorCannotDeliver) {
@@ -133,11 +133,11 @@ TEST(OmniControl, IntegratorFreezesWhileTheAllocatorCannotDeliver) {
   for (int i = 0; i < 1000; ++i) {
     ASSERT_TRUE(c.update(b.estimate(), sp, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), unallocated, kDt, o));
   }
-  EXPECT_EQ(c.velocity_integral().x(), 0.0);
+  EXPECT_EQ(c.velocityIntegral().x(), 0.0);
   for (int i = 0; i < 1000; ++i) {
     ASSERT_TRUE(c.update(b.estimate(), sp, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), kNoUnallocated, kDt, o));
   }
-  EXPECT_GT(c.velocity_integral().x(), 0.0);
+  EXPECT_GT(c.velocityIntegral().x(), 0.0);
 }
 
 TEST(OmniControl, NonFiniteInputIsRefusedAndChangesNothing) {

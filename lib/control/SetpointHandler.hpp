@@ -3,7 +3,7 @@
 // they last arrived: which setpoint is fresh, where to hold without one, which rate to fly on,
 // the feed-forward wrench, and the dt. Plain values in and out; the module does the bus.
 //
-// - Hold: without a fresh trajectory setpoint (or after release_hold(), e.g. while disarmed)
+// - Hold: without a fresh trajectory setpoint (or after releaseHold(), e.g. while disarmed)
 //   the vehicle holds where it was; the hold point follows the last finite position setpoint.
 // - Estimator resets: the estimate jumps at once (reset_counter changes). A setpoint made
 //   before the jump would turn it into a position error and a lunge, so setpoints (and the hold
@@ -106,13 +106,13 @@ struct CycleInputs {
 
 class SetpointHandler {
  public:
-  void set_timeouts(const InputTimeouts &timeouts) { timeouts_ = timeouts; }
+  void setTimeouts(const InputTimeouts &timeouts) { timeouts_ = timeouts; }
   const InputTimeouts &timeouts() const { return timeouts_; }
   // Feedback scale along a contact normal (OC_CONT_SCL), applied while a source asks for it.
-  void set_contact_scale(double scale) { contact_scale_ = scale; }
+  void setContactScale(double scale) { contact_scale_ = scale; }
 
   // Forget the hold point: the next estimate becomes it (before arming).
-  void release_hold() { hold_valid_ = false; }
+  void releaseHold() { hold_valid_ = false; }
 
   // One cycle at time `now` (us) on a new estimate.
   CycleInputs prepare(uint64_t now, const EstimateInput &estimate, const FilteredRateInput &rate,
@@ -123,10 +123,10 @@ class SetpointHandler {
 
   // Inputs replaced by a safe value so far (bad trajectory or attitude setpoints).
   uint32_t rejected() const { return rejected_; }
-  uint32_t resets_seen() const { return resets_seen_; }
-  const Eigen::Vector3d &reset_shift() const { return reset_shift_; }
-  const Eigen::Vector3d &hold_position() const { return hold_position_; }
-  double hold_yaw() const { return hold_yaw_; }
+  uint32_t resetsSeen() const { return resets_seen_; }
+  const Eigen::Vector3d &resetShift() const { return reset_shift_; }
+  const Eigen::Vector3d &holdPosition() const { return hold_position_; }
+  double holdYaw() const { return hold_yaw_; }
 
  private:
   static bool fresh(uint64_t timestamp, uint64_t now, uint64_t timeout_us) {

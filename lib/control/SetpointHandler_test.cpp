@@ -52,7 +52,7 @@ TEST(SetpointHandler, WithoutATrajectoryHoldsWhereTheVehicleIsAtItsYaw) {
   const CycleInputs in = c.run(kStart, e);
   EXPECT_TRUE(in.setpoint.position.isApprox(Eigen::Vector3d(1, 2, -3)));
   EXPECT_TRUE(in.setpoint.velocity.array().isNaN().all());
-  EXPECT_NEAR(c.handler.hold_yaw(), 0.7, 1e-12);
+  EXPECT_NEAR(c.handler.holdYaw(), 0.7, 1e-12);
   EXPECT_TRUE(in.setpoint.attitude.isApprox(e.attitude));
   // The hold point stays put when the vehicle drifts.
   const CycleInputs later = c.run(kStart + 4000, estimateAt({1.5, 2, -3}, kStart + 4000));
@@ -71,14 +71,14 @@ TEST(SetpointHandler, AStaleTrajectoryFallsBackToHoldingItsLastPosition) {
   const CycleInputs stale = c.run(kStart + limit, estimateAt({1, 0, -2}, kStart + limit));
   EXPECT_TRUE(stale.setpoint.position.isApprox(Eigen::Vector3d(6, 0, -2)));
   EXPECT_TRUE(stale.setpoint.velocity.array().isNaN().all()) << "no velocity feed-forward from a stale setpoint";
-  EXPECT_NEAR(c.handler.hold_yaw(), 1.0, 1e-12);
+  EXPECT_NEAR(c.handler.holdYaw(), 1.0, 1e-12);
 }
 
 TEST(SetpointHandler, TimeoutsAreConfigurable) {
   Cycle c;
   InputTimeouts t;
   t.trajectory_us = 50'000;
-  c.handler.set_timeouts(t);
+  c.handler.setTimeouts(t);
   c.run(kStart, estimateAt({0, 0, 0}, kStart));  // anchors the hold at the origin
   c.trajectory = positionSetpoint({5, 0, 0}, kStart);
   c.trajectory.velocity = Eigen::Vector3d(1, 0, 0);
@@ -93,8 +93,8 @@ TEST(SetpointHandler, EstimatorResetShiftsOldSetpointsByTheJumpUntilTheSourceCat
   c.run(kStart, estimateAt({0, 0, -5}, kStart, 0, {1, 0, 0}));
   // The estimator resets: 2 m east of where the estimate was heading.
   const CycleInputs at_reset = c.run(kStart + 4000, estimateAt({0.004, 2, -5}, kStart + 4000, 1, {1, 0, 0}));
-  EXPECT_EQ(c.handler.resets_seen(), 1u);
-  EXPECT_TRUE(c.handler.reset_shift().isApprox(Eigen::Vector3d(0, 2, 0), 1e-9));
+  EXPECT_EQ(c.handler.resetsSeen(), 1u);
+  EXPECT_TRUE(c.handler.resetShift().isApprox(Eigen::Vector3d(0, 2, 0), 1e-9));
   EXPECT_TRUE(at_reset.setpoint.position.isApprox(Eigen::Vector3d(10, 2, -5), 1e-9))
       << "the position error is what it was before the jump";
   // Still the old setpoint: still shifted.
@@ -104,7 +104,7 @@ TEST(SetpointHandler, EstimatorResetShiftsOldSetpointsByTheJumpUntilTheSourceCat
   c.trajectory = positionSetpoint({10, 2, -5}, kStart + 10'000);
   EXPECT_TRUE(c.run(kStart + 12'000, estimateAt({0.012, 2, -5}, kStart + 12'000, 1, {1, 0, 0}))
                   .setpoint.position.isApprox(Eigen::Vector3d(10, 2, -5), 1e-9));
-  EXPECT_TRUE(c.handler.reset_shift().isZero());
+  EXPECT_TRUE(c.handler.resetShift().isZero());
 }
 
 TEST(SetpointHandler, EstimatorResetMovesTheHoldPointWithTheEstimate) {
@@ -179,7 +179,7 @@ TEST(SetpointHandler, RateLoopFliesOnTheFilteredRateWhileItIsFresh) {
 
 TEST(SetpointHandler, FeedforwardSumsFreshFiniteSourcesAndTakesTheContactAxis) {
   Cycle c;
-  c.handler.set_contact_scale(0.4);
+  c.handler.setContactScale(0.4);
   WrenchFeedforwardInput arm{kStart, true, {1, 0, 0}, {0, 0.1, 0}, {1, 0, 0}};
   WrenchFeedforwardInput balancer{kStart, true, {0, 0, 0}, {0, 0.05, 0}, {0, 0, 0}};
   const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
@@ -218,10 +218,10 @@ TEST(SetpointHandler, DtComesFromAcceptedSamplesAndIsBounded) {
 TEST(SetpointHandler, ReleasedHoldReanchorsAtTheNextEstimate) {
   Cycle c;
   c.run(kStart, estimateAt({0, 0, 0}, kStart));
-  c.handler.release_hold();
+  c.handler.releaseHold();
   EXPECT_TRUE(c.run(kStart + 4000, estimateAt({2, 0, 0}, kStart + 4000)).setpoint.position.isApprox(Eigen::Vector3d(2, 0, 0)));
   // A non-finite estimate does not become the hold point.
-  c.handler.release_hold();
+  c.handler.releaseHold();
   c.run(kStart + 8000, estimateAt({NAN, 0, 0}, kStart + 8000));
-  EXPECT_TRUE(c.handler.hold_position().isApprox(Eigen::Vector3d(2, 0, 0)));
+  EXPECT_TRUE(c.handler.holdPosition().isApprox(Eigen::Vector3d(2, 0, 0)));
 }

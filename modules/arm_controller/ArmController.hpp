@@ -31,6 +31,8 @@
 
 namespace omnindt {
 
+using namespace time_literals;
+
 // The module's parameters as the law's configuration (dt from ARM_RATE_HZ).
 arm::InteractionConfig interaction_config_from(double rate_hz, double ma_t, double ma_r, double kpa_t, double kpa_r,
                                                double kda_t, double kda_r, double kpf, double kdf, double c_gain);
@@ -79,7 +81,7 @@ class ArmController final : public platform::ModuleBase, public platform::Schedu
   uORB::Subscription wrench_sub_{ORB_ID(ft_sensor_wrench)};
   uORB::Subscription setpoint_sub_{ORB_ID(arm_setpoint)};
   uORB::Subscription attitude_sub_{ORB_ID(vehicle_attitude)};
-  uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100000};
+  uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100_ms};
   uORB::Publication<arm_joint_setpoint_s> joint_sp_pub_{ORB_ID(arm_joint_setpoint)};
   uORB::Publication<arm_status_s> status_pub_{ORB_ID(arm_status)};
   uORB::PublicationMulti<external_wrench_feedforward_s> wrench_ff_pub_{ORB_ID(external_wrench_feedforward)};

@@ -33,9 +33,11 @@
 
 namespace omnindt {
 
+using namespace time_literals;
+
 class ArmSim final : public platform::ModuleBase, public platform::ScheduledWorkItem, public ModuleParams {
  public:
-  static constexpr hrt_abstime kStepUs = 1000;
+  static constexpr hrt_abstime kStepUs = 1_ms;
 
   explicit ArmSim(arm::ArmModel model);
   ~ArmSim() override;
@@ -72,7 +74,7 @@ class ArmSim final : public platform::ModuleBase, public platform::ScheduledWork
   uORB::Subscription truth_sub_{ORB_ID(vehicle_ground_truth_odometry)};
   uORB::Subscription truth_accel_sub_{ORB_ID(vehicle_local_position_groundtruth)};
   uORB::Subscription carriage_sub_{ORB_ID(battery_carriage)};
-  uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100000};
+  uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100_ms};
   uORB::Publication<arm_joint_state_s> state_pub_{ORB_ID(arm_joint_state)};
   uORB::Publication<sensor_ft_raw_s> ft_pub_{ORB_ID(sensor_ft_raw)};
   uORB::Publication<sim_arm_body_load_s> load_pub_{ORB_ID(sim_arm_body_load)};

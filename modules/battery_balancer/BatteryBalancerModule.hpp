@@ -24,6 +24,8 @@
 
 namespace omnindt {
 
+using namespace time_literals;
+
 class BatteryBalancerModule final : public platform::ModuleBase, public platform::ScheduledWorkItem, public ModuleParams {
  public:
   explicit BatteryBalancerModule(std::unique_ptr<arm::ArmModel> model);
@@ -48,7 +50,7 @@ class BatteryBalancerModule final : public platform::ModuleBase, public platform
 
   uORB::Subscription status_sub_{ORB_ID(arm_status)};
   uORB::Subscription attitude_sub_{ORB_ID(vehicle_attitude)};
-  uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100000};
+  uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100_ms};
   uORB::Publication<battery_carriage_s> carriage_pub_{ORB_ID(battery_carriage)};
   uORB::PublicationMulti<external_wrench_feedforward_s> wrench_ff_pub_{ORB_ID(external_wrench_feedforward)};
 

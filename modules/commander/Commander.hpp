@@ -26,6 +26,8 @@
 
 namespace omnindt {
 
+using namespace time_literals;
+
 // vehicle_control_mode flags for a state (pure; tested).
 vehicle_control_mode_s control_mode_for(const commander::Status &status);
 
@@ -40,8 +42,8 @@ class Commander final : public platform::ModuleBase, public platform::ScheduledW
   void print_status(std::ostream &out) const override;
   int custom_command(platform::Shell &shell, const platform::Args &args) override;
 
-  const commander::StateMachine &state_machine() const { return sm_; }
-  const std::deque<std::string> &recent_messages() const { return recent_; }
+  const commander::StateMachine &stateMachine() const { return sm_; }
+  const std::deque<std::string> &recentMessages() const { return recent_; }
 
  private:
   void Run() override;
@@ -60,7 +62,7 @@ class Commander final : public platform::ModuleBase, public platform::ScheduledW
   uORB::Subscription vision_sub_{ORB_ID(vehicle_visual_odometry)};
   uORB::Subscription offboard_sub_{ORB_ID(offboard_trajectory_setpoint)};
   uORB::Subscription command_sub_{ORB_ID(vehicle_command)};
-  uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100000};
+  uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100_ms};
   uORB::Publication<vehicle_status_s> status_pub_{ORB_ID(vehicle_status)};
   uORB::Publication<vehicle_control_mode_s> control_mode_pub_{ORB_ID(vehicle_control_mode)};
   uORB::Publication<commander_status_s> commander_status_pub_{ORB_ID(commander_status)};

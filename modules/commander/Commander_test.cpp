@@ -131,7 +131,7 @@ class CommanderTest : public test::FunctionalTest {
   }
   bool armed() const { return status_.arming_state == vehicle_status_s::ARMING_STATE_ARMED; }
   bool messageContains(const std::string &needle) const {
-    for (const auto &m : commander_->recent_messages()) {
+    for (const auto &m : commander_->recentMessages()) {
       if (m.find(needle) != std::string::npos) return true;
     }
     return false;

@@ -78,7 +78,7 @@ std::unique_ptr<Echometer> Echometer::create(platform::Shell &, const platform::
     return nullptr;
   }
   // A missing device is not a start failure: the gauge may be plugged in (or simulated) later.
-  module->try_open(hrt_absolute_time());
+  module->tryOpen(hrt_absolute_time());
   return module;
 }
 
@@ -96,7 +96,7 @@ void Echometer::updateParams() {
   }
 }
 
-void Echometer::try_open(hrt_abstime now) {
+void Echometer::tryOpen(hrt_abstime now) {
   auto port = echometer::SerialPort::open(options_.device, baud());
   if (!port) {
     ++device_errors_;
@@ -132,7 +132,7 @@ void Echometer::Run() {
   const hrt_abstime now = hrt_absolute_time();
   if (!port_) {
     if (now < next_open_) return;
-    try_open(now);
+    tryOpen(now);
     if (!port_) return;
   }
   for (int i = 0; i < kMaxReadsPerCycle; ++i) {

@@ -27,6 +27,8 @@
 
 namespace omnindt {
 
+using namespace time_literals;
+
 class Echometer final : public platform::ModuleBase, public platform::ScheduledWorkItem, public ModuleParams {
  public:
   struct Options {
@@ -42,14 +44,14 @@ class Echometer final : public platform::ModuleBase, public platform::ScheduledW
   void print_status(std::ostream &out) const override;
 
   const echometer::ParserCounters &counters() const { return parser_->counters(); }
-  bool is_open() const { return port_.has_value(); }
-  uint64_t device_errors() const { return device_errors_; }
+  bool isOpen() const { return port_.has_value(); }
+  uint64_t deviceErrors() const { return device_errors_; }
 
  private:
   void Run() override;
   void updateParams() override;
   int baud() const { return options_.baud_override > 0 ? options_.baud_override : param_baud_.get(); }
-  void try_open(hrt_abstime now);
+  void tryOpen(hrt_abstime now);
   void lost(const std::string &why, hrt_abstime now);
   void publish(const echometer::GaugePacket &p);
 
@@ -67,7 +69,7 @@ class Echometer final : public platform::ModuleBase, public platform::ScheduledW
   bool have_last_{false};
   hrt_abstime last_valid_{0};
 
-  uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100000};
+  uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100_ms};
   uORB::Publication<thickness_sample_s> sample_pub_{ORB_ID(thickness_sample)};
 
   ParamFloat<params::ECHO_VEL> param_vel_{this};

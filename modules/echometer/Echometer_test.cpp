@@ -193,14 +193,14 @@ TEST_F(EchometerDriver, GarbageIsCountedAndNeverPublished) {
 
 TEST_F(EchometerDriver, AMissingDeviceIsRetriedUntilItAppears) {
   ASSERT_TRUE(start());  // nothing at the path yet: starts anyway, closed
-  EXPECT_FALSE(module_->is_open());
+  EXPECT_FALSE(module_->isOpen());
   EXPECT_NE(status().find("No such file"), std::string::npos) << status();
   advance(2500_ms);
-  const uint64_t failed = module_->device_errors();
+  const uint64_t failed = module_->deviceErrors();
   EXPECT_GE(failed, 3u);  // at start, 1 s, 2 s
   plug();
   advance(1000_ms);
-  EXPECT_TRUE(module_->is_open());
+  EXPECT_TRUE(module_->isOpen());
   write(reading(20.0));
   thickness_sample_s s{};
   EXPECT_TRUE(next_sample(s));
@@ -214,12 +214,12 @@ TEST_F(EchometerDriver, AVanishedDeviceIsReportedAndReopened) {
   ASSERT_TRUE(next_sample(s));
   pty_.reset();  // unplugged
   advance(20_ms);
-  EXPECT_FALSE(module_->is_open());
-  EXPECT_EQ(module_->device_errors(), 1u);
+  EXPECT_FALSE(module_->isOpen());
+  EXPECT_EQ(module_->deviceErrors(), 1u);
   EXPECT_NE(status().find("hang-up"), std::string::npos) << status();
   plug();
   advance(1100_ms);
-  EXPECT_TRUE(module_->is_open());
+  EXPECT_TRUE(module_->isOpen());
   write(reading(21.0));
   ASSERT_TRUE(next_sample(s));
   EXPECT_FLOAT_EQ(s.thickness_raw, 21.0f);
@@ -230,7 +230,7 @@ TEST_F(EchometerDriver, SomethingThatIsNotASerialPortIsReportedNotFatal) {
   std::ofstream(device_) << "not a tty";
   ASSERT_TRUE(start());
   advance(1500_ms);
-  EXPECT_FALSE(module_->is_open());
+  EXPECT_FALSE(module_->isOpen());
   EXPECT_NE(status().find("not a serial device"), std::string::npos) << status();
 }
 

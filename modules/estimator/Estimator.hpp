@@ -28,6 +28,8 @@
 
 namespace omnindt {
 
+using namespace time_literals;
+
 /// vehicle_visual_odometry → library sample. Returns false (and counts in frame_rejected) when
 /// no group is usable because of an unknown frame. NaN groups are "not provided"; partially
 /// non-finite groups are passed on flagged, for the filter to count and skip.
@@ -59,7 +61,7 @@ class Estimator final : public platform::ModuleBase, public platform::ScheduledW
 
   uORB::SubscriptionCallbackWorkItem imu_sub_{this, ORB_ID(sensor_combined)};
   uORB::Subscription vision_sub_{ORB_ID(vehicle_visual_odometry)};
-  uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100000};
+  uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100_ms};
   uORB::Publication<vehicle_attitude_s> attitude_pub_{ORB_ID(vehicle_attitude)};
   uORB::Publication<vehicle_local_position_s> local_position_pub_{ORB_ID(vehicle_local_position)};
   uORB::Publication<vehicle_odometry_s> odometry_pub_{ORB_ID(vehicle_odometry)};

@@ -157,7 +157,7 @@ void FlightModeManager::print_status(std::ostream &out) const {
   char line[256];
   std::snprintf(line, sizeof(line), "%s, nav_state %u, %u setpoints, %u offboard setpoints rejected\n",
                 active_ ? "active" : "idle (disarmed or no estimate)", static_cast<unsigned>(status_.nav_state),
-                published_, generator_.rejected_offboard());
+                published_, generator_.rejectedOffboard());
   out << line;
   std::snprintf(line, sizeof(line), "  last: pos [%.2f %.2f %.2f] vel [%.2f %.2f %.2f] acc [%.2f %.2f %.2f] yaw %.2f\n",
                 static_cast<double>(last_sp_.position[0]), static_cast<double>(last_sp_.position[1]),

@@ -23,6 +23,8 @@
 
 namespace omnindt {
 
+using namespace time_literals;
+
 class FlightModeManager final : public platform::ModuleBase, public platform::ScheduledWorkItem, public ModuleParams {
  public:
   FlightModeManager();
@@ -51,7 +53,7 @@ class FlightModeManager final : public platform::ModuleBase, public platform::Sc
   uORB::Subscription local_pos_sub_{ORB_ID(vehicle_local_position)};
   uORB::Subscription manual_sub_{ORB_ID(manual_control_setpoint)};
   uORB::Subscription offboard_sub_{ORB_ID(offboard_trajectory_setpoint)};
-  uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100000};
+  uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100_ms};
   uORB::Publication<trajectory_setpoint_s> setpoint_pub_{ORB_ID(trajectory_setpoint)};
   vehicle_status_s status_{};
   manual_control_setpoint_s manual_{};

@@ -27,9 +27,11 @@
 
 namespace omnindt {
 
+using namespace time_literals;
+
 class FtSensor final : public platform::ModuleBase, public platform::ScheduledWorkItem, public ModuleParams {
  public:
-  static constexpr hrt_abstime kCheckUs = 10000;
+  static constexpr hrt_abstime kCheckUs = 10_ms;
 
   explicit FtSensor(std::unique_ptr<arm::ArmModel> model);
   ~FtSensor() override;
@@ -61,7 +63,7 @@ class FtSensor final : public platform::ModuleBase, public platform::ScheduledWo
   uORB::Subscription joint_sub_{ORB_ID(arm_joint_state)};
   uORB::Subscription command_sub_{ORB_ID(ft_sensor_command)};
   uORB::Subscription attitude_sub_{ORB_ID(vehicle_attitude)};
-  uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100000};
+  uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100_ms};
   uORB::Publication<ft_sensor_wrench_s> wrench_pub_{ORB_ID(ft_sensor_wrench)};
 
   armmod::ArmGeometryParams arm_geometry_{this};

@@ -32,9 +32,11 @@
 
 namespace omnindt {
 
+using namespace time_literals;
+
 class GaugeSimModule final : public platform::ModuleBase, public platform::ScheduledWorkItem, public ModuleParams {
  public:
-  static constexpr hrt_abstime kStepUs = 10000;
+  static constexpr hrt_abstime kStepUs = 10_ms;
   // Unread bytes beyond this mean nobody drains the pty: stop writing rather than fill it.
   static constexpr int kMaxBacklog = 1024;
   enum class Mode : uint8_t { kOk, kSilent, kGarbage };
@@ -48,7 +50,7 @@ class GaugeSimModule final : public platform::ModuleBase, public platform::Sched
 
   const sim::GaugeSim &model() const { return *model_; }
   const std::string &device() const { return pty_->linkPath(); }
-  uint64_t late_writes() const { return late_; }
+  uint64_t lateWrites() const { return late_; }
 
  private:
   void Run() override;
@@ -87,7 +89,7 @@ class GaugeSimModule final : public platform::ModuleBase, public platform::Sched
 
   uORB::Subscription load_sub_{ORB_ID(sim_arm_body_load)};
   uORB::Subscription pump_sub_{ORB_ID(couplant_pump)};
-  uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100000};
+  uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100_ms};
   uORB::Publication<couplant_pump_s> pump_status_pub_{ORB_ID(couplant_pump_status)};
 
   ParamFloat<params::GSIM_THICK> param_thick_{this};

@@ -54,6 +54,8 @@
 
 namespace omnindt {
 
+using namespace time_literals;
+
 class NdtMissionModule final : public platform::ModuleBase, public platform::ScheduledWorkItem, public ModuleParams {
  public:
   static constexpr uint16_t kShellComponent = 1;  // vehicle_command.source_component of the local shell
@@ -132,7 +134,7 @@ class NdtMissionModule final : public platform::ModuleBase, public platform::Sch
   uORB::Subscription battery_sub_{ORB_ID(battery_status)};
   uORB::Subscription manual_sub_{ORB_ID(manual_control_setpoint)};
   uORB::Subscription command_sub_{ORB_ID(vehicle_command)};
-  uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100000};
+  uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100_ms};
   uORB::Publication<arm_setpoint_s> arm_setpoint_pub_{ORB_ID(arm_setpoint)};
   uORB::Publication<couplant_pump_s> pump_pub_{ORB_ID(couplant_pump)};
   uORB::Publication<ft_sensor_command_s> ft_command_pub_{ORB_ID(ft_sensor_command)};

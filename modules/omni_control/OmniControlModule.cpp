@@ -33,24 +33,24 @@ Status OmniControlModule::init() {
 void OmniControlModule::updateParams() {
   ModuleParams::updateParams();
   control::PositionGains pg;
-  pg.pos_p = Eigen::Vector3d(p_xy_p_.get(), p_xy_p_.get(), p_z_p_.get());
-  pg.vel_p = Eigen::Vector3d(p_xy_vel_p_.get(), p_xy_vel_p_.get(), p_z_vel_p_.get());
-  pg.vel_i = Eigen::Vector3d(p_xy_vel_i_.get(), p_xy_vel_i_.get(), p_z_vel_i_.get());
-  pg.vel_d = Eigen::Vector3d(p_xy_vel_d_.get(), p_xy_vel_d_.get(), p_z_vel_d_.get());
-  pg.max_speed_xy = p_xy_vel_max_.get();
-  pg.max_speed_up = p_z_vel_up_.get();
-  pg.max_speed_down = p_z_vel_dn_.get();
-  pg.max_accel_xy = p_acc_xy_.get();
-  pg.max_accel_z = p_acc_z_.get();
-  pg.velocity_derivative_cutoff_hz = p_veld_lp_.get();
+  pg.pos_p = Eigen::Vector3d(param_xy_p_.get(), param_xy_p_.get(), param_z_p_.get());
+  pg.vel_p = Eigen::Vector3d(param_xy_vel_p_.get(), param_xy_vel_p_.get(), param_z_vel_p_.get());
+  pg.vel_i = Eigen::Vector3d(param_xy_vel_i_.get(), param_xy_vel_i_.get(), param_z_vel_i_.get());
+  pg.vel_d = Eigen::Vector3d(param_xy_vel_d_.get(), param_xy_vel_d_.get(), param_z_vel_d_.get());
+  pg.max_speed_xy = param_xy_vel_max_.get();
+  pg.max_speed_up = param_z_vel_up_.get();
+  pg.max_speed_down = param_z_vel_dn_.get();
+  pg.max_accel_xy = param_acc_xy_.get();
+  pg.max_accel_z = param_acc_z_.get();
+  pg.velocity_derivative_cutoff_hz = param_veld_lp_.get();
   control::AttitudeGains ag;
-  ag.att_p = Eigen::Vector3d(p_roll_p_.get(), p_pitch_p_.get(), p_yaw_p_.get());
-  ag.rate_p = Eigen::Vector3d(p_rr_p_.get(), p_pr_p_.get(), p_yr_p_.get());
-  ag.rate_i = Eigen::Vector3d(p_rr_i_.get(), p_pr_i_.get(), p_yr_i_.get());
-  ag.rate_d = Eigen::Vector3d(p_rr_d_.get(), p_pr_d_.get(), 0.0);
-  ag.max_rate = Eigen::Vector3d(p_rate_max_rp_.get(), p_rate_max_rp_.get(), p_rate_max_y_.get());
-  controller_.set_gains(pg, ag);
-  setpoints_.set_contact_scale(p_cont_scl_.get());
+  ag.att_p = Eigen::Vector3d(param_roll_p_.get(), param_pitch_p_.get(), param_yaw_p_.get());
+  ag.rate_p = Eigen::Vector3d(param_rr_p_.get(), param_pr_p_.get(), param_yr_p_.get());
+  ag.rate_i = Eigen::Vector3d(param_rr_i_.get(), param_pr_i_.get(), param_yr_i_.get());
+  ag.rate_d = Eigen::Vector3d(param_rr_d_.get(), param_pr_d_.get(), 0.0);
+  ag.max_rate = Eigen::Vector3d(param_rate_max_rp_.get(), param_rate_max_rp_.get(), param_rate_max_y_.get());
+  controller_.setGains(pg, ag);
+  setpoints_.setContactScale(param_cont_scl_.get());
   const auto description = description_.describe();
   if (!description) {
     config_error_ = description.error();
@@ -61,7 +61,7 @@ void OmniControlModule::updateParams() {
   control::VehicleProperties vp;
   vp.mass_kg = description.value().mass_kg;
   vp.inertia_kg_m2 = description.value().inertia_kg_m2;
-  controller_.set_vehicle(vp);
+  controller_.setVehicle(vp);
   scale_ = description.value().wrench_scale;
 }
 
@@ -140,8 +140,8 @@ void OmniControlModule::Run() {
 
   // Before arming (or without a commander), hold wherever the vehicle is; integrators stay empty.
   if (have_mode_ && !armed_) {
-    controller_.reset_integrators();
-    setpoints_.release_hold();
+    controller_.resetIntegrators();
+    setpoints_.releaseHold();
   }
   const control::CycleInputs in =
       setpoints_.prepare(hrt_absolute_time(), toInput(odom), toInput(angular_velocity_), toInput(trajectory_),

@@ -35,6 +35,8 @@
 
 namespace omnindt {
 
+using namespace time_literals;
+
 class OmniControlModule final : public platform::ModuleBase, public platform::ScheduledWorkItem, public ModuleParams {
  public:
   OmniControlModule();
@@ -66,7 +68,7 @@ class OmniControlModule final : public platform::ModuleBase, public platform::Sc
   static constexpr uint8_t kWrenchSources = uORB::ORB_MULTI_MAX_INSTANCES;
   uORB::SubscriptionMultiArray<external_wrench_feedforward_s, kWrenchSources> wrench_ff_sub_{
       ORB_ID(external_wrench_feedforward)};
-  uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100000};
+  uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100_ms};
   uORB::Publication<vehicle_thrust_setpoint_s> thrust_pub_{ORB_ID(vehicle_thrust_setpoint)};
   uORB::Publication<vehicle_torque_setpoint_s> torque_pub_{ORB_ID(vehicle_torque_setpoint)};
   uORB::Publication<vehicle_rates_setpoint_s> rates_pub_{ORB_ID(vehicle_rates_setpoint)};
@@ -78,34 +80,34 @@ class OmniControlModule final : public platform::ModuleBase, public platform::Sc
   tilt_allocator_status_s allocator_{};
   external_wrench_feedforward_s wrench_ff_[kWrenchSources]{};
 
-  ParamFloat<params::OC_XY_P> p_xy_p_{this};
-  ParamFloat<params::OC_Z_P> p_z_p_{this};
-  ParamFloat<params::OC_XY_VEL_P> p_xy_vel_p_{this};
-  ParamFloat<params::OC_Z_VEL_P> p_z_vel_p_{this};
-  ParamFloat<params::OC_XY_VEL_I> p_xy_vel_i_{this};
-  ParamFloat<params::OC_Z_VEL_I> p_z_vel_i_{this};
-  ParamFloat<params::OC_XY_VEL_D> p_xy_vel_d_{this};
-  ParamFloat<params::OC_Z_VEL_D> p_z_vel_d_{this};
-  ParamFloat<params::OC_XY_VEL_MAX> p_xy_vel_max_{this};
-  ParamFloat<params::OC_Z_VEL_MAX_UP> p_z_vel_up_{this};
-  ParamFloat<params::OC_Z_VEL_MAX_DN> p_z_vel_dn_{this};
-  ParamFloat<params::OC_ACC_XY_MAX> p_acc_xy_{this};
-  ParamFloat<params::OC_ACC_Z_MAX> p_acc_z_{this};
-  ParamFloat<params::OC_ROLL_P> p_roll_p_{this};
-  ParamFloat<params::OC_PITCH_P> p_pitch_p_{this};
-  ParamFloat<params::OC_YAW_P> p_yaw_p_{this};
-  ParamFloat<params::OC_RR_P> p_rr_p_{this};
-  ParamFloat<params::OC_PR_P> p_pr_p_{this};
-  ParamFloat<params::OC_YR_P> p_yr_p_{this};
-  ParamFloat<params::OC_RR_I> p_rr_i_{this};
-  ParamFloat<params::OC_PR_I> p_pr_i_{this};
-  ParamFloat<params::OC_YR_I> p_yr_i_{this};
-  ParamFloat<params::OC_RR_D> p_rr_d_{this};
-  ParamFloat<params::OC_PR_D> p_pr_d_{this};
-  ParamFloat<params::OC_RATE_MAX_RP> p_rate_max_rp_{this};
-  ParamFloat<params::OC_RATE_MAX_Y> p_rate_max_y_{this};
-  ParamFloat<params::OC_VELD_LP> p_veld_lp_{this};
-  ParamFloat<params::OC_CONT_SCL> p_cont_scl_{this};
+  ParamFloat<params::OC_XY_P> param_xy_p_{this};
+  ParamFloat<params::OC_Z_P> param_z_p_{this};
+  ParamFloat<params::OC_XY_VEL_P> param_xy_vel_p_{this};
+  ParamFloat<params::OC_Z_VEL_P> param_z_vel_p_{this};
+  ParamFloat<params::OC_XY_VEL_I> param_xy_vel_i_{this};
+  ParamFloat<params::OC_Z_VEL_I> param_z_vel_i_{this};
+  ParamFloat<params::OC_XY_VEL_D> param_xy_vel_d_{this};
+  ParamFloat<params::OC_Z_VEL_D> param_z_vel_d_{this};
+  ParamFloat<params::OC_XY_VEL_MAX> param_xy_vel_max_{this};
+  ParamFloat<params::OC_Z_VEL_MAX_UP> param_z_vel_up_{this};
+  ParamFloat<params::OC_Z_VEL_MAX_DN> param_z_vel_dn_{this};
+  ParamFloat<params::OC_ACC_XY_MAX> param_acc_xy_{this};
+  ParamFloat<params::OC_ACC_Z_MAX> param_acc_z_{this};
+  ParamFloat<params::OC_ROLL_P> param_roll_p_{this};
+  ParamFloat<params::OC_PITCH_P> param_pitch_p_{this};
+  ParamFloat<params::OC_YAW_P> param_yaw_p_{this};
+  ParamFloat<params::OC_RR_P> param_rr_p_{this};
+  ParamFloat<params::OC_PR_P> param_pr_p_{this};
+  ParamFloat<params::OC_YR_P> param_yr_p_{this};
+  ParamFloat<params::OC_RR_I> param_rr_i_{this};
+  ParamFloat<params::OC_PR_I> param_pr_i_{this};
+  ParamFloat<params::OC_YR_I> param_yr_i_{this};
+  ParamFloat<params::OC_RR_D> param_rr_d_{this};
+  ParamFloat<params::OC_PR_D> param_pr_d_{this};
+  ParamFloat<params::OC_RATE_MAX_RP> param_rate_max_rp_{this};
+  ParamFloat<params::OC_RATE_MAX_Y> param_rate_max_y_{this};
+  ParamFloat<params::OC_VELD_LP> param_veld_lp_{this};
+  ParamFloat<params::OC_CONT_SCL> param_cont_scl_{this};
   vehicle::VehicleDescriptionParams description_{this};
 };
 

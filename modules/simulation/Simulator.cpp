@@ -83,7 +83,7 @@ Status Simulator::init() {
   return Status::success();
 }
 
-bool Simulator::set_rotor_failed(int rotor, bool failed) {
+bool Simulator::setRotorFailed(int rotor, bool failed) {
   if (rotor < 0 || rotor >= sim::kRotorCount) {
     return false;
   }
@@ -144,20 +144,20 @@ void Simulator::Run() {
   const sim::VehicleTruth &truth = model_->truth();
   sim::ImuSample imu;
   if (imu_->update(truth, imu)) {
-    publish_imu(imu);
+    publishImu(imu);
   }
   sim::OdometrySample odom;
   while (vio_->update(truth, odom)) {
-    publish_vision(odom);
+    publishVision(odom);
   }
   if (truth.time_us + t0_ >= next_gt_) {
-    publish_ground_truth();
+    publishGroundTruth();
     next_gt_ = truth.time_us + t0_ + gt_period_us_;
   }
-  update_battery(truth.time_us + t0_);
+  updateBattery(truth.time_us + t0_);
 }
 
-void Simulator::update_battery(hrt_abstime now) {
+void Simulator::updateBattery(hrt_abstime now) {
   if (battery_last_ == 0) battery_ = static_cast<double>(param_bat_start_.get());
   if (armed_ && battery_last_ != 0) {
     battery_ -= static_cast<double>(now - battery_last_) * 1e-6 / std::max(10.0, static_cast<double>(param_bat_t_.get()));
@@ -180,7 +180,7 @@ void Simulator::update_battery(hrt_abstime now) {
   battery_pub_.publish(b);
 }
 
-void Simulator::publish_imu(const sim::ImuSample &s) {
+void Simulator::publishImu(const sim::ImuSample &s) {
   sensor_combined_s m{};
   m.timestamp = t0_ + s.timestamp_us;
   for (int k = 0; k < 3; ++k) {
@@ -193,7 +193,7 @@ void Simulator::publish_imu(const sim::ImuSample &s) {
   imu_pub_.publish(m);
 }
 
-void Simulator::publish_vision(const sim::OdometrySample &s) {
+void Simulator::publishVision(const sim::OdometrySample &s) {
   vehicle_odometry_s m{};
   m.timestamp = t0_ + s.timestamp_us;
   m.timestamp_sample = t0_ + s.timestamp_sample_us;
@@ -216,7 +216,7 @@ void Simulator::publish_vision(const sim::OdometrySample &s) {
   vio_pub_.publish(m);
 }
 
-void Simulator::publish_ground_truth() {
+void Simulator::publishGroundTruth() {
   const sim::VehicleTruth &t = model_->truth();
   const hrt_abstime now = t0_ + t.time_us;
   const Eigen::Vector3d &p = t.body.position_m, &v = t.body.velocity_m_s, &a = t.acceleration_ned_m_s2;
@@ -299,7 +299,7 @@ int Simulator::custom_command(platform::Shell &shell, const platform::Args &args
   }
   if (args[1] == "fail" || args[1] == "repair") {
     long long rotor = -1;
-    if (args.size() != 3 || !platform::parse_int(args[2], rotor) || !set_rotor_failed(static_cast<int>(rotor), args[1] == "fail")) {
+    if (args.size() != 3 || !platform::parse_int(args[2], rotor) || !setRotorFailed(static_cast<int>(rotor), args[1] == "fail")) {
       return shell.usage("simulator", "simulator fail|repair <rotor 0..7>");
     }
     return 0;

@@ -34,9 +34,11 @@
 
 namespace omnindt {
 
+using namespace time_literals;
+
 class Simulator final : public platform::ModuleBase, public platform::ScheduledWorkItem, public ModuleParams {
  public:
-  static constexpr hrt_abstime kStepUs = 1000;
+  static constexpr hrt_abstime kStepUs = 1_ms;
   static constexpr int kPushSlot = 3;
   static constexpr int kArmSlot = 0;  // arm_sim: wrench slot 0, attached bodies 0 (arm) and 1 (batteries)
 
@@ -50,14 +52,14 @@ class Simulator final : public platform::ModuleBase, public platform::ScheduledW
 
   sim::VehicleModel &model() { return *model_; }
   // Fails (true) or repairs (false) a rotor.
-  bool set_rotor_failed(int rotor, bool failed);
+  bool setRotorFailed(int rotor, bool failed);
 
  private:
   void Run() override;
-  void publish_imu(const sim::ImuSample &s);
-  void publish_vision(const sim::OdometrySample &s);
-  void publish_ground_truth();
-  void update_battery(hrt_abstime now);
+  void publishImu(const sim::ImuSample &s);
+  void publishVision(const sim::OdometrySample &s);
+  void publishGroundTruth();
+  void updateBattery(hrt_abstime now);
 
   std::unique_ptr<sim::VehicleModel> model_;
   std::unique_ptr<sim::ImuModel> imu_;

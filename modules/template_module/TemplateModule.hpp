@@ -17,6 +17,8 @@
 
 namespace omnindt {
 
+using namespace time_literals;
+
 class TemplateModule final : public platform::ModuleBase, public platform::WorkItem, public ModuleParams {
  public:
   TemplateModule();
@@ -26,14 +28,14 @@ class TemplateModule final : public platform::ModuleBase, public platform::WorkI
   platform::WorkItem *work_item() override { return this; }
   void print_status(std::ostream &out) const override;
 
-  float max_speed() const { return max_speed_m_s_; }
+  float maxSpeed() const { return max_speed_m_s_; }
   int warnings() const { return warnings_; }
 
  private:
   void Run() override;
 
   uORB::SubscriptionCallbackWorkItem local_position_sub_{this, ORB_ID(vehicle_local_position)};
-  uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 1'000'000};
+  uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 1_s};
   ParamFloat<params::TPL_SPEED_WARN> param_speed_warn_{this};
 
   float max_speed_m_s_{0.f};

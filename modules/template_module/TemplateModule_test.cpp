@@ -44,13 +44,13 @@ class TemplateModuleTest : public test::FunctionalTest {
 
 TEST_F(TemplateModuleTest, KeepsTheHighestSpeedAndWarnsOncePerCrossing) {
   publish_speed(3.f, 4.f);  // 5 m/s: not above the 5 m/s default
-  EXPECT_FLOAT_EQ(module_->max_speed(), 5.f);
+  EXPECT_FLOAT_EQ(module_->maxSpeed(), 5.f);
   EXPECT_EQ(module_->warnings(), 0);
   publish_speed(6.f, 0.f);
   publish_speed(7.f, 0.f);  // still above: no second warning
   publish_speed(1.f, 0.f);
   publish_speed(0.f, -8.f);  // a second crossing
-  EXPECT_FLOAT_EQ(module_->max_speed(), 8.f);
+  EXPECT_FLOAT_EQ(module_->maxSpeed(), 8.f);
   EXPECT_EQ(module_->warnings(), 2);
 }
 
@@ -64,7 +64,7 @@ TEST_F(TemplateModuleTest, ReadsItsParameterWhenItChanges) {
 TEST_F(TemplateModuleTest, IgnoresInvalidAndNonFiniteEstimates) {
   publish_speed(20.f, 0.f, false);
   publish_speed(NAN, 0.f);
-  EXPECT_EQ(module_->max_speed(), 0.f);
+  EXPECT_EQ(module_->maxSpeed(), 0.f);
   EXPECT_EQ(module_->warnings(), 0);
 }
 

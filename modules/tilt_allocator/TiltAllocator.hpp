@@ -30,6 +30,8 @@
 
 namespace omnindt {
 
+using namespace time_literals;
+
 class TiltAllocator final : public platform::ModuleBase, public platform::ScheduledWorkItem, public ModuleParams {
  public:
   TiltAllocator();
@@ -41,9 +43,9 @@ class TiltAllocator final : public platform::ModuleBase, public platform::Schedu
   void print_status(std::ostream &out) const override;
 
   const allocation::TiltRotorAllocator &allocator() const { return allocator_; }
-  uint32_t rejected_count() const { return rejected_; }
+  uint32_t rejectedCount() const { return rejected_; }
   // Runs that had one half of a pair only (waiting for the other half).
-  uint32_t unpaired_count() const { return unpaired_; }
+  uint32_t unpairedCount() const { return unpaired_; }
 
  private:
   void Run() override;
@@ -73,7 +75,7 @@ class TiltAllocator final : public platform::ModuleBase, public platform::Schedu
   uORB::SubscriptionCallbackWorkItem thrust_sub_{this, ORB_ID(vehicle_thrust_setpoint)};
   uORB::SubscriptionCallbackWorkItem torque_sub_{this, ORB_ID(vehicle_torque_setpoint)};
   uORB::Subscription failure_sub_{ORB_ID(failure_detector_status)};
-  uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100000};
+  uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100_ms};
   uORB::Publication<actuator_motors_s> motors_pub_{ORB_ID(actuator_motors)};
   uORB::Publication<actuator_servos_s> servos_pub_{ORB_ID(actuator_servos)};
   uORB::Publication<tilt_allocator_status_s> status_pub_{ORB_ID(tilt_allocator_status)};

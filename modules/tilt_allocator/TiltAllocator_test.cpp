@@ -212,7 +212,7 @@ TEST_F(TiltAllocatorTest, HalvesOfDifferentSamplesAreNeverAllocatedTogether) {
   thrust_pub_.publish(t);
   advance(2500);
   EXPECT_FALSE(motors_sub_.updated());
-  EXPECT_GE(module_->unpaired_count(), 1u);
+  EXPECT_GE(module_->unpairedCount(), 1u);
   // A torque of yet another sample does not complete it either.
   vehicle_torque_setpoint_s m{};
   m.timestamp = m.timestamp_sample = sample_ + 5000;

@@ -144,7 +144,7 @@ TEST(GaugeSitl, ACoupledProbeReads19mmAtFourHzWithThreeEchoes) {
     }
   }
   EXPECT_NEAR(samples.back().thickness_raw, kSteelAt6400, 0.05);
-  EXPECT_EQ(g.gauge().late_writes(), 0u);
+  EXPECT_EQ(g.gauge().lateWrites(), 0u);
 }
 
 TEST(GaugeSitl, AnUncoupledProbeGivesNoReadings) {
@@ -211,7 +211,7 @@ TEST(GaugeSitl, GarbageAndSilenceCountErrorsAndNeverGiveAValidSample) {
   const uint64_t errors_silent = g.driver().counters().errors();
   EXPECT_TRUE(g.run(5.0).empty());
   EXPECT_EQ(g.driver().counters().errors(), errors_silent);
-  EXPECT_TRUE(g.driver().is_open());
+  EXPECT_TRUE(g.driver().isOpen());
   g.sitl.run("gauge_sim ok");
   const auto back = g.run(2.0);
   ASSERT_GE(count_valid(back), 7);
@@ -292,14 +292,14 @@ TEST(GaugeSitl, AGaugeThatGoesAwayIsReopened) {
   ASSERT_GE(count_valid(g.run(1.0)), 3);
   g.sitl.run("gauge_sim stop");
   EXPECT_TRUE(g.run(2.0).empty());
-  EXPECT_FALSE(g.driver().is_open());
-  EXPECT_EQ(g.driver().device_errors(), 2u) << "the hang-up, then one failed reopen a second later";
+  EXPECT_FALSE(g.driver().isOpen());
+  EXPECT_EQ(g.driver().deviceErrors(), 2u) << "the hang-up, then one failed reopen a second later";
   g.sitl.run("echometer status");
   EXPECT_NE(g.sitl.output().find("No such file"), std::string::npos) << g.sitl.output();
   g.sitl.run("gauge_sim start -l " + g.device_);
   g.prime(2);  // a new gauge_sim: a new, dry probe
   g.run(0.5);
-  EXPECT_TRUE(g.driver().is_open());
+  EXPECT_TRUE(g.driver().isOpen());
   EXPECT_GE(count_valid(g.run(2.0)), 7);
 }
 
@@ -379,10 +379,10 @@ TEST(GaugeSitl, RetryParameterSetsHowSoonTheDriverReopens) {
   GaugeScenario g("param set ECHO_RETRY_MS 200; ");
   g.sitl.run("gauge_sim stop");
   g.run(0.05);
-  ASSERT_FALSE(g.driver().is_open());
+  ASSERT_FALSE(g.driver().isOpen());
   g.sitl.run("gauge_sim start -l " + g.device_);
   g.run(0.25);
-  EXPECT_TRUE(g.driver().is_open()) << "reopened within 200 ms, not the default 1 s";
+  EXPECT_TRUE(g.driver().isOpen()) << "reopened within 200 ms, not the default 1 s";
 }
 
 // Samples of a seeded run with noise, contact changes and a garbage burst.
@@ -398,7 +398,7 @@ std::vector<thickness_sample_s> seeded_run(int seed) {
   g.contact.press(3.5, 2.0);
   more = g.run(5.0);
   all.insert(all.end(), more.begin(), more.end());
-  EXPECT_EQ(g.gauge().late_writes(), 0u);
+  EXPECT_EQ(g.gauge().lateWrites(), 0u);
   return all;
 }
 
