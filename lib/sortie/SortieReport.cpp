@@ -431,9 +431,9 @@ Status saveSortieLog(const SortieLog &log, const std::string &path) {
 Expected<ReportFiles> writeReportFiles(const InspectionPlan &plan, const std::string &recordsPath,
                                        const std::string &sortieLogPath, const std::string &outDir,
                                        const ReportOptions &options) {
-  inspection::ReportContents contents;
-  std::string error;
-  if (!inspection::readReport(recordsPath, contents, error)) return Expected<ReportFiles>::failure(error);
+  Expected<inspection::ReportContents> read = inspection::readReport(recordsPath);
+  if (!read) return Expected<ReportFiles>::failure(read.error());
+  const inspection::ReportContents &contents = read.value();
   std::optional<SortieLog> log;
   if (!sortieLogPath.empty()) {
     Expected<SortieLog> l = loadSortieLog(sortieLogPath);

@@ -225,8 +225,8 @@ TEST(SortieReportBrowser, ChromiumShowsEveryPointAndFlag) {
   const std::string records = dir + "/report.jsonl";
   {
     inspection::ReportWriter w;
-    ASSERT_EQ(w.open(records), "");
-    for (const auto &r : sortieRecords(plan, loadTruth(kTruth).value())) ASSERT_EQ(w.append(r), "");
+    ASSERT_TRUE(w.open(records).ok());
+    for (const auto &r : sortieRecords(plan, loadTruth(kTruth).value())) ASSERT_TRUE(w.append(r).ok());
   }
   ReportOptions options;
   options.surveyDate = parseDate("2026-06-01").value();
@@ -263,8 +263,8 @@ TEST(SortieReportTool, RegeneratesTheReportFromTheRecords) {
   const std::string dir = tempDir("tool");
   {
     inspection::ReportWriter w;
-    ASSERT_EQ(w.open(dir + "/report.jsonl"), "");
-    for (const auto &r : sortieRecords(plan, loadTruth(kTruth).value())) ASSERT_EQ(w.append(r), "");
+    ASSERT_TRUE(w.open(dir + "/report.jsonl").ok());
+    for (const auto &r : sortieRecords(plan, loadTruth(kTruth).value())) ASSERT_TRUE(w.append(r).ok());
   }
   int status = 0;
   const std::string out = run(std::string(OMNINDT_SORTIE_REPORT_TOOL) + " --plan " + kPlan + " --records " + dir +

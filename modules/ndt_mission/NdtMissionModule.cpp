@@ -329,8 +329,10 @@ void NdtMissionModule::applySortie(const sortie::SortieOutput &out, hrt_abstime 
     if (out.ndt->kind == sortie::NdtRequest::Kind::Start) {
       r.action = ndt::Action::Start;
       sortie_force_ = out.ndt->force;
-      const std::string error = mission_.setConfig(buildConfig());
-      if (!error.empty()) OMNI_WARN("ndt_mission: sortie force %.2f N refused (%s)", out.ndt->force, error.c_str());
+      const Status accepted = mission_.setConfig(buildConfig());
+      if (!accepted) {
+        OMNI_WARN("ndt_mission: sortie force %.2f N refused (%s)", out.ndt->force, accepted.error().c_str());
+      }
     } else {
       r.action = ndt::Action::Abort;
     }
