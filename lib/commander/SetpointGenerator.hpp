@@ -40,8 +40,8 @@ struct GeneratorConfig {
   float land_speed{0.5f};        // (m/s)
   float descend_speed{0.3f};     // vision-loss descent (m/s)
 };
-// Empty if usable; else what is wrong (speeds, limits and lead distances finite and > 0).
-std::string validate(const GeneratorConfig &config);
+// Refused with what is wrong unless speeds, limits and lead distances are finite and > 0.
+omnindt::Status validate(const GeneratorConfig &config);
 
 struct Estimate {
   bool xy_valid{false}, z_valid{false}, v_xy_valid{false}, v_z_valid{false};
@@ -84,13 +84,13 @@ class SetpointGenerator {
  public:
   // An invalid config (see validate) is refused: the previous one stays and the error is returned.
   explicit SetpointGenerator(const GeneratorConfig &config = {}) { setConfig(config); }
-  std::string setConfig(const GeneratorConfig &config);
+  omnindt::Status setConfig(const GeneratorConfig &config);
   const GeneratorConfig &config() const { return config_; }
   // Forget the mode and the trajectory: the next step starts from the estimate (call on disarm).
   void reset() { initialised_ = trajectory_ = false; }
   // One step; false if no setpoint can be made (no valid estimate yet to enter the mode from).
   bool step(const GeneratorInput &in, Setpoint &out);
-  uint32_t rejected_offboard() const { return rejected_offboard_; }
+  uint32_t rejectedOffboard() const { return rejected_offboard_; }
   // Whether the last setpoint came from the trajectory (not descend, offboard or disarmed).
   bool trajectoryActive() const { return initialised_ && trajectory_; }
   // Position target of axis i in hold, takeoff (the column and the target z) and land (x, y).

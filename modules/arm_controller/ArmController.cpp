@@ -38,17 +38,19 @@ ArmController::ArmController(std::unique_ptr<arm::ArmModel> model)
 ArmController::~ArmController() { Deinit(); }
 
 std::unique_ptr<ArmController> ArmController::create(platform::Shell &, const platform::Args &args, std::string &error) {
-  std::string path;
-  if (!armmod::urdf_path_from_args(args, path, error)) return nullptr;
-  auto model = arm::ArmModel::fromFile(path);
+  const Expected<std::string> path = armmod::urdfPathFromArgs(args);
+  if (!path) {
+    error = path.error();
+    return nullptr;
+  }
+  auto model = arm::ArmModel::fromFile(path.value());
   if (!model) {
     error = "arm_controller: " + model.error();
     return nullptr;
   }
   auto module = std::make_unique<ArmController>(std::make_unique<arm::ArmModel>(std::move(model).value()));
-  const std::string why = arm::validate(module->buildConfig());
-  if (!why.empty()) {
-    error = "arm_controller: parameters invalid: " + why;
+  if (const Status valid = arm::validate(module->buildConfig()); !valid) {
+    error = "arm_controller: parameters invalid: " + valid.error();
     return nullptr;
   }
   module->rate_hz_ = module->param_rate_.get();
@@ -80,8 +82,9 @@ void ArmController::updateParams() {
   mount_ = arm_geometry_.mount();
   home_ = arm_geometry_.home();
   // Gains reach the law through its first-order filter (no step); a refused set keeps the old one.
-  config_error_ = controller_->setConfig(buildConfig());
-  if (!config_error_.empty()) {
+  const Status status = controller_->setConfig(buildConfig());
+  config_error_ = status.error();  // empty once a set is accepted
+  if (!status) {
     OMNI_WARN("arm_controller: parameters refused (%s); keeping the previous configuration", config_error_.c_str());
   } else if (rate_hz_ != param_rate_.get()) {
     rate_hz_ = param_rate_.get();

@@ -24,17 +24,19 @@ BatteryBalancerModule::~BatteryBalancerModule() { Deinit(); }
 
 std::unique_ptr<BatteryBalancerModule> BatteryBalancerModule::create(platform::Shell &, const platform::Args &args,
                                                                      std::string &error) {
-  std::string path;
-  if (!armmod::urdf_path_from_args(args, path, error)) return nullptr;
-  auto model = arm::ArmModel::fromFile(path);
+  const Expected<std::string> path = armmod::urdfPathFromArgs(args);
+  if (!path) {
+    error = path.error();
+    return nullptr;
+  }
+  auto model = arm::ArmModel::fromFile(path.value());
   if (!model) {
     error = "battery_balancer: " + model.error();
     return nullptr;
   }
   auto module = std::make_unique<BatteryBalancerModule>(std::make_unique<arm::ArmModel>(std::move(model).value()));
-  const std::string why = arm::validate(module->buildConfig());
-  if (!why.empty()) {
-    error = "battery_balancer: parameters invalid: " + why;
+  if (const Status valid = arm::validate(module->buildConfig()); !valid) {
+    error = "battery_balancer: parameters invalid: " + valid.error();
     return nullptr;
   }
   module->rate_hz_ = module->param_rate_.get();
@@ -63,8 +65,9 @@ arm::BalancerConfig BatteryBalancerModule::buildConfig() const {
 
 void BatteryBalancerModule::updateParams() {
   ModuleParams::updateParams();
-  config_error_ = balancer_->setConfig(buildConfig());
-  if (!config_error_.empty()) {
+  const Status status = balancer_->setConfig(buildConfig());
+  config_error_ = status.error();  // empty once a set is accepted
+  if (!status) {
     OMNI_WARN("battery_balancer: parameters refused (%s); keeping the previous configuration", config_error_.c_str());
   }
 }

@@ -61,8 +61,8 @@ void FlightModeManager::updateParams() {
   c.takeoff_speed = param_tko_spd_.get();
   c.land_speed = param_land_spd_.get();
   c.descend_speed = param_desc_spd_.get();
-  const std::string error = generator_.setConfig(c);
-  if (!error.empty()) OMNI_WARN("flight_mode_manager: parameters refused, previous ones kept: %s", error.c_str());
+  const omnindt::Status status = generator_.setConfig(c);
+  if (!status) OMNI_WARN("flight_mode_manager: parameters refused, previous ones kept: %s", status.error().c_str());
 }
 
 void FlightModeManager::Run() {
@@ -157,7 +157,7 @@ void FlightModeManager::print_status(std::ostream &out) const {
   char line[256];
   std::snprintf(line, sizeof(line), "%s, nav_state %u, %u setpoints, %u offboard setpoints rejected\n",
                 active_ ? "active" : "idle (disarmed or no estimate)", static_cast<unsigned>(status_.nav_state),
-                published_, generator_.rejected_offboard());
+                published_, generator_.rejectedOffboard());
   out << line;
   std::snprintf(line, sizeof(line), "  last: pos [%.2f %.2f %.2f] vel [%.2f %.2f %.2f] acc [%.2f %.2f %.2f] yaw %.2f\n",
                 static_cast<double>(last_sp_.position[0]), static_cast<double>(last_sp_.position[1]),

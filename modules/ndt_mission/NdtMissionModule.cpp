@@ -150,7 +150,7 @@ ndt::Config NdtMissionModule::buildConfig() const {
 
 void NdtMissionModule::updateParams() {
   ModuleParams::updateParams();
-  config_error_ = mission_.setConfig(buildConfig());
+  config_error_ = mission_.setConfig(buildConfig()).error();  // empty once a set is accepted
   if (!config_error_.empty()) {
     OMNI_WARN("ndt_mission: parameters refused (%s); keeping the previous ones", config_error_.c_str());
   }
@@ -169,7 +169,7 @@ void NdtMissionModule::updateParams() {
   if (!param_report_en_.get()) {
     writer_.close();
   } else if (!writer_.isOpen() && !report_path_.empty()) {
-    report_error_ = writer_.open(report_path_);
+    report_error_ = writer_.open(report_path_).error();
     if (!report_error_.empty()) {
       OMNI_ERR("ndt_mission: inspection report unavailable: %s", report_error_.c_str());
     } else if (writer_.tornBytesRemoved() > 0) {
@@ -329,8 +329,10 @@ void NdtMissionModule::applySortie(const sortie::SortieOutput &out, hrt_abstime 
     if (out.ndt->kind == sortie::NdtRequest::Kind::Start) {
       r.action = ndt::Action::Start;
       sortie_force_ = out.ndt->force;
-      const std::string error = mission_.setConfig(buildConfig());
-      if (!error.empty()) OMNI_WARN("ndt_mission: sortie force %.2f N refused (%s)", out.ndt->force, error.c_str());
+      const Status accepted = mission_.setConfig(buildConfig());
+      if (!accepted) {
+        OMNI_WARN("ndt_mission: sortie force %.2f N refused (%s)", out.ndt->force, accepted.error().c_str());
+      }
     } else {
       r.action = ndt::Action::Abort;
     }
@@ -642,9 +644,9 @@ void NdtMissionModule::writeRecord(const inspection::MeasurementRecord &record_i
 
   if (!param_report_en_.get() || report_path_.empty()) return;
   if (!writer_.isOpen()) {
-    report_error_ = writer_.open(report_path_);  // the disk may be back
+    report_error_ = writer_.open(report_path_).error();  // the disk may be back
   }
-  const std::string error = report_error_.empty() ? writer_.append(record) : report_error_;
+  const std::string error = report_error_.empty() ? writer_.append(record).error() : report_error_;
   if (!error.empty()) {
     ++report_errors_;
     report_error_ = error;

@@ -14,18 +14,16 @@ Simulator::~Simulator() { Deinit(); }
 
 std::unique_ptr<Simulator> Simulator::create(platform::Shell &, const platform::Args &, std::string &error) {
   auto module = std::make_unique<Simulator>();
-  if (!module->init(error)) {
+  if (const Status started = module->init(); !started) {
+    error = started.error();
     return nullptr;
   }
   return module;
 }
 
-bool Simulator::init(std::string &error) {
+Status Simulator::init() {
   const auto description = description_.describe();
-  if (!description) {
-    error = description.error();
-    return false;
-  }
+  if (!description) return Status::failure(description.error());
   const auto seed = static_cast<uint64_t>(param_seed_.get());
   auto d = [](float f) { return static_cast<double>(f); };
   sim::PlantErrors errors;
@@ -38,10 +36,7 @@ bool Simulator::init(std::string &error) {
   errors.servo_backlash_rad = d(param_srv_blash_.get());
   errors.seed = seed;
   const auto plant = sim::plantFromDescription(description.value(), errors);
-  if (!plant) {
-    error = plant.error();
-    return false;
-  }
+  if (!plant) return Status::failure(plant.error());
   const sim::VehicleParams &vp = plant.value();
   sim::WindParams wind;
   wind.mean_m_s = Eigen::Vector3d(param_wind_n_.get(), param_wind_e_.get(), 0.0);
@@ -79,8 +74,7 @@ bool Simulator::init(std::string &error) {
   try {
     model_ = std::make_unique<sim::VehicleModel>(vp, wind);
   } catch (const std::exception &e) {
-    error = e.what();
-    return false;
+    return Status::failure(e.what());
   }
   model_->reset(model_->restingState());
   imu_ = std::make_unique<sim::ImuModel>(ip);
@@ -88,10 +82,10 @@ bool Simulator::init(std::string &error) {
   gt_period_us_ = static_cast<hrt_abstime>(1e6 / static_cast<double>(param_gt_rate_.get()));
   t0_ = hrt_absolute_time();
   ScheduleOnInterval(kStepUs);
-  return true;
+  return Status::success();
 }
 
-bool Simulator::set_rotor_failed(int rotor, bool failed) {
+bool Simulator::setRotorFailed(int rotor, bool failed) {
   if (rotor < 0 || rotor >= sim::kRotorCount) {
     return false;
   }
@@ -161,20 +155,20 @@ void Simulator::Run() {
   const sim::VehicleTruth &truth = model_->truth();
   sim::ImuSample imu;
   if (imu_->update(truth, imu)) {
-    publish_imu(imu);
+    publishImu(imu);
   }
   sim::OdometrySample odom;
   while (vio_->update(truth, odom)) {
-    publish_vision(odom);
+    publishVision(odom);
   }
   if (truth.time_us + t0_ >= next_gt_) {
-    publish_ground_truth();
+    publishGroundTruth();
     next_gt_ = truth.time_us + t0_ + gt_period_us_;
   }
-  update_battery(truth.time_us + t0_);
+  updateBattery(truth.time_us + t0_);
 }
 
-void Simulator::update_battery(hrt_abstime now) {
+void Simulator::updateBattery(hrt_abstime now) {
   if (battery_last_ == 0) battery_ = static_cast<double>(param_bat_start_.get());
   if (armed_ && battery_last_ != 0) {
     battery_ -= static_cast<double>(now - battery_last_) * 1e-6 / std::max(10.0, static_cast<double>(param_bat_t_.get()));
@@ -197,7 +191,7 @@ void Simulator::update_battery(hrt_abstime now) {
   battery_pub_.publish(b);
 }
 
-void Simulator::publish_imu(const sim::ImuSample &s) {
+void Simulator::publishImu(const sim::ImuSample &s) {
   sensor_combined_s m{};
   m.timestamp = t0_ + s.timestamp_us;
   for (int k = 0; k < 3; ++k) {
@@ -210,7 +204,7 @@ void Simulator::publish_imu(const sim::ImuSample &s) {
   imu_pub_.publish(m);
 }
 
-void Simulator::publish_vision(const sim::OdometrySample &s) {
+void Simulator::publishVision(const sim::OdometrySample &s) {
   vehicle_odometry_s m{};
   m.timestamp = t0_ + s.timestamp_us;
   m.timestamp_sample = t0_ + s.timestamp_sample_us;
@@ -233,7 +227,7 @@ void Simulator::publish_vision(const sim::OdometrySample &s) {
   vio_pub_.publish(m);
 }
 
-void Simulator::publish_ground_truth() {
+void Simulator::publishGroundTruth() {
   const sim::VehicleTruth &t = model_->truth();
   const hrt_abstime now = t0_ + t.time_us;
   const Eigen::Vector3d &p = t.body.position_m, &v = t.body.velocity_m_s, &a = t.acceleration_ned_m_s2;
@@ -335,7 +329,7 @@ int Simulator::custom_command(platform::Shell &shell, const platform::Args &args
       shell.out() << "simulator: " << rotor.error() << '\n';
       return shell.usage("simulator", usage);
     }
-    set_rotor_failed(static_cast<int>(rotor.value()), args[1] == "fail");
+    setRotorFailed(static_cast<int>(rotor.value()), args[1] == "fail");
     return 0;
   }
   return -1;

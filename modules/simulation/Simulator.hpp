@@ -14,6 +14,7 @@
 
 #include "parameters/param.hpp"
 #include "platform/module.hpp"
+#include "util/Expected.hpp"
 #include "simulation/Imu.hpp"
 #include "simulation/VehicleModel.hpp"
 #include "simulation/VisualOdometry.hpp"
@@ -33,30 +34,32 @@
 
 namespace omnindt {
 
+using namespace time_literals;
+
 class Simulator final : public platform::ModuleBase, public platform::ScheduledWorkItem, public ModuleParams {
  public:
-  static constexpr hrt_abstime kStepUs = 1000;
+  static constexpr hrt_abstime kStepUs = 1_ms;
   static constexpr int kPushSlot = 3;
   static constexpr int kArmSlot = 0;  // arm_sim: wrench slot 0, attached bodies 0 (arm) and 1 (batteries)
 
   Simulator();
   ~Simulator() override;
   static std::unique_ptr<Simulator> create(platform::Shell &shell, const platform::Args &args, std::string &error);
-  bool init(std::string &error);
+  Status init();
   platform::WorkItem *work_item() override { return this; }
   void print_status(std::ostream &out) const override;
   int custom_command(platform::Shell &shell, const platform::Args &args) override;
 
   sim::VehicleModel &model() { return *model_; }
   // Fails (true) or repairs (false) a rotor.
-  bool set_rotor_failed(int rotor, bool failed);
+  bool setRotorFailed(int rotor, bool failed);
 
  private:
   void Run() override;
-  void publish_imu(const sim::ImuSample &s);
-  void publish_vision(const sim::OdometrySample &s);
-  void publish_ground_truth();
-  void update_battery(hrt_abstime now);
+  void publishImu(const sim::ImuSample &s);
+  void publishVision(const sim::OdometrySample &s);
+  void publishGroundTruth();
+  void updateBattery(hrt_abstime now);
 
   std::unique_ptr<sim::VehicleModel> model_;
   std::unique_ptr<sim::ImuModel> imu_;

@@ -1,6 +1,8 @@
 #pragma once
 // tilt_allocator: vehicle_thrust_setpoint + vehicle_torque_setpoint -> actuator_motors,
-// actuator_servos and tilt_allocator_status. Runs on every new setpoint (callbacks on both).
+// actuator_servos and tilt_allocator_status. Runs on callbacks of both and allocates once per
+// consistent pair: a thrust and a torque setpoint with the same timestamp_sample (the estimate
+// both were computed from), whichever was published first.
 // The law lives in lib/allocation; the geometry, limits, motor map and normalisation come from
 // the vehicle description (VEH_*, lib/vehicle). This module converts units, rebuilds the
 // allocator when parameters or the failed-rotor set change, and rejects non-finite setpoints
@@ -12,6 +14,7 @@
 #include "allocation/TiltRotorAllocator.hpp"
 #include "allocation/WrenchNormalisation.hpp"
 #include "parameters/param.hpp"
+#include "util/Expected.hpp"
 #include "platform/module.hpp"
 #include "uorb/Publication.hpp"
 #include "uorb/Subscription.hpp"
@@ -27,24 +30,31 @@
 
 namespace omnindt {
 
+using namespace time_literals;
+
 class TiltAllocator final : public platform::ModuleBase, public platform::ScheduledWorkItem, public ModuleParams {
  public:
   TiltAllocator();
   ~TiltAllocator() override;
 
   static std::unique_ptr<TiltAllocator> create(platform::Shell &shell, const platform::Args &args, std::string &error);
-  bool init(std::string &error);
+  Status init();
   platform::WorkItem *work_item() override { return this; }
   void print_status(std::ostream &out) const override;
 
   const allocation::TiltRotorAllocator &allocator() const { return allocator_; }
-  uint32_t rejected_count() const { return rejected_; }
+  uint32_t rejectedCount() const { return rejected_; }
+  // Runs that had one half of a pair only (waiting for the other half).
+  uint32_t unpairedCount() const { return unpaired_; }
 
  private:
   void Run() override;
   void updateParams() override;
-  bool reconfigure(std::string &error);
+  // Refused (the previous configuration, if any, stays in use) with the reason, also kept in config_error_.
+  Status reconfigure();
   void publish(hrt_abstime timestamp_sample);
+  // Both setpoints received, from the same sample, newer than the last pair allocated.
+  bool isNewPair(const vehicle_thrust_setpoint_s &thrust, const vehicle_torque_setpoint_s &torque) const;
 
   allocation::TiltRotorAllocator allocator_;
   allocation::AllocatorState state_{};
@@ -57,12 +67,15 @@ class TiltAllocator final : public platform::ModuleBase, public platform::Schedu
   std::string config_error_;
   allocation::Vector6d wrench_sp_{allocation::Vector6d::Zero()};
   hrt_abstime last_sample_{0};
+  bool have_pair_{false};
+  hrt_abstime last_pair_sample_{0};
+  uint32_t unpaired_{0};
   float compute_time_us_{0.f};
 
   uORB::SubscriptionCallbackWorkItem thrust_sub_{this, ORB_ID(vehicle_thrust_setpoint)};
   uORB::SubscriptionCallbackWorkItem torque_sub_{this, ORB_ID(vehicle_torque_setpoint)};
   uORB::Subscription failure_sub_{ORB_ID(failure_detector_status)};
-  uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100000};
+  uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100_ms};
   uORB::Publication<actuator_motors_s> motors_pub_{ORB_ID(actuator_motors)};
   uORB::Publication<actuator_servos_s> servos_pub_{ORB_ID(actuator_servos)};
   uORB::Publication<tilt_allocator_status_s> status_pub_{ORB_ID(tilt_allocator_status)};
