@@ -1,14 +1,14 @@
 # The build's own contract: OMNINDT_SKIP takes folder paths, and leaving a folder out either
 # configures or names what still needs it. Each test configures the tree into its own folder.
 set(_src ${PROJECT_SOURCE_DIR})
-set(_runs ${PROJECT_BINARY_DIR}/test-runs/build)
+set(_runs ${PROJECT_BINARY_DIR}/test-runs/configure)
 
 function(omnindt_configure_test name skip regex)
-  add_test(NAME build.${name}
+  add_test(NAME configure.${name}
     COMMAND ${CMAKE_COMMAND} -E env --unset=OMNINDT_SKIP
             ${CMAKE_COMMAND} -S ${_src} -B ${_runs}/${name} -DOMNINDT_SKIP=${skip}
             -DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE})
-  set_tests_properties(build.${name} PROPERTIES PASS_REGULAR_EXPRESSION "${regex}" TIMEOUT 120
+  set_tests_properties(configure.${name} PROPERTIES PASS_REGULAR_EXPRESSION "${regex}" TIMEOUT 120
                        RUN_SERIAL TRUE)
 endfunction()
 
