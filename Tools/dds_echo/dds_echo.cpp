@@ -10,9 +10,7 @@
 // Exit status: 0 when --count samples arrived, 1 on timeout, 2 on a usage or table error.
 // Loopback-only, like every participant the project creates (lib/dds/DdsParticipant.hpp).
 #include <atomic>
-#include <cerrno>
 #include <chrono>
-#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -23,6 +21,7 @@
 
 #include "dds/TopicTable.hpp"
 #include "dds/VehicleLink.hpp"
+#include "platform/shell.hpp"
 #include "uorb/message_format.hpp"
 
 using namespace omnindt;
@@ -31,20 +30,6 @@ namespace {
 
 constexpr const char *kUsage =
     "usage: dds_echo [--domain N] [--ns NS] [--count N] [--timeout S] [--topics FILE] <topic>\n";
-
-// Whole-string numbers only: "5x", "", "1e999" are refused rather than read as something else.
-bool parse_long(const char *text, long &out) {
-  char *end = nullptr;
-  errno = 0;
-  out = std::strtol(text, &end, 10);
-  return end != text && *end == '\0' && errno == 0;
-}
-bool parse_double(const char *text, double &out) {
-  char *end = nullptr;
-  errno = 0;
-  out = std::strtod(text, &end);
-  return end != text && *end == '\0' && errno == 0 && std::isfinite(out);
-}
 
 std::string default_table() {
   const char *romfs = std::getenv("OMNINDT_ROMFS");
@@ -66,18 +51,22 @@ int main(int argc, char **argv) {
     const char *v = i + 1 < argc ? argv[i + 1] : nullptr;
     bool ok = true;
     if (a == "--domain" && v) {
-      long d = 0;
-      ok = parse_long(v, d) && d >= 0 && d <= 232;
-      cfg.domain_id = static_cast<int>(d);
+      const Expected<long long> d = platform::parse_int_in(v, 0, 232);  // DDS domain ids
+      ok = d.ok();
+      cfg.domain_id = ok ? static_cast<int>(d.value()) : 0;
       ++i;
     } else if (a == "--ns" && v) {
       ns = v;
       ++i;
     } else if (a == "--count" && v) {
-      ok = parse_long(v, count) && count >= 1;
+      const Expected<long long> n = platform::parse_int_in(v, 1, 1000000);
+      ok = n.ok();
+      count = ok ? static_cast<long>(n.value()) : 0;
       ++i;
     } else if (a == "--timeout" && v) {
-      ok = parse_double(v, timeout_s) && timeout_s > 0 && timeout_s <= 86400;
+      const Expected<double> t = platform::parse_double_in(v, 1e-3, 86400);
+      ok = t.ok();
+      timeout_s = ok ? t.value() : 0;
       ++i;
     } else if (a == "--topics" && v) {
       table_path = v;

@@ -39,12 +39,7 @@ bool LandDetector::update(const LandDetectorInput &in) {
     still_since_us_ = 0;
     return landed_;
   }
-  if (still_since_us_ == 0) still_since_us_ = in.now_us == 0 ? 1 : in.now_us;
-  if (static_cast<double>(in.now_us - still_since_us_) >= static_cast<double>(config_.trigger_s) * 1e6) {
-    landed_ = true;
-    landed_since_us_ = in.now_us;
-  }
-  return landed_;
+  return confirmWhileStill(in.now_us);
 }
 
 bool LandDetector::updateWithoutEstimate(const LandDetectorInput &in) {
@@ -62,10 +57,14 @@ bool LandDetector::updateWithoutEstimate(const LandDetectorInput &in) {
     still_since_us_ = 0;
     return landed_;
   }
-  if (still_since_us_ == 0) still_since_us_ = in.now_us == 0 ? 1 : in.now_us;
-  if (static_cast<double>(in.now_us - still_since_us_) >= static_cast<double>(config_.trigger_s) * 1e6) {
+  return confirmWhileStill(in.now_us);
+}
+
+bool LandDetector::confirmWhileStill(uint64_t now_us) {
+  if (still_since_us_ == 0) still_since_us_ = now_us == 0 ? 1 : now_us;
+  if (static_cast<double>(now_us - still_since_us_) >= static_cast<double>(config_.trigger_s) * 1e6) {
     landed_ = true;
-    landed_since_us_ = in.now_us;
+    landed_since_us_ = now_us;
   }
   return landed_;
 }

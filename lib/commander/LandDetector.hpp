@@ -58,6 +58,8 @@ class LandDetector {
 
  private:
   bool updateWithoutEstimate(const LandDetectorInput &in);
+  // Landed once the landing conditions have held for trigger_s without a break.
+  bool confirmWhileStill(uint64_t now_us);
   LandDetectorConfig config_{};
   bool landed_{true};
   uint64_t still_since_us_{0};  // 0: not currently still
