@@ -114,7 +114,7 @@ Eigen::Quaterniond SetpointHandler::attitudeToHold(uint64_t now, const AttitudeI
 }
 
 void SetpointHandler::addFeedforward(uint64_t now, std::span<const WrenchFeedforwardInput> feedforward,
-                                     const Eigen::Quaterniond &attitude, CycleInputs &in) const {
+                                     const Eigen::Quaterniond &attitude, CycleInputs &in) {
   for (const WrenchFeedforwardInput &w : feedforward) {
     if (!w.valid || !fresh(w.timestamp, now, timeouts_.wrench_feedforward_us)) continue;
     if (w.force.allFinite() && w.torque.allFinite()) {
@@ -126,6 +126,13 @@ void SetpointHandler::addFeedforward(uint64_t now, std::span<const WrenchFeedfor
       in.setpoint.compliant_scale = contact_scale_;
     }
   }
+  // Cut the sum to the limits along its own direction (what the vehicle would be asked to cancel).
+  const double force = in.feedforward_force.norm();
+  const double torque = in.feedforward_torque.norm();
+  const bool limited = force > ff_force_max_n_ || torque > ff_torque_max_nm_;
+  if (force > ff_force_max_n_) in.feedforward_force *= ff_force_max_n_ / force;
+  if (torque > ff_torque_max_nm_) in.feedforward_torque *= ff_torque_max_nm_ / torque;
+  if (limited) ++feedforward_limited_;
 }
 
 double SetpointHandler::cycleDt(uint64_t timestamp_sample) const {

@@ -35,6 +35,10 @@ inline constexpr uint64_t kFilteredRateTimeoutUs = 20'000;        // IMU pipelin
 // (after a pause, integrators and filters never take a step longer than this).
 inline constexpr double kFirstCycleDtS = 0.004;
 inline constexpr double kMaxCycleDtS = 0.05;
+// Default bounds of the summed feed-forward: the arm's largest honest reaction (contact abort
+// force plus link motion, about 7 N and 1.2 N m in the calm sortie) with a wide margin.
+inline constexpr double kFeedforwardForceMaxN = 20.0;
+inline constexpr double kFeedforwardTorqueMaxNm = 5.0;
 // |q| may differ from 1 by this much in an attitude setpoint (float rounding of a unit one).
 inline constexpr double kAttitudeNormTolerance = 0.01;
 
@@ -110,6 +114,12 @@ class SetpointHandler {
   const InputTimeouts &timeouts() const { return timeouts_; }
   // Feedback scale along a contact normal (OC_CONT_SCL), applied while a source asks for it.
   void setContactScale(double scale) { contact_scale_ = scale; }
+  // Largest feed-forward the sources may add together (OC_FF_FMAX, OC_FF_MMAX): a source that
+  // goes wrong (an arm law near a singularity) must not command the vehicle over.
+  void setFeedforwardLimits(double force_max_n, double torque_max_nm) {
+    ff_force_max_n_ = force_max_n;
+    ff_torque_max_nm_ = torque_max_nm;
+  }
 
   // Forget the hold point: the next estimate becomes it (before arming).
   void releaseHold() { hold_valid_ = false; }
@@ -123,6 +133,8 @@ class SetpointHandler {
 
   // Inputs replaced by a safe value so far (bad trajectory or attitude setpoints).
   uint32_t rejected() const { return rejected_; }
+  // Cycles whose summed feed-forward was cut to the limits so far.
+  uint32_t feedforwardLimited() const { return feedforward_limited_; }
   uint32_t resetsSeen() const { return resets_seen_; }
   const Eigen::Vector3d &resetShift() const { return reset_shift_; }
   const Eigen::Vector3d &holdPosition() const { return hold_position_; }
@@ -138,11 +150,14 @@ class SetpointHandler {
   Setpoint trackTrajectory(uint64_t now, const TrajectoryInput &trajectory);
   Eigen::Quaterniond attitudeToHold(uint64_t now, const AttitudeInput &attitude);
   void addFeedforward(uint64_t now, std::span<const WrenchFeedforwardInput> feedforward,
-                      const Eigen::Quaterniond &attitude, CycleInputs &inputs) const;
+                      const Eigen::Quaterniond &attitude, CycleInputs &inputs);
   double cycleDt(uint64_t timestamp_sample) const;
 
   InputTimeouts timeouts_{};
   double contact_scale_{1.0};
+  double ff_force_max_n_{kFeedforwardForceMaxN};
+  double ff_torque_max_nm_{kFeedforwardTorqueMaxNm};
+  uint32_t feedforward_limited_{0};
   bool hold_valid_{false};
   Eigen::Vector3d hold_position_{Eigen::Vector3d::Zero()};
   double hold_yaw_{0.0};

@@ -196,6 +196,26 @@ TEST(SetpointHandler, FeedforwardSumsFreshFiniteSourcesAndTakesTheContactAxis) {
   EXPECT_EQ(in.setpoint.compliant_scale, 0.4);
 }
 
+TEST(SetpointHandler, AWildFeedforwardIsCutToTheLimitsAlongItsDirectionAndCounted) {
+  // An arm law driven into a singularity once sent +-900 N / +-560 N m alternating every 2 ms:
+  // fed through, the vehicle flipped. The sum is cut to the limits, its direction kept.
+  Cycle c;
+  c.handler.setFeedforwardLimits(20.0, 5.0);
+  const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
+  c.feedforward = {WrenchFeedforwardInput{kStart, true, {-240, 0, 930}, {0, -560, 0}, zero}};
+  CycleInputs in = c.run(kStart, estimateAt({0, 0, 0}, kStart));
+  EXPECT_NEAR(in.feedforward_force.norm(), 20.0, 1e-9);
+  EXPECT_TRUE(in.feedforward_force.normalized().isApprox(Eigen::Vector3d(-240, 0, 930).normalized()));
+  EXPECT_TRUE(in.feedforward_torque.isApprox(Eigen::Vector3d(0, -5, 0)));
+  EXPECT_EQ(c.handler.feedforwardLimited(), 1u);
+  // An honest reaction passes unchanged and is not counted.
+  c.feedforward = {WrenchFeedforwardInput{kStart + 2000, true, {-3.5, 0, 1}, {0, 0.6, 0}, zero}};
+  in = c.run(kStart + 2000, estimateAt({0, 0, 0}, kStart + 2000));
+  EXPECT_TRUE(in.feedforward_force.isApprox(Eigen::Vector3d(-3.5, 0, 1)));
+  EXPECT_TRUE(in.feedforward_torque.isApprox(Eigen::Vector3d(0, 0.6, 0)));
+  EXPECT_EQ(c.handler.feedforwardLimited(), 1u);
+}
+
 TEST(SetpointHandler, AllocatorFeedbackIsUsedOnlyWhileFresh) {
   Cycle c;
   c.allocator.timestamp = kStart;

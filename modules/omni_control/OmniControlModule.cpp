@@ -51,6 +51,7 @@ void OmniControlModule::updateParams() {
   ag.max_rate = Eigen::Vector3d(param_rate_max_rp_.get(), param_rate_max_rp_.get(), param_rate_max_y_.get());
   controller_.setGains(pg, ag);
   setpoints_.setContactScale(param_cont_scl_.get());
+  setpoints_.setFeedforwardLimits(param_ff_fmax_.get(), param_ff_mmax_.get());
   const auto description = description_.describe();
   if (!description) {
     config_error_ = description.error();
@@ -146,6 +147,14 @@ void OmniControlModule::Run() {
   const control::CycleInputs in =
       setpoints_.prepare(hrt_absolute_time(), toInput(odom), toInput(angular_velocity_), toInput(trajectory_),
                          toInput(attitude_sp_), feedforward, toInput(allocator_));
+  if (setpoints_.feedforwardLimited() != ff_limited_reported_ &&
+      hrt_absolute_time() - ff_limited_warned_ >= 1_s) {
+    OMNI_WARN("omni_control: external wrench feed-forward beyond %.0f N / %.1f N m, cut to it (%u cycles)",
+              static_cast<double>(param_ff_fmax_.get()), static_cast<double>(param_ff_mmax_.get()),
+              setpoints_.feedforwardLimited());
+    ff_limited_reported_ = setpoints_.feedforwardLimited();
+    ff_limited_warned_ = hrt_absolute_time();
+  }
   control::Output out;
   if (!controller_.update(in.estimate, in.setpoint, in.feedforward_force, in.feedforward_torque, in.unallocated, in.dt,
                           out)) {
@@ -187,12 +196,12 @@ void OmniControlModule::print_status(std::ostream &out) const {
   char line[256];
   std::snprintf(line, sizeof(line),
                 "%s, estimate from %s, force body (%.2f, %.2f, %.2f) N, torque (%.3f, %.3f, %.3f) N m, "
-                "vel integral (%.3f, %.3f, %.3f), %u rejected\n",
+                "vel integral (%.3f, %.3f, %.3f), %u rejected, feed-forward cut in %u cycles\n",
                 armed_ ? "armed" : "disarmed", "vehicle_odometry",
                 last_out_.force_body.x(), last_out_.force_body.y(), last_out_.force_body.z(), last_out_.torque_body.x(),
                 last_out_.torque_body.y(), last_out_.torque_body.z(), last_out_.velocity_integral.x(),
                 last_out_.velocity_integral.y(), last_out_.velocity_integral.z(),
-                setpoints_.rejected() + refused_by_cascade_);
+                setpoints_.rejected() + refused_by_cascade_, setpoints_.feedforwardLimited());
   out << line;
 }
 

@@ -57,6 +57,8 @@ class OmniControlModule final : public platform::ModuleBase, public platform::Sc
   bool armed_{false};
   bool have_mode_{false};
   uint32_t refused_by_cascade_{0};
+  uint32_t ff_limited_reported_{0};
+  hrt_abstime ff_limited_warned_{0};
 
   uORB::SubscriptionCallbackWorkItem odometry_sub_{this, ORB_ID(vehicle_odometry)};
   uORB::Subscription angular_velocity_sub_{ORB_ID(vehicle_angular_velocity)};
@@ -108,6 +110,8 @@ class OmniControlModule final : public platform::ModuleBase, public platform::Sc
   ParamFloat<params::OC_RATE_MAX_Y> param_rate_max_y_{this};
   ParamFloat<params::OC_VELD_LP> param_veld_lp_{this};
   ParamFloat<params::OC_CONT_SCL> param_cont_scl_{this};
+  ParamFloat<params::OC_FF_FMAX> param_ff_fmax_{this};
+  ParamFloat<params::OC_FF_MMAX> param_ff_mmax_{this};
   vehicle::VehicleDescriptionParams description_{this};
 };
 

@@ -278,3 +278,23 @@ parameters:
         min: 0.0
         max: 1.0
         decimal: 2
+      OC_FF_FMAX:
+        description:
+          short: Largest external feed-forward force
+          long: "The external_wrench_feedforward sources (the arm's reaction, the balancer's residual) are summed and cut to this force along their own direction, so a source gone wrong cannot command the vehicle over. The arm's honest reaction stays under about 7 N (contact abort force plus link motion, calm sortie); a law driven into a singularity once sent 900 N. Each cut is counted in status and warned once a second."
+        type: float
+        default: 20.0
+        min: 0.0
+        max: 200.0
+        unit: N
+        decimal: 1
+      OC_FF_MMAX:
+        description:
+          short: Largest external feed-forward torque
+          long: "As OC_FF_FMAX for the summed feed-forward torque about the body origin (the arm's honest reaction stays under about 1.2 N m in the calm sortie)."
+        type: float
+        default: 5.0
+        min: 0.0
+        max: 50.0
+        unit: N m
+        decimal: 2
