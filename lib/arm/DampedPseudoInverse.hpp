@@ -17,11 +17,16 @@ struct PseudoInverseResult {
   double damping;  // ρ actually used
 };
 
+// σ_min of J from the eigenvalues of JᵀJ (5x5, fixed size).
+inline double smallestSingularValueOfGram(const Eigen::Matrix<double, kJoints, kJoints> &jtj) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, kJoints, kJoints>> eig(jtj, Eigen::EigenvaluesOnly);
+  return std::sqrt(std::max(eig.eigenvalues().minCoeff(), 0.0));
+}
+
 inline PseudoInverseResult dampedPseudoInverse(const Jacobian &j, double threshold, double maxDamping) {
   using Matrix5 = Eigen::Matrix<double, kJoints, kJoints>;
   const Matrix5 jtj = j.transpose() * j;
-  const Eigen::SelfAdjointEigenSolver<Matrix5> eig(jtj, Eigen::EigenvaluesOnly);
-  const double sigmaMin = std::sqrt(std::max(eig.eigenvalues().minCoeff(), 0.0));
+  const double sigmaMin = smallestSingularValueOfGram(jtj);
   double rho2 = 0.0;
   if (sigmaMin < threshold) {
     const double ratio = sigmaMin / threshold;

@@ -92,6 +92,9 @@ Status validate(const InteractionConfig &c) {
   if (!positive(c.singularThreshold) || !nonNegative(c.maxDamping)) {
     return Status::failure("pseudo-inverse damping settings invalid");
   }
+  if (!positive(c.reachSingularValue)) {
+    return Status::failure("reach singular value must be > 0");
+  }
   if (!positive(c.abortForce) || !positive(c.abortTorque)) return Status::failure("abort limits must be > 0");
   if (!nonNegative(c.jointLimitMargin)) return Status::failure("joint limit margin must be >= 0");
   return Status::success();
@@ -286,7 +289,7 @@ const InteractionOutput &InteractionController::update(const InteractionSetpoint
   const PseudoInverseResult pinv = weightedPseudoInverse(m.rTask, kin);
   const Vector6 demand = command.acceleration - rotateToTask(m.rTask, kin.jacobianDotQdot);
   const JointVector u = pinv.pinv * target_.taskWeights.cwiseSqrt().asDiagonal() * demand;
-  const JointVector applied = integrateWithinJointLimits(u);
+  const JointVector applied = integrateWithinJointLimits(u, m.rTask, pinv.smallestSingularValue);
 
   writeOutput(in, kin, m, command, applied, pinv.smallestSingularValue);
   return out_;
@@ -445,20 +448,25 @@ InteractionController::TaskCommand InteractionController::taskAcceleration(const
   return command;
 }
 
-// Weighted damped least squares in the task frame: J_W = W^½ J_task, u = J_W⁺ W^½ (a − J̇q̇).
+// J_W = W^½ J_task: the geometric Jacobian in the task frame, weighted.
+Jacobian InteractionController::weightedTaskJacobian(const Eigen::Matrix3d &rTask, const Jacobian &jacobian) const {
+  Jacobian jTask;
+  jTask << rTask.transpose() * jacobian.topRows<3>(), rTask.transpose() * jacobian.bottomRows<3>();
+  return target_.taskWeights.cwiseSqrt().asDiagonal() * jTask;
+}
+
+// Weighted damped least squares in the task frame: u = J_W⁺ W^½ (a − J̇q̇).
 PseudoInverseResult InteractionController::weightedPseudoInverse(const Eigen::Matrix3d &rTask,
                                                                  const Kinematics &kin) const {
-  Jacobian jTask;
-  jTask << rTask.transpose() * kin.jacobian.topRows<3>(), rTask.transpose() * kin.jacobian.bottomRows<3>();
-  const Vector6 sqrtWeights = target_.taskWeights.cwiseSqrt();
-  const Jacobian jWeighted = sqrtWeights.asDiagonal() * jTask;
-  return dampedPseudoInverse(jWeighted, target_.singularThreshold, target_.maxDamping);
+  return dampedPseudoInverse(weightedTaskJacobian(rTask, kin.jacobian), target_.singularThreshold, target_.maxDamping);
 }
 
 // Double integration of u into the joint commands, within the velocity limits and the position
-// limits less the margin (a joint already beyond it may stay, never go further). Returns the
-// acceleration actually applied.
-JointVector InteractionController::integrateWithinJointLimits(const JointVector &u) {
+// limits less the margin (a joint already beyond it may stay, never go further), and never deeper
+// into a singularity once σ_min is below reachSingularValue (the arm stops there instead).
+// Returns the acceleration actually applied.
+JointVector InteractionController::integrateWithinJointLimits(const JointVector &u, const Eigen::Matrix3d &rTask,
+                                                              double sigmaNow) {
   const double dt = target_.dt;
   const JointLimits &limits = model_.limits();
   JointVector qdNext = qd_ + u * dt;
@@ -470,10 +478,25 @@ JointVector InteractionController::integrateWithinJointLimits(const JointVector 
     qNext[i] = std::clamp(q_[i] + qdNext[i] * dt, lo, hi);
     qdNext[i] = (qNext[i] - q_[i]) / dt;
   }
+  reachLimited_ = false;
+  if (sigmaNow < 2.0 * target_.reachSingularValue) {  // far from it the check costs nothing
+    const double sigmaNext = taskSingularValue(rTask, qNext);
+    if (sigmaNext < target_.reachSingularValue && sigmaNext < sigmaNow) {
+      qNext = q_;
+      qdNext.setZero();
+      reachLimited_ = true;
+    }
+  }
   const JointVector applied = (qdNext - qd_) / dt;
   q_ = qNext;
   qd_ = qdNext;
   return applied;
+}
+
+// σ_min of the weighted task Jacobian at q (the one weightedPseudoInverse inverts).
+double InteractionController::taskSingularValue(const Eigen::Matrix3d &rTask, const JointVector &q) const {
+  const Jacobian jWeighted = weightedTaskJacobian(rTask, model_.jacobian(q));
+  return smallestSingularValueOfGram(jWeighted.transpose() * jWeighted);
 }
 
 void InteractionController::writeOutput(const InteractionInput &in, const Kinematics &kin, const TaskMeasurement &m,
@@ -501,6 +524,7 @@ void InteractionController::writeOutput(const InteractionInput &in, const Kinema
   out_.contactForceRate =
       loaded ? scheduledStiffness_ * (m.rTask.transpose() * (kin.jacobian.topRows<3>() * qd_)).x() : 0.0;
   out_.smallestSingularValue = smallestSingularValue;
+  out_.reachLimited = reachLimited_;
   out_.toolPose = kin.toolPose;
   out_.taskError = m.error;
   out_.contactWrenchTask = m.contactWrench;

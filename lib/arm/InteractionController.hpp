@@ -82,6 +82,10 @@ struct InteractionConfig {
   Vector6 taskWeights{(Vector6() << 100.0, 1.0, 1.0, 1.0, 1.0, 1.0).finished()};
   double singularThreshold{0.02};  // σ_min below which the pseudo-inverse is damped [-]
   double maxDamping{0.05};         // damping ρ at σ_min = 0 [-]
+  // The arm never steps to a pose whose σ_min is below this and smaller than where it is: a wall
+  // out of reach (the base pushed away) is chased to here, not into the stretch singularity,
+  // where even the damped inverse gains ~1/(2ρ) and the joint commands chatter [-].
+  double reachSingularValue{0.1};
   double jointLimitMargin{0.02};   // stay this far inside the URDF position limits [rad]
   bool implicitImpedance{true};    // false: explicit (semi-implicit Euler) reference, for tests
 };
@@ -124,6 +128,7 @@ struct InteractionOutput {
   // F/T filter or differentiation lag): the module uses it to lead the reaction feed-forward.
   double contactForceRate{0.0};   // [N/s]
   double smallestSingularValue{0.0};
+  bool reachLimited{false};  // this step was refused at reachSingularValue: the arm stays where it is
   Pose toolPose{Pose::Identity()};
   Vector6 taskError{Vector6::Zero()};          // e, task frame
   Vector6 contactWrenchTask{Vector6::Zero()};  // F_ext (tool on environment), task frame, at tip
@@ -186,7 +191,9 @@ private:
   Vector6 approachAxisError(const InteractionSetpoint &sp, const TaskMeasurement &m, InteractionPhase phaseBefore);
   TaskCommand taskAcceleration(const InteractionSetpoint &sp, const TaskMeasurement &m, const Vector6 &eApproach) const;
   PseudoInverseResult weightedPseudoInverse(const Eigen::Matrix3d &rTask, const Kinematics &kin) const;
-  JointVector integrateWithinJointLimits(const JointVector &u);
+  JointVector integrateWithinJointLimits(const JointVector &u, const Eigen::Matrix3d &rTask, double sigmaNow);
+  double taskSingularValue(const Eigen::Matrix3d &rTask, const JointVector &q) const;
+  Jacobian weightedTaskJacobian(const Eigen::Matrix3d &rTask, const Jacobian &jacobian) const;
   void writeOutput(const InteractionInput &in, const Kinematics &kin, const TaskMeasurement &m,
                    const TaskCommand &command, const JointVector &applied, double smallestSingularValue);
 
@@ -197,6 +204,7 @@ private:
   PlantEvaluation plant_{};  // the reaction and CoM pass of the last step
   JointVector q_{JointVector::Zero()};
   JointVector qd_{JointVector::Zero()};
+  bool reachLimited_{false};
   InteractionPhase phase_{InteractionPhase::Approach};
   InteractionPhase lastRequested_{InteractionPhase::Approach};
   double blend_{0.0};

@@ -340,6 +340,48 @@ TEST_P(ContactLoss, SurfaceRemovedForceToZeroSmallExcursion) {
 
 INSTANTIATE_TEST_SUITE_P(Range, ContactLoss, ::testing::Values(1e2, 1e3, 1e4, 1e5));
 
+// A tool setpoint out of reach (in SITL: a bouncing contact chased while a gust pushed the base
+// 6.6 cm away) pulls the arm towards its stretched, singular configuration, where the damped
+// pseudo-inverse still gains ~1/(2ρ): the joint commands alternated between their velocity limits
+// every cycle and a 900 N reaction estimate flipped the vehicle. The law must stop the arm short
+// of it, flag it, come to rest, and leave the bound freely when the setpoint comes back.
+TEST(Reach, ASetpointOutOfReachStopsTheArmShortOfTheStretchSingularity) {
+  ContactSim sim(1e4);
+  sim.surfacePresent = false;
+  sim.setpoint.requested = InteractionPhase::Approach;
+  const Pose reachable = sim.setpoint.desiredTool;
+  sim.setpoint.desiredTool.translation() += 0.25 * sim.normal;  // the arm reaches about 8 cm further
+  const double dt = sim.controller.config().dt;
+  const double barrier = sim.controller.config().reachSingularValue;
+  double smallest = 1e9;
+  int reversals = 0;  // joint velocity sign changes of more than 0.5 rad/s in one step
+  JointVector previous = sim.controller.output().velocity;
+  bool limited = false;
+  for (int i = 0; i < static_cast<int>(6.0 / dt); ++i) {
+    const auto &out = sim.step();
+    ASSERT_TRUE(out.position.allFinite());
+    ASSERT_FALSE(out.hold);
+    smallest = std::min(smallest, out.smallestSingularValue);
+    for (int j = 0; j < kJoints; ++j) {
+      if (out.velocity[j] * previous[j] < 0.0 && std::abs(out.velocity[j] - previous[j]) > 0.5) ++reversals;
+    }
+    previous = out.velocity;
+    limited = limited || out.reachLimited;
+  }
+  const auto &out = sim.controller.output();
+  std::printf("setpoint out of reach: tip %.3f m out, smallest sigma %.4f (barrier %.2f), %d velocity reversals\n",
+              (out.toolPose.translation() - reachable.translation()).dot(sim.normal), smallest, barrier, reversals);
+  EXPECT_GE(smallest, 0.8 * barrier);
+  EXPECT_EQ(reversals, 0);
+  EXPECT_TRUE(limited);
+  EXPECT_LT(out.velocity.norm(), 0.05);  // at rest against the bound
+  // The setpoint comes back: the arm leaves the bound.
+  sim.setpoint.desiredTool = reachable;
+  for (int i = 0; i < static_cast<int>(3.0 / dt); ++i) sim.step();
+  EXPECT_FALSE(sim.controller.output().reachLimited);
+  EXPECT_LT((sim.controller.output().toolPose.translation() - reachable.translation()).norm(), 0.005);
+}
+
 TEST(Contact, TangentialDriftUnderALateralPush) {
   ContactSim sim(1e4);
   for (int i = 0; i < 750; ++i) sim.step();

@@ -178,6 +178,13 @@ void ArmController::Run() {
   } else {
     hold_reason_ = arm_status_s::HOLD_NONE;
   }
+  if (out.reachLimited) {
+    if (!was_reach_limited_) {
+      OMNI_WARN("arm_controller: tool setpoint out of reach, the arm stops short of its stretched configuration");
+    }
+    ++reach_limited_cycles_;
+  }
+  was_reach_limited_ = out.reachLimited;
   publish(now, js.timestamp_sample, out, true, gravity_base);
 }
 
@@ -335,11 +342,12 @@ void ArmController::print_status(std::ostream &out) const {
   char line[400];
   std::snprintf(line, sizeof(line),
                 "%d Hz, mode %s, phase %s (blend %.2f), F_D %.3f N, lambda %.3f N, contact %d lost %d abort %d, "
-                "k_hat %.3g N/m, sigma_min %.3f, %s%s (%llu held cycles)%s%s\n",
+                "k_hat %.3g N/m, sigma_min %.3f%s, %s%s (%llu held cycles, %llu at the reach bound)%s%s\n",
                 rate_hz_, modes[std::min<int>(mode_, 5)], phases[std::min<int>(static_cast<int>(o.phase), 2)], o.blend,
                 o.forceSetpoint, o.contactForce, o.contact, o.contactLost, o.aborted, o.stiffnessEstimate,
-                o.smallestSingularValue, o.hold ? "HOLD: " : "running", o.hold ? std::string(o.holdReason).c_str() : "",
-                static_cast<unsigned long long>(holds_), config_error_.empty() ? "" : ", last parameter error: ",
+                o.smallestSingularValue, o.reachLimited ? " (reach bound)" : "", o.hold ? "HOLD: " : "running",
+                o.hold ? std::string(o.holdReason).c_str() : "", static_cast<unsigned long long>(holds_),
+                static_cast<unsigned long long>(reach_limited_cycles_), config_error_.empty() ? "" : ", last parameter error: ",
                 config_error_.c_str());
   out << line;
   const Eigen::Vector3d tip = model_->toolPose(o.position).translation();

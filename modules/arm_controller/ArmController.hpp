@@ -72,6 +72,8 @@ class ArmController final : public platform::ModuleBase, public platform::Schedu
   std::string config_error_;
   uint8_t hold_reason_{arm_status_s::HOLD_NOT_INITIALISED};
   uint64_t holds_{0};
+  uint64_t reach_limited_cycles_{0};
+  bool was_reach_limited_{false};
   int rate_hz_{500};
   arm::Vector6 ff_previous_{arm::Vector6::Zero()};  // last non-gravity reaction (body), for the lead
   arm::Vector6 ff_rate_{arm::Vector6::Zero()};      // its low-passed rate
