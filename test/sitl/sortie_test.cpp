@@ -22,6 +22,7 @@
 #include "uorb/topics/ndt_mission_status.hpp"
 #include "uorb/topics/sim_arm_body_load.hpp"
 #include "uorb/topics/thickness_measurement.hpp"
+#include "uorb/topics/vehicle_attitude.hpp"
 #include "uorb/topics/vehicle_odometry.hpp"
 #include "uorb/topics/vehicle_status.hpp"
 
@@ -358,6 +359,42 @@ TEST(Sortie, FiveMetrePerSecondGustsEveryFailureItsReasonNeverAValue) {
       EXPECT_FALSE(pt["reason"].get<std::string>().empty()) << pt["id"];
     }
   }
+}
+
+TEST(Sortie, AGustIntoTheSouthWallNeverTurnsTheVehicleOver) {
+  // A 5 m/s gust from the north pushes the base along the south face while the probe pushes: the
+  // arm law chased the bouncing contact into its stretch singularity and its reaction estimate
+  // reached +-900 N; fed forward, it turned the vehicle over into the ground ("landed", then
+  // auto-disarm, mid-sortie). Now the arm stops short of the singularity, omni_control bounds the
+  // feed-forward, and the sortie ends as planned; the vehicle stays level (ground truth).
+  test::SitlHarness sitl("param set SIM_WIND_TURB 1.0; param set SIM_GUST_T 15; param set SIM_GUST_DUR 400; "
+                         "param set SIM_GUST_N 5");
+  uORB::Subscription truth_sub{ORB_ID(vehicle_attitude_groundtruth)};
+  uORB::Subscription vehicle_sub{ORB_ID(vehicle_status)};
+  double worst_tilt_deg = 0.0;
+  bool disarmed_mid_sortie = false;
+  flySortie(sitl, 900, [&](double, const ndt_mission_status_s &s) {
+    vehicle_attitude_s q{};
+    if (truth_sub.copy(&q)) {
+      // Angle between body z and world z: cos = 1 - 2 (qx^2 + qy^2).
+      const double qx = static_cast<double>(q.q[1]), qy = static_cast<double>(q.q[2]);
+      const double c = 1.0 - 2.0 * (qx * qx + qy * qy);
+      worst_tilt_deg = std::max(worst_tilt_deg, std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / M_PI);
+    }
+    vehicle_status_s vs{};
+    const bool flying = s.sortie_phase >= ndt_mission_status_s::SORTIE_TRANSIT &&
+                        s.sortie_phase <= ndt_mission_status_s::SORTIE_RETURN;  // takeoff and landing aside
+    if (vehicle_sub.copy(&vs) && flying && vs.arming_state != vehicle_status_s::ARMING_STATE_ARMED) {
+      disarmed_mid_sortie = true;
+    }
+  });
+  const nlohmann::json r = report(sitl);
+  ASSERT_TRUE(r.is_object());
+  std::printf("gust from the north: %d/10 measured, end %s, worst tilt %.1f deg\n", r["summary"]["measured"].get<int>(),
+              r["sortie"]["end_reason"].get<std::string>().c_str(), worst_tilt_deg);
+  EXPECT_LT(worst_tilt_deg, 20.0);
+  EXPECT_FALSE(disarmed_mid_sortie);
+  EXPECT_EQ(r["sortie"]["end_reason"], "complete");
 }
 
 TEST(SortieWorld, BuiltFromThePlanAndRefusedWhenTheFilesDisagree) {
