@@ -116,11 +116,19 @@ std::optional<Reject> to_vehicle_time(uint64_t &t, const InboundClock &clock, co
     return std::nullopt;
   }
   if (!clock.synced) return Reject::NoTimesync;
-  const int64_t v = static_cast<int64_t>(t) - clock.offset_us;
-  const int64_t now = static_cast<int64_t>(clock.arrival_us);
-  if (v > now + static_cast<int64_t>(limits.future_us)) return Reject::Future;
-  if (v < 0 || now - v > static_cast<int64_t>(limits.stale_us)) return Reject::Stale;
-  t = static_cast<uint64_t>(v);
+  // Unsigned, with the borrow and the carry checked: a stamp from the wire is any 64-bit value,
+  // and the signed difference of such a stamp and the offset can overflow (found by fuzzing).
+  uint64_t v = 0;
+  if (clock.offset_us >= 0) {
+    if (t < static_cast<uint64_t>(clock.offset_us)) return Reject::Stale;  // before the vehicle's clock began
+    v = t - static_cast<uint64_t>(clock.offset_us);
+  } else if (__builtin_add_overflow(t, 0 - static_cast<uint64_t>(clock.offset_us), &v)) {
+    return Reject::Future;  // beyond any 64-bit time
+  }
+  const uint64_t now = clock.arrival_us;
+  if (v > now && v - now > limits.future_us) return Reject::Future;
+  if (v < now && now - v > limits.stale_us) return Reject::Stale;
+  t = v;
   return std::nullopt;
 }
 

@@ -52,6 +52,26 @@ TEST(InboundTime, ConvertsWithTheOffsetAndRefusesWhatItCannotInterpret) {
   EXPECT_EQ(t, kNow);
 }
 
+// Found by the dds_inbound fuzzer: a stamp beyond 2^63 made the signed conversion overflow (UB;
+// UBSan stops there) and, as it wrapped, read as a time before boot. Any 64-bit stamp and offset
+// now gives a defined answer: ahead of the vehicle is Future, before its clock began is Stale.
+TEST(InboundTime, AnySixtyFourBitStampAndOffsetGivesADefinedAnswer) {
+  InboundLimits l;
+  uint64_t t = UINT64_MAX;
+  EXPECT_EQ(to_vehicle_time(t, InboundClock{kNow, true, 50}, l, true), Reject::Future);
+  t = 0x8000'0000'0000'0000ULL + 5;
+  EXPECT_EQ(to_vehicle_time(t, InboundClock{kNow, true, 414'195'908'773}, l, true), Reject::Future);
+  t = UINT64_MAX - 10;
+  EXPECT_EQ(to_vehicle_time(t, InboundClock{kNow, true, -1'000'000}, l, true), Reject::Future) << "carry out of 64 bits";
+  t = 100;
+  EXPECT_EQ(to_vehicle_time(t, InboundClock{kNow, true, INT64_MAX}, l, true), Reject::Stale);
+  t = kNow;
+  EXPECT_EQ(to_vehicle_time(t, InboundClock{kNow, true, INT64_MIN}, l, true), Reject::Future);
+  t = kNow - 1000 + 0x4000'0000'0000'0000ULL;  // a huge but exact offset still converts
+  EXPECT_FALSE(to_vehicle_time(t, InboundClock{kNow, true, 0x4000'0000'0000'0000LL}, l, true));
+  EXPECT_EQ(t, kNow - 1000);
+}
+
 TEST(InboundVisualOdometry, AcceptsAGoodSampleAndConvertsItsSampleTime) {
   InboundChecker c;
   auto m = good_odometry();
