@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
@@ -15,6 +16,7 @@
 #include <sys/stat.h>
 
 #include <console_bridge/console.h>
+#include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
 namespace omnindt::arm {
@@ -122,6 +124,54 @@ Status checkXmlBounds(std::string_view xml) {
       }
       i = j + 1;
     }
+  }
+  return Status::success();
+}
+
+// urdfdom puts each joint's child into its parent's list of children (shared_ptr) without looking
+// for loops: a joint whose child is its own parent, or joints that close a cycle, leave a
+// reference cycle that is never freed, whether its parse then fails or succeeds (found by the urdf
+// fuzzer). The joints are read here first with the XML parser urdfdom itself uses, as urdfdom
+// reads them, and a loop is refused before urdfdom builds its tree. Iterative (Kahn's
+// topological sort): a long chain cannot exhaust the stack.
+Status checkJointsFormNoLoop(const std::string &xml) {
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  const TiXmlElement *robot = doc.Error() ? nullptr : doc.FirstChildElement("robot");
+  if (robot == nullptr) return Status::success();  // urdfdom refuses it in its own words
+  std::map<std::string, std::vector<std::string>> children;
+  std::map<std::string, size_t> parents;  // every link named by a joint -> joints naming it as child
+  for (const TiXmlElement *j = robot->FirstChildElement("joint"); j != nullptr; j = j->NextSiblingElement("joint")) {
+    const TiXmlElement *parent = j->FirstChildElement("parent");
+    const TiXmlElement *child = j->FirstChildElement("child");
+    const char *parentLink = parent != nullptr ? parent->Attribute("link") : nullptr;
+    const char *childLink = child != nullptr ? child->Attribute("link") : nullptr;
+    if (parentLink == nullptr || childLink == nullptr) continue;  // urdfdom refuses the joint
+    const char *name = j->Attribute("name");
+    if (std::string_view(parentLink) == childLink) {
+      return Status::failure("joint '" + std::string(name != nullptr ? name : "") + "' makes link '" + childLink +
+                             "' its own parent");
+    }
+    children[parentLink].push_back(childLink);
+    parents.try_emplace(parentLink, 0);
+    ++parents[childLink];
+  }
+  std::vector<std::string> roots;
+  for (const auto &[link, count] : parents) {
+    if (count == 0) roots.push_back(link);
+  }
+  size_t reached = 0;
+  while (!roots.empty()) {
+    const std::string link = std::move(roots.back());
+    roots.pop_back();
+    ++reached;
+    for (const std::string &child : children[link]) {
+      if (--parents[child] == 0) roots.push_back(child);
+    }
+  }
+  if (reached == parents.size()) return Status::success();
+  for (const auto &[link, count] : parents) {
+    if (count > 0) return Status::failure("URDF joints form a loop (through or below link '" + link + "')");
   }
   return Status::success();
 }
@@ -247,6 +297,9 @@ Expected<ArmModel> ArmModel::fromString(const std::string &urdfXml, const FrameN
   using Result = Expected<ArmModel>;
   if (const Status bounded = checkXmlBounds(urdfXml); !bounded.ok()) {
     return Result::failure(bounded.error());
+  }
+  if (const Status tree = checkJointsFormNoLoop(urdfXml); !tree.ok()) {
+    return Result::failure(tree.error());
   }
   urdf::ModelInterfaceSharedPtr urdfModel;
   ParserErrors parserErrors;

@@ -452,6 +452,31 @@ TEST(ArmModelErrors, ImplausibleMassAndInertiaAreRefusedWithTheLinkNamed) {
   }
 }
 
+// Found by the urdf fuzzer: urdfdom links joints into a tree of shared_ptrs without looking for
+// loops, so a joint that makes a link its own parent, or joints closing a cycle, leaked the model
+// (LeakSanitizer) and, away from the base-to-tool path, were even accepted. Refused, named.
+TEST(ArmModelErrors, JointLoopsAreRefusedBeforeUrdfdomBuildsItsTree) {
+  const std::string self = "<link name='self'/><joint name='to_self' type='fixed'><parent link='self'/>"
+                           "<child link='self'/></joint></robot>";
+  auto model = ArmModel::fromString(shippedWith("</robot>", self));
+  ASSERT_FALSE(model.ok());
+  EXPECT_NE(model.error().find("joint 'to_self' makes link 'self' its own parent"), std::string::npos) << model.error();
+  const std::string cycle = "<link name='loop_a'/><link name='loop_b'/>"
+                            "<joint name='ab' type='fixed'><parent link='loop_a'/><child link='loop_b'/></joint>"
+                            "<joint name='ba' type='fixed'><parent link='loop_b'/><child link='loop_a'/></joint></robot>";
+  model = ArmModel::fromString(shippedWith("</robot>", cycle));
+  ASSERT_FALSE(model.ok());
+  EXPECT_NE(model.error().find("loop"), std::string::npos) << model.error();
+  // A link below two parents is no loop: urdfdom's own check still decides about it.
+  const std::string twoParents = "<link name='shared'/>"
+                                 "<joint name='p1' type='fixed'><parent link='arm_base'/><child link='shared'/></joint>"
+                                 "<joint name='p2' type='fixed'><parent link='tool_tip'/><child link='shared'/></joint></robot>";
+  model = ArmModel::fromString(shippedWith("</robot>", twoParents));
+  if (!model.ok()) {
+    EXPECT_EQ(model.error().find("loop"), std::string::npos) << model.error();
+  }
+}
+
 // Untrusted XML is bounded before the (recursive) parser sees it: a deeply nested file would
 // otherwise overflow the stack and take the image down.
 TEST(ArmModelErrors, DeeplyNestedOrHugeXmlIsRefusedBeforeParsing) {

@@ -1,6 +1,6 @@
 omnindt_add_library(omnindt_arm
   SOURCES ArmModel.cpp InteractionController.cpp FtProcessor.cpp BatteryBalancer.cpp
-  DEPENDS Eigen3::Eigen urdfdom::urdfdom_model omnindt_util)
+  DEPENDS Eigen3::Eigen urdfdom::urdfdom_model tinyxml omnindt_util)
 
 # KDL is the oracle of the kinematics tests only (never linked into flight code).
 omnindt_add_gtest(arm_test
