@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <array>
 #include <cstdio>
 #include <filesystem>
 #include <utility>
@@ -313,15 +314,22 @@ omnindt::Expected<std::string> read_text_file(const std::string &path, size_t ma
   if (S_ISDIR(st.st_mode)) return Result::failure(path + ": is a directory");
   std::ifstream in(path, std::ios::binary);
   if (!in) return Result::failure(path + ": cannot open");
-  // Read one byte more than allowed: a device that never ends (/dev/zero) stops there.
-  std::string text(max_bytes + 1, '\0');
-  in.read(text.data(), static_cast<std::streamsize>(text.size()));
-  const auto got = static_cast<size_t>(in.gcount());
-  if (got > max_bytes) {
+  // Read up to one byte more than allowed: a device that never ends (/dev/zero) stops there. In
+  // pieces, so that a small file costs what it holds, not the limit (a buffer of the limit,
+  // zeroed, for every script and parameter file was most of what the fuzz targets measured).
+  std::string text;
+  std::array<char, 64 * 1024> piece;
+  while (text.size() <= max_bytes) {
+    const size_t want = std::min(piece.size(), max_bytes + 1 - text.size());
+    in.read(piece.data(), static_cast<std::streamsize>(want));
+    const auto got = static_cast<size_t>(in.gcount());
+    if (got == 0) break;
+    text.append(piece.data(), got);
+  }
+  if (text.size() > max_bytes) {
     return Result::failure(path + ": larger than " + std::to_string(max_bytes / 1024) + " KiB");
   }
   if (in.bad()) return Result::failure(path + ": read error");
-  text.resize(got);
   return text;
 }
 
