@@ -23,6 +23,19 @@ if(OMNINDT_ASAN)
   add_link_options(-fsanitize=address,undefined,float-cast-overflow)
 endif()
 
+# libFuzzer targets (test/fuzz, `make fuzz`): clang only. Every project file gets the fuzzer's
+# coverage instrumentation plus ASan and UBSan (float-cast-overflow too), no recovery, so that a
+# report in any library stops the fuzzer with a reproducer; only the fuzz targets link the driver.
+option(OMNINDT_FUZZ "Build the libFuzzer targets under test/fuzz (clang)" OFF)
+if(OMNINDT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "OMNINDT_FUZZ needs clang: configure with -DCMAKE_CXX_COMPILER=clang++ in a build tree of its own")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined,float-cast-overflow -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g -O1)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
+endif()
+
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})

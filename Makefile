@@ -3,6 +3,7 @@
 BUILD_DIR ?= build
 TSAN_DIR ?= build-tsan
 ASAN_DIR ?= build-asan
+FUZZ_DIR ?= build-fuzz
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=RelWithDebInfo
 SITL_DIR ?= $(BUILD_DIR)/sitl-run
@@ -10,7 +11,7 @@ SITL_DIR ?= $(BUILD_DIR)/sitl-run
 # first on PATH (pyenv, venv) may not.
 PYTHON ?= $(shell [ -x /usr/bin/python3 ] && echo /usr/bin/python3 || echo python3)
 
-.PHONY: all omnindt sitl test bench tsan asan check-howto setup configure clean
+.PHONY: all omnindt sitl test bench tsan asan fuzz check-howto setup configure clean
 
 all: omnindt
 
@@ -74,5 +75,17 @@ asan: setup
 	@cd $(ASAN_DIR) && ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1" \
 	  UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" ctest --output-on-failure -j$(JOBS) --timeout 1800
 
+# The libFuzzer targets (test/fuzz) in a clang build tree of their own, with ASan + UBSan
+# (float-cast-overflow too), each run until FUZZ_RUNS executions or FUZZ_SECONDS, whichever comes
+# first, then a table of executions per target; any crash, report or timeout fails. FUZZ_TARGETS
+# picks some ("shell urdf"); CI runs a short pass: FUZZ_SECONDS=20 FUZZ_RUNS=-1 (README "Fuzzing").
+FUZZ_SECONDS ?= 600
+FUZZ_RUNS ?= 1000000
+FUZZ_TARGETS ?=
+fuzz: setup
+	@cmake -S . -B $(FUZZ_DIR) -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug -DOMNINDT_FUZZ=ON >/dev/null
+	@cmake --build $(FUZZ_DIR) --target omnindt_fuzzers -j$(JOBS)
+	@test/fuzz/run_fuzzers.sh $(FUZZ_DIR) $(FUZZ_SECONDS) $(FUZZ_RUNS) $(FUZZ_TARGETS)
+
 clean:
-	rm -rf $(BUILD_DIR) $(TSAN_DIR) $(ASAN_DIR)
+	rm -rf $(BUILD_DIR) $(TSAN_DIR) $(ASAN_DIR) $(FUZZ_DIR)

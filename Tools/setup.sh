@@ -8,11 +8,12 @@ packages=(
   python3 python3-yaml python3-matplotlib python3-numpy
   libeigen3-dev
   libfastrtps-dev libfastcdr-dev libfoonathan-memory-dev fastddsgen fastdds-tools default-jre-headless
-  liburdfdom-dev liborocos-kdl-dev
+  liburdfdom-dev libtinyxml-dev liborocos-kdl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libyaml-cpp-dev
   iproute2 util-linux
   chromium
+  clang libclang-rt-14-dev zlib1g-dev  # make fuzz: clang++, libFuzzer, the CRC-32 of the parameter-file target
 )
 
 missing=()

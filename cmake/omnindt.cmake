@@ -5,6 +5,10 @@ add_library(omnindt_warnings INTERFACE)
 target_compile_options(omnindt_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast -Wcast-align
   -Woverloaded-virtual -Wdouble-promotion -Wformat=2 -Werror)
+# clang (the fuzz build) flags glibc's NAN, a float constant, in every `double x{NAN}`; gcc does not.
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  target_compile_options(omnindt_warnings INTERFACE -Wno-double-promotion)
+endif()
 
 # OMNINDT_SKIP entries must be existing lib/<name> or modules/<name> folders.
 function(omnindt_check_skip_list skip)

@@ -186,7 +186,7 @@ class Sortie {
   std::vector<double> return_s_;  // from each point's standoff pose home and landed [s]
   double return_home_s_{0};
   double start_time_{0}, airborne_since_{NAN};
-  double phase_start_{0}, sub_start_{0}, request_time_{-1e9};
+  double sub_start_{0}, request_time_{-1e9};
   int request_count_{0};
   double settled_since_{NAN};
   int tries_{0};
