@@ -214,8 +214,12 @@ std::string ParamStore::format(int index, double value) const {
   char buf[64];
   if (p.type == ParamType::Float) {
     std::snprintf(buf, sizeof(buf), "%.9g", value);
-  } else {
+  } else if (value > -9.2e18 && value < 9.2e18) {
     std::snprintf(buf, sizeof(buf), "%lld", static_cast<long long>(value));
+  } else {
+    // Beyond long long (a refused 1e300 being reported): the cast would be undefined (UBSan,
+    // found by the param_file fuzzer); print the number as given.
+    std::snprintf(buf, sizeof(buf), "%.9g", value);
   }
   return buf;
 }

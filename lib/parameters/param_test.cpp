@@ -58,6 +58,18 @@ TEST_F(Params, SetChecksTypeAndRange) {
   EXPECT_EQ(s.get_int32(idx("SYS_AUTOSTART")), 4001);  // refused sets changed nothing
 }
 
+// Found by the param_file fuzzer (`VEH_MOT_MAP int32 11e300` in a file; `param set` reaches it
+// too): the message of a refused integer beyond long long cast it to long long (UB, and a wrong
+// number in the message). Now the value is reported as given.
+TEST_F(Params, AHugeIntegerIsRefusedWithItsOwnValueInTheMessage) {
+  std::string error;
+  EXPECT_FALSE(s.set(idx("SYS_AUTOSTART"), 1.1e301, error));
+  EXPECT_NE(error.find("1.1e+301 is outside [0, 9999999]"), std::string::npos) << error;
+  EXPECT_FALSE(s.set_from_string(idx("SYS_AUTOSTART"), "-1e19", error));
+  EXPECT_NE(error.find("-1e+19 is outside"), std::string::npos) << error;
+  EXPECT_EQ(s.format(idx("SYS_AUTOSTART"), 4100), "4100");
+}
+
 TEST_F(Params, ShellCommandsRefuseBadInputWithAClearMessage) {
   EXPECT_EQ(sh.execute("param set NOPE 1"), 1);
   EXPECT_NE(out.str().find("unknown parameter 'NOPE'"), std::string::npos);
