@@ -211,12 +211,23 @@ int Shell::run_file(const std::string &path, bool stop_on_error) {
     out_ << "source: " << path << ": scripts nested too deep\n";
     return 1;
   }
+  // A script that runs itself, directly or through others (`source`, an airframe whose
+  // `airframe load` picks itself), is refused: with n such lines it would run n^8 times before
+  // the depth limit stopped it, a boot that never ends (found by the boot_script fuzzer).
+  std::error_code ec;
+  std::string identity = std::filesystem::weakly_canonical(path, ec).string();
+  if (ec) identity = path;
+  if (std::find(running_.begin(), running_.end(), identity) != running_.end()) {
+    out_ << "source: " << path << ": already running (a script cannot run itself)\n";
+    return 1;
+  }
   const omnindt::Expected<std::string> text = read_text_file(path, kMaxScriptBytes);
   if (!text) {
     out_ << "source: " << text.error() << '\n';
     return 1;
   }
   ++depth_;
+  running_.push_back(identity);
   std::istringstream file(text.value());
   std::string line;
   int lineno = 0;
@@ -234,6 +245,7 @@ int Shell::run_file(const std::string &path, bool stop_on_error) {
       }
     }
   }
+  running_.pop_back();
   --depth_;
   return first_failure;
 }

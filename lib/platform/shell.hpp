@@ -35,7 +35,8 @@ class Shell {
   // (script and -c mode); otherwise run all and return the first failure code.
   int execute(std::string_view text, bool stop_on_error = true);
   // Runs a script file; `where` prefixes error messages (e.g. "rcS").
-  // A script larger than kMaxScriptBytes, a directory or an unreadable file is refused.
+  // A script larger than kMaxScriptBytes, a directory, an unreadable file or one already being
+  // run (a script that runs itself, directly or through others) is refused.
   int run_file(const std::string &path, bool stop_on_error);
   static constexpr size_t kMaxScriptBytes = 1024 * 1024;
   // Reads statements from `in` until EOF or `shutdown`; prompt printed when interactive.
@@ -82,6 +83,7 @@ class Shell {
   bool shutdown_{false};
   std::string shutdown_refusal_;
   int depth_{0};
+  std::vector<std::string> running_;  // canonical paths of the scripts being run, outermost first
 };
 
 // Parses a number; false unless the whole string is a finite number.

@@ -173,6 +173,36 @@ TEST(Shell, ScriptsThatAreDirectoriesOrEndlessAreRefused) {
   std::remove(path.c_str());
 }
 
+// Found by the boot_script fuzzer: an airframe whose `airframe load` picked itself, on a few lines,
+// ran 5^9 times before the depth limit ended each branch (a boot that never ends). A script that
+// runs itself, directly or through another, is refused; running one script twice in a row is not.
+TEST(Shell, AScriptThatRunsItselfIsRefusedNotRunExponentially) {
+  std::ostringstream out;
+  Shell sh(out);
+  const std::string a = testing::TempDir() + "/shell_self_a";
+  const std::string b = testing::TempDir() + "/shell_self_b";
+  std::ofstream(a) << "echo in a\nsource " << a << "\nsource " << b << "\n";
+  std::ofstream(b) << "echo in b\nsource " << a << "\n";
+  EXPECT_NE(sh.run_file(a, false), 0);
+  const std::string text = out.str();
+  auto count = [&](const std::string &what) {
+    size_t n = 0;
+    for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count("in a\n"), 1u) << text;
+  EXPECT_EQ(count("in b\n"), 1u) << text;
+  EXPECT_EQ(count("already running (a script cannot run itself)"), 2u) << text;
+  out.str("");
+  EXPECT_EQ(sh.execute("source " + b + "; echo between; source " + b), 1) << "b sources a, which sources b: refused";
+  std::ofstream(b) << "echo only b\n";
+  out.str("");
+  EXPECT_EQ(sh.execute("source " + b + "; source " + b), 0) << out.str();
+  EXPECT_EQ(out.str(), "only b\nonly b\n");
+  std::remove(a.c_str());
+  std::remove(b.c_str());
+}
+
 // While a script must not end the image (rcS, an airframe), `shutdown` fails with the reason;
 // the reason is restored afterwards, so that a later `shutdown` works.
 TEST(Shell, ShutdownCanBeRefusedWithAReason) {
