@@ -78,8 +78,10 @@ asan: setup
 # The libFuzzer targets (test/fuzz) in a clang build tree of their own, with ASan + UBSan
 # (float-cast-overflow too), each run until FUZZ_RUNS executions or FUZZ_SECONDS, whichever comes
 # first, then a table of executions per target; any crash, report or timeout fails. FUZZ_TARGETS
-# picks some ("shell urdf"); CI runs a short pass: FUZZ_SECONDS=20 FUZZ_RUNS=-1 (README "Fuzzing").
-FUZZ_SECONDS ?= 600
+# picks some ("shell urdf"); the short pass is FUZZ_SECONDS=20 FUZZ_RUNS=-1. A nightly job, not CI
+# (README "Fuzzing"). The default cap lets the slowest target (boot_script, ~265 exec/s on this
+# two-core machine under load) reach 1 M; the fast ones stop at 1 M within seconds.
+FUZZ_SECONDS ?= 4800
 FUZZ_RUNS ?= 1000000
 FUZZ_TARGETS ?=
 fuzz: setup
