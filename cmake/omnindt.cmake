@@ -79,6 +79,19 @@ function(omnindt_add_library name)
   endif()
 endfunction()
 
+# Per-test time limits are multiplied by OMNINDT_TIMEOUT_SCALE: a Debug + ASan build (OMNINDT_ASAN)
+# runs several times slower. omnindt_add_gtest applies it; a test declared with add_test sets its
+# limit with omnindt_test_timeout(TEST SECONDS), never with a bare TIMEOUT property.
+if(OMNINDT_ASAN)
+  set(OMNINDT_TIMEOUT_SCALE 6)
+else()
+  set(OMNINDT_TIMEOUT_SCALE 1)
+endif()
+function(omnindt_test_timeout test seconds)
+  math(EXPR _scaled "${seconds} * ${OMNINDT_TIMEOUT_SCALE}")
+  set_tests_properties(${test} PROPERTIES TIMEOUT ${_scaled})
+endfunction()
+
 # omnindt_add_gtest(NAME SOURCES ... [LIBS ...] [LABELS ...]): a gtest executable registered
 # with CTest one test case at a time (discovered when ctest runs, not at build time).
 function(omnindt_add_gtest name)
@@ -95,9 +108,7 @@ function(omnindt_add_gtest name)
   if(NOT A_TIMEOUT)
     set(A_TIMEOUT 120)
   endif()
-  if(OMNINDT_ASAN)
-    math(EXPR A_TIMEOUT "${A_TIMEOUT} * 6")  # Debug + ASan runs several times slower
-  endif()
+  math(EXPR A_TIMEOUT "${A_TIMEOUT} * ${OMNINDT_TIMEOUT_SCALE}")
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     PROPERTIES TIMEOUT ${A_TIMEOUT} LABELS "${A_LABELS}")
@@ -138,4 +149,15 @@ endfunction()
 # domain ids. The emulator property wraps both test discovery and every test case.
 function(omnindt_dds_netns target)
   set_target_properties(${target} PROPERTIES CROSSCOMPILING_EMULATOR ${PROJECT_SOURCE_DIR}/test/support/dds_netns.sh)
+endfunction()
+
+# omnindt_uses_std_regex(FILES ...): sources that build a std::regex. With -fsanitize=address at
+# -O1, GCC 12 reports libstdc++'s own regex state as maybe uninitialized (a false positive, GCC
+# bug 105616), which -Werror turns into a failed ASan build; only these files, only there, lose
+# that warning.
+function(omnindt_uses_std_regex)
+  if(OMNINDT_ASAN AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    set_source_files_properties(${ARGN} DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+      PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+  endif()
 endfunction()

@@ -12,6 +12,7 @@ omnindt_add_library(omnindt_dds_types
   SOURCES ${OMNINDT_DDS_TABLE} CdrCodec.cpp InboundChecks.cpp TimeSync.cpp TopicTable.cpp InboundFuzz.cpp
   DEPENDS omnindt_msgs omnindt_util yaml-cpp)
 add_dependencies(omnindt_dds_types omnindt_interfaces)
+omnindt_uses_std_regex(TopicTable.cpp)
 set_source_files_properties(InboundFuzz.cpp PROPERTIES
   COMPILE_DEFINITIONS OMNINDT_DDS_TOPICS_FILE="${PROJECT_SOURCE_DIR}/ROMFS/dds/dds_topics.yaml")
 

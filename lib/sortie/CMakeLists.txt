@@ -18,3 +18,4 @@ omnindt_add_gtest(sortie_test
 target_compile_definitions(sortie_test PRIVATE OMNINDT_ROMFS="${PROJECT_SOURCE_DIR}/ROMFS"
   OMNINDT_SORTIE_REPORT_TOOL="$<TARGET_FILE:omnindt-sortie-report>")
 add_dependencies(sortie_test omnindt-sortie-report)
+omnindt_uses_std_regex(SortieReport_test.cpp)
