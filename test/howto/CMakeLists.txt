@@ -8,7 +8,7 @@ foreach(_howto "airframe:How to add an airframe" "scenario:How to add a scenario
   add_test(NAME howto.${_name}
     COMMAND ${OMNINDT_PYTHON} ${PROJECT_SOURCE_DIR}/Tools/howto/check_howto.py "${_title}"
             --root ${PROJECT_SOURCE_DIR} --binaries ${PROJECT_BINARY_DIR})
-  set_tests_properties(howto.${_name} PROPERTIES TIMEOUT 300)
+  omnindt_test_timeout(howto.${_name} 300)
 endforeach()
 add_test(NAME howto.checker_unit
   COMMAND ${OMNINDT_PYTHON} -m unittest discover -s ${PROJECT_SOURCE_DIR}/Tools/howto -p "*_test.py")
@@ -16,4 +16,9 @@ add_test(NAME howto.checker_unit
 add_test(NAME howto.dds
   COMMAND ${PROJECT_SOURCE_DIR}/test/support/dds_netns.sh ${OMNINDT_PYTHON} ${PROJECT_SOURCE_DIR}/Tools/howto/check_howto.py
           "How to export a topic over DDS" --root ${PROJECT_SOURCE_DIR} --binaries ${PROJECT_BINARY_DIR})
-set_tests_properties(howto.dds PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS "dds")
+set_tests_properties(howto.dds PROPERTIES RUN_SERIAL TRUE LABELS "dds")
+omnindt_test_timeout(howto.dds 300)
+# The DDS how-to reads the topic with build/bin/dds_echo: building omnindt_tests builds it.
+if(TARGET dds_echo)
+  add_dependencies(omnindt_tests dds_echo)
+endif()
