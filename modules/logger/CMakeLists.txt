@@ -11,7 +11,7 @@ add_test(NAME logger_sitl_smoke
   COMMAND ${CMAKE_COMMAND} -DOMNINDT=$<TARGET_FILE:omnindt> -DULOG=$<TARGET_FILE:omnindt-ulog>
           -DPYTHON=${OMNINDT_PYTHON} -DPLOT=${PROJECT_SOURCE_DIR}/Tools/plot_flight/plot_flight.py
           -DWORKDIR=${CMAKE_CURRENT_BINARY_DIR}/sitl_smoke -P ${CMAKE_CURRENT_SOURCE_DIR}/sitl_smoke.cmake)
-set_tests_properties(logger_sitl_smoke PROPERTIES TIMEOUT 120)
+omnindt_test_timeout(logger_sitl_smoke 120)
 
 add_test(NAME ulog_plot_flight
   COMMAND ${OMNINDT_PYTHON} -m unittest discover -s ${PROJECT_SOURCE_DIR}/Tools/plot_flight -p "*_test.py"

@@ -22,6 +22,7 @@ foreach(_c ${_cases})
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   # RUN_SERIAL: real-time images must not share the 2 cores with timing-sensitive tests (theirs or ours).
   # retry.sh 2: one more attempt when a machine loaded by something else starves the image.
-  set_tests_properties(dds_e2e.${_c} PROPERTIES TIMEOUT 600 LABELS "dds;e2e" RUN_SERIAL TRUE
+  omnindt_test_timeout(dds_e2e.${_c} 600)
+  set_tests_properties(dds_e2e.${_c} PROPERTIES LABELS "dds;e2e" RUN_SERIAL TRUE
     ENVIRONMENT "OMNINDT_BIN=$<TARGET_FILE:omnindt>;NDT_MONITOR=$<TARGET_FILE:ndt_monitor>;DDS_PEER=$<TARGET_FILE:dds_peer>;OMNINDT_ULOG_BIN=$<TARGET_FILE:omnindt-ulog>;E2E_WORKDIR=${CMAKE_CURRENT_BINARY_DIR}/e2e")
 endforeach()
