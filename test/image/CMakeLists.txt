@@ -7,17 +7,6 @@ add_test(NAME image.boot_and_inspect
 set_tests_properties(image.boot_and_inspect PROPERTIES
   PASS_REGULAR_EXPRESSION "rcS: boot complete.*cpuload +0 .*LM_INTERVAL +\\[float\\] 0.5.*TOPIC: cpuload instance 0.*sim_speed: .*load_mon")
 
-add_test(NAME image.unknown_command_fails
-  COMMAND ${_img} -d ${_wd}/unknown -c "no_such_command")
-set_tests_properties(image.unknown_command_fails PROPERTIES WILL_FAIL TRUE)
-
-add_test(NAME image.bad_param_value_fails
-  COMMAND ${_img} -d ${_wd}/badparam -c "param set LM_INTERVAL 1000")
-set_tests_properties(image.bad_param_value_fails PROPERTIES WILL_FAIL TRUE)
-
-add_test(NAME image.bad_option_fails COMMAND ${_img} --frobnicate)
-set_tests_properties(image.bad_option_fails PROPERTIES WILL_FAIL TRUE)
-
 # Parameters survive a reboot through the saved file.
 add_test(NAME image.param_save_then_boot
   COMMAND sh -c "rm -rf ${_wd}/persist && ${_img} -d ${_wd}/persist -c 'param set LM_INTERVAL 1.5; param save' && ${_img} -d ${_wd}/persist -c 'param show LM_INTERVAL'")
@@ -47,6 +36,11 @@ function(omnindt_image_refuses name args expect)
     COMMAND ${CMAKE_COMMAND} -DIMG=${_img} -DWORKDIR=${_wd}/refuse_${name} "-DARGS=${args}" "-DEXPECT=${expect}"
             -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_failure.cmake)
 endfunction()
+# A failing job must fail for its own reason, said on the console: a crash or a sanitizer report
+# also exits non-zero, so WILL_FAIL alone would pass it.
+omnindt_image_refuses(unknown_command "-c|no_such_command" "no_such_command: command not found")
+omnindt_image_refuses(bad_param_value "-c|param set LM_INTERVAL 1000" "LM_INTERVAL: 1000 is outside \\[0.05, 10\\] s")
+omnindt_image_refuses(bad_option "--frobnicate" "omnindt: unknown option '--frobnicate'")
 omnindt_image_refuses(airframe_id_that_wraps "-a|4294971396|-c|echo booted" "-a: '4294971396' is not an integer in \\[0, 9999999\\]")
 omnindt_image_refuses(speed_that_overflows "--speed|1e300|-c|echo booted" "--speed: '1e300' is not a number in")
 omnindt_image_refuses(missing_romfs "-r|/nonexistent|-c|echo booted" "ROMFS root '/nonexistent' is not a directory")
