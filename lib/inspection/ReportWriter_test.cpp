@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -217,14 +218,23 @@ TEST(ReportWriter, ARestartAppends) {
   for (size_t i = 0; i < 6; ++i) EXPECT_EQ(c.records[i].pointId, i / 2);
 }
 
+// The number of complete lines in the file (0 if there is none).
+size_t completeLines(const std::string &path) {
+  const std::string text = fs::exists(path) ? slurp(path) : std::string();
+  return static_cast<size_t>(std::count(text.begin(), text.end(), '\n'));
+}
+
 // A process killed (SIGKILL) at random moments while appending as fast as it can: after each
-// kill, open() + read find only complete records, in order, and the next boot appends.
+// kill, open() + read find only complete records, in order, and the next boot appends. The random
+// moment is counted from the writer's first complete record, not from fork(): a slow start (a
+// loaded machine, a sanitizer build) would otherwise be killed before it wrote anything.
 TEST(ReportWriter, KilledWritersLeaveOnlyCompleteRecords) {
   TempDir dir;
   const std::string path = dir.file("report.jsonl");
   std::mt19937 rng(7);
   uint64_t cut = 0;
   for (int round = 0; round < 12; ++round) {
+    const size_t lines_before = completeLines(path);
     const pid_t child = fork();
     ASSERT_GE(child, 0);
     if (child == 0) {
@@ -236,6 +246,9 @@ TEST(ReportWriter, KilledWritersLeaveOnlyCompleteRecords) {
         if (!w.append(r)) _exit(3);
       }
     }
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (completeLines(path) == lines_before && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::microseconds(500));
     std::this_thread::sleep_for(std::chrono::microseconds(2000 + rng() % 20000));
     kill(child, SIGKILL);
     int status = 0;

@@ -1100,6 +1100,13 @@ TEST(NdtMission, RandomGarbageInputsKeepEveryOutputFiniteAndBounded) {
     const int k = static_cast<int>(rng() % 10);
     return k < 6 ? specials[k] : normal * u(rng) * 10.0;
   };
+  // Point ids are integers: the extremes and small ones of both signs (casting a garbage double
+  // would be undefined behaviour in the test itself, which UBSan reports).
+  const int64_t special_ids[] = {std::numeric_limits<int64_t>::min(), std::numeric_limits<int64_t>::max(), -1, 0};
+  auto garbageId = [&]() -> int64_t {
+    const int k = static_cast<int>(rng() % 8);
+    return k < 4 ? special_ids[k] : static_cast<int64_t>(rng() % 201) - 100;
+  };
   Harness h;
   int failedRecords = 0;
   for (int i = 0; i < 5000; ++i) {
@@ -1118,7 +1125,7 @@ TEST(NdtMission, RandomGarbageInputsKeepEveryOutputFiniteAndBounded) {
     }
     if (rng() % 11 == 0) in.arm.tipOrientation.coeffs() << garbage(1), garbage(1), garbage(1), garbage(1);
     std::vector<CommandRequest> cmds;
-    if (rng() % 50 == 0) cmds.push_back({static_cast<Action>(rng() % 3), Source::Command, static_cast<int64_t>(garbage(100.0)), 0});
+    if (rng() % 50 == 0) cmds.push_back({static_cast<Action>(rng() % 3), Source::Command, garbageId(), 0});
     const Output &o = h.mission.step(in, cmds);
     checkOutput(o, h.config);
     if (o.record && !o.record->ok) ++failedRecords;
