@@ -594,7 +594,9 @@ TEST(ULogWriter, BlockingDefinitionsWaitForSpaceAndRingRejectsOversize) {
 }
 
 // A process killed (SIGKILL) while logging leaves a file that reads cleanly up to its last
-// complete message, with samples in order.
+// complete message, with samples in order. The kill comes 150 ms after the file holds a few dozen
+// samples, not after fork(): a slow start (a loaded machine, a sanitizer build) was killed before
+// it wrote the header.
 TEST(ULogWriter, KilledProcessLeavesValidPrefix) {
   const std::string path = (std::filesystem::temp_directory_path() / ("ulog_kill_" + std::to_string(getpid()) + ".ulg")).string();
   const pid_t child = fork();
@@ -613,6 +615,13 @@ TEST(ULogWriter, KilledProcessLeavesValidPrefix) {
       std::memcpy(s.data() + 8, &i, 4);
       while (!w.write_data(0, s.data(), s.size())) std::this_thread::sleep_for(std::chrono::microseconds(50));
     }
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  std::error_code size_error;
+  while (std::chrono::steady_clock::now() < deadline) {
+    const auto bytes = std::filesystem::file_size(path, size_error);
+    if (!size_error && bytes > 4096) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(150));
   kill(child, SIGKILL);
