@@ -69,14 +69,17 @@ check-howto: omnindt
 # float-cast-overflow) in a build tree of its own. Builds what the tests run (omnindt_tests), not
 # the benchmarks. Every process writes its sanitizer reports to $(ASAN_DIR)/sanitizer-reports
 # (child processes too, whose exit code a test might not look at); the target fails if any
-# exists, and prints them. Much slower than `make test`: a nightly job, not CI (README).
+# exists, and prints them. new_delete_type_mismatch=0: Debian's libfastrtps 2.9 deletes its own
+# StatisticsReaderImpl through RTPSReader with the base's size (in DataReader teardown, every
+# image and DDS test); not our code, and ASan cannot suppress that check per library. Much
+# slower than `make test`: a nightly job, not CI (README).
 ASAN_REPORTS = $(abspath $(ASAN_DIR))/sanitizer-reports
 asan: setup
 	@cmake -S . -B $(ASAN_DIR) -DCMAKE_BUILD_TYPE=Debug -DOMNINDT_ASAN=ON >/dev/null
 	@cmake --build $(ASAN_DIR) --target omnindt_tests -j$(JOBS)
 	@rm -rf $(ASAN_REPORTS) && mkdir -p $(ASAN_REPORTS)
 	@cd $(ASAN_DIR) && rc=0; \
-	  ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:log_path=$(ASAN_REPORTS)/asan" \
+	  ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:new_delete_type_mismatch=0:log_path=$(ASAN_REPORTS)/asan" \
 	  UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$(ASAN_REPORTS)/ubsan" \
 	  ctest --output-on-failure -j$(JOBS) --timeout 1800 $(CTEST_ARGS) || rc=$$?; \
 	  if [ -n "$$(ls -A $(ASAN_REPORTS))" ]; then \

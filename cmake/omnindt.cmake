@@ -92,14 +92,25 @@ function(omnindt_test_timeout test seconds)
   set_tests_properties(${test} PROPERTIES TIMEOUT ${_scaled})
 endfunction()
 
-# omnindt_add_gtest(NAME SOURCES ... [LIBS ...] [LABELS ...]): a gtest executable registered
-# with CTest one test case at a time (discovered when ctest runs, not at build time).
+# omnindt_add_gtest(NAME SOURCES ... [LIBS ...] [LABELS ...] [ASAN_EXCLUDE <gtest patterns> REASON
+# <why>]): a gtest executable registered with CTest one test case at a time (discovered when ctest
+# runs, not at build time). ASAN_EXCLUDE leaves matching cases out of the ASan build's suite only,
+# for a reason the sanitizer itself makes untrue (e.g. a real-time latency bound); REASON is required.
 function(omnindt_add_gtest name)
-  cmake_parse_arguments(A "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(A "" "TIMEOUT;REASON" "SOURCES;LIBS;LABELS;ASAN_EXCLUDE" ${ARGN})
   omnindt_scenario_needs_skipped(_missing "${A_LIBS}")
   if(_missing)
     message(STATUS "${name} left out: it needs ${_missing} (OMNINDT_SKIP)")
     return()
+  endif()
+  if(A_ASAN_EXCLUDE AND NOT A_REASON)
+    message(FATAL_ERROR "${name}: ASAN_EXCLUDE needs a REASON")
+  endif()
+  set(_filter "")
+  if(OMNINDT_ASAN AND A_ASAN_EXCLUDE)
+    list(JOIN A_ASAN_EXCLUDE ":" _patterns)
+    set(_filter TEST_FILTER "-${_patterns}")
+    message(STATUS "${name}: ${_patterns} left out of the ASan suite: ${A_REASON}")
   endif()
   add_executable(${name} ${A_SOURCES})
   target_link_libraries(${name} PRIVATE ${A_LIBS} GTest::gtest GTest::gmock GTest::gtest_main omnindt_warnings)
@@ -109,7 +120,7 @@ function(omnindt_add_gtest name)
     set(A_TIMEOUT 120)
   endif()
   math(EXPR A_TIMEOUT "${A_TIMEOUT} * ${OMNINDT_TIMEOUT_SCALE}")
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST ${_filter}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     PROPERTIES TIMEOUT ${A_TIMEOUT} LABELS "${A_LABELS}")
   add_dependencies(omnindt_tests ${name})

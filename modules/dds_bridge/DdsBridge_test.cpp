@@ -78,10 +78,10 @@ class DdsBridgeTest : public test::FunctionalTest {
   }
   // Lets virtual time pass in small steps while DDS delivers in wall time, until `done`.
   template <class Pred>
-  bool pump(Pred done, std::chrono::milliseconds wall = 5000ms) {
+  bool pump(Pred done, std::chrono::milliseconds wall = 5000ms, hrt_abstime step = 5_ms) {
     const auto end = std::chrono::steady_clock::now() + wall;
     while (std::chrono::steady_clock::now() < end) {
-      advance(5_ms);
+      advance(step);
       if (done()) return true;
       std::this_thread::sleep_for(1ms);
     }
@@ -290,7 +290,10 @@ TEST_F(DdsBridgeTest, TimeSyncConvergesAndConvertsStampedSamples) {
     r.previous_seq = last.seq;
     r.previous_client_receive = last_receive;
     req->write(&r);
-    ASSERT_TRUE(pump([&] { return replies.size() >= seq; })) << seq;
+    // 1 ms of lockstep time per (>= 1 ms) wall step: the round trip crosses DDS in wall time, and
+    // at 5 ms per step a reply that took 4 steps (a loaded machine, an ASan build) already looked
+    // like 20 ms, the largest round trip the time sync accepts.
+    ASSERT_TRUE(pump([&] { return replies.size() >= seq; }, 5000ms, 1_ms)) << seq;
     last = replies.last();
     last_receive = companion_now();
     EXPECT_EQ(last.seq, seq);

@@ -4,7 +4,9 @@ target_compile_definitions(module_logger PRIVATE
 
 omnindt_add_gtest(logger_test
   SOURCES logger_test.cpp
-  LIBS module_logger)
+  LIBS module_logger
+  ASAN_EXCLUDE ULogLogger.SlowDiskCausesDropoutsNotControlLoopDelays
+  REASON "it bounds a real-time control loop's jitter (p99 < 25 ms at 250 Hz); under ASan on two shared cores p99 was 46 ms without any report")
 
 # The image logs from boot: run it briefly, then read the file it wrote.
 add_test(NAME logger_sitl_smoke
