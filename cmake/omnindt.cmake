@@ -83,14 +83,38 @@ function(omnindt_add_library name)
   endif()
 endfunction()
 
-# omnindt_add_gtest(NAME SOURCES ... [LIBS ...] [LABELS ...]): a gtest executable registered
-# with CTest one test case at a time (discovered when ctest runs, not at build time).
+# Per-test time limits are multiplied by OMNINDT_TIMEOUT_SCALE: a Debug + ASan build (OMNINDT_ASAN)
+# runs several times slower. omnindt_add_gtest applies it; a test declared with add_test sets its
+# limit with omnindt_test_timeout(TEST SECONDS), never with a bare TIMEOUT property.
+if(OMNINDT_ASAN)
+  set(OMNINDT_TIMEOUT_SCALE 6)
+else()
+  set(OMNINDT_TIMEOUT_SCALE 1)
+endif()
+function(omnindt_test_timeout test seconds)
+  math(EXPR _scaled "${seconds} * ${OMNINDT_TIMEOUT_SCALE}")
+  set_tests_properties(${test} PROPERTIES TIMEOUT ${_scaled})
+endfunction()
+
+# omnindt_add_gtest(NAME SOURCES ... [LIBS ...] [LABELS ...] [ASAN_EXCLUDE <gtest patterns> REASON
+# <why>]): a gtest executable registered with CTest one test case at a time (discovered when ctest
+# runs, not at build time). ASAN_EXCLUDE leaves matching cases out of the ASan build's suite only,
+# for a reason the sanitizer itself makes untrue (e.g. a real-time latency bound); REASON is required.
 function(omnindt_add_gtest name)
-  cmake_parse_arguments(A "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(A "" "TIMEOUT;REASON" "SOURCES;LIBS;LABELS;ASAN_EXCLUDE" ${ARGN})
   omnindt_scenario_needs_skipped(_missing "${A_LIBS}")
   if(_missing)
     message(STATUS "${name} left out: it needs ${_missing} (OMNINDT_SKIP)")
     return()
+  endif()
+  if(A_ASAN_EXCLUDE AND NOT A_REASON)
+    message(FATAL_ERROR "${name}: ASAN_EXCLUDE needs a REASON")
+  endif()
+  set(_filter "")
+  if(OMNINDT_ASAN AND A_ASAN_EXCLUDE)
+    list(JOIN A_ASAN_EXCLUDE ":" _patterns)
+    set(_filter TEST_FILTER "-${_patterns}")
+    message(STATUS "${name}: ${_patterns} left out of the ASan suite: ${A_REASON}")
   endif()
   add_executable(${name} ${A_SOURCES})
   target_link_libraries(${name} PRIVATE ${A_LIBS} GTest::gtest GTest::gmock GTest::gtest_main omnindt_warnings)
@@ -99,10 +123,8 @@ function(omnindt_add_gtest name)
   if(NOT A_TIMEOUT)
     set(A_TIMEOUT 120)
   endif()
-  if(OMNINDT_ASAN)
-    math(EXPR A_TIMEOUT "${A_TIMEOUT} * 6")  # Debug + ASan runs several times slower
-  endif()
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
+  math(EXPR A_TIMEOUT "${A_TIMEOUT} * ${OMNINDT_TIMEOUT_SCALE}")
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST ${_filter}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     PROPERTIES TIMEOUT ${A_TIMEOUT} LABELS "${A_LABELS}")
   add_dependencies(omnindt_tests ${name})
@@ -142,4 +164,15 @@ endfunction()
 # domain ids. The emulator property wraps both test discovery and every test case.
 function(omnindt_dds_netns target)
   set_target_properties(${target} PROPERTIES CROSSCOMPILING_EMULATOR ${PROJECT_SOURCE_DIR}/test/support/dds_netns.sh)
+endfunction()
+
+# omnindt_uses_std_regex(FILES ...): sources that build a std::regex. With -fsanitize=address at
+# -O1, GCC 12 reports libstdc++'s own regex state as maybe uninitialized (a false positive, GCC
+# bug 105616), which -Werror turns into a failed ASan build; only these files, only there, lose
+# that warning.
+function(omnindt_uses_std_regex)
+  if(OMNINDT_ASAN AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    set_source_files_properties(${ARGN} DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+      PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+  endif()
 endfunction()

@@ -4,14 +4,16 @@ target_compile_definitions(module_logger PRIVATE
 
 omnindt_add_gtest(logger_test
   SOURCES logger_test.cpp
-  LIBS module_logger)
+  LIBS module_logger
+  ASAN_EXCLUDE ULogLogger.SlowDiskCausesDropoutsNotControlLoopDelays
+  REASON "it bounds a real-time control loop's jitter (p99 < 25 ms at 250 Hz); under ASan on two shared cores p99 was 46 ms without any report")
 
 # The image logs from boot: run it briefly, then read the file it wrote.
 add_test(NAME logger_sitl_smoke
   COMMAND ${CMAKE_COMMAND} -DOMNINDT=$<TARGET_FILE:omnindt> -DULOG=$<TARGET_FILE:omnindt-ulog>
           -DPYTHON=${OMNINDT_PYTHON} -DPLOT=${PROJECT_SOURCE_DIR}/Tools/plot_flight/plot_flight.py
           -DWORKDIR=${CMAKE_CURRENT_BINARY_DIR}/sitl_smoke -P ${CMAKE_CURRENT_SOURCE_DIR}/sitl_smoke.cmake)
-set_tests_properties(logger_sitl_smoke PROPERTIES TIMEOUT 120)
+omnindt_test_timeout(logger_sitl_smoke 120)
 
 add_test(NAME ulog_plot_flight
   COMMAND ${OMNINDT_PYTHON} -m unittest discover -s ${PROJECT_SOURCE_DIR}/Tools/plot_flight -p "*_test.py"
