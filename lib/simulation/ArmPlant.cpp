@@ -79,8 +79,14 @@ void ArmPlant::stepServos(double h, double t_since_cmd, JointVector &qdd) {
   }
 }
 
+void ArmPlant::setCarriageStuck(bool stuck) {
+  carriage_stuck_ = stuck;
+  if (stuck) xd_ = 0.0;
+}
+
 double ArmPlant::stepCarriage(double h) {
   const CarriagePlantParams &c = params_.carriage;
+  if (carriage_stuck_) return 0.0;
   const double w = 2.0 / std::max(c.time_constant_s, 1e-4);
   const double a = w * w * (x_cmd_ - x_) - 2.0 * w * xd_;
   const double v = std::clamp(xd_ + a * h, -c.max_rate_m_s, c.max_rate_m_s);

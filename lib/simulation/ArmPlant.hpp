@@ -61,6 +61,8 @@ struct FtSensorPlantParams {
   double torque_noise_nm{0.0005};
   double initial_bias_n{0.3};      ///< per channel, signs from the seed; torque bias 2 % of it (N m)
   double bias_drift_n_sqrt_s{0.001};
+  double full_scale_force_n{100.0};   ///< what a saturated channel reads (fault injection)
+  double full_scale_torque_nm{5.0};
 };
 
 struct ArmPlantParams {
@@ -114,6 +116,9 @@ class ArmPlant {
   /// Servo setpoints (clamped to the joint limits; non-finite entries keep the previous one).
   void commandJoints(const arm::JointVector &q, const arm::JointVector &qd, std::uint64_t time_us);
   void commandCarriage(double x_m);
+  /// A jammed belt: the carriage stays where it is, whatever it is commanded (fault injection).
+  void setCarriageStuck(bool stuck);
+  bool carriageStuck() const { return carriage_stuck_; }
   void setSurface(const ContactPlane &plane);
   const ContactPlane &surface() const { return plane_; }
   /// An external force on the probe tip (world NED), e.g. a test disturbance.
@@ -131,6 +136,7 @@ class ArmPlant {
   const ArmBodyLoad &load() const { return load_; }
   const ContactTruth &contact() const { return contact_; }
   const arm::ArmModel &model() const { return model_; }
+  const ArmPlantParams &params() const { return params_; }
   double carriageX() const { return x_; }
 
  private:
@@ -146,6 +152,7 @@ class ArmPlant {
   arm::JointVector q_cmd_, qd_cmd_{arm::JointVector::Zero()};
   std::uint64_t cmd_time_us_{0};
   double x_{0.0}, xd_{0.0}, x_cmd_{0.0};
+  bool carriage_stuck_{false};
   ContactPlane plane_{};
   bool touching_{false};
   Eigen::Vector3d anchor_{Eigen::Vector3d::Zero()};

@@ -277,6 +277,12 @@ VehicleModel::Evaluation VehicleModel::evaluate(const RigidBodyState& s) const {
   return e;
 }
 
+bool VehicleModel::setServoStuck(int unit, bool stuck) {
+  if (unit < 0 || unit >= kTiltUnitCount) return false;
+  servo_stuck_[static_cast<size_t>(unit)] = stuck;
+  return true;
+}
+
 void VehicleModel::step(const ActuatorCommand& cmd) {
   // Motors: exact discretisation of the first-order lag, separate up/down constants.
   for (int i = 0; i < kRotorCount; ++i) {
@@ -301,6 +307,7 @@ void VehicleModel::step(const ActuatorCommand& cmd) {
     } else {
       ++rejections_.servo_command;
     }
+    if (servo_stuck_[j]) continue;  // a seized servo: motor and output side stay where they are
     // The motor side lags and is rate limited; the output follows it through the gear play.
     const double max_step = p.rate_limit_rad_s * dt_s_;
     const double delta = std::clamp((alpha_target_[j] - alpha_drive_[j]) * servo_lag_[j], -max_step, max_step);

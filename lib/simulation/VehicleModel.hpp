@@ -112,6 +112,12 @@ public:
   /// positive mass or inertia. Shares the attached-body slots.
   bool setMovingPart(int slot, const AttachedBody& part);
 
+  /// Fault injection: a stuck tilt servo holds its angle whatever it is commanded (false if the
+  /// unit is out of range). A gust added now (start in this model's time, s).
+  bool setServoStuck(int unit, bool stuck);
+  bool servoStuck(int unit) const { return unit >= 0 && unit < kTiltUnitCount && servo_stuck_[unit]; }
+  bool addGust(const Gust& gust) { return wind_.addGust(gust); }
+
   /// Test/initialisation helpers: set actuator states directly (clamped to their limits).
   void setRotorSpeeds(const std::array<double, kRotorCount>& omega_rad_s);
   void setTiltAngles(const std::array<double, kTiltUnitCount>& alpha_rad);
@@ -152,6 +158,7 @@ private:
   std::array<double, kRotorCount> lag_up_{};    // 1 - exp(-dt / tau_up)
   std::array<double, kRotorCount> lag_down_{};
   std::array<double, kTiltUnitCount> servo_lag_{};
+  std::array<bool, kTiltUnitCount> servo_stuck_{};
   std::array<Eigen::Vector3d, kTiltUnitCount> axis_{};  // normalised tilt axes
 
   std::array<ExternalWrench, kMaxExternalWrenches> wrenches_{};

@@ -18,6 +18,18 @@ VisualOdometryModel::VisualOdometryModel(const VisualOdometryParams& params) : p
   latency_us_ = toUs(params_.latency_s, 0.04);
 }
 
+bool VisualOdometryModel::addDropout(const DropoutWindow& window) {
+  if (!std::isfinite(window.start_s) || !(window.end_s >= window.start_s)) return false;
+  params_.dropouts.push_back(window);
+  return true;
+}
+
+void VisualOdometryModel::endDropoutsAt(double t_s) {
+  for (DropoutWindow& w : params_.dropouts) {
+    if (w.start_s <= t_s && t_s < w.end_s) w.end_s = t_s;
+  }
+}
+
 bool VisualOdometryModel::dropped(std::uint64_t t_us) {
   const double t = 1e-6 * static_cast<double>(t_us);
   for (const DropoutWindow& w : params_.dropouts) {

@@ -58,6 +58,12 @@ public:
   /// the oldest sample whose latency has elapsed (at most one per call). Allocation-free.
   bool update(const VehicleTruth& truth, OdometrySample& out);
 
+  /// Schedules one more dropout (fault injection at run time; simulation time, s); false unless
+  /// start_s is finite and end_s >= start_s (end_s may be +Inf: lost for good).
+  bool addDropout(const DropoutWindow& window);
+  /// Ends at t_s every dropout that covers t_s (the link is back).
+  void endDropoutsAt(double t_s);
+
   std::uint32_t samplesTaken() const { return taken_; }
   std::uint32_t samplesDropped() const { return dropped_; }
   std::uint32_t samplesOverflowed() const { return overflowed_; }

@@ -18,6 +18,15 @@ void WindModel::reset() {
   cached_dt_s_ = -1.0;
 }
 
+bool WindModel::addGust(const Gust& gust) {
+  if (!std::isfinite(gust.start_s) || !std::isfinite(gust.ramp_s) || !(gust.duration_s > 0.0) ||
+      !std::isfinite(gust.duration_s) || !gust.velocity_m_s.allFinite()) {
+    return false;
+  }
+  params_.gusts.push_back(gust);
+  return true;
+}
+
 Eigen::Vector3d WindModel::gustAt(double t_s) const {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   for (const Gust& g : params_.gusts) {

@@ -43,6 +43,10 @@ public:
   const Eigen::Vector3d& wind() const { return wind_; }
   const WindParams& params() const { return params_; }
 
+  /// Schedules one more gust (fault injection at run time); false if any field is not finite
+  /// or the duration is not positive. Allocates: call from a command, not from a step.
+  bool addGust(const Gust& gust);
+
   /// Gust profile sum at time t_s (no turbulence), for tests and plots.
   Eigen::Vector3d gustAt(double t_s) const;
 

@@ -173,13 +173,14 @@ void ArmSim::Run() {
 
 void ArmSim::publish(hrt_abstime now, bool ft_ready) {
   const sim::ArmPlant &p = *plant_;
-  if (ft_ready && ft_fault_ != FtFault::kStale) {
+  sim::Wrench6 reported;
+  if (ft_ready && ft_fault_.apply(p.ft().wrench, p.params().ft.full_scale_force_n, p.params().ft.full_scale_torque_nm, reported)) {
     sensor_ft_raw_s m{};
     m.timestamp = now;
     m.timestamp_sample = p.ft().time_us;
     for (int k = 0; k < 3; ++k) {
-      m.force[k] = ft_fault_ == FtFault::kNan ? NAN : static_cast<float>(p.ft().wrench[k]);
-      m.torque[k] = ft_fault_ == FtFault::kNan ? NAN : static_cast<float>(p.ft().wrench[3 + k]);
+      m.force[k] = static_cast<float>(reported[k]);
+      m.torque[k] = static_cast<float>(reported[3 + k]);
     }
     ft_pub_.publish(m);
   }
@@ -275,14 +276,60 @@ int ArmSim::custom_command(platform::Shell &shell, const platform::Args &args) {
     push_until_ = seconds > 0 ? hrt_absolute_time() + static_cast<hrt_abstime>(seconds * 1e6) : 0;
     return 0;
   }
-  if (args[1] == "ft") {
-    if (args.size() == 3 && (args[2] == "ok" || args[2] == "nan" || args[2] == "stale")) {
-      ft_fault_ = args[2] == "nan" ? FtFault::kNan : args[2] == "stale" ? FtFault::kStale : FtFault::kNone;
-      return 0;
-    }
-    return shell.usage("arm_sim", "arm_sim ft ok|nan|stale   (F/T fault injection)");
-  }
+  if (args[1] == "ft") return ftCommand(shell, args);
+  if (args[1] == "carriage") return carriageCommand(shell, args);
   return -1;
+}
+
+int ArmSim::ftCommand(platform::Shell &shell, const platform::Args &args) {
+  // F/T faults as the sensor would show them (lib/simulation SensorFaults.hpp); `ok` clears all.
+  const char *usage = "arm_sim ft ok|stale|drop|nan|saturate | ft bias <fx> <fy> <fz> [<tx> <ty> <tz>]   "
+                      "(bias jump: N each within +-50, N m each within +-5)";
+  using Kind = sim::FtSensorFault::Kind;
+  if (args.size() == 3) {
+    const std::string &what = args[2];
+    if (what == "ok") {
+      ft_fault_ = sim::FtSensorFault{};
+    } else if (what == "stale" || what == "drop") {
+      ft_fault_.kind = Kind::kDropout;
+    } else if (what == "nan") {
+      ft_fault_.kind = Kind::kNotFinite;
+    } else if (what == "saturate") {
+      ft_fault_.kind = Kind::kSaturated;
+    } else {
+      return shell.usage("arm_sim", usage);
+    }
+    if (ft_fault_.active()) OMNI_WARN("arm_sim: fault: F/T %s", sim::toString(ft_fault_.kind));
+    return 0;
+  }
+  if ((args.size() != 6 && args.size() != 9) || args[2] != "bias") return shell.usage("arm_sim", usage);
+  sim::Wrench6 jump = sim::Wrench6::Zero();
+  for (size_t k = 0; k + 3 < args.size(); ++k) {
+    const double limit = k < 3 ? 50.0 : 5.0;
+    const Expected<double> v = platform::parse_double_in(args[3 + k], -limit, limit);
+    if (!v) {
+      shell.out() << "arm_sim: " << v.error() << '\n';
+      return shell.usage("arm_sim", usage);
+    }
+    jump[static_cast<Eigen::Index>(k)] = v.value();
+  }
+  ft_fault_.bias_jump = jump;
+  OMNI_WARN("arm_sim: fault: F/T bias jump (%.2f %.2f %.2f) N", jump[0], jump[1], jump[2]);
+  return 0;
+}
+
+int ArmSim::carriageCommand(platform::Shell &shell, const platform::Args &args) {
+  // A jammed carriage belt: the batteries stay where they are while the arm moves its CoM.
+  if (args.size() != 3 || (args[2] != "stuck" && args[2] != "free")) {
+    return shell.usage("arm_sim", "arm_sim carriage stuck|free   (battery carriage fault)");
+  }
+  plant_->setCarriageStuck(args[2] == "stuck");
+  if (args[2] == "stuck") {
+    OMNI_WARN("arm_sim: fault: battery carriage stuck at %.3f m", plant_->carriageX());
+  } else {
+    OMNI_INFO("arm_sim: battery carriage free");
+  }
+  return 0;
 }
 
 void ArmSim::print_status(std::ostream &out) const {
@@ -291,10 +338,11 @@ void ArmSim::print_status(std::ostream &out) const {
   char line[320];
   std::snprintf(line, sizeof(line),
                 "joints [%.3f %.3f %.3f %.3f %.3f] rad, surface %s, contact %s (normal %.3f N, depth %.3f mm), "
-                "tip NED (%.3f %.3f %.3f), carriage %.3f m, F/T fault %d\n",
+                "tip NED (%.3f %.3f %.3f), carriage %.3f m%s, F/T fault %s (bias jump %.2f N)\n",
                 p.q()[0], p.q()[1], p.q()[2], p.q()[3], p.q()[4], p.surface().enabled ? "on" : "off",
                 c.in_contact ? "yes" : "no", c.normal_force_n, 1e3 * c.penetration_m, c.tip_ned_m.x(), c.tip_ned_m.y(),
-                c.tip_ned_m.z(), p.carriageX(), static_cast<int>(ft_fault_));
+                c.tip_ned_m.z(), p.carriageX(), p.carriageStuck() ? " (STUCK)" : "", sim::toString(ft_fault_.kind),
+                ft_fault_.bias_jump.head<3>().norm());
   out << line;
   if (!structure_.empty()) {
     out << "  structure " << structure_file_ << ": " << structure_.size() << " surfaces, under the tip: "
@@ -310,6 +358,8 @@ void register_module_arm_sim(platform::ModuleRegistry &registry, platform::Shell
                           "  start [-u <urdf>]\n  surface on|off          add/remove the contact plane (ASIM_SURF_*)\n"
                           "  surface at <gap_m> [k_N_m] [c_N_s_m]  the plane gap ahead of the probe tip, normal to its axis\n"
                           "  push <fn> <fe> <fd> <s>  force on the probe tip (N, world NED) for s seconds\n"
-                          "  ft ok|nan|stale          F/T fault injection\n"
+                          "  ft ok|stale|drop|nan|saturate  F/T fault injection (stale = drop: no samples)\n"
+                          "  ft bias <fx> <fy> <fz> [<tx> <ty> <tz>]  F/T bias jump (N, N m)\n"
+                          "  carriage stuck|free      battery carriage jammed / free\n"
                           "  structure <plan.yaml>|off  contact world from an inspection plan's structure\n"));
 }

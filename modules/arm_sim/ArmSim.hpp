@@ -18,6 +18,7 @@
 #include "parameters/param.hpp"
 #include "platform/module.hpp"
 #include "simulation/ArmPlant.hpp"
+#include "simulation/SensorFaults.hpp"
 #include "sortie/Structure.hpp"
 #include "uorb/Publication.hpp"
 #include "uorb/Subscription.hpp"
@@ -49,19 +50,20 @@ class ArmSim final : public platform::ModuleBase, public platform::ScheduledWork
   const sim::ArmPlant &plant() const { return *plant_; }
 
  private:
-  enum class FtFault { kNone, kNan, kStale };
   void Run() override;
   void updateParams() override;
   sim::ArmPlantParams plantParams() const;
   sim::ContactPlane surfaceFromParams() const;
   int surfaceAt(platform::Shell &shell, const platform::Args &args);
   int structureCommand(platform::Shell &shell, const platform::Args &args);
+  int ftCommand(platform::Shell &shell, const platform::Args &args);
+  int carriageCommand(platform::Shell &shell, const platform::Args &args);
   void followStructure();
   void publish(hrt_abstime now, bool ft_ready);
 
   std::unique_ptr<sim::ArmPlant> plant_;
   hrt_abstime push_until_{0};
-  FtFault ft_fault_{FtFault::kNone};
+  sim::FtSensorFault ft_fault_{};
   bool have_truth_{false};
   sim::BodyKinematics body_{};
   uint64_t setpoint_sequence_{0};

@@ -313,14 +313,20 @@ int Simulator::custom_command(platform::Shell &shell, const platform::Args &args
     return 0;
   }
   if (args[1] == "battery") {
-    double remaining = 0;
-    if (args.size() != 3 || !platform::parse_double(args[2], remaining) || !(remaining >= 0.0 && remaining <= 1.0)) {
-      return shell.usage("simulator", "simulator battery <remaining 0..1>");
+    const char *usage = "simulator battery <remaining 0..1>";
+    if (args.size() != 3) return shell.usage("simulator", usage);
+    const Expected<double> remaining = platform::parse_double_in(args[2], 0.0, 1.0);
+    if (!remaining) {
+      shell.out() << "simulator: " << remaining.error() << '\n';
+      return shell.usage("simulator", usage);
     }
-    battery_ = remaining;
+    battery_ = remaining.value();
     if (battery_last_ == 0) battery_last_ = hrt_absolute_time();  // keep it over the boot value
     return 0;
   }
+  if (args[1] == "servo") return servoCommand(shell, args);
+  if (args[1] == "gust") return gustCommand(shell, args);
+  if (args[1] == "vision") return visionCommand(shell, args);
   if (args[1] == "fail" || args[1] == "repair") {
     const char *usage = "simulator fail|repair <rotor 0..7>";
     if (args.size() != 3) return shell.usage("simulator", usage);
@@ -335,16 +341,89 @@ int Simulator::custom_command(platform::Shell &shell, const platform::Args &args
   return -1;
 }
 
+namespace {
+// Reads args[first..] as numbers in [min, max]; prints the reason and returns false on the first bad one.
+bool parseAll(platform::Shell &shell, const platform::Args &args, size_t first, double min, double max, double *out,
+              size_t count) {
+  for (size_t k = 0; k < count; ++k) {
+    const Expected<double> v = platform::parse_double_in(args[first + k], min, max);
+    if (!v) {
+      shell.out() << "simulator: " << v.error() << '\n';
+      return false;
+    }
+    out[k] = v.value();
+  }
+  return true;
+}
+}  // namespace
+
+int Simulator::servoCommand(platform::Shell &shell, const platform::Args &args) {
+  // A seized tilt servo: the unit keeps the angle it has now, whatever the allocator commands.
+  const char *usage = "simulator servo stuck|free <unit 0..3>";
+  if (args.size() != 4 || (args[2] != "stuck" && args[2] != "free")) return shell.usage("simulator", usage);
+  const Expected<long long> unit = platform::parse_int_in(args[3], 0, sim::kTiltUnitCount - 1);
+  if (!unit) {
+    shell.out() << "simulator: " << unit.error() << '\n';
+    return shell.usage("simulator", usage);
+  }
+  const int u = static_cast<int>(unit.value());
+  model_->setServoStuck(u, args[2] == "stuck");
+  if (args[2] == "stuck") {
+    OMNI_WARN("simulator: fault: tilt servo %d stuck at %.3f rad", u, model_->truth().tilt_angle_rad[static_cast<size_t>(u)]);
+  } else {
+    OMNI_INFO("simulator: tilt servo %d free", u);
+  }
+  return 0;
+}
+
+int Simulator::gustCommand(platform::Shell &shell, const platform::Args &args) {
+  // A horizontal gust from now on top of SIM_WIND_* (0.25 s cosine ramps), e.g. beyond what the
+  // vehicle can hold (its thrust margin holds ~8 m/s of side wind at the reference mass).
+  const char *usage = "simulator gust <vn> <ve> <seconds>   (m/s, world NED, each within +-50; 0.1 .. 1e6 s)";
+  if (args.size() != 5) return shell.usage("simulator", usage);
+  double v[2] = {0, 0}, seconds = 0;
+  if (!parseAll(shell, args, 2, -50.0, 50.0, v, 2) || !parseAll(shell, args, 4, 0.1, 1e6, &seconds, 1)) {
+    return shell.usage("simulator", usage);
+  }
+  sim::Gust gust;
+  gust.start_s = static_cast<double>(model_->timeUs()) * 1e-6;
+  gust.duration_s = seconds;
+  gust.velocity_m_s = Eigen::Vector3d(v[0], v[1], 0.0);
+  if (!model_->addGust(gust)) {
+    shell.out() << "simulator: gust refused\n";
+    return 1;
+  }
+  OMNI_WARN("simulator: fault: gust (%.1f, %.1f) m/s for %.1f s", v[0], v[1], seconds);
+  return 0;
+}
+
+int Simulator::visionCommand(platform::Shell &shell, const platform::Args &args) {
+  // The companion's SLAM loses track (no vehicle_visual_odometry) for a while or until `vision on`.
+  const char *usage = "simulator vision off [seconds] | vision on   (0.01 .. 1e6 s; no time: until on)";
+  const double now_s = static_cast<double>(model_->timeUs()) * 1e-6;
+  if (args.size() == 3 && args[2] == "on") {
+    vio_->endDropoutsAt(now_s);
+    OMNI_INFO("simulator: vision back");
+    return 0;
+  }
+  if ((args.size() != 3 && args.size() != 4) || args[2] != "off") return shell.usage("simulator", usage);
+  double seconds = std::numeric_limits<double>::infinity();
+  if (args.size() == 4 && !parseAll(shell, args, 3, 0.01, 1e6, &seconds, 1)) return shell.usage("simulator", usage);
+  vio_->addDropout(sim::DropoutWindow{now_s, now_s + seconds});
+  OMNI_WARN("simulator: fault: vision lost%s", std::isfinite(seconds) ? " for a while" : "");
+  return 0;
+}
+
 void Simulator::print_status(std::ostream &out) const {
   const sim::VehicleTruth &t = model_->truth();
   char line[256];
   std::snprintf(line, sizeof(line),
                 "t = %.3f s, %llu steps, %s, position NED (%.3f, %.3f, %.3f) m, velocity (%.3f, %.3f, %.3f) m/s, "
-                "%d feet on ground, failed rotors 0x%x\n",
+                "%d feet on ground, failed rotors 0x%x, stuck servos 0x%x, vision %s\n",
                 static_cast<double>(t.time_us) * 1e-6, static_cast<unsigned long long>(steps_),
                 armed_ ? "armed" : "disarmed", t.body.position_m.x(), t.body.position_m.y(), t.body.position_m.z(),
                 t.body.velocity_m_s.x(), t.body.velocity_m_s.y(), t.body.velocity_m_s.z(), t.gear_contacts,
-                failed_rotors_);
+                failed_rotors_, stuckServos(), vio_->inDropout() ? "lost" : "ok");
   out << line;
 }
 
@@ -356,5 +435,8 @@ void register_module_simulator(platform::ModuleRegistry &registry, platform::She
                           "  fail <rotor>    stop a rotor and report it failed\n  repair <rotor>  undo it\n"
                           "  push <fn> <fe> <fd> <s>  apply a world-frame force (N) for s seconds\n"
                           "  vision_jump <dn> <de> <dd>  shift the vision frame (m) and count a reset\n"
-                          "  battery <fraction>  set the simulated battery's remaining charge\n"));
+                          "  battery <fraction>  set the simulated battery's remaining charge\n"
+                          "  servo stuck|free <unit>  seize a tilt servo at its current angle / free it\n"
+                          "  gust <vn> <ve> <s>  a horizontal gust (m/s, NED) from now for s seconds\n"
+                          "  vision off [s] | vision on  the companion's odometry stops (for s seconds) / resumes\n"));
 }

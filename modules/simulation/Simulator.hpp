@@ -6,7 +6,8 @@
 // actuator_servos as the ESCs and servos would (stopped unless vehicle_control_mode says armed),
 // and publishes the IMU (sensor_combined), the companion's visual odometry
 // (vehicle_visual_odometry, delayed) and ground truth. `simulator fail <rotor>` injects a rotor
-// failure (the rotor stops; failure_detector_status reports it as a perfect detector would).
+// failure (the rotor stops; failure_detector_status reports it as a perfect detector would);
+// `servo stuck <unit>`, `gust`, `vision off|on` and `battery` are the other plant faults.
 
 #include <memory>
 #include <ostream>
@@ -60,6 +61,14 @@ class Simulator final : public platform::ModuleBase, public platform::ScheduledW
   void publishVision(const sim::OdometrySample &s);
   void publishGroundTruth();
   void updateBattery(hrt_abstime now);
+  int servoCommand(platform::Shell &shell, const platform::Args &args);
+  int gustCommand(platform::Shell &shell, const platform::Args &args);
+  int visionCommand(platform::Shell &shell, const platform::Args &args);
+  unsigned stuckServos() const {
+    unsigned mask = 0;
+    for (int j = 0; j < sim::kTiltUnitCount; ++j) mask |= model_->servoStuck(j) ? 1u << j : 0u;
+    return mask;
+  }
 
   std::unique_ptr<sim::VehicleModel> model_;
   std::unique_ptr<sim::ImuModel> imu_;

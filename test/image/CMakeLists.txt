@@ -79,3 +79,23 @@ add_test(NAME image.scenario_found_in_the_romfs_from_any_directory
   COMMAND sh -c "cd / && ${_img} -d ${_wd}/anydir -c 'rc_sim play takeoff_hold.scenario'")
 set_tests_properties(image.scenario_found_in_the_romfs_from_any_directory PROPERTIES
   PASS_REGULAR_EXPRESSION "rc_sim: playing [^\n]*ROMFS/scenarios/takeoff_hold.scenario")
+
+# Fault injection commands (issue 13): each takes ranged values only, and each fault shows in its
+# module's status.
+omnindt_image_refuses(servo_unit_that_wraps "-c|simulator servo stuck 4294967296" "'4294967296' is not an integer in \\[0, 3\\]")
+omnindt_image_refuses(gust_infinite "-c|simulator gust 1e300 0 1" "'1e300' is not a number in \\[-50, 50\\]")
+omnindt_image_refuses(gust_forever "-c|simulator gust 5 0 1e300" "'1e300' is not a number in \\[0.1, 1e\\+06\\]")
+omnindt_image_refuses(vision_off_forever "-c|simulator vision off 1e300" "'1e300' is not a number in \\[0.01, 1e\\+06\\]")
+omnindt_image_refuses(battery_above_full "-c|simulator battery 2" "'2' is not a number in \\[0, 1\\]")
+omnindt_image_refuses(ft_bias_infinite "-c|arm_sim ft bias 1e300 0 0" "'1e300' is not a number in \\[-50, 50\\]")
+omnindt_image_refuses(ft_unknown_fault "-c|arm_sim ft melted" "usage: arm_sim ft ok\\|stale\\|drop\\|nan\\|saturate")
+omnindt_image_refuses(carriage_unknown_fault "-c|arm_sim carriage jammed" "usage: arm_sim carriage stuck\\|free")
+add_test(NAME image.fault_commands_show_in_status
+  COMMAND ${_img} -d ${_wd}/faults -c "simulator servo stuck 1; simulator vision off; simulator gust 3 0 2; sleep 1; simulator status; arm_sim carriage stuck; arm_sim ft saturate; arm_sim status")
+set_tests_properties(image.fault_commands_show_in_status PROPERTIES
+  PASS_REGULAR_EXPRESSION "stuck servos 0x2, vision lost.*carriage -?[0-9.]+ m \\(STUCK\\), F/T fault saturated")
+# A job injects faults at set times (ROMFS/sitl/fault_job, `make sitl MISSION=faults`).
+add_test(NAME image.fault_job_flies_on_and_aborts_the_cycle
+  COMMAND ${_img} -d ${_wd}/fault_job -s ${PROJECT_SOURCE_DIR}/ROMFS/sitl/fault_job)
+set_tests_properties(image.fault_job_flies_on_and_aborts_the_cycle PROPERTIES
+  PASS_REGULAR_EXPRESSION "cycles ok 0 failed 1, last reason ft_stale\n  report [^\n]*: open, 1 records written.*commander: disarmed, nav hold \\(pilot: hold\\), landed\n.*> rotor failure: mask 0x04")
