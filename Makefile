@@ -11,7 +11,7 @@ SITL_DIR ?= $(BUILD_DIR)/sitl-run
 # first on PATH (pyenv, venv) may not.
 PYTHON ?= $(shell [ -x /usr/bin/python3 ] && echo /usr/bin/python3 || echo python3)
 
-.PHONY: all omnindt sitl test bench tsan asan fuzz check-howto setup configure clean
+.PHONY: all omnindt sitl test bench tsan asan fuzz check-howto fault-matrix setup configure clean
 
 all: omnindt
 
@@ -30,10 +30,11 @@ omnindt: configure
 # flight's ULog, and the paths of the log and the inspection report. PLOTS=1 also draws the
 # flight's figures (Tools/plot_flight) from the ULog. MISSION=sortie flies the bundled 10-point
 # inspection plan without a pilot (ROMFS/sitl/sortie_job) and ends with the sortie report's path.
+# MISSION=faults flies one cycle with faults injected from the job (ROMFS/sitl/fault_job).
 MISSION ?= reference
-SITL_JOB = $(if $(filter sortie,$(MISSION)),ROMFS/sitl/sortie_job,ROMFS/sitl/default_job)
+SITL_JOB = $(if $(filter sortie,$(MISSION)),ROMFS/sitl/sortie_job,$(if $(filter faults,$(MISSION)),ROMFS/sitl/fault_job,ROMFS/sitl/default_job))
 sitl: omnindt
-	@case "$(MISSION)" in reference|sortie) ;; *) echo "MISSION=$(MISSION): reference or sortie"; exit 2;; esac
+	@case "$(MISSION)" in reference|sortie|faults) ;; *) echo "MISSION=$(MISSION): reference, sortie or faults"; exit 2;; esac
 	@$(BUILD_DIR)/bin/omnindt -d $(SITL_DIR) -s $(SITL_JOB)
 	@log=$$(ls -t $(SITL_DIR)/log/*/*.ulg | head -1); \
 	  $(PYTHON) Tools/ndt_report/flight_summary.py "$$log" --report $(SITL_DIR)/inspection/report.jsonl; \
@@ -46,6 +47,12 @@ sitl: omnindt
 test: configure
 	@cmake --build $(BUILD_DIR) -j$(JOBS)
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j$(JOBS) --timeout 600
+
+# The fault matrix (test/sitl/fault_matrix_test.cpp) in one process, with its table; ctest runs
+# the same rows one process each.
+fault-matrix: configure
+	@cmake --build $(BUILD_DIR) --target sitl_fault_matrix_test -j$(JOBS)
+	@$(BUILD_DIR)/test/sitl/sitl_fault_matrix_test
 
 # Benchmarks print each figure beside its baseline from the same run, as ratios.
 bench: configure
