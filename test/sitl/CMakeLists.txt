@@ -37,3 +37,8 @@ target_compile_definitions(sitl_sortie_test PRIVATE OMNINDT_ROMFS="${PROJECT_SOU
 
 # Failsafes that end (issue 13): a chain module stopped in flight, all rotors failed, vision lost.
 omnindt_add_gtest(sitl_failsafe_test SOURCES failsafe_test.cpp LIBS omnindt_board_sitl omnindt_ulog TIMEOUT 600)
+
+# The fault matrix (issue 13): one fault in one phase of the reference flight per row, expected
+# outcome and the safety properties asserted on each. ctest runs the Fast rows; `make fault-matrix`
+# runs every row (DISABLED_Full, ~35 flights) and prints the table.
+omnindt_add_gtest(sitl_fault_matrix_test SOURCES fault_matrix_test.cpp LIBS omnindt_board_sitl omnindt_ulog omnindt_inspection TIMEOUT 600)
