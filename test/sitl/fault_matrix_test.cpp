@@ -100,12 +100,14 @@ const Fault kRcLoss{"RC lost", "rc_sim loss", "", 0, ""};
 const Fault kGust{"gust 10 m/s to the wall, 3 s", "simulator gust 10 0 3", "", 0, ""};
 const Fault kSurface{"contact surface removed", "arm_sim surface off", "", 0, ""};
 const Fault kGaugeSilent{"gauge silent", "gauge_sim silent", "", 0, ""};
+const Fault kGaugeBlip{"gauge silent 12 s", "gauge_sim silent", "gauge_sim ok", 12.0, ""};
 const Fault kGaugeGarbage{"gauge sends garbage", "gauge_sim garbage", "", 0, ""};
 const Fault kCarriage{"battery carriage stuck", "arm_sim carriage stuck", "", 0, ""};
 const Fault kLowBattery{"battery low (10 %)", "simulator battery 0.1", "", 0, ""};
 const Fault kEmptyBattery{"battery empty (2 %)", "simulator battery 0.02", "", 0, ""};
 const Fault kArmCtl{"arm_controller stopped", "arm_controller stop", "", 0, "arm_controller"};
 const Fault kFtSensor{"ft_sensor stopped", "ft_sensor stop", "", 0, "ft_sensor"};
+const Fault kAllocator{"tilt_allocator stopped", "tilt_allocator stop", "", 0, "tilt_allocator"};
 const Fault kEchometer{"echometer stopped", "echometer stop", "", 0, "echometer"};
 const Fault kNdtMission{"ndt_mission stopped", "ndt_mission stop", "", 0, "ndt_mission"};
 
@@ -134,7 +136,7 @@ struct Result {
   double thickness{NAN};        // of the first record
   int reseats{0};
   double wall_clearance{NAN};   // m, smallest rotor-disc distance to the wall's plane
-  double force_at_land{NAN};    // N, probe contact force when the landing began
+  double force_at_land{NAN};    // N, probe contact force when the landing began (or the ground was hit)
   double last_on_wall{NAN};     // scenario time (s) the probe last pushed on the wall
   double max_force{0};          // N, largest probe contact force
   double touchdown_speed{0};    // m/s, fastest arrival on the ground after the take-off
@@ -294,6 +296,7 @@ Result fly(const Row &row) {
     if (height > 0.3) airborne = true;
     const bool on_ground = height < 0.05;
     if (airborne && on_ground && !was_on_ground) r.touchdown_speed = std::max(r.touchdown_speed, std::fabs(last_vz));
+    if (land_at_us == 0 && r.injected && airborne && on_ground) land_at_us = hrt_absolute_time();  // fell
     was_on_ground = on_ground;
     last_vz = static_cast<double>(truth.velocity[2]);
     if (airborne && on_ground && armed) {
@@ -492,6 +495,7 @@ const Row kRows[] = {
     {"SurfaceRemovedInMeasure", &kSurface, P::kMeasure, O::kAbortHome, S::REASON_CONTACT_LOST, nullptr},
     {"GaugeSilentInContact", &kGaugeSilent, P::kContact, O::kAbortHome, S::REASON_NO_READING, nullptr},
     {"GaugeSilentInMeasure", &kGaugeSilent, P::kMeasure, O::kAbortHome, S::REASON_NO_READING, nullptr},
+    {"GaugeSilentForAWhileInMeasure", &kGaugeBlip, P::kMeasure, O::kRetry, S::REASON_NONE, nullptr},
     {"GaugeGarbageInMeasure", &kGaugeGarbage, P::kMeasure, O::kAbortHome, S::REASON_NO_READING, nullptr},
     {"CarriageStuckInApproach", &kCarriage, P::kApproach, O::kContinue, S::REASON_NONE, nullptr},
     {"CarriageStuckInMeasure", &kCarriage, P::kMeasure, O::kContinue, S::REASON_NONE, nullptr},
@@ -501,6 +505,7 @@ const Row kRows[] = {
     {"ArmControllerStoppedInContact", &kArmCtl, P::kContact, O::kAbortHome, S::REASON_ARM_FAULT, kLeftOnTheWall},
     {"ArmControllerStoppedInMeasure", &kArmCtl, P::kMeasure, O::kAbortHome, S::REASON_ARM_FAULT, kLeftOnTheWall},
     {"FtSensorStoppedInContact", &kFtSensor, P::kContact, O::kAbortHome, S::REASON_FT_STALE, kLeftOnTheWall},
+    {"AllocatorStoppedInContact", &kAllocator, P::kContact, O::kDisarm, -1, nullptr},
     {"EchometerStoppedInMeasure", &kEchometer, P::kMeasure, O::kAbortHome, S::REASON_NO_READING, nullptr},
     {"NdtMissionStoppedInContact", &kNdtMission, P::kContact, O::kContinue, -1, kLeftOnTheWall},
 };
