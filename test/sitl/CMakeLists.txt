@@ -42,3 +42,9 @@ omnindt_add_gtest(sitl_failsafe_test SOURCES failsafe_test.cpp LIBS omnindt_boar
 # outcome and the safety properties asserted on each. ctest runs the Fast rows; `make fault-matrix`
 # runs every row (DISABLED_Full, ~35 flights) and prints the table.
 omnindt_add_gtest(sitl_fault_matrix_test SOURCES fault_matrix_test.cpp LIBS omnindt_board_sitl omnindt_ulog omnindt_inspection TIMEOUT 600)
+
+# Durability (issue 13): the image process SIGKILLed during a measurement, then restarted.
+omnindt_add_gtest(sitl_durability_test SOURCES durability_test.cpp LIBS omnindt_inspection omnindt_ulog TIMEOUT 300)
+target_compile_definitions(sitl_durability_test PRIVATE OMNINDT_IMAGE="$<TARGET_FILE:omnindt>"
+                                                        OMNINDT_ROMFS="${PROJECT_SOURCE_DIR}/ROMFS")
+add_dependencies(sitl_durability_test omnindt)
