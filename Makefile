@@ -11,7 +11,7 @@ SITL_DIR ?= $(BUILD_DIR)/sitl-run
 # first on PATH (pyenv, venv) may not.
 PYTHON ?= $(shell [ -x /usr/bin/python3 ] && echo /usr/bin/python3 || echo python3)
 
-.PHONY: all omnindt sitl test bench tsan asan fuzz check-howto fault-matrix setup configure clean
+.PHONY: all omnindt sitl test bench tsan asan fuzz check-howto fault-matrix soak setup configure clean
 
 all: omnindt
 
@@ -53,6 +53,12 @@ test: configure
 fault-matrix: configure
 	@cmake --build $(BUILD_DIR) --target sitl_fault_matrix_test -j$(JOBS)
 	@$(BUILD_DIR)/test/sitl/sitl_fault_matrix_test
+
+# Soak: an hour of simulated flight (10 sorties, 30 NDT cycles, random faults) in the omnindt
+# process; no crash, flat RSS, every cycle recorded (test/sitl/soak_test.cpp). A few minutes.
+soak: configure
+	@cmake --build $(BUILD_DIR) --target sitl_soak_test omnindt -j$(JOBS)
+	@$(BUILD_DIR)/test/sitl/sitl_soak_test --gtest_also_run_disabled_tests --gtest_filter='DISABLED_Soak.*'
 
 # Benchmarks print each figure beside its baseline from the same run, as ratios.
 bench: configure

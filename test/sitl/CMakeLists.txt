@@ -48,3 +48,9 @@ omnindt_add_gtest(sitl_durability_test SOURCES durability_test.cpp LIBS omnindt_
 target_compile_definitions(sitl_durability_test PRIVATE OMNINDT_IMAGE="$<TARGET_FILE:omnindt>"
                                                         OMNINDT_ROMFS="${PROJECT_SOURCE_DIR}/ROMFS")
 add_dependencies(sitl_durability_test omnindt)
+
+# Soak (issue 13): an hour of flight with random faults in the omnindt process; `make soak`.
+omnindt_add_gtest(sitl_soak_test SOURCES soak_test.cpp LIBS omnindt_ulog TIMEOUT 1800)
+target_compile_definitions(sitl_soak_test PRIVATE OMNINDT_IMAGE="$<TARGET_FILE:omnindt>"
+                                                  OMNINDT_ROMFS="${PROJECT_SOURCE_DIR}/ROMFS")
+add_dependencies(sitl_soak_test omnindt)
