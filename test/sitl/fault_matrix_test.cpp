@@ -458,8 +458,8 @@ const char *const kDescendOnTheWall =
     "vision lost in contact: the commander's descend failsafe starts at once, while the probe still pushes "
     "on the wall (ndt_mission's retract takes ~2 s): the probe is dragged down the wall";
 const char *const kLeftOnTheWall =
-    "the cycle cannot retract (its arm controller, F/T sensor or ndt_mission is gone, or the F/T bias "
-    "jumped): it ends IDLE with the probe still pushing on the wall (8-22 N, up to 76 N with the bias) for "
+    "the cycle cannot retract (its arm controller, F/T sensor or ndt_mission is gone): it ends IDLE with "
+    "the probe still pushing on the wall (1-19 N) for "
     "the rest of the flight, nothing backs the vehicle off, and the landing drags the probe down the wall";
 
 // Every row runs in ctest (~3 s each, ~2.5 min in all on one core); `make fault-matrix` runs
@@ -478,7 +478,7 @@ const Row kRows[] = {
     {"FtSaturatedInContact", &kFtSat, P::kContact, O::kAbortHome, S::REASON_FT_SATURATED, nullptr},
     {"FtSaturatedInMeasure", &kFtSat, P::kMeasure, O::kAbortHome, S::REASON_FT_SATURATED, nullptr},
     {"FtBiasJumpInContact", &kFtBias, P::kContact, O::kAbortHome, S::REASON_CONTACT_LOST, nullptr},
-    {"FtBiasJumpInMeasure", &kFtBias, P::kMeasure, O::kAbortHome, S::REASON_CONTACT_LOST, kLeftOnTheWall},
+    {"FtBiasJumpInMeasure", &kFtBias, P::kMeasure, O::kAbortHome, S::REASON_CONTACT_LOST, nullptr},
     {"VisionDropoutInFlight", &kVisionDrop, P::kFlight, O::kHold, S::REASON_NO_CONTACT, nullptr},
     {"VisionDropoutInContact", &kVisionDrop, P::kContact, O::kHold, S::REASON_VISION_LOSS, kDescendOnTheWall},
     {"VisionDropoutInMeasure", &kVisionDrop, P::kMeasure, O::kHold, S::REASON_VISION_LOSS, kDescendOnTheWall},
