@@ -37,3 +37,20 @@ target_compile_definitions(sitl_sortie_test PRIVATE OMNINDT_ROMFS="${PROJECT_SOU
 
 # Failsafes that end (issue 13): a chain module stopped in flight, all rotors failed, vision lost.
 omnindt_add_gtest(sitl_failsafe_test SOURCES failsafe_test.cpp LIBS omnindt_board_sitl omnindt_ulog TIMEOUT 600)
+
+# The fault matrix (issue 13): one fault in one phase of the reference flight per row, expected
+# outcome and the safety properties asserted on each. ctest runs the Fast rows; `make fault-matrix`
+# runs every row (DISABLED_Full, ~35 flights) and prints the table.
+omnindt_add_gtest(sitl_fault_matrix_test SOURCES fault_matrix_test.cpp LIBS omnindt_board_sitl omnindt_ulog omnindt_inspection TIMEOUT 600)
+
+# Durability (issue 13): the image process SIGKILLed during a measurement, then restarted.
+omnindt_add_gtest(sitl_durability_test SOURCES durability_test.cpp LIBS omnindt_inspection omnindt_ulog TIMEOUT 300)
+target_compile_definitions(sitl_durability_test PRIVATE OMNINDT_IMAGE="$<TARGET_FILE:omnindt>"
+                                                        OMNINDT_ROMFS="${PROJECT_SOURCE_DIR}/ROMFS")
+add_dependencies(sitl_durability_test omnindt)
+
+# Soak (issue 13): an hour of flight with random faults in the omnindt process; `make soak`.
+omnindt_add_gtest(sitl_soak_test SOURCES soak_test.cpp LIBS omnindt_ulog TIMEOUT 1800)
+target_compile_definitions(sitl_soak_test PRIVATE OMNINDT_IMAGE="$<TARGET_FILE:omnindt>"
+                                                  OMNINDT_ROMFS="${PROJECT_SOURCE_DIR}/ROMFS")
+add_dependencies(sitl_soak_test omnindt)
