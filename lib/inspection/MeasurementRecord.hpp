@@ -21,33 +21,33 @@ inline constexpr int kRecordSchema = 1;
 struct MeasurementRecord {
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-  uint64_t timestampUs{0};     // record time, since boot (us)
-  uint64_t cycleStartUs{0};    // the cycle's start command (us)
-  uint64_t windowStartUs{0};   // measurement window (us); 0 if MEASURE was never reached
-  uint64_t windowEndUs{0};
+  uint64_t timestamp_us{0};     // record time, since boot (us)
+  uint64_t cycle_start_us{0};    // the cycle's start command (us)
+  uint64_t window_start_us{0};   // measurement window (us); 0 if MEASURE was never reached
+  uint64_t window_end_us{0};
   std::string utc;             // wall-clock time of the record (ISO 8601, UTC), for the inspector
-  uint32_t pointId{0};
+  uint32_t point_id{0};
   uint16_t cycle{0};           // cycle on this point, 1-based
   bool ok{false};
-  uint8_t reasonCode{0};       // ndt_mission_status REASON_* (0 when ok)
+  uint8_t reason_code{0};       // ndt_mission_status REASON_* (0 when ok)
   std::string reason{"none"};  // its name (contact_lost, no_reading, ...)
   std::string source;          // rc, command, shell, sortie
-  double thicknessMean{kNaN}, thicknessStd{kNaN}, thicknessMin{kNaN}, thicknessMax{kNaN};  // mm
-  uint16_t sampleCount{0};     // valid samples in the window
-  uint16_t noReadingCount{0};  // no-reading packets in the window
-  uint8_t echoCount{0};        // minimum echo count over the window's samples
-  double velocity{kNaN};       // material sound velocity of the samples (m/s)
-  double forceSetpoint{kNaN};  // F_D (N)
-  double forceMean{kNaN}, forceStd{kNaN};  // contact force in the window (N)
-  double forceRmse{kNaN};      // RMS of (force - F_D) in the window (N)
-  double alignmentErrorDeg{kNaN};  // measured force direction vs the probe axis (deg)
-  std::array<double, 3> eePosition{kNaN, kNaN, kNaN};     // probe tip, world NED (m)
-  std::array<double, 4> eeQ{kNaN, kNaN, kNaN, kNaN};      // probe tip orientation, NED (w x y z)
-  std::array<double, 3> basePosition{kNaN, kNaN, kNaN};   // vehicle, NED (m)
-  std::array<double, 4> baseQ{kNaN, kNaN, kNaN, kNaN};    // vehicle attitude (w x y z)
-  double baseDriftMax{kNaN};   // largest vehicle displacement from where contact started (m)
+  double thickness_mean_mm{kNaN}, thickness_std_mm{kNaN}, thickness_min_mm{kNaN}, thickness_max_mm{kNaN};  // mm
+  uint16_t sample_count{0};     // valid samples in the window
+  uint16_t no_reading_count{0};  // no-reading packets in the window
+  uint8_t echo_count{0};        // minimum echo count over the window's samples
+  double velocity_m_s{kNaN};       // material sound velocity of the samples (m/s)
+  double force_setpoint_n{kNaN};  // F_D (N)
+  double force_mean_n{kNaN}, force_std_n{kNaN};  // contact force in the window (N)
+  double force_rmse_n{kNaN};      // RMS of (force - F_D) in the window (N)
+  double alignment_error_deg{kNaN};  // measured force direction vs the probe axis (deg)
+  std::array<double, 3> ee_position_ned_m{kNaN, kNaN, kNaN};     // probe tip, world NED (m)
+  std::array<double, 4> ee_q_ned{kNaN, kNaN, kNaN, kNaN};      // probe tip orientation, NED (w x y z)
+  std::array<double, 3> base_position_ned_m{kNaN, kNaN, kNaN};   // vehicle, NED (m)
+  std::array<double, 4> base_q_ned{kNaN, kNaN, kNaN, kNaN};    // vehicle attitude (w x y z)
+  double base_drift_max_m{kNaN};   // largest vehicle displacement from where contact started (m)
   uint16_t reseats{0};         // re-seat attempts in the cycle
-  double durationS() const { return timestampUs >= cycleStartUs ? 1e-6 * static_cast<double>(timestampUs - cycleStartUs) : 0.0; }
+  double durationS() const { return timestamp_us >= cycle_start_us ? 1e-6 * static_cast<double>(timestamp_us - cycle_start_us) : 0.0; }
 };
 
 // JSON object of a record (NaN -> null; a failed record's thickness fields are always null).

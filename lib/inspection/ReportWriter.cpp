@@ -75,7 +75,7 @@ Status ReportWriter::open(const std::string &path) {
   close();
   path_ = path;
   records_ = 0;
-  tornBytes_ = 0;
+  torn_bytes_ = 0;
   const std::filesystem::path p(path);
   std::error_code ec;
   if (p.has_parent_path()) {
@@ -109,7 +109,7 @@ Status ReportWriter::open(const std::string &path) {
         ::close(fd);
         return e;
       }
-      tornBytes_ = static_cast<uint64_t>(st.st_size - complete);
+      torn_bytes_ = static_cast<uint64_t>(st.st_size - complete);
     }
   }
   if (!existed) {
@@ -167,7 +167,7 @@ Expected<ReportContents> readReport(const std::string &path) {
   while (begin < all.size()) {
     const size_t end = all.find('\n', begin);
     if (end == std::string::npos) {
-      out.partialTailBytes = all.size() - begin;
+      out.partial_tail_bytes = all.size() - begin;
       break;
     }
     ++line_no;

@@ -42,13 +42,13 @@ class ReportWriter {
   Status appendLine(std::string_view line);
 
   uint64_t recordsWritten() const { return records_; }
-  uint64_t tornBytesRemoved() const { return tornBytes_; }  // cut by the last open()
+  uint64_t tornBytesRemoved() const { return torn_bytes_; }  // cut by the last open()
 
  private:
   int fd_{-1};
   std::string path_;
   uint64_t records_{0};
-  uint64_t tornBytes_{0};
+  uint64_t torn_bytes_{0};
 };
 
 // What a report file holds: its complete records in order. A trailing partial line is not a
@@ -56,7 +56,7 @@ class ReportWriter {
 // record is an error naming its line number.
 struct ReportContents {
   std::vector<MeasurementRecord> records;
-  uint64_t partialTailBytes{0};
+  uint64_t partial_tail_bytes{0};
 };
 Expected<ReportContents> readReport(const std::string &path);
 

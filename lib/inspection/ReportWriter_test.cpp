@@ -48,34 +48,34 @@ class TempDir {
 
 MeasurementRecord goodRecord(uint32_t point = 3, uint16_t cycle = 2) {
   MeasurementRecord r;
-  r.timestampUs = 12'500'000;
-  r.cycleStartUs = 2'000'000;
-  r.windowStartUs = 10'000'000;
-  r.windowEndUs = 12'000'000;
+  r.timestamp_us = 12'500'000;
+  r.cycle_start_us = 2'000'000;
+  r.window_start_us = 10'000'000;
+  r.window_end_us = 12'000'000;
   r.utc = "2026-12-16T11:01:06.123Z";
-  r.pointId = point;
+  r.point_id = point;
   r.cycle = cycle;
   r.ok = true;
   r.reason = "none";
   r.source = "rc";
-  r.thicknessMean = 19.01;
-  r.thicknessStd = 0.02;
-  r.thicknessMin = 18.98;
-  r.thicknessMax = 19.04;
-  r.sampleCount = 6;
-  r.noReadingCount = 1;
-  r.echoCount = 3;
-  r.velocity = 5920.0;
-  r.forceSetpoint = 3.5;
-  r.forceMean = 3.49;
-  r.forceStd = 0.03;
-  r.forceRmse = 0.0316;
-  r.alignmentErrorDeg = 1.2;
-  r.eePosition = {1.0, 0.0, -1.4};
-  r.eeQ = {1.0, 0.0, 0.0, 0.0};
-  r.basePosition = {0.55, 0.0, -1.5};
-  r.baseQ = {1.0, 0.0, 0.0, 0.0};
-  r.baseDriftMax = 0.004;
+  r.thickness_mean_mm = 19.01;
+  r.thickness_std_mm = 0.02;
+  r.thickness_min_mm = 18.98;
+  r.thickness_max_mm = 19.04;
+  r.sample_count = 6;
+  r.no_reading_count = 1;
+  r.echo_count = 3;
+  r.velocity_m_s = 5920.0;
+  r.force_setpoint_n = 3.5;
+  r.force_mean_n = 3.49;
+  r.force_std_n = 0.03;
+  r.force_rmse_n = 0.0316;
+  r.alignment_error_deg = 1.2;
+  r.ee_position_ned_m = {1.0, 0.0, -1.4};
+  r.ee_q_ned = {1.0, 0.0, 0.0, 0.0};
+  r.base_position_ned_m = {0.55, 0.0, -1.5};
+  r.base_q_ned = {1.0, 0.0, 0.0, 0.0};
+  r.base_drift_max_m = 0.004;
   r.reseats = 0;
   return r;
 }
@@ -83,10 +83,10 @@ MeasurementRecord goodRecord(uint32_t point = 3, uint16_t cycle = 2) {
 MeasurementRecord failedRecord() {
   MeasurementRecord r = goodRecord();
   r.ok = false;
-  r.reasonCode = 5;
+  r.reason_code = 5;
   r.reason = "no_reading";
-  r.thicknessMean = 19.0;  // must never reach the report
-  r.sampleCount = 0;
+  r.thickness_mean_mm = 19.0;  // must never reach the report
+  r.sample_count = 0;
   return r;
 }
 
@@ -120,21 +120,21 @@ TEST(ReportWriter, AppendsOneLinePerRecordThatReadsBackEqual) {
   ASSERT_TRUE(read_c) << read_c.error();
   const ReportContents &c = read_c.value();
   ASSERT_EQ(c.records.size(), 2u);
-  EXPECT_EQ(c.partialTailBytes, 0u);
+  EXPECT_EQ(c.partial_tail_bytes, 0u);
   const MeasurementRecord &a = c.records[0];
   EXPECT_TRUE(a.ok);
-  EXPECT_EQ(a.pointId, 1u);
-  EXPECT_DOUBLE_EQ(a.thicknessMean, 19.01);
-  EXPECT_DOUBLE_EQ(a.forceRmse, 0.0316);
-  EXPECT_EQ(a.eePosition[2], -1.4);
+  EXPECT_EQ(a.point_id, 1u);
+  EXPECT_DOUBLE_EQ(a.thickness_mean_mm, 19.01);
+  EXPECT_DOUBLE_EQ(a.force_rmse_n, 0.0316);
+  EXPECT_EQ(a.ee_position_ned_m[2], -1.4);
   EXPECT_EQ(a.utc, "2026-12-16T11:01:06.123Z");
   EXPECT_FALSE(c.records[1].ok);
-  EXPECT_TRUE(std::isnan(c.records[1].thicknessMean));
+  EXPECT_TRUE(std::isnan(c.records[1].thickness_mean_mm));
 }
 
 TEST(ReportWriter, AFailedRecordNeverCarriesAThicknessAndNaNIsNull) {
   MeasurementRecord r = failedRecord();
-  r.alignmentErrorDeg = MeasurementRecord::kNaN;
+  r.alignment_error_deg = MeasurementRecord::kNaN;
   const nlohmann::json j = toJson(r);
   for (const char *k : {"thickness_mean_mm", "thickness_std_mm", "thickness_min_mm", "thickness_max_mm", "alignment_error_deg"}) {
     EXPECT_TRUE(j.at(k).is_null()) << k;
@@ -166,7 +166,7 @@ TEST(ReportWriter, TornTailIsCutOnOpenAndTheNextRecordStartsOnItsOwnLine) {
   ASSERT_TRUE(read_before) << read_before.error();
   const ReportContents &before = read_before.value();
   EXPECT_EQ(before.records.size(), 2u);
-  EXPECT_EQ(before.partialTailBytes, torn.size());
+  EXPECT_EQ(before.partial_tail_bytes, torn.size());
 
   ReportWriter w;
   ASSERT_TRUE(w.open(path).ok());
@@ -177,8 +177,8 @@ TEST(ReportWriter, TornTailIsCutOnOpenAndTheNextRecordStartsOnItsOwnLine) {
   ASSERT_TRUE(read_after) << read_after.error();
   const ReportContents &after = read_after.value();
   ASSERT_EQ(after.records.size(), 3u);
-  EXPECT_EQ(after.records[2].pointId, 4u);
-  EXPECT_EQ(after.partialTailBytes, 0u);
+  EXPECT_EQ(after.records[2].point_id, 4u);
+  EXPECT_EQ(after.partial_tail_bytes, 0u);
 }
 
 TEST(ReportWriter, NulBytesLeftByACrashAreCutToo) {
@@ -214,7 +214,7 @@ TEST(ReportWriter, ARestartAppends) {
   ASSERT_TRUE(read_c) << read_c.error();
   const ReportContents &c = read_c.value();
   ASSERT_EQ(c.records.size(), 6u);
-  for (size_t i = 0; i < 6; ++i) EXPECT_EQ(c.records[i].pointId, i / 2);
+  for (size_t i = 0; i < 6; ++i) EXPECT_EQ(c.records[i].point_id, i / 2);
 }
 
 // A process killed (SIGKILL) at random moments while appending as fast as it can: after each
@@ -248,7 +248,7 @@ TEST(ReportWriter, KilledWritersLeaveOnlyCompleteRecords) {
     const Expected<ReportContents> read_c = readReport(path);
     ASSERT_TRUE(read_c) << read_c.error();
     const ReportContents &c = read_c.value();
-    EXPECT_EQ(c.partialTailBytes, 0u);
+    EXPECT_EQ(c.partial_tail_bytes, 0u);
   }
   const Expected<ReportContents> read_c = readReport(path);
   ASSERT_TRUE(read_c) << read_c.error();
@@ -257,8 +257,8 @@ TEST(ReportWriter, KilledWritersLeaveOnlyCompleteRecords) {
   // Within each writer's run the cycles are consecutive from 0: no record lost in the middle.
   std::map<uint32_t, uint16_t> next;
   for (const MeasurementRecord &r : c.records) {
-    EXPECT_EQ(r.cycle, next[r.pointId]) << "point " << r.pointId;
-    next[r.pointId] = static_cast<uint16_t>(r.cycle + 1);
+    EXPECT_EQ(r.cycle, next[r.point_id]) << "point " << r.point_id;
+    next[r.point_id] = static_cast<uint16_t>(r.cycle + 1);
   }
   std::printf("  %zu records over 12 kills, %llu torn bytes cut\n", c.records.size(), static_cast<unsigned long long>(cut));
 }

@@ -594,7 +594,7 @@ void NdtMission::runPhase(const Health &h) {
           finalLeg_ = true;
           const inspection::MeasurementRecord &r = *pendingRecord_;
           enter(Phase::Retract, Sub::None,
-                format("%.2f mm, std %.3f, n %u, F %.2f N", r.thicknessMean, r.thicknessStd, r.sampleCount, r.forceMean));
+                format("%.2f mm, std %.3f, n %u, F %.2f N", r.thickness_mean_mm, r.thickness_std_mm, r.sample_count, r.force_mean_n));
           break;
         }
       }
@@ -642,37 +642,37 @@ void NdtMission::runPhase(const Health &h) {
 void NdtMission::emitRecord(bool ok, Reason reason) {
   inspection::MeasurementRecord r;
   const uint64_t now = in_.nowUs;
-  r.timestampUs = now;
-  r.cycleStartUs = cycleStartUs_;
-  r.pointId = status_.pointId;
+  r.timestamp_us = now;
+  r.cycle_start_us = cycleStartUs_;
+  r.point_id = status_.pointId;
   r.cycle = status_.cycle;
   r.ok = ok;
-  r.reasonCode = static_cast<uint8_t>(reason);
+  r.reason_code = static_cast<uint8_t>(reason);
   r.reason = toString(reason);
   r.source = toString(status_.source);
-  r.forceSetpoint = c_.forceSetpoint;
+  r.force_setpoint_n = c_.forceSetpoint;
   r.reseats = reseatsDone_;
   if (measureStartUs_ != 0) {
-    r.windowStartUs = accepted_.empty() ? std::max(measureStartUs_, forces_.empty() ? now : forces_.front().timeUs)
+    r.window_start_us = accepted_.empty() ? std::max(measureStartUs_, forces_.empty() ? now : forces_.front().timeUs)
                                         : accepted_.front().timeUs;
-    r.windowEndUs = now;
+    r.window_end_us = now;
     const ThicknessStats t = thicknessStats(accepted_);
-    r.sampleCount = static_cast<uint16_t>(std::min<size_t>(accepted_.size(), 65535));
-    r.noReadingCount = static_cast<uint16_t>(std::count_if(rejectedUs_.begin(), rejectedUs_.end(),
-                                                           [&](uint64_t tu) { return tu >= r.windowStartUs; }));
-    r.echoCount = t.minEchoCount;
-    r.velocity = t.velocity;
+    r.sample_count = static_cast<uint16_t>(std::min<size_t>(accepted_.size(), 65535));
+    r.no_reading_count = static_cast<uint16_t>(std::count_if(rejectedUs_.begin(), rejectedUs_.end(),
+                                                           [&](uint64_t tu) { return tu >= r.window_start_us; }));
+    r.echo_count = t.minEchoCount;
+    r.velocity_m_s = t.velocity;
     if (ok) {
-      r.thicknessMean = t.mean;
-      r.thicknessStd = t.std;
-      r.thicknessMin = t.min;
-      r.thicknessMax = t.max;
+      r.thickness_mean_mm = t.mean;
+      r.thickness_std_mm = t.std;
+      r.thickness_min_mm = t.min;
+      r.thickness_max_mm = t.max;
     }
-    const ForceStats f = forceStats(forces_, r.windowStartUs, r.windowEndUs, c_.forceSetpoint);
-    r.forceMean = f.mean;
-    r.forceStd = f.std;
-    r.forceRmse = f.rmse;
-    r.alignmentErrorDeg = alignmentErrorDeg(c_.ftToTool * f.meanFtForce);
+    const ForceStats f = forceStats(forces_, r.window_start_us, r.window_end_us, c_.forceSetpoint);
+    r.force_mean_n = f.mean;
+    r.force_std_n = f.std;
+    r.force_rmse_n = f.rmse;
+    r.alignment_error_deg = alignmentErrorDeg(c_.ftToTool * f.meanFtForce);
   }
   const ArmInput &a = in_.arm;
   const VehicleInput &v = in_.vehicle;
@@ -680,16 +680,16 @@ void NdtMission::emitRecord(bool ok, Reason reason) {
                     v.attitude.norm() > 0.5;
   if (pose) {
     const Eigen::Quaterniond qb = v.attitude.normalized();
-    r.basePosition = {v.position.x(), v.position.y(), v.position.z()};
-    r.baseQ = {qb.w(), qb.x(), qb.y(), qb.z()};
+    r.base_position_ned_m = {v.position.x(), v.position.y(), v.position.z()};
+    r.base_q_ned = {qb.w(), qb.x(), qb.y(), qb.z()};
     if (a.tipPosition.allFinite() && a.tipOrientation.coeffs().allFinite() && a.tipOrientation.norm() > 0.5) {
       const Eigen::Vector3d tip = v.position + qb * (c_.mountTranslation + c_.mountRotation * a.tipPosition);
       const Eigen::Quaterniond qt = (qb * Eigen::Quaterniond(c_.mountRotation) * a.tipOrientation.normalized()).normalized();
-      r.eePosition = {tip.x(), tip.y(), tip.z()};
-      r.eeQ = {qt.w(), qt.x(), qt.y(), qt.z()};
+      r.ee_position_ned_m = {tip.x(), tip.y(), tip.z()};
+      r.ee_q_ned = {qt.w(), qt.x(), qt.y(), qt.z()};
     }
   }
-  r.baseDriftMax = haveContactBase_ ? driftMax_ : kNaN;
+  r.base_drift_max_m = haveContactBase_ ? driftMax_ : kNaN;
   pendingRecord_ = std::move(r);
 }
 

@@ -262,12 +262,12 @@ void checkOutput(const Output &o, const Config &c) {
   if (o.record) {
     const MeasurementRecord &r = *o.record;
     if (!r.ok) {
-      ASSERT_TRUE(std::isnan(r.thicknessMean) && std::isnan(r.thicknessStd) && std::isnan(r.thicknessMin) &&
-                  std::isnan(r.thicknessMax));
-      ASSERT_NE(r.reasonCode, 0);
+      ASSERT_TRUE(std::isnan(r.thickness_mean_mm) && std::isnan(r.thickness_std_mm) && std::isnan(r.thickness_min_mm) &&
+                  std::isnan(r.thickness_max_mm));
+      ASSERT_NE(r.reason_code, 0);
     } else {
-      ASSERT_TRUE(std::isfinite(r.thicknessMean));
-      ASSERT_EQ(r.reasonCode, 0);
+      ASSERT_TRUE(std::isfinite(r.thickness_mean_mm));
+      ASSERT_EQ(r.reason_code, 0);
     }
   }
 }
@@ -342,7 +342,7 @@ void expectAbortEndsHome(Harness &h, Reason reason, bool retractFirst) {
   EXPECT_EQ(h.mission.status().lastReason, reason) << toString(h.mission.status().lastReason) << "\n" << h.logText();
   ASSERT_EQ(h.records.size(), 1u);
   EXPECT_FALSE(h.records[0].ok);
-  EXPECT_EQ(h.records[0].reasonCode, static_cast<uint8_t>(reason));
+  EXPECT_EQ(h.records[0].reason_code, static_cast<uint8_t>(reason));
   EXPECT_EQ(h.records[0].reason, toString(reason));
   EXPECT_EQ(h.mission.status().cyclesFailed, 1);
   EXPECT_EQ(h.mission.status().cyclesOk, 0);
@@ -377,25 +377,25 @@ TEST(NdtMission, NominalCycleVisitsEveryPhaseInOrderAndRecordsTheThickness) {
   const MeasurementRecord &r = h.records[0];
   EXPECT_TRUE(r.ok);
   EXPECT_EQ(r.reason, "none");
-  EXPECT_NEAR(r.thicknessMean, 19.0, 0.02);
-  EXPECT_GE(r.sampleCount, 5);
-  EXPECT_LE(r.thicknessMax - r.thicknessMin, 0.1 + 1e-9);
-  EXPECT_EQ(r.echoCount, 3);
-  EXPECT_DOUBLE_EQ(r.velocity, 5920.0);
-  EXPECT_NEAR(r.forceMean, kFd, 0.3);
-  EXPECT_LT(r.forceRmse, 0.3);
-  EXPECT_NEAR(r.alignmentErrorDeg, 0.0, 1e-6);
-  EXPECT_EQ(r.pointId, 0u);
+  EXPECT_NEAR(r.thickness_mean_mm, 19.0, 0.02);
+  EXPECT_GE(r.sample_count, 5);
+  EXPECT_LE(r.thickness_max_mm - r.thickness_min_mm, 0.1 + 1e-9);
+  EXPECT_EQ(r.echo_count, 3);
+  EXPECT_DOUBLE_EQ(r.velocity_m_s, 5920.0);
+  EXPECT_NEAR(r.force_mean_n, kFd, 0.3);
+  EXPECT_LT(r.force_rmse_n, 0.3);
+  EXPECT_NEAR(r.alignment_error_deg, 0.0, 1e-6);
+  EXPECT_EQ(r.point_id, 0u);
   EXPECT_EQ(r.cycle, 1);
   EXPECT_EQ(r.source, "shell");
-  EXPECT_GT(r.windowEndUs, r.windowStartUs);
-  EXPECT_LE(r.windowEndUs - r.windowStartUs, 2'000'000u);
-  EXPECT_GT(r.windowStartUs, r.cycleStartUs);
-  EXPECT_NEAR(r.basePosition[2], -1.5, 1e-12);
-  EXPECT_NEAR(r.baseDriftMax, 0.0, 1e-12);
+  EXPECT_GT(r.window_end_us, r.window_start_us);
+  EXPECT_LE(r.window_end_us - r.window_start_us, 2'000'000u);
+  EXPECT_GT(r.window_start_us, r.cycle_start_us);
+  EXPECT_NEAR(r.base_position_ned_m[2], -1.5, 1e-12);
+  EXPECT_NEAR(r.base_drift_max_m, 0.0, 1e-12);
   // Tip in NED: identity mount and attitude put it at vehicle + tip (at the wall).
-  EXPECT_NEAR(r.eePosition[0], 0.40, 1e-9);
-  EXPECT_NEAR(r.eePosition[2], -1.5 + 0.10, 1e-9);
+  EXPECT_NEAR(r.ee_position_ned_m[0], 0.40, 1e-9);
+  EXPECT_NEAR(r.ee_position_ned_m[2], -1.5 + 0.10, 1e-9);
   EXPECT_EQ(h.mission.status().cyclesOk, 1);
   EXPECT_EQ(h.mission.status().cyclesFailed, 0);
   EXPECT_EQ(h.mission.status().lastReason, Reason::None);
@@ -466,13 +466,13 @@ TEST(NdtMission, NextRunsAnotherCycleOnTheSamePointAndStartANewPoint) {
   ASSERT_TRUE(h.command(Action::Next, Source::Command, 42).accepted);
   ASSERT_TRUE(h.runUntilIdle());
   ASSERT_EQ(h.records.size(), 4u);
-  EXPECT_EQ(h.records[0].pointId, 0u);
+  EXPECT_EQ(h.records[0].point_id, 0u);
   EXPECT_EQ(h.records[0].cycle, 1);
-  EXPECT_EQ(h.records[1].pointId, 0u);
+  EXPECT_EQ(h.records[1].point_id, 0u);
   EXPECT_EQ(h.records[1].cycle, 2);
-  EXPECT_EQ(h.records[2].pointId, 1u);
+  EXPECT_EQ(h.records[2].point_id, 1u);
   EXPECT_EQ(h.records[2].cycle, 1);
-  EXPECT_EQ(h.records[3].pointId, 42u);
+  EXPECT_EQ(h.records[3].point_id, 42u);
   EXPECT_EQ(h.records[3].cycle, 1);
   EXPECT_EQ(h.records[3].source, "command");
   EXPECT_EQ(h.mission.status().cyclesOk, 4);
@@ -612,7 +612,7 @@ TEST(NdtMission, BenchModeStartsOnTheGroundWithoutAVehicle) {
   ASSERT_TRUE(h.runUntilIdle());
   ASSERT_EQ(h.records.size(), 1u);
   EXPECT_TRUE(h.records[0].ok);
-  EXPECT_TRUE(std::isnan(h.records[0].basePosition[0]));
+  EXPECT_TRUE(std::isnan(h.records[0].base_position_ned_m[0]));
 }
 
 // ---------------------------------------------------------------- HOME, PRIME, TARE
@@ -779,7 +779,7 @@ TEST(NdtMission, MeasureWaitsForConsistentSamples) {
   h.world.gaugeNoise = 0.02;
   ASSERT_TRUE(h.runUntilPhase(Phase::Retract, 10.0));
   EXPECT_TRUE(h.records.at(0).ok);
-  EXPECT_LE(h.records[0].thicknessMax - h.records[0].thicknessMin, 0.1 + 1e-9);
+  EXPECT_LE(h.records[0].thickness_max_mm - h.records[0].thickness_min_mm, 0.1 + 1e-9);
 }
 
 TEST(NdtMission, SilentGaugeReseatsThenFailsWithNoReadingAndNoThickness) {
@@ -793,10 +793,10 @@ TEST(NdtMission, SilentGaugeReseatsThenFailsWithNoReadingAndNoThickness) {
   ASSERT_EQ(h.records.size(), 1u);
   const MeasurementRecord &r = h.records[0];
   EXPECT_FALSE(r.ok);
-  EXPECT_TRUE(std::isnan(r.thicknessMean));
+  EXPECT_TRUE(std::isnan(r.thickness_mean_mm));
   EXPECT_EQ(r.reseats, 2);
-  EXPECT_EQ(r.sampleCount, 0);
-  EXPECT_GT(r.noReadingCount, 0);
+  EXPECT_EQ(r.sample_count, 0);
+  EXPECT_GT(r.no_reading_count, 0);
   // The force went down by reseatDrop and back up twice.
   int reseatLines = 0;
   for (const std::string &l : h.log) reseatLines += l.find("-> CONTACT (re-seat") != std::string::npos;
@@ -834,8 +834,8 @@ TEST(NdtMission, AForceThatNeverSeatsGoesToMeasureAfterTheContactTimeoutThenFail
   ASSERT_TRUE(h.runUntilIdle());
   EXPECT_EQ(h.mission.status().lastReason, Reason::NoReading);  // samples at the wrong force never count
   ASSERT_EQ(h.records.size(), 1u);
-  EXPECT_NEAR(h.records[0].forceMean, 2.5, 1e-6);
-  EXPECT_NEAR(h.records[0].forceRmse, 1.0, 1e-6);
+  EXPECT_NEAR(h.records[0].force_mean_n, 2.5, 1e-6);
+  EXPECT_NEAR(h.records[0].force_rmse_n, 1.0, 1e-6);
 }
 
 TEST(NdtMission, TheFinalLegEndsIdleEvenWhenTheArmNeverComesBack) {
@@ -875,7 +875,7 @@ TEST(NdtMission, MisalignedContactForceGivesTheAlignmentError) {
   h.start();
   ASSERT_TRUE(h.runUntilIdle());
   ASSERT_EQ(h.records.size(), 1u);
-  EXPECT_NEAR(h.records[0].alignmentErrorDeg, 5.0, 0.3);
+  EXPECT_NEAR(h.records[0].alignment_error_deg, 5.0, 0.3);
 }
 
 // ---------------------------------------------------------------- abort reasons during contact
@@ -1028,9 +1028,9 @@ TEST(NdtMission, RcSwitchOnAgainNearTheSameSpotIsTheNextCycleFarIsANewPoint) {
   ASSERT_TRUE(h.mission.status().active);
   ASSERT_TRUE(h.runUntilIdle());
   ASSERT_EQ(h.records.size(), 3u);
-  EXPECT_EQ(h.records[1].pointId, 0u);
+  EXPECT_EQ(h.records[1].point_id, 0u);
   EXPECT_EQ(h.records[1].cycle, 2);
-  EXPECT_EQ(h.records[2].pointId, 1u);
+  EXPECT_EQ(h.records[2].point_id, 1u);
   EXPECT_EQ(h.records[2].cycle, 1);
 }
 

@@ -74,7 +74,7 @@ Expected<json> buildReport(const InspectionPlan &plan, const std::vector<inspect
   std::vector<const inspection::MeasurementRecord *> mine;
   for (const inspection::MeasurementRecord &r : records) {
     if (r.source != "sortie") continue;
-    if (log && log->endUs > 0 && (r.cycleStartUs < log->startUs || r.cycleStartUs > log->endUs)) continue;
+    if (log && log->endUs > 0 && (r.cycle_start_us < log->startUs || r.cycle_start_us > log->endUs)) continue;
     mine.push_back(&r);
   }
   std::optional<Date> survey = options.surveyDate;
@@ -103,7 +103,7 @@ Expected<json> buildReport(const InspectionPlan &plan, const std::vector<inspect
     const inspection::MeasurementRecord *good = nullptr, *lastFailed = nullptr;
     int attempts = 0;
     for (const inspection::MeasurementRecord *r : mine) {
-      if (r->pointId != i) continue;
+      if (r->point_id != i) continue;
       ++attempts;
       if (r->ok) good = r;
       else lastFailed = r;
@@ -135,20 +135,20 @@ Expected<json> buildReport(const InspectionPlan &plan, const std::vector<inspect
     if (good) {
       const inspection::MeasurementRecord &r = *good;
       ++measured;
-      j["reading"] = {{"mean_mm", num(r.thicknessMean)}, {"std_mm", num(r.thicknessStd)},
-                      {"min_mm", num(r.thicknessMin)},   {"max_mm", num(r.thicknessMax)},
-                      {"n", r.sampleCount},               {"no_reading_count", r.noReadingCount},
-                      {"echo_count", r.echoCount},        {"velocity_m_s", num(r.velocity)}};
-      j["force"] = {{"setpoint_n", num(r.forceSetpoint)}, {"mean_n", num(r.forceMean)}, {"std_n", num(r.forceStd)},
-                    {"rmse_n", num(r.forceRmse)}};
-      j["alignment_error_deg"] = num(r.alignmentErrorDeg);
+      j["reading"] = {{"mean_mm", num(r.thickness_mean_mm)}, {"std_mm", num(r.thickness_std_mm)},
+                      {"min_mm", num(r.thickness_min_mm)},   {"max_mm", num(r.thickness_max_mm)},
+                      {"n", r.sample_count},               {"no_reading_count", r.no_reading_count},
+                      {"echo_count", r.echo_count},        {"velocity_m_s", num(r.velocity_m_s)}};
+      j["force"] = {{"setpoint_n", num(r.force_setpoint_n)}, {"mean_n", num(r.force_mean_n)}, {"std_n", num(r.force_std_n)},
+                    {"rmse_n", num(r.force_rmse_n)}};
+      j["alignment_error_deg"] = num(r.alignment_error_deg);
       j["cycle_s"] = r.durationS();
       j["utc"] = r.utc;
-      j["t_actual_mm"] = num(r.thicknessMean);
+      j["t_actual_mm"] = num(r.thickness_mean_mm);
       std::vector<Reading> history = p.readings;
       if (plan.installed) history.push_back({*plan.installed, p.nominal});
       const Expected<Assessment> a =
-          assess(r.thicknessMean, *survey, p.tRequired, history, plan.report.maxIntervalYears);
+          assess(r.thickness_mean_mm, *survey, p.tRequired, history, plan.report.maxIntervalYears);
       if (!a) return Expected<json>::failure("point " + p.id + ": " + a.error());
       const Assessment &as = a.value();
       j["long_term_rate_mm_y"] = opt(as.longTermRate);
@@ -164,9 +164,9 @@ Expected<json> buildReport(const InspectionPlan &plan, const std::vector<inspect
       if (!p.readings.empty()) {
         const Reading latest = *std::max_element(p.readings.begin(), p.readings.end(),
                                                  [](const Reading &x, const Reading &y) { return x.date < y.date; });
-        if (r.thicknessMean > latest.thickness + kThicknessGainMm) flags.push_back("thickness_gain");
+        if (r.thickness_mean_mm > latest.thickness + kThicknessGainMm) flags.push_back("thickness_gain");
       }
-      if (std::isfinite(r.alignmentErrorDeg) && r.alignmentErrorDeg > kAlignmentFlagDeg) flags.push_back("misaligned");
+      if (std::isfinite(r.alignment_error_deg) && r.alignment_error_deg > kAlignmentFlagDeg) flags.push_back("misaligned");
     } else {
       for (const char *k : {"reading", "force", "alignment_error_deg", "t_actual_mm", "long_term_rate_mm_y",
                             "short_term_rate_mm_y", "governing_rate_mm_y", "remaining_life_y", "next_inspection"}) {

@@ -24,26 +24,26 @@ const std::string kTruth = std::string(OMNINDT_ROMFS) + "/sortie/two_walls.truth
 
 inspection::MeasurementRecord record(uint32_t point, bool ok, double thickness, uint64_t startUs) {
   inspection::MeasurementRecord r;
-  r.pointId = point;
+  r.point_id = point;
   r.cycle = 1;
   r.ok = ok;
   r.source = "sortie";
   r.reason = ok ? "none" : "no_reading";
-  r.reasonCode = ok ? 0 : 5;
-  r.cycleStartUs = startUs;
-  r.timestampUs = startUs + 30000000;
+  r.reason_code = ok ? 0 : 5;
+  r.cycle_start_us = startUs;
+  r.timestamp_us = startUs + 30000000;
   r.utc = "2026-06-01T10:00:00.000Z";
   if (ok) {
-    r.thicknessMean = r.thicknessMin = r.thicknessMax = thickness;
-    r.thicknessStd = 0.0;
-    r.sampleCount = 5;
-    r.echoCount = 3;
+    r.thickness_mean_mm = r.thickness_min_mm = r.thickness_max_mm = thickness;
+    r.thickness_std_mm = 0.0;
+    r.sample_count = 5;
+    r.echo_count = 3;
   }
-  r.forceSetpoint = 3.5;
-  r.forceMean = 3.5;
-  r.forceStd = 0.03;
-  r.forceRmse = 0.03;
-  r.alignmentErrorDeg = 0.5;
+  r.force_setpoint_n = 3.5;
+  r.force_mean_n = 3.5;
+  r.force_std_n = 0.03;
+  r.force_rmse_n = 0.03;
+  r.alignment_error_deg = 0.5;
   return r;
 }
 

@@ -196,7 +196,7 @@ void NdtMissionModule::Run() {
   }
   if (out.record && out.record->source == ndt::toString(ndt::Source::Sortie)) {
     sortie_cycle_end_ = sortie::SortieInput::CycleEnd{
-        out.record->ok, ndt::toString(static_cast<ndt::Reason>(out.record->reasonCode))};
+        out.record->ok, ndt::toString(static_cast<ndt::Reason>(out.record->reason_code))};
   }
   publish(out, now);
 }
@@ -616,29 +616,29 @@ void NdtMissionModule::writeRecord(const inspection::MeasurementRecord &record_i
   record.utc = inspection::utcNow();
   thickness_measurement_s m{};
   m.timestamp = now;
-  m.timestamp_start = record.windowStartUs;
-  m.timestamp_end = record.windowEndUs;
-  m.point_id = record.pointId;
+  m.timestamp_start = record.window_start_us;
+  m.timestamp_end = record.window_end_us;
+  m.point_id = record.point_id;
   m.cycle = record.cycle;
   m.status = record.ok ? thickness_measurement_s::STATUS_OK : thickness_measurement_s::STATUS_FAILED;
-  m.reason = record.reasonCode;
+  m.reason = record.reason_code;
   const float nan = NAN;
-  m.thickness_mean = record.ok ? static_cast<float>(record.thicknessMean) : nan;
-  m.thickness_std = record.ok ? static_cast<float>(record.thicknessStd) : nan;
-  m.thickness_min = record.ok ? static_cast<float>(record.thicknessMin) : nan;
-  m.thickness_max = record.ok ? static_cast<float>(record.thicknessMax) : nan;
-  m.sample_count = record.sampleCount;
-  m.no_reading_count = record.noReadingCount;
-  m.echo_count = record.echoCount;
-  m.velocity = static_cast<float>(record.velocity);
-  m.force_setpoint = static_cast<float>(record.forceSetpoint);
-  m.force_mean = static_cast<float>(record.forceMean);
-  m.force_std = static_cast<float>(record.forceStd);
-  m.alignment_error = static_cast<float>(record.alignmentErrorDeg);
-  put(record.eePosition, m.ee_position);
-  put(record.eeQ, m.ee_q);
-  put(record.basePosition, m.base_position);
-  put(record.baseQ, m.base_q);
+  m.thickness_mean = record.ok ? static_cast<float>(record.thickness_mean_mm) : nan;
+  m.thickness_std = record.ok ? static_cast<float>(record.thickness_std_mm) : nan;
+  m.thickness_min = record.ok ? static_cast<float>(record.thickness_min_mm) : nan;
+  m.thickness_max = record.ok ? static_cast<float>(record.thickness_max_mm) : nan;
+  m.sample_count = record.sample_count;
+  m.no_reading_count = record.no_reading_count;
+  m.echo_count = record.echo_count;
+  m.velocity = static_cast<float>(record.velocity_m_s);
+  m.force_setpoint = static_cast<float>(record.force_setpoint_n);
+  m.force_mean = static_cast<float>(record.force_mean_n);
+  m.force_std = static_cast<float>(record.force_std_n);
+  m.alignment_error = static_cast<float>(record.alignment_error_deg);
+  put(record.ee_position_ned_m, m.ee_position);
+  put(record.ee_q_ned, m.ee_q);
+  put(record.base_position_ned_m, m.base_position);
+  put(record.base_q_ned, m.base_q);
   measurement_pub_.publish(m);
   ++records_;
 
@@ -651,7 +651,7 @@ void NdtMissionModule::writeRecord(const inspection::MeasurementRecord &record_i
     ++report_errors_;
     report_error_ = error;
     writer_.close();
-    OMNI_ERR("ndt_mission: record p%u c%u not written: %s", record.pointId, record.cycle, error.c_str());
+    OMNI_ERR("ndt_mission: record p%u c%u not written: %s", record.point_id, record.cycle, error.c_str());
   }
 }
 

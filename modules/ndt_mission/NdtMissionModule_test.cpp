@@ -332,8 +332,8 @@ TEST_F(NdtMissionModuleTest, ACompanionCommandRunsAFullCycleWithAckRecordAndRepo
   const inspection::ReportContents &c = read.value();
   ASSERT_EQ(c.records.size(), 1u);
   EXPECT_TRUE(c.records[0].ok);
-  EXPECT_EQ(c.records[0].pointId, 12u);
-  EXPECT_NEAR(c.records[0].thicknessMean, m.thickness_mean, 1e-5);
+  EXPECT_EQ(c.records[0].point_id, 12u);
+  EXPECT_NEAR(c.records[0].thickness_mean_mm, m.thickness_mean, 1e-5);
   EXPECT_EQ(c.records[0].utc.size(), 24u);  // 2026-12-16T11:01:06.123Z
   EXPECT_EQ(mission_->report().recordsWritten(), 1u);
 }
@@ -470,7 +470,7 @@ TEST_F(NdtMissionModuleTest, ARestartAppendsToTheReport) {
   ASSERT_TRUE(read) << read.error();
   const inspection::ReportContents &c = read.value();
   ASSERT_EQ(c.records.size(), 2u);
-  EXPECT_EQ(c.partialTailBytes, 0u);
+  EXPECT_EQ(c.partial_tail_bytes, 0u);
   EXPECT_TRUE(c.records[0].ok && c.records[1].ok);
 }
 
