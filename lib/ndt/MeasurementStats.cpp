@@ -19,13 +19,13 @@ ThicknessStats thicknessStats(const std::vector<GaugeReading> &readings) {
   }
   double sum = 0.0, velocity = 0.0;
   s.min = s.max = readings.front().thickness;
-  s.minEchoCount = readings.front().echoCount;
+  s.min_echo_count = readings.front().echo_count;
   for (const GaugeReading &r : readings) {
     sum += r.thickness;
     velocity += r.velocity;
     s.min = std::min(s.min, r.thickness);
     s.max = std::max(s.max, r.thickness);
-    s.minEchoCount = std::min(s.minEchoCount, r.echoCount);
+    s.min_echo_count = std::min(s.min_echo_count, r.echo_count);
   }
   const double n = static_cast<double>(readings.size());
   s.mean = sum / n;
@@ -40,24 +40,24 @@ ForceStats forceStats(const std::vector<ForceSample> &samples, uint64_t fromUs, 
   ForceStats s;
   double sum = 0.0;
   for (const ForceSample &f : samples) {
-    if (f.timeUs < fromUs || f.timeUs > toUs) continue;
+    if (f.time_us < fromUs || f.time_us > toUs) continue;
     ++s.count;
-    sum += f.contactForce;
-    s.meanFtForce += f.ftForce;
+    sum += f.contact_force_n;
+    s.mean_ft_force_n += f.ft_force_n;
   }
   if (s.count == 0) {
     s.mean = s.std = s.rmse = kNaN;
-    s.meanFtForce.setConstant(kNaN);
+    s.mean_ft_force_n.setConstant(kNaN);
     return s;
   }
   const double n = static_cast<double>(s.count);
   s.mean = sum / n;
-  s.meanFtForce /= n;
+  s.mean_ft_force_n /= n;
   double squares = 0.0, errors = 0.0;
   for (const ForceSample &f : samples) {
-    if (f.timeUs < fromUs || f.timeUs > toUs) continue;
-    squares += (f.contactForce - s.mean) * (f.contactForce - s.mean);
-    errors += (f.contactForce - forceSetpoint) * (f.contactForce - forceSetpoint);
+    if (f.time_us < fromUs || f.time_us > toUs) continue;
+    squares += (f.contact_force_n - s.mean) * (f.contact_force_n - s.mean);
+    errors += (f.contact_force_n - forceSetpoint) * (f.contact_force_n - forceSetpoint);
   }
   s.std = std::sqrt(squares / n);
   s.rmse = std::sqrt(errors / n);

@@ -12,22 +12,22 @@
 namespace omnindt::ndt {
 
 struct GaugeReading {
-  uint64_t timeUs{0};
+  uint64_t time_us{0};
   double thickness{0.0};  // mm
-  uint8_t echoCount{0};
+  uint8_t echo_count{0};
   double velocity{0.0};   // m/s
 };
 
 struct ForceSample {
-  uint64_t timeUs{0};
-  double contactForce{0.0};                            // λ along the approach axis (N)
-  Eigen::Vector3d ftForce{Eigen::Vector3d::Zero()};    // compensated F/T force, F/T frame (N)
+  uint64_t time_us{0};
+  double contact_force_n{0.0};                            // λ along the approach axis (N)
+  Eigen::Vector3d ft_force_n{Eigen::Vector3d::Zero()};    // compensated F/T force, F/T frame (N)
 };
 
 struct ThicknessStats {
   int count{0};
   double mean{0.0}, std{0.0}, min{0.0}, max{0.0};  // mm (NaN when count is 0)
-  uint8_t minEchoCount{0};
+  uint8_t min_echo_count{0};
   double velocity{0.0};  // mean velocity of the samples (m/s)
 };
 ThicknessStats thicknessStats(const std::vector<GaugeReading> &readings);
@@ -35,7 +35,7 @@ ThicknessStats thicknessStats(const std::vector<GaugeReading> &readings);
 struct ForceStats {
   int count{0};
   double mean{0.0}, std{0.0}, rmse{0.0};  // N (NaN when count is 0); rmse against forceSetpoint
-  Eigen::Vector3d meanFtForce{Eigen::Vector3d::Zero()};
+  Eigen::Vector3d mean_ft_force_n{Eigen::Vector3d::Zero()};
 };
 // Force samples with timeUs in [fromUs, toUs].
 ForceStats forceStats(const std::vector<ForceSample> &samples, uint64_t fromUs, uint64_t toUs, double forceSetpoint);

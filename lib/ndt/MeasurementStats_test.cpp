@@ -17,7 +17,7 @@ TEST(MeasurementStats, ThicknessStatisticsOfAKnownSet) {
   EXPECT_NEAR(s.std, std::sqrt((0.01 + 0.01) / 4.0), 1e-12);  // population std
   EXPECT_DOUBLE_EQ(s.min, 18.9);
   EXPECT_DOUBLE_EQ(s.max, 19.1);
-  EXPECT_EQ(s.minEchoCount, 2);
+  EXPECT_EQ(s.min_echo_count, 2);
   EXPECT_NEAR(s.velocity, 5920.0, 1e-9);
 }
 
@@ -36,7 +36,7 @@ TEST(MeasurementStats, ForceRmseSquaredIsStdSquaredPlusBiasSquared) {
   EXPECT_EQ(s.count, 10);
   EXPECT_NEAR(s.rmse * s.rmse, s.std * s.std + (s.mean - 3.5) * (s.mean - 3.5), 1e-12);
   EXPECT_LT(s.mean, 3.5);
-  EXPECT_NEAR(s.meanFtForce.x(), -3.4, 1e-12);
+  EXPECT_NEAR(s.mean_ft_force_n.x(), -3.4, 1e-12);
 }
 
 TEST(MeasurementStats, AlignmentErrorFromTheForceDirection) {

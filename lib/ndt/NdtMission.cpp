@@ -63,45 +63,45 @@ const char *toString(Source source) {
 
 omnindt::Status validate(const Config &c) {
   using omnindt::Status;  // ndt::Status is the mission's status
-  const double values[] = {c.staleTimeout, c.homeTimeout, c.stillSpeed, c.settleTime, c.primeDuration, c.pumpTimeout,
-                           c.tareTimeout, c.touchForce, c.touchTime, c.approachTimeout, c.approachDistance,
-                           c.forceSetpoint, c.forceRate, c.forceTolerance, c.seatTime, c.contactTimeout, c.window,
-                           c.thicknessTolerance, c.measureTimeout, c.reseatDrop, c.freeForce, c.positionTolerance,
-                           c.retractTimeout, c.forceMax, c.lossForce, c.lossTime, c.driftMax, c.batteryMin,
-                           c.armHoldTime, c.hoverSpeed, c.pointRadius};
+  const double values[] = {c.stale_timeout_s, c.home_timeout_s, c.still_speed_m_s, c.settle_time_s, c.prime_duration_s, c.pump_timeout_s,
+                           c.tare_timeout_s, c.touch_force_n, c.touch_time_s, c.approach_timeout_s, c.approach_distance_m,
+                           c.force_setpoint_n, c.force_rate_n_s, c.force_tolerance_n, c.seat_time_s, c.contact_timeout_s, c.window_s,
+                           c.thickness_tolerance_mm, c.measure_timeout_s, c.reseat_drop_n, c.free_force_n, c.position_tolerance_m,
+                           c.retract_timeout_s, c.force_max_n, c.loss_force_n, c.loss_time_s, c.drift_max_m, c.battery_min,
+                           c.arm_hold_time_s, c.hover_speed_m_s, c.point_radius_m};
   for (double v : values) {
     if (!std::isfinite(v) || v < 0.0) {
       return Status::failure("every time, force, distance and threshold must be finite and >= 0");
     }
   }
-  if (c.staleTimeout <= 0 || c.homeTimeout <= 0 || c.stillSpeed <= 0 || c.pumpTimeout <= 0 || c.tareTimeout <= 0 ||
-      c.approachTimeout <= 0 || c.approachDistance <= 0 || c.forceRate <= 0 || c.forceTolerance <= 0 ||
-      c.contactTimeout <= 0 || c.window <= 0 || c.measureTimeout <= 0 || c.freeForce <= 0 ||
-      c.positionTolerance <= 0 || c.retractTimeout <= 0 || c.driftMax <= 0 || c.hoverSpeed <= 0) {
+  if (c.stale_timeout_s <= 0 || c.home_timeout_s <= 0 || c.still_speed_m_s <= 0 || c.pump_timeout_s <= 0 || c.tare_timeout_s <= 0 ||
+      c.approach_timeout_s <= 0 || c.approach_distance_m <= 0 || c.force_rate_n_s <= 0 || c.force_tolerance_n <= 0 ||
+      c.contact_timeout_s <= 0 || c.window_s <= 0 || c.measure_timeout_s <= 0 || c.free_force_n <= 0 ||
+      c.position_tolerance_m <= 0 || c.retract_timeout_s <= 0 || c.drift_max_m <= 0 || c.hover_speed_m_s <= 0) {
     return Status::failure("timeouts, speeds, rates, tolerances and limits must be > 0");
   }
-  if (c.forceSetpoint <= 0) return Status::failure("F_D must be > 0");
-  if (c.touchForce <= 0 || c.touchForce > c.forceSetpoint) return Status::failure("touch force must be in (0, F_D]");
-  if (c.lossForce >= c.touchForce) return Status::failure("contact loss force must be below the touch force");
-  if (c.reseatDrop >= c.forceSetpoint) return Status::failure("re-seat drop must be below F_D");
-  if (c.forceMax <= c.forceSetpoint + c.forceTolerance) {
+  if (c.force_setpoint_n <= 0) return Status::failure("F_D must be > 0");
+  if (c.touch_force_n <= 0 || c.touch_force_n > c.force_setpoint_n) return Status::failure("touch force must be in (0, F_D]");
+  if (c.loss_force_n >= c.touch_force_n) return Status::failure("contact loss force must be below the touch force");
+  if (c.reseat_drop_n >= c.force_setpoint_n) return Status::failure("re-seat drop must be below F_D");
+  if (c.force_max_n <= c.force_setpoint_n + c.force_tolerance_n) {
     return Status::failure("force limit must exceed F_D + tolerance");
   }
-  if (c.tareTries < 1) return Status::failure("tare tries must be >= 1");
-  if (c.samplesRequired < 1) return Status::failure("samples required must be >= 1");
-  if (c.minEchoes < 0 || c.minEchoes > 3) return Status::failure("minimum echo count must be in [0, 3]");
+  if (c.tare_tries < 1) return Status::failure("tare tries must be >= 1");
+  if (c.samples_required < 1) return Status::failure("samples required must be >= 1");
+  if (c.min_echoes < 0 || c.min_echoes > 3) return Status::failure("minimum echo count must be in [0, 3]");
   if (c.reseats < 0) return Status::failure("re-seats must be >= 0");
-  if (c.batteryMin >= 1.0) return Status::failure("battery minimum must be below 1");
-  if (c.batteryWarning < 0 || c.batteryWarning > 4) return Status::failure("battery warning level must be in [0, 4]");
-  if (!c.mountTranslation.allFinite() || !orthonormal(c.mountRotation) || !orthonormal(c.ftToTool)) {
+  if (c.battery_min >= 1.0) return Status::failure("battery minimum must be below 1");
+  if (c.battery_warning < 0 || c.battery_warning > 4) return Status::failure("battery warning level must be in [0, 4]");
+  if (!c.mount_translation_m.allFinite() || !orthonormal(c.mount_rotation) || !orthonormal(c.ft_to_tool)) {
     return Status::failure("mount pose or F/T rotation not finite / not a rotation");
   }
   return Status::success();
 }
 
 bool Status::sameAs(const Status &o) const {
-  return phase == o.phase && pointId == o.pointId && cycle == o.cycle && cyclesOk == o.cyclesOk &&
-         cyclesFailed == o.cyclesFailed && reseats == o.reseats && source == o.source && lastReason == o.lastReason &&
+  return phase == o.phase && point_id == o.point_id && cycle == o.cycle && cycles_ok == o.cycles_ok &&
+         cycles_failed == o.cycles_failed && reseats == o.reseats && source == o.source && last_reason == o.last_reason &&
          active == o.active;
 }
 
@@ -120,18 +120,18 @@ RcSwitch::Edge RcSwitch::update(bool available, double value) {
 
 // What the step's input says, judged once.
 struct NdtMission::Health {
-  bool armOk{false};        // fresh and finite
-  bool ftFresh{false};      // fresh, not stale, finite
-  bool ftSaturated{false};
-  bool statusFresh{false};
+  bool arm_ok{false};        // fresh and finite
+  bool ft_fresh{false};      // fresh, not stale, finite
+  bool ft_saturated{false};
+  bool status_fresh{false};
   bool flying{false};       // armed, in the air, position held by a position mode
-  bool poseOk{false};       // fresh and finite
+  bool pose_ok{false};       // fresh and finite
   bool slow{false};         // |v| below hoverSpeed
-  bool rcLost{false};
-  bool visionLost{false};
-  bool batteryLow{false};
-  bool rcAvailable{false};
-  std::string batteryText;
+  bool rc_lost{false};
+  bool vision_lost{false};
+  bool battery_low{false};
+  bool rc_available{false};
+  std::string battery_text;
 };
 
 NdtMission::NdtMission(const Config &config) {
@@ -147,57 +147,57 @@ omnindt::Status NdtMission::setConfig(const Config &config) {
 
 NdtMission::Health NdtMission::assess(const Input &in) const {
   const Config &c = status_.active ? c_ : pending_;
-  const uint64_t now = in.nowUs;
+  const uint64_t now = in.now_us;
   Health h;
   const ArmInput &a = in.arm;
-  h.armOk = fresh(a.receivedUs, now, c.staleTimeout) && a.tipPosition.allFinite() &&
-            a.tipOrientation.coeffs().allFinite() && std::abs(a.tipOrientation.norm() - 1.0) < 0.1 &&
-            std::isfinite(a.contactForce);
+  h.arm_ok = fresh(a.received_us, now, c.stale_timeout_s) && a.tip_position_m.allFinite() &&
+            a.tip_orientation.coeffs().allFinite() && std::abs(a.tip_orientation.norm() - 1.0) < 0.1 &&
+            std::isfinite(a.contact_force_n);
   const FtInput &f = in.ft;
-  h.ftFresh = fresh(f.receivedUs, now, c.staleTimeout) && !f.stale && !f.notFinite && f.force.allFinite();
-  h.ftSaturated = fresh(f.receivedUs, now, c.staleTimeout) && f.saturated;
+  h.ft_fresh = fresh(f.received_us, now, c.stale_timeout_s) && !f.stale && !f.not_finite && f.force.allFinite();
+  h.ft_saturated = fresh(f.received_us, now, c.stale_timeout_s) && f.saturated;
   const VehicleInput &v = in.vehicle;
-  h.statusFresh = fresh(v.statusReceivedUs, now, c.staleTimeout);
-  h.flying = h.statusFresh && v.armed && !v.landed && v.positionMode;
-  h.rcLost = h.statusFresh && v.rcLost;
-  h.visionLost = h.statusFresh && v.visionLost;
-  h.poseOk = fresh(v.poseReceivedUs, now, c.staleTimeout) && v.position.allFinite() && v.velocity.allFinite() &&
+  h.status_fresh = fresh(v.status_received_us, now, c.stale_timeout_s);
+  h.flying = h.status_fresh && v.armed && !v.landed && v.position_mode;
+  h.rc_lost = h.status_fresh && v.rc_lost;
+  h.vision_lost = h.status_fresh && v.vision_lost;
+  h.pose_ok = fresh(v.pose_received_us, now, c.stale_timeout_s) && v.position.allFinite() && v.velocity.allFinite() &&
              v.attitude.coeffs().allFinite() && std::abs(v.attitude.norm() - 1.0) < 0.1;
-  h.slow = h.poseOk && v.velocity.norm() < c.hoverSpeed;
-  if (v.batteryReceivedUs != 0) {
-    if (std::isfinite(v.batteryRemaining) && v.batteryRemaining < c.batteryMin) {
-      h.batteryLow = true;
-      h.batteryText = format("%.0f %% remaining", 100.0 * v.batteryRemaining);
-    } else if (c.batteryWarning > 0 && v.batteryWarning >= c.batteryWarning) {
-      h.batteryLow = true;
-      h.batteryText = format("battery warning %d", v.batteryWarning);
+  h.slow = h.pose_ok && v.velocity.norm() < c.hover_speed_m_s;
+  if (v.battery_received_us != 0) {
+    if (std::isfinite(v.battery_remaining) && v.battery_remaining < c.battery_min) {
+      h.battery_low = true;
+      h.battery_text = format("%.0f %% remaining", 100.0 * v.battery_remaining);
+    } else if (c.battery_warning > 0 && v.battery_warning >= c.battery_warning) {
+      h.battery_low = true;
+      h.battery_text = format("battery warning %d", v.battery_warning);
     }
   }
-  h.rcAvailable = fresh(in.rc.receivedUs, now, c.staleTimeout) && in.rc.valid && !h.rcLost;
+  h.rc_available = fresh(in.rc.received_us, now, c.stale_timeout_s) && in.rc.valid && !h.rc_lost;
   return h;
 }
 
 const Output &NdtMission::step(const Input &in, const std::vector<CommandRequest> &commands) {
-  dt_ = lastNowUs_ != 0 ? seconds(lastNowUs_, in.nowUs) : 0.0;
-  lastNowUs_ = std::max(lastNowUs_, in.nowUs);
+  dt_ = last_now_us_ != 0 ? seconds(last_now_us_, in.now_us) : 0.0;
+  last_now_us_ = std::max(last_now_us_, in.now_us);
   in_ = in;
-  in_.nowUs = lastNowUs_;  // time never goes backwards inside the machine
+  in_.now_us = last_now_us_;  // time never goes backwards inside the machine
   out_.pump.publish = false;
   out_.tare.publish = false;
   out_.record.reset();
   out_.results.clear();
   out_.log.clear();
-  pendingRecord_.reset();
+  pending_record_.reset();
 
   const Health h = assess(in_);
   updateStillness();
 
   std::vector<CommandRequest> requests;
-  switch (rc_.update(h.rcAvailable, in_.rc.ndtSwitch)) {
+  switch (rc_.update(h.rc_available, in_.rc.ndt_switch)) {
     case RcSwitch::Edge::Rising:
       if (!status_.active) {
-        const bool samePoint = anyCycle_ && haveCycleBase_ && h.poseOk &&
-                               (in_.vehicle.position - cycleBase_).norm() <= pending_.pointRadius;
+        const bool samePoint = any_cycle_ && have_cycle_base_ && h.pose_ok &&
+                               (in_.vehicle.position - cycle_base_).norm() <= pending_.point_radius_m;
         requests.push_back({samePoint ? Action::Next : Action::Start, Source::Rc, -1, 0});
       }
       break;
@@ -211,7 +211,7 @@ const Output &NdtMission::step(const Input &in, const std::vector<CommandRequest
   for (const CommandRequest &r : requests) out_.results.push_back(handle(r, h));
 
   if (status_.active) {
-    if (const std::optional<Reason> reason = abortCheck(h)) abort(*reason, lastDetail_);
+    if (const std::optional<Reason> reason = abortCheck(h)) abort(*reason, last_detail_);
   }
   if (status_.active) runPhase(h);
   composeOutputs(h);
@@ -220,40 +220,40 @@ const Output &NdtMission::step(const Input &in, const std::vector<CommandRequest
 
 void NdtMission::updateStillness() {
   const ArmInput &a = in_.arm;
-  const bool usable = a.receivedUs != 0 && a.tipPosition.allFinite();
+  const bool usable = a.received_us != 0 && a.tip_position_m.allFinite();
   if (!usable) {
-    stillFor_ = 0.0;
-    haveLastTip_ = false;
+    still_for_s_ = 0.0;
+    have_last_tip_ = false;
     return;
   }
-  if (haveLastTip_ && dt_ > 0.0) {
-    const double speed = (a.tipPosition - lastTip_).norm() / dt_;
-    const double limit = (status_.active ? c_ : pending_).stillSpeed;
-    stillFor_ = speed < limit ? stillFor_ + dt_ : 0.0;
+  if (have_last_tip_ && dt_ > 0.0) {
+    const double speed = (a.tip_position_m - last_tip_).norm() / dt_;
+    const double limit = (status_.active ? c_ : pending_).still_speed_m_s;
+    still_for_s_ = speed < limit ? still_for_s_ + dt_ : 0.0;
   }
-  lastTip_ = a.tipPosition;
-  haveLastTip_ = true;
+  last_tip_ = a.tip_position_m;
+  have_last_tip_ = true;
 }
 
 std::optional<Reason> NdtMission::startRefusal(const Health &h) {
   const Config &c = pending_;
   const ArmInput &a = in_.arm;
   const auto fail = [&](Reason reason, std::string detail) {
-    lastDetail_ = std::move(detail);
+    last_detail_ = std::move(detail);
     return std::optional<Reason>(reason);
   };
-  if (c.requireFlying) {
-    if (h.rcLost) return fail(Reason::RcLoss, "RC lost");
-    if (h.visionLost) return fail(Reason::VisionLoss, "vision lost");
-    if (!h.poseOk) return fail(Reason::VisionLoss, "no fresh, finite position estimate");
-    if (!h.statusFresh) return fail(Reason::NotFlying, "no vehicle status");
+  if (c.require_flying) {
+    if (h.rc_lost) return fail(Reason::RcLoss, "RC lost");
+    if (h.vision_lost) return fail(Reason::VisionLoss, "vision lost");
+    if (!h.pose_ok) return fail(Reason::VisionLoss, "no fresh, finite position estimate");
+    if (!h.status_fresh) return fail(Reason::NotFlying, "no vehicle status");
     if (!h.flying) return fail(Reason::NotFlying, "not flying in a position mode");
     if (!h.slow) return fail(Reason::NotFlying, format("moving at %.2f m/s", in_.vehicle.velocity.norm()));
   }
-  if (h.batteryLow) return fail(Reason::LowBattery, h.batteryText);
-  if (!h.armOk) return fail(Reason::ArmFault, a.receivedUs == 0 ? "no arm status" : "arm status stale or not finite");
-  if (h.ftSaturated) return fail(Reason::FtSaturated, "F/T saturated");
-  if (!h.ftFresh) return fail(Reason::FtStale, "F/T wrench stale or not finite");
+  if (h.battery_low) return fail(Reason::LowBattery, h.battery_text);
+  if (!h.arm_ok) return fail(Reason::ArmFault, a.received_us == 0 ? "no arm status" : "arm status stale or not finite");
+  if (h.ft_saturated) return fail(Reason::FtSaturated, "F/T saturated");
+  if (!h.ft_fresh) return fail(Reason::FtStale, "F/T wrench stale or not finite");
   return std::nullopt;
 }
 
@@ -268,7 +268,7 @@ CommandResult NdtMission::handle(const CommandRequest &req, const Health &h) {
       r.message = "no cycle running";
     } else if (status_.phase == Phase::Abort) {
       r.message = "already aborting";
-    } else if (finalLeg_) {
+    } else if (final_leg_) {
       r.message = "cycle complete, the arm is already going home";
     } else {
       abort(req.source == Source::Rc ? Reason::PilotAbort : Reason::CommandAbort,
@@ -282,58 +282,58 @@ CommandResult NdtMission::handle(const CommandRequest &req, const Health &h) {
     out_.log.push_back({true, "ndt: " + std::string(req.action == Action::Start ? "start" : "next") + " refused, " + r.message});
     return r;
   }
-  if (req.pointId > static_cast<int64_t>(std::numeric_limits<uint32_t>::max())) {
+  if (req.point_id > static_cast<int64_t>(std::numeric_limits<uint32_t>::max())) {
     r.message = "point id out of range";
     out_.log.push_back({true, "ndt: start refused, " + r.message});
     return r;
   }
   if (const std::optional<Reason> refusal = startRefusal(h)) {
     r.reason = *refusal;
-    status_.lastReason = *refusal;
-    r.message = std::string("refused: ") + toString(*refusal) + " (" + lastDetail_ + ")";
+    status_.last_reason = *refusal;
+    r.message = std::string("refused: ") + toString(*refusal) + " (" + last_detail_ + ")";
     out_.log.push_back({true, "ndt: start " + r.message});
     return r;
   }
   uint32_t point = 0;
   bool same = false;
-  if (req.pointId >= 0) {
-    point = static_cast<uint32_t>(req.pointId);
-    same = anyCycle_ && point == status_.pointId;
+  if (req.point_id >= 0) {
+    point = static_cast<uint32_t>(req.point_id);
+    same = any_cycle_ && point == status_.point_id;
   } else if (req.action == Action::Next) {
-    point = anyCycle_ ? status_.pointId : 0;
-    same = anyCycle_;
+    point = any_cycle_ ? status_.point_id : 0;
+    same = any_cycle_;
   } else {
-    point = anyCycle_ ? status_.pointId + 1 : 0;
+    point = any_cycle_ ? status_.point_id + 1 : 0;
   }
   startCycle(req.source, point, same);
   r.accepted = true;
-  r.message = format("cycle %u on point %u started", status_.cycle, status_.pointId);
+  r.message = format("cycle %u on point %u started", status_.cycle, status_.point_id);
   return r;
 }
 
 void NdtMission::startCycle(Source source, uint32_t pointId, bool samePoint) {
   c_ = pending_;
   status_.active = true;
-  status_.pointId = pointId;
+  status_.point_id = pointId;
   status_.cycle = samePoint ? static_cast<uint16_t>(status_.cycle + 1) : 1;
   status_.reseats = 0;
   status_.source = source;
-  everActive_ = true;
-  anyCycle_ = true;
-  cycleStartUs_ = in_.nowUs;
-  finalLeg_ = mayTouch_ = contactMade_ = haveLatched_ = haveContactBase_ = false;
-  driftMax_ = 0.0;
-  haveCycleBase_ = in_.vehicle.position.allFinite() && in_.vehicle.poseReceivedUs != 0;
-  if (haveCycleBase_) cycleBase_ = in_.vehicle.position;
-  contactFor_ = lowForceFor_ = holdFor_ = modeMismatchFor_ = settleFor_ = 0.0;
-  forceCommand_ = 0.0;
-  tareTry_ = 0;
-  pumpRunning_ = sawPumpRun_ = false;
-  reseatsDone_ = 0;
+  ever_active_ = true;
+  any_cycle_ = true;
+  cycle_start_us_ = in_.now_us;
+  final_leg_ = may_touch_ = contact_made_ = have_latched_ = have_contact_base_ = false;
+  drift_max_m_ = 0.0;
+  have_cycle_base_ = in_.vehicle.position.allFinite() && in_.vehicle.pose_received_us != 0;
+  if (have_cycle_base_) cycle_base_ = in_.vehicle.position;
+  contact_for_s_ = low_force_for_s_ = hold_for_s_ = mode_mismatch_for_s_ = settle_for_s_ = 0.0;
+  force_command_n_ = 0.0;
+  tare_try_ = 0;
+  pump_running_ = saw_pump_run_ = false;
+  reseats_done_ = 0;
   accepted_.clear();
-  rejectedUs_.clear();
+  rejected_us_.clear();
   forces_.clear();
-  measureStartUs_ = 0;
+  measure_start_us_ = 0;
   status_.phase = Phase::Idle;
   enter(Phase::Home, Sub::None, std::string("start by ") + toString(source));
 }
@@ -342,35 +342,35 @@ void NdtMission::enter(Phase phase, Sub sub, const std::string &note, bool warni
   const Phase from = status_.phase;
   status_.phase = phase;
   sub_ = sub;
-  phaseStartUs_ = subStartUs_ = tryStartUs_ = in_.nowUs;
-  settleFor_ = contactFor_ = 0.0;
-  std::string line = format("ndt p%u c%u: %s -> %s", status_.pointId, status_.cycle, toString(from), toString(phase));
+  phase_start_us_ = sub_start_us_ = try_start_us_ = in_.now_us;
+  settle_for_s_ = contact_for_s_ = 0.0;
+  std::string line = format("ndt p%u c%u: %s -> %s", status_.point_id, status_.cycle, toString(from), toString(phase));
   if (!note.empty()) line += " (" + note + ")";
   out_.log.push_back({warning, line});
 
   switch (phase) {
     case Phase::Prime:
-      ++pumpId_;
-      out_.pump = {true, pumpId_, true, c_.primeDuration};
-      pumpRunning_ = true;
-      sawPumpRun_ = false;
+      ++pump_id_;
+      out_.pump = {true, pump_id_, true, c_.prime_duration_s};
+      pump_running_ = true;
+      saw_pump_run_ = false;
       break;
     case Phase::Tare:
-      tareTry_ = 1;
+      tare_try_ = 1;
       sub_ = Sub::WaitStill;
       break;
     case Phase::Approach:
-      latchedPosition_ = in_.arm.tipPosition;
-      latchedOrientation_ = in_.arm.tipOrientation.normalized();
-      haveLatched_ = true;
-      mayTouch_ = true;
-      forceCommand_ = c_.touchForce;
+      latched_position_ = in_.arm.tip_position_m;
+      latched_orientation_ = in_.arm.tip_orientation.normalized();
+      have_latched_ = true;
+      may_touch_ = true;
+      force_command_n_ = c_.touch_force_n;
       break;
     case Phase::Measure:
       accepted_.clear();
-      rejectedUs_.clear();
+      rejected_us_.clear();
       forces_.clear();
-      measureStartUs_ = in_.nowUs;
+      measure_start_us_ = in_.now_us;
       break;
     default:
       break;
@@ -378,127 +378,127 @@ void NdtMission::enter(Phase phase, Sub sub, const std::string &note, bool warni
 }
 
 void NdtMission::finish(const std::string &note, bool warning) {
-  if (pumpRunning_) {
-    ++pumpId_;
-    out_.pump = {true, pumpId_, false, 0.0};
-    pumpRunning_ = false;
+  if (pump_running_) {
+    ++pump_id_;
+    out_.pump = {true, pump_id_, false, 0.0};
+    pump_running_ = false;
   }
   enter(Phase::Idle, Sub::None, note, warning);
   status_.active = false;
 }
 
 void NdtMission::abort(Reason reason, const std::string &detail) {
-  if (!status_.active || status_.phase == Phase::Abort || finalLeg_) return;
+  if (!status_.active || status_.phase == Phase::Abort || final_leg_) return;
   const Phase from = status_.phase;
-  status_.lastReason = reason;
+  status_.last_reason = reason;
   emitRecord(false, reason);
-  ++status_.cyclesFailed;
-  if (pumpRunning_) {
-    ++pumpId_;
-    out_.pump = {true, pumpId_, false, 0.0};
-    pumpRunning_ = false;
+  ++status_.cycles_failed;
+  if (pump_running_) {
+    ++pump_id_;
+    out_.pump = {true, pump_id_, false, 0.0};
+    pump_running_ = false;
   }
-  enter(Phase::Abort, mayTouch_ ? Sub::AbortRetract : Sub::AbortHome,
+  enter(Phase::Abort, may_touch_ ? Sub::AbortRetract : Sub::AbortHome,
         std::string(toString(reason)) + " in " + toString(from) + (detail.empty() ? "" : ": " + detail), true);
 }
 
 std::optional<Reason> NdtMission::abortCheck(const Health &h) {
-  if (status_.phase == Phase::Abort || finalLeg_) return std::nullopt;
+  if (status_.phase == Phase::Abort || final_leg_) return std::nullopt;
   const auto fail = [&](Reason reason, std::string detail) {
-    lastDetail_ = std::move(detail);
+    last_detail_ = std::move(detail);
     return std::optional<Reason>(reason);
   };
   const Phase p = status_.phase;
   const ArmInput &a = in_.arm;
   const bool forcePhase = p == Phase::Approach || p == Phase::Contact || p == Phase::Measure;
-  const bool touching = (p == Phase::Contact || p == Phase::Measure) && contactMade_;
+  const bool touching = (p == Phase::Contact || p == Phase::Measure) && contact_made_;
   const bool freeAir = p == Phase::Home || p == Phase::Prime || p == Phase::Tare;
 
   // Timers first, so that each check reads this step's value.
-  const bool excusedHold = a.holdReason == ArmHoldReason::FtInvalid && !in_.ft.tared && freeAir;
-  holdFor_ = h.armOk && a.hold && !excusedHold ? holdFor_ + dt_ : 0.0;
-  modeMismatchFor_ = h.armOk && a.mode != lastCommandedMode_ ? modeMismatchFor_ + dt_ : 0.0;
-  lowForceFor_ = touching && h.armOk && a.contactForce < c_.lossForce ? lowForceFor_ + dt_ : 0.0;
-  if (touching && haveContactBase_ && h.poseOk) {
-    driftMax_ = std::max(driftMax_, (in_.vehicle.position - contactBase_).norm());
+  const bool excusedHold = a.hold_reason == ArmHoldReason::FtInvalid && !in_.ft.tared && freeAir;
+  hold_for_s_ = h.arm_ok && a.hold && !excusedHold ? hold_for_s_ + dt_ : 0.0;
+  mode_mismatch_for_s_ = h.arm_ok && a.mode != last_commanded_mode_ ? mode_mismatch_for_s_ + dt_ : 0.0;
+  low_force_for_s_ = touching && h.arm_ok && a.contact_force_n < c_.loss_force_n ? low_force_for_s_ + dt_ : 0.0;
+  if (touching && have_contact_base_ && h.pose_ok) {
+    drift_max_m_ = std::max(drift_max_m_, (in_.vehicle.position - contact_base_).norm());
   }
 
-  if (forcePhase && (a.aborted || (h.armOk && a.contactForce > c_.forceMax))) {
-    return fail(Reason::ForceLimit, a.aborted ? "the arm latched an over-force abort" : format("%.2f N", a.contactForce));
+  if (forcePhase && (a.aborted || (h.arm_ok && a.contact_force_n > c_.force_max_n))) {
+    return fail(Reason::ForceLimit, a.aborted ? "the arm latched an over-force abort" : format("%.2f N", a.contact_force_n));
   }
-  if (h.ftSaturated) return fail(Reason::FtSaturated, "F/T saturated");
-  if (!h.ftFresh) return fail(Reason::FtStale, "F/T wrench stale or not finite");
-  if (!h.armOk) return fail(Reason::ArmFault, "arm status stale or not finite");
-  if (holdFor_ > c_.armHoldTime) return fail(Reason::ArmFault, format("arm holding (reason %u)", static_cast<unsigned>(a.holdReason)));
-  if (modeMismatchFor_ > c_.staleTimeout) {
+  if (h.ft_saturated) return fail(Reason::FtSaturated, "F/T saturated");
+  if (!h.ft_fresh) return fail(Reason::FtStale, "F/T wrench stale or not finite");
+  if (!h.arm_ok) return fail(Reason::ArmFault, "arm status stale or not finite");
+  if (hold_for_s_ > c_.arm_hold_time_s) return fail(Reason::ArmFault, format("arm holding (reason %u)", static_cast<unsigned>(a.hold_reason)));
+  if (mode_mismatch_for_s_ > c_.stale_timeout_s) {
     return fail(Reason::ArmFault, format("arm in mode %u, commanded %u", static_cast<unsigned>(a.mode),
-                                         static_cast<unsigned>(lastCommandedMode_)));
+                                         static_cast<unsigned>(last_commanded_mode_)));
   }
-  if (touching && (a.contactLost || lowForceFor_ >= c_.lossTime)) {
-    return fail(Reason::ContactLost, format("%.2f N", a.contactForce));
+  if (touching && (a.contact_lost || low_force_for_s_ >= c_.loss_time_s)) {
+    return fail(Reason::ContactLost, format("%.2f N", a.contact_force_n));
   }
-  if (h.visionLost) return fail(Reason::VisionLoss, "vision lost");
-  if (c_.requireFlying && !h.poseOk) return fail(Reason::VisionLoss, "position estimate stale or not finite");
-  if (h.rcLost) return fail(Reason::RcLoss, "RC lost");
-  if (c_.requireFlying && !h.flying) return fail(Reason::NotFlying, "not flying in a position mode");
-  if (touching && driftMax_ > c_.driftMax) return fail(Reason::BaseDrift, format("%.3f m", driftMax_));
-  if (h.batteryLow) return fail(Reason::LowBattery, h.batteryText);
+  if (h.vision_lost) return fail(Reason::VisionLoss, "vision lost");
+  if (c_.require_flying && !h.pose_ok) return fail(Reason::VisionLoss, "position estimate stale or not finite");
+  if (h.rc_lost) return fail(Reason::RcLoss, "RC lost");
+  if (c_.require_flying && !h.flying) return fail(Reason::NotFlying, "not flying in a position mode");
+  if (touching && drift_max_m_ > c_.drift_max_m) return fail(Reason::BaseDrift, format("%.3f m", drift_max_m_));
+  if (h.battery_low) return fail(Reason::LowBattery, h.battery_text);
   return std::nullopt;
 }
 
-double NdtMission::stillSince(uint64_t sinceUs) const { return std::min(stillFor_, seconds(sinceUs, in_.nowUs)); }
+double NdtMission::stillSince(uint64_t sinceUs) const { return std::min(still_for_s_, seconds(sinceUs, in_.now_us)); }
 
 bool NdtMission::released() const {
   const ArmInput &a = in_.arm;
-  return a.contactForce < c_.freeForce && !a.contact && (a.tipPosition - latchedPosition_).norm() <= c_.positionTolerance;
+  return a.contact_force_n < c_.free_force_n && !a.contact && (a.tip_position_m - latched_position_).norm() <= c_.position_tolerance_m;
 }
 
 void NdtMission::tareTryFailed(const std::string &why) {
-  if (tareTry_ >= c_.tareTries) {
-    abort(Reason::TareFailed, format("%d tries, last: %s", tareTry_, why.c_str()));
+  if (tare_try_ >= c_.tare_tries) {
+    abort(Reason::TareFailed, format("%d tries, last: %s", tare_try_, why.c_str()));
     return;
   }
-  out_.log.push_back({true, format("ndt p%u c%u: tare try %d failed (%s), retrying", status_.pointId, status_.cycle,
-                                   tareTry_, why.c_str())});
-  ++tareTry_;
+  out_.log.push_back({true, format("ndt p%u c%u: tare try %d failed (%s), retrying", status_.point_id, status_.cycle,
+                                   tare_try_, why.c_str())});
+  ++tare_try_;
   sub_ = Sub::WaitStill;
-  tryStartUs_ = in_.nowUs;
+  try_start_us_ = in_.now_us;
 }
 
 void NdtMission::runPhase(const Health &h) {
-  const uint64_t now = in_.nowUs;
+  const uint64_t now = in_.now_us;
   const ArmInput &a = in_.arm;
-  const double inPhase = seconds(phaseStartUs_, now);
+  const double inPhase = seconds(phase_start_us_, now);
   switch (status_.phase) {
     case Phase::Home: {
-      if (a.mode == ArmMode::Home && stillSince(phaseStartUs_) >= c_.settleTime) {
-        if (finalLeg_) {
+      if (a.mode == ArmMode::Home && stillSince(phase_start_us_) >= c_.settle_time_s) {
+        if (final_leg_) {
           finish("cycle complete", false);
-        } else if (c_.primeDuration > 0.0) {
+        } else if (c_.prime_duration_s > 0.0) {
           enter(Phase::Prime, Sub::None, "");
         } else {
           enter(Phase::Tare, Sub::None, "no priming");
         }
-      } else if (inPhase > c_.homeTimeout) {
-        if (finalLeg_) {
-          finish(format("arm not settled at home after %.1f s", c_.homeTimeout), true);
+      } else if (inPhase > c_.home_timeout_s) {
+        if (final_leg_) {
+          finish(format("arm not settled at home after %.1f s", c_.home_timeout_s), true);
         } else {
-          abort(Reason::ArmFault, format("not settled at home after %.1f s", c_.homeTimeout));
+          abort(Reason::ArmFault, format("not settled at home after %.1f s", c_.home_timeout_s));
         }
       }
       break;
     }
     case Phase::Prime: {
       const PumpInput &p = in_.pump;
-      const bool heard = p.receivedUs != 0 && p.receivedUs >= phaseStartUs_;
+      const bool heard = p.received_us != 0 && p.received_us >= phase_start_us_;
       if (heard && p.empty) {
         abort(Reason::PumpFailed, "reservoir empty");
-      } else if (heard && p.commandId == pumpId_ && p.running) {
-        sawPumpRun_ = true;
-      } else if (heard && p.commandId == pumpId_ && !p.running && (sawPumpRun_ || p.ranFor >= 0.9 * c_.primeDuration)) {
-        pumpRunning_ = false;
-        enter(Phase::Tare, Sub::None, format("dose %.1f s", p.ranFor));
-      } else if (inPhase > c_.primeDuration + c_.pumpTimeout) {
+      } else if (heard && p.command_id == pump_id_ && p.running) {
+        saw_pump_run_ = true;
+      } else if (heard && p.command_id == pump_id_ && !p.running && (saw_pump_run_ || p.ran_for_s >= 0.9 * c_.prime_duration_s)) {
+        pump_running_ = false;
+        enter(Phase::Tare, Sub::None, format("dose %.1f s", p.ran_for_s));
+      } else if (inPhase > c_.prime_duration_s + c_.pump_timeout_s) {
         abort(Reason::PumpFailed, "no dose reported");
       }
       break;
@@ -506,130 +506,130 @@ void NdtMission::runPhase(const Health &h) {
     case Phase::Tare: {
       const FtInput &f = in_.ft;
       if (sub_ == Sub::WaitStill) {
-        if (stillSince(tryStartUs_) >= c_.settleTime) {
-          ++tareId_;
-          out_.tare = {true, tareId_};
+        if (stillSince(try_start_us_) >= c_.settle_time_s) {
+          ++tare_id_;
+          out_.tare = {true, tare_id_};
           sub_ = Sub::TareRequested;
         }
-      } else if (f.tareCommandId == tareId_) {
-        if (f.tareState == TareState::Done) {
-          enter(Phase::Approach, Sub::None, format("tare done, try %d", tareTry_));
+      } else if (f.tare_command_id == tare_id_) {
+        if (f.tare_state == TareState::Done) {
+          enter(Phase::Approach, Sub::None, format("tare done, try %d", tare_try_));
           break;
         }
-        if (f.tareState == TareState::RefusedMoving || f.tareState == TareState::RefusedNoisy) {
-          tareTryFailed(f.tareState == TareState::RefusedMoving ? "refused: arm moving" : "refused: wrench noisy");
+        if (f.tare_state == TareState::RefusedMoving || f.tare_state == TareState::RefusedNoisy) {
+          tareTryFailed(f.tare_state == TareState::RefusedMoving ? "refused: arm moving" : "refused: wrench noisy");
           break;
         }
       }
-      if (status_.phase == Phase::Tare && seconds(tryStartUs_, now) > c_.tareTimeout) {
+      if (status_.phase == Phase::Tare && seconds(try_start_us_, now) > c_.tare_timeout_s) {
         tareTryFailed(sub_ == Sub::WaitStill ? "arm never still" : "no result");
       }
       break;
     }
     case Phase::Approach: {
-      contactFor_ = a.contact ? contactFor_ + dt_ : 0.0;
-      const double travel = (a.tipPosition - latchedPosition_).dot(latchedOrientation_ * Eigen::Vector3d::UnitX());
-      if (contactFor_ >= c_.touchTime && a.contact) {
-        contactMade_ = true;
-        haveContactBase_ = h.poseOk;
-        if (haveContactBase_) contactBase_ = in_.vehicle.position;
-        rampTarget_ = c_.forceSetpoint;
-        enter(Phase::Contact, Sub::RampUp, format("touch at %.2f N, %.3f m travel", a.contactForce, travel));
-      } else if (travel > c_.approachDistance) {
-        abort(Reason::NoContact, format("no surface within %.2f m", c_.approachDistance));
-      } else if (inPhase > c_.approachTimeout) {
-        abort(Reason::NoContact, format("no surface in %.1f s", c_.approachTimeout));
+      contact_for_s_ = a.contact ? contact_for_s_ + dt_ : 0.0;
+      const double travel = (a.tip_position_m - latched_position_).dot(latched_orientation_ * Eigen::Vector3d::UnitX());
+      if (contact_for_s_ >= c_.touch_time_s && a.contact) {
+        contact_made_ = true;
+        have_contact_base_ = h.pose_ok;
+        if (have_contact_base_) contact_base_ = in_.vehicle.position;
+        ramp_target_n_ = c_.force_setpoint_n;
+        enter(Phase::Contact, Sub::RampUp, format("touch at %.2f N, %.3f m travel", a.contact_force_n, travel));
+      } else if (travel > c_.approach_distance_m) {
+        abort(Reason::NoContact, format("no surface within %.2f m", c_.approach_distance_m));
+      } else if (inPhase > c_.approach_timeout_s) {
+        abort(Reason::NoContact, format("no surface in %.1f s", c_.approach_timeout_s));
       }
       break;
     }
     case Phase::Contact: {
-      const double step = c_.forceRate * dt_;
+      const double step = c_.force_rate_n_s * dt_;
       if (sub_ == Sub::RampDown) {
-        forceCommand_ = moveTowards(forceCommand_, rampTarget_, step);
-        if (forceCommand_ == rampTarget_) {
+        force_command_n_ = moveTowards(force_command_n_, ramp_target_n_, step);
+        if (force_command_n_ == ramp_target_n_) {
           sub_ = Sub::RampUp;
-          rampTarget_ = c_.forceSetpoint;
+          ramp_target_n_ = c_.force_setpoint_n;
         }
       } else if (sub_ == Sub::RampUp) {
-        forceCommand_ = moveTowards(forceCommand_, rampTarget_, step);
-        if (forceCommand_ == rampTarget_) {
+        force_command_n_ = moveTowards(force_command_n_, ramp_target_n_, step);
+        if (force_command_n_ == ramp_target_n_) {
           sub_ = Sub::Seat;
-          subStartUs_ = now;
-          settleFor_ = 0.0;
+          sub_start_us_ = now;
+          settle_for_s_ = 0.0;
         }
       } else {
-        settleFor_ = std::abs(a.contactForce - c_.forceSetpoint) <= c_.forceTolerance ? settleFor_ + dt_ : 0.0;
-        if (settleFor_ >= c_.seatTime) {
-          enter(Phase::Measure, Sub::None, format("seated at %.2f N", a.contactForce));
-        } else if (seconds(subStartUs_, now) > c_.contactTimeout) {
-          enter(Phase::Measure, Sub::None, format("force not settled: %.2f N", a.contactForce), true);
+        settle_for_s_ = std::abs(a.contact_force_n - c_.force_setpoint_n) <= c_.force_tolerance_n ? settle_for_s_ + dt_ : 0.0;
+        if (settle_for_s_ >= c_.seat_time_s) {
+          enter(Phase::Measure, Sub::None, format("seated at %.2f N", a.contact_force_n));
+        } else if (seconds(sub_start_us_, now) > c_.contact_timeout_s) {
+          enter(Phase::Measure, Sub::None, format("force not settled: %.2f N", a.contact_force_n), true);
         }
       }
       break;
     }
     case Phase::Measure: {
-      forces_.push_back({now, a.contactForce, in_.ft.force});
+      forces_.push_back({now, a.contact_force_n, in_.ft.force});
       const GaugeInput &g = in_.gauge;
       if (g.fresh) {
         const bool good = g.valid && std::isfinite(g.thickness) && g.thickness > 0.0 && std::isfinite(g.velocity) &&
-                          g.echoCount >= c_.minEchoes &&
-                          std::abs(a.contactForce - c_.forceSetpoint) <= c_.forceTolerance;
+                          g.echo_count >= c_.min_echoes &&
+                          std::abs(a.contact_force_n - c_.force_setpoint_n) <= c_.force_tolerance_n;
         if (good) {
-          accepted_.push_back({now, g.thickness, g.echoCount, g.velocity});
+          accepted_.push_back({now, g.thickness, g.echo_count, g.velocity});
         } else {
-          rejectedUs_.push_back(now);
+          rejected_us_.push_back(now);
         }
       }
-      const uint64_t windowUs = static_cast<uint64_t>(c_.window * 1e6);
+      const uint64_t windowUs = static_cast<uint64_t>(c_.window_s * 1e6);
       const uint64_t from = now > windowUs ? now - windowUs : 0;
-      std::erase_if(accepted_, [&](const GaugeReading &r) { return r.timeUs < from; });
-      std::erase_if(rejectedUs_, [&](uint64_t t) { return t < from; });
-      std::erase_if(forces_, [&](const ForceSample &f) { return f.timeUs < from; });
-      if (static_cast<int>(accepted_.size()) >= c_.samplesRequired) {
+      std::erase_if(accepted_, [&](const GaugeReading &r) { return r.time_us < from; });
+      std::erase_if(rejected_us_, [&](uint64_t t) { return t < from; });
+      std::erase_if(forces_, [&](const ForceSample &f) { return f.time_us < from; });
+      if (static_cast<int>(accepted_.size()) >= c_.samples_required) {
         const auto [lo, hi] = std::minmax_element(accepted_.begin(), accepted_.end(),
                                                   [](const GaugeReading &x, const GaugeReading &y) { return x.thickness < y.thickness; });
-        if (hi->thickness - lo->thickness <= c_.thicknessTolerance) {
+        if (hi->thickness - lo->thickness <= c_.thickness_tolerance_mm) {
           emitRecord(true, Reason::None);
-          ++status_.cyclesOk;
-          finalLeg_ = true;
-          const inspection::MeasurementRecord &r = *pendingRecord_;
+          ++status_.cycles_ok;
+          final_leg_ = true;
+          const inspection::MeasurementRecord &r = *pending_record_;
           enter(Phase::Retract, Sub::None,
                 format("%.2f mm, std %.3f, n %u, F %.2f N", r.thickness_mean_mm, r.thickness_std_mm, r.sample_count, r.force_mean_n));
           break;
         }
       }
-      if (seconds(measureStartUs_, now) > c_.measureTimeout) {
-        if (reseatsDone_ < c_.reseats) {
-          ++reseatsDone_;
-          status_.reseats = reseatsDone_;
-          rampTarget_ = std::max(c_.forceSetpoint - c_.reseatDrop, 0.0);
+      if (seconds(measure_start_us_, now) > c_.measure_timeout_s) {
+        if (reseats_done_ < c_.reseats) {
+          ++reseats_done_;
+          status_.reseats = reseats_done_;
+          ramp_target_n_ = std::max(c_.force_setpoint_n - c_.reseat_drop_n, 0.0);
           enter(Phase::Contact, Sub::RampDown,
-                format("re-seat %u: no stable reading in %.1f s", static_cast<unsigned>(reseatsDone_), c_.measureTimeout), true);
+                format("re-seat %u: no stable reading in %.1f s", static_cast<unsigned>(reseats_done_), c_.measure_timeout_s), true);
         } else {
-          abort(Reason::NoReading, format("%zu good samples, %u re-seats", accepted_.size(), static_cast<unsigned>(reseatsDone_)));
+          abort(Reason::NoReading, format("%zu good samples, %u re-seats", accepted_.size(), static_cast<unsigned>(reseats_done_)));
         }
       }
       break;
     }
     case Phase::Retract: {
-      if (h.armOk && a.mode == ArmMode::Retract && released()) {
+      if (h.arm_ok && a.mode == ArmMode::Retract && released()) {
         enter(Phase::Home, Sub::None, "released");
-      } else if (inPhase > c_.retractTimeout) {
-        enter(Phase::Home, Sub::None, format("retract incomplete after %.1f s", c_.retractTimeout), true);
+      } else if (inPhase > c_.retract_timeout_s) {
+        enter(Phase::Home, Sub::None, format("retract incomplete after %.1f s", c_.retract_timeout_s), true);
       }
       break;
     }
     case Phase::Abort: {
       if (sub_ == Sub::AbortRetract) {
-        if ((h.armOk && a.mode == ArmMode::Retract && released()) || seconds(subStartUs_, now) > c_.retractTimeout) {
+        if ((h.arm_ok && a.mode == ArmMode::Retract && released()) || seconds(sub_start_us_, now) > c_.retract_timeout_s) {
           sub_ = Sub::AbortHome;
-          subStartUs_ = now;
+          sub_start_us_ = now;
         }
-      } else if ((h.armOk && a.mode == ArmMode::Home && stillSince(subStartUs_) >= c_.settleTime) ||
-                 seconds(subStartUs_, now) > c_.homeTimeout) {
-        const bool home = h.armOk && a.mode == ArmMode::Home;
-        finish(home ? std::string("abort: ") + toString(status_.lastReason) + ", arm home"
-                    : std::string("abort: ") + toString(status_.lastReason) + ", arm not confirmed home",
+      } else if ((h.arm_ok && a.mode == ArmMode::Home && stillSince(sub_start_us_) >= c_.settle_time_s) ||
+                 seconds(sub_start_us_, now) > c_.home_timeout_s) {
+        const bool home = h.arm_ok && a.mode == ArmMode::Home;
+        finish(home ? std::string("abort: ") + toString(status_.last_reason) + ", arm home"
+                    : std::string("abort: ") + toString(status_.last_reason) + ", arm not confirmed home",
                !home);
       }
       break;
@@ -641,26 +641,26 @@ void NdtMission::runPhase(const Health &h) {
 
 void NdtMission::emitRecord(bool ok, Reason reason) {
   inspection::MeasurementRecord r;
-  const uint64_t now = in_.nowUs;
+  const uint64_t now = in_.now_us;
   r.timestamp_us = now;
-  r.cycle_start_us = cycleStartUs_;
-  r.point_id = status_.pointId;
+  r.cycle_start_us = cycle_start_us_;
+  r.point_id = status_.point_id;
   r.cycle = status_.cycle;
   r.ok = ok;
   r.reason_code = static_cast<uint8_t>(reason);
   r.reason = toString(reason);
   r.source = toString(status_.source);
-  r.force_setpoint_n = c_.forceSetpoint;
-  r.reseats = reseatsDone_;
-  if (measureStartUs_ != 0) {
-    r.window_start_us = accepted_.empty() ? std::max(measureStartUs_, forces_.empty() ? now : forces_.front().timeUs)
-                                        : accepted_.front().timeUs;
+  r.force_setpoint_n = c_.force_setpoint_n;
+  r.reseats = reseats_done_;
+  if (measure_start_us_ != 0) {
+    r.window_start_us = accepted_.empty() ? std::max(measure_start_us_, forces_.empty() ? now : forces_.front().time_us)
+                                        : accepted_.front().time_us;
     r.window_end_us = now;
     const ThicknessStats t = thicknessStats(accepted_);
     r.sample_count = static_cast<uint16_t>(std::min<size_t>(accepted_.size(), 65535));
-    r.no_reading_count = static_cast<uint16_t>(std::count_if(rejectedUs_.begin(), rejectedUs_.end(),
+    r.no_reading_count = static_cast<uint16_t>(std::count_if(rejected_us_.begin(), rejected_us_.end(),
                                                            [&](uint64_t tu) { return tu >= r.window_start_us; }));
-    r.echo_count = t.minEchoCount;
+    r.echo_count = t.min_echo_count;
     r.velocity_m_s = t.velocity;
     if (ok) {
       r.thickness_mean_mm = t.mean;
@@ -668,54 +668,54 @@ void NdtMission::emitRecord(bool ok, Reason reason) {
       r.thickness_min_mm = t.min;
       r.thickness_max_mm = t.max;
     }
-    const ForceStats f = forceStats(forces_, r.window_start_us, r.window_end_us, c_.forceSetpoint);
+    const ForceStats f = forceStats(forces_, r.window_start_us, r.window_end_us, c_.force_setpoint_n);
     r.force_mean_n = f.mean;
     r.force_std_n = f.std;
     r.force_rmse_n = f.rmse;
-    r.alignment_error_deg = alignmentErrorDeg(c_.ftToTool * f.meanFtForce);
+    r.alignment_error_deg = alignmentErrorDeg(c_.ft_to_tool * f.mean_ft_force_n);
   }
   const ArmInput &a = in_.arm;
   const VehicleInput &v = in_.vehicle;
-  const bool pose = v.poseReceivedUs != 0 && v.position.allFinite() && v.attitude.coeffs().allFinite() &&
+  const bool pose = v.pose_received_us != 0 && v.position.allFinite() && v.attitude.coeffs().allFinite() &&
                     v.attitude.norm() > 0.5;
   if (pose) {
     const Eigen::Quaterniond qb = v.attitude.normalized();
     r.base_position_ned_m = {v.position.x(), v.position.y(), v.position.z()};
     r.base_q_ned = {qb.w(), qb.x(), qb.y(), qb.z()};
-    if (a.tipPosition.allFinite() && a.tipOrientation.coeffs().allFinite() && a.tipOrientation.norm() > 0.5) {
-      const Eigen::Vector3d tip = v.position + qb * (c_.mountTranslation + c_.mountRotation * a.tipPosition);
-      const Eigen::Quaterniond qt = (qb * Eigen::Quaterniond(c_.mountRotation) * a.tipOrientation.normalized()).normalized();
+    if (a.tip_position_m.allFinite() && a.tip_orientation.coeffs().allFinite() && a.tip_orientation.norm() > 0.5) {
+      const Eigen::Vector3d tip = v.position + qb * (c_.mount_translation_m + c_.mount_rotation * a.tip_position_m);
+      const Eigen::Quaterniond qt = (qb * Eigen::Quaterniond(c_.mount_rotation) * a.tip_orientation.normalized()).normalized();
       r.ee_position_ned_m = {tip.x(), tip.y(), tip.z()};
       r.ee_q_ned = {qt.w(), qt.x(), qt.y(), qt.z()};
     }
   }
-  r.base_drift_max_m = haveContactBase_ ? driftMax_ : kNaN;
-  pendingRecord_ = std::move(r);
+  r.base_drift_max_m = have_contact_base_ ? drift_max_m_ : kNaN;
+  pending_record_ = std::move(r);
 }
 
 double NdtMission::progress() const {
   const ArmInput &a = in_.arm;
-  const double fd = c_.forceSetpoint;
+  const double fd = c_.force_setpoint_n;
   switch (status_.phase) {
     case Phase::Home:
-      return clamp01(stillFor_ / std::max(c_.settleTime, 1e-9));
+      return clamp01(still_for_s_ / std::max(c_.settle_time_s, 1e-9));
     case Phase::Prime:
-      return clamp01(seconds(phaseStartUs_, in_.nowUs) / std::max(c_.primeDuration, 1e-9));
+      return clamp01(seconds(phase_start_us_, in_.now_us) / std::max(c_.prime_duration_s, 1e-9));
     case Phase::Tare:
-      return sub_ == Sub::WaitStill ? 0.5 * clamp01(stillFor_ / std::max(c_.settleTime, 1e-9))
-                                    : (in_.ft.tareCommandId == tareId_ && in_.ft.tareState == TareState::Collecting ? 0.75 : 0.5);
+      return sub_ == Sub::WaitStill ? 0.5 * clamp01(still_for_s_ / std::max(c_.settle_time_s, 1e-9))
+                                    : (in_.ft.tare_command_id == tare_id_ && in_.ft.tare_state == TareState::Collecting ? 0.75 : 0.5);
     case Phase::Approach:
-      return clamp01((a.tipPosition - latchedPosition_).dot(latchedOrientation_ * Eigen::Vector3d::UnitX()) /
-                     c_.approachDistance);
+      return clamp01((a.tip_position_m - latched_position_).dot(latched_orientation_ * Eigen::Vector3d::UnitX()) /
+                     c_.approach_distance_m);
     case Phase::Contact:
-      return sub_ == Sub::Seat ? 0.5 + 0.5 * clamp01(settleFor_ / std::max(c_.seatTime, 1e-9)) : 0.5 * clamp01(forceCommand_ / fd);
+      return sub_ == Sub::Seat ? 0.5 + 0.5 * clamp01(settle_for_s_ / std::max(c_.seat_time_s, 1e-9)) : 0.5 * clamp01(force_command_n_ / fd);
     case Phase::Measure:
-      return clamp01(static_cast<double>(accepted_.size()) / c_.samplesRequired);
+      return clamp01(static_cast<double>(accepted_.size()) / c_.samples_required);
     case Phase::Retract:
-      return 1.0 - clamp01(a.contactForce / fd);
+      return 1.0 - clamp01(a.contact_force_n / fd);
     case Phase::Abort:
-      return sub_ == Sub::AbortRetract ? 0.5 * (1.0 - clamp01(a.contactForce / fd))
-                                       : 0.5 + 0.5 * clamp01(stillFor_ / std::max(c_.settleTime, 1e-9));
+      return sub_ == Sub::AbortRetract ? 0.5 * (1.0 - clamp01(a.contact_force_n / fd))
+                                       : 0.5 + 0.5 * clamp01(still_for_s_ / std::max(c_.settle_time_s, 1e-9));
     case Phase::Idle:
       return 0.0;
   }
@@ -724,7 +724,7 @@ double NdtMission::progress() const {
 
 void NdtMission::composeOutputs(const Health &) {
   ArmSetpoint &s = out_.arm;
-  s.publish = everActive_;
+  s.publish = ever_active_;
   switch (status_.phase) {
     case Phase::Idle: s.mode = ArmMode::Idle; break;
     case Phase::Home:
@@ -736,23 +736,23 @@ void NdtMission::composeOutputs(const Health &) {
     case Phase::Retract: s.mode = ArmMode::Retract; break;
     case Phase::Abort: s.mode = sub_ == Sub::AbortRetract ? ArmMode::Retract : ArmMode::Home; break;
   }
-  if (haveLatched_ && latchedPosition_.allFinite() && latchedOrientation_.coeffs().allFinite()) {
-    s.position = latchedPosition_;
-    s.orientation = latchedOrientation_;
+  if (have_latched_ && latched_position_.allFinite() && latched_orientation_.coeffs().allFinite()) {
+    s.position = latched_position_;
+    s.orientation = latched_orientation_;
   } else {
     s.position.setZero();
     s.orientation.setIdentity();
   }
   const bool forceMode = s.mode == ArmMode::Contact;
-  s.force = forceMode && std::isfinite(forceCommand_) ? std::clamp(forceCommand_, 0.0, c_.forceSetpoint) : 0.0;
-  if (s.mode != lastCommandedMode_) modeMismatchFor_ = 0.0;
-  lastCommandedMode_ = s.mode;
+  s.force = forceMode && std::isfinite(force_command_n_) ? std::clamp(force_command_n_, 0.0, c_.force_setpoint_n) : 0.0;
+  if (s.mode != last_commanded_mode_) mode_mismatch_for_s_ = 0.0;
+  last_commanded_mode_ = s.mode;
 
   status_.progress = progress();
   out_.status = status_;
-  out_.statusChanged = !status_.sameAs(lastPublished_) || (out_.log.size() > 0);
-  lastPublished_ = status_;
-  if (pendingRecord_) out_.record = pendingRecord_;
+  out_.status_changed = !status_.sameAs(last_published_) || (out_.log.size() > 0);
+  last_published_ = status_;
+  if (pending_record_) out_.record = pending_record_;
 }
 
 }  // namespace omnindt::ndt

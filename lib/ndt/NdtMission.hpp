@@ -65,56 +65,56 @@ const char *toString(Source source);  // "rc", "command", "shell", "sortie"
 
 struct Config {
   // Inputs older than this are stale (arm status, F/T, vehicle status and pose) [s].
-  double staleTimeout{0.2};
+  double stale_timeout_s{0.2};
   // HOME: done once the tip moved slower than stillSpeed for settleTime.
-  double homeTimeout{10.0};   // [s] not settled: ARM_FAULT
-  double stillSpeed{0.005};   // [m/s]
-  double settleTime{0.5};     // [s]
+  double home_timeout_s{10.0};   // [s] not settled: ARM_FAULT
+  double still_speed_m_s{0.005};   // [m/s]
+  double settle_time_s{0.5};     // [s]
   // PRIME
-  double primeDuration{1.0};  // pump dose [s]; 0 skips PRIME
-  double pumpTimeout{2.0};    // beyond the dose, for the pump to report it [s]
+  double prime_duration_s{1.0};  // pump dose [s]; 0 skips PRIME
+  double pump_timeout_s{2.0};    // beyond the dose, for the pump to report it [s]
   // TARE
-  int tareTries{3};
-  double tareTimeout{3.0};    // per try, waiting for stillness included [s]
+  int tare_tries{3};
+  double tare_timeout_s{3.0};    // per try, waiting for stillness included [s]
   // APPROACH
-  double touchForce{0.6};         // force command of the approach [N] (above the arm's contact flag, 0.5 N)
-  double touchTime{0.1};          // contact flag held this long: contact [s]
-  double approachTimeout{15.0};   // [s]
-  double approachDistance{0.25};  // tip travel along the approach axis [m]
+  double touch_force_n{0.6};         // force command of the approach [N] (above the arm's contact flag, 0.5 N)
+  double touch_time_s{0.1};          // contact flag held this long: contact [s]
+  double approach_timeout_s{15.0};   // [s]
+  double approach_distance_m{0.25};  // tip travel along the approach axis [m]
   // CONTACT
-  double forceSetpoint{3.5};   // F_D [N]
-  double forceRate{2.0};       // ramp of the force command [N/s]
-  double forceTolerance{0.5};  // |λ − F_D| band for seating and for accepting samples [N]
-  double seatTime{1.0};        // [s]
-  double contactTimeout{10.0}; // force not settled after the ramp: MEASURE anyway [s]
+  double force_setpoint_n{3.5};   // F_D [N]
+  double force_rate_n_s{2.0};       // ramp of the force command [N/s]
+  double force_tolerance_n{0.5};  // |λ − F_D| band for seating and for accepting samples [N]
+  double seat_time_s{1.0};        // [s]
+  double contact_timeout_s{10.0}; // force not settled after the ramp: MEASURE anyway [s]
   // MEASURE
-  int samplesRequired{5};
-  double window{2.0};               // [s]
-  double thicknessTolerance{0.1};   // max − min of the window's samples [mm]
-  int minEchoes{1};
-  double measureTimeout{10.0};      // [s] then a re-seat
+  int samples_required{5};
+  double window_s{2.0};               // [s]
+  double thickness_tolerance_mm{0.1};   // max − min of the window's samples [mm]
+  int min_echoes{1};
+  double measure_timeout_s{10.0};      // [s] then a re-seat
   int reseats{2};
-  double reseatDrop{1.0};           // [N]
+  double reseat_drop_n{1.0};           // [N]
   // RETRACT (and the retract of an abort)
-  double freeForce{0.2};            // force below this: released [N]
-  double positionTolerance{0.01};   // tip back within this of the latched pose [m]
-  double retractTimeout{10.0};      // [s] then HOME anyway
+  double free_force_n{0.2};            // force below this: released [N]
+  double position_tolerance_m{0.01};   // tip back within this of the latched pose [m]
+  double retract_timeout_s{10.0};      // [s] then HOME anyway
   // Abort limits
-  double forceMax{8.0};     // λ above this (or the arm's own over-force latch): FORCE_LIMIT [N]
-  double lossForce{0.2};    // λ below this for lossTime after contact: CONTACT_LOST [N]
-  double lossTime{0.1};     // [s]
-  double driftMax{0.05};    // vehicle displacement from where contact started [m]
-  double batteryMin{0.15};  // remaining fraction below this: LOW_BATTERY
-  int batteryWarning{1};    // battery warning at or above this level: LOW_BATTERY (0: ignore)
-  double armHoldTime{0.2};  // the arm holding (not for an untared F/T) this long: ARM_FAULT [s]
+  double force_max_n{8.0};     // λ above this (or the arm's own over-force latch): FORCE_LIMIT [N]
+  double loss_force_n{0.2};    // λ below this for lossTime after contact: CONTACT_LOST [N]
+  double loss_time_s{0.1};     // [s]
+  double drift_max_m{0.05};    // vehicle displacement from where contact started [m]
+  double battery_min{0.15};  // remaining fraction below this: LOW_BATTERY
+  int battery_warning{1};    // battery warning at or above this level: LOW_BATTERY (0: ignore)
+  double arm_hold_time_s{0.2};  // the arm holding (not for an untared F/T) this long: ARM_FAULT [s]
   // Start
-  bool requireFlying{true};  // start only while hovering (false: bench use on the ground)
-  double hoverSpeed{0.3};    // vehicle speed below this counts as hovering [m/s]
-  double pointRadius{0.5};   // RC start within this of the last cycle's spot = next cycle there [m]
+  bool require_flying{true};  // start only while hovering (false: bench use on the ground)
+  double hover_speed_m_s{0.3};    // vehicle speed below this counts as hovering [m/s]
+  double point_radius_m{0.5};   // RC start within this of the last cycle's spot = next cycle there [m]
   // Geometry: arm base in the body (FRD) frame, and the F/T frame's axes in the tool frame.
-  Eigen::Vector3d mountTranslation{Eigen::Vector3d::Zero()};
-  Eigen::Matrix3d mountRotation{Eigen::Matrix3d::Identity()};
-  Eigen::Matrix3d ftToTool{Eigen::Matrix3d::Identity()};
+  Eigen::Vector3d mount_translation_m{Eigen::Vector3d::Zero()};
+  Eigen::Matrix3d mount_rotation{Eigen::Matrix3d::Identity()};
+  Eigen::Matrix3d ft_to_tool{Eigen::Matrix3d::Identity()};
 };
 
 // Refused with what is wrong (the first problem found) when invalid.
@@ -123,57 +123,57 @@ omnindt::Status validate(const Config &config);
 // ---- Input: one plain struct per step. `receivedUs` = arrival time of the latest message (0:
 // never); freshness is judged against it, never against a producer's own clock.
 struct ArmInput {
-  uint64_t receivedUs{0};
+  uint64_t received_us{0};
   ArmMode mode{ArmMode::Idle};
-  Eigen::Vector3d tipPosition{Eigen::Vector3d::Zero()};            // arm base frame [m]
-  Eigen::Quaterniond tipOrientation{Eigen::Quaterniond::Identity()};  // arm base frame
-  double contactForce{0.0};  // λ [N], > 0 pushing
+  Eigen::Vector3d tip_position_m{Eigen::Vector3d::Zero()};            // arm base frame [m]
+  Eigen::Quaterniond tip_orientation{Eigen::Quaterniond::Identity()};  // arm base frame
+  double contact_force_n{0.0};  // λ [N], > 0 pushing
   bool contact{false};
-  bool contactLost{false};
+  bool contact_lost{false};
   bool aborted{false};       // the arm's latched over-force abort
   bool hold{false};
-  ArmHoldReason holdReason{ArmHoldReason::None};
+  ArmHoldReason hold_reason{ArmHoldReason::None};
 };
 struct FtInput {
-  uint64_t receivedUs{0};
-  bool stale{false}, saturated{false}, notFinite{false}, tared{false};
-  TareState tareState{TareState::Idle};
-  uint32_t tareCommandId{0};  // the last tare request acted on
+  uint64_t received_us{0};
+  bool stale{false}, saturated{false}, not_finite{false}, tared{false};
+  TareState tare_state{TareState::Idle};
+  uint32_t tare_command_id{0};  // the last tare request acted on
   Eigen::Vector3d force{Eigen::Vector3d::Zero()};  // compensated, F/T frame [N]
 };
 struct GaugeInput {
   bool fresh{false};  // a new sample this step
-  uint64_t timestampUs{0};
+  uint64_t timestamp_us{0};
   bool valid{false};
   double thickness{0.0};  // mm
-  uint8_t echoCount{0};
+  uint8_t echo_count{0};
   double velocity{0.0};   // m/s
 };
 struct PumpInput {
-  uint64_t receivedUs{0};
-  uint32_t commandId{0};  // the last command acted on
+  uint64_t received_us{0};
+  uint32_t command_id{0};  // the last command acted on
   bool running{false};
-  double ranFor{0.0};     // time run for that command [s]
+  double ran_for_s{0.0};     // time run for that command [s]
   bool empty{false};
 };
 struct VehicleInput {
-  uint64_t statusReceivedUs{0};
-  bool armed{false}, landed{true}, positionMode{false}, rcLost{false}, visionLost{false};
-  uint64_t poseReceivedUs{0};
+  uint64_t status_received_us{0};
+  bool armed{false}, landed{true}, position_mode{false}, rc_lost{false}, vision_lost{false};
+  uint64_t pose_received_us{0};
   Eigen::Vector3d position{Eigen::Vector3d::Zero()};  // NED [m]
   Eigen::Vector3d velocity{Eigen::Vector3d::Zero()};  // NED [m/s]
   Eigen::Quaterniond attitude{Eigen::Quaterniond::Identity()};  // body FRD -> NED
-  uint64_t batteryReceivedUs{0};
-  double batteryRemaining{1.0};  // [0, 1]; NaN unknown
-  int batteryWarning{0};         // BatteryStatus BATTERY_WARNING_*
+  uint64_t battery_received_us{0};
+  double battery_remaining{1.0};  // [0, 1]; NaN unknown
+  int battery_warning{0};         // BatteryStatus BATTERY_WARNING_*
 };
 struct RcInput {
-  uint64_t receivedUs{0};
+  uint64_t received_us{0};
   bool valid{false};
-  double ndtSwitch{0.0};  // aux1: −1 off, +1 on
+  double ndt_switch{0.0};  // aux1: −1 off, +1 on
 };
 struct Input {
-  uint64_t nowUs{0};
+  uint64_t now_us{0};
   ArmInput arm;
   FtInput ft;
   GaugeInput gauge;
@@ -185,7 +185,7 @@ struct Input {
 struct CommandRequest {
   Action action{Action::Start};
   Source source{Source::Shell};
-  int64_t pointId{-1};  // < 0: start → a new point (last + 1), next → the same point
+  int64_t point_id{-1};  // < 0: start → a new point (last + 1), next → the same point
   uint32_t tag{0};      // opaque, returned with the result (e.g. for an acknowledgement)
 };
 struct CommandResult {
@@ -207,23 +207,23 @@ struct ArmSetpoint {
 };
 struct PumpCommand {
   bool publish{false};
-  uint32_t commandId{0};
+  uint32_t command_id{0};
   bool run{false};
   double duration{0.0};
 };
 struct TareRequest {
   bool publish{false};
-  uint32_t commandId{0};
+  uint32_t command_id{0};
 };
 struct Status {
   Phase phase{Phase::Idle};
   double progress{0.0};  // 0..1 within the phase
-  uint32_t pointId{0};
+  uint32_t point_id{0};
   uint16_t cycle{0};
-  uint16_t cyclesOk{0}, cyclesFailed{0};
+  uint16_t cycles_ok{0}, cycles_failed{0};
   uint16_t reseats{0};
   Source source{Source::None};
-  Reason lastReason{Reason::None};
+  Reason last_reason{Reason::None};
   bool active{false};
   bool sameAs(const Status &o) const;  // equal but for progress
 };
@@ -236,7 +236,7 @@ struct Output {
   PumpCommand pump;
   TareRequest tare;
   Status status;
-  bool statusChanged{false};
+  bool status_changed{false};
   std::optional<inspection::MeasurementRecord> record;
   std::vector<CommandResult> results;
   std::vector<LogLine> log;  // one line per phase change, refusals, aborts
@@ -293,55 +293,55 @@ class NdtMission {
   Config pending_;
   Config c_;  // the configuration of the current cycle
   Input in_{};
-  uint64_t lastNowUs_{0};
+  uint64_t last_now_us_{0};
   double dt_{0.0};
   Output out_;
   Status status_;
-  Status lastPublished_;
-  bool everActive_{false};
+  Status last_published_;
+  bool ever_active_{false};
   RcSwitch rc_;
 
   // Cycle state
   Sub sub_{Sub::None};
-  uint64_t cycleStartUs_{0};
-  uint64_t phaseStartUs_{0};
-  uint64_t subStartUs_{0};
-  uint64_t tryStartUs_{0};
-  ArmMode lastCommandedMode_{ArmMode::Idle};
-  bool finalLeg_{false};    // RETRACT/HOME after a completed measurement
-  bool mayTouch_{false};    // the probe may touch the surface (APPROACH reached)
-  bool contactMade_{false};
-  bool haveLatched_{false};
-  Eigen::Vector3d latchedPosition_{Eigen::Vector3d::Zero()};
-  Eigen::Quaterniond latchedOrientation_{Eigen::Quaterniond::Identity()};
-  Eigen::Vector3d contactBase_{Eigen::Vector3d::Zero()};
-  bool haveContactBase_{false};
-  double driftMax_{0.0};
-  Eigen::Vector3d cycleBase_{Eigen::Vector3d::Zero()};
-  bool haveCycleBase_{false};
-  bool anyCycle_{false};
-  double stillFor_{0.0};
-  Eigen::Vector3d lastTip_{Eigen::Vector3d::Zero()};
-  bool haveLastTip_{false};
-  double contactFor_{0.0};
-  double lowForceFor_{0.0};
-  double holdFor_{0.0};
-  double modeMismatchFor_{0.0};
-  double settleFor_{0.0};
-  double forceCommand_{0.0};
-  double rampTarget_{0.0};
-  int tareTry_{0};
-  uint32_t tareId_{0};
-  uint32_t pumpId_{0};
-  bool pumpRunning_{false};
-  bool sawPumpRun_{false};
-  uint16_t reseatsDone_{0};
+  uint64_t cycle_start_us_{0};
+  uint64_t phase_start_us_{0};
+  uint64_t sub_start_us_{0};
+  uint64_t try_start_us_{0};
+  ArmMode last_commanded_mode_{ArmMode::Idle};
+  bool final_leg_{false};    // RETRACT/HOME after a completed measurement
+  bool may_touch_{false};    // the probe may touch the surface (APPROACH reached)
+  bool contact_made_{false};
+  bool have_latched_{false};
+  Eigen::Vector3d latched_position_{Eigen::Vector3d::Zero()};
+  Eigen::Quaterniond latched_orientation_{Eigen::Quaterniond::Identity()};
+  Eigen::Vector3d contact_base_{Eigen::Vector3d::Zero()};
+  bool have_contact_base_{false};
+  double drift_max_m_{0.0};
+  Eigen::Vector3d cycle_base_{Eigen::Vector3d::Zero()};
+  bool have_cycle_base_{false};
+  bool any_cycle_{false};
+  double still_for_s_{0.0};
+  Eigen::Vector3d last_tip_{Eigen::Vector3d::Zero()};
+  bool have_last_tip_{false};
+  double contact_for_s_{0.0};
+  double low_force_for_s_{0.0};
+  double hold_for_s_{0.0};
+  double mode_mismatch_for_s_{0.0};
+  double settle_for_s_{0.0};
+  double force_command_n_{0.0};
+  double ramp_target_n_{0.0};
+  int tare_try_{0};
+  uint32_t tare_id_{0};
+  uint32_t pump_id_{0};
+  bool pump_running_{false};
+  bool saw_pump_run_{false};
+  uint16_t reseats_done_{0};
   std::vector<GaugeReading> accepted_;
-  std::vector<uint64_t> rejectedUs_;
+  std::vector<uint64_t> rejected_us_;
   std::vector<ForceSample> forces_;
-  uint64_t measureStartUs_{0};
-  std::optional<inspection::MeasurementRecord> pendingRecord_;
-  std::string lastDetail_;
+  uint64_t measure_start_us_{0};
+  std::optional<inspection::MeasurementRecord> pending_record_;
+  std::string last_detail_;
 };
 
 }  // namespace omnindt::ndt

@@ -79,66 +79,66 @@ struct World {
 
   Input input() const {
     Input in;
-    in.nowUs = now;
+    in.now_us = now;
     if (armAlive) {
-      in.arm.receivedUs = now;
+      in.arm.received_us = now;
       in.arm.mode = armMode;
-      in.arm.tipPosition = tip;
-      in.arm.tipOrientation = tipQ;
-      in.arm.contactForce = lambda;
+      in.arm.tip_position_m = tip;
+      in.arm.tip_orientation = tipQ;
+      in.arm.contact_force_n = lambda;
       in.arm.contact = contact;
-      in.arm.contactLost = contactLost;
+      in.arm.contact_lost = contactLost;
       in.arm.aborted = armAborted;
       const bool holding = armHoldsAlways || (!tared && armMode != ArmMode::Idle);
       in.arm.hold = holding;
-      in.arm.holdReason = armHoldsAlways ? ArmHoldReason::Other : holding ? ArmHoldReason::FtInvalid : ArmHoldReason::None;
+      in.arm.hold_reason = armHoldsAlways ? ArmHoldReason::Other : holding ? ArmHoldReason::FtInvalid : ArmHoldReason::None;
     }
     if (ftAlive) {
-      in.ft.receivedUs = now;
+      in.ft.received_us = now;
       in.ft.stale = ftStale;
       in.ft.saturated = ftSaturated;
-      in.ft.notFinite = ftNotFinite;
+      in.ft.not_finite = ftNotFinite;
       in.ft.tared = tared;
-      in.ft.tareState = tareState;
-      in.ft.tareCommandId = tareId;
+      in.ft.tare_state = tareState;
+      in.ft.tare_command_id = tareId;
       in.ft.force = Eigen::Vector3d(-lambda, 0.0, 0.0) + lateral;
       if (ftNotFinite) in.ft.force.setConstant(kNaN);
     }
     in.gauge.fresh = gaugeFresh;
-    in.gauge.timestampUs = now;
+    in.gauge.timestamp_us = now;
     in.gauge.valid = gaugeValid;
     in.gauge.thickness = gaugeValue;
-    in.gauge.echoCount = 3;
+    in.gauge.echo_count = 3;
     in.gauge.velocity = 5920.0;
     if (pumpAlive && pumpReceived != 0) {
-      in.pump.receivedUs = pumpReceived;
-      in.pump.commandId = pumpId;
+      in.pump.received_us = pumpReceived;
+      in.pump.command_id = pumpId;
       in.pump.running = pumpRunning;
-      in.pump.ranFor = pumpRan;
+      in.pump.ran_for_s = pumpRan;
       in.pump.empty = pumpEmpty;
     }
     if (statusAlive) {
-      in.vehicle.statusReceivedUs = now;
+      in.vehicle.status_received_us = now;
       in.vehicle.armed = flying;
       in.vehicle.landed = !flying;
-      in.vehicle.positionMode = flying;
-      in.vehicle.rcLost = rcLost;
-      in.vehicle.visionLost = visionLost;
+      in.vehicle.position_mode = flying;
+      in.vehicle.rc_lost = rcLost;
+      in.vehicle.vision_lost = visionLost;
     }
     if (poseAlive) {
-      in.vehicle.poseReceivedUs = now;
+      in.vehicle.pose_received_us = now;
       in.vehicle.position = position;
       in.vehicle.velocity = velocity;
     }
     if (batteryAlive) {
-      in.vehicle.batteryReceivedUs = now;
-      in.vehicle.batteryRemaining = battery;
-      in.vehicle.batteryWarning = batteryWarning;
+      in.vehicle.battery_received_us = now;
+      in.vehicle.battery_remaining = battery;
+      in.vehicle.battery_warning = batteryWarning;
     }
     if (rcAlive) {
-      in.rc.receivedUs = now;
+      in.rc.received_us = now;
       in.rc.valid = true;
-      in.rc.ndtSwitch = ndtSwitch;
+      in.rc.ndt_switch = ndtSwitch;
     }
     return in;
   }
@@ -195,7 +195,7 @@ struct World {
 
   void stepFt(const Output &o) {
     if (o.tare.publish) {
-      pendingTare = o.tare.commandId;
+      pendingTare = o.tare.command_id;
       tareSteps = 1;
       ++tareRequests;
     }
@@ -215,7 +215,7 @@ struct World {
   void stepPump(const Output &o) {
     if (!pumpAlive) return;
     if (o.pump.publish) {
-      pumpId = o.pump.commandId;
+      pumpId = o.pump.command_id;
       pumpReceived = now;
       if (o.pump.run && !pumpEmpty) {
         pumpRunning = true;
@@ -251,7 +251,7 @@ void checkOutput(const Output &o, const Config &c) {
   ASSERT_TRUE(o.arm.orientation.coeffs().allFinite());
   ASSERT_TRUE(std::isfinite(o.arm.force));
   ASSERT_GE(o.arm.force, 0.0);
-  ASSERT_LE(o.arm.force, c.forceSetpoint + 1e-12);
+  ASSERT_LE(o.arm.force, c.force_setpoint_n + 1e-12);
   if (o.arm.mode != ArmMode::Contact) {
     ASSERT_EQ(o.arm.force, 0.0);
   }
@@ -339,13 +339,13 @@ void reach(Harness &h, Phase p) {
 // may touch) then home, then IDLE with no force commanded.
 void expectAbortEndsHome(Harness &h, Reason reason, bool retractFirst) {
   ASSERT_TRUE(h.runUntilIdle(40.0)) << h.logText();
-  EXPECT_EQ(h.mission.status().lastReason, reason) << toString(h.mission.status().lastReason) << "\n" << h.logText();
+  EXPECT_EQ(h.mission.status().last_reason, reason) << toString(h.mission.status().last_reason) << "\n" << h.logText();
   ASSERT_EQ(h.records.size(), 1u);
   EXPECT_FALSE(h.records[0].ok);
   EXPECT_EQ(h.records[0].reason_code, static_cast<uint8_t>(reason));
   EXPECT_EQ(h.records[0].reason, toString(reason));
-  EXPECT_EQ(h.mission.status().cyclesFailed, 1);
-  EXPECT_EQ(h.mission.status().cyclesOk, 0);
+  EXPECT_EQ(h.mission.status().cycles_failed, 1);
+  EXPECT_EQ(h.mission.status().cycles_ok, 0);
   EXPECT_NE(std::find(h.phases.begin(), h.phases.end(), Phase::Abort), h.phases.end());
   // After the abort started: Retract (if touching) then Home, never Contact again.
   const auto first = std::find(h.phases.begin(), h.phases.end(), Phase::Abort);
@@ -396,9 +396,9 @@ TEST(NdtMission, NominalCycleVisitsEveryPhaseInOrderAndRecordsTheThickness) {
   // Tip in NED: identity mount and attitude put it at vehicle + tip (at the wall).
   EXPECT_NEAR(r.ee_position_ned_m[0], 0.40, 1e-9);
   EXPECT_NEAR(r.ee_position_ned_m[2], -1.5 + 0.10, 1e-9);
-  EXPECT_EQ(h.mission.status().cyclesOk, 1);
-  EXPECT_EQ(h.mission.status().cyclesFailed, 0);
-  EXPECT_EQ(h.mission.status().lastReason, Reason::None);
+  EXPECT_EQ(h.mission.status().cycles_ok, 1);
+  EXPECT_EQ(h.mission.status().cycles_failed, 0);
+  EXPECT_EQ(h.mission.status().last_reason, Reason::None);
   EXPECT_EQ(h.world.pumpRuns, 1);
   EXPECT_EQ(h.world.tareRequests, 1u);
   EXPECT_EQ(h.modes.back(), ArmMode::Idle);
@@ -427,13 +427,13 @@ TEST(NdtMission, PoseIsLatchedFromTheRestingTipAndForceRampsAtTheConfiguredRate)
   const Output &o = h.step();
   EXPECT_EQ(o.arm.mode, ArmMode::Contact);
   EXPECT_TRUE(o.arm.position.isApprox(h.world.homeTip));
-  EXPECT_DOUBLE_EQ(o.arm.force, h.config.touchForce);
+  EXPECT_DOUBLE_EQ(o.arm.force, h.config.touch_force_n);
   ASSERT_TRUE(h.runUntilPhase(Phase::Contact));
   double last = h.mission.output().arm.force;
   int rising = 0;
   while (h.mission.status().phase == Phase::Contact) {
     const double f = h.step().arm.force;
-    EXPECT_LE(f - last, h.config.forceRate * kDt + 1e-9);
+    EXPECT_LE(f - last, h.config.force_rate_n_s * kDt + 1e-9);
     EXPECT_GE(f, last - 1e-12);
     rising += f > last;
     last = f;
@@ -449,8 +449,8 @@ TEST(NdtMission, RetractGoesBackToTheLatchedPoseThenHome) {
   EXPECT_EQ(h.mission.output().arm.mode, ArmMode::Retract);
   EXPECT_DOUBLE_EQ(h.mission.output().arm.force, 0.0);
   ASSERT_TRUE(h.runUntilPhase(Phase::Home));
-  EXPECT_LT(h.world.lambda, h.config.freeForce);
-  EXPECT_LE((h.world.tip - h.world.homeTip).norm(), h.config.positionTolerance + 1e-9);
+  EXPECT_LT(h.world.lambda, h.config.free_force_n);
+  EXPECT_LE((h.world.tip - h.world.homeTip).norm(), h.config.position_tolerance_m + 1e-9);
 }
 
 // ---------------------------------------------------------------- commands and counters
@@ -475,14 +475,14 @@ TEST(NdtMission, NextRunsAnotherCycleOnTheSamePointAndStartANewPoint) {
   EXPECT_EQ(h.records[3].point_id, 42u);
   EXPECT_EQ(h.records[3].cycle, 1);
   EXPECT_EQ(h.records[3].source, "command");
-  EXPECT_EQ(h.mission.status().cyclesOk, 4);
+  EXPECT_EQ(h.mission.status().cycles_ok, 4);
 }
 
 TEST(NdtMission, NextBeforeAnyCycleStartsPointZero) {
   Harness h;
   h.settle(0.2);
   ASSERT_TRUE(h.command(Action::Next).accepted);
-  EXPECT_EQ(h.mission.status().pointId, 0u);
+  EXPECT_EQ(h.mission.status().point_id, 0u);
   EXPECT_EQ(h.mission.status().cycle, 1);
 }
 
@@ -505,7 +505,7 @@ TEST(NdtMission, AbortWhenIdleIsAcceptedAndChangesNothing) {
   EXPECT_TRUE(r.accepted);
   EXPECT_EQ(h.mission.status().phase, Phase::Idle);
   EXPECT_TRUE(h.records.empty());
-  EXPECT_EQ(h.mission.status().lastReason, Reason::None);
+  EXPECT_EQ(h.mission.status().last_reason, Reason::None);
 }
 
 TEST(NdtMission, PointIdBeyondUint32IsRefused) {
@@ -524,8 +524,8 @@ TEST(NdtMission, AbortDuringTheFinalRetractKeepsTheGoodRecord) {
   ASSERT_TRUE(h.runUntilIdle());
   ASSERT_EQ(h.records.size(), 1u);
   EXPECT_TRUE(h.records[0].ok);
-  EXPECT_EQ(h.mission.status().lastReason, Reason::None);
-  EXPECT_EQ(h.mission.status().cyclesOk, 1);
+  EXPECT_EQ(h.mission.status().last_reason, Reason::None);
+  EXPECT_EQ(h.mission.status().cycles_ok, 1);
   EXPECT_EQ(std::find(h.phases.begin(), h.phases.end(), Phase::Abort), h.phases.end());
 }
 
@@ -533,8 +533,8 @@ TEST(NdtMission, ParametersApplyFromTheNextCycle) {
   Harness h;
   reach(h, Phase::Contact);
   Config c = h.config;
-  c.forceSetpoint = 2.0;
-  c.touchForce = 0.8;
+  c.force_setpoint_n = 2.0;
+  c.touch_force_n = 0.8;
   ASSERT_TRUE(h.mission.setConfig(c).ok());
   ASSERT_TRUE(h.runUntilPhase(Phase::Measure));
   EXPECT_DOUBLE_EQ(h.mission.output().arm.force, kFd);  // the running cycle keeps F_D
@@ -543,21 +543,21 @@ TEST(NdtMission, ParametersApplyFromTheNextCycle) {
 TEST(NdtMission, InvalidConfigurationIsRefusedAndTheOldOneKept) {
   NdtMission m;
   Config c;
-  c.forceSetpoint = kNaN;
+  c.force_setpoint_n = kNaN;
   EXPECT_FALSE(m.setConfig(c).ok());
   c = Config{};
-  c.touchForce = 5.0;  // above F_D
+  c.touch_force_n = 5.0;  // above F_D
   EXPECT_FALSE(m.setConfig(c).ok());
   c = Config{};
-  c.forceMax = 3.0;
+  c.force_max_n = 3.0;
   EXPECT_FALSE(m.setConfig(c).ok());
   c = Config{};
-  c.mountRotation(0, 0) = 2.0;
+  c.mount_rotation(0, 0) = 2.0;
   EXPECT_FALSE(m.setConfig(c).ok());
   c = Config{};
-  c.tareTries = 0;
+  c.tare_tries = 0;
   EXPECT_FALSE(m.setConfig(c).ok());
-  EXPECT_DOUBLE_EQ(m.config().forceSetpoint, 3.5);
+  EXPECT_DOUBLE_EQ(m.config().force_setpoint_n, 3.5);
   EXPECT_TRUE(validate(Config{}).ok());
 }
 
@@ -594,7 +594,7 @@ TEST(NdtMission, StartIsRefusedUnlessHoveringWithFreshInputs) {
     const CommandResult r = h.command(Action::Start);
     EXPECT_FALSE(r.accepted) << c.name;
     EXPECT_EQ(r.reason, c.reason) << c.name << ": " << r.message;
-    EXPECT_EQ(h.mission.status().lastReason, c.reason) << c.name;
+    EXPECT_EQ(h.mission.status().last_reason, c.reason) << c.name;
     EXPECT_FALSE(h.mission.status().active) << c.name;
     EXPECT_TRUE(h.records.empty()) << c.name;
     for (int i = 0; i < 20; ++i) EXPECT_FALSE(h.step().arm.publish) << c.name << ": the arm was commanded";
@@ -603,7 +603,7 @@ TEST(NdtMission, StartIsRefusedUnlessHoveringWithFreshInputs) {
 
 TEST(NdtMission, BenchModeStartsOnTheGroundWithoutAVehicle) {
   Config c;
-  c.requireFlying = false;
+  c.require_flying = false;
   Harness h(c);
   h.world.flying = false;
   h.world.statusAlive = false;
@@ -623,8 +623,8 @@ TEST(NdtMission, HomeNotSettledInTimeIsAnArmFaultWithoutRetract) {
   h.world.armMode = ArmMode::Home;
   h.world.tip = h.world.homeTip;
   Config c;
-  c.homeTimeout = 1.0;
-  c.staleTimeout = 5.0;  // keep the mode check out of the way
+  c.home_timeout_s = 1.0;
+  c.stale_timeout_s = 5.0;  // keep the mode check out of the way
   ASSERT_TRUE(h.mission.setConfig(c).ok());
   h.world.armMode = ArmMode::Idle;
   h.start();
@@ -656,7 +656,7 @@ TEST(NdtMission, HoldForAnUntaredFtInFreeAirIsNotAFault) {
 
 TEST(NdtMission, ZeroPrimeDurationSkipsPrime) {
   Config c;
-  c.primeDuration = 0.0;
+  c.prime_duration_s = 0.0;
   Harness h(c);
   h.start();
   ASSERT_TRUE(h.runUntilIdle());
@@ -669,10 +669,10 @@ TEST(NdtMission, PrimeSendsOneDoseOfTheConfiguredDuration) {
   Harness h;
   reach(h, Phase::Prime);
   EXPECT_TRUE(h.world.pumpRunning);
-  EXPECT_DOUBLE_EQ(h.world.pumpLeft + h.world.pumpRan, h.config.primeDuration);
+  EXPECT_DOUBLE_EQ(h.world.pumpLeft + h.world.pumpRan, h.config.prime_duration_s);
   EXPECT_EQ(h.mission.output().arm.mode, ArmMode::Home);
   ASSERT_TRUE(h.runUntilPhase(Phase::Tare));
-  EXPECT_NEAR(h.world.pumpRan, h.config.primeDuration, 1e-9);
+  EXPECT_NEAR(h.world.pumpRan, h.config.prime_duration_s, 1e-9);
 }
 
 TEST(NdtMission, EmptyPumpFailsWithPumpFailed) {
@@ -721,7 +721,7 @@ TEST(NdtMission, TareRefusedEveryTryFailsWithTareFailed) {
 
 TEST(NdtMission, TareWithoutAnAnswerTimesOutEachTry) {
   Config c;
-  c.tareTimeout = 1.0;
+  c.tare_timeout_s = 1.0;
   Harness h(c);
   h.world.tared = true;
   h.world.ftAlive = true;
@@ -735,7 +735,7 @@ TEST(NdtMission, TareWithoutAnAnswerTimesOutEachTry) {
     return !h.mission.status().active;
   };
   ASSERT_TRUE(h.runUntil(silent, 20.0));
-  EXPECT_EQ(h.mission.status().lastReason, Reason::TareFailed);
+  EXPECT_EQ(h.mission.status().last_reason, Reason::TareFailed);
   EXPECT_EQ(h.world.tareRequests, 3u);
 }
 
@@ -758,12 +758,12 @@ TEST(NdtMission, NoSurfaceWithinTheApproachDistanceIsNoContact) {
   h.world.wallX = kNaN;
   h.start();
   expectAbortEndsHome(h, Reason::NoContact, true);
-  EXPECT_LE(h.world.tip.x() - h.world.homeTip.x(), h.config.approachDistance + 0.05 * kDt + 1e-9);
+  EXPECT_LE(h.world.tip.x() - h.world.homeTip.x(), h.config.approach_distance_m + 0.05 * kDt + 1e-9);
 }
 
 TEST(NdtMission, NoSurfaceWithinTheApproachTimeoutIsNoContact) {
   Config c;
-  c.approachTimeout = 0.5;
+  c.approach_timeout_s = 0.5;
   Harness h(c);
   h.world.wallX = kNaN;
   h.start();
@@ -784,12 +784,12 @@ TEST(NdtMission, MeasureWaitsForConsistentSamples) {
 
 TEST(NdtMission, SilentGaugeReseatsThenFailsWithNoReadingAndNoThickness) {
   Config c;
-  c.measureTimeout = 2.0;
+  c.measure_timeout_s = 2.0;
   Harness h(c);
   h.world.gaugeReads = false;
   h.start();
   ASSERT_TRUE(h.runUntilIdle(80.0)) << h.logText();
-  EXPECT_EQ(h.mission.status().lastReason, Reason::NoReading);
+  EXPECT_EQ(h.mission.status().last_reason, Reason::NoReading);
   ASSERT_EQ(h.records.size(), 1u);
   const MeasurementRecord &r = h.records[0];
   EXPECT_FALSE(r.ok);
@@ -805,7 +805,7 @@ TEST(NdtMission, SilentGaugeReseatsThenFailsWithNoReadingAndNoThickness) {
 
 TEST(NdtMission, AReseatThatGetsAReadingSucceeds) {
   Config c;
-  c.measureTimeout = 2.0;
+  c.measure_timeout_s = 2.0;
   Harness h(c);
   h.world.gaugeReads = false;
   reach(h, Phase::Measure);
@@ -813,7 +813,7 @@ TEST(NdtMission, AReseatThatGetsAReadingSucceeds) {
   // During the re-seat the force command ramps down to F_D − drop and back.
   double lowest = kFd;
   while (h.mission.status().phase == Phase::Contact) lowest = std::min(lowest, h.step().arm.force);
-  EXPECT_NEAR(lowest, kFd - c.reseatDrop, 1e-9);
+  EXPECT_NEAR(lowest, kFd - c.reseat_drop_n, 1e-9);
   h.world.gaugeReads = true;
   ASSERT_TRUE(h.runUntilIdle());
   ASSERT_EQ(h.records.size(), 1u);
@@ -823,8 +823,8 @@ TEST(NdtMission, AReseatThatGetsAReadingSucceeds) {
 
 TEST(NdtMission, AForceThatNeverSeatsGoesToMeasureAfterTheContactTimeoutThenFails) {
   Config c;
-  c.contactTimeout = 2.0;
-  c.measureTimeout = 2.0;
+  c.contact_timeout_s = 2.0;
+  c.measure_timeout_s = 2.0;
   c.reseats = 0;
   Harness h(c);
   h.world.forceCap = 2.5;  // 1 N short of F_D: never within the 0.5 N tolerance
@@ -832,7 +832,7 @@ TEST(NdtMission, AForceThatNeverSeatsGoesToMeasureAfterTheContactTimeoutThenFail
   ASSERT_TRUE(h.runUntilPhase(Phase::Measure)) << h.logText();
   EXPECT_NE(h.logText().find("force not settled"), std::string::npos) << h.logText();
   ASSERT_TRUE(h.runUntilIdle());
-  EXPECT_EQ(h.mission.status().lastReason, Reason::NoReading);  // samples at the wrong force never count
+  EXPECT_EQ(h.mission.status().last_reason, Reason::NoReading);  // samples at the wrong force never count
   ASSERT_EQ(h.records.size(), 1u);
   EXPECT_NEAR(h.records[0].force_mean_n, 2.5, 1e-6);
   EXPECT_NEAR(h.records[0].force_rmse_n, 1.0, 1e-6);
@@ -840,8 +840,8 @@ TEST(NdtMission, AForceThatNeverSeatsGoesToMeasureAfterTheContactTimeoutThenFail
 
 TEST(NdtMission, TheFinalLegEndsIdleEvenWhenTheArmNeverComesBack) {
   Config c;
-  c.retractTimeout = 1.0;
-  c.homeTimeout = 1.0;
+  c.retract_timeout_s = 1.0;
+  c.home_timeout_s = 1.0;
   Harness h(c);
   reach(h, Phase::Retract);
   h.world.armFollows = false;  // stuck in CONTACT: the retract never completes, home never settles
@@ -850,7 +850,7 @@ TEST(NdtMission, TheFinalLegEndsIdleEvenWhenTheArmNeverComesBack) {
   EXPECT_NE(h.logText().find("arm not settled at home"), std::string::npos) << h.logText();
   ASSERT_EQ(h.records.size(), 1u);
   EXPECT_TRUE(h.records[0].ok);  // the measurement stands
-  EXPECT_EQ(h.mission.status().cyclesOk, 1);
+  EXPECT_EQ(h.mission.status().cycles_ok, 1);
 }
 
 TEST(NdtMission, SamplesAtTheWrongForceAreNotAccepted) {
@@ -957,7 +957,7 @@ TEST(NdtMission, AbortWithTheArmSilentStillEndsIdle) {
   reach(h, Phase::Measure);
   h.world.armAlive = false;
   ASSERT_TRUE(h.runUntilIdle(40.0));
-  EXPECT_EQ(h.mission.status().lastReason, Reason::ArmFault);
+  EXPECT_EQ(h.mission.status().last_reason, Reason::ArmFault);
   EXPECT_NE(h.logText().find("not confirmed home"), std::string::npos) << h.logText();
 }
 
@@ -1104,19 +1104,19 @@ TEST(NdtMission, RandomGarbageInputsKeepEveryOutputFiniteAndBounded) {
   int failedRecords = 0;
   for (int i = 0; i < 5000; ++i) {
     Input in = h.world.input();
-    if (rng() % 3 == 0) in.arm.tipPosition.x() = garbage(1.0);
-    if (rng() % 3 == 0) in.arm.contactForce = garbage(5.0);
+    if (rng() % 3 == 0) in.arm.tip_position_m.x() = garbage(1.0);
+    if (rng() % 3 == 0) in.arm.contact_force_n = garbage(5.0);
     if (rng() % 3 == 0) in.ft.force.y() = garbage(5.0);
     if (rng() % 5 == 0) in.vehicle.position.z() = garbage(2.0);
-    if (rng() % 5 == 0) in.vehicle.batteryRemaining = garbage(1.0);
-    if (rng() % 5 == 0) in.rc.ndtSwitch = garbage(1.0);
+    if (rng() % 5 == 0) in.vehicle.battery_remaining = garbage(1.0);
+    if (rng() % 5 == 0) in.rc.ndt_switch = garbage(1.0);
     if (rng() % 7 == 0) {
       in.gauge.fresh = true;
       in.gauge.valid = rng() % 2;
       in.gauge.thickness = garbage(20.0);
       in.gauge.velocity = garbage(6000.0);
     }
-    if (rng() % 11 == 0) in.arm.tipOrientation.coeffs() << garbage(1), garbage(1), garbage(1), garbage(1);
+    if (rng() % 11 == 0) in.arm.tip_orientation.coeffs() << garbage(1), garbage(1), garbage(1), garbage(1);
     std::vector<CommandRequest> cmds;
     if (rng() % 50 == 0) cmds.push_back({static_cast<Action>(rng() % 3), Source::Command, static_cast<int64_t>(garbage(100.0)), 0});
     const Output &o = h.mission.step(in, cmds);
@@ -1130,11 +1130,11 @@ TEST(NdtMission, RandomGarbageInputsKeepEveryOutputFiniteAndBounded) {
 TEST(NdtMission, StatusChangesAreFlaggedButProgressAloneIsNot) {
   Harness h;
   h.settle(0.2);
-  EXPECT_FALSE(h.step().statusChanged);
-  EXPECT_TRUE(h.step({CommandRequest{Action::Start, Source::Shell, -1, 0}}).statusChanged);
+  EXPECT_FALSE(h.step().status_changed);
+  EXPECT_TRUE(h.step({CommandRequest{Action::Start, Source::Shell, -1, 0}}).status_changed);
   int changes = 0, steps = 0;
   while (h.mission.status().active) {
-    changes += h.step().statusChanged;
+    changes += h.step().status_changed;
     ++steps;
     ASSERT_LT(steps, 5000);
   }

@@ -103,48 +103,48 @@ std::unique_ptr<NdtMissionModule> NdtMissionModule::create(platform::Shell &, co
 ndt::Config NdtMissionModule::buildConfig() const {
   auto d = [](float v) { return static_cast<double>(v); };
   ndt::Config c;
-  c.staleTimeout = d(param_stale_t_.get());
-  c.homeTimeout = d(param_home_tmo_.get());
-  c.stillSpeed = d(param_still_v_.get());
-  c.settleTime = d(param_settle_t_.get());
-  c.primeDuration = d(param_prime_t_.get());
-  c.pumpTimeout = d(param_pump_tmo_.get());
-  c.tareTries = param_tare_tries_.get();
-  c.tareTimeout = d(param_tare_tmo_.get());
-  c.touchForce = d(param_f_touch_.get());
-  c.touchTime = d(param_touch_t_.get());
-  c.approachTimeout = d(param_appr_tmo_.get());
-  c.approachDistance = d(param_appr_dist_.get());
-  c.forceSetpoint = d(param_fd_.get());
-  c.forceRate = d(param_f_rate_.get());
-  c.forceTolerance = d(param_f_tol_.get());
-  c.seatTime = d(param_seat_t_.get());
-  c.contactTimeout = d(param_cont_tmo_.get());
-  c.samplesRequired = param_meas_n_.get();
-  c.window = d(param_meas_win_.get());
-  c.thicknessTolerance = d(param_meas_tol_.get());
-  c.minEchoes = param_echo_min_.get();
-  c.measureTimeout = d(param_meas_tmo_.get());
+  c.stale_timeout_s = d(param_stale_t_.get());
+  c.home_timeout_s = d(param_home_tmo_.get());
+  c.still_speed_m_s = d(param_still_v_.get());
+  c.settle_time_s = d(param_settle_t_.get());
+  c.prime_duration_s = d(param_prime_t_.get());
+  c.pump_timeout_s = d(param_pump_tmo_.get());
+  c.tare_tries = param_tare_tries_.get();
+  c.tare_timeout_s = d(param_tare_tmo_.get());
+  c.touch_force_n = d(param_f_touch_.get());
+  c.touch_time_s = d(param_touch_t_.get());
+  c.approach_timeout_s = d(param_appr_tmo_.get());
+  c.approach_distance_m = d(param_appr_dist_.get());
+  c.force_setpoint_n = d(param_fd_.get());
+  c.force_rate_n_s = d(param_f_rate_.get());
+  c.force_tolerance_n = d(param_f_tol_.get());
+  c.seat_time_s = d(param_seat_t_.get());
+  c.contact_timeout_s = d(param_cont_tmo_.get());
+  c.samples_required = param_meas_n_.get();
+  c.window_s = d(param_meas_win_.get());
+  c.thickness_tolerance_mm = d(param_meas_tol_.get());
+  c.min_echoes = param_echo_min_.get();
+  c.measure_timeout_s = d(param_meas_tmo_.get());
   c.reseats = param_reseats_.get();
-  c.reseatDrop = d(param_reseat_df_.get());
-  c.freeForce = d(param_f_free_.get());
-  c.positionTolerance = d(param_pos_tol_.get());
-  c.retractTimeout = d(param_retr_tmo_.get());
-  c.forceMax = d(param_f_max_.get());
-  c.lossForce = d(param_f_loss_.get());
-  c.lossTime = d(param_loss_t_.get());
-  c.driftMax = d(param_drift_max_.get());
-  c.batteryMin = d(param_bat_min_.get());
-  c.batteryWarning = param_bat_warn_.get();
-  c.armHoldTime = d(param_hold_t_.get());
-  c.requireFlying = param_req_fly_.get();
-  c.hoverSpeed = d(param_hover_v_.get());
-  c.pointRadius = d(param_pt_rad_.get());
-  if (std::isfinite(sortie_force_)) c.forceSetpoint = sortie_force_;
+  c.reseat_drop_n = d(param_reseat_df_.get());
+  c.free_force_n = d(param_f_free_.get());
+  c.position_tolerance_m = d(param_pos_tol_.get());
+  c.retract_timeout_s = d(param_retr_tmo_.get());
+  c.force_max_n = d(param_f_max_.get());
+  c.loss_force_n = d(param_f_loss_.get());
+  c.loss_time_s = d(param_loss_t_.get());
+  c.drift_max_m = d(param_drift_max_.get());
+  c.battery_min = d(param_bat_min_.get());
+  c.battery_warning = param_bat_warn_.get();
+  c.arm_hold_time_s = d(param_hold_t_.get());
+  c.require_flying = param_req_fly_.get();
+  c.hover_speed_m_s = d(param_hover_v_.get());
+  c.point_radius_m = d(param_pt_rad_.get());
+  if (std::isfinite(sortie_force_)) c.force_setpoint_n = sortie_force_;
   const arm::Pose mount = arm_geometry_.mount();
-  c.mountTranslation = mount.translation();
-  c.mountRotation = mount.linear();
-  c.ftToTool = ft_to_tool_;
+  c.mount_translation_m = mount.translation();
+  c.mount_rotation = mount.linear();
+  c.ft_to_tool = ft_to_tool_;
   return c;
 }
 
@@ -261,15 +261,15 @@ sortie::SortieInput NdtMissionModule::sortieInput(hrt_abstime now) {
     case vehicle_status_s::NAVIGATION_STATE_DESCEND: s.nav = sortie::NavMode::Descend; break;
     default: s.nav = sortie::NavMode::Other; break;
   }
-  const bool fresh = v.poseReceivedUs != 0 && now - v.poseReceivedUs < 200_ms;
+  const bool fresh = v.pose_received_us != 0 && now - v.pose_received_us < 200_ms;
   s.poseValid = fresh && v.position.allFinite() && v.velocity.allFinite() && v.attitude.coeffs().allFinite();
   s.position = v.position;
   s.velocity = v.velocity;
   const Eigen::Quaterniond q = v.attitude.normalized();
   s.yaw = std::atan2(2.0 * (q.w() * q.z() + q.x() * q.y()), 1.0 - 2.0 * (q.y() * q.y() + q.z() * q.z()));
-  const bool battery = v.batteryReceivedUs != 0 && now - v.batteryReceivedUs < 2_s;
-  s.battery = battery ? v.batteryRemaining : std::nan("");
-  s.batteryWarning = battery ? v.batteryWarning : 0;
+  const bool battery = v.battery_received_us != 0 && now - v.battery_received_us < 2_s;
+  s.battery = battery ? v.battery_remaining : std::nan("");
+  s.batteryWarning = battery ? v.battery_warning : 0;
   s.ndtActive = mission_.status().active;
   s.cycleEnded = std::exchange(sortie_cycle_end_, std::nullopt);
   s.startRefused = std::exchange(sortie_refused_, std::nullopt);
@@ -325,7 +325,7 @@ void NdtMissionModule::applySortie(const sortie::SortieOutput &out, hrt_abstime 
     ndt::CommandRequest r;
     r.source = ndt::Source::Sortie;
     r.tag = kNoAck;
-    r.pointId = out.ndt->point;
+    r.point_id = out.ndt->point;
     if (out.ndt->kind == sortie::NdtRequest::Kind::Start) {
       r.action = ndt::Action::Start;
       sortie_force_ = out.ndt->force;
@@ -410,64 +410,64 @@ int NdtMissionModule::sortieCommand(platform::Shell &shell, const platform::Args
 
 ndt::Input NdtMissionModule::gatherInputs(hrt_abstime now) {
   ndt::Input &in = in_;
-  in.nowUs = now;
+  in.now_us = now;
   arm_status_s arm;
   if (arm_status_sub_.update(&arm)) {
-    in.arm.receivedUs = now;
+    in.arm.received_us = now;
     in.arm.mode = static_cast<ndt::ArmMode>(std::min<uint8_t>(arm.mode, arm_setpoint_s::MODE_HOLD));
-    in.arm.tipPosition = vec3(arm.ee_position);
-    in.arm.tipOrientation = quat(arm.ee_q);
-    in.arm.contactForce = static_cast<double>(arm.contact_force);
+    in.arm.tip_position_m = vec3(arm.ee_position);
+    in.arm.tip_orientation = quat(arm.ee_q);
+    in.arm.contact_force_n = static_cast<double>(arm.contact_force);
     in.arm.contact = arm.contact;
-    in.arm.contactLost = arm.contact_lost;
+    in.arm.contact_lost = arm.contact_lost;
     in.arm.aborted = arm.aborted;
     in.arm.hold = arm.hold;
-    in.arm.holdReason = static_cast<ndt::ArmHoldReason>(std::min<uint8_t>(arm.hold_reason, arm_status_s::HOLD_OTHER));
+    in.arm.hold_reason = static_cast<ndt::ArmHoldReason>(std::min<uint8_t>(arm.hold_reason, arm_status_s::HOLD_OTHER));
   }
   ft_sensor_wrench_s w;
   if (wrench_sub_.update(&w)) {
-    in.ft.receivedUs = now;
+    in.ft.received_us = now;
     in.ft.stale = w.stale;
     in.ft.saturated = w.saturated;
-    in.ft.notFinite = w.not_finite;
+    in.ft.not_finite = w.not_finite;
     in.ft.tared = w.tared;
-    in.ft.tareState = static_cast<ndt::TareState>(std::min<uint8_t>(w.tare_state, ft_sensor_wrench_s::TARE_REFUSED_NOISY));
-    in.ft.tareCommandId = w.tare_command_id;
+    in.ft.tare_state = static_cast<ndt::TareState>(std::min<uint8_t>(w.tare_state, ft_sensor_wrench_s::TARE_REFUSED_NOISY));
+    in.ft.tare_command_id = w.tare_command_id;
     in.ft.force = vec3(w.force);
   }
   thickness_sample_s t;
   in.gauge.fresh = thickness_sub_.update(&t);
   if (in.gauge.fresh) {
-    in.gauge.timestampUs = t.timestamp_sample;
+    in.gauge.timestamp_us = t.timestamp_sample;
     in.gauge.valid = t.valid;
     in.gauge.thickness = static_cast<double>(t.thickness);
-    in.gauge.echoCount = t.echo_count;
+    in.gauge.echo_count = t.echo_count;
     in.gauge.velocity = static_cast<double>(t.velocity);
   }
   couplant_pump_s p;
   if (pump_status_sub_.update(&p)) {
-    in.pump.receivedUs = now;
-    in.pump.commandId = p.command_id;
+    in.pump.received_us = now;
+    in.pump.command_id = p.command_id;
     in.pump.running = p.run;
-    in.pump.ranFor = static_cast<double>(p.duration);
+    in.pump.ran_for_s = static_cast<double>(p.duration);
     in.pump.empty = p.empty;
   }
   vehicle_status_s vs;
   if (vehicle_status_sub_.update(&vs)) {
-    in.vehicle.statusReceivedUs = now;
+    in.vehicle.status_received_us = now;
     in.vehicle.armed = vs.arming_state == vehicle_status_s::ARMING_STATE_ARMED;
     in.vehicle.landed = vs.landed;
-    in.vehicle.positionMode = vs.nav_state == vehicle_status_s::NAVIGATION_STATE_POSCTL ||
+    in.vehicle.position_mode = vs.nav_state == vehicle_status_s::NAVIGATION_STATE_POSCTL ||
                               vs.nav_state == vehicle_status_s::NAVIGATION_STATE_AUTO_LOITER ||
                               vs.nav_state == vehicle_status_s::NAVIGATION_STATE_OFFBOARD;
-    in.vehicle.rcLost = vs.rc_signal_lost;
-    in.vehicle.visionLost = vs.vision_lost;
+    in.vehicle.rc_lost = vs.rc_signal_lost;
+    in.vehicle.vision_lost = vs.vision_lost;
     nav_state_ = vs.nav_state;
   }
   vehicle_odometry_s odo;
   if (odometry_sub_.update(&odo)) {
     constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-    in.vehicle.poseReceivedUs = now;
+    in.vehicle.pose_received_us = now;
     in.vehicle.attitude = quat(odo.q);
     in.vehicle.position = odo.pose_frame == vehicle_odometry_s::POSE_FRAME_NED ? vec3(odo.position)
                                                                               : Eigen::Vector3d::Constant(kNaN);
@@ -482,16 +482,16 @@ ndt::Input NdtMissionModule::gatherInputs(hrt_abstime now) {
   }
   battery_status_s b;
   if (battery_sub_.update(&b)) {
-    in.vehicle.batteryReceivedUs = now;
+    in.vehicle.battery_received_us = now;
     const double remaining = static_cast<double>(b.remaining);
-    in.vehicle.batteryRemaining = std::isfinite(remaining) && remaining >= 0.0 ? remaining : std::nan("");
-    in.vehicle.batteryWarning = b.warning;
+    in.vehicle.battery_remaining = std::isfinite(remaining) && remaining >= 0.0 ? remaining : std::nan("");
+    in.vehicle.battery_warning = b.warning;
   }
   manual_control_setpoint_s m;
   if (manual_sub_.update(&m)) {
-    in.rc.receivedUs = now;
+    in.rc.received_us = now;
     in.rc.valid = m.valid;
-    in.rc.ndtSwitch = static_cast<double>(m.aux1);
+    in.rc.ndt_switch = static_cast<double>(m.aux1);
   }
   return in;
 }
@@ -521,7 +521,7 @@ std::vector<ndt::CommandRequest> NdtMissionModule::gatherCommands(hrt_abstime no
                : a == vehicle_command_s::NDT_ACTION_NEXT ? ndt::Action::Next
                                                          : ndt::Action::Abort;
     r.source = cmd.source_component == kShellComponent && !cmd.from_external ? ndt::Source::Shell : ndt::Source::Command;
-    r.pointId = std::isfinite(point) && point >= 0.0 ? static_cast<int64_t>(std::llround(point)) : -1;
+    r.point_id = std::isfinite(point) && point >= 0.0 ? static_cast<int64_t>(std::llround(point)) : -1;
     r.tag = static_cast<uint32_t>(pending_acks_.size());
     pending_acks_.push_back(ack);
     requests.push_back(r);
@@ -557,7 +557,7 @@ void NdtMissionModule::publish(const ndt::Output &out, hrt_abstime now) {
   if (out.pump.publish) {
     couplant_pump_s p{};
     p.timestamp = now;
-    p.command_id = out.pump.commandId;
+    p.command_id = out.pump.command_id;
     p.run = out.pump.run;
     p.duration = static_cast<float>(out.pump.duration);
     p.gel_remaining = NAN;
@@ -566,7 +566,7 @@ void NdtMissionModule::publish(const ndt::Output &out, hrt_abstime now) {
   if (out.tare.publish) {
     ft_sensor_command_s c{};
     c.timestamp = now;
-    c.command_id = out.tare.commandId;
+    c.command_id = out.tare.command_id;
     c.command = ft_sensor_command_s::COMMAND_TARE;
     ft_command_pub_.publish(c);
   }
@@ -585,20 +585,20 @@ void NdtMissionModule::publish(const ndt::Output &out, hrt_abstime now) {
                                : vehicle_command_ack_s::VEHICLE_CMD_RESULT_DENIED;
     acknowledge(pending_acks_[r.tag], result, static_cast<int32_t>(r.reason), now);
   }
-  if (out.statusChanged || sortie_status_changed_ || now - last_status_publish_ >= kStatusInterval || last_status_publish_ == 0) {
+  if (out.status_changed || sortie_status_changed_ || now - last_status_publish_ >= kStatusInterval || last_status_publish_ == 0) {
     sortie_status_changed_ = false;
     const ndt::Status &st = out.status;
     ndt_mission_status_s s{};
     s.timestamp = now;
     s.phase = static_cast<uint8_t>(st.phase);
     s.progress = static_cast<float>(st.progress);
-    s.point_id = st.pointId;
+    s.point_id = st.point_id;
     s.cycle = st.cycle;
-    s.cycles_ok = st.cyclesOk;
-    s.cycles_failed = st.cyclesFailed;
+    s.cycles_ok = st.cycles_ok;
+    s.cycles_failed = st.cycles_failed;
     s.reseats = st.reseats;
     s.source = static_cast<uint8_t>(st.source);
-    s.last_reason = static_cast<uint8_t>(st.lastReason);
+    s.last_reason = static_cast<uint8_t>(st.last_reason);
     s.active = st.active;
     const bool sortie = sortie_.phase() != sortie::SortiePhase::Idle;
     s.point_index = sortie ? static_cast<uint16_t>(sortie_.pointIndex()) : 0;
@@ -696,8 +696,8 @@ void NdtMissionModule::print_status(std::ostream &out) const {
   char line[300];
   std::snprintf(line, sizeof(line),
                 "%s %.0f %%, point %u cycle %u, reseats %u, source %s; cycles ok %u failed %u, last reason %s\n",
-                ndt::toString(s.phase), 100.0 * s.progress, s.pointId, s.cycle, s.reseats, ndt::toString(s.source),
-                s.cyclesOk, s.cyclesFailed, ndt::toString(s.lastReason));
+                ndt::toString(s.phase), 100.0 * s.progress, s.point_id, s.cycle, s.reseats, ndt::toString(s.source),
+                s.cycles_ok, s.cycles_failed, ndt::toString(s.last_reason));
   out << line;
   std::snprintf(line, sizeof(line), "  report %s: %s, %llu records written this boot, %llu write errors%s%s\n",
                 report_path_.empty() ? "(none)" : report_path_.c_str(),
