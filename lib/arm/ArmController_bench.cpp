@@ -25,11 +25,11 @@ void BM_ControllerStep(benchmark::State &state) {
   InteractionController controller(model, InteractionConfig{});
   controller.reset(workingPose());
   InteractionSetpoint sp;
-  sp.desiredTool = model.toolPose(workingPose());
+  sp.desired_tool = model.toolPose(workingPose());
   sp.requested = InteractionPhase::Contact;
   InteractionInput in;
-  in.ftValid = true;
-  in.ftWrench << -3.5, 0.01, 0.02, 0.001, 0.0, 0.0;
+  in.ft_valid = true;
+  in.ft_wrench << -3.5, 0.01, 0.02, 0.001, 0.0, 0.0;
   for (auto _ : state) {
     benchmark::DoNotOptimize(controller.update(sp, in).position.data());
   }
@@ -45,7 +45,7 @@ void BM_ModelKinematicsAndPinv(benchmark::State &state) {
     model.computeKinematics(q, qd, k);
     const PseudoInverseResult p = dampedPseudoInverse(k.jacobian, 0.02, 0.05);
     benchmark::DoNotOptimize(p.pinv.data());
-    benchmark::DoNotOptimize(k.jacobianDotQdot.data());
+    benchmark::DoNotOptimize(k.jacobian_dot_qdot.data());
   }
 }
 BENCHMARK(BM_ModelKinematicsAndPinv);

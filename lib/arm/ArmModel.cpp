@@ -272,7 +272,7 @@ Expected<ArmModel> ArmModel::fromString(const std::string &urdfXml, const FrameN
   }
   const auto base = urdfModel->getLink(names.base);
   const auto tool = urdfModel->getLink(names.tool);
-  const auto ft = urdfModel->getLink(names.ftSensor);
+  const auto ft = urdfModel->getLink(names.ft_sensor);
   if (!base) {
     return Result::failure("base frame '" + names.base + "' is not a link of the URDF");
   }
@@ -280,7 +280,7 @@ Expected<ArmModel> ArmModel::fromString(const std::string &urdfXml, const FrameN
     return Result::failure("tool frame '" + names.tool + "' is not a link of the URDF");
   }
   if (!ft) {
-    return Result::failure("F/T frame '" + names.ftSensor + "' is not a link of the URDF");
+    return Result::failure("F/T frame '" + names.ft_sensor + "' is not a link of the URDF");
   }
 
   // Path from base (exclusive) to tool (inclusive).
@@ -324,13 +324,13 @@ Expected<ArmModel> ArmModel::fromString(const std::string &urdfXml, const FrameN
         continue;  // counted below, reported as a wrong joint count
       }
       const auto s = static_cast<size_t>(segment);
-      m.parentToJoint_[s] = accumulated * origin;
+      m.parent_to_joint_[s] = accumulated * origin;
       Eigen::Vector3d axis(joint.axis.x, joint.axis.y, joint.axis.z);
       if (!axis.allFinite() || axis.norm() < 1e-9) {
         return Result::failure("joint '" + joint.name + "' has a zero or non-finite axis");
       }
       m.axis_[s] = axis.normalized();
-      m.jointNames_[s] = joint.name;
+      m.joint_names_[s] = joint.name;
       if (!joint.limits || !(joint.limits->lower < joint.limits->upper) ||
           !(joint.limits->velocity > 0.0) || !(joint.limits->effort > 0.0) || !std::isfinite(joint.limits->lower) ||
           !std::isfinite(joint.limits->upper) || !std::isfinite(joint.limits->velocity) ||
@@ -354,14 +354,14 @@ Expected<ArmModel> ArmModel::fromString(const std::string &urdfXml, const FrameN
     if (path[i] == ft) {
       ftIndex = static_cast<int>(i);
       if (segment >= 0 && segment < kJoints) {
-        m.lastJointToFt_ = accumulated;
+        m.last_joint_to_ft_ = accumulated;
       }
     }
     MassProperties body;
     if (link.inertial) {
       body = transformed(toMassProperties(*link.inertial), accumulated);
       if (segment < 0) {
-        m.baseFixedBody_ = combined(m.baseFixedBody_, body);
+        m.base_fixed_body_ = combined(m.base_fixed_body_, body);
       } else if (segment < kJoints) {
         m.bodies_[static_cast<size_t>(segment)] = combined(m.bodies_[static_cast<size_t>(segment)], body);
       }
@@ -377,30 +377,30 @@ Expected<ArmModel> ArmModel::fromString(const std::string &urdfXml, const FrameN
     // without mass is therefore treated as a broken description.
     const MassProperties &body = m.bodies_[s];
     if (!(body.mass > 0.0) || !std::isfinite(body.mass) || !body.com.allFinite() || !body.inertia.allFinite()) {
-      return Result::failure("the links moved by joint '" + m.jointNames_[s] +
+      return Result::failure("the links moved by joint '" + m.joint_names_[s] +
                              "' have no valid mass (missing or unparsable <inertial>)");
     }
   }
   if (ftIndex < 0) {
-    return Result::failure("F/T frame '" + names.ftSensor + "' is not on the chain from '" + names.base +
+    return Result::failure("F/T frame '" + names.ft_sensor + "' is not on the chain from '" + names.base +
                            "' to '" + names.tool + "'");
   }
   if (ftIndex < lastMovingIndex) {
-    return Result::failure("F/T frame '" + names.ftSensor + "' must come after the last moving joint");
+    return Result::failure("F/T frame '" + names.ft_sensor + "' must come after the last moving joint");
   }
-  m.ftToTool_ = m.lastJointToFt_.inverse() * accumulated;
-  const Pose ftFromLastJoint = m.lastJointToFt_.inverse();
+  m.ft_to_tool_ = m.last_joint_to_ft_.inverse() * accumulated;
+  const Pose ftFromLastJoint = m.last_joint_to_ft_.inverse();
   const size_t firstPayload = static_cast<size_t>(ftIndex - lastMovingIndex);
   for (size_t k = firstPayload; k < afterLastJoint.size(); ++k) {
     MassProperties body = afterLastJoint[k].second;
     if (body.mass > 0.0) {
       // body is already in the last joint frame; express it in the F/T frame
-      m.ftPayload_ = combined(m.ftPayload_, transformed(body, ftFromLastJoint));
+      m.ft_payload_ = combined(m.ft_payload_, transformed(body, ftFromLastJoint));
     }
   }
-  m.totalMass_ = m.baseFixedBody_.mass;
+  m.total_mass_kg_ = m.base_fixed_body_.mass;
   for (const auto &b : m.bodies_) {
-    m.totalMass_ += b.mass;
+    m.total_mass_kg_ += b.mass;
   }
   return m;
 }
@@ -408,13 +408,13 @@ Expected<ArmModel> ArmModel::fromString(const std::string &urdfXml, const FrameN
 void ArmModel::forwardPass(const JointVector &q, Pass &pass) const {
   Pose t = Pose::Identity();
   for (size_t i = 0; i < kJoints; ++i) {
-    t = t * parentToJoint_[i];
+    t = t * parent_to_joint_[i];
     pass.axes[i] = t.linear() * axis_[i];
     t.linear() = t.linear() * Eigen::AngleAxisd(q[static_cast<Eigen::Index>(i)], axis_[i]).toRotationMatrix();
     pass.frames[i] = t;
   }
-  pass.ft = t * lastJointToFt_;
-  pass.tool = pass.ft * ftToTool_;
+  pass.ft = t * last_joint_to_ft_;
+  pass.tool = pass.ft * ft_to_tool_;
 }
 
 namespace {
@@ -424,7 +424,7 @@ namespace {
 struct Motion {
   std::array<Eigen::Vector3d, kJoints> omega;
   std::array<Eigen::Vector3d, kJoints> alpha;
-  std::array<Eigen::Vector3d, kJoints> originAcc;
+  std::array<Eigen::Vector3d, kJoints> origin_acc;
 };
 
 template <class PassT>
@@ -443,7 +443,7 @@ void motionPass(const PassT &pass, const JointVector &qd, const JointVector &qdd
     omega += jointRate;
     m.omega[i] = omega;
     m.alpha[i] = alpha;
-    m.originAcc[i] = acc;
+    m.origin_acc[i] = acc;
     previousOrigin = origin;
   }
 }
@@ -453,9 +453,9 @@ void motionPass(const PassT &pass, const JointVector &qd, const JointVector &qdd
 void ArmModel::computeKinematics(const JointVector &q, const JointVector &qd, Kinematics &out) const {
   Pass pass;
   forwardPass(q, pass);
-  out.jointFrames = pass.frames;
-  out.ftPose = pass.ft;
-  out.toolPose = pass.tool;
+  out.joint_frames = pass.frames;
+  out.ft_pose = pass.ft;
+  out.tool_pose = pass.tool;
   const Eigen::Vector3d tip = pass.tool.translation();
   for (size_t i = 0; i < kJoints; ++i) {
     const auto ii = static_cast<Eigen::Index>(i);
@@ -466,9 +466,9 @@ void ArmModel::computeKinematics(const JointVector &q, const JointVector &qd, Ki
   motionPass(pass, qd, JointVector::Zero(), motion);
   const size_t last = kJoints - 1;
   const Eigen::Vector3d d = tip - pass.frames[last].translation();
-  out.jacobianDotQdot.head<3>() =
-      motion.originAcc[last] + motion.alpha[last].cross(d) + motion.omega[last].cross(motion.omega[last].cross(d));
-  out.jacobianDotQdot.tail<3>() = motion.alpha[last];
+  out.jacobian_dot_qdot.head<3>() =
+      motion.origin_acc[last] + motion.alpha[last].cross(d) + motion.omega[last].cross(motion.omega[last].cross(d));
+  out.jacobian_dot_qdot.tail<3>() = motion.alpha[last];
 }
 
 void ArmModel::jointFrames(const JointVector &q, std::array<Pose, kJoints> &frames) const {
@@ -498,17 +498,17 @@ Jacobian ArmModel::jacobian(const JointVector &q) const {
 Vector6 ArmModel::jacobianDotQdot(const JointVector &q, const JointVector &qd) const {
   Kinematics k;
   computeKinematics(q, qd, k);
-  return k.jacobianDotQdot;
+  return k.jacobian_dot_qdot;
 }
 
 Eigen::Vector3d ArmModel::centerOfMass(const JointVector &q) const {
   Pass pass;
   forwardPass(q, pass);
-  Eigen::Vector3d moment = baseFixedBody_.mass * baseFixedBody_.com;
+  Eigen::Vector3d moment = base_fixed_body_.mass * base_fixed_body_.com;
   for (size_t k = 0; k < kJoints; ++k) {
     moment += bodies_[k].mass * (pass.frames[k] * bodies_[k].com);
   }
-  return totalMass_ > 0.0 ? Eigen::Vector3d(moment / totalMass_) : Eigen::Vector3d::Zero();
+  return total_mass_kg_ > 0.0 ? Eigen::Vector3d(moment / total_mass_kg_) : Eigen::Vector3d::Zero();
 }
 
 JointVector ArmModel::gravityTorques(const JointVector &q, const Eigen::Vector3d &gravityBase) const {
@@ -531,15 +531,15 @@ Vector6 ArmModel::baseReactionWrench(const JointVector &q, const JointVector &qd
   forwardPass(q, pass);
   Motion motion;
   motionPass(pass, qd, qdd, motion);
-  Eigen::Vector3d force = baseFixedBody_.mass * gravityBase;
-  Eigen::Vector3d moment = baseFixedBody_.com.cross(force);
+  Eigen::Vector3d force = base_fixed_body_.mass * gravityBase;
+  Eigen::Vector3d moment = base_fixed_body_.com.cross(force);
   for (size_t k = 0; k < kJoints; ++k) {
     const MassProperties &body = bodies_[k];
     const Eigen::Matrix3d &rotation = pass.frames[k].linear();
     const Eigen::Vector3d com = pass.frames[k] * body.com;
     const Eigen::Vector3d r = com - pass.frames[k].translation();
     const Eigen::Vector3d &w = motion.omega[k];
-    const Eigen::Vector3d comAcc = motion.originAcc[k] + motion.alpha[k].cross(r) + w.cross(w.cross(r));
+    const Eigen::Vector3d comAcc = motion.origin_acc[k] + motion.alpha[k].cross(r) + w.cross(w.cross(r));
     const Eigen::Matrix3d inertia = rotation * body.inertia * rotation.transpose();
     const Eigen::Vector3d f = body.mass * (gravityBase - comAcc);
     force += f;
@@ -565,10 +565,10 @@ void ArmModel::evaluatePlant(const Kinematics &kin, const JointVector &qd, const
                              const Eigen::Vector3d &gravityBase, const Vector6 &toolContactWrench,
                              PlantEvaluation &out, bool withStatics) const {
   Pass pass;
-  pass.frames = kin.jointFrames;
-  for (size_t i = 0; i < kJoints; ++i) pass.axes[i] = kin.jointFrames[i].linear() * axis_[i];  // a joint's axis is fixed in its frame
-  pass.ft = kin.ftPose;
-  pass.tool = kin.toolPose;
+  pass.frames = kin.joint_frames;
+  for (size_t i = 0; i < kJoints; ++i) pass.axes[i] = kin.joint_frames[i].linear() * axis_[i];  // a joint's axis is fixed in its frame
+  pass.ft = kin.ft_pose;
+  pass.tool = kin.tool_pose;
   evaluatePass(pass, qd, qdd, gravityBase, toolContactWrench, out, withStatics);
 }
 
@@ -577,19 +577,19 @@ void ArmModel::evaluatePass(const Pass &pass, const JointVector &qd, const Joint
                             PlantEvaluation &out, bool withStatics) const {
   Motion motion;
   motionPass(pass, qd, qdd, motion);
-  out.toolPose = pass.tool;
-  out.ftPose = pass.ft;
+  out.tool_pose = pass.tool;
+  out.ft_pose = pass.ft;
   const Eigen::Vector3d tip = pass.tool.translation();
-  out.tipVelocity.setZero();
-  if (withStatics) out.gravityTorques.setZero();
-  Eigen::Vector3d force = baseFixedBody_.mass * gravityBase;
-  Eigen::Vector3d moment = baseFixedBody_.com.cross(force);
-  Eigen::Vector3d first_moment = baseFixedBody_.mass * baseFixedBody_.com;
+  out.tip_velocity.setZero();
+  if (withStatics) out.gravity_torques.setZero();
+  Eigen::Vector3d force = base_fixed_body_.mass * gravityBase;
+  Eigen::Vector3d moment = base_fixed_body_.com.cross(force);
+  Eigen::Vector3d first_moment = base_fixed_body_.mass * base_fixed_body_.com;
   std::array<Eigen::Vector3d, kJoints> coms;
   std::array<Eigen::Matrix3d, kJoints> inertias;
   for (size_t k = 0; k < kJoints; ++k) {
     const auto kk = static_cast<Eigen::Index>(k);
-    out.tipVelocity += pass.axes[k].cross(tip - pass.frames[k].translation()) * qd[kk];
+    out.tip_velocity += pass.axes[k].cross(tip - pass.frames[k].translation()) * qd[kk];
     const MassProperties &body = bodies_[k];
     const Eigen::Matrix3d &rotation = pass.frames[k].linear();
     const Eigen::Vector3d com = pass.frames[k] * body.com;
@@ -597,7 +597,7 @@ void ArmModel::evaluatePass(const Pass &pass, const JointVector &qd, const Joint
     first_moment += body.mass * com;
     const Eigen::Vector3d r = com - pass.frames[k].translation();
     const Eigen::Vector3d &w = motion.omega[k];
-    const Eigen::Vector3d comAcc = motion.originAcc[k] + motion.alpha[k].cross(r) + w.cross(w.cross(r));
+    const Eigen::Vector3d comAcc = motion.origin_acc[k] + motion.alpha[k].cross(r) + w.cross(w.cross(r));
     inertias[k] = rotation * body.inertia * rotation.transpose();
     const Eigen::Vector3d f = body.mass * (gravityBase - comAcc);
     force += f;
@@ -605,7 +605,7 @@ void ArmModel::evaluatePass(const Pass &pass, const JointVector &qd, const Joint
     if (!withStatics) continue;
     const Eigen::Vector3d weight = body.mass * gravityBase;
     for (size_t i = 0; i <= k; ++i) {
-      out.gravityTorques[static_cast<Eigen::Index>(i)] -= pass.axes[i].dot((com - pass.frames[i].translation()).cross(weight));
+      out.gravity_torques[static_cast<Eigen::Index>(i)] -= pass.axes[i].dot((com - pass.frames[i].translation()).cross(weight));
     }
   }
   const Eigen::Vector3d contactForce = toolContactWrench.head<3>();
@@ -614,10 +614,10 @@ void ArmModel::evaluatePass(const Pass &pass, const JointVector &qd, const Joint
   out.reaction << force, moment;
 
   MassProperties &c = out.composite;
-  c.mass = totalMass_;
-  c.com = totalMass_ > 0.0 ? Eigen::Vector3d(first_moment / totalMass_) : Eigen::Vector3d::Zero();
+  c.mass = total_mass_kg_;
+  c.com = total_mass_kg_ > 0.0 ? Eigen::Vector3d(first_moment / total_mass_kg_) : Eigen::Vector3d::Zero();
   if (!withStatics) return;
-  c.inertia = baseFixedBody_.inertia + parallelAxis(baseFixedBody_.mass, baseFixedBody_.com - c.com);
+  c.inertia = base_fixed_body_.inertia + parallelAxis(base_fixed_body_.mass, base_fixed_body_.com - c.com);
   for (size_t k = 0; k < kJoints; ++k) {
     c.inertia += inertias[k] + parallelAxis(bodies_[k].mass, coms[k] - c.com);
   }

@@ -38,7 +38,7 @@ using Pose = Eigen::Isometry3d;
 
 struct FrameNames {
   std::string base{"arm_base"};
-  std::string ftSensor{"ft_sensor"};
+  std::string ft_sensor{"ft_sensor"};
   std::string tool{"tool_tip"};
 };
 
@@ -58,22 +58,22 @@ struct MassProperties {
 
 // One configuration's kinematics: what the control law needs, computed in one pass.
 struct Kinematics {
-  std::array<Pose, kJoints> jointFrames;  // frame of each joint after its rotation, in base
-  Pose ftPose;                            // F/T sensor frame in base
-  Pose toolPose;                          // tool tip frame in base
-  Jacobian jacobian;                      // geometric, tool tip, base frame, [v; w]
-  Vector6 jacobianDotQdot;                // J̇q̇ at the tool tip, base frame, [a; alpha]
+  std::array<Pose, kJoints> joint_frames;  // frame of each joint after its rotation, in base
+  Pose ft_pose;                            // F/T sensor frame in base
+  Pose tool_pose;                          // tool tip frame in base
+  Jacobian jacobian;                       // geometric, tool tip, base frame, [v; w]
+  Vector6 jacobian_dot_qdot;               // J̇q̇ at the tool tip, base frame, [a; alpha]
 };
 
 // Everything a simulated arm needs per step, from one forward pass (the separate functions
 // below each do their own pass).
 struct PlantEvaluation {
-  Pose toolPose;                    // tool tip in base
-  Pose ftPose;                      // F/T frame in base
-  Eigen::Vector3d tipVelocity;      // J_v q̇: tool tip linear velocity, base frame
-  Vector6 reaction;                 // baseReactionWrench(q, q̇, q̈, gravity, contact)
-  JointVector gravityTorques;       // gravityTorques(q, gravity)
-  MassProperties composite;         // the whole arm: mass, CoM and inertia about it, base frame
+  Pose tool_pose;                    // tool tip in base
+  Pose ft_pose;                      // F/T frame in base
+  Eigen::Vector3d tip_velocity;      // J_v q̇: tool tip linear velocity, base frame
+  Vector6 reaction;                  // baseReactionWrench(q, q̇, q̈, gravity, contact)
+  JointVector gravity_torques;       // gravityTorques(q, gravity)
+  MassProperties composite;          // the whole arm: mass, CoM and inertia about it, base frame
 };
 
 class ArmModel {
@@ -108,11 +108,11 @@ public:
                      PlantEvaluation &out, bool withStatics = true) const;
 
   // --- model data ---
-  double mass() const { return totalMass_; }
+  double mass() const { return total_mass_kg_; }
   // What the F/T sensor carries: links at and beyond the F/T frame, in the F/T frame.
-  const MassProperties &ftPayload() const { return ftPayload_; }
+  const MassProperties &ftPayload() const { return ft_payload_; }
   const JointLimits &limits() const { return limits_; }
-  const std::array<std::string, kJoints> &jointNames() const { return jointNames_; }
+  const std::array<std::string, kJoints> &jointNames() const { return joint_names_; }
   const FrameNames &frameNames() const { return names_; }
   // Body rigidly attached after joint i, in joint i's frame (after its rotation).
   const MassProperties &linkBody(int i) const { return bodies_[static_cast<size_t>(i)]; }
@@ -124,16 +124,16 @@ private:
                     const Vector6 &toolContactWrench, PlantEvaluation &out, bool withStatics) const;
 
   FrameNames names_;
-  std::array<std::string, kJoints> jointNames_;
-  std::array<Pose, kJoints> parentToJoint_;      // previous joint frame (or base) -> joint frame
+  std::array<std::string, kJoints> joint_names_;
+  std::array<Pose, kJoints> parent_to_joint_;    // previous joint frame (or base) -> joint frame
   std::array<Eigen::Vector3d, kJoints> axis_;    // unit axis in joint frame
   std::array<MassProperties, kJoints> bodies_;   // in joint frame after rotation
-  MassProperties baseFixedBody_;                 // links fixed to the base (not the root link)
-  Pose lastJointToFt_{Pose::Identity()};
-  Pose ftToTool_{Pose::Identity()};
-  MassProperties ftPayload_;
+  MassProperties base_fixed_body_;               // links fixed to the base (not the root link)
+  Pose last_joint_to_ft_{Pose::Identity()};
+  Pose ft_to_tool_{Pose::Identity()};
+  MassProperties ft_payload_;
   JointLimits limits_;
-  double totalMass_{0.0};
+  double total_mass_kg_{0.0};
 };
 
 }  // namespace omnindt::arm

@@ -134,12 +134,12 @@ TEST_P(KdlOracle, KinematicsGravityAndCoMAgreeOnRandomConfigurations) {
 
     KDL::Frame frame;
     ASSERT_GE(fk.JntToCart(kq, frame), 0);
-    worstFk = std::max(worstFk, poseError(k.toolPose, toPose(frame)));
+    worstFk = std::max(worstFk, poseError(k.tool_pose, toPose(frame)));
     ASSERT_GE(fk.JntToCart(kq, frame, kdl.ftSegment + 1), 0);
-    worstFk = std::max(worstFk, poseError(k.ftPose, toPose(frame)));
+    worstFk = std::max(worstFk, poseError(k.ft_pose, toPose(frame)));
     for (size_t i = 0; i < kJoints; ++i) {
       ASSERT_GE(fk.JntToCart(kq, frame, kdl.revoluteSegments[i] + 1), 0);
-      worstFk = std::max(worstFk, poseError(k.jointFrames[i], toPose(frame)));
+      worstFk = std::max(worstFk, poseError(k.joint_frames[i], toPose(frame)));
     }
 
     KDL::Jacobian jac(kJoints);
@@ -151,7 +151,7 @@ TEST_P(KdlOracle, KinematicsGravityAndCoMAgreeOnRandomConfigurations) {
     Vector6 kdlJdot;
     kdlJdot << jdotqdot.vel.x(), jdotqdot.vel.y(), jdotqdot.vel.z(), jdotqdot.rot.x(), jdotqdot.rot.y(),
         jdotqdot.rot.z();
-    worstJdot = std::max(worstJdot, (k.jacobianDotQdot - kdlJdot).cwiseAbs().maxCoeff());
+    worstJdot = std::max(worstJdot, (k.jacobian_dot_qdot - kdlJdot).cwiseAbs().maxCoeff());
 
     KDL::JntArray grav(kJoints);
     ASSERT_GE(dyn.JntToGravity(kq, grav), 0);
@@ -297,11 +297,11 @@ TEST(ArmModel, OnePassPlantEvaluationEqualsTheSeparateFunctions) {
     const std::size_t before = test::allocations();
     model.evaluatePlant(q, qd, qdd, g, contact, e);
     EXPECT_EQ(test::allocations(), before);
-    EXPECT_LT(poseError(e.toolPose, model.toolPose(q)), 1e-12);
-    EXPECT_LT(poseError(e.ftPose, model.ftPose(q)), 1e-12);
-    EXPECT_LT((e.tipVelocity - (model.jacobian(q) * qd).head<3>()).norm(), 1e-12);
+    EXPECT_LT(poseError(e.tool_pose, model.toolPose(q)), 1e-12);
+    EXPECT_LT(poseError(e.ft_pose, model.ftPose(q)), 1e-12);
+    EXPECT_LT((e.tip_velocity - (model.jacobian(q) * qd).head<3>()).norm(), 1e-12);
     EXPECT_LT((e.reaction - model.baseReactionWrench(q, qd, qdd, g, contact)).norm(), 1e-10);
-    EXPECT_LT((e.gravityTorques - model.gravityTorques(q, g)).norm(), 1e-12);
+    EXPECT_LT((e.gravity_torques - model.gravityTorques(q, g)).norm(), 1e-12);
     EXPECT_NEAR(e.composite.mass, model.mass(), 1e-12);
     EXPECT_LT((e.composite.com - model.centerOfMass(q)).norm(), 1e-12);
     // From kinematics already computed: the same numbers.
@@ -310,7 +310,7 @@ TEST(ArmModel, OnePassPlantEvaluationEqualsTheSeparateFunctions) {
     PlantEvaluation fromKin;
     model.evaluatePlant(kin, qd, qdd, g, contact, fromKin);
     EXPECT_LT((fromKin.reaction - e.reaction).norm(), 1e-12);
-    EXPECT_LT((fromKin.gravityTorques - e.gravityTorques).norm(), 1e-12);
+    EXPECT_LT((fromKin.gravity_torques - e.gravity_torques).norm(), 1e-12);
     EXPECT_LT((fromKin.composite.inertia - e.composite.inertia).norm(), 1e-12);
   }
   // Composite inertia: the static moment of the reaction under a rotation about the CoM equals
@@ -363,7 +363,7 @@ TEST(ArmModelErrors, MissingFramesAreNamed) {
   ASSERT_FALSE(model.ok());
   EXPECT_NE(model.error().find("tool frame 'probe_tip_typo'"), std::string::npos) << model.error();
   names = FrameNames{};
-  names.ftSensor = "ati_mini";
+  names.ft_sensor = "ati_mini";
   model = ArmModel::fromFile(kArmUrdf, names);
   ASSERT_FALSE(model.ok());
   EXPECT_NE(model.error().find("F/T frame 'ati_mini'"), std::string::npos) << model.error();
@@ -382,11 +382,11 @@ TEST(ArmModelErrors, FramesInTheWrongOrderAreRejected) {
   EXPECT_NE(model.error().find("expected 5 revolute joints"), std::string::npos) << model.error();
   names = FrameNames{};
   names.tool = "forearm_link";
-  names.ftSensor = "ft_sensor";
+  names.ft_sensor = "ft_sensor";
   model = ArmModel::fromFile(kArmUrdf, names);
   ASSERT_FALSE(model.ok());  // forearm has children: the subtree is not one path ending at it
   names = FrameNames{};
-  names.ftSensor = "forearm_link";  // sensor before moving joints
+  names.ft_sensor = "forearm_link";  // sensor before moving joints
   model = ArmModel::fromFile(kArmUrdf, names);
   ASSERT_FALSE(model.ok());
   EXPECT_NE(model.error().find("after the last moving joint"), std::string::npos) << model.error();

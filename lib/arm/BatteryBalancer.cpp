@@ -6,20 +6,20 @@
 namespace omnindt::arm {
 
 Status validate(const BalancerConfig &c) {
-  if (!(c.armMass >= 0.0) || !(c.batteryMass > 0.0) || !std::isfinite(c.armMass) || !std::isfinite(c.batteryMass))
+  if (!(c.arm_mass_kg >= 0.0) || !(c.battery_mass_kg > 0.0) || !std::isfinite(c.arm_mass_kg) || !std::isfinite(c.battery_mass_kg))
     return Status::failure("masses must be finite, battery mass > 0");
-  if (!std::isfinite(c.gain) || !std::isfinite(c.neutralPosition) || !c.armReferenceCom.allFinite())
+  if (!std::isfinite(c.gain) || !std::isfinite(c.neutral_position_m) || !c.arm_reference_com_m.allFinite())
     return Status::failure("gain, neutral position and reference CoM must be finite");
-  if (!(c.strokeMin < c.strokeMax) || !std::isfinite(c.strokeMin) || !std::isfinite(c.strokeMax))
+  if (!(c.stroke_min_m < c.stroke_max_m) || !std::isfinite(c.stroke_min_m) || !std::isfinite(c.stroke_max_m))
     return Status::failure("stroke must satisfy min < max");
-  if (!(c.neutralPosition >= c.strokeMin && c.neutralPosition <= c.strokeMax)) {
+  if (!(c.neutral_position_m >= c.stroke_min_m && c.neutral_position_m <= c.stroke_max_m)) {
     return Status::failure("x0 must lie within the stroke");
   }
-  if (!(c.maxSpeed > 0.0) || !std::isfinite(c.maxSpeed)) return Status::failure("max speed must be > 0");
+  if (!(c.max_speed_m_s > 0.0) || !std::isfinite(c.max_speed_m_s)) return Status::failure("max speed must be > 0");
   return Status::success();
 }
 
-BatteryBalancer::BatteryBalancer(const BalancerConfig &config) : config_(config), position_(config.neutralPosition) {
+BatteryBalancer::BatteryBalancer(const BalancerConfig &config) : config_(config), position_(config.neutral_position_m) {
   out_.position = position_;
 }
 
@@ -32,8 +32,8 @@ Status BatteryBalancer::setConfig(const BalancerConfig &config) {
 }
 
 void BatteryBalancer::reset(double carriagePosition) {
-  position_ = std::clamp(std::isfinite(carriagePosition) ? carriagePosition : config_.neutralPosition,
-                         config_.strokeMin, config_.strokeMax);
+  position_ = std::clamp(std::isfinite(carriagePosition) ? carriagePosition : config_.neutral_position_m,
+                         config_.stroke_min_m, config_.stroke_max_m);
   out_ = BalancerOutput{};
   out_.position = position_;
 }
@@ -45,21 +45,21 @@ const BalancerOutput &BatteryBalancer::update(const Eigen::Vector3d &armComBody,
     out_.position = position_;
     return out_;
   }
-  const double xg = armComBody.x() - config_.armReferenceCom.x();
-  const double target = config_.neutralPosition + config_.gain * xg;
-  const double limited = std::clamp(target, config_.strokeMin, config_.strokeMax);
-  const double maxStep = config_.maxSpeed * dt;
+  const double xg = armComBody.x() - config_.arm_reference_com_m.x();
+  const double target = config_.neutral_position_m + config_.gain * xg;
+  const double limited = std::clamp(target, config_.stroke_min_m, config_.stroke_max_m);
+  const double maxStep = config_.max_speed_m_s * dt;
   const double next = position_ + std::clamp(limited - position_, -maxStep, maxStep);
   out_.hold = false;
   out_.target = target;
-  out_.strokeLimited = limited != target;
-  out_.speedLimited = next != limited;
+  out_.stroke_limited = limited != target;
+  out_.speed_limited = next != limited;
   position_ = next;
   out_.position = position_;
-  const Eigen::Vector3d firstMoment = config_.armMass * (armComBody - config_.armReferenceCom) +
-                                      config_.batteryMass * (position_ - config_.neutralPosition) * Eigen::Vector3d::UnitX();
-  out_.residualMoment = firstMoment.x();
-  out_.residualTorque = firstMoment.cross(gravityBody);
+  const Eigen::Vector3d firstMoment = config_.arm_mass_kg * (armComBody - config_.arm_reference_com_m) +
+                                      config_.battery_mass_kg * (position_ - config_.neutral_position_m) * Eigen::Vector3d::UnitX();
+  out_.residual_moment_kg_m = firstMoment.x();
+  out_.residual_torque_nm = firstMoment.cross(gravityBody);
   return out_;
 }
 

@@ -19,14 +19,14 @@
 namespace omnindt::arm {
 
 struct BalancerConfig {
-  double armMass{1.5};        // [kg] (from the arm model)
-  double batteryMass{1.75};   // [kg]
-  double gain{-1.5 / 1.75};   // K [-]; balancingGain() gives the exact value
-  double neutralPosition{0.0};  // x0: carriage position balancing the airframe [m]
-  Eigen::Vector3d armReferenceCom{Eigen::Vector3d::Zero()};  // arm CoM (body) at which x0 balances [m]
-  double strokeMin{-0.30};    // carriage travel, body X [m]
-  double strokeMax{0.20};     // [m]
-  double maxSpeed{0.25};      // [m/s]
+  double arm_mass_kg{1.5};                                       // [kg] (from the arm model)
+  double battery_mass_kg{1.75};                                  // [kg]
+  double gain{-1.5 / 1.75};                                      // K [-]; balancingGain() gives the exact value
+  double neutral_position_m{0.0};                                // x0: carriage position balancing the airframe [m]
+  Eigen::Vector3d arm_reference_com_m{Eigen::Vector3d::Zero()};  // arm CoM (body) at which x0 balances [m]
+  double stroke_min_m{-0.30};                                    // carriage travel, body X [m]
+  double stroke_max_m{0.20};                                     // [m]
+  double max_speed_m_s{0.25};                                    // [m/s]
 };
 
 // Refused with the first problem found.
@@ -35,11 +35,11 @@ Status validate(const BalancerConfig &config);
 struct BalancerOutput {
   double position{0.0};         // carriage setpoint [m]
   double target{0.0};           // unlimited x0 + K x_g [m]
-  bool strokeLimited{false};
-  bool speedLimited{false};
-  bool hold{false};             // input rejected
-  Eigen::Vector3d residualTorque{Eigen::Vector3d::Zero()};  // about the body origin, body frame [N m]
-  double residualMoment{0.0};   // first moment along X left over [kg m]
+  bool stroke_limited{false};
+  bool speed_limited{false};
+  bool hold{false};                                             // input rejected
+  Eigen::Vector3d residual_torque_nm{Eigen::Vector3d::Zero()};  // about the body origin, body frame [N m]
+  double residual_moment_kg_m{0.0};                             // first moment along X left over [kg m]
 };
 
 class BatteryBalancer {

@@ -21,8 +21,8 @@ const Eigen::Vector3d kGravity(0.0, 0.0, 9.81);
 
 BalancerConfig configFromModel() {
   BalancerConfig c;
-  c.armMass = model().mass();
-  c.gain = BatteryBalancer::balancingGain(c.armMass, c.batteryMass);
+  c.arm_mass_kg = model().mass();
+  c.gain = BatteryBalancer::balancingGain(c.arm_mass_kg, c.battery_mass_kg);
   return c;
 }
 
@@ -33,16 +33,16 @@ TEST(BatteryBalancer, FullyExtendedArmOffsetCutByAtLeast80Percent) {
   const Eigen::Vector3d com = armComInBody(JointVector::Zero());  // stretched forward
   BalancerOutput out;
   for (int i = 0; i < 500; ++i) out = balancer.update(com, kGravity, 0.01);
-  const double unbalanced = config.armMass * com.x();
-  const double reduction = 1.0 - std::abs(out.residualMoment) / std::abs(unbalanced);
+  const double unbalanced = config.arm_mass_kg * com.x();
+  const double reduction = 1.0 - std::abs(out.residual_moment_kg_m) / std::abs(unbalanced);
   std::printf("extended: x_g %.3f m, carriage %.3f m (target %.3f), CoM offset cut by %.1f %%\n", com.x(),
               out.position, out.target, 100.0 * reduction);
   EXPECT_GE(reduction, 0.80);
-  EXPECT_GE(out.position, config.strokeMin);
-  EXPECT_LE(out.position, config.strokeMax);
+  EXPECT_GE(out.position, config.stroke_min_m);
+  EXPECT_LE(out.position, config.stroke_max_m);
   // Residual torque: what is left pitches the nose down (FRD: negative y torque for mass ahead).
-  EXPECT_NEAR(out.residualTorque.y(), -out.residualMoment * 9.81, 1e-12);
-  EXPECT_LE(out.residualTorque.y(), 0.0);
+  EXPECT_NEAR(out.residual_torque_nm.y(), -out.residual_moment_kg_m * 9.81, 1e-12);
+  EXPECT_LE(out.residual_torque_nm.y(), 0.0);
 }
 
 TEST(BatteryBalancer, InsideTheStrokeTheFirstMomentCancelsExactly) {
@@ -52,9 +52,9 @@ TEST(BatteryBalancer, InsideTheStrokeTheFirstMomentCancelsExactly) {
   const Eigen::Vector3d com = armComInBody(folded);
   BalancerOutput out;
   for (int i = 0; i < 500; ++i) out = balancer.update(com, kGravity, 0.01);
-  ASSERT_FALSE(out.strokeLimited);
-  EXPECT_NEAR(out.residualMoment, 0.0, 1e-12);
-  EXPECT_NEAR(out.residualTorque.y(), 0.0, 1e-10);
+  ASSERT_FALSE(out.stroke_limited);
+  EXPECT_NEAR(out.residual_moment_kg_m, 0.0, 1e-12);
+  EXPECT_NEAR(out.residual_torque_nm.y(), 0.0, 1e-10);
 }
 
 TEST(BatteryBalancer, StrokeAndSpeedLimits) {
@@ -63,11 +63,11 @@ TEST(BatteryBalancer, StrokeAndSpeedLimits) {
   double previous = balancer.update(Eigen::Vector3d::Zero(), kGravity, 0.01).position;
   for (int i = 0; i < 300; ++i) {
     const BalancerOutput &out = balancer.update(Eigen::Vector3d(2.0, 0, 0), kGravity, 0.01);
-    EXPECT_LE(std::abs(out.position - previous), config.maxSpeed * 0.01 + 1e-12);
+    EXPECT_LE(std::abs(out.position - previous), config.max_speed_m_s * 0.01 + 1e-12);
     previous = out.position;
   }
-  EXPECT_EQ(previous, config.strokeMin);
-  EXPECT_TRUE(balancer.update(Eigen::Vector3d(2.0, 0, 0), kGravity, 0.01).strokeLimited);
+  EXPECT_EQ(previous, config.stroke_min_m);
+  EXPECT_TRUE(balancer.update(Eigen::Vector3d(2.0, 0, 0), kGravity, 0.01).stroke_limited);
 }
 
 TEST(BatteryBalancer, BadInputHoldsTheCarriage) {
@@ -78,10 +78,10 @@ TEST(BatteryBalancer, BadInputHoldsTheCarriage) {
   EXPECT_TRUE(out.hold);
   EXPECT_EQ(out.position, before);
   BalancerConfig bad = configFromModel();
-  bad.strokeMin = 0.5;
+  bad.stroke_min_m = 0.5;
   EXPECT_FALSE(balancer.setConfig(bad).ok());
   bad = configFromModel();
-  bad.batteryMass = 0.0;
+  bad.battery_mass_kg = 0.0;
   EXPECT_FALSE(validate(bad).ok());
   EXPECT_TRUE(validate(configFromModel()).ok());
 }

@@ -13,7 +13,7 @@ namespace omnindt::arm {
 
 struct PseudoInverseResult {
   JacobianPinv pinv;
-  double smallestSingularValue;
+  double smallest_singular_value;
   double damping;  // ρ actually used
 };
 
@@ -29,7 +29,7 @@ inline PseudoInverseResult dampedPseudoInverse(const Jacobian &j, double thresho
   }
   PseudoInverseResult r;
   r.pinv = (jtj + rho2 * Matrix5::Identity()).ldlt().solve(j.transpose());
-  r.smallestSingularValue = sigmaMin;
+  r.smallest_singular_value = sigmaMin;
   r.damping = std::sqrt(rho2);
   return r;
 }

@@ -11,16 +11,16 @@ bool nonNegative(double v) { return std::isfinite(v) && v >= 0.0; }
 }  // namespace
 
 Status validate(const FtConfig &c) {
-  if (!positive(c.lowPassCutoff)) return Status::failure("low-pass cutoff must be > 0");
-  if (!nonNegative(c.forceDeadband) || !nonNegative(c.torqueDeadband)) return Status::failure("deadbands must be >= 0");
-  if (!positive(c.staleTimeout)) return Status::failure("stale timeout must be > 0");
+  if (!positive(c.low_pass_cutoff_hz)) return Status::failure("low-pass cutoff must be > 0");
+  if (!nonNegative(c.force_deadband_n) || !nonNegative(c.torque_deadband_nm)) return Status::failure("deadbands must be >= 0");
+  if (!positive(c.stale_timeout_s)) return Status::failure("stale timeout must be > 0");
   if (!(c.saturation.array() > 0.0).all() || !c.saturation.allFinite()) {
     return Status::failure("saturation limits must be > 0");
   }
-  if (c.tareSamples < 2) return Status::failure("tare needs at least 2 samples");
-  if (!nonNegative(c.tareMaxJointSpeed) || !nonNegative(c.tareMaxForceStd) || !nonNegative(c.tareMaxTorqueStd))
+  if (c.tare_samples < 2) return Status::failure("tare needs at least 2 samples");
+  if (!nonNegative(c.tare_max_joint_speed_rad_s) || !nonNegative(c.tare_max_force_std_n) || !nonNegative(c.tare_max_torque_std_nm))
     return Status::failure("tare thresholds must be >= 0");
-  if (!nonNegative(c.tareBlendTime)) return Status::failure("tare blend time must be >= 0");
+  if (!nonNegative(c.tare_blend_time_s)) return Status::failure("tare blend time must be >= 0");
   return Status::success();
 }
 
@@ -35,11 +35,11 @@ Status FtProcessor::setConfig(const FtConfig &config) {
 }
 
 void FtProcessor::startTare() {
-  tareState_ = TareState::Collecting;
-  tareCount_ = 0;
-  tareSum_.setZero();
-  tareSumSquares_.setZero();
-  tareGravitySum_.setZero();
+  tare_state_ = TareState::Collecting;
+  tare_count_ = 0;
+  tare_sum_.setZero();
+  tare_sum_squares_.setZero();
+  tare_gravity_sum_.setZero();
 }
 
 Vector6 FtProcessor::payloadGravityWrench(const Eigen::Vector3d &gravity) const {
@@ -51,82 +51,82 @@ Vector6 FtProcessor::payloadGravityWrench(const Eigen::Vector3d &gravity) const 
 
 Vector6 FtProcessor::offset(const Eigen::Vector3d &gravity) const {
   const Vector6 weight = payloadGravityWrench(gravity);
-  const Vector6 current = bias_ + weight - tareGravityWrench_;
-  const Vector6 previous = previousBias_ + weight - previousTareGravityWrench_;
-  return tareBlend_ * current + (1.0 - tareBlend_) * previous;
+  const Vector6 current = bias_ + weight - tare_gravity_wrench_;
+  const Vector6 previous = previous_bias_ + weight - previous_tare_gravity_wrench_;
+  return tare_blend_ * current + (1.0 - tare_blend_) * previous;
 }
 
 const FtOutput &FtProcessor::update(const FtSample &s) {
   const double dt =
-      haveSample_ && s.timestampUs > lastSampleUs_ ? 1e-6 * static_cast<double>(s.timestampUs - lastSampleUs_) : 0.0;
-  const bool gap = !haveSample_ || dt > config_.staleTimeout;
-  haveSample_ = true;
-  lastSampleUs_ = s.timestampUs;
-  out_.timestampUs = s.timestampUs;
+      have_sample_ && s.timestamp_us > last_sample_us_ ? 1e-6 * static_cast<double>(s.timestamp_us - last_sample_us_) : 0.0;
+  const bool gap = !have_sample_ || dt > config_.stale_timeout_s;
+  have_sample_ = true;
+  last_sample_us_ = s.timestamp_us;
+  out_.timestamp_us = s.timestamp_us;
   out_.flags = 0;
 
-  if (!s.raw.allFinite() || !s.gravity.allFinite() || !std::isfinite(s.jointSpeed)) {
+  if (!s.raw.allFinite() || !s.gravity.allFinite() || !std::isfinite(s.joint_speed_rad_s)) {
     out_.flags |= kFtNotFinite;
   } else if ((s.raw.cwiseAbs().array() >= config_.saturation.array()).any()) {
     out_.flags |= kFtSaturated;
   }
   if (out_.flags != 0) {
-    if (tareState_ == TareState::Collecting) {
-      tareState_ = TareState::RefusedNoisy;
+    if (tare_state_ == TareState::Collecting) {
+      tare_state_ = TareState::RefusedNoisy;
     }
     if (!tared_) out_.flags |= kFtNotTared;
     out_.valid = false;
-    filterInitialised_ = false;  // restart the filter from the next good sample
+    filter_initialised_ = false;  // restart the filter from the next good sample
     return out_;
   }
 
-  if (tareState_ == TareState::Collecting) {
-    if (s.jointSpeed > config_.tareMaxJointSpeed) {
-      tareState_ = TareState::RefusedMoving;
+  if (tare_state_ == TareState::Collecting) {
+    if (s.joint_speed_rad_s > config_.tare_max_joint_speed_rad_s) {
+      tare_state_ = TareState::RefusedMoving;
     } else {
-      tareSum_ += s.raw;
-      tareSumSquares_ += s.raw.cwiseProduct(s.raw);
-      tareGravitySum_ += s.gravity;
-      if (++tareCount_ >= config_.tareSamples) {
-        const double n = static_cast<double>(tareCount_);
-        const Vector6 mean = tareSum_ / n;
-        const Vector6 variance = (tareSumSquares_ / n - mean.cwiseProduct(mean)).cwiseMax(0.0) * (n / (n - 1.0));
+      tare_sum_ += s.raw;
+      tare_sum_squares_ += s.raw.cwiseProduct(s.raw);
+      tare_gravity_sum_ += s.gravity;
+      if (++tare_count_ >= config_.tare_samples) {
+        const double n = static_cast<double>(tare_count_);
+        const Vector6 mean = tare_sum_ / n;
+        const Vector6 variance = (tare_sum_squares_ / n - mean.cwiseProduct(mean)).cwiseMax(0.0) * (n / (n - 1.0));
         const double forceStd = std::sqrt(variance.head<3>().maxCoeff());
         const double torqueStd = std::sqrt(variance.tail<3>().maxCoeff());
-        if (forceStd > config_.tareMaxForceStd || torqueStd > config_.tareMaxTorqueStd) {
-          tareState_ = TareState::RefusedNoisy;
+        if (forceStd > config_.tare_max_force_std_n || torqueStd > config_.tare_max_torque_std_nm) {
+          tare_state_ = TareState::RefusedNoisy;
         } else {
-          previousBias_ = bias_;
-          previousTareGravityWrench_ = tareGravityWrench_;
+          previous_bias_ = bias_;
+          previous_tare_gravity_wrench_ = tare_gravity_wrench_;
           bias_ = mean;
-          tareGravityWrench_ = payloadGravityWrench(tareGravitySum_ / n);
+          tare_gravity_wrench_ = payloadGravityWrench(tare_gravity_sum_ / n);
           // First tare: nothing valid was published before, take it at once (and restart the
           // filter, which held uncompensated data); a re-tare blends in.
-          tareBlend_ = (tared_ && config_.tareBlendTime > 0.0) ? 0.0 : 1.0;
+          tare_blend_ = (tared_ && config_.tare_blend_time_s > 0.0) ? 0.0 : 1.0;
           if (!tared_) {
-            filterInitialised_ = false;
+            filter_initialised_ = false;
           }
           tared_ = true;
-          tareState_ = TareState::Done;
+          tare_state_ = TareState::Done;
         }
       }
     }
   }
-  if (tareBlend_ < 1.0) {
-    tareBlend_ = std::min(1.0, tareBlend_ + dt / config_.tareBlendTime);
+  if (tare_blend_ < 1.0) {
+    tare_blend_ = std::min(1.0, tare_blend_ + dt / config_.tare_blend_time_s);
   }
 
   const Vector6 compensated = s.raw - offset(s.gravity);
-  if (!filterInitialised_ || gap) {
+  if (!filter_initialised_ || gap) {
     filtered_ = compensated;
-    filterInitialised_ = true;
+    filter_initialised_ = true;
   } else {
     // Rate-independent first order: the same time constant whatever the sample period.
-    const double alpha = 1.0 - std::exp(-2.0 * M_PI * config_.lowPassCutoff * dt);
+    const double alpha = 1.0 - std::exp(-2.0 * M_PI * config_.low_pass_cutoff_hz * dt);
     filtered_ += alpha * (compensated - filtered_);
   }
   for (int i = 0; i < 6; ++i) {
-    out_.wrench[i] = deadband(filtered_[i], i < 3 ? config_.forceDeadband : config_.torqueDeadband);
+    out_.wrench[i] = deadband(filtered_[i], i < 3 ? config_.force_deadband_n : config_.torque_deadband_nm);
   }
   if (!tared_) out_.flags |= kFtNotTared;
   out_.valid = out_.flags == 0;
@@ -134,7 +134,7 @@ const FtOutput &FtProcessor::update(const FtSample &s) {
 }
 
 const FtOutput &FtProcessor::check(uint64_t nowUs) {
-  if (!haveSample_ || (nowUs > lastSampleUs_ && 1e-6 * static_cast<double>(nowUs - lastSampleUs_) > config_.staleTimeout)) {
+  if (!have_sample_ || (nowUs > last_sample_us_ && 1e-6 * static_cast<double>(nowUs - last_sample_us_) > config_.stale_timeout_s)) {
     out_.flags |= kFtStale;
     out_.valid = false;
   }

@@ -11,7 +11,7 @@
 // surface (x out of the tip) gives F_x < 0.
 // Tare: averages N still samples (refused while the joints move or the wrench varies), stores
 // the bias together with the payload gravity wrench at the tare pose, so re-orienting the probe
-// afterwards does not leak m·g into the force; a re-tare blends in over tareBlendTime.
+// afterwards does not leak m·g into the force; a re-tare blends in over tare_blend_time_s.
 // Limits: payload inertial (acceleration) forces are not compensated; first-order filter only.
 
 #include <cstdint>
@@ -23,26 +23,26 @@
 namespace omnindt::arm {
 
 struct FtConfig {
-  double lowPassCutoff{15.0};    // first-order low-pass cutoff [Hz]
-  double forceDeadband{0.03};    // [N]
-  double torqueDeadband{0.002};  // [N m]
-  double staleTimeout{0.05};     // no sample for longer: invalid [s]
+  double low_pass_cutoff_hz{15.0};                                                // first-order low-pass cutoff [Hz]
+  double force_deadband_n{0.03};                                                  // [N]
+  double torque_deadband_nm{0.002};                                               // [N m]
+  double stale_timeout_s{0.05};                                                   // no sample for longer: invalid [s]
   Vector6 saturation{(Vector6() << 60.0, 60.0, 60.0, 2.0, 2.0, 2.0).finished()};  // |raw| limits [N | N m]
-  int tareSamples{100};
-  double tareMaxJointSpeed{0.02};  // any joint faster: refuse to tare [rad/s]
-  double tareMaxForceStd{0.1};     // [N]
-  double tareMaxTorqueStd{0.005};  // [N m]
-  double tareBlendTime{0.5};       // a re-tare moves the bias over this time [s]
+  int tare_samples{100};
+  double tare_max_joint_speed_rad_s{0.02};  // any joint faster: refuse to tare [rad/s]
+  double tare_max_force_std_n{0.1};         // [N]
+  double tare_max_torque_std_nm{0.005};     // [N m]
+  double tare_blend_time_s{0.5};            // a re-tare moves the bias over this time [s]
 };
 
 // Refused with the first problem found.
 Status validate(const FtConfig &config);
 
 struct FtSample {
-  uint64_t timestampUs{0};
+  uint64_t timestamp_us{0};
   Vector6 raw{Vector6::Zero()};                       // sensor reading, F/T frame
   Eigen::Vector3d gravity{Eigen::Vector3d::Zero()};   // gravity acceleration in the F/T frame [m/s²]
-  double jointSpeed{0.0};                             // max |q̇| of the arm joints [rad/s]
+  double joint_speed_rad_s{0.0};                      // max |q̇| of the arm joints [rad/s]
 };
 
 enum FtFlag : uint8_t {
@@ -53,7 +53,7 @@ enum FtFlag : uint8_t {
 };
 
 struct FtOutput {
-  uint64_t timestampUs{0};
+  uint64_t timestamp_us{0};
   Vector6 wrench{Vector6::Zero()};  // compensated, filtered, deadbanded
   bool valid{false};
   uint8_t flags{kFtNotTared};
@@ -67,7 +67,7 @@ public:
   Status setConfig(const FtConfig &config);
 
   void startTare();
-  TareState tareState() const { return tareState_; }
+  TareState tareState() const { return tare_state_; }
   bool tared() const { return tared_; }
   const Vector6 &bias() const { return bias_; }
 
@@ -87,18 +87,18 @@ private:
   FtConfig config_;
   bool tared_{false};
   Vector6 bias_{Vector6::Zero()};
-  Vector6 tareGravityWrench_{Vector6::Zero()};
-  Vector6 previousBias_{Vector6::Zero()};
-  Vector6 previousTareGravityWrench_{Vector6::Zero()};
-  double tareBlend_{1.0};  // 0: previous tare, 1: current tare
-  TareState tareState_{TareState::Idle};
-  int tareCount_{0};
-  Vector6 tareSum_{Vector6::Zero()};
-  Vector6 tareSumSquares_{Vector6::Zero()};
-  Eigen::Vector3d tareGravitySum_{Eigen::Vector3d::Zero()};
-  bool filterInitialised_{false};
-  uint64_t lastSampleUs_{0};
-  bool haveSample_{false};
+  Vector6 tare_gravity_wrench_{Vector6::Zero()};
+  Vector6 previous_bias_{Vector6::Zero()};
+  Vector6 previous_tare_gravity_wrench_{Vector6::Zero()};
+  double tare_blend_{1.0};  // 0: previous tare, 1: current tare
+  TareState tare_state_{TareState::Idle};
+  int tare_count_{0};
+  Vector6 tare_sum_{Vector6::Zero()};
+  Vector6 tare_sum_squares_{Vector6::Zero()};
+  Eigen::Vector3d tare_gravity_sum_{Eigen::Vector3d::Zero()};
+  bool filter_initialised_{false};
+  uint64_t last_sample_us_{0};
+  bool have_sample_{false};
   Vector6 filtered_{Vector6::Zero()};
   FtOutput out_;
 };

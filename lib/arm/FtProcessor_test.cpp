@@ -42,18 +42,18 @@ struct Feeder {
   const FtOutput &feed(const Vector6 &raw, const JointVector &q, double jointSpeed = 0.0) {
     t += periodUs;
     FtSample s;
-    s.timestampUs = t;
+    s.timestamp_us = t;
     s.raw = raw;
     s.gravity = gravityInSensor(q);
-    s.jointSpeed = jointSpeed;
+    s.joint_speed_rad_s = jointSpeed;
     return ft.update(s);
   }
 };
 
 FtConfig noDeadband() {
   FtConfig c;
-  c.forceDeadband = 0.0;
-  c.torqueDeadband = 0.0;
+  c.force_deadband_n = 0.0;
+  c.torque_deadband_nm = 0.0;
   return c;
 }
 
@@ -91,9 +91,9 @@ TEST(FtProcessor, SignConventionIsEnvironmentOnTool) {
   contact << -3.0, 1.0, 0.0, 0.0, 0.0, tipOffset * 1.0;
   FtOutput out;
   for (int i = 0; i < 500; ++i) out = f.feed(sensor.read(poseA(), contact), poseA());
-  EXPECT_NEAR(out.wrench[0], -3.0 + FtConfig{}.forceDeadband, 1e-6);  // compensated = raw - bias
-  EXPECT_NEAR(out.wrench[1], 1.0 - FtConfig{}.forceDeadband, 1e-6);
-  EXPECT_NEAR(out.wrench[5], 0.07 - FtConfig{}.torqueDeadband, 1e-6);
+  EXPECT_NEAR(out.wrench[0], -3.0 + FtConfig{}.force_deadband_n, 1e-6);  // compensated = raw - bias
+  EXPECT_NEAR(out.wrench[1], 1.0 - FtConfig{}.force_deadband_n, 1e-6);
+  EXPECT_NEAR(out.wrench[5], 0.07 - FtConfig{}.torque_deadband_nm, 1e-6);
 }
 
 TEST(FtProcessor, RefusesToTareWhileMovingOrNoisy) {
@@ -136,7 +136,7 @@ TEST(FtProcessor, ReTareBlendsInWithoutAJump) {
     previous = z;
   }
   EXPECT_NEAR(previous, 0.0, 1e-6);
-  EXPECT_LT(worstStep, 2.0 * 1e-3 / config.tareBlendTime * 1.01);  // spread over the blend time
+  EXPECT_LT(worstStep, 2.0 * 1e-3 / config.tare_blend_time_s * 1.01);  // spread over the blend time
 }
 
 double lowPassAt(double seconds, uint64_t periodUs) {
@@ -153,7 +153,7 @@ double lowPassAt(double seconds, uint64_t periodUs) {
 }
 
 TEST(FtProcessor, LowPassIsRateIndependent) {
-  const double tau = 1.0 / (2.0 * M_PI * FtConfig{}.lowPassCutoff);
+  const double tau = 1.0 / (2.0 * M_PI * FtConfig{}.low_pass_cutoff_hz);
   // A step seen for one time constant reaches 1 - 1/e at 100 Hz, 1 kHz and 2 kHz alike.
   const double expected = 1.0 - std::exp(-1.0);
   for (uint64_t period : {10000u, 1000u, 500u}) {
@@ -206,10 +206,10 @@ TEST(FtProcessor, NonFiniteSaturatedAndStaleAreFlaggedInvalid) {
 TEST(FtProcessor, InvalidConfigIsRefused) {
   FtProcessor ft(model().ftPayload(), FtConfig{});
   FtConfig bad;
-  bad.lowPassCutoff = -1.0;
+  bad.low_pass_cutoff_hz = -1.0;
   EXPECT_FALSE(ft.setConfig(bad).ok());
   bad = FtConfig{};
-  bad.tareSamples = 1;
+  bad.tare_samples = 1;
   EXPECT_FALSE(ft.setConfig(bad).ok());
   EXPECT_TRUE(ft.setConfig(FtConfig{}).ok());
 }

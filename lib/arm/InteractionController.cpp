@@ -53,64 +53,64 @@ bool isRotation(const Eigen::Matrix3d &r) {
 Status validate(const InteractionConfig &c) {
   if (!positive(c.dt) || c.dt > 0.1) return Status::failure("dt must be in (0, 0.1] s");
   for (int i = 0; i < 6; ++i) {
-    if (!positive(c.impedanceMass[i])) return Status::failure("impedance mass must be > 0");
-    if (!nonNegative(c.impedanceDamping[i])) return Status::failure("impedance damping must be >= 0");
-    if (!nonNegative(c.impedanceStiffness[i])) return Status::failure("impedance stiffness must be >= 0");
+    if (!positive(c.impedance_mass[i])) return Status::failure("impedance mass must be > 0");
+    if (!nonNegative(c.impedance_damping[i])) return Status::failure("impedance damping must be >= 0");
+    if (!nonNegative(c.impedance_stiffness[i])) return Status::failure("impedance stiffness must be >= 0");
   }
-  if (!nonNegative(c.forceGainP) || !nonNegative(c.forceGainD)) return Status::failure("force gains must be >= 0");
-  if (!positive(c.forceLoopGain)) return Status::failure("force loop gain must be > 0");
-  if (!positive(c.stiffnessMin) || !(c.stiffnessMax >= c.stiffnessMin) || !std::isfinite(c.stiffnessMax) ||
-      !(c.stiffnessInitial >= c.stiffnessMin && c.stiffnessInitial <= c.stiffnessMax))
+  if (!nonNegative(c.force_gain_p) || !nonNegative(c.force_gain_d)) return Status::failure("force gains must be >= 0");
+  if (!positive(c.force_loop_gain)) return Status::failure("force loop gain must be > 0");
+  if (!positive(c.stiffness_min_n_m) || !(c.stiffness_max_n_m >= c.stiffness_min_n_m) || !std::isfinite(c.stiffness_max_n_m) ||
+      !(c.stiffness_initial_n_m >= c.stiffness_min_n_m && c.stiffness_initial_n_m <= c.stiffness_max_n_m))
     return Status::failure("stiffness bounds must satisfy 0 < min <= initial <= max");
-  if (!(c.stiffnessFreezeFraction > 0.0 && c.stiffnessFreezeFraction <= 1.0)) {
+  if (!(c.stiffness_freeze_fraction > 0.0 && c.stiffness_freeze_fraction <= 1.0)) {
     return Status::failure("stiffness freeze fraction must be in (0, 1]");
   }
-  if (!nonNegative(c.stiffnessMinForce)) return Status::failure("stiffness estimator force threshold must be >= 0");
-  if (!positive(c.stiffnessMinForceSpan)) return Status::failure("stiffness estimator force span must be > 0");
-  if (!positive(c.forceRateCutoff) || c.forceRateCutoff >= 0.5 / c.dt) {
+  if (!nonNegative(c.stiffness_min_force_n)) return Status::failure("stiffness estimator force threshold must be >= 0");
+  if (!positive(c.stiffness_min_force_span_n)) return Status::failure("stiffness estimator force span must be > 0");
+  if (!positive(c.force_rate_cutoff_hz) || c.force_rate_cutoff_hz >= 0.5 / c.dt) {
     return Status::failure("force rate cutoff must be in (0, Nyquist)");
   }
-  if (!positive(c.releaseBandwidth) || c.releaseBandwidth * c.dt > 0.5) {
+  if (!positive(c.release_bandwidth_rad_s) || c.release_bandwidth_rad_s * c.dt > 0.5) {
     return Status::failure("release bandwidth must be in (0, 0.5/dt)");
   }
-  if (!positive(c.approachSpeedLimit) || !positive(c.releaseSpeed)) {
+  if (!positive(c.approach_speed_limit_m_s) || !positive(c.release_speed_m_s)) {
     return Status::failure("approach/release speeds must be > 0");
   }
-  if (!nonNegative(c.blendTime) || !nonNegative(c.contactLossBlendTime) || !nonNegative(c.releaseBlendTime)) {
+  if (!nonNegative(c.blend_time_s) || !nonNegative(c.contact_loss_blend_time_s) || !nonNegative(c.release_blend_time_s)) {
     return Status::failure("blend times must be >= 0");
   }
-  if (!positive(c.forceRiseRate) || !positive(c.forceReleaseRate)) {
+  if (!positive(c.force_rise_rate_n_s) || !positive(c.force_release_rate_n_s)) {
     return Status::failure("force ramp rates must be > 0");
   }
-  if (!positive(c.contactForce) || !nonNegative(c.contactLossForce) || !(c.contactLossForce < c.contactForce))
+  if (!positive(c.contact_force_n) || !nonNegative(c.contact_loss_force_n) || !(c.contact_loss_force_n < c.contact_force_n))
     return Status::failure("need 0 <= contact loss force < contact force");
-  if (!nonNegative(c.contactLossTime) || !nonNegative(c.gainFilterTime)) return Status::failure("times must be >= 0");
-  if (!(c.taskWeights.array() > 0.0).all() || !c.taskWeights.allFinite()) {
+  if (!nonNegative(c.contact_loss_time_s) || !nonNegative(c.gain_filter_time_s)) return Status::failure("times must be >= 0");
+  if (!(c.task_weights.array() > 0.0).all() || !c.task_weights.allFinite()) {
     return Status::failure("task weights must be > 0");
   }
-  if (!nonNegative(c.stiffnessSmoothing)) return Status::failure("stiffness smoothing must be >= 0");
-  if (!positive(c.singularThreshold) || !nonNegative(c.maxDamping)) {
+  if (!nonNegative(c.stiffness_smoothing_s)) return Status::failure("stiffness smoothing must be >= 0");
+  if (!positive(c.singular_threshold) || !nonNegative(c.max_damping)) {
     return Status::failure("pseudo-inverse damping settings invalid");
   }
-  if (!positive(c.abortForce) || !positive(c.abortTorque)) return Status::failure("abort limits must be > 0");
-  if (!nonNegative(c.jointLimitMargin)) return Status::failure("joint limit margin must be >= 0");
+  if (!positive(c.abort_force_n) || !positive(c.abort_torque_nm)) return Status::failure("abort limits must be > 0");
+  if (!nonNegative(c.joint_limit_margin_rad)) return Status::failure("joint limit margin must be >= 0");
   return Status::success();
 }
 
 InteractionController::Gains InteractionController::gainsOf(const InteractionConfig &c) {
-  return Gains{c.impedanceMass, c.impedanceDamping, c.impedanceStiffness, c.forceGainP, c.forceGainD, c.forceLoopGain};
+  return Gains{c.impedance_mass, c.impedance_damping, c.impedance_stiffness, c.force_gain_p, c.force_gain_d, c.force_loop_gain};
 }
 
 InteractionController::InteractionController(const ArmModel &model, const InteractionConfig &config)
-    : model_(model), target_(config), gains_(gainsOf(config)), stiffness_(config.stiffnessInitial),
-      scheduledStiffness_(config.stiffnessInitial) {}
+    : model_(model), target_(config), gains_(gainsOf(config)), stiffness_n_m_(config.stiffness_initial_n_m),
+      scheduled_stiffness_n_m_(config.stiffness_initial_n_m) {}
 
 Status InteractionController::setConfig(const InteractionConfig &config) {
   Status status = validate(config);
   if (status) {
     target_ = config;
-    stiffness_ = std::clamp(stiffness_, config.stiffnessMin, config.stiffnessMax);
-    scheduledStiffness_ = std::clamp(scheduledStiffness_, config.stiffnessMin, config.stiffnessMax);
+    stiffness_n_m_ = std::clamp(stiffness_n_m_, config.stiffness_min_n_m, config.stiffness_max_n_m);
+    scheduled_stiffness_n_m_ = std::clamp(scheduled_stiffness_n_m_, config.stiffness_min_n_m, config.stiffness_max_n_m);
   }
   return status;
 }
@@ -120,18 +120,18 @@ void InteractionController::reset(const JointVector &measuredPosition) {
   qd_.setZero();
   initialised_ = measuredPosition.allFinite();
   phase_ = InteractionPhase::Approach;
-  lastRequested_ = InteractionPhase::Approach;
+  last_requested_ = InteractionPhase::Approach;
   blend_ = 0.0;
-  forceSetpoint_ = 0.0;
-  contactMade_ = contactLost_ = false;
-  lossTimer_ = 0.0;
-  holdApproachPosition_ = false;
-  havePrevious_ = false;
-  lambdaRate_ = 0.0;
-  touchRecorded_ = false;
-  stiffnessFrozen_ = false;
+  force_setpoint_n_ = 0.0;
+  contact_made_ = contact_lost_ = false;
+  loss_timer_s_ = 0.0;
+  hold_approach_position_ = false;
+  have_previous_ = false;
+  lambda_rate_n_s_ = 0.0;
+  touch_recorded_ = false;
+  stiffness_frozen_ = false;
   aborted_ = false;
-  stiffness_ = scheduledStiffness_ = target_.stiffnessInitial;
+  stiffness_n_m_ = scheduled_stiffness_n_m_ = target_.stiffness_initial_n_m;
   gains_ = gainsOf(target_);
   out_ = InteractionOutput{};
   out_.position = q_;
@@ -141,86 +141,86 @@ void InteractionController::reset(const JointVector &measuredPosition) {
 const InteractionOutput &InteractionController::hold(std::string_view reason) {
   // Keep the last position command; the servos stop there.
   qd_.setZero();
-  havePrevious_ = false;
+  have_previous_ = false;
   out_.position = q_;
   out_.velocity.setZero();
   out_.acceleration.setZero();
   out_.hold = true;
-  out_.holdReason = reason;
+  out_.hold_reason = reason;
   return out_;
 }
 
 void InteractionController::updateStiffnessEstimate(double approachPosition, double lambda) {
   const double dt = target_.dt;
   // C_xx follows the estimate smoothly (in log k: the range spans three decades).
-  const double smoothing = target_.stiffnessSmoothing > 0.0 ? 1.0 - std::exp(-dt / target_.stiffnessSmoothing) : 1.0;
-  scheduledStiffness_ *= std::exp(smoothing * std::log(stiffness_ / scheduledStiffness_));
-  if (stiffnessFrozen_) {
+  const double smoothing = target_.stiffness_smoothing_s > 0.0 ? 1.0 - std::exp(-dt / target_.stiffness_smoothing_s) : 1.0;
+  scheduled_stiffness_n_m_ *= std::exp(smoothing * std::log(stiffness_n_m_ / scheduled_stiffness_n_m_));
+  if (stiffness_frozen_) {
     return;
   }
   // Secant stiffness from the touch point: large spans of force and (noise-free, commanded)
   // position, so sensor noise and the loop's own noise-driven motion do not bias it.
-  if (!touchRecorded_) {
+  if (!touch_recorded_) {
     // Touch = two consecutive samples above the threshold (a lone noise spike is not a touch).
-    if (havePrevious_ && lambda > target_.stiffnessMinForce && previousLambda_ > target_.stiffnessMinForce) {
-      touchRecorded_ = true;
-      touchPosition_ = approachPosition;
-      touchForce_ = lambda;
+    if (have_previous_ && lambda > target_.stiffness_min_force_n && previous_lambda_n_ > target_.stiffness_min_force_n) {
+      touch_recorded_ = true;
+      touch_position_m_ = approachPosition;
+      touch_force_n_ = lambda;
     }
     return;
   }
-  const double span = lambda - touchForce_;
-  const double travel = approachPosition - touchPosition_;
-  if (span >= target_.stiffnessMinForceSpan && travel > 1e-9) {
-    stiffness_ = std::clamp(span / travel, target_.stiffnessMin, target_.stiffnessMax);
+  const double span = lambda - touch_force_n_;
+  const double travel = approachPosition - touch_position_m_;
+  if (span >= target_.stiffness_min_force_span_n && travel > 1e-9) {
+    stiffness_n_m_ = std::clamp(span / travel, target_.stiffness_min_n_m, target_.stiffness_max_n_m);
   }
 }
 
 void InteractionController::updatePhase(const InteractionSetpoint &sp, double lambda) {
   const InteractionConfig &c = target_;
   const bool newContactRequest =
-      sp.requested == InteractionPhase::Contact && lastRequested_ != InteractionPhase::Contact;
-  lastRequested_ = sp.requested;
-  const double blendRate = c.blendTime > 0.0 ? c.dt / c.blendTime : 1.0;
-  const double lossBlendRate = c.contactLossBlendTime > 0.0 ? c.dt / c.contactLossBlendTime : 1.0;
+      sp.requested == InteractionPhase::Contact && last_requested_ != InteractionPhase::Contact;
+  last_requested_ = sp.requested;
+  const double blendRate = c.blend_time_s > 0.0 ? c.dt / c.blend_time_s : 1.0;
+  const double lossBlendRate = c.contact_loss_blend_time_s > 0.0 ? c.dt / c.contact_loss_blend_time_s : 1.0;
 
   switch (phase_) {
     case InteractionPhase::Approach:
-      if (sp.requested == InteractionPhase::Contact && (!contactLost_ || newContactRequest)) {
+      if (sp.requested == InteractionPhase::Contact && (!contact_lost_ || newContactRequest)) {
         phase_ = InteractionPhase::Contact;
-        contactLost_ = false;
-        contactMade_ = false;
-        lossTimer_ = 0.0;
-        forceSetpoint_ = std::max(lambda, 0.0);  // continue from the force already there
-        stiffnessFrozen_ = false;
-        touchRecorded_ = false;
-        blendRate_ = blendRate;
+        contact_lost_ = false;
+        contact_made_ = false;
+        loss_timer_s_ = 0.0;
+        force_setpoint_n_ = std::max(lambda, 0.0);  // continue from the force already there
+        stiffness_frozen_ = false;
+        touch_recorded_ = false;
+        blend_rate_ = blendRate;
       }
       break;
     case InteractionPhase::Contact:
       if (sp.requested != InteractionPhase::Contact) {
         phase_ = InteractionPhase::Retract;
-        forceReleased_ = false;
-        blendRate_ = blendRate;
+        force_released_ = false;
+        blend_rate_ = blendRate;
         break;
       }
-      if (lambda >= c.contactForce) {
-        contactMade_ = true;
+      if (lambda >= c.contact_force_n) {
+        contact_made_ = true;
       }
-      lossTimer_ = (contactMade_ && lambda < c.contactLossForce) ? lossTimer_ + c.dt : 0.0;
-      if (contactMade_ && lossTimer_ >= c.contactLossTime) {
+      loss_timer_s_ = (contact_made_ && lambda < c.contact_loss_force_n) ? loss_timer_s_ + c.dt : 0.0;
+      if (contact_made_ && loss_timer_s_ >= c.contact_loss_time_s) {
         phase_ = InteractionPhase::Approach;
-        contactLost_ = true;
-        forceSetpoint_ = 0.0;
-        blendRate_ = lossBlendRate;
+        contact_lost_ = true;
+        force_setpoint_n_ = 0.0;
+        blend_rate_ = lossBlendRate;
       }
       break;
     case InteractionPhase::Retract:
       if (sp.requested == InteractionPhase::Contact) {
         phase_ = InteractionPhase::Contact;
-        blendRate_ = blendRate;
-        forceReleased_ = false;
-      } else if (forceSetpoint_ <= 0.0 && blend_ <= 0.0 && forceReleased_) {
+        blend_rate_ = blendRate;
+        force_released_ = false;
+      } else if (force_setpoint_n_ <= 0.0 && blend_ <= 0.0 && force_released_) {
         phase_ = InteractionPhase::Approach;
       }
       break;
@@ -228,22 +228,22 @@ void InteractionController::updatePhase(const InteractionSetpoint &sp, double la
 
   switch (phase_) {
     case InteractionPhase::Contact:
-      forceSetpoint_ = forceSetpoint_ < sp.desiredForce ? approach(forceSetpoint_, sp.desiredForce, c.forceRiseRate * c.dt)
-                                                         : approach(forceSetpoint_, sp.desiredForce, c.forceReleaseRate * c.dt);
-      blend_ = approach(blend_, 1.0, blendRate_);
+      force_setpoint_n_ = force_setpoint_n_ < sp.desired_force_n ? approach(force_setpoint_n_, sp.desired_force_n, c.force_rise_rate_n_s * c.dt)
+                                                         : approach(force_setpoint_n_, sp.desired_force_n, c.force_release_rate_n_s * c.dt);
+      blend_ = approach(blend_, 1.0, blend_rate_);
       break;
     case InteractionPhase::Retract:
-      forceSetpoint_ = approach(forceSetpoint_, 0.0, c.forceReleaseRate * c.dt);
+      force_setpoint_n_ = approach(force_setpoint_n_, 0.0, c.force_release_rate_n_s * c.dt);
       // Force control is released only once F_D has ramped down and the force has followed.
-      if (!forceReleased_ && forceSetpoint_ <= 0.0 && lambda < c.contactLossForce) {
-        forceReleased_ = true;
-        blendRate_ = c.releaseBlendTime > 0.0 ? c.dt / c.releaseBlendTime : 1.0;
+      if (!force_released_ && force_setpoint_n_ <= 0.0 && lambda < c.contact_loss_force_n) {
+        force_released_ = true;
+        blend_rate_ = c.release_blend_time_s > 0.0 ? c.dt / c.release_blend_time_s : 1.0;
       }
-      blend_ = forceReleased_ ? approach(blend_, 0.0, blendRate_) : approach(blend_, 1.0, blendRate_);
+      blend_ = force_released_ ? approach(blend_, 0.0, blend_rate_) : approach(blend_, 1.0, blend_rate_);
       break;
     case InteractionPhase::Approach:
-      forceSetpoint_ = 0.0;
-      blend_ = approach(blend_, 0.0, blendRate_);
+      force_setpoint_n_ = 0.0;
+      blend_ = approach(blend_, 0.0, blend_rate_);
       break;
   }
 }
@@ -254,8 +254,8 @@ namespace {
 struct Selections {
   ForceSelection sf{forceSelection()};
   ImpedanceSelection sv{impedanceSelection()};
-  Eigen::Matrix<double, 1, 6> sfPinv{selectionPinv<1>(sf)};
-  Eigen::Matrix<double, 5, 6> svPinv{selectionPinv<5>(sv)};
+  Eigen::Matrix<double, 1, 6> sf_pinv{selectionPinv<1>(sf)};
+  Eigen::Matrix<double, 5, 6> sv_pinv{selectionPinv<5>(sv)};
 };
 const Selections &selections() {
   static const Selections s;
@@ -279,91 +279,91 @@ const InteractionOutput &InteractionController::update(const InteractionSetpoint
   learnContact(sp, m);
 
   const InteractionPhase phaseBefore = phase_;
-  updatePhase(withAbort(sp, m.contactWrench), m.lambda);
+  updatePhase(withAbort(sp, m.contact_wrench), m.lambda);
   const Vector6 eApproach = approachAxisError(sp, m, phaseBefore);
   const TaskCommand command = taskAcceleration(sp, m, eApproach);
 
-  const PseudoInverseResult pinv = weightedPseudoInverse(m.rTask, kin);
-  const Vector6 demand = command.acceleration - rotateToTask(m.rTask, kin.jacobianDotQdot);
-  const JointVector u = pinv.pinv * target_.taskWeights.cwiseSqrt().asDiagonal() * demand;
+  const PseudoInverseResult pinv = weightedPseudoInverse(m.r_task, kin);
+  const Vector6 demand = command.acceleration - rotateToTask(m.r_task, kin.jacobian_dot_qdot);
+  const JointVector u = pinv.pinv * target_.task_weights.cwiseSqrt().asDiagonal() * demand;
   const JointVector applied = integrateWithinJointLimits(u);
 
-  writeOutput(in, kin, m, command, applied, pinv.smallestSingularValue);
+  writeOutput(in, kin, m, command, applied, pinv.smallest_singular_value);
   return out_;
 }
 
 std::string_view InteractionController::inputRefusal(const InteractionSetpoint &sp, const InteractionInput &in) const {
   if (!initialised_) return "not initialised";
-  if (!in.ftValid) return "F/T wrench invalid";
-  if (!in.ftWrench.allFinite()) return "F/T wrench not finite";
-  if (!in.gravityBase.allFinite()) return "gravity not finite";
-  if (!isRotation(sp.desiredTool.linear()) || !sp.desiredTool.translation().allFinite() ||
-      !sp.desiredVelocity.allFinite() || !sp.desiredAcceleration.allFinite())
+  if (!in.ft_valid) return "F/T wrench invalid";
+  if (!in.ft_wrench.allFinite()) return "F/T wrench not finite";
+  if (!in.gravity_base.allFinite()) return "gravity not finite";
+  if (!isRotation(sp.desired_tool.linear()) || !sp.desired_tool.translation().allFinite() ||
+      !sp.desired_velocity.allFinite() || !sp.desired_acceleration.allFinite())
     return "setpoint pose/velocity/acceleration invalid";
-  if (!nonNegative(sp.desiredForce)) return "desired force invalid";
+  if (!nonNegative(sp.desired_force_n)) return "desired force invalid";
   return {};
 }
 
 // Live gain changes reach the law through a first-order filter (no step in u).
 void InteractionController::filterGains() {
   const InteractionConfig &c = target_;
-  const double alpha = c.gainFilterTime > 0.0 ? 1.0 - std::exp(-c.dt / c.gainFilterTime) : 1.0;
+  const double alpha = c.gain_filter_time_s > 0.0 ? 1.0 - std::exp(-c.dt / c.gain_filter_time_s) : 1.0;
   const Gains target = gainsOf(c);
   gains_.mass += alpha * (target.mass - gains_.mass);
   gains_.damping += alpha * (target.damping - gains_.damping);
   gains_.stiffness += alpha * (target.stiffness - gains_.stiffness);
-  gains_.forceP += alpha * (target.forceP - gains_.forceP);
-  gains_.forceD += alpha * (target.forceD - gains_.forceD);
-  gains_.loopGain += alpha * (target.loopGain - gains_.loopGain);
+  gains_.force_p += alpha * (target.force_p - gains_.force_p);
+  gains_.force_d += alpha * (target.force_d - gains_.force_d);
+  gains_.loop_gain += alpha * (target.loop_gain - gains_.loop_gain);
 }
 
 InteractionController::TaskMeasurement InteractionController::measureInTaskFrame(const InteractionSetpoint &sp,
                                                                                  const InteractionInput &in,
                                                                                  const Kinematics &kin) const {
   TaskMeasurement m;
-  m.rTask = sp.desiredTool.linear();
-  m.tip = kin.toolPose.translation();
+  m.r_task = sp.desired_tool.linear();
+  m.tip = kin.tool_pose.translation();
 
   // Errors in the task frame.
-  const Eigen::AngleAxisd rotationError(sp.desiredTool.linear() * kin.toolPose.linear().transpose());
-  m.error << m.rTask.transpose() * (sp.desiredTool.translation() - m.tip),
-      m.rTask.transpose() * (rotationError.angle() * rotationError.axis());
-  m.velocity = rotateToTask(m.rTask, kin.jacobian * qd_);
-  m.errorRate = sp.desiredVelocity - m.velocity;
+  const Eigen::AngleAxisd rotationError(sp.desired_tool.linear() * kin.tool_pose.linear().transpose());
+  m.error << m.r_task.transpose() * (sp.desired_tool.translation() - m.tip),
+      m.r_task.transpose() * (rotationError.angle() * rotationError.axis());
+  m.velocity = rotateToTask(m.r_task, kin.jacobian * qd_);
+  m.error_rate = sp.desired_velocity - m.velocity;
 
   // Measured wrench: environment on tool at the F/T origin -> tool on environment at the tip.
-  const Eigen::Matrix3d rFt = kin.ftPose.linear();
-  m.contactBase.head<3>() = rFt * in.ftWrench.head<3>();
-  m.contactBase.tail<3>() = rFt * in.ftWrench.tail<3>() + (kin.ftPose.translation() - m.tip).cross(m.contactBase.head<3>());
-  m.contactWrench = -rotateToTask(m.rTask, m.contactBase);
+  const Eigen::Matrix3d rFt = kin.ft_pose.linear();
+  m.contact_base.head<3>() = rFt * in.ft_wrench.head<3>();
+  m.contact_base.tail<3>() = rFt * in.ft_wrench.tail<3>() + (kin.ft_pose.translation() - m.tip).cross(m.contact_base.head<3>());
+  m.contact_wrench = -rotateToTask(m.r_task, m.contact_base);
 
-  m.lambda = (selections().sfPinv * m.contactWrench).value();
-  m.approachPosition = (m.rTask.transpose() * m.tip).x();
+  m.lambda = (selections().sf_pinv * m.contact_wrench).value();
+  m.approach_position = (m.r_task.transpose() * m.tip).x();
   return m;
 }
 
 // The contact stiffness estimate, its freeze, and the filtered rate of the contact force.
 void InteractionController::learnContact(const InteractionSetpoint &sp, const TaskMeasurement &m) {
   const InteractionConfig &c = target_;
-  updateStiffnessEstimate(m.approachPosition, m.lambda);
+  updateStiffnessEstimate(m.approach_position, m.lambda);
   // Identify k_e while the contact loads up, then freeze: near the setpoint the arm's motion is
   // driven by the force noise itself, and a closed-loop estimate from it would be biased.
-  if (phase_ == InteractionPhase::Contact && m.lambda >= c.stiffnessFreezeFraction * sp.desiredForce) {
-    stiffnessFrozen_ = true;
+  if (phase_ == InteractionPhase::Contact && m.lambda >= c.stiffness_freeze_fraction * sp.desired_force_n) {
+    stiffness_frozen_ = true;
   }
-  if (havePrevious_) {
-    const double rawRate = (m.lambda - previousLambda_) / c.dt;
-    lambdaRate_ += (1.0 - std::exp(-2.0 * M_PI * c.forceRateCutoff * c.dt)) * (rawRate - lambdaRate_);
+  if (have_previous_) {
+    const double rawRate = (m.lambda - previous_lambda_n_) / c.dt;
+    lambda_rate_n_s_ += (1.0 - std::exp(-2.0 * M_PI * c.force_rate_cutoff_hz * c.dt)) * (rawRate - lambda_rate_n_s_);
   }
-  previousLambda_ = m.lambda;
-  previousApproachPosition_ = m.approachPosition;
-  havePrevious_ = true;
+  previous_lambda_n_ = m.lambda;
+  previous_approach_position_m_ = m.approach_position;
+  have_previous_ = true;
 }
 
 // Latched abort on excessive contact wrench: force control backs off as in Retract until
 // clearAbort() (or reset()).
 InteractionSetpoint InteractionController::withAbort(const InteractionSetpoint &sp, const Vector6 &contactWrench) {
-  if (contactWrench.head<3>().norm() > target_.abortForce || contactWrench.tail<3>().norm() > target_.abortTorque) {
+  if (contactWrench.head<3>().norm() > target_.abort_force_n || contactWrench.tail<3>().norm() > target_.abort_torque_nm) {
     aborted_ = true;
   }
   InteractionSetpoint effective = sp;
@@ -380,28 +380,28 @@ Vector6 InteractionController::approachAxisError(const InteractionSetpoint &sp, 
                                                  InteractionPhase phaseBefore) {
   const InteractionConfig &c = target_;
   const bool forceReleased = phase_ == InteractionPhase::Approach ||
-                             (phase_ == InteractionPhase::Retract && forceReleased_);
+                             (phase_ == InteractionPhase::Retract && force_released_);
   if (!forceReleased) {
-    holdApproachPosition_ = false;
-  } else if (!holdApproachPosition_ && (blend_ > 0.0 || phaseBefore != phase_)) {
-    holdApproachPosition_ = true;
-    heldApproachPosition_ = m.approachPosition;
-    heldApproachRate_ = 0.0;
+    hold_approach_position_ = false;
+  } else if (!hold_approach_position_ && (blend_ > 0.0 || phaseBefore != phase_)) {
+    hold_approach_position_ = true;
+    held_approach_position_m_ = m.approach_position;
+    held_approach_rate_m_s_ = 0.0;
   }
   Vector6 eApproach = m.error;
-  if (holdApproachPosition_) {
+  if (hold_approach_position_) {
     // Critically damped second-order reference (no kink at start or end), speed limited.
-    const double setpointPosition = (m.rTask.transpose() * sp.desiredTool.translation()).x();
-    if (!(contactLost_ && sp.requested == InteractionPhase::Contact)) {
-      const double omega = c.releaseBandwidth;
-      heldApproachRate_ += c.dt * (omega * omega * (setpointPosition - heldApproachPosition_) - 2.0 * omega * heldApproachRate_);
-      heldApproachRate_ = std::clamp(heldApproachRate_, -c.releaseSpeed, c.releaseSpeed);
-      heldApproachPosition_ += c.dt * heldApproachRate_;
+    const double setpointPosition = (m.r_task.transpose() * sp.desired_tool.translation()).x();
+    if (!(contact_lost_ && sp.requested == InteractionPhase::Contact)) {
+      const double omega = c.release_bandwidth_rad_s;
+      held_approach_rate_m_s_ += c.dt * (omega * omega * (setpointPosition - held_approach_position_m_) - 2.0 * omega * held_approach_rate_m_s_);
+      held_approach_rate_m_s_ = std::clamp(held_approach_rate_m_s_, -c.release_speed_m_s, c.release_speed_m_s);
+      held_approach_position_m_ += c.dt * held_approach_rate_m_s_;
     }
-    eApproach[0] = heldApproachPosition_ - m.approachPosition;
-    if (phase_ == InteractionPhase::Approach && std::abs(setpointPosition - heldApproachPosition_) < 1e-5 &&
-        std::abs(heldApproachRate_) < 1e-4) {
-      holdApproachPosition_ = false;
+    eApproach[0] = held_approach_position_m_ - m.approach_position;
+    if (phase_ == InteractionPhase::Approach && std::abs(setpointPosition - held_approach_position_m_) < 1e-5 &&
+        std::abs(held_approach_rate_m_s_) < 1e-4) {
+      hold_approach_position_ = false;
     }
   }
   return eApproach;
@@ -416,30 +416,30 @@ InteractionController::TaskCommand InteractionController::taskAcceleration(const
   const Selections &sel = selections();
   // Approach: impedance in all six directions (S_v = I).
   const Vector6 aApproach =
-      sp.desiredAcceleration + impedanceCorrection<6>(eApproach, m.errorRate, m.contactWrench, gains_.mass,
-                                                      gains_.damping, gains_.stiffness, c.dt, c.implicitImpedance);
+      sp.desired_acceleration + impedanceCorrection<6>(eApproach, m.error_rate, m.contact_wrench, gains_.mass,
+                                                      gains_.damping, gains_.stiffness, c.dt, c.implicit_impedance);
   // Contact: the parallel law.
   const Eigen::Matrix<double, 5, 1> s5 = impedanceCorrection<5>(
-      sel.svPinv * m.error, sel.svPinv * m.errorRate, sel.svPinv * m.contactWrench, sel.svPinv * gains_.mass,
-      sel.svPinv * gains_.damping, sel.svPinv * gains_.stiffness, c.dt, c.implicitImpedance);
-  const Vector6 aImpedance = sel.sv * (sel.svPinv * sp.desiredAcceleration + s5);
+      sel.sv_pinv * m.error, sel.sv_pinv * m.error_rate, sel.sv_pinv * m.contact_wrench, sel.sv_pinv * gains_.mass,
+      sel.sv_pinv * gains_.damping, sel.sv_pinv * gains_.stiffness, c.dt, c.implicit_impedance);
+  const Vector6 aImpedance = sel.sv * (sel.sv_pinv * sp.desired_acceleration + s5);
   Matrix6 compliance = Matrix6::Zero();
   // Only C_xx survives (I − S_v S_v⁺) C S_f; it is scheduled on the estimated contact stiffness.
-  compliance(0, 0) = gains_.loopGain / scheduledStiffness_;
-  const Vector6 forceErrorWrench = sel.sf * forceSetpoint_ - m.contactWrench;
-  const double forceLaw = gains_.forceP * (sel.sfPinv * forceErrorWrench).value() - gains_.forceD * lambdaRate_;
-  const Vector6 aForce = (Matrix6::Identity() - sel.sv * sel.svPinv) * compliance * sel.sf * forceLaw;
+  compliance(0, 0) = gains_.loop_gain / scheduled_stiffness_n_m_;
+  const Vector6 forceErrorWrench = sel.sf * force_setpoint_n_ - m.contact_wrench;
+  const double forceLaw = gains_.force_p * (sel.sf_pinv * forceErrorWrench).value() - gains_.force_d * lambda_rate_n_s_;
+  const Vector6 aForce = (Matrix6::Identity() - sel.sv * sel.sv_pinv) * compliance * sel.sf * forceLaw;
 
   // Smoothstep: the blend weight starts and ends with zero slope (no kink in u).
   TaskCommand command;
-  command.blendWeight = blend_ * blend_ * (3.0 - 2.0 * blend_);
+  command.blend_weight = blend_ * blend_ * (3.0 - 2.0 * blend_);
   command.compliance = compliance(0, 0);
-  const double w = command.blendWeight;
+  const double w = command.blend_weight;
   command.acceleration = (1.0 - w) * aApproach + w * (aImpedance + aForce);
   if (w > 0.0) {
     const double next = m.velocity[0] + command.acceleration[0] * c.dt;
-    if (std::abs(next) > c.approachSpeedLimit) {
-      command.acceleration[0] = (std::copysign(c.approachSpeedLimit, next) - m.velocity[0]) / c.dt;
+    if (std::abs(next) > c.approach_speed_limit_m_s) {
+      command.acceleration[0] = (std::copysign(c.approach_speed_limit_m_s, next) - m.velocity[0]) / c.dt;
     }
   }
   return command;
@@ -450,9 +450,9 @@ PseudoInverseResult InteractionController::weightedPseudoInverse(const Eigen::Ma
                                                                  const Kinematics &kin) const {
   Jacobian jTask;
   jTask << rTask.transpose() * kin.jacobian.topRows<3>(), rTask.transpose() * kin.jacobian.bottomRows<3>();
-  const Vector6 sqrtWeights = target_.taskWeights.cwiseSqrt();
+  const Vector6 sqrtWeights = target_.task_weights.cwiseSqrt();
   const Jacobian jWeighted = sqrtWeights.asDiagonal() * jTask;
-  return dampedPseudoInverse(jWeighted, target_.singularThreshold, target_.maxDamping);
+  return dampedPseudoInverse(jWeighted, target_.singular_threshold, target_.max_damping);
 }
 
 // Double integration of u into the joint commands, within the velocity limits and the position
@@ -465,8 +465,8 @@ JointVector InteractionController::integrateWithinJointLimits(const JointVector 
   JointVector qNext;
   for (int i = 0; i < kJoints; ++i) {
     qdNext[i] = std::clamp(qdNext[i], -limits.velocity[i], limits.velocity[i]);
-    const double lo = std::min(limits.lower[i] + target_.jointLimitMargin, q_[i]);
-    const double hi = std::max(limits.upper[i] - target_.jointLimitMargin, q_[i]);
+    const double lo = std::min(limits.lower[i] + target_.joint_limit_margin_rad, q_[i]);
+    const double hi = std::max(limits.upper[i] - target_.joint_limit_margin_rad, q_[i]);
     qNext[i] = std::clamp(q_[i] + qdNext[i] * dt, lo, hi);
     qdNext[i] = (qNext[i] - q_[i]) / dt;
   }
@@ -480,35 +480,35 @@ void InteractionController::writeOutput(const InteractionInput &in, const Kinema
                                         const TaskCommand &command, const JointVector &applied,
                                         double smallestSingularValue) {
   const InteractionConfig &c = target_;
-  const double w = command.blendWeight;
+  const double w = command.blend_weight;
   out_.position = q_;
   out_.velocity = qd_;
   out_.acceleration = applied;
   out_.hold = false;
-  out_.holdReason = {};
+  out_.hold_reason = {};
   out_.phase = phase_;
   out_.blend = w;
-  out_.forceSetpoint = forceSetpoint_;
-  out_.contactForce = m.lambda;
-  out_.forceError = forceSetpoint_ - m.lambda;
-  out_.contact = w > 0.0 && m.lambda >= c.contactForce && !contactLost_;
-  out_.contactLost = contactLost_;
+  out_.force_setpoint_n = force_setpoint_n_;
+  out_.contact_force_n = m.lambda;
+  out_.force_error_n = force_setpoint_n_ - m.lambda;
+  out_.contact = w > 0.0 && m.lambda >= c.contact_force_n && !contact_lost_;
+  out_.contact_lost = contact_lost_;
   out_.aborted = aborted_;
-  out_.stiffnessEstimate = stiffness_;
+  out_.stiffness_estimate_n_m = stiffness_n_m_;
   out_.compliance = command.compliance;
-  const bool loaded = phase_ != InteractionPhase::Approach && w > 0.0 && touchRecorded_ && !contactLost_ &&
-                      m.lambda > c.stiffnessMinForce;
-  out_.contactForceRate =
-      loaded ? scheduledStiffness_ * (m.rTask.transpose() * (kin.jacobian.topRows<3>() * qd_)).x() : 0.0;
-  out_.smallestSingularValue = smallestSingularValue;
-  out_.toolPose = kin.toolPose;
-  out_.taskError = m.error;
-  out_.contactWrenchTask = m.contactWrench;
+  const bool loaded = phase_ != InteractionPhase::Approach && w > 0.0 && touch_recorded_ && !contact_lost_ &&
+                      m.lambda > c.stiffness_min_force_n;
+  out_.contact_force_rate_n_s =
+      loaded ? scheduled_stiffness_n_m_ * (m.r_task.transpose() * (kin.jacobian.topRows<3>() * qd_)).x() : 0.0;
+  out_.smallest_singular_value = smallestSingularValue;
+  out_.tool_pose = kin.tool_pose;
+  out_.task_error = m.error;
+  out_.contact_wrench_task = m.contact_wrench;
   // The reaction from this step's kinematics (the pose before the step's motion: 2 ms apart)
   // with the motion just commanded: no second forward pass.
-  model_.evaluatePlant(kin, qd_, applied, in.gravityBase, m.contactBase, plant_, false);
-  out_.baseReaction = plant_.reaction;
-  out_.centerOfMass = plant_.composite.com;
+  model_.evaluatePlant(kin, qd_, applied, in.gravity_base, m.contact_base, plant_, false);
+  out_.base_reaction = plant_.reaction;
+  out_.center_of_mass = plant_.composite.com;
 }
 
 }  // namespace omnindt::arm

@@ -16,15 +16,15 @@
 //  - The K_Df term acts on the rate of the *measured* force (−K_Df·dλ/dt), so it damps and the
 //    force setpoint ramps cause no derivative kick.
 // Phases: Approach = impedance in all six directions (S_v = I) with force feedback; Contact =
-// the parallel law; the switch blends the two task accelerations over blendTime; Retract ramps
-// F_D down at forceReleaseRate and, once the force has followed, blends back. A contact loss (force gone after contact was
+// the parallel law; the switch blends the two task accelerations over blend_time_s; Retract ramps
+// F_D down at force_release_rate_n_s and, once the force has followed, blends back. A contact loss (force gone after contact was
 // made) drops to Approach holding the approach-axis position where contact was lost. A contact
 // wrench above the abort limits latches an abort that backs off like Retract.
 // Discretisation: the impedance is evaluated implicitly (backward Euler consistent with the
 // semi-implicit double integrator), stable at any rate; the force loop gain is scheduled,
-// C_xx = forceLoopGain / k̂_e, from a secant estimate of the contact stiffness made while the
+// C_xx = force_loop_gain / k̂_e, from a secant estimate of the contact stiffness made while the
 // contact loads up (then frozen until the next contact). On a hovering base k̂_e is the wall in
-// series with the vehicle's position loop; the output contactForceRate (k̂_e times the commanded
+// series with the vehicle's position loop; the output contact_force_rate_n_s (k̂_e times the commanded
 // approach velocity) lets the module lead the vehicle's reaction feed-forward so that it yields little.
 // Limits: ideal position servos assumed (kinematics from the command state, not the measured
 // joints); the F_ext term of the approach impedance is explicit, so approach impacts on stiff
@@ -43,64 +43,64 @@ enum class InteractionPhase : uint8_t { Approach = 0, Contact = 1, Retract = 2 }
 
 // Parameters (the module fills this from its parameters). Task-frame axes x y z rx ry rz.
 struct InteractionConfig {
-  double dt{0.004};  // control period [s] (250 Hz)
-  Vector6 impedanceMass{(Vector6() << 0.5, 0.5, 0.5, 0.001, 0.001, 0.001).finished()};  // M_a [kg | kg m²]
-  Vector6 impedanceDamping{(Vector6() << 7.0, 7.0, 7.0, 0.2, 0.2, 0.2).finished()};    // K_Da [N s/m | N m s/rad]
-  Vector6 impedanceStiffness{(Vector6() << 30.0, 30.0, 30.0, 0.1, 0.1, 0.1).finished()};  // K_Pa [N/m | N m/rad]
-  double forceGainP{0.25};      // K_Pf [-]
-  double forceGainD{0.1};       // K_Df [s]
+  double dt{0.004};                                                                        // control period [s] (250 Hz)
+  Vector6 impedance_mass{(Vector6() << 0.5, 0.5, 0.5, 0.001, 0.001, 0.001).finished()};    // M_a [kg | kg m²]
+  Vector6 impedance_damping{(Vector6() << 7.0, 7.0, 7.0, 0.2, 0.2, 0.2).finished()};       // K_Da [N s/m | N m s/rad]
+  Vector6 impedance_stiffness{(Vector6() << 30.0, 30.0, 30.0, 0.1, 0.1, 0.1).finished()};  // K_Pa [N/m | N m/rad]
+  double force_gain_p{0.25};                                                               // K_Pf [-]
+  double force_gain_d{0.1};                                                                // K_Df [s]
   // Force-loop gain a = C_xx·k_e [1/s²·(N→m/s²)]: 100 gives ζ = 0.1·√a = 1, ω_n = 5 rad/s.
-  double forceLoopGain{100.0};
-  double stiffnessInitial{1.0e4};  // k̂_e before any estimate [N/m]
-  // k̂_e = secant (λ − λ_touch)/(x − x_touch) from the first sample above stiffnessMinForce,
-  // once the force has risen by stiffnessMinForceSpan, until λ reaches the freeze fraction of F_D.
-  double stiffnessMinForce{0.05};       // [N]
-  double stiffnessMinForceSpan{0.05};   // [N]
-  double stiffnessFreezeFraction{0.8};  // [-]
-  double stiffnessMin{50.0};       // estimate clamp [N/m]
-  double stiffnessMax{2.0e5};      // estimate clamp [N/m]
-  double stiffnessSmoothing{0.03};   // time constant of the C_xx schedule (log k̂) [s]
-  double forceRateCutoff{20.0};    // low-pass on dλ/dt [Hz]
-  double approachSpeedLimit{0.15}; // |ẋ| along the approach axis while force controlled [m/s]
+  double force_loop_gain{100.0};
+  double stiffness_initial_n_m{1.0e4};  // k̂_e before any estimate [N/m]
+  // k̂_e = secant (λ − λ_touch)/(x − x_touch) from the first sample above stiffness_min_force_n,
+  // once the force has risen by stiffness_min_force_span_n, until λ reaches the freeze fraction of F_D.
+  double stiffness_min_force_n{0.05};       // [N]
+  double stiffness_min_force_span_n{0.05};  // [N]
+  double stiffness_freeze_fraction{0.8};    // [-]
+  double stiffness_min_n_m{50.0};           // estimate clamp [N/m]
+  double stiffness_max_n_m{2.0e5};          // estimate clamp [N/m]
+  double stiffness_smoothing_s{0.03};       // time constant of the C_xx schedule (log k̂) [s]
+  double force_rate_cutoff_hz{20.0};        // low-pass on dλ/dt [Hz]
+  double approach_speed_limit_m_s{0.15};    // |ẋ| along the approach axis while force controlled [m/s]
   // After force control is released, the approach-axis reference goes from where the arm is
-  // back to the setpoint through a critically damped filter, at most at releaseSpeed.
-  double releaseBandwidth{4.0};    // [rad/s]
-  double releaseSpeed{0.05};       // [m/s]
-  double blendTime{0.25};          // Approach -> Contact blend (smoothstep) [s]
-  double releaseBlendTime{0.5};    // Contact -> Approach blend once Retract has released the force [s]
-  double forceRiseRate{20.0};      // F_D ramp when entering contact [N/s]
-  double forceReleaseRate{2.0};    // F_D ramp down in Retract [N/s]
-  double contactForce{0.5};        // contact flag threshold on λ [N]
-  double contactLossForce{0.2};    // below this after contact was made ... [N]
-  double contactLossTime{0.02};    // ... for this long: contact lost [s]
-  double contactLossBlendTime{0.05};  // blend to Approach on contact loss [s]
-  double abortForce{15.0};         // |force| on the tool above this latches an abort [N]
-  double abortTorque{1.5};         // |moment| at the tip above this latches an abort [N m]
-  double gainFilterTime{0.2};      // time constant of live gain changes [s]
+  // back to the setpoint through a critically damped filter, at most at release_speed_m_s.
+  double release_bandwidth_rad_s{4.0};     // [rad/s]
+  double release_speed_m_s{0.05};          // [m/s]
+  double blend_time_s{0.25};               // Approach -> Contact blend (smoothstep) [s]
+  double release_blend_time_s{0.5};        // Contact -> Approach blend once Retract has released the force [s]
+  double force_rise_rate_n_s{20.0};        // F_D ramp when entering contact [N/s]
+  double force_release_rate_n_s{2.0};      // F_D ramp down in Retract [N/s]
+  double contact_force_n{0.5};             // contact flag threshold on λ [N]
+  double contact_loss_force_n{0.2};        // below this after contact was made ... [N]
+  double contact_loss_time_s{0.02};        // ... for this long: contact lost [s]
+  double contact_loss_blend_time_s{0.05};  // blend to Approach on contact loss [s]
+  double abort_force_n{15.0};              // |force| on the tool above this latches an abort [N]
+  double abort_torque_nm{1.5};             // |moment| at the tip above this latches an abort [N m]
+  double gain_filter_time_s{0.2};          // time constant of live gain changes [s]
   // Weights of the least-squares J⁺ in the task frame: the 5-DoF arm cannot follow all six
   // directions, and the residual must not leak into the force axis.
-  Vector6 taskWeights{(Vector6() << 100.0, 1.0, 1.0, 1.0, 1.0, 1.0).finished()};
-  double singularThreshold{0.02};  // σ_min below which the pseudo-inverse is damped [-]
-  double maxDamping{0.05};         // damping ρ at σ_min = 0 [-]
-  double jointLimitMargin{0.02};   // stay this far inside the URDF position limits [rad]
-  bool implicitImpedance{true};    // false: explicit (semi-implicit Euler) reference, for tests
+  Vector6 task_weights{(Vector6() << 100.0, 1.0, 1.0, 1.0, 1.0, 1.0).finished()};
+  double singular_threshold{0.02};      // σ_min below which the pseudo-inverse is damped [-]
+  double max_damping{0.05};             // damping ρ at σ_min = 0 [-]
+  double joint_limit_margin_rad{0.02};  // stay this far inside the URDF position limits [rad]
+  bool implicit_impedance{true};        // false: explicit (semi-implicit Euler) reference, for tests
 };
 
 // Refused with the first problem found.
 Status validate(const InteractionConfig &config);
 
 struct InteractionSetpoint {
-  Pose desiredTool{Pose::Identity()};        // desired tool pose in base; defines the task frame
-  Vector6 desiredVelocity{Vector6::Zero()};  // ẋ_D, task frame [m/s | rad/s]
-  Vector6 desiredAcceleration{Vector6::Zero()};  // ẍ_D, task frame [m/s² | rad/s²]
-  double desiredForce{3.5};                  // F_D along the approach axis [N] (≥ 0)
+  Pose desired_tool{Pose::Identity()};            // desired tool pose in base; defines the task frame
+  Vector6 desired_velocity{Vector6::Zero()};      // ẋ_D, task frame [m/s | rad/s]
+  Vector6 desired_acceleration{Vector6::Zero()};  // ẍ_D, task frame [m/s² | rad/s²]
+  double desired_force_n{3.5};                    // F_D along the approach axis [N] (≥ 0)
   InteractionPhase requested{InteractionPhase::Approach};
 };
 
 struct InteractionInput {
-  Vector6 ftWrench{Vector6::Zero()};  // environment on tool, F/T frame, moment about F/T origin
-  bool ftValid{false};                // from the F/T processing (fresh, finite, not saturated)
-  Eigen::Vector3d gravityBase{0.0, 0.0, 9.81};  // gravity acceleration in the arm base [m/s²]
+  Vector6 ft_wrench{Vector6::Zero()};            // environment on tool, F/T frame, moment about F/T origin
+  bool ft_valid{false};                          // from the F/T processing (fresh, finite, not saturated)
+  Eigen::Vector3d gravity_base{0.0, 0.0, 9.81};  // gravity acceleration in the arm base [m/s²]
 };
 
 struct InteractionOutput {
@@ -108,27 +108,27 @@ struct InteractionOutput {
   JointVector velocity{JointVector::Zero()};      // [rad/s]
   JointVector acceleration{JointVector::Zero()};  // u_tot actually applied [rad/s²]
   bool hold{true};                                // input rejected: command held
-  std::string_view holdReason{"not initialised"};
+  std::string_view hold_reason{"not initialised"};
   InteractionPhase phase{InteractionPhase::Approach};
-  double blend{0.0};              // 0 = approach impedance, 1 = parallel law (after smoothstep)
-  double forceSetpoint{0.0};      // ramped F_D [N]
-  double contactForce{0.0};       // λ [N]
-  double forceError{0.0};         // e_F [N]
+  double blend{0.0};                 // 0 = approach impedance, 1 = parallel law (after smoothstep)
+  double force_setpoint_n{0.0};      // ramped F_D [N]
+  double contact_force_n{0.0};       // λ [N]
+  double force_error_n{0.0};         // e_F [N]
   bool contact{false};
-  bool contactLost{false};        // latched until the next Contact request
-  bool aborted{false};            // over-force abort latched (behaves as Retract) until clearAbort()
-  double stiffnessEstimate{0.0};  // k̂_e [N/m]
-  double compliance{0.0};         // C_xx in use
+  bool contact_lost{false};            // latched until the next Contact request
+  bool aborted{false};                 // over-force abort latched (behaves as Retract) until clearAbort()
+  double stiffness_estimate_n_m{0.0};  // k̂_e [N/m]
+  double compliance{0.0};              // C_xx in use
   // Predicted rate of λ from the commanded motion, k̂_e·ẋ_x (task-frame approach velocity after
   // this step), while in contact; 0 otherwise. Smooth and ahead of the measured force (no servo,
   // F/T filter or differentiation lag): the module uses it to lead the reaction feed-forward.
-  double contactForceRate{0.0};   // [N/s]
-  double smallestSingularValue{0.0};
-  Pose toolPose{Pose::Identity()};
-  Vector6 taskError{Vector6::Zero()};          // e, task frame
-  Vector6 contactWrenchTask{Vector6::Zero()};  // F_ext (tool on environment), task frame, at tip
-  Vector6 baseReaction{Vector6::Zero()};       // arm on airframe, base frame, moment about base origin
-  Eigen::Vector3d centerOfMass{Eigen::Vector3d::Zero()};  // the arm's CoM, base frame (commanded joints)
+  double contact_force_rate_n_s{0.0};   // [N/s]
+  double smallest_singular_value{0.0};
+  Pose tool_pose{Pose::Identity()};
+  Vector6 task_error{Vector6::Zero()};                      // e, task frame
+  Vector6 contact_wrench_task{Vector6::Zero()};             // F_ext (tool on environment), task frame, at tip
+  Vector6 base_reaction{Vector6::Zero()};                   // arm on airframe, base frame, moment about base origin
+  Eigen::Vector3d center_of_mass{Eigen::Vector3d::Zero()};  // the arm's CoM, base frame (commanded joints)
 };
 
 class InteractionController {
@@ -152,24 +152,24 @@ public:
 private:
   struct Gains {
     Vector6 mass, damping, stiffness;
-    double forceP, forceD, loopGain;
+    double force_p, force_d, loop_gain;
   };
   // What one step measures, in the task frame (the frame of the desired tool pose).
   struct TaskMeasurement {
-    Eigen::Matrix3d rTask;     // task frame in base
-    Eigen::Vector3d tip;       // tool tip, base [m]
-    Vector6 error;             // e: pose error
-    Vector6 velocity;          // tool velocity
-    Vector6 errorRate;         // ė = ẋ_D − ẋ
-    Vector6 contactBase;       // environment on tool, base frame, moment about the tip
-    Vector6 contactWrench;     // F_ext: tool on environment, task frame, at the tip
-    double lambda;             // λ: contact force along the approach axis [N]
-    double approachPosition;   // tip along the approach axis [m]
+    Eigen::Matrix3d r_task;     // task frame in base
+    Eigen::Vector3d tip;        // tool tip, base [m]
+    Vector6 error;              // e: pose error
+    Vector6 velocity;           // tool velocity
+    Vector6 error_rate;         // ė = ẋ_D − ẋ
+    Vector6 contact_base;       // environment on tool, base frame, moment about the tip
+    Vector6 contact_wrench;     // F_ext: tool on environment, task frame, at the tip
+    double lambda;              // λ: contact force along the approach axis [N]
+    double approach_position;   // tip along the approach axis [m]
   };
   // The task-space acceleration of one step and the law's values the output reports.
   struct TaskCommand {
     Vector6 acceleration;  // ẍ commanded, task frame
-    double blendWeight;    // smoothstep of the phase blend: 0 approach impedance, 1 parallel law
+    double blend_weight;   // smoothstep of the phase blend: 0 approach impedance, 1 parallel law
     double compliance;     // C_xx in use
   };
   static Gains gainsOf(const InteractionConfig &c);
@@ -198,28 +198,28 @@ private:
   JointVector q_{JointVector::Zero()};
   JointVector qd_{JointVector::Zero()};
   InteractionPhase phase_{InteractionPhase::Approach};
-  InteractionPhase lastRequested_{InteractionPhase::Approach};
+  InteractionPhase last_requested_{InteractionPhase::Approach};
   double blend_{0.0};
-  double blendRate_{0.0};
-  double forceSetpoint_{0.0};
-  bool contactMade_{false};
-  bool forceReleased_{false};
+  double blend_rate_{0.0};
+  double force_setpoint_n_{0.0};
+  bool contact_made_{false};
+  bool force_released_{false};
   bool aborted_{false};
-  bool contactLost_{false};
-  double lossTimer_{0.0};
-  bool holdApproachPosition_{false};
-  double heldApproachPosition_{0.0};
-  double heldApproachRate_{0.0};
-  bool havePrevious_{false};
-  double previousLambda_{0.0};
-  double previousApproachPosition_{0.0};
-  double lambdaRate_{0.0};
-  bool touchRecorded_{false};
-  double touchPosition_{0.0};
-  double touchForce_{0.0};
-  double stiffness_{0.0};          // latest least-squares estimate
-  bool stiffnessFrozen_{false};
-  double scheduledStiffness_{0.0}; // smoothed, used for C_xx
+  bool contact_lost_{false};
+  double loss_timer_s_{0.0};
+  bool hold_approach_position_{false};
+  double held_approach_position_m_{0.0};
+  double held_approach_rate_m_s_{0.0};
+  bool have_previous_{false};
+  double previous_lambda_n_{0.0};
+  double previous_approach_position_m_{0.0};
+  double lambda_rate_n_s_{0.0};
+  bool touch_recorded_{false};
+  double touch_position_m_{0.0};
+  double touch_force_n_{0.0};
+  double stiffness_n_m_{0.0};          // latest least-squares estimate
+  bool stiffness_frozen_{false};
+  double scheduled_stiffness_n_m_{0.0}; // smoothed, used for C_xx
   InteractionOutput out_;
 };
 

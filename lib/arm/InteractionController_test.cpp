@@ -33,9 +33,9 @@ struct ContactSim {
     q = workingPose();
     controller.reset(q);
     const Pose tool = model().toolPose(q);
-    setpoint.desiredTool = tool;
+    setpoint.desired_tool = tool;
     setpoint.requested = InteractionPhase::Contact;
-    setpoint.desiredForce = 3.5;
+    setpoint.desired_force_n = 3.5;
     surfacePoint = tool.translation();
     normal = tool.linear().col(0);
   }
@@ -67,8 +67,8 @@ struct ContactSim {
 
   const InteractionOutput &step() {
     InteractionInput in;
-    in.ftWrench = ftWrench();
-    in.ftValid = true;
+    in.ft_wrench = ftWrench();
+    in.ft_valid = true;
     const InteractionOutput &out = controller.update(setpoint, in);
     q = out.position;
     return out;
@@ -138,7 +138,7 @@ TEST(DampedPseudoInverse, ExactAwayFromSingularitiesBoundedAtThem) {
   // Stretched arm: the three pitch axes are collinear, rank drops to 4.
   const Jacobian js = model().jacobian(JointVector::Zero());
   const PseudoInverseResult rs = dampedPseudoInverse(js, 0.02, 0.05);
-  EXPECT_LT(rs.smallestSingularValue, 1e-6);
+  EXPECT_LT(rs.smallest_singular_value, 1e-6);
   EXPECT_NEAR(rs.damping, 0.05, 1e-9);
   EXPECT_TRUE(rs.pinv.allFinite());
   EXPECT_LT(rs.pinv.norm(), 1.0 / 0.05 * 3.0);
@@ -176,10 +176,10 @@ TEST(ContactStiffness, RobustToSensorNoise) {
       }
     }
     const auto &out = sim.controller.output();
-    std::printf("noisy k_e %.0e: mean F error %.4f N, k_hat %.3g\n", k, tail / n, out.stiffnessEstimate);
+    std::printf("noisy k_e %.0e: mean F error %.4f N, k_hat %.3g\n", k, tail / n, out.stiffness_estimate_n_m);
     EXPECT_LT(std::abs(tail / n), 0.05);
-    EXPECT_GT(out.stiffnessEstimate, 0.3 * k);
-    EXPECT_LT(out.stiffnessEstimate, 3.0 * k);
+    EXPECT_GT(out.stiffness_estimate_n_m, 0.3 * k);
+    EXPECT_LT(out.stiffness_estimate_n_m, 3.0 * k);
   }
 }
 
@@ -188,7 +188,7 @@ TEST(ContactStiffnessAnalysis, AFixedComplianceCannotCoverTheRange) {
   // and the stiff end loses its damping/stability (a = C·k_e spans 1000x).
   InteractionConfig fixed;
   for (auto [tunedFor, k] : {std::pair{1e4, 1e2}, std::pair{1e2, 1e5}}) {
-    fixed.stiffnessMin = fixed.stiffnessMax = fixed.stiffnessInitial = tunedFor;
+    fixed.stiffness_min_n_m = fixed.stiffness_max_n_m = fixed.stiffness_initial_n_m = tunedFor;
     ContactSim sim(k, fixed);
     double peak = 0, last = 0;
     for (int i = 0; i < 1500; ++i) {
@@ -213,15 +213,15 @@ double maxStep(const std::vector<JointVector> &series) {
 double rotationalErrorGrowth(double dt, bool implicit) {
   InteractionConfig config;
   config.dt = dt;
-  config.implicitImpedance = implicit;
+  config.implicit_impedance = implicit;
   ContactSim sim(0.0, config);
   sim.surfacePresent = false;
   sim.setpoint.requested = InteractionPhase::Approach;
-  sim.setpoint.desiredTool.linear() = sim.setpoint.desiredTool.linear() * Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  sim.setpoint.desired_tool.linear() = sim.setpoint.desired_tool.linear() * Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitX()).toRotationMatrix();
   double worst = 0, final = 0;
   for (int i = 0; i < static_cast<int>(10.0 / dt); ++i) {
     const auto &out = sim.step();
-    final = out.taskError.tail<3>().norm();
+    final = out.task_error.tail<3>().norm();
     worst = std::max(worst, final);
   }
   return std::max(worst, final) / 0.05 * (final / 0.05 < 1e-2 ? 1.0 : 100.0);
@@ -249,11 +249,11 @@ struct SwitchRun {
 
 SwitchRun approachThenContact(double blendTime) {
   InteractionConfig config;
-  config.blendTime = blendTime;
+  config.blend_time_s = blendTime;
   ContactSim sim(1e3, config);
   // Start 1 cm short of the surface, approaching it under the impedance, then switch.
   sim.surfacePoint += 0.01 * sim.normal;
-  sim.setpoint.desiredTool.translation() = sim.surfacePoint;
+  sim.setpoint.desired_tool.translation() = sim.surfacePoint;
   sim.setpoint.requested = InteractionPhase::Approach;
   std::vector<JointVector> u, q, around;
   for (int i = 0; i < 500; ++i) {
@@ -286,10 +286,10 @@ TEST(Phases, RetractRampsTheForceDownThenReleases) {
   ASSERT_NEAR(sim.normalForce(), 3.5, 0.05);
   // Steady contact: the airframe carries the arm's weight plus the contact force on the tool.
   const Eigen::Vector3d expectedReaction = model().mass() * Eigen::Vector3d(0, 0, 9.81) + sim.contactForce();
-  EXPECT_LT((sim.controller.output().baseReaction.head<3>() - expectedReaction).norm(), 1e-3);
+  EXPECT_LT((sim.controller.output().base_reaction.head<3>() - expectedReaction).norm(), 1e-3);
   sim.setpoint.requested = InteractionPhase::Retract;
   // Retract pose: 2 cm back along the approach axis.
-  sim.setpoint.desiredTool.translation() -= 0.02 * sim.normal;
+  sim.setpoint.desired_tool.translation() -= 0.02 * sim.normal;
   std::vector<JointVector> u;
   double previousSetpoint = 3.5;
   const double dt = sim.controller.config().dt;
@@ -297,9 +297,9 @@ TEST(Phases, RetractRampsTheForceDownThenReleases) {
   for (int i = 0; i < 1500; ++i) {
     const auto &out = sim.step();
     u.push_back(out.acceleration);
-    EXPECT_LE(previousSetpoint - out.forceSetpoint, 2.0 * dt + 1e-12);  // ramps at the release rate
-    previousSetpoint = out.forceSetpoint;
-    if (out.forceSetpoint > 0.0) {
+    EXPECT_LE(previousSetpoint - out.force_setpoint_n, 2.0 * dt + 1e-12);  // ramps at the release rate
+    previousSetpoint = out.force_setpoint_n;
+    if (out.force_setpoint_n > 0.0) {
       EXPECT_GT(out.blend, 0.999) << "force control released before F_D reached zero";
     }
     released = released || out.phase == InteractionPhase::Approach;
@@ -330,9 +330,9 @@ TEST_P(ContactLoss, SurfaceRemovedForceToZeroSmallExcursion) {
   const auto &out = sim.controller.output();
   std::printf("k_e %.0e: excursion after contact loss %.2f mm\n", GetParam(), 1e3 * excursion);
   EXPECT_EQ(sim.normalForce(), 0.0);
-  EXPECT_NEAR(out.contactForce, 0.0, 1e-9);
+  EXPECT_NEAR(out.contact_force_n, 0.0, 1e-9);
   EXPECT_FALSE(out.contact);
-  EXPECT_TRUE(out.contactLost);
+  EXPECT_TRUE(out.contact_lost);
   EXPECT_EQ(out.phase, InteractionPhase::Approach);
   EXPECT_LE(excursion, 0.02);
   EXPECT_LT(sim.controller.output().velocity.norm(), 1e-3);  // came to rest
@@ -343,7 +343,7 @@ INSTANTIATE_TEST_SUITE_P(Range, ContactLoss, ::testing::Values(1e2, 1e3, 1e4, 1e
 TEST(Contact, TangentialDriftUnderALateralPush) {
   ContactSim sim(1e4);
   for (int i = 0; i < 750; ++i) sim.step();
-  const Eigen::Vector3d lateral = sim.setpoint.desiredTool.linear().col(1);
+  const Eigen::Vector3d lateral = sim.setpoint.desired_tool.linear().col(1);
   const Eigen::Vector3d start = sim.model().toolPose(sim.q).translation();
   sim.push = 0.5 * lateral;
   const double dt = sim.controller.config().dt;
@@ -392,23 +392,23 @@ TEST(Inputs, NonFiniteOrInvalidWrenchHoldsTheCommand) {
   for (int i = 0; i < 300; ++i) sim.step();
   const JointVector before = sim.controller.output().position;
   InteractionInput in;
-  in.ftValid = true;
-  in.ftWrench = sim.ftWrench();
-  in.ftWrench[2] = std::numeric_limits<double>::quiet_NaN();
+  in.ft_valid = true;
+  in.ft_wrench = sim.ftWrench();
+  in.ft_wrench[2] = std::numeric_limits<double>::quiet_NaN();
   const InteractionOutput &out = sim.controller.update(sim.setpoint, in);
   EXPECT_TRUE(out.hold);
   EXPECT_EQ(out.position, before);
   EXPECT_TRUE(out.velocity.isZero(0.0));
-  in.ftWrench = sim.ftWrench();
-  in.ftValid = false;  // stale / saturated from the F/T processing
+  in.ft_wrench = sim.ftWrench();
+  in.ft_valid = false;  // stale / saturated from the F/T processing
   EXPECT_TRUE(sim.controller.update(sim.setpoint, in).hold);
   EXPECT_EQ(sim.controller.output().position, before);
   InteractionSetpoint bad = sim.setpoint;
-  bad.desiredTool.translation().x() = std::numeric_limits<double>::infinity();
-  in.ftValid = true;
+  bad.desired_tool.translation().x() = std::numeric_limits<double>::infinity();
+  in.ft_valid = true;
   EXPECT_TRUE(sim.controller.update(bad, in).hold);
   bad = sim.setpoint;
-  bad.desiredForce = std::numeric_limits<double>::quiet_NaN();
+  bad.desired_force_n = std::numeric_limits<double>::quiet_NaN();
   EXPECT_TRUE(sim.controller.update(bad, in).hold);
   // Recovers without a jump.
   const auto &resumed = sim.step();
@@ -421,29 +421,29 @@ TEST(Inputs, NonFiniteOrInvalidWrenchHoldsTheCommand) {
 TEST(Inputs, InvalidConfigIsRefusedLoudly) {
   InteractionController controller(model(), InteractionConfig{});
   InteractionConfig bad;
-  bad.impedanceMass[3] = 0.0;
+  bad.impedance_mass[3] = 0.0;
   EXPECT_FALSE(controller.setConfig(bad).ok());
   bad = InteractionConfig{};
-  bad.forceRateCutoff = 1000.0;  // above Nyquist at 250 Hz
+  bad.force_rate_cutoff_hz = 1000.0;  // above Nyquist at 250 Hz
   EXPECT_FALSE(controller.setConfig(bad).ok());
   bad = InteractionConfig{};
-  bad.stiffnessInitial = 1e9;
+  bad.stiffness_initial_n_m = 1e9;
   EXPECT_FALSE(controller.setConfig(bad).ok());
-  EXPECT_EQ(controller.config().impedanceMass[3], 0.001);
+  EXPECT_EQ(controller.config().impedance_mass[3], 0.001);
   EXPECT_TRUE(validate(InteractionConfig{}).ok());
 }
 
 double lateralGainChangeStep(double filterTime) {
   InteractionConfig config;
-  config.gainFilterTime = filterTime;
+  config.gain_filter_time_s = filterTime;
   ContactSim sim(1e4, config);
-  const Eigen::Vector3d lateral = sim.setpoint.desiredTool.linear().col(1);
+  const Eigen::Vector3d lateral = sim.setpoint.desired_tool.linear().col(1);
   sim.push = 0.5 * lateral;
   for (int i = 0; i < 1000; ++i) sim.step();
   const double deflectionBefore = (sim.model().toolPose(sim.q).translation() - sim.surfacePoint).dot(lateral);
   InteractionConfig stiffer = config;
-  stiffer.impedanceStiffness << 30, 60, 60, 0.2, 0.2, 0.2;
-  stiffer.forceGainP = 0.3;
+  stiffer.impedance_stiffness << 30, 60, 60, 0.2, 0.2, 0.2;
+  stiffer.force_gain_p = 0.3;
   EXPECT_TRUE(sim.controller.setConfig(stiffer).ok());
   std::vector<JointVector> u;
   for (int i = 0; i < 1000; ++i) u.push_back(sim.step().acceleration);
@@ -466,23 +466,23 @@ TEST(Signs, PressingTheProbeIsAPositiveContactForce) {
   InteractionController controller(model(), InteractionConfig{});
   controller.reset(workingPose());
   InteractionSetpoint sp;
-  sp.desiredTool = model().toolPose(workingPose());
+  sp.desired_tool = model().toolPose(workingPose());
   InteractionInput in;
-  in.ftValid = true;
-  in.ftWrench << -3.0, 0, 0, 0, 0, 0;
+  in.ft_valid = true;
+  in.ft_wrench << -3.0, 0, 0, 0, 0, 0;
   const auto &out = controller.update(sp, in);
-  EXPECT_NEAR(out.contactForce, 3.0, 1e-9);
-  EXPECT_NEAR(out.contactWrenchTask[0], 3.0, 1e-9);
+  EXPECT_NEAR(out.contact_force_n, 3.0, 1e-9);
+  EXPECT_NEAR(out.contact_wrench_task[0], 3.0, 1e-9);
   // Approach impedance yields: the tool is pushed back (accelerates along -x).
   const Vector6 a = model().jacobian(workingPose()) * out.acceleration;
-  EXPECT_LT(sp.desiredTool.linear().col(0).dot(a.head<3>()), 0.0);
+  EXPECT_LT(sp.desired_tool.linear().col(0).dot(a.head<3>()), 0.0);
 }
 
 TEST(Limits, JointPositionAndVelocityLimitsHold) {
   ContactSim sim(0.0);
   sim.surfacePresent = false;
   sim.setpoint.requested = InteractionPhase::Approach;
-  sim.setpoint.desiredTool.translation() += Eigen::Vector3d(-0.2, 0.5, -0.4);  // out of reach
+  sim.setpoint.desired_tool.translation() += Eigen::Vector3d(-0.2, 0.5, -0.4);  // out of reach
   const JointLimits &l = model().limits();
   for (int i = 0; i < 2500; ++i) {
     const auto &out = sim.step();

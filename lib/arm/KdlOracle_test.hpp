@@ -55,7 +55,7 @@ inline KdlArm toKdlChain(const std::string &path, const FrameNames &names = {}) 
     if (joint->type == urdf::Joint::REVOLUTE) {
       arm.revoluteSegments.push_back(static_cast<int>(arm.chain.getNrOfSegments()));
     }
-    if (link->name == names.ftSensor) {
+    if (link->name == names.ft_sensor) {
       arm.ftSegment = static_cast<int>(arm.chain.getNrOfSegments());
     }
     arm.chain.addSegment(KDL::Segment(link->name, kdlJoint, origin, toKdl(link->inertial)));

@@ -127,8 +127,8 @@ bool ArmPlant::step(std::uint64_t time_us, double dt, const BodyKinematics &body
     next_ft_us_ = time_us + static_cast<std::uint64_t>(std::llround(1e6 / params_.ft.rate_hz));
   }
   // The tip over the step: from the last evaluation, moving at its analytic velocity.
-  const Vector3d tip_body = params_.mount * eval_.toolPose.translation();
-  const Vector3d tip_rate_body = r_mount * eval_.tipVelocity;
+  const Vector3d tip_body = params_.mount * eval_.tool_pose.translation();
+  const Vector3d tip_rate_body = r_mount * eval_.tip_velocity;
   const Vector3d tip0 = body.position_m + r_wb * tip_body;
   const Vector3d tip_velocity = body.velocity_m_s + r_wb * (body.angular_velocity_rad_s.cross(tip_body) + tip_rate_body);
 
@@ -156,7 +156,7 @@ bool ArmPlant::step(std::uint64_t time_us, double dt, const BodyKinematics &body
   contact_.force_ned_n = f_mean;
   contact_.normal_force_n = normal_sum / n;
   contact_.tip_ned_m = tip0 + tip_velocity * dt;
-  contact_.probe_axis_ned = r_world_base * eval_.toolPose.linear().col(0);
+  contact_.probe_axis_ned = r_world_base * eval_.tool_pose.linear().col(0);
   contact_.penetration_m = depth;
   contact_.in_contact = depth > 0.0;
 
@@ -189,9 +189,9 @@ bool ArmPlant::step(std::uint64_t time_us, double dt, const BodyKinematics &body
 
   // The F/T sensor: the interval's mean wrench, with the payload's weight and inertia.
   if (!sample_due) return false;
-  const Eigen::Matrix3d r_world_ft = r_world_base * eval_.ftPose.linear();
+  const Eigen::Matrix3d r_world_ft = r_world_base * eval_.ft_pose.linear();
   const Vector3d f_ft = r_world_ft.transpose() * (ft_force_sum_ / ft_time_);
-  const Vector3d tip_in_ft = eval_.ftPose.inverse() * eval_.toolPose.translation();
+  const Vector3d tip_in_ft = eval_.ft_pose.inverse() * eval_.tool_pose.translation();
   const Vector3d apparent_gravity =
       r_world_ft.transpose() * (Vector3d(0.0, 0.0, params_.gravity_m_s2) - ft_accel_sum_ / ft_time_);
   const arm::MassProperties &payload = model_.ftPayload();

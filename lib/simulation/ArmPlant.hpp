@@ -126,7 +126,7 @@ class ArmPlant {
 
   const arm::JointVector &q() const { return q_; }
   const arm::JointVector &qd() const { return qd_; }
-  const arm::JointVector &effort() const { return eval_.gravityTorques; }  ///< holding torques
+  const arm::JointVector &effort() const { return eval_.gravity_torques; }  ///< holding torques
   const FtReading &ft() const { return ft_; }
   const ArmBodyLoad &load() const { return load_; }
   const ContactTruth &contact() const { return contact_; }

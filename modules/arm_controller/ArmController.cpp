@@ -19,12 +19,12 @@ arm::InteractionConfig interaction_config_from(double rate_hz, double ma_t, doub
                                                double kda_t, double kda_r, double kpf, double kdf, double c_gain) {
   arm::InteractionConfig c;
   c.dt = 1.0 / rate_hz;
-  c.impedanceMass << ma_t, ma_t, ma_t, ma_r, ma_r, ma_r;
-  c.impedanceStiffness << kpa_t, kpa_t, kpa_t, kpa_r, kpa_r, kpa_r;
-  c.impedanceDamping << kda_t, kda_t, kda_t, kda_r, kda_r, kda_r;
-  c.forceGainP = kpf;
-  c.forceGainD = kdf;
-  c.forceLoopGain = c_gain;
+  c.impedance_mass << ma_t, ma_t, ma_t, ma_r, ma_r, ma_r;
+  c.impedance_stiffness << kpa_t, kpa_t, kpa_t, kpa_r, kpa_r, kpa_r;
+  c.impedance_damping << kda_t, kda_t, kda_t, kda_r, kda_r, kda_r;
+  c.force_gain_p = kpf;
+  c.force_gain_d = kdf;
+  c.force_loop_gain = c_gain;
   return c;
 }
 
@@ -63,17 +63,17 @@ arm::InteractionConfig ArmController::buildConfig() const {
   arm::InteractionConfig c = interaction_config_from(
       param_rate_.get(), d(param_ma_t_.get()), d(param_ma_r_.get()), d(param_kpa_t_.get()), d(param_kpa_r_.get()),
       d(param_kda_t_.get()), d(param_kda_r_.get()), d(param_kpf_.get()), d(param_kdf_.get()), d(param_c_gain_.get()));
-  c.stiffnessInitial = d(param_k_init_.get());
-  c.forceRiseRate = d(param_f_rise_.get());
-  c.forceReleaseRate = d(param_f_rel_.get());
-  c.blendTime = d(param_blend_t_.get());
-  c.approachSpeedLimit = d(param_v_appr_.get());
-  c.contactForce = d(param_f_contact_.get());
-  c.contactLossForce = d(param_f_loss_.get());
-  c.contactLossTime = d(param_t_loss_.get());
-  c.abortForce = d(param_f_abort_.get());
-  c.abortTorque = d(param_m_abort_.get());
-  c.gainFilterTime = d(param_gain_tau_.get());
+  c.stiffness_initial_n_m = d(param_k_init_.get());
+  c.force_rise_rate_n_s = d(param_f_rise_.get());
+  c.force_release_rate_n_s = d(param_f_rel_.get());
+  c.blend_time_s = d(param_blend_t_.get());
+  c.approach_speed_limit_m_s = d(param_v_appr_.get());
+  c.contact_force_n = d(param_f_contact_.get());
+  c.contact_loss_force_n = d(param_f_loss_.get());
+  c.contact_loss_time_s = d(param_t_loss_.get());
+  c.abort_force_n = d(param_f_abort_.get());
+  c.abort_torque_nm = d(param_m_abort_.get());
+  c.gain_filter_time_s = d(param_gain_tau_.get());
   return c;
 }
 
@@ -145,31 +145,31 @@ void ArmController::Run() {
 
   arm::InteractionSetpoint sp;
   if (mode_ == arm_setpoint_s::MODE_HOME) {
-    sp.desiredTool = model_->toolPose(home_);
+    sp.desired_tool = model_->toolPose(home_);
   } else {
     const Eigen::Quaterniond q = armmod::quat_from(setpoint_.q);
-    sp.desiredTool.linear() = q.norm() > 0.5 ? q.normalized().toRotationMatrix()
+    sp.desired_tool.linear() = q.norm() > 0.5 ? q.normalized().toRotationMatrix()
                                              : Eigen::Matrix3d::Constant(std::numeric_limits<double>::quiet_NaN());
-    sp.desiredTool.translation() = armmod::vec3(setpoint_.position);
+    sp.desired_tool.translation() = armmod::vec3(setpoint_.position);
   }
   const double fd_max = static_cast<double>(param_fd_.get());
   const double fd = static_cast<double>(setpoint_.force);
-  sp.desiredForce = std::isnan(fd) ? fd_max : std::min(fd, fd_max);  // negative: refused by the law (hold)
+  sp.desired_force_n = std::isnan(fd) ? fd_max : std::min(fd, fd_max);  // negative: refused by the law (hold)
   sp.requested = mode_ == arm_setpoint_s::MODE_CONTACT   ? InteractionPhase::Contact
                  : mode_ == arm_setpoint_s::MODE_RETRACT ? InteractionPhase::Retract
                                                          : InteractionPhase::Approach;
   arm::InteractionInput in;
   for (int k = 0; k < 3; ++k) {
-    in.ftWrench[k] = static_cast<double>(wrench_.force[k]);
-    in.ftWrench[3 + k] = static_cast<double>(wrench_.torque[k]);
+    in.ft_wrench[k] = static_cast<double>(wrench_.force[k]);
+    in.ft_wrench[3 + k] = static_cast<double>(wrench_.torque[k]);
   }
   const hrt_abstime timeout = static_cast<hrt_abstime>(param_ft_tmo_.get()) * 1000u;
-  in.ftValid = wrench_.valid && wrench_.timestamp != 0 && now - wrench_.timestamp <= timeout;
-  in.gravityBase = gravity_base;
+  in.ft_valid = wrench_.valid && wrench_.timestamp != 0 && now - wrench_.timestamp <= timeout;
+  in.gravity_base = gravity_base;
   const arm::InteractionOutput &out = controller_->update(sp, in);
   if (out.hold) {
     ++holds_;
-    const std::string_view r = out.holdReason;
+    const std::string_view r = out.hold_reason;
     hold_reason_ = r.find("F/T") != std::string_view::npos            ? arm_status_s::HOLD_FT_INVALID
                    : r.find("not initialised") != std::string_view::npos ? arm_status_s::HOLD_NOT_INITIALISED
                    : (r.find("setpoint") != std::string_view::npos || r.find("desired") != std::string_view::npos)
@@ -199,12 +199,12 @@ void ArmController::publish(hrt_abstime now, hrt_abstime sample, const arm::Inte
   // link motion), since the arm's weight is in VEH_MASS and its torque in the balancer's instance.
   // The law's own pass gives the tip and the CoM; only a held or idle command needs one here.
   const bool fresh = commanding && !out.hold && synced_;
-  const Pose tool = fresh ? out.toolPose : model_->toolPose(q);
-  const Vector3d com_base = fresh ? out.centerOfMass : model_->centerOfMass(q);
+  const Pose tool = fresh ? out.tool_pose : model_->toolPose(q);
+  const Vector3d com_base = fresh ? out.center_of_mass : model_->centerOfMass(q);
   const Vector3d com_body = mount_ * com_base;
   Vector6 weight;
   weight << model_->mass() * gravity_base, com_base.cross(model_->mass() * gravity_base);
-  const Vector6 reaction = fresh ? out.baseReaction : weight;
+  const Vector6 reaction = fresh ? out.base_reaction : weight;
   auto to_body = [&](const Vector6 &w, Vector3d &f, Vector3d &m) {
     f = mount_.linear() * w.head<3>();
     m = mount_.linear() * w.tail<3>() + mount_.translation().cross(f);
@@ -228,13 +228,13 @@ void ArmController::publish(hrt_abstime now, hrt_abstime sample, const arm::Inte
   // the approach axis (−x of the task frame = −x of the tool), at the tip, moved to the body.
   // The predicted force λ + τ·dλ/dt is kept within [0, max(F_D, λ)]: an impact at the approach
   // speed (k̂·ẋ of thousands of N/s) must not kick the vehicle.
-  if (fresh && out.contactForceRate != 0.0) {
-    const double lambda = std::max(out.contactForce, 0.0);
-    const double lead = std::clamp(static_cast<double>(param_ff_pred_.get()) * out.contactForceRate, -lambda,
-                                   std::max(std::max(out.forceSetpoint, lambda) - lambda, 0.0));
+  if (fresh && out.contact_force_rate_n_s != 0.0) {
+    const double lambda = std::max(out.contact_force_n, 0.0);
+    const double lead = std::clamp(static_cast<double>(param_ff_pred_.get()) * out.contact_force_rate_n_s, -lambda,
+                                   std::max(std::max(out.force_setpoint_n, lambda) - lambda, 0.0));
     Vector6 lead_base;
-    lead_base.head<3>() = -lead * out.toolPose.linear().col(0);
-    lead_base.tail<3>() = out.toolPose.translation().cross(lead_base.head<3>());
+    lead_base.head<3>() = -lead * out.tool_pose.linear().col(0);
+    lead_base.tail<3>() = out.tool_pose.translation().cross(lead_base.head<3>());
     Vector3d f_lead, m_lead;
     to_body(lead_base, f_lead, m_lead);
     ff_led.head<3>() += f_lead;
@@ -250,18 +250,18 @@ void ArmController::publish(hrt_abstime now, hrt_abstime sample, const arm::Inte
   s.phase = static_cast<uint8_t>(out.phase);
   armmod::to_float(tool.translation(), s.ee_position);
   armmod::to_float(Eigen::Quaterniond(tool.linear()), s.ee_q);
-  s.force_setpoint = static_cast<float>(out.forceSetpoint);
-  s.contact_force = static_cast<float>(out.contactForce);
-  s.force_error = static_cast<float>(out.forceError);
+  s.force_setpoint = static_cast<float>(out.force_setpoint_n);
+  s.contact_force = static_cast<float>(out.contact_force_n);
+  s.force_error = static_cast<float>(out.force_error_n);
   s.blend = static_cast<float>(out.blend);
-  s.stiffness_estimate = static_cast<float>(out.stiffnessEstimate);
+  s.stiffness_estimate = static_cast<float>(out.stiffness_estimate_n_m);
   s.x_g = static_cast<float>(com_body.x());
   armmod::to_float(com_body, s.com_body);
   armmod::to_float(f_all, s.reaction_force);
   armmod::to_float(m_all, s.reaction_torque);
-  s.sigma_min = static_cast<float>(out.smallestSingularValue);
+  s.sigma_min = static_cast<float>(out.smallest_singular_value);
   s.contact = out.contact;
-  s.contact_lost = out.contactLost;
+  s.contact_lost = out.contact_lost;
   s.aborted = out.aborted;
   s.hold = hold_reason_ != arm_status_s::HOLD_NONE;
   s.hold_reason = hold_reason_;
@@ -275,7 +275,7 @@ void ArmController::publish(hrt_abstime now, hrt_abstime sample, const arm::Inte
   // In contact the base should yield along the approach axis: the wall holds it there and the
   // force loop owns the force (omni_control scales its feedback along it by OC_CONT_SCL).
   const bool pushing = fresh && out.phase != arm::InteractionPhase::Approach && out.blend > 0.5 && out.contact;
-  armmod::to_float(pushing ? Vector3d(mount_.linear() * out.toolPose.linear().col(0)) : Vector3d::Zero(), w.compliant_axis);
+  armmod::to_float(pushing ? Vector3d(mount_.linear() * out.tool_pose.linear().col(0)) : Vector3d::Zero(), w.compliant_axis);
   w.valid = fresh && f_ff.allFinite() && m_ff.allFinite();
   wrench_ff_pub_.publish(w);
 }
@@ -337,8 +337,8 @@ void ArmController::print_status(std::ostream &out) const {
                 "%d Hz, mode %s, phase %s (blend %.2f), F_D %.3f N, lambda %.3f N, contact %d lost %d abort %d, "
                 "k_hat %.3g N/m, sigma_min %.3f, %s%s (%llu held cycles)%s%s\n",
                 rate_hz_, modes[std::min<int>(mode_, 5)], phases[std::min<int>(static_cast<int>(o.phase), 2)], o.blend,
-                o.forceSetpoint, o.contactForce, o.contact, o.contactLost, o.aborted, o.stiffnessEstimate,
-                o.smallestSingularValue, o.hold ? "HOLD: " : "running", o.hold ? std::string(o.holdReason).c_str() : "",
+                o.force_setpoint_n, o.contact_force_n, o.contact, o.contact_lost, o.aborted, o.stiffness_estimate_n_m,
+                o.smallest_singular_value, o.hold ? "HOLD: " : "running", o.hold ? std::string(o.hold_reason).c_str() : "",
                 static_cast<unsigned long long>(holds_), config_error_.empty() ? "" : ", last parameter error: ",
                 config_error_.c_str());
   out << line;

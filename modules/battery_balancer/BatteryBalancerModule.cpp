@@ -47,19 +47,19 @@ std::unique_ptr<BatteryBalancerModule> BatteryBalancerModule::create(platform::S
 arm::BalancerConfig BatteryBalancerModule::buildConfig() const {
   const vehicle::DescriptionValues v = description_.values();
   arm::BalancerConfig c;
-  c.armMass = model_->mass();
-  c.batteryMass = v.battery_mass_kg;
-  c.gain = param_k_auto_.get() ? arm::BatteryBalancer::balancingGain(c.armMass, c.batteryMass)
+  c.arm_mass_kg = model_->mass();
+  c.battery_mass_kg = v.battery_mass_kg;
+  c.gain = param_k_auto_.get() ? arm::BatteryBalancer::balancingGain(c.arm_mass_kg, c.battery_mass_kg)
                                : static_cast<double>(param_k_.get());
-  c.neutralPosition = v.battery_x0_m;
+  c.neutral_position_m = v.battery_x0_m;
   // Reference: the arm CoM (body) in the home pose, where x0 balances the airframe.
   const arm::Pose mount = arm_geometry_.mount();
   arm::JointVector home;
   home = arm_geometry_.home();
-  c.armReferenceCom = mount * model_->centerOfMass(home);
-  c.strokeMin = v.battery_x_min_m;
-  c.strokeMax = v.battery_x_max_m;
-  c.maxSpeed = v.battery_rate_m_s;
+  c.arm_reference_com_m = mount * model_->centerOfMass(home);
+  c.stroke_min_m = v.battery_x_min_m;
+  c.stroke_max_m = v.battery_x_max_m;
+  c.max_speed_m_s = v.battery_rate_m_s;
   return c;
 }
 
@@ -100,17 +100,17 @@ void BatteryBalancerModule::Run() {
   c.position_setpoint = static_cast<float>(out_.position);
   c.target = static_cast<float>(out_.target);
   c.x_g = static_cast<float>(com.x());
-  armmod::to_float(out_.residualTorque, c.residual_torque);
-  c.residual_moment = static_cast<float>(out_.residualMoment);
-  c.stroke_limited = out_.strokeLimited;
-  c.speed_limited = out_.speedLimited;
+  armmod::to_float(out_.residual_torque_nm, c.residual_torque);
+  c.residual_moment = static_cast<float>(out_.residual_moment_kg_m);
+  c.stroke_limited = out_.stroke_limited;
+  c.speed_limited = out_.speed_limited;
   c.hold = out_.hold;
   carriage_pub_.publish(c);
 
   external_wrench_feedforward_s w{};
   w.timestamp = w.timestamp_sample = now;
-  armmod::to_float(out_.residualTorque, w.torque);
-  w.valid = fresh && !out_.hold && out_.residualTorque.allFinite();
+  armmod::to_float(out_.residual_torque_nm, w.torque);
+  w.valid = fresh && !out_.hold && out_.residual_torque_nm.allFinite();
   wrench_ff_pub_.publish(w);
 }
 
@@ -118,9 +118,9 @@ void BatteryBalancerModule::print_status(std::ostream &out) const {
   char line[320];
   std::snprintf(line, sizeof(line),
                 "carriage %.3f m (target %.3f)%s%s%s, residual moment %.4f kg m, torque (%.3f %.3f %.3f) N m%s%s\n",
-                out_.position, out_.target, out_.strokeLimited ? ", stroke limited" : "",
-                out_.speedLimited ? ", speed limited" : "", out_.hold ? ", HOLD" : "", out_.residualMoment,
-                out_.residualTorque.x(), out_.residualTorque.y(), out_.residualTorque.z(),
+                out_.position, out_.target, out_.stroke_limited ? ", stroke limited" : "",
+                out_.speed_limited ? ", speed limited" : "", out_.hold ? ", HOLD" : "", out_.residual_moment_kg_m,
+                out_.residual_torque_nm.x(), out_.residual_torque_nm.y(), out_.residual_torque_nm.z(),
                 config_error_.empty() ? "" : ", last parameter error: ", config_error_.c_str());
   out << line;
 }

@@ -48,17 +48,17 @@ std::unique_ptr<FtSensor> FtSensor::create(platform::Shell &, const platform::Ar
 arm::FtConfig FtSensor::buildConfig() const {
   auto d = [](float v) { return static_cast<double>(v); };
   arm::FtConfig c;
-  c.lowPassCutoff = d(param_lp_.get());
-  c.forceDeadband = d(param_db_f_.get());
-  c.torqueDeadband = d(param_db_t_.get());
-  c.staleTimeout = 1e-3 * param_stale_.get();
+  c.low_pass_cutoff_hz = d(param_lp_.get());
+  c.force_deadband_n = d(param_db_f_.get());
+  c.torque_deadband_nm = d(param_db_t_.get());
+  c.stale_timeout_s = 1e-3 * param_stale_.get();
   const double f = d(param_sat_f_.get()), t = d(param_sat_t_.get());
   c.saturation << f, f, f, t, t, t;
-  c.tareSamples = param_tare_n_.get();
-  c.tareMaxJointSpeed = d(param_tare_qd_.get());
-  c.tareMaxForceStd = d(param_tare_fstd_.get());
-  c.tareMaxTorqueStd = d(param_tare_tstd_.get());
-  c.tareBlendTime = d(param_tare_blend_.get());
+  c.tare_samples = param_tare_n_.get();
+  c.tare_max_joint_speed_rad_s = d(param_tare_qd_.get());
+  c.tare_max_force_std_n = d(param_tare_fstd_.get());
+  c.tare_max_torque_std_nm = d(param_tare_tstd_.get());
+  c.tare_blend_time_s = d(param_tare_blend_.get());
   return c;
 }
 
@@ -110,7 +110,7 @@ void FtSensor::Run() {
   while (raw_sub_.update(&raw)) {
     if (!have_joints_) continue;  // no F/T frame without the joints: stays invalid (stale)
     arm::FtSample s;
-    s.timestampUs = raw.timestamp_sample;
+    s.timestamp_us = raw.timestamp_sample;
     for (int k = 0; k < 3; ++k) {
       s.raw[k] = static_cast<double>(raw.force[k]);
       s.raw[3 + k] = static_cast<double>(raw.torque[k]);
@@ -118,7 +118,7 @@ void FtSensor::Run() {
     // Gravity in the F/T frame: body attitude, mounting rotation, F/T frame from the joints.
     const Eigen::Matrix3d r_base_ft = model_->ftPose(q_).linear();
     s.gravity = (mount_.linear() * r_base_ft).transpose() * armmod::gravity_body(attitude_);
-    s.jointSpeed = joint_speed_;
+    s.joint_speed_rad_s = joint_speed_;
     publish(processor_->update(s), raw.timestamp_sample);
     ++samples_;
     any = true;
@@ -126,7 +126,7 @@ void FtSensor::Run() {
   if (!any) {
     // The periodic check: a silent sensor becomes stale (and invalid) for the controller.
     const arm::FtOutput &out = processor_->check(hrt_absolute_time());
-    if (out.flags & arm::kFtStale) publish(out, out.timestampUs);
+    if (out.flags & arm::kFtStale) publish(out, out.timestamp_us);
   }
 }
 
