@@ -21,7 +21,7 @@ inline constexpr int kRecordSchema = 1;
 struct MeasurementRecord {
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-  uint64_t timestamp_us{0};     // record time, since boot (us)
+  uint64_t timestamp_us{0};      // record time, since boot (us)
   uint64_t cycle_start_us{0};    // the cycle's start command (us)
   uint64_t window_start_us{0};   // measurement window (us); 0 if MEASURE was never reached
   uint64_t window_end_us{0};

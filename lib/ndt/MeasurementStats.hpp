@@ -34,10 +34,10 @@ ThicknessStats thicknessStats(const std::vector<GaugeReading> &readings);
 
 struct ForceStats {
   int count{0};
-  double mean{0.0}, std{0.0}, rmse{0.0};  // N (NaN when count is 0); rmse against forceSetpoint
+  double mean{0.0}, std{0.0}, rmse{0.0};  // N (NaN when count is 0); rmse against force_setpoint_n
   Eigen::Vector3d mean_ft_force_n{Eigen::Vector3d::Zero()};
 };
-// Force samples with timeUs in [fromUs, toUs].
+// Force samples with time_us in [fromUs, toUs].
 ForceStats forceStats(const std::vector<ForceSample> &samples, uint64_t fromUs, uint64_t toUs, double forceSetpoint);
 
 // Angle (deg) between the probe axis (tool x) and the surface normal estimated from the measured

@@ -126,7 +126,7 @@ struct NdtMission::Health {
   bool status_fresh{false};
   bool flying{false};       // armed, in the air, position held by a position mode
   bool pose_ok{false};       // fresh and finite
-  bool slow{false};         // |v| below hoverSpeed
+  bool slow{false};         // |v| below hover_speed_m_s
   bool rc_lost{false};
   bool vision_lost{false};
   bool battery_low{false};

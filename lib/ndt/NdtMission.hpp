@@ -5,21 +5,21 @@
 //
 //   IDLE -start-> HOME -> PRIME -> TARE -> APPROACH -> CONTACT -> MEASURE -> RETRACT -> HOME -> IDLE
 //
-// HOME     arm to the home pose (MODE_HOME) until the tip is still for settleTime.
-// PRIME    one pump dose of primeDuration in free air (skipped when primeDuration is 0).
+// HOME     arm to the home pose (MODE_HOME) until the tip is still for settle_time_s.
+// PRIME    one pump dose of prime_duration_s in free air (skipped when prime_duration_s is 0).
 // TARE     once the tip is still, a tare request; its result comes back in the F/T input
-//          (tareCommandId echoes the request). Refused or timed out: retried up to tareTries.
+//          (tare_command_id echoes the request). Refused or timed out: retried up to tare_tries.
 // APPROACH the tip pose is latched (the home pose, at rest) and the arm is sent MODE_CONTACT
-//          with the small touchForce: the force loop advances the probe along its x axis at the
+//          with the small touch_force_n: the force loop advances the probe along its x axis at the
 //          arm's approach speed limit, impedance holds the other five directions (the arm library
 //          makes first contact in its Contact phase: see lib/arm/README.md). Contact = the arm's
-//          contact flag for touchTime; none within approachTimeout or approachDistance: NO_CONTACT.
-// CONTACT  the force command ramps from touchForce to F_D at forceRate; once |λ − F_D| ≤
-//          forceTolerance for seatTime (pushing seats the gel) → MEASURE.
-// MEASURE  gauge samples are accepted when valid, finite, with ≥ minEchoes echoes and taken at
-//          a force within forceTolerance; it completes when the accepted samples of the last
-//          `window` seconds are ≥ samplesRequired and agree within thicknessTolerance. Timeout:
-//          a re-seat (the force ramps down by reseatDrop and back up, phase CONTACT) up to
+//          contact flag for touch_time_s; none within approach_timeout_s or approach_distance_m: NO_CONTACT.
+// CONTACT  the force command ramps from touch_force_n to F_D at force_rate_n_s; once |λ − F_D| ≤
+//          force_tolerance_n for seat_time_s (pushing seats the gel) → MEASURE.
+// MEASURE  gauge samples are accepted when valid, finite, with ≥ min_echoes echoes and taken at
+//          a force within force_tolerance_n; it completes when the accepted samples of the last
+//          `window_s` seconds are ≥ samples_required and agree within thickness_tolerance_mm. Timeout:
+//          a re-seat (the force ramps down by reseat_drop_n and back up, phase CONTACT) up to
 //          `reseats` times, then NO_READING.
 // RETRACT  MODE_RETRACT to the latched pose: the arm ramps the force down and backs off.
 // ABORT    any abort reason: a failed record (no thickness), then RETRACT if the probe may touch
@@ -66,10 +66,10 @@ const char *toString(Source source);  // "rc", "command", "shell", "sortie"
 struct Config {
   // Inputs older than this are stale (arm status, F/T, vehicle status and pose) [s].
   double stale_timeout_s{0.2};
-  // HOME: done once the tip moved slower than stillSpeed for settleTime.
-  double home_timeout_s{10.0};   // [s] not settled: ARM_FAULT
-  double still_speed_m_s{0.005};   // [m/s]
-  double settle_time_s{0.5};     // [s]
+  // HOME: done once the tip moved slower than still_speed_m_s for settle_time_s.
+  double home_timeout_s{10.0};    // [s] not settled: ARM_FAULT
+  double still_speed_m_s{0.005};  // [m/s]
+  double settle_time_s{0.5};      // [s]
   // PRIME
   double prime_duration_s{1.0};  // pump dose [s]; 0 skips PRIME
   double pump_timeout_s{2.0};    // beyond the dose, for the pump to report it [s]
@@ -82,14 +82,14 @@ struct Config {
   double approach_timeout_s{15.0};   // [s]
   double approach_distance_m{0.25};  // tip travel along the approach axis [m]
   // CONTACT
-  double force_setpoint_n{3.5};   // F_D [N]
-  double force_rate_n_s{2.0};       // ramp of the force command [N/s]
-  double force_tolerance_n{0.5};  // |λ − F_D| band for seating and for accepting samples [N]
-  double seat_time_s{1.0};        // [s]
-  double contact_timeout_s{10.0}; // force not settled after the ramp: MEASURE anyway [s]
+  double force_setpoint_n{3.5};    // F_D [N]
+  double force_rate_n_s{2.0};      // ramp of the force command [N/s]
+  double force_tolerance_n{0.5};   // |λ − F_D| band for seating and for accepting samples [N]
+  double seat_time_s{1.0};         // [s]
+  double contact_timeout_s{10.0};  // force not settled after the ramp: MEASURE anyway [s]
   // MEASURE
   int samples_required{5};
-  double window_s{2.0};               // [s]
+  double window_s{2.0};                 // [s]
   double thickness_tolerance_mm{0.1};   // max − min of the window's samples [mm]
   int min_echoes{1};
   double measure_timeout_s{10.0};      // [s] then a re-seat
@@ -100,16 +100,16 @@ struct Config {
   double position_tolerance_m{0.01};   // tip back within this of the latched pose [m]
   double retract_timeout_s{10.0};      // [s] then HOME anyway
   // Abort limits
-  double force_max_n{8.0};     // λ above this (or the arm's own over-force latch): FORCE_LIMIT [N]
-  double loss_force_n{0.2};    // λ below this for lossTime after contact: CONTACT_LOST [N]
-  double loss_time_s{0.1};     // [s]
-  double drift_max_m{0.05};    // vehicle displacement from where contact started [m]
-  double battery_min{0.15};  // remaining fraction below this: LOW_BATTERY
-  int battery_warning{1};    // battery warning at or above this level: LOW_BATTERY (0: ignore)
+  double force_max_n{8.0};      // λ above this (or the arm's own over-force latch): FORCE_LIMIT [N]
+  double loss_force_n{0.2};     // λ below this for loss_time_s after contact: CONTACT_LOST [N]
+  double loss_time_s{0.1};      // [s]
+  double drift_max_m{0.05};     // vehicle displacement from where contact started [m]
+  double battery_min{0.15};     // remaining fraction below this: LOW_BATTERY
+  int battery_warning{1};       // battery warning at or above this level: LOW_BATTERY (0: ignore)
   double arm_hold_time_s{0.2};  // the arm holding (not for an untared F/T) this long: ARM_FAULT [s]
   // Start
-  bool require_flying{true};  // start only while hovering (false: bench use on the ground)
-  double hover_speed_m_s{0.3};    // vehicle speed below this counts as hovering [m/s]
+  bool require_flying{true};    // start only while hovering (false: bench use on the ground)
+  double hover_speed_m_s{0.3};  // vehicle speed below this counts as hovering [m/s]
   double point_radius_m{0.5};   // RC start within this of the last cycle's spot = next cycle there [m]
   // Geometry: arm base in the body (FRD) frame, and the F/T frame's axes in the tool frame.
   Eigen::Vector3d mount_translation_m{Eigen::Vector3d::Zero()};
@@ -120,14 +120,14 @@ struct Config {
 // Refused with what is wrong (the first problem found) when invalid.
 omnindt::Status validate(const Config &config);
 
-// ---- Input: one plain struct per step. `receivedUs` = arrival time of the latest message (0:
+// ---- Input: one plain struct per step. `received_us` = arrival time of the latest message (0:
 // never); freshness is judged against it, never against a producer's own clock.
 struct ArmInput {
   uint64_t received_us{0};
   ArmMode mode{ArmMode::Idle};
-  Eigen::Vector3d tip_position_m{Eigen::Vector3d::Zero()};            // arm base frame [m]
+  Eigen::Vector3d tip_position_m{Eigen::Vector3d::Zero()};             // arm base frame [m]
   Eigen::Quaterniond tip_orientation{Eigen::Quaterniond::Identity()};  // arm base frame
-  double contact_force_n{0.0};  // λ [N], > 0 pushing
+  double contact_force_n{0.0};                                         // λ [N], > 0 pushing
   bool contact{false};
   bool contact_lost{false};
   bool aborted{false};       // the arm's latched over-force abort
@@ -138,7 +138,7 @@ struct FtInput {
   uint64_t received_us{0};
   bool stale{false}, saturated{false}, not_finite{false}, tared{false};
   TareState tare_state{TareState::Idle};
-  uint32_t tare_command_id{0};  // the last tare request acted on
+  uint32_t tare_command_id{0};                     // the last tare request acted on
   Eigen::Vector3d force{Eigen::Vector3d::Zero()};  // compensated, F/T frame [N]
 };
 struct GaugeInput {
@@ -160,8 +160,8 @@ struct VehicleInput {
   uint64_t status_received_us{0};
   bool armed{false}, landed{true}, position_mode{false}, rc_lost{false}, vision_lost{false};
   uint64_t pose_received_us{0};
-  Eigen::Vector3d position{Eigen::Vector3d::Zero()};  // NED [m]
-  Eigen::Vector3d velocity{Eigen::Vector3d::Zero()};  // NED [m/s]
+  Eigen::Vector3d position{Eigen::Vector3d::Zero()};            // NED [m]
+  Eigen::Vector3d velocity{Eigen::Vector3d::Zero()};            // NED [m/s]
   Eigen::Quaterniond attitude{Eigen::Quaterniond::Identity()};  // body FRD -> NED
   uint64_t battery_received_us{0};
   double battery_remaining{1.0};  // [0, 1]; NaN unknown
@@ -186,7 +186,7 @@ struct CommandRequest {
   Action action{Action::Start};
   Source source{Source::Shell};
   int64_t point_id{-1};  // < 0: start → a new point (last + 1), next → the same point
-  uint32_t tag{0};      // opaque, returned with the result (e.g. for an acknowledgement)
+  uint32_t tag{0};       // opaque, returned with the result (e.g. for an acknowledgement)
 };
 struct CommandResult {
   uint32_t tag{0};
