@@ -15,6 +15,7 @@
 #include "parameters/param.hpp"
 #include "platform/module.hpp"
 #include "platform/romfs.hpp"
+#include "platform/time.hpp"
 #include "ulog/log.hpp"
 #include "uorb/message_format.hpp"
 #include "uorb/topics/uorb_topics.hpp"
@@ -26,6 +27,7 @@
 namespace {
 
 namespace fs = std::filesystem;
+using namespace time_literals;
 
 constexpr const char *kUsage =
     "logger start [-d <log dir>] [-p <profile file>] [-r <romfs>]\n"
@@ -147,7 +149,7 @@ class Logger final : public platform::ModuleBase, public platform::ScheduledWork
     o.buffer_bytes = static_cast<size_t>(buf_kb_.get()) * 1024;
     // Lockstep runs faster than real time and must give the same log every run: wait for the
     // disk rather than drop (virtual time does not advance meanwhile).
-    if (platform::executor().is_lockstep()) o.wait_for_space_us = 5000000;
+    if (platform::executor().is_lockstep()) o.wait_for_space_us = 5_s;
     o.min_free_bytes = static_cast<uint64_t>(min_free_mb_.get()) * kMiB;
     return o;
   }
