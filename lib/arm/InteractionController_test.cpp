@@ -349,8 +349,8 @@ TEST(Reach, ASetpointOutOfReachStopsTheArmShortOfTheStretchSingularity) {
   ContactSim sim(1e4);
   sim.surfacePresent = false;
   sim.setpoint.requested = InteractionPhase::Approach;
-  const Pose reachable = sim.setpoint.desiredTool;
-  sim.setpoint.desiredTool.translation() += 0.25 * sim.normal;  // the arm reaches about 8 cm further
+  const Pose reachable = sim.setpoint.desired_tool;
+  sim.setpoint.desired_tool.translation() += 0.25 * sim.normal;  // the arm reaches about 8 cm further
   const double dt = sim.controller.config().dt;
   const double barrier = sim.controller.config().reach_singular_value;
   double smallest = 1e9;
@@ -361,25 +361,25 @@ TEST(Reach, ASetpointOutOfReachStopsTheArmShortOfTheStretchSingularity) {
     const auto &out = sim.step();
     ASSERT_TRUE(out.position.allFinite());
     ASSERT_FALSE(out.hold);
-    smallest = std::min(smallest, out.smallestSingularValue);
+    smallest = std::min(smallest, out.smallest_singular_value);
     for (int j = 0; j < kJoints; ++j) {
       if (out.velocity[j] * previous[j] < 0.0 && std::abs(out.velocity[j] - previous[j]) > 0.5) ++reversals;
     }
     previous = out.velocity;
-    limited = limited || out.reachLimited;
+    limited = limited || out.reach_limited;
   }
   const auto &out = sim.controller.output();
   std::printf("setpoint out of reach: tip %.3f m out, smallest sigma %.4f (barrier %.2f), %d velocity reversals\n",
-              (out.toolPose.translation() - reachable.translation()).dot(sim.normal), smallest, barrier, reversals);
+              (out.tool_pose.translation() - reachable.translation()).dot(sim.normal), smallest, barrier, reversals);
   EXPECT_GE(smallest, 0.8 * barrier);
   EXPECT_EQ(reversals, 0);
   EXPECT_TRUE(limited);
   EXPECT_LT(out.velocity.norm(), 0.05);  // at rest against the bound
   // The setpoint comes back: the arm leaves the bound.
-  sim.setpoint.desiredTool = reachable;
+  sim.setpoint.desired_tool = reachable;
   for (int i = 0; i < static_cast<int>(3.0 / dt); ++i) sim.step();
-  EXPECT_FALSE(sim.controller.output().reachLimited);
-  EXPECT_LT((sim.controller.output().toolPose.translation() - reachable.translation()).norm(), 0.005);
+  EXPECT_FALSE(sim.controller.output().reach_limited);
+  EXPECT_LT((sim.controller.output().tool_pose.translation() - reachable.translation()).norm(), 0.005);
 }
 
 TEST(Contact, TangentialDriftUnderALateralPush) {

@@ -178,13 +178,13 @@ void ArmController::Run() {
   } else {
     hold_reason_ = arm_status_s::HOLD_NONE;
   }
-  if (out.reachLimited) {
+  if (out.reach_limited) {
     if (!was_reach_limited_) {
       OMNI_WARN("arm_controller: tool setpoint out of reach, the arm stops short of its stretched configuration");
     }
     ++reach_limited_cycles_;
   }
-  was_reach_limited_ = out.reachLimited;
+  was_reach_limited_ = out.reach_limited;
   publish(now, js.timestamp_sample, out, true, gravity_base);
 }
 

@@ -142,7 +142,7 @@ TEST(Durability, KilledDuringAMeasurementTheReportAndLogAreIntactAndARestartAppe
   ASSERT_TRUE(contents) << contents.error();
   ASSERT_EQ(contents.value().records.size(), 1u) << report_before;
   EXPECT_TRUE(contents.value().records[0].ok);
-  EXPECT_EQ(contents.value().partialTailBytes, 0u);
+  EXPECT_EQ(contents.value().partial_tail_bytes, 0u);
   ASSERT_FALSE(report_before.empty());
   EXPECT_EQ(report_before.back(), '\n');
 
