@@ -47,6 +47,7 @@ const char *toString(FrameError e) {
     case FrameError::kBadStatus: return "SOH or ETB as status";
     case FrameError::kBadDigit: return "not a digit or leading space";
     case FrameError::kBlankDigits: return "four blank digits";
+    case FrameError::kZeroValue: return "a reading of zero";
     case FrameError::kMissingDigits: return "reading status on a short frame";
     case FrameError::kUnexpectedDigits: return "digits after a no-reading status";
     case FrameError::kWrongTerminator: return "wrong terminator";
@@ -133,6 +134,12 @@ void Parser::step(uint8_t b, uint64_t now_us, std::vector<GaugePacket> &out) {
       }
       if (!seen_digit_) {
         reject(FrameError::kBlankDigits);
+        return;
+      }
+      // A zero is not a thickness: a gauge without an echo sends a no-reading (and our encoder
+      // refuses to send zero); taken as 0 mm it would be a wall worn through.
+      if (digits_value_ == 0) {
+        reject(FrameError::kZeroValue);
         return;
       }
       emit(now_us, out);

@@ -55,6 +55,7 @@ enum class FrameError : uint8_t {
   kBadStatus,       // SOH or ETB where the status byte belongs
   kBadDigit,        // neither an ASCII digit nor a leading space in D0..D3
   kBlankDigits,     // four spaces: no value
+  kZeroValue,       // a reading of zero ("0000", "   0"): no gauge sends one, it sends a no-reading
   kMissingDigits,   // ETB before four digits of a reading (reading status on a short frame)
   kUnexpectedDigits,  // digits after a no-reading status
   kWrongTerminator,   // the byte after the last digit (or after a no-reading status) is not ETB

@@ -352,7 +352,8 @@ TEST(CygnusCorpus, DigitsWithLeadingSpaces) {
       {"  50", 0.5, FrameError::kCount},   {"   5", 0.05, FrameError::kCount},
       {"0005", 0.05, FrameError::kCount},  {"    ", NAN, FrameError::kBlankDigits},
       {"1 00", NAN, FrameError::kBadDigit}, {" 5 0", NAN, FrameError::kBadDigit},
-      {"500 ", NAN, FrameError::kBadDigit},
+      {"500 ", NAN, FrameError::kBadDigit}, {"0000", NAN, FrameError::kZeroValue},
+      {"   0", NAN, FrameError::kZeroValue}, {" 000", NAN, FrameError::kZeroValue},
   };
   for (const Case &c : cases) {
     Parser p;
