@@ -39,6 +39,10 @@ class EchometerDriver : public test::FunctionalTest {
  protected:
   void SetUp() override {
     FunctionalTest::SetUp();
+    // sub_ was made with the fixture, before the bus reset above: subscribed again, it starts
+    // from the cleared node's generation, not the last test's (whose samples it would wait out).
+    sub_.unsubscribe();
+    sub_.subscribe();
     char tmpl[] = "/tmp/omnindt-echometer-XXXXXX";
     ASSERT_NE(mkdtemp(tmpl), nullptr);
     dir_ = tmpl;
