@@ -44,6 +44,9 @@ add_library(omnindt_msgs STATIC ${_gen_dir}/uorb_topics.cpp)
 target_include_directories(omnindt_msgs PUBLIC ${_gen_dir} ${PROJECT_SOURCE_DIR}/lib)
 target_link_libraries(omnindt_msgs PRIVATE omnindt_warnings)
 add_custom_target(omnindt_interfaces DEPENDS ${_outputs})
+# The generator's outputs are a source of omnindt_msgs too: without this order a parallel build
+# runs the generator twice at once (once per target) and the two race on the same .tmp files.
+add_dependencies(omnindt_msgs omnindt_interfaces)
 foreach(_v OMNINDT_MSG_FILES OMNINDT_PX4_MSG_FILES OMNINDT_IDL_DIR OMNINDT_IDL_OMNINDT OMNINDT_IDL_PX4
         OMNINDT_MSG_NAMES OMNINDT_PX4_MSG_NAMES OMNINDT_DDS_TABLE OMNINDT_ROS_PACKAGE_DIR)
   set(${_v} ${${_v}} PARENT_SCOPE)
