@@ -246,10 +246,9 @@ int Image::boot() {
   ParamStore &params = ParamStore::instance();
   params.set_default_file(options_.workdir + "/parameters.txt");
   if (std::filesystem::exists(params.default_file())) {
-    std::string error;
     std::vector<std::string> warnings;
-    if (!params.load(params.default_file(), error, &warnings)) {
-      out << "param: " << error << "; booting with defaults\n";
+    if (const Status loaded = params.load(params.default_file(), &warnings); !loaded) {
+      out << "param: " << loaded.error() << "; booting with defaults\n";
     }
     for (const auto &w : warnings) out << "param: " << w << '\n';
   }
@@ -259,8 +258,7 @@ int Image::boot() {
     const int autostart_index = params.find("SYS_AUTOSTART");
     const int32_t autostart = params.get_int32(autostart_index);
     params.reset_all();
-    std::string error;
-    params.set(autostart_index, autostart, error);
+    (void)params.set(autostart_index, autostart);  // the value was valid a moment ago
     if (const Status saved = params.save(params.default_file()); !saved) {
       out << "param: " << saved.error() << '\n';
       return 1;
@@ -268,9 +266,8 @@ int Image::boot() {
     out << "param: SYS_AUTOCONFIG set: parameters reset to defaults (SYS_AUTOSTART kept), flag cleared\n";
   }
   if (options_.airframe >= 0) {
-    std::string error;
-    if (!params.set(params.find("SYS_AUTOSTART"), options_.airframe, error)) {
-      out << "omnindt: " << error << '\n';
+    if (const Status set = params.set(params.find("SYS_AUTOSTART"), options_.airframe); !set) {
+      out << "omnindt: " << set.error() << '\n';
       return 2;
     }
   }

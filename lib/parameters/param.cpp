@@ -107,26 +107,25 @@ bool ParamStore::is_changed(int index) const {
   return values_[index].load() != encode(info(index).type, defaults_[index]);
 }
 
-bool ParamStore::check(int index, double value, std::string &error) const {
+Status ParamStore::check(int index, double value) const {
   const ParamInfo &p = info(index);
   if (!std::isfinite(value)) {
-    error = std::string(p.name) + ": value must be finite";
-    return false;
+    return Status::failure(std::string(p.name) + ": value must be finite");
   }
   if (p.type != ParamType::Float && value != std::floor(value)) {
-    error = std::string(p.name) + " is " + type_name(p.type) + ": " + format(index, value) + " is not an integer";
-    return false;
+    return Status::failure(std::string(p.name) + " is " + type_name(p.type) + ": " + format(index, value) +
+                           " is not an integer");
   }
   // Floats are stored as float: compare what will be stored, so that a default like 0.1 passes.
   const double stored = p.type == ParamType::Float ? static_cast<double>(static_cast<float>(value)) : value;
   const double lo = p.type == ParamType::Float ? static_cast<double>(static_cast<float>(p.min)) : p.min;
   const double hi = p.type == ParamType::Float ? static_cast<double>(static_cast<float>(p.max)) : p.max;
   if (stored < lo || stored > hi) {
-    error = std::string(p.name) + ": " + format(index, value) + " is outside [" + format(index, p.min) + ", " +
-            format(index, p.max) + "]" + (p.unit[0] ? std::string(" ") + p.unit : std::string());
-    return false;
+    return Status::failure(std::string(p.name) + ": " + format(index, value) + " is outside [" +
+                           format(index, p.min) + ", " + format(index, p.max) + "]" +
+                           (p.unit[0] ? std::string(" ") + p.unit : std::string()));
   }
-  return true;
+  return Status::success();
 }
 
 void ParamStore::store(int index, double value) { values_[index].store(encode(info(index).type, value)); }
@@ -145,13 +144,12 @@ void ParamStore::notify() {
   pub.publish(msg);
 }
 
-bool ParamStore::set(int index, double value, std::string &error) {
+Status ParamStore::set(int index, double value) {
   if (index < 0 || static_cast<size_t>(index) >= kParamCount) {
-    error = "no such parameter";
-    return false;
+    return Status::failure("no such parameter");
   }
-  if (!check(index, value, error)) {
-    return false;
+  if (Status checked = check(index, value); !checked) {
+    return checked;
   }
   std::lock_guard lock(write_mutex_);
   const uint32_t before = values_[index].load();
@@ -159,28 +157,26 @@ bool ParamStore::set(int index, double value, std::string &error) {
   if (values_[index].load() != before) {
     notify();
   }
-  return true;
+  return Status::success();
 }
 
-bool ParamStore::set_from_string(int index, const std::string &text, std::string &error) {
+Status ParamStore::set_from_string(int index, const std::string &text) {
   const ParamInfo &p = info(index);
   double value = 0;
   if (p.type == ParamType::Bool && (text == "true" || text == "false")) {
     value = text == "true" ? 1.0 : 0.0;
   } else if (!platform::parse_double(text, value)) {
-    error = std::string(p.name) + " is " + type_name(p.type) + ": '" + text + "' is not a number";
-    return false;
+    return Status::failure(std::string(p.name) + " is " + type_name(p.type) + ": '" + text + "' is not a number");
   }
   if (p.type == ParamType::Bool && value != 0.0 && value != 1.0) {
-    error = std::string(p.name) + " is bool: use 0, 1, true or false";
-    return false;
+    return Status::failure(std::string(p.name) + " is bool: use 0, 1, true or false");
   }
-  return set(index, value, error);
+  return set(index, value);
 }
 
-bool ParamStore::set_default(int index, double value, std::string &error) {
-  if (!check(index, value, error)) {
-    return false;
+Status ParamStore::set_default(int index, double value) {
+  if (Status checked = check(index, value); !checked) {
+    return checked;
   }
   std::lock_guard lock(write_mutex_);
   const bool was_default = values_[index].load() == encode(info(index).type, defaults_[index]);
@@ -190,7 +186,7 @@ bool ParamStore::set_default(int index, double value, std::string &error) {
     store(index, value);
   }
   notify();
-  return true;
+  return Status::success();
 }
 
 void ParamStore::reset(int index) {
@@ -279,24 +275,21 @@ Status ParamStore::save(const std::string &path) const {
   return Status::success();
 }
 
-bool ParamStore::load(const std::string &path, std::string &error, std::vector<std::string> *warnings) {
+Status ParamStore::load(const std::string &path, std::vector<std::string> *warnings) {
   const Expected<std::string> read = platform::read_text_file(path, 1024 * 1024);
   if (!read) {
-    error = read.error();
-    return false;
+    return Status::failure(read.error());
   }
   const std::string &text = read.value();
   // Check the whole file before applying anything.
   const size_t trailer = text.rfind("# crc32 ");
   if (text.rfind(kHeader, 0) != 0 || trailer == std::string::npos) {
-    error = path + ": not an omnindt parameter file (header or CRC line missing)";
-    return false;
+    return Status::failure(path + ": not an omnindt parameter file (header or CRC line missing)");
   }
   unsigned int expected = 0;
   if (std::sscanf(text.c_str() + trailer, "# crc32 %8x", &expected) != 1 ||
       crc32(text.substr(0, trailer)) != expected) {
-    error = path + ": CRC mismatch, file is corrupt";
-    return false;
+    return Status::failure(path + ": CRC mismatch, file is corrupt");
   }
   struct Entry {
     int index;
@@ -312,18 +305,20 @@ bool ParamStore::load(const std::string &path, std::string &error, std::vector<s
     std::istringstream fields(line);
     std::string name, type, value;
     if (!(fields >> name >> type >> value)) {
-      error = path + ":" + std::to_string(lineno) + ": malformed line";
-      return false;
+      return Status::failure(path + ":" + std::to_string(lineno) + ": malformed line");
     }
     const int idx = find(name);
     double v = 0;
-    std::string why;
     if (idx < 0) {
       if (warnings) warnings->push_back(name + ": unknown parameter, skipped");
       continue;
     }
-    if (type != type_name(info(idx).type) || !platform::parse_double(value, v) || !check(idx, v, why)) {
-      if (warnings) warnings->push_back(name + ": " + (why.empty() ? "type or value mismatch" : why) + ", skipped");
+    if (type != type_name(info(idx).type) || !platform::parse_double(value, v)) {
+      if (warnings) warnings->push_back(name + ": type or value mismatch, skipped");
+      continue;
+    }
+    if (const Status checked = check(idx, v); !checked) {
+      if (warnings) warnings->push_back(name + ": " + checked.error() + ", skipped");
       continue;
     }
     entries.push_back({idx, v});
@@ -333,7 +328,7 @@ bool ParamStore::load(const std::string &path, std::string &error, std::vector<s
     store(e.index, e.value);
   }
   notify();
-  return true;
+  return Status::success();
 }
 
 void ModuleParams::updateParams() {

@@ -41,13 +41,13 @@ class ParamStore {
   bool is_changed(int index) const;  // differs from the (airframe) default
   double default_value(int index) const;
 
-  // Sets a value; false with a reason if it is not finite, not an integer for int32/bool, or out
-  // of [min, max]. Publishes parameter_update when the value changed.
-  bool set(int index, double value, std::string &error);
+  // Sets a value; refused with a reason if it is not finite, not an integer for int32/bool, or
+  // out of [min, max]. Publishes parameter_update when the value changed.
+  Status set(int index, double value);
   // Parses text for the parameter's type ("1.5", "3", "true"), then set().
-  bool set_from_string(int index, const std::string &text, std::string &error);
+  Status set_from_string(int index, const std::string &text);
   // Changes the default (airframe files): the value follows unless the user changed it.
-  bool set_default(int index, double value, std::string &error);
+  Status set_default(int index, double value);
   void reset(int index);
   void reset_all();
   // reset_all() plus the update counter back to zero, as after a boot. Tests only.
@@ -61,7 +61,7 @@ class ParamStore {
   Status save(const std::string &path) const;
   // Applies a saved file. A file that fails its checks (header, syntax, CRC) changes nothing.
   // Lines naming unknown parameters or out-of-range values are skipped and reported in `warnings`.
-  bool load(const std::string &path, std::string &error, std::vector<std::string> *warnings = nullptr);
+  Status load(const std::string &path, std::vector<std::string> *warnings = nullptr);
 
   const std::string &default_file() const { return default_file_; }
   void set_default_file(std::string path) { default_file_ = std::move(path); }
@@ -72,7 +72,7 @@ class ParamStore {
 
  private:
   ParamStore();
-  bool check(int index, double value, std::string &error) const;
+  Status check(int index, double value) const;
   void store(int index, double value);
   void notify();
   static uint32_t encode(ParamType type, double value);
@@ -131,8 +131,7 @@ class Param : public ParamHandleBase {
   value_type get() const { return value_; }
   // Writes to the store (and so to every other handle at their next update).
   bool commit(value_type v) {
-    std::string error;
-    if (!ParamStore::instance().set(kIndex, static_cast<double>(v), error)) return false;
+    if (!ParamStore::instance().set(kIndex, static_cast<double>(v))) return false;
     value_ = v;
     return true;
   }

@@ -38,7 +38,6 @@ int param(platform::Shell &sh, const platform::Args &args) {
     return sh.usage("param", kUsage);
   }
   const std::string &verb = args[1];
-  std::string error;
   if (verb == "show") {
     bool changed_only = false;
     std::string pattern = "*";
@@ -69,21 +68,20 @@ int param(platform::Shell &sh, const platform::Args &args) {
       sh.out() << "param: unknown parameter '" << args[2] << "'\n";
       return 1;
     }
-    bool ok;
+    Status done = Status::success();
     if (verb == "set") {
-      ok = s.set_from_string(idx, args[3], error);
+      done = s.set_from_string(idx, args[3]);
     } else {
       // Parse with the same rules as set, then move the default.
       double v = 0;
-      ok = platform::parse_double(args[3] == "true" ? "1" : args[3] == "false" ? "0" : args[3], v);
-      if (!ok) {
-        error = args[2] + ": '" + args[3] + "' is not a number";
+      if (!platform::parse_double(args[3] == "true" ? "1" : args[3] == "false" ? "0" : args[3], v)) {
+        done = Status::failure(args[2] + ": '" + args[3] + "' is not a number");
       } else {
-        ok = s.set_default(idx, v, error);
+        done = s.set_default(idx, v);
       }
     }
-    if (!ok) {
-      sh.out() << "param: " << error << '\n';
+    if (!done) {
+      sh.out() << "param: " << done.error() << '\n';
       return 1;
     }
     return 0;
@@ -122,8 +120,8 @@ int param(platform::Shell &sh, const platform::Args &args) {
       return 0;
     }
     std::vector<std::string> warnings;
-    if (!s.load(path, error, &warnings)) {
-      sh.out() << "param load: " << error << " (parameters unchanged)\n";
+    if (const Status loaded = s.load(path, &warnings); !loaded) {
+      sh.out() << "param load: " << loaded.error() << " (parameters unchanged)\n";
       return 1;
     }
     for (const std::string &w : warnings) {

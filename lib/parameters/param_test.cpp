@@ -43,17 +43,18 @@ TEST_F(Params, FindIsExactAndUnknownIsMinusOne) {
 }
 
 TEST_F(Params, SetChecksTypeAndRange) {
-  std::string error;
-  EXPECT_TRUE(s.set_from_string(idx("SYS_AUTOSTART"), "4001", error));
+  EXPECT_TRUE(s.set_from_string(idx("SYS_AUTOSTART"), "4001").ok());
   EXPECT_EQ(s.get_int32(idx("SYS_AUTOSTART")), 4001);
-  EXPECT_FALSE(s.set_from_string(idx("SYS_AUTOSTART"), "1.5", error));
-  EXPECT_NE(error.find("is not an integer"), std::string::npos);
-  EXPECT_FALSE(s.set_from_string(idx("SYS_AUTOSTART"), "-1", error));
-  EXPECT_NE(error.find("outside [0, 9999999]"), std::string::npos);
-  EXPECT_FALSE(s.set_from_string(idx("SYS_AUTOSTART"), "abc", error));
-  EXPECT_FALSE(s.set_from_string(idx("SYS_AUTOSTART"), "nan", error));
-  EXPECT_FALSE(s.set_from_string(idx("SYS_AUTOCONFIG"), "2", error));
-  EXPECT_TRUE(s.set_from_string(idx("SYS_AUTOCONFIG"), "true", error));
+  const Status fraction = s.set_from_string(idx("SYS_AUTOSTART"), "1.5");
+  EXPECT_FALSE(fraction.ok());
+  EXPECT_NE(fraction.error().find("is not an integer"), std::string::npos);
+  const Status negative = s.set_from_string(idx("SYS_AUTOSTART"), "-1");
+  EXPECT_FALSE(negative.ok());
+  EXPECT_NE(negative.error().find("outside [0, 9999999]"), std::string::npos);
+  EXPECT_FALSE(s.set_from_string(idx("SYS_AUTOSTART"), "abc").ok());
+  EXPECT_FALSE(s.set_from_string(idx("SYS_AUTOSTART"), "nan").ok());
+  EXPECT_FALSE(s.set_from_string(idx("SYS_AUTOCONFIG"), "2").ok());
+  EXPECT_TRUE(s.set_from_string(idx("SYS_AUTOCONFIG"), "true").ok());
   EXPECT_TRUE(s.get_bool(idx("SYS_AUTOCONFIG")));
   EXPECT_EQ(s.get_int32(idx("SYS_AUTOSTART")), 4001);  // refused sets changed nothing
 }
@@ -62,11 +63,12 @@ TEST_F(Params, SetChecksTypeAndRange) {
 // too): the message of a refused integer beyond long long cast it to long long (UB, and a wrong
 // number in the message). Now the value is reported as given.
 TEST_F(Params, AHugeIntegerIsRefusedWithItsOwnValueInTheMessage) {
-  std::string error;
-  EXPECT_FALSE(s.set(idx("SYS_AUTOSTART"), 1.1e301, error));
-  EXPECT_NE(error.find("1.1e+301 is outside [0, 9999999]"), std::string::npos) << error;
-  EXPECT_FALSE(s.set_from_string(idx("SYS_AUTOSTART"), "-1e19", error));
-  EXPECT_NE(error.find("-1e+19 is outside"), std::string::npos) << error;
+  const Status huge = s.set(idx("SYS_AUTOSTART"), 1.1e301);
+  EXPECT_FALSE(huge.ok());
+  EXPECT_NE(huge.error().find("1.1e+301 is outside [0, 9999999]"), std::string::npos) << huge.error();
+  const Status hugely_negative = s.set_from_string(idx("SYS_AUTOSTART"), "-1e19");
+  EXPECT_FALSE(hugely_negative.ok());
+  EXPECT_NE(hugely_negative.error().find("-1e+19 is outside"), std::string::npos) << hugely_negative.error();
   EXPECT_EQ(s.format(idx("SYS_AUTOSTART"), 4100), "4100");
 }
 
@@ -88,39 +90,36 @@ TEST_F(Params, UpdatesArePublishedAndHandlesRefresh) {
   uORB::Subscription sub{ORB_ID(parameter_update)};
   Holder h;
   EXPECT_EQ(h.autostart.get(), 0);
-  std::string error;
-  ASSERT_TRUE(s.set(idx("SYS_AUTOSTART"), 7, error));
+  ASSERT_TRUE(s.set(idx("SYS_AUTOSTART"), 7).ok());
   parameter_update_s upd{};
   ASSERT_TRUE(sub.update(&upd));
   EXPECT_EQ(upd.changed, 1u);
   EXPECT_EQ(h.autostart.get(), 0);  // handles refresh only on updateParams()
   h.updateParams();
   EXPECT_EQ(h.autostart.get(), 7);
-  ASSERT_TRUE(s.set(idx("SYS_AUTOSTART"), 7, error));
+  ASSERT_TRUE(s.set(idx("SYS_AUTOSTART"), 7).ok());
   EXPECT_FALSE(sub.updated());  // no change, no update
   EXPECT_TRUE(h.autoconfig.commit(true));
   EXPECT_TRUE(s.get_bool(idx("SYS_AUTOCONFIG")));
 }
 
 TEST_F(Params, SetDefaultMovesTheValueUnlessTheUserChangedIt) {
-  std::string error;
-  ASSERT_TRUE(s.set_default(idx("SYS_AUTOSTART"), 4001, error));
+  ASSERT_TRUE(s.set_default(idx("SYS_AUTOSTART"), 4001).ok());
   EXPECT_EQ(s.get_int32(idx("SYS_AUTOSTART")), 4001);
   EXPECT_FALSE(s.is_changed(idx("SYS_AUTOSTART")));
-  ASSERT_TRUE(s.set(idx("SYS_AUTOSTART"), 5, error));
-  ASSERT_TRUE(s.set_default(idx("SYS_AUTOSTART"), 4002, error));
+  ASSERT_TRUE(s.set(idx("SYS_AUTOSTART"), 5).ok());
+  ASSERT_TRUE(s.set_default(idx("SYS_AUTOSTART"), 4002).ok());
   EXPECT_EQ(s.get_int32(idx("SYS_AUTOSTART")), 5);
   s.reset(idx("SYS_AUTOSTART"));
   EXPECT_EQ(s.get_int32(idx("SYS_AUTOSTART")), 4002);
 }
 
 TEST_F(Params, SaveLoadRoundTripAndTheSaveIsAtomic) {
-  std::string error;
   const std::string file = path("params_roundtrip.txt");
-  ASSERT_TRUE(s.set(idx("SYS_AUTOSTART"), 4001, error));
+  ASSERT_TRUE(s.set(idx("SYS_AUTOSTART"), 4001).ok());
   { const Status saved = s.save(file); ASSERT_TRUE(saved.ok()) << saved.error(); }
   s.reset_all();
-  ASSERT_TRUE(s.load(file, error)) << error;
+  { const Status loaded = s.load(file); ASSERT_TRUE(loaded.ok()) << loaded.error(); }
   EXPECT_EQ(s.get_int32(idx("SYS_AUTOSTART")), 4001);
   // A save that cannot be written says where and why.
   const Status refused = s.save("/nonexistent-dir/params.txt");
@@ -129,9 +128,8 @@ TEST_F(Params, SaveLoadRoundTripAndTheSaveIsAtomic) {
 }
 
 TEST_F(Params, CorruptFileIsReportedAndDefaultsStay) {
-  std::string error;
   const std::string file = path("params_corrupt.txt");
-  ASSERT_TRUE(s.set(idx("SYS_AUTOSTART"), 4001, error));
+  ASSERT_TRUE(s.set(idx("SYS_AUTOSTART"), 4001).ok());
   ASSERT_TRUE(s.save(file).ok());
   s.reset_all();
   {
@@ -141,12 +139,13 @@ TEST_F(Params, CorruptFileIsReportedAndDefaultsStay) {
     f.seekp(0);
     f << text;
   }
-  EXPECT_FALSE(s.load(file, error));
-  EXPECT_NE(error.find("CRC mismatch"), std::string::npos);
+  const Status corrupt = s.load(file);
+  EXPECT_FALSE(corrupt.ok());
+  EXPECT_NE(corrupt.error().find("CRC mismatch"), std::string::npos);
   EXPECT_EQ(s.get_int32(idx("SYS_AUTOSTART")), 0);
   std::ofstream(path("garbage.txt")) << "\x01\x02 not a parameter file";
-  EXPECT_FALSE(s.load(path("garbage.txt"), error));
-  EXPECT_FALSE(s.load(path("missing.txt"), error));
+  EXPECT_FALSE(s.load(path("garbage.txt")).ok());
+  EXPECT_FALSE(s.load(path("missing.txt")).ok());
   EXPECT_EQ(sh.execute("param load " + path("garbage.txt")), 1);
   EXPECT_NE(out.str().find("parameters unchanged"), std::string::npos);
 }
@@ -162,15 +161,14 @@ TEST_F(Params, SaveDoesNotFollowASymlinkPlantedAtTheTemporaryPath) {
   const std::string victim = (dir / "victim.txt").string();
   std::ofstream(victim) << "precious\n";
   fs::create_symlink(victim, file + ".tmp");
-  std::string error;
-  ASSERT_TRUE(s.set(idx("SYS_AUTOSTART"), 4001, error));
+  ASSERT_TRUE(s.set(idx("SYS_AUTOSTART"), 4001).ok());
   { const Status saved = s.save(file); ASSERT_TRUE(saved.ok()) << saved.error(); }
   std::ifstream in(victim);
   std::string text((std::istreambuf_iterator<char>(in)), {});
   EXPECT_EQ(text, "precious\n");
   EXPECT_FALSE(fs::is_symlink(file));
   s.reset_all();
-  ASSERT_TRUE(s.load(file, error)) << error;
+  { const Status loaded = s.load(file); ASSERT_TRUE(loaded.ok()) << loaded.error(); }
   EXPECT_EQ(s.get_int32(idx("SYS_AUTOSTART")), 4001);
   fs::remove_all(dir);
 }
@@ -188,10 +186,9 @@ TEST_F(Params, ConcurrentSavesFromTwoProcessesAllSucceedAndLeaveOneWholeFile) {
     children[c] = fork();
     ASSERT_GE(children[c], 0);
     if (children[c] == 0) {
-      std::string error;
       // Different sizes, so that interleaved writes would show in the CRC.
-      s.set(idx("SYS_AUTOSTART"), c == 0 ? 4001 : 4100, error);
-      if (c == 1) s.set(idx("SYS_AUTOCONFIG"), 1, error);
+      (void)s.set(idx("SYS_AUTOSTART"), c == 0 ? 4001 : 4100);
+      if (c == 1) (void)s.set(idx("SYS_AUTOCONFIG"), 1);
       int failures = 0;
       for (int i = 0; i < 300; ++i) {
         if (!s.save(file).ok()) ++failures;
@@ -205,8 +202,7 @@ TEST_F(Params, ConcurrentSavesFromTwoProcessesAllSucceedAndLeaveOneWholeFile) {
     ASSERT_TRUE(WIFEXITED(status));
     EXPECT_EQ(WEXITSTATUS(status), 0) << "saves that failed in one of the two processes";
   }
-  std::string error;
-  ASSERT_TRUE(s.load(file, error)) << error;
+  { const Status loaded = s.load(file); ASSERT_TRUE(loaded.ok()) << loaded.error(); }
   const int autostart = s.get_int32(idx("SYS_AUTOSTART"));
   EXPECT_TRUE(autostart == 4001 || autostart == 4100) << autostart;
   size_t entries = 0;

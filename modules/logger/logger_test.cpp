@@ -101,9 +101,9 @@ TEST_F(ULogLogger, LogsEveryInstanceLateInstancesTextAndParameterChanges) {
     }
     OMNI_INFO("hello %d", 42);
     OMNI_WARN("careful");
-    std::string perr;
     omnindt::ParamStore &ps = omnindt::ParamStore::instance();
-    ASSERT_TRUE(ps.set(ps.find("LM_INTERVAL"), 2.0, perr)) << perr;
+    const omnindt::Status set = ps.set(ps.find("LM_INTERVAL"), 2.0);
+    ASSERT_TRUE(set.ok()) << set.error();
     for (int i = 0; i < 250; ++i) {  // 2.5 s at 100 Hz: sync markers
       advance(10000);
       core.update();

@@ -38,9 +38,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
 
   omnindt::ParamStore &store = omnindt::ParamStore::instance();
   store.reset_for_tests();
-  std::string error;
   std::vector<std::string> warnings;
-  const bool loaded = store.load(path, error, &warnings);
+  const bool loaded = store.load(path, &warnings).ok();
   for (int i = 0; i < static_cast<int>(omnindt::kParamCount); ++i) {
     const double v = store.get(i);
     const omnindt::ParamInfo &p = store.info(i);

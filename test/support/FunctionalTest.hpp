@@ -27,10 +27,10 @@ class FunctionalTest : public ::testing::Test {
   void advance(hrt_abstime us) { executor_.run_until(hrt_absolute_time() + us); }
   void run_ready() { executor_.run_ready(); }
   void set_param(const char *name, double value) {
-    std::string error;
     const int idx = ParamStore::instance().find(name);
     ASSERT_GE(idx, 0) << name;
-    ASSERT_TRUE(ParamStore::instance().set(idx, value, error)) << error;
+    const Status set = ParamStore::instance().set(idx, value);
+    ASSERT_TRUE(set.ok()) << set.error();
   }
 
   platform::LockstepExecutor executor_{0};
