@@ -82,9 +82,10 @@ int cmd_topics(const ulog::Reader &r) {
   return 0;
 }
 
-bool write_csv(const ulog::Reader &r, const ulog::LoggedSubscription &s, std::ostream &out, std::string &error) {
-  std::vector<ulog::Column> cols;
-  if (!r.flatten(s.message_name, cols, error)) return false;
+omnindt::Status write_csv(const ulog::Reader &r, const ulog::LoggedSubscription &s, std::ostream &out) {
+  const omnindt::Expected<std::vector<ulog::Column>> flattened = r.flatten(s.message_name);
+  if (!flattened) return omnindt::Status::failure(flattened.error());
+  const std::vector<ulog::Column> &cols = flattened.value();
   for (size_t i = 0; i < cols.size(); ++i) out << (i ? "," : "") << cols[i].name;
   out << '\n';
   for (const std::vector<uint8_t> &sample : s.samples) {
@@ -97,11 +98,10 @@ bool write_csv(const ulog::Reader &r, const ulog::LoggedSubscription &s, std::os
     }
     out << '\n';
   }
-  return true;
+  return omnindt::Status::success();
 }
 
 int cmd_csv(const ulog::Reader &r, const std::string &path, int argc, char **argv) {
-  std::string error;
   if (argc >= 4) {
     const std::string topic = argv[3];
     const long multi = argc >= 5 ? std::strtol(argv[4], nullptr, 10) : 0;
@@ -110,8 +110,8 @@ int cmd_csv(const ulog::Reader &r, const std::string &path, int argc, char **arg
       std::fprintf(stderr, "omnindt-ulog: no topic '%s' instance %ld in %s\n", topic.c_str(), multi, path.c_str());
       return 1;
     }
-    if (!write_csv(r, *s, std::cout, error)) {
-      std::fprintf(stderr, "omnindt-ulog: %s\n", error.c_str());
+    if (const omnindt::Status written = write_csv(r, *s, std::cout); !written) {
+      std::fprintf(stderr, "omnindt-ulog: %s\n", written.error().c_str());
       return 1;
     }
     return 0;
@@ -121,8 +121,9 @@ int cmd_csv(const ulog::Reader &r, const std::string &path, int argc, char **arg
   for (const auto &[id, s] : r.subscriptions()) {
     const std::string out_path = stem + "_" + s.message_name + "_" + std::to_string(s.multi_id) + ".csv";
     std::ofstream out(out_path);
-    if (!out || !write_csv(r, s, out, error)) {
-      std::fprintf(stderr, "omnindt-ulog: %s: %s\n", out_path.c_str(), error.empty() ? "cannot write" : error.c_str());
+    const omnindt::Status written = out ? write_csv(r, s, out) : omnindt::Status::failure("cannot write");
+    if (!written) {
+      std::fprintf(stderr, "omnindt-ulog: %s: %s\n", out_path.c_str(), written.error().c_str());
       return 1;
     }
     std::printf("%s\n", out_path.c_str());
@@ -143,9 +144,8 @@ int main(int argc, char **argv) {
     return 2;
   }
   ulog::Reader reader;
-  std::string error;
-  if (!reader.load_file(path, error)) {
-    std::fprintf(stderr, "omnindt-ulog: %s: %s\n", path.c_str(), error.c_str());
+  if (const omnindt::Status loaded = reader.load_file(path); !loaded) {
+    std::fprintf(stderr, "omnindt-ulog: %s: %s\n", path.c_str(), loaded.error().c_str());
     return 1;
   }
   if (cmd == "info") return cmd_info(reader, path);

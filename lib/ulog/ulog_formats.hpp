@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "uorb/orb_metadata.hpp"
+#include "util/Expected.hpp"
 
 namespace ulog {
 
@@ -22,15 +23,15 @@ struct FormatDefinition {
 using FieldResolver = std::function<const char *(const std::string &message_name)>;
 
 // Appends the definitions of `message_name` and its nested types that are not yet in `seen`.
-// False (with a reason) if a field string is malformed or a nested type cannot be resolved.
-bool collect_formats(const std::string &message_name, const FieldResolver &resolve, std::set<std::string> &seen,
-                     std::vector<FormatDefinition> &out, std::string &error);
+// Fails (with a reason) if a field string is malformed or a nested type cannot be resolved.
+omnindt::Status collect_formats(const std::string &message_name, const FieldResolver &resolve,
+                                std::set<std::string> &seen, std::vector<FormatDefinition> &out);
 
 // The definitions one logged topic needs: its nested types (by message name), then a format
 // named after the topic itself (as PX4 does), so that topics sharing a message type (# TOPICS,
 // e.g. vehicle_local_position and vehicle_local_position_groundtruth) stay apart in the log.
-bool collect_topic_formats(const orb_metadata *topic, const FieldResolver &resolve, std::set<std::string> &seen,
-                           std::vector<FormatDefinition> &out, std::string &error);
+omnindt::Status collect_topic_formats(const orb_metadata *topic, const FieldResolver &resolve,
+                                      std::set<std::string> &seen, std::vector<FormatDefinition> &out);
 
 // The resolver over the generated topic table (uORB::message_by_name).
 FieldResolver bus_field_resolver();

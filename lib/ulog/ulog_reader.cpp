@@ -92,21 +92,20 @@ double KeyValue::as_double() const {
 
 // ---------------------------------------------------------------- formats
 
-bool Reader::parse_fields(const std::string &text, std::vector<FormatField> &out, std::string &error) {
-  out.clear();
+omnindt::Expected<std::vector<FormatField>> Reader::parse_fields(const std::string &text) {
+  using Result = omnindt::Expected<std::vector<FormatField>>;
+  std::vector<FormatField> out;
   size_t pos = 0;
   while (pos < text.size()) {
     const size_t semi = text.find(';', pos);
     if (semi == std::string::npos) {
-      error = "field without ';' in '" + text + "'";
-      return false;
+      return Result::failure("field without ';' in '" + text + "'");
     }
     const std::string item = text.substr(pos, semi - pos);
     pos = semi + 1;
     const size_t space = item.find(' ');
     if (space == std::string::npos || space == 0 || space + 1 >= item.size()) {
-      error = "malformed field '" + item + "'";
-      return false;
+      return Result::failure("malformed field '" + item + "'");
     }
     FormatField f;
     f.type = item.substr(0, space);
@@ -114,22 +113,20 @@ bool Reader::parse_fields(const std::string &text, std::vector<FormatField> &out
     if (const size_t br = f.type.find('['); br != std::string::npos) {
       const size_t close = f.type.find(']', br);
       if (close != f.type.size() - 1) {
-        error = "malformed array in '" + item + "'";
-        return false;
+        return Result::failure("malformed array in '" + item + "'");
       }
       const std::string n = f.type.substr(br + 1, close - br - 1);
       char *end = nullptr;
       const long v = std::strtol(n.c_str(), &end, 10);
       if (n.empty() || *end != '\0' || v <= 0 || v > 65535) {
-        error = "bad array size in '" + item + "'";
-        return false;
+        return Result::failure("bad array size in '" + item + "'");
       }
       f.array_size = static_cast<int>(v);
       f.type = f.type.substr(0, br);
     }
     out.push_back(std::move(f));
   }
-  return true;
+  return out;
 }
 
 size_t Reader::type_size(const std::string &type) const {
@@ -153,23 +150,21 @@ size_t Reader::type_size(const std::string &type) const {
   return Impl{*this}(type, 0);
 }
 
-bool Reader::flatten_into(const std::string &format, const std::string &prefix, size_t base, int depth,
-                          std::vector<Column> &out, std::string &error) const {
+omnindt::Status Reader::flatten_into(const std::string &format, const std::string &prefix, size_t base, int depth,
+                                     std::vector<Column> &out) const {
+  using omnindt::Status;
   if (depth > kMaxNesting) {
-    error = "formats nested too deep (cycle?) at " + format;
-    return false;
+    return Status::failure("formats nested too deep (cycle?) at " + format);
   }
   const auto it = formats_.find(format);
   if (it == formats_.end()) {
-    error = "no format '" + format + "'";
-    return false;
+    return Status::failure("no format '" + format + "'");
   }
   size_t offset = base;
   for (const FormatField &f : it->second.fields) {
     const size_t one = type_size(f.type);
     if (one == 0) {
-      error = "unknown type '" + f.type + "' in format " + format;
-      return false;
+      return Status::failure("unknown type '" + f.type + "' in format " + format);
     }
     const int count = f.array_size > 0 ? f.array_size : 1;
     if (f.name.rfind("_padding", 0) == 0) {
@@ -181,18 +176,21 @@ bool Reader::flatten_into(const std::string &format, const std::string &prefix, 
       if (f.array_size > 0) name += "[" + std::to_string(i) + "]";
       if (primitive_size(f.type) > 0) {
         out.push_back(Column{name, f.type, offset});
-      } else if (!flatten_into(f.type, name + ".", offset, depth + 1, out, error)) {
-        return false;
+      } else if (Status nested = flatten_into(f.type, name + ".", offset, depth + 1, out); !nested) {
+        return nested;
       }
       offset += one;
     }
   }
-  return true;
+  return Status::success();
 }
 
-bool Reader::flatten(const std::string &format, std::vector<Column> &out, std::string &error) const {
-  out.clear();
-  return flatten_into(format, "", 0, 0, out, error);
+omnindt::Expected<std::vector<Column>> Reader::flatten(const std::string &format) const {
+  std::vector<Column> out;
+  if (const omnindt::Status flattened = flatten_into(format, "", 0, 0, out); !flattened) {
+    return omnindt::Expected<std::vector<Column>>::failure(flattened.error());
+  }
+  return out;
 }
 
 // ---------------------------------------------------------------- parsing
@@ -201,14 +199,13 @@ void Reader::warn(const std::string &w) {
   if (warnings_.size() < 100) warnings_.push_back(w);
 }
 
-bool Reader::load_file(const std::string &path, std::string &error) {
+omnindt::Status Reader::load_file(const std::string &path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    error = "cannot open " + path;
-    return false;
+    return omnindt::Status::failure("cannot open " + path);
   }
   const std::vector<uint8_t> data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  return parse(data.data(), data.size(), error);
+  return parse(data.data(), data.size());
 }
 
 bool Reader::parse_key(const uint8_t *p, size_t n, size_t key_len, KeyValue &kv) {
@@ -258,11 +255,12 @@ bool Reader::parse_message(uint8_t type, const uint8_t *p, size_t n, bool in_dat
       if (colon == std::string::npos || colon == 0) return false;
       Format f;
       f.name = text.substr(0, colon);
-      std::string error;
-      if (!parse_fields(text.substr(colon + 1), f.fields, error)) {
-        warn("format " + f.name + ": " + error);
+      omnindt::Expected<std::vector<FormatField>> fields = parse_fields(text.substr(colon + 1));
+      if (!fields) {
+        warn("format " + f.name + ": " + fields.error());
         return true;
       }
+      f.fields = std::move(fields).value();
       if (formats_.count(f.name)) warn("format " + f.name + " defined twice");
       formats_[f.name] = std::move(f);
       return true;
@@ -364,11 +362,11 @@ bool Reader::parse_message(uint8_t type, const uint8_t *p, size_t n, bool in_dat
   return true;  // unknown type: skip, as the spec requires
 }
 
-bool Reader::parse(const uint8_t *data, size_t size, std::string &error) {
+omnindt::Status Reader::parse(const uint8_t *data, size_t size) {
   *this = Reader{};
   if (size < kFileHeaderSize || std::memcmp(data, kMagic, sizeof(kMagic)) != 0) {
-    error = size < kFileHeaderSize ? "file shorter than the ULog header" : "not a ULog file (bad magic)";
-    return false;
+    return omnindt::Status::failure(size < kFileHeaderSize ? "file shorter than the ULog header"
+                                                            : "not a ULog file (bad magic)");
   }
   version_ = data[7];
   if (version_ != kVersion) warn("file format version " + std::to_string(version_) + ", expected 1");
@@ -399,7 +397,7 @@ bool Reader::parse(const uint8_t *data, size_t size, std::string &error) {
     valid_bytes_ = pos;
   }
   if (truncated_) warn("truncated after " + std::to_string(valid_bytes_) + " bytes (" + std::to_string(size - valid_bytes_) + " bytes of an incomplete message ignored)");
-  return true;
+  return omnindt::Status::success();
 }
 
 }  // namespace ulog

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "util/Expected.hpp"
+
 namespace ulog {
 
 struct FormatField {
@@ -65,10 +67,10 @@ struct Column {
 
 class Reader {
  public:
-  bool load_file(const std::string &path, std::string &error);
-  // Parses a buffer. False only if it is not a ULog file at all (bad magic or shorter than the
+  omnindt::Status load_file(const std::string &path);
+  // Parses a buffer. Fails only if it is not a ULog file at all (bad magic or shorter than the
   // header); a cut or damaged tail is reported through truncated() and warnings().
-  bool parse(const uint8_t *data, size_t size, std::string &error);
+  omnindt::Status parse(const uint8_t *data, size_t size);
 
   uint8_t version() const { return version_; }
   uint64_t start_timestamp() const { return start_timestamp_; }
@@ -105,20 +107,20 @@ class Reader {
   size_t format_size(const std::string &format) const { return type_size(format); }
   // Primitive leaves of a format, recursively, arrays expanded ("a[0]"), nested joined with '.',
   // _padding fields skipped (pyulog / ulog2csv naming).
-  bool flatten(const std::string &format, std::vector<Column> &out, std::string &error) const;
+  omnindt::Expected<std::vector<Column>> flatten(const std::string &format) const;
 
   // One primitive value as text (floats with enough digits to round-trip), or as a double.
   static std::string format_value(const std::string &type, const uint8_t *p);
   static double value_as_double(const std::string &type, const uint8_t *p);
   static size_t primitive_size(const std::string &type);
   // Parses "type[n] name;..." (the part after "name:" in an 'F' message).
-  static bool parse_fields(const std::string &text, std::vector<FormatField> &out, std::string &error);
+  static omnindt::Expected<std::vector<FormatField>> parse_fields(const std::string &text);
 
  private:
   bool parse_message(uint8_t type, const uint8_t *p, size_t n, bool in_data);
   bool parse_key(const uint8_t *p, size_t n, size_t key_len, KeyValue &kv);
-  bool flatten_into(const std::string &format, const std::string &prefix, size_t base, int depth,
-                    std::vector<Column> &out, std::string &error) const;
+  omnindt::Status flatten_into(const std::string &format, const std::string &prefix, size_t base, int depth,
+                               std::vector<Column> &out) const;
   void warn(const std::string &w);
 
   uint8_t version_{0};

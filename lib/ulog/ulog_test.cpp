@@ -223,8 +223,8 @@ TEST(ULogFormat, HeaderAndEveryMessageByteExact) {
 
   // The reader agrees.
   Reader r;
-  std::string error;
-  ASSERT_TRUE(r.parse(f.data(), f.size(), error)) << error;
+  const omnindt::Status parsed = r.parse(f.data(), f.size());
+  ASSERT_TRUE(parsed.ok()) << parsed.error();
   EXPECT_FALSE(r.truncated());
   EXPECT_TRUE(r.warnings().empty()) << r.warnings().front();
   EXPECT_EQ(r.start_timestamp(), 1234567u);
@@ -277,14 +277,15 @@ TEST(ULogRoundTrip, EveryFieldTypeAndArrays) {
     for (const auto &s : samples) EXPECT_TRUE(w.write_data(0, s.data(), s.size()));
   });
   Reader r;
-  std::string error;
-  ASSERT_TRUE(r.parse(f.data(), f.size(), error)) << error;
+  const omnindt::Status parsed = r.parse(f.data(), f.size());
+  ASSERT_TRUE(parsed.ok()) << parsed.error();
   EXPECT_EQ(r.type_size("all_types"), samples[0].size());
   const LoggedSubscription *sub = r.subscription("all_types");
   ASSERT_NE(sub, nullptr);
   ASSERT_EQ(sub->samples.size(), 3u);
-  std::vector<Column> cols;
-  ASSERT_TRUE(r.flatten("all_types", cols, error)) << error;
+  const omnindt::Expected<std::vector<Column>> flattened = r.flatten("all_types");
+  ASSERT_TRUE(flattened.ok()) << flattened.error();
+  const std::vector<Column> &cols = flattened.value();
   std::vector<std::string> names;
   for (const Column &c : cols) names.push_back(c.name);
   const std::vector<std::string> expected = {"timestamp", "i8",       "u8",       "i16",      "u16",     "i32",
@@ -341,16 +342,17 @@ TEST(ULogRoundTrip, NestedFormatsDefinedOnceAndFlattened) {
   };
   std::set<std::string> seen;
   std::vector<FormatDefinition> out;
-  std::string error;
-  ASSERT_TRUE(collect_formats("outer", resolve, seen, out, error)) << error;
-  ASSERT_TRUE(collect_formats("other", resolve, seen, out, error)) << error;
+  const omnindt::Status outer = collect_formats("outer", resolve, seen, out);
+  ASSERT_TRUE(outer.ok()) << outer.error();
+  const omnindt::Status other = collect_formats("other", resolve, seen, out);
+  ASSERT_TRUE(other.ok()) << other.error();
   std::vector<std::string> order;
   for (const auto &d : out) order.push_back(d.name);
   EXPECT_EQ(order, (std::vector<std::string>{"deep", "inner", "outer", "other"}));
-  EXPECT_FALSE(collect_formats("missing", resolve, seen, out, error));
+  EXPECT_FALSE(collect_formats("missing", resolve, seen, out).ok());
   const std::map<std::string, std::string> cyclic = {{"a", "b x;"}, {"b", "a y;"}};
   std::set<std::string> seen2;
-  EXPECT_FALSE(collect_formats("a", [&](const std::string &n) { return cyclic.count(n) ? cyclic.at(n).c_str() : nullptr; }, seen2, out, error));
+  EXPECT_FALSE(collect_formats("a", [&](const std::string &n) { return cyclic.count(n) ? cyclic.at(n).c_str() : nullptr; }, seen2, out).ok());
 
   // inner = 4 + 3 + 2 = 9 bytes; outer = 8 + 18 + 9 + 4 = 39.
   std::vector<uint8_t> s;
@@ -368,11 +370,13 @@ TEST(ULogRoundTrip, NestedFormatsDefinedOnceAndFlattened) {
     w.write_data(3, s.data(), s.size());
   });
   Reader r;
-  ASSERT_TRUE(r.parse(f.data(), f.size(), error)) << error;
+  const omnindt::Status parsed = r.parse(f.data(), f.size());
+  ASSERT_TRUE(parsed.ok()) << parsed.error();
   EXPECT_EQ(r.type_size("inner"), 9u);
   ASSERT_EQ(r.type_size("outer"), s.size());
-  std::vector<Column> cols;
-  ASSERT_TRUE(r.flatten("outer", cols, error)) << error;
+  const omnindt::Expected<std::vector<Column>> flattened = r.flatten("outer");
+  ASSERT_TRUE(flattened.ok()) << flattened.error();
+  const std::vector<Column> &cols = flattened.value();
   std::map<std::string, double> v;
   for (const Column &c : cols) v[c.name] = Reader::value_as_double(c.type, r.subscription("outer")->samples[0].data() + c.offset);
   EXPECT_EQ(v.size(), 1u + 3 * 5 + 1);
@@ -389,22 +393,24 @@ TEST(ULogRoundTrip, NestedFormatsDefinedOnceAndFlattened) {
 TEST(ULogFormat, EveryGeneratedTopicFormatMatchesItsStruct) {
   std::set<std::string> seen;
   std::vector<FormatDefinition> defs;
-  std::string error;
   for (size_t i = 0; i < uORB::kTopicCount; ++i) {
     const orb_metadata *m = uORB::topics()[i];
-    ASSERT_TRUE(collect_topic_formats(m, bus_field_resolver(), seen, defs, error)) << error;
+    const omnindt::Status collected = collect_topic_formats(m, bus_field_resolver(), seen, defs);
+    ASSERT_TRUE(collected.ok()) << collected.error();
   }
   const auto f = write_log([&](LogWriter &w) {
     w.write_flag_bits(0, 0);
     for (const auto &d : defs) w.write_format(d.name, d.fields);
   });
   Reader r;
-  ASSERT_TRUE(r.parse(f.data(), f.size(), error));
+  const omnindt::Status parsed = r.parse(f.data(), f.size());
+  ASSERT_TRUE(parsed.ok()) << parsed.error();
   for (size_t i = 0; i < uORB::kTopicCount; ++i) {
     const orb_metadata *m = uORB::topics()[i];
     EXPECT_EQ(r.type_size(m->o_name), m->o_size) << m->o_name;
-    std::vector<FormatField> fields;
-    ASSERT_TRUE(Reader::parse_fields(m->o_fields, fields, error));
+    const omnindt::Expected<std::vector<FormatField>> parsed_fields = Reader::parse_fields(m->o_fields);
+    ASSERT_TRUE(parsed_fields.ok()) << parsed_fields.error();
+    const std::vector<FormatField> &fields = parsed_fields.value();
     EXPECT_EQ(fields.front().type, "uint64_t") << m->o_name << ": ULog requires timestamp first";
     EXPECT_EQ(fields.front().name, "timestamp") << m->o_name;
   }
@@ -429,8 +435,8 @@ std::vector<uint8_t> sample_log(int samples) {
 TEST(ULogReader, TruncatedFileReadsUpToLastCompleteMessage) {
   const auto full = sample_log(20);
   Reader whole;
-  std::string error;
-  ASSERT_TRUE(whole.parse(full.data(), full.size(), error));
+  const omnindt::Status parsed = whole.parse(full.data(), full.size());
+  ASSERT_TRUE(parsed.ok()) << parsed.error();
   ASSERT_EQ(whole.subscription("t")->samples.size(), 20u);
   // Boundaries of complete messages, to know what each cut must keep.
   std::vector<size_t> ends;
@@ -440,7 +446,7 @@ TEST(ULogReader, TruncatedFileReadsUpToLastCompleteMessage) {
   }
   for (size_t cut = 16; cut <= full.size(); ++cut) {
     Reader r;
-    ASSERT_TRUE(r.parse(full.data(), cut, error)) << cut;
+    ASSERT_TRUE(r.parse(full.data(), cut).ok()) << cut;
     const size_t complete = static_cast<size_t>(std::upper_bound(ends.begin(), ends.end(), cut) - ends.begin());
     EXPECT_EQ(r.message_count(), complete) << cut;
     EXPECT_EQ(r.valid_bytes(), complete ? ends[complete - 1] : 16u) << cut;
@@ -451,10 +457,10 @@ TEST(ULogReader, TruncatedFileReadsUpToLastCompleteMessage) {
     }
   }
   Reader r;
-  EXPECT_FALSE(r.parse(full.data(), 15, error));
+  EXPECT_FALSE(r.parse(full.data(), 15).ok());
   std::vector<uint8_t> bad = full;
   bad[0] = 'X';
-  EXPECT_FALSE(r.parse(bad.data(), bad.size(), error));
+  EXPECT_FALSE(r.parse(bad.data(), bad.size()).ok());
 }
 
 TEST(ULogReader, SkipsUnknownMessageTypesAndFlagsOddities) {
@@ -465,8 +471,8 @@ TEST(ULogReader, SkipsUnknownMessageTypesAndFlagsOddities) {
   const uint8_t d[] = {14, 0, 'D', 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 9, 0, 0, 0};
   f.insert(f.end(), d, d + sizeof(d));
   Reader r;
-  std::string error;
-  ASSERT_TRUE(r.parse(f.data(), f.size(), error));
+  const omnindt::Status parsed = r.parse(f.data(), f.size());
+  ASSERT_TRUE(parsed.ok()) << parsed.error();
   EXPECT_FALSE(r.truncated());
   EXPECT_EQ(r.subscription("t")->samples.size(), 3u);
   EXPECT_EQ(at<uint32_t>(r.subscription("t")->samples[2], 8), 9u);
@@ -510,8 +516,8 @@ TEST(ULogWriter, SlowSinkDropsCountsAndMarksDropouts) {
       },
       opt, delay);
   Reader r;
-  std::string error;
-  ASSERT_TRUE(r.parse(f.data(), f.size(), error));
+  const omnindt::Status parsed = r.parse(f.data(), f.size());
+  ASSERT_TRUE(parsed.ok()) << parsed.error();
   const LoggedSubscription *sub = r.subscription("t");
   ASSERT_NE(sub, nullptr);
   EXPECT_GT(dropped, 0u) << "the slow sink must cause drops";
@@ -568,8 +574,8 @@ TEST(ULogWriter, LockstepModeWaitsInsteadOfDropping) {
       },
       opt, std::chrono::milliseconds(2));
   Reader r;
-  std::string error;
-  ASSERT_TRUE(r.parse(f.data(), f.size(), error));
+  const omnindt::Status parsed = r.parse(f.data(), f.size());
+  ASSERT_TRUE(parsed.ok()) << parsed.error();
   EXPECT_EQ(dropped, 0u);
   EXPECT_TRUE(r.dropouts().empty());
   ASSERT_EQ(r.subscription("t")->samples.size(), kSamples);
@@ -587,8 +593,8 @@ TEST(ULogWriter, BlockingDefinitionsWaitForSpaceAndRingRejectsOversize) {
       },
       opt, std::chrono::microseconds(500));
   Reader r;
-  std::string error;
-  ASSERT_TRUE(r.parse(f.data(), f.size(), error));
+  const omnindt::Status parsed = r.parse(f.data(), f.size());
+  ASSERT_TRUE(parsed.ok()) << parsed.error();
   EXPECT_EQ(r.parameters().size(), 50u) << "definitions are never dropped";
   EXPECT_EQ(r.parameter("P49")->as_double(), 49);
 }
@@ -629,8 +635,8 @@ TEST(ULogWriter, KilledProcessLeavesValidPrefix) {
   waitpid(child, &status, 0);
   ASSERT_TRUE(WIFSIGNALED(status));
   Reader r;
-  std::string error;
-  ASSERT_TRUE(r.load_file(path, error)) << error;
+  const omnindt::Status loaded = r.load_file(path);
+  ASSERT_TRUE(loaded.ok()) << loaded.error();
   std::filesystem::remove(path);
   const LoggedSubscription *sub = r.subscription("t");
   ASSERT_NE(sub, nullptr);
@@ -687,8 +693,8 @@ TEST(ULogWriter, FullDiskLeavesAValidFileThatResumesAtAMessageBoundary) {
   ASSERT_TRUE(WIFEXITED(status));
   ASSERT_EQ(WEXITSTATUS(status), 0) << "3-5: setup failed, 6: the size limit was never hit";
   Reader r;
-  std::string error;
-  ASSERT_TRUE(r.load_file(path, error)) << error;
+  const omnindt::Status loaded = r.load_file(path);
+  ASSERT_TRUE(loaded.ok()) << loaded.error();
   std::filesystem::remove(path);
   expect_intact(r, kBlob);
   const LoggedSubscription *sub = r.subscription("t");
@@ -785,8 +791,8 @@ TEST(ULogWriter, WriteErrorsAreCountedAndTheFreeSpaceFloorClosesTheFileCleanly) 
 
   const std::vector<uint8_t> f = sink->bytes();
   Reader r;
-  std::string error;
-  ASSERT_TRUE(r.parse(f.data(), f.size(), error)) << error;
+  const omnindt::Status parsed = r.parse(f.data(), f.size());
+  ASSERT_TRUE(parsed.ok()) << parsed.error();
   expect_intact(r, 20);
   const LoggedSubscription *sub = r.subscription("t");
   ASSERT_NE(sub, nullptr);

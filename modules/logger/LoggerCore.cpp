@@ -142,9 +142,9 @@ void LoggerCore::write_definitions(const SessionInfo &info) {
   std::set<std::string> seen;
   std::vector<ulog::FormatDefinition> defs;
   for (const Sub &s : subs_) {
-    std::string error;
-    if (!ulog::collect_topic_formats(s.meta, ulog::bus_field_resolver(), seen, defs, error)) {
-      writer_.write_logging(ulog::LogLevel::Err, started_at_, "logger: " + error);
+    if (const omnindt::Status collected = ulog::collect_topic_formats(s.meta, ulog::bus_field_resolver(), seen, defs);
+        !collected) {
+      writer_.write_logging(ulog::LogLevel::Err, started_at_, "logger: " + collected.error());
     }
   }
   for (const auto &d : defs) writer_.write_format(d.name, d.fields);

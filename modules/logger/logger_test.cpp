@@ -55,8 +55,8 @@ class ULogLogger : public ::testing::Test {
   static void advance(hrt_abstime dt) { platform::clock_set_lockstep_time(hrt_absolute_time() + dt); }
   static ulog::Reader read(const std::vector<uint8_t> &bytes) {
     ulog::Reader r;
-    std::string error;
-    EXPECT_TRUE(r.parse(bytes.data(), bytes.size(), error)) << error;
+    const omnindt::Status parsed = r.parse(bytes.data(), bytes.size());
+    EXPECT_TRUE(parsed.ok()) << parsed.error();
     return r;
   }
 };
@@ -142,9 +142,9 @@ TEST_F(ULogLogger, LogsEveryInstanceLateInstancesTextAndParameterChanges) {
   ASSERT_EQ(l0->samples.size(), 4u);
   ASSERT_EQ(l1->samples.size(), 3u);
   for (const auto &s : l1->samples) EXPECT_EQ(s.size(), ORB_ID(cpuload)->o_size_no_padding) << "trailing padding is not logged";
-  std::vector<ulog::Column> cols;
-  std::string error;
-  ASSERT_TRUE(r.flatten("cpuload", cols, error));
+  omnindt::Expected<std::vector<ulog::Column>> flattened = r.flatten("cpuload");
+  ASSERT_TRUE(flattened.ok()) << flattened.error();
+  std::vector<ulog::Column> cols = std::move(flattened).value();
   const auto value = [&](const std::vector<uint8_t> &s, const char *name) {
     for (const auto &col : cols)
       if (col.name == name) return ulog::Reader::value_as_double(col.type, s.data() + col.offset);
@@ -156,7 +156,9 @@ TEST_F(ULogLogger, LogsEveryInstanceLateInstancesTextAndParameterChanges) {
   const ulog::LoggedSubscription *vc = r.subscription("vehicle_command", 0);
   ASSERT_NE(vc, nullptr);
   ASSERT_EQ(vc->samples.size(), 5u);
-  ASSERT_TRUE(r.flatten("vehicle_command", cols, error));
+  flattened = r.flatten("vehicle_command");
+  ASSERT_TRUE(flattened.ok()) << flattened.error();
+  cols = std::move(flattened).value();
   for (size_t i = 0; i < 5; ++i) {
     EXPECT_EQ(value(vc->samples[i], "command"), 100.0 + static_cast<double>(i));
     EXPECT_EQ(value(vc->samples[i], "param5"), 1.5 * static_cast<double>(i));
@@ -323,8 +325,7 @@ LoopStats run_loop(bool with_logger, std::chrono::milliseconds disk_delay) {
   platform::set_executor(nullptr);
   if (with_logger) {
     ulog::Reader r;
-    std::string error;
-    EXPECT_TRUE(r.parse(file.data(), file.size(), error));
+    EXPECT_TRUE(r.parse(file.data(), file.size()).ok());
     st.dropouts_in_file = r.dropouts().size();
   }
   return st;

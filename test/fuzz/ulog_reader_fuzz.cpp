@@ -12,9 +12,8 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   ulog::Reader reader;
-  std::string error;
-  if (!reader.parse(data, size, error)) {
-    if (error.empty()) __builtin_trap();
+  if (const omnindt::Status parsed = reader.parse(data, size); !parsed) {
+    if (parsed.error().empty()) __builtin_trap();
     return 0;
   }
   if (reader.valid_bytes() > size) __builtin_trap();
@@ -30,9 +29,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     for (const ulog::KeyValue &kv : values) (void)kv.as_string();
   }
   for (const auto &[id, sub] : reader.subscriptions()) {
-    std::vector<ulog::Column> columns;
-    std::string why;
-    if (!reader.flatten(sub.message_name, columns, why)) continue;
+    const omnindt::Expected<std::vector<ulog::Column>> flattened = reader.flatten(sub.message_name);
+    if (!flattened) continue;
+    const std::vector<ulog::Column> &columns = flattened.value();
     const size_t format_size = reader.format_size(sub.message_name);
     for (const ulog::Column &c : columns) {
       if (c.offset + ulog::Reader::primitive_size(c.type) > format_size) __builtin_trap();

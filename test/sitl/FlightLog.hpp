@@ -78,7 +78,10 @@ class FlightLog {
       return log;
     }
     log.path_ = newest.string();
-    if (!log.reader_.load_file(log.path_, log.error_)) log.path_.clear();
+    if (const omnindt::Status loaded = log.reader_.load_file(log.path_); !loaded) {
+      log.error_ = loaded.error();
+      log.path_.clear();
+    }
     return log;
   }
 
@@ -115,8 +118,7 @@ class FlightLog {
   const Column *column(const std::string &topic, const std::string &field) const {
     auto &cols = columns_[topic];
     if (cols.empty()) {
-      std::string error;
-      reader_.flatten(topic, cols, error);
+      if (omnindt::Expected<std::vector<Column>> flattened = reader_.flatten(topic)) cols = std::move(flattened).value();
     }
     for (const Column &c : cols) {
       if (c.name == field) return &c;

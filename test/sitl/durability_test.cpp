@@ -152,8 +152,8 @@ TEST(Durability, KilledDuringAMeasurementTheReportAndLogAreIntactAndARestartAppe
   ASSERT_EQ(logs.size(), 1u);
   const std::string killed_log = readAll(logs[0].string());
   ulog::Reader log;
-  std::string error;
-  ASSERT_TRUE(log.load_file(logs[0].string(), error)) << error;
+  const omnindt::Status loaded = log.load_file(logs[0].string());
+  ASSERT_TRUE(loaded.ok()) << loaded.error();
   EXPECT_TRUE(log.warnings().empty()) << log.warnings().front();
   EXPECT_LE(killed_log.size() - log.valid_bytes(), 65535u + 3u) << "at most one message is cut";
   bool saw_second_contact = false;
