@@ -106,8 +106,8 @@ bool Shell::wait_until(const std::function<bool()> &poll, hrt_abstime timeout_us
   return true;
 }
 
-bool Shell::tokenize(std::string_view text, std::vector<Args> &statements, std::string &error) {
-  statements.clear();
+omnindt::Expected<std::vector<Args>> Shell::tokenize(std::string_view text) {
+  std::vector<Args> statements;
   Args current;
   std::string word;
   bool in_word = false;
@@ -154,11 +154,10 @@ bool Shell::tokenize(std::string_view text, std::vector<Args> &statements, std::
     }
   }
   if (quote) {
-    error = std::string("unclosed quote ") + quote;
-    return false;
+    return omnindt::Expected<std::vector<Args>>::failure(std::string("unclosed quote ") + quote);
   }
   end_statement();
-  return true;
+  return statements;
 }
 
 int Shell::run_statement(const Args &args) {
@@ -179,14 +178,13 @@ int Shell::run_statement(const Args &args) {
 }
 
 int Shell::execute(std::string_view text, bool stop_on_error) {
-  std::vector<Args> statements;
-  std::string error;
-  if (!tokenize(text, statements, error)) {
-    out_ << "shell: " << error << '\n';
+  const omnindt::Expected<std::vector<Args>> statements = tokenize(text);
+  if (!statements) {
+    out_ << "shell: " << statements.error() << '\n';
     return 2;
   }
   int first_failure = 0;
-  for (const Args &args : statements) {
+  for (const Args &args : statements.value()) {
     if (shutdown_) {
       break;
     }

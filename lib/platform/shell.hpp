@@ -62,8 +62,8 @@ class Shell {
   // Runs `poll` every `step_us` of platform time until it returns true or `timeout_us` passes.
   bool wait_until(const std::function<bool()> &poll, hrt_abstime timeout_us, hrt_abstime step_us = 1000);
 
-  // Splits text into statements of words (exposed for tests). Returns false on an unclosed quote.
-  static bool tokenize(std::string_view text, std::vector<Args> &statements, std::string &error);
+  // Splits text into statements of words (exposed for tests). Fails on an unclosed quote.
+  static omnindt::Expected<std::vector<Args>> tokenize(std::string_view text);
 
   // Prints "usage: ..." and returns 1: the common tail of a command's argument check.
   int usage(const std::string &command, const std::string &text);

@@ -11,15 +11,17 @@
 using namespace platform;
 
 TEST(Shell, TokenizesStatementsQuotesAndComments) {
-  std::vector<Args> st;
-  std::string err;
-  ASSERT_TRUE(Shell::tokenize("param set A 1; echo \"a b\" 'c;d' # comment; ignored\nsleep 2", st, err));
+  const omnindt::Expected<std::vector<Args>> tokenized =
+      Shell::tokenize("param set A 1; echo \"a b\" 'c;d' # comment; ignored\nsleep 2");
+  ASSERT_TRUE(tokenized.ok()) << tokenized.error();
+  const std::vector<Args> &st = tokenized.value();
   ASSERT_EQ(st.size(), 3u);
   EXPECT_EQ(st[0], (Args{"param", "set", "A", "1"}));
   EXPECT_EQ(st[1], (Args{"echo", "a b", "c;d"}));
   EXPECT_EQ(st[2], (Args{"sleep", "2"}));
-  EXPECT_FALSE(Shell::tokenize("echo \"open", st, err));
-  EXPECT_NE(err.find("unclosed"), std::string::npos);
+  const omnindt::Expected<std::vector<Args>> unclosed = Shell::tokenize("echo \"open");
+  EXPECT_FALSE(unclosed.ok());
+  EXPECT_NE(unclosed.error().find("unclosed"), std::string::npos);
 }
 
 TEST(Shell, UnknownCommandFailsAndSaysSo) {

@@ -42,10 +42,9 @@ inline const std::string &fuzz_romfs() {
 
 // False if any word of the text could reach outside the scratch directory.
 inline bool stays_in_scratch(std::string_view text) {
-  std::vector<platform::Args> statements;
-  std::string error;
-  if (!platform::Shell::tokenize(text, statements, error)) return true;  // the shell refuses it
-  for (const platform::Args &args : statements) {
+  const omnindt::Expected<std::vector<platform::Args>> statements = platform::Shell::tokenize(text);
+  if (!statements) return true;  // the shell refuses it
+  for (const platform::Args &args : statements.value()) {
     for (const std::string &word : args) {
       if (word.find('/') == std::string::npos) continue;
       if (word == "/dev/null" || word == "/dev/zero" || word == "/nonexistent") continue;
