@@ -94,10 +94,12 @@ class Logger final : public platform::ModuleBase, public platform::ScheduledWork
       }
       std::stringstream text;
       text << in.rdbuf();
-      if (!logger::Profile::parse(text.str(), profile, error)) {
-        error = profile_file + ": " + error;
+      omnindt::Expected<logger::Profile> parsed = logger::Profile::parse(text.str());
+      if (!parsed) {
+        error = profile_file + ": " + parsed.error();
         return nullptr;
       }
+      profile = std::move(parsed).value();
     }
     auto m = std::make_unique<Logger>(dir, std::move(profile), romfs);
     m->start();

@@ -30,8 +30,9 @@ Profile Profile::default_profile(size_t big_bytes, uint32_t big_interval_ms) {
   return p;
 }
 
-bool Profile::parse(const std::string &text, Profile &out, std::string &error) {
-  out.entries.clear();
+omnindt::Expected<Profile> Profile::parse(const std::string &text) {
+  using Result = omnindt::Expected<Profile>;
+  Profile out;
   std::istringstream in(text);
   std::string line;
   int lineno = 0;
@@ -47,14 +48,12 @@ bool Profile::parse(const std::string &text, Profile &out, std::string &error) {
     if (words >> interval) {
       long long v = 0;
       if (!platform::parse_int(interval, v) || v < 0 || v > 3600000) {
-        error = "line " + std::to_string(lineno) + ": bad interval '" + interval + "' (ms)";
-        return false;
+        return Result::failure("line " + std::to_string(lineno) + ": bad interval '" + interval + "' (ms)");
       }
       e.interval_ms = static_cast<uint32_t>(v);
     }
     if (words >> extra) {
-      error = "line " + std::to_string(lineno) + ": expected 'topic [interval_ms]'";
-      return false;
+      return Result::failure("line " + std::to_string(lineno) + ": expected 'topic [interval_ms]'");
     }
     if (topic == "*") {
       everything_else = true;
@@ -62,8 +61,7 @@ bool Profile::parse(const std::string &text, Profile &out, std::string &error) {
       continue;
     }
     if (uORB::topic_by_name(topic.c_str()) == nullptr) {
-      error = "line " + std::to_string(lineno) + ": unknown topic '" + topic + "'";
-      return false;
+      return Result::failure("line " + std::to_string(lineno) + ": unknown topic '" + topic + "'");
     }
     out.entries.push_back(e);
   }
@@ -75,7 +73,7 @@ bool Profile::parse(const std::string &text, Profile &out, std::string &error) {
       if (!named) out.entries.push_back(ProfileEntry{name, everything_else_ms});
     }
   }
-  return true;
+  return out;
 }
 
 std::string Profile::to_text() const {

@@ -28,7 +28,7 @@ struct Profile {
   // Every topic of the image at full rate, except big ones (>= big_bytes) every big_interval_ms;
   // log_message is logged as text, not as data.
   static Profile default_profile(size_t big_bytes = 512, uint32_t big_interval_ms = 100);
-  static bool parse(const std::string &text, Profile &out, std::string &error);
+  static omnindt::Expected<Profile> parse(const std::string &text);
   std::string to_text() const;
 };
 

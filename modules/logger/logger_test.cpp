@@ -213,13 +213,14 @@ TEST_F(ULogLogger, TopicsSharingAMessageTypeStayApart) {
 }
 
 TEST_F(ULogLogger, ProfileIntervalThrottlesBigTopics) {
-  logger::Profile p;
-  std::string error;
-  ASSERT_TRUE(logger::Profile::parse("# big topic at 10 Hz\necheometer_ascan_typo 5\n", p, error) == false);
-  EXPECT_NE(error.find("unknown topic"), std::string::npos);
-  EXPECT_FALSE(logger::Profile::parse("cpuload -3\n", p, error));
-  EXPECT_FALSE(logger::Profile::parse("cpuload 3 4\n", p, error));
-  ASSERT_TRUE(logger::Profile::parse("echometer_ascan 100   # 10 Hz\n\ncpuload\n", p, error)) << error;
+  const omnindt::Expected<logger::Profile> typo = logger::Profile::parse("# big topic at 10 Hz\necheometer_ascan_typo 5\n");
+  ASSERT_FALSE(typo.ok());
+  EXPECT_NE(typo.error().find("unknown topic"), std::string::npos);
+  EXPECT_FALSE(logger::Profile::parse("cpuload -3\n").ok());
+  EXPECT_FALSE(logger::Profile::parse("cpuload 3 4\n").ok());
+  const omnindt::Expected<logger::Profile> parsed = logger::Profile::parse("echometer_ascan 100   # 10 Hz\n\ncpuload\n");
+  ASSERT_TRUE(parsed.ok()) << parsed.error();
+  const logger::Profile &p = parsed.value();
   ASSERT_EQ(p.entries.size(), 2u);
   EXPECT_EQ(p.entries[0].interval_ms, 100u);
   // The default profile throttles the 1 KiB A-scan.
@@ -303,9 +304,9 @@ LoopStats run_loop(bool with_logger, std::chrono::milliseconds disk_delay) {
       logger::LoggerCore &core;
       LoopStats &st;
     };
-    logger::Profile profile;
-    std::string error;
-    EXPECT_TRUE(logger::Profile::parse("echometer_ascan 0\nvehicle_command 0\n", profile, error));
+    const omnindt::Expected<logger::Profile> parsed = logger::Profile::parse("echometer_ascan 0\nvehicle_command 0\n");
+    EXPECT_TRUE(parsed.ok());
+    const logger::Profile profile = parsed.ok() ? parsed.value() : logger::Profile{};
     ulog::LogWriter::Options opt;
     opt.buffer_bytes = 32 * 1024;  // ~30 ms of this data rate: a 100 ms stall must overflow it
     logger::LoggerCore core(profile, opt);
