@@ -25,22 +25,21 @@ size_t primitive_size(std::string_view type) {
   return 0;
 }
 
-bool parse_fields(std::string_view fields, const std::function<size_t(std::string_view)> &nested_size,
-                  std::vector<FieldDescription> &out, std::string &error) {
-  out.clear();
+omnindt::Expected<std::vector<FieldDescription>> parse_fields(std::string_view fields,
+                                                              const std::function<size_t(std::string_view)> &nested_size) {
+  using Result = omnindt::Expected<std::vector<FieldDescription>>;
+  std::vector<FieldDescription> out;
   size_t offset = 0;
   while (!fields.empty()) {
     const size_t semi = fields.find(';');
     if (semi == std::string_view::npos) {
-      error = "field without ';'";
-      return false;
+      return Result::failure("field without ';'");
     }
     std::string_view item = fields.substr(0, semi);
     fields.remove_prefix(semi + 1);
     const size_t space = item.find(' ');
     if (space == std::string_view::npos || space == 0 || space + 1 >= item.size()) {
-      error = "malformed field '" + std::string(item) + "'";
-      return false;
+      return Result::failure("malformed field '" + std::string(item) + "'");
     }
     FieldDescription f;
     std::string_view type = item.substr(0, space);
@@ -48,13 +47,11 @@ bool parse_fields(std::string_view fields, const std::function<size_t(std::strin
     if (const size_t bracket = type.find('['); bracket != std::string_view::npos) {
       const size_t close = type.find(']', bracket);
       if (close == std::string_view::npos || close != type.size() - 1) {
-        error = "malformed array in '" + std::string(item) + "'";
-        return false;
+        return Result::failure("malformed array in '" + std::string(item) + "'");
       }
       f.array_size = std::atoi(std::string(type.substr(bracket + 1, close - bracket - 1)).c_str());
       if (f.array_size <= 0) {
-        error = "bad array size in '" + std::string(item) + "'";
-        return false;
+        return Result::failure("bad array size in '" + std::string(item) + "'");
       }
       type = type.substr(0, bracket);
     }
@@ -63,15 +60,14 @@ bool parse_fields(std::string_view fields, const std::function<size_t(std::strin
     if (f.element_size == 0) {
       f.element_size = nested_size ? nested_size(type) : 0;
       if (f.element_size == 0) {
-        error = "unknown type '" + f.type + "'";
-        return false;
+        return Result::failure("unknown type '" + f.type + "'");
       }
     }
     f.offset = offset;
     offset += f.element_size * static_cast<size_t>(f.array_size > 0 ? f.array_size : 1);
     out.push_back(std::move(f));
   }
-  return true;
+  return out;
 }
 
 namespace {
@@ -116,12 +112,12 @@ void print_value(std::ostream &out, const std::string &type, const unsigned char
 }
 
 void print_fields(std::ostream &out, const orb_metadata *meta, const unsigned char *data, int indent) {
-  std::vector<FieldDescription> fields;
-  std::string error;
-  if (!parse_fields(meta->o_fields, nested_from_topics, fields, error)) {
-    out << std::string(static_cast<size_t>(indent), ' ') << "(unreadable format: " << error << ")\n";
+  const omnindt::Expected<std::vector<FieldDescription>> parsed = parse_fields(meta->o_fields, nested_from_topics);
+  if (!parsed) {
+    out << std::string(static_cast<size_t>(indent), ' ') << "(unreadable format: " << parsed.error() << ")\n";
     return;
   }
+  const std::vector<FieldDescription> &fields = parsed.value();
   const std::string pad(static_cast<size_t>(indent), ' ');
   for (const FieldDescription &f : fields) {
     if (f.name.rfind("_padding", 0) == 0) {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "uorb/orb_metadata.hpp"
+#include "util/Expected.hpp"
 
 namespace uORB {
 
@@ -25,9 +26,9 @@ struct FieldDescription {
 size_t primitive_size(std::string_view type);
 
 // Splits "type[n] name;..." into fields with offsets. Nested sizes come from `nested_size`
-// (returns 0 for an unknown type). False, with a reason, on a malformed string.
-bool parse_fields(std::string_view fields, const std::function<size_t(std::string_view)> &nested_size,
-                  std::vector<FieldDescription> &out, std::string &error);
+// (returns 0 for an unknown type). Fails, with a reason, on a malformed string.
+omnindt::Expected<std::vector<FieldDescription>> parse_fields(std::string_view fields,
+                                                              const std::function<size_t(std::string_view)> &nested_size);
 
 // Prints every field by name, nested messages indented, padding skipped.
 void print_message(std::ostream &out, const orb_metadata *meta, const void *data);

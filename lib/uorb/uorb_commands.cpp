@@ -188,12 +188,12 @@ int publish_command(platform::Shell &sh, const platform::Args &args) {
     sh.out() << "uorb publish: no topic '" << args[2] << "'\n";
     return 1;
   }
-  std::vector<FieldDescription> fields;
-  std::string error;
-  if (!parse_fields(meta->o_fields, nullptr, fields, error)) {
+  const omnindt::Expected<std::vector<FieldDescription>> parsed = parse_fields(meta->o_fields, nullptr);
+  if (!parsed) {
     sh.out() << "uorb publish: " << meta->o_name << " has nested fields, which this command cannot set\n";
     return 1;
   }
+  const std::vector<FieldDescription> &fields = parsed.value();
   std::vector<uint64_t> buffer(meta->o_size / 8 + 1, 0);
   auto *bytes = reinterpret_cast<uint8_t *>(buffer.data());
   long long count = 1;

@@ -324,15 +324,15 @@ TEST_F(Bus, TwoPublishersOfOneInstanceAreSerialised) {
 }
 
 TEST_F(Bus, MessageFormatParsesAndPrintsByFieldName) {
-  std::vector<FieldDescription> fields;
-  std::string error;
-  ASSERT_TRUE(parse_fields(ORB_ID(cpuload)->o_fields, nullptr, fields, error)) << error;
+  const omnindt::Expected<std::vector<FieldDescription>> parsed = parse_fields(ORB_ID(cpuload)->o_fields, nullptr);
+  ASSERT_TRUE(parsed.ok()) << parsed.error();
+  const std::vector<FieldDescription> &fields = parsed.value();
   ASSERT_GE(fields.size(), 3u);
   EXPECT_EQ(fields[0].name, "timestamp");
   EXPECT_EQ(fields[1].offset, 8u);
-  EXPECT_FALSE(parse_fields("float x", nullptr, fields, error));
-  EXPECT_FALSE(parse_fields("mystery x;", nullptr, fields, error));
-  EXPECT_FALSE(parse_fields("float[0] x;", nullptr, fields, error));
+  EXPECT_FALSE(parse_fields("float x", nullptr).ok());
+  EXPECT_FALSE(parse_fields("mystery x;", nullptr).ok());
+  EXPECT_FALSE(parse_fields("float[0] x;", nullptr).ok());
   std::ostringstream out;
   cpuload_s m = load(0.5f);
   m.ram_usage = 12.25f;

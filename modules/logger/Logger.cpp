@@ -160,14 +160,15 @@ class Logger final : public platform::ModuleBase, public platform::ScheduledWork
     if (mode_.get() == 1) {
       arming_meta_ = uORB::topic_by_name("vehicle_status");
       if (arming_meta_ != nullptr) {
-        std::vector<uORB::FieldDescription> fields;
-        std::string error;
-        uORB::parse_fields(arming_meta_->o_fields, [](std::string_view n) {
-          const orb_metadata *m = uORB::message_by_name(std::string(n).c_str());
-          return m ? static_cast<size_t>(m->o_size) : size_t{0};
-        }, fields, error);
-        for (const auto &f : fields) {
-          if (f.name == "arming_state") arming_offset_ = static_cast<int>(f.offset);
+        const omnindt::Expected<std::vector<uORB::FieldDescription>> fields =
+            uORB::parse_fields(arming_meta_->o_fields, [](std::string_view n) {
+              const orb_metadata *m = uORB::message_by_name(std::string(n).c_str());
+              return m ? static_cast<size_t>(m->o_size) : size_t{0};
+            });
+        if (fields) {
+          for (const auto &f : fields.value()) {
+            if (f.name == "arming_state") arming_offset_ = static_cast<int>(f.offset);
+          }
         }
       }
       if (arming_offset_ < 0) {

@@ -61,10 +61,10 @@ class TopicDigest {
   }
   static void blank_wall_clock_fields(const orb_metadata *meta, void *data) {
     if (std::strstr(meta->o_fields, "compute_time_us") == nullptr) return;
-    std::vector<uORB::FieldDescription> fields;
-    std::string error;
-    uORB::parse_fields(meta->o_fields, nullptr, fields, error);
-    for (const auto &f : fields) {
+    // The topics with this field have no nested types, so the table parses without sizes.
+    const omnindt::Expected<std::vector<uORB::FieldDescription>> fields = uORB::parse_fields(meta->o_fields, nullptr);
+    if (!fields) return;
+    for (const auto &f : fields.value()) {
       if (f.name == "compute_time_us") std::memset(static_cast<char *>(data) + f.offset, 0, f.element_size);
     }
   }
