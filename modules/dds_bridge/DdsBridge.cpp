@@ -114,7 +114,10 @@ std::unique_ptr<DdsBridge> DdsBridge::create(platform::Shell &, const platform::
     }
   }
   auto module = std::make_unique<DdsBridge>();
-  if (!module->init(o, error)) return nullptr;
+  if (const omnindt::Status initialised = module->init(o); !initialised) {
+    error = initialised.error();
+    return nullptr;
+  }
   return module;
 }
 
@@ -130,22 +133,21 @@ void DdsBridge::updateParams() {
   checker_.set_limits(l);
 }
 
-bool DdsBridge::init(const DdsBridgeOptions &o, std::string &error) {
+omnindt::Status DdsBridge::init(const DdsBridgeOptions &o) {
+  using omnindt::Status;
   updateParams();
   // Where and who: namespace, domain, participant.
   std::string ns = o.ns_set ? o.ns : (param_ns_idx_.get() >= 0 ? "uav_" + std::to_string(param_ns_idx_.get()) : "");
   auto normalized = dds::normalize_namespace(ns);
   if (!normalized.ok()) {
-    error = normalized.error();
-    return false;
+    return Status::failure(normalized.error());
   }
   ns_ = normalized.value();
   domain_id_ = o.domain_id >= 0 ? o.domain_id : param_domain_.get();
   const std::string topics = o.topics_file.empty() ? platform::romfs_path("dds/dds_topics.yaml") : o.topics_file;
   auto table = dds::load_topic_table(topics);
   if (!table.ok()) {
-    error = table.error();
-    return false;
+    return Status::failure(table.error());
   }
   dds::ParticipantConfig cfg;
   cfg.domain_id = domain_id_;
@@ -159,8 +161,7 @@ bool DdsBridge::init(const DdsBridgeOptions &o, std::string &error) {
   }
   auto participant = dds::DdsParticipant::create(cfg);
   if (!participant.ok()) {
-    error = participant.error();
-    return false;
+    return Status::failure(participant.error());
   }
   participant_ = std::move(participant.value());
 
@@ -170,8 +171,7 @@ bool DdsBridge::init(const DdsBridgeOptions &o, std::string &error) {
       for (const auto &[field, param] : e.fill_params) {
         const int idx = ParamStore::instance().find(param);
         if (idx < 0) {
-          error = topics + ": " + e.topic + ": fill " + field + ": no parameter " + param;
-          return false;
+          return Status::failure(topics + ": " + e.topic + ": fill " + field + ": no parameter " + param);
         }
         for (auto &[name, value] : e.mapping.fill) {
           if (name == field) value = ParamStore::instance().get(idx);
@@ -179,8 +179,7 @@ bool DdsBridge::init(const DdsBridgeOptions &o, std::string &error) {
       }
       auto codec = dds::CdrCodec::create(e.codec->uorb(), e.wire, e.mapping);
       if (!codec.ok()) {
-        error = codec.error();
-        return false;
+        return Status::failure(codec.error());
       }
       e.codec = std::make_shared<const dds::CdrCodec>(std::move(codec.value()));
     }
@@ -189,8 +188,7 @@ bool DdsBridge::init(const DdsBridgeOptions &o, std::string &error) {
     const std::string wire = dds::wire_topic(ns_, true, e.wire_name);
     auto writer = participant_->create_writer(wire, *out->entry.codec, e.qos);
     if (!writer.ok()) {
-      error = writer.error();
-      return false;
+      return Status::failure(writer.error());
     }
     out->writer = std::move(writer.value());
     // 5 % slack: a topic published at exactly the limit is not thinned by jitter.
@@ -224,8 +222,7 @@ bool DdsBridge::init(const DdsBridgeOptions &o, std::string &error) {
       ScheduleNow();  // published at the bridge's next turn, not the next tick (under the lock: see ~DdsBridge)
     });
     if (!reader.ok()) {
-      error = reader.error();
-      return false;
+      return Status::failure(reader.error());
     }
     in->reader = std::move(reader.value());
     inbound_.push_back(std::move(in));
@@ -240,7 +237,7 @@ bool DdsBridge::init(const DdsBridgeOptions &o, std::string &error) {
   // Publications and arrivals wake the bridge; the tick sends what a rate limit held back and
   // publishes the status.
   ScheduleOnInterval(static_cast<hrt_abstime>(1e6 / param_rate_.get()));
-  return true;
+  return Status::success();
 }
 
 dds::InboundClock DdsBridge::clock_at(hrt_abstime arrival) const {

@@ -61,7 +61,7 @@ class DdsBridge final : public platform::ModuleBase, public platform::ScheduledW
   ~DdsBridge() override;
 
   static std::unique_ptr<DdsBridge> create(platform::Shell &shell, const platform::Args &args, std::string &error);
-  bool init(const DdsBridgeOptions &options, std::string &error);
+  omnindt::Status init(const DdsBridgeOptions &options);
   platform::WorkItem *work_item() override { return this; }
   void print_status(std::ostream &out) const override;
   int custom_command(platform::Shell &shell, const platform::Args &args) override;
