@@ -40,23 +40,23 @@ const char *toString(SortiePhase phase) {
   return i < sizeof(names) / sizeof(names[0]) ? names[i] : "?";
 }
 
-std::string validate(const SortieConfig &c) {
+Status validate(const SortieConfig &c) {
   auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
-  if (!c.tipHomeBody.allFinite()) return "tip position not finite";
-  if (!std::isfinite(c.probeYaw)) return "probe yaw not finite";
+  if (!c.tipHomeBody.allFinite()) return Status::failure("tip position not finite");
+  if (!std::isfinite(c.probeYaw)) return Status::failure("probe yaw not finite");
   if (!positive(c.route.speed) || !positive(c.route.accel) || !positive(c.route.yawRate) || !positive(c.route.yawAccel)) {
-    return "route speed and acceleration limits must be finite and > 0";
+    return Status::failure("route speed and acceleration limits must be finite and > 0");
   }
   if (!positive(c.approachSpeed) || !positive(c.settlePosition) || !positive(c.settleSpeed) || !positive(c.settleTimeout) ||
       !positive(c.requestRetry) || !positive(c.startTimeout) || !positive(c.measureEstimate) || !positive(c.landSpeed)) {
-    return "speeds, tolerances and timeouts must be finite and > 0";
+    return Status::failure("speeds, tolerances and timeouts must be finite and > 0");
   }
   if (!std::isfinite(c.entryMargin) || c.entryMargin < 0 || !std::isfinite(c.settleTime) || c.settleTime < 0 ||
       !std::isfinite(c.rateAfter) || c.rateAfter < 0) {
-    return "margins and times must be finite and >= 0";
+    return Status::failure("margins and times must be finite and >= 0");
   }
-  if (c.requestTries < 1) return "request tries must be >= 1";
-  return {};
+  if (c.requestTries < 1) return Status::failure("request tries must be >= 1");
+  return Status::success();
 }
 
 Waypoint standoffPose(const PlanPoint &p, const SortieConfig &config, double along) {
@@ -133,7 +133,7 @@ Expected<std::vector<Waypoint>> Sortie::legBetween(const Waypoint &from, const s
 
 Status Sortie::start(const InspectionPlan &plan, const SortieConfig &config, const SortieInput &in, std::string startUtc) {
   if (active()) return Status::failure("a sortie is under way");
-  if (const std::string e = validate(config); !e.empty()) return Status::failure("sortie settings invalid: " + e);
+  if (const Status valid = validate(config); !valid) return Status::failure("sortie settings invalid: " + valid.error());
   if (plan.points.empty()) return Status::failure(plan.source + ": the plan has no point");
   if (!in.poseValid || !in.position.allFinite() || !std::isfinite(in.yaw)) return Status::failure("no valid position estimate");
   if (!in.landed) return Status::failure("the vehicle is not on the ground (a sortie starts landed)");
@@ -144,7 +144,7 @@ Status Sortie::start(const InspectionPlan &plan, const SortieConfig &config, con
   plan_ = plan;
   config_ = config;
   config_.route.speed = plan.flight.cruiseSpeed;
-  if (const std::string e = validate(config_); !e.empty()) return Status::failure("sortie settings invalid: " + e);
+  if (const Status valid = validate(config_); !valid) return Status::failure("sortie settings invalid: " + valid.error());
   planner_.emplace(plan_.structure, plan_.flight.clearance);
   home_ = in.position;
   home_yaw_ = in.yaw;

@@ -67,8 +67,8 @@ struct SortieConfig {
   double landSpeed{0.5};        // for the time to land [m/s]
   double rateAfter{20.0};       // the battery rate counts after this long in flight [s]
 };
-// Empty when valid, else what is wrong.
-std::string validate(const SortieConfig &config);
+// Success, or what is wrong.
+Status validate(const SortieConfig &config);
 
 struct SortieInput {
   uint64_t nowUs{0};
