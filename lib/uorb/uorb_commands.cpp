@@ -16,6 +16,8 @@
 namespace uORB {
 namespace {
 
+using namespace time_literals;
+
 constexpr const char *kListenerUsage =
     "listener <topic> [-i <instance>] [-n <count>] [-t <timeout s>]\n"
     "  prints the latest sample, then waits for count-1 more (default timeout 2 s)";
@@ -71,7 +73,7 @@ int listener(platform::Shell &sh, const platform::Args &args) {
   }
   while (printed < count) {
     const bool got = sh.wait_until([&] { return sub.update(static_cast<void *>(buffer.data())); },
-                                   static_cast<hrt_abstime>(timeout_s * 1e6), 1000);
+                                   static_cast<hrt_abstime>(timeout_s * 1e6), 1_ms);
     if (!got) {
       sh.out() << "listener: no new sample of " << meta->o_name << " within " << timeout_s << " s\n";
       return 1;
@@ -278,7 +280,7 @@ int uorb_command(platform::Shell &sh, const platform::Args &args) {
     table.print(sh.out());
     return 0;
   }
-  constexpr hrt_abstime kRefreshPeriod = 1000000;
+  constexpr hrt_abstime kRefreshPeriod = 1_s;
   for (long long shown = 0; refreshes == 0 || shown < refreshes; ++shown) {
     if (sh.can_be_interrupted()) {
       sh.out() << "\033[2J\033[H";  // clear the terminal and home the cursor, like PX4's top
@@ -288,7 +290,7 @@ int uorb_command(platform::Shell &sh, const platform::Args &args) {
     if (refreshes != 0 && shown + 1 == refreshes) {
       break;
     }
-    if (sh.wait_until([&sh] { return sh.interrupted(); }, kRefreshPeriod, 10000)) {
+    if (sh.wait_until([&sh] { return sh.interrupted(); }, kRefreshPeriod, 10_ms)) {
       break;
     }
   }

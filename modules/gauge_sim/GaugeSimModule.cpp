@@ -211,7 +211,7 @@ void GaugeSimModule::publishPump(hrt_abstime now) {
   s.empty = p.empty;
   pump_status_pub_.publish(s);
   last_pump_ = p;
-  next_pump_status_ = now + (p.running ? 100000u : 1000000u);  // 10 Hz while pumping, else 1 Hz
+  next_pump_status_ = now + (p.running ? 100_ms : 1_s);  // 10 Hz while pumping, else 1 Hz
 }
 
 double GaugeSimModule::plateAt(const Eigen::Vector3d &tip) const {

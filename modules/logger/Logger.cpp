@@ -179,7 +179,7 @@ class Logger final : public platform::ModuleBase, public platform::ScheduledWork
         status_buf_.assign(arming_meta_->o_size, 0);
       }
     }
-    ScheduleOnInterval(1000000ULL / static_cast<uint64_t>(std::max<int32_t>(rate_.get(), 1)));
+    ScheduleOnInterval(1_s / static_cast<uint64_t>(std::max<int32_t>(rate_.get(), 1)));
   }
 
   bool armed() {

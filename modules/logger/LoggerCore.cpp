@@ -18,6 +18,8 @@
 
 namespace logger {
 
+using namespace time_literals;
+
 // ---------------------------------------------------------------- Profile
 
 Profile Profile::default_profile(size_t big_bytes, uint32_t big_interval_ms) {
@@ -258,7 +260,7 @@ void LoggerCore::update() {
                           std::string_view(lm.text, strnlen(lm.text, sizeof(lm.text))));
   }
   log_parameter_changes();
-  if (now - last_sync_ >= 1000000) {
+  if (now - last_sync_ >= 1_s) {
     writer_.write_sync();
     last_sync_ = now;
   }

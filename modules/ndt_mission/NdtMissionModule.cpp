@@ -383,7 +383,7 @@ int NdtMissionModule::sortieCommand(platform::Shell &shell, const platform::Args
       std::lock_guard<std::mutex> lock(sortie_mutex_);
       return !pending_plan_ && !sortie_.active();
     };
-    const bool done = shell.wait_until(ended, static_cast<hrt_abstime>(seconds * 1e6), 100000);
+    const bool done = shell.wait_until(ended, static_cast<hrt_abstime>(seconds * 1e6), 100_ms);
     if (!done) shell.out() << "ndt_mission: sortie still under way after " << args[3] << " s\n";
     return done ? 0 : 1;
   }

@@ -176,7 +176,7 @@ void Simulator::updateBattery(hrt_abstime now) {
   }
   battery_last_ = now;
   if (now < next_battery_) return;
-  next_battery_ = now + 100000;
+  next_battery_ = now + 100_ms;
   battery_status_s b{};
   b.timestamp = now;
   b.connected = true;

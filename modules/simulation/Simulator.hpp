@@ -74,10 +74,10 @@ class Simulator final : public platform::ModuleBase, public platform::ScheduledW
   std::unique_ptr<sim::ImuModel> imu_;
   std::unique_ptr<sim::VisualOdometryModel> vio_;
   hrt_abstime t0_{0};
-  hrt_abstime gt_period_us_{4000};
+  hrt_abstime gt_period_us_{4_ms};
   hrt_abstime next_gt_{0};
   uint16_t failed_rotors_{0};
-  static constexpr hrt_abstime kEscSignalTimeout = 100000;  // us without actuator_motors
+  static constexpr hrt_abstime kEscSignalTimeout = 100_ms;  // without actuator_motors
   hrt_abstime motors_received_at_{0};
   bool esc_signal_lost_{false};
   bool armed_{false};
