@@ -15,29 +15,29 @@ uint64_t micros(double s) { return static_cast<uint64_t>(std::llround(s * 1e6));
 
 Status validate(const GaugeSimConfig &c) {
   auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
-  if (!positive(c.plateThicknessMm)) return Status::failure("plate thickness must be positive");
-  if (!positive(c.materialVelocity) || !positive(c.referenceVelocity)) {
+  if (!positive(c.plate_thickness_mm)) return Status::failure("plate thickness must be positive");
+  if (!positive(c.material_velocity_m_s) || !positive(c.reference_velocity_m_s)) {
     return Status::failure("sound velocities must be positive");
   }
-  if (!std::isfinite(c.noiseStdMm) || c.noiseStdMm < 0.0) return Status::failure("noise must be finite and >= 0");
-  if (!std::isfinite(c.forceMin) || !std::isfinite(c.forceMax) || c.forceMin < 0.0 || c.forceMax <= c.forceMin) {
+  if (!std::isfinite(c.noise_std_mm) || c.noise_std_mm < 0.0) return Status::failure("noise must be finite and >= 0");
+  if (!std::isfinite(c.force_min_n) || !std::isfinite(c.force_max_n) || c.force_min_n < 0.0 || c.force_max_n <= c.force_min_n) {
     return Status::failure("coupling force band must satisfy 0 <= min < max");
   }
-  if (!positive(c.maxMisalignmentDeg) || c.maxMisalignmentDeg >= 90.0) {
+  if (!positive(c.max_misalignment_deg) || c.max_misalignment_deg >= 90.0) {
     return Status::failure("misalignment limit must be in (0, 90) deg");
   }
-  if (!positive(c.pumpRate) || !positive(c.doseVolume)) {
+  if (!positive(c.pump_rate_ml_s) || !positive(c.dose_volume_ml)) {
     return Status::failure("pump rate and dose volume must be positive");
   }
-  if (!std::isfinite(c.reservoirVolume) || c.reservoirVolume < 0.0) {
+  if (!std::isfinite(c.reservoir_volume_ml) || c.reservoir_volume_ml < 0.0) {
     return Status::failure("reservoir must be finite and >= 0");
   }
-  if (!positive(c.maxRunTime)) return Status::failure("maximum run time must be positive");
-  if (c.gelUses < 1) return Status::failure("a dose must last at least one contact");
-  if (!std::isfinite(c.contactEndTime) || c.contactEndTime < 0.0) {
+  if (!positive(c.max_run_time_s)) return Status::failure("maximum run time must be positive");
+  if (c.gel_uses < 1) return Status::failure("a dose must last at least one contact");
+  if (!std::isfinite(c.contact_end_time_s) || c.contact_end_time_s < 0.0) {
     return Status::failure("contact end time must be >= 0");
   }
-  if (!positive(c.truthTimeout)) return Status::failure("truth timeout must be positive");
+  if (!positive(c.truth_timeout_s)) return Status::failure("truth timeout must be positive");
   return Status::success();
 }
 
@@ -55,7 +55,7 @@ const char *toString(Coupling c) {
 }
 
 GaugeSim::GaugeSim(const GaugeSimConfig &config) : config_(config) {
-  pump_.reservoir = std::max(0.0, config.reservoirVolume);
+  pump_.reservoir = std::max(0.0, config.reservoir_volume_ml);
   pump_.empty = pump_.reservoir <= 0.0;
 }
 
@@ -63,7 +63,7 @@ Status GaugeSim::setConfig(const GaugeSimConfig &config) {
   Status status = validate(config);
   if (!status) return status;
   config_ = config;
-  uses_left_ = std::min(uses_left_, config_.gelUses);
+  uses_left_ = std::min(uses_left_, config_.gel_uses);
   return status;
 }
 
@@ -75,10 +75,10 @@ Status GaugeSim::command(const PumpCommand &cmd, uint64_t t_us) {
     pump_.running = false;
     return Status::success();
   }
-  if (!std::isfinite(cmd.duration) || cmd.duration <= 0.0 || cmd.duration > config_.maxRunTime) {
+  if (!std::isfinite(cmd.duration) || cmd.duration <= 0.0 || cmd.duration > config_.max_run_time_s) {
     pump_.running = false;
     pump_.runTime = 0.0;
-    return Status::failure("run duration must be in (0, " + std::to_string(config_.maxRunTime) + "] s");
+    return Status::failure("run duration must be in (0, " + std::to_string(config_.max_run_time_s) + "] s");
   }
   pump_.running = true;
   pump_.runTime = 0.0;
@@ -92,12 +92,12 @@ void GaugeSim::advancePump(uint64_t t_us) {
     const uint64_t end = std::min(t_us, pump_until_us_);
     const double dt = end > last_update_us_ ? seconds(end - last_update_us_) : 0.0;
     pump_.runTime += dt;
-    const double delivered = std::min(config_.pumpRate * dt, pump_.reservoir);
+    const double delivered = std::min(config_.pump_rate_ml_s * dt, pump_.reservoir);
     pump_.reservoir -= delivered;
     tip_gel_ += delivered;
-    while (tip_gel_ >= config_.doseVolume - 1e-12) {
-      tip_gel_ = std::max(0.0, tip_gel_ - config_.doseVolume);
-      uses_left_ = config_.gelUses;
+    while (tip_gel_ >= config_.dose_volume_ml - 1e-12) {
+      tip_gel_ = std::max(0.0, tip_gel_ - config_.dose_volume_ml);
+      uses_left_ = config_.gel_uses;
       if (pump_.doses < UINT16_MAX) ++pump_.doses;
     }
     if (t_us >= pump_until_us_) pump_.running = false;
@@ -110,7 +110,7 @@ void GaugeSim::trackContact(uint64_t t_us, const ContactTruth &truth) {
   if (truth.inContact) {
     touching_ = true;
     last_touch_us_ = t_us;
-  } else if (touching_ && t_us - last_touch_us_ >= micros(config_.contactEndTime)) {
+  } else if (touching_ && t_us - last_touch_us_ >= micros(config_.contact_end_time_s)) {
     touching_ = false;
     ++contacts_;
     if (uses_left_ > 0 && --uses_left_ == 0) tip_gel_ = 0.0;  // the last of the dose wiped off
@@ -135,20 +135,20 @@ void GaugeSim::update(uint64_t t_us, const ContactTruth *truth) {
 }
 
 Coupling GaugeSim::coupling(uint64_t t_us) const {
-  if (!have_truth_ || t_us - truth_us_ > micros(config_.truthTimeout) || !std::isfinite(truth_.normalForce)) {
+  if (!have_truth_ || t_us - truth_us_ > micros(config_.truth_timeout_s) || !std::isfinite(truth_.normalForce)) {
     return Coupling::kNoTruth;
   }
   if (!truth_.inContact) return Coupling::kNoContact;
   if (!gelApplied()) return Coupling::kNoGel;
-  if (truth_.normalForce < config_.forceMin) return Coupling::kForceLow;
-  if (truth_.normalForce > config_.forceMax) return Coupling::kForceHigh;
-  if (!(misalignment_deg_ <= config_.maxMisalignmentDeg)) return Coupling::kMisaligned;  // NaN too
+  if (truth_.normalForce < config_.force_min_n) return Coupling::kForceLow;
+  if (truth_.normalForce > config_.force_max_n) return Coupling::kForceHigh;
+  if (!(misalignment_deg_ <= config_.max_misalignment_deg)) return Coupling::kMisaligned;  // NaN too
   return Coupling::kCoupled;
 }
 
 double GaugeSim::reading(Rng &rng) const {
-  const double mm = config_.plateThicknessMm + config_.noiseStdMm * rng.normal();
-  return std::max(0.0, mm) * config_.referenceVelocity / config_.materialVelocity;
+  const double mm = config_.plate_thickness_mm + config_.noise_std_mm * rng.normal();
+  return std::max(0.0, mm) * config_.reference_velocity_m_s / config_.material_velocity_m_s;
 }
 
 void GaugeSim::wipeGel() {

@@ -1,15 +1,17 @@
 #pragma once
 // The SITL thickness gauge and couplant pump: from the contact truth, whether the probe is
 // acoustically coupled and what the gauge reads; the pump moves gel from a reservoir to the tip.
-//  - Coupled: gel on the tip, in contact, normal force in [forceMin, forceMax], probe axis within
-//    maxMisalignmentDeg of the surface's inward normal, contact truth not older than truthTimeout.
-//  - Gel: a run pumps pumpRate ml/s out of the reservoir (nothing once it is empty); every
-//    doseVolume that reaches the tip is one dose, which leaves the gel "applied" for gelUses
-//    contacts. A contact ends after contactEndTime of free air (so bounces while touching down
+//  - Coupled: gel on the tip, in contact, normal force in [force_min_n, force_max_n], probe axis
+//    within max_misalignment_deg of the surface's inward normal, contact truth not older than
+//    truth_timeout_s.
+//  - Gel: a run pumps pump_rate_ml_s out of the reservoir (nothing once it is empty); every
+//    dose_volume_ml that reaches the tip is one dose, which leaves the gel "applied" for gel_uses
+//    contacts. A contact ends after contact_end_time_s of free air (so bounces while touching down
 //    count once); each ended contact uses one use, and after the last the tip is dry. A new dose
 //    restores all uses. Several uses per dose let the mission re-seat the probe inside one cycle.
-//  - Reading: the plate's thickness plus N(0, noiseStdMm), expressed at the gauge's reference
-//    velocity (a Cygnus reads at 6400 m/s: raw = true * referenceVelocity / materialVelocity).
+//  - Reading: the plate's thickness plus N(0, noise_std_mm), expressed at the gauge's reference
+//    velocity (a Cygnus reads at 6400 m/s: raw = true * reference_velocity_m_s /
+//    material_velocity_m_s).
 // Limits: coupling is all or nothing (no partial echo loss, no gel thickness in the reading); the
 // pump has no lag; gel pumped while pressed counts like gel pumped in free air.
 
@@ -24,20 +26,20 @@
 namespace omnindt::sim {
 
 struct GaugeSimConfig {
-  double plateThicknessMm{19.0};
-  double materialVelocity{5920.0};   // m/s, the plate's (steel)
-  double referenceVelocity{6400.0};  // m/s, the gauge's
-  double noiseStdMm{0.01};           // before the gauge rounds to its resolution
-  double forceMin{2.5};              // N, coupling band on the normal force
-  double forceMax{5.0};              // N
-  double maxMisalignmentDeg{3.0};    // between the probe axis and the surface's inward normal
-  double pumpRate{0.5};              // ml/s
-  double doseVolume{0.5};            // ml on the tip for a full dose
-  double reservoirVolume{20.0};      // ml at start
-  double maxRunTime{10.0};           // s, longest run command accepted
-  int gelUses{3};                    // contacts one dose lasts
-  double contactEndTime{0.1};        // s of free air that end a contact
-  double truthTimeout{0.05};         // s; older contact truth: not coupled
+  double plate_thickness_mm{19.0};
+  double material_velocity_m_s{5920.0};   // the plate's (steel)
+  double reference_velocity_m_s{6400.0};  // the gauge's
+  double noise_std_mm{0.01};              // before the gauge rounds to its resolution
+  double force_min_n{2.5};                // coupling band on the normal force
+  double force_max_n{5.0};
+  double max_misalignment_deg{3.0};       // between the probe axis and the surface's inward normal
+  double pump_rate_ml_s{0.5};
+  double dose_volume_ml{0.5};             // on the tip for a full dose
+  double reservoir_volume_ml{20.0};       // at start
+  double max_run_time_s{10.0};            // longest run command accepted
+  int gel_uses{3};                        // contacts one dose lasts
+  double contact_end_time_s{0.1};         // of free air that end a contact
+  double truth_timeout_s{0.05};           // older contact truth: not coupled
 };
 
 // Refused with why unless the configuration is usable.
@@ -77,7 +79,7 @@ class GaugeSim {
   const GaugeSimConfig &config() const { return config_; }
 
   // A pump command at t_us. Repeated ids are ignored; run with a duration that is not finite, not
-  // positive or above maxRunTime is refused (with the reason): the pump stays off and the id is
+  // positive or above max_run_time_s is refused (with the reason): the pump stays off and the id is
   // acknowledged, so the commander sees the refusal instead of waiting. run = false stops.
   Status command(const PumpCommand &cmd, uint64_t t_us);
   // Advances the pump and the gel to t_us; `truth` is the latest contact truth if a new one came.

@@ -121,7 +121,7 @@ TEST(GaugeSim, PumpRefusesBadCommandsAndStopsOnRequest) {
 
 TEST(GaugeSim, AnEmptyReservoirDispensesNothing) {
   GaugeSimConfig c;
-  c.reservoirVolume = 0.75;
+  c.reservoir_volume_ml = 0.75;
   GaugeSim g{c};
   ASSERT_TRUE(g.command({1, true, 2.0}, 0));
   g.update(3000 * kMs, nullptr);
@@ -138,7 +138,7 @@ TEST(GaugeSim, AnEmptyReservoirDispensesNothing) {
 
 TEST(GaugeSim, ADoseLastsTheConfiguredContactsAndBouncesCountOnce) {
   GaugeSimConfig c;
-  c.gelUses = 2;
+  c.gel_uses = 2;
   GaugeSim g{c};
   uint64_t t = prime(g, 0, 1);
   const ContactTruth press = pressing(3.5), air = free_air();
@@ -168,7 +168,7 @@ TEST(GaugeSim, ADoseLastsTheConfiguredContactsAndBouncesCountOnce) {
 
 TEST(GaugeSim, ReadingIsThePlateAtTheReferenceVelocityWithSeededNoise) {
   GaugeSimConfig c;
-  c.noiseStdMm = 0.05;
+  c.noise_std_mm = 0.05;
   const GaugeSim g{c};
   Rng a(3), b(3);
   double sum = 0, sq = 0;
@@ -182,7 +182,7 @@ TEST(GaugeSim, ReadingIsThePlateAtTheReferenceVelocityWithSeededNoise) {
   const double mean = sum / n, sd = std::sqrt(sq / n - mean * mean);
   EXPECT_NEAR(mean, 19.0 * 6400.0 / 5920.0, 0.002);
   EXPECT_NEAR(sd, 0.05 * 6400.0 / 5920.0, 0.002);
-  c.noiseStdMm = 0.0;
+  c.noise_std_mm = 0.0;
   Rng r(1);
   EXPECT_DOUBLE_EQ(GaugeSim{c}.reading(r), 19.0 * 6400.0 / 5920.0);
 }
@@ -195,12 +195,12 @@ TEST(GaugeSim, InvalidConfigurationsAreRefused) {
     const Status status = g.setConfig(c);
     return !status && !status.error().empty();
   };
-  EXPECT_TRUE(bad([](GaugeSimConfig &c) { c.plateThicknessMm = 0; }));
-  EXPECT_TRUE(bad([](GaugeSimConfig &c) { c.materialVelocity = NAN; }));
-  EXPECT_TRUE(bad([](GaugeSimConfig &c) { c.forceMax = c.forceMin; }));
-  EXPECT_TRUE(bad([](GaugeSimConfig &c) { c.maxMisalignmentDeg = 90; }));
-  EXPECT_TRUE(bad([](GaugeSimConfig &c) { c.gelUses = 0; }));
-  EXPECT_TRUE(bad([](GaugeSimConfig &c) { c.noiseStdMm = -1; }));
+  EXPECT_TRUE(bad([](GaugeSimConfig &c) { c.plate_thickness_mm = 0; }));
+  EXPECT_TRUE(bad([](GaugeSimConfig &c) { c.material_velocity_m_s = NAN; }));
+  EXPECT_TRUE(bad([](GaugeSimConfig &c) { c.force_max_n = c.force_min_n; }));
+  EXPECT_TRUE(bad([](GaugeSimConfig &c) { c.max_misalignment_deg = 90; }));
+  EXPECT_TRUE(bad([](GaugeSimConfig &c) { c.gel_uses = 0; }));
+  EXPECT_TRUE(bad([](GaugeSimConfig &c) { c.noise_std_mm = -1; }));
   const Status accepted = g.setConfig(GaugeSimConfig{});
   EXPECT_TRUE(accepted) << accepted.error();
 }

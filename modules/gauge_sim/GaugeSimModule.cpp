@@ -78,25 +78,25 @@ std::unique_ptr<GaugeSimModule> GaugeSimModule::create(platform::Shell &, const 
 sim::GaugeSimConfig GaugeSimModule::buildConfig() const {
   auto d = [](float v) { return static_cast<double>(v); };
   sim::GaugeSimConfig c;
-  c.plateThicknessMm = d(param_thick_.get());
-  c.materialVelocity = d(param_vel_.get());
-  c.referenceVelocity = echometer::cygnus::kReferenceVelocity;
-  c.noiseStdMm = d(param_noise_.get());
-  c.forceMin = d(param_f_min_.get());
-  c.forceMax = d(param_f_max_.get());
-  c.maxMisalignmentDeg = d(param_align_.get());
-  c.pumpRate = d(param_pump_rate_.get());
-  c.doseVolume = d(param_dose_.get());
-  c.reservoirVolume = d(param_gel_.get());
-  c.maxRunTime = d(param_pump_tmax_.get());
-  c.gelUses = param_gel_uses_.get();
+  c.plate_thickness_mm = d(param_thick_.get());
+  c.material_velocity_m_s = d(param_vel_.get());
+  c.reference_velocity_m_s = echometer::cygnus::kReferenceVelocity;
+  c.noise_std_mm = d(param_noise_.get());
+  c.force_min_n = d(param_f_min_.get());
+  c.force_max_n = d(param_f_max_.get());
+  c.max_misalignment_deg = d(param_align_.get());
+  c.pump_rate_ml_s = d(param_pump_rate_.get());
+  c.dose_volume_ml = d(param_dose_.get());
+  c.reservoir_volume_ml = d(param_gel_.get());
+  c.max_run_time_s = d(param_pump_tmax_.get());
+  c.gel_uses = param_gel_uses_.get();
   return c;
 }
 
 void GaugeSimModule::updateParams() {
   ModuleParams::updateParams();
   sim::GaugeSimConfig c = buildConfig();
-  if (std::isfinite(plate_mm_)) c.plateThicknessMm = plate_mm_;
+  if (std::isfinite(plate_mm_)) c.plate_thickness_mm = plate_mm_;
   const Status status = model_->setConfig(c);
   config_error_ = status.error();  // empty once a set is accepted
   if (!status) {
