@@ -48,7 +48,7 @@ int main(int argc, char **argv) {
       std::fprintf(stderr, "omnindt-sortie-report: --date %s\n", d.error().c_str());
       return 1;
     }
-    options.surveyDate = d.value();
+    options.survey_date = d.value();
   }
   if (out.empty()) out = std::filesystem::path(records).parent_path().string();
   if (out.empty()) out = ".";

@@ -74,40 +74,40 @@ Expected<double> corrosionRate(const Reading &earlier, const Reading &later) {
   return (earlier.thickness - later.thickness) / yearsBetween(earlier.date, later.date);
 }
 
-std::optional<double> remainingLife(double tActual, double tRequired, double rate) {
-  if (tActual <= tRequired) return 0.0;
+std::optional<double> remainingLife(double t_actual_mm, double t_required_mm, double rate) {
+  if (t_actual_mm <= t_required_mm) return 0.0;
   if (!(rate > 0.0)) return std::nullopt;
-  return (tActual - tRequired) / rate;
+  return (t_actual_mm - t_required_mm) / rate;
 }
 
-Date nextInspection(const Date &survey, std::optional<double> remainingLifeYears, double maxIntervalYears) {
-  const double interval = remainingLifeYears ? std::min(0.5 * *remainingLifeYears, maxIntervalYears) : maxIntervalYears;
+Date nextInspection(const Date &survey, std::optional<double> remaining_life_years, double max_interval_years) {
+  const double interval = remaining_life_years ? std::min(0.5 * *remaining_life_years, max_interval_years) : max_interval_years;
   return addYears(survey, interval);
 }
 
-Expected<Assessment> assess(double tActual, const Date &survey, double tRequired, std::vector<Reading> readings,
-                            double maxIntervalYears) {
+Expected<Assessment> assess(double t_actual_mm, const Date &survey, double t_required_mm, std::vector<Reading> readings,
+                            double max_interval_years) {
   Assessment a;
-  a.belowRequired = tActual < tRequired;
+  a.below_required = t_actual_mm < t_required_mm;
   std::sort(readings.begin(), readings.end(), [](const Reading &x, const Reading &y) { return x.date < y.date; });
-  const Reading actual{survey, tActual};
+  const Reading actual{survey, t_actual_mm};
   if (!readings.empty()) {
     const Expected<double> lt = corrosionRate(readings.front(), actual);
     const Expected<double> st = corrosionRate(readings.back(), actual);
     if (!lt) return Expected<Assessment>::failure(lt.error());
     if (!st) return Expected<Assessment>::failure(st.error());
-    a.longTermRate = lt.value();
-    a.shortTermRate = st.value();
-    a.governingRate = std::max(lt.value(), st.value());
-    a.remainingLife = remainingLife(tActual, tRequired, *a.governingRate);
-    a.unboundedLife = !a.remainingLife.has_value();
-  } else if (a.belowRequired || tActual == tRequired) {
-    a.remainingLife = 0.0;
+    a.long_term_rate_mm_year = lt.value();
+    a.short_term_rate_mm_year = st.value();
+    a.governing_rate_mm_year = std::max(lt.value(), st.value());
+    a.remaining_life_years = remainingLife(t_actual_mm, t_required_mm, *a.governing_rate_mm_year);
+    a.unbounded_life = !a.remaining_life_years.has_value();
+  } else if (a.below_required || t_actual_mm == t_required_mm) {
+    a.remaining_life_years = 0.0;
   }
-  if (a.remainingLife && *a.remainingLife == 0.0) {
-    a.nextInspection = survey;
+  if (a.remaining_life_years && *a.remaining_life_years == 0.0) {
+    a.next_inspection = survey;
   } else {
-    a.nextInspection = nextInspection(survey, a.remainingLife, maxIntervalYears);
+    a.next_inspection = nextInspection(survey, a.remaining_life_years, max_interval_years);
   }
   return a;
 }

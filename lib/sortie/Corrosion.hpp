@@ -44,23 +44,23 @@ struct Reading {
 // (t_earlier − t_later) / years; refused when the later date is not after the earlier one.
 Expected<double> corrosionRate(const Reading &earlier, const Reading &later);
 // (t_actual − t_required) / rate; 0 at or below t_required; nullopt (unbounded) for rate ≤ 0.
-std::optional<double> remainingLife(double tActual, double tRequired, double rate);
+std::optional<double> remainingLife(double t_actual_mm, double t_required_mm, double rate);
 // The survey date plus min(RL / 2, maxInterval); RL unbounded: maxInterval.
-Date nextInspection(const Date &survey, std::optional<double> remainingLifeYears, double maxIntervalYears);
+Date nextInspection(const Date &survey, std::optional<double> remaining_life_years, double max_interval_years);
 
 struct Assessment {
-  std::optional<double> longTermRate;   // mm/year
-  std::optional<double> shortTermRate;  // mm/year
-  std::optional<double> governingRate;  // max(LT, ST)
-  std::optional<double> remainingLife;  // years; nullopt: no rate, or no measurable loss
-  bool unboundedLife{false};            // a rate exists and is ≤ 0
-  Date nextInspection;
-  bool belowRequired{false};
+  std::optional<double> long_term_rate_mm_year;   // mm/year
+  std::optional<double> short_term_rate_mm_year;  // mm/year
+  std::optional<double> governing_rate_mm_year;   // max(LT, ST)
+  std::optional<double> remaining_life_years;     // years; nullopt: no rate, or no measurable loss
+  bool unbounded_life{false};                     // a rate exists and is ≤ 0
+  Date next_inspection;
+  bool below_required{false};
 };
 
-// The whole assessment of one point read `tActual` on `survey`, from its earlier `readings`
+// The whole assessment of one point read `t_actual_mm` on `survey`, from its earlier `readings`
 // (any order; readings on or after the survey date are refused).
-Expected<Assessment> assess(double tActual, const Date &survey, double tRequired, std::vector<Reading> readings,
-                            double maxIntervalYears);
+Expected<Assessment> assess(double t_actual_mm, const Date &survey, double t_required_mm, std::vector<Reading> readings,
+                            double max_interval_years);
 
 }  // namespace omnindt::sortie

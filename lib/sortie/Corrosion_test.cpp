@@ -38,14 +38,14 @@ TEST(SortieCorrosion, RatesRemainingLifeAndNextInspectionByHand) {
   const auto a = assess(7.45, d("2026-06-01"), 7.0,
                         {{d("2020-06-01"), 8.4}, {d("2012-06-01"), 9.5}, {d("2016-06-01"), 9.0}}, 10.0);
   ASSERT_TRUE(a) << a.error();
-  EXPECT_NEAR(*a.value().longTermRate, lt, 1e-12);
-  EXPECT_NEAR(*a.value().shortTermRate, st, 1e-12);
-  EXPECT_NEAR(*a.value().governingRate, st, 1e-12);  // the short-term rate governs
-  EXPECT_NEAR(*a.value().remainingLife, rl, 1e-9);
-  EXPECT_FALSE(a.value().belowRequired);
+  EXPECT_NEAR(*a.value().long_term_rate_mm_year, lt, 1e-12);
+  EXPECT_NEAR(*a.value().short_term_rate_mm_year, st, 1e-12);
+  EXPECT_NEAR(*a.value().governing_rate_mm_year, st, 1e-12);  // the short-term rate governs
+  EXPECT_NEAR(*a.value().remaining_life_years, rl, 1e-9);
+  EXPECT_FALSE(a.value().below_required);
   // Half the remaining life: 1.420735 y = 518.9 days -> 518 days after 2026-06-01.
-  EXPECT_EQ(toString(a.value().nextInspection), "2027-11-01");
-  EXPECT_EQ(a.value().nextInspection.days - d("2026-06-01").days, 518);
+  EXPECT_EQ(toString(a.value().next_inspection), "2027-11-01");
+  EXPECT_EQ(a.value().next_inspection.days - d("2026-06-01").days, 518);
 }
 
 TEST(SortieCorrosion, LongTermGovernsWhenFaster) {
@@ -53,35 +53,35 @@ TEST(SortieCorrosion, LongTermGovernsWhenFaster) {
   const auto a = assess(8.98, d("2021-01-01"), 6.0, {{d("2010-01-01"), 10.0}, {d("2020-01-01"), 9.0}}, 10.0).value();
   const double lt = 1.02 / (4018.0 / 365.25);  // 0.092720
   const double st = 0.02 / (366.0 / 365.25);   // 0.019959
-  EXPECT_NEAR(*a.longTermRate, lt, 1e-12);
-  EXPECT_NEAR(*a.shortTermRate, st, 1e-12);
-  EXPECT_NEAR(*a.governingRate, lt, 1e-12);
-  EXPECT_NEAR(*a.remainingLife, 2.98 / lt, 1e-9);  // 32.14 y: half is beyond the 10-year cap
-  EXPECT_EQ(toString(a.nextInspection), "2031-01-01");  // 3652.5 d -> 3652 d (2 leap days)
+  EXPECT_NEAR(*a.long_term_rate_mm_year, lt, 1e-12);
+  EXPECT_NEAR(*a.short_term_rate_mm_year, st, 1e-12);
+  EXPECT_NEAR(*a.governing_rate_mm_year, lt, 1e-12);
+  EXPECT_NEAR(*a.remaining_life_years, 2.98 / lt, 1e-9);  // 32.14 y: half is beyond the 10-year cap
+  EXPECT_EQ(toString(a.next_inspection), "2031-01-01");  // 3652.5 d -> 3652 d (2 leap days)
 }
 
 TEST(SortieCorrosion, BelowRequiredIsDueNow) {
   const auto a = assess(9.2, d("2026-12-16"), 9.5, {{d("2020-06-01"), 10.9}}, 10.0).value();
-  EXPECT_TRUE(a.belowRequired);
-  EXPECT_DOUBLE_EQ(*a.remainingLife, 0.0);
-  EXPECT_EQ(a.nextInspection, d("2026-12-16"));
+  EXPECT_TRUE(a.below_required);
+  EXPECT_DOUBLE_EQ(*a.remaining_life_years, 0.0);
+  EXPECT_EQ(a.next_inspection, d("2026-12-16"));
   // Without history too.
   const auto b = assess(9.2, d("2026-12-16"), 9.5, {}, 10.0).value();
-  EXPECT_TRUE(b.belowRequired);
-  EXPECT_DOUBLE_EQ(*b.remainingLife, 0.0);
-  EXPECT_FALSE(b.longTermRate.has_value());
+  EXPECT_TRUE(b.below_required);
+  EXPECT_DOUBLE_EQ(*b.remaining_life_years, 0.0);
+  EXPECT_FALSE(b.long_term_rate_mm_year.has_value());
 }
 
 TEST(SortieCorrosion, NoLossIsUnboundedAndNoHistoryHasNoRate) {
   const auto grow = assess(12.8, d("2026-01-01"), 9.5, {{d("2020-01-01"), 12.7}}, 10.0).value();
-  EXPECT_LT(*grow.governingRate, 0.0);
-  EXPECT_FALSE(grow.remainingLife.has_value());
-  EXPECT_TRUE(grow.unboundedLife);
-  EXPECT_EQ(toString(grow.nextInspection), "2036-01-01");  // the 10-year cap (3652 d)
+  EXPECT_LT(*grow.governing_rate_mm_year, 0.0);
+  EXPECT_FALSE(grow.remaining_life_years.has_value());
+  EXPECT_TRUE(grow.unbounded_life);
+  EXPECT_EQ(toString(grow.next_inspection), "2036-01-01");  // the 10-year cap (3652 d)
   const auto none = assess(12.0, d("2026-01-01"), 9.5, {}, 10.0).value();
-  EXPECT_FALSE(none.longTermRate.has_value());
-  EXPECT_FALSE(none.remainingLife.has_value());
-  EXPECT_FALSE(none.unboundedLife);
+  EXPECT_FALSE(none.long_term_rate_mm_year.has_value());
+  EXPECT_FALSE(none.remaining_life_years.has_value());
+  EXPECT_FALSE(none.unbounded_life);
 }
 
 TEST(SortieCorrosion, RefusesReadingsNotBeforeTheSurvey) {

@@ -154,12 +154,12 @@ PlanPoint readPoint(const Reader &r, const YAML::Node &n, const InspectionPlan &
   bool found = false;
   for (size_t i = 0; i < plan.structure.size(); ++i) {
     if (plan.structure[i].id == p.surface) {
-      p.surfaceIndex = i;
+      p.surface_index = i;
       found = true;
     }
   }
   if (!found) r.fail(surfaceNode, what + ": no surface '" + p.surface + "' in the structure");
-  const Surface &s = plan.structure[p.surfaceIndex];
+  const Surface &s = plan.structure[p.surface_index];
 
   const YAML::Node positionNode = r.need(n, "position", what);
   p.position = r.vec3(positionNode, what + " position");
@@ -200,8 +200,8 @@ PlanPoint readPoint(const Reader &r, const YAML::Node &n, const InspectionPlan &
   const YAML::Node nominalNode = r.need(n, "nominal", what);
   p.nominal = thickness(nominalNode, what + " nominal");
   const YAML::Node requiredNode = r.need(n, "t_required", what);
-  p.tRequired = thickness(requiredNode, what + " t_required");
-  if (p.tRequired >= p.nominal) r.fail(requiredNode, what + ": t_required must be below the nominal thickness");
+  p.t_required_mm = thickness(requiredNode, what + " t_required");
+  if (p.t_required_mm >= p.nominal) r.fail(requiredNode, what + ": t_required must be below the nominal thickness");
   if (const YAML::Node readings = n["readings"]) {
     if (!readings.IsSequence()) r.fail(readings, what + " readings must be a list of {date, thickness}");
     for (const YAML::Node &rd : readings) {
@@ -255,37 +255,37 @@ InspectionPlan readPlan(const Reader &r, const YAML::Node &root) {
   if (const YAML::Node l = root["limits"]) {
     r.requireMap(l, "limits");
     r.keys(l, "limits", {"battery_reserve", "max_wind", "time_budget"});
-    plan.limits.batteryReserve = r.number(l, "battery_reserve", "limits", plan.limits.batteryReserve);
-    if (!(plan.limits.batteryReserve >= 0.0 && plan.limits.batteryReserve < 1.0)) {
+    plan.limits.battery_reserve = r.number(l, "battery_reserve", "limits", plan.limits.battery_reserve);
+    if (!(plan.limits.battery_reserve >= 0.0 && plan.limits.battery_reserve < 1.0)) {
       r.failKey(l, "battery_reserve", "limits battery_reserve must be a fraction in [0, 1)");
     }
-    plan.limits.maxWind = r.positive(l, "max_wind", "limits", plan.limits.maxWind);
-    plan.limits.timeBudget = r.positive(l, "time_budget", "limits", plan.limits.timeBudget);
+    plan.limits.max_wind_m_s = r.positive(l, "max_wind", "limits", plan.limits.max_wind_m_s);
+    plan.limits.time_budget_s = r.positive(l, "time_budget", "limits", plan.limits.time_budget_s);
   }
   if (const YAML::Node f = root["flight"]) {
     r.requireMap(f, "flight");
     r.keys(f, "flight", {"takeoff_altitude", "clearance", "cruise_speed", "max_tries", "reseat_offset", "order"});
     FlightSettings &s = plan.flight;
-    s.takeoffAltitude = r.positive(f, "takeoff_altitude", "flight", s.takeoffAltitude);
+    s.takeoff_altitude_m = r.positive(f, "takeoff_altitude", "flight", s.takeoff_altitude_m);
     s.clearance = r.positive(f, "clearance", "flight", s.clearance);
-    s.cruiseSpeed = r.positive(f, "cruise_speed", "flight", s.cruiseSpeed);
-    if (s.cruiseSpeed > 3.0) r.failKey(f, "cruise_speed", "flight cruise_speed must be <= 3 m/s");
-    const double tries = r.number(f, "max_tries", "flight", s.maxTries);
+    s.cruise_speed_m_s = r.positive(f, "cruise_speed", "flight", s.cruise_speed_m_s);
+    if (s.cruise_speed_m_s > 3.0) r.failKey(f, "cruise_speed", "flight cruise_speed must be <= 3 m/s");
+    const double tries = r.number(f, "max_tries", "flight", s.max_tries);
     if (tries < 1 || tries > 10 || tries != std::round(tries)) r.failKey(f, "max_tries", "flight max_tries must be 1..10");
-    s.maxTries = static_cast<int>(tries);
-    s.reseatOffset = r.number(f, "reseat_offset", "flight", s.reseatOffset);
-    if (s.reseatOffset < 0.0 || s.reseatOffset > 0.1) r.failKey(f, "reseat_offset", "flight reseat_offset must be in [0, 0.1] m");
+    s.max_tries = static_cast<int>(tries);
+    s.reseat_offset_m = r.number(f, "reseat_offset", "flight", s.reseat_offset_m);
+    if (s.reseat_offset_m < 0.0 || s.reseat_offset_m > 0.1) r.failKey(f, "reseat_offset", "flight reseat_offset must be in [0, 0.1] m");
     if (const YAML::Node order = f["order"]) {
       const std::string o = r.text(order, "flight order");
       if (o != "listed" && o != "nearest") r.fail(order, "flight order must be 'listed' or 'nearest'");
-      s.nearestNext = o == "nearest";
+      s.nearest_next = o == "nearest";
     }
   }
   if (const YAML::Node rep = root["report"]) {
     r.requireMap(rep, "report");
     r.keys(rep, "report", {"max_interval_years", "flag_remaining_life_years"});
-    plan.report.maxIntervalYears = r.positive(rep, "max_interval_years", "report", plan.report.maxIntervalYears);
-    plan.report.flagRemainingLife = r.positive(rep, "flag_remaining_life_years", "report", plan.report.flagRemainingLife);
+    plan.report.max_interval_years = r.positive(rep, "max_interval_years", "report", plan.report.max_interval_years);
+    plan.report.flag_remaining_life_years = r.positive(rep, "flag_remaining_life_years", "report", plan.report.flag_remaining_life_years);
   }
 
   const YAML::Node points = r.need(root, "points", "the plan");
@@ -349,8 +349,8 @@ Expected<WorldTruth> parseTruth(const std::string &yamlText, const std::string &
     r.keys(root, "the world truth", {"plan", "default_thickness", "point_radius", "thickness"});
     WorldTruth t;
     t.plan = r.text(r.need(root, "plan", "the world truth"), "plan");
-    t.defaultThickness = r.positive(root, "default_thickness", "the world truth", std::nullopt);
-    t.pointRadius = r.positive(root, "point_radius", "the world truth", t.pointRadius);
+    t.default_thickness_mm = r.positive(root, "default_thickness", "the world truth", std::nullopt);
+    t.point_radius_m = r.positive(root, "point_radius", "the world truth", t.point_radius_m);
     const YAML::Node th = r.need(root, "thickness", "the world truth");
     r.requireMap(th, "thickness");
     for (const auto &kv : th) {

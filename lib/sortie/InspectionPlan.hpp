@@ -24,11 +24,11 @@ namespace omnindt::sortie {
 struct PlanPoint {
   std::string id;       // CML name
   std::string surface;  // id of its Surface
-  size_t surfaceIndex{0};
+  size_t surface_index{0};
   Eigen::Vector3d position{Eigen::Vector3d::Zero()};  // on the surface, NED [m]
   Eigen::Vector3d normal{-Eigen::Vector3d::UnitX()};  // outward, unit (the surface's, checked)
   double nominal{0.0};     // mm
-  double tRequired{0.0};   // mm, minimum allowed
+  double t_required_mm{0.0};  // mm, minimum allowed
   std::vector<Reading> readings;  // earlier surveys
   double force{0.0};       // N: the contact force (the plan default unless overridden)
   double standoff{0.0};    // m: probe tip at home to the surface before the cycle
@@ -36,23 +36,23 @@ struct PlanPoint {
 };
 
 struct SortieLimits {
-  double batteryReserve{0.25};  // remaining fraction that must be left on landing
-  double maxWind{8.0};          // m/s: wind estimate above this ends the sortie
-  double timeBudget{1200.0};    // s from take-off to landing
+  double battery_reserve{0.25};  // remaining fraction that must be left on landing
+  double max_wind_m_s{8.0};      // m/s: wind estimate above this ends the sortie
+  double time_budget_s{1200.0};  // s from take-off to landing
 };
 
 struct FlightSettings {
-  double takeoffAltitude{1.5};  // m above home
-  double clearance{1.0};        // m: the path keeps this from the structure
-  double cruiseSpeed{1.0};      // m/s along the path
-  int maxTries{3};              // NDT cycles per point before it is skipped
-  double reseatOffset{0.01};    // m: a retry moves the standoff pose this far along the surface
-  bool nearestNext{false};      // false: the listed order; true: nearest unvisited point next
+  double takeoff_altitude_m{1.5};  // m above home
+  double clearance{1.0};           // m: the path keeps this from the structure
+  double cruise_speed_m_s{1.0};    // m/s along the path
+  int max_tries{3};                // NDT cycles per point before it is skipped
+  double reseat_offset_m{0.01};    // m: a retry moves the standoff pose this far along the surface
+  bool nearest_next{false};        // false: the listed order; true: nearest unvisited point next
 };
 
 struct ReportSettings {
-  double maxIntervalYears{10.0};     // next inspection at most this far from the survey
-  double flagRemainingLife{4.0};     // years: a shorter remaining life is flagged
+  double max_interval_years{10.0};        // next inspection at most this far from the survey
+  double flag_remaining_life_years{4.0};  // years: a shorter remaining life is flagged
 };
 
 struct InspectionPlan {
@@ -74,8 +74,8 @@ Expected<InspectionPlan> loadPlan(const std::string &path);
 // corroded point reads thinner) and away from every point. Format: lib/sortie/README.md.
 struct WorldTruth {
   std::string plan;  // the plan file it belongs to (relative to the truth file or ROMFS)
-  double defaultThickness{0.0};  // mm, away from every point
-  double pointRadius{0.1};       // m: within this of a point the point's thickness is read
+  double default_thickness_mm{0.0};  // mm, away from every point
+  double point_radius_m{0.1};        // m: within this of a point the point's thickness is read
   std::vector<std::pair<std::string, double>> thickness;  // point id -> mm
 };
 Expected<WorldTruth> parseTruth(const std::string &yamlText, const std::string &name);

@@ -59,10 +59,10 @@ TEST(SortiePlan, TheBundledExampleLoads) {
   EXPECT_EQ(plan.points[3].force, 3.0);     // override
   EXPECT_EQ(plan.points[0].force, 3.5);     // default
   EXPECT_EQ(plan.points[5].standoff, 0.03);
-  EXPECT_EQ(plan.points[6].surfaceIndex, 1u);
+  EXPECT_EQ(plan.points[6].surface_index, 1u);
   EXPECT_EQ(plan.points[1].readings.size(), 2u);
-  EXPECT_EQ(plan.limits.batteryReserve, 0.30);
-  EXPECT_EQ(plan.limits.timeBudget, 900.0);
+  EXPECT_EQ(plan.limits.battery_reserve, 0.30);
+  EXPECT_EQ(plan.limits.time_budget_s, 900.0);
   EXPECT_EQ(toString(*plan.installed), "2012-06-01");
   const auto truth = loadTruth(std::string(OMNINDT_ROMFS) + "/sortie/two_walls.truth.yaml");
   ASSERT_TRUE(truth) << truth.error();

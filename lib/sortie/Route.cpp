@@ -19,7 +19,7 @@ double wrapPi(double a) {
 
 Route::Route(std::vector<Waypoint> waypoints, const RouteLimits &l) : waypoints_(std::move(waypoints)) {
   const bool limitsOk = std::isfinite(l.speed) && l.speed > 0 && std::isfinite(l.accel) && l.accel > 0 &&
-                        std::isfinite(l.yawRate) && l.yawRate > 0 && std::isfinite(l.yawAccel) && l.yawAccel > 0;
+                        std::isfinite(l.yaw_rate_rad_s) && l.yaw_rate_rad_s > 0 && std::isfinite(l.yaw_accel_rad_s2) && l.yaw_accel_rad_s2 > 0;
   if (!limitsOk && !waypoints_.empty()) waypoints_.resize(1);
   for (size_t i = 1; i < waypoints_.size(); ++i) {
     const double length = (waypoints_[i].position - waypoints_[i - 1].position).norm();
@@ -32,15 +32,15 @@ Route::Route(std::vector<Waypoint> waypoints, const RouteLimits &l) : waypoints_
     }
     // σ's limits: the tighter of translation and rotation.
     const double speed = std::min(l.speed, waypoints_[i].speed > 0 ? waypoints_[i].speed : l.speed);
-    leg.vmax = std::min(length > 1e-9 ? speed / length : kInf, turn > 1e-9 ? l.yawRate / turn : kInf);
-    leg.amax = std::min(length > 1e-9 ? l.accel / length : kInf, turn > 1e-9 ? l.yawAccel / turn : kInf);
+    leg.vmax = std::min(length > 1e-9 ? speed / length : kInf, turn > 1e-9 ? l.yaw_rate_rad_s / turn : kInf);
+    leg.amax = std::min(length > 1e-9 ? l.accel / length : kInf, turn > 1e-9 ? l.yaw_accel_rad_s2 / turn : kInf);
     if (leg.vmax * leg.vmax / leg.amax >= 1.0) {  // never reaches vmax: a triangle
-      leg.accelTime = std::sqrt(1.0 / leg.amax);
-      leg.vmax = leg.amax * leg.accelTime;
-      leg.duration = 2.0 * leg.accelTime;
+      leg.accel_time_s = std::sqrt(1.0 / leg.amax);
+      leg.vmax = leg.amax * leg.accel_time_s;
+      leg.duration = 2.0 * leg.accel_time_s;
     } else {
-      leg.accelTime = leg.vmax / leg.amax;
-      leg.duration = 1.0 / leg.vmax + leg.accelTime;
+      leg.accel_time_s = leg.vmax / leg.amax;
+      leg.duration = 1.0 / leg.vmax + leg.accel_time_s;
     }
     duration_ += leg.duration;
     legs_.push_back(leg);
@@ -69,7 +69,7 @@ RouteSetpoint Route::at(double t) const {
   const double tau = std::clamp(t - leg.start, 0.0, leg.duration);
   double s = 1.0, v = 0.0, a = 0.0;
   if (leg.duration > 0) {
-    const double ta = leg.accelTime, T = leg.duration;
+    const double ta = leg.accel_time_s, T = leg.duration;
     if (tau < ta) {
       a = leg.amax;
       v = leg.amax * tau;

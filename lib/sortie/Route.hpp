@@ -2,8 +2,8 @@
 // A route for the offboard setpoint: a 3D polyline with a yaw at every vertex, flown leg by leg,
 // stopping at each vertex. Each leg follows one trapezoidal profile of its progress σ ∈ [0, 1]
 // whose speed and acceleration limits keep both the translation (speed, accel) and the yaw
-// (yawRate, yawAccel) within bounds, so position, velocity, acceleration, yaw and yaw rate are
-// consistent (the position controller gets the velocity and acceleration as feed-forward).
+// (yaw_rate_rad_s, yaw_accel_rad_s2) within bounds, so position, velocity, acceleration, yaw and
+// yaw rate are consistent (the position controller gets the velocity and acceleration as feed-forward).
 // Pure: the setpoint is a function of the time since the route started.
 
 #include <limits>
@@ -20,10 +20,10 @@ struct Waypoint {
 };
 
 struct RouteLimits {
-  double speed{1.0};     // [m/s]
-  double accel{0.5};     // [m/s^2]
-  double yawRate{0.5};   // [rad/s]
-  double yawAccel{0.5};  // [rad/s^2]
+  double speed{1.0};             // [m/s]
+  double accel{0.5};             // [m/s^2]
+  double yaw_rate_rad_s{0.5};    // [rad/s]
+  double yaw_accel_rad_s2{0.5};  // [rad/s^2]
 };
 
 struct RouteSetpoint {
@@ -52,7 +52,7 @@ class Route {
   struct Leg {
     double start{0}, duration{0};
     double vmax{0}, amax{0};  // of σ
-    double accelTime{0};      // ramp duration (= duration / 2 for a triangle)
+    double accel_time_s{0};   // ramp duration (= duration / 2 for a triangle)
   };
   std::vector<Waypoint> waypoints_;
   std::vector<Leg> legs_;

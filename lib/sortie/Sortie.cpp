@@ -42,20 +42,20 @@ const char *toString(SortiePhase phase) {
 
 Status validate(const SortieConfig &c) {
   auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
-  if (!c.tipHomeBody.allFinite()) return Status::failure("tip position not finite");
-  if (!std::isfinite(c.probeYaw)) return Status::failure("probe yaw not finite");
-  if (!positive(c.route.speed) || !positive(c.route.accel) || !positive(c.route.yawRate) || !positive(c.route.yawAccel)) {
+  if (!c.tip_home_body_m.allFinite()) return Status::failure("tip position not finite");
+  if (!std::isfinite(c.probe_yaw_rad)) return Status::failure("probe yaw not finite");
+  if (!positive(c.route.speed) || !positive(c.route.accel) || !positive(c.route.yaw_rate_rad_s) || !positive(c.route.yaw_accel_rad_s2)) {
     return Status::failure("route speed and acceleration limits must be finite and > 0");
   }
-  if (!positive(c.approachSpeed) || !positive(c.settlePosition) || !positive(c.settleSpeed) || !positive(c.settleTimeout) ||
-      !positive(c.requestRetry) || !positive(c.startTimeout) || !positive(c.measureEstimate) || !positive(c.landSpeed)) {
+  if (!positive(c.approach_speed_m_s) || !positive(c.settle_position_m) || !positive(c.settle_speed_m_s) || !positive(c.settle_timeout_s) ||
+      !positive(c.request_retry_s) || !positive(c.start_timeout_s) || !positive(c.measure_estimate_s) || !positive(c.land_speed_m_s)) {
     return Status::failure("speeds, tolerances and timeouts must be finite and > 0");
   }
-  if (!std::isfinite(c.entryMargin) || c.entryMargin < 0 || !std::isfinite(c.settleTime) || c.settleTime < 0 ||
-      !std::isfinite(c.rateAfter) || c.rateAfter < 0) {
+  if (!std::isfinite(c.entry_margin_m) || c.entry_margin_m < 0 || !std::isfinite(c.settle_time_s) || c.settle_time_s < 0 ||
+      !std::isfinite(c.rate_after_s) || c.rate_after_s < 0) {
     return Status::failure("margins and times must be finite and >= 0");
   }
-  if (c.requestTries < 1) return Status::failure("request tries must be >= 1");
+  if (c.request_tries < 1) return Status::failure("request tries must be >= 1");
   return Status::success();
 }
 
@@ -63,9 +63,9 @@ Waypoint standoffPose(const PlanPoint &p, const SortieConfig &config, double alo
   const Eigen::Vector3d n = p.normal.normalized();
   const Eigen::Vector3d tangent(-n.y(), n.x(), 0.0);
   Waypoint w;
-  w.yaw = wrapPi(std::atan2(-n.y(), -n.x()) - config.probeYaw);
+  w.yaw = wrapPi(std::atan2(-n.y(), -n.x()) - config.probe_yaw_rad);
   const Eigen::Vector3d tip = p.position + along * tangent + p.standoff * n;
-  w.position = tip - Eigen::AngleAxisd(w.yaw, Eigen::Vector3d::UnitZ()) * config.tipHomeBody;
+  w.position = tip - Eigen::AngleAxisd(w.yaw, Eigen::Vector3d::UnitZ()) * config.tip_home_body_m;
   return w;
 }
 
@@ -78,7 +78,7 @@ Waypoint entryPose(const PlanPoint &p, const Surface &surface, const Waypoint &s
 
 Waypoint Sortie::hoverHome() const {
   Waypoint w;
-  w.position = home_ - plan_.flight.takeoffAltitude * Eigen::Vector3d::UnitZ();
+  w.position = home_ - plan_.flight.takeoff_altitude_m * Eigen::Vector3d::UnitZ();
   w.yaw = home_yaw_;
   return w;
 }
@@ -99,13 +99,13 @@ Expected<std::vector<Waypoint>> Sortie::legBetween(const Waypoint &from, const s
   Waypoint a = from, b = to;
   if (fromPoint) {
     const PlanPoint &p = plan_.points[*fromPoint];
-    a = entryPose(p, plan_.structure[p.surfaceIndex], from, clearance, config_.entryMargin);
-    a.speed = config_.approachSpeed;
+    a = entryPose(p, plan_.structure[p.surface_index], from, clearance, config_.entry_margin_m);
+    a.speed = config_.approach_speed_m_s;
     leg.push_back(a);
   }
   if (toPoint) {
     const PlanPoint &p = plan_.points[*toPoint];
-    b = entryPose(p, plan_.structure[p.surfaceIndex], to, clearance, config_.entryMargin);
+    b = entryPose(p, plan_.structure[p.surface_index], to, clearance, config_.entry_margin_m);
   }
   (void)toHome;
   const auto path = planner_->plan(xy(a.position), xy(b.position));
@@ -125,25 +125,25 @@ Expected<std::vector<Waypoint>> Sortie::legBetween(const Waypoint &from, const s
   leg.push_back(b);
   if (toPoint) {
     Waypoint last = to;
-    last.speed = config_.approachSpeed;
+    last.speed = config_.approach_speed_m_s;
     leg.push_back(last);
   }
   return leg;
 }
 
-Status Sortie::start(const InspectionPlan &plan, const SortieConfig &config, const SortieInput &in, std::string startUtc) {
+Status Sortie::start(const InspectionPlan &plan, const SortieConfig &config, const SortieInput &in, std::string start_utc) {
   if (active()) return Status::failure("a sortie is under way");
   if (const Status valid = validate(config); !valid) return Status::failure("sortie settings invalid: " + valid.error());
   if (plan.points.empty()) return Status::failure(plan.source + ": the plan has no point");
-  if (!in.poseValid || !in.position.allFinite() || !std::isfinite(in.yaw)) return Status::failure("no valid position estimate");
+  if (!in.pose_valid || !in.position.allFinite() || !std::isfinite(in.yaw)) return Status::failure("no valid position estimate");
   if (!in.landed) return Status::failure("the vehicle is not on the ground (a sortie starts landed)");
-  if (std::isfinite(in.battery) && in.battery <= plan.limits.batteryReserve) {
+  if (std::isfinite(in.battery) && in.battery <= plan.limits.battery_reserve) {
     return Status::failure(fmt("battery %.0f %% is at or below the reserve %.0f %%", 100 * in.battery,
-                               100 * plan.limits.batteryReserve));
+                               100 * plan.limits.battery_reserve));
   }
   plan_ = plan;
   config_ = config;
-  config_.route.speed = plan.flight.cruiseSpeed;
+  config_.route.speed = plan.flight.cruise_speed_m_s;
   if (const Status valid = validate(config_); !valid) return Status::failure("sortie settings invalid: " + valid.error());
   planner_.emplace(plan_.structure, plan_.flight.clearance);
   home_ = in.position;
@@ -155,12 +155,12 @@ Status Sortie::start(const InspectionPlan &plan, const SortieConfig &config, con
   for (size_t i = 0; i < n; ++i) {
     const PlanPoint &p = plan_.points[i];
     standoffs_.push_back(standoffPose(p, config_));
-    entries_.push_back(entryPose(p, plan_.structure[p.surfaceIndex], standoffs_.back(), plan_.flight.clearance, config_.entryMargin));
+    entries_.push_back(entryPose(p, plan_.structure[p.surface_index], standoffs_.back(), plan_.flight.clearance, config_.entry_margin_m));
     if (planner_->blocked(xy(entries_.back().position))) {
       return Status::failure(where(i) + ": its entry pose is within the clearance of another surface");
     }
     for (size_t k = 0; k < plan_.structure.size(); ++k) {
-      if (k != p.surfaceIndex && plan_.structure[k].distance(standoffs_.back().position) < 0.5 * plan_.flight.clearance) {
+      if (k != p.surface_index && plan_.structure[k].distance(standoffs_.back().position) < 0.5 * plan_.flight.clearance) {
         return Status::failure(where(i) + ": at its standoff pose the vehicle is within half the clearance of " +
                                plan_.structure[k].id);
       }
@@ -175,7 +175,7 @@ Status Sortie::start(const InspectionPlan &plan, const SortieConfig &config, con
   Waypoint from = hoverHome();
   for (size_t k = 0; k < n; ++k) {
     size_t best = k;
-    if (plan_.flight.nearestNext) {
+    if (plan_.flight.nearest_next) {
       double bestLength = std::numeric_limits<double>::infinity();
       for (size_t i = 0; i < n; ++i) {
         if (used[i]) continue;
@@ -192,7 +192,7 @@ Status Sortie::start(const InspectionPlan &plan, const SortieConfig &config, con
   }
   // Every leg flies, and what it takes to get home from each point.
   return_s_.assign(n, 0.0);
-  const double landS = plan_.flight.takeoffAltitude / config_.landSpeed + 3.0;
+  const double landS = plan_.flight.takeoff_altitude_m / config_.land_speed_m_s + 3.0;
   std::optional<size_t> previous;
   for (size_t k = 0; k <= n; ++k) {
     const std::optional<size_t> next = k < n ? std::optional<size_t>(order_[k]) : std::nullopt;
@@ -213,9 +213,9 @@ Status Sortie::start(const InspectionPlan &plan, const SortieConfig &config, con
 
   log_ = SortieLog{};
   log_.plan = plan_.source;
-  log_.startUtc = std::move(startUtc);
-  log_.startUs = in.nowUs;
-  log_.batteryStart = in.battery;
+  log_.start_utc = std::move(start_utc);
+  log_.start_us = in.now_us;
+  log_.battery_start = in.battery;
   for (const PlanPoint &p : plan_.points) {
     PointLog pl;
     pl.id = p.id;
@@ -246,7 +246,7 @@ void Sortie::abort() {
 
 void Sortie::enter(SortiePhase phase, SortieOutput &out, const std::string &why) {
   phase_ = phase;
-  out.statusChanged = true;
+  out.status_changed = true;
   if (phase == SortiePhase::Idle || phase == SortiePhase::Done || phase == SortiePhase::PilotControl) return;
   std::string text = "sortie: ";
   if (phase == SortiePhase::Transit || phase == SortiePhase::Settle || phase == SortiePhase::Measure) {
@@ -268,8 +268,8 @@ void Sortie::setSub(Sub sub, const SortieInput &in) {
 }
 
 bool Sortie::request(const SortieInput &in, SortieOutput &out, VehicleRequest::Kind kind, double altitude) {
-  if (t(in) - request_time_ < config_.requestRetry) return true;
-  if (request_count_ >= config_.requestTries) return false;
+  if (t(in) - request_time_ < config_.request_retry_s) return true;
+  if (request_count_ >= config_.request_tries) return false;
   out.vehicle.push_back({kind, altitude});
   request_time_ = t(in);
   ++request_count_;
@@ -278,18 +278,18 @@ bool Sortie::request(const SortieInput &in, SortieOutput &out, VehicleRequest::K
 
 std::optional<std::string> Sortie::earlyReturnReason(const SortieInput &in, double extraS, double returnS) const {
   if (abort_requested_) return std::string("aborted");
-  if (std::isfinite(in.wind) && in.wind > plan_.limits.maxWind) return std::string("wind");
+  if (std::isfinite(in.wind) && in.wind > plan_.limits.max_wind_m_s) return std::string("wind");
   if (std::isfinite(in.battery)) {
-    if (in.batteryWarning >= 1) return std::string("low_battery");
+    if (in.battery_warning >= 1) return std::string("low_battery");
     const double need = std::isfinite(battery_rate_) ? battery_rate_ * (extraS + returnS) : 0.0;
-    if (in.battery - need < plan_.limits.batteryReserve) return std::string("low_battery");
+    if (in.battery - need < plan_.limits.battery_reserve) return std::string("low_battery");
   }
-  if (t(in) - start_time_ + extraS + returnS > plan_.limits.timeBudget) return std::string("time_budget");
+  if (t(in) - start_time_ + extraS + returnS > plan_.limits.time_budget_s) return std::string("time_budget");
   return std::nullopt;
 }
 
 double Sortie::cycleEstimate() const {
-  return measured_cycles_ > 0 ? std::max(measured_cycle_s_ / measured_cycles_, 1.0) : config_.measureEstimate;
+  return measured_cycles_ > 0 ? std::max(measured_cycle_s_ / measured_cycles_, 1.0) : config_.measure_estimate_s;
 }
 
 void Sortie::goToPoint(const SortieInput &in, SortieOutput &out) {
@@ -323,7 +323,7 @@ void Sortie::goToPoint(const SortieInput &in, SortieOutput &out) {
 }
 
 void Sortie::startReturn(const SortieInput &in, SortieOutput &out, const std::string &reason) {
-  log_.endReason = reason;
+  log_.end_reason = reason;
   for (size_t k = cursor_; k < order_.size(); ++k) {
     PointLog &pl = log_.points[order_[k]];
     if (pl.status == "not_reached") pl.reason = reason;
@@ -347,16 +347,16 @@ void Sortie::startReturn(const SortieInput &in, SortieOutput &out, const std::st
 }
 
 void Sortie::finish(const SortieInput &in, SortieOutput &out, const std::string &reason) {
-  if (log_.endReason.empty() || phase_ != SortiePhase::Land) log_.endReason = reason;
+  if (log_.end_reason.empty() || phase_ != SortiePhase::Land) log_.end_reason = reason;
   for (PointLog &pl : log_.points) {
-    if (pl.status == "not_reached" && pl.reason.empty()) pl.reason = log_.endReason;
+    if (pl.status == "not_reached" && pl.reason.empty()) pl.reason = log_.end_reason;
   }
-  log_.endUs = in.nowUs;
-  log_.totalS = t(in) - start_time_;
-  log_.batteryEnd = in.battery;
+  log_.end_us = in.now_us;
+  log_.total_s = t(in) - start_time_;
+  log_.battery_end = in.battery;
   in_offboard_ = false;
   const bool pilot = reason == "pilot_takeover" || reason == "failsafe" || reason == "pilot_abort" || reason == "disarmed";
-  info(out, "ended: " + log_.endReason + fmt(", %.0f s", log_.totalS), pilot);
+  info(out, "ended: " + log_.end_reason + fmt(", %.0f s", log_.total_s), pilot);
   enter(pilot ? SortiePhase::PilotControl : SortiePhase::Done, out);
   out.finished = true;
 }
@@ -365,7 +365,7 @@ void Sortie::cycleFailed(const SortieInput &in, SortieOutput &out, const std::st
   const size_t i = pointIndex();
   PointLog &pl = log_.points[i];
   pl.reason = pending_return_.empty() ? reason : pending_return_;
-  pl.measureS = t(in) - cycle_first_start_;
+  pl.measure_s = t(in) - cycle_first_start_;
   if (reason == "pilot_abort") {  // the pilot's NDT switch: the pilot wins
     pl.status = "skipped";
     ++cursor_;
@@ -379,11 +379,11 @@ void Sortie::cycleFailed(const SortieInput &in, SortieOutput &out, const std::st
     startReturn(in, out, pending_return_.empty() ? reason : pending_return_);
     return;
   }
-  if (tries_ < plan_.flight.maxTries) {
-    const double along = reseatAlong(tries_, plan_.flight.reseatOffset);
+  if (tries_ < plan_.flight.max_tries) {
+    const double along = reseatAlong(tries_, plan_.flight.reseat_offset_m);
     at_ = standoffPose(plan_.points[i], config_, along);
     Waypoint to = at_;
-    to.speed = config_.approachSpeed;
+    to.speed = config_.approach_speed_m_s;
     route_ = Route({hold_, to}, config_.route);
     route_start_ = t(in);
     info(out, plan_.points[i].id + ": try " + std::to_string(tries_) + " failed (" + reason + "), re-seat " +
@@ -404,14 +404,14 @@ SortieOutput Sortie::step(const SortieInput &in) {
   const double now = t(in);
   // The battery's rate, once in the air long enough to mean something.
   if (!in.landed && std::isnan(airborne_since_)) airborne_since_ = now;
-  if (std::isfinite(airborne_since_) && now - airborne_since_ >= config_.rateAfter && std::isfinite(in.battery) &&
+  if (std::isfinite(airborne_since_) && now - airborne_since_ >= config_.rate_after_s && std::isfinite(in.battery) &&
       std::isfinite(battery_start_)) {
     battery_rate_ = std::max(0.0, (battery_start_ - in.battery) / (now - start_time_));
   }
   // The pilot wins: in offboard, any mode the sortie did not ask for ends it.
   const bool landing = phase_ == SortiePhase::Land && in.nav == NavMode::Land;  // as asked
   if (in_offboard_ && in.nav != NavMode::Offboard && !landing) {
-    if (in.ndtActive) out.ndt = NdtRequest{NdtRequest::Kind::Abort, static_cast<uint32_t>(pointIndex()), 0.0};
+    if (in.ndt_active) out.ndt = NdtRequest{NdtRequest::Kind::Abort, static_cast<uint32_t>(pointIndex()), 0.0};
     const bool pilot = in.nav == NavMode::Position || in.nav == NavMode::Hold;
     info(out, pilot ? "the pilot took over" : "a failsafe took over", true);
     finish(in, out, pilot ? "pilot_takeover" : "failsafe");
@@ -419,7 +419,7 @@ SortieOutput Sortie::step(const SortieInput &in) {
   }
   if (phase_ != SortiePhase::Takeoff && !in.armed) {
     if (phase_ == SortiePhase::Land && in.landed) {
-      finish(in, out, log_.endReason.empty() ? "complete" : log_.endReason);
+      finish(in, out, log_.end_reason.empty() ? "complete" : log_.end_reason);
     } else {
       finish(in, out, "disarmed");
     }
@@ -442,7 +442,7 @@ SortieOutput Sortie::step(const SortieInput &in) {
       if (sub_ == Sub::TakeoffRequested) {
         if (in.nav == NavMode::Takeoff || !in.landed) {
           setSub(Sub::Climbing, in);
-        } else if (!request(in, out, VehicleRequest::Kind::Takeoff, plan_.flight.takeoffAltitude)) {
+        } else if (!request(in, out, VehicleRequest::Kind::Takeoff, plan_.flight.takeoff_altitude_m)) {
           finish(in, out, "takeoff_refused");
         }
       }
@@ -459,7 +459,7 @@ SortieOutput Sortie::step(const SortieInput &in) {
         }
       }
       if (sub_ == Sub::OffboardRequested) {
-        out.setpointValid = true;
+        out.setpoint_valid = true;
         out.setpoint.position = hold_.position;
         out.setpoint.yaw = hold_.yaw;
         if (in.nav == NavMode::Offboard) {
@@ -480,7 +480,7 @@ SortieOutput Sortie::step(const SortieInput &in) {
     }
     case SortiePhase::Transit: {
       const RouteSetpoint sp = route_.at(now - route_start_);
-      out.setpointValid = true;
+      out.setpoint_valid = true;
       out.setpoint = sp;
       if (const auto why = earlyReturnReason(in, 0.0, return_s_[pointIndex()])) {
         startReturn(in, out, *why);
@@ -495,22 +495,22 @@ SortieOutput Sortie::step(const SortieInput &in) {
       break;
     }
     case SortiePhase::Settle: {
-      out.setpointValid = true;
+      out.setpoint_valid = true;
       out.setpoint.position = hold_.position;
       out.setpoint.yaw = hold_.yaw;
       if (const auto why = earlyReturnReason(in, 0.0, return_s_[pointIndex()])) {
         startReturn(in, out, *why);
         break;
       }
-      const bool still = in.poseValid && (in.position - hold_.position).norm() < config_.settlePosition &&
-                         in.velocity.norm() < config_.settleSpeed;
+      const bool still = in.pose_valid && (in.position - hold_.position).norm() < config_.settle_position_m &&
+                         in.velocity.norm() < config_.settle_speed_m_s;
       if (!still) {
         settled_since_ = NAN;
       } else if (std::isnan(settled_since_)) {
         settled_since_ = now;
       }
-      const bool settled = std::isfinite(settled_since_) && now - settled_since_ >= config_.settleTime;
-      if (settled || now - routeEnd() >= config_.settleTimeout) {
+      const bool settled = std::isfinite(settled_since_) && now - settled_since_ >= config_.settle_time_s;
+      if (settled || now - routeEnd() >= config_.settle_timeout_s) {
         if (!settled) info(out, plan_.points[pointIndex()].id + ": not settled, the cycle starts anyway", true);
         const size_t i = pointIndex();
         ++tries_;
@@ -518,33 +518,33 @@ SortieOutput Sortie::step(const SortieInput &in) {
         pl.tries = tries_;
         if (std::isnan(cycle_first_start_)) {
           cycle_first_start_ = now;
-          pl.flightS = now - point_leave_;
+          pl.flight_s = now - point_leave_;
         }
         cycle_start_ = now;
         out.ndt = NdtRequest{NdtRequest::Kind::Start, static_cast<uint32_t>(i), plan_.points[i].force};
         setSub(Sub::StartRequested, in);
-        enter(SortiePhase::Measure, out, "try " + std::to_string(tries_) + "/" + std::to_string(plan_.flight.maxTries));
+        enter(SortiePhase::Measure, out, "try " + std::to_string(tries_) + "/" + std::to_string(plan_.flight.max_tries));
       }
       break;
     }
     case SortiePhase::Measure: {
-      out.setpointValid = true;
+      out.setpoint_valid = true;
       out.setpoint.position = hold_.position;
       out.setpoint.yaw = hold_.yaw;
-      if (in.startRefused) {
-        cycleFailed(in, out, "start refused: " + *in.startRefused);
+      if (in.start_refused) {
+        cycleFailed(in, out, "start refused: " + *in.start_refused);
         break;
       }
-      if (sub_ == Sub::StartRequested && in.ndtActive) setSub(Sub::None, in);
+      if (sub_ == Sub::StartRequested && in.ndt_active) setSub(Sub::None, in);
       // The record comes out when the cycle's outcome is known; the arm then still retracts and
       // goes home: the vehicle stays where it is until the cycle is over (IDLE).
-      if (in.cycleEnded) {
-        cycle_result_ = in.cycleEnded;
+      if (in.cycle_ended) {
+        cycle_result_ = in.cycle_ended;
         setSub(Sub::ArmHome, in);
       }
       if (cycle_result_) {
-        if (in.ndtActive && now - sub_start_ < kArmHomeTimeout) break;
-        if (in.ndtActive) info(out, "the NDT cycle is not idle " + fmt("%.0f s", kArmHomeTimeout) + " after its record; moving on", true);
+        if (in.ndt_active && now - sub_start_ < kArmHomeTimeout) break;
+        if (in.ndt_active) info(out, "the NDT cycle is not idle " + fmt("%.0f s", kArmHomeTimeout) + " after its record; moving on", true);
         const SortieInput::CycleEnd result = *std::exchange(cycle_result_, std::nullopt);
         setSub(Sub::None, in);
         measured_cycle_s_ += now - cycle_start_;
@@ -554,8 +554,8 @@ SortieOutput Sortie::step(const SortieInput &in) {
           PointLog &pl = log_.points[i];
           pl.status = "measured";
           pl.reason.clear();
-          pl.measureS = now - cycle_first_start_;
-          info(out, plan_.points[i].id + fmt(": measured (flight %.1f s, measurement %.1f s)", pl.flightS, pl.measureS));
+          pl.measure_s = now - cycle_first_start_;
+          info(out, plan_.points[i].id + fmt(": measured (flight %.1f s, measurement %.1f s)", pl.flight_s, pl.measure_s));
           ++cursor_;
           if (!pending_return_.empty()) {
             startReturn(in, out, pending_return_);
@@ -567,14 +567,14 @@ SortieOutput Sortie::step(const SortieInput &in) {
         }
         break;
       }
-      if (sub_ == Sub::StartRequested && !in.ndtActive && now - sub_start_ > config_.startTimeout) {
+      if (sub_ == Sub::StartRequested && !in.ndt_active && now - sub_start_ > config_.start_timeout_s) {
         cycleFailed(in, out, "start not taken");
         break;
       }
       if (pending_return_.empty() && sub_ != Sub::ArmHome) {
         if (const auto why = earlyReturnReason(in, 0.0, return_s_[pointIndex()])) {
           pending_return_ = *why;
-          if (in.ndtActive) {
+          if (in.ndt_active) {
             out.ndt = NdtRequest{NdtRequest::Kind::Abort, static_cast<uint32_t>(pointIndex()), 0.0};
             info(out, "returning early (" + *why + "): the cycle under way is aborted", true);
           } else {
@@ -589,7 +589,7 @@ SortieOutput Sortie::step(const SortieInput &in) {
     }
     case SortiePhase::Return: {
       const RouteSetpoint sp = route_.at(now - route_start_);
-      out.setpointValid = true;
+      out.setpoint_valid = true;
       out.setpoint = sp;
       if (sp.done) {
         hold_ = hoverHome();
@@ -602,7 +602,7 @@ SortieOutput Sortie::step(const SortieInput &in) {
       if (in.nav == NavMode::Land || in.landed) {
         in_offboard_ = false;  // landing is what the sortie asked for
       } else {
-        out.setpointValid = true;
+        out.setpoint_valid = true;
         out.setpoint.position = hold_.position;
         out.setpoint.yaw = hold_.yaw;
         if (!request(in, out, VehicleRequest::Kind::Land)) {
@@ -611,7 +611,7 @@ SortieOutput Sortie::step(const SortieInput &in) {
           break;
         }
       }
-      if (in.landed && now - sub_start_ > 1.0) finish(in, out, log_.endReason.empty() ? "complete" : log_.endReason);
+      if (in.landed && now - sub_start_ > 1.0) finish(in, out, log_.end_reason.empty() ? "complete" : log_.end_reason);
       break;
     }
     case SortiePhase::Idle:

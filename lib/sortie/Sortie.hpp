@@ -51,43 +51,43 @@ enum class NavMode : uint8_t { Other = 0, Position, Hold, Offboard, Takeoff, Lan
 struct SortieConfig {
   // The probe tip at the arm's home in the body frame (FRD) and the probe axis's heading in the
   // body (0: body x).
-  Eigen::Vector3d tipHomeBody{0.6, 0.0, 0.0};
-  double probeYaw{0.0};
-  RouteLimits route{};          // speed is the plan's cruise speed
-  double approachSpeed{0.3};    // entry -> standoff and re-seat moves [m/s]
-  double entryMargin{0.05};     // entry poses this far beyond the clearance [m]
-  double settlePosition{0.03};  // within this of the standoff pose ... [m]
-  double settleSpeed{0.05};     // ... slower than this ... [m/s]
-  double settleTime{3.0};       // ... for this long: start the cycle [s]
-  double settleTimeout{15.0};   // not settled: start anyway (the NDT cycle checks hovering) [s]
-  double requestRetry{1.0};     // a vehicle request not in effect is repeated after this [s]
-  int requestTries{5};          // then the sortie ends (e.g. arming refused)
-  double startTimeout{1.0};     // NDT start neither active nor refused after this: a failed try [s]
-  double measureEstimate{45.0}; // one NDT cycle, until one was measured [s]
-  double landSpeed{0.5};        // for the time to land [m/s]
-  double rateAfter{20.0};       // the battery rate counts after this long in flight [s]
+  Eigen::Vector3d tip_home_body_m{0.6, 0.0, 0.0};
+  double probe_yaw_rad{0.0};
+  RouteLimits route{};              // speed is the plan's cruise speed
+  double approach_speed_m_s{0.3};   // entry -> standoff and re-seat moves [m/s]
+  double entry_margin_m{0.05};      // entry poses this far beyond the clearance [m]
+  double settle_position_m{0.03};   // within this of the standoff pose ... [m]
+  double settle_speed_m_s{0.05};    // ... slower than this ... [m/s]
+  double settle_time_s{3.0};        // ... for this long: start the cycle [s]
+  double settle_timeout_s{15.0};    // not settled: start anyway (the NDT cycle checks hovering) [s]
+  double request_retry_s{1.0};      // a vehicle request not in effect is repeated after this [s]
+  int request_tries{5};             // then the sortie ends (e.g. arming refused)
+  double start_timeout_s{1.0};      // NDT start neither active nor refused after this: a failed try [s]
+  double measure_estimate_s{45.0};  // one NDT cycle, until one was measured [s]
+  double land_speed_m_s{0.5};       // for the time to land [m/s]
+  double rate_after_s{20.0};        // the battery rate counts after this long in flight [s]
 };
 // Success, or what is wrong.
 Status validate(const SortieConfig &config);
 
 struct SortieInput {
-  uint64_t nowUs{0};
+  uint64_t now_us{0};
   bool armed{false}, landed{true};
   NavMode nav{NavMode::Other};
-  bool poseValid{false};
+  bool pose_valid{false};
   Eigen::Vector3d position{Eigen::Vector3d::Zero()};  // NED [m]
   Eigen::Vector3d velocity{Eigen::Vector3d::Zero()};  // NED [m/s]
   double yaw{0.0};                                    // [rad]
   double battery{NAN};      // remaining [0, 1]; NaN unknown (not checked)
-  int batteryWarning{0};    // BATTERY_WARNING_*: LOW (1) or above returns
+  int battery_warning{0};   // BATTERY_WARNING_*: LOW (1) or above returns
   double wind{NAN};         // horizontal wind estimate [m/s]; NaN unknown (not checked)
-  bool ndtActive{false};    // an NDT cycle is running
+  bool ndt_active{false};   // an NDT cycle is running
   struct CycleEnd {
     bool ok{false};
     std::string reason;  // ndt::toString(Reason) of a failed cycle
   };
-  std::optional<CycleEnd> cycleEnded;    // a cycle's record came out this step
-  std::optional<std::string> startRefused;  // the NDT start was refused this step (why)
+  std::optional<CycleEnd> cycle_ended;       // a cycle's record came out this step
+  std::optional<std::string> start_refused;  // the NDT start was refused this step (why)
 };
 
 struct VehicleRequest {
@@ -105,11 +105,11 @@ struct SortieLogLine {
 };
 
 struct SortieOutput {
-  bool setpointValid{false};  // publish `setpoint` as the offboard setpoint
+  bool setpoint_valid{false};  // publish `setpoint` as the offboard setpoint
   RouteSetpoint setpoint{};
   std::vector<VehicleRequest> vehicle;
   std::optional<NdtRequest> ndt;
-  bool statusChanged{false};
+  bool status_changed{false};
   std::vector<SortieLogLine> log;
   bool finished{false};  // ended this step: log() is final
 };
@@ -127,7 +127,7 @@ class Sortie {
   // sortie runs, the vehicle is not on the ground with a valid pose, the config is invalid, the
   // plan has no point, a standoff or entry pose is within the clearance of another surface or
   // unreachable, or the battery is already at the reserve.
-  Status start(const InspectionPlan &plan, const SortieConfig &config, const SortieInput &in, std::string startUtc);
+  Status start(const InspectionPlan &plan, const SortieConfig &config, const SortieInput &in, std::string start_utc);
   SortieOutput step(const SortieInput &in);
   // A shell abort: the cycle under way is aborted, then home and land ("aborted").
   void abort();
@@ -164,7 +164,7 @@ class Sortie {
                                              bool toHome) const;
   Waypoint hoverHome() const;
   Waypoint here(const SortieInput &in) const;
-  double t(const SortieInput &in) const { return 1e-6 * static_cast<double>(in.nowUs); }
+  double t(const SortieInput &in) const { return 1e-6 * static_cast<double>(in.now_us); }
   PointLog &pointLog() { return log_.points[pointIndex()]; }
 
   InspectionPlan plan_;

@@ -35,11 +35,11 @@ json toJson(const SortieLog &log) {
   json points = json::array();
   for (const PointLog &p : log.points) {
     points.push_back({{"id", p.id}, {"status", p.status}, {"reason", p.reason}, {"tries", p.tries},
-                      {"flight_s", num(p.flightS)}, {"measure_s", num(p.measureS)}});
+                      {"flight_s", num(p.flight_s)}, {"measure_s", num(p.measure_s)}});
   }
-  return {{"schema", kReportSchema}, {"plan", log.plan}, {"start_utc", log.startUtc}, {"start_us", log.startUs},
-          {"end_us", log.endUs}, {"end_reason", log.endReason}, {"battery_start", num(log.batteryStart)},
-          {"battery_end", num(log.batteryEnd)}, {"total_s", num(log.totalS)}, {"points", points}};
+  return {{"schema", kReportSchema}, {"plan", log.plan}, {"start_utc", log.start_utc}, {"start_us", log.start_us},
+          {"end_us", log.end_us}, {"end_reason", log.end_reason}, {"battery_start", num(log.battery_start)},
+          {"battery_end", num(log.battery_end)}, {"total_s", num(log.total_s)}, {"points", points}};
 }
 
 Expected<SortieLog> sortieLogFromJson(const json &j) {
@@ -48,13 +48,13 @@ Expected<SortieLog> sortieLogFromJson(const json &j) {
   }
   SortieLog log;
   log.plan = str(j, "plan");
-  log.startUtc = str(j, "start_utc");
-  log.startUs = j.value("start_us", uint64_t{0});
-  log.endUs = j.value("end_us", uint64_t{0});
-  log.endReason = str(j, "end_reason");
-  log.batteryStart = get(j, "battery_start");
-  log.batteryEnd = get(j, "battery_end");
-  log.totalS = get(j, "total_s");
+  log.start_utc = str(j, "start_utc");
+  log.start_us = j.value("start_us", uint64_t{0});
+  log.end_us = j.value("end_us", uint64_t{0});
+  log.end_reason = str(j, "end_reason");
+  log.battery_start = get(j, "battery_start");
+  log.battery_end = get(j, "battery_end");
+  log.total_s = get(j, "total_s");
   for (const json &p : j["points"]) {
     if (!p.is_object()) return Expected<SortieLog>::failure("a sortie log point is not an object");
     PointLog pl;
@@ -62,8 +62,8 @@ Expected<SortieLog> sortieLogFromJson(const json &j) {
     pl.status = str(p, "status");
     pl.reason = str(p, "reason");
     pl.tries = p.value("tries", 0);
-    pl.flightS = get(p, "flight_s");
-    pl.measureS = get(p, "measure_s");
+    pl.flight_s = get(p, "flight_s");
+    pl.measure_s = get(p, "measure_s");
     log.points.push_back(pl);
   }
   return log;
@@ -74,12 +74,12 @@ Expected<json> buildReport(const InspectionPlan &plan, const std::vector<inspect
   std::vector<const inspection::MeasurementRecord *> mine;
   for (const inspection::MeasurementRecord &r : records) {
     if (r.source != "sortie") continue;
-    if (log && log->endUs > 0 && (r.cycle_start_us < log->startUs || r.cycle_start_us > log->endUs)) continue;
+    if (log && log->end_us > 0 && (r.cycle_start_us < log->start_us || r.cycle_start_us > log->end_us)) continue;
     mine.push_back(&r);
   }
-  std::optional<Date> survey = options.surveyDate;
-  if (!survey && log && !log->startUtc.empty()) {
-    const Expected<Date> d = parseDate(log->startUtc);
+  std::optional<Date> survey = options.survey_date;
+  if (!survey && log && !log->start_utc.empty()) {
+    const Expected<Date> d = parseDate(log->start_utc);
     if (d) survey = d.value();
   }
   if (!survey) {
@@ -115,7 +115,7 @@ Expected<json> buildReport(const InspectionPlan &plan, const std::vector<inspect
               {"position_ned_m", {p.position.x(), p.position.y(), p.position.z()}},
               {"normal_ned", {p.normal.x(), p.normal.y(), p.normal.z()}},
               {"nominal_mm", p.nominal},
-              {"t_required_mm", p.tRequired},
+              {"t_required_mm", p.t_required_mm},
               {"force_setpoint_n", p.force},
               {"attempts", attempts}};
     json previous = json::array();
@@ -129,9 +129,9 @@ Expected<json> buildReport(const InspectionPlan &plan, const std::vector<inspect
     }
     j["status"] = status;
     j["reason"] = reason;
-    j["flight_s"] = pl ? num(pl->flightS) : json(nullptr);
-    j["measure_s"] = pl ? num(pl->measureS) : json(nullptr);
-    j["time_s"] = pl ? num(pl->flightS + pl->measureS) : json(nullptr);
+    j["flight_s"] = pl ? num(pl->flight_s) : json(nullptr);
+    j["measure_s"] = pl ? num(pl->measure_s) : json(nullptr);
+    j["time_s"] = pl ? num(pl->flight_s + pl->measure_s) : json(nullptr);
     if (good) {
       const inspection::MeasurementRecord &r = *good;
       ++measured;
@@ -148,17 +148,17 @@ Expected<json> buildReport(const InspectionPlan &plan, const std::vector<inspect
       std::vector<Reading> history = p.readings;
       if (plan.installed) history.push_back({*plan.installed, p.nominal});
       const Expected<Assessment> a =
-          assess(r.thickness_mean_mm, *survey, p.tRequired, history, plan.report.maxIntervalYears);
+          assess(r.thickness_mean_mm, *survey, p.t_required_mm, history, plan.report.max_interval_years);
       if (!a) return Expected<json>::failure("point " + p.id + ": " + a.error());
       const Assessment &as = a.value();
-      j["long_term_rate_mm_y"] = opt(as.longTermRate);
-      j["short_term_rate_mm_y"] = opt(as.shortTermRate);
-      j["governing_rate_mm_y"] = opt(as.governingRate);
-      j["remaining_life_y"] = opt(as.remainingLife);
-      j["remaining_life_unbounded"] = as.unboundedLife;
-      j["next_inspection"] = toString(as.nextInspection);
-      if (as.belowRequired) flags.push_back("below_t_required");
-      if (as.remainingLife && *as.remainingLife < plan.report.flagRemainingLife && !as.belowRequired) {
+      j["long_term_rate_mm_y"] = opt(as.long_term_rate_mm_year);
+      j["short_term_rate_mm_y"] = opt(as.short_term_rate_mm_year);
+      j["governing_rate_mm_y"] = opt(as.governing_rate_mm_year);
+      j["remaining_life_y"] = opt(as.remaining_life_years);
+      j["remaining_life_unbounded"] = as.unbounded_life;
+      j["next_inspection"] = toString(as.next_inspection);
+      if (as.below_required) flags.push_back("below_t_required");
+      if (as.remaining_life_years && *as.remaining_life_years < plan.report.flag_remaining_life_years && !as.below_required) {
         flags.push_back("remaining_life_short");
       }
       if (!p.readings.empty()) {
@@ -185,8 +185,8 @@ Expected<json> buildReport(const InspectionPlan &plan, const std::vector<inspect
                  {"plan", plan.name},
                  {"plan_file", plan.source},
                  {"survey_date", toString(*survey)},
-                 {"max_interval_years", plan.report.maxIntervalYears},
-                 {"flag_remaining_life_years", plan.report.flagRemainingLife},
+                 {"max_interval_years", plan.report.max_interval_years},
+                 {"flag_remaining_life_years", plan.report.flag_remaining_life_years},
                  {"summary",
                   {{"points", plan.points.size()},
                    {"measured", measured},

@@ -31,28 +31,28 @@ struct PointLog {
   std::string status{"not_reached"};  // measured, skipped, not_reached
   std::string reason;                 // skipped: the last failure; not_reached: why the sortie ended
   int tries{0};
-  double flightS{0.0};   // from leaving the previous point (or take-off) to the start of the first cycle [s]
-  double measureS{0.0};  // first cycle start to the end of the last cycle [s]
+  double flight_s{0.0};   // from leaving the previous point (or take-off) to the start of the first cycle [s]
+  double measure_s{0.0};  // first cycle start to the end of the last cycle [s]
 };
 struct SortieLog {
-  std::string plan;        // plan file
-  std::string startUtc;    // wall clock at take-off (ISO 8601): the survey date
-  uint64_t startUs{0}, endUs{0};  // since boot
-  std::string endReason;   // complete, low_battery, time_budget, wind, pilot_takeover, aborted, ...
-  double batteryStart{std::nan("")}, batteryEnd{std::nan("")};  // remaining fraction
-  double totalS{0.0};      // take-off command to landed [s]
+  std::string plan;                 // plan file
+  std::string start_utc;            // wall clock at take-off (ISO 8601): the survey date
+  uint64_t start_us{0}, end_us{0};  // since boot
+  std::string end_reason;           // complete, low_battery, time_budget, wind, pilot_takeover, aborted, ...
+  double battery_start{std::nan("")}, battery_end{std::nan("")};  // remaining fraction
+  double total_s{0.0};  // take-off command to landed [s]
   std::vector<PointLog> points;
 };
 nlohmann::json toJson(const SortieLog &log);
 Expected<SortieLog> sortieLogFromJson(const nlohmann::json &j);
 
 struct ReportOptions {
-  std::optional<Date> surveyDate;  // default: the sortie log's start, else the last record's utc
+  std::optional<Date> survey_date;  // default: the sortie log's start, else the last record's utc
 };
 
 // Records whose source is "sortie" count; records on point index i belong to plan point i
 // (point ids in records are plan indices). With a sortie log, only records whose cycle started
-// within [startUs, endUs] count (the report file accumulates boots).
+// within [start_us, end_us] count (the report file accumulates boots).
 Expected<nlohmann::json> buildReport(const InspectionPlan &plan, const std::vector<inspection::MeasurementRecord> &records,
                                      const std::optional<SortieLog> &log, const ReportOptions &options = {});
 

@@ -22,7 +22,7 @@ namespace {
 const std::string kPlan = std::string(OMNINDT_ROMFS) + "/sortie/two_walls.plan.yaml";
 const std::string kTruth = std::string(OMNINDT_ROMFS) + "/sortie/two_walls.truth.yaml";
 
-inspection::MeasurementRecord record(uint32_t point, bool ok, double thickness, uint64_t startUs) {
+inspection::MeasurementRecord record(uint32_t point, bool ok, double thickness, uint64_t start_us) {
   inspection::MeasurementRecord r;
   r.point_id = point;
   r.cycle = 1;
@@ -30,8 +30,8 @@ inspection::MeasurementRecord record(uint32_t point, bool ok, double thickness, 
   r.source = "sortie";
   r.reason = ok ? "none" : "no_reading";
   r.reason_code = ok ? 0 : 5;
-  r.cycle_start_us = startUs;
-  r.timestamp_us = startUs + 30000000;
+  r.cycle_start_us = start_us;
+  r.timestamp_us = start_us + 30000000;
   r.utc = "2026-06-01T10:00:00.000Z";
   if (ok) {
     r.thickness_mean_mm = r.thickness_min_mm = r.thickness_max_mm = thickness;
@@ -52,7 +52,7 @@ std::vector<inspection::MeasurementRecord> sortieRecords(const InspectionPlan &p
   std::vector<inspection::MeasurementRecord> out;
   uint64_t t = 10000000;
   for (size_t i = 0; i < plan.points.size(); ++i) {
-    double mm = truth.defaultThickness;
+    double mm = truth.default_thickness_mm;
     for (const auto &[id, v] : truth.thickness) {
       if (id == plan.points[i].id) mm = v;
     }
@@ -114,7 +114,7 @@ TEST(SortieReport, FiguresMatchTheHandComputationAndTheCorrodedPointsAreFlagged)
   const InspectionPlan plan = loadPlan(kPlan).value();
   const WorldTruth truth = loadTruth(kTruth).value();
   ReportOptions options;
-  options.surveyDate = parseDate("2026-06-01").value();
+  options.survey_date = parseDate("2026-06-01").value();
   const auto report = buildReport(plan, sortieRecords(plan, truth), std::nullopt, options);
   ASSERT_TRUE(report) << report.error();
   const json &r = report.value();
@@ -162,18 +162,18 @@ TEST(SortieReport, FiguresMatchTheHandComputationAndTheCorrodedPointsAreFlagged)
 TEST(SortieReport, TheSortieLogNamesPointsNotReachedAndTheirReason) {
   const InspectionPlan plan = loadPlan(kPlan).value();
   SortieLog log;
-  log.startUtc = "2026-06-01T09:58:00Z";
-  log.startUs = 1;
-  log.endUs = 1000000000;
-  log.endReason = "low_battery";
+  log.start_utc = "2026-06-01T09:58:00Z";
+  log.start_us = 1;
+  log.end_us = 1000000000;
+  log.end_reason = "low_battery";
   for (size_t i = 0; i < plan.points.size(); ++i) {
     PointLog p;
     p.id = plan.points[i].id;
     if (i < 3) {
       p.status = "measured";
       p.tries = 1;
-      p.flightS = 8;
-      p.measureS = 30;
+      p.flight_s = 8;
+      p.measure_s = 30;
     } else {
       p.reason = "low_battery";
     }
@@ -203,7 +203,7 @@ TEST(SortieReport, TheSortieLogNamesPointsNotReachedAndTheirReason) {
 TEST(SortieReport, HtmlIsSelfContained) {
   const InspectionPlan plan = loadPlan(kPlan).value();
   ReportOptions options;
-  options.surveyDate = parseDate("2026-06-01").value();
+  options.survey_date = parseDate("2026-06-01").value();
   const json r = buildReport(plan, sortieRecords(plan, loadTruth(kTruth).value()), std::nullopt, options).value();
   const std::string html = renderHtml(r, plan);
   EXPECT_EQ(html.find("http:"), std::string::npos);
@@ -229,7 +229,7 @@ TEST(SortieReportBrowser, ChromiumShowsEveryPointAndFlag) {
     for (const auto &r : sortieRecords(plan, loadTruth(kTruth).value())) ASSERT_TRUE(w.append(r).ok());
   }
   ReportOptions options;
-  options.surveyDate = parseDate("2026-06-01").value();
+  options.survey_date = parseDate("2026-06-01").value();
   const auto files = writeReportFiles(plan, records, "", dir, options);
   ASSERT_TRUE(files) << files.error();
   int status = 0;

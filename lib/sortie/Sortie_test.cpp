@@ -29,7 +29,7 @@ InspectionPlan examplePlan() {
 
 SortieConfig config() {
   SortieConfig c;
-  c.tipHomeBody = Vector3d(0.62, 0.0, 0.05);
+  c.tip_home_body_m = Vector3d(0.62, 0.0, 0.05);
   return c;
 }
 
@@ -55,7 +55,7 @@ struct FakeWorld {
   bool finished{false};
 
   FakeWorld() {
-    in.poseValid = true;
+    in.pose_valid = true;
     in.landed = true;
     in.battery = 1.0;
     in.nav = NavMode::Position;
@@ -65,27 +65,27 @@ struct FakeWorld {
   void run(double seconds) {
     const double end = t + seconds;
     while (t < end && !finished) {
-      in.nowUs = static_cast<uint64_t>(t * 1e6);
+      in.now_us = static_cast<uint64_t>(t * 1e6);
       SortieOutput out = sortie.step(in);
-      in.cycleEnded.reset();
-      in.startRefused.reset();
-      if (out.statusChanged) phases.push_back(sortie.phase());
+      in.cycle_ended.reset();
+      in.start_refused.reset();
+      if (out.status_changed) phases.push_back(sortie.phase());
       if (out.finished) finished = true;
       for (const VehicleRequest &r : out.vehicle) apply(r);
       if (out.ndt) {
-        if (out.ndt->kind == NdtRequest::Kind::Start && !in.ndtActive) {
-          in.ndtActive = true;
+        if (out.ndt->kind == NdtRequest::Kind::Start && !in.ndt_active) {
+          in.ndt_active = true;
           cyclePoint = out.ndt->point;
           cycleEnd = t + cycleS;
           startPositions.push_back(in.position);
-        } else if (out.ndt->kind == NdtRequest::Kind::Abort && in.ndtActive) {
+        } else if (out.ndt->kind == NdtRequest::Kind::Abort && in.ndt_active) {
           aborted = true;
           cycleEnd = t + 2.0;  // the retract
         }
       }
-      if (out.setpointValid) {
-        if (in.ndtActive && activeAt) movedWhileActive = std::max(movedWhileActive, (out.setpoint.position - *activeAt).norm());
-        activeAt = in.ndtActive ? std::optional<Vector3d>(activeAt.value_or(out.setpoint.position)) : std::nullopt;
+      if (out.setpoint_valid) {
+        if (in.ndt_active && activeAt) movedWhileActive = std::max(movedWhileActive, (out.setpoint.position - *activeAt).norm());
+        activeAt = in.ndt_active ? std::optional<Vector3d>(activeAt.value_or(out.setpoint.position)) : std::nullopt;
         setpoints.push_back(out.setpoint);
         offboardSetpointAt = t;
         if (in.nav == NavMode::Offboard) {  // a perfect position controller
@@ -104,16 +104,16 @@ struct FakeWorld {
         if (in.position.z() >= 0.0) in.landed = true;
       }
       if (idleAt && t >= *idleAt) {
-        in.ndtActive = false;
+        in.ndt_active = false;
         idleAt.reset();
       }
-      if (in.ndtActive && cycleEnd && t >= *cycleEnd) {
+      if (in.ndt_active && cycleEnd && t >= *cycleEnd) {
         idleAt = t + 3.0;
         const int attempt = attempts[cyclePoint]++;
         SortieInput::CycleEnd e;
         e.ok = !aborted && cycleOk(cyclePoint, attempt);
         e.reason = aborted ? "command_abort" : (e.ok ? "" : "no_reading");
-        in.cycleEnded = e;
+        in.cycle_ended = e;
         aborted = false;
         cycleEnd.reset();
       }
@@ -175,12 +175,12 @@ TEST(SortieGeometry, StandoffPoseFacesTheNormalWithTheTipAtTheStandoff) {
   const SortieConfig c = config();
   for (const PlanPoint &p : plan.points) {
     const Waypoint w = standoffPose(p, c);
-    const Vector3d tip = w.position + Eigen::AngleAxisd(w.yaw, Vector3d::UnitZ()) * c.tipHomeBody;
+    const Vector3d tip = w.position + Eigen::AngleAxisd(w.yaw, Vector3d::UnitZ()) * c.tip_home_body_m;
     EXPECT_LT((tip - (p.position + p.standoff * p.normal)).norm(), 1e-9) << p.id;
     const Vector3d probe = Eigen::AngleAxisd(w.yaw, Vector3d::UnitZ()) * Vector3d::UnitX();
     EXPECT_NEAR(probe.dot(-p.normal), 1.0, 1e-9) << p.id;
-    const Waypoint e = entryPose(p, plan.structure[p.surfaceIndex], w, plan.flight.clearance, c.entryMargin);
-    EXPECT_NEAR(plan.structure[p.surfaceIndex].signedDistance(e.position), plan.flight.clearance + c.entryMargin, 1e-9);
+    const Waypoint e = entryPose(p, plan.structure[p.surface_index], w, plan.flight.clearance, c.entry_margin_m);
+    EXPECT_NEAR(plan.structure[p.surface_index].signedDistance(e.position), plan.flight.clearance + c.entry_margin_m, 1e-9);
   }
 }
 
@@ -191,14 +191,14 @@ TEST(SortieRun, FliesTheBundledPlanPointByPointKeepingTheClearanceAndLandsHome) 
   w.run(2000);
   ASSERT_TRUE(w.finished);
   const SortieLog &log = w.sortie.log();
-  EXPECT_EQ(log.endReason, "complete");
+  EXPECT_EQ(log.end_reason, "complete");
   EXPECT_EQ(w.sortie.phase(), SortiePhase::Done);
   ASSERT_EQ(log.points.size(), 10u);
   for (const PointLog &p : log.points) {
     EXPECT_EQ(p.status, "measured") << p.id;
     EXPECT_EQ(p.tries, 1) << p.id;
-    EXPECT_GT(p.flightS, 1.0) << p.id;
-    EXPECT_NEAR(p.measureS, 33.0, 0.1) << p.id;  // the cycle until the arm is home
+    EXPECT_GT(p.flight_s, 1.0) << p.id;
+    EXPECT_NEAR(p.measure_s, 33.0, 0.1) << p.id;  // the cycle until the arm is home
   }
   // Each cycle started at its point's standoff pose, in the listed order.
   ASSERT_EQ(w.startPositions.size(), 10u);
@@ -214,8 +214,8 @@ TEST(SortieRun, FliesTheBundledPlanPointByPointKeepingTheClearanceAndLandsHome) 
   EXPECT_EQ(w.movedWhileActive, 0.0);  // never a move while the probe may touch
   EXPECT_TRUE(w.in.landed);
   EXPECT_LT(w.in.position.head<2>().norm(), 1e-6);  // home
-  EXPECT_GT(log.totalS, 10 * 30.0);
-  EXPECT_LT(log.totalS, plan.limits.timeBudget);
+  EXPECT_GT(log.total_s, 10 * 30.0);
+  EXPECT_LT(log.total_s, plan.limits.time_budget_s);
 }
 
 TEST(SortieRun, RetriesWithAReseatOffsetThenSkipsWithTheReason) {
@@ -226,18 +226,18 @@ TEST(SortieRun, RetriesWithAReseatOffsetThenSkipsWithTheReason) {
   w.run(2500);
   ASSERT_TRUE(w.finished);
   const SortieLog &log = w.sortie.log();
-  EXPECT_EQ(log.endReason, "complete");
+  EXPECT_EQ(log.end_reason, "complete");
   EXPECT_EQ(log.points[2].status, "skipped");
   EXPECT_EQ(log.points[2].reason, "no_reading");
-  EXPECT_EQ(log.points[2].tries, plan.flight.maxTries);
+  EXPECT_EQ(log.points[2].tries, plan.flight.max_tries);
   EXPECT_EQ(log.points[4].status, "measured");  // the second try
   EXPECT_EQ(log.points[4].tries, 2);
   // Point 2's three starts: the standoff pose, then +1 cm and −1 cm along the wall.
   ASSERT_EQ(w.startPositions.size(), 9u + 3u + 1u);
   const Vector3d s0 = w.startPositions[2], s1 = w.startPositions[3], s2 = w.startPositions[4];
-  EXPECT_NEAR((s1 - s0).norm(), plan.flight.reseatOffset, 1e-6);
-  EXPECT_NEAR((s2 - s0).norm(), plan.flight.reseatOffset, 1e-6);
-  EXPECT_NEAR((s2 - s1).norm(), 2 * plan.flight.reseatOffset, 1e-6);
+  EXPECT_NEAR((s1 - s0).norm(), plan.flight.reseat_offset_m, 1e-6);
+  EXPECT_NEAR((s2 - s0).norm(), plan.flight.reseat_offset_m, 1e-6);
+  EXPECT_NEAR((s2 - s1).norm(), 2 * plan.flight.reseat_offset_m, 1e-6);
   EXPECT_NEAR((s1 - s0).dot(plan.points[2].normal), 0.0, 1e-9);  // along the surface
 }
 
@@ -249,11 +249,11 @@ TEST(SortieRun, ReturnsEarlyWithTheBatteryReserveIntact) {
   w.run(2000);
   ASSERT_TRUE(w.finished);
   const SortieLog &log = w.sortie.log();
-  EXPECT_EQ(log.endReason, "low_battery") << "battery " << log.batteryEnd << " rate " << w.sortie.batteryRate();
+  EXPECT_EQ(log.end_reason, "low_battery") << "battery " << log.battery_end << " rate " << w.sortie.batteryRate();
   EXPECT_TRUE(w.in.landed);
   EXPECT_LT(w.in.position.head<2>().norm(), 1e-6);
-  EXPECT_GE(log.batteryEnd, plan.limits.batteryReserve);
-  EXPECT_LT(log.batteryEnd, plan.limits.batteryReserve + 0.15);  // not absurdly early
+  EXPECT_GE(log.battery_end, plan.limits.battery_reserve);
+  EXPECT_LT(log.battery_end, plan.limits.battery_reserve + 0.15);  // not absurdly early
   int measured = 0, notReached = 0;
   for (const PointLog &p : log.points) {
     if (p.status == "measured") ++measured;
@@ -287,7 +287,7 @@ TEST(SortieRun, ThePilotTakesOverMidApproachAndWins) {
   ASSERT_TRUE(tookOver);
   ASSERT_TRUE(w.finished);
   EXPECT_EQ(w.sortie.phase(), SortiePhase::PilotControl);
-  EXPECT_EQ(w.sortie.log().endReason, "pilot_takeover");
+  EXPECT_EQ(w.sortie.log().end_reason, "pilot_takeover");
   EXPECT_EQ(w.setpoints.size(), setpointsAtTakeover);  // not one setpoint after it
   EXPECT_EQ(w.in.nav, NavMode::Position);             // no request took the vehicle back
   EXPECT_EQ(w.sortie.log().points[0].status, "measured");
@@ -300,13 +300,13 @@ TEST(SortieRun, ThePilotTakingOverDuringACycleAbortsIt) {
   FakeWorld w;
   bool abortAsked = false;
   w.each = [&](FakeWorld &f) {
-    if (f.in.ndtActive && f.t > 60 && f.in.nav == NavMode::Offboard) f.in.nav = NavMode::Position;
+    if (f.in.ndt_active && f.t > 60 && f.in.nav == NavMode::Offboard) f.in.nav = NavMode::Position;
     if (f.aborted) abortAsked = true;
   };
   ASSERT_TRUE(w.start(plan));
   w.run(1000);
   EXPECT_TRUE(abortAsked);
-  EXPECT_EQ(w.sortie.log().endReason, "pilot_takeover");
+  EXPECT_EQ(w.sortie.log().end_reason, "pilot_takeover");
   EXPECT_EQ(w.movedWhileActive, 0.0);
 }
 
@@ -334,12 +334,31 @@ TEST(SortieStart, RefusedWhenFlyingOrWhenAPointCannotBeReached) {
   EXPECT_FALSE(corner.sortie.active());
 }
 
+TEST(SortieStart, AnInvalidConfigIsRefusedWithWhatIsWrong) {
+  EXPECT_TRUE(validate(config()).ok());
+  SortieConfig no_tries = config();
+  no_tries.request_tries = 0;
+  const Status refused = validate(no_tries);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error(), "request tries must be >= 1");
+  SortieConfig bad_speed = config();
+  bad_speed.approach_speed_m_s = NAN;
+  EXPECT_FALSE(validate(bad_speed).ok());
+  // start() refuses it too, and says why.
+  FakeWorld world;
+  const InspectionPlan plan = examplePlan();
+  const Status started = world.sortie.start(plan, no_tries, world.in, "2026-12-16T12:00:00Z");
+  ASSERT_FALSE(started.ok());
+  EXPECT_NE(started.error().find("sortie settings invalid: request tries"), std::string::npos) << started.error();
+  EXPECT_FALSE(world.sortie.active());
+}
+
 TEST(SortieRun, AShellAbortAbortsTheCycleThenGoesHomeAndLands) {
   const InspectionPlan plan = examplePlan();
   FakeWorld w;
   bool sent = false;
   w.each = [&](FakeWorld &f) {
-    if (!sent && f.in.ndtActive && f.sortie.pointsDone() == 2) {
+    if (!sent && f.in.ndt_active && f.sortie.pointsDone() == 2) {
       f.sortie.abort();
       sent = true;
     }
@@ -349,7 +368,7 @@ TEST(SortieRun, AShellAbortAbortsTheCycleThenGoesHomeAndLands) {
   ASSERT_TRUE(sent);
   ASSERT_TRUE(w.finished);
   const SortieLog &log = w.sortie.log();
-  EXPECT_EQ(log.endReason, "aborted");
+  EXPECT_EQ(log.end_reason, "aborted");
   EXPECT_EQ(w.sortie.phase(), SortiePhase::Done);
   EXPECT_TRUE(w.in.landed);
   EXPECT_LT(w.in.position.head<2>().norm(), 1e-6);

@@ -215,8 +215,8 @@ void GaugeSimModule::publishPump(hrt_abstime now) {
 }
 
 double GaugeSimModule::plateAt(const Eigen::Vector3d &tip) const {
-  double best = truth_.pointRadius;
-  double mm = truth_.defaultThickness;
+  double best = truth_.point_radius_m;
+  double mm = truth_.default_thickness_mm;
   for (const auto &[position, thickness] : truth_points_) {
     const double d = (position - tip).norm();
     if (d <= best) {
@@ -271,9 +271,9 @@ int GaugeSimModule::truthCommand(platform::Shell &shell, const platform::Args &a
   truth_points_ = std::move(points);
   truth_file_ = path;
   have_truth_ = true;
-  applyPlate(truth_.defaultThickness);
+  applyPlate(truth_.default_thickness_mm);
   OMNI_INFO("gauge_sim: truth of %s: %zu points, %.2f mm elsewhere", path.c_str(), truth_points_.size(),
-            truth_.defaultThickness);
+            truth_.default_thickness_mm);
   return 0;
 }
 

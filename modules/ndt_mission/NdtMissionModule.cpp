@@ -231,9 +231,9 @@ void NdtMissionModule::startPendingSortie(hrt_abstime now) {
   }
   sortie::SortieConfig c;
   const arm::Pose mount = arm_geometry_.mount();
-  c.tipHomeBody = mount * home_tool_.translation();
+  c.tip_home_body_m = mount * home_tool_.translation();
   const Eigen::Vector3d probe = mount.linear() * home_tool_.linear().col(0);
-  c.probeYaw = std::atan2(probe.y(), probe.x());
+  c.probe_yaw_rad = std::atan2(probe.y(), probe.x());
   const Status started = sortie_.start(*plan, c, sortieInput(now), inspection::utcNow());
   if (!started) {
     OMNI_ERR("ndt_mission: sortie refused: %s", started.error().c_str());
@@ -243,13 +243,13 @@ void NdtMissionModule::startPendingSortie(hrt_abstime now) {
   sortie_html_.clear();
   sortie_json_.clear();
   OMNI_INFO("ndt_mission: sortie of %s: %zu points, tip at home %.2f %.2f %.2f m in the body", plan->source.c_str(),
-            plan->points.size(), c.tipHomeBody.x(), c.tipHomeBody.y(), c.tipHomeBody.z());
+            plan->points.size(), c.tip_home_body_m.x(), c.tip_home_body_m.y(), c.tip_home_body_m.z());
 }
 
 sortie::SortieInput NdtMissionModule::sortieInput(hrt_abstime now) {
   const ndt::VehicleInput &v = in_.vehicle;
   sortie::SortieInput s;
-  s.nowUs = now;
+  s.now_us = now;
   s.armed = v.armed;
   s.landed = v.landed;
   switch (nav_state_) {
@@ -262,17 +262,17 @@ sortie::SortieInput NdtMissionModule::sortieInput(hrt_abstime now) {
     default: s.nav = sortie::NavMode::Other; break;
   }
   const bool fresh = v.pose_received_us != 0 && now - v.pose_received_us < 200_ms;
-  s.poseValid = fresh && v.position.allFinite() && v.velocity.allFinite() && v.attitude.coeffs().allFinite();
+  s.pose_valid = fresh && v.position.allFinite() && v.velocity.allFinite() && v.attitude.coeffs().allFinite();
   s.position = v.position;
   s.velocity = v.velocity;
   const Eigen::Quaterniond q = v.attitude.normalized();
   s.yaw = std::atan2(2.0 * (q.w() * q.z() + q.x() * q.y()), 1.0 - 2.0 * (q.y() * q.y() + q.z() * q.z()));
   const bool battery = v.battery_received_us != 0 && now - v.battery_received_us < 2_s;
   s.battery = battery ? v.battery_remaining : std::nan("");
-  s.batteryWarning = battery ? v.battery_warning : 0;
-  s.ndtActive = mission_.status().active;
-  s.cycleEnded = std::exchange(sortie_cycle_end_, std::nullopt);
-  s.startRefused = std::exchange(sortie_refused_, std::nullopt);
+  s.battery_warning = battery ? v.battery_warning : 0;
+  s.ndt_active = mission_.status().active;
+  s.cycle_ended = std::exchange(sortie_cycle_end_, std::nullopt);
+  s.start_refused = std::exchange(sortie_refused_, std::nullopt);
   return s;
 }
 
@@ -309,7 +309,7 @@ void NdtMissionModule::sendVehicleCommand(const sortie::VehicleRequest &r, hrt_a
 }
 
 void NdtMissionModule::applySortie(const sortie::SortieOutput &out, hrt_abstime now, std::vector<ndt::CommandRequest> &commands) {
-  if (out.setpointValid) {
+  if (out.setpoint_valid) {
     offboard_trajectory_setpoint_s sp{};
     sp.timestamp = now;
     put(out.setpoint.position, sp.position);
@@ -345,7 +345,7 @@ void NdtMissionModule::applySortie(const sortie::SortieOutput &out, hrt_abstime 
       OMNI_INFO("%s", line.text.c_str());
     }
   }
-  if (out.statusChanged) sortie_status_changed_ = true;
+  if (out.status_changed) sortie_status_changed_ = true;
   if (out.finished) finishSortie();
 }
 
@@ -353,7 +353,7 @@ void NdtMissionModule::finishSortie() {
   sortie_force_ = NAN;
   mission_.setConfig(buildConfig());
   if (report_path_.empty()) {
-    OMNI_WARN("ndt_mission: sortie ended (%s); no report (no records file)", sortie_.log().endReason.c_str());
+    OMNI_WARN("ndt_mission: sortie ended (%s); no report (no records file)", sortie_.log().end_reason.c_str());
     return;
   }
   const std::string dir = std::filesystem::path(report_path_).parent_path().string();
@@ -369,8 +369,8 @@ void NdtMissionModule::finishSortie() {
   sortie_html_ = files.value().html;
   size_t measured = 0;
   for (const sortie::PointLog &p : sortie_.log().points) measured += p.status == "measured";
-  OMNI_INFO("ndt_mission: sortie %s: %zu/%zu points measured in %.0f s; report %s", sortie_.log().endReason.c_str(),
-            measured, sortie_.log().points.size(), sortie_.log().totalS, sortie_html_.c_str());
+  OMNI_INFO("ndt_mission: sortie %s: %zu/%zu points measured in %.0f s; report %s", sortie_.log().end_reason.c_str(),
+            measured, sortie_.log().points.size(), sortie_.log().total_s, sortie_html_.c_str());
 }
 
 int NdtMissionModule::sortieCommand(platform::Shell &shell, const platform::Args &args) {
@@ -711,8 +711,8 @@ void NdtMissionModule::print_status(std::ostream &out) const {
                   sortie_.plan().source.c_str(), sortie::toString(sortie_.phase()),
                   std::min(sortie_.pointsDone() + 1, sortie_.pointCount()),
                   sortie_.pointCount(), sortie_.plan().points[sortie_.pointIndex()].id.c_str(), sortie_.pointsDone(),
-                  sortie_.tries(), sortie_.log().endReason.empty() ? "" : ", ended: ",
-                  sortie_.log().endReason.c_str());
+                  sortie_.tries(), sortie_.log().end_reason.empty() ? "" : ", ended: ",
+                  sortie_.log().end_reason.c_str());
     out << line;
     if (!sortie_html_.empty()) out << "  sortie report " << sortie_html_ << '\n';
   }

@@ -27,7 +27,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
       if (t.error().empty()) __builtin_trap();
       return 0;
     }
-    if (!std::isfinite(t.value().defaultThickness) || !std::isfinite(t.value().pointRadius)) __builtin_trap();
+    if (!std::isfinite(t.value().default_thickness_mm) || !std::isfinite(t.value().point_radius_m)) __builtin_trap();
     for (const auto &[id, mm] : t.value().thickness) {
       if (!std::isfinite(mm)) __builtin_trap();
     }
@@ -44,7 +44,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
         !std::isfinite(p.standoff)) {
       __builtin_trap();
     }
-    if (p.surfaceIndex >= plan.structure.size()) __builtin_trap();
+    if (p.surface_index >= plan.structure.size()) __builtin_trap();
   }
   if (plan.structure.size() > 8 || plan.points.size() > 16) return 0;
   for (const PlanPoint &p : plan.points) {
@@ -53,7 +53,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   }
   Sortie sortie;
   SortieInput ground;
-  ground.poseValid = true;
+  ground.pose_valid = true;
   ground.battery = 1.0;
   (void)sortie.start(plan, SortieConfig{}, ground, "2026-12-16T00:00:00Z");
   return 0;

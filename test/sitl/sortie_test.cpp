@@ -196,7 +196,7 @@ TEST(Sortie, TenPointsCalmAllValidOnTheTruthWithTheReportByHand) {
   EXPECT_NEAR(w02["short_term_rate_mm_y"].get<double>(), st, 1e-9);
   const double life = (t02 - 7.0) / std::max(lt, st);
   EXPECT_NEAR(w02["remaining_life_y"].get<double>(), life, 1e-9);
-  EXPECT_LT(life, p.report.flagRemainingLife);
+  EXPECT_LT(life, p.report.flag_remaining_life_years);
   EXPECT_NE(std::find(w02["flags"].begin(), w02["flags"].end(), "remaining_life_short"), w02["flags"].end());
   // Next inspection at most half the remaining life away.
   EXPECT_LE(daysBetween(survey, w02["next_inspection"]), life / 2 * 365.25 + 1e-9);
@@ -224,7 +224,7 @@ TEST(Sortie, LowBatteryReturnsAndLandsWithTheReserveIntactListingThePointsNotRea
   ASSERT_FALSE(remaining.empty());
   // On the ground, disarmed, with the reserve.
   EXPECT_EQ(landed.v.back(), 1.0);
-  const double reserve = plan().limits.batteryReserve;
+  const double reserve = plan().limits.battery_reserve;
   double atLanding = NAN;
   for (size_t i = 1; i < landed.size(); ++i) {
     if (landed.v[i] == 1.0 && landed.v[i - 1] == 0.0) atLanding = remaining.at(landed.t[i]);
