@@ -39,7 +39,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   omnindt::ParamStore &store = omnindt::ParamStore::instance();
   store.reset_for_tests();
   std::vector<std::string> warnings;
-  const bool loaded = store.load(path, &warnings).ok();
+  const omnindt::Status load = store.load(path, &warnings);
+  const bool loaded = load.ok();
   for (int i = 0; i < static_cast<int>(omnindt::kParamCount); ++i) {
     const double v = store.get(i);
     const omnindt::ParamInfo &p = store.info(i);
@@ -50,6 +51,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     const double hi = is_float ? static_cast<double>(static_cast<float>(p.max)) : p.max;
     if (!std::isfinite(v) || v < lo || v > hi) __builtin_trap();
   }
-  if (!loaded && error.empty()) __builtin_trap();
+  if (!loaded && load.error().empty()) __builtin_trap();
   return 0;
 }
