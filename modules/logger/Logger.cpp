@@ -94,10 +94,12 @@ class Logger final : public platform::ModuleBase, public platform::ScheduledWork
       }
       std::stringstream text;
       text << in.rdbuf();
-      if (!logger::Profile::parse(text.str(), profile, error)) {
-        error = profile_file + ": " + error;
+      omnindt::Expected<logger::Profile> parsed = logger::Profile::parse(text.str());
+      if (!parsed) {
+        error = profile_file + ": " + parsed.error();
         return nullptr;
       }
+      profile = std::move(parsed).value();
     }
     auto m = std::make_unique<Logger>(dir, std::move(profile), romfs);
     m->start();
@@ -158,14 +160,15 @@ class Logger final : public platform::ModuleBase, public platform::ScheduledWork
     if (mode_.get() == 1) {
       arming_meta_ = uORB::topic_by_name("vehicle_status");
       if (arming_meta_ != nullptr) {
-        std::vector<uORB::FieldDescription> fields;
-        std::string error;
-        uORB::parse_fields(arming_meta_->o_fields, [](std::string_view n) {
-          const orb_metadata *m = uORB::message_by_name(std::string(n).c_str());
-          return m ? static_cast<size_t>(m->o_size) : size_t{0};
-        }, fields, error);
-        for (const auto &f : fields) {
-          if (f.name == "arming_state") arming_offset_ = static_cast<int>(f.offset);
+        const omnindt::Expected<std::vector<uORB::FieldDescription>> fields =
+            uORB::parse_fields(arming_meta_->o_fields, [](std::string_view n) {
+              const orb_metadata *m = uORB::message_by_name(std::string(n).c_str());
+              return m ? static_cast<size_t>(m->o_size) : size_t{0};
+            });
+        if (fields) {
+          for (const auto &f : fields.value()) {
+            if (f.name == "arming_state") arming_offset_ = static_cast<int>(f.offset);
+          }
         }
       }
       if (arming_offset_ < 0) {
@@ -176,7 +179,7 @@ class Logger final : public platform::ModuleBase, public platform::ScheduledWork
         status_buf_.assign(arming_meta_->o_size, 0);
       }
     }
-    ScheduleOnInterval(1000000ULL / static_cast<uint64_t>(std::max<int32_t>(rate_.get(), 1)));
+    ScheduleOnInterval(1_s / static_cast<uint64_t>(std::max<int32_t>(rate_.get(), 1)));
   }
 
   bool armed() {

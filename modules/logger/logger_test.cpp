@@ -55,8 +55,8 @@ class ULogLogger : public ::testing::Test {
   static void advance(hrt_abstime dt) { platform::clock_set_lockstep_time(hrt_absolute_time() + dt); }
   static ulog::Reader read(const std::vector<uint8_t> &bytes) {
     ulog::Reader r;
-    std::string error;
-    EXPECT_TRUE(r.parse(bytes.data(), bytes.size(), error)) << error;
+    const omnindt::Status parsed = r.parse(bytes.data(), bytes.size());
+    EXPECT_TRUE(parsed.ok()) << parsed.error();
     return r;
   }
 };
@@ -101,9 +101,9 @@ TEST_F(ULogLogger, LogsEveryInstanceLateInstancesTextAndParameterChanges) {
     }
     OMNI_INFO("hello %d", 42);
     OMNI_WARN("careful");
-    std::string perr;
     omnindt::ParamStore &ps = omnindt::ParamStore::instance();
-    ASSERT_TRUE(ps.set(ps.find("LM_INTERVAL"), 2.0, perr)) << perr;
+    const omnindt::Status set = ps.set(ps.find("LM_INTERVAL"), 2.0);
+    ASSERT_TRUE(set.ok()) << set.error();
     for (int i = 0; i < 250; ++i) {  // 2.5 s at 100 Hz: sync markers
       advance(10000);
       core.update();
@@ -142,9 +142,9 @@ TEST_F(ULogLogger, LogsEveryInstanceLateInstancesTextAndParameterChanges) {
   ASSERT_EQ(l0->samples.size(), 4u);
   ASSERT_EQ(l1->samples.size(), 3u);
   for (const auto &s : l1->samples) EXPECT_EQ(s.size(), ORB_ID(cpuload)->o_size_no_padding) << "trailing padding is not logged";
-  std::vector<ulog::Column> cols;
-  std::string error;
-  ASSERT_TRUE(r.flatten("cpuload", cols, error));
+  omnindt::Expected<std::vector<ulog::Column>> flattened = r.flatten("cpuload");
+  ASSERT_TRUE(flattened.ok()) << flattened.error();
+  std::vector<ulog::Column> cols = std::move(flattened).value();
   const auto value = [&](const std::vector<uint8_t> &s, const char *name) {
     for (const auto &col : cols)
       if (col.name == name) return ulog::Reader::value_as_double(col.type, s.data() + col.offset);
@@ -156,7 +156,9 @@ TEST_F(ULogLogger, LogsEveryInstanceLateInstancesTextAndParameterChanges) {
   const ulog::LoggedSubscription *vc = r.subscription("vehicle_command", 0);
   ASSERT_NE(vc, nullptr);
   ASSERT_EQ(vc->samples.size(), 5u);
-  ASSERT_TRUE(r.flatten("vehicle_command", cols, error));
+  flattened = r.flatten("vehicle_command");
+  ASSERT_TRUE(flattened.ok()) << flattened.error();
+  cols = std::move(flattened).value();
   for (size_t i = 0; i < 5; ++i) {
     EXPECT_EQ(value(vc->samples[i], "command"), 100.0 + static_cast<double>(i));
     EXPECT_EQ(value(vc->samples[i], "param5"), 1.5 * static_cast<double>(i));
@@ -211,13 +213,14 @@ TEST_F(ULogLogger, TopicsSharingAMessageTypeStayApart) {
 }
 
 TEST_F(ULogLogger, ProfileIntervalThrottlesBigTopics) {
-  logger::Profile p;
-  std::string error;
-  ASSERT_TRUE(logger::Profile::parse("# big topic at 10 Hz\necheometer_ascan_typo 5\n", p, error) == false);
-  EXPECT_NE(error.find("unknown topic"), std::string::npos);
-  EXPECT_FALSE(logger::Profile::parse("cpuload -3\n", p, error));
-  EXPECT_FALSE(logger::Profile::parse("cpuload 3 4\n", p, error));
-  ASSERT_TRUE(logger::Profile::parse("echometer_ascan 100   # 10 Hz\n\ncpuload\n", p, error)) << error;
+  const omnindt::Expected<logger::Profile> typo = logger::Profile::parse("# big topic at 10 Hz\necheometer_ascan_typo 5\n");
+  ASSERT_FALSE(typo.ok());
+  EXPECT_NE(typo.error().find("unknown topic"), std::string::npos);
+  EXPECT_FALSE(logger::Profile::parse("cpuload -3\n").ok());
+  EXPECT_FALSE(logger::Profile::parse("cpuload 3 4\n").ok());
+  const omnindt::Expected<logger::Profile> parsed = logger::Profile::parse("echometer_ascan 100   # 10 Hz\n\ncpuload\n");
+  ASSERT_TRUE(parsed.ok()) << parsed.error();
+  const logger::Profile &p = parsed.value();
   ASSERT_EQ(p.entries.size(), 2u);
   EXPECT_EQ(p.entries[0].interval_ms, 100u);
   // The default profile throttles the 1 KiB A-scan.
@@ -301,9 +304,9 @@ LoopStats run_loop(bool with_logger, std::chrono::milliseconds disk_delay) {
       logger::LoggerCore &core;
       LoopStats &st;
     };
-    logger::Profile profile;
-    std::string error;
-    EXPECT_TRUE(logger::Profile::parse("echometer_ascan 0\nvehicle_command 0\n", profile, error));
+    const omnindt::Expected<logger::Profile> parsed = logger::Profile::parse("echometer_ascan 0\nvehicle_command 0\n");
+    EXPECT_TRUE(parsed.ok());
+    const logger::Profile profile = parsed.ok() ? parsed.value() : logger::Profile{};
     ulog::LogWriter::Options opt;
     opt.buffer_bytes = 32 * 1024;  // ~30 ms of this data rate: a 100 ms stall must overflow it
     logger::LoggerCore core(profile, opt);
@@ -323,8 +326,7 @@ LoopStats run_loop(bool with_logger, std::chrono::milliseconds disk_delay) {
   platform::set_executor(nullptr);
   if (with_logger) {
     ulog::Reader r;
-    std::string error;
-    EXPECT_TRUE(r.parse(file.data(), file.size(), error));
+    EXPECT_TRUE(r.parse(file.data(), file.size()).ok());
     st.dropouts_in_file = r.dropouts().size();
   }
   return st;
