@@ -149,6 +149,7 @@ struct ContactFigures {
   double tangential_drift{NAN};  // m, probe tip along the surface against where it first touched
   double steady_error{NAN};      // N, |mean - F_D| over the last second before the retract
   bool contact_lost{false};      // the tip left the surface after touching, before the retract
+  double stiffness_estimate{NAN};  // N/m, the law's k̂ at the retract (it schedules C_xx = ARM_C_GAIN / k̂)
 };
 
 // From the flight log: the arm_setpoint commands give the window, the simulator's contact truth
@@ -173,6 +174,7 @@ ContactFigures contactFigures(const FlightLog &log) {
   }
   f.settling = last_outside - request;
   f.steady_error = std::fabs(force.window(retract - 1.0, retract).mean() - kFd);
+  f.stiffness_estimate = log.series("arm_status", "stiffness_estimate").at(retract);
   const Series in_contact = log.series("sim_arm_body_load", "in_contact").window(request, retract);
   bool touched = false;
   for (double c : in_contact.v) {
@@ -232,9 +234,9 @@ ContactFigures contactFromTheShell(ArmScenario &s, double stiffness, double hold
 void printContact(const char *what, double k, const ContactFigures &f) {
   std::printf("SITL %s k_e %.0e N/m: force RMSE %.4f N (from 2 s to the retract), overshoot %.1f %%, 2%% settling "
               "%.2f s, steady |mean F - F_D| %.4f N, base drift %.1f mm, tangential probe drift %.2f mm, contact "
-              "lost %d\n",
+              "lost %d, k_hat %.0f N/m\n",
               what, k, f.rmse, 100.0 * f.overshoot, f.settling, f.steady_error, 1e3 * f.base_drift,
-              1e3 * f.tangential_drift, f.contact_lost);
+              1e3 * f.tangential_drift, f.contact_lost, f.stiffness_estimate);
 }
 
 // Legacy helpers for the other scenarios: contact with the wall touching the tip, the mission's
@@ -277,7 +279,12 @@ class ArmContactStiffness : public ::testing::TestWithParam<double> {};
 // the 2 % settling (the force wanders +-0.1 N at ~0.5 Hz with the base on the estimate's noise:
 // 1.8 s at 1e2 N/m, ~8 s above), the tangential probe drift on a frictionless wall (5.6-5.9 mm:
 // the base's lateral wander), and the 1e5 N/m wall (the first touch bounces on the vehicle-wall
-// mode; the loop recovers, RMSE 0.4 N).
+// mode; the loop recovers, RMSE 0.4 N). Measured (1e4 N/m, 0.2-1 Hz): the force error follows the
+// true base acceleration along the normal (corr 0.86, 2.7 mm/s² std; the tip moves 7 µm while the
+// base moves 2.5 mm), the residual of the double-integrating force loop, ~ k̂·ẍ_base/(ARM_C_GAIN·K_Pf).
+// The estimator cannot feed that forward: its position error (1.1 mm) and acceleration error
+// (70 mm/s², 15 with SIM_VIB_ACC 0) are larger than the motion left in the force. The printed k̂
+// schedules the loop; it moves 2-5x with the touch speed and the loop gain, and the figures with it.
 TEST_P(ArmContactStiffness, ForceStepWhileHoveringFromTheShell) {
   const double k = GetParam();
   ArmScenario s;
