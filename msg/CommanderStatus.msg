@@ -10,3 +10,8 @@ uint8 user_intention
 bool killed			# kill switch engaged
 bool offboard_lost		# no recent offboard setpoint
 bool estimate_lost		# local position stale or invalid
+uint32 backoff_sequence		# a change moves flight_mode_manager's hold target by backoff_offset
+float32[2] backoff_offset	# away from the wall, NED north and east (m)
+float32 backoff_speed		# (m/s)
+uint8 battery_level		# BatteryStatus BATTERY_WARNING_* as the commander judges it (latched in flight)
+bool probe_on_wall		# the last fresh arm_status showed the probe pushing

@@ -119,6 +119,7 @@ bool SetpointGenerator::enter(const GeneratorInput &in) {
   const bool continuing = initialised_ && trajectory_;
   switch (in.nav_state) {
     case NavState::kDescend:
+    case NavState::kAltitude:
     case NavState::kOffboard:
       // No trajectory: the next mode that needs one starts from the estimate.
       trajectory_ = false;
@@ -189,6 +190,7 @@ bool SetpointGenerator::step(const GeneratorInput &in, Setpoint &out) {
     applyEstimatorReset(in.estimate);
   }
   const float dt = std::isfinite(in.dt_s) ? std::clamp(in.dt_s, 0.f, 0.1f) : 0.f;  // a pause is no leap
+  trackBackoff(in, dt);
   const Estimate &e = in.estimate;
   out = emptySetpoint();
   switch (mode_) {
@@ -196,6 +198,7 @@ bool SetpointGenerator::step(const GeneratorInput &in, Setpoint &out) {
       positionMode(in, dt, out);
       break;
     case NavState::kHold:
+      applyBackoff(in);
       for (int i = 0; i < 3; ++i) axes_[i].stepPosition(target_[i], dt);
       writeTrajectory(out);
       break;
@@ -215,8 +218,9 @@ bool SetpointGenerator::step(const GeneratorInput &in, Setpoint &out) {
       out.position[2] = NAN;
       break;
     case NavState::kDescend:
+    case NavState::kAltitude:
       // No position: keep the attitude level (no horizontal acceleration) and sink slowly.
-      out.velocity[2] = config_.descend_speed;
+      out.velocity[2] = mode_ == NavState::kAltitude ? 0.f : config_.descend_speed;
       out.acceleration[0] = out.acceleration[1] = 0.f;
       out.yawspeed = 0.f;
       break;
@@ -244,6 +248,37 @@ bool SetpointGenerator::step(const GeneratorInput &in, Setpoint &out) {
   }
   last_est_ = e;
   return true;
+}
+
+void SetpointGenerator::trackBackoff(const GeneratorInput &in, float dt) {
+  // The first sequence seen is the state at start-up, not a request. A request waits for hold
+  // a little (the mode and the request may arrive a step apart), never for a later hold.
+  if (backoff_seen_ && in.backoff_sequence != backoff_sequence_) {
+    backoff_pending_ = true;
+    backoff_pending_s_ = 0.f;
+  } else if (backoff_pending_) {
+    backoff_pending_s_ += dt;
+    if (backoff_pending_s_ > 0.2f) backoff_pending_ = false;
+  }
+  backoff_seen_ = true;
+  backoff_sequence_ = in.backoff_sequence;
+}
+
+void SetpointGenerator::applyBackoff(const GeneratorInput &in) {
+  if (!backoff_pending_) return;
+  backoff_pending_ = false;
+  const float dn = in.backoff_offset[0], de = in.backoff_offset[1], v = in.backoff_speed;
+  if (!std::isfinite(dn) || !std::isfinite(de) || std::hypot(dn, de) > 5.f || !positiveFinite(v)) return;
+  target_[0] += static_cast<double>(dn);
+  target_[1] += static_cast<double>(de);
+  // Gentle: the speed limit of both horizontal axes, split so the path is straight.
+  const float n = std::max(std::hypot(dn, de), 1e-3f);
+  const float speed = std::min(v, config_.vel_xy_max);
+  for (int i = 0; i < 2; ++i) {
+    const float share = std::max(std::fabs(in.backoff_offset[i]) / n, 0.05f) * speed;
+    axes_[i].setLimits(AxisLimits{config_.jerk_auto, config_.acc_hor, config_.acc_hor, share, share});
+  }
+  ++backoffs_applied_;
 }
 
 void SetpointGenerator::positionMode(const GeneratorInput &in, float dt, Setpoint &out) {

@@ -11,8 +11,10 @@
 //  hold: brake to the stopping point (after takeoff: the takeoff target) and stay there;
 //  takeoff: climb to the target z at the takeoff speed, arriving without passing it;
 //  land: hold xy, descend at the land speed (z velocity only);
-//  descend: level, slow descent, velocity only; offboard: an external setpoint passed through
+//  descend: level, slow descent, velocity only; altitude: level, zero vertical speed; offboard: an external setpoint passed through
 //  when sane, else the last sane one.
+// A back-off request (the commander's, away from a wall) moves the hold target horizontally by
+// its offset once per request sequence, at its speed; the limits return with the next mode.
 // Pure: time comes in as dt. Limits: no obstacle or geofence handling; yaw is not jerk-limited.
 
 #include <cstdint>
@@ -78,6 +80,10 @@ struct GeneratorInput {
   bool offboard_new{false};
   Setpoint offboard{};
   float dt_s{0.02f};
+  // Back-off (commander_status): applied in hold when the sequence differs from the last applied.
+  uint32_t backoff_sequence{0};
+  float backoff_offset[2]{0.f, 0.f};  // NED north, east (m)
+  float backoff_speed{0.f};           // m/s (> 0)
 };
 
 class SetpointGenerator {
@@ -91,6 +97,7 @@ class SetpointGenerator {
   // One step; false if no setpoint can be made (no valid estimate yet to enter the mode from).
   bool step(const GeneratorInput &in, Setpoint &out);
   uint32_t rejectedOffboard() const { return rejected_offboard_; }
+  uint32_t backoffsApplied() const { return backoffs_applied_; }
   // Whether the last setpoint came from the trajectory (not descend, offboard or disarmed).
   bool trajectoryActive() const { return initialised_ && trajectory_; }
   // Position target of axis i in hold, takeoff (the column and the target z) and land (x, y).
@@ -101,6 +108,8 @@ class SetpointGenerator {
   void applyEstimatorReset(const Estimate &e);
   void applyModeLimits();
   void positionMode(const GeneratorInput &in, float dt, Setpoint &out);
+  void trackBackoff(const GeneratorInput &in, float dt);
+  void applyBackoff(const GeneratorInput &in);
   void keepNearEstimate(const GeneratorInput &in);
   void writeTrajectory(Setpoint &out) const;
 
@@ -116,6 +125,11 @@ class SetpointGenerator {
   bool have_offboard_{false};
   Setpoint offboard_{};
   uint32_t rejected_offboard_{0};
+  uint32_t backoff_sequence_{0};  // the last request seen (applied or not)
+  bool backoff_seen_{false};
+  bool backoff_pending_{false};
+  float backoff_pending_s_{0.f};
+  uint32_t backoffs_applied_{0};
 };
 
 }  // namespace commander

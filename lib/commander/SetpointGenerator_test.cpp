@@ -528,3 +528,60 @@ TEST_F(GeneratorTest, NonFiniteInputsNeverReachTheSetpoint) {
   sp = step();
   EXPECT_TRUE(finite(sp));
 }
+
+// The commander's back-off (away from a wall): one move of the hold target per request, at the
+// requested speed, in hold only.
+TEST_F(GeneratorTest, BackoffMovesTheHoldTargetOncePerRequestAtItsSpeed) {
+  in_.nav_state = NavState::kHold;
+  in_.estimate.x = 3.f;
+  in_.backoff_sequence = 7;  // the state at start-up is not a request
+  for (int i = 0; i < 50; ++i) stepAndFollow();
+  EXPECT_NEAR(in_.estimate.x, 3.f, 1e-3);
+  EXPECT_EQ(gen_.backoffsApplied(), 0u);
+  in_.backoff_sequence = 8;
+  in_.backoff_offset[0] = -0.6f;
+  in_.backoff_offset[1] = 0.f;
+  in_.backoff_speed = 0.3f;
+  float fastest = 0.f;
+  for (int i = 0; i < 250; ++i) {  // 5 s
+    const Setpoint sp = stepAndFollow();
+    fastest = std::max(fastest, std::fabs(sp.velocity[0]));
+    EXPECT_NEAR(sp.position[1], 0.f, 1e-4);
+  }
+  EXPECT_EQ(gen_.backoffsApplied(), 1u);
+  EXPECT_NEAR(in_.estimate.x, 2.4f, 1e-3) << "0.6 m back";
+  EXPECT_LE(fastest, 0.3001f) << "at the back-off speed";
+  EXPECT_GT(fastest, 0.25f);
+  for (int i = 0; i < 50; ++i) stepAndFollow();
+  EXPECT_NEAR(in_.estimate.x, 2.4f, 1e-3) << "the same sequence does not move it again";
+}
+
+TEST_F(GeneratorTest, BackoffOutsideHoldOrNotFiniteIsIgnored) {
+  in_.nav_state = NavState::kPosctl;
+  for (int i = 0; i < 5; ++i) stepAndFollow();
+  in_.backoff_sequence = 1;
+  in_.backoff_offset[0] = -0.6f;
+  in_.backoff_speed = 0.3f;
+  for (int i = 0; i < 20; ++i) stepAndFollow();  // longer than a request waits for hold
+  in_.nav_state = NavState::kHold;
+  for (int i = 0; i < 100; ++i) stepAndFollow();
+  EXPECT_EQ(gen_.backoffsApplied(), 0u) << "an old request does not move a later hold";
+  EXPECT_NEAR(in_.estimate.x, 0.f, 1e-3);
+  in_.backoff_sequence = 2;
+  in_.backoff_offset[0] = NAN;
+  for (int i = 0; i < 50; ++i) stepAndFollow();
+  in_.backoff_sequence = 3;
+  in_.backoff_offset[0] = 100.f;  // absurd
+  for (int i = 0; i < 50; ++i) stepAndFollow();
+  EXPECT_EQ(gen_.backoffsApplied(), 0u);
+  EXPECT_NEAR(in_.estimate.x, 0.f, 1e-3);
+}
+
+TEST_F(GeneratorTest, AltitudeIsLevelAtZeroVerticalSpeed) {
+  in_.nav_state = NavState::kAltitude;
+  const Setpoint sp = step();
+  EXPECT_TRUE(std::isnan(sp.position[0]) && std::isnan(sp.position[1]) && std::isnan(sp.position[2]));
+  EXPECT_EQ(sp.velocity[2], 0.f);
+  EXPECT_EQ(sp.acceleration[0], 0.f);
+  EXPECT_EQ(sp.acceleration[1], 0.f);
+}

@@ -26,11 +26,36 @@ const char *toString(NavState s) {
     case NavState::kPosctl: return "position";
     case NavState::kHold: return "hold";
     case NavState::kDescend: return "descend";
+    case NavState::kAltitude: return "altitude";
     case NavState::kOffboard: return "offboard";
     case NavState::kTakeoff: return "takeoff";
     case NavState::kLand: return "land";
   }
   return "?";
+}
+
+const char *toString(FailsafeCause c) {
+  switch (c) {
+    case FailsafeCause::kNone: return "none";
+    case FailsafeCause::kVision: return "vision or position estimate lost";
+    case FailsafeCause::kRc: return "RC lost";
+    case FailsafeCause::kOffboard: return "offboard setpoints lost";
+    case FailsafeCause::kArmChain: return "arm chain silent with the probe on the wall";
+    case FailsafeCause::kWallForce: return "over-force on the wall";
+    case FailsafeCause::kBatteryCritical: return "battery critical";
+    case FailsafeCause::kBatteryEmergency: return "battery emergency";
+  }
+  return "?";
+}
+
+BatteryLevel batteryLevel(float remaining, int driver_warning, float low, float critical, float emergency) {
+  int level = std::clamp(driver_warning, 0, 3);
+  if (std::isfinite(remaining)) {
+    if (remaining < emergency) level = std::max(level, 3);
+    else if (remaining < critical) level = std::max(level, 2);
+    else if (remaining < low) level = std::max(level, 1);
+  }
+  return static_cast<BatteryLevel>(level);
 }
 
 bool parseNavState(std::string_view name, NavState &out) {
@@ -55,6 +80,7 @@ std::string describeChecks(uint32_t bits) {
       {kCheckFailsafe, "failsafe active"},
       {kCheckRecovering, "vision/estimate recovering"},
       {kCheckChain, "controller or allocator silent, or a rotor failed"},
+      {kCheckBattery, "battery critical"},
   };
   std::string text;
   for (const auto &[bit, name] : kNames) {
@@ -211,8 +237,159 @@ void StateMachine::update(const Inputs &in) {
     }
   }
 
+  updateArm();
+  updateBattery();
+  {
+    NavState wanted = status_.user_intention;
+    FailsafeCause cause = FailsafeCause::kNone;
+    const bool failsafe = status_.armed && selectFailsafe(status_.user_intention, false, wanted, cause);
+    advanceDescentGate(failsafe && cause != FailsafeCause::kBatteryEmergency &&
+                           (wanted == NavState::kDescend || wanted == NavState::kLand),
+                       cause);
+  }
+
   status_.checks_failed = evaluateChecks();
   evaluateNavState();
+}
+
+void StateMachine::updateArm() {
+  const uint64_t now = in_.now_us;
+  const double stale = static_cast<double>(config_.arm_stale_s);
+  const bool arm_seen = in_.arm_status_timestamp_us != 0;
+  const bool arm_fresh = arm_seen && age_s(now, in_.arm_status_timestamp_us) <= stale;
+  const bool ft_fresh = in_.ft_timestamp_us == 0 || age_s(now, in_.ft_timestamp_us) <= stale;
+  const bool flying = status_.armed && !status_.landed;
+  if (arm_fresh && ft_fresh) {
+    // A force that is not finite says nothing: the contact flag alone decides then.
+    const float f = in_.arm_contact_force_n;
+    status_.probe_on_wall = in_.arm_contact || (std::isfinite(f) && f >= config_.probe_free_force_n);
+    const float *a = in_.approach_axis;
+    const float norm = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+    if (status_.probe_on_wall && in_.approach_axis_valid && std::isfinite(norm) && norm > 0.5f) {
+      for (int k = 0; k < 3; ++k) axis_[k] = a[k] / norm;
+      have_axis_ = true;
+    }
+    if (status_.arm_chain_lost) {
+      status_.arm_chain_lost = false;
+      message("arm chain back (arm_status and F/T fresh)");
+    }
+  } else if (arm_seen && status_.probe_on_wall && !status_.arm_chain_lost) {
+    // Silent while the last word was "pushing": nothing will retract the probe, so the vehicle
+    // must take it off the wall. The last known state stays (probe_on_wall) until the chain is back.
+    status_.arm_chain_lost = true;
+    char why[96];
+    std::snprintf(why, sizeof(why), "%s silent > %.2f s with the probe on the wall",
+                  !arm_fresh ? "arm_status (arm_controller)" : "F/T wrench (ft_sensor)", stale);
+    message(std::string("failsafe: ") + why);
+    if (flying) requestBackoff(why);
+  }
+  arm_fresh_ = arm_fresh;
+
+  // The NDT cycle aborted for over-force: something pushes the vehicle into the wall (a gust);
+  // the retract alone leaves the airframe free to follow it, so back off and hold.
+  if (in_.ndt_timestamp_us != 0) {
+    const bool abort_entered = in_.ndt_phase == kNdtPhaseAbort && last_ndt_phase_ != kNdtPhaseAbort;
+    if (abort_entered && in_.ndt_last_reason == kNdtReasonForceLimit && flying) {
+      message("failsafe: NDT cycle aborted for over-force");
+      requestBackoff("over-force on the wall");
+      const double backoff_s = config_.backoff_speed_m_s > 0.f
+                                   ? static_cast<double>(config_.backoff_m / config_.backoff_speed_m_s) : 0.0;
+      wall_backoff_until_us_ = now + static_cast<uint64_t>((backoff_s + 1.0) * 1e6);
+    }
+    last_ndt_phase_ = in_.ndt_phase;
+  }
+  if (wall_backoff_until_us_ != 0) {
+    const uint64_t wait_us = static_cast<uint64_t>(static_cast<double>(config_.arm_retract_wait_s) * 1e6);
+    const bool active = now < wall_backoff_until_us_ || (status_.probe_on_wall && now < wall_backoff_until_us_ + wait_us);
+    if (!active || !flying) wall_backoff_until_us_ = 0;
+  }
+}
+
+bool StateMachine::requestBackoff(const char *why) {
+  if (!(config_.backoff_m > 0.f) || !(config_.backoff_speed_m_s > 0.f)) {
+    message(std::string("no back-off (COM_BACKOFF_D 0): holding (") + why + ")");
+    return false;
+  }
+  // Horizontal only: the altitude stays, and an axis pointing mostly up or down gives no
+  // direction away from a wall.
+  const float h = std::hypot(axis_[0], axis_[1]);
+  if (!have_axis_ || !(h > 0.3f)) {
+    message(std::string("approach axis unknown: holding without back-off (") + why + ")");
+    return false;
+  }
+  status_.backoff_offset[0] = -axis_[0] / h * config_.backoff_m;
+  status_.backoff_offset[1] = -axis_[1] / h * config_.backoff_m;
+  status_.backoff_speed_m_s = config_.backoff_speed_m_s;
+  ++status_.backoff_sequence;
+  char text[160];
+  std::snprintf(text, sizeof(text), "backing off %.2f m from the wall at %.2f m/s (%s)",
+                static_cast<double>(config_.backoff_m), static_cast<double>(config_.backoff_speed_m_s), why);
+  message(text);
+  return true;
+}
+
+void StateMachine::advanceDescentGate(bool wants_descent, FailsafeCause cause) {
+  const uint64_t now = in_.now_us;
+  if (!wants_descent || !status_.armed) {
+    gate_ = 0;
+    return;
+  }
+  if (status_.landed) {  // on the ground: nothing to wait for
+    gate_ = 3;
+    return;
+  }
+  if (gate_ == 0) {
+    gate_since_us_ = now;
+    gate_cause_ = cause;
+    if (!status_.probe_on_wall) {
+      gate_ = 3;
+      return;
+    }
+    gate_ = 1;
+    char text[160];
+    std::snprintf(text, sizeof(text), "failsafe (%s): the probe is on the wall, holding up to %.1f s for the arm to retract",
+                  toString(cause), static_cast<double>(config_.arm_retract_wait_s));
+    message(text);
+  }
+  if (gate_ == 1) {
+    if (!status_.probe_on_wall) {
+      // Without a position estimate there is nothing to back off with: descend.
+      if (!status_.estimate_lost && requestBackoff("before the failsafe descent")) {
+        gate_ = 2;
+        gate_since_us_ = now;
+      } else {
+        gate_ = 3;
+      }
+    } else if (age_s(now, gate_since_us_) >= static_cast<double>(config_.arm_retract_wait_s)) {
+      message("the probe is still on the wall: descending anyway (COM_ARM_RETR_T)");
+      gate_ = 3;
+    }
+  }
+  if (gate_ == 2) {
+    const double backoff_s = static_cast<double>(config_.backoff_m / config_.backoff_speed_m_s) + 0.5;
+    if (status_.estimate_lost || age_s(now, gate_since_us_) >= backoff_s) gate_ = 3;
+  }
+}
+
+void StateMachine::updateBattery() {
+  if (in_.battery_timestamp_us == 0) return;
+  const BatteryLevel level = batteryLevel(in_.battery_remaining, in_.battery_warning, config_.bat_low_thr,
+                                          config_.bat_crit_thr, config_.bat_emergen_thr);
+  // In flight a level never improves (the voltage recovers under less load); on the ground it follows.
+  const BatteryLevel next = status_.armed ? std::max(status_.battery, level) : level;
+  if (next > status_.battery && status_.armed) {
+    char text[128];
+    const double pct = std::isfinite(in_.battery_remaining) ? 100.0 * static_cast<double>(in_.battery_remaining) : std::nan("");
+    const bool act = config_.low_bat_action != 0;
+    std::snprintf(text, sizeof(text), "battery %s (%.0f %%)%s",
+                  next == BatteryLevel::kLow ? "low" : next == BatteryLevel::kCritical ? "critical" : "emergency", pct,
+                  next == BatteryLevel::kLow        ? ": no new NDT cycles"
+                  : !act                            ? " (COM_LOW_BAT_ACT 0: warning only)"
+                  : next == BatteryLevel::kCritical ? ": landing once the arm is off the wall"
+                                                    : ": landing now");
+    message(text);
+  }
+  status_.battery = next;
 }
 
 void StateMachine::handleSwitches(const ManualInput &m) {
@@ -254,33 +431,56 @@ uint32_t StateMachine::evaluateChecks() const {
   if (vision_failsafe_ && !status_.vision_lost && !status_.estimate_lost) bits |= kCheckRecovering;
   if (status_.user_intention == NavState::kOffboard && status_.offboard_lost) bits |= kCheckOffboard;
   if (status_.chain_lost || status_.failed_rotors != 0) bits |= kCheckChain;
+  if (status_.battery >= BatteryLevel::kCritical) bits |= kCheckBattery;
   NavState nav;
-  if (failsafeConditions(status_.user_intention, nav)) bits |= kCheckFailsafe;
+  FailsafeCause cause;
+  if (selectFailsafe(status_.user_intention, true, nav, cause)) bits |= kCheckFailsafe;
   return bits;
 }
 
-bool StateMachine::failsafeConditions(NavState intention, NavState &nav) const {
-  if (vision_failsafe_) {
-    nav = NavState::kDescend;  // no position: level attitude, slow descent
+bool StateMachine::selectFailsafe(NavState intention, bool gated, NavState &nav, FailsafeCause &cause) const {
+  auto set = [&](NavState n, FailsafeCause c) {
+    nav = n;
+    cause = c;
     return true;
+  };
+  // A descent waits until the probe is off the wall and the vehicle backed off: holding, or
+  // without a position estimate (vision lost for longer than the estimator's dead reckoning)
+  // level at a constant height (altitude).
+  auto descent = [&](NavState n) {
+    if (!gated || gate_ == 3) return n;
+    return status_.estimate_lost ? NavState::kAltitude : NavState::kHold;
+  };
+  const bool battery_act = config_.low_bat_action != 0;
+  if (battery_act && status_.battery >= BatteryLevel::kEmergency) return set(NavState::kLand, FailsafeCause::kBatteryEmergency);
+  if (vision_failsafe_) return set(descent(NavState::kDescend), FailsafeCause::kVision);  // level, slow descent
+  // The pilot's landing wins over a back-off: the vehicle is off the wall or the pilot judged it.
+  if (status_.arm_chain_lost && intention != NavState::kLand) return set(NavState::kHold, FailsafeCause::kArmChain);
+  if (wall_backoff_until_us_ != 0 && intention != NavState::kLand) return set(NavState::kHold, FailsafeCause::kWallForce);
+  if (battery_act && status_.battery >= BatteryLevel::kCritical) {
+    return set(descent(NavState::kLand), FailsafeCause::kBatteryCritical);
   }
   const bool offboard_ok = intention == NavState::kOffboard && !status_.offboard_lost;
   if (status_.rc_lost && intention != NavState::kLand && !(offboard_ok && config_.rc_loss_offboard_exempt)) {
     const double lost_for = age_s(in_.now_us, status_.rc_lost_since_us);
-    nav = lost_for >= static_cast<double>(config_.rc_loss_land_s) ? NavState::kLand : NavState::kHold;
-    return true;
+    return set(lost_for >= static_cast<double>(config_.rc_loss_land_s) ? descent(NavState::kLand) : NavState::kHold,
+               FailsafeCause::kRc);
   }
-  if (intention == NavState::kOffboard && status_.offboard_lost) {
-    nav = NavState::kHold;
-    return true;
-  }
+  if (intention == NavState::kOffboard && status_.offboard_lost) return set(NavState::kHold, FailsafeCause::kOffboard);
   nav = intention;
+  cause = FailsafeCause::kNone;
   return false;
 }
 
 void StateMachine::evaluateNavState() {
   NavState nav = status_.user_intention;
-  const bool failsafe = status_.armed && failsafeConditions(status_.user_intention, nav);
+  FailsafeCause cause = FailsafeCause::kNone;
+  const bool failsafe = status_.armed && selectFailsafe(status_.user_intention, true, nav, cause);
+  if (!failsafe) {
+    nav = status_.user_intention;
+    cause = FailsafeCause::kNone;
+  }
+  status_.failsafe_cause = cause;
   if (failsafe && !status_.failsafe) message(std::string("failsafe: ") + toString(nav));
   if (failsafe && status_.failsafe && nav != status_.nav_state) message(std::string("failsafe: ") + toString(nav));
   if (!failsafe && status_.failsafe && status_.armed) message(std::string("failsafe cleared: ") + toString(nav));
@@ -294,6 +494,8 @@ void StateMachine::evaluateNavState() {
   if (status_.vision_lost) bits |= kFailureVisionLost;
   if (status_.estimate_lost) bits |= kFailureEstimate;
   if (status_.chain_lost || status_.failed_rotors != 0) bits |= kFailureActuator;
+  if (status_.arm_chain_lost) bits |= kFailureArmChain;
+  if (status_.battery >= BatteryLevel::kCritical) bits |= kFailureBattery;
   status_.failure_bits = bits;
 }
 
@@ -346,6 +548,8 @@ Result StateMachine::requestMode(NavState intention, const char *source) {
   switch (intention) {
     case NavState::kDescend:
       return refuse("descend is a failsafe, not a selectable mode");
+    case NavState::kAltitude:
+      return refuse("altitude is a failsafe, not a selectable mode");
     case NavState::kTakeoff:
       return requestTakeoff(config_.takeoff_alt_m, source);
     case NavState::kLand:

@@ -3,8 +3,13 @@
 // disarming from the RC switch or commands, the pilot's mode (user intention), failsafes that
 // override it (vision/estimate loss -> descend, RC loss -> hold then land, offboard loss -> hold),
 // the kill switch, takeoff completion, landed detection and auto-disarm.
+// The arm on the wall: a failsafe descent or landing waits (bounded) until the probe is off the
+// wall, then backs the vehicle off along the approach axis; a silent arm chain (arm_status or
+// F/T) after contact, or an NDT abort for over-force, backs the vehicle off and holds. Battery
+// levels (low / critical / emergency, PX4's COM_LOW_BAT_ACT): low warns (ndt_mission refuses and
+// ends cycles), critical lands once the arm is off the wall, emergency lands at once.
 // Pure: time and every input arrive in update(); refusals come back with a reason. Limits: one
-// vehicle, local frame only (home is the arming point), no geofence, no battery failsafe.
+// vehicle, local frame only (home is the arming point), no geofence, no return to home.
 
 #include <cmath>
 #include <cstdint>
@@ -17,7 +22,11 @@
 namespace commander {
 
 // Values equal vehicle_status NAVIGATION_STATE_* (checked in the module).
-enum class NavState : uint8_t { kPosctl = 2, kHold = 4, kDescend = 12, kOffboard = 14, kTakeoff = 17, kLand = 18 };
+// kAltitude (PX4's ALTCTL) is a failsafe state only here: level, constant height, no position
+// (a failsafe descent waits in it for the probe to leave the wall without a position estimate).
+enum class NavState : uint8_t {
+  kAltitude = 1, kPosctl = 2, kHold = 4, kDescend = 12, kOffboard = 14, kTakeoff = 17, kLand = 18
+};
 const char *toString(NavState s);
 // "position"/"posctl", "hold"/"loiter", "offboard", "takeoff", "land"; false for anything else.
 bool parseNavState(std::string_view name, NavState &out);
@@ -34,6 +43,7 @@ enum ArmingCheck : uint32_t {
   kCheckFailsafe = 1u << 7,        // a failsafe would be active right after arming
   kCheckRecovering = 1u << 8,      // vision/estimate good again, but not yet for COM_VIS_REC_T
   kCheckChain = 1u << 9,           // the controller or the allocator fell silent, or a rotor failed
+  kCheckBattery = 1u << 10,        // battery at the critical level or below
 };
 // "estimate stale, RC missing" for the set bits; "none" for 0.
 std::string describeChecks(uint32_t bits);
@@ -41,7 +51,34 @@ std::string describeChecks(uint32_t bits);
 // vehicle_status.failure_detector_status bits (same values as FAILURE_*).
 // kFailureActuator: the actuators are no longer commanded (controller or allocator output silent)
 // or a rotor failed.
-enum FailureBit : uint8_t { kFailureRcLost = 1, kFailureVisionLost = 2, kFailureEstimate = 4, kFailureActuator = 8 };
+// kFailureArmChain: arm_status or the F/T wrench fell silent after contact.
+// kFailureBattery: battery at the critical level or below.
+enum FailureBit : uint8_t {
+  kFailureRcLost = 1, kFailureVisionLost = 2, kFailureEstimate = 4, kFailureActuator = 8, kFailureArmChain = 16,
+  kFailureBattery = 32
+};
+
+// Why a failsafe overrides the pilot (vehicle_status.failsafe_cause, same values as FAILSAFE_CAUSE_*).
+enum class FailsafeCause : uint8_t {
+  kNone = 0,
+  kVision = 1,           // vision or the position estimate lost: descend
+  kRc = 2,               // RC lost: hold, then land
+  kOffboard = 3,         // offboard setpoints lost: hold
+  kArmChain = 4,         // arm_status or F/T silent while the probe was on the wall: back off, hold
+  kWallForce = 5,        // the NDT cycle aborted for over-force: back off, hold
+  kBatteryCritical = 6,  // land once the arm is off the wall
+  kBatteryEmergency = 7, // land now
+};
+const char *toString(FailsafeCause c);
+
+// Battery level as PX4's battery_status.warning (NONE, LOW, CRITICAL, EMERGENCY).
+enum class BatteryLevel : uint8_t { kNone = 0, kLow = 1, kCritical = 2, kEmergency = 3 };
+// The level of `remaining` against the thresholds (NaN: kNone), at least `driver_warning`.
+BatteryLevel batteryLevel(float remaining, int driver_warning, float low, float critical, float emergency);
+
+// The NDT cycle's phase and last reason, as ndt_mission_status carries them.
+inline constexpr uint8_t kNdtPhaseAbort = 8;
+inline constexpr uint8_t kNdtReasonForceLimit = 2;
 
 struct Config {
   float rc_loss_timeout_s{0.5f};      // no usable RC for this long -> RC lost
@@ -58,6 +95,17 @@ struct Config {
   float disarm_preflight_s{10.f};     // auto-disarm when armed but never took off (0: off)
   float takeoff_alt_m{1.5f};          // default takeoff altitude above home
   float takeoff_accept_m{0.1f};       // takeoff done within this of the target altitude
+  // The arm on the wall.
+  float arm_retract_wait_s{4.f};      // a failsafe descent/land waits at most this for the probe off the wall
+  float arm_stale_s{0.3f};            // arm_status or F/T older than this (once seen) is silent
+  float probe_free_force_n{0.2f};     // probe force below this (and no contact flag): off the wall
+  float backoff_m{0.6f};              // back-off distance against the approach axis (0: none)
+  float backoff_speed_m_s{0.3f};      // its speed
+  // Battery (thresholds on battery_status.remaining; the driver's warning counts too).
+  int low_bat_action{1};              // 0: warn only; 1: land at critical (arm off the wall first), at once at emergency
+  float bat_low_thr{0.15f};
+  float bat_crit_thr{0.07f};
+  float bat_emergen_thr{0.03f};
   LandDetectorConfig land{};
 };
 
@@ -91,6 +139,21 @@ struct Inputs {
   uint64_t imu_timestamp_us{0};
   float specific_force_m_s2{0.f};
   float rate_rad_s{0.f};
+  // The arm (arrival times; 0: never received, then not monitored).
+  uint64_t arm_status_timestamp_us{0};
+  bool arm_contact{false};          // arm_status.contact
+  float arm_contact_force_n{0.f};   // arm_status.contact_force (NaN counts as on the wall)
+  uint64_t ft_timestamp_us{0};      // ft_sensor_wrench
+  // The probe's approach axis (out of the tip, towards the wall) in NED, from the last arm_status
+  // and the attitude; invalid when unknown or not finite.
+  bool approach_axis_valid{false};
+  float approach_axis[3]{0.f, 0.f, 0.f};
+  uint64_t ndt_timestamp_us{0};     // ndt_mission_status
+  uint8_t ndt_phase{0};
+  uint8_t ndt_last_reason{0};
+  uint64_t battery_timestamp_us{0}; // battery_status
+  float battery_remaining{NAN};
+  int battery_warning{0};
 };
 
 struct Command {
@@ -128,6 +191,15 @@ struct Status {
   uint64_t rc_lost_since_us{0};
   bool chain_lost{false};      // controller or allocator output silent (once seen)
   uint16_t failed_rotors{0};
+  FailsafeCause failsafe_cause{FailsafeCause::kNone};
+  bool probe_on_wall{false};   // the last fresh arm_status showed the probe pushing
+  bool arm_chain_lost{false};  // arm_status or F/T silent while the probe was on the wall
+  BatteryLevel battery{BatteryLevel::kNone};  // latched while armed (never improves in flight)
+  // Back-off for flight_mode_manager: a new sequence moves the hold target by offset (NED, m)
+  // at speed (m/s).
+  uint32_t backoff_sequence{0};
+  float backoff_offset[2]{0.f, 0.f};
+  float backoff_speed_m_s{0.f};
 };
 
 class StateMachine {
@@ -151,12 +223,21 @@ class StateMachine {
 
  private:
   uint32_t evaluateChecks() const;
-  bool failsafeConditions(NavState intention, NavState &nav) const;
+  // The failsafe that overrides `intention`, if any; `gated`: with the descent gate applied
+  // (a descent the gate holds back comes out as hold).
+  bool selectFailsafe(NavState intention, bool gated, NavState &nav, FailsafeCause &cause) const;
   void evaluateNavState();
   void disarm(const char *why);
   void message(std::string text);
   void handleSwitches(const ManualInput &m);
   static int modeSlot(float aux2);
+  void updateArm();
+  void updateBattery();
+  // Requests a back-off against the latched approach axis (false: axis unknown, nothing sent).
+  bool requestBackoff(const char *why);
+  // A failsafe descent or landing waits (holding) until the probe is off the wall, or
+  // arm_retract_wait_s; once the probe is off, the vehicle backs off first.
+  void advanceDescentGate(bool wants_descent, FailsafeCause cause);
 
   Config config_;
   LandDetector land_detector_;
@@ -171,6 +252,16 @@ class StateMachine {
   uint64_t vision_good_since_us_{0};
   bool vision_failsafe_{false};  // latched until recovered for vision_recover_s
   std::vector<std::string> messages_;
+  // The arm on the wall.
+  bool arm_fresh_{false};
+  bool have_axis_{false};
+  float axis_[3]{0.f, 0.f, 0.f};  // latched approach axis (NED) while the probe was on the wall
+  uint8_t last_ndt_phase_{0};
+  uint64_t wall_backoff_until_us_{0};  // kWallForce failsafe lasts until then (and the probe is off)
+  // The gate of a failsafe descent: 0 idle, 1 waiting for the probe off the wall, 2 backing off, 3 open.
+  int gate_{0};
+  uint64_t gate_since_us_{0};
+  FailsafeCause gate_cause_{FailsafeCause::kNone};
 };
 
 }  // namespace commander

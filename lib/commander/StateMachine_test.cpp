@@ -38,6 +38,10 @@ class StateMachineTest : public ::testing::Test {
       if (offboard_on_) in_.offboard_timestamp_us = now_;
       if (controller_on_) in_.controller_timestamp_us = now_;
       if (allocator_on_) in_.actuator_timestamp_us = now_;
+      if (arm_on_) in_.arm_status_timestamp_us = now_;
+      if (ft_on_) in_.ft_timestamp_us = now_;
+      if (ndt_on_) in_.ndt_timestamp_us = now_;
+      if (battery_on_) in_.battery_timestamp_us = now_;
       sm_.update(in_);
     }
   }
@@ -75,6 +79,7 @@ class StateMachineTest : public ::testing::Test {
   uint64_t now_{0};
   bool rc_on_{true}, estimate_on_{true}, vision_on_{true}, offboard_on_{false};
   bool controller_on_{false}, allocator_on_{false};  // the chain's outputs (not watched until seen)
+  bool arm_on_{false}, ft_on_{false}, ndt_on_{false}, battery_on_{false};  // not watched until seen
 
   // Flying with the whole chain, then the given links fall silent.
   void silenceInFlight(bool estimate, bool controller, bool allocator, const char *named) {
@@ -573,4 +578,275 @@ TEST(LandDetector, WithoutAnEstimateThrustAndImuDetectTheGround) {
   in.thrust_z = 0.9f;  // without an estimate, a take-off is never inferred
   in.now_us += 20 * kMs;
   EXPECT_TRUE(ld.update(in));
+}
+
+// ---- The arm on the wall (issue 13: the fault matrix's unsafe findings).
+
+namespace {
+
+class WallFailsafeTest : public StateMachineTest {
+ protected:
+  // Hovering in hold with the probe pushing on a wall to the north (approach axis +x).
+  void SetUp() override {
+    StateMachineTest::SetUp();
+    arm_on_ = ft_on_ = ndt_on_ = true;
+    in_.approach_axis_valid = true;
+    in_.approach_axis[0] = 1.f;
+    in_.approach_axis[1] = in_.approach_axis[2] = 0.f;
+    armBySwitch();
+    takeOffAndClimb();
+    ASSERT_TRUE(sm_.requestMode(NavState::kHold, "test").accepted);
+    pushing(true);
+    run(100 * kMs);
+    sm_.takeMessages();
+    ASSERT_FALSE(st().failsafe);
+    ASSERT_TRUE(st().probe_on_wall);
+  }
+  void pushing(bool on) {
+    in_.arm_contact = on;
+    in_.arm_contact_force_n = on ? 3.5f : 0.f;
+  }
+  // Distance and speed of a back-off (defaults): its duration plus the gate's margin.
+  static uint64_t backoffTime() {
+    const Config c;
+    return static_cast<uint64_t>((c.backoff_m / c.backoff_speed_m_s + 0.5f) * 1e6f);
+  }
+};
+
+}  // namespace
+
+TEST_F(WallFailsafeTest, VisionLossWaitsForTheRetractThenBacksOffThenDescends) {
+  vision_on_ = false;
+  run(400 * kMs);
+  // Without the gate this is a descend that drags the probe down the wall.
+  EXPECT_TRUE(st().failsafe);
+  EXPECT_EQ(st().failsafe_cause, FailsafeCause::kVision);
+  EXPECT_EQ(st().nav_state, NavState::kHold) << toString(st().nav_state);
+  EXPECT_TRUE(contains("holding up to"));
+  EXPECT_EQ(st().backoff_sequence, 0u);
+  pushing(false);  // ndt_mission aborted (vision_loss) and the arm retracted
+  run(40 * kMs);
+  EXPECT_EQ(st().backoff_sequence, 1u);
+  EXPECT_NEAR(st().backoff_offset[0], -Config{}.backoff_m, 1e-6);  // against the approach axis
+  EXPECT_NEAR(st().backoff_offset[1], 0.f, 1e-6);
+  EXPECT_EQ(st().nav_state, NavState::kHold);
+  run(backoffTime() - 100 * kMs);
+  EXPECT_EQ(st().nav_state, NavState::kHold) << "descending before the back-off is done";
+  run(200 * kMs);
+  EXPECT_EQ(st().nav_state, NavState::kDescend);
+  EXPECT_EQ(st().failsafe_cause, FailsafeCause::kVision);
+}
+
+TEST_F(WallFailsafeTest, VisionLossDescendsAnywayWhenTheRetractNeverCompletes) {
+  vision_on_ = false;
+  const Config c;
+  run(static_cast<uint64_t>(c.vision_loss_timeout_s * 1e6f) + 20 * kMs);  // lost: the wait starts
+  EXPECT_TRUE(st().failsafe);
+  run(static_cast<uint64_t>(c.arm_retract_wait_s * 1e6f) - 100 * kMs);
+  EXPECT_EQ(st().nav_state, NavState::kHold);
+  run(200 * kMs);
+  EXPECT_EQ(st().nav_state, NavState::kDescend) << "the wait is bounded (COM_ARM_RETR_T)";
+  EXPECT_TRUE(contains("descending anyway"));
+  EXPECT_EQ(st().backoff_sequence, 0u);
+}
+
+TEST_F(WallFailsafeTest, WithoutAPositionEstimateTheWaitIsLevelAtConstantHeight) {
+  vision_on_ = false;
+  in_.xy_valid = false;  // the estimator stopped dead reckoning
+  run(200 * kMs);
+  EXPECT_EQ(st().nav_state, NavState::kAltitude) << toString(st().nav_state);
+  pushing(false);
+  run(40 * kMs);
+  EXPECT_EQ(st().nav_state, NavState::kDescend) << "no back-off without a position";
+  EXPECT_EQ(st().backoff_sequence, 0u);
+}
+
+TEST_F(WallFailsafeTest, VisionLossOffTheWallDescendsAtOnce) {
+  pushing(false);
+  run(100 * kMs);
+  vision_on_ = false;
+  run(400 * kMs);
+  EXPECT_EQ(st().nav_state, NavState::kDescend);
+  EXPECT_EQ(st().backoff_sequence, 0u);
+}
+
+TEST_F(WallFailsafeTest, SilentArmControllerInContactBacksOffAndHoldsUntilThePilotLands) {
+  arm_on_ = false;
+  run(250 * kMs);
+  EXPECT_FALSE(st().failsafe) << "not before COM_ARM_STALE_T";
+  run(100 * kMs);
+  EXPECT_TRUE(st().failsafe);
+  EXPECT_EQ(st().failsafe_cause, FailsafeCause::kArmChain);
+  EXPECT_TRUE(st().arm_chain_lost);
+  EXPECT_NE(st().failure_bits & kFailureArmChain, 0u);
+  EXPECT_EQ(st().nav_state, NavState::kHold);
+  EXPECT_EQ(st().backoff_sequence, 1u);
+  EXPECT_NEAR(st().backoff_offset[0], -Config{}.backoff_m, 1e-6);
+  EXPECT_TRUE(contains("arm_status (arm_controller) silent"));
+  ASSERT_TRUE(sm_.requestMode(NavState::kPosctl, "test").accepted);
+  run(40 * kMs);
+  EXPECT_EQ(st().nav_state, NavState::kHold) << "the pilot cannot fly back into the wall";
+  ASSERT_TRUE(sm_.requestMode(NavState::kLand, "test").accepted);
+  run(40 * kMs);
+  EXPECT_EQ(st().nav_state, NavState::kLand) << "the pilot's landing wins";
+}
+
+TEST_F(WallFailsafeTest, SilentFtSensorInContactBacksOff) {
+  ft_on_ = false;
+  run(400 * kMs);
+  EXPECT_EQ(st().failsafe_cause, FailsafeCause::kArmChain);
+  EXPECT_EQ(st().backoff_sequence, 1u);
+  EXPECT_TRUE(contains("F/T wrench (ft_sensor) silent"));
+  ft_on_ = true;  // back, and the probe off the wall
+  pushing(false);
+  run(100 * kMs);
+  EXPECT_FALSE(st().arm_chain_lost);
+  EXPECT_FALSE(st().failsafe);
+  EXPECT_EQ(st().nav_state, NavState::kHold);
+}
+
+TEST_F(WallFailsafeTest, SilentArmOffTheWallIsNoFailsafe) {
+  pushing(false);
+  run(100 * kMs);
+  arm_on_ = false;
+  run(1 * kS);
+  EXPECT_FALSE(st().failsafe);
+  EXPECT_FALSE(st().arm_chain_lost);
+}
+
+TEST_F(StateMachineTest, UnknownApproachAxisHoldsWithoutMoving) {
+  armBySwitch();
+  takeOffAndClimb();
+  arm_on_ = ft_on_ = true;
+  in_.arm_contact = true;
+  in_.arm_contact_force_n = 3.5f;
+  in_.approach_axis_valid = true;
+  in_.approach_axis[2] = 1.f;  // straight down: no horizontal direction away from a wall
+  run(100 * kMs);
+  sm_.takeMessages();
+  arm_on_ = false;
+  run(400 * kMs);
+  EXPECT_EQ(st().failsafe_cause, FailsafeCause::kArmChain);
+  EXPECT_EQ(st().nav_state, NavState::kHold);
+  EXPECT_EQ(st().backoff_sequence, 0u);
+  EXPECT_TRUE(contains("approach axis unknown"));
+}
+
+TEST_F(WallFailsafeTest, OverForceAbortBacksOffThenClears) {
+  in_.ndt_phase = kNdtPhaseAbort;
+  in_.ndt_last_reason = kNdtReasonForceLimit;
+  run(40 * kMs);
+  EXPECT_TRUE(st().failsafe);
+  EXPECT_EQ(st().failsafe_cause, FailsafeCause::kWallForce);
+  EXPECT_EQ(st().backoff_sequence, 1u);
+  pushing(false);
+  run(backoffTime() + 600 * kMs);
+  EXPECT_FALSE(st().failsafe) << "the back-off is over and the probe off the wall";
+  EXPECT_EQ(st().nav_state, NavState::kHold);
+  EXPECT_EQ(st().backoff_sequence, 1u) << "one back-off per abort";
+}
+
+TEST_F(WallFailsafeTest, OtherAbortsDoNotBackOff) {
+  in_.ndt_phase = kNdtPhaseAbort;
+  in_.ndt_last_reason = 1;  // contact_lost
+  run(100 * kMs);
+  EXPECT_FALSE(st().failsafe);
+  EXPECT_EQ(st().backoff_sequence, 0u);
+}
+
+// ---- Battery (COM_LOW_BAT_ACT, COM_BAT_*_THR).
+
+TEST(BatteryLevel, ThresholdsAndDriverWarning) {
+  EXPECT_EQ(batteryLevel(0.5f, 0, 0.15f, 0.07f, 0.03f), BatteryLevel::kNone);
+  EXPECT_EQ(batteryLevel(0.10f, 0, 0.15f, 0.07f, 0.03f), BatteryLevel::kLow);
+  EXPECT_EQ(batteryLevel(0.05f, 0, 0.15f, 0.07f, 0.03f), BatteryLevel::kCritical);
+  EXPECT_EQ(batteryLevel(0.02f, 0, 0.15f, 0.07f, 0.03f), BatteryLevel::kEmergency);
+  EXPECT_EQ(batteryLevel(NAN, 2, 0.15f, 0.07f, 0.03f), BatteryLevel::kCritical) << "the driver's word counts";
+  EXPECT_EQ(batteryLevel(0.5f, 7, 0.15f, 0.07f, 0.03f), BatteryLevel::kEmergency) << "clamped";
+}
+
+TEST_F(StateMachineTest, BatteryLowWarnsCriticalLandsEmergencyLandsAtOnce) {
+  battery_on_ = true;
+  in_.battery_remaining = 0.8f;
+  armBySwitch();
+  takeOffAndClimb();
+  sm_.takeMessages();
+  in_.battery_remaining = 0.10f;
+  run(100 * kMs);
+  EXPECT_FALSE(st().failsafe) << "low: ndt_mission refuses cycles, the flight goes on";
+  EXPECT_EQ(st().battery, BatteryLevel::kLow);
+  EXPECT_TRUE(contains("battery low"));
+  in_.battery_remaining = 0.05f;
+  run(100 * kMs);
+  EXPECT_TRUE(st().failsafe);
+  EXPECT_EQ(st().failsafe_cause, FailsafeCause::kBatteryCritical);
+  EXPECT_EQ(st().nav_state, NavState::kLand);
+  EXPECT_NE(st().failure_bits & kFailureBattery, 0u);
+  in_.battery_remaining = 0.5f;  // the voltage recovers under less load: still critical
+  run(100 * kMs);
+  EXPECT_EQ(st().battery, BatteryLevel::kCritical);
+  in_.battery_remaining = 0.01f;
+  run(100 * kMs);
+  EXPECT_EQ(st().failsafe_cause, FailsafeCause::kBatteryEmergency);
+  EXPECT_EQ(st().nav_state, NavState::kLand);
+}
+
+TEST_F(WallFailsafeTest, BatteryCriticalRetractsTheArmBeforeLandingEmergencyDoesNot) {
+  battery_on_ = true;
+  in_.battery_remaining = 0.05f;
+  run(100 * kMs);
+  EXPECT_EQ(st().failsafe_cause, FailsafeCause::kBatteryCritical);
+  EXPECT_EQ(st().nav_state, NavState::kHold) << "the probe is still on the wall";
+  pushing(false);
+  run(40 * kMs);
+  EXPECT_EQ(st().backoff_sequence, 1u);
+  run(backoffTime() + 100 * kMs);
+  EXPECT_EQ(st().nav_state, NavState::kLand);
+  pushing(true);  // (a second contact, as if) and then the emergency level: no waiting
+  in_.battery_remaining = 0.01f;
+  run(40 * kMs);
+  EXPECT_EQ(st().failsafe_cause, FailsafeCause::kBatteryEmergency);
+  EXPECT_EQ(st().nav_state, NavState::kLand);
+}
+
+TEST_F(StateMachineTest, BatteryActionZeroOnlyWarnsAndCriticalBlocksArming) {
+  Config c;
+  c.low_bat_action = 0;
+  sm_.setConfig(c);
+  battery_on_ = true;
+  in_.battery_remaining = 0.8f;
+  armBySwitch();
+  takeOffAndClimb();
+  in_.battery_remaining = 0.01f;
+  run(100 * kMs);
+  EXPECT_FALSE(st().failsafe);
+  EXPECT_EQ(st().battery, BatteryLevel::kEmergency);
+  StateMachine ground(c);
+  sm_ = ground;
+  run(100 * kMs);
+  const Result r = sm_.requestArm(true, false, "test");
+  EXPECT_FALSE(r.accepted);
+  EXPECT_NE(r.reason.find("battery critical"), std::string::npos) << r.reason;
+}
+
+TEST_F(WallFailsafeTest, CriticalBatteryLandingStaysALandingOnTheGround) {
+  battery_on_ = true;
+  in_.battery_remaining = 0.05f;
+  pushing(false);
+  run(100 * kMs);
+  run(backoffTime() + 100 * kMs);
+  ASSERT_EQ(st().nav_state, NavState::kLand);
+  in_.vz = 0.5f;
+  int landed_armed = 0;
+  for (int i = 0; i < 400 && st().armed; ++i) {
+    in_.z = std::min(in_.z + 0.01f, 0.f);
+    if (in_.z >= 0.f) in_.vz = 0.f;
+    run(20 * kMs);
+    if (st().armed && st().landed) {
+      ++landed_armed;
+      EXPECT_EQ(st().nav_state, NavState::kLand) << "not a hold on the ground";
+    }
+  }
+  EXPECT_GT(landed_armed, 0);
+  EXPECT_FALSE(st().armed) << "auto-disarm after the failsafe landing";
 }

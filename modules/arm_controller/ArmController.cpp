@@ -109,7 +109,7 @@ void ArmController::Run() {
     }
   }
   wrench_sub_.update(&wrench_);
-  setpoint_sub_.update(&setpoint_);
+  if (setpoint_sub_.update(&setpoint_)) setpoint_received_ = now;
   vehicle_attitude_s att;
   if (attitude_sub_.update(&att)) {
     const Eigen::Quaterniond q = armmod::quat_from(att.q);
@@ -119,6 +119,23 @@ void ArmController::Run() {
 
   mode_ = setpoint_.timestamp != 0 ? setpoint_.mode : arm_setpoint_s::MODE_IDLE;
   if (mode_ > arm_setpoint_s::MODE_HOLD) mode_ = arm_setpoint_s::MODE_HOLD;  // unknown mode: safest is to hold
+  // A streamed setpoint that stops (ndt_mission stopped or hung) must not leave the probe pushing
+  // or advancing: retract to its pose on our own. The shell's one-off setpoint is exempt (a person
+  // drives the arm and stops it with another command).
+  const bool from_shell = setpoint_.timestamp != 0 && setpoint_.timestamp == shell_setpoint_stamp_;
+  const hrt_abstime sp_timeout = static_cast<hrt_abstime>(param_sp_tmo_.get()) * 1000u;
+  const bool sp_stale = setpoint_received_ != 0 && !from_shell && now - setpoint_received_ > sp_timeout;
+  if (sp_stale && (mode_ == arm_setpoint_s::MODE_APPROACH || mode_ == arm_setpoint_s::MODE_CONTACT)) {
+    if (!setpoint_stale_) {
+      OMNI_WARN("arm_controller: arm_setpoint silent > %d ms in %s: retracting on its own", param_sp_tmo_.get(),
+                mode_ == arm_setpoint_s::MODE_CONTACT ? "contact" : "approach");
+    }
+    setpoint_stale_ = true;
+    mode_ = arm_setpoint_s::MODE_RETRACT;
+  } else if (!sp_stale && setpoint_stale_) {
+    setpoint_stale_ = false;
+    OMNI_INFO("arm_controller: arm_setpoint back");
+  }
   if (!have_joints_) {
     hold_reason_ = arm_status_s::HOLD_NOT_INITIALISED;
     return;
@@ -331,6 +348,7 @@ int ArmController::custom_command(platform::Shell &shell, const platform::Args &
   armmod::to_float(Eigen::Vector3d(shell_pose_.translation()), s.position);
   armmod::to_float(Eigen::Quaterniond(shell_pose_.linear()), s.q);
   s.force = static_cast<float>(force);
+  shell_setpoint_stamp_ = s.timestamp;
   shell_setpoint_pub_.publish(s);
   return 0;
 }

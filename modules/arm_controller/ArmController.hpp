@@ -4,7 +4,9 @@
 // parallel force-impedance law) and publishes arm_joint_setpoint, arm_status and the arm's
 // non-gravity reaction on the body as an external_wrench_feedforward instance (the weight's
 // torque is the balancer's instance). Limits: the law integrates its own command (ideal servos);
-// the measured joints only seed it (start, IDLE, leaving HOLD); arm_setpoint has no timeout.
+// the measured joints only seed it (start, IDLE, leaving HOLD). An arm_setpoint in approach or
+// contact that stops arriving for ARM_SP_TMO turns into a retract to its pose (the shell's
+// one-off setpoint excepted).
 // From the shell, `setpoint <mode> [force]` publishes arm_setpoint for a person (or a script) to
 // drive the arm: the desired tip pose is the current tip, latched at the first command that needs
 // a pose (approach, contact, retract) and kept until home or idle.
@@ -89,6 +91,9 @@ class ArmController final : public platform::ModuleBase, public platform::Schedu
   uORB::PublicationMulti<external_wrench_feedforward_s> wrench_ff_pub_{ORB_ID(external_wrench_feedforward)};
   uORB::Publication<arm_setpoint_s> shell_setpoint_pub_{ORB_ID(arm_setpoint)};
   bool shell_pose_latched_{false};
+  hrt_abstime shell_setpoint_stamp_{0};  // timestamp of the last setpoint the shell published
+  hrt_abstime setpoint_received_{0};
+  bool setpoint_stale_{false};
   arm::Pose shell_pose_{arm::Pose::Identity()};
 
   ParamInt<params::ARM_RATE_HZ> param_rate_{this};
@@ -115,6 +120,7 @@ class ArmController final : public platform::ModuleBase, public platform::Schedu
   ParamFloat<params::ARM_M_ABORT> param_m_abort_{this};
   ParamFloat<params::ARM_GAIN_TAU> param_gain_tau_{this};
   ParamInt<params::ARM_FT_TMO> param_ft_tmo_{this};
+  ParamInt<params::ARM_SP_TMO> param_sp_tmo_{this};
   ParamFloat<params::ARM_FF_LEAD> param_ff_lead_{this};
   ParamFloat<params::ARM_FF_PRED> param_ff_pred_{this};
 };

@@ -230,6 +230,15 @@ parameters:
         min: 2
         max: 1000
         unit: 'ms'
+      ARM_SP_TMO:
+        description:
+          short: "Arm setpoint timeout"
+          long: "An arm_setpoint in approach or contact mode older than this (by arrival; ndt_mission streams it at NDT_RATE_HZ) turns into a retract to its pose: the probe leaves the wall when its mission is gone. The shell's one-off setpoint is exempt."
+        type: int32
+        default: 300
+        min: 50
+        max: 5000
+        unit: 'ms'
       ARM_FF_PRED:
         description:
           short: "Feed-forward lead on the predicted contact force"

@@ -1,4 +1,4 @@
-omnindt_add_module(commander SOURCES Commander.cpp DEPENDS omnindt_commander omnindt_ulog)
+omnindt_add_module(commander SOURCES Commander.cpp DEPENDS omnindt_commander omnindt_armmod omnindt_ulog)
 # Functional tests on the real bus in lockstep: the commander alone, and commander +
 # flight_mode_manager + rc_sim playing scenarios against a fake estimate.
 omnindt_add_gtest(commander_test

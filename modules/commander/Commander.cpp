@@ -13,12 +13,20 @@ using namespace time_literals;
 static_assert(static_cast<uint8_t>(NavState::kPosctl) == vehicle_status_s::NAVIGATION_STATE_POSCTL);
 static_assert(static_cast<uint8_t>(NavState::kHold) == vehicle_status_s::NAVIGATION_STATE_AUTO_LOITER);
 static_assert(static_cast<uint8_t>(NavState::kDescend) == vehicle_status_s::NAVIGATION_STATE_DESCEND);
+static_assert(static_cast<uint8_t>(NavState::kAltitude) == vehicle_status_s::NAVIGATION_STATE_ALTCTL);
 static_assert(static_cast<uint8_t>(NavState::kOffboard) == vehicle_status_s::NAVIGATION_STATE_OFFBOARD);
 static_assert(static_cast<uint8_t>(NavState::kTakeoff) == vehicle_status_s::NAVIGATION_STATE_AUTO_TAKEOFF);
 static_assert(static_cast<uint8_t>(NavState::kLand) == vehicle_status_s::NAVIGATION_STATE_AUTO_LAND);
 static_assert(commander::kFailureRcLost == vehicle_status_s::FAILURE_RC_LOST);
 static_assert(commander::kFailureVisionLost == vehicle_status_s::FAILURE_VISION_LOST);
 static_assert(commander::kFailureEstimate == vehicle_status_s::FAILURE_ESTIMATE);
+static_assert(commander::kFailureArmChain == vehicle_status_s::FAILURE_ARM_CHAIN);
+static_assert(commander::kFailureBattery == vehicle_status_s::FAILURE_BATTERY);
+static_assert(static_cast<uint8_t>(commander::FailsafeCause::kBatteryEmergency) ==
+              vehicle_status_s::FAILSAFE_CAUSE_BATTERY_EMERGENCY);
+static_assert(static_cast<uint8_t>(commander::FailsafeCause::kWallForce) == vehicle_status_s::FAILSAFE_CAUSE_WALL_FORCE);
+static_assert(commander::kNdtPhaseAbort == ndt_mission_status_s::PHASE_ABORT);
+static_assert(commander::kNdtReasonForceLimit == ndt_mission_status_s::REASON_FORCE_LIMIT);
 
 namespace {
 constexpr hrt_abstime kRunInterval = 20_ms;     // 50 Hz, the RC rate
@@ -37,6 +45,7 @@ vehicle_control_mode_s control_mode_for(const commander::Status &s) {
   m.flag_control_climb_rate_enabled = true;
   switch (s.nav_state) {
     case NavState::kDescend:
+    case NavState::kAltitude:
       break;  // no position: level attitude and climb rate only
     case NavState::kPosctl:
       m.flag_control_manual_enabled = true;
@@ -91,6 +100,14 @@ void Commander::updateParams() {
   c.land.vxy_max_m_s = param_lnd_vxy_.get();
   c.land.alt_max_m = param_lnd_alt_.get();
   c.land.trigger_s = param_lnd_trig_.get();
+  c.arm_retract_wait_s = param_arm_retr_t_.get();
+  c.arm_stale_s = param_arm_stale_t_.get();
+  c.backoff_m = param_backoff_d_.get();
+  c.backoff_speed_m_s = param_backoff_v_.get();
+  c.low_bat_action = param_low_bat_act_.get();
+  c.bat_low_thr = param_bat_low_thr_.get();
+  c.bat_crit_thr = param_bat_crit_thr_.get();
+  c.bat_emergen_thr = param_bat_emrg_thr_.get();
   sm_.setConfig(c);
 }
 
@@ -163,6 +180,45 @@ void Commander::Run() {
   if (motors_sub_.update(&motors)) inputs_.actuator_timestamp_us = now;
   failure_detector_status_s failure;
   if (failure_sub_.update(&failure)) inputs_.failed_rotor_mask = failure.motor_failure_mask;
+  vehicle_attitude_s att;
+  if (attitude_sub_.update(&att)) {
+    const Eigen::Quaterniond q = armmod::quat_from(att.q);
+    if (q.coeffs().allFinite() && q.norm() > 0.5) {
+      attitude_ = q.normalized();
+      have_attitude_ = true;
+    }
+  }
+  arm_status_s arm;
+  if (arm_status_sub_.update(&arm)) {
+    inputs_.arm_status_timestamp_us = now;
+    inputs_.arm_contact = arm.contact;
+    inputs_.arm_contact_force_n = arm.contact_force;
+    // The probe's x axis (out of the tip) in NED: tool -> arm base -> body -> NED.
+    const Eigen::Quaterniond tool = armmod::quat_from(arm.ee_q);
+    inputs_.approach_axis_valid = false;
+    if (have_attitude_ && tool.coeffs().allFinite() && tool.norm() > 0.5) {
+      const Eigen::Vector3d axis =
+          attitude_ * (arm_geometry_.mount().linear() * (tool.normalized() * Eigen::Vector3d::UnitX()));
+      if (axis.allFinite()) {
+        for (int k = 0; k < 3; ++k) inputs_.approach_axis[k] = static_cast<float>(axis[k]);
+        inputs_.approach_axis_valid = true;
+      }
+    }
+  }
+  ft_sensor_wrench_s wrench;
+  if (wrench_sub_.update(&wrench)) inputs_.ft_timestamp_us = now;
+  ndt_mission_status_s ndt;
+  if (ndt_status_sub_.update(&ndt)) {
+    inputs_.ndt_timestamp_us = now;
+    inputs_.ndt_phase = ndt.phase;
+    inputs_.ndt_last_reason = ndt.last_reason;
+  }
+  battery_status_s battery;
+  if (battery_sub_.update(&battery)) {
+    inputs_.battery_timestamp_us = now;
+    inputs_.battery_remaining = battery.connected ? battery.remaining : NAN;
+    inputs_.battery_warning = battery.connected ? battery.warning : 0;
+  }
 
   sm_.update(inputs_);
 
@@ -202,6 +258,7 @@ void Commander::publish(hrt_abstime now) {
   vs.pre_flight_checks_pass = s.checks_failed == 0;
   vs.landed = s.landed;
   vs.arming_checks_failed = s.checks_failed;
+  vs.failsafe_cause = static_cast<uint8_t>(s.failsafe_cause);
 
   const bool changed = !published_once_ || vs.arming_state != last_status_.arming_state ||
                        vs.nav_state != last_status_.nav_state ||
@@ -210,7 +267,9 @@ void Commander::publish(hrt_abstime now) {
                        vs.vision_lost != last_status_.vision_lost || vs.landed != last_status_.landed ||
                        vs.arming_checks_failed != last_status_.arming_checks_failed ||
                        vs.failure_detector_status != last_status_.failure_detector_status ||
-                       vs.takeoff_time != last_status_.takeoff_time;
+                       vs.failsafe_cause != last_status_.failsafe_cause ||
+                       vs.takeoff_time != last_status_.takeoff_time ||
+                       s.backoff_sequence != last_backoff_sequence_;
   if (!changed && now - last_publish_ < kPublishInterval) return;
 
   vs.timestamp = now;
@@ -230,8 +289,15 @@ void Commander::publish(hrt_abstime now) {
   cs.killed = s.killed;
   cs.offboard_lost = s.offboard_lost;
   cs.estimate_lost = s.estimate_lost;
+  cs.backoff_sequence = s.backoff_sequence;
+  cs.backoff_offset[0] = s.backoff_offset[0];
+  cs.backoff_offset[1] = s.backoff_offset[1];
+  cs.backoff_speed = s.backoff_speed_m_s;
+  cs.battery_level = static_cast<uint8_t>(s.battery);
+  cs.probe_on_wall = s.probe_on_wall;
   commander_status_pub_.publish(cs);
   last_status_ = vs;
+  last_backoff_sequence_ = s.backoff_sequence;
   last_publish_ = now;
   published_once_ = true;
 }
@@ -246,6 +312,11 @@ void Commander::print_status(std::ostream &out) const {
   out << "  arming checks: " << commander::describeChecks(s.checks_failed) << '\n';
   std::snprintf(line, sizeof(line), "  RC %s, vision %s, estimate %s, offboard %s\n", s.rc_lost ? "LOST" : "ok",
                 s.vision_lost ? "LOST" : "ok", s.estimate_lost ? "LOST" : "ok", s.offboard_lost ? "none" : "ok");
+  out << line;
+  if (s.failsafe) out << "  failsafe cause: " << commander::toString(s.failsafe_cause) << '\n';
+  std::snprintf(line, sizeof(line), "  probe %s, arm chain %s, battery level %d, back-offs %u\n",
+                s.probe_on_wall ? "on the wall" : "off the wall", s.arm_chain_lost ? "SILENT" : "ok",
+                static_cast<int>(s.battery), static_cast<unsigned>(s.backoff_sequence));
   out << line;
   std::snprintf(line, sizeof(line), "  home z %.2f m, takeoff z %.2f m\n", static_cast<double>(s.home_z),
                 static_cast<double>(s.takeoff_z));

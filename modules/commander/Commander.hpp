@@ -1,7 +1,11 @@
 #pragma once
 // commander: manual_control_setpoint, vehicle_local_position, vehicle_visual_odometry,
-// offboard_trajectory_setpoint, vehicle_command -> vehicle_status, vehicle_control_mode,
-// commander_status. Runs at 50 Hz; publishes on every change and at least at 10 Hz.
+// offboard_trajectory_setpoint, vehicle_command, and for the failsafes near the wall arm_status,
+// ft_sensor_wrench, vehicle_attitude, ndt_mission_status, battery_status -> vehicle_status
+// (failsafe_cause says why), vehicle_control_mode, commander_status (the back-off request for
+// flight_mode_manager). Runs at 50 Hz; publishes on every change and at least at 10 Hz.
+// The approach axis of a back-off is the probe tip's x axis of the last arm_status in contact
+// (arm base frame), through the arm's mounting (VEH_ARM_*) and the attitude into NED.
 // The law lives in lib/commander (StateMachine); this module gathers inputs, owns the COM_*
 // parameters, reports refusals (log_message) and offers `commander arm|disarm|takeoff|land|mode`.
 
@@ -9,12 +13,18 @@
 #include <ostream>
 #include <string>
 
+#include "armmod/ArmCommon.hpp"
 #include "commander/StateMachine.hpp"
 #include "parameters/param.hpp"
 #include "platform/module.hpp"
 #include "uorb/Publication.hpp"
 #include "uorb/Subscription.hpp"
 #include "uorb/topics/actuator_motors.hpp"
+#include "uorb/topics/arm_status.hpp"
+#include "uorb/topics/battery_status.hpp"
+#include "uorb/topics/ft_sensor_wrench.hpp"
+#include "uorb/topics/ndt_mission_status.hpp"
+#include "uorb/topics/vehicle_attitude.hpp"
 #include "uorb/topics/commander_status.hpp"
 #include "uorb/topics/failure_detector_status.hpp"
 #include "uorb/topics/manual_control_setpoint.hpp"
@@ -60,6 +70,7 @@ class Commander final : public platform::ModuleBase, public platform::ScheduledW
   hrt_abstime last_publish_{0};
   vehicle_status_s last_status_{};
   bool published_once_{false};
+  uint32_t last_backoff_sequence_{0};
 
   uORB::Subscription manual_sub_{ORB_ID(manual_control_setpoint)};
   uORB::Subscription local_pos_sub_{ORB_ID(vehicle_local_position)};
@@ -71,6 +82,13 @@ class Commander final : public platform::ModuleBase, public platform::ScheduledW
   uORB::Subscription motors_sub_{ORB_ID(actuator_motors)};
   uORB::Subscription failure_sub_{ORB_ID(failure_detector_status)};
   uORB::Subscription imu_sub_{ORB_ID(sensor_combined)};
+  uORB::Subscription arm_status_sub_{ORB_ID(arm_status)};
+  uORB::Subscription wrench_sub_{ORB_ID(ft_sensor_wrench)};
+  uORB::Subscription attitude_sub_{ORB_ID(vehicle_attitude)};
+  uORB::Subscription ndt_status_sub_{ORB_ID(ndt_mission_status)};
+  uORB::Subscription battery_sub_{ORB_ID(battery_status)};
+  Eigen::Quaterniond attitude_{Eigen::Quaterniond::Identity()};
+  bool have_attitude_{false};
   float accel_lp_[3]{0.f, 0.f, 0.f};  // low-passed specific force (body, m/s^2)
   bool accel_lp_init_{false};
   uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100_ms};
@@ -95,6 +113,15 @@ class Commander final : public platform::ModuleBase, public platform::ScheduledW
   ParamFloat<params::COM_LND_VXY> param_lnd_vxy_{this};
   ParamFloat<params::COM_LND_ALT> param_lnd_alt_{this};
   ParamFloat<params::COM_LND_TRIG> param_lnd_trig_{this};
+  ParamFloat<params::COM_ARM_RETR_T> param_arm_retr_t_{this};
+  ParamFloat<params::COM_ARM_STALE_T> param_arm_stale_t_{this};
+  ParamFloat<params::COM_BACKOFF_D> param_backoff_d_{this};
+  ParamFloat<params::COM_BACKOFF_V> param_backoff_v_{this};
+  ParamInt<params::COM_LOW_BAT_ACT> param_low_bat_act_{this};
+  ParamFloat<params::COM_BAT_LOW_THR> param_bat_low_thr_{this};
+  ParamFloat<params::COM_BAT_CRIT_THR> param_bat_crit_thr_{this};
+  ParamFloat<params::COM_BAT_EMRG_THR> param_bat_emrg_thr_{this};
+  armmod::ArmGeometryParams arm_geometry_{this};  // the arm's mounting, for the approach axis
 };
 
 }  // namespace omnindt

@@ -167,3 +167,94 @@ parameters:
         max: 10.0
         unit: s
         decimal: 2
+      COM_ARM_RETR_T:
+        description:
+          short: Failsafe descent wait for the arm to retract
+          long: >-
+            A failsafe descent or landing (vision lost, RC lost, battery critical) while the probe
+            pushes on the wall holds position until the arm is off the wall (ndt_mission aborts
+            and retracts), then backs the vehicle off (COM_BACKOFF_D), then descends. A retract
+            that never completes still descends after this time. Emergency battery does not wait.
+        type: float
+        default: 4.0
+        min: 0.0
+        max: 30.0
+        unit: s
+        decimal: 1
+      COM_ARM_STALE_T:
+        description:
+          short: Arm chain silence timeout
+          long: >-
+            arm_status (arm_controller) or ft_sensor_wrench (ft_sensor) older than this, once
+            seen, while the last fresh arm_status showed the probe on the wall: nothing can
+            retract the probe, so the vehicle backs off the wall (COM_BACKOFF_D) and holds.
+        type: float
+        default: 0.3
+        min: 0.05
+        max: 5.0
+        unit: s
+        decimal: 2
+      COM_BACKOFF_D:
+        description:
+          short: Back-off distance from the wall
+          long: >-
+            How far a failsafe moves the hold target against the probe's approach axis
+            (horizontal part, from the last arm_status in contact). 0: hold without moving.
+        type: float
+        default: 0.6
+        min: 0.0
+        max: 2.0
+        unit: m
+        decimal: 2
+      COM_BACKOFF_V:
+        description:
+          short: Back-off speed
+          long: Horizontal speed of the back-off.
+        type: float
+        default: 0.3
+        min: 0.05
+        max: 1.0
+        unit: m/s
+        decimal: 2
+      COM_LOW_BAT_ACT:
+        description:
+          short: Battery failsafe action
+          long: >-
+            0: warnings only. 1: at the critical level land once the arm is off the wall
+            (COM_ARM_RETR_T), at the emergency level land at once. At the low level ndt_mission
+            refuses new cycles and ends a running one (NDT_BAT_WARN, NDT_BAT_MIN) either way.
+            (PX4's parameter of this name also offers return modes; omnindt has no return.)
+        type: int32
+        default: 1
+        min: 0
+        max: 1
+      COM_BAT_LOW_THR:
+        description:
+          short: Battery low level
+          long: Remaining capacity below this is the low level (PX4 BAT_LOW_THR). The driver's warning counts too.
+        type: float
+        default: 0.15
+        min: 0.05
+        max: 0.5
+        unit: norm
+        decimal: 2
+      COM_BAT_CRIT_THR:
+        description:
+          short: Battery critical level
+          long: Remaining capacity below this is the critical level (PX4 BAT_CRIT_THR).
+        type: float
+        default: 0.07
+        min: 0.02
+        max: 0.4
+        unit: norm
+        decimal: 2
+      COM_BAT_EMRG_THR:
+        description:
+          short: Battery emergency level
+          long: Remaining capacity below this is the emergency level (PX4 BAT_EMERGEN_THR).
+        type: float
+        default: 0.03
+        min: 0.01
+        max: 0.3
+        unit: norm
+        decimal: 2

@@ -19,6 +19,7 @@ bool knownNavState(uint8_t s) {
     case vehicle_status_s::NAVIGATION_STATE_POSCTL:
     case vehicle_status_s::NAVIGATION_STATE_AUTO_LOITER:
     case vehicle_status_s::NAVIGATION_STATE_DESCEND:
+    case vehicle_status_s::NAVIGATION_STATE_ALTCTL:
     case vehicle_status_s::NAVIGATION_STATE_OFFBOARD:
     case vehicle_status_s::NAVIGATION_STATE_AUTO_TAKEOFF:
     case vehicle_status_s::NAVIGATION_STATE_AUTO_LAND:
@@ -80,6 +81,10 @@ void FlightModeManager::Run() {
   if (commander_status_sub_.update(&cs)) {
     input_.takeoff_z = cs.takeoff_z;
     input_.mode_sequence = cs.mode_sequence;
+    input_.backoff_sequence = cs.backoff_sequence;
+    input_.backoff_offset[0] = cs.backoff_offset[0];
+    input_.backoff_offset[1] = cs.backoff_offset[1];
+    input_.backoff_speed = cs.backoff_speed;
   }
   vehicle_local_position_s lpos;
   if (local_pos_sub_.update(&lpos)) {
