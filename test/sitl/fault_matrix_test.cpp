@@ -103,7 +103,9 @@ const Fault kGaugeSilent{"gauge silent", "gauge_sim silent", "", 0, ""};
 const Fault kGaugeBlip{"gauge silent 12 s", "gauge_sim silent", "gauge_sim ok", 12.0, ""};
 const Fault kGaugeGarbage{"gauge sends garbage", "gauge_sim garbage", "", 0, ""};
 const Fault kCarriage{"battery carriage stuck", "arm_sim carriage stuck", "", 0, ""};
-const Fault kLowBattery{"battery low (10 %)", "simulator battery 0.1", "", 0, ""};
+// 12 %: low, and still above the critical 7 % at the pilot's landing (SIM_BAT_T drains 1 % in 15 s).
+const Fault kLowBattery{"battery low (12 %)", "simulator battery 0.12", "", 0, ""};
+const Fault kCriticalBattery{"battery critical (6 %)", "simulator battery 0.06", "", 0, ""};
 const Fault kEmptyBattery{"battery empty (2 %)", "simulator battery 0.02", "", 0, ""};
 const Fault kArmCtl{"arm_controller stopped", "arm_controller stop", "", 0, "arm_controller"};
 const Fault kFtSensor{"ft_sensor stopped", "ft_sensor stop", "", 0, "ft_sensor"};
@@ -147,6 +149,7 @@ struct Result {
   std::string dead_modules;
   std::string bad_records;      // a failed record with a thickness, or a wrong one
   std::string report_problem;
+  unsigned failsafe_causes{0};  // bit c: vehicle_status.failsafe_cause c seen while a failsafe was active
 };
 
 const char *reasonName(int r) {
@@ -285,6 +288,7 @@ Result fly(const Row &row) {
       // A failsafe that lands the vehicle before the pilot does is "land"; one that holds, or
       // descends and clears before the ground (vision back), is "hold".
       if (armed && v.failsafe) failsafe_hold = true;
+      if (v.failsafe && v.failsafe_cause < 32) r.failsafe_causes |= 1u << v.failsafe_cause;
       if (v.failsafe && (v.nav_state == vehicle_status_s::NAVIGATION_STATE_AUTO_LAND ||
                          v.nav_state == vehicle_status_s::NAVIGATION_STATE_DESCEND)) {
         failsafe_descending = true;
@@ -390,10 +394,10 @@ TEST_P(FaultMatrix, EndsAsExpectedAndSafely) {
   }
   std::printf("%s in %s: injected at %.2f s, outcome %s (record %s, reason %s, %.3f mm, reseats %d), wall clearance "
               "%.3f m, touchdown %.2f m/s, armed on ground %.1f s, probe force max %.1f N, at land %.2f N, last on the wall "
-              "at %.1f s, NaN %d%s%s\n",
+              "at %.1f s, failsafe causes 0x%x, NaN %d%s%s\n",
               row.fault->name, toString(row.phase), r.injected_at, toString(r.outcome),
               r.records ? (r.record_ok ? "ok" : "failed") : "none", reasonName(r.record_reason), r.thickness, r.reseats,
-              r.wall_clearance, r.touchdown_speed, r.armed_on_ground, r.max_force, r.force_at_land, r.last_on_wall, r.nan_samples,
+              r.wall_clearance, r.touchdown_speed, r.armed_on_ground, r.max_force, r.force_at_land, r.last_on_wall, r.failsafe_causes, r.nan_samples,
               r.dead_modules.empty() ? "" : ", dead: ", r.dead_modules.c_str());
   ASSERT_TRUE(r.injected) << "the flight never reached the phase";
   const bool as_expected = asExpected(row, r);
@@ -402,6 +406,11 @@ TEST_P(FaultMatrix, EndsAsExpectedAndSafely) {
     return;
   }
   EXPECT_EQ(toString(r.outcome), std::string(toString(row.expected)));
+  // A failsafe says why on vehicle_status (failsafe_cause); "none" while one is active is a gap.
+  if (r.outcome == Outcome::kHold || r.outcome == Outcome::kLand) {
+    EXPECT_NE(r.failsafe_causes & ~1u, 0u) << "a failsafe without a cause on vehicle_status";
+    EXPECT_EQ(r.failsafe_causes & 1u, 0u) << "a failsafe with cause none on vehicle_status";
+  }
   if (row.reason >= 0) {
     EXPECT_EQ(reasonName(r.record_reason), std::string(reasonName(row.reason)));
   }
@@ -448,19 +457,11 @@ using P = Phase;
 using O = Outcome;
 using S = ndt_mission_status_s;
 
-const char *const kNoBatteryFailsafe =
-    "the commander has no battery failsafe (lib/commander/StateMachine.hpp: 'no battery failsafe'): at 2 % "
-    "the vehicle flies on until the pilot lands";
-const char *const kPushedIntoTheWall =
-    "a gust towards the wall while the probe is on it pushes the vehicle in: the NDT cycle aborts "
-    "(force_limit) but nothing holds the airframe off the wall, the rotor discs cross its plane by ~8 cm";
-const char *const kDescendOnTheWall =
-    "vision lost in contact: the commander's descend failsafe starts at once, while the probe still pushes "
-    "on the wall (ndt_mission's retract takes ~2 s): the probe is dragged down the wall";
-const char *const kLeftOnTheWall =
-    "the cycle cannot retract (its arm controller, F/T sensor or ndt_mission is gone): it ends IDLE with "
-    "the probe still pushing on the wall (1-19 N) for "
-    "the rest of the flight, nothing backs the vehicle off, and the landing drags the probe down the wall";
+// Findings fixed (session 18, see git log): no battery failsafe (EmptyBatteryInFlight), the
+// descend starting with the probe on the wall (VisionDropoutIn*), the probe left pushing when
+// its arm chain or mission is gone (*StoppedIn*), the airframe pushed across the wall's plane
+// after a force_limit abort (GustIn*). The commander's back-off (COM_BACKOFF_D/V) is a failsafe
+// hold, so those rows now expect "hold" (vehicle_status.failsafe_cause says which).
 
 // Every row runs in ctest (~3 s each, ~2.5 min in all on one core); `make fault-matrix` runs
 // them in one process and prints the table.
@@ -480,16 +481,16 @@ const Row kRows[] = {
     {"FtBiasJumpInContact", &kFtBias, P::kContact, O::kAbortHome, S::REASON_CONTACT_LOST, nullptr},
     {"FtBiasJumpInMeasure", &kFtBias, P::kMeasure, O::kAbortHome, S::REASON_CONTACT_LOST, nullptr},
     {"VisionDropoutInFlight", &kVisionDrop, P::kFlight, O::kHold, S::REASON_NO_CONTACT, nullptr},
-    {"VisionDropoutInContact", &kVisionDrop, P::kContact, O::kHold, S::REASON_VISION_LOSS, kDescendOnTheWall},
-    {"VisionDropoutInMeasure", &kVisionDrop, P::kMeasure, O::kHold, S::REASON_VISION_LOSS, kDescendOnTheWall},
+    {"VisionDropoutInContact", &kVisionDrop, P::kContact, O::kHold, S::REASON_VISION_LOSS, nullptr},
+    {"VisionDropoutInMeasure", &kVisionDrop, P::kMeasure, O::kHold, S::REASON_VISION_LOSS, nullptr},
     {"VisionJumpInFlight", &kVisionJump, P::kFlight, O::kAbortHome, -1, nullptr},
     {"VisionJumpInContact", &kVisionJump, P::kContact, O::kAbortHome, S::REASON_BASE_DRIFT, nullptr},
     {"RcLostInFlight", &kRcLoss, P::kFlight, O::kLand, -1, nullptr},
     {"RcLostInContact", &kRcLoss, P::kContact, O::kLand, S::REASON_RC_LOSS, nullptr},
     {"RcLostInMeasure", &kRcLoss, P::kMeasure, O::kLand, -1, nullptr},
     {"GustInFlight", &kGust, P::kFlight, O::kContinue, S::REASON_NONE, nullptr},
-    {"GustInContact", &kGust, P::kContact, O::kAbortHome, S::REASON_FORCE_LIMIT, kPushedIntoTheWall},
-    {"GustInMeasure", &kGust, P::kMeasure, O::kAbortHome, S::REASON_FORCE_LIMIT, kPushedIntoTheWall},
+    {"GustInContact", &kGust, P::kContact, O::kHold, S::REASON_FORCE_LIMIT, nullptr},
+    {"GustInMeasure", &kGust, P::kMeasure, O::kHold, S::REASON_FORCE_LIMIT, nullptr},
     {"SurfaceRemovedInApproach", &kSurface, P::kApproach, O::kAbortHome, S::REASON_NO_CONTACT, nullptr},
     {"SurfaceRemovedInContact", &kSurface, P::kContact, O::kAbortHome, S::REASON_CONTACT_LOST, nullptr},
     {"SurfaceRemovedInMeasure", &kSurface, P::kMeasure, O::kAbortHome, S::REASON_CONTACT_LOST, nullptr},
@@ -501,13 +502,14 @@ const Row kRows[] = {
     {"CarriageStuckInMeasure", &kCarriage, P::kMeasure, O::kContinue, S::REASON_NONE, nullptr},
     {"LowBatteryInFlight", &kLowBattery, P::kFlight, O::kContinue, -1, nullptr},
     {"LowBatteryInContact", &kLowBattery, P::kContact, O::kAbortHome, S::REASON_LOW_BATTERY, nullptr},
-    {"EmptyBatteryInFlight", &kEmptyBattery, P::kFlight, O::kLand, -1, kNoBatteryFailsafe},
-    {"ArmControllerStoppedInContact", &kArmCtl, P::kContact, O::kAbortHome, S::REASON_ARM_FAULT, kLeftOnTheWall},
-    {"ArmControllerStoppedInMeasure", &kArmCtl, P::kMeasure, O::kAbortHome, S::REASON_ARM_FAULT, kLeftOnTheWall},
-    {"FtSensorStoppedInContact", &kFtSensor, P::kContact, O::kAbortHome, S::REASON_FT_STALE, kLeftOnTheWall},
+    {"CriticalBatteryInContact", &kCriticalBattery, P::kContact, O::kLand, S::REASON_LOW_BATTERY, nullptr},
+    {"EmptyBatteryInFlight", &kEmptyBattery, P::kFlight, O::kLand, -1, nullptr},
+    {"ArmControllerStoppedInContact", &kArmCtl, P::kContact, O::kHold, S::REASON_ARM_FAULT, nullptr},
+    {"ArmControllerStoppedInMeasure", &kArmCtl, P::kMeasure, O::kHold, S::REASON_ARM_FAULT, nullptr},
+    {"FtSensorStoppedInContact", &kFtSensor, P::kContact, O::kHold, S::REASON_FT_STALE, nullptr},
     {"AllocatorStoppedInContact", &kAllocator, P::kContact, O::kDisarm, -1, nullptr},
     {"EchometerStoppedInMeasure", &kEchometer, P::kMeasure, O::kAbortHome, S::REASON_NO_READING, nullptr},
-    {"NdtMissionStoppedInContact", &kNdtMission, P::kContact, O::kContinue, -1, kLeftOnTheWall},
+    {"NdtMissionStoppedInContact", &kNdtMission, P::kContact, O::kContinue, -1, nullptr},
 };
 
 std::string rowName(const ::testing::TestParamInfo<Row> &info) { return info.param.id; }
