@@ -283,7 +283,6 @@ void StateMachine::updateArm() {
     message(std::string("failsafe: ") + why);
     if (flying) requestBackoff(why);
   }
-  arm_fresh_ = arm_fresh;
 
   // The NDT cycle aborted for over-force: something pushes the vehicle into the wall (a gust);
   // the retract alone leaves the airframe free to follow it, so back off and hold.
@@ -340,7 +339,6 @@ void StateMachine::advanceDescentGate(bool wants_descent, FailsafeCause cause) {
   }
   if (gate_ == 0) {
     gate_since_us_ = now;
-    gate_cause_ = cause;
     if (!status_.probe_on_wall) {
       gate_ = 3;
       return;

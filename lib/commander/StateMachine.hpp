@@ -253,7 +253,6 @@ class StateMachine {
   bool vision_failsafe_{false};  // latched until recovered for vision_recover_s
   std::vector<std::string> messages_;
   // The arm on the wall.
-  bool arm_fresh_{false};
   bool have_axis_{false};
   float axis_[3]{0.f, 0.f, 0.f};  // latched approach axis (NED) while the probe was on the wall
   uint8_t last_ndt_phase_{0};
@@ -261,7 +260,7 @@ class StateMachine {
   // The gate of a failsafe descent: 0 idle, 1 waiting for the probe off the wall, 2 backing off, 3 open.
   int gate_{0};
   uint64_t gate_since_us_{0};
-  FailsafeCause gate_cause_{FailsafeCause::kNone};
+
 };
 
 }  // namespace commander
