@@ -288,7 +288,9 @@ void StateMachine::updateArm() {
   // the retract alone leaves the airframe free to follow it, so back off and hold.
   if (in_.ndt_timestamp_us != 0) {
     const bool abort_entered = in_.ndt_phase == kNdtPhaseAbort && last_ndt_phase_ != kNdtPhaseAbort;
-    if (abort_entered && in_.ndt_last_reason == kNdtReasonForceLimit && flying) {
+    // In offboard the companion (or the sortie) flies the vehicle and handles its own aborts.
+    const bool offboard = status_.user_intention == NavState::kOffboard;
+    if (abort_entered && in_.ndt_last_reason == kNdtReasonForceLimit && flying && !offboard) {
       message("failsafe: NDT cycle aborted for over-force");
       requestBackoff("over-force on the wall");
       const double backoff_s = config_.backoff_speed_m_s > 0.f

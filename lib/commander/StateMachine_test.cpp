@@ -850,3 +850,15 @@ TEST_F(WallFailsafeTest, CriticalBatteryLandingStaysALandingOnTheGround) {
   EXPECT_GT(landed_armed, 0);
   EXPECT_FALSE(st().armed) << "auto-disarm after the failsafe landing";
 }
+
+TEST_F(WallFailsafeTest, OverForceAbortInOffboardIsTheCompanionsToHandle) {
+  offboard_on_ = true;
+  run(40 * kMs);
+  ASSERT_TRUE(sm_.requestMode(NavState::kOffboard, "test").accepted);
+  in_.ndt_phase = kNdtPhaseAbort;
+  in_.ndt_last_reason = kNdtReasonForceLimit;
+  run(100 * kMs);
+  EXPECT_FALSE(st().failsafe);
+  EXPECT_EQ(st().nav_state, NavState::kOffboard);
+  EXPECT_EQ(st().backoff_sequence, 0u);
+}

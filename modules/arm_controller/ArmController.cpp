@@ -109,7 +109,13 @@ void ArmController::Run() {
     }
   }
   wrench_sub_.update(&wrench_);
-  if (setpoint_sub_.update(&setpoint_)) setpoint_received_ = now;
+  if (setpoint_sub_.update(&setpoint_)) {
+    // Streamed: this sample came within the timeout of the previous one (ndt_mission streams at
+    // NDT_RATE_HZ); a one-off command (a test, a companion, the shell) is not watched.
+    const hrt_abstime timeout = static_cast<hrt_abstime>(param_sp_tmo_.get()) * 1000u;
+    setpoint_streamed_ = setpoint_received_ != 0 && now - setpoint_received_ <= timeout;
+    setpoint_received_ = now;
+  }
   vehicle_attitude_s att;
   if (attitude_sub_.update(&att)) {
     const Eigen::Quaterniond q = armmod::quat_from(att.q);
@@ -120,11 +126,11 @@ void ArmController::Run() {
   mode_ = setpoint_.timestamp != 0 ? setpoint_.mode : arm_setpoint_s::MODE_IDLE;
   if (mode_ > arm_setpoint_s::MODE_HOLD) mode_ = arm_setpoint_s::MODE_HOLD;  // unknown mode: safest is to hold
   // A streamed setpoint that stops (ndt_mission stopped or hung) must not leave the probe pushing
-  // or advancing: retract to its pose on our own. The shell's one-off setpoint is exempt (a person
-  // drives the arm and stops it with another command).
+  // or advancing: retract to its pose on our own. One-off setpoints are exempt (a person or a
+  // script drives the arm and stops it with another command).
   const bool from_shell = setpoint_.timestamp != 0 && setpoint_.timestamp == shell_setpoint_stamp_;
   const hrt_abstime sp_timeout = static_cast<hrt_abstime>(param_sp_tmo_.get()) * 1000u;
-  const bool sp_stale = setpoint_received_ != 0 && !from_shell && now - setpoint_received_ > sp_timeout;
+  const bool sp_stale = setpoint_streamed_ && !from_shell && now - setpoint_received_ > sp_timeout;
   if (sp_stale && (mode_ == arm_setpoint_s::MODE_APPROACH || mode_ == arm_setpoint_s::MODE_CONTACT)) {
     if (!setpoint_stale_) {
       OMNI_WARN("arm_controller: arm_setpoint silent > %d ms in %s: retracting on its own", param_sp_tmo_.get(),

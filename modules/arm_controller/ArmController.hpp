@@ -4,9 +4,9 @@
 // parallel force-impedance law) and publishes arm_joint_setpoint, arm_status and the arm's
 // non-gravity reaction on the body as an external_wrench_feedforward instance (the weight's
 // torque is the balancer's instance). Limits: the law integrates its own command (ideal servos);
-// the measured joints only seed it (start, IDLE, leaving HOLD). An arm_setpoint in approach or
-// contact that stops arriving for ARM_SP_TMO turns into a retract to its pose (the shell's
-// one-off setpoint excepted).
+// the measured joints only seed it (start, IDLE, leaving HOLD). A streamed arm_setpoint (two
+// samples within ARM_SP_TMO) in approach or contact that stops for ARM_SP_TMO turns into a
+// retract to its pose; one-off setpoints (the shell's, a script's) are not watched.
 // From the shell, `setpoint <mode> [force]` publishes arm_setpoint for a person (or a script) to
 // drive the arm: the desired tip pose is the current tip, latched at the first command that needs
 // a pose (approach, contact, retract) and kept until home or idle.
@@ -94,6 +94,7 @@ class ArmController final : public platform::ModuleBase, public platform::Schedu
   hrt_abstime shell_setpoint_stamp_{0};  // timestamp of the last setpoint the shell published
   hrt_abstime setpoint_received_{0};
   bool setpoint_stale_{false};
+  bool setpoint_streamed_{false};  // the last two setpoints came within ARM_SP_TMO
   arm::Pose shell_pose_{arm::Pose::Identity()};
 
   ParamInt<params::ARM_RATE_HZ> param_rate_{this};

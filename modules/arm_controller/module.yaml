@@ -233,7 +233,7 @@ parameters:
       ARM_SP_TMO:
         description:
           short: "Arm setpoint timeout"
-          long: "An arm_setpoint in approach or contact mode older than this (by arrival; ndt_mission streams it at NDT_RATE_HZ) turns into a retract to its pose: the probe leaves the wall when its mission is gone. The shell's one-off setpoint is exempt."
+          long: "An arm_setpoint in approach or contact mode older than this (by arrival; ndt_mission streams it at NDT_RATE_HZ) turns into a retract to its pose: the probe leaves the wall when its mission is gone. Only a streamed setpoint is watched (two samples within this time); one-off setpoints (the shell's, a script's) are not."
         type: int32
         default: 300
         min: 50
