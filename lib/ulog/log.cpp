@@ -2,7 +2,9 @@
 
 #include <atomic>
 #include <cstdarg>
+#include <algorithm>
 #include <cstdio>
+#include <cstring>
 
 #include "platform/time.hpp"
 #include "uorb/Publication.hpp"
@@ -27,16 +29,36 @@ void report_bus_misuse(const char *text) { log_printf(Severity::Err, "%s", text)
 void log_printf(Severity severity, const char *fmt, ...) {
   // One publication for the process; concurrent publishers are serialised by the bus.
   static uORB::Publication<log_message_s> pub{ORB_ID(log_message)};
-  log_message_s msg{};
+  char text[kMaxLogLine + 1];
   va_list args;
   va_start(args, fmt);
-  std::vsnprintf(msg.text, sizeof(msg.text), fmt, args);
+  const int formatted = std::vsnprintf(text, sizeof(text), fmt, args);
   va_end(args);
-  msg.severity = static_cast<uint8_t>(severity);
-  msg.timestamp = hrt_absolute_time();
-  pub.publish(msg);
+  const size_t length = formatted < 0 ? 0 : std::min(static_cast<size_t>(formatted), kMaxLogLine);
+  // log_message carries 126 characters (PX4's size). A longer line (a path, a cycle's result) goes
+  // out as consecutive messages, each continuation starting with kLogContinuation, so the flight
+  // log keeps all of it instead of a line cut mid-word.
+  const hrt_abstime now = hrt_absolute_time();
+  constexpr size_t kRoom = sizeof(log_message_s::text) - 1;
+  constexpr size_t kMarker = sizeof(kLogContinuation) - 1;
+  size_t offset = 0;
+  do {
+    log_message_s msg{};
+    msg.severity = static_cast<uint8_t>(severity);
+    msg.timestamp = now;
+    size_t used = 0;
+    if (offset > 0) {
+      std::memcpy(msg.text, kLogContinuation, kMarker);
+      used = kMarker;
+    }
+    const size_t take = std::min(length - offset, kRoom - used);
+    std::memcpy(msg.text + used, text + offset, take);
+    offset += take;
+    pub.publish(msg);
+  } while (offset < length);
   if (g_echo.load(std::memory_order_relaxed)) {
-    std::fprintf(stderr, "%-6s %s\n", kNames[static_cast<int>(severity) & 7], msg.text);
+    std::fprintf(stderr, "%-6s %s%s\n", kNames[static_cast<int>(severity) & 7], text,
+                 static_cast<size_t>(formatted) > kMaxLogLine ? "..." : "");
   }
 }
 

@@ -850,3 +850,40 @@ TEST(LogMacros, BusMisuseReachesTheFlightLogAsAnError) {
   }
   EXPECT_TRUE(found) << "the size mismatch was not logged";
 }
+
+// A line longer than a log_message (a report path, a cycle's result) reaches the flight log whole,
+// in consecutive messages; the continuations are marked; a line past kMaxLogLine is cut there.
+TEST(LogMacros, ALongLineIsSplitIntoMarkedContinuationsNotCut) {
+  uORB::Subscription log_sub{ORB_ID(log_message)};
+  log_message_s msg{};
+  while (log_sub.update(&msg)) {
+  }  // what earlier tests logged
+  log_set_echo(false);
+  std::string line = "ndt p3 c1:";
+  for (int i = 0; line.size() < 300; ++i) line += " word" + std::to_string(i);
+  OMNI_WARN("%s", line.c_str());
+  std::string joined;
+  int messages = 0;
+  while (log_sub.update(&msg)) {
+    const std::string text(msg.text, strnlen(msg.text, sizeof(msg.text)));
+    EXPECT_EQ(msg.severity, static_cast<uint8_t>(Severity::Warning));
+    if (messages++ == 0) {
+      joined = text;
+    } else {
+      ASSERT_EQ(text.rfind(kLogContinuation, 0), 0u) << text;
+      joined += text.substr(sizeof(kLogContinuation) - 1);
+    }
+  }
+  EXPECT_EQ(messages, 3);
+  EXPECT_EQ(joined, line);
+  OMNI_INFO("%s", std::string(2000, 'x').c_str());  // cut at kMaxLogLine, within four messages
+  size_t total = 0;
+  messages = 0;
+  while (log_sub.update(&msg)) {
+    ++messages;
+    total += strnlen(msg.text, sizeof(msg.text)) - (messages > 1 ? sizeof(kLogContinuation) - 1 : 0);
+  }
+  log_set_echo(true);
+  EXPECT_EQ(messages, 4);
+  EXPECT_EQ(total, kMaxLogLine);
+}
