@@ -189,7 +189,7 @@ TEST(Durability, KilledDuringAMeasurementTheReportAndLogAreIntactAndARestartAppe
   }
   const ImageRun second = runImage({"-d", workdir.string(), "-s", job}, {});
   ASSERT_TRUE(WIFEXITED(second.status) && WEXITSTATUS(second.status) == 0) << second.console;
-  EXPECT_NE(second.console.find("cut a torn last"), std::string::npos) << second.console;  // (the line is cut at 128 chars)
+  EXPECT_NE(second.console.find("cut a torn last"), std::string::npos) << second.console;
 
   const std::string report_after = readAll(report);
   ASSERT_GE(report_after.size(), report_before.size());
