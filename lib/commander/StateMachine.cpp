@@ -293,9 +293,7 @@ void StateMachine::updateArm() {
     if (abort_entered && in_.ndt_last_reason == kNdtReasonForceLimit && flying && !offboard) {
       message("failsafe: NDT cycle aborted for over-force");
       requestBackoff("over-force on the wall");
-      const double backoff_s = config_.backoff_speed_m_s > 0.f
-                                   ? static_cast<double>(config_.backoff_m / config_.backoff_speed_m_s) : 0.0;
-      wall_backoff_until_us_ = now + static_cast<uint64_t>((backoff_s + 1.0) * 1e6);
+      wall_backoff_until_us_ = now + static_cast<uint64_t>((backoffDuration_s() + 1.0) * 1e6);
     }
     last_ndt_phase_ = in_.ndt_phase;
   }
@@ -304,6 +302,11 @@ void StateMachine::updateArm() {
     const bool active = now < wall_backoff_until_us_ || (status_.probe_on_wall && now < wall_backoff_until_us_ + wait_us);
     if (!active || !flying) wall_backoff_until_us_ = 0;
   }
+}
+
+double StateMachine::backoffDuration_s() const {
+  if (!(config_.backoff_m > 0.f) || !(config_.backoff_speed_m_s > 0.f)) return 0.0;
+  return static_cast<double>(config_.backoff_m / config_.backoff_speed_m_s);
 }
 
 bool StateMachine::requestBackoff(const char *why) {
@@ -332,42 +335,41 @@ bool StateMachine::requestBackoff(const char *why) {
 void StateMachine::advanceDescentGate(bool wants_descent, FailsafeCause cause) {
   const uint64_t now = in_.now_us;
   if (!wants_descent || !status_.armed) {
-    gate_ = 0;
+    gate_ = DescentGate::kIdle;
     return;
   }
   if (status_.landed) {  // on the ground: nothing to wait for
-    gate_ = 3;
+    gate_ = DescentGate::kOpen;
     return;
   }
-  if (gate_ == 0) {
+  if (gate_ == DescentGate::kIdle) {
     gate_since_us_ = now;
     if (!status_.probe_on_wall) {
-      gate_ = 3;
+      gate_ = DescentGate::kOpen;
       return;
     }
-    gate_ = 1;
+    gate_ = DescentGate::kWaitingForRetract;
     char text[160];
     std::snprintf(text, sizeof(text), "failsafe (%s): the probe is on the wall, holding up to %.1f s for the arm to retract",
                   toString(cause), static_cast<double>(config_.arm_retract_wait_s));
     message(text);
   }
-  if (gate_ == 1) {
+  if (gate_ == DescentGate::kWaitingForRetract) {
     if (!status_.probe_on_wall) {
       // Without a position estimate there is nothing to back off with: descend.
       if (!status_.estimate_lost && requestBackoff("before the failsafe descent")) {
-        gate_ = 2;
+        gate_ = DescentGate::kBackingOff;
         gate_since_us_ = now;
       } else {
-        gate_ = 3;
+        gate_ = DescentGate::kOpen;
       }
     } else if (age_s(now, gate_since_us_) >= static_cast<double>(config_.arm_retract_wait_s)) {
       message("the probe is still on the wall: descending anyway (COM_ARM_RETR_T)");
-      gate_ = 3;
+      gate_ = DescentGate::kOpen;
     }
   }
-  if (gate_ == 2) {
-    const double backoff_s = static_cast<double>(config_.backoff_m / config_.backoff_speed_m_s) + 0.5;
-    if (status_.estimate_lost || age_s(now, gate_since_us_) >= backoff_s) gate_ = 3;
+  if (gate_ == DescentGate::kBackingOff) {
+    if (status_.estimate_lost || age_s(now, gate_since_us_) >= backoffDuration_s() + 0.5) gate_ = DescentGate::kOpen;
   }
 }
 
@@ -448,7 +450,7 @@ bool StateMachine::selectFailsafe(NavState intention, bool gated, NavState &nav,
   // without a position estimate (vision lost for longer than the estimator's dead reckoning)
   // level at a constant height (altitude).
   auto descent = [&](NavState n) {
-    if (!gated || gate_ == 3) return n;
+    if (!gated || gate_ == DescentGate::kOpen) return n;
     return status_.estimate_lost ? NavState::kAltitude : NavState::kHold;
   };
   const bool battery_act = config_.low_bat_action != 0;
@@ -475,11 +477,8 @@ bool StateMachine::selectFailsafe(NavState intention, bool gated, NavState &nav,
 void StateMachine::evaluateNavState() {
   NavState nav = status_.user_intention;
   FailsafeCause cause = FailsafeCause::kNone;
+  // selectFailsafe leaves the intention and no cause when it finds no failsafe.
   const bool failsafe = status_.armed && selectFailsafe(status_.user_intention, true, nav, cause);
-  if (!failsafe) {
-    nav = status_.user_intention;
-    cause = FailsafeCause::kNone;
-  }
   status_.failsafe_cause = cause;
   if (failsafe && !status_.failsafe) message(std::string("failsafe: ") + toString(nav));
   if (failsafe && status_.failsafe && nav != status_.nav_state) message(std::string("failsafe: ") + toString(nav));

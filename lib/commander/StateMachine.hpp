@@ -235,6 +235,7 @@ class StateMachine {
   void updateBattery();
   // Requests a back-off against the latched approach axis (false: axis unknown, nothing sent).
   bool requestBackoff(const char *why);
+  double backoffDuration_s() const;  // COM_BACKOFF_D at COM_BACKOFF_V; 0 when either is off
   // A failsafe descent or landing waits (holding) until the probe is off the wall, or
   // arm_retract_wait_s; once the probe is off, the vehicle backs off first.
   void advanceDescentGate(bool wants_descent, FailsafeCause cause);
@@ -257,8 +258,9 @@ class StateMachine {
   float axis_[3]{0.f, 0.f, 0.f};  // latched approach axis (NED) while the probe was on the wall
   uint8_t last_ndt_phase_{0};
   uint64_t wall_backoff_until_us_{0};  // kWallForce failsafe lasts until then (and the probe is off)
-  // The gate of a failsafe descent: 0 idle, 1 waiting for the probe off the wall, 2 backing off, 3 open.
-  int gate_{0};
+  // The gate of a failsafe descent.
+  enum class DescentGate : uint8_t { kIdle, kWaitingForRetract, kBackingOff, kOpen };
+  DescentGate gate_{DescentGate::kIdle};
   uint64_t gate_since_us_{0};
 
 };

@@ -58,7 +58,7 @@ void log_printf(Severity severity, const char *fmt, ...) {
   } while (offset < length);
   if (g_echo.load(std::memory_order_relaxed)) {
     std::fprintf(stderr, "%-6s %s%s\n", kNames[static_cast<int>(severity) & 7], text,
-                 static_cast<size_t>(formatted) > kMaxLogLine ? "..." : "");
+                 formatted > static_cast<int>(kMaxLogLine) ? "..." : "");
   }
 }
 
