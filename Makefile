@@ -103,8 +103,8 @@ asan: setup
 # The libFuzzer targets (test/fuzz) in a clang build tree of their own, with ASan + UBSan
 # (float-cast-overflow too), each run until FUZZ_RUNS executions or FUZZ_SECONDS, whichever comes
 # first, then a table of executions per target; any crash, report or timeout fails. FUZZ_TARGETS
-# picks some ("shell urdf"); the short pass is FUZZ_SECONDS=20 FUZZ_RUNS=-1. A nightly job, not CI
-# (README "Fuzzing"). The default cap lets the slowest target (boot_script, ~265 exec/s on this
+# picks some ("shell urdf"); the short pass, which CI runs, is FUZZ_SECONDS=20 FUZZ_RUNS=-1; the full
+# run is a nightly job (README "Fuzzing"). The default cap lets the slowest target (boot_script, ~265 exec/s on this
 # two-core machine under load) reach 1 M; the fast ones stop at 1 M within seconds.
 FUZZ_SECONDS ?= 4800
 FUZZ_RUNS ?= 1000000

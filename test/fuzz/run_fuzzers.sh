@@ -27,6 +27,18 @@ if [ ${#targets[@]} -eq 0 ]; then
   exit 2
 fi
 
+# LeakSanitizer stops the process with ptrace-like calls, which some containers forbid; there it
+# dies with a "fatal error" on every input. Probe once and then run without leak checks, saying so,
+# rather than fail every target for a reason that is not theirs.
+detect_leaks=1
+probe_dir=$(mktemp -d)
+if ASAN_OPTIONS=detect_leaks=1 "$build/fuzz/${targets[0]}_fuzz" -runs=1 "$probe_dir" </dev/null 2>&1 \
+    | grep -q "LeakSanitizer has encountered a fatal error"; then
+  detect_leaks=0
+  echo "run_fuzzers: LeakSanitizer cannot run on this machine (ptrace denied): leaks are NOT checked" >&2
+fi
+rm -rf "$probe_dir"
+
 failed=0
 rows=()
 for t in "${targets[@]}"; do
@@ -49,7 +61,7 @@ for t in "${targets[@]}"; do
   # closed to the shell's `source /dev/stdin`.
   scratch=$(mktemp -d "${FUZZ_TMP:-/dev/shm}/omnindt-fuzz-$t-XXXXXX")
   (cd "$run_dir" && TMPDIR="$scratch" \
-    ASAN_OPTIONS="detect_leaks=1" \
+    ASAN_OPTIONS="detect_leaks=$detect_leaks" \
     UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
     "$exe" -max_total_time="$seconds" -runs="$runs" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
       -artifact_prefix="$artifacts/" "$work" "$seeds" </dev/null >"$log" 2>&1)
