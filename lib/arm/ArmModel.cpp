@@ -77,13 +77,57 @@ constexpr double kMaxLinkMassKg = 100.0;
 constexpr double kMaxPrincipalMomentKgM2 = 1000.0;
 constexpr double kTriangleSlack = 0.01;
 
-// Size and element nesting depth by a linear scan that skips comments, CDATA, processing
+// The offset of the first byte that is not part of a well-formed UTF-8 sequence (RFC 3629: no
+// overlong forms, no surrogates, nothing above U+10FFFF), or npos. XML text is UTF-8; the XML
+// parser urdfdom uses (TinyXML 2.6) takes a lead byte's length on trust and reads past the end of
+// the text when a file ends inside a sequence (an ASan heap overflow found by the urdf fuzzer).
+size_t firstInvalidUtf8(std::string_view text) {
+  size_t i = 0;
+  while (i < text.size()) {
+    const auto lead = static_cast<unsigned char>(text[i]);
+    if (lead < 0x80) {
+      ++i;
+      continue;
+    }
+    size_t length = 0;
+    unsigned char min_second = 0x80;
+    unsigned char max_second = 0xBF;
+    if (lead >= 0xC2 && lead <= 0xDF) {
+      length = 2;
+    } else if (lead >= 0xE0 && lead <= 0xEF) {
+      length = 3;
+      if (lead == 0xE0) min_second = 0xA0;  // overlong
+      if (lead == 0xED) max_second = 0x9F;  // UTF-16 surrogates
+    } else if (lead >= 0xF0 && lead <= 0xF4) {
+      length = 4;
+      if (lead == 0xF0) min_second = 0x90;  // overlong
+      if (lead == 0xF4) max_second = 0x8F;  // above U+10FFFF
+    } else {
+      return i;  // a continuation byte without a lead, C0/C1 (overlong) or F5..FF
+    }
+    if (i + length > text.size()) return i;
+    const auto second = static_cast<unsigned char>(text[i + 1]);
+    if (second < min_second || second > max_second) return i;
+    for (size_t k = 2; k < length; ++k) {
+      if ((static_cast<unsigned char>(text[i + k]) & 0xC0) != 0x80) return i;
+    }
+    i += length;
+  }
+  return std::string_view::npos;
+}
+
+// Size, encoding and element nesting depth by a linear scan that skips comments, CDATA, processing
 // instructions, declarations and quoted attribute values. Text it cannot read as XML is left
 // for the parser to refuse.
 Status checkXmlBounds(std::string_view xml) {
   if (xml.size() > kMaxUrdfBytes) {
     return Status::failure("URDF of " + std::to_string(xml.size() / (1024 * 1024)) + " MiB is larger than the " +
                            std::to_string(kMaxUrdfBytes / (1024 * 1024)) + " MiB allowed");
+  }
+  if (const size_t bad = firstInvalidUtf8(xml); bad != std::string_view::npos) {
+    const auto line = 1 + std::count(xml.begin(), xml.begin() + static_cast<std::ptrdiff_t>(bad), '\n');
+    return Status::failure("URDF is not valid UTF-8: byte " + std::to_string(bad) + " (line " + std::to_string(line) +
+                           ") does not start a well-formed character");
   }
   auto skipPast = [&](size_t from, std::string_view end) {
     const size_t at = xml.find(end, from);

@@ -506,5 +506,23 @@ TEST(ArmModelErrors, DeeplyNestedOrHugeXmlIsRefusedBeforeParsing) {
   EXPECT_NE(model.error().find("not a regular file"), std::string::npos) << model.error();
 }
 
+// XML is UTF-8: a file that ends inside a multi-byte character made the XML parser read past the
+// end of the text (found by the urdf fuzzer; corpus regress-truncated-utf8). Malformed UTF-8 is
+// refused, with where it is, before any parser sees it; well-formed non-ASCII text still loads.
+TEST(ArmModelErrors, MalformedUtf8IsRefusedBeforeParsing) {
+  const std::string truncated = shippedWith("</robot>", "</robot>\n<!-- \xe2");
+  auto model = ArmModel::fromString(truncated);
+  ASSERT_FALSE(model.ok());
+  EXPECT_NE(model.error().find("not valid UTF-8"), std::string::npos) << model.error();
+  EXPECT_NE(model.error().find("line "), std::string::npos) << model.error();
+  for (const std::string bad : {"\xc0\xaf", "\xed\xa0\x80", "\xf4\x90\x80\x80", "\x80", "\xe2\x28\xa1"}) {
+    model = ArmModel::fromString(shippedWith("<robot", "<!-- " + bad + " --><robot"));
+    ASSERT_FALSE(model.ok()) << "accepted " << ::testing::PrintToString(bad);
+    EXPECT_NE(model.error().find("UTF-8"), std::string::npos) << model.error();
+  }
+  model = ArmModel::fromString(shippedWith("<robot", "<!-- Kraftsensor \xc3\xbc \xe2\x86\x92 \xf0\x9f\x94\xa7 --><robot"));
+  EXPECT_TRUE(model.ok()) << model.error();
+}
+
 }  // namespace
 }  // namespace omnindt::arm

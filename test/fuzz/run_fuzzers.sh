@@ -59,11 +59,13 @@ for t in "${targets[@]}"; do
   # Scratch files of a target (the files it loads, what `param save` writes) go to a private
   # folder on tmpfs, removed afterwards: on a disk, fsync made a boot 50 times slower. stdin is
   # closed to the shell's `source /dev/stdin`.
+  # -timeout: the longest legitimate input is a loop the user asked for, e.g. `uorb top -n 100000`
+  # (its bound) prints 100000 tables, ~15 s under ASan on this loaded machine; a real hang still shows.
   scratch=$(mktemp -d "${FUZZ_TMP:-/dev/shm}/omnindt-fuzz-$t-XXXXXX")
   (cd "$run_dir" && TMPDIR="$scratch" \
     ASAN_OPTIONS="detect_leaks=$detect_leaks" \
     UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
-    "$exe" -max_total_time="$seconds" -runs="$runs" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+    "$exe" -max_total_time="$seconds" -runs="$runs" -timeout=30 -rss_limit_mb=2048 -print_final_stats=1 \
       -artifact_prefix="$artifacts/" "$work" "$seeds" </dev/null >"$log" 2>&1)
   rc=$?
   end=$(date +%s.%N)
