@@ -70,6 +70,10 @@ publications:
     type: omnindt_msgs/msg/Timesync
     qos: state
     depth: 4
+  - topic: sortie_plan_status          # the answer to a plan upload (build/bin/dds_plan_upload)
+    type: omnindt_msgs/msg/SortiePlanStatus
+    qos: state
+    depth: 4
 subscriptions:
   - topic: vehicle_visual_odometry     # the companion's SLAM feed, fused by the estimator
     type: px4_msgs/msg/VehicleOdometry
@@ -101,3 +105,9 @@ subscriptions:
     check: timesync
     rate_limit: 50
     qos: command
+  - topic: sortie_plan_chunk            # an inspection plan's text in pieces (answered on sortie_plan_status)
+    type: omnindt_msgs/msg/SortiePlanChunk
+    check: sortie_plan_chunk
+    rate_limit: 100
+    qos: command
+    depth: 32

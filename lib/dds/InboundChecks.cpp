@@ -1,6 +1,9 @@
 #include "dds/InboundChecks.hpp"
 
+#include <algorithm>
 #include <cmath>
+
+#include "uorb/topics/sortie_plan_status.hpp"
 
 namespace omnindt::dds {
 
@@ -37,6 +40,7 @@ constexpr CheckName kChecks[] = {
     {InboundCheck::OffboardControlMode, "offboard_control_mode", "offboard_control_mode"},
     {InboundCheck::VehicleCommand, "vehicle_command", "vehicle_command"},
     {InboundCheck::TimesyncRequest, "timesync", "timesync"},
+    {InboundCheck::SortiePlanChunk, "sortie_plan_chunk", "sortie_plan_chunk"},
 };
 
 // All finite, or all NaN (not given). Anything else (Inf, a partial vector) is refused.
@@ -224,6 +228,14 @@ std::optional<Reject> InboundChecker::vehicle_command(vehicle_command_s &m, cons
     case vehicle_command_s::VEHICLE_CMD_NAV_LAND:
       break;
     case vehicle_command_s::VEHICLE_CMD_DO_NDT:
+      if (m.param1 == sortie_plan_status_s::NDT_ACTION_SORTIE_START ||
+          m.param1 == sortie_plan_status_s::NDT_ACTION_SORTIE_ABORT) {
+        // param2: an upload id (exact in a float up to 2^24) or NaN.
+        if (!std::isnan(m.param2) && (m.param2 != std::floor(m.param2) || m.param2 < 1.f || m.param2 > 16777216.f)) {
+          return Reject::Range;
+        }
+        break;
+      }
       if (m.param1 != vehicle_command_s::NDT_ACTION_START && m.param1 != vehicle_command_s::NDT_ACTION_NEXT &&
           m.param1 != vehicle_command_s::NDT_ACTION_ABORT) {
         return std::isfinite(m.param1) ? Reject::Range : Reject::NotFinite;
@@ -243,6 +255,19 @@ std::optional<Reject> InboundChecker::timesync_request(const timesync_s &m) cons
   return std::nullopt;
 }
 
+std::optional<Reject> InboundChecker::sortie_plan_chunk(sortie_plan_chunk_s &m, const InboundClock &clock) const {
+  constexpr size_t kData = sortie_plan_chunk_s::DATA_SIZE;
+  static_assert(sizeof(m.data) == kData, "DATA_SIZE is the size of data");
+  if (m.upload_id == 0) return Reject::Range;
+  if (m.total_size == 0 || m.total_size > sortie_plan_chunk_s::MAX_TOTAL_SIZE) return Reject::Range;
+  const size_t count = (static_cast<size_t>(m.total_size) + kData - 1) / kData;
+  if (m.chunk_count != count || m.chunk_index >= m.chunk_count) return Reject::Malformed;
+  const size_t share = std::min(kData, static_cast<size_t>(m.total_size) - static_cast<size_t>(m.chunk_index) * kData);
+  if (m.length != share) return Reject::Malformed;
+  std::fill(m.data + m.length, m.data + kData, uint8_t{0});
+  return to_vehicle_time(m.timestamp, clock, limits_, false);
+}
+
 std::optional<Reject> InboundChecker::check(InboundCheck kind, void *sample, const InboundClock &clock) {
   switch (kind) {
     case InboundCheck::VisualOdometry: return visual_odometry(*static_cast<vehicle_odometry_s *>(sample), clock);
@@ -252,6 +277,7 @@ std::optional<Reject> InboundChecker::check(InboundCheck kind, void *sample, con
       return offboard_control_mode(*static_cast<offboard_control_mode_s *>(sample), clock);
     case InboundCheck::VehicleCommand: return vehicle_command(*static_cast<vehicle_command_s *>(sample), clock);
     case InboundCheck::TimesyncRequest: return timesync_request(*static_cast<const timesync_s *>(sample));
+    case InboundCheck::SortiePlanChunk: return sortie_plan_chunk(*static_cast<sortie_plan_chunk_s *>(sample), clock);
   }
   return Reject::Unsupported;
 }

@@ -23,7 +23,14 @@
 //   torque and direct actuator modes are refused (omnindt's offboard mode does not do them).
 // - vehicle command: target system 0 (broadcast) or ours; only arm/disarm, set mode, takeoff,
 //   land and the NDT trigger; their parameters finite where they are used (arm: 0 or 1; NDT:
-//   action 1..3, point id finite or NaN; takeoff altitude NaN or 0..50 m); from_external set.
+//   action 1..3, point id finite or NaN, or the sortie's start / abort (msg/SortiePlanStatus.msg
+//   NDT_ACTION_SORTIE_*: upload id in param2, an integer 1..2^24 or NaN); takeoff altitude NaN or
+//   0..50 m); from_external set.
+// - sortie plan chunk (one piece of an uploaded plan, msg/SortiePlanChunk.msg): upload id not 0,
+//   total size 1..MAX_TOTAL_SIZE (RANGE), and a piece that is what its header says: the count
+//   that the size needs, the index below it, `length` the piece's share (DATA_SIZE, the rest in
+//   the last) (MALFORMED). The bytes beyond `length` are zeroed. Whether the pieces agree with
+//   each other and the CRC is lib/sortie/PlanAssembler's to judge.
 
 #include <cstdint>
 #include <optional>
@@ -31,6 +38,7 @@
 
 #include "uorb/topics/offboard_control_mode.hpp"
 #include "uorb/topics/offboard_trajectory_setpoint.hpp"
+#include "uorb/topics/sortie_plan_chunk.hpp"
 #include "uorb/topics/timesync.hpp"
 #include "uorb/topics/vehicle_command.hpp"
 #include "uorb/topics/vehicle_odometry.hpp"
@@ -58,7 +66,14 @@ enum class Reject : uint8_t {
 const char *to_string(Reject r);
 
 // Which rules a subscription applies; names as in ROMFS/dds/dds_topics.yaml (`check:`).
-enum class InboundCheck : uint8_t { VisualOdometry, TrajectorySetpoint, OffboardControlMode, VehicleCommand, TimesyncRequest };
+enum class InboundCheck : uint8_t {
+  VisualOdometry,
+  TrajectorySetpoint,
+  OffboardControlMode,
+  VehicleCommand,
+  TimesyncRequest,
+  SortiePlanChunk
+};
 std::optional<InboundCheck> parse_inbound_check(std::string_view name);
 const char *to_string(InboundCheck c);
 // The uORB message (orb_metadata::o_message) a check works on.
@@ -97,6 +112,7 @@ class InboundChecker {
   std::optional<Reject> offboard_control_mode(offboard_control_mode_s &m, const InboundClock &clock);
   std::optional<Reject> vehicle_command(vehicle_command_s &m, const InboundClock &clock) const;
   std::optional<Reject> timesync_request(const timesync_s &m) const;
+  std::optional<Reject> sortie_plan_chunk(sortie_plan_chunk_s &m, const InboundClock &clock) const;
 
   // Dispatch on the check kind; `sample` is the uORB struct of uorb_message_of(kind).
   std::optional<Reject> check(InboundCheck kind, void *sample, const InboundClock &clock);

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "dds/TimeSync.hpp"
@@ -242,7 +243,7 @@ TEST(InboundVehicleCommand, RefusesOtherTargetsCommandsAndParameters) {
   EXPECT_EQ(c.vehicle_command(cmd, synced()), Reject::Unsupported);
   cmd = command(246, 1.f);  // reboot
   EXPECT_EQ(c.vehicle_command(cmd, synced()), Reject::Unsupported);
-  cmd = command(vehicle_command_s::VEHICLE_CMD_DO_NDT, 4.f);
+  cmd = command(vehicle_command_s::VEHICLE_CMD_DO_NDT, 6.f);  // past the sortie's actions
   EXPECT_EQ(c.vehicle_command(cmd, synced()), Reject::Range);
   cmd = command(vehicle_command_s::VEHICLE_CMD_DO_NDT, NAN);
   EXPECT_EQ(c.vehicle_command(cmd, synced()), Reject::NotFinite);
@@ -260,9 +261,98 @@ TEST(InboundVehicleCommand, RefusesOtherTargetsCommandsAndParameters) {
   EXPECT_EQ(c.vehicle_command(cmd, synced()), Reject::Future);
 }
 
+TEST(InboundVehicleCommand, SortieStartAndAbortTakeAnUploadIdOrNaN) {
+  InboundChecker c;
+  for (float action : {4.f, 5.f}) {
+    auto cmd = command(vehicle_command_s::VEHICLE_CMD_DO_NDT, action);
+    cmd.param2 = NAN;
+    EXPECT_FALSE(c.vehicle_command(cmd, synced())) << action;
+    cmd.param2 = 16777216.f;
+    cmd.timestamp = 0;  // (the check stamped it)
+    EXPECT_FALSE(c.vehicle_command(cmd, synced())) << action;
+    for (float bad : {0.f, -1.f, 2.5f, 16777218.f}) {
+      cmd.param2 = bad;
+      cmd.timestamp = 0;
+      EXPECT_EQ(c.vehicle_command(cmd, synced()), Reject::Range) << action << " " << bad;
+    }
+    cmd.param2 = INFINITY;
+    EXPECT_EQ(c.vehicle_command(cmd, synced()), Reject::NotFinite);
+  }
+}
+
+// A piece as the companion tool sends it: piece `index` of a `total`-byte text.
+sortie_plan_chunk_s chunk(uint32_t total, uint16_t index) {
+  constexpr uint32_t n = sortie_plan_chunk_s::DATA_SIZE;
+  sortie_plan_chunk_s m{};
+  m.upload_id = 42;
+  m.total_size = total;
+  m.chunk_count = static_cast<uint16_t>((total + n - 1) / n);
+  m.chunk_index = index;
+  m.length = static_cast<uint16_t>(std::min(n, total - index * n));
+  m.crc32 = 0x12345678;
+  for (uint16_t i = 0; i < m.length; ++i) m.data[i] = 'a';
+  return m;
+}
+
+TEST(InboundSortiePlanChunk, AcceptsPiecesThatAreWhatTheirHeaderSays) {
+  InboundChecker c;
+  for (auto m : {chunk(1, 0), chunk(192, 0), chunk(193, 1), chunk(2917, 0), chunk(2917, 15), chunk(65536, 341)}) {
+    EXPECT_FALSE(c.sortie_plan_chunk(m, synced())) << m.total_size << " " << m.chunk_index;
+    EXPECT_EQ(m.timestamp, kNow) << "unstamped: stamped on arrival";
+  }
+  auto m = chunk(2917, 3);
+  m.timestamp = companion(kNow - 1000);
+  EXPECT_FALSE(c.sortie_plan_chunk(m, synced()));
+  EXPECT_EQ(m.timestamp, kNow - 1000);
+  m = chunk(300, 1);
+  m.data[150] = 'x';  // beyond length: cleared, so nothing past the text reaches the bus
+  EXPECT_FALSE(c.sortie_plan_chunk(m, synced()));
+  EXPECT_EQ(m.data[150], 0);
+  EXPECT_EQ(m.data[107], 'a');
+}
+
+TEST(InboundSortiePlanChunk, RefusesPiecesThatContradictTheirHeader) {
+  InboundChecker c;
+  auto m = chunk(500, 0);
+  m.upload_id = 0;
+  EXPECT_EQ(c.sortie_plan_chunk(m, synced()), Reject::Range);
+  m = chunk(500, 0);
+  m.total_size = 0;
+  EXPECT_EQ(c.sortie_plan_chunk(m, synced()), Reject::Range);
+  m = chunk(500, 0);
+  m.total_size = sortie_plan_chunk_s::MAX_TOTAL_SIZE + 1;
+  EXPECT_EQ(c.sortie_plan_chunk(m, synced()), Reject::Range);
+  m = chunk(500, 0);
+  m.chunk_count = 4;  // 500 bytes are 3 pieces
+  EXPECT_EQ(c.sortie_plan_chunk(m, synced()), Reject::Malformed);
+  m = chunk(500, 2);
+  m.chunk_index = 3;
+  EXPECT_EQ(c.sortie_plan_chunk(m, synced()), Reject::Malformed);
+  m = chunk(500, 1);
+  m.length = 100;  // a middle piece carries DATA_SIZE bytes
+  EXPECT_EQ(c.sortie_plan_chunk(m, synced()), Reject::Malformed);
+  m = chunk(500, 2);
+  m.length = 192;  // the last one the rest (116)
+  EXPECT_EQ(c.sortie_plan_chunk(m, synced()), Reject::Malformed);
+  m = chunk(500, 2);
+  m.length = 60000;
+  EXPECT_EQ(c.sortie_plan_chunk(m, synced()), Reject::Malformed);
+  m = chunk(500, 0);
+  m.timestamp = companion(kNow - 10'000'000);
+  EXPECT_EQ(c.sortie_plan_chunk(m, synced()), Reject::Stale);
+  m = chunk(500, 0);
+  m.timestamp = 12345;
+  EXPECT_EQ(c.sortie_plan_chunk(m, InboundClock{kNow, false, 0}), Reject::NoTimesync);
+  // Through the dispatch the bridge uses.
+  m = chunk(500, 1);
+  m.length = 1;
+  EXPECT_EQ(c.check(InboundCheck::SortiePlanChunk, &m, synced()), Reject::Malformed);
+}
+
 TEST(InboundChecks, CheckNamesRoundTripAndNameTheirMessage) {
   for (InboundCheck k : {InboundCheck::VisualOdometry, InboundCheck::TrajectorySetpoint,
-                         InboundCheck::OffboardControlMode, InboundCheck::VehicleCommand, InboundCheck::TimesyncRequest}) {
+                         InboundCheck::OffboardControlMode, InboundCheck::VehicleCommand, InboundCheck::TimesyncRequest,
+                         InboundCheck::SortiePlanChunk}) {
     EXPECT_EQ(parse_inbound_check(to_string(k)), k);
   }
   EXPECT_FALSE(parse_inbound_check("trust_me"));
