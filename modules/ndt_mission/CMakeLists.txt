@@ -6,4 +6,5 @@ omnindt_add_gtest(ndt_mission_test
   SOURCES NdtMissionModule_test.cpp
   LIBS module_ndt_mission module_ft_sensor
   LABELS ndt)
-target_compile_definitions(ndt_mission_test PRIVATE OMNINDT_ARM_URDF="${PROJECT_SOURCE_DIR}/ROMFS/urdf/ndt_arm.urdf")
+target_compile_definitions(ndt_mission_test PRIVATE OMNINDT_ARM_URDF="${PROJECT_SOURCE_DIR}/ROMFS/urdf/ndt_arm.urdf"
+  OMNINDT_ROMFS="${PROJECT_SOURCE_DIR}/ROMFS")

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 
 #include "arm/ArmModel.hpp"
@@ -30,6 +31,13 @@ static_assert(static_cast<uint8_t>(sortie::SortiePhase::PilotControl) == ndt_mis
 static_assert(static_cast<uint8_t>(sortie::SortiePhase::Measure) == ndt_mission_status_s::SORTIE_MEASURE);
 static_assert(vehicle_command_s::NDT_ACTION_START == 1 && vehicle_command_s::NDT_ACTION_NEXT == 2 &&
               vehicle_command_s::NDT_ACTION_ABORT == 3);
+static_assert(sortie_plan_status_s::NDT_ACTION_SORTIE_START == 4 && sortie_plan_status_s::NDT_ACTION_SORTIE_ABORT == 5);
+static_assert(static_cast<uint8_t>(sortie::UploadRefusal::BadChunk) == sortie_plan_status_s::REFUSAL_BAD_CHUNK);
+static_assert(static_cast<uint8_t>(sortie::UploadRefusal::Oversize) == sortie_plan_status_s::REFUSAL_OVERSIZE);
+static_assert(static_cast<uint8_t>(sortie::UploadRefusal::Timeout) == sortie_plan_status_s::REFUSAL_TIMEOUT);
+static_assert(static_cast<uint8_t>(sortie::UploadRefusal::Crc) == sortie_plan_status_s::REFUSAL_CRC);
+static_assert(static_cast<uint8_t>(sortie::UploadRefusal::Replaced) == sortie_plan_status_s::REFUSAL_REPLACED);
+static_assert(sortie_plan_chunk_s::DATA_SIZE == sizeof(sortie_plan_chunk_s::data));
 
 namespace {
 
@@ -37,6 +45,22 @@ constexpr hrt_abstime kStatusInterval = 100_ms;  // 10 Hz besides every change
 constexpr int kCommandsPerRun = 8;
 constexpr uint16_t kSortieComponent = 2;  // vehicle_command.source_component of the sortie's requests
 constexpr uint32_t kNoAck = 0xffffffffu;  // a command request nobody acknowledges (the sortie's own)
+constexpr hrt_abstime kPlanStatusInterval = 1_s;  // sortie_plan_status besides every change
+constexpr int kPlanChunksPerRun = 32;            // the topic's queue
+
+sortie::PlanAssemblerLimits planLimits() {
+  sortie::PlanAssemblerLimits l;
+  l.chunk_size = sortie_plan_chunk_s::DATA_SIZE;
+  l.max_total_size = sortie_plan_chunk_s::MAX_TOTAL_SIZE;
+  return l;
+}
+
+template <size_t N>
+void putText(const std::string &text, char (&out)[N]) {
+  const size_t n = std::min(text.size(), N - 1);
+  std::memcpy(out, text.data(), n);
+  std::memset(out + n, 0, N - n);
+}
 
 Eigen::Vector3d vec3(const float v[3]) {
   return {static_cast<double>(v[0]), static_cast<double>(v[1]), static_cast<double>(v[2])};
@@ -55,7 +79,10 @@ void put(const std::array<double, N> &a, float *out) {
 }  // namespace
 
 NdtMissionModule::NdtMissionModule(std::string report, const Eigen::Matrix3d &ftToTool)
-    : WorkItem("ndt_mission", platform::wq_configurations::lp_default), report_path_(std::move(report)), ft_to_tool_(ftToTool) {
+    : WorkItem("ndt_mission", platform::wq_configurations::lp_default),
+      report_path_(std::move(report)),
+      ft_to_tool_(ftToTool),
+      assembler_(planLimits()) {
   updateParams();
 }
 
@@ -162,6 +189,7 @@ void NdtMissionModule::updateParams() {
     OMNI_WARN("ndt_mission: NDT_FD %.2f N > ARM_FD %.2f N: the arm clamps the force, seating may time out",
               static_cast<double>(param_fd_.get()), static_cast<double>(param_arm_fd_.get()));
   }
+  assembler_.setTimeout(static_cast<uint64_t>(static_cast<double>(param_plan_tmo_.get()) * 1e6));
   if (rate_hz_ != param_rate_.get() && scheduled_) {
     rate_hz_ = param_rate_.get();
     ScheduleOnInterval(static_cast<hrt_abstime>(1e6 / rate_hz_));
@@ -189,6 +217,8 @@ void NdtMissionModule::Run() {
   const ndt::Input &in = gatherInputs(now);
   std::vector<ndt::CommandRequest> commands = gatherCommands(now);
   startPendingSortie(now);
+  receivePlanChunks(now);
+  for (const vehicle_command_s &cmd : std::exchange(sortie_commands_, {})) sortieVehicleCommand(cmd, now);
   if (sortie_.active()) applySortie(sortie_.step(sortieInput(now)), now, commands);
   const ndt::Output out = mission_.step(in, commands);
   for (const ndt::CommandResult &r : out.results) {
@@ -199,6 +229,7 @@ void NdtMissionModule::Run() {
         out.record->ok, ndt::toString(static_cast<ndt::Reason>(out.record->reason_code))};
   }
   publish(out, now);
+  publishPlanStatus(now);
 }
 
 // ---- Sortie mode
@@ -219,31 +250,161 @@ void NdtMissionModule::startPendingSortie(hrt_abstime now) {
       OMNI_WARN("ndt_mission: sortie abort: no sortie under way");
     }
   }
-  if (!plan) return;
+  if (plan) (void)startSortie(*plan, now);  // a refusal is in the log
+}
+
+std::string NdtMissionModule::forceRefusal(const sortie::InspectionPlan &plan) const {
   // The arm clamps arm_setpoint.force to ARM_FD: a point asking for more could never seat.
-  for (const sortie::PlanPoint &p : plan->points) {
+  for (const sortie::PlanPoint &p : plan.points) {
     if (p.force > static_cast<double>(param_arm_fd_.get()) + 1e-6 || p.force > static_cast<double>(param_f_max_.get())) {
-      OMNI_ERR("ndt_mission: sortie refused: %s:%d: point %s: force %.2f N above ARM_FD %.2f N or NDT_F_MAX %.2f N",
-               plan->source.c_str(), p.line, p.id.c_str(), p.force, static_cast<double>(param_arm_fd_.get()),
-               static_cast<double>(param_f_max_.get()));
-      return;
+      char line[256];
+      std::snprintf(line, sizeof line, "%s:%d: point %s: force %.2f N above ARM_FD %.2f N or NDT_F_MAX %.2f N",
+                    plan.source.c_str(), p.line, p.id.c_str(), p.force, static_cast<double>(param_arm_fd_.get()),
+                    static_cast<double>(param_f_max_.get()));
+      return line;
     }
+  }
+  return {};
+}
+
+Status NdtMissionModule::startSortie(const sortie::InspectionPlan &plan, hrt_abstime now) {
+  if (const std::string force = forceRefusal(plan); !force.empty()) {
+    OMNI_ERR("ndt_mission: sortie refused: %s", force.c_str());
+    return Status::failure(force);
   }
   sortie::SortieConfig c;
   const arm::Pose mount = arm_geometry_.mount();
   c.tip_home_body_m = mount * home_tool_.translation();
   const Eigen::Vector3d probe = mount.linear() * home_tool_.linear().col(0);
   c.probe_yaw_rad = std::atan2(probe.y(), probe.x());
-  const Status started = sortie_.start(*plan, c, sortieInput(now), inspection::utcNow());
+  const Status started = sortie_.start(plan, c, sortieInput(now), inspection::utcNow());
   if (!started) {
     OMNI_ERR("ndt_mission: sortie refused: %s", started.error().c_str());
-    return;
+    return started;
   }
   sortie_status_changed_ = true;
   sortie_html_.clear();
   sortie_json_.clear();
-  OMNI_INFO("ndt_mission: sortie of %s: %zu points, tip at home %.2f %.2f %.2f m in the body", plan->source.c_str(),
-            plan->points.size(), c.tip_home_body_m.x(), c.tip_home_body_m.y(), c.tip_home_body_m.z());
+  OMNI_INFO("ndt_mission: sortie of %s: %zu points, tip at home %.2f %.2f %.2f m in the body", plan.source.c_str(),
+            plan.points.size(), c.tip_home_body_m.x(), c.tip_home_body_m.y(), c.tip_home_body_m.z());
+  return Status::success();
+}
+
+// ---- Plan upload
+
+void NdtMissionModule::receivePlanChunks(hrt_abstime now) {
+  sortie_plan_chunk_s c;
+  for (int i = 0; i < kPlanChunksPerRun && plan_chunk_sub_.update(&c); ++i) {
+    sortie::PlanChunk chunk;
+    chunk.upload_id = c.upload_id;
+    chunk.index = c.chunk_index;
+    chunk.count = c.chunk_count;
+    chunk.total_size = c.total_size;
+    chunk.crc32 = c.crc32;
+    // A local publisher is not checked by the bridge: never read past the array.
+    chunk.data = std::string_view(reinterpret_cast<const char *>(c.data),
+                                  std::min<size_t>(c.length, sortie_plan_chunk_s::DATA_SIZE));
+    for (sortie::UploadEvent &e : assembler_.add(chunk, now)) onUpload(std::move(e));
+  }
+  if (auto e = assembler_.poll(now)) onUpload(std::move(*e));
+}
+
+void NdtMissionModule::onUpload(sortie::UploadEvent e) {
+  using S = sortie_plan_status_s;
+  if (e.state == sortie::UploadState::Receiving) {
+    setPlanStatus(e.upload_id, S::STATE_RECEIVING, S::REFUSAL_NONE, "");
+    return;
+  }
+  if (e.state == sortie::UploadState::Refused) {
+    OMNI_WARN("ndt_mission: plan upload %u refused (%s): %s", e.upload_id, sortie::toString(e.refusal), e.message.c_str());
+    setPlanStatus(e.upload_id, S::STATE_REFUSED, static_cast<uint8_t>(e.refusal), e.message);
+    return;
+  }
+  // Complete: read and checked exactly as the shell's file (parsePlan, the force limits).
+  const std::string name = "upload " + std::to_string(e.upload_id);
+  auto plan = sortie::parsePlan(e.text, name);
+  std::string error = plan ? forceRefusal(plan.value()) : plan.error();
+  if (!error.empty()) {
+    OMNI_ERR("ndt_mission: plan upload refused: %s", error.c_str());
+    setPlanStatus(e.upload_id, S::STATE_REFUSED, S::REFUSAL_INVALID, error);
+    return;
+  }
+  if (sortie_.active()) {
+    error = std::string("a sortie is flying (") + sortie::toString(sortie_.phase()) +
+            "): a plan is accepted between sorties only";
+    OMNI_WARN("ndt_mission: plan upload %u refused: %s", e.upload_id, error.c_str());
+    setPlanStatus(e.upload_id, S::STATE_REFUSED, S::REFUSAL_BUSY, error);
+    return;
+  }
+  uploaded_plan_ = std::move(plan.value());
+  uploaded_id_ = e.upload_id;
+  OMNI_INFO("ndt_mission: plan upload %u accepted: '%s', %zu points", e.upload_id, uploaded_plan_->name.c_str(),
+            uploaded_plan_->points.size());
+  setPlanStatus(e.upload_id, S::STATE_ACCEPTED, S::REFUSAL_NONE, "");
+}
+
+void NdtMissionModule::sortieVehicleCommand(const vehicle_command_s &cmd, hrt_abstime now) {
+  using S = sortie_plan_status_s;
+  const PendingAck ack{cmd.command, cmd.source_system, cmd.source_component, cmd.from_external};
+  auto answer = [&](bool ok, uint8_t refusal, const std::string &why) {
+    acknowledge(ack, ok ? vehicle_command_ack_s::VEHICLE_CMD_RESULT_ACCEPTED : vehicle_command_ack_s::VEHICLE_CMD_RESULT_DENIED,
+                refusal, now);
+    if (!ok) OMNI_WARN("ndt_mission: sortie %s refused: %s", cmd.param1 == S::NDT_ACTION_SORTIE_START ? "start" : "abort",
+                       why.c_str());
+  };
+  if (std::lround(cmd.param1) == S::NDT_ACTION_SORTIE_ABORT) {
+    if (!sortie_.active()) return answer(false, S::REFUSAL_NONE, "no sortie under way");
+    OMNI_WARN("ndt_mission: sortie abort (command): home and land");
+    sortie_.abort();
+    return answer(true, S::REFUSAL_NONE, "");
+  }
+  const bool any = !std::isfinite(cmd.param2);
+  const uint32_t id = any ? uploaded_id_ : static_cast<uint32_t>(std::lround(cmd.param2));
+  if (sortie_.active()) {
+    return answer(false, S::REFUSAL_BUSY, std::string("a sortie is flying (") + sortie::toString(sortie_.phase()) + ")");
+  }
+  if (!uploaded_plan_ || id != uploaded_id_) {
+    return answer(false, S::REFUSAL_NOT_ACCEPTED,
+                  uploaded_plan_ ? "upload " + std::to_string(id) + " is not the accepted plan (" +
+                                       std::to_string(uploaded_id_) + " is)"
+                                 : std::string("no accepted plan"));
+  }
+  const Status started = startSortie(*uploaded_plan_, now);
+  if (!started) {
+    setPlanStatus(uploaded_id_, S::STATE_ACCEPTED, S::REFUSAL_START_FAILED, started.error());
+    return answer(false, S::REFUSAL_START_FAILED, started.error());
+  }
+  uploaded_plan_.reset();  // flying: a new upload is needed for the next sortie
+  setPlanStatus(uploaded_id_, S::STATE_STARTED, S::REFUSAL_NONE, "");
+  answer(true, S::REFUSAL_NONE, "");
+}
+
+void NdtMissionModule::setPlanStatus(uint32_t upload_id, uint8_t state, uint8_t refusal, const std::string &error) {
+  sortie_plan_status_s &s = plan_status_;
+  s.upload_id = upload_id;
+  s.state = state;
+  s.refusal = refusal;
+  const bool current = upload_id == assembler_.uploadId();  // (not for a replaced upload's last word)
+  s.chunks_received = static_cast<uint16_t>(current ? assembler_.chunksReceived() : 0);
+  s.chunk_count = static_cast<uint16_t>(current ? assembler_.chunkCount() : 0);
+  s.first_missing = static_cast<uint16_t>(current ? assembler_.firstMissing() : 0);
+  const bool plan = uploaded_plan_ && upload_id == uploaded_id_;
+  const sortie::InspectionPlan *p = plan ? &*uploaded_plan_ : (state == sortie_plan_status_s::STATE_STARTED ? &sortie_.plan() : nullptr);
+  s.point_count = static_cast<uint16_t>(p != nullptr ? p->points.size() : 0);
+  putText(p != nullptr ? p->name : std::string(), s.name);
+  putText(error, s.error);
+  plan_status_changed_ = true;
+  // A replaced upload's refusal and the new upload's first status come in one run: both go out.
+  if (state == sortie_plan_status_s::STATE_REFUSED) publishPlanStatus(hrt_absolute_time());
+}
+
+void NdtMissionModule::publishPlanStatus(hrt_abstime now) {
+  if (plan_status_.upload_id == 0 && !plan_status_changed_) return;  // nothing uploaded yet
+  if (!plan_status_changed_ && now - last_plan_status_ < kPlanStatusInterval) return;
+  plan_status_.timestamp = now;
+  plan_status_pub_.publish(plan_status_);
+  plan_status_changed_ = false;
+  last_plan_status_ = now;
 }
 
 sortie::SortieInput NdtMissionModule::sortieInput(hrt_abstime now) {
@@ -502,6 +663,11 @@ std::vector<ndt::CommandRequest> NdtMissionModule::gatherCommands(hrt_abstime no
   vehicle_command_s cmd;
   for (int i = 0; i < kCommandsPerRun && command_sub_.update(&cmd); ++i) {
     if (cmd.command != vehicle_command_s::VEHICLE_CMD_DO_NDT) continue;
+    if (std::isfinite(cmd.param1) && (std::lround(cmd.param1) == sortie_plan_status_s::NDT_ACTION_SORTIE_START ||
+                                      std::lround(cmd.param1) == sortie_plan_status_s::NDT_ACTION_SORTIE_ABORT)) {
+      sortie_commands_.push_back(cmd);  // the sortie's, handled with the plan upload
+      continue;
+    }
     const PendingAck ack{cmd.command, cmd.source_system, cmd.source_component, cmd.from_external};
     const double action = static_cast<double>(cmd.param1);
     const double point = static_cast<double>(cmd.param2);

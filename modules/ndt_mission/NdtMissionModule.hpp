@@ -16,6 +16,12 @@
 // sortie_phase). At the end the sortie log (<report dir>/sortie_log.json) and the report
 // (sortie_report.json / .html) are written beside the records. `ndt_mission sortie abort` goes
 // home and lands. The pilot's mode switch wins at any time.
+// Plan upload (issue 12, over DDS or any publisher): sortie_plan_chunk pieces are put together by
+// lib/sortie PlanAssembler (timeout NDT_PLAN_TMO), read and checked as the shell's plan is (the
+// same parsePlan and force limits), and answered on sortie_plan_status (receiving / accepted /
+// refused with the reason and the plan's line). An accepted plan is kept only while no sortie is
+// flying; vehicle_command DO_NDT NDT_ACTION_SORTIE_START (param2 = its upload id or NaN) flies it
+// as `ndt_mission sortie` would, NDT_ACTION_SORTIE_ABORT is `sortie abort`; both acknowledged.
 // Limits: the report's fsync (a few ms, once per cycle) runs on wq:lp_default.
 
 #include <memory>
@@ -30,6 +36,7 @@
 #include "armmod/ArmCommon.hpp"
 #include "inspection/ReportWriter.hpp"
 #include "ndt/NdtMission.hpp"
+#include "sortie/PlanAssembler.hpp"
 #include "sortie/Sortie.hpp"
 #include "parameters/param.hpp"
 #include "platform/module.hpp"
@@ -45,6 +52,8 @@
 #include "uorb/topics/ndt_mission_status.hpp"
 #include "uorb/topics/offboard_trajectory_setpoint.hpp"
 #include "uorb/topics/parameter_update.hpp"
+#include "uorb/topics/sortie_plan_chunk.hpp"
+#include "uorb/topics/sortie_plan_status.hpp"
 #include "uorb/topics/thickness_measurement.hpp"
 #include "uorb/topics/thickness_sample.hpp"
 #include "uorb/topics/vehicle_command.hpp"
@@ -93,6 +102,15 @@ class NdtMissionModule final : public platform::ModuleBase, public platform::Sch
   void writeRecord(const inspection::MeasurementRecord &record, hrt_abstime now);
   int sortieCommand(platform::Shell &shell, const platform::Args &args);
   void startPendingSortie(hrt_abstime now);
+  // The force limits a plan must keep (the shell's and the upload's plans alike); empty when kept.
+  std::string forceRefusal(const sortie::InspectionPlan &plan) const;
+  Status startSortie(const sortie::InspectionPlan &plan, hrt_abstime now);
+  // Plan upload: pieces in, the plan read and kept, the sortie's start and abort commands.
+  void receivePlanChunks(hrt_abstime now);
+  void onUpload(sortie::UploadEvent event);
+  void sortieVehicleCommand(const vehicle_command_s &cmd, hrt_abstime now);
+  void setPlanStatus(uint32_t upload_id, uint8_t state, uint8_t refusal, const std::string &error);
+  void publishPlanStatus(hrt_abstime now);
   sortie::SortieInput sortieInput(hrt_abstime now);
   void applySortie(const sortie::SortieOutput &out, hrt_abstime now, std::vector<ndt::CommandRequest> &commands);
   void finishSortie();
@@ -125,6 +143,15 @@ class NdtMissionModule final : public platform::ModuleBase, public platform::Sch
   bool sortie_status_changed_{false};
   std::string sortie_html_, sortie_json_, sortie_log_path_;
 
+  // Plan upload.
+  sortie::PlanAssembler assembler_;
+  std::optional<sortie::InspectionPlan> uploaded_plan_;  // accepted, not flown yet
+  uint32_t uploaded_id_{0};
+  std::vector<vehicle_command_s> sortie_commands_;  // DO_NDT SORTIE_START / SORTIE_ABORT of this run
+  sortie_plan_status_s plan_status_{};
+  bool plan_status_changed_{false};
+  hrt_abstime last_plan_status_{0};
+
   uORB::Subscription arm_status_sub_{ORB_ID(arm_status)};
   uORB::Subscription wrench_sub_{ORB_ID(ft_sensor_wrench)};
   uORB::Subscription thickness_sub_{ORB_ID(thickness_sample)};
@@ -134,6 +161,7 @@ class NdtMissionModule final : public platform::ModuleBase, public platform::Sch
   uORB::Subscription battery_sub_{ORB_ID(battery_status)};
   uORB::Subscription manual_sub_{ORB_ID(manual_control_setpoint)};
   uORB::Subscription command_sub_{ORB_ID(vehicle_command)};
+  uORB::Subscription plan_chunk_sub_{ORB_ID(sortie_plan_chunk)};
   uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100_ms};
   uORB::Publication<arm_setpoint_s> arm_setpoint_pub_{ORB_ID(arm_setpoint)};
   uORB::Publication<couplant_pump_s> pump_pub_{ORB_ID(couplant_pump)};
@@ -143,6 +171,7 @@ class NdtMissionModule final : public platform::ModuleBase, public platform::Sch
   uORB::Publication<vehicle_command_ack_s> ack_pub_{ORB_ID(vehicle_command_ack)};
   uORB::Publication<vehicle_command_s> command_pub_{ORB_ID(vehicle_command)};  // shell commands, the sortie's requests
   uORB::Publication<offboard_trajectory_setpoint_s> offboard_pub_{ORB_ID(offboard_trajectory_setpoint)};
+  uORB::Publication<sortie_plan_status_s> plan_status_pub_{ORB_ID(sortie_plan_status)};
 
   ParamInt<params::NDT_RATE_HZ> param_rate_{this};
   ParamFloat<params::NDT_FD> param_fd_{this};
@@ -183,6 +212,7 @@ class NdtMissionModule final : public platform::ModuleBase, public platform::Sch
   ParamFloat<params::NDT_HOVER_V> param_hover_v_{this};
   ParamFloat<params::NDT_PT_RAD> param_pt_rad_{this};
   ParamBool<params::NDT_REPORT_EN> param_report_en_{this};
+  ParamFloat<params::NDT_PLAN_TMO> param_plan_tmo_{this};
   // The arm's mounting pose (the vehicle description's VEH_ARM_*): tip and probe poses in NED.
   armmod::ArmGeometryParams arm_geometry_{this};
   ParamFloat<params::ARM_F_CONTACT> param_arm_f_contact_{this};  // the arm's contact flag threshold

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -135,7 +136,7 @@ class FakeRig {
     o.timestamp = o.timestamp_sample = now;
     o.pose_frame = vehicle_odometry_s::POSE_FRAME_NED;
     o.velocity_frame = vehicle_odometry_s::VELOCITY_FRAME_NED;
-    o.position[2] = -1.5f;
+    o.position[2] = flying ? -1.5f : 0.f;  // landed: on the ground (a sortie measures heights from there)
     o.q[0] = 1.f;
     odometry_pub_.publish(o);
 
@@ -541,4 +542,238 @@ TEST_F(NdtMissionModuleTest, FtSensorTaresOnFtSensorCommandAndEchoesTheId) {
   feed(0.05);
   EXPECT_EQ(wrench().tare_command_id, 6u);
   EXPECT_EQ(wrench().tare_state, ft_sensor_wrench_s::TARE_REFUSED_MOVING);
+}
+
+// ---- Plan upload (sortie_plan_chunk -> sortie_plan_status; DO_NDT SORTIE_START / SORTIE_ABORT)
+
+namespace {
+
+std::string readFile(const std::string &path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class PlanUploadTest : public NdtMissionModuleTest {
+ protected:
+  void SetUp() override {
+    NdtMissionModuleTest::SetUp();
+    plan_status_sub_ = std::make_unique<uORB::Subscription>(ORB_ID(sortie_plan_status));
+  }
+  void TearDown() override {
+    plan_status_sub_.reset();
+    NdtMissionModuleTest::TearDown();
+  }
+  // The pieces of `text` (as dds_plan_upload cuts them), published in `order` (default: in order).
+  void upload(const std::string &text, uint32_t id, std::vector<size_t> order = {}) {
+    constexpr size_t n = sortie_plan_chunk_s::DATA_SIZE;
+    const size_t count = (text.size() + n - 1) / n;
+    if (order.empty()) {
+      for (size_t i = 0; i < count; ++i) order.push_back(i);
+    }
+    for (size_t i : order) {
+      sortie_plan_chunk_s c{};
+      c.timestamp = hrt_absolute_time();
+      c.upload_id = id;
+      c.chunk_index = static_cast<uint16_t>(i);
+      c.chunk_count = static_cast<uint16_t>(count);
+      c.total_size = static_cast<uint32_t>(text.size());
+      c.crc32 = sortie::planCrc32(text);
+      c.length = static_cast<uint16_t>(std::min(n, text.size() - i * n));
+      std::memcpy(c.data, text.data() + i * n, c.length);
+      chunk_pub_.publish(c);
+      step();  // a piece per 10 ms step (the tool's 50 Hz is slower)
+      collect();
+    }
+  }
+  void collect() {
+    sortie_plan_status_s s;
+    while (plan_status_sub_->update(&s)) plan_statuses_.push_back(s);
+  }
+  // Steps until a status of `id` other than RECEIVING arrives.
+  std::optional<sortie_plan_status_s> decision(uint32_t id, double seconds = 2.0) {
+    std::optional<sortie_plan_status_s> found;
+    runUntil([&] {
+      collect();
+      for (const auto &s : plan_statuses_) {
+        if (s.upload_id == id && s.state != sortie_plan_status_s::STATE_RECEIVING) found = s;
+      }
+      return found.has_value();
+    }, seconds);
+    return found;
+  }
+  void sortieCommand(float action, float id) {
+    vehicle_command_s c{};
+    c.timestamp = hrt_absolute_time();
+    c.command = vehicle_command_s::VEHICLE_CMD_DO_NDT;
+    c.param1 = action;
+    c.param2 = id;
+    c.source_system = 255;
+    c.source_component = 191;
+    c.from_external = true;
+    command_pub_.publish(c);
+  }
+  std::optional<vehicle_command_ack_s> ackFor(uint16_t component = 191) {
+    runUntil([&] { return !acks_.empty(); }, 0.5);
+    for (const auto &a : acks_) {
+      if (a.target_component == component) return a;
+    }
+    return std::nullopt;
+  }
+  static std::string error(const sortie_plan_status_s &s) { return std::string(s.error); }
+
+  const std::string plan_ = readFile(std::string(OMNINDT_ROMFS) + "/sortie/two_walls.plan.yaml");
+  uORB::Publication<sortie_plan_chunk_s> chunk_pub_{ORB_ID(sortie_plan_chunk)};
+  uORB::Publication<vehicle_command_s> command_pub_{ORB_ID(vehicle_command)};
+  std::unique_ptr<uORB::Subscription> plan_status_sub_;
+  std::vector<sortie_plan_status_s> plan_statuses_;
+};
+
+}  // namespace
+
+TEST_F(PlanUploadTest, TheBundledPlanIsAcceptedThenFlownByCommandAndANewUploadWaits) {
+  rig_->flying = false;  // on the ground, where a sortie starts
+  startMission();
+  runUntil([] { return false; }, 0.3);
+  ASSERT_GT(plan_.size(), 2 * sortie_plan_chunk_s::DATA_SIZE);
+  // Out of order, the second piece twice.
+  std::vector<size_t> order;
+  const size_t count = (plan_.size() + sortie_plan_chunk_s::DATA_SIZE - 1) / sortie_plan_chunk_s::DATA_SIZE;
+  for (size_t i = count; i-- > 0;) order.push_back(i);
+  order.insert(order.begin() + 2, 1);
+  upload(plan_, 77, order);
+  const auto accepted = decision(77);
+  ASSERT_TRUE(accepted);
+  EXPECT_EQ(accepted->state, sortie_plan_status_s::STATE_ACCEPTED) << error(*accepted);
+  EXPECT_EQ(accepted->point_count, 10);
+  EXPECT_STREQ(accepted->name, "mock-up corner, two walls");
+  EXPECT_EQ(accepted->chunks_received, count);
+  EXPECT_EQ(accepted->first_missing, count);
+  bool receiving = false;
+  for (const auto &s : plan_statuses_) receiving |= s.upload_id == 77 && s.state == sortie_plan_status_s::STATE_RECEIVING;
+  EXPECT_TRUE(receiving) << "progress while the pieces arrive";
+  EXPECT_EQ(status_.point_count, 0) << "accepted is not started";
+
+  // Another upload id than the accepted one: refused, nothing flies.
+  sortieCommand(sortie_plan_status_s::NDT_ACTION_SORTIE_START, 78.f);
+  auto ack = ackFor();
+  ASSERT_TRUE(ack);
+  EXPECT_EQ(ack->result, vehicle_command_ack_s::VEHICLE_CMD_RESULT_DENIED);
+  EXPECT_EQ(ack->result_param2, sortie_plan_status_s::REFUSAL_NOT_ACCEPTED);
+  EXPECT_EQ(mission_->sortie().phase(), sortie::SortiePhase::Idle);
+
+  acks_.clear();
+  sortieCommand(sortie_plan_status_s::NDT_ACTION_SORTIE_START, 77.f);
+  ack = ackFor();
+  ASSERT_TRUE(ack);
+  collect();
+  EXPECT_EQ(ack->result, vehicle_command_ack_s::VEHICLE_CMD_RESULT_ACCEPTED) << error(plan_statuses_.back());
+  ASSERT_TRUE(runUntil([&] { return status_.point_count == 10; }, 1.0));
+  EXPECT_EQ(status_.sortie_phase, ndt_mission_status_s::SORTIE_TAKEOFF);
+  EXPECT_TRUE(mission_->sortie().active());
+  EXPECT_EQ(mission_->sortie().plan().source, "upload 77");
+  collect();
+  EXPECT_EQ(plan_statuses_.back().state, sortie_plan_status_s::STATE_STARTED);
+  EXPECT_EQ(plan_statuses_.back().point_count, 10);
+
+  // While it flies, a new plan is refused with the reason, and a second start too.
+  upload(plan_, 79);
+  const auto busy = decision(79);
+  ASSERT_TRUE(busy);
+  EXPECT_EQ(busy->state, sortie_plan_status_s::STATE_REFUSED);
+  EXPECT_EQ(busy->refusal, sortie_plan_status_s::REFUSAL_BUSY);
+  EXPECT_NE(error(*busy).find("a sortie is flying (takeoff)"), std::string::npos) << error(*busy);
+  EXPECT_EQ(mission_->sortie().plan().source, "upload 77") << "the flying plan is not replaced";
+  acks_.clear();
+  sortieCommand(sortie_plan_status_s::NDT_ACTION_SORTIE_START, NAN);
+  ack = ackFor();
+  ASSERT_TRUE(ack);
+  EXPECT_EQ(ack->result_param2, sortie_plan_status_s::REFUSAL_BUSY);
+
+  // The companion ends it: home and land, as `ndt_mission sortie abort`.
+  acks_.clear();
+  sortieCommand(sortie_plan_status_s::NDT_ACTION_SORTIE_ABORT, NAN);
+  ack = ackFor();
+  ASSERT_TRUE(ack);
+  EXPECT_EQ(ack->result, vehicle_command_ack_s::VEHICLE_CMD_RESULT_ACCEPTED);
+  runUntil([] { return false; }, 0.1);
+  EXPECT_EQ(mission_->sortie().log().end_reason, "aborted");
+}
+
+TEST_F(PlanUploadTest, AMalformedPlanIsRefusedNamingItsLine) {
+  startMission();
+  // An unknown key on line 5 of the text.
+  std::string text = plan_;
+  size_t at = 0;
+  for (int line = 1; line < 5; ++line) at = text.find('\n', at) + 1;
+  text.insert(at, "colour: blue\n");
+  upload(text, 5);
+  const auto refused = decision(5);
+  ASSERT_TRUE(refused);
+  EXPECT_EQ(refused->state, sortie_plan_status_s::STATE_REFUSED);
+  EXPECT_EQ(refused->refusal, sortie_plan_status_s::REFUSAL_INVALID);
+  EXPECT_EQ(error(*refused).rfind("upload 5:5:", 0), 0u) << error(*refused);
+  EXPECT_NE(error(*refused).find("colour"), std::string::npos) << error(*refused);
+  // Refused plans are not kept: a start has nothing to fly.
+  sortieCommand(sortie_plan_status_s::NDT_ACTION_SORTIE_START, NAN);
+  const auto ack = ackFor();
+  ASSERT_TRUE(ack);
+  EXPECT_EQ(ack->result_param2, sortie_plan_status_s::REFUSAL_NOT_ACCEPTED);
+}
+
+TEST_F(PlanUploadTest, AForceTheArmCannotGiveIsRefusedAsFromTheShell) {
+  startMission();
+  set_param("ARM_FD", 3.0);  // the plan asks 3.5 N by default
+  runUntil([] { return false; }, 0.2);
+  upload(plan_, 6);
+  const auto refused = decision(6);
+  ASSERT_TRUE(refused);
+  EXPECT_EQ(refused->refusal, sortie_plan_status_s::REFUSAL_INVALID);
+  EXPECT_NE(error(*refused).find("above ARM_FD"), std::string::npos) << error(*refused);
+}
+
+TEST_F(PlanUploadTest, MissingPiecesTimeOutAndACorruptTextFailsItsCrc) {
+  startMission();
+  upload(plan_, 8, {0, 1, 3});  // piece 2 never comes
+  const auto late = decision(8, 10.0);
+  ASSERT_TRUE(late);
+  EXPECT_EQ(late->refusal, sortie_plan_status_s::REFUSAL_TIMEOUT);
+  EXPECT_EQ(late->first_missing, 2);
+  EXPECT_NE(error(*late).find("first 2"), std::string::npos) << error(*late);
+  // A piece whose bytes differ from what the CRC covers.
+  constexpr size_t n = sortie_plan_chunk_s::DATA_SIZE;
+  const size_t count = (plan_.size() + n - 1) / n;
+  for (size_t i = 0; i < count; ++i) {
+    sortie_plan_chunk_s c{};
+    c.upload_id = 9;
+    c.chunk_index = static_cast<uint16_t>(i);
+    c.chunk_count = static_cast<uint16_t>(count);
+    c.total_size = static_cast<uint32_t>(plan_.size());
+    c.crc32 = sortie::planCrc32(plan_);
+    c.length = static_cast<uint16_t>(std::min(n, plan_.size() - i * n));
+    std::memcpy(c.data, plan_.data() + i * n, c.length);
+    if (i == 1) c.data[7] ^= 1;
+    chunk_pub_.publish(c);
+    step();
+  }
+  const auto crc = decision(9);
+  ASSERT_TRUE(crc);
+  EXPECT_EQ(crc->refusal, sortie_plan_status_s::REFUSAL_CRC);
+}
+
+TEST_F(PlanUploadTest, AStartInTheAirIsRefusedWithTheSortiesReason) {
+  startMission();  // the rig hovers: a sortie starts on the ground only
+  upload(plan_, 12);
+  ASSERT_TRUE(decision(12));
+  sortieCommand(sortie_plan_status_s::NDT_ACTION_SORTIE_START, NAN);
+  const auto ack = ackFor();
+  ASSERT_TRUE(ack);
+  EXPECT_EQ(ack->result, vehicle_command_ack_s::VEHICLE_CMD_RESULT_DENIED);
+  EXPECT_EQ(ack->result_param2, sortie_plan_status_s::REFUSAL_START_FAILED);
+  runUntil([] { return false; }, 0.05);
+  collect();
+  EXPECT_EQ(plan_statuses_.back().state, sortie_plan_status_s::STATE_ACCEPTED) << "still there for a later start";
+  EXPECT_NE(error(plan_statuses_.back()).find("not on the ground"), std::string::npos) << error(plan_statuses_.back());
+  EXPECT_EQ(mission_->sortie().phase(), sortie::SortiePhase::Idle);
 }

@@ -373,3 +373,13 @@ parameters:
           long: "Append each record as one JSON line to <workdir>/inspection/report.jsonl (or ndt_mission start -r <file>)."
         type: bool
         default: true
+      NDT_PLAN_TMO:
+        description:
+          short: "Plan upload timeout"
+          long: "An inspection plan uploaded in pieces (sortie_plan_chunk, e.g. over DDS with dds_plan_upload) that gets no piece for this long while pieces are missing is refused (sortie_plan_status REFUSAL_TIMEOUT); the companion has to send it again."
+        type: float
+        default: 5.0
+        min: 0.5
+        max: 120.0
+        unit: 's'
+        decimal: 1
