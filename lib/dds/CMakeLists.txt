@@ -108,3 +108,9 @@ add_executable(dds_echo ${PROJECT_SOURCE_DIR}/Tools/dds_echo/dds_echo.cpp)
 target_link_libraries(dds_echo PRIVATE omnindt_dds omnindt_uorb omnindt_warnings)
 target_compile_definitions(dds_echo PRIVATE OMNINDT_DDS_TOPICS="${PROJECT_SOURCE_DIR}/ROMFS/dds/dds_topics.yaml")
 set_target_properties(dds_echo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+# The companion-side plan upload (no ROS): build/bin/dds_plan_upload <plan.yaml>.
+add_executable(dds_plan_upload ${PROJECT_SOURCE_DIR}/Tools/dds_plan_upload/dds_plan_upload.cpp)
+target_link_libraries(dds_plan_upload PRIVATE omnindt_dds omnindt_sortie omnindt_uorb omnindt_warnings)
+target_compile_definitions(dds_plan_upload PRIVATE OMNINDT_DDS_TOPICS="${PROJECT_SOURCE_DIR}/ROMFS/dds/dds_topics.yaml")
+set_target_properties(dds_plan_upload PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -19,6 +19,9 @@ OMNINDT = os.environ.get("OMNINDT_BIN", "../../build/bin/omnindt")
 MONITOR = os.environ.get("NDT_MONITOR", "../../build/bin/ndt_monitor")
 PEER = os.environ.get("DDS_PEER", "../../build/bin/dds_peer")
 ULOG = os.environ.get("OMNINDT_ULOG_BIN", "../../build/bin/omnindt-ulog")
+UPLOAD = os.environ.get("DDS_PLAN_UPLOAD", "../../build/bin/dds_plan_upload")
+ECHO = os.environ.get("DDS_ECHO", "../../build/bin/dds_echo")
+ROMFS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "ROMFS")
 WORK = os.environ.get("E2E_WORKDIR", "/tmp/omnindt_dds_e2e")
 
 
@@ -277,6 +280,59 @@ class E2E(unittest.TestCase):
         started = [r for r in rows if r["topic"] == "ndt_mission_status" and r["active"] == "1"]
         self.assertTrue(started)
         self.assertEqual({r["source"] for r in started}, {"2"}, "SOURCE_COMMAND: started by the companion")
+
+    def test_PlanUploadStartAndRefusalsOverDds(self):
+        # A companion uploads a malformed plan (refused, naming its line), then the bundled example
+        # and flies it (accepted, started by DO_NDT SORTIE_START; progress on ndt_mission_status
+        # over DDS), then another plan while the sortie flies (refused: busy). The image aborts the
+        # sortie itself at the end. Nothing here depends on the control loop's timing.
+        wd = workdir("plan_upload")
+        example = os.path.join(ROMFS, "sortie", "two_walls.plan.yaml")
+        bad = os.path.join(wd, "bad.plan.yaml")
+        with open(example) as f:
+            lines = f.read().splitlines(keepends=True)
+        lines.insert(5, "colour: blue\n")  # line 6: not a plan key
+        with open(bad, "w") as f:
+            f.write("".join(lines))
+        img = image(wd, 129, "sleep 30; ndt_mission sortie abort; sleep 1; ndt_mission status; dds_bridge status")
+        up = [UPLOAD, "--domain", "129", "--timeout", "20"]
+        refused = run(up + ["--id", "1001", bad], timeout=60)
+        started = run(up + ["--id", "1002", "--start", example], timeout=60)
+        echo = run([ECHO, "--domain", "129", "--timeout", "5", "ndt_mission_status"], timeout=30)
+        busy = run(up + ["--id", "1003", example], timeout=60)
+        self.assertEqual(finish(img), 0, read(os.path.join(wd, "image.log")))
+        log = read(os.path.join(wd, "image.log"))
+        for r in (refused, started, echo, busy):
+            print(r.stdout, r.stderr)
+        self.assertEqual(refused.returncode, 1, refused.stderr)
+        self.assertIn(f"refused (invalid plan): {bad}:6:1: unknown key 'colour'", refused.stderr)
+        self.assertEqual(started.returncode, 0, started.stderr + log)
+        self.assertIn("accepted: 'mock-up corner, two walls', 10 points (upload 1002)", started.stdout)
+        self.assertIn("sortie started", started.stdout)
+        self.assertEqual(echo.returncode, 0, echo.stderr)
+        self.assertIn("point_count: 10", echo.stdout)
+        self.assertEqual(busy.returncode, 1, busy.stderr)
+        self.assertIn("refused (busy): a sortie is flying", busy.stderr)
+        # The vehicle's side, from its flight log: the statuses of each upload, the start command
+        # from outside, every piece through the bridge's check.
+        statuses = ulog_rows(wd, "sortie_plan_status")
+        final = {}
+        for r in statuses:
+            if r["state"] != "1":
+                final.setdefault(r["upload_id"], []).append((r["state"], r["refusal"]))
+        self.assertEqual(final["1001"][0], ("3", "6"), "refused: invalid")
+        self.assertEqual([s for s, _ in final["1002"]][:2], ["2", "4"], "accepted, then started")
+        self.assertEqual(final["1003"][0], ("3", "7"), "refused: busy")
+        starts = [r for r in ulog_rows(wd, "vehicle_command") if r["command"] == "31010" and float(r["param1"]) == 4.0]
+        self.assertEqual(len(starts), 1, starts)
+        self.assertEqual(float(starts[0]["param2"]), 1002.0)
+        self.assertEqual(starts[0]["from_external"], "1")
+        sortie = [r for r in ulog_rows(wd, "ndt_mission_status") if r["point_count"] == "10"]
+        self.assertTrue(sortie, "the sortie's progress")
+        accepted, rejected = bridge_in(log, "sortie_plan_chunk")
+        self.assertEqual(rejected, 0, log)
+        self.assertGreaterEqual(accepted, 48, "three uploads of 16 pieces")
+        self.assertIn("sortie_plan_status", log)
 
     def test_ThreeVehiclesOneDomainOneMonitor(self):
         wds, imgs = [], []
