@@ -5,7 +5,11 @@
 // With --start, an accepted plan is then flown (vehicle_command DO_NDT, NDT_ACTION_SORTIE_START
 // with the upload id) and the command's acknowledgement awaited.
 //
-//   dds_plan_upload [--domain N] [--ns NS] [--start] [--id N] [--rate HZ] [--timeout S] <plan.yaml>
+//   dds_plan_upload [--domain N] [--ns NS] [--start] [--id N] [--rate HZ] [--timeout S] [--skip K] <plan.yaml>
+//
+// --id: the upload id (1..2^24; default random), --rate: pieces per second (default 50, at most the
+// bridge's 100), --timeout: seconds for each wait (vehicle, decision; default 20), --skip: leave
+// piece K out of the first pass (shows that a lost piece is recovered; the tests use it).
 //
 // Exit status: 0 accepted (and started with --start); 1 refused by the vehicle (its reason on
 // stderr, with the plan's line for a plan that does not read); 2 usage or file error; 3 no
@@ -39,7 +43,7 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 constexpr const char *kUsage =
-    "usage: dds_plan_upload [--domain N] [--ns NS] [--start] [--id N] [--rate HZ] [--timeout S] <plan.yaml>\n";
+    "usage: dds_plan_upload [--domain N] [--ns NS] [--start] [--id N] [--rate HZ] [--timeout S] [--skip K] <plan.yaml>\n";
 constexpr size_t kData = sortie_plan_chunk_s::DATA_SIZE;
 constexpr uint16_t kComponent = 191;  // our vehicle_command source_component (MAV_COMP_ID_ONBOARD_COMPUTER)
 
@@ -74,8 +78,6 @@ std::string withFileName(std::string error, uint32_t id, const std::string &path
 struct Answers {
   std::mutex mutex;
   std::optional<sortie_plan_status_s> status;  // the latest about our upload
-  Clock::time_point status_at{};
-  int statuses{0};
   std::optional<vehicle_command_ack_s> ack;
 };
 
@@ -95,6 +97,7 @@ int main(int argc, char **argv) {
   bool start = false;
   uint32_t id = 0;
   double rate_hz = 50, timeout_s = 20;
+  long skip = -1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const char *v = i + 1 < argc ? argv[i + 1] : nullptr;
@@ -121,6 +124,11 @@ int main(int argc, char **argv) {
       const Expected<double> t = platform::parse_double_in(v, 0.1, 3600);
       ok = t.ok();
       timeout_s = ok ? t.value() : 0;
+      ++i;
+    } else if (a == "--skip" && v) {
+      const Expected<long long> k = platform::parse_int_in(v, 0, 65535);
+      ok = k.ok();
+      skip = ok ? static_cast<long>(k.value()) : -1;
       ++i;
     } else if (a == "--start") {
       start = true;
@@ -193,8 +201,6 @@ int main(int argc, char **argv) {
         if (st.upload_id != id) return;  // an earlier upload's (transient local)
         std::lock_guard lock(answers.mutex);
         answers.status = st;
-        answers.status_at = Clock::now();
-        ++answers.statuses;
       },
       status_entry->mapping);
   auto ack_sub = sub.ok() ? link.subscribe(
@@ -237,10 +243,11 @@ int main(int argc, char **argv) {
   std::printf("dds_plan_upload: %s: %zu bytes in %u chunks, CRC-32 %08x, upload %u to %s\n", path.c_str(), plan.size(),
               count, crc, id, link.in_topic("sortie_plan_chunk").c_str());
   std::fflush(stdout);
-  auto sendFrom = [&](uint16_t first) {
+  auto sendFrom = [&](uint16_t first, long leave_out) {
     const auto period = std::chrono::duration<double>(1.0 / rate_hz);
     auto next = Clock::now();
     for (uint16_t i = first; i < count; ++i) {
+      if (i == leave_out) continue;
       sortie_plan_chunk_s c{};
       c.timestamp = 0;  // unstamped: the bridge stamps it on arrival (no time sync needed)
       c.upload_id = id;
@@ -255,31 +262,34 @@ int main(int argc, char **argv) {
       std::this_thread::sleep_until(next);
     }
   };
-  sendFrom(0);
+  sendFrom(0, skip);
   // Until the vehicle has decided: pieces it still misses go again when it has been quiet a while.
-  auto last_send = Clock::now();
+  // (The vehicle repeats its status every second: progress is a change of the count, not a status.)
+  auto last_progress = Clock::now();
+  int received = -1;
   std::optional<sortie_plan_status_s> decided;
   while (!decided && Clock::now() < deadline) {
     sleepMs(20);
     std::optional<sortie_plan_status_s> st;
-    Clock::time_point at;
     {
       std::lock_guard lock(answers.mutex);
       st = answers.status;
-      at = answers.status_at;
     }
     if (st && st->state != sortie_plan_status_s::STATE_RECEIVING) {
       decided = st;
       break;
     }
-    const auto quiet = Clock::now() - std::max(at, last_send);
-    if (quiet > std::chrono::milliseconds(1500)) {
+    if (st && st->chunks_received != received) {
+      received = st->chunks_received;
+      last_progress = Clock::now();
+    }
+    if (Clock::now() - last_progress > std::chrono::milliseconds(1500)) {
       const uint16_t first = st ? std::min<uint16_t>(st->first_missing, count) : 0;
       std::printf("dds_plan_upload: vehicle has %u of %u chunks: sending again from %u\n",
                   st ? static_cast<unsigned>(st->chunks_received) : 0u, count, first);
       std::fflush(stdout);
-      sendFrom(first);
-      last_send = Clock::now();
+      sendFrom(first, -1);
+      last_progress = Clock::now();
     }
   }
   if (!decided) {

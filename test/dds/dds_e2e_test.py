@@ -283,6 +283,7 @@ class E2E(unittest.TestCase):
 
     def test_PlanUploadStartAndRefusalsOverDds(self):
         # A companion uploads a malformed plan (refused, naming its line), then the bundled example
+        # (one piece left out of the first pass: sent again when the vehicle reports it missing)
         # and flies it (accepted, started by DO_NDT SORTIE_START; progress on ndt_mission_status
         # over DDS), then another plan while the sortie flies (refused: busy). The image aborts the
         # sortie itself at the end. Nothing here depends on the control loop's timing.
@@ -297,7 +298,7 @@ class E2E(unittest.TestCase):
         img = image(wd, 129, "sleep 30; ndt_mission sortie abort; sleep 1; ndt_mission status; dds_bridge status")
         up = [UPLOAD, "--domain", "129", "--timeout", "20"]
         refused = run(up + ["--id", "1001", bad], timeout=60)
-        started = run(up + ["--id", "1002", "--start", example], timeout=60)
+        started = run(up + ["--id", "1002", "--skip", "3", "--start", example], timeout=60)  # piece 3 lost once
         echo = run([ECHO, "--domain", "129", "--timeout", "5", "ndt_mission_status"], timeout=30)
         busy = run(up + ["--id", "1003", example], timeout=60)
         self.assertEqual(finish(img), 0, read(os.path.join(wd, "image.log")))
@@ -307,6 +308,7 @@ class E2E(unittest.TestCase):
         self.assertEqual(refused.returncode, 1, refused.stderr)
         self.assertIn(f"refused (invalid plan): {bad}:6:1: unknown key 'colour'", refused.stderr)
         self.assertEqual(started.returncode, 0, started.stderr + log)
+        self.assertIn("vehicle has 15 of 16 chunks: sending again from 3", started.stdout)
         self.assertIn("accepted: 'mock-up corner, two walls', 10 points (upload 1002)", started.stdout)
         self.assertIn("sortie started", started.stdout)
         self.assertEqual(echo.returncode, 0, echo.stderr)
@@ -331,7 +333,7 @@ class E2E(unittest.TestCase):
         self.assertTrue(sortie, "the sortie's progress")
         accepted, rejected = bridge_in(log, "sortie_plan_chunk")
         self.assertEqual(rejected, 0, log)
-        self.assertGreaterEqual(accepted, 48, "three uploads of 16 pieces")
+        self.assertGreaterEqual(accepted, 48, "three uploads of 16 pieces (and the resent ones)")
         self.assertIn("sortie_plan_status", log)
 
     def test_ThreeVehiclesOneDomainOneMonitor(self):
