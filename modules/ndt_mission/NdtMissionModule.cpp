@@ -403,6 +403,10 @@ void NdtMissionModule::publishPlanStatus(hrt_abstime now) {
   if (!plan_status_changed_ && now - last_plan_status_ < kPlanStatusInterval) return;
   plan_status_.timestamp = now;
   plan_status_pub_.publish(plan_status_);
+  {
+    std::lock_guard<std::mutex> lock(plan_status_mutex_);
+    plan_status_shown_ = plan_status_;
+  }
   plan_status_changed_ = false;
   last_plan_status_ = now;
 }
@@ -872,6 +876,18 @@ void NdtMissionModule::print_status(std::ostream &out) const {
                 report_error_.empty() ? "" : ", last: ", report_error_.c_str());
   out << line;
   if (!config_error_.empty()) out << "  last parameter error: " << config_error_ << '\n';
+  sortie_plan_status_s p;
+  {
+    std::lock_guard<std::mutex> lock(plan_status_mutex_);  // the copy of the last publication
+    p = plan_status_shown_;
+  }
+  if (p.upload_id != 0) {
+    static constexpr const char *kStates[] = {"none", "receiving", "accepted", "refused", "started"};
+    std::snprintf(line, sizeof(line), "  plan upload %u: %s, %u/%u chunks, %u points%s%s\n", p.upload_id,
+                  p.state < 5 ? kStates[p.state] : "?", p.chunks_received, p.chunk_count, p.point_count,
+                  p.error[0] != '\0' ? ": " : "", p.error);
+    out << line;
+  }
   if (sortie_.phase() != sortie::SortiePhase::Idle) {
     std::snprintf(line, sizeof(line), "  sortie %s: %s, point %zu/%zu (%s), %zu done, try %d%s%s\n",
                   sortie_.plan().source.c_str(), sortie::toString(sortie_.phase()),

@@ -151,6 +151,8 @@ class NdtMissionModule final : public platform::ModuleBase, public platform::Sch
   sortie_plan_status_s plan_status_{};
   bool plan_status_changed_{false};
   hrt_abstime last_plan_status_{0};
+  mutable std::mutex plan_status_mutex_;
+  sortie_plan_status_s plan_status_shown_{};  // for `ndt_mission status` on the shell's thread
 
   uORB::Subscription arm_status_sub_{ORB_ID(arm_status)};
   uORB::Subscription wrench_sub_{ORB_ID(ft_sensor_wrench)};

@@ -715,6 +715,10 @@ TEST_F(PlanUploadTest, AMalformedPlanIsRefusedNamingItsLine) {
   EXPECT_EQ(refused->refusal, sortie_plan_status_s::REFUSAL_INVALID);
   EXPECT_EQ(error(*refused).rfind("upload 5:5:", 0), 0u) << error(*refused);
   EXPECT_NE(error(*refused).find("colour"), std::string::npos) << error(*refused);
+  std::ostringstream status;
+  mission_->print_status(status);
+  EXPECT_NE(status.str().find("plan upload 5: refused, 16/16 chunks, 0 points: upload 5:5:"), std::string::npos)
+      << status.str();
   // Refused plans are not kept: a start has nothing to fly.
   sortieCommand(sortie_plan_status_s::NDT_ACTION_SORTIE_START, NAN);
   const auto ack = ackFor();
