@@ -11,9 +11,10 @@ packages=(
   liburdfdom-dev libtinyxml-dev liborocos-kdl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libyaml-cpp-dev
+  zlib1g-dev                     # CRC-32 of uploaded sortie plans (lib/sortie) and of the param-file fuzz target
   iproute2 util-linux
   chromium
-  clang libclang-rt-14-dev zlib1g-dev  # make fuzz: clang++, libFuzzer, the CRC-32 of the parameter-file target
+  clang libclang-rt-14-dev       # make fuzz: clang++, libFuzzer
 )
 
 missing=()
