@@ -111,6 +111,17 @@ void SetpointGenerator::applyModeLimits() {
       }
       break;
   }
+  // A back-off in progress keeps its own (lower) horizontal speed until the mode changes:
+  // a parameter update must not speed it up to the hold's limits.
+  if (backoff_active_ && mode_ == NavState::kHold) applyBackoffLimits();
+}
+
+void SetpointGenerator::applyBackoffLimits() {
+  const float speed = std::min(backoff_speed_, config_.vel_xy_max);
+  for (int i = 0; i < 2; ++i) {
+    const float share = backoff_direction_[i] * speed;
+    axes_[i].setLimits(AxisLimits{config_.jerk_auto, config_.acc_hor, config_.acc_hor, share, share});
+  }
 }
 
 bool SetpointGenerator::enter(const GeneratorInput &in) {
@@ -142,6 +153,7 @@ bool SetpointGenerator::enter(const GeneratorInput &in) {
   }
   mode_ = in.nav_state;
   sequence_ = in.mode_sequence;
+  backoff_active_ = false;  // a new mode ends a back-off
   applyModeLimits();
   if (trajectory_) {
     // Hold after takeoff keeps the takeoff column and target; otherwise the targets are where
@@ -271,13 +283,13 @@ void SetpointGenerator::applyBackoff(const GeneratorInput &in) {
   if (!std::isfinite(dn) || !std::isfinite(de) || std::hypot(dn, de) > 5.f || !positiveFinite(v)) return;
   target_[0] += static_cast<double>(dn);
   target_[1] += static_cast<double>(de);
-  // Gentle: the speed limit of both horizontal axes, split so the path is straight.
+  // Gentle: the speed limit of both horizontal axes, split so the path is straight; kept
+  // (applyModeLimits) until the mode changes.
   const float n = std::max(std::hypot(dn, de), 1e-3f);
-  const float speed = std::min(v, config_.vel_xy_max);
-  for (int i = 0; i < 2; ++i) {
-    const float share = std::max(std::fabs(in.backoff_offset[i]) / n, 0.05f) * speed;
-    axes_[i].setLimits(AxisLimits{config_.jerk_auto, config_.acc_hor, config_.acc_hor, share, share});
-  }
+  for (int i = 0; i < 2; ++i) backoff_direction_[i] = std::max(std::fabs(in.backoff_offset[i]) / n, 0.05f);
+  backoff_speed_ = v;
+  backoff_active_ = true;
+  applyBackoffLimits();
   ++backoffs_applied_;
 }
 

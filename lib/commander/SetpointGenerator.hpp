@@ -110,6 +110,7 @@ class SetpointGenerator {
   void positionMode(const GeneratorInput &in, float dt, Setpoint &out);
   void trackBackoff(const GeneratorInput &in, float dt);
   void applyBackoff(const GeneratorInput &in);
+  void applyBackoffLimits();  // the back-off's horizontal speed (its share per axis)
   void keepNearEstimate(const GeneratorInput &in);
   void writeTrajectory(Setpoint &out) const;
 
@@ -130,6 +131,9 @@ class SetpointGenerator {
   bool backoff_pending_{false};
   float backoff_pending_s_{0.f};
   uint32_t backoffs_applied_{0};
+  bool backoff_active_{false};  // hold runs at the back-off's speed until the mode changes
+  float backoff_speed_{0.f};
+  float backoff_direction_[2]{1.f, 1.f};  // |offset_i| / |offset| (at least 0.05)
 };
 
 }  // namespace commander

@@ -556,6 +556,36 @@ TEST_F(GeneratorTest, BackoffMovesTheHoldTargetOncePerRequestAtItsSpeed) {
   EXPECT_NEAR(in_.estimate.x, 2.4f, 1e-3) << "the same sequence does not move it again";
 }
 
+// A parameter update (any: the module re-applies all of them) during a back-off keeps the
+// back-off's speed: it used to restore the hold's FMM_VEL_XY limits mid-way.
+TEST_F(GeneratorTest, ParameterUpdateDuringABackoffKeepsItsSpeed) {
+  in_.nav_state = NavState::kHold;
+  in_.estimate.x = 3.f;
+  in_.backoff_sequence = 7;
+  for (int i = 0; i < 50; ++i) stepAndFollow();
+  in_.backoff_sequence = 8;
+  in_.backoff_offset[0] = -0.6f;
+  in_.backoff_offset[1] = 0.f;
+  in_.backoff_speed = 0.3f;
+  float fastest = 0.f;
+  for (int i = 0; i < 250; ++i) {  // 5 s; the update 0.5 s in, while backing off
+    if (i == 25) {
+      GeneratorConfig c = gen_.config();
+      c.acc_hor += 0.1f;
+      ASSERT_TRUE(gen_.setConfig(c));
+    }
+    const Setpoint sp = stepAndFollow();
+    fastest = std::max(fastest, std::fabs(sp.velocity[0]));
+  }
+  EXPECT_LE(fastest, 0.3001f) << "the back-off ran at the hold's speed limit after the update";
+  EXPECT_NEAR(in_.estimate.x, 2.4f, 1e-3);
+  // A new mode ends the back-off: its own limits apply.
+  in_.nav_state = NavState::kPosctl;
+  in_.sticks.pitch = 1.f;
+  for (int i = 0; i < 200; ++i) fastest = std::max(fastest, std::fabs(stepAndFollow().velocity[0]));
+  EXPECT_GT(fastest, 0.5f);
+}
+
 TEST_F(GeneratorTest, BackoffOutsideHoldOrNotFiniteIsIgnored) {
   in_.nav_state = NavState::kPosctl;
   for (int i = 0; i < 5; ++i) stepAndFollow();
