@@ -1,11 +1,11 @@
 omnindt_add_library(omnindt_simulation
   SOURCES RigidBody.cpp VehicleParams.cpp VehicleModel.cpp Wind.cpp Imu.cpp VisualOdometry.cpp ArmPlant.cpp
-          GaugeSim.cpp SensorFaults.cpp
+          GaugeSim.cpp SensorFaults.cpp ServoFeedback.cpp
   DEPENDS Eigen3::Eigen omnindt_vehicle omnindt_arm omnindt_util)
 
 omnindt_add_gtest(simulation_test
   SOURCES RigidBody_test.cpp VehicleModel_test.cpp Wind_test.cpp Sensors_test.cpp GaugeSim_test.cpp
-          Faults_test.cpp
+          Faults_test.cpp ServoFeedback_test.cpp
   LIBS omnindt_simulation LABELS simulation)
 
 # Separate binary: it replaces the global operator new to count allocations.

@@ -79,6 +79,15 @@ Status Simulator::init() {
   model_->reset(model_->restingState());
   imu_ = std::make_unique<sim::ImuModel>(ip);
   vio_ = std::make_unique<sim::VisualOdometryModel>(vio);
+  if (param_srv_fb_rate_.get() > 0.f) {
+    sim::ServoFeedbackParams fb;
+    fb.rate_hz = d(param_srv_fb_rate_.get());
+    fb.latency_s = d(param_srv_fb_lat_.get());
+    fb.noise_sigma_rad = d(param_srv_fb_noise_.get());
+    fb.quantisation_rad = d(param_srv_fb_res_.get());
+    fb.seed = seed * 3 + 4;
+    servo_feedback_ = std::make_unique<sim::ServoFeedbackModel>(fb);
+  }
   gt_period_us_ = static_cast<hrt_abstime>(1e6 / static_cast<double>(param_gt_rate_.get()));
   t0_ = hrt_absolute_time();
   ScheduleOnInterval(kStepUs);
@@ -92,6 +101,7 @@ bool Simulator::setRotorFailed(int rotor, bool failed) {
   const auto bit = static_cast<uint16_t>(1u << rotor);
   failed_rotors_ = failed ? static_cast<uint16_t>(failed_rotors_ | bit) : static_cast<uint16_t>(failed_rotors_ & ~bit);
   failure_detector_status_s f{};
+  failure_sub_.copy(&f);  // the servo bits are the allocator monitor's: keep them
   f.timestamp = hrt_absolute_time();
   f.fd_motor = failed_rotors_ != 0;
   f.motor_failure_mask = failed_rotors_;
@@ -161,6 +171,7 @@ void Simulator::Run() {
   while (vio_->update(truth, odom)) {
     publishVision(odom);
   }
+  publishServoFeedback();
   if (truth.time_us + t0_ >= next_gt_) {
     publishGroundTruth();
     next_gt_ = truth.time_us + t0_ + gt_period_us_;
@@ -225,6 +236,20 @@ void Simulator::publishVision(const sim::OdometrySample &s) {
   m.quality = 100;
   m.reset_counter = vision_reset_counter_;
   vio_pub_.publish(m);
+}
+
+void Simulator::publishServoFeedback() {
+  if (!servo_feedback_) return;
+  const sim::VehicleTruth &truth = model_->truth();
+  sim::ServoFeedbackSample s;
+  if (!servo_feedback_->update(truth.time_us, truth.tilt_angle_rad, s)) return;
+  actuator_servos_status_s m{};
+  m.timestamp = t0_ + s.timestamp_us;
+  m.timestamp_sample = t0_ + s.timestamp_sample_us;
+  for (int j = 0; j < actuator_servos_status_s::NUM_CONTROLS; ++j) {
+    m.angle[j] = j < sim::kTiltUnitCount ? static_cast<float>(s.angle_rad[static_cast<size_t>(j)]) : NAN;
+  }
+  servo_feedback_pub_.publish(m);
 }
 
 void Simulator::publishGroundTruth() {
@@ -359,7 +384,21 @@ bool parseAll(platform::Shell &shell, const platform::Args &args, size_t first, 
 
 int Simulator::servoCommand(platform::Shell &shell, const platform::Args &args) {
   // A seized tilt servo: the unit keeps the angle it has now, whatever the allocator commands.
-  const char *usage = "simulator servo stuck|free <unit 0..3>";
+  // `servo feedback off|on`: the servos' angle reports stop (a dead bus) / resume.
+  const char *usage = "simulator servo stuck|free <unit 0..3> | servo feedback off|on";
+  if (args.size() == 4 && args[2] == "feedback" && (args[3] == "off" || args[3] == "on")) {
+    if (!servo_feedback_) {
+      shell.out() << "simulator: no servo feedback (SIM_SRV_FB_RATE 0)\n";
+      return 1;
+    }
+    servo_feedback_->setSilent(args[3] == "off");
+    if (args[3] == "off") {
+      OMNI_WARN("simulator: fault: tilt servo feedback silent");
+    } else {
+      OMNI_INFO("simulator: tilt servo feedback back");
+    }
+    return 0;
+  }
   if (args.size() != 4 || (args[2] != "stuck" && args[2] != "free")) return shell.usage("simulator", usage);
   const Expected<long long> unit = platform::parse_int_in(args[3], 0, sim::kTiltUnitCount - 1);
   if (!unit) {
@@ -437,6 +476,7 @@ void register_module_simulator(platform::ModuleRegistry &registry, platform::She
                           "  vision_jump <dn> <de> <dd>  shift the vision frame (m) and count a reset\n"
                           "  battery <fraction>  set the simulated battery's remaining charge\n"
                           "  servo stuck|free <unit>  seize a tilt servo at its current angle / free it\n"
+                          "  servo feedback off|on  the tilt servos' angle reports stop / resume\n"
                           "  gust <vn> <ve> <s>  a horizontal gust (m/s, NED) from now for s seconds\n"
                           "  vision off [s] | vision on  the companion's odometry stops (for s seconds) / resumes\n"));
 }

@@ -5,9 +5,11 @@
 // backlash) and an integrating IMU with noise, bias and rotor vibration. Reads actuator_motors and
 // actuator_servos as the ESCs and servos would (stopped unless vehicle_control_mode says armed),
 // and publishes the IMU (sensor_combined), the companion's visual odometry
-// (vehicle_visual_odometry, delayed) and ground truth. `simulator fail <rotor>` injects a rotor
-// failure (the rotor stops; failure_detector_status reports it as a perfect detector would);
-// `servo stuck <unit>`, `gust`, `vision off|on` and `battery` are the other plant faults.
+// (vehicle_visual_odometry, delayed), the measured tilt angles (actuator_servos_status, SIM_SRV_FB_*)
+// and ground truth. `simulator fail <rotor>` injects a rotor failure (the rotor stops;
+// failure_detector_status reports it as a perfect detector would, keeping the servo bits the
+// allocator's monitor published); `servo stuck <unit>`, `servo feedback off|on`, `gust`,
+// `vision off|on` and `battery` are the other plant faults.
 
 #include <memory>
 #include <ostream>
@@ -17,12 +19,14 @@
 #include "platform/module.hpp"
 #include "util/Expected.hpp"
 #include "simulation/Imu.hpp"
+#include "simulation/ServoFeedback.hpp"
 #include "simulation/VehicleModel.hpp"
 #include "simulation/VisualOdometry.hpp"
 #include "uorb/Publication.hpp"
 #include "uorb/Subscription.hpp"
 #include "uorb/topics/actuator_motors.hpp"
 #include "uorb/topics/actuator_servos.hpp"
+#include "uorb/topics/actuator_servos_status.hpp"
 #include "uorb/topics/battery_status.hpp"
 #include "uorb/topics/failure_detector_status.hpp"
 #include "uorb/topics/sensor_combined.hpp"
@@ -60,6 +64,7 @@ class Simulator final : public platform::ModuleBase, public platform::ScheduledW
   void publishImu(const sim::ImuSample &s);
   void publishVision(const sim::OdometrySample &s);
   void publishGroundTruth();
+  void publishServoFeedback();
   void updateBattery(hrt_abstime now);
   int servoCommand(platform::Shell &shell, const platform::Args &args);
   int gustCommand(platform::Shell &shell, const platform::Args &args);
@@ -73,6 +78,7 @@ class Simulator final : public platform::ModuleBase, public platform::ScheduledW
   std::unique_ptr<sim::VehicleModel> model_;
   std::unique_ptr<sim::ImuModel> imu_;
   std::unique_ptr<sim::VisualOdometryModel> vio_;
+  std::unique_ptr<sim::ServoFeedbackModel> servo_feedback_;  // null: SIM_SRV_FB_RATE 0
   hrt_abstime t0_{0};
   hrt_abstime gt_period_us_{4_ms};
   hrt_abstime next_gt_{0};
@@ -92,6 +98,7 @@ class Simulator final : public platform::ModuleBase, public platform::ScheduledW
   uORB::Subscription servos_sub_{ORB_ID(actuator_servos)};
   uORB::Subscription control_mode_sub_{ORB_ID(vehicle_control_mode)};
   uORB::Subscription arm_load_sub_{ORB_ID(sim_arm_body_load)};
+  uORB::Subscription failure_sub_{ORB_ID(failure_detector_status)};  // the servo bits to keep
   actuator_motors_s motors_{};
   actuator_servos_s servos_{};
   uORB::Publication<sensor_combined_s> imu_pub_{ORB_ID(sensor_combined)};
@@ -101,6 +108,7 @@ class Simulator final : public platform::ModuleBase, public platform::ScheduledW
   uORB::Publication<vehicle_attitude_s> gt_att_pub_{ORB_ID(vehicle_attitude_groundtruth)};
   uORB::Publication<failure_detector_status_s> failure_pub_{ORB_ID(failure_detector_status)};
   uORB::Publication<battery_status_s> battery_pub_{ORB_ID(battery_status)};
+  uORB::Publication<actuator_servos_status_s> servo_feedback_pub_{ORB_ID(actuator_servos_status)};
 
   vehicle::VehicleDescriptionParams description_{this};
   ParamInt<params::SIM_SEED> param_seed_{this};
@@ -113,6 +121,10 @@ class Simulator final : public platform::ModuleBase, public platform::ScheduledW
   ParamFloat<params::SIM_I_ERR> param_i_err_{this};
   ParamFloat<params::SIM_SRV_TAU> param_srv_tau_{this};
   ParamFloat<params::SIM_SRV_BLASH> param_srv_blash_{this};
+  ParamFloat<params::SIM_SRV_FB_RATE> param_srv_fb_rate_{this};
+  ParamFloat<params::SIM_SRV_FB_LAT> param_srv_fb_lat_{this};
+  ParamFloat<params::SIM_SRV_FB_NOISE> param_srv_fb_noise_{this};
+  ParamFloat<params::SIM_SRV_FB_RES> param_srv_fb_res_{this};
   ParamFloat<params::SIM_VIB_ACC> param_vib_acc_{this};
   ParamFloat<params::SIM_VIB_GYR> param_vib_gyr_{this};
   ParamFloat<params::SIM_WIND_N> param_wind_n_{this};

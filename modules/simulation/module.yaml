@@ -265,6 +265,50 @@ parameters:
         unit: rad
         decimal: 4
         reboot_required: true
+      SIM_SRV_FB_RATE:
+        description:
+          short: Tilt servo feedback rate
+          long: "Rate of actuator_servos_status, the measured tilt angles (a smart servo's position report or an encoder on the tilt shaft, output side). 0: the servos report nothing (an airframe without feedback; the allocator's servo monitor then stays off)."
+        type: float
+        default: 100.0
+        min: 0.0
+        max: 1000.0
+        unit: Hz
+        decimal: 1
+        reboot_required: true
+      SIM_SRV_FB_LAT:
+        description:
+          short: Tilt servo feedback delay
+          long: "Time from the measurement to its delivery (bus and servo processing)."
+        type: float
+        default: 0.005
+        min: 0.0
+        max: 0.1
+        unit: s
+        decimal: 4
+        reboot_required: true
+      SIM_SRV_FB_NOISE:
+        description:
+          short: Tilt servo feedback noise
+          long: "Standard deviation of the white noise on each measured tilt angle."
+        type: float
+        default: 0.001
+        min: 0.0
+        max: 0.1
+        unit: rad
+        decimal: 4
+        reboot_required: true
+      SIM_SRV_FB_RES:
+        description:
+          short: Tilt servo feedback resolution
+          long: "Quantisation step of the measured tilt angle (2 pi / 4096: a 12-bit encoder). 0: none."
+        type: float
+        default: 0.00153
+        min: 0.0
+        max: 0.1
+        unit: rad
+        decimal: 5
+        reboot_required: true
       SIM_VIB_ACC:
         description:
           short: Rotor vibration, acceleration
