@@ -9,6 +9,7 @@ set(OMNINDT_BOARD_MODULES
   logger
   tilt_allocator
   estimator
+  wind_estimator
   omni_control
   commander
   flight_mode_manager

@@ -269,6 +269,13 @@ void Simulator::publishGroundTruth() {
   const Eigen::Vector3d fwd = q * Eigen::Vector3d::UnitX();
   lp.heading = static_cast<float>(std::atan2(fwd.y(), fwd.x()));
   gt_lpos_pub_.publish(lp);
+
+  wind_s w{};
+  w.timestamp = w.timestamp_sample = now;
+  w.windspeed_north = static_cast<float>(t.wind_ned_m_s.x());
+  w.windspeed_east = static_cast<float>(t.wind_ned_m_s.y());
+  w.source = wind_s::SOURCE_TRUTH;
+  gt_wind_pub_.publish(w);
 }
 
 int Simulator::custom_command(platform::Shell &shell, const platform::Args &args) {

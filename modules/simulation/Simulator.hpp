@@ -31,6 +31,7 @@
 #include "uorb/topics/vehicle_control_mode.hpp"
 #include "uorb/topics/vehicle_local_position.hpp"
 #include "uorb/topics/vehicle_odometry.hpp"
+#include "uorb/topics/wind.hpp"
 #include "vehicle/VehicleDescriptionParams.hpp"
 
 namespace omnindt {
@@ -100,6 +101,7 @@ class Simulator final : public platform::ModuleBase, public platform::ScheduledW
   uORB::Publication<vehicle_local_position_s> gt_lpos_pub_{ORB_ID(vehicle_local_position_groundtruth)};
   uORB::Publication<vehicle_attitude_s> gt_att_pub_{ORB_ID(vehicle_attitude_groundtruth)};
   uORB::Publication<failure_detector_status_s> failure_pub_{ORB_ID(failure_detector_status)};
+  uORB::Publication<wind_s> gt_wind_pub_{ORB_ID(wind_groundtruth)};  // what wind_estimator is measured against
   uORB::Publication<battery_status_s> battery_pub_{ORB_ID(battery_status)};
 
   vehicle::VehicleDescriptionParams description_{this};
