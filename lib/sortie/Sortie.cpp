@@ -52,7 +52,7 @@ Status validate(const SortieConfig &c) {
     return Status::failure("speeds, tolerances and timeouts must be finite and > 0");
   }
   if (!std::isfinite(c.entry_margin_m) || c.entry_margin_m < 0 || !std::isfinite(c.settle_time_s) || c.settle_time_s < 0 ||
-      !std::isfinite(c.rate_after_s) || c.rate_after_s < 0) {
+      !std::isfinite(c.rate_after_s) || c.rate_after_s < 0 || !std::isfinite(c.wind_sustain_s) || c.wind_sustain_s < 0) {
     return Status::failure("margins and times must be finite and >= 0");
   }
   if (c.request_tries < 1) return Status::failure("request tries must be >= 1");
@@ -140,6 +140,9 @@ Status Sortie::start(const InspectionPlan &plan, const SortieConfig &config, con
   if (std::isfinite(in.battery) && in.battery <= plan.limits.battery_reserve) {
     return Status::failure(fmt("battery %.0f %% is at or below the reserve %.0f %%", 100 * in.battery,
                                100 * plan.limits.battery_reserve));
+  }
+  if (std::isfinite(in.wind) && in.wind > plan.limits.max_wind_m_s) {
+    return Status::failure(fmt("wind %.1f m/s is above the plan's limit %.1f m/s", in.wind, plan.limits.max_wind_m_s));
   }
   plan_ = plan;
   config_ = config;
@@ -232,6 +235,7 @@ Status Sortie::start(const InspectionPlan &plan, const SortieConfig &config, con
   measured_cycles_ = 0;
   battery_rate_ = NAN;
   battery_start_ = in.battery;
+  wind_above_since_ = NAN;
   start_time_ = t(in);
   airborne_since_ = NAN;
   SortieOutput ignored;
@@ -278,7 +282,7 @@ bool Sortie::request(const SortieInput &in, SortieOutput &out, VehicleRequest::K
 
 std::optional<std::string> Sortie::earlyReturnReason(const SortieInput &in, double extraS, double returnS) const {
   if (abort_requested_) return std::string("aborted");
-  if (std::isfinite(in.wind) && in.wind > plan_.limits.max_wind_m_s) return std::string("wind");
+  if (std::isfinite(wind_above_since_) && t(in) - wind_above_since_ >= config_.wind_sustain_s) return std::string("wind");
   if (std::isfinite(in.battery)) {
     if (in.battery_warning >= 1) return std::string("low_battery");
     const double need = std::isfinite(battery_rate_) ? battery_rate_ * (extraS + returnS) : 0.0;
@@ -407,6 +411,15 @@ SortieOutput Sortie::step(const SortieInput &in) {
   if (std::isfinite(airborne_since_) && now - airborne_since_ >= config_.rate_after_s && std::isfinite(in.battery) &&
       std::isfinite(battery_start_)) {
     battery_rate_ = std::max(0.0, (battery_start_ - in.battery) / (now - start_time_));
+  }
+  // Sustained wind: how long the estimate has stayed above the limit (unknown breaks the run).
+  if (!(std::isfinite(in.wind) && in.wind > plan_.limits.max_wind_m_s)) {
+    wind_above_since_ = NAN;
+  } else if (std::isnan(wind_above_since_)) {
+    wind_above_since_ = now;
+    info(out, fmt("wind %.1f m/s above the limit %.1f m/s: home if it lasts %.0f s", in.wind, plan_.limits.max_wind_m_s,
+                  config_.wind_sustain_s),
+         true);
   }
   // The pilot wins: in offboard, any mode the sortie did not ask for ends it.
   const bool landing = phase_ == SortiePhase::Land && in.nav == NavMode::Land;  // as asked

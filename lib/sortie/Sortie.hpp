@@ -19,7 +19,8 @@
 //
 // Ending early: the battery reserve would be crossed (remaining − rate × time to get home and
 // land < reserve, with the rate measured in flight; checked before each point and all along),
-// the time budget, the wind (when an estimate is given), a shell abort: an NDT cycle under way is
+// the time budget, the wind (when an estimate is given: above the plan's max_wind for
+// wind_sustain_s, so that one gust does not end it; a wind already above it refuses the start), a shell abort: an NDT cycle under way is
 // aborted first, then RETURN. The pilot wins at any time: once the vehicle is in offboard, any
 // other mode the sortie did not ask for (the pilot's mode switch, a failsafe) ends the sortie at
 // once (PILOT_CONTROL): the setpoint stops, an NDT cycle under way is aborted (the arm retracts)
@@ -66,6 +67,7 @@ struct SortieConfig {
   double measure_estimate_s{45.0};  // one NDT cycle, until one was measured [s]
   double land_speed_m_s{0.5};       // for the time to land [m/s]
   double rate_after_s{20.0};        // the battery rate counts after this long in flight [s]
+  double wind_sustain_s{10.0};      // the wind above the plan's max_wind this long ends the sortie (one gust does not) [s]
 };
 // Success, or what is wrong.
 Status validate(const SortieConfig &config);
@@ -80,7 +82,7 @@ struct SortieInput {
   double yaw{0.0};                                    // [rad]
   double battery{NAN};      // remaining [0, 1]; NaN unknown (not checked)
   int battery_warning{0};   // BATTERY_WARNING_*: LOW (1) or above returns
-  double wind{NAN};         // horizontal wind estimate [m/s]; NaN unknown (not checked)
+  double wind{NAN};         // horizontal wind speed estimate [m/s]; NaN unknown (not checked)
   bool ndt_active{false};   // an NDT cycle is running
   struct CycleEnd {
     bool ok{false};
@@ -126,7 +128,7 @@ class Sortie {
   // Plans every leg (home -> each point -> home) and starts: refused (nothing changes) if a
   // sortie runs, the vehicle is not on the ground with a valid pose, the config is invalid, the
   // plan has no point, a standoff or entry pose is within the clearance of another surface or
-  // unreachable, or the battery is already at the reserve.
+  // unreachable, the battery is already at the reserve or the wind estimate above max_wind.
   Status start(const InspectionPlan &plan, const SortieConfig &config, const SortieInput &in, std::string start_utc);
   SortieOutput step(const SortieInput &in);
   // A shell abort: the cycle under way is aborted, then home and land ("aborted").
@@ -195,6 +197,7 @@ class Sortie {
   std::string pending_return_;  // a return waits for the cycle under way to end
   bool abort_requested_{false};
   double battery_start_{NAN}, battery_rate_{NAN};
+  double wind_above_since_{NAN};  // the wind estimate has been above max_wind since [s]
   double measured_cycle_s_{0};
   int measured_cycles_{0};
   double cycle_start_{0};

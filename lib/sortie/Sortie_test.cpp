@@ -269,6 +269,54 @@ TEST(SortieRun, ReturnsEarlyWithTheBatteryReserveIntact) {
                                                                           [](const PointLog &p) { return p.status == "skipped"; })));
 }
 
+TEST(SortieRun, SustainedWindAboveTheLimitEndsItEarlyButOneGustDoesNot) {
+  const InspectionPlan plan = examplePlan();  // max_wind 8 m/s
+  FakeWorld w;
+  double gustAt = NAN, windAt = NAN, homeAt = NAN;
+  size_t doneAtWind = 0;
+  w.each = [&](FakeWorld &f) {
+    // A 9 m/s gust of 8 s (shorter than wind_sustain_s) in the first cycle, then from the third
+    // point on a steady 9 m/s.
+    if (std::isnan(gustAt) && f.in.ndt_active) gustAt = f.t;
+    const bool gust = std::isfinite(gustAt) && f.t >= gustAt && f.t < gustAt + 8.0;
+    if (std::isnan(windAt) && f.sortie.pointsDone() == 2) {
+      windAt = f.t;
+      doneAtWind = f.sortie.pointsDone();
+    }
+    f.in.wind = gust || std::isfinite(windAt) ? 9.0 : 3.0;
+    if (std::isnan(homeAt) && f.sortie.phase() == SortiePhase::Return) homeAt = f.t;
+  };
+  ASSERT_TRUE(w.start(plan));
+  w.run(2000);
+  ASSERT_TRUE(w.finished);
+  const SortieLog &log = w.sortie.log();
+  EXPECT_EQ(log.end_reason, "wind");
+  EXPECT_TRUE(w.in.landed);
+  EXPECT_LT(w.in.position.head<2>().norm(), 1e-6);  // home
+  EXPECT_EQ(log.points[0].status, "measured");       // the gust did not end it
+  EXPECT_EQ(log.points[1].status, "measured");
+  // Home once the wind lasted wind_sustain_s (the cycle under way aborted first, if any).
+  ASSERT_TRUE(std::isfinite(homeAt));
+  EXPECT_GE(homeAt - windAt, config().wind_sustain_s - 0.05);
+  EXPECT_LT(homeAt - windAt, config().wind_sustain_s + 6.0);  // an abort retracts (2 s), the arm goes home (3 s)
+  int notReached = 0;
+  for (size_t i = doneAtWind + 1; i < log.points.size(); ++i) {
+    EXPECT_EQ(log.points[i].status, "not_reached") << log.points[i].id;
+    EXPECT_EQ(log.points[i].reason, "wind") << log.points[i].id;
+    ++notReached;
+  }
+  EXPECT_GE(notReached, 6);
+}
+
+TEST(SortieRun, WindBelowTheLimitOrUnknownNeverEndsIt) {
+  const InspectionPlan plan = examplePlan();
+  FakeWorld w;
+  w.each = [](FakeWorld &f) { f.in.wind = f.t < 100 ? 7.9 : std::nan(""); };
+  ASSERT_TRUE(w.start(plan));
+  w.run(2000);
+  EXPECT_EQ(w.sortie.log().end_reason, "complete");
+}
+
 TEST(SortieRun, ThePilotTakesOverMidApproachAndWins) {
   const InspectionPlan plan = examplePlan();
   FakeWorld w;
@@ -320,6 +368,12 @@ TEST(SortieStart, RefusedWhenFlyingOrWhenAPointCannotBeReached) {
   const Status s = low.start(plan);
   ASSERT_FALSE(s);
   EXPECT_NE(s.error().find("reserve"), std::string::npos) << s.error();
+  FakeWorld windy;
+  windy.in.wind = 8.5;  // the plan's max_wind is 8 m/s
+  const Status ws = windy.start(plan);
+  ASSERT_FALSE(ws);
+  EXPECT_NE(ws.error().find("wind 8.5 m/s is above the plan's limit 8.0 m/s"), std::string::npos) << ws.error();
+  EXPECT_FALSE(windy.sortie.active());
   // A pillar in front of S-03 and S-04 (the first in the plan is named).
   Surface pillar = plan.structure[0];
   pillar.id = "pillar";
@@ -336,6 +390,9 @@ TEST(SortieStart, RefusedWhenFlyingOrWhenAPointCannotBeReached) {
 
 TEST(SortieStart, AnInvalidConfigIsRefusedWithWhatIsWrong) {
   EXPECT_TRUE(validate(config()).ok());
+  SortieConfig bad_sustain = config();
+  bad_sustain.wind_sustain_s = NAN;
+  EXPECT_FALSE(validate(bad_sustain).ok());
   SortieConfig no_tries = config();
   no_tries.request_tries = 0;
   const Status refused = validate(no_tries);

@@ -270,6 +270,12 @@ sortie::SortieInput NdtMissionModule::sortieInput(hrt_abstime now) {
   const bool battery = v.battery_received_us != 0 && now - v.battery_received_us < 2_s;
   s.battery = battery ? v.battery_remaining : std::nan("");
   s.battery_warning = battery ? v.battery_warning : 0;
+  // The wind estimate, when there is a fresh one (on the ground it is the last one from the air).
+  wind_s w{};
+  if (wind_sub_.copy(&w) && w.source == wind_s::SOURCE_DRAG && w.timestamp != 0 && now - w.timestamp < kWindTimeout) {
+    const double speed = std::hypot(static_cast<double>(w.windspeed_north), static_cast<double>(w.windspeed_east));
+    s.wind = std::isfinite(speed) ? speed : std::nan("");
+  }
   s.ndt_active = mission_.status().active;
   s.cycle_ended = std::exchange(sortie_cycle_end_, std::nullopt);
   s.start_refused = std::exchange(sortie_refused_, std::nullopt);

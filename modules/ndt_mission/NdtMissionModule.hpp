@@ -51,6 +51,7 @@
 #include "uorb/topics/vehicle_command_ack.hpp"
 #include "uorb/topics/vehicle_odometry.hpp"
 #include "uorb/topics/vehicle_status.hpp"
+#include "uorb/topics/wind.hpp"
 
 namespace omnindt {
 
@@ -59,6 +60,7 @@ using namespace time_literals;
 class NdtMissionModule final : public platform::ModuleBase, public platform::ScheduledWorkItem, public ModuleParams {
  public:
   static constexpr uint16_t kShellComponent = 1;  // vehicle_command.source_component of the local shell
+  static constexpr hrt_abstime kWindTimeout = 1_s;  // an older wind estimate is unknown to the sortie
 
   // `report` empty: no inspection report. `ftToTool`: the F/T frame's axes in the tool frame.
   NdtMissionModule(std::string report, const Eigen::Matrix3d &ftToTool);
@@ -132,6 +134,7 @@ class NdtMissionModule final : public platform::ModuleBase, public platform::Sch
   uORB::Subscription vehicle_status_sub_{ORB_ID(vehicle_status)};
   uORB::Subscription odometry_sub_{ORB_ID(vehicle_odometry)};
   uORB::Subscription battery_sub_{ORB_ID(battery_status)};
+  uORB::Subscription wind_sub_{ORB_ID(wind)};  // the sortie's wind limit (wind_estimator)
   uORB::Subscription manual_sub_{ORB_ID(manual_control_setpoint)};
   uORB::Subscription command_sub_{ORB_ID(vehicle_command)};
   uORB::SubscriptionInterval parameter_update_sub_{ORB_ID(parameter_update), 100_ms};

@@ -5,9 +5,11 @@
 // the contact truth of sim_arm_body_load, ground truth) and from the sortie report it wrote.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -19,6 +21,7 @@
 #include "sortie/InspectionPlan.hpp"
 #include "uorb/Subscription.hpp"
 #include "uorb/topics/battery_status.hpp"
+#include "uorb/topics/log_message.hpp"
 #include "uorb/topics/ndt_mission_status.hpp"
 #include "uorb/topics/sim_arm_body_load.hpp"
 #include "uorb/topics/thickness_measurement.hpp"
@@ -91,9 +94,9 @@ nlohmann::json report(const test::SitlHarness &sitl) {
 // `during(t, status)` runs every 0.1 s; the log goes on `after` s past the end. Returns the
 // flight's ULog.
 FlightLog flySortie(test::SitlHarness &sitl, double limit, const std::function<void(double, const ndt_mission_status_s &)> &during = {},
-                    double after = 1.0) {
+                    double after = 1.0, const std::string &planFile = kPlan) {
   sitl.run("source sitl/sortie_world");
-  sitl.run("ndt_mission sortie " + kPlan);
+  sitl.run("ndt_mission sortie " + planFile);
   uORB::Subscription status_sub{ORB_ID(ndt_mission_status)};
   const double start = sitl.now();
   bool started = false;
@@ -111,6 +114,51 @@ FlightLog flySortie(test::SitlHarness &sitl, double limit, const std::function<v
   FlightLog log = FlightLog::fromWorkdir(sitl.workdir());
   EXPECT_TRUE(log.ok()) << log.error();
   return log;
+}
+
+// The wind estimate (wind) against the simulator's wind (wind_groundtruth) over [t0, t1) s of the
+// log, where the estimate was fused (not held: on the ground, probe loaded).
+struct WindError {
+  double rmse{NAN}, p95{NAN}, worst{NAN}, truth_mean{NAN};
+  size_t n{0};
+};
+WindError windError(const FlightLog &log, double t0 = 0.0, double t1 = 1e12) {
+  const Series n = log.series("wind", "windspeed_north"), e = log.series("wind", "windspeed_east");
+  const Series frozen = log.series("wind", "frozen");
+  const Series tn = log.series("wind_groundtruth", "windspeed_north"), te = log.series("wind_groundtruth", "windspeed_east");
+  WindError out;
+  double sum = 0, worst = 0, truth = 0;
+  std::vector<double> errors;
+  for (size_t i = 0; i < n.size(); ++i) {
+    const double t = n.t[i];
+    if (t < t0 || t >= t1 || !std::isfinite(n.v[i]) || frozen.v[i] != 0.0 || t < tn.t.front() || t > tn.t.back()) continue;
+    const double d = std::hypot(n.v[i] - tn.at(t), e.v[i] - te.at(t));
+    sum += d * d;
+    worst = std::max(worst, d);
+    errors.push_back(d);
+    truth += std::hypot(tn.at(t), te.at(t));
+    ++out.n;
+  }
+  if (out.n > 0) {
+    out.rmse = std::sqrt(sum / static_cast<double>(out.n));
+    out.worst = worst;
+    std::sort(errors.begin(), errors.end());
+    out.p95 = errors[errors.size() * 95 / 100];
+    out.truth_mean = truth / static_cast<double>(out.n);
+  }
+  return out;
+}
+
+// A copy of the bundled plan with another wind limit, in the run's directory.
+std::string planWithMaxWind(const test::SitlHarness &sitl, double max_wind) {
+  std::ifstream in(kRomfs + "/" + kPlan);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string from = "max_wind: 8.0";
+  EXPECT_NE(text.find(from), std::string::npos);
+  text.replace(text.find(from), from.size(), "max_wind: " + std::to_string(max_wind));
+  const std::string file = sitl.workdir() + "/windy.plan.yaml";
+  std::ofstream(file) << text;
+  return file;
 }
 
 double daysBetween(const std::string &a, const std::string &b) {
@@ -161,6 +209,11 @@ TEST(Sortie, TenPointsCalmAllValidOnTheTruthWithTheReportByHand) {
     sum += m.force_rmse;
   }
   std::printf("window force RMSE: mean %.3f N, worst %.3f N\n", sum / 10, worst);
+  const WindError we = windError(log);
+  std::printf("calm: wind estimate error RMSE %.2f m/s, 95 %% %.2f m/s, worst %.2f m/s (%zu samples, true mean %.2f m/s)\n",
+              we.rmse, we.p95, we.worst, we.n, we.truth_mean);
+  EXPECT_GT(we.n, 1000u);
+  EXPECT_LT(we.rmse, 1.0);
   // Issue 12 asks <= 0.1 N in every window; measured 0.04-0.14 N (see the closing note): the
   // test holds the mean to the target and every window to 0.2 N so that a regression shows.
   EXPECT_LE(sum / 10, 0.1);
@@ -343,6 +396,10 @@ TEST(Sortie, FiveMetrePerSecondGustsEveryFailureItsReasonNeverAValue) {
       EXPECT_TRUE(std::isnan(m.thickness)) << id;  // never a value
     }
   }
+  const WindError we = windError(log);
+  std::printf("gusts: wind estimate error RMSE %.2f m/s, 95 %% %.2f m/s, worst %.2f m/s (%zu samples, true mean %.2f m/s)\n",
+              we.rmse, we.p95, we.worst, we.n, we.truth_mean);
+  EXPECT_LT(we.rmse, 1.0);
   const nlohmann::json r = report(sitl);
   ASSERT_TRUE(r.is_object());
   valid = r["summary"]["measured"].get<int>();
@@ -437,4 +494,95 @@ TEST(Sortie, APointForceTheArmWouldClampIsRefusedBeforeTakeoff) {
   ndt_sub.copy(&s);
   EXPECT_EQ(s.sortie_phase, ndt_mission_status_s::SORTIE_IDLE);
   EXPECT_EQ(s.point_count, 0);
+}
+
+// The wind estimate as the image boots, hovering in a steady wind from 30 deg off north.
+class WindHover : public ::testing::TestWithParam<double> {};
+
+TEST_P(WindHover, TheEstimateFollowsTheSimulatorsWind) {
+  const double speed = GetParam();
+  const double n = speed * std::cos(M_PI / 6), e = speed * std::sin(M_PI / 6);
+  test::SitlHarness sitl("param set SIM_WIND_N " + std::to_string(n) + "; param set SIM_WIND_E " + std::to_string(e));
+  const FlightLog log = test::flyScenario(sitl, "takeoff_hold.scenario", 45.0);
+  const WindError we = windError(log, log.series("wind", "timestamp").t.front() + 15.0);
+  std::printf("steady %.0f m/s: wind estimate error RMSE %.2f m/s, 95 %% %.2f m/s, worst %.2f m/s (%zu samples)\n", speed,
+              we.rmse, we.p95, we.worst, we.n);
+  EXPECT_GT(we.n, 200u);
+  // In calm air the drag curve is flattest: the EKF's residual accelerometer bias shows most
+  // (measured RMSE 0.51 m/s at 0, 0.16-0.20 m/s at 3/6/9 m/s).
+  EXPECT_LT(we.rmse, speed == 0.0 ? 0.8 : 0.4);
+  EXPECT_LT(we.worst, speed == 0.0 ? 1.2 : 0.7);
+}
+INSTANTIATE_TEST_SUITE_P(ThreeSixNine, WindHover, ::testing::Values(0.0, 3.0, 6.0, 9.0));
+
+TEST(Sortie, SustainedWindAboveTheLimitEndsItWithTheReasonNotOneGust) {
+  // A plan limited to 4 m/s. A 6 m/s gust of 4 s early on does not end the sortie; from 100 s a
+  // steady 6 m/s from the west does (after SortieConfig::wind_sustain_s): the cycle under way is
+  // aborted, the vehicle returns and lands, the points not reached are listed with "wind".
+  test::SitlHarness sitl("param set SIM_GUST_T 100; param set SIM_GUST_DUR 600; param set SIM_GUST_E 6");
+  const std::string planFile = planWithMaxWind(sitl, 4.0);
+  bool gusted = false;
+  const FlightLog log = flySortie(sitl, 600, [&](double t, const ndt_mission_status_s &s) {
+    if (!gusted && s.sortie_phase == ndt_mission_status_s::SORTIE_TRANSIT && t > 30) {
+      sitl.run("simulator gust 0 6 4");
+      gusted = true;
+    }
+  }, 3.0, planFile);
+  ASSERT_TRUE(gusted);
+  const nlohmann::json r = report(sitl);
+  ASSERT_TRUE(r.is_object());
+  const int measured = r["summary"]["measured"].get<int>(), notReached = r["summary"]["not_reached"].get<int>();
+  std::printf("sustained wind: end %s, %d measured, %d not reached, %.0f s\n", r["sortie"]["end_reason"].get<std::string>().c_str(),
+              measured, notReached, r["sortie"]["total_s"].get<double>());
+  EXPECT_EQ(r["sortie"]["end_reason"], "wind");
+  EXPECT_GE(measured, 1);  // the 4 s gust came before: it did not end the sortie
+  EXPECT_GE(notReached, 5);
+  for (const auto &pt : r["points"]) {
+    if (pt["status"] == "not_reached") {
+      EXPECT_EQ(pt["reason"], "wind") << pt["id"];
+    }
+  }
+  // The return began wind_sustain_s (10 s) after the estimate crossed the limit, not at the gust.
+  const Series phase = log.series("ndt_mission_status", "sortie_phase");
+  const double returned = test::firstTime(phase, ndt_mission_status_s::SORTIE_RETURN);
+  const Series wn = log.series("wind", "windspeed_north"), we = log.series("wind", "windspeed_east");
+  double crossed = NAN;
+  for (size_t i = 0; i < wn.size(); ++i) {
+    if (wn.t[i] > log.series("wind_groundtruth", "timestamp").t.front() + 100.0 && std::hypot(wn.v[i], we.v[i]) > 4.0) {
+      crossed = wn.t[i];
+      break;
+    }
+  }
+  std::printf("wind above 4 m/s at %.1f s, return at %.1f s\n", crossed, returned);
+  ASSERT_TRUE(std::isfinite(returned));
+  EXPECT_GT(returned, crossed + 9.9);
+  // Landed home, disarmed.
+  const Series landed = log.series("vehicle_status", "landed");
+  EXPECT_EQ(landed.v.back(), 1.0);
+  const Series pn = log.series("vehicle_ground_truth_odometry", "position[0]");
+  const Series pe = log.series("vehicle_ground_truth_odometry", "position[1]");
+  EXPECT_LT(std::hypot(pn.v.back() - pn.v.front(), pe.v.back() - pe.v.front()), 0.5);
+  // On the ground the last estimate from the air stands: a new sortie is refused.
+  uORB::Subscription log_sub{ORB_ID(log_message)};
+  log_message_s skip{};
+  while (log_sub.update(&skip)) {
+  }
+  sitl.run("ndt_mission sortie " + planFile);  // the file is valid: refused on the module's thread
+  std::string refusal;
+  for (int k = 0; k < 50 && refusal.empty(); ++k) {
+    sitl.advance(0.02);
+    log_message_s m{};
+    while (log_sub.update(&m)) {
+      const std::string text(m.text, strnlen(m.text, sizeof(m.text)));
+      if (text.find("sortie refused") != std::string::npos) refusal = text;
+    }
+  }
+  std::printf("second sortie: %s\n", refusal.c_str());
+  EXPECT_NE(refusal.find("sortie refused: wind"), std::string::npos) << refusal;
+  EXPECT_NE(refusal.find("above the plan's limit 4.0 m/s"), std::string::npos) << refusal;
+  sitl.advance(5.0);
+  uORB::Subscription status_sub{ORB_ID(vehicle_status)};
+  vehicle_status_s vs{};
+  ASSERT_TRUE(status_sub.copy(&vs));
+  EXPECT_NE(vs.arming_state, vehicle_status_s::ARMING_STATE_ARMED);
 }
