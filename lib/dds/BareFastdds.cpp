@@ -54,7 +54,7 @@ class Participant final : public BareParticipant {
       fdds::DomainParticipantFactory::get_instance()->delete_participant(p_);
     }
   }
-  bool init(int domain, std::string &error) {
+  omnindt::Status init(int domain) {
     fdds::DomainParticipantQos qos;
     qos.name("bare_fastdds");
     qos.transport().use_builtin_transports = false;
@@ -68,23 +68,19 @@ class Participant final : public BareParticipant {
     qos.wire_protocol().builtin.initialPeersList.push_back(l);
     qos.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(l);
     p_ = fdds::DomainParticipantFactory::get_instance()->create_participant(domain, qos);
-    if (p_ == nullptr) {
-      error = "cannot create the bare participant";
-      return false;
-    }
+    if (p_ == nullptr) return omnindt::Status::failure("cannot create the bare participant");
     pub_ = p_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
-    return pub_ != nullptr;
+    if (pub_ == nullptr) return omnindt::Status::failure("cannot create the bare publisher");
+    return omnindt::Status::success();
   }
-  std::unique_ptr<BareWriter> writer(const std::string &topic, const std::string &ros_type, const QosSpec &spec,
-                                     std::string &error) override {
+  Expected<std::unique_ptr<BareWriter>> writer(const std::string &topic, const std::string &ros_type,
+                                               const QosSpec &spec) override {
+    using Result = Expected<std::unique_ptr<BareWriter>>;
     const FastddsgenType *ft = nullptr;
     for (const FastddsgenType &t : fastddsgen_types()) {
       if (t.ros_type == ros_type) ft = &t;
     }
-    if (ft == nullptr) {
-      error = "no fastddsgen type " + ros_type;
-      return nullptr;
-    }
+    if (ft == nullptr) return Result::failure("no fastddsgen type " + ros_type);
     fdds::TypeSupport ts(ft->make().release());
     ts.register_type(p_);
     fdds::Topic *t = p_->create_topic(topic, ts.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
@@ -94,10 +90,7 @@ class Participant final : public BareParticipant {
     q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
     q.history().depth = spec.depth;
     fdds::DataWriter *w = pub_->create_datawriter(t, q);
-    if (w == nullptr) {
-      error = "cannot create a bare writer on " + topic;
-      return nullptr;
-    }
+    if (w == nullptr) return Result::failure("cannot create a bare writer on " + topic);
     fdds::TopicDataType *type = ts.get();
     void *sample = type->createData();
     // The timestamp is the object's first member: prove it on this type before relying on it.
@@ -106,11 +99,11 @@ class Participant final : public BareParticipant {
     eprosima::fastrtps::rtps::SerializedPayload_t payload(type->m_typeSize);
     type->serialize(sample, &payload);
     if (payload.length < 12 || std::memcmp(payload.data + 4, &probe, sizeof probe) != 0) {
-      error = ros_type + ": timestamp is not the first member of the fastddsgen object";
       type->deleteData(sample);
-      return nullptr;
+      return Result::failure(ros_type + ": timestamp is not the first member of the fastddsgen object");
     }
-    return std::make_unique<Writer>(pub_, w, type, sample);
+    std::unique_ptr<BareWriter> out = std::make_unique<Writer>(pub_, w, type, sample);
+    return out;
   }
 
  private:
@@ -120,10 +113,13 @@ class Participant final : public BareParticipant {
 
 }  // namespace
 
-std::unique_ptr<BareParticipant> BareParticipant::create(int domain_id, std::string &error) {
+Expected<std::unique_ptr<BareParticipant>> BareParticipant::create(int domain_id) {
   auto p = std::make_unique<Participant>();
-  if (!p->init(domain_id, error)) return nullptr;
-  return p;
+  if (omnindt::Status started = p->init(domain_id); !started) {
+    return Expected<std::unique_ptr<BareParticipant>>::failure(started.error());
+  }
+  std::unique_ptr<BareParticipant> out = std::move(p);
+  return out;
 }
 
 }  // namespace omnindt::dds

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "dds/DdsParticipant.hpp"
+#include "util/Expected.hpp"
 
 namespace omnindt::dds {
 
@@ -22,10 +23,10 @@ class BareWriter {
 
 class BareParticipant {
  public:
-  static std::unique_ptr<BareParticipant> create(int domain_id, std::string &error);
+  static Expected<std::unique_ptr<BareParticipant>> create(int domain_id);
   virtual ~BareParticipant() = default;
-  virtual std::unique_ptr<BareWriter> writer(const std::string &topic, const std::string &ros_type, const QosSpec &qos,
-                                             std::string &error) = 0;
+  virtual Expected<std::unique_ptr<BareWriter>> writer(const std::string &topic, const std::string &ros_type,
+                                                       const QosSpec &qos) = 0;
 };
 
 }  // namespace omnindt::dds

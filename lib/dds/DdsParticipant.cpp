@@ -190,18 +190,17 @@ class ParticipantImpl final : public DdsParticipant, public fdds::DomainParticip
     }
   }
 
-  bool init(const ParticipantConfig &cfg, std::string &error) {
+  omnindt::Status init(const ParticipantConfig &cfg) {
     auto *factory = fdds::DomainParticipantFactory::get_instance();
     const fdds::StatusMask mask = fdds::StatusMask::none();  // discovery callbacks only (not status masks)
     if (!cfg.xml_file.empty()) {
       if (factory->load_XML_profiles_file(cfg.xml_file) != ReturnCode_t::RETCODE_OK) {
-        error = "cannot load DDS profiles from " + cfg.xml_file;
-        return false;
+        return omnindt::Status::failure("cannot load DDS profiles from " + cfg.xml_file);
       }
       participant_ = factory->create_participant_with_profile(cfg.domain_id, cfg.xml_profile, this, mask);
       if (participant_ == nullptr) {
-        error = "no participant profile '" + cfg.xml_profile + "' in " + cfg.xml_file + " (or it is invalid)";
-        return false;
+        return omnindt::Status::failure("no participant profile '" + cfg.xml_profile + "' in " + cfg.xml_file +
+                                        " (or it is invalid)");
       }
     } else {
       // A fresh QoS, not get_default_participant_qos(): an XML default profile from the
@@ -221,25 +220,24 @@ class ParticipantImpl final : public DdsParticipant, public fdds::DomainParticip
       qos.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(loopback_locator());
       participant_ = factory->create_participant(cfg.domain_id, qos, this, mask);
       if (participant_ == nullptr) {
-        error = "cannot create the loopback DDS participant on domain " + std::to_string(cfg.domain_id);
-        return false;
+        return omnindt::Status::failure("cannot create the loopback DDS participant on domain " +
+                                        std::to_string(cfg.domain_id));
       }
     }
     domain_ = cfg.domain_id;
     publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
     subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
     if (publisher_ == nullptr || subscriber_ == nullptr) {
-      error = "cannot create the DDS publisher/subscriber";
-      return false;
+      return omnindt::Status::failure("cannot create the DDS publisher/subscriber");
     }
-    return true;
+    return omnindt::Status::success();
   }
 
   Expected<std::unique_ptr<DdsWriter>> create_writer(const std::string &topic, const CdrCodec &codec,
                                                      const QosSpec &spec) override {
-    std::string error;
-    fdds::Topic *t = topic_for(topic, codec, error);
-    if (t == nullptr) return Expected<std::unique_ptr<DdsWriter>>::failure(error);
+    Expected<fdds::Topic *> found = topic_for(topic, codec);
+    if (!found) return Expected<std::unique_ptr<DdsWriter>>::failure(found.error());
+    fdds::Topic *t = found.value();
     fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
     q.reliability().kind = spec.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
     q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(0, 0);
@@ -257,9 +255,9 @@ class ParticipantImpl final : public DdsParticipant, public fdds::DomainParticip
 
   Expected<std::unique_ptr<DdsReader>> create_reader(const std::string &topic, const CdrCodec &codec,
                                                      const QosSpec &spec, ReaderCallback callback) override {
-    std::string error;
-    fdds::Topic *t = topic_for(topic, codec, error);
-    if (t == nullptr) return Expected<std::unique_ptr<DdsReader>>::failure(error);
+    Expected<fdds::Topic *> found = topic_for(topic, codec);
+    if (!found) return Expected<std::unique_ptr<DdsReader>>::failure(found.error());
+    fdds::Topic *t = found.value();
     fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
     q.reliability().kind = spec.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
     q.durability().kind = spec.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
@@ -375,12 +373,12 @@ class ParticipantImpl final : public DdsParticipant, public fdds::DomainParticip
     policy.data_vec(std::vector<rtps::octet>(text.begin(), text.end()));
   }
 
-  fdds::Topic *topic_for(const std::string &name, const CdrCodec &codec, std::string &error) {
+  Expected<fdds::Topic *> topic_for(const std::string &name, const CdrCodec &codec) {
     std::lock_guard lock(mutex_);
     if (auto it = topics_.find(name); it != topics_.end()) {
       if (it->second->get_type_name() != codec.wire().dds_type) {
-        error = "topic " + name + " is already used with type " + it->second->get_type_name();
-        return nullptr;
+        return Expected<fdds::Topic *>::failure("topic " + name + " is already used with type " +
+                                                it->second->get_type_name());
       }
       return it->second;
     }
@@ -388,15 +386,13 @@ class ParticipantImpl final : public DdsParticipant, public fdds::DomainParticip
     if (!registered_.count(type_name)) {
       fdds::TypeSupport ts(new MappedTopicType(codec.wire()));
       if (ts.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
-        error = "cannot register type " + type_name;
-        return nullptr;
+        return Expected<fdds::Topic *>::failure("cannot register type " + type_name);
       }
       registered_.insert(type_name);
     }
     fdds::Topic *t = participant_->create_topic(name, type_name, fdds::TOPIC_QOS_DEFAULT);
     if (t == nullptr) {
-      error = "cannot create topic " + name;
-      return nullptr;
+      return Expected<fdds::Topic *>::failure("cannot create topic " + name);
     }
     topics_[name] = t;
     topic_hash_[name] = codec.wire().type_hash;
@@ -461,8 +457,9 @@ Expected<std::unique_ptr<DdsParticipant>> DdsParticipant::create(const Participa
                                                               " out of 0..232");
   }
   auto p = std::make_unique<ParticipantImpl>();
-  std::string error;
-  if (!p->init(config, error)) return Expected<std::unique_ptr<DdsParticipant>>::failure(error);
+  if (omnindt::Status started = p->init(config); !started) {
+    return Expected<std::unique_ptr<DdsParticipant>>::failure(started.error());
+  }
   // No intra-process shortcut: Fast DDS would otherwise run an in-process reader's listener on the
   // writer's thread, so a stuck reader in the same process could block the bridge. Set after the
   // XML is loaded, which may carry its own library settings.

@@ -59,13 +59,12 @@ class EchometerDriver : public test::FunctionalTest {
     ASSERT_TRUE(p) << p.error();
     pty_ = std::move(p).value();
   }
-  bool start(std::vector<std::string> extra = {}, std::string *why = nullptr) {
+  omnindt::Status start(std::vector<std::string> extra = {}) {
     platform::Args args{"echometer", "start", "-d", device_};
     args.insert(args.end(), extra.begin(), extra.end());
     std::string error;
     module_ = Echometer::create(shell_, args, error);
-    if (why) *why = error;
-    return module_ != nullptr;
+    return module_ != nullptr ? omnindt::Status::success() : omnindt::Status::failure(error);
   }
   void write(const Bytes &b) { ASSERT_TRUE(pty_->write(b, true).delivered); }
   // Advances 10 ms steps until a new sample arrives (or `timeout`); false if none did.
@@ -239,18 +238,21 @@ TEST_F(EchometerDriver, SomethingThatIsNotASerialPortIsReportedNotFatal) {
 }
 
 TEST_F(EchometerDriver, BadStartOptionsAreRefused) {
-  std::string why;
-  EXPECT_FALSE(start({"-b", "1234"}, &why));
-  EXPECT_NE(why.find("not supported"), std::string::npos) << why;
-  EXPECT_FALSE(start({"-b", "fast"}, &why));
-  EXPECT_FALSE(start({"-p", "tritex"}, &why));
-  EXPECT_NE(why.find("known: cygnus"), std::string::npos) << why;
-  EXPECT_FALSE(start({"-x"}, &why));
-  EXPECT_FALSE(start({"-d"}, &why));
+  omnindt::Status started = start({"-b", "1234"});
+  EXPECT_FALSE(started);
+  EXPECT_NE(started.error().find("not supported"), std::string::npos) << started.error();
+  EXPECT_FALSE(start({"-b", "fast"}));
+  started = start({"-p", "tritex"});
+  EXPECT_FALSE(started);
+  EXPECT_NE(started.error().find("known: cygnus"), std::string::npos) << started.error();
+  EXPECT_FALSE(start({"-x"}));
+  EXPECT_FALSE(start({"-d"}));
   set_param("ECHO_BAUD", 3000);  // in the parameter's range, not a line speed
-  EXPECT_FALSE(start({}, &why));
-  EXPECT_NE(why.find("ECHO_BAUD"), std::string::npos) << why;
-  EXPECT_TRUE(start({"-b", "2400"}, &why)) << why;  // -b wins over the parameter
+  started = start({});
+  EXPECT_FALSE(started);
+  EXPECT_NE(started.error().find("ECHO_BAUD"), std::string::npos) << started.error();
+  started = start({"-b", "2400"});
+  EXPECT_TRUE(started) << started.error();  // -b wins over the parameter
 }
 
 TEST_F(EchometerDriver, PollPeriodParameterBoundsTheLatency) {

@@ -202,15 +202,16 @@ Results finish(Companion &c) {
 }
 
 // One round through the bridge: a threaded executor, the bridge module, uORB publishers.
-bool bridge_round(Companion &c, int domain, Figures &f, std::string &error) {
+Expected<Figures> bridge_round(Companion &c, int domain) {
   const dds::TopicTable table = load_table();
+  std::string error;
   platform::ThreadedExecutor exec;
   platform::set_executor(&exec);
   std::ostringstream out;
   platform::Shell shell(out);
   auto bridge = DdsBridge::create(shell, {"dds_bridge", "start", "-d", std::to_string(domain), "-t", OMNINDT_DDS_BENCH_TOPICS},
                                   error);
-  if (bridge == nullptr) return false;
+  if (bridge == nullptr) return Expected<Figures>::failure(error);
   std::vector<uORB::DeviceNode *> nodes;
   std::vector<std::vector<uint64_t>> samples;
   for (const dds::TopicEntry &e : table.publications) {
@@ -218,10 +219,8 @@ bool bridge_round(Companion &c, int domain, Figures &f, std::string &error) {
     nodes.back()->add_publisher();
     samples.emplace_back(e.meta->o_size / 8 + 1, 0);
   }
-  if (!wait_ready(c)) {
-    error = "companion not ready";
-    return false;
-  }
+  if (!wait_ready(c)) return Expected<Figures>::failure("companion not ready");
+  Figures f{};
   const double cpu0 = cpu_seconds();
   const long sw0 = context_switches();
   run_source(table, g_seconds, [&](size_t i, uint64_t ts) {
@@ -234,30 +233,29 @@ bool bridge_round(Companion &c, int domain, Figures &f, std::string &error) {
   bridge.reset();
   for (auto *n : nodes) n->remove_publisher();
   platform::set_executor(nullptr);
-  return true;
+  return f;
 }
 
 // One round with plain Fast DDS writers of the same fastddsgen types, written where published.
-bool bare_round(Companion &c, int domain, Figures &f, std::string &error) {
+Expected<Figures> bare_round(Companion &c, int domain) {
   const dds::TopicTable table = load_table();
-  auto p = dds::BareParticipant::create(domain, error);
-  if (p == nullptr) return false;
+  auto participant = dds::BareParticipant::create(domain);
+  if (!participant) return Expected<Figures>::failure(participant.error());
   std::vector<std::unique_ptr<dds::BareWriter>> writers;
   for (const dds::TopicEntry &e : table.publications) {
-    writers.push_back(p->writer(dds::wire_topic("", true, e.wire_name), e.wire->ros_type, e.qos, error));
-    if (writers.back() == nullptr) return false;
+    auto writer = participant.value()->writer(dds::wire_topic("", true, e.wire_name), e.wire->ros_type, e.qos);
+    if (!writer) return Expected<Figures>::failure(writer.error());
+    writers.push_back(std::move(writer).value());
   }
-  if (!wait_ready(c)) {
-    error = "companion not ready";
-    return false;
-  }
+  if (!wait_ready(c)) return Expected<Figures>::failure("companion not ready");
+  Figures f{};
   const double cpu0 = cpu_seconds();
   const long sw0 = context_switches();
   run_source(table, g_seconds, [&](size_t i, uint64_t ts) { writers[i]->write(ts); });
   f.cpu_ms_per_s = (cpu_seconds() - cpu0) * 1e3 / g_seconds;
   f.switches_per_s = static_cast<long>(static_cast<double>(context_switches() - sw0) / g_seconds);
   f.latency = finish(c);
-  return true;
+  return f;
 }
 
 template <class Get>
@@ -272,13 +270,18 @@ void BM_TelemetryEgress(benchmark::State &state) {
   std::vector<Figures> bare, bridge;
   for (auto _ : state) {
     for (int round = 0; round < kRounds; ++round) {
-      Figures fb{}, fr{};
-      std::string error;
-      if (!bare_round(g_companions[2 * round], kFirstDomain + 2 * round, fb, error) ||
-          !bridge_round(g_companions[2 * round + 1], kFirstDomain + 2 * round + 1, fr, error)) {
-        state.SkipWithError(error.c_str());
+      const Expected<Figures> bare_figures = bare_round(g_companions[2 * round], kFirstDomain + 2 * round);
+      if (!bare_figures) {
+        state.SkipWithError(bare_figures.error().c_str());
         return;
       }
+      const Expected<Figures> bridge_figures = bridge_round(g_companions[2 * round + 1], kFirstDomain + 2 * round + 1);
+      if (!bridge_figures) {
+        state.SkipWithError(bridge_figures.error().c_str());
+        return;
+      }
+      const Figures &fb = bare_figures.value();
+      const Figures &fr = bridge_figures.value();
       bare.push_back(fb);
       bridge.push_back(fr);
       std::printf("round %d: bare %.1f ms/s (p50 %.0f us, p99 %.0f us, %llu samples, %ld sw/s) | "
