@@ -55,8 +55,8 @@ const char *toString(Coupling c) {
 }
 
 GaugeSim::GaugeSim(const GaugeSimConfig &config) : config_(config) {
-  pump_.reservoir = std::max(0.0, config.reservoir_volume_ml);
-  pump_.empty = pump_.reservoir <= 0.0;
+  pump_.reservoir_ml = std::max(0.0, config.reservoir_volume_ml);
+  pump_.empty = pump_.reservoir_ml <= 0.0;
 }
 
 Status GaugeSim::setConfig(const GaugeSimConfig &config) {
@@ -68,21 +68,21 @@ Status GaugeSim::setConfig(const GaugeSimConfig &config) {
 }
 
 Status GaugeSim::command(const PumpCommand &cmd, uint64_t t_us) {
-  if (cmd.id == pump_.commandId) return Status::success();  // already acted on (re-published or stale)
+  if (cmd.id == pump_.command_id) return Status::success();  // already acted on (re-published or stale)
   advancePump(t_us);
-  pump_.commandId = cmd.id;
+  pump_.command_id = cmd.id;
   if (!cmd.run) {
     pump_.running = false;
     return Status::success();
   }
-  if (!std::isfinite(cmd.duration) || cmd.duration <= 0.0 || cmd.duration > config_.max_run_time_s) {
+  if (!std::isfinite(cmd.duration_s) || cmd.duration_s <= 0.0 || cmd.duration_s > config_.max_run_time_s) {
     pump_.running = false;
-    pump_.runTime = 0.0;
+    pump_.run_time_s = 0.0;
     return Status::failure("run duration must be in (0, " + std::to_string(config_.max_run_time_s) + "] s");
   }
   pump_.running = true;
-  pump_.runTime = 0.0;
-  pump_until_us_ = t_us + micros(cmd.duration);
+  pump_.run_time_s = 0.0;
+  pump_until_us_ = t_us + micros(cmd.duration_s);
   return Status::success();
 }
 
@@ -91,9 +91,9 @@ void GaugeSim::advancePump(uint64_t t_us) {
   if (pump_.running) {
     const uint64_t end = std::min(t_us, pump_until_us_);
     const double dt = end > last_update_us_ ? seconds(end - last_update_us_) : 0.0;
-    pump_.runTime += dt;
-    const double delivered = std::min(config_.pump_rate_ml_s * dt, pump_.reservoir);
-    pump_.reservoir -= delivered;
+    pump_.run_time_s += dt;
+    const double delivered = std::min(config_.pump_rate_ml_s * dt, pump_.reservoir_ml);
+    pump_.reservoir_ml -= delivered;
     tip_gel_ += delivered;
     while (tip_gel_ >= config_.dose_volume_ml - 1e-12) {
       tip_gel_ = std::max(0.0, tip_gel_ - config_.dose_volume_ml);
@@ -102,12 +102,12 @@ void GaugeSim::advancePump(uint64_t t_us) {
     }
     if (t_us >= pump_until_us_) pump_.running = false;
   }
-  pump_.empty = pump_.reservoir <= 1e-12;
+  pump_.empty = pump_.reservoir_ml <= 1e-12;
   last_update_us_ = t_us;
 }
 
-void GaugeSim::trackContact(uint64_t t_us, const ContactTruth &truth) {
-  if (truth.inContact) {
+void GaugeSim::trackContact(uint64_t t_us, const GaugeContactTruth &truth) {
+  if (truth.in_contact) {
     touching_ = true;
     last_touch_us_ = t_us;
   } else if (touching_ && t_us - last_touch_us_ >= micros(config_.contact_end_time_s)) {
@@ -117,15 +117,15 @@ void GaugeSim::trackContact(uint64_t t_us, const ContactTruth &truth) {
   }
 }
 
-void GaugeSim::update(uint64_t t_us, const ContactTruth *truth) {
+void GaugeSim::update(uint64_t t_us, const GaugeContactTruth *truth) {
   advancePump(t_us);
   if (truth != nullptr) {
     truth_ = *truth;
     truth_us_ = t_us;
     have_truth_ = true;
-    const double na = truth->probeAxis.norm(), nn = truth->surfaceNormal.norm();
+    const double na = truth->probe_axis_ned.norm(), nn = truth->surface_normal_ned.norm();
     if (std::isfinite(na) && std::isfinite(nn) && na > 1e-6 && nn > 1e-6) {
-      const double c = std::clamp(-truth->probeAxis.dot(truth->surfaceNormal) / (na * nn), -1.0, 1.0);
+      const double c = std::clamp(-truth->probe_axis_ned.dot(truth->surface_normal_ned) / (na * nn), -1.0, 1.0);
       misalignment_deg_ = std::acos(c) * 180.0 / std::numbers::pi;
     } else {
       misalignment_deg_ = NAN;
@@ -135,13 +135,13 @@ void GaugeSim::update(uint64_t t_us, const ContactTruth *truth) {
 }
 
 Coupling GaugeSim::coupling(uint64_t t_us) const {
-  if (!have_truth_ || t_us - truth_us_ > micros(config_.truth_timeout_s) || !std::isfinite(truth_.normalForce)) {
+  if (!have_truth_ || t_us - truth_us_ > micros(config_.truth_timeout_s) || !std::isfinite(truth_.normal_force_n)) {
     return Coupling::kNoTruth;
   }
-  if (!truth_.inContact) return Coupling::kNoContact;
+  if (!truth_.in_contact) return Coupling::kNoContact;
   if (!gelApplied()) return Coupling::kNoGel;
-  if (truth_.normalForce < config_.force_min_n) return Coupling::kForceLow;
-  if (truth_.normalForce > config_.force_max_n) return Coupling::kForceHigh;
+  if (truth_.normal_force_n < config_.force_min_n) return Coupling::kForceLow;
+  if (truth_.normal_force_n > config_.force_max_n) return Coupling::kForceHigh;
   if (!(misalignment_deg_ <= config_.max_misalignment_deg)) return Coupling::kMisaligned;  // NaN too
   return Coupling::kCoupled;
 }

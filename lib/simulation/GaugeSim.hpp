@@ -45,11 +45,13 @@ struct GaugeSimConfig {
 // Refused with why unless the configuration is usable.
 Status validate(const GaugeSimConfig &c);
 
-struct ContactTruth {
-  double normalForce{0.0};  // N
-  bool inContact{false};
-  Eigen::Vector3d probeAxis{Eigen::Vector3d::UnitX()};       // out of the tip, world
-  Eigen::Vector3d surfaceNormal{-Eigen::Vector3d::UnitX()};  // outward, world
+// What the gauge needs of the contact (from the arm plant's truth). Not sim::ContactTruth
+// (lib/simulation/ArmPlant.hpp): one name, one definition in the namespace.
+struct GaugeContactTruth {
+  double normal_force_n{0.0};
+  bool in_contact{false};
+  Eigen::Vector3d probe_axis_ned{Eigen::Vector3d::UnitX()};       // out of the tip
+  Eigen::Vector3d surface_normal_ned{-Eigen::Vector3d::UnitX()};  // outward
 };
 
 enum class Coupling : uint8_t { kCoupled, kNoTruth, kNoContact, kNoGel, kForceLow, kForceHigh, kMisaligned };
@@ -58,15 +60,15 @@ const char *toString(Coupling c);
 struct PumpCommand {
   uint32_t id{0};  // a new id is a new command; ids start at 1
   bool run{false};
-  double duration{0.0};  // s
+  double duration_s{0.0};
 };
 
 struct PumpState {
-  uint32_t commandId{0};   // the last command acted on (accepted or refused)
+  uint32_t command_id{0};    // the last command acted on (accepted or refused)
   bool running{false};
-  double runTime{0.0};     // s run for the last command
-  double reservoir{0.0};   // ml left
-  uint16_t doses{0};       // full doses delivered to the tip since start
+  double run_time_s{0.0};    // run for the last command
+  double reservoir_ml{0.0};  // left
+  uint16_t doses{0};         // full doses delivered to the tip since start
   bool empty{false};
 };
 
@@ -83,7 +85,7 @@ class GaugeSim {
   // acknowledged, so the commander sees the refusal instead of waiting. run = false stops.
   Status command(const PumpCommand &cmd, uint64_t t_us);
   // Advances the pump and the gel to t_us; `truth` is the latest contact truth if a new one came.
-  void update(uint64_t t_us, const ContactTruth *truth);
+  void update(uint64_t t_us, const GaugeContactTruth *truth);
 
   Coupling coupling(uint64_t t_us) const;
   // Angle between the probe axis and the surface's inward normal (deg); NaN without truth.
@@ -93,7 +95,7 @@ class GaugeSim {
 
   bool gelApplied() const { return uses_left_ > 0; }
   int gelUsesLeft() const { return uses_left_; }
-  double tipGel() const { return tip_gel_; }  // ml towards the next dose
+  double tipGelMl() const { return tip_gel_; }  // ml towards the next dose
   uint32_t contacts() const { return contacts_; }
   const PumpState &pump() const { return pump_; }
   // Removes the gel from the tip (a wiped probe).
@@ -101,7 +103,7 @@ class GaugeSim {
 
  private:
   void advancePump(uint64_t t_us);
-  void trackContact(uint64_t t_us, const ContactTruth &truth);
+  void trackContact(uint64_t t_us, const GaugeContactTruth &truth);
 
   GaugeSimConfig config_;
   PumpState pump_;
@@ -112,7 +114,7 @@ class GaugeSim {
   uint32_t contacts_{0};
   bool have_truth_{false};
   uint64_t truth_us_{0};
-  ContactTruth truth_{};
+  GaugeContactTruth truth_{};
   double misalignment_deg_{NAN};
   bool touching_{false};
   uint64_t last_touch_us_{0};

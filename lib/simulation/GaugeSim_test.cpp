@@ -14,18 +14,18 @@ namespace {
 
 constexpr uint64_t kMs = 1000;
 
-ContactTruth pressing(double force, double misalignment_deg = 0.0) {
-  ContactTruth t;
-  t.inContact = true;
-  t.normalForce = force;
+GaugeContactTruth pressing(double force, double misalignment_deg = 0.0) {
+  GaugeContactTruth t;
+  t.in_contact = true;
+  t.normal_force_n = force;
   const double a = misalignment_deg * M_PI / 180.0;
-  t.probeAxis = Eigen::Vector3d(std::cos(a), std::sin(a), 0.0);  // wall ahead (north), normal towards -x
-  t.surfaceNormal = -Eigen::Vector3d::UnitX();
+  t.probe_axis_ned = Eigen::Vector3d(std::cos(a), std::sin(a), 0.0);  // wall ahead (north), normal towards -x
+  t.surface_normal_ned = -Eigen::Vector3d::UnitX();
   return t;
 }
-ContactTruth free_air() {
-  ContactTruth t;
-  t.inContact = false;
+GaugeContactTruth free_air() {
+  GaugeContactTruth t;
+  t.in_contact = false;
   return t;
 }
 
@@ -33,7 +33,7 @@ ContactTruth free_air() {
 uint64_t prime(GaugeSim &g, uint64_t t, uint32_t id) {
   const Status accepted = g.command({id, true, 1.0}, t);
   EXPECT_TRUE(accepted) << accepted.error();
-  const ContactTruth air = free_air();
+  const GaugeContactTruth air = free_air();
   for (int i = 0; i < 110; ++i) g.update(t += 10 * kMs, &air);
   return t;
 }
@@ -41,10 +41,10 @@ uint64_t prime(GaugeSim &g, uint64_t t, uint32_t id) {
 TEST(GaugeSim, CouplesOnlyWithGelForceInBandAndAlignment) {
   GaugeSim g{GaugeSimConfig{}};
   uint64_t t = 0;
-  const ContactTruth press = pressing(3.5);
+  const GaugeContactTruth press = pressing(3.5);
   g.update(t += 10 * kMs, &press);
   EXPECT_EQ(g.coupling(t), Coupling::kNoGel);
-  const ContactTruth air = free_air();
+  const GaugeContactTruth air = free_air();
   g.update(t += 10 * kMs, &air);
   EXPECT_EQ(g.coupling(t), Coupling::kNoContact);
   g.wipeGel();
@@ -59,12 +59,12 @@ TEST(GaugeSim, CouplesOnlyWithGelForceInBandAndAlignment) {
       {3.5, 3.1, Coupling::kMisaligned},  {3.5, 180.0, Coupling::kMisaligned}, {NAN, 0.0, Coupling::kNoTruth},
   };
   for (const Case &c : cases) {
-    const ContactTruth p = pressing(c.force, c.misalignment);
+    const GaugeContactTruth p = pressing(c.force, c.misalignment);
     g.update(t += kMs, &p);  // in contact throughout: no contact ends, the gel stays
     EXPECT_EQ(g.coupling(t), c.want) << c.force << " N, " << c.misalignment << " deg: " << toString(g.coupling(t));
   }
-  ContactTruth bad_axis = pressing(3.5);
-  bad_axis.probeAxis = Eigen::Vector3d(NAN, 0, 0);
+  GaugeContactTruth bad_axis = pressing(3.5);
+  bad_axis.probe_axis_ned = Eigen::Vector3d(NAN, 0, 0);
   g.update(t += kMs, &bad_axis);
   EXPECT_EQ(g.coupling(t), Coupling::kMisaligned);
   EXPECT_TRUE(std::isnan(g.misalignmentDeg()));
@@ -74,7 +74,7 @@ TEST(GaugeSim, StaleTruthIsNotCoupled) {
   GaugeSim g{GaugeSimConfig{}};
   EXPECT_EQ(g.coupling(0), Coupling::kNoTruth);
   uint64_t t = prime(g, 0, 1);
-  const ContactTruth press = pressing(3.5);
+  const GaugeContactTruth press = pressing(3.5);
   g.update(t, &press);
   EXPECT_EQ(g.coupling(t + 50 * kMs), Coupling::kCoupled);
   g.update(t + 60 * kMs, nullptr);
@@ -88,10 +88,10 @@ TEST(GaugeSim, PumpRunsExactlyItsDurationWhateverTheStep) {
     EXPECT_TRUE(g.pump().running);
     for (uint64_t t = step; t < 3000 * kMs; t += step) g.update(t, nullptr);
     EXPECT_FALSE(g.pump().running);
-    EXPECT_NEAR(g.pump().runTime, 1.5, 1e-9) << step;
-    EXPECT_NEAR(g.pump().reservoir, 20.0 - 0.75, 1e-9);
+    EXPECT_NEAR(g.pump().run_time_s, 1.5, 1e-9) << step;
+    EXPECT_NEAR(g.pump().reservoir_ml, 20.0 - 0.75, 1e-9);
     EXPECT_EQ(g.pump().doses, 1);
-    EXPECT_NEAR(g.tipGel(), 0.25, 1e-9);
+    EXPECT_NEAR(g.tipGelMl(), 0.25, 1e-9);
     EXPECT_TRUE(g.gelApplied());
   }
 }
@@ -103,7 +103,7 @@ TEST(GaugeSim, PumpRefusesBadCommandsAndStopsOnRequest) {
     const Status refused = g.command({++id, true, d}, 0);
     EXPECT_FALSE(refused) << d;
     EXPECT_FALSE(refused.error().empty());
-    EXPECT_EQ(g.pump().commandId, id);  // acknowledged as refused
+    EXPECT_EQ(g.pump().command_id, id);  // acknowledged as refused
     EXPECT_FALSE(g.pump().running);
   }
   ASSERT_TRUE(g.command({++id, true, 4.0}, 0));
@@ -113,8 +113,8 @@ TEST(GaugeSim, PumpRefusesBadCommandsAndStopsOnRequest) {
   EXPECT_TRUE(g.command({++id, false, 0.0}, 600 * kMs));  // stop
   EXPECT_FALSE(g.pump().running);
   g.update(2000 * kMs, nullptr);
-  EXPECT_NEAR(g.pump().runTime, 0.6, 1e-9);
-  EXPECT_NEAR(g.tipGel(), 0.3, 1e-9);
+  EXPECT_NEAR(g.pump().run_time_s, 0.6, 1e-9);
+  EXPECT_NEAR(g.tipGelMl(), 0.3, 1e-9);
   EXPECT_FALSE(g.gelApplied());  // short of a full dose
   EXPECT_EQ(g.pump().doses, 0);
 }
@@ -126,9 +126,9 @@ TEST(GaugeSim, AnEmptyReservoirDispensesNothing) {
   ASSERT_TRUE(g.command({1, true, 2.0}, 0));
   g.update(3000 * kMs, nullptr);
   EXPECT_TRUE(g.pump().empty);
-  EXPECT_NEAR(g.pump().reservoir, 0.0, 1e-12);
+  EXPECT_NEAR(g.pump().reservoir_ml, 0.0, 1e-12);
   EXPECT_EQ(g.pump().doses, 1);
-  EXPECT_NEAR(g.tipGel(), 0.25, 1e-9);
+  EXPECT_NEAR(g.tipGelMl(), 0.25, 1e-9);
   g.wipeGel();
   ASSERT_TRUE(g.command({2, true, 2.0}, 3000 * kMs));  // the motor runs dry
   g.update(6000 * kMs, nullptr);
@@ -141,7 +141,7 @@ TEST(GaugeSim, ADoseLastsTheConfiguredContactsAndBouncesCountOnce) {
   c.gel_uses = 2;
   GaugeSim g{c};
   uint64_t t = prime(g, 0, 1);
-  const ContactTruth press = pressing(3.5), air = free_air();
+  const GaugeContactTruth press = pressing(3.5), air = free_air();
   auto contact = [&](int bounces) {
     for (int b = 0; b <= bounces; ++b) {  // touch-downs 20 ms apart merge into one contact
       for (int i = 0; i < 5; ++i) g.update(t += 10 * kMs, &press);

@@ -134,12 +134,12 @@ void GaugeSimModule::readPumpCommand(hrt_abstime now) {
 void GaugeSimModule::readContact(hrt_abstime now) {
   sim_arm_body_load_s load;
   if (load_sub_.update(&load)) {
-    sim::ContactTruth t;
-    t.normalForce = static_cast<double>(load.contact_normal_force);
-    t.inContact = load.in_contact;
-    t.probeAxis = vec(load.probe_axis);
-    t.surfaceNormal = vec(load.surface_normal);
-    last_force_ = t.normalForce;
+    sim::GaugeContactTruth t;
+    t.normal_force_n = static_cast<double>(load.contact_normal_force);
+    t.in_contact = load.in_contact;
+    t.probe_axis_ned = vec(load.probe_axis);
+    t.surface_normal_ned = vec(load.surface_normal);
+    last_force_ = t.normal_force_n;
     if (have_truth_) applyPlate(plateAt(vec(load.tip_position)));
     model_->update(now, &t);
   } else {
@@ -198,15 +198,15 @@ void GaugeSimModule::write(std::span<const uint8_t> bytes) {
 
 void GaugeSimModule::publishPump(hrt_abstime now) {
   const sim::PumpState &p = model_->pump();
-  const bool changed = p.commandId != last_pump_.commandId || p.running != last_pump_.running ||
+  const bool changed = p.command_id != last_pump_.command_id || p.running != last_pump_.running ||
             p.doses != last_pump_.doses || p.empty != last_pump_.empty;
   if (!changed && now < next_pump_status_) return;
   couplant_pump_s s{};
   s.timestamp = now;
-  s.command_id = p.commandId;
+  s.command_id = p.command_id;
   s.run = p.running;
-  s.duration = static_cast<float>(p.runTime);
-  s.gel_remaining = static_cast<float>(p.reservoir);
+  s.duration = static_cast<float>(p.run_time_s);
+  s.gel_remaining = static_cast<float>(p.reservoir_ml);
   s.doses = p.doses;
   s.empty = p.empty;
   pump_status_pub_.publish(s);
@@ -322,8 +322,8 @@ void GaugeSimModule::print_status(std::ostream &out) const {
                 std::isfinite(plate_mm_) ? plate_mm_ : static_cast<double>(param_thick_.get()),
                 static_cast<double>(param_vel_.get()), last_raw_, sim::toString(model_->coupling(now)), last_force_,
                 model_->misalignmentDeg(), model_->gelApplied() ? "applied" : "dry", model_->gelUsesLeft(),
-                model_->tipGel(), static_cast<unsigned>(model_->contacts()), p.running ? "running" : "off",
-                static_cast<unsigned>(p.commandId), p.runTime, p.reservoir, p.empty ? " (empty)" : "",
+                model_->tipGelMl(), static_cast<unsigned>(model_->contacts()), p.running ? "running" : "off",
+                static_cast<unsigned>(p.command_id), p.run_time_s, p.reservoir_ml, p.empty ? " (empty)" : "",
                 static_cast<unsigned>(p.doses));
   out << line;
   if (!config_error_.empty()) out << "last parameter error: " << config_error_ << '\n';
