@@ -63,7 +63,7 @@ void BM_KdlKinematicsAndSvdPinv(benchmark::State &state) {
   KDL::Twist jdqd;
   for (auto _ : state) {
     fk.JntToCart(q, tool);
-    fk.JntToCart(q, ft, arm.ftSegment + 1);
+    fk.JntToCart(q, ft, arm.ft_segment + 1);
     jac.JntToJac(q, j);
     jacDot.JntToJacDot(KDL::JntArrayVel(q, qd), jdqd);
     const Eigen::JacobiSVD<Eigen::MatrixXd> svd(j.data, Eigen::ComputeThinU | Eigen::ComputeThinV);

@@ -188,17 +188,17 @@ Status checkJointsFormNoLoop(const std::string &xml) {
   for (const TiXmlElement *j = robot->FirstChildElement("joint"); j != nullptr; j = j->NextSiblingElement("joint")) {
     const TiXmlElement *parent = j->FirstChildElement("parent");
     const TiXmlElement *child = j->FirstChildElement("child");
-    const char *parentLink = parent != nullptr ? parent->Attribute("link") : nullptr;
-    const char *childLink = child != nullptr ? child->Attribute("link") : nullptr;
-    if (parentLink == nullptr || childLink == nullptr) continue;  // urdfdom refuses the joint
+    const char *parent_link = parent != nullptr ? parent->Attribute("link") : nullptr;
+    const char *child_link = child != nullptr ? child->Attribute("link") : nullptr;
+    if (parent_link == nullptr || child_link == nullptr) continue;  // urdfdom refuses the joint
     const char *name = j->Attribute("name");
-    if (std::string_view(parentLink) == childLink) {
-      return Status::failure("joint '" + std::string(name != nullptr ? name : "") + "' makes link '" + childLink +
+    if (std::string_view(parent_link) == child_link) {
+      return Status::failure("joint '" + std::string(name != nullptr ? name : "") + "' makes link '" + child_link +
                              "' its own parent");
     }
-    children[parentLink].push_back(childLink);
-    parents.try_emplace(parentLink, 0);
-    ++parents[childLink];
+    children[parent_link].push_back(child_link);
+    parents.try_emplace(parent_link, 0);
+    ++parents[child_link];
   }
   std::vector<std::string> roots;
   for (const auto &[link, count] : parents) {
@@ -283,8 +283,8 @@ class ParserErrors final : public console_bridge::OutputHandler {
 // Parses with the parser's messages captured instead of printed. console_bridge has one global
 // handler: parses are serialised so that each sees only its own messages.
 urdf::ModelInterfaceSharedPtr parseCapturingErrors(const std::string &xml, ParserErrors &errors) {
-  static std::mutex parseMutex;
-  std::lock_guard lock(parseMutex);
+  static std::mutex parse_mutex;
+  std::lock_guard lock(parse_mutex);
   console_bridge::OutputHandler *previous = console_bridge::getOutputHandler();
   console_bridge::useOutputHandler(&errors);
   struct Restore {
@@ -337,39 +337,39 @@ Expected<ArmModel> ArmModel::fromFile(const std::string &path, const FrameNames 
   return model;
 }
 
-Expected<ArmModel> ArmModel::fromString(const std::string &urdfXml, const FrameNames &names) {
+Expected<ArmModel> ArmModel::fromString(const std::string &urdf_xml, const FrameNames &names) {
   using Result = Expected<ArmModel>;
-  if (const Status bounded = checkXmlBounds(urdfXml); !bounded.ok()) {
+  if (const Status bounded = checkXmlBounds(urdf_xml); !bounded.ok()) {
     return Result::failure(bounded.error());
   }
-  if (const Status tree = checkJointsFormNoLoop(urdfXml); !tree.ok()) {
+  if (const Status tree = checkJointsFormNoLoop(urdf_xml); !tree.ok()) {
     return Result::failure(tree.error());
   }
-  urdf::ModelInterfaceSharedPtr urdfModel;
-  ParserErrors parserErrors;
+  urdf::ModelInterfaceSharedPtr urdf_model;
+  ParserErrors parser_errors;
   try {
-    urdfModel = parseCapturingErrors(urdfXml, parserErrors);
+    urdf_model = parseCapturingErrors(urdf_xml, parser_errors);
   } catch (const std::exception &e) {  // urdfdom throws on some malformed numbers
     return Result::failure(std::string("URDF could not be parsed: ") + e.what());
   }
-  if (!urdfModel) {
+  if (!urdf_model) {
     return Result::failure("URDF could not be parsed (malformed XML or invalid robot description)" +
-                           (parserErrors.empty() ? std::string() : ": " + parserErrors.joined()));
+                           (parser_errors.empty() ? std::string() : ": " + parser_errors.joined()));
   }
-  if (!parserErrors.empty()) {
-    return Result::failure("URDF could not be parsed as written: " + parserErrors.joined());
+  if (!parser_errors.empty()) {
+    return Result::failure("URDF could not be parsed as written: " + parser_errors.joined());
   }
   // Every link with mass, used or not: a description with an impossible body is wrong as a whole.
-  for (const auto &[name, link] : urdfModel->links_) {
+  for (const auto &[name, link] : urdf_model->links_) {
     if (link && link->inertial) {
       if (const Status plausible = checkInertial(*link); !plausible.ok()) {
         return Result::failure(plausible.error());
       }
     }
   }
-  const auto base = urdfModel->getLink(names.base);
-  const auto tool = urdfModel->getLink(names.tool);
-  const auto ft = urdfModel->getLink(names.ft_sensor);
+  const auto base = urdf_model->getLink(names.base);
+  const auto tool = urdf_model->getLink(names.tool);
+  const auto ft = urdf_model->getLink(names.ft_sensor);
   if (!base) {
     return Result::failure("base frame '" + names.base + "' is not a link of the URDF");
   }
@@ -405,9 +405,9 @@ Expected<ArmModel> ArmModel::fromString(const std::string &urdfXml, const FrameN
   m.names_ = names;
   int segment = -1;                   // -1: still rigidly attached to the base
   Pose accumulated = Pose::Identity();  // current link frame in the current segment's frame
-  int ftIndex = -1;
-  int lastMovingIndex = -1;
-  std::vector<std::pair<Pose, MassProperties>> afterLastJoint;  // (frame in last joint frame, body)
+  int ft_index = -1;
+  int last_moving_index = -1;
+  std::vector<std::pair<Pose, MassProperties>> after_last_joint;  // (frame in last joint frame, body)
   for (size_t i = 0; i < path.size(); ++i) {
     const urdf::Link &link = *path[i];
     const urdf::Joint &joint = *link.parent_joint;
@@ -440,8 +440,8 @@ Expected<ArmModel> ArmModel::fromString(const std::string &urdfXml, const FrameN
       m.limits_.velocity[segment] = joint.limits->velocity;
       m.limits_.effort[segment] = joint.limits->effort;
       accumulated = Pose::Identity();
-      lastMovingIndex = static_cast<int>(i);
-      afterLastJoint.clear();
+      last_moving_index = static_cast<int>(i);
+      after_last_joint.clear();
     } else if (joint.type == urdf::Joint::FIXED) {
       accumulated = accumulated * origin;
     } else {
@@ -449,7 +449,7 @@ Expected<ArmModel> ArmModel::fromString(const std::string &urdfXml, const FrameN
                              "' has an unsupported type (only revolute with limits, and fixed)");
     }
     if (path[i] == ft) {
-      ftIndex = static_cast<int>(i);
+      ft_index = static_cast<int>(i);
       if (segment >= 0 && segment < kJoints) {
         m.last_joint_to_ft_ = accumulated;
       }
@@ -463,7 +463,7 @@ Expected<ArmModel> ArmModel::fromString(const std::string &urdfXml, const FrameN
         m.bodies_[static_cast<size_t>(segment)] = combined(m.bodies_[static_cast<size_t>(segment)], body);
       }
     }
-    afterLastJoint.emplace_back(accumulated, body);
+    after_last_joint.emplace_back(accumulated, body);
   }
   if (segment + 1 != kJoints) {
     return Result::failure("expected " + std::to_string(kJoints) + " revolute joints between '" +
@@ -478,21 +478,21 @@ Expected<ArmModel> ArmModel::fromString(const std::string &urdfXml, const FrameN
                              "' have no valid mass (missing or unparsable <inertial>)");
     }
   }
-  if (ftIndex < 0) {
+  if (ft_index < 0) {
     return Result::failure("F/T frame '" + names.ft_sensor + "' is not on the chain from '" + names.base +
                            "' to '" + names.tool + "'");
   }
-  if (ftIndex < lastMovingIndex) {
+  if (ft_index < last_moving_index) {
     return Result::failure("F/T frame '" + names.ft_sensor + "' must come after the last moving joint");
   }
   m.ft_to_tool_ = m.last_joint_to_ft_.inverse() * accumulated;
-  const Pose ftFromLastJoint = m.last_joint_to_ft_.inverse();
-  const size_t firstPayload = static_cast<size_t>(ftIndex - lastMovingIndex);
-  for (size_t k = firstPayload; k < afterLastJoint.size(); ++k) {
-    MassProperties body = afterLastJoint[k].second;
+  const Pose ft_from_last_joint = m.last_joint_to_ft_.inverse();
+  const size_t first_payload = static_cast<size_t>(ft_index - last_moving_index);
+  for (size_t k = first_payload; k < after_last_joint.size(); ++k) {
+    MassProperties body = after_last_joint[k].second;
     if (body.mass > 0.0) {
       // body is already in the last joint frame; express it in the F/T frame
-      m.ft_payload_ = combined(m.ft_payload_, transformed(body, ftFromLastJoint));
+      m.ft_payload_ = combined(m.ft_payload_, transformed(body, ft_from_last_joint));
     }
   }
   m.total_mass_kg_ = m.base_fixed_body_.mass;
@@ -529,19 +529,19 @@ void motionPass(const PassT &pass, const JointVector &qd, const JointVector &qdd
   Eigen::Vector3d omega = Eigen::Vector3d::Zero();
   Eigen::Vector3d alpha = Eigen::Vector3d::Zero();
   Eigen::Vector3d acc = Eigen::Vector3d::Zero();
-  Eigen::Vector3d previousOrigin = Eigen::Vector3d::Zero();
+  Eigen::Vector3d previous_origin = Eigen::Vector3d::Zero();
   for (size_t i = 0; i < kJoints; ++i) {
     const auto ii = static_cast<Eigen::Index>(i);
     const Eigen::Vector3d origin = pass.frames[i].translation();
-    const Eigen::Vector3d d = origin - previousOrigin;
+    const Eigen::Vector3d d = origin - previous_origin;
     acc += alpha.cross(d) + omega.cross(omega.cross(d));
-    const Eigen::Vector3d jointRate = pass.axes[i] * qd[ii];
-    alpha += pass.axes[i] * qdd[ii] + omega.cross(jointRate);
-    omega += jointRate;
+    const Eigen::Vector3d joint_rate = pass.axes[i] * qd[ii];
+    alpha += pass.axes[i] * qdd[ii] + omega.cross(joint_rate);
+    omega += joint_rate;
     m.omega[i] = omega;
     m.alpha[i] = alpha;
     m.origin_acc[i] = acc;
-    previousOrigin = origin;
+    previous_origin = origin;
   }
 }
 
@@ -608,13 +608,13 @@ Eigen::Vector3d ArmModel::centerOfMass(const JointVector &q) const {
   return total_mass_kg_ > 0.0 ? Eigen::Vector3d(moment / total_mass_kg_) : Eigen::Vector3d::Zero();
 }
 
-JointVector ArmModel::gravityTorques(const JointVector &q, const Eigen::Vector3d &gravityBase) const {
+JointVector ArmModel::gravityTorques(const JointVector &q, const Eigen::Vector3d &gravity_base) const {
   Pass pass;
   forwardPass(q, pass);
   JointVector tau = JointVector::Zero();
   for (size_t k = 0; k < kJoints; ++k) {
     const Eigen::Vector3d com = pass.frames[k] * bodies_[k].com;
-    const Eigen::Vector3d weight = bodies_[k].mass * gravityBase;
+    const Eigen::Vector3d weight = bodies_[k].mass * gravity_base;
     for (size_t i = 0; i <= k; ++i) {
       tau[static_cast<Eigen::Index>(i)] -= pass.axes[i].dot((com - pass.frames[i].translation()).cross(weight));
     }
@@ -623,12 +623,12 @@ JointVector ArmModel::gravityTorques(const JointVector &q, const Eigen::Vector3d
 }
 
 Vector6 ArmModel::baseReactionWrench(const JointVector &q, const JointVector &qd, const JointVector &qdd,
-                                     const Eigen::Vector3d &gravityBase, const Vector6 &toolContactWrench) const {
+                                     const Eigen::Vector3d &gravity_base, const Vector6 &tool_contact_wrench) const {
   Pass pass;
   forwardPass(q, pass);
   Motion motion;
   motionPass(pass, qd, qdd, motion);
-  Eigen::Vector3d force = base_fixed_body_.mass * gravityBase;
+  Eigen::Vector3d force = base_fixed_body_.mass * gravity_base;
   Eigen::Vector3d moment = base_fixed_body_.com.cross(force);
   for (size_t k = 0; k < kJoints; ++k) {
     const MassProperties &body = bodies_[k];
@@ -636,50 +636,50 @@ Vector6 ArmModel::baseReactionWrench(const JointVector &q, const JointVector &qd
     const Eigen::Vector3d com = pass.frames[k] * body.com;
     const Eigen::Vector3d r = com - pass.frames[k].translation();
     const Eigen::Vector3d &w = motion.omega[k];
-    const Eigen::Vector3d comAcc = motion.origin_acc[k] + motion.alpha[k].cross(r) + w.cross(w.cross(r));
+    const Eigen::Vector3d com_acc = motion.origin_acc[k] + motion.alpha[k].cross(r) + w.cross(w.cross(r));
     const Eigen::Matrix3d inertia = rotation * body.inertia * rotation.transpose();
-    const Eigen::Vector3d f = body.mass * (gravityBase - comAcc);
+    const Eigen::Vector3d f = body.mass * (gravity_base - com_acc);
     force += f;
     moment += com.cross(f) - inertia * motion.alpha[k] - w.cross(inertia * w);
   }
-  const Eigen::Vector3d contactForce = toolContactWrench.head<3>();
+  const Eigen::Vector3d contactForce = tool_contact_wrench.head<3>();
   force += contactForce;
-  moment += pass.tool.translation().cross(contactForce) + toolContactWrench.tail<3>();
+  moment += pass.tool.translation().cross(contactForce) + tool_contact_wrench.tail<3>();
   Vector6 wrench;
   wrench << force, moment;
   return wrench;
 }
 
 void ArmModel::evaluatePlant(const JointVector &q, const JointVector &qd, const JointVector &qdd,
-                             const Eigen::Vector3d &gravityBase, const Vector6 &toolContactWrench,
-                             PlantEvaluation &out, bool withStatics) const {
+                             const Eigen::Vector3d &gravity_base, const Vector6 &tool_contact_wrench,
+                             PlantEvaluation &out, bool with_statics) const {
   Pass pass;
   forwardPass(q, pass);
-  evaluatePass(pass, qd, qdd, gravityBase, toolContactWrench, out, withStatics);
+  evaluatePass(pass, qd, qdd, gravity_base, tool_contact_wrench, out, with_statics);
 }
 
 void ArmModel::evaluatePlant(const Kinematics &kin, const JointVector &qd, const JointVector &qdd,
-                             const Eigen::Vector3d &gravityBase, const Vector6 &toolContactWrench,
-                             PlantEvaluation &out, bool withStatics) const {
+                             const Eigen::Vector3d &gravity_base, const Vector6 &tool_contact_wrench,
+                             PlantEvaluation &out, bool with_statics) const {
   Pass pass;
   pass.frames = kin.joint_frames;
   for (size_t i = 0; i < kJoints; ++i) pass.axes[i] = kin.joint_frames[i].linear() * axis_[i];  // a joint's axis is fixed in its frame
   pass.ft = kin.ft_pose;
   pass.tool = kin.tool_pose;
-  evaluatePass(pass, qd, qdd, gravityBase, toolContactWrench, out, withStatics);
+  evaluatePass(pass, qd, qdd, gravity_base, tool_contact_wrench, out, with_statics);
 }
 
 void ArmModel::evaluatePass(const Pass &pass, const JointVector &qd, const JointVector &qdd,
-                            const Eigen::Vector3d &gravityBase, const Vector6 &toolContactWrench,
-                            PlantEvaluation &out, bool withStatics) const {
+                            const Eigen::Vector3d &gravity_base, const Vector6 &tool_contact_wrench,
+                            PlantEvaluation &out, bool with_statics) const {
   Motion motion;
   motionPass(pass, qd, qdd, motion);
   out.tool_pose = pass.tool;
   out.ft_pose = pass.ft;
   const Eigen::Vector3d tip = pass.tool.translation();
   out.tip_velocity.setZero();
-  if (withStatics) out.gravity_torques.setZero();
-  Eigen::Vector3d force = base_fixed_body_.mass * gravityBase;
+  if (with_statics) out.gravity_torques.setZero();
+  Eigen::Vector3d force = base_fixed_body_.mass * gravity_base;
   Eigen::Vector3d moment = base_fixed_body_.com.cross(force);
   Eigen::Vector3d first_moment = base_fixed_body_.mass * base_fixed_body_.com;
   std::array<Eigen::Vector3d, kJoints> coms;
@@ -694,26 +694,26 @@ void ArmModel::evaluatePass(const Pass &pass, const JointVector &qd, const Joint
     first_moment += body.mass * com;
     const Eigen::Vector3d r = com - pass.frames[k].translation();
     const Eigen::Vector3d &w = motion.omega[k];
-    const Eigen::Vector3d comAcc = motion.origin_acc[k] + motion.alpha[k].cross(r) + w.cross(w.cross(r));
+    const Eigen::Vector3d com_acc = motion.origin_acc[k] + motion.alpha[k].cross(r) + w.cross(w.cross(r));
     inertias[k] = rotation * body.inertia * rotation.transpose();
-    const Eigen::Vector3d f = body.mass * (gravityBase - comAcc);
+    const Eigen::Vector3d f = body.mass * (gravity_base - com_acc);
     force += f;
     moment += com.cross(f) - inertias[k] * motion.alpha[k] - w.cross(inertias[k] * w);
-    if (!withStatics) continue;
-    const Eigen::Vector3d weight = body.mass * gravityBase;
+    if (!with_statics) continue;
+    const Eigen::Vector3d weight = body.mass * gravity_base;
     for (size_t i = 0; i <= k; ++i) {
       out.gravity_torques[static_cast<Eigen::Index>(i)] -= pass.axes[i].dot((com - pass.frames[i].translation()).cross(weight));
     }
   }
-  const Eigen::Vector3d contactForce = toolContactWrench.head<3>();
+  const Eigen::Vector3d contactForce = tool_contact_wrench.head<3>();
   force += contactForce;
-  moment += tip.cross(contactForce) + toolContactWrench.tail<3>();
+  moment += tip.cross(contactForce) + tool_contact_wrench.tail<3>();
   out.reaction << force, moment;
 
   MassProperties &c = out.composite;
   c.mass = total_mass_kg_;
   c.com = total_mass_kg_ > 0.0 ? Eigen::Vector3d(first_moment / total_mass_kg_) : Eigen::Vector3d::Zero();
-  if (!withStatics) return;
+  if (!with_statics) return;
   c.inertia = base_fixed_body_.inertia + parallelAxis(base_fixed_body_.mass, base_fixed_body_.com - c.com);
   for (size_t k = 0; k < kJoints; ++k) {
     c.inertia += inertias[k] + parallelAxis(bodies_[k].mass, coms[k] - c.com);

@@ -79,7 +79,7 @@ struct PlantEvaluation {
 class ArmModel {
 public:
   static Expected<ArmModel> fromFile(const std::string &path, const FrameNames &names = {});
-  static Expected<ArmModel> fromString(const std::string &urdfXml, const FrameNames &names = {});
+  static Expected<ArmModel> fromString(const std::string &urdf_xml, const FrameNames &names = {});
 
   // --- per-cycle, allocation-free ---
   void computeKinematics(const JointVector &q, const JointVector &qd, Kinematics &out) const;
@@ -90,22 +90,22 @@ public:
   Vector6 jacobianDotQdot(const JointVector &q, const JointVector &qd) const;
   // Arm centre of mass (all moving links plus links fixed to the base, not the root link).
   Eigen::Vector3d centerOfMass(const JointVector &q) const;
-  JointVector gravityTorques(const JointVector &q, const Eigen::Vector3d &gravityBase) const;
+  JointVector gravityTorques(const JointVector &q, const Eigen::Vector3d &gravity_base) const;
   // Wrench [force; moment about the base origin] the arm exerts on the airframe at its base,
   // from gravity, the links' motion (Newton-Euler, base treated as inertial) and the contact
   // wrench the environment exerts on the tool ([force; moment] about the tool tip, base frame).
   Vector6 baseReactionWrench(const JointVector &q, const JointVector &qd, const JointVector &qdd,
-                             const Eigen::Vector3d &gravityBase, const Vector6 &toolContactWrench) const;
+                             const Eigen::Vector3d &gravity_base, const Vector6 &tool_contact_wrench) const;
   // All of the above that a plant needs, in one pass (same results as the separate calls).
-  // withStatics false skips the gravity torques and the composite inertia (the tool and F/T
+  // with_statics false skips the gravity torques and the composite inertia (the tool and F/T
   // poses, the tip velocity, the reaction and the composite mass and CoM are always made).
   void evaluatePlant(const JointVector &q, const JointVector &qd, const JointVector &qdd,
-                     const Eigen::Vector3d &gravityBase, const Vector6 &toolContactWrench,
-                     PlantEvaluation &out, bool withStatics = true) const;
+                     const Eigen::Vector3d &gravity_base, const Vector6 &tool_contact_wrench,
+                     PlantEvaluation &out, bool with_statics = true) const;
   // The same from a configuration's kinematics already computed (no second forward pass).
   void evaluatePlant(const Kinematics &kin, const JointVector &qd, const JointVector &qdd,
-                     const Eigen::Vector3d &gravityBase, const Vector6 &toolContactWrench,
-                     PlantEvaluation &out, bool withStatics = true) const;
+                     const Eigen::Vector3d &gravity_base, const Vector6 &tool_contact_wrench,
+                     PlantEvaluation &out, bool with_statics = true) const;
 
   // --- model data ---
   double mass() const { return total_mass_kg_; }
@@ -120,8 +120,9 @@ public:
 private:
   struct Pass;  // per-joint origins and axes in base frame
   void forwardPass(const JointVector &q, Pass &pass) const;
-  void evaluatePass(const Pass &pass, const JointVector &qd, const JointVector &qdd, const Eigen::Vector3d &gravityBase,
-                    const Vector6 &toolContactWrench, PlantEvaluation &out, bool withStatics) const;
+  void evaluatePass(const Pass &pass, const JointVector &qd, const JointVector &qdd,
+                    const Eigen::Vector3d &gravity_base, const Vector6 &tool_contact_wrench, PlantEvaluation &out,
+                    bool with_statics) const;
 
   FrameNames names_;
   std::array<std::string, kJoints> joint_names_;

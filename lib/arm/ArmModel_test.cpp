@@ -99,9 +99,9 @@ TEST(ArmModel, HoldingTorquesCoverGravityWithTheRatedPayload) {
   const Eigen::Vector3d g(0, 0, 9.81);
   const JointVector tau = model.gravityTorques(JointVector::Zero(), g);
   const Jacobian j = model.jacobian(JointVector::Zero());
-  Vector6 payloadWrench = Vector6::Zero();
-  payloadWrench.head<3>() = 1.0 * g;  // the payload's weight pulls on the tip
-  const JointVector total = tau - j.transpose() * payloadWrench;
+  Vector6 payload_wrench = Vector6::Zero();
+  payload_wrench.head<3>() = 1.0 * g;  // the payload's weight pulls on the tip
+  const JointVector total = tau - j.transpose() * payload_wrench;
   for (int i = 0; i < kJoints; ++i) {
     EXPECT_LT(std::abs(total[i]), model.limits().effort[i]) << model.jointNames()[static_cast<size_t>(i)];
   }
@@ -124,7 +124,7 @@ TEST_P(KdlOracle, KinematicsGravityAndCoMAgreeOnRandomConfigurations) {
   const Eigen::Vector3d g(gravity.x(), gravity.y(), gravity.z());
 
   std::mt19937 rng(12345);
-  double worstFk = 0, worstJac = 0, worstGrav = 0, worstCom = 0, worstJdot = 0;
+  double worst_fk = 0, worst_jac = 0, worst_grav = 0, worst_com = 0, worst_jdot = 0;
   for (int trial = 0; trial < 1000; ++trial) {
     const JointVector q = randomConfiguration(rng, model.limits());
     const JointVector qd = randomVector(rng, 2.0);
@@ -134,28 +134,28 @@ TEST_P(KdlOracle, KinematicsGravityAndCoMAgreeOnRandomConfigurations) {
 
     KDL::Frame frame;
     ASSERT_GE(fk.JntToCart(kq, frame), 0);
-    worstFk = std::max(worstFk, poseError(k.tool_pose, toPose(frame)));
-    ASSERT_GE(fk.JntToCart(kq, frame, kdl.ftSegment + 1), 0);
-    worstFk = std::max(worstFk, poseError(k.ft_pose, toPose(frame)));
+    worst_fk = std::max(worst_fk, poseError(k.tool_pose, toPose(frame)));
+    ASSERT_GE(fk.JntToCart(kq, frame, kdl.ft_segment + 1), 0);
+    worst_fk = std::max(worst_fk, poseError(k.ft_pose, toPose(frame)));
     for (size_t i = 0; i < kJoints; ++i) {
-      ASSERT_GE(fk.JntToCart(kq, frame, kdl.revoluteSegments[i] + 1), 0);
-      worstFk = std::max(worstFk, poseError(k.joint_frames[i], toPose(frame)));
+      ASSERT_GE(fk.JntToCart(kq, frame, kdl.revolute_segments[i] + 1), 0);
+      worst_fk = std::max(worst_fk, poseError(k.joint_frames[i], toPose(frame)));
     }
 
     KDL::Jacobian jac(kJoints);
     ASSERT_GE(jacSolver.JntToJac(kq, jac), 0);
-    worstJac = std::max(worstJac, (k.jacobian - jac.data).cwiseAbs().maxCoeff());
+    worst_jac = std::max(worst_jac, (k.jacobian - jac.data).cwiseAbs().maxCoeff());
 
     KDL::Twist jdotqdot;
     ASSERT_GE(jacDotSolver.JntToJacDot(KDL::JntArrayVel(kq, toKdlArray(qd)), jdotqdot), 0);
-    Vector6 kdlJdot;
-    kdlJdot << jdotqdot.vel.x(), jdotqdot.vel.y(), jdotqdot.vel.z(), jdotqdot.rot.x(), jdotqdot.rot.y(),
+    Vector6 kdl_jdot;
+    kdl_jdot << jdotqdot.vel.x(), jdotqdot.vel.y(), jdotqdot.vel.z(), jdotqdot.rot.x(), jdotqdot.rot.y(),
         jdotqdot.rot.z();
-    worstJdot = std::max(worstJdot, (k.jacobian_dot_qdot - kdlJdot).cwiseAbs().maxCoeff());
+    worst_jdot = std::max(worst_jdot, (k.jacobian_dot_qdot - kdl_jdot).cwiseAbs().maxCoeff());
 
     KDL::JntArray grav(kJoints);
     ASSERT_GE(dyn.JntToGravity(kq, grav), 0);
-    worstGrav = std::max(worstGrav, (model.gravityTorques(q, g) - grav.data).cwiseAbs().maxCoeff());
+    worst_grav = std::max(worst_grav, (model.gravityTorques(q, g) - grav.data).cwiseAbs().maxCoeff());
 
     // Independent CoM: sum of KDL segment inertias placed by KDL forward kinematics.
     Eigen::Vector3d moment = Eigen::Vector3d::Zero();
@@ -167,13 +167,13 @@ TEST_P(KdlOracle, KinematicsGravityAndCoMAgreeOnRandomConfigurations) {
       moment += inertia.getMass() * Eigen::Vector3d(c.x(), c.y(), c.z());
       mass += inertia.getMass();
     }
-    worstCom = std::max(worstCom, (model.centerOfMass(q) - moment / mass).cwiseAbs().maxCoeff());
+    worst_com = std::max(worst_com, (model.centerOfMass(q) - moment / mass).cwiseAbs().maxCoeff());
   }
-  EXPECT_LT(worstFk, 1e-12);
-  EXPECT_LT(worstJac, 1e-12);
-  EXPECT_LT(worstJdot, 1e-12);
-  EXPECT_LT(worstGrav, 1e-12);
-  EXPECT_LT(worstCom, 1e-12);
+  EXPECT_LT(worst_fk, 1e-12);
+  EXPECT_LT(worst_jac, 1e-12);
+  EXPECT_LT(worst_jdot, 1e-12);
+  EXPECT_LT(worst_grav, 1e-12);
+  EXPECT_LT(worst_com, 1e-12);
 }
 
 TEST_P(KdlOracle, BaseReactionMatchesNewtonEulerTorqueOfTheFirstJoint) {
@@ -200,19 +200,19 @@ TEST_P(KdlOracle, BaseReactionMatchesNewtonEulerTorqueOfTheFirstJoint) {
     const Jacobian j = model.jacobian(q);
     const Eigen::Vector3d axis0 = j.block<3, 1>(3, 0);
     // Links fixed to the base are not beyond the first joint: remove their weight (KDL frames).
-    Vector6 throughJoint = reaction;
+    Vector6 through_joint = reaction;
     KDL::ChainFkSolverPos_recursive fk(kdl.chain);
-    for (int s = 0; s < kdl.revoluteSegments[0]; ++s) {
+    for (int s = 0; s < kdl.revolute_segments[0]; ++s) {
       KDL::Frame frame;
       ASSERT_GE(fk.JntToCart(toKdlArray(q), frame, s + 1), 0);
       const KDL::RigidBodyInertia &inertia = kdl.chain.getSegment(static_cast<unsigned>(s)).getInertia();
       const KDL::Vector c = frame * inertia.getCOG();
       const Eigen::Vector3d weight = inertia.getMass() * Eigen::Vector3d(gravity.x(), gravity.y(), gravity.z());
-      throughJoint.head<3>() -= weight;
-      throughJoint.tail<3>() -= Eigen::Vector3d(c.x(), c.y(), c.z()).cross(weight);
+      through_joint.head<3>() -= weight;
+      through_joint.tail<3>() -= Eigen::Vector3d(c.x(), c.y(), c.z()).cross(weight);
     }
-    const Eigen::Vector3d momentAboutJoint = throughJoint.tail<3>() - p0.cross(throughJoint.head<3>());
-    EXPECT_NEAR(-axis0.dot(momentAboutJoint), tau(0), 1e-12);
+    const Eigen::Vector3d moment_about_joint = through_joint.tail<3>() - p0.cross(through_joint.head<3>());
+    EXPECT_NEAR(-axis0.dot(moment_about_joint), tau(0), 1e-12);
   }
 }
 
@@ -229,9 +229,9 @@ TEST(ArmModel, StaticBaseReactionIsWeightPlusContact) {
   const Vector6 r = model.baseReactionWrench(q, JointVector::Zero(), JointVector::Zero(), g, contact);
   EXPECT_TRUE(r.head<3>().isApprox(model.mass() * g + contact.head<3>(), 1e-12));
   const Eigen::Vector3d tip = model.toolPose(q).translation();
-  const Eigen::Vector3d expectedMoment =
+  const Eigen::Vector3d expected_moment =
       model.centerOfMass(q).cross(model.mass() * g) + tip.cross(contact.head<3>()) + contact.tail<3>();
-  EXPECT_LT((r.tail<3>() - expectedMoment).norm(), 1e-12);
+  EXPECT_LT((r.tail<3>() - expected_moment).norm(), 1e-12);
 }
 
 TEST(ArmModel, JacobianDotTimesQdotMatchesFiniteDifferences) {
@@ -271,9 +271,9 @@ TEST(ArmModel, PerCycleFunctionsDoNotAllocate) {
   q << 0.1, 0.2, 0.3, 0.4, 0.5;
   Kinematics k;
   // The counter works: a vector allocates.
-  const std::size_t beforeSanity = test::allocations();
+  const std::size_t before_sanity = test::allocations();
   std::vector<int> probe(10);
-  EXPECT_GT(test::allocations(), beforeSanity);
+  EXPECT_GT(test::allocations(), before_sanity);
 
   const std::size_t before = test::allocations();
   model.computeKinematics(q, q, k);
@@ -307,11 +307,11 @@ TEST(ArmModel, OnePassPlantEvaluationEqualsTheSeparateFunctions) {
     // From kinematics already computed: the same numbers.
     Kinematics kin;
     model.computeKinematics(q, qd, kin);
-    PlantEvaluation fromKin;
-    model.evaluatePlant(kin, qd, qdd, g, contact, fromKin);
-    EXPECT_LT((fromKin.reaction - e.reaction).norm(), 1e-12);
-    EXPECT_LT((fromKin.gravity_torques - e.gravity_torques).norm(), 1e-12);
-    EXPECT_LT((fromKin.composite.inertia - e.composite.inertia).norm(), 1e-12);
+    PlantEvaluation from_kin;
+    model.evaluatePlant(kin, qd, qdd, g, contact, from_kin);
+    EXPECT_LT((from_kin.reaction - e.reaction).norm(), 1e-12);
+    EXPECT_LT((from_kin.gravity_torques - e.gravity_torques).norm(), 1e-12);
+    EXPECT_LT((from_kin.composite.inertia - e.composite.inertia).norm(), 1e-12);
   }
   // Composite inertia: the static moment of the reaction under a rotation about the CoM equals
   // -I alpha (pure angular acceleration of the rigid arm, q fixed): check it through the
@@ -468,10 +468,10 @@ TEST(ArmModelErrors, JointLoopsAreRefusedBeforeUrdfdomBuildsItsTree) {
   ASSERT_FALSE(model.ok());
   EXPECT_NE(model.error().find("loop"), std::string::npos) << model.error();
   // A link below two parents is no loop: urdfdom's own check still decides about it.
-  const std::string twoParents = "<link name='shared'/>"
+  const std::string two_parents = "<link name='shared'/>"
                                  "<joint name='p1' type='fixed'><parent link='arm_base'/><child link='shared'/></joint>"
                                  "<joint name='p2' type='fixed'><parent link='tool_tip'/><child link='shared'/></joint></robot>";
-  model = ArmModel::fromString(shippedWith("</robot>", twoParents));
+  model = ArmModel::fromString(shippedWith("</robot>", two_parents));
   if (!model.ok()) {
     EXPECT_EQ(model.error().find("loop"), std::string::npos) << model.error();
   }

@@ -31,21 +31,21 @@ Status BatteryBalancer::setConfig(const BalancerConfig &config) {
   return status;
 }
 
-void BatteryBalancer::reset(double carriagePosition) {
-  position_ = std::clamp(std::isfinite(carriagePosition) ? carriagePosition : config_.neutral_position_m,
+void BatteryBalancer::reset(double carriage_position_m) {
+  position_ = std::clamp(std::isfinite(carriage_position_m) ? carriage_position_m : config_.neutral_position_m,
                          config_.stroke_min_m, config_.stroke_max_m);
   out_ = BalancerOutput{};
   out_.position = position_;
 }
 
-const BalancerOutput &BatteryBalancer::update(const Eigen::Vector3d &armComBody, const Eigen::Vector3d &gravityBody,
-                                              double dt) {
-  if (!armComBody.allFinite() || !gravityBody.allFinite() || !std::isfinite(dt) || dt < 0.0) {
+const BalancerOutput &BatteryBalancer::update(const Eigen::Vector3d &arm_com_body_m,
+                                              const Eigen::Vector3d &gravity_body_m_s2, double dt) {
+  if (!arm_com_body_m.allFinite() || !gravity_body_m_s2.allFinite() || !std::isfinite(dt) || dt < 0.0) {
     out_.hold = true;  // keep the carriage where it is
     out_.position = position_;
     return out_;
   }
-  const double xg = armComBody.x() - config_.arm_reference_com_m.x();
+  const double xg = arm_com_body_m.x() - config_.arm_reference_com_m.x();
   const double target = config_.neutral_position_m + config_.gain * xg;
   const double limited = std::clamp(target, config_.stroke_min_m, config_.stroke_max_m);
   const double maxStep = config_.max_speed_m_s * dt;
@@ -56,10 +56,10 @@ const BalancerOutput &BatteryBalancer::update(const Eigen::Vector3d &armComBody,
   out_.speed_limited = next != limited;
   position_ = next;
   out_.position = position_;
-  const Eigen::Vector3d firstMoment = config_.arm_mass_kg * (armComBody - config_.arm_reference_com_m) +
+  const Eigen::Vector3d first_moment = config_.arm_mass_kg * (arm_com_body_m - config_.arm_reference_com_m) +
                                       config_.battery_mass_kg * (position_ - config_.neutral_position_m) * Eigen::Vector3d::UnitX();
-  out_.residual_moment_kg_m = firstMoment.x();
-  out_.residual_torque_nm = firstMoment.cross(gravityBody);
+  out_.residual_moment_kg_m = first_moment.x();
+  out_.residual_torque_nm = first_moment.cross(gravity_body_m_s2);
   return out_;
 }
 

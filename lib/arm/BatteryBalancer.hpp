@@ -45,12 +45,13 @@ struct BalancerOutput {
 class BatteryBalancer {
 public:
   explicit BatteryBalancer(const BalancerConfig &config);
-  static double balancingGain(double armMass, double batteryMass) { return -armMass / batteryMass; }
+  static double balancingGain(double arm_mass_kg, double battery_mass_kg) { return -arm_mass_kg / battery_mass_kg; }
   Status setConfig(const BalancerConfig &config);
-  void reset(double carriagePosition);
-  // armComBody: arm centre of mass in the body frame [m]; gravityBody: gravity acceleration in
-  // the body frame [m/s²]; dt [s].
-  const BalancerOutput &update(const Eigen::Vector3d &armComBody, const Eigen::Vector3d &gravityBody, double dt);
+  void reset(double carriage_position_m);
+  // arm_com_body_m: arm centre of mass in the body frame; gravity_body_m_s2: gravity acceleration
+  // in the body frame; dt [s].
+  const BalancerOutput &update(const Eigen::Vector3d &arm_com_body_m, const Eigen::Vector3d &gravity_body_m_s2,
+                               double dt);
 
 private:
   BalancerConfig config_;

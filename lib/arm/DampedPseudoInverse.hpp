@@ -23,18 +23,18 @@ inline double smallestSingularValueOfGram(const Eigen::Matrix<double, kJoints, k
   return std::sqrt(std::max(eig.eigenvalues().minCoeff(), 0.0));
 }
 
-inline PseudoInverseResult dampedPseudoInverse(const Jacobian &j, double threshold, double maxDamping) {
+inline PseudoInverseResult dampedPseudoInverse(const Jacobian &j, double threshold, double max_damping) {
   using Matrix5 = Eigen::Matrix<double, kJoints, kJoints>;
   const Matrix5 jtj = j.transpose() * j;
-  const double sigmaMin = smallestSingularValueOfGram(jtj);
+  const double sigma_min = smallestSingularValueOfGram(jtj);
   double rho2 = 0.0;
-  if (sigmaMin < threshold) {
-    const double ratio = sigmaMin / threshold;
-    rho2 = (1.0 - ratio * ratio) * maxDamping * maxDamping;
+  if (sigma_min < threshold) {
+    const double ratio = sigma_min / threshold;
+    rho2 = (1.0 - ratio * ratio) * max_damping * max_damping;
   }
   PseudoInverseResult r;
   r.pinv = (jtj + rho2 * Matrix5::Identity()).ldlt().solve(j.transpose());
-  r.smallest_singular_value = sigmaMin;
+  r.smallest_singular_value = sigma_min;
   r.damping = std::sqrt(rho2);
   return r;
 }

@@ -91,9 +91,9 @@ const FtOutput &FtProcessor::update(const FtSample &s) {
         const double n = static_cast<double>(tare_count_);
         const Vector6 mean = tare_sum_ / n;
         const Vector6 variance = (tare_sum_squares_ / n - mean.cwiseProduct(mean)).cwiseMax(0.0) * (n / (n - 1.0));
-        const double forceStd = std::sqrt(variance.head<3>().maxCoeff());
-        const double torqueStd = std::sqrt(variance.tail<3>().maxCoeff());
-        if (forceStd > config_.tare_max_force_std_n || torqueStd > config_.tare_max_torque_std_nm) {
+        const double force_std = std::sqrt(variance.head<3>().maxCoeff());
+        const double torque_std = std::sqrt(variance.tail<3>().maxCoeff());
+        if (force_std > config_.tare_max_force_std_n || torque_std > config_.tare_max_torque_std_nm) {
           tare_state_ = TareState::RefusedNoisy;
         } else {
           previous_bias_ = bias_;
@@ -133,8 +133,8 @@ const FtOutput &FtProcessor::update(const FtSample &s) {
   return out_;
 }
 
-const FtOutput &FtProcessor::check(uint64_t nowUs) {
-  if (!have_sample_ || (nowUs > last_sample_us_ && 1e-6 * static_cast<double>(nowUs - last_sample_us_) > config_.stale_timeout_s)) {
+const FtOutput &FtProcessor::check(uint64_t now_us) {
+  if (!have_sample_ || (now_us > last_sample_us_ && 1e-6 * static_cast<double>(now_us - last_sample_us_) > config_.stale_timeout_s)) {
     out_.flags |= kFtStale;
     out_.valid = false;
   }

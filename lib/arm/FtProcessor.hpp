@@ -74,7 +74,7 @@ public:
   // A new sensor sample.
   const FtOutput &update(const FtSample &sample);
   // Called on the control tick: flags the data stale when no sample came for too long.
-  const FtOutput &check(uint64_t nowUs);
+  const FtOutput &check(uint64_t now_us);
   const FtOutput &output() const { return out_; }
 
   // Weight of the payload as seen by the sensor, for gravity g in the F/T frame.

@@ -22,13 +22,13 @@ Eigen::Vector3d gravityInSensor(const JointVector &q) { return model().ftPose(q)
 // The sensor: a constant offset plus what acts on its tool side (payload weight, contact).
 struct FakeSensor {
   Vector6 offset{(Vector6() << 1.2, -0.7, 2.5, 0.03, -0.02, 0.01).finished()};
-  Vector6 read(const JointVector &q, const Vector6 &contactAtSensor = Vector6::Zero()) const {
+  Vector6 read(const JointVector &q, const Vector6 &contact_at_sensor = Vector6::Zero()) const {
     const double m = model().ftPayload().mass;
     const Eigen::Vector3d c = model().ftPayload().com;
     const Eigen::Vector3d weight = m * gravityInSensor(q);
     Vector6 w;
     w << weight, c.cross(weight);
-    return offset + w + contactAtSensor;
+    return offset + w + contact_at_sensor;
   }
 };
 
@@ -38,14 +38,14 @@ JointVector poseB() { return (JointVector() << 0.4, 0.2, -0.9, 1.3, 1.1).finishe
 struct Feeder {
   FtProcessor &ft;
   uint64_t t{1'000'000};
-  uint64_t periodUs{1000};
-  const FtOutput &feed(const Vector6 &raw, const JointVector &q, double jointSpeed = 0.0) {
-    t += periodUs;
+  uint64_t period_us{1000};
+  const FtOutput &feed(const Vector6 &raw, const JointVector &q, double joint_speed = 0.0) {
+    t += period_us;
     FtSample s;
     s.timestamp_us = t;
     s.raw = raw;
     s.gravity = gravityInSensor(q);
-    s.joint_speed_rad_s = jointSpeed;
+    s.joint_speed_rad_s = joint_speed;
     return ft.update(s);
   }
 };
@@ -86,9 +86,9 @@ TEST(FtProcessor, SignConventionIsEnvironmentOnTool) {
   tare(f, sensor, poseA());
   // Pressing the probe on a surface: the surface pushes the tip back along -x of the probe, and
   // a 1 N sideways push at the tip (0.07 m ahead) is a +z moment at the sensor.
-  const double tipOffset = (model().ftPose(poseA()).inverse() * model().toolPose(poseA()).translation()).x();
+  const double tip_offset = (model().ftPose(poseA()).inverse() * model().toolPose(poseA()).translation()).x();
   Vector6 contact;
-  contact << -3.0, 1.0, 0.0, 0.0, 0.0, tipOffset * 1.0;
+  contact << -3.0, 1.0, 0.0, 0.0, 0.0, tip_offset * 1.0;
   FtOutput out;
   for (int i = 0; i < 500; ++i) out = f.feed(sensor.read(poseA(), contact), poseA());
   EXPECT_NEAR(out.wrench[0], -3.0 + FtConfig{}.force_deadband_n, 1e-6);  // compensated = raw - bias
@@ -129,24 +129,24 @@ TEST(FtProcessor, ReTareBlendsInWithoutAJump) {
   for (int i = 0; i < 500; ++i) f.feed(sensor.read(poseA()), poseA());
   ASSERT_NEAR(ft.output().wrench[2], 2.0, 1e-6);
   ft.startTare();
-  double previous = ft.output().wrench[2], worstStep = 0;
+  double previous = ft.output().wrench[2], worst_step = 0;
   for (int i = 0; i < 1500; ++i) {
     const double z = f.feed(sensor.read(poseA()), poseA()).wrench[2];
-    worstStep = std::max(worstStep, std::abs(z - previous));
+    worst_step = std::max(worst_step, std::abs(z - previous));
     previous = z;
   }
   EXPECT_NEAR(previous, 0.0, 1e-6);
-  EXPECT_LT(worstStep, 2.0 * 1e-3 / config.tare_blend_time_s * 1.01);  // spread over the blend time
+  EXPECT_LT(worst_step, 2.0 * 1e-3 / config.tare_blend_time_s * 1.01);  // spread over the blend time
 }
 
-double lowPassAt(double seconds, uint64_t periodUs) {
+double lowPassAt(double seconds, uint64_t period_us) {
   FtProcessor ft(model().ftPayload(), noDeadband());
-  Feeder f{ft, 1'000'000, periodUs};
+  Feeder f{ft, 1'000'000, period_us};
   FakeSensor sensor;
   tare(f, sensor, poseA());
   Vector6 step = Vector6::Zero();
   step[0] = 1.0;
-  const long n = std::lround(seconds * 1e6 / static_cast<double>(periodUs));
+  const long n = std::lround(seconds * 1e6 / static_cast<double>(period_us));
   double value = 0;
   for (long i = 0; i < n; ++i) value = f.feed(sensor.read(poseA(), step), poseA()).wrench[0];
   return value;

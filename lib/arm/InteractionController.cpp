@@ -37,9 +37,9 @@ Eigen::Matrix<double, N, 1> impedanceCorrection(const Eigen::Matrix<double, N, 1
   return (numerator.array() / denominator.array()).matrix();
 }
 
-Vector6 rotateToTask(const Eigen::Matrix3d &rTask, const Vector6 &baseVector) {
+Vector6 rotateToTask(const Eigen::Matrix3d &r_task, const Vector6 &base_vector) {
   Vector6 out;
-  out << rTask.transpose() * baseVector.head<3>(), rTask.transpose() * baseVector.tail<3>();
+  out << r_task.transpose() * base_vector.head<3>(), r_task.transpose() * base_vector.tail<3>();
   return out;
 }
 
@@ -118,10 +118,10 @@ Status InteractionController::setConfig(const InteractionConfig &config) {
   return status;
 }
 
-void InteractionController::reset(const JointVector &measuredPosition) {
-  q_ = measuredPosition;
+void InteractionController::reset(const JointVector &measured_position) {
+  q_ = measured_position;
   qd_.setZero();
-  initialised_ = measuredPosition.allFinite();
+  initialised_ = measured_position.allFinite();
   phase_ = InteractionPhase::Approach;
   last_requested_ = InteractionPhase::Approach;
   blend_ = 0.0;
@@ -153,7 +153,7 @@ const InteractionOutput &InteractionController::hold(std::string_view reason) {
   return out_;
 }
 
-void InteractionController::updateStiffnessEstimate(double approachPosition, double lambda) {
+void InteractionController::updateStiffnessEstimate(double approach_position, double lambda) {
   const double dt = target_.dt;
   // C_xx follows the estimate smoothly (in log k: the range spans three decades).
   const double smoothing = target_.stiffness_smoothing_s > 0.0 ? 1.0 - std::exp(-dt / target_.stiffness_smoothing_s) : 1.0;
@@ -167,13 +167,13 @@ void InteractionController::updateStiffnessEstimate(double approachPosition, dou
     // Touch = two consecutive samples above the threshold (a lone noise spike is not a touch).
     if (have_previous_ && lambda > target_.stiffness_min_force_n && previous_lambda_n_ > target_.stiffness_min_force_n) {
       touch_recorded_ = true;
-      touch_position_m_ = approachPosition;
+      touch_position_m_ = approach_position;
       touch_force_n_ = lambda;
     }
     return;
   }
   const double span = lambda - touch_force_n_;
-  const double travel = approachPosition - touch_position_m_;
+  const double travel = approach_position - touch_position_m_;
   if (span >= target_.stiffness_min_force_span_n && travel > 1e-9) {
     stiffness_n_m_ = std::clamp(span / travel, target_.stiffness_min_n_m, target_.stiffness_max_n_m);
   }
@@ -181,15 +181,15 @@ void InteractionController::updateStiffnessEstimate(double approachPosition, dou
 
 void InteractionController::updatePhase(const InteractionSetpoint &sp, double lambda) {
   const InteractionConfig &c = target_;
-  const bool newContactRequest =
+  const bool new_contact_request =
       sp.requested == InteractionPhase::Contact && last_requested_ != InteractionPhase::Contact;
   last_requested_ = sp.requested;
-  const double blendRate = c.blend_time_s > 0.0 ? c.dt / c.blend_time_s : 1.0;
-  const double lossBlendRate = c.contact_loss_blend_time_s > 0.0 ? c.dt / c.contact_loss_blend_time_s : 1.0;
+  const double blend_rate = c.blend_time_s > 0.0 ? c.dt / c.blend_time_s : 1.0;
+  const double loss_blend_rate = c.contact_loss_blend_time_s > 0.0 ? c.dt / c.contact_loss_blend_time_s : 1.0;
 
   switch (phase_) {
     case InteractionPhase::Approach:
-      if (sp.requested == InteractionPhase::Contact && (!contact_lost_ || newContactRequest)) {
+      if (sp.requested == InteractionPhase::Contact && (!contact_lost_ || new_contact_request)) {
         phase_ = InteractionPhase::Contact;
         contact_lost_ = false;
         contact_made_ = false;
@@ -197,14 +197,14 @@ void InteractionController::updatePhase(const InteractionSetpoint &sp, double la
         force_setpoint_n_ = std::max(lambda, 0.0);  // continue from the force already there
         stiffness_frozen_ = false;
         touch_recorded_ = false;
-        blend_rate_ = blendRate;
+        blend_rate_ = blend_rate;
       }
       break;
     case InteractionPhase::Contact:
       if (sp.requested != InteractionPhase::Contact) {
         phase_ = InteractionPhase::Retract;
         force_released_ = false;
-        blend_rate_ = blendRate;
+        blend_rate_ = blend_rate;
         break;
       }
       if (lambda >= c.contact_force_n) {
@@ -215,13 +215,13 @@ void InteractionController::updatePhase(const InteractionSetpoint &sp, double la
         phase_ = InteractionPhase::Approach;
         contact_lost_ = true;
         force_setpoint_n_ = 0.0;
-        blend_rate_ = lossBlendRate;
+        blend_rate_ = loss_blend_rate;
       }
       break;
     case InteractionPhase::Retract:
       if (sp.requested == InteractionPhase::Contact) {
         phase_ = InteractionPhase::Contact;
-        blend_rate_ = blendRate;
+        blend_rate_ = blend_rate;
         force_released_ = false;
       } else if (force_setpoint_n_ <= 0.0 && blend_ <= 0.0 && force_released_) {
         phase_ = InteractionPhase::Approach;
@@ -281,10 +281,10 @@ const InteractionOutput &InteractionController::update(const InteractionSetpoint
   const TaskMeasurement m = measureInTaskFrame(sp, in, kin);
   learnContact(sp, m);
 
-  const InteractionPhase phaseBefore = phase_;
+  const InteractionPhase phase_before = phase_;
   updatePhase(withAbort(sp, m.contact_wrench), m.lambda);
-  const Vector6 eApproach = approachAxisError(sp, m, phaseBefore);
-  const TaskCommand command = taskAcceleration(sp, m, eApproach);
+  const Vector6 e_approach = approachAxisError(sp, m, phase_before);
+  const TaskCommand command = taskAcceleration(sp, m, e_approach);
 
   const PseudoInverseResult pinv = weightedPseudoInverse(m.r_task, kin);
   const Vector6 demand = command.acceleration - rotateToTask(m.r_task, kin.jacobian_dot_qdot);
@@ -335,9 +335,9 @@ InteractionController::TaskMeasurement InteractionController::measureInTaskFrame
   m.error_rate = sp.desired_velocity - m.velocity;
 
   // Measured wrench: environment on tool at the F/T origin -> tool on environment at the tip.
-  const Eigen::Matrix3d rFt = kin.ft_pose.linear();
-  m.contact_base.head<3>() = rFt * in.ft_wrench.head<3>();
-  m.contact_base.tail<3>() = rFt * in.ft_wrench.tail<3>() + (kin.ft_pose.translation() - m.tip).cross(m.contact_base.head<3>());
+  const Eigen::Matrix3d r_ft = kin.ft_pose.linear();
+  m.contact_base.head<3>() = r_ft * in.ft_wrench.head<3>();
+  m.contact_base.tail<3>() = r_ft * in.ft_wrench.tail<3>() + (kin.ft_pose.translation() - m.tip).cross(m.contact_base.head<3>());
   m.contact_wrench = -rotateToTask(m.r_task, m.contact_base);
 
   m.lambda = (selections().sf_pinv * m.contact_wrench).value();
@@ -355,8 +355,8 @@ void InteractionController::learnContact(const InteractionSetpoint &sp, const Ta
     stiffness_frozen_ = true;
   }
   if (have_previous_) {
-    const double rawRate = (m.lambda - previous_lambda_n_) / c.dt;
-    lambda_rate_n_s_ += (1.0 - std::exp(-2.0 * M_PI * c.force_rate_cutoff_hz * c.dt)) * (rawRate - lambda_rate_n_s_);
+    const double raw_rate = (m.lambda - previous_lambda_n_) / c.dt;
+    lambda_rate_n_s_ += (1.0 - std::exp(-2.0 * M_PI * c.force_rate_cutoff_hz * c.dt)) * (raw_rate - lambda_rate_n_s_);
   }
   previous_lambda_n_ = m.lambda;
   previous_approach_position_m_ = m.approach_position;
@@ -365,8 +365,8 @@ void InteractionController::learnContact(const InteractionSetpoint &sp, const Ta
 
 // Latched abort on excessive contact wrench: force control backs off as in Retract until
 // clearAbort() (or reset()).
-InteractionSetpoint InteractionController::withAbort(const InteractionSetpoint &sp, const Vector6 &contactWrench) {
-  if (contactWrench.head<3>().norm() > target_.abort_force_n || contactWrench.tail<3>().norm() > target_.abort_torque_nm) {
+InteractionSetpoint InteractionController::withAbort(const InteractionSetpoint &sp, const Vector6 &contact_wrench) {
+  if (contact_wrench.head<3>().norm() > target_.abort_force_n || contact_wrench.tail<3>().norm() > target_.abort_torque_nm) {
     aborted_ = true;
   }
   InteractionSetpoint effective = sp;
@@ -380,65 +380,65 @@ InteractionSetpoint InteractionController::withAbort(const InteractionSetpoint &
 // reference then moves to the setpoint at the approach speed limit (no bump on release).
 // After a contact loss it stays where contact was lost while Contact is still requested.
 Vector6 InteractionController::approachAxisError(const InteractionSetpoint &sp, const TaskMeasurement &m,
-                                                 InteractionPhase phaseBefore) {
+                                                 InteractionPhase phase_before) {
   const InteractionConfig &c = target_;
-  const bool forceReleased = phase_ == InteractionPhase::Approach ||
+  const bool force_released = phase_ == InteractionPhase::Approach ||
                              (phase_ == InteractionPhase::Retract && force_released_);
-  if (!forceReleased) {
+  if (!force_released) {
     hold_approach_position_ = false;
-  } else if (!hold_approach_position_ && (blend_ > 0.0 || phaseBefore != phase_)) {
+  } else if (!hold_approach_position_ && (blend_ > 0.0 || phase_before != phase_)) {
     hold_approach_position_ = true;
     held_approach_position_m_ = m.approach_position;
     held_approach_rate_m_s_ = 0.0;
   }
-  Vector6 eApproach = m.error;
+  Vector6 e_approach = m.error;
   if (hold_approach_position_) {
     // Critically damped second-order reference (no kink at start or end), speed limited.
-    const double setpointPosition = (m.r_task.transpose() * sp.desired_tool.translation()).x();
+    const double setpoint_position = (m.r_task.transpose() * sp.desired_tool.translation()).x();
     if (!(contact_lost_ && sp.requested == InteractionPhase::Contact)) {
       const double omega = c.release_bandwidth_rad_s;
-      held_approach_rate_m_s_ += c.dt * (omega * omega * (setpointPosition - held_approach_position_m_) - 2.0 * omega * held_approach_rate_m_s_);
+      held_approach_rate_m_s_ += c.dt * (omega * omega * (setpoint_position - held_approach_position_m_) - 2.0 * omega * held_approach_rate_m_s_);
       held_approach_rate_m_s_ = std::clamp(held_approach_rate_m_s_, -c.release_speed_m_s, c.release_speed_m_s);
       held_approach_position_m_ += c.dt * held_approach_rate_m_s_;
     }
-    eApproach[0] = held_approach_position_m_ - m.approach_position;
-    if (phase_ == InteractionPhase::Approach && std::abs(setpointPosition - held_approach_position_m_) < 1e-5 &&
+    e_approach[0] = held_approach_position_m_ - m.approach_position;
+    if (phase_ == InteractionPhase::Approach && std::abs(setpoint_position - held_approach_position_m_) < 1e-5 &&
         std::abs(held_approach_rate_m_s_) < 1e-4) {
       hold_approach_position_ = false;
     }
   }
-  return eApproach;
+  return e_approach;
 }
 
 // The approach impedance (all six directions) blended into the parallel law by the phase's
 // blend weight, with the approach-axis speed limited while force control has any weight.
 InteractionController::TaskCommand InteractionController::taskAcceleration(const InteractionSetpoint &sp,
                                                                            const TaskMeasurement &m,
-                                                                           const Vector6 &eApproach) const {
+                                                                           const Vector6 &e_approach) const {
   const InteractionConfig &c = target_;
   const Selections &sel = selections();
   // Approach: impedance in all six directions (S_v = I).
-  const Vector6 aApproach =
-      sp.desired_acceleration + impedanceCorrection<6>(eApproach, m.error_rate, m.contact_wrench, gains_.mass,
+  const Vector6 a_approach =
+      sp.desired_acceleration + impedanceCorrection<6>(e_approach, m.error_rate, m.contact_wrench, gains_.mass,
                                                       gains_.damping, gains_.stiffness, c.dt, c.implicit_impedance);
   // Contact: the parallel law.
   const Eigen::Matrix<double, 5, 1> s5 = impedanceCorrection<5>(
       sel.sv_pinv * m.error, sel.sv_pinv * m.error_rate, sel.sv_pinv * m.contact_wrench, sel.sv_pinv * gains_.mass,
       sel.sv_pinv * gains_.damping, sel.sv_pinv * gains_.stiffness, c.dt, c.implicit_impedance);
-  const Vector6 aImpedance = sel.sv * (sel.sv_pinv * sp.desired_acceleration + s5);
+  const Vector6 a_impedance = sel.sv * (sel.sv_pinv * sp.desired_acceleration + s5);
   Matrix6 compliance = Matrix6::Zero();
   // Only C_xx survives (I − S_v S_v⁺) C S_f; it is scheduled on the estimated contact stiffness.
   compliance(0, 0) = gains_.loop_gain / scheduled_stiffness_n_m_;
-  const Vector6 forceErrorWrench = sel.sf * force_setpoint_n_ - m.contact_wrench;
-  const double forceLaw = gains_.force_p * (sel.sf_pinv * forceErrorWrench).value() - gains_.force_d * lambda_rate_n_s_;
-  const Vector6 aForce = (Matrix6::Identity() - sel.sv * sel.sv_pinv) * compliance * sel.sf * forceLaw;
+  const Vector6 force_error_wrench = sel.sf * force_setpoint_n_ - m.contact_wrench;
+  const double force_law = gains_.force_p * (sel.sf_pinv * force_error_wrench).value() - gains_.force_d * lambda_rate_n_s_;
+  const Vector6 a_force = (Matrix6::Identity() - sel.sv * sel.sv_pinv) * compliance * sel.sf * force_law;
 
   // Smoothstep: the blend weight starts and ends with zero slope (no kink in u).
   TaskCommand command;
   command.blend_weight = blend_ * blend_ * (3.0 - 2.0 * blend_);
   command.compliance = compliance(0, 0);
   const double w = command.blend_weight;
-  command.acceleration = (1.0 - w) * aApproach + w * (aImpedance + aForce);
+  command.acceleration = (1.0 - w) * a_approach + w * (a_impedance + a_force);
   if (w > 0.0) {
     const double next = m.velocity[0] + command.acceleration[0] * c.dt;
     if (std::abs(next) > c.approach_speed_limit_m_s) {
@@ -449,59 +449,59 @@ InteractionController::TaskCommand InteractionController::taskAcceleration(const
 }
 
 // J_W = W^½ J_task: the geometric Jacobian in the task frame, weighted.
-Jacobian InteractionController::weightedTaskJacobian(const Eigen::Matrix3d &rTask, const Jacobian &jacobian) const {
-  Jacobian jTask;
-  jTask << rTask.transpose() * jacobian.topRows<3>(), rTask.transpose() * jacobian.bottomRows<3>();
-  return target_.task_weights.cwiseSqrt().asDiagonal() * jTask;
+Jacobian InteractionController::weightedTaskJacobian(const Eigen::Matrix3d &r_task, const Jacobian &jacobian) const {
+  Jacobian j_task;
+  j_task << r_task.transpose() * jacobian.topRows<3>(), r_task.transpose() * jacobian.bottomRows<3>();
+  return target_.task_weights.cwiseSqrt().asDiagonal() * j_task;
 }
 
 // Weighted damped least squares in the task frame: u = J_W⁺ W^½ (a − J̇q̇).
-PseudoInverseResult InteractionController::weightedPseudoInverse(const Eigen::Matrix3d &rTask,
+PseudoInverseResult InteractionController::weightedPseudoInverse(const Eigen::Matrix3d &r_task,
                                                                  const Kinematics &kin) const {
-  return dampedPseudoInverse(weightedTaskJacobian(rTask, kin.jacobian), target_.singular_threshold, target_.max_damping);
+  return dampedPseudoInverse(weightedTaskJacobian(r_task, kin.jacobian), target_.singular_threshold, target_.max_damping);
 }
 
 // Double integration of u into the joint commands, within the velocity limits and the position
 // limits less the margin (a joint already beyond it may stay, never go further), and never deeper
 // into a singularity once σ_min is below reach_singular_value (the arm stops there instead).
 // Returns the acceleration actually applied.
-JointVector InteractionController::integrateWithinJointLimits(const JointVector &u, const Eigen::Matrix3d &rTask,
-                                                              double sigmaNow) {
+JointVector InteractionController::integrateWithinJointLimits(const JointVector &u, const Eigen::Matrix3d &r_task,
+                                                              double sigma_now) {
   const double dt = target_.dt;
   const JointLimits &limits = model_.limits();
-  JointVector qdNext = qd_ + u * dt;
-  JointVector qNext;
+  JointVector qd_next = qd_ + u * dt;
+  JointVector q_next;
   for (int i = 0; i < kJoints; ++i) {
-    qdNext[i] = std::clamp(qdNext[i], -limits.velocity[i], limits.velocity[i]);
+    qd_next[i] = std::clamp(qd_next[i], -limits.velocity[i], limits.velocity[i]);
     const double lo = std::min(limits.lower[i] + target_.joint_limit_margin_rad, q_[i]);
     const double hi = std::max(limits.upper[i] - target_.joint_limit_margin_rad, q_[i]);
-    qNext[i] = std::clamp(q_[i] + qdNext[i] * dt, lo, hi);
-    qdNext[i] = (qNext[i] - q_[i]) / dt;
+    q_next[i] = std::clamp(q_[i] + qd_next[i] * dt, lo, hi);
+    qd_next[i] = (q_next[i] - q_[i]) / dt;
   }
   reach_limited_ = false;
-  if (sigmaNow < 2.0 * target_.reach_singular_value) {  // far from it the check costs nothing
-    const double sigmaNext = taskSingularValue(rTask, qNext);
-    if (sigmaNext < target_.reach_singular_value && sigmaNext < sigmaNow) {
-      qNext = q_;
-      qdNext.setZero();
+  if (sigma_now < 2.0 * target_.reach_singular_value) {  // far from it the check costs nothing
+    const double sigma_next = taskSingularValue(r_task, q_next);
+    if (sigma_next < target_.reach_singular_value && sigma_next < sigma_now) {
+      q_next = q_;
+      qd_next.setZero();
       reach_limited_ = true;
     }
   }
-  const JointVector applied = (qdNext - qd_) / dt;
-  q_ = qNext;
-  qd_ = qdNext;
+  const JointVector applied = (qd_next - qd_) / dt;
+  q_ = q_next;
+  qd_ = qd_next;
   return applied;
 }
 
 // σ_min of the weighted task Jacobian at q (the one weightedPseudoInverse inverts).
-double InteractionController::taskSingularValue(const Eigen::Matrix3d &rTask, const JointVector &q) const {
-  const Jacobian jWeighted = weightedTaskJacobian(rTask, model_.jacobian(q));
-  return smallestSingularValueOfGram(jWeighted.transpose() * jWeighted);
+double InteractionController::taskSingularValue(const Eigen::Matrix3d &r_task, const JointVector &q) const {
+  const Jacobian j_weighted = weightedTaskJacobian(r_task, model_.jacobian(q));
+  return smallestSingularValueOfGram(j_weighted.transpose() * j_weighted);
 }
 
 void InteractionController::writeOutput(const InteractionInput &in, const Kinematics &kin, const TaskMeasurement &m,
                                         const TaskCommand &command, const JointVector &applied,
-                                        double smallestSingularValue) {
+                                        double smallest_singular_value) {
   const InteractionConfig &c = target_;
   const double w = command.blend_weight;
   out_.position = q_;
@@ -523,7 +523,7 @@ void InteractionController::writeOutput(const InteractionInput &in, const Kinema
                       m.lambda > c.stiffness_min_force_n;
   out_.contact_force_rate_n_s =
       loaded ? scheduled_stiffness_n_m_ * (m.r_task.transpose() * (kin.jacobian.topRows<3>() * qd_)).x() : 0.0;
-  out_.smallest_singular_value = smallestSingularValue;
+  out_.smallest_singular_value = smallest_singular_value;
   out_.reach_limited = reach_limited_;
   out_.tool_pose = kin.tool_pose;
   out_.task_error = m.error;

@@ -146,7 +146,7 @@ public:
   const InteractionConfig &config() const { return target_; }
 
   // Start (or resync) from measured joint positions; velocity state zeroed.
-  void reset(const JointVector &measuredPosition);
+  void reset(const JointVector &measured_position);
 
   void clearAbort() { aborted_ = false; }
 
@@ -185,17 +185,18 @@ private:
   TaskMeasurement measureInTaskFrame(const InteractionSetpoint &sp, const InteractionInput &in,
                                      const Kinematics &kin) const;
   void learnContact(const InteractionSetpoint &sp, const TaskMeasurement &m);
-  void updateStiffnessEstimate(double approachPosition, double lambda);
-  InteractionSetpoint withAbort(const InteractionSetpoint &sp, const Vector6 &contactWrench);
+  void updateStiffnessEstimate(double approach_position, double lambda);
+  InteractionSetpoint withAbort(const InteractionSetpoint &sp, const Vector6 &contact_wrench);
   void updatePhase(const InteractionSetpoint &sp, double lambda);
-  Vector6 approachAxisError(const InteractionSetpoint &sp, const TaskMeasurement &m, InteractionPhase phaseBefore);
-  TaskCommand taskAcceleration(const InteractionSetpoint &sp, const TaskMeasurement &m, const Vector6 &eApproach) const;
-  PseudoInverseResult weightedPseudoInverse(const Eigen::Matrix3d &rTask, const Kinematics &kin) const;
-  JointVector integrateWithinJointLimits(const JointVector &u, const Eigen::Matrix3d &rTask, double sigmaNow);
-  double taskSingularValue(const Eigen::Matrix3d &rTask, const JointVector &q) const;
-  Jacobian weightedTaskJacobian(const Eigen::Matrix3d &rTask, const Jacobian &jacobian) const;
+  Vector6 approachAxisError(const InteractionSetpoint &sp, const TaskMeasurement &m, InteractionPhase phase_before);
+  TaskCommand taskAcceleration(const InteractionSetpoint &sp, const TaskMeasurement &m,
+                               const Vector6 &e_approach) const;
+  PseudoInverseResult weightedPseudoInverse(const Eigen::Matrix3d &r_task, const Kinematics &kin) const;
+  JointVector integrateWithinJointLimits(const JointVector &u, const Eigen::Matrix3d &r_task, double sigma_now);
+  double taskSingularValue(const Eigen::Matrix3d &r_task, const JointVector &q) const;
+  Jacobian weightedTaskJacobian(const Eigen::Matrix3d &r_task, const Jacobian &jacobian) const;
   void writeOutput(const InteractionInput &in, const Kinematics &kin, const TaskMeasurement &m,
-                   const TaskCommand &command, const JointVector &applied, double smallestSingularValue);
+                   const TaskCommand &command, const JointVector &applied, double smallest_singular_value);
 
   const ArmModel &model_;
   InteractionConfig target_;

@@ -36,16 +36,16 @@ struct ContactSim {
     setpoint.desired_tool = tool;
     setpoint.requested = InteractionPhase::Contact;
     setpoint.desired_force_n = 3.5;
-    surfacePoint = tool.translation();
+    surface_point = tool.translation();
     normal = tool.linear().col(0);
   }
 
   // Environment on tool at the tip, base frame.
   Eigen::Vector3d contactForce() const {
     const Eigen::Vector3d tip = model().toolPose(q).translation();
-    const double penetration = (tip - surfacePoint).dot(normal);
+    const double penetration = (tip - surface_point).dot(normal);
     Eigen::Vector3d f = push;
-    if (surfacePresent && penetration > 0.0) {
+    if (surface_present && penetration > 0.0) {
       f -= stiffness * penetration * normal;
     }
     return f;
@@ -58,8 +58,8 @@ struct ContactSim {
     const Eigen::Vector3d f = contactForce();
     Vector6 w;
     w << ft.linear().transpose() * f, ft.linear().transpose() * (tip - ft.translation()).cross(f);
-    if (forceNoise > 0.0) {
-      std::normal_distribution<double> force(0.0, forceNoise), torque(0.0, 0.05 * forceNoise);
+    if (force_noise > 0.0) {
+      std::normal_distribution<double> force(0.0, force_noise), torque(0.0, 0.05 * force_noise);
       for (int i = 0; i < 6; ++i) w[i] += i < 3 ? force(rng) : torque(rng);
     }
     return w;
@@ -79,15 +79,15 @@ struct ContactSim {
   InteractionController controller;
   InteractionSetpoint setpoint;
   JointVector q;
-  Eigen::Vector3d surfacePoint, normal;
+  Eigen::Vector3d surface_point, normal;
   Eigen::Vector3d push{Eigen::Vector3d::Zero()};
-  bool surfacePresent{true};
-  double forceNoise{0.0};  // standard deviation of the F/T force noise [N]
+  bool surface_present{true};
+  double force_noise{0.0};  // standard deviation of the F/T force noise [N]
   std::mt19937 rng{42};
 };
 
 struct ForceResponse {
-  double steadyError{0}, overshoot{0}, settlingTime{0};
+  double steady_error{0}, overshoot{0}, settling_time{0};
 };
 
 ForceResponse runForceStep(double k, double duration = 6.0) {
@@ -95,23 +95,23 @@ ForceResponse runForceStep(double k, double duration = 6.0) {
   const double dt = sim.controller.config().dt;
   const int steps = static_cast<int>(duration / dt);
   ForceResponse r;
-  double peak = 0, lastOutside = 0, tail = 0;
-  int tailCount = 0;
+  double peak = 0, last_outside = 0, tail = 0;
+  int tail_count = 0;
   for (int i = 0; i < steps; ++i) {
     const auto &out = sim.step();
     EXPECT_FALSE(out.hold);
     const double f = sim.normalForce();
     const double t = (i + 1) * dt;
     peak = std::max(peak, f);
-    if (std::abs(f - 3.5) > 0.02 * 3.5) lastOutside = t;
+    if (std::abs(f - 3.5) > 0.02 * 3.5) last_outside = t;
     if (t > duration - 1.0) {
       tail += std::abs(f - 3.5);
-      ++tailCount;
+      ++tail_count;
     }
   }
-  r.steadyError = tail / tailCount;
+  r.steady_error = tail / tail_count;
   r.overshoot = std::max(0.0, peak - 3.5) / 3.5;
-  r.settlingTime = lastOutside;
+  r.settling_time = last_outside;
   return r;
 }
 
@@ -120,12 +120,12 @@ ForceResponse runForceStep(double k, double duration = 6.0) {
 TEST(Selection, ParallelLawAlgebra) {
   const ForceSelection sf = forceSelection();
   const ImpedanceSelection sv = impedanceSelection();
-  const Eigen::Matrix<double, 5, 6> svPinv = selectionPinv<5>(sv);
-  const Matrix6 pv = sv * svPinv;
+  const Eigen::Matrix<double, 5, 6> sv_pinv = selectionPinv<5>(sv);
+  const Matrix6 pv = sv * sv_pinv;
   EXPECT_TRUE((sf.transpose() * sv).isZero(0.0));
   EXPECT_TRUE((pv * pv - pv).isZero(1e-15));                          // idempotent
   EXPECT_TRUE(((Matrix6::Identity() - pv) * sf - sf).isZero(1e-15));  // force axis untouched
-  EXPECT_TRUE((svPinv * sf).isZero(0.0));
+  EXPECT_TRUE((sv_pinv * sf).isZero(0.0));
   EXPECT_TRUE((selectionPinv<1>(sf) * sf - Eigen::Matrix<double, 1, 1>::Identity()).isZero(1e-15));
   EXPECT_EQ(sf, Vector6::Unit(0));  // x of the task frame is the force axis
 }
@@ -151,10 +151,10 @@ class ContactStiffness : public ::testing::TestWithParam<double> {};
 TEST_P(ContactStiffness, ForceStepMeetsTheSpecification) {
   const ForceResponse r = runForceStep(GetParam());
   std::printf("k_e %.0e N/m: steady |F-3.5| %.4f N, overshoot %.1f %%, 2%% settling %.2f s\n", GetParam(),
-              r.steadyError, 100 * r.overshoot, r.settlingTime);
-  EXPECT_LE(r.steadyError, 0.05);
+              r.steady_error, 100 * r.overshoot, r.settling_time);
+  EXPECT_LE(r.steady_error, 0.05);
   EXPECT_LE(r.overshoot, 0.20);
-  EXPECT_LE(r.settlingTime, 2.0);
+  EXPECT_LE(r.settling_time, 2.0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Range, ContactStiffness, ::testing::Values(1e2, 1e3, 1e4, 1e5));
@@ -164,7 +164,7 @@ TEST(ContactStiffness, RobustToSensorNoise) {
   // the stiffness estimate (from noise-free commanded motion) stays usable.
   for (double k : {1e3, 1e4, 1e5}) {
     ContactSim sim(k);
-    sim.forceNoise = 0.02;
+    sim.force_noise = 0.02;
     double tail = 0;
     int n = 0;
     for (int i = 0; i < 1500; ++i) {
@@ -187,8 +187,8 @@ TEST(ContactStiffnessAnalysis, AFixedComplianceCannotCoverTheRange) {
   // Why C is scheduled: with C fixed for the middle of the range, the soft end is far too slow
   // and the stiff end loses its damping/stability (a = C·k_e spans 1000x).
   InteractionConfig fixed;
-  for (auto [tunedFor, k] : {std::pair{1e4, 1e2}, std::pair{1e2, 1e5}}) {
-    fixed.stiffness_min_n_m = fixed.stiffness_max_n_m = fixed.stiffness_initial_n_m = tunedFor;
+  for (auto [tuned_for, k] : {std::pair{1e4, 1e2}, std::pair{1e2, 1e5}}) {
+    fixed.stiffness_min_n_m = fixed.stiffness_max_n_m = fixed.stiffness_initial_n_m = tuned_for;
     ContactSim sim(k, fixed);
     double peak = 0, last = 0;
     for (int i = 0; i < 1500; ++i) {
@@ -196,8 +196,8 @@ TEST(ContactStiffnessAnalysis, AFixedComplianceCannotCoverTheRange) {
       peak = std::max(peak, sim.normalForce());
       last = sim.normalForce();
     }
-    const bool meetsSpec = std::abs(last - 3.5) <= 0.05 && peak <= 1.2 * 3.5;
-    EXPECT_FALSE(meetsSpec) << "C for " << tunedFor << ", k_e " << k << ": final " << last << " N, peak " << peak << " N";
+    const bool meets_spec = std::abs(last - 3.5) <= 0.05 && peak <= 1.2 * 3.5;
+    EXPECT_FALSE(meets_spec) << "C for " << tuned_for << ", k_e " << k << ": final " << last << " N, peak " << peak << " N";
   }
 }
 
@@ -215,7 +215,7 @@ double rotationalErrorGrowth(double dt, bool implicit) {
   config.dt = dt;
   config.implicit_impedance = implicit;
   ContactSim sim(0.0, config);
-  sim.surfacePresent = false;
+  sim.surface_present = false;
   sim.setpoint.requested = InteractionPhase::Approach;
   sim.setpoint.desired_tool.linear() = sim.setpoint.desired_tool.linear() * Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitX()).toRotationMatrix();
   double worst = 0, final = 0;
@@ -242,18 +242,18 @@ TEST(Discretisation, RotationalImpedanceStableAtTheConfiguredRateAndAt100Hz) {
 // --- phases ---
 
 struct SwitchRun {
-  double atSwitch{0};             // max |Δu| per step in the 40 ms after the switch request
-  double maxAccelerationStep{0};  // over the whole run
-  double maxPositionStep{0};
+  double at_switch{0};             // max |Δu| per step in the 40 ms after the switch request
+  double max_acceleration_step{0};  // over the whole run
+  double max_position_step{0};
 };
 
-SwitchRun approachThenContact(double blendTime) {
+SwitchRun approachThenContact(double blend_time) {
   InteractionConfig config;
-  config.blend_time_s = blendTime;
+  config.blend_time_s = blend_time;
   ContactSim sim(1e3, config);
   // Start 1 cm short of the surface, approaching it under the impedance, then switch.
-  sim.surfacePoint += 0.01 * sim.normal;
-  sim.setpoint.desired_tool.translation() = sim.surfacePoint;
+  sim.surface_point += 0.01 * sim.normal;
+  sim.setpoint.desired_tool.translation() = sim.surface_point;
   sim.setpoint.requested = InteractionPhase::Approach;
   std::vector<JointVector> u, q, around;
   for (int i = 0; i < 500; ++i) {
@@ -273,11 +273,11 @@ TEST(Phases, BlendedSwitchToContactHasNoStep) {
   const SwitchRun blended = approachThenContact(0.4);
   const SwitchRun instant = approachThenContact(0.0);
   std::printf("max |du| per step at the switch: blended %.4f, instant %.4f rad/s^2; whole run blended %.4f\n",
-              blended.atSwitch, instant.atSwitch, blended.maxAccelerationStep);
-  EXPECT_LT(blended.atSwitch, 0.1 * instant.atSwitch);
+              blended.at_switch, instant.at_switch, blended.max_acceleration_step);
+  EXPECT_LT(blended.at_switch, 0.1 * instant.at_switch);
   // The rest is the motion's own jerk (approach impedance, impact on the 1e3 N/m surface).
-  EXPECT_LT(blended.maxAccelerationStep, 0.1);
-  EXPECT_LT(blended.maxPositionStep, 1e-3);
+  EXPECT_LT(blended.max_acceleration_step, 0.1);
+  EXPECT_LT(blended.max_position_step, 1e-3);
 }
 
 TEST(Phases, RetractRampsTheForceDownThenReleases) {
@@ -285,20 +285,20 @@ TEST(Phases, RetractRampsTheForceDownThenReleases) {
   for (int i = 0; i < 750; ++i) sim.step();
   ASSERT_NEAR(sim.normalForce(), 3.5, 0.05);
   // Steady contact: the airframe carries the arm's weight plus the contact force on the tool.
-  const Eigen::Vector3d expectedReaction = model().mass() * Eigen::Vector3d(0, 0, 9.81) + sim.contactForce();
-  EXPECT_LT((sim.controller.output().base_reaction.head<3>() - expectedReaction).norm(), 1e-3);
+  const Eigen::Vector3d expected_reaction = model().mass() * Eigen::Vector3d(0, 0, 9.81) + sim.contactForce();
+  EXPECT_LT((sim.controller.output().base_reaction.head<3>() - expected_reaction).norm(), 1e-3);
   sim.setpoint.requested = InteractionPhase::Retract;
   // Retract pose: 2 cm back along the approach axis.
   sim.setpoint.desired_tool.translation() -= 0.02 * sim.normal;
   std::vector<JointVector> u;
-  double previousSetpoint = 3.5;
+  double previous_setpoint = 3.5;
   const double dt = sim.controller.config().dt;
   bool released = false;
   for (int i = 0; i < 1500; ++i) {
     const auto &out = sim.step();
     u.push_back(out.acceleration);
-    EXPECT_LE(previousSetpoint - out.force_setpoint_n, 2.0 * dt + 1e-12);  // ramps at the release rate
-    previousSetpoint = out.force_setpoint_n;
+    EXPECT_LE(previous_setpoint - out.force_setpoint_n, 2.0 * dt + 1e-12);  // ramps at the release rate
+    previous_setpoint = out.force_setpoint_n;
     if (out.force_setpoint_n > 0.0) {
       EXPECT_GT(out.blend, 0.999) << "force control released before F_D reached zero";
     }
@@ -309,7 +309,7 @@ TEST(Phases, RetractRampsTheForceDownThenReleases) {
   EXPECT_NEAR(sim.normalForce(), 0.0, 1e-9);
   EXPECT_LT(maxStep(u), 0.05);
   std::printf("retract: max |du| per step %.4f rad/s^2\n", maxStep(u));
-  const double back = (sim.model().toolPose(sim.q).translation() - sim.surfacePoint).dot(sim.normal);
+  const double back = (sim.model().toolPose(sim.q).translation() - sim.surface_point).dot(sim.normal);
   EXPECT_NEAR(back, -0.02, 2e-3);
 }
 
@@ -320,12 +320,12 @@ TEST_P(ContactLoss, SurfaceRemovedForceToZeroSmallExcursion) {
   for (int i = 0; i < 1000; ++i) sim.step();
   ASSERT_NEAR(sim.normalForce(), 3.5, 0.05);
   ASSERT_TRUE(sim.controller.output().contact);
-  const Eigen::Vector3d atLoss = sim.model().toolPose(sim.q).translation();
-  sim.surfacePresent = false;
+  const Eigen::Vector3d at_loss = sim.model().toolPose(sim.q).translation();
+  sim.surface_present = false;
   double excursion = 0;
   for (int i = 0; i < 1000; ++i) {
     sim.step();
-    excursion = std::max(excursion, (sim.model().toolPose(sim.q).translation() - atLoss).norm());
+    excursion = std::max(excursion, (sim.model().toolPose(sim.q).translation() - at_loss).norm());
   }
   const auto &out = sim.controller.output();
   std::printf("k_e %.0e: excursion after contact loss %.2f mm\n", GetParam(), 1e3 * excursion);
@@ -347,7 +347,7 @@ INSTANTIATE_TEST_SUITE_P(Range, ContactLoss, ::testing::Values(1e2, 1e3, 1e4, 1e
 // of it, flag it, come to rest, and leave the bound freely when the setpoint comes back.
 TEST(Reach, ASetpointOutOfReachStopsTheArmShortOfTheStretchSingularity) {
   ContactSim sim(1e4);
-  sim.surfacePresent = false;
+  sim.surface_present = false;
   sim.setpoint.requested = InteractionPhase::Approach;
   const Pose reachable = sim.setpoint.desired_tool;
   sim.setpoint.desired_tool.translation() += 0.25 * sim.normal;  // the arm reaches about 8 cm further
@@ -390,30 +390,30 @@ TEST(Contact, TangentialDriftUnderALateralPush) {
   sim.push = 0.5 * lateral;
   const double dt = sim.controller.config().dt;
   Eigen::Vector3d settled = start;
-  double worstForceError = 0;
+  double worst_force_error = 0;
   for (int i = 0; i < static_cast<int>(10.0 / dt); ++i) {
     sim.step();
     if (i == static_cast<int>(2.0 / dt)) settled = sim.model().toolPose(sim.q).translation();
-    worstForceError = std::max(worstForceError, std::abs(sim.normalForce() - 3.5));
+    worst_force_error = std::max(worst_force_error, std::abs(sim.normalForce() - 3.5));
   }
   const Eigen::Vector3d end = sim.model().toolPose(sim.q).translation();
   const double deflection = (end - start).dot(lateral);
   const double drift = (end - settled).norm();
   std::printf("lateral 0.5 N: static deflection %.2f mm (impedance 0.5/K_Pa = %.2f mm), drift 2-10 s %.3f mm, "
-              "max |F-3.5| %.3f N\n", 1e3 * deflection, 1e3 * 0.5 / 30.0, 1e3 * drift, worstForceError);
+              "max |F-3.5| %.3f N\n", 1e3 * deflection, 1e3 * 0.5 / 30.0, 1e3 * drift, worst_force_error);
   EXPECT_LE(drift, 0.005);
   EXPECT_GT(deflection, 0.0);  // the impedance yields in the direction of the push
-  EXPECT_LT(worstForceError, 0.1);
+  EXPECT_LT(worst_force_error, 0.1);
 }
 
 TEST(Contact, OverForceLatchesAnAbortThatBacksOff) {
   ContactSim sim(1e4);
   for (int i = 0; i < 750; ++i) sim.step();
   ASSERT_FALSE(sim.controller.output().aborted);
-  sim.surfacePoint -= 0.002 * sim.normal;  // the surface jumps 2 mm towards the tool: 20 N more
+  sim.surface_point -= 0.002 * sim.normal;  // the surface jumps 2 mm towards the tool: 20 N more
   sim.step();
   EXPECT_TRUE(sim.controller.output().aborted);
-  sim.surfacePoint += 0.002 * sim.normal;
+  sim.surface_point += 0.002 * sim.normal;
   for (int i = 0; i < 1500; ++i) sim.step();
   const auto &out = sim.controller.output();
   EXPECT_TRUE(out.aborted);  // latched although the force is back to normal
@@ -475,14 +475,14 @@ TEST(Inputs, InvalidConfigIsRefusedLoudly) {
   EXPECT_TRUE(validate(InteractionConfig{}).ok());
 }
 
-double lateralGainChangeStep(double filterTime) {
+double lateralGainChangeStep(double filter_time) {
   InteractionConfig config;
-  config.gain_filter_time_s = filterTime;
+  config.gain_filter_time_s = filter_time;
   ContactSim sim(1e4, config);
   const Eigen::Vector3d lateral = sim.setpoint.desired_tool.linear().col(1);
   sim.push = 0.5 * lateral;
   for (int i = 0; i < 1000; ++i) sim.step();
-  const double deflectionBefore = (sim.model().toolPose(sim.q).translation() - sim.surfacePoint).dot(lateral);
+  const double deflection_before = (sim.model().toolPose(sim.q).translation() - sim.surface_point).dot(lateral);
   InteractionConfig stiffer = config;
   stiffer.impedance_stiffness << 30, 60, 60, 0.2, 0.2, 0.2;
   stiffer.force_gain_p = 0.3;
@@ -490,7 +490,7 @@ double lateralGainChangeStep(double filterTime) {
   std::vector<JointVector> u;
   for (int i = 0; i < 1000; ++i) u.push_back(sim.step().acceleration);
   const Eigen::Vector3d tip = sim.model().toolPose(sim.q).translation();
-  EXPECT_LT((tip - sim.surfacePoint).dot(lateral), 0.75 * deflectionBefore);  // new stiffness in effect
+  EXPECT_LT((tip - sim.surface_point).dot(lateral), 0.75 * deflection_before);  // new stiffness in effect
   EXPECT_NEAR(sim.normalForce(), 3.5, 0.05);
   return maxStep(u);
 }
@@ -522,7 +522,7 @@ TEST(Signs, PressingTheProbeIsAPositiveContactForce) {
 
 TEST(Limits, JointPositionAndVelocityLimitsHold) {
   ContactSim sim(0.0);
-  sim.surfacePresent = false;
+  sim.surface_present = false;
   sim.setpoint.requested = InteractionPhase::Approach;
   sim.setpoint.desired_tool.translation() += Eigen::Vector3d(-0.2, 0.5, -0.4);  // out of reach
   const JointLimits &l = model().limits();

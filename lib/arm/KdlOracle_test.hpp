@@ -30,8 +30,8 @@ inline KDL::RigidBodyInertia toKdl(const urdf::InertialSharedPtr &in) {
 
 struct KdlArm {
   KDL::Chain chain;
-  std::vector<int> revoluteSegments;  // segment index of each moving joint
-  int ftSegment{-1};
+  std::vector<int> revolute_segments;  // segment index of each moving joint
+  int ft_segment{-1};
 };
 
 inline KdlArm toKdlChain(const std::string &path, const FrameNames &names = {}) {
@@ -47,18 +47,18 @@ inline KdlArm toKdlChain(const std::string &path, const FrameNames &names = {}) 
   for (const urdf::Link *link : links) {
     const urdf::Joint *joint = link->parent_joint.get();
     const KDL::Frame origin = toKdl(joint->parent_to_joint_origin_transform);
-    const KDL::Joint kdlJoint =
+    const KDL::Joint kdl_joint =
         joint->type == urdf::Joint::REVOLUTE
             ? KDL::Joint(joint->name, origin.p, origin.M * KDL::Vector(joint->axis.x, joint->axis.y, joint->axis.z),
                          KDL::Joint::RotAxis)
             : KDL::Joint(joint->name, KDL::Joint::None);
     if (joint->type == urdf::Joint::REVOLUTE) {
-      arm.revoluteSegments.push_back(static_cast<int>(arm.chain.getNrOfSegments()));
+      arm.revolute_segments.push_back(static_cast<int>(arm.chain.getNrOfSegments()));
     }
     if (link->name == names.ft_sensor) {
-      arm.ftSegment = static_cast<int>(arm.chain.getNrOfSegments());
+      arm.ft_segment = static_cast<int>(arm.chain.getNrOfSegments());
     }
-    arm.chain.addSegment(KDL::Segment(link->name, kdlJoint, origin, toKdl(link->inertial)));
+    arm.chain.addSegment(KDL::Segment(link->name, kdl_joint, origin, toKdl(link->inertial)));
   }
   return arm;
 }
