@@ -68,20 +68,20 @@ class ArmGeometryParams {
 };
 
 // Gravity acceleration in the body frame for attitude q (body -> NED).
-inline Eigen::Vector3d gravity_body(const Eigen::Quaterniond &q) {
+inline Eigen::Vector3d gravityBody(const Eigen::Quaterniond &q) {
   return q.conjugate() * Eigen::Vector3d(0.0, 0.0, kGravity);
 }
 
-inline Eigen::Quaterniond quat_from(const float q[4]) {
+inline Eigen::Quaterniond quatFrom(const float q[4]) {
   return Eigen::Quaterniond(static_cast<double>(q[0]), static_cast<double>(q[1]), static_cast<double>(q[2]),
                             static_cast<double>(q[3]));
 }
 
-inline void to_float(const Eigen::Vector3d &v, float out[3]) {
+inline void toFloat(const Eigen::Vector3d &v, float out[3]) {
   for (int k = 0; k < 3; ++k) out[k] = static_cast<float>(v(k));
 }
 
-inline void to_float(const Eigen::Quaterniond &q, float out[4]) {
+inline void toFloat(const Eigen::Quaterniond &q, float out[4]) {
   out[0] = static_cast<float>(q.w());
   out[1] = static_cast<float>(q.x());
   out[2] = static_cast<float>(q.y());

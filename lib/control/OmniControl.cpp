@@ -12,12 +12,12 @@ double clampd(double v, double lo, double hi) { return std::min(std::max(v, lo),
 
 // Anti-windup: may the integrator on this axis grow by `delta`? Not if the allocator left
 // force (or torque) unproduced in the direction the integrator pushes.
-bool may_integrate(double delta, double unallocated, double threshold) {
+bool mayIntegrate(double delta, double unallocated, double threshold) {
   return !(std::abs(unallocated) > threshold && delta * unallocated > 0.0);
 }
 
 // The unit contact axis along which feedback yields, or zero (none, or a malformed request).
-Eigen::Vector3d compliant_axis(const Setpoint &sp) {
+Eigen::Vector3d compliantAxis(const Setpoint &sp) {
   const double n = sp.compliant_axis.norm();
   const bool usable = n > 0.5 && n < 1.5 && std::isfinite(sp.compliant_scale) && sp.compliant_scale >= 0.0 &&
                       sp.compliant_scale < 1.0;
@@ -26,7 +26,7 @@ Eigen::Vector3d compliant_axis(const Setpoint &sp) {
 
 }  // namespace
 
-Eigen::Vector3d attitude_rate_setpoint(const Eigen::Quaterniond &q, const Eigen::Quaterniond &q_sp,
+Eigen::Vector3d attitudeRateSetpoint(const Eigen::Quaterniond &q, const Eigen::Quaterniond &q_sp,
                                        const Eigen::Vector3d &gain, const Eigen::Vector3d &max_rate) {
   Eigen::Quaterniond qe = q.conjugate() * q_sp;
   qe.normalize();
@@ -58,7 +58,7 @@ bool OmniController::update(const VehicleEstimate &est, const Setpoint &sp, cons
     if (std::isfinite(sp.position(k))) position_feedback(k) = pos_.pos_p(k) * (sp.position(k) - est.position(k));
     o.velocity_setpoint(k) = std::isfinite(sp.velocity(k)) ? sp.velocity(k) : 0.0;
   }
-  const Eigen::Vector3d axis = compliant_axis(sp);
+  const Eigen::Vector3d axis = compliantAxis(sp);
   const double yield = 1.0 - sp.compliant_scale;
   position_feedback -= yield * position_feedback.dot(axis) * axis;
   o.velocity_setpoint += position_feedback;
@@ -89,7 +89,7 @@ bool OmniController::update(const VehicleEstimate &est, const Setpoint &sp, cons
   for (int k = 0; k < 3; ++k) {
     const double delta = pos_.vel_i(k) * vel_err(k) * dt;
     // The integrator pushes force along +delta (world); the unallocated force is in newtons.
-    if (may_integrate(delta, unalloc_force_world(k), force_threshold)) {
+    if (mayIntegrate(delta, unalloc_force_world(k), force_threshold)) {
       vel_int_(k) = clampd(vel_int_(k) + delta, -pos_.integrator_limit, pos_.integrator_limit);
     }
     acc(k) = pos_.vel_p(k) * vel_err(k) + vel_int_(k) - pos_.vel_d(k) * acceleration(k) +
@@ -108,7 +108,7 @@ bool OmniController::update(const VehicleEstimate &est, const Setpoint &sp, cons
   o.force_body = R.transpose() * force_world - external_force_body;
 
   // Attitude P -> rate setpoint -> rate PID -> torque (with gyroscopic feed-forward).
-  o.rate_setpoint = attitude_rate_setpoint(est.attitude, sp.attitude, att_.att_p, att_.max_rate);
+  o.rate_setpoint = attitudeRateSetpoint(est.attitude, sp.attitude, att_.att_p, att_.max_rate);
   const Eigen::Vector3d &w = est.angular_velocity;
   const Eigen::Vector3d rate_err = o.rate_setpoint - w;
   const Eigen::Vector3d &rate_deriv = est.angular_acceleration;
@@ -116,7 +116,7 @@ bool OmniController::update(const VehicleEstimate &est, const Setpoint &sp, cons
   Eigen::Vector3d ang_acc;
   for (int k = 0; k < 3; ++k) {
     const double delta = att_.rate_i(k) * rate_err(k) * dt;
-    if (may_integrate(delta, unallocated(3 + k), 1e-3)) {
+    if (mayIntegrate(delta, unallocated(3 + k), 1e-3)) {
       rate_int_(k) = clampd(rate_int_(k) + delta, -att_.integrator_limit, att_.integrator_limit);
     }
     ang_acc(k) = att_.rate_p(k) * rate_err(k) + rate_int_(k) - att_.rate_d(k) * rate_deriv(k);

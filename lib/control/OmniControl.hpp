@@ -122,7 +122,7 @@ class OmniController {
 };
 
 // Rate setpoint from the attitude error, body frame: 2 K sign(w) vec(q^-1 q_sp), per axis.
-Eigen::Vector3d attitude_rate_setpoint(const Eigen::Quaterniond &q, const Eigen::Quaterniond &q_sp,
+Eigen::Vector3d attitudeRateSetpoint(const Eigen::Quaterniond &q, const Eigen::Quaterniond &q_sp,
                                        const Eigen::Vector3d &gain, const Eigen::Vector3d &max_rate);
 
 }  // namespace omnindt::control

@@ -38,7 +38,7 @@ struct Body {
   }
 };
 
-Setpoint hold_at(const Eigen::Vector3d &p, const Eigen::Quaterniond &q = Eigen::Quaterniond::Identity()) {
+Setpoint holdAt(const Eigen::Vector3d &p, const Eigen::Quaterniond &q = Eigen::Quaterniond::Identity()) {
   Setpoint sp;
   sp.position = p;
   sp.attitude = q;
@@ -54,7 +54,7 @@ TEST(OmniControl, HoverForceIsWeightAndTorqueZeroAtEquilibrium) {
   OmniController c;
   Output o;
   Body b;
-  ASSERT_TRUE(c.update(b.estimate(), hold_at(Eigen::Vector3d::Zero()), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+  ASSERT_TRUE(c.update(b.estimate(), holdAt(Eigen::Vector3d::Zero()), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
                        kNoUnallocated, kDt, o));
   EXPECT_NEAR(o.force_body.z(), -6.4 * 9.81, 1e-9);
   EXPECT_NEAR(o.force_body.head<2>().norm(), 0.0, 1e-12);
@@ -68,7 +68,7 @@ TEST(OmniControl, StepInPositionConvergesWithoutLargeOvershoot) {
   const Eigen::Vector3d target(3.0, -1.0, -1.5);
   double max_x = 0;
   for (int i = 0; i < 5000; ++i) {  // 10 s
-    ASSERT_TRUE(c.update(b.estimate(), hold_at(target), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), kNoUnallocated, kDt, o));
+    ASSERT_TRUE(c.update(b.estimate(), holdAt(target), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), kNoUnallocated, kDt, o));
     b.step(o, Eigen::Vector3d::Zero(), kDt);
     max_x = std::max(max_x, b.p.x());
   }
@@ -82,7 +82,7 @@ TEST(OmniControl, HoldsPositionWhilePitchedTwentyDegrees) {
   Output o;
   const Eigen::Quaterniond pitched(Eigen::AngleAxisd(20.0 * M_PI / 180.0, Eigen::Vector3d::UnitY()));
   for (int i = 0; i < 5000; ++i) {
-    ASSERT_TRUE(c.update(b.estimate(), hold_at(Eigen::Vector3d::Zero(), pitched), Eigen::Vector3d::Zero(),
+    ASSERT_TRUE(c.update(b.estimate(), holdAt(Eigen::Vector3d::Zero(), pitched), Eigen::Vector3d::Zero(),
                          Eigen::Vector3d::Zero(), kNoUnallocated, kDt, o));
     b.step(o, Eigen::Vector3d::Zero(), kDt);
   }
@@ -100,7 +100,7 @@ TEST(OmniControl, LateralDisturbanceIsRejectedWithTheBodyLevel) {
   Output o;
   const Eigen::Vector3d push(0.0, 10.0, 0.0);  // 10 N sideways, world
   for (int i = 0; i < 10000; ++i) {
-    ASSERT_TRUE(c.update(b.estimate(), hold_at(Eigen::Vector3d::Zero()), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+    ASSERT_TRUE(c.update(b.estimate(), holdAt(Eigen::Vector3d::Zero()), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
                          kNoUnallocated, kDt, o));
     b.step(o, push, kDt);
   }
@@ -115,7 +115,7 @@ TEST(OmniControl, FeedForwardCancelsAKnownExternalForceWithoutIntegrator) {
   Output o;
   const Eigen::Vector3d push_body(-3.5, 0.0, 0.0);  // the arm's reaction while it pushes forward
   for (int i = 0; i < 2000; ++i) {
-    ASSERT_TRUE(c.update(b.estimate(), hold_at(Eigen::Vector3d::Zero()), push_body, Eigen::Vector3d::Zero(),
+    ASSERT_TRUE(c.update(b.estimate(), holdAt(Eigen::Vector3d::Zero()), push_body, Eigen::Vector3d::Zero(),
                          kNoUnallocated, kDt, o));
     b.step(o, b.q * push_body, kDt);
   }
@@ -129,7 +129,7 @@ TEST(OmniControl, IntegratorFreezesWhileTheAllocatorCannotDeliver) {
   Output o;
   Eigen::Matrix<double, 6, 1> unallocated = Eigen::Matrix<double, 6, 1>::Zero();
   unallocated(0) = 5.0;  // the allocator left +x force unproduced
-  Setpoint sp = hold_at(Eigen::Vector3d(1.0, 0.0, 0.0));
+  Setpoint sp = holdAt(Eigen::Vector3d(1.0, 0.0, 0.0));
   for (int i = 0; i < 1000; ++i) {
     ASSERT_TRUE(c.update(b.estimate(), sp, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), unallocated, kDt, o));
   }
@@ -147,11 +147,11 @@ TEST(OmniControl, NonFiniteInputIsRefusedAndChangesNothing) {
   o.force_body = Eigen::Vector3d(1, 2, 3);
   VehicleEstimate e = b.estimate();
   e.position.x() = NAN;
-  EXPECT_FALSE(c.update(e, hold_at(Eigen::Vector3d::Zero()), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), kNoUnallocated, kDt, o));
-  Setpoint sp = hold_at(Eigen::Vector3d::Zero());
+  EXPECT_FALSE(c.update(e, holdAt(Eigen::Vector3d::Zero()), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), kNoUnallocated, kDt, o));
+  Setpoint sp = holdAt(Eigen::Vector3d::Zero());
   sp.attitude.coeffs()(0) = NAN;
   EXPECT_FALSE(c.update(b.estimate(), sp, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), kNoUnallocated, kDt, o));
-  EXPECT_FALSE(c.update(b.estimate(), hold_at(Eigen::Vector3d::Zero()), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), kNoUnallocated, 0.0, o));
+  EXPECT_FALSE(c.update(b.estimate(), holdAt(Eigen::Vector3d::Zero()), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), kNoUnallocated, 0.0, o));
   EXPECT_EQ(o.force_body, Eigen::Vector3d(1, 2, 3));
 }
 
@@ -172,8 +172,8 @@ TEST(OmniControl, AttitudeErrorTakesTheShortWay) {
   Eigen::Quaterniond sp_neg = sp;
   sp_neg.coeffs() *= -1.0;  // same rotation, other hemisphere
   const Eigen::Vector3d gain(1, 1, 1), max(10, 10, 10);
-  EXPECT_NEAR(attitude_rate_setpoint(q, sp, gain, max).z(), 2.0 * std::sin(0.15), 1e-12);
-  EXPECT_NEAR(attitude_rate_setpoint(q, sp_neg, gain, max).z(), 2.0 * std::sin(0.15), 1e-12);
+  EXPECT_NEAR(attitudeRateSetpoint(q, sp, gain, max).z(), 2.0 * std::sin(0.15), 1e-12);
+  EXPECT_NEAR(attitudeRateSetpoint(q, sp_neg, gain, max).z(), 2.0 * std::sin(0.15), 1e-12);
 }
 
 TEST(OmniControl, FeedbackYieldsAlongTheContactAxisOnly) {
@@ -184,7 +184,7 @@ TEST(OmniControl, FeedbackYieldsAlongTheContactAxisOnly) {
     OmniController c;
     Output o;
     Body b;
-    Setpoint sp = hold_at(Eigen::Vector3d(0.01, 0.01, 0.0));
+    Setpoint sp = holdAt(Eigen::Vector3d(0.01, 0.01, 0.0));
     sp.compliant_axis = axis;
     sp.compliant_scale = scale;
     EXPECT_TRUE(c.update(b.estimate(), sp, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), kNoUnallocated, kDt, o));

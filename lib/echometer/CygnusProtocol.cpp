@@ -9,7 +9,7 @@ namespace {
 
 constexpr uint32_t kPow10[] = {1, 10, 100, 1000, 10000};
 
-bool is_digit(uint8_t b) { return b >= '0' && b <= '9'; }
+bool isDigit(uint8_t b) { return b >= '0' && b <= '9'; }
 
 }  // namespace
 
@@ -117,7 +117,7 @@ void Parser::step(uint8_t b, uint64_t now_us, std::vector<GaugePacket> &out) {
       }
       if (b == ' ' && !seen_digit_) {
         ++digit_count_;
-      } else if (is_digit(b)) {
+      } else if (isDigit(b)) {
         seen_digit_ = true;
         digits_value_ = digits_value_ * 10 + static_cast<uint32_t>(b - '0');
         ++digit_count_;
@@ -148,7 +148,7 @@ void Parser::step(uint8_t b, uint64_t now_us, std::vector<GaugePacket> &out) {
       if (b == kEtb) {
         emit(now_us, out);
       } else {
-        reject(b == ' ' || is_digit(b) ? FrameError::kUnexpectedDigits : FrameError::kWrongTerminator);
+        reject(b == ' ' || isDigit(b) ? FrameError::kUnexpectedDigits : FrameError::kWrongTerminator);
       }
       return;
   }

@@ -20,7 +20,7 @@ using Bytes = std::vector<uint8_t>;
 
 constexpr uint8_t kHiMmRemote = 0xC2;  // Mark2+, high resolution, mm, low range, 0 echoes, remote
 
-Bytes reading_frame(uint8_t status, const std::string &digits) {
+Bytes readingFrame(uint8_t status, const std::string &digits) {
   Bytes b;
   b.reserve(digits.size() + 3);
   b.push_back(kSoh);
@@ -29,13 +29,13 @@ Bytes reading_frame(uint8_t status, const std::string &digits) {
   b.push_back(kEtb);
   return b;
 }
-Bytes no_reading_frame(uint8_t status) { return {kSoh, status, kEtb}; }
+Bytes noReadingFrame(uint8_t status) { return {kSoh, status, kEtb}; }
 Bytes cat(std::initializer_list<Bytes> parts) {
   Bytes all;
   for (const Bytes &p : parts) all.insert(all.end(), p.begin(), p.end());
   return all;
 }
-Bytes frame_bytes(const Frame &f) { return Bytes(f.span().begin(), f.span().end()); }
+Bytes frameBytes(const Frame &f) { return Bytes(f.span().begin(), f.span().end()); }
 
 std::vector<GaugePacket> parse(Parser &p, const Bytes &bytes, uint64_t t = 0) {
   std::vector<GaugePacket> out;
@@ -70,7 +70,7 @@ bool same(const GaugePacket &a, const GaugePacket &b) {
 
 // A stream of frames of every kind the gauge sends: both resolutions and units, both ranges, every
 // echo count, leading spaces, no-readings.
-Bytes reference_stream(size_t &frames) {
+Bytes referenceStream(size_t &frames) {
   const double values[] = {19.0 * 6400 / 5920, 5.0, 0.05, 99.99, 123.4, 12.7, 300.0};
   Bytes all;
   frames = 0;
@@ -80,11 +80,11 @@ Bytes reference_stream(size_t &frames) {
       for (const double v : values) {
         const auto f = encodeReading(v, static_cast<uint8_t>(frames % 4), s);
         if (!f) continue;
-        const Bytes b = frame_bytes(f.value());
+        const Bytes b = frameBytes(f.value());
         all.insert(all.end(), b.begin(), b.end());
         ++frames;
       }
-      const Bytes n = frame_bytes(encodeNoReading(s, static_cast<uint8_t>(frames % 4)));
+      const Bytes n = frameBytes(encodeNoReading(s, static_cast<uint8_t>(frames % 4)));
       all.insert(all.end(), n.begin(), n.end());
       ++frames;
     }
@@ -99,12 +99,12 @@ TEST(CygnusEncoder, ReadingHasTheExactBytes) {
   // 19.00 mm of steel (5920 m/s) as a 6400 m/s gauge reads it: 20.5405 mm, shown as 20.55.
   const auto f = encodeReading(19.0 * 6400.0 / 5920.0, 3, Settings{});
   ASSERT_TRUE(f) << f.error();
-  EXPECT_EQ(frame_bytes(f.value()), (Bytes{0x01, 0xCE, '2', '0', '5', '5', 0x17}));
+  EXPECT_EQ(frameBytes(f.value()), (Bytes{0x01, 0xCE, '2', '0', '5', '5', 0x17}));
 }
 
 TEST(CygnusEncoder, NoReadingHasTheExactBytes) {
-  EXPECT_EQ(frame_bytes(encodeNoReading(Settings{})), (Bytes{0x01, 0xC3, 0x17}));
-  EXPECT_EQ(frame_bytes(encodeNoReading(Settings{false, Units::kInch, false, true}, 2)), (Bytes{0x01, 0xA9, 0x17}));
+  EXPECT_EQ(frameBytes(encodeNoReading(Settings{})), (Bytes{0x01, 0xC3, 0x17}));
+  EXPECT_EQ(frameBytes(encodeNoReading(Settings{false, Units::kInch, false, true}, 2)), (Bytes{0x01, 0xA9, 0x17}));
 }
 
 TEST(CygnusEncoder, RoundsToTheResolutionAndSendsLeadingZerosAsSpaces) {
@@ -130,22 +130,22 @@ TEST(CygnusEncoder, AutoRangesValuesThatNeedFiveDigits) {
   const auto hi = encodeReading(123.456, 0, Settings{});
   ASSERT_TRUE(hi);
   EXPECT_TRUE(Status::unpack(hi.value().bytes[1]).high_range);
-  EXPECT_EQ(frame_bytes(hi.value()), (Bytes{0x01, 0xD2, '1', '2', '3', '5', 0x17}));
+  EXPECT_EQ(frameBytes(hi.value()), (Bytes{0x01, 0xD2, '1', '2', '3', '5', 0x17}));
   const auto edge = encodeReading(99.98, 0, Settings{});  // rounds to 100.00: needs the high range
   ASSERT_TRUE(edge);
-  EXPECT_EQ(frame_bytes(edge.value()), (Bytes{0x01, 0xD2, '1', '0', '0', '0', 0x17}));
+  EXPECT_EQ(frameBytes(edge.value()), (Bytes{0x01, 0xD2, '1', '0', '0', '0', 0x17}));
 }
 
 TEST(CygnusEncoder, InchReadings) {
   const auto f = encodeReading(0.748 * 25.4, 1, Settings{true, Units::kInch, true, true});
   ASSERT_TRUE(f);
-  EXPECT_EQ(frame_bytes(f.value()), (Bytes{0x01, 0xE6, ' ', '7', '4', '8', 0x17}));
+  EXPECT_EQ(frameBytes(f.value()), (Bytes{0x01, 0xE6, ' ', '7', '4', '8', 0x17}));
   const auto lo_res = encodeReading(0.748 * 25.4, 1, Settings{false, Units::kInch, true, true});
   ASSERT_TRUE(lo_res);
   EXPECT_EQ(std::string(lo_res.value().bytes.begin() + 2, lo_res.value().bytes.begin() + 6), " 750");  // 0.005 in steps
   const auto hi = encodeReading(12.5 * 25.4, 0, Settings{true, Units::kInch, true, true});
   ASSERT_TRUE(hi);
-  EXPECT_EQ(frame_bytes(hi.value()), (Bytes{0x01, 0xF2, '1', '2', '5', '0', 0x17}));
+  EXPECT_EQ(frameBytes(hi.value()), (Bytes{0x01, 0xF2, '1', '2', '5', '0', 0x17}));
 }
 
 TEST(CygnusEncoder, RefusesWhatTheGaugeCannotSend) {
@@ -169,7 +169,7 @@ TEST(CygnusEncoder, RoundTripsThroughTheParserForEverySetting) {
           EXPECT_EQ(u, Units::kInch) << "mm values up to 999.9 are representable: " << v;
           continue;
         }
-        const auto packets = parse(frame_bytes(f.value()));
+        const auto packets = parse(frameBytes(f.value()));
         ASSERT_EQ(packets.size(), 1u) << v;
         const GaugePacket &p = packets[0];
         EXPECT_TRUE(p.reading);
@@ -183,7 +183,7 @@ TEST(CygnusEncoder, RoundTripsThroughTheParserForEverySetting) {
         // Encoding what was decoded gives the same bytes: the quantisation is a fixed point.
         const auto again = encodeReading(p.thickness_mm, 2, s);
         ASSERT_TRUE(again);
-        EXPECT_EQ(frame_bytes(again.value()), frame_bytes(f.value())) << v;
+        EXPECT_EQ(frameBytes(again.value()), frameBytes(f.value())) << v;
       }
     }
   }
@@ -211,7 +211,7 @@ TEST(CygnusStatus, DecimalPointFollowsUnitsResolutionAndRange) {
       {0xB2, 12.34 * 25.4},   // inch, low res, high range
   };
   for (const Case &c : cases) {
-    const auto p = parse(reading_frame(c.status, "1234"));
+    const auto p = parse(readingFrame(c.status, "1234"));
     ASSERT_EQ(p.size(), 1u);
     EXPECT_NEAR(p[0].thickness_mm, c.mm, 1e-9) << std::hex << int(c.status);
   }
@@ -224,7 +224,7 @@ TEST(CygnusStatus, EveryStatusByteDecodesOrIsRejected) {
       Parser::Options o;
       o.accept_mark1 = accept_mark1;
       Parser parser(o);
-      const Bytes frame = (b & 1) ? no_reading_frame(status) : reading_frame(status, "1234");
+      const Bytes frame = (b & 1) ? noReadingFrame(status) : readingFrame(status, "1234");
       const auto p = parse(parser, frame);
       const Status s = Status::unpack(status);
       if (status == kSoh || status == kEtb || (!s.mark2 && !accept_mark1)) {
@@ -256,7 +256,7 @@ TEST(CygnusStatus, EveryStatusByteDecodesOrIsRejected) {
 
 TEST(CygnusCorpus, GoodPacketsSplitAtEveryOffset) {
   size_t frames = 0;
-  const Bytes stream = reference_stream(frames);
+  const Bytes stream = referenceStream(frames);
   ASSERT_GT(frames, 20u);
   const auto whole = parse(stream);
   ASSERT_EQ(whole.size(), frames);
@@ -289,7 +289,7 @@ TEST(CygnusCorpus, GoodPacketsSplitAtEveryOffset) {
 
 TEST(CygnusCorpus, NoiseBetweenPacketsIsSkippedAndCounted) {
   size_t frames = 0;
-  const Bytes clean = reference_stream(frames);
+  const Bytes clean = referenceStream(frames);
   const auto want = parse(clean);
   const Bytes noise{0x00, 0xFF, 'A', '5', ' ', '\r', '\n', 0x17, 0x80, 0xC2};
   Bytes noisy = noise;  // noise before the first packet too
@@ -309,10 +309,10 @@ TEST(CygnusCorpus, NoiseBetweenPacketsIsSkippedAndCounted) {
 }
 
 TEST(CygnusCorpus, WrongTerminatorDropsTheFrame) {
-  const Bytes good = reading_frame(kHiMmRemote, "1900");
+  const Bytes good = readingFrame(kHiMmRemote, "1900");
   for (const uint8_t t : {uint8_t{0x00}, uint8_t{0x18}, uint8_t{'0'}, uint8_t{' '}, uint8_t{0xFF}, uint8_t{0x03}}) {
     Parser p;
-    Bytes bad = reading_frame(kHiMmRemote, "2000");
+    Bytes bad = readingFrame(kHiMmRemote, "2000");
     bad.back() = t;
     const auto out = parse(p, cat({bad, good}));
     ASSERT_EQ(out.size(), 1u) << int(t);
@@ -323,14 +323,14 @@ TEST(CygnusCorpus, WrongTerminatorDropsTheFrame) {
   }
   // A no-reading frame with a wrong terminator, and a reading frame one digit too long.
   Parser p;
-  EXPECT_TRUE(same_packets(parse(p, cat({Bytes{kSoh, 0xC3, 0x00}, reading_frame(kHiMmRemote, "19000"), good})),
+  EXPECT_TRUE(same_packets(parse(p, cat({Bytes{kSoh, 0xC3, 0x00}, readingFrame(kHiMmRemote, "19000"), good})),
                            parse(good)));
   EXPECT_EQ(p.frameErrors(FrameError::kWrongTerminator), 2u);
 }
 
 TEST(CygnusCorpus, NoReadingPackets) {
   Parser p;
-  const auto out = parse(p, cat({no_reading_frame(0xC3), no_reading_frame(0xCF), no_reading_frame(0xE1)}));
+  const auto out = parse(p, cat({noReadingFrame(0xC3), noReadingFrame(0xCF), noReadingFrame(0xE1)}));
   ASSERT_EQ(out.size(), 3u);
   for (const GaugePacket &g : out) {
     EXPECT_FALSE(g.reading);
@@ -357,7 +357,7 @@ TEST(CygnusCorpus, DigitsWithLeadingSpaces) {
   };
   for (const Case &c : cases) {
     Parser p;
-    const auto out = parse(p, reading_frame(kHiMmRemote, c.digits));
+    const auto out = parse(p, readingFrame(kHiMmRemote, c.digits));
     if (std::isnan(c.mm)) {
       EXPECT_TRUE(out.empty()) << c.digits;
       EXPECT_EQ(p.frameErrors(c.why), 1u) << c.digits;
@@ -369,10 +369,10 @@ TEST(CygnusCorpus, DigitsWithLeadingSpaces) {
 }
 
 TEST(CygnusCorpus, NonDigitGarbageInsideAFrame) {
-  const Bytes good = reading_frame(kHiMmRemote, "1900");
+  const Bytes good = readingFrame(kHiMmRemote, "1900");
   for (const std::string &digits : std::vector<std::string>{"19a0", "1.90", "-190", "19\x7f" "0", std::string("19\0" "0", 4), "19\xff" "0", "+190"}) {
     Parser p;
-    const auto out = parse(p, cat({reading_frame(kHiMmRemote, digits), good}));
+    const auto out = parse(p, cat({readingFrame(kHiMmRemote, digits), good}));
     ASSERT_EQ(out.size(), 1u);
     EXPECT_DOUBLE_EQ(out[0].thickness_mm, 19.0);
     EXPECT_EQ(p.frameErrors(FrameError::kBadDigit), 1u);
@@ -382,16 +382,16 @@ TEST(CygnusCorpus, NonDigitGarbageInsideAFrame) {
 TEST(CygnusCorpus, SohInsideABrokenFrameStartsTheNextOne) {
   Parser p;
   const Bytes broken{kSoh, kHiMmRemote, '1', '9'};
-  auto out = parse(p, cat({broken, reading_frame(kHiMmRemote, "2000")}));
+  auto out = parse(p, cat({broken, readingFrame(kHiMmRemote, "2000")}));
   ASSERT_EQ(out.size(), 1u);
   EXPECT_DOUBLE_EQ(out[0].thickness_mm, 20.0);
   EXPECT_EQ(p.frameErrors(FrameError::kTruncated), 1u);
   // SOH in every position of a frame, each followed by a good frame.
   for (size_t pos = 1; pos < 7; ++pos) {
     Parser q;
-    Bytes f = reading_frame(kHiMmRemote, "2000");
+    Bytes f = readingFrame(kHiMmRemote, "2000");
     f.resize(pos);
-    out = parse(q, cat({f, Bytes{kSoh, kSoh}, reading_frame(kHiMmRemote, "1900")}));
+    out = parse(q, cat({f, Bytes{kSoh, kSoh}, readingFrame(kHiMmRemote, "1900")}));
     ASSERT_EQ(out.size(), 1u) << pos;
     EXPECT_DOUBLE_EQ(out[0].thickness_mm, 19.0);
     EXPECT_EQ(q.counters().bad_frames, 3u) << pos;  // the partial frame and the two lone SOHs
@@ -399,16 +399,16 @@ TEST(CygnusCorpus, SohInsideABrokenFrameStartsTheNextOne) {
 }
 
 TEST(CygnusCorpus, FrameShapeMustMatchTheStatus) {
-  const Bytes good = reading_frame(kHiMmRemote, "1900");
+  const Bytes good = readingFrame(kHiMmRemote, "1900");
   struct Case {
     Bytes bad;
     FrameError why;
   } cases[] = {
       {{kSoh, kHiMmRemote, kEtb}, FrameError::kMissingDigits},        // reading status, 3 bytes
       {{kSoh, kHiMmRemote, '1', '9', kEtb}, FrameError::kMissingDigits},  // short reading
-      {reading_frame(0xC3, "1900"), FrameError::kUnexpectedDigits},  // no-reading status, 7 bytes
+      {readingFrame(0xC3, "1900"), FrameError::kUnexpectedDigits},  // no-reading status, 7 bytes
       {{kSoh, kEtb, kEtb}, FrameError::kBadStatus},
-      {reading_frame(0x42, "1900"), FrameError::kMark1Status},
+      {readingFrame(0x42, "1900"), FrameError::kMark1Status},
   };
   for (const Case &c : cases) {
     Parser p;
@@ -420,7 +420,7 @@ TEST(CygnusCorpus, FrameShapeMustMatchTheStatus) {
 }
 
 TEST(CygnusCorpus, APartialFrameTimesOut) {
-  const Bytes f = reading_frame(kHiMmRemote, "1900");
+  const Bytes f = readingFrame(kHiMmRemote, "1900");
   const Bytes head(f.begin(), f.begin() + 4), tail(f.begin() + 4, f.end());
   {
     Parser p;  // rest within the timeout: one frame
@@ -446,7 +446,7 @@ TEST(CygnusCorpus, APartialFrameTimesOut) {
 
 TEST(CygnusCorpus, ResetDropsAPartialFrame) {
   Parser p;
-  const Bytes f = reading_frame(kHiMmRemote, "1900");
+  const Bytes f = readingFrame(kHiMmRemote, "1900");
   parse(p, Bytes(f.begin(), f.begin() + 4));
   p.reset();
   EXPECT_TRUE(parse(p, Bytes(f.begin() + 4, f.end())).empty());
@@ -472,7 +472,7 @@ TEST(CygnusProperty, GarbageBetweenPacketsNeverForgesOrLosesAPacket) {
       const double mm = 0.5 + static_cast<double>(rng() % 100000) * 0.002;
       f = encodeReading(mm, static_cast<uint8_t>(rng() % 4), s).value();
     }
-    const Bytes b = frame_bytes(f);
+    const Bytes b = frameBytes(f);
     const auto p = parse(b);
     ASSERT_EQ(p.size(), 1u);
     sent.push_back(p[0]);

@@ -17,7 +17,7 @@ using namespace omnindt::echometer;
 
 constexpr size_t kBytes = 1 << 16;
 
-std::vector<uint8_t> frames_stream() {
+std::vector<uint8_t> framesStream() {
   std::vector<uint8_t> s;
   std::mt19937_64 rng(1);
   while (s.size() < kBytes) {
@@ -31,14 +31,14 @@ std::vector<uint8_t> frames_stream() {
   return s;
 }
 
-std::vector<uint8_t> random_stream() {
+std::vector<uint8_t> randomStream() {
   std::vector<uint8_t> s(kBytes);
   std::mt19937_64 rng(2);
   for (uint8_t &b : s) b = static_cast<uint8_t>(rng());
   return s;
 }
 
-void run_parser(benchmark::State &state, GaugeParser &parser, const std::vector<uint8_t> &stream) {
+void runParser(benchmark::State &state, GaugeParser &parser, const std::vector<uint8_t> &stream) {
   std::vector<GaugePacket> out;
   out.reserve(kBytes / 3 + 1);
   uint64_t t = 0;
@@ -51,7 +51,7 @@ void run_parser(benchmark::State &state, GaugeParser &parser, const std::vector<
 }
 
 void BM_Memcpy(benchmark::State &state) {
-  const auto stream = frames_stream();
+  const auto stream = framesStream();
   std::vector<uint8_t> dst(stream.size());
   for (auto _ : state) {
     std::memcpy(dst.data(), stream.data(), stream.size());
@@ -64,19 +64,19 @@ BENCHMARK(BM_Memcpy);
 
 void BM_CygnusFrames(benchmark::State &state) {
   cygnus::Parser p;
-  run_parser(state, p, frames_stream());
+  runParser(state, p, framesStream());
 }
 BENCHMARK(BM_CygnusFrames);
 
 void BM_CygnusRandomBytes(benchmark::State &state) {
   cygnus::Parser p;
-  run_parser(state, p, random_stream());
+  runParser(state, p, randomStream());
 }
 BENCHMARK(BM_CygnusRandomBytes);
 
 void BM_InterfaceFrames(benchmark::State &state) {
   auto p = makeParser("cygnus").value();
-  run_parser(state, *p, frames_stream());
+  runParser(state, *p, framesStream());
 }
 BENCHMARK(BM_InterfaceFrames);
 

@@ -18,7 +18,7 @@ namespace omnindt::echometer {
 
 namespace {
 
-std::string errno_text(const std::string &what) { return what + ": " + std::strerror(errno); }
+std::string errnoText(const std::string &what) { return what + ": " + std::strerror(errno); }
 
 // Points link_path at target, replacing an existing symbolic link atomically (a stale one from a
 // killed run) and refusing to replace anything else.
@@ -29,9 +29,9 @@ Status makeLink(const std::string &target, const std::string &link_path) {
   }
   const std::string tmp = link_path + ".tmp" + std::to_string(getpid());
   ::unlink(tmp.c_str());
-  if (::symlink(target.c_str(), tmp.c_str()) != 0) return Status::failure(errno_text("symlink " + tmp));
+  if (::symlink(target.c_str(), tmp.c_str()) != 0) return Status::failure(errnoText("symlink " + tmp));
   if (::rename(tmp.c_str(), link_path.c_str()) != 0) {
-    const Status failed = Status::failure(errno_text("rename to " + link_path));
+    const Status failed = Status::failure(errnoText("rename to " + link_path));
     ::unlink(tmp.c_str());
     return failed;
   }
@@ -43,17 +43,17 @@ Status makeLink(const std::string &target, const std::string &link_path) {
 Expected<std::unique_ptr<PseudoTerminal>> PseudoTerminal::create(const std::string &link_path) {
   using R = Expected<std::unique_ptr<PseudoTerminal>>;
   const int master = posix_openpt(O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-  if (master < 0) return R::failure(errno_text("posix_openpt"));
+  if (master < 0) return R::failure(errnoText("posix_openpt"));
   char name[128];
   if (grantpt(master) != 0 || unlockpt(master) != 0 || ptsname_r(master, name, sizeof(name)) != 0) {
-    const std::string e = errno_text("grantpt/unlockpt/ptsname");
+    const std::string e = errnoText("grantpt/unlockpt/ptsname");
     ::close(master);
     return R::failure(e);
   }
   const int slave = ::open(name, O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
   termios t{};
   if (slave < 0 || tcgetattr(slave, &t) != 0) {
-    const std::string e = errno_text(name);
+    const std::string e = errnoText(name);
     if (slave >= 0) ::close(slave);
     ::close(master);
     return R::failure(e);
@@ -62,7 +62,7 @@ Expected<std::unique_ptr<PseudoTerminal>> PseudoTerminal::create(const std::stri
   // readable before a newline; with echo on, the bytes would pile up on the master side.
   cfmakeraw(&t);
   if (tcsetattr(slave, TCSANOW, &t) != 0) {
-    const std::string e = errno_text("tcsetattr");
+    const std::string e = errnoText("tcsetattr");
     ::close(slave);
     ::close(master);
     return R::failure(e);
@@ -103,7 +103,7 @@ PseudoTerminal::WriteResult PseudoTerminal::write(std::span<const uint8_t> bytes
     } else if (n < 0 && errno == EINTR) {
       continue;
     } else {
-      if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK) r.error = errno_text("write " + slave_path_);
+      if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK) r.error = errnoText("write " + slave_path_);
       break;
     }
   }

@@ -12,7 +12,7 @@ namespace omnindt::echometer {
 
 namespace {
 
-speed_t speed_constant(int baud) {
+speed_t speedConstant(int baud) {
   switch (baud) {
     case 1200: return B1200;
     case 2400: return B2400;
@@ -26,26 +26,26 @@ speed_t speed_constant(int baud) {
   }
 }
 
-std::string errno_text(const char *what) { return std::string(what) + ": " + std::strerror(errno); }
+std::string errnoText(const char *what) { return std::string(what) + ": " + std::strerror(errno); }
 
 Status configureLine(int fd, int baud) {
   termios t{};
-  if (tcgetattr(fd, &t) != 0) return Status::failure(errno_text("tcgetattr"));
+  if (tcgetattr(fd, &t) != 0) return Status::failure(errnoText("tcgetattr"));
   cfmakeraw(&t);                                   // no echo, no line editing, no CR/NL mapping, 8 bits
   t.c_cflag &= ~static_cast<tcflag_t>(PARENB | CSTOPB | CSIZE | CRTSCTS);
   t.c_cflag |= CS8 | CLOCAL | CREAD;               // 8N1, ignore modem lines
   t.c_iflag &= ~static_cast<tcflag_t>(IXON | IXOFF | IXANY);  // 0x11/0x13 are data, not flow control
   t.c_cc[VMIN] = 1;                                // with O_NONBLOCK: EAGAIN when empty, 0 = hang-up
   t.c_cc[VTIME] = 0;
-  const speed_t speed = speed_constant(baud);
-  if (cfsetispeed(&t, speed) != 0 || cfsetospeed(&t, speed) != 0) return Status::failure(errno_text("cfsetspeed"));
-  if (tcsetattr(fd, TCSANOW, &t) != 0) return Status::failure(errno_text("tcsetattr"));  // TCSANOW: keep what arrived
+  const speed_t speed = speedConstant(baud);
+  if (cfsetispeed(&t, speed) != 0 || cfsetospeed(&t, speed) != 0) return Status::failure(errnoText("cfsetspeed"));
+  if (tcsetattr(fd, TCSANOW, &t) != 0) return Status::failure(errnoText("tcsetattr"));  // TCSANOW: keep what arrived
   return Status::success();
 }
 
 }  // namespace
 
-bool SerialPort::baudSupported(int baud) { return speed_constant(baud) != B0; }
+bool SerialPort::baudSupported(int baud) { return speedConstant(baud) != B0; }
 
 Expected<SerialPort> SerialPort::open(const std::string &path, int baud) {
   using R = Expected<SerialPort>;
@@ -54,7 +54,7 @@ Expected<SerialPort> SerialPort::open(const std::string &path, int baud) {
   }
   // O_NONBLOCK also keeps open() itself from waiting for carrier on a modem line.
   const int fd = ::open(path.c_str(), O_RDONLY | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0) return R::failure(errno_text(path.c_str()));
+  if (fd < 0) return R::failure(errnoText(path.c_str()));
   if (!isatty(fd)) {
     ::close(fd);
     return R::failure(path + ": not a serial device (terminal)");
@@ -100,10 +100,10 @@ SerialPort::ReadResult SerialPort::read(std::span<uint8_t> buffer) {
     if (r.bytes > 0) break;
     if (n == 0 || errno == EIO || errno == ENXIO || errno == ENODEV) {
       r.status = ReadStatus::kHangUp;
-      r.error = n == 0 ? path_ + ": hang-up" : errno_text(path_.c_str());
+      r.error = n == 0 ? path_ + ": hang-up" : errnoText(path_.c_str());
     } else {
       r.status = ReadStatus::kError;
-      r.error = errno_text(path_.c_str());
+      r.error = errnoText(path_.c_str());
     }
     return r;
   }

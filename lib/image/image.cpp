@@ -51,7 +51,7 @@ constexpr long long kMaxAirframeId = 9999999;
 constexpr double kMinSpeed = 1e-3;
 constexpr double kMaxSpeed = 1e4;
 
-bool parse_options(int argc, char **argv, ImageOptions &o, bool lockstep_default) {
+bool parseOptions(int argc, char **argv, ImageOptions &o, bool lockstep_default) {
   o.realtime = !lockstep_default;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -101,7 +101,7 @@ bool parse_options(int argc, char **argv, ImageOptions &o, bool lockstep_default
 }
 
 // `airframe load [id]` / `airframe list`: airframe files are ROMFS/init.d/airframes/<id>_<name>.
-int airframe_command(platform::Shell &sh, const platform::Args &args, const std::string &romfs, int board_default) {
+int airframeCommand(platform::Shell &sh, const platform::Args &args, const std::string &romfs, int board_default) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::path(romfs) / "init.d" / "airframes";
   if (args.size() >= 2 && args[1] == "list") {
@@ -145,7 +145,7 @@ int airframe_command(platform::Shell &sh, const platform::Args &args, const std:
 
 // Interactive lockstep: let virtual time follow the wall clock (times speed) while waiting for
 // a line on stdin.
-int interactive_lockstep(platform::Shell &sh, platform::LockstepExecutor &exec, double speed) {
+int interactiveLockstep(platform::Shell &sh, platform::LockstepExecutor &exec, double speed) {
   std::string line;
   hrt_abstime wall_prev = platform::wall_time_us();
   sh.out() << "omnindt> " << std::flush;
@@ -227,7 +227,7 @@ void Image::addSystemCommands() {
   const std::string romfs = options_.romfs;
   const int board_default = board_.default_airframe;
   shell.add_command("airframe", "load or list airframe files", [romfs, board_default](platform::Shell &sh, const platform::Args &a) {
-    return airframe_command(sh, a, romfs, board_default);
+    return airframeCommand(sh, a, romfs, board_default);
   });
 }
 
@@ -313,7 +313,7 @@ int Image::run() {
         wall_prev = wall_now;
       }
     });
-    return interactive_lockstep(*shell_, *lockstep_, options_.speed);
+    return interactiveLockstep(*shell_, *lockstep_, options_.speed);
   }
   return shell_->run_interactive(std::cin, terminal);
 }
@@ -323,7 +323,7 @@ int image_main(int argc, char **argv, const BoardDescription &board) {
   // reports and survives, rather than kill the flight stack.
   ::signal(SIGXFSZ, SIG_IGN);
   ImageOptions opt;
-  if (!parse_options(argc, argv, opt, board.lockstep_by_default)) {
+  if (!parseOptions(argc, argv, opt, board.lockstep_by_default)) {
     std::cerr << kUsage;
     return 2;
   }

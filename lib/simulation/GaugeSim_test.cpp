@@ -23,7 +23,7 @@ GaugeContactTruth pressing(double force, double misalignment_deg = 0.0) {
   t.surface_normal_ned = -Eigen::Vector3d::UnitX();
   return t;
 }
-GaugeContactTruth free_air() {
+GaugeContactTruth freeAir() {
   GaugeContactTruth t;
   t.in_contact = false;
   return t;
@@ -33,7 +33,7 @@ GaugeContactTruth free_air() {
 uint64_t prime(GaugeSim &g, uint64_t t, uint32_t id) {
   const Status accepted = g.command({id, true, 1.0}, t);
   EXPECT_TRUE(accepted) << accepted.error();
-  const GaugeContactTruth air = free_air();
+  const GaugeContactTruth air = freeAir();
   for (int i = 0; i < 110; ++i) g.update(t += 10 * kMs, &air);
   return t;
 }
@@ -44,7 +44,7 @@ TEST(GaugeSim, CouplesOnlyWithGelForceInBandAndAlignment) {
   const GaugeContactTruth press = pressing(3.5);
   g.update(t += 10 * kMs, &press);
   EXPECT_EQ(g.coupling(t), Coupling::kNoGel);
-  const GaugeContactTruth air = free_air();
+  const GaugeContactTruth air = freeAir();
   g.update(t += 10 * kMs, &air);
   EXPECT_EQ(g.coupling(t), Coupling::kNoContact);
   g.wipeGel();
@@ -141,7 +141,7 @@ TEST(GaugeSim, ADoseLastsTheConfiguredContactsAndBouncesCountOnce) {
   c.gel_uses = 2;
   GaugeSim g{c};
   uint64_t t = prime(g, 0, 1);
-  const GaugeContactTruth press = pressing(3.5), air = free_air();
+  const GaugeContactTruth press = pressing(3.5), air = freeAir();
   auto contact = [&](int bounces) {
     for (int b = 0; b <= bounces; ++b) {  // touch-downs 20 ms apart merge into one contact
       for (int i = 0; i < 5; ++i) g.update(t += 10 * kMs, &press);

@@ -15,7 +15,7 @@ using arm::Pose;
 using arm::Vector6;
 using Eigen::Vector3d;
 
-arm::InteractionConfig interaction_config_from(double rate_hz, double ma_t, double ma_r, double kpa_t, double kpa_r,
+arm::InteractionConfig interactionConfigFrom(double rate_hz, double ma_t, double ma_r, double kpa_t, double kpa_r,
                                                double kda_t, double kda_r, double kpf, double kdf, double c_gain) {
   arm::InteractionConfig c;
   c.dt = 1.0 / rate_hz;
@@ -60,7 +60,7 @@ std::unique_ptr<ArmController> ArmController::create(platform::Shell &, const pl
 
 arm::InteractionConfig ArmController::buildConfig() const {
   auto d = [](float v) { return static_cast<double>(v); };
-  arm::InteractionConfig c = interaction_config_from(
+  arm::InteractionConfig c = interactionConfigFrom(
       param_rate_.get(), d(param_ma_t_.get()), d(param_ma_r_.get()), d(param_kpa_t_.get()), d(param_kpa_r_.get()),
       d(param_kda_t_.get()), d(param_kda_r_.get()), d(param_kpf_.get()), d(param_kdf_.get()), d(param_c_gain_.get()));
   c.stiffness_initial_n_m = d(param_k_init_.get());
@@ -118,10 +118,10 @@ void ArmController::Run() {
   }
   vehicle_attitude_s att;
   if (attitude_sub_.update(&att)) {
-    const Eigen::Quaterniond q = armmod::quat_from(att.q);
+    const Eigen::Quaterniond q = armmod::quatFrom(att.q);
     if (q.coeffs().allFinite() && q.norm() > 0.5) attitude_ = q.normalized();
   }
-  const Vector3d gravity_base = mount_.linear().transpose() * armmod::gravity_body(attitude_);
+  const Vector3d gravity_base = mount_.linear().transpose() * armmod::gravityBody(attitude_);
 
   mode_ = setpoint_.timestamp != 0 ? setpoint_.mode : arm_setpoint_s::MODE_IDLE;
   if (mode_ > arm_setpoint_s::MODE_HOLD) mode_ = arm_setpoint_s::MODE_HOLD;  // unknown mode: safest is to hold
@@ -170,7 +170,7 @@ void ArmController::Run() {
   if (mode_ == arm_setpoint_s::MODE_HOME) {
     sp.desired_tool = model_->toolPose(home_);
   } else {
-    const Eigen::Quaterniond q = armmod::quat_from(setpoint_.q);
+    const Eigen::Quaterniond q = armmod::quatFrom(setpoint_.q);
     sp.desired_tool.linear() = q.norm() > 0.5 ? q.normalized().toRotationMatrix()
                                              : Eigen::Matrix3d::Constant(std::numeric_limits<double>::quiet_NaN());
     sp.desired_tool.translation() = armmod::vec3(setpoint_.position);
@@ -278,17 +278,17 @@ void ArmController::publish(hrt_abstime now, hrt_abstime sample, const arm::Inte
   s.timestamp_sample = sample;
   s.mode = mode_;
   s.phase = static_cast<uint8_t>(out.phase);
-  armmod::to_float(tool.translation(), s.ee_position);
-  armmod::to_float(Eigen::Quaterniond(tool.linear()), s.ee_q);
+  armmod::toFloat(tool.translation(), s.ee_position);
+  armmod::toFloat(Eigen::Quaterniond(tool.linear()), s.ee_q);
   s.force_setpoint = static_cast<float>(out.force_setpoint_n);
   s.contact_force = static_cast<float>(out.contact_force_n);
   s.force_error = static_cast<float>(out.force_error_n);
   s.blend = static_cast<float>(out.blend);
   s.stiffness_estimate = static_cast<float>(out.stiffness_estimate_n_m);
   s.x_g = static_cast<float>(com_body.x());
-  armmod::to_float(com_body, s.com_body);
-  armmod::to_float(f_all, s.reaction_force);
-  armmod::to_float(m_all, s.reaction_torque);
+  armmod::toFloat(com_body, s.com_body);
+  armmod::toFloat(f_all, s.reaction_force);
+  armmod::toFloat(m_all, s.reaction_torque);
   s.sigma_min = static_cast<float>(out.smallest_singular_value);
   s.contact = out.contact;
   s.contact_lost = out.contact_lost;
@@ -300,12 +300,12 @@ void ArmController::publish(hrt_abstime now, hrt_abstime sample, const arm::Inte
   external_wrench_feedforward_s w{};
   w.timestamp = now;
   w.timestamp_sample = sample;
-  armmod::to_float(f_ff, w.force);
-  armmod::to_float(m_ff, w.torque);
+  armmod::toFloat(f_ff, w.force);
+  armmod::toFloat(m_ff, w.torque);
   // In contact the base should yield along the approach axis: the wall holds it there and the
   // force loop owns the force (omni_control scales its feedback along it by OC_CONT_SCL).
   const bool pushing = fresh && out.phase != arm::InteractionPhase::Approach && out.blend > 0.5 && out.contact;
-  armmod::to_float(pushing ? Vector3d(mount_.linear() * out.tool_pose.linear().col(0)) : Vector3d::Zero(), w.compliant_axis);
+  armmod::toFloat(pushing ? Vector3d(mount_.linear() * out.tool_pose.linear().col(0)) : Vector3d::Zero(), w.compliant_axis);
   w.valid = fresh && f_ff.allFinite() && m_ff.allFinite();
   wrench_ff_pub_.publish(w);
 }
@@ -351,8 +351,8 @@ int ArmController::custom_command(platform::Shell &shell, const platform::Args &
   }
   if (s.mode == arm_setpoint_s::MODE_IDLE || s.mode == arm_setpoint_s::MODE_HOME) shell_pose_latched_ = false;
   s.timestamp = hrt_absolute_time();
-  armmod::to_float(Eigen::Vector3d(shell_pose_.translation()), s.position);
-  armmod::to_float(Eigen::Quaterniond(shell_pose_.linear()), s.q);
+  armmod::toFloat(Eigen::Vector3d(shell_pose_.translation()), s.position);
+  armmod::toFloat(Eigen::Quaterniond(shell_pose_.linear()), s.q);
   s.force = static_cast<float>(force);
   shell_setpoint_stamp_ = s.timestamp;
   shell_setpoint_pub_.publish(s);

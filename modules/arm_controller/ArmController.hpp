@@ -36,7 +36,7 @@ namespace omnindt {
 using namespace time_literals;
 
 // The module's parameters as the law's configuration (dt from ARM_RATE_HZ).
-arm::InteractionConfig interaction_config_from(double rate_hz, double ma_t, double ma_r, double kpa_t, double kpa_r,
+arm::InteractionConfig interactionConfigFrom(double rate_hz, double ma_t, double ma_r, double kpa_t, double kpa_r,
                                                double kda_t, double kda_r, double kpf, double kdf, double c_gain);
 
 class ArmController final : public platform::ModuleBase, public platform::ScheduledWorkItem, public ModuleParams {

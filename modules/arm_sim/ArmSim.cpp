@@ -158,7 +158,7 @@ void ArmSim::Run() {
     body_.position_m = armmod::vec3(o.position);
     body_.velocity_m_s = armmod::vec3(o.velocity);
     body_.angular_velocity_rad_s = armmod::vec3(o.angular_velocity);
-    const Eigen::Quaterniond q = armmod::quat_from(o.q);
+    const Eigen::Quaterniond q = armmod::quatFrom(o.q);
     if (q.coeffs().allFinite() && q.norm() > 0.5) body_.attitude = q.normalized();
     have_truth_ = true;
   }
@@ -200,20 +200,20 @@ void ArmSim::publish(hrt_abstime now, bool ft_ready) {
   const sim::ContactTruth &c = p.contact();
   sim_arm_body_load_s l{};
   l.timestamp = now;
-  armmod::to_float(b.force_n, l.force);
-  armmod::to_float(b.torque_nm, l.torque);
-  armmod::to_float(b.point_m, l.point);
+  armmod::toFloat(b.force_n, l.force);
+  armmod::toFloat(b.torque_nm, l.torque);
+  armmod::toFloat(b.point_m, l.point);
   l.arm_mass = static_cast<float>(b.arm.mass);
-  armmod::to_float(b.arm.com, l.arm_com);
+  armmod::toFloat(b.arm.com, l.arm_com);
   for (int i = 0; i < 9; ++i) l.arm_inertia[i] = static_cast<float>(b.arm.inertia(i / 3, i % 3));
   l.carriage_mass = static_cast<float>(b.carriage_mass_kg);
-  armmod::to_float(b.carriage_com_m, l.carriage_com);
+  armmod::toFloat(b.carriage_com_m, l.carriage_com);
   l.carriage_position = static_cast<float>(b.carriage_x_m);
-  armmod::to_float(c.force_ned_n, l.contact_force);
+  armmod::toFloat(c.force_ned_n, l.contact_force);
   l.contact_normal_force = static_cast<float>(c.normal_force_n);
-  armmod::to_float(c.tip_ned_m, l.tip_position);
-  armmod::to_float(c.probe_axis_ned, l.probe_axis);
-  armmod::to_float(p.surface().normal_ned, l.surface_normal);
+  armmod::toFloat(c.tip_ned_m, l.tip_position);
+  armmod::toFloat(c.probe_axis_ned, l.probe_axis);
+  armmod::toFloat(p.surface().normal_ned, l.surface_normal);
   l.penetration = static_cast<float>(c.penetration_m);
   l.in_contact = c.in_contact;
   l.surface_enabled = p.surface().enabled;

@@ -84,13 +84,13 @@ void BatteryBalancerModule::Run() {
   status_sub_.update(&status_);
   vehicle_attitude_s att;
   if (attitude_sub_.update(&att)) {
-    const Eigen::Quaterniond q = armmod::quat_from(att.q);
+    const Eigen::Quaterniond q = armmod::quatFrom(att.q);
     if (q.coeffs().allFinite() && q.norm() > 0.5) attitude_ = q.normalized();
   }
   const bool fresh = status_.timestamp != 0 && now - status_.timestamp <= static_cast<hrt_abstime>(param_tmo_.get()) * 1000u;
   const Vector3d com = armmod::vec3(status_.com_body);
   if (fresh && com.allFinite()) {
-    out_ = balancer_->update(com, armmod::gravity_body(attitude_), dt);
+    out_ = balancer_->update(com, armmod::gravityBody(attitude_), dt);
   } else {
     out_.hold = true;  // no arm information: the carriage stays where it is
   }
@@ -100,7 +100,7 @@ void BatteryBalancerModule::Run() {
   c.position_setpoint = static_cast<float>(out_.position);
   c.target = static_cast<float>(out_.target);
   c.x_g = static_cast<float>(com.x());
-  armmod::to_float(out_.residual_torque_nm, c.residual_torque);
+  armmod::toFloat(out_.residual_torque_nm, c.residual_torque);
   c.residual_moment = static_cast<float>(out_.residual_moment_kg_m);
   c.stroke_limited = out_.stroke_limited;
   c.speed_limited = out_.speed_limited;
@@ -109,7 +109,7 @@ void BatteryBalancerModule::Run() {
 
   external_wrench_feedforward_s w{};
   w.timestamp = w.timestamp_sample = now;
-  armmod::to_float(out_.residual_torque_nm, w.torque);
+  armmod::toFloat(out_.residual_torque_nm, w.torque);
   w.valid = fresh && !out_.hold && out_.residual_torque_nm.allFinite();
   wrench_ff_pub_.publish(w);
 }

@@ -182,7 +182,7 @@ void Commander::Run() {
   if (failure_sub_.update(&failure)) inputs_.failed_rotor_mask = failure.motor_failure_mask;
   vehicle_attitude_s att;
   if (attitude_sub_.update(&att)) {
-    const Eigen::Quaterniond q = armmod::quat_from(att.q);
+    const Eigen::Quaterniond q = armmod::quatFrom(att.q);
     if (q.coeffs().allFinite() && q.norm() > 0.5) {
       attitude_ = q.normalized();
       have_attitude_ = true;
@@ -194,7 +194,7 @@ void Commander::Run() {
     inputs_.arm_contact = arm.contact;
     inputs_.arm_contact_force_n = arm.contact_force;
     // The probe's x axis (out of the tip) in NED: tool -> arm base -> body -> NED.
-    const Eigen::Quaterniond tool = armmod::quat_from(arm.ee_q);
+    const Eigen::Quaterniond tool = armmod::quatFrom(arm.ee_q);
     inputs_.approach_axis_valid = false;
     if (have_attitude_ && tool.coeffs().allFinite() && tool.norm() > 0.5) {
       const Eigen::Vector3d axis =

@@ -41,7 +41,7 @@ Expected<Echometer::Options> parseOptions(const platform::Args &args) {
   return o;
 }
 
-echometer::ParserOptions parser_options(int gap_ms) {
+echometer::ParserOptions parserOptions(int gap_ms) {
   echometer::ParserOptions o;
   o.frame_timeout_us = static_cast<uint64_t>(gap_ms) * 1000u;
   return o;
@@ -84,7 +84,7 @@ std::unique_ptr<Echometer> Echometer::create(platform::Shell &, const platform::
 
 void Echometer::updateParams() {
   ModuleParams::updateParams();
-  parser_->configure(parser_options(param_gap_.get()));
+  parser_->configure(parserOptions(param_gap_.get()));
   if (param_poll_.get() != poll_ms_) {
     poll_ms_ = param_poll_.get();
     ScheduleOnInterval(static_cast<hrt_abstime>(poll_ms_) * 1000u);

@@ -94,7 +94,7 @@ void FtSensor::Run() {
   }
   vehicle_attitude_s att;
   if (attitude_sub_.update(&att)) {
-    const Eigen::Quaterniond q = armmod::quat_from(att.q);
+    const Eigen::Quaterniond q = armmod::quatFrom(att.q);
     if (q.coeffs().allFinite() && q.norm() > 0.5) attitude_ = q.normalized();
   }
 
@@ -117,7 +117,7 @@ void FtSensor::Run() {
     }
     // Gravity in the F/T frame: body attitude, mounting rotation, F/T frame from the joints.
     const Eigen::Matrix3d r_base_ft = model_->ftPose(q_).linear();
-    s.gravity = (mount_.linear() * r_base_ft).transpose() * armmod::gravity_body(attitude_);
+    s.gravity = (mount_.linear() * r_base_ft).transpose() * armmod::gravityBody(attitude_);
     s.joint_speed_rad_s = joint_speed_;
     publish(processor_->update(s), raw.timestamp_sample);
     ++samples_;

@@ -20,7 +20,7 @@ constexpr const char *kUsage =
     "  wipe                removes the gel from the probe tip\n"
     "  truth <truth.yaml> | off   per-point true thickness of an inspection plan's structure\n";
 
-const char *mode_name(GaugeSimModule::Mode m) {
+const char *modeName(GaugeSimModule::Mode m) {
   switch (m) {
     case GaugeSimModule::Mode::kOk: return "ok";
     case GaugeSimModule::Mode::kSilent: return "silent";
@@ -251,13 +251,13 @@ int GaugeSimModule::truthCommand(platform::Shell &shell, const platform::Args &a
   };
   const auto truth = sortie::loadTruth(path);
   if (!truth) return refuse(truth.error());
-  const std::string planPath = truth.value().plan.empty() || truth.value().plan[0] == '/'
+  const std::string plan_path = truth.value().plan.empty() || truth.value().plan[0] == '/'
                                    ? truth.value().plan
                                    : (std::filesystem::path(path).parent_path() / truth.value().plan).string();
-  const auto plan = sortie::loadPlan(planPath);
+  const auto plan = sortie::loadPlan(plan_path);
   if (!plan) return refuse(plan.error());
   std::vector<std::pair<Eigen::Vector3d, double>> points;
-  for (const auto &[id, mm] : truth.value().thickness) {
+  for (const auto &[id, mm] : truth.value().thickness_mm) {
     bool found = false;
     for (const sortie::PlanPoint &p : plan.value().points) {
       if (p.id == id) {
@@ -265,7 +265,7 @@ int GaugeSimModule::truthCommand(platform::Shell &shell, const platform::Args &a
         found = true;
       }
     }
-    if (!found) return refuse(path + ": point '" + id + "' is not in " + planPath);
+    if (!found) return refuse(path + ": point '" + id + "' is not in " + plan_path);
   }
   truth_ = truth.value();
   truth_points_ = std::move(points);
@@ -283,7 +283,7 @@ int GaugeSimModule::custom_command(platform::Shell &shell, const platform::Args 
   if (c == "ok" || c == "silent" || c == "garbage") {
     if (args.size() != 2) return shell.usage("gauge_sim", kUsage);
     mode_ = c == "ok" ? Mode::kOk : c == "silent" ? Mode::kSilent : Mode::kGarbage;
-    OMNI_INFO("gauge_sim: line %s", mode_name(mode_));
+    OMNI_INFO("gauge_sim: line %s", modeName(mode_));
     return 0;
   }
   if (c == "thickness") {
@@ -314,7 +314,7 @@ void GaugeSimModule::print_status(std::ostream &out) const {
                 "coupling: %s (force %.3f N, misalignment %.2f deg); gel %s, %d uses left, %.3f ml towards the next "
                 "dose, %u contacts\n"
                 "pump: %s, command %u, ran %.2f s, reservoir %.2f ml%s, %u doses\n",
-                pty_->linkPath().c_str(), pty_->slavePath().c_str(), mode_name(mode_),
+                pty_->linkPath().c_str(), pty_->slavePath().c_str(), modeName(mode_),
                 static_cast<double>(param_rate_.get()), static_cast<unsigned long long>(readings_),
                 static_cast<unsigned long long>(no_readings_), static_cast<unsigned long long>(garbage_bytes_),
                 static_cast<unsigned long long>(bytes_), static_cast<unsigned long long>(dropped_),

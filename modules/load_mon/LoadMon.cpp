@@ -18,13 +18,13 @@ namespace {
 
 using namespace time_literals;
 
-hrt_abstime process_cpu_us() {
+hrt_abstime processCpuUs() {
   timespec ts{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return static_cast<hrt_abstime>(ts.tv_sec) * 1000000ULL + static_cast<hrt_abstime>(ts.tv_nsec) / 1000ULL;
 }
 
-float resident_mib() {
+float residentMib() {
   std::ifstream statm("/proc/self/statm");
   long pages_total = 0, pages_resident = 0;
   if (!(statm >> pages_total >> pages_resident)) return 0.f;
@@ -47,23 +47,23 @@ class LoadMon final : public platform::ModuleBase, public platform::ScheduledWor
 
  private:
   void start() {
-    cpu_prev_ = process_cpu_us();
+    cpu_prev_ = processCpuUs();
     wall_prev_ = platform::wall_time_us();
     sim_prev_ = hrt_absolute_time();
-    ScheduleOnInterval(static_cast<hrt_abstime>(static_cast<double>(interval_.get()) * 1e6));
+    ScheduleOnInterval(static_cast<hrt_abstime>(static_cast<double>(param_interval_.get()) * 1e6));
   }
   void Run() override {
     parameter_update_s upd;
     if (param_sub_.update(&upd)) {
       updateParams();
-      ScheduleOnInterval(static_cast<hrt_abstime>(static_cast<double>(interval_.get()) * 1e6));
+      ScheduleOnInterval(static_cast<hrt_abstime>(static_cast<double>(param_interval_.get()) * 1e6));
     }
-    const hrt_abstime cpu = process_cpu_us(), wall = platform::wall_time_us(), sim = hrt_absolute_time();
+    const hrt_abstime cpu = processCpuUs(), wall = platform::wall_time_us(), sim = hrt_absolute_time();
     const double dwall = static_cast<double>(wall - wall_prev_);
     cpuload_s msg{};
     msg.timestamp = sim;
     msg.load = dwall > 0 ? static_cast<float>(static_cast<double>(cpu - cpu_prev_) / dwall) : 0.f;
-    msg.ram_usage = resident_mib();
+    msg.ram_usage = residentMib();
     msg.sim_speed = dwall > 0 ? static_cast<float>(static_cast<double>(sim - sim_prev_) / dwall) : 0.f;
     pub_.publish(msg);
     last_ = msg;
@@ -72,7 +72,7 @@ class LoadMon final : public platform::ModuleBase, public platform::ScheduledWor
     sim_prev_ = sim;
   }
 
-  omnindt::ParamFloat<omnindt::params::LM_INTERVAL> interval_{this};
+  omnindt::ParamFloat<omnindt::params::LM_INTERVAL> param_interval_{this};
   uORB::SubscriptionInterval param_sub_{ORB_ID(parameter_update), 1_s};
   uORB::Publication<cpuload_s> pub_{ORB_ID(cpuload)};
   cpuload_s last_{};

@@ -110,9 +110,9 @@ class Logger final : public platform::ModuleBase, public platform::ScheduledWork
 
   void print_status(std::ostream &out) const override {
     const ulog::WriterStats s = core_.stats();
-    out << "mode " << mode_.get() << ", poll " << rate_.get() << " Hz, dir " << dir_.string() << '\n';
+    out << "mode " << param_mode_.get() << ", poll " << param_rate_hz_.get() << " Hz, dir " << dir_.string() << '\n';
     if (!core_.logging()) {
-      out << "not logging" << (mode_.get() == 1 ? " (waiting for arming)" : "") << '\n';
+      out << "not logging" << (param_mode_.get() == 1 ? " (waiting for arming)" : "") << '\n';
       return;
     }
     const double secs = static_cast<double>(hrt_absolute_time() - core_.started_at()) * 1e-6;
@@ -125,8 +125,8 @@ class Logger final : public platform::ModuleBase, public platform::ScheduledWork
         << " messages / " << s.bytes_dropped << " B, write errors " << s.write_errors
         << (s.write_errors > 0 ? std::string(" (last: ") + std::strerror(s.last_errno) + ")" : std::string()) << '\n'
         << "  free " << (s.free_bytes >= 0 ? std::to_string(s.free_bytes / kMiB) + " MiB" : std::string("unknown"))
-        << " (floor " << min_free_mb_.get() << " MiB), file limit "
-        << (max_mb_.get() > 0 ? std::to_string(max_mb_.get()) + " MiB" : std::string("none")) << '\n'
+        << " (floor " << param_min_free_mb_.get() << " MiB), file limit "
+        << (param_max_mb_.get() > 0 ? std::to_string(param_max_mb_.get()) + " MiB" : std::string("none")) << '\n'
         << "  buffer " << s.buffer_used << " / " << s.buffer_capacity << " B (max " << s.buffer_max_used << ")\n";
   }
 
@@ -148,16 +148,16 @@ class Logger final : public platform::ModuleBase, public platform::ScheduledWork
  private:
   ulog::LogWriter::Options writer_options() const {
     ulog::LogWriter::Options o;
-    o.buffer_bytes = static_cast<size_t>(buf_kb_.get()) * 1024;
+    o.buffer_bytes = static_cast<size_t>(param_buf_kb_.get()) * 1024;
     // Lockstep runs faster than real time and must give the same log every run: wait for the
     // disk rather than drop (virtual time does not advance meanwhile).
     if (platform::executor().is_lockstep()) o.wait_for_space_us = 5_s;
-    o.min_free_bytes = static_cast<uint64_t>(min_free_mb_.get()) * kMiB;
+    o.min_free_bytes = static_cast<uint64_t>(param_min_free_mb_.get()) * kMiB;
     return o;
   }
 
   void start() {
-    if (mode_.get() == 1) {
+    if (param_mode_.get() == 1) {
       arming_meta_ = uORB::topic_by_name("vehicle_status");
       if (arming_meta_ != nullptr) {
         const omnindt::Expected<std::vector<uORB::FieldDescription>> fields =
@@ -179,7 +179,7 @@ class Logger final : public platform::ModuleBase, public platform::ScheduledWork
         status_buf_.assign(arming_meta_->o_size, 0);
       }
     }
-    ScheduleOnInterval(1_s / static_cast<uint64_t>(std::max<int32_t>(rate_.get(), 1)));
+    ScheduleOnInterval(1_s / static_cast<uint64_t>(std::max<int32_t>(param_rate_hz_.get(), 1)));
   }
 
   bool armed() {
@@ -191,7 +191,7 @@ class Logger final : public platform::ModuleBase, public platform::ScheduledWork
 
   void Run() override {
     supervise_writer();
-    if (mode_.get() >= 0 && !manual_off_) {
+    if (param_mode_.get() >= 0 && !manual_off_) {
       const bool want = arming_sub_ == nullptr || armed();
       if (want && !core_.logging() && !blocked_ && !(arming_sub_ == nullptr && files_ > 0)) {
         std::ostringstream msg;
@@ -220,7 +220,7 @@ class Logger final : public platform::ModuleBase, public platform::ScheduledWork
     }
     if (s.state == ulog::WriterState::StoppedNoSpace) {
       OMNI_ERR("logger: %s closed: %lld MiB free, under LOG_MIN_FREE_MB (%d MiB)", path,
-               static_cast<long long>(s.free_bytes / kMiB), static_cast<int>(min_free_mb_.get()));
+               static_cast<long long>(s.free_bytes / kMiB), static_cast<int>(param_min_free_mb_.get()));
     } else if (s.state == ulog::WriterState::StoppedFailed) {
       OMNI_ERR("logger: %s closed: writing its definitions failed (%s)", path, std::strerror(s.last_errno));
     }
@@ -229,8 +229,8 @@ class Logger final : public platform::ModuleBase, public platform::ScheduledWork
       blocked_ = true;  // until the next arming or `logger on`
       return;
     }
-    if (max_mb_.get() > 0 && s.bytes_queued >= static_cast<uint64_t>(max_mb_.get()) * kMiB) {
-      OMNI_INFO("logger: %s reached LOG_MAX_MB (%d MiB): going on in the next file", path, static_cast<int>(max_mb_.get()));
+    if (param_max_mb_.get() > 0 && s.bytes_queued >= static_cast<uint64_t>(param_max_mb_.get()) * kMiB) {
+      OMNI_INFO("logger: %s reached LOG_MAX_MB (%d MiB): going on in the next file", path, static_cast<int>(param_max_mb_.get()));
       close_file();
       std::ostringstream msg;
       open_file(msg);
@@ -238,8 +238,8 @@ class Logger final : public platform::ModuleBase, public platform::ScheduledWork
   }
 
   bool open_file(std::ostream &out) {
-    max_mb_.update();
-    min_free_mb_.update();
+    param_max_mb_.update();
+    param_min_free_mb_.update();
     core_.set_writer_options(writer_options());
     reported_failing_ = false;
     std::error_code ec;
@@ -291,11 +291,11 @@ class Logger final : public platform::ModuleBase, public platform::ScheduledWork
   static constexpr uint8_t kArmingStateArmed = 2;  // PX4 vehicle_status ARMING_STATE_ARMED
   static constexpr uint64_t kMiB = 1024 * 1024;
 
-  omnindt::ParamInt<omnindt::params::LOG_MODE> mode_{this};
-  omnindt::ParamInt<omnindt::params::LOG_RATE_HZ> rate_{this};
-  omnindt::ParamInt<omnindt::params::LOG_BUF_KB> buf_kb_{this};
-  omnindt::ParamInt<omnindt::params::LOG_MAX_MB> max_mb_{this};
-  omnindt::ParamInt<omnindt::params::LOG_MIN_FREE_MB> min_free_mb_{this};
+  omnindt::ParamInt<omnindt::params::LOG_MODE> param_mode_{this};
+  omnindt::ParamInt<omnindt::params::LOG_RATE_HZ> param_rate_hz_{this};
+  omnindt::ParamInt<omnindt::params::LOG_BUF_KB> param_buf_kb_{this};
+  omnindt::ParamInt<omnindt::params::LOG_MAX_MB> param_max_mb_{this};
+  omnindt::ParamInt<omnindt::params::LOG_MIN_FREE_MB> param_min_free_mb_{this};
   fs::path dir_;
   std::string romfs_;
   logger::LoggerCore core_;

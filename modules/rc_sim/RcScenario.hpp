@@ -71,9 +71,9 @@ class ScenarioPlayer {
   // Applies every event due at `now_s` to `state`; commands are appended to `commands`.
   void advance(double now_s, RcState &state, std::vector<CommandRequest> &commands);
   bool finished() const { return next_ >= scenario_.events.size(); }
-  size_t next_index() const { return next_; }
+  size_t nextIndex() const { return next_; }
   const Scenario &scenario() const { return scenario_; }
-  double start_s() const { return start_s_; }
+  double startTimeS() const { return start_s_; }
 
  private:
   Scenario scenario_;

@@ -12,7 +12,7 @@ using namespace time_literals;
 
 namespace {
 constexpr hrt_abstime kInterval = 20_ms;  // 50 Hz, a typical RC frame rate
-double now_s() { return static_cast<double>(hrt_absolute_time()) * 1e-6; }
+double nowS() { return static_cast<double>(hrt_absolute_time()) * 1e-6; }
 }  // namespace
 
 RcSim::RcSim() : WorkItem("rc_sim", platform::wq_configurations::hp_default) {}
@@ -45,7 +45,7 @@ Status RcSim::play(const std::string &file) {
   if (!fs::exists(path) && fs::path(file).is_relative() && fs::exists(in_romfs)) path = in_romfs;
   Expected<rc_sim::Scenario> s = rc_sim::loadScenario(path);
   if (!s) return Status::failure(s.error());
-  player_.load(std::move(s).value(), now_s());
+  player_.load(std::move(s).value(), nowS());
   playing_ = true;
   return Status::success();
 }
@@ -53,7 +53,7 @@ Status RcSim::play(const std::string &file) {
 Status RcSim::playText(const std::string &text, const std::string &name) {
   Expected<rc_sim::Scenario> s = rc_sim::parseScenario(text, name);
   if (!s) return Status::failure(s.error());
-  player_.load(std::move(s).value(), now_s());
+  player_.load(std::move(s).value(), nowS());
   playing_ = true;
   return Status::success();
 }
@@ -62,7 +62,7 @@ void RcSim::Run() {
   const hrt_abstime now = hrt_absolute_time();
   if (playing_) {
     commands_.clear();
-    player_.advance(now_s(), state_, commands_);
+    player_.advance(nowS(), state_, commands_);
     for (const rc_sim::CommandRequest &c : commands_) {
       vehicle_command_s cmd{};
       cmd.timestamp = now;
@@ -101,7 +101,7 @@ void RcSim::print_status(std::ostream &out) const {
   if (playing_) {
     const auto &events = player_.scenario().events;
     std::snprintf(line, sizeof(line), "playing %s: t=%.2f s, %zu/%zu events done%s\n", player_.scenario().name.c_str(),
-                  now_s() - player_.start_s(), player_.next_index(), events.size(), player_.finished() ? " (finished)" : "");
+                  nowS() - player_.startTimeS(), player_.nextIndex(), events.size(), player_.finished() ? " (finished)" : "");
   } else {
     std::snprintf(line, sizeof(line), "idle RC (no scenario)\n");
   }

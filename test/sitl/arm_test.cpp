@@ -242,7 +242,7 @@ void printContact(const char *what, double k, const ContactFigures &f) {
 // Legacy helpers for the other scenarios: contact with the wall touching the tip, the mission's
 // way (arm_setpoint with the home pose), force truth sampled in process every 1 ms.
 struct ForceMetrics {
-  double steadyError{0}, overshoot{0}, peak{0};
+  double steady_error{0}, overshoot{0}, peak{0};
 };
 ForceMetrics contactStep(ArmScenario &s, double stiffness, double seconds = 6.0) {
   const arm::Pose home = model().toolPose(homeQ());
@@ -251,19 +251,19 @@ ForceMetrics contactStep(ArmScenario &s, double stiffness, double seconds = 6.0)
   s.placeWall(stiffness, 0.001);  // just ahead: the first touch at the touch speed
   s.command(arm_setpoint_s::MODE_CONTACT, home, kFd);
   ForceMetrics m;
-  double tailSum = 0;
-  int tailN = 0;
+  double tail_sum = 0;
+  int tail_n = 0;
   const int n = static_cast<int>(seconds * 1000);
   for (int i = 0; i < n; ++i) {
     s.step();
     const double f = static_cast<double>(s.load().contact_normal_force);
     m.peak = std::max(m.peak, f);
     if ((i + 1) * 1e-3 > seconds - 1.0) {
-      tailSum += f;
-      ++tailN;
+      tail_sum += f;
+      ++tail_n;
     }
   }
-  m.steadyError = std::abs(tailSum / tailN - kFd);
+  m.steady_error = std::abs(tail_sum / tail_n - kFd);
   m.overshoot = std::max(0.0, m.peak - kFd) / kFd;
   return m;
 }
@@ -331,7 +331,7 @@ namespace {
 // Contact at 1e4 N/m held for `settle` seconds (the force loop at its setpoint).
 void settleInContact(ArmScenario &s, double settle = 5.0) {
   const ForceMetrics m = contactStep(s, 1e4, settle);
-  ASSERT_LE(m.steadyError, 0.05);
+  ASSERT_LE(m.steady_error, 0.05);
   ASSERT_TRUE(s.status().contact);
 }
 Eigen::Vector3d tip(ArmScenario &s) { return v3(s.load().tip_position); }
@@ -355,16 +355,16 @@ TEST(ArmSitl, TangentialDriftUnderALateralPushOnTheProbe) {
   }
   s.step(2.0);
   const Eigen::Vector3d settled = tip(s);
-  double worstForce = 0;
+  double worst_force = 0;
   for (int i = 0; i < 8000; ++i) {
     s.step();
-    worstForce = std::max(worstForce, std::abs(static_cast<double>(s.load().contact_normal_force) - kFd));
+    worst_force = std::max(worst_force, std::abs(static_cast<double>(s.load().contact_normal_force) - kFd));
   }
   const Eigen::Vector3d end = tip(s);
   const double drift = (end - settled).norm();
   const double deflection = (end - start).y();
   std::printf("SITL lateral 0.5 N on the probe: deflection %.2f mm (0.5/K_Pa = %.2f mm), drift 2-10 s %.3f mm, "
-              "max |F-3.5| %.3f N\n", 1e3 * deflection, 1e3 * 0.5 / 30.0, 1e3 * drift, worstForce);
+              "max |F-3.5| %.3f N\n", 1e3 * deflection, 1e3 * 0.5 / 30.0, 1e3 * drift, worst_force);
   // 8.6 mm measured: the base's own lateral wander on the estimate's noise is in it (the probe on
   // a frictionless wall follows the base); issue 9 asks <= 5 mm of tangential drift (open).
   EXPECT_LE(drift, 0.012);
@@ -376,19 +376,19 @@ TEST(ArmSitl, ContactLossForceToZeroSmallExcursionFlagCleared) {
   ArmScenario s;
   s.hoverAndTare();
   settleInContact(s);
-  const Eigen::Vector3d atLoss = tip(s);
-  const Eigen::Vector3d eeAtLoss = v3(s.status().ee_position);
+  const Eigen::Vector3d at_loss = tip(s);
+  const Eigen::Vector3d ee_at_loss = v3(s.status().ee_position);
   s.sitl.run("arm_sim surface off");
-  double excursion = 0, eeExcursion = 0;
+  double excursion = 0, ee_excursion = 0;
   for (int i = 0; i < 3000; ++i) {
     s.step();
-    excursion = std::max(excursion, (tip(s) - atLoss).norm());
-    eeExcursion = std::max(eeExcursion, (v3(s.status().ee_position) - eeAtLoss).norm());
+    excursion = std::max(excursion, (tip(s) - at_loss).norm());
+    ee_excursion = std::max(ee_excursion, (v3(s.status().ee_position) - ee_at_loss).norm());
   }
   const arm_status_s st = s.status();
   std::printf("SITL contact loss: tip excursion %.2f mm in the world (%.2f mm relative to the arm base), "
               "lambda %.4f N, contact %d, lost %d, phase %d\n",
-              1e3 * excursion, 1e3 * eeExcursion, static_cast<double>(st.contact_force), st.contact, st.contact_lost, st.phase);
+              1e3 * excursion, 1e3 * ee_excursion, static_cast<double>(st.contact_force), st.contact, st.contact_lost, st.phase);
   EXPECT_EQ(static_cast<double>(s.load().contact_normal_force), 0.0);
   EXPECT_LT(std::abs(static_cast<double>(st.contact_force)), 0.05);  // measured force back to ~0 (noise, drift)
   EXPECT_FALSE(st.contact);
@@ -415,9 +415,9 @@ TEST(ArmSitl, TareAtPoseAThenPoseBCompensatedWrenchStaysNearZero) {
     f += v3(w.force) / 500.0;
     m += v3(w.torque) / 500.0;
   }
-  const arm::Pose ftA = model().ftPose(homeQ()), ftB = model().ftPose(qb);
+  const arm::Pose ft_a = model().ftPose(homeQ()), ft_b = model().ftPose(qb);
   const double leak = model().ftPayload().mass * 9.80665 *
-                      (ftB.linear().transpose() * Eigen::Vector3d::UnitZ() - ftA.linear().transpose() * Eigen::Vector3d::UnitZ()).norm();
+                      (ft_b.linear().transpose() * Eigen::Vector3d::UnitZ() - ft_a.linear().transpose() * Eigen::Vector3d::UnitZ()).norm();
   std::printf("SITL tare at A, pose B: compensated |F| %.4f N, |M| %.5f N m (without the stored tare gravity wrench "
               "the weight change would read %.3f N), pose B reached within %.1f mm\n",
               f.norm(), m.norm(), leak, 1e3 * (v3(s.status().ee_position) - b.translation()).norm());
@@ -470,8 +470,8 @@ double worstJerkStep(ArmScenario &s, double seconds, const char *change = nullpt
 
 // Gain step in the middle of an approach motion (3 cm sideways), where the impedance has a large
 // error for the stiffness change to act on.
-double gainChangeJump(double filterTime) {
-  ArmScenario s("param set ARM_GAIN_TAU " + std::to_string(filterTime) + "; ");
+double gainChangeJump(double filter_time) {
+  ArmScenario s("param set ARM_GAIN_TAU " + std::to_string(filter_time) + "; ");
   s.hoverAndTare();
   arm::Pose target = model().toolPose(homeQ());
   target.translation() += Eigen::Vector3d(0.0, 0.03, 0.02);
@@ -480,7 +480,7 @@ double gainChangeJump(double filterTime) {
   const double before = worstJerkStep(s, 0.2);
   const double after = worstJerkStep(s, 0.3, "param set ARM_KPA_T 90; param set ARM_KDA_T 12; param set ARM_KPF 0.35");
   std::printf("SITL live gain change (filter %.2f s): max |d(q_dd_cmd)| per cycle %.3f rad/s^2 before, %.3f after\n",
-              filterTime, before, after);
+              filter_time, before, after);
   return after;
 }
 }  // namespace
@@ -533,7 +533,7 @@ INSTANTIATE_TEST_SUITE_P(Faults, ArmFtFault, ::testing::Values("nan", "stale"));
 TEST(ArmSitl, BalancerCutsTheCentreOfMassOffsetWithTheArmExtended) {
   ArmScenario s;
   s.hoverAndTare();
-  const sim::MassProperties homeMass = s.vehicle().truth().mass;
+  const sim::MassProperties home_mass = s.vehicle().truth().mass;
   // Fully extended (just off the q = 0 singularity): CoM far forward.
   arm::JointVector q;
   q << 0.0, 0.08, -0.16, 0.08, 0.0;
@@ -544,17 +544,17 @@ TEST(ArmSitl, BalancerCutsTheCentreOfMassOffsetWithTheArmExtended) {
   ASSERT_TRUE(s.carriage_sub.copy(&c));
   const double total = s.vehicle().truth().mass.mass_kg;
   const double x0 = -0.314;  // BAL_X0 = ASIM_BAT_X0: the carriage at rest, balancing the home pose
-  const double comWith = s.vehicle().truth().mass.com_m.x();
+  const double com_with = s.vehicle().truth().mass.com_m.x();
   // The same arm pose with the carriage left at x0.
-  const double comWithout = comWith + static_cast<double>(l.carriage_mass) * (x0 - static_cast<double>(l.carriage_position)) / total;
+  const double com_without = com_with + static_cast<double>(l.carriage_mass) * (x0 - static_cast<double>(l.carriage_position)) / total;
   // Offset from the CoM at home (the balance the airframe was set up for; the plant's own CoM
   // error SIM_COM_X is not the balancer's to know): the gravity torque the arm adds.
-  const double home = homeMass.com_m.x();
-  const double reduction = 1.0 - std::abs(comWith - home) / std::abs(comWithout - home);
+  const double home = home_mass.com_m.x();
+  const double reduction = 1.0 - std::abs(com_with - home) / std::abs(com_without - home);
   std::printf("SITL balancer: arm CoM x %.3f m, carriage %.3f m (stroke limited %d), vehicle CoM x %.2f mm "
               "(%.2f mm with the carriage at x0; %.2f mm at home), mass %.2f kg: offset cut by %.1f %%\n",
               static_cast<double>(l.arm_com[0]), static_cast<double>(l.carriage_position), c.stroke_limited,
-              1e3 * comWith, 1e3 * comWithout, 1e3 * homeMass.com_m.x(), total, 100 * reduction);
+              1e3 * com_with, 1e3 * com_without, 1e3 * home_mass.com_m.x(), total, 100 * reduction);
   EXPECT_FALSE(c.stroke_limited);
   EXPECT_GE(reduction, 0.80);
 }
