@@ -36,11 +36,11 @@ ThicknessStats thicknessStats(const std::vector<GaugeReading> &readings) {
   return s;
 }
 
-ForceStats forceStats(const std::vector<ForceSample> &samples, uint64_t fromUs, uint64_t toUs, double forceSetpoint) {
+ForceStats forceStats(const std::vector<ForceSample> &samples, uint64_t from_us, uint64_t to_us, double force_setpoint) {
   ForceStats s;
   double sum = 0.0;
   for (const ForceSample &f : samples) {
-    if (f.time_us < fromUs || f.time_us > toUs) continue;
+    if (f.time_us < from_us || f.time_us > to_us) continue;
     ++s.count;
     sum += f.contact_force_n;
     s.mean_ft_force_n += f.ft_force_n;
@@ -55,19 +55,19 @@ ForceStats forceStats(const std::vector<ForceSample> &samples, uint64_t fromUs, 
   s.mean_ft_force_n /= n;
   double squares = 0.0, errors = 0.0;
   for (const ForceSample &f : samples) {
-    if (f.time_us < fromUs || f.time_us > toUs) continue;
+    if (f.time_us < from_us || f.time_us > to_us) continue;
     squares += (f.contact_force_n - s.mean) * (f.contact_force_n - s.mean);
-    errors += (f.contact_force_n - forceSetpoint) * (f.contact_force_n - forceSetpoint);
+    errors += (f.contact_force_n - force_setpoint) * (f.contact_force_n - force_setpoint);
   }
   s.std = std::sqrt(squares / n);
   s.rmse = std::sqrt(errors / n);
   return s;
 }
 
-double alignmentErrorDeg(const Eigen::Vector3d &forceTool, double minForce) {
-  if (!forceTool.allFinite() || forceTool.norm() < minForce) return kNaN;
-  const double lateral = std::hypot(forceTool.y(), forceTool.z());
-  return std::atan2(lateral, -forceTool.x()) * 180.0 / M_PI;
+double alignmentErrorDeg(const Eigen::Vector3d &force_tool, double min_force) {
+  if (!force_tool.allFinite() || force_tool.norm() < min_force) return kNaN;
+  const double lateral = std::hypot(force_tool.y(), force_tool.z());
+  return std::atan2(lateral, -force_tool.x()) * 180.0 / M_PI;
 }
 
 }  // namespace omnindt::ndt

@@ -37,12 +37,12 @@ struct ForceStats {
   double mean{0.0}, std{0.0}, rmse{0.0};  // N (NaN when count is 0); rmse against force_setpoint_n
   Eigen::Vector3d mean_ft_force_n{Eigen::Vector3d::Zero()};
 };
-// Force samples with time_us in [fromUs, toUs].
-ForceStats forceStats(const std::vector<ForceSample> &samples, uint64_t fromUs, uint64_t toUs, double forceSetpoint);
+// Force samples with time_us in [from_us, to_us].
+ForceStats forceStats(const std::vector<ForceSample> &samples, uint64_t from_us, uint64_t to_us, double force_setpoint);
 
 // Angle (deg) between the probe axis (tool x) and the surface normal estimated from the measured
 // force: the surface pushes the tool along −x when aligned, so the angle is that of −f to +x.
-// `forceTool` is the mean F/T force expressed in the tool frame. NaN below minForce (no direction).
-double alignmentErrorDeg(const Eigen::Vector3d &forceTool, double minForce = 0.1);
+// `force_tool` is the mean F/T force expressed in the tool frame. NaN below min_force (no direction).
+double alignmentErrorDeg(const Eigen::Vector3d &force_tool, double min_force = 0.1);
 
 }  // namespace omnindt::ndt

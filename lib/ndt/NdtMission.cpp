@@ -12,10 +12,10 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-double seconds(uint64_t fromUs, uint64_t toUs) { return toUs > fromUs ? 1e-6 * static_cast<double>(toUs - fromUs) : 0.0; }
+double seconds(uint64_t from_us, uint64_t to_us) { return to_us > from_us ? 1e-6 * static_cast<double>(to_us - from_us) : 0.0; }
 
-bool fresh(uint64_t receivedUs, uint64_t nowUs, double timeout) {
-  return receivedUs != 0 && receivedUs <= nowUs && seconds(receivedUs, nowUs) <= timeout;
+bool fresh(uint64_t received_us, uint64_t now_us, double timeout) {
+  return received_us != 0 && received_us <= now_us && seconds(received_us, now_us) <= timeout;
 }
 
 double moveTowards(double value, double target, double step) {
@@ -196,9 +196,9 @@ const Output &NdtMission::step(const Input &in, const std::vector<CommandRequest
   switch (rc_.update(h.rc_available, in_.rc.ndt_switch)) {
     case RcSwitch::Edge::Rising:
       if (!status_.active) {
-        const bool samePoint = any_cycle_ && have_cycle_base_ && h.pose_ok &&
+        const bool same_point = any_cycle_ && have_cycle_base_ && h.pose_ok &&
                                (in_.vehicle.position - cycle_base_).norm() <= pending_.point_radius_m;
-        requests.push_back({samePoint ? Action::Next : Action::Start, Source::Rc, -1, 0});
+        requests.push_back({same_point ? Action::Next : Action::Start, Source::Rc, -1, 0});
       }
       break;
     case RcSwitch::Edge::Falling:
@@ -311,11 +311,11 @@ CommandResult NdtMission::handle(const CommandRequest &req, const Health &h) {
   return r;
 }
 
-void NdtMission::startCycle(Source source, uint32_t pointId, bool samePoint) {
+void NdtMission::startCycle(Source source, uint32_t point_id, bool same_point) {
   c_ = pending_;
   status_.active = true;
-  status_.point_id = pointId;
-  status_.cycle = samePoint ? static_cast<uint16_t>(status_.cycle + 1) : 1;
+  status_.point_id = point_id;
+  status_.cycle = same_point ? static_cast<uint16_t>(status_.cycle + 1) : 1;
   status_.reseats = 0;
   status_.source = source;
   ever_active_ = true;
@@ -410,20 +410,20 @@ std::optional<Reason> NdtMission::abortCheck(const Health &h) {
   };
   const Phase p = status_.phase;
   const ArmInput &a = in_.arm;
-  const bool forcePhase = p == Phase::Approach || p == Phase::Contact || p == Phase::Measure;
+  const bool force_phase = p == Phase::Approach || p == Phase::Contact || p == Phase::Measure;
   const bool touching = (p == Phase::Contact || p == Phase::Measure) && contact_made_;
-  const bool freeAir = p == Phase::Home || p == Phase::Prime || p == Phase::Tare;
+  const bool free_air = p == Phase::Home || p == Phase::Prime || p == Phase::Tare;
 
   // Timers first, so that each check reads this step's value.
-  const bool excusedHold = a.hold_reason == ArmHoldReason::FtInvalid && !in_.ft.tared && freeAir;
-  hold_for_s_ = h.arm_ok && a.hold && !excusedHold ? hold_for_s_ + dt_ : 0.0;
+  const bool excused_hold = a.hold_reason == ArmHoldReason::FtInvalid && !in_.ft.tared && free_air;
+  hold_for_s_ = h.arm_ok && a.hold && !excused_hold ? hold_for_s_ + dt_ : 0.0;
   mode_mismatch_for_s_ = h.arm_ok && a.mode != last_commanded_mode_ ? mode_mismatch_for_s_ + dt_ : 0.0;
   low_force_for_s_ = touching && h.arm_ok && a.contact_force_n < c_.loss_force_n ? low_force_for_s_ + dt_ : 0.0;
   if (touching && have_contact_base_ && h.pose_ok) {
     drift_max_m_ = std::max(drift_max_m_, (in_.vehicle.position - contact_base_).norm());
   }
 
-  if (forcePhase && (a.aborted || (h.arm_ok && a.contact_force_n > c_.force_max_n))) {
+  if (force_phase && (a.aborted || (h.arm_ok && a.contact_force_n > c_.force_max_n))) {
     return fail(Reason::ForceLimit, a.aborted ? "the arm latched an over-force abort" : format("%.2f N", a.contact_force_n));
   }
   if (h.ft_saturated) return fail(Reason::FtSaturated, "F/T saturated");
@@ -446,7 +446,7 @@ std::optional<Reason> NdtMission::abortCheck(const Health &h) {
   return std::nullopt;
 }
 
-double NdtMission::stillSince(uint64_t sinceUs) const { return std::min(still_for_s_, seconds(sinceUs, in_.now_us)); }
+double NdtMission::stillSince(uint64_t since_us) const { return std::min(still_for_s_, seconds(since_us, in_.now_us)); }
 
 bool NdtMission::released() const {
   const ArmInput &a = in_.arm;
@@ -468,7 +468,7 @@ void NdtMission::tareTryFailed(const std::string &why) {
 void NdtMission::runPhase(const Health &h) {
   const uint64_t now = in_.now_us;
   const ArmInput &a = in_.arm;
-  const double inPhase = seconds(phase_start_us_, now);
+  const double in_phase = seconds(phase_start_us_, now);
   switch (status_.phase) {
     case Phase::Home: {
       if (a.mode == ArmMode::Home && stillSince(phase_start_us_) >= c_.settle_time_s) {
@@ -479,7 +479,7 @@ void NdtMission::runPhase(const Health &h) {
         } else {
           enter(Phase::Tare, Sub::None, "no priming");
         }
-      } else if (inPhase > c_.home_timeout_s) {
+      } else if (in_phase > c_.home_timeout_s) {
         if (final_leg_) {
           finish(format("arm not settled at home after %.1f s", c_.home_timeout_s), true);
         } else {
@@ -498,7 +498,7 @@ void NdtMission::runPhase(const Health &h) {
       } else if (heard && p.command_id == pump_id_ && !p.running && (saw_pump_run_ || p.ran_for_s >= 0.9 * c_.prime_duration_s)) {
         pump_running_ = false;
         enter(Phase::Tare, Sub::None, format("dose %.1f s", p.ran_for_s));
-      } else if (inPhase > c_.prime_duration_s + c_.pump_timeout_s) {
+      } else if (in_phase > c_.prime_duration_s + c_.pump_timeout_s) {
         abort(Reason::PumpFailed, "no dose reported");
       }
       break;
@@ -537,7 +537,7 @@ void NdtMission::runPhase(const Health &h) {
         enter(Phase::Contact, Sub::RampUp, format("touch at %.2f N, %.3f m travel", a.contact_force_n, travel));
       } else if (travel > c_.approach_distance_m) {
         abort(Reason::NoContact, format("no surface within %.2f m", c_.approach_distance_m));
-      } else if (inPhase > c_.approach_timeout_s) {
+      } else if (in_phase > c_.approach_timeout_s) {
         abort(Reason::NoContact, format("no surface in %.1f s", c_.approach_timeout_s));
       }
       break;
@@ -580,8 +580,8 @@ void NdtMission::runPhase(const Health &h) {
           rejected_us_.push_back(now);
         }
       }
-      const uint64_t windowUs = static_cast<uint64_t>(c_.window_s * 1e6);
-      const uint64_t from = now > windowUs ? now - windowUs : 0;
+      const uint64_t window_us = static_cast<uint64_t>(c_.window_s * 1e6);
+      const uint64_t from = now > window_us ? now - window_us : 0;
       std::erase_if(accepted_, [&](const GaugeReading &r) { return r.time_us < from; });
       std::erase_if(rejected_us_, [&](uint64_t t) { return t < from; });
       std::erase_if(forces_, [&](const ForceSample &f) { return f.time_us < from; });
@@ -614,7 +614,7 @@ void NdtMission::runPhase(const Health &h) {
     case Phase::Retract: {
       if (h.arm_ok && a.mode == ArmMode::Retract && released()) {
         enter(Phase::Home, Sub::None, "released");
-      } else if (inPhase > c_.retract_timeout_s) {
+      } else if (in_phase > c_.retract_timeout_s) {
         enter(Phase::Home, Sub::None, format("retract incomplete after %.1f s", c_.retract_timeout_s), true);
       }
       break;
@@ -743,8 +743,8 @@ void NdtMission::composeOutputs(const Health &) {
     s.position.setZero();
     s.orientation.setIdentity();
   }
-  const bool forceMode = s.mode == ArmMode::Contact;
-  s.force = forceMode && std::isfinite(force_command_n_) ? std::clamp(force_command_n_, 0.0, c_.force_setpoint_n) : 0.0;
+  const bool force_mode = s.mode == ArmMode::Contact;
+  s.force = force_mode && std::isfinite(force_command_n_) ? std::clamp(force_command_n_, 0.0, c_.force_setpoint_n) : 0.0;
   if (s.mode != last_commanded_mode_) mode_mismatch_for_s_ = 0.0;
   last_commanded_mode_ = s.mode;
 

@@ -277,7 +277,7 @@ class NdtMission {
   CommandResult handle(const CommandRequest &request, const Health &h);
   std::optional<Reason> startRefusal(const Health &h);
   std::optional<Reason> abortCheck(const Health &h);
-  void startCycle(Source source, uint32_t pointId, bool samePoint);
+  void startCycle(Source source, uint32_t point_id, bool same_point);
   void enter(Phase phase, Sub sub, const std::string &note, bool warning = false);
   void finish(const std::string &note, bool warning);
   void tareTryFailed(const std::string &why);
@@ -288,7 +288,7 @@ class NdtMission {
   void emitRecord(bool ok, Reason reason);
   void updateStillness();
   bool released() const;
-  double stillSince(uint64_t sinceUs) const;  // still for this long, counted from sinceUs
+  double stillSince(uint64_t since_us) const;  // still for this long, counted from since_us
 
   Config pending_;
   Config c_;  // the configuration of the current cycle

@@ -26,119 +26,119 @@ constexpr double kFd = 3.5;
 struct World {
   uint64_t now{1'000'000};
   // Arm (arm base frame): the tip at home, a wall ahead along x.
-  Eigen::Vector3d homeTip{0.35, 0.0, 0.10};
-  Eigen::Vector3d tip{homeTip};
-  Eigen::Quaterniond tipQ{Eigen::Quaterniond::Identity()};
-  ArmMode armMode{ArmMode::Idle};
+  Eigen::Vector3d home_tip{0.35, 0.0, 0.10};
+  Eigen::Vector3d tip{home_tip};
+  Eigen::Quaterniond tip_q{Eigen::Quaterniond::Identity()};
+  ArmMode arm_mode{ArmMode::Idle};
   ArmMode commanded{ArmMode::Idle};
-  Eigen::Vector3d setpointPosition{Eigen::Vector3d::Zero()};
-  double commandedForce{0.0};
+  Eigen::Vector3d setpoint_position{Eigen::Vector3d::Zero()};
+  double commanded_force{0.0};
   double lambda{0.0};
-  bool contact{false}, contactLost{false}, armAborted{false};
-  double wallX{0.40};     // tip x of the wall; NaN: no wall
-  double forceCap{1e9};   // the contact force never exceeds this (a soft or slipping surface)
-  bool armAlive{true};    // publishes arm_status
-  bool armFollows{true};  // executes the commanded mode
-  bool armHoldsAlways{false};
+  bool contact{false}, contact_lost{false}, arm_aborted{false};
+  double wall_x{0.40};     // tip x of the wall; NaN: no wall
+  double force_cap{1e9};   // the contact force never exceeds this (a soft or slipping surface)
+  bool arm_alive{true};    // publishes arm_status
+  bool arm_follows{true};  // executes the commanded mode
+  bool arm_holds_always{false};
   // F/T
-  bool ftAlive{true}, ftStale{false}, ftSaturated{false}, ftNotFinite{false};
+  bool ft_alive{true}, ft_stale{false}, ft_saturated{false}, ft_not_finite{false};
   bool tared{false};
-  TareState tareState{TareState::Idle};
-  uint32_t tareId{0};
-  uint32_t pendingTare{0};
-  int tareSteps{-1};
-  std::vector<TareState> tareOutcomes;  // per request; empty: Done
-  size_t tareRequests{0};
+  TareState tare_state{TareState::Idle};
+  uint32_t tare_id{0};
+  uint32_t pending_tare{0};
+  int tare_steps{-1};
+  std::vector<TareState> tare_outcomes;  // per request; empty: Done
+  size_t tare_requests{0};
   Eigen::Vector3d lateral{Eigen::Vector3d::Zero()};  // extra F/T force (misalignment)
   // Pump
-  bool pumpAlive{true}, pumpEmpty{false};
-  uint32_t pumpId{0};
-  bool pumpRunning{false};
-  double pumpLeft{0.0}, pumpRan{0.0};
-  uint64_t pumpReceived{0};
-  int pumpRuns{0};
+  bool pump_alive{true}, pump_empty{false};
+  uint32_t pump_id{0};
+  bool pump_running{false};
+  double pump_left{0.0}, pump_ran{0.0};
+  uint64_t pump_received{0};
+  int pump_runs{0};
   // Gauge
-  bool gaugeAlive{true}, gaugeReads{true};
+  bool gauge_alive{true}, gauge_reads{true};
   double thickness{19.0};
-  double gaugeNoise{0.02};
-  double gaugeClock{0.0};
-  int gaugeCount{0};
-  bool gaugeFresh{false};
-  bool gaugeValid{false};
-  double gaugeValue{0.0};
+  double gauge_noise{0.02};
+  double gauge_clock{0.0};
+  int gauge_count{0};
+  bool gauge_fresh{false};
+  bool gauge_valid{false};
+  double gauge_value{0.0};
   // Vehicle
-  bool flying{true}, rcLost{false}, visionLost{false}, statusAlive{true}, poseAlive{true};
+  bool flying{true}, rc_lost{false}, vision_lost{false}, status_alive{true}, pose_alive{true};
   Eigen::Vector3d position{0.0, 0.0, -1.5};
   Eigen::Vector3d velocity{Eigen::Vector3d::Zero()};
   double battery{0.8};
-  int batteryWarning{0};
-  bool batteryAlive{true};
+  int battery_warning{0};
+  bool battery_alive{true};
   // RC
-  bool rcAlive{true};
-  double ndtSwitch{-1.0};
+  bool rc_alive{true};
+  double ndt_switch{-1.0};
 
   Input input() const {
     Input in;
     in.now_us = now;
-    if (armAlive) {
+    if (arm_alive) {
       in.arm.received_us = now;
-      in.arm.mode = armMode;
+      in.arm.mode = arm_mode;
       in.arm.tip_position_m = tip;
-      in.arm.tip_orientation = tipQ;
+      in.arm.tip_orientation = tip_q;
       in.arm.contact_force_n = lambda;
       in.arm.contact = contact;
-      in.arm.contact_lost = contactLost;
-      in.arm.aborted = armAborted;
-      const bool holding = armHoldsAlways || (!tared && armMode != ArmMode::Idle);
+      in.arm.contact_lost = contact_lost;
+      in.arm.aborted = arm_aborted;
+      const bool holding = arm_holds_always || (!tared && arm_mode != ArmMode::Idle);
       in.arm.hold = holding;
-      in.arm.hold_reason = armHoldsAlways ? ArmHoldReason::Other : holding ? ArmHoldReason::FtInvalid : ArmHoldReason::None;
+      in.arm.hold_reason = arm_holds_always ? ArmHoldReason::Other : holding ? ArmHoldReason::FtInvalid : ArmHoldReason::None;
     }
-    if (ftAlive) {
+    if (ft_alive) {
       in.ft.received_us = now;
-      in.ft.stale = ftStale;
-      in.ft.saturated = ftSaturated;
-      in.ft.not_finite = ftNotFinite;
+      in.ft.stale = ft_stale;
+      in.ft.saturated = ft_saturated;
+      in.ft.not_finite = ft_not_finite;
       in.ft.tared = tared;
-      in.ft.tare_state = tareState;
-      in.ft.tare_command_id = tareId;
+      in.ft.tare_state = tare_state;
+      in.ft.tare_command_id = tare_id;
       in.ft.force = Eigen::Vector3d(-lambda, 0.0, 0.0) + lateral;
-      if (ftNotFinite) in.ft.force.setConstant(kNaN);
+      if (ft_not_finite) in.ft.force.setConstant(kNaN);
     }
-    in.gauge.fresh = gaugeFresh;
+    in.gauge.fresh = gauge_fresh;
     in.gauge.timestamp_us = now;
-    in.gauge.valid = gaugeValid;
-    in.gauge.thickness = gaugeValue;
+    in.gauge.valid = gauge_valid;
+    in.gauge.thickness = gauge_value;
     in.gauge.echo_count = 3;
     in.gauge.velocity = 5920.0;
-    if (pumpAlive && pumpReceived != 0) {
-      in.pump.received_us = pumpReceived;
-      in.pump.command_id = pumpId;
-      in.pump.running = pumpRunning;
-      in.pump.ran_for_s = pumpRan;
-      in.pump.empty = pumpEmpty;
+    if (pump_alive && pump_received != 0) {
+      in.pump.received_us = pump_received;
+      in.pump.command_id = pump_id;
+      in.pump.running = pump_running;
+      in.pump.ran_for_s = pump_ran;
+      in.pump.empty = pump_empty;
     }
-    if (statusAlive) {
+    if (status_alive) {
       in.vehicle.status_received_us = now;
       in.vehicle.armed = flying;
       in.vehicle.landed = !flying;
       in.vehicle.position_mode = flying;
-      in.vehicle.rc_lost = rcLost;
-      in.vehicle.vision_lost = visionLost;
+      in.vehicle.rc_lost = rc_lost;
+      in.vehicle.vision_lost = vision_lost;
     }
-    if (poseAlive) {
+    if (pose_alive) {
       in.vehicle.pose_received_us = now;
       in.vehicle.position = position;
       in.vehicle.velocity = velocity;
     }
-    if (batteryAlive) {
+    if (battery_alive) {
       in.vehicle.battery_received_us = now;
       in.vehicle.battery_remaining = battery;
-      in.vehicle.battery_warning = batteryWarning;
+      in.vehicle.battery_warning = battery_warning;
     }
-    if (rcAlive) {
+    if (rc_alive) {
       in.rc.received_us = now;
       in.rc.valid = true;
-      in.rc.ndt_switch = ndtSwitch;
+      in.rc.ndt_switch = ndt_switch;
     }
     return in;
   }
@@ -148,10 +148,10 @@ struct World {
     now += static_cast<uint64_t>(kDt * 1e6);
     if (o.arm.publish) {
       commanded = o.arm.mode;
-      setpointPosition = o.arm.position;
-      commandedForce = o.arm.force;
+      setpoint_position = o.arm.position;
+      commanded_force = o.arm.force;
     }
-    if (armFollows) armMode = commanded;
+    if (arm_follows) arm_mode = commanded;
     stepArm();
     stepFt(o);
     stepPump(o);
@@ -159,30 +159,30 @@ struct World {
   }
 
   void stepArm() {
-    const bool holding = armHoldsAlways || (!tared && armMode != ArmMode::Idle);
-    const bool wall = std::isfinite(wallX);
+    const bool holding = arm_holds_always || (!tared && arm_mode != ArmMode::Idle);
+    const bool wall = std::isfinite(wall_x);
     if (holding) return;
-    switch (armMode) {
+    switch (arm_mode) {
       case ArmMode::Home: {
         lambda = 0.0;
-        const Eigen::Vector3d d = homeTip - tip;
+        const Eigen::Vector3d d = home_tip - tip;
         tip += d.norm() > 0.1 * kDt ? d.normalized() * 0.1 * kDt : d;
         break;
       }
       case ArmMode::Contact:
-        if (!wall || tip.x() < wallX - 1e-9) {
+        if (!wall || tip.x() < wall_x - 1e-9) {
           tip.x() += 0.05 * kDt;
-          if (wall && tip.x() > wallX) tip.x() = wallX;
+          if (wall && tip.x() > wall_x) tip.x() = wall_x;
           lambda = 0.0;
         } else {
-          lambda += (commandedForce - lambda) * std::min(1.0, kDt / 0.1);
-          lambda = std::min(lambda, forceCap);
+          lambda += (commanded_force - lambda) * std::min(1.0, kDt / 0.1);
+          lambda = std::min(lambda, force_cap);
         }
         break;
       case ArmMode::Retract:
         lambda = std::max(0.0, lambda - 2.0 * kDt);
         if (lambda < 0.2) {
-          const Eigen::Vector3d d = setpointPosition - tip;
+          const Eigen::Vector3d d = setpoint_position - tip;
           tip += d.norm() > 0.05 * kDt ? d.normalized() * 0.05 * kDt : d;
           lambda = 0.0;
         }
@@ -190,58 +190,58 @@ struct World {
       default:
         break;
     }
-    contact = lambda >= 0.5 && armMode == ArmMode::Contact;
+    contact = lambda >= 0.5 && arm_mode == ArmMode::Contact;
   }
 
   void stepFt(const Output &o) {
     if (o.tare.publish) {
-      pendingTare = o.tare.command_id;
-      tareSteps = 1;
-      ++tareRequests;
+      pending_tare = o.tare.command_id;
+      tare_steps = 1;
+      ++tare_requests;
     }
-    if (tareSteps == 0 && pendingTare != 0) {
-      tareId = pendingTare;
-      tareState = TareState::Collecting;
+    if (tare_steps == 0 && pending_tare != 0) {
+      tare_id = pending_tare;
+      tare_state = TareState::Collecting;
     }
-    if (tareSteps == -4 && pendingTare != 0) {
-      const size_t k = tareRequests - 1;
-      tareState = k < tareOutcomes.size() ? tareOutcomes[k] : TareState::Done;
-      if (tareState == TareState::Done) tared = true;
-      pendingTare = 0;
+    if (tare_steps == -4 && pending_tare != 0) {
+      const size_t k = tare_requests - 1;
+      tare_state = k < tare_outcomes.size() ? tare_outcomes[k] : TareState::Done;
+      if (tare_state == TareState::Done) tared = true;
+      pending_tare = 0;
     }
-    if (pendingTare != 0) --tareSteps;
+    if (pending_tare != 0) --tare_steps;
   }
 
   void stepPump(const Output &o) {
-    if (!pumpAlive) return;
+    if (!pump_alive) return;
     if (o.pump.publish) {
-      pumpId = o.pump.command_id;
-      pumpReceived = now;
-      if (o.pump.run && !pumpEmpty) {
-        pumpRunning = true;
-        pumpLeft = o.pump.duration;
-        pumpRan = 0.0;
-        ++pumpRuns;
+      pump_id = o.pump.command_id;
+      pump_received = now;
+      if (o.pump.run && !pump_empty) {
+        pump_running = true;
+        pump_left = o.pump.duration;
+        pump_ran = 0.0;
+        ++pump_runs;
       } else {
-        pumpRunning = false;
+        pump_running = false;
       }
-    } else if (pumpRunning) {
-      pumpReceived = now;
-      pumpLeft -= kDt;
-      pumpRan += kDt;
-      if (pumpLeft <= 1e-9) pumpRunning = false;
+    } else if (pump_running) {
+      pump_received = now;
+      pump_left -= kDt;
+      pump_ran += kDt;
+      if (pump_left <= 1e-9) pump_running = false;
     }
   }
 
   void stepGauge() {
-    gaugeFresh = false;
-    gaugeClock += kDt;
-    if (!gaugeAlive || gaugeClock < 0.25 - 1e-9) return;
-    gaugeClock = 0.0;
-    gaugeFresh = true;
-    ++gaugeCount;
-    gaugeValid = gaugeReads && contact && std::abs(lambda - kFd) < 0.3;
-    gaugeValue = gaugeValid ? thickness + ((gaugeCount % 2) ? gaugeNoise : -gaugeNoise) : kNaN;
+    gauge_fresh = false;
+    gauge_clock += kDt;
+    if (!gauge_alive || gauge_clock < 0.25 - 1e-9) return;
+    gauge_clock = 0.0;
+    gauge_fresh = true;
+    ++gauge_count;
+    gauge_valid = gauge_reads && contact && std::abs(lambda - kFd) < 0.3;
+    gauge_value = gauge_valid ? thickness + ((gauge_count % 2) ? gauge_noise : -gauge_noise) : kNaN;
   }
 };
 
@@ -337,7 +337,7 @@ void reach(Harness &h, Phase p) {
 
 // Abort expectations: the reason, one failed record without thickness, retract (if the probe
 // may touch) then home, then IDLE with no force commanded.
-void expectAbortEndsHome(Harness &h, Reason reason, bool retractFirst) {
+void expectAbortEndsHome(Harness &h, Reason reason, bool retract_first) {
   ASSERT_TRUE(h.runUntilIdle(40.0)) << h.logText();
   EXPECT_EQ(h.mission.status().last_reason, reason) << toString(h.mission.status().last_reason) << "\n" << h.logText();
   ASSERT_EQ(h.records.size(), 1u);
@@ -350,14 +350,14 @@ void expectAbortEndsHome(Harness &h, Reason reason, bool retractFirst) {
   // After the abort started: Retract (if touching) then Home, never Contact again.
   const auto first = std::find(h.phases.begin(), h.phases.end(), Phase::Abort);
   EXPECT_EQ(std::find(first, h.phases.end(), Phase::Contact), h.phases.end());
-  const bool sawRetract = std::find(h.modes.begin(), h.modes.end(), ArmMode::Retract) != h.modes.end();
-  bool sawHomeAfter = false;
+  const bool saw_retract = std::find(h.modes.begin(), h.modes.end(), ArmMode::Retract) != h.modes.end();
+  bool saw_home_after = false;
   for (size_t i = h.modes.size(); i-- > 0;) {
-    if (h.modes[i] == ArmMode::Home) sawHomeAfter = true;
+    if (h.modes[i] == ArmMode::Home) saw_home_after = true;
     if (h.modes[i] == ArmMode::Retract || h.modes[i] == ArmMode::Contact) break;
   }
-  EXPECT_EQ(sawRetract, retractFirst);
-  EXPECT_TRUE(sawHomeAfter || !h.world.armAlive);
+  EXPECT_EQ(saw_retract, retract_first);
+  EXPECT_TRUE(saw_home_after || !h.world.arm_alive);
   EXPECT_EQ(h.modes.back(), ArmMode::Idle);
   EXPECT_DOUBLE_EQ(h.mission.output().arm.force, 0.0);
 }
@@ -399,8 +399,8 @@ TEST(NdtMission, NominalCycleVisitsEveryPhaseInOrderAndRecordsTheThickness) {
   EXPECT_EQ(h.mission.status().cycles_ok, 1);
   EXPECT_EQ(h.mission.status().cycles_failed, 0);
   EXPECT_EQ(h.mission.status().last_reason, Reason::None);
-  EXPECT_EQ(h.world.pumpRuns, 1);
-  EXPECT_EQ(h.world.tareRequests, 1u);
+  EXPECT_EQ(h.world.pump_runs, 1);
+  EXPECT_EQ(h.world.tare_requests, 1u);
   EXPECT_EQ(h.modes.back(), ArmMode::Idle);
 }
 
@@ -426,7 +426,7 @@ TEST(NdtMission, PoseIsLatchedFromTheRestingTipAndForceRampsAtTheConfiguredRate)
   reach(h, Phase::Approach);
   const Output &o = h.step();
   EXPECT_EQ(o.arm.mode, ArmMode::Contact);
-  EXPECT_TRUE(o.arm.position.isApprox(h.world.homeTip));
+  EXPECT_TRUE(o.arm.position.isApprox(h.world.home_tip));
   EXPECT_DOUBLE_EQ(o.arm.force, h.config.touch_force_n);
   ASSERT_TRUE(h.runUntilPhase(Phase::Contact));
   double last = h.mission.output().arm.force;
@@ -437,7 +437,7 @@ TEST(NdtMission, PoseIsLatchedFromTheRestingTipAndForceRampsAtTheConfiguredRate)
     EXPECT_GE(f, last - 1e-12);
     rising += f > last;
     last = f;
-    EXPECT_TRUE(h.mission.output().arm.position.isApprox(h.world.homeTip));
+    EXPECT_TRUE(h.mission.output().arm.position.isApprox(h.world.home_tip));
   }
   EXPECT_GT(rising, 10);
   EXPECT_DOUBLE_EQ(last, kFd);
@@ -450,7 +450,7 @@ TEST(NdtMission, RetractGoesBackToTheLatchedPoseThenHome) {
   EXPECT_DOUBLE_EQ(h.mission.output().arm.force, 0.0);
   ASSERT_TRUE(h.runUntilPhase(Phase::Home));
   EXPECT_LT(h.world.lambda, h.config.free_force_n);
-  EXPECT_LE((h.world.tip - h.world.homeTip).norm(), h.config.position_tolerance_m + 1e-9);
+  EXPECT_LE((h.world.tip - h.world.home_tip).norm(), h.config.position_tolerance_m + 1e-9);
 }
 
 // ---------------------------------------------------------------- commands and counters
@@ -572,20 +572,20 @@ TEST(NdtMission, StartIsRefusedUnlessHoveringWithFreshInputs) {
   const std::vector<Case> cases{
       {"landed", [](World &w) { w.flying = false; }, Reason::NotFlying},
       {"moving", [](World &w) { w.velocity = {0.5, 0, 0}; }, Reason::NotFlying},
-      {"no status", [](World &w) { w.statusAlive = false; }, Reason::NotFlying},
-      {"rc lost", [](World &w) { w.rcLost = true; }, Reason::RcLoss},
-      {"vision lost", [](World &w) { w.visionLost = true; }, Reason::VisionLoss},
-      {"no pose", [](World &w) { w.poseAlive = false; }, Reason::VisionLoss},
+      {"no status", [](World &w) { w.status_alive = false; }, Reason::NotFlying},
+      {"rc lost", [](World &w) { w.rc_lost = true; }, Reason::RcLoss},
+      {"vision lost", [](World &w) { w.vision_lost = true; }, Reason::VisionLoss},
+      {"no pose", [](World &w) { w.pose_alive = false; }, Reason::VisionLoss},
       {"nan pose", [](World &w) { w.position.x() = kNaN; }, Reason::VisionLoss},
       {"battery low", [](World &w) { w.battery = 0.1; }, Reason::LowBattery},
-      {"battery warning", [](World &w) { w.batteryWarning = 2; }, Reason::LowBattery},
-      {"no arm", [](World &w) { w.armAlive = false; }, Reason::ArmFault},
+      {"battery warning", [](World &w) { w.battery_warning = 2; }, Reason::LowBattery},
+      {"no arm", [](World &w) { w.arm_alive = false; }, Reason::ArmFault},
       {"nan tip", [](World &w) { w.tip.y() = kNaN; }, Reason::ArmFault},
       {"nan force", [](World &w) { w.lambda = kNaN; }, Reason::ArmFault},
-      {"ft stale", [](World &w) { w.ftStale = true; }, Reason::FtStale},
-      {"ft silent", [](World &w) { w.ftAlive = false; }, Reason::FtStale},
-      {"ft nan", [](World &w) { w.ftNotFinite = true; }, Reason::FtStale},
-      {"ft saturated", [](World &w) { w.ftSaturated = true; }, Reason::FtSaturated},
+      {"ft stale", [](World &w) { w.ft_stale = true; }, Reason::FtStale},
+      {"ft silent", [](World &w) { w.ft_alive = false; }, Reason::FtStale},
+      {"ft nan", [](World &w) { w.ft_not_finite = true; }, Reason::FtStale},
+      {"ft saturated", [](World &w) { w.ft_saturated = true; }, Reason::FtSaturated},
   };
   for (const Case &c : cases) {
     Harness h;
@@ -606,8 +606,8 @@ TEST(NdtMission, BenchModeStartsOnTheGroundWithoutAVehicle) {
   c.require_flying = false;
   Harness h(c);
   h.world.flying = false;
-  h.world.statusAlive = false;
-  h.world.poseAlive = false;
+  h.world.status_alive = false;
+  h.world.pose_alive = false;
   h.start();
   ASSERT_TRUE(h.runUntilIdle());
   ASSERT_EQ(h.records.size(), 1u);
@@ -619,21 +619,21 @@ TEST(NdtMission, BenchModeStartsOnTheGroundWithoutAVehicle) {
 
 TEST(NdtMission, HomeNotSettledInTimeIsAnArmFaultWithoutRetract) {
   Harness h;
-  h.world.armFollows = false;  // reports IDLE forever: never "at home"
-  h.world.armMode = ArmMode::Home;
-  h.world.tip = h.world.homeTip;
+  h.world.arm_follows = false;  // reports IDLE forever: never "at home"
+  h.world.arm_mode = ArmMode::Home;
+  h.world.tip = h.world.home_tip;
   Config c;
   c.home_timeout_s = 1.0;
   c.stale_timeout_s = 5.0;  // keep the mode check out of the way
   ASSERT_TRUE(h.mission.setConfig(c).ok());
-  h.world.armMode = ArmMode::Idle;
+  h.world.arm_mode = ArmMode::Idle;
   h.start();
   expectAbortEndsHome(h, Reason::ArmFault, false);
 }
 
 TEST(NdtMission, ArmExecutingAnotherModeIsAnArmFault) {
   Harness h;
-  h.world.armFollows = false;
+  h.world.arm_follows = false;
   h.start();
   expectAbortEndsHome(h, Reason::ArmFault, false);
   EXPECT_NE(h.logText().find("commanded"), std::string::npos) << h.logText();
@@ -643,7 +643,7 @@ TEST(NdtMission, ArmHoldingForAnotherReasonIsAnArmFault) {
   Harness h;
   h.world.tared = true;
   reach(h, Phase::Approach);
-  h.world.armHoldsAlways = true;
+  h.world.arm_holds_always = true;
   expectAbortEndsHome(h, Reason::ArmFault, true);
 }
 
@@ -661,30 +661,30 @@ TEST(NdtMission, ZeroPrimeDurationSkipsPrime) {
   h.start();
   ASSERT_TRUE(h.runUntilIdle());
   EXPECT_EQ(std::find(h.phases.begin(), h.phases.end(), Phase::Prime), h.phases.end());
-  EXPECT_EQ(h.world.pumpRuns, 0);
+  EXPECT_EQ(h.world.pump_runs, 0);
   EXPECT_TRUE(h.records.at(0).ok);
 }
 
 TEST(NdtMission, PrimeSendsOneDoseOfTheConfiguredDuration) {
   Harness h;
   reach(h, Phase::Prime);
-  EXPECT_TRUE(h.world.pumpRunning);
-  EXPECT_DOUBLE_EQ(h.world.pumpLeft + h.world.pumpRan, h.config.prime_duration_s);
+  EXPECT_TRUE(h.world.pump_running);
+  EXPECT_DOUBLE_EQ(h.world.pump_left + h.world.pump_ran, h.config.prime_duration_s);
   EXPECT_EQ(h.mission.output().arm.mode, ArmMode::Home);
   ASSERT_TRUE(h.runUntilPhase(Phase::Tare));
-  EXPECT_NEAR(h.world.pumpRan, h.config.prime_duration_s, 1e-9);
+  EXPECT_NEAR(h.world.pump_ran, h.config.prime_duration_s, 1e-9);
 }
 
 TEST(NdtMission, EmptyPumpFailsWithPumpFailed) {
   Harness h;
-  h.world.pumpEmpty = true;
+  h.world.pump_empty = true;
   h.start();
   expectAbortEndsHome(h, Reason::PumpFailed, false);
 }
 
 TEST(NdtMission, SilentPumpFailsWithPumpFailedAfterDoseAndTimeout) {
   Harness h;
-  h.world.pumpAlive = false;
+  h.world.pump_alive = false;
   reach(h, Phase::Prime);
   const uint64_t t0 = h.world.now;
   expectAbortEndsHome(h, Reason::PumpFailed, false);
@@ -694,18 +694,18 @@ TEST(NdtMission, SilentPumpFailsWithPumpFailedAfterDoseAndTimeout) {
 TEST(NdtMission, AbortDuringPrimeStopsThePump) {
   Harness h;
   reach(h, Phase::Prime);
-  ASSERT_TRUE(h.world.pumpRunning);
+  ASSERT_TRUE(h.world.pump_running);
   h.command(Action::Abort, Source::Command);
-  EXPECT_FALSE(h.world.pumpRunning);
+  EXPECT_FALSE(h.world.pump_running);
   expectAbortEndsHome(h, Reason::CommandAbort, false);
 }
 
 TEST(NdtMission, TareRefusedThenRetriedSucceeds) {
   Harness h;
-  h.world.tareOutcomes = {TareState::RefusedMoving, TareState::RefusedNoisy};
+  h.world.tare_outcomes = {TareState::RefusedMoving, TareState::RefusedNoisy};
   h.start();
   ASSERT_TRUE(h.runUntilIdle()) << h.logText();
-  EXPECT_EQ(h.world.tareRequests, 3u);
+  EXPECT_EQ(h.world.tare_requests, 3u);
   ASSERT_EQ(h.records.size(), 1u);
   EXPECT_TRUE(h.records[0].ok);
   EXPECT_NE(h.logText().find("tare try 1 failed (refused: arm moving)"), std::string::npos) << h.logText();
@@ -713,10 +713,10 @@ TEST(NdtMission, TareRefusedThenRetriedSucceeds) {
 
 TEST(NdtMission, TareRefusedEveryTryFailsWithTareFailed) {
   Harness h;
-  h.world.tareOutcomes = {TareState::RefusedMoving, TareState::RefusedMoving, TareState::RefusedMoving};
+  h.world.tare_outcomes = {TareState::RefusedMoving, TareState::RefusedMoving, TareState::RefusedMoving};
   h.start();
   expectAbortEndsHome(h, Reason::TareFailed, false);
-  EXPECT_EQ(h.world.tareRequests, 3u);
+  EXPECT_EQ(h.world.tare_requests, 3u);
 }
 
 TEST(NdtMission, TareWithoutAnAnswerTimesOutEachTry) {
@@ -724,59 +724,59 @@ TEST(NdtMission, TareWithoutAnAnswerTimesOutEachTry) {
   c.tare_timeout_s = 1.0;
   Harness h(c);
   h.world.tared = true;
-  h.world.ftAlive = true;
-  h.world.tareOutcomes = {};
+  h.world.ft_alive = true;
+  h.world.tare_outcomes = {};
   reach(h, Phase::Tare);
-  h.world.tareSteps = -100;  // the F/T never acknowledges
-  h.world.pendingTare = 0;
+  h.world.tare_steps = -100;  // the F/T never acknowledges
+  h.world.pending_tare = 0;
   // Swallow every request: the sensor never answers.
   const auto silent = [&] {
-    h.world.pendingTare = 0;
+    h.world.pending_tare = 0;
     return !h.mission.status().active;
   };
   ASSERT_TRUE(h.runUntil(silent, 20.0));
   EXPECT_EQ(h.mission.status().last_reason, Reason::TareFailed);
-  EXPECT_EQ(h.world.tareRequests, 3u);
+  EXPECT_EQ(h.world.tare_requests, 3u);
 }
 
 TEST(NdtMission, TareIsNotRequestedWhileTheArmMoves) {
   Harness h;
   reach(h, Phase::Tare);
   // The tip keeps moving (1 cm per step): no request may go out.
-  const size_t before = h.world.tareRequests;
+  const size_t before = h.world.tare_requests;
   for (int i = 0; i < 40; ++i) {
     h.world.tip.y() += 0.01;
     h.step();
   }
-  EXPECT_EQ(h.world.tareRequests, before);
+  EXPECT_EQ(h.world.tare_requests, before);
 }
 
 // ---------------------------------------------------------------- APPROACH, CONTACT, MEASURE
 
 TEST(NdtMission, NoSurfaceWithinTheApproachDistanceIsNoContact) {
   Harness h;
-  h.world.wallX = kNaN;
+  h.world.wall_x = kNaN;
   h.start();
   expectAbortEndsHome(h, Reason::NoContact, true);
-  EXPECT_LE(h.world.tip.x() - h.world.homeTip.x(), h.config.approach_distance_m + 0.05 * kDt + 1e-9);
+  EXPECT_LE(h.world.tip.x() - h.world.home_tip.x(), h.config.approach_distance_m + 0.05 * kDt + 1e-9);
 }
 
 TEST(NdtMission, NoSurfaceWithinTheApproachTimeoutIsNoContact) {
   Config c;
   c.approach_timeout_s = 0.5;
   Harness h(c);
-  h.world.wallX = kNaN;
+  h.world.wall_x = kNaN;
   h.start();
   expectAbortEndsHome(h, Reason::NoContact, true);
 }
 
 TEST(NdtMission, MeasureWaitsForConsistentSamples) {
   Harness h;
-  h.world.gaugeNoise = 0.2;  // spread 0.4 mm > 0.1 mm tolerance
+  h.world.gauge_noise = 0.2;  // spread 0.4 mm > 0.1 mm tolerance
   reach(h, Phase::Measure);
   h.settle(5.0);
   EXPECT_EQ(h.mission.status().phase, Phase::Measure);
-  h.world.gaugeNoise = 0.02;
+  h.world.gauge_noise = 0.02;
   ASSERT_TRUE(h.runUntilPhase(Phase::Retract, 10.0));
   EXPECT_TRUE(h.records.at(0).ok);
   EXPECT_LE(h.records[0].thickness_max_mm - h.records[0].thickness_min_mm, 0.1 + 1e-9);
@@ -786,7 +786,7 @@ TEST(NdtMission, SilentGaugeReseatsThenFailsWithNoReadingAndNoThickness) {
   Config c;
   c.measure_timeout_s = 2.0;
   Harness h(c);
-  h.world.gaugeReads = false;
+  h.world.gauge_reads = false;
   h.start();
   ASSERT_TRUE(h.runUntilIdle(80.0)) << h.logText();
   EXPECT_EQ(h.mission.status().last_reason, Reason::NoReading);
@@ -798,23 +798,23 @@ TEST(NdtMission, SilentGaugeReseatsThenFailsWithNoReadingAndNoThickness) {
   EXPECT_EQ(r.sample_count, 0);
   EXPECT_GT(r.no_reading_count, 0);
   // The force went down by reseatDrop and back up twice.
-  int reseatLines = 0;
-  for (const std::string &l : h.log) reseatLines += l.find("-> CONTACT (re-seat") != std::string::npos;
-  EXPECT_EQ(reseatLines, 2);
+  int reseat_lines = 0;
+  for (const std::string &l : h.log) reseat_lines += l.find("-> CONTACT (re-seat") != std::string::npos;
+  EXPECT_EQ(reseat_lines, 2);
 }
 
 TEST(NdtMission, AReseatThatGetsAReadingSucceeds) {
   Config c;
   c.measure_timeout_s = 2.0;
   Harness h(c);
-  h.world.gaugeReads = false;
+  h.world.gauge_reads = false;
   reach(h, Phase::Measure);
   ASSERT_TRUE(h.runUntil([&] { return h.mission.status().reseats == 1; }, 5.0));
   // During the re-seat the force command ramps down to F_D − drop and back.
   double lowest = kFd;
   while (h.mission.status().phase == Phase::Contact) lowest = std::min(lowest, h.step().arm.force);
   EXPECT_NEAR(lowest, kFd - c.reseat_drop_n, 1e-9);
-  h.world.gaugeReads = true;
+  h.world.gauge_reads = true;
   ASSERT_TRUE(h.runUntilIdle());
   ASSERT_EQ(h.records.size(), 1u);
   EXPECT_TRUE(h.records[0].ok);
@@ -827,7 +827,7 @@ TEST(NdtMission, AForceThatNeverSeatsGoesToMeasureAfterTheContactTimeoutThenFail
   c.measure_timeout_s = 2.0;
   c.reseats = 0;
   Harness h(c);
-  h.world.forceCap = 2.5;  // 1 N short of F_D: never within the 0.5 N tolerance
+  h.world.force_cap = 2.5;  // 1 N short of F_D: never within the 0.5 N tolerance
   h.start();
   ASSERT_TRUE(h.runUntilPhase(Phase::Measure)) << h.logText();
   EXPECT_NE(h.logText().find("force not settled"), std::string::npos) << h.logText();
@@ -844,7 +844,7 @@ TEST(NdtMission, TheFinalLegEndsIdleEvenWhenTheArmNeverComesBack) {
   c.home_timeout_s = 1.0;
   Harness h(c);
   reach(h, Phase::Retract);
-  h.world.armFollows = false;  // stuck in CONTACT: the retract never completes, home never settles
+  h.world.arm_follows = false;  // stuck in CONTACT: the retract never completes, home never settles
   ASSERT_TRUE(h.runUntilIdle(10.0));
   EXPECT_NE(h.logText().find("retract incomplete"), std::string::npos) << h.logText();
   EXPECT_NE(h.logText().find("arm not settled at home"), std::string::npos) << h.logText();
@@ -860,11 +860,11 @@ TEST(NdtMission, SamplesAtTheWrongForceAreNotAccepted) {
   for (int i = 0; i < 100; ++i) {
     h.world.lambda = 1.5;
     h.world.contact = true;
-    h.world.gaugeValid = true;
-    h.world.gaugeValue = 19.0;
+    h.world.gauge_valid = true;
+    h.world.gauge_value = 19.0;
     h.mission.step(h.world.input());
     h.world.now += static_cast<uint64_t>(kDt * 1e6);
-    h.world.gaugeFresh = (i % 12) == 0;
+    h.world.gauge_fresh = (i % 12) == 0;
   }
   EXPECT_EQ(h.mission.status().phase, Phase::Measure);
 }
@@ -902,27 +902,27 @@ TEST_P(NdtAbort, EndsInHomeWithTheReasonAndAFailedRecord) {
 }
 
 const std::vector<AbortCase> kAbortCases{
-    {"contact_lost_contact", Phase::Contact, [](Harness &h) { h.world.wallX = 1.0; }, Reason::ContactLost, true},
-    {"contact_lost_measure", Phase::Measure, [](Harness &h) { h.world.wallX = 1.0; }, Reason::ContactLost, true},
-    {"arm_flag_contact_lost", Phase::Measure, [](Harness &h) { h.world.contactLost = true; }, Reason::ContactLost, true},
-    {"force_limit", Phase::Contact, [](Harness &h) { h.world.commandedForce = 12.0; h.world.armFollows = false; h.world.lambda = 9.0; }, Reason::ForceLimit, true},
-    {"arm_over_force_latch", Phase::Approach, [](Harness &h) { h.world.armAborted = true; }, Reason::ForceLimit, true},
-    {"ft_stale", Phase::Measure, [](Harness &h) { h.world.ftStale = true; }, Reason::FtStale, true},
-    {"ft_silent", Phase::Contact, [](Harness &h) { h.world.ftAlive = false; }, Reason::FtStale, true},
-    {"ft_nan", Phase::Measure, [](Harness &h) { h.world.ftNotFinite = true; }, Reason::FtStale, true},
-    {"ft_saturated", Phase::Approach, [](Harness &h) { h.world.ftSaturated = true; }, Reason::FtSaturated, true},
-    {"rc_loss", Phase::Contact, [](Harness &h) { h.world.rcLost = true; }, Reason::RcLoss, true},
-    {"vision_loss", Phase::Measure, [](Harness &h) { h.world.visionLost = true; }, Reason::VisionLoss, true},
-    {"estimate_silent", Phase::Contact, [](Harness &h) { h.world.poseAlive = false; }, Reason::VisionLoss, true},
+    {"contact_lost_contact", Phase::Contact, [](Harness &h) { h.world.wall_x = 1.0; }, Reason::ContactLost, true},
+    {"contact_lost_measure", Phase::Measure, [](Harness &h) { h.world.wall_x = 1.0; }, Reason::ContactLost, true},
+    {"arm_flag_contact_lost", Phase::Measure, [](Harness &h) { h.world.contact_lost = true; }, Reason::ContactLost, true},
+    {"force_limit", Phase::Contact, [](Harness &h) { h.world.commanded_force = 12.0; h.world.arm_follows = false; h.world.lambda = 9.0; }, Reason::ForceLimit, true},
+    {"arm_over_force_latch", Phase::Approach, [](Harness &h) { h.world.arm_aborted = true; }, Reason::ForceLimit, true},
+    {"ft_stale", Phase::Measure, [](Harness &h) { h.world.ft_stale = true; }, Reason::FtStale, true},
+    {"ft_silent", Phase::Contact, [](Harness &h) { h.world.ft_alive = false; }, Reason::FtStale, true},
+    {"ft_nan", Phase::Measure, [](Harness &h) { h.world.ft_not_finite = true; }, Reason::FtStale, true},
+    {"ft_saturated", Phase::Approach, [](Harness &h) { h.world.ft_saturated = true; }, Reason::FtSaturated, true},
+    {"rc_loss", Phase::Contact, [](Harness &h) { h.world.rc_lost = true; }, Reason::RcLoss, true},
+    {"vision_loss", Phase::Measure, [](Harness &h) { h.world.vision_lost = true; }, Reason::VisionLoss, true},
+    {"estimate_silent", Phase::Contact, [](Harness &h) { h.world.pose_alive = false; }, Reason::VisionLoss, true},
     {"base_drift", Phase::Measure, [](Harness &h) { h.world.position.x() += 0.06; }, Reason::BaseDrift, true},
     {"low_battery", Phase::Measure, [](Harness &h) { h.world.battery = 0.05; }, Reason::LowBattery, true},
-    {"battery_warning", Phase::Tare, [](Harness &h) { h.world.batteryWarning = 1; }, Reason::LowBattery, false},
+    {"battery_warning", Phase::Tare, [](Harness &h) { h.world.battery_warning = 1; }, Reason::LowBattery, false},
     {"landed", Phase::Approach, [](Harness &h) { h.world.flying = false; }, Reason::NotFlying, true},
     {"command_abort", Phase::Measure, [](Harness &h) { h.command(Action::Abort, Source::Command); }, Reason::CommandAbort, true},
     {"shell_abort", Phase::Home, [](Harness &h) { h.command(Action::Abort, Source::Shell); }, Reason::CommandAbort, false},
-    {"arm_silent", Phase::Contact, [](Harness &h) { h.world.armAlive = false; }, Reason::ArmFault, true},
+    {"arm_silent", Phase::Contact, [](Harness &h) { h.world.arm_alive = false; }, Reason::ArmFault, true},
     {"arm_nan_tip", Phase::Measure, [](Harness &h) { h.world.tip.x() = kNaN; }, Reason::ArmFault, true},
-    {"arm_hold", Phase::Contact, [](Harness &h) { h.world.armHoldsAlways = true; }, Reason::ArmFault, true},
+    {"arm_hold", Phase::Contact, [](Harness &h) { h.world.arm_holds_always = true; }, Reason::ArmFault, true},
 };
 
 INSTANTIATE_TEST_SUITE_P(Reasons, NdtAbort, ::testing::ValuesIn(kAbortCases),
@@ -945,9 +945,9 @@ TEST(NdtMission, AbortInFreeAirGoesHomeWithoutRetract) {
 TEST(NdtMission, OnlyTheFirstAbortReasonIsRecorded) {
   Harness h;
   reach(h, Phase::Measure);
-  h.world.ftStale = true;
+  h.world.ft_stale = true;
   h.step();
-  h.world.visionLost = true;
+  h.world.vision_lost = true;
   h.command(Action::Abort, Source::Command);
   expectAbortEndsHome(h, Reason::FtStale, true);
 }
@@ -955,7 +955,7 @@ TEST(NdtMission, OnlyTheFirstAbortReasonIsRecorded) {
 TEST(NdtMission, AbortWithTheArmSilentStillEndsIdle) {
   Harness h;
   reach(h, Phase::Measure);
-  h.world.armAlive = false;
+  h.world.arm_alive = false;
   ASSERT_TRUE(h.runUntilIdle(40.0));
   EXPECT_EQ(h.mission.status().last_reason, Reason::ArmFault);
   EXPECT_NE(h.logText().find("not confirmed home"), std::string::npos) << h.logText();
@@ -982,12 +982,12 @@ TEST(RcSwitch, EdgesNeedASeenOppositeLevelWithHysteresis) {
 TEST(NdtMission, RcSwitchOnStartsAndOffDuringACycleIsAPilotAbort) {
   Harness h;
   h.settle(0.2);
-  h.world.ndtSwitch = 1.0;
+  h.world.ndt_switch = 1.0;
   h.step();
   EXPECT_TRUE(h.mission.status().active);
   EXPECT_EQ(h.mission.status().source, Source::Rc);
   ASSERT_TRUE(h.runUntilPhase(Phase::Contact));
-  h.world.ndtSwitch = -1.0;
+  h.world.ndt_switch = -1.0;
   expectAbortEndsHome(h, Reason::PilotAbort, true);
   EXPECT_EQ(h.records[0].source, "rc");
 }
@@ -995,11 +995,11 @@ TEST(NdtMission, RcSwitchOnStartsAndOffDuringACycleIsAPilotAbort) {
 TEST(NdtMission, RcSwitchOffAfterACompletedCycleDoesNothing) {
   Harness h;
   h.settle(0.2);
-  h.world.ndtSwitch = 1.0;
+  h.world.ndt_switch = 1.0;
   h.step();
   ASSERT_TRUE(h.mission.status().active);
   ASSERT_TRUE(h.runUntilIdle());
-  h.world.ndtSwitch = -1.0;
+  h.world.ndt_switch = -1.0;
   h.settle(1.0);
   EXPECT_FALSE(h.mission.status().active);
   ASSERT_EQ(h.records.size(), 1u);
@@ -1009,21 +1009,21 @@ TEST(NdtMission, RcSwitchOffAfterACompletedCycleDoesNothing) {
 TEST(NdtMission, RcSwitchOnAgainNearTheSameSpotIsTheNextCycleFarIsANewPoint) {
   Harness h;
   h.settle(0.2);
-  h.world.ndtSwitch = 1.0;
+  h.world.ndt_switch = 1.0;
   h.step();
   ASSERT_TRUE(h.mission.status().active);
   ASSERT_TRUE(h.runUntilIdle());
-  h.world.ndtSwitch = -1.0;
+  h.world.ndt_switch = -1.0;
   h.settle(0.2);
   h.world.position.y() += 0.1;  // within NDT_PT_RAD
-  h.world.ndtSwitch = 1.0;
+  h.world.ndt_switch = 1.0;
   h.step();
   ASSERT_TRUE(h.mission.status().active);
   ASSERT_TRUE(h.runUntilIdle());
-  h.world.ndtSwitch = -1.0;
+  h.world.ndt_switch = -1.0;
   h.settle(0.2);
   h.world.position.y() += 2.0;  // elsewhere
-  h.world.ndtSwitch = 1.0;
+  h.world.ndt_switch = 1.0;
   h.step();
   ASSERT_TRUE(h.mission.status().active);
   ASSERT_TRUE(h.runUntilIdle());
@@ -1037,26 +1037,26 @@ TEST(NdtMission, RcSwitchOnAgainNearTheSameSpotIsTheNextCycleFarIsANewPoint) {
 TEST(NdtMission, RcSwitchHeldOnThroughAnRcLossDoesNotStartACycle) {
   Harness h;
   h.settle(0.2);
-  h.world.rcAlive = false;
+  h.world.rc_alive = false;
   h.settle(0.5);
-  h.world.ndtSwitch = 1.0;
-  h.world.rcAlive = true;
+  h.world.ndt_switch = 1.0;
+  h.world.rc_alive = true;
   h.settle(1.0);
   EXPECT_FALSE(h.mission.status().active);
-  h.world.ndtSwitch = -1.0;
+  h.world.ndt_switch = -1.0;
   h.step();
-  h.world.ndtSwitch = 1.0;
+  h.world.ndt_switch = 1.0;
   h.step();
   EXPECT_TRUE(h.mission.status().active);
 }
 
 TEST(NdtMission, PilotAbortWinsOverACommandStartedCycle) {
   Harness h;
-  h.world.ndtSwitch = 1.0;  // on from boot: no edge
+  h.world.ndt_switch = 1.0;  // on from boot: no edge
   h.settle(0.2);
   ASSERT_TRUE(h.command(Action::Start, Source::Command).accepted);
   ASSERT_TRUE(h.runUntilPhase(Phase::Approach));
-  h.world.ndtSwitch = -1.0;
+  h.world.ndt_switch = -1.0;
   expectAbortEndsHome(h, Reason::PilotAbort, true);
 }
 
@@ -1069,7 +1069,7 @@ TEST(NdtMission, NanEverywhereBeforeAStartNeverCommandsTheArm) {
   h.world.position.setConstant(kNaN);
   h.world.velocity.setConstant(kNaN);
   h.world.battery = kNaN;
-  h.world.ndtSwitch = kNaN;
+  h.world.ndt_switch = kNaN;
   for (int i = 0; i < 50; ++i) {
     const Output &o = h.step({CommandRequest{i % 2 ? Action::Start : Action::Next, Source::Command, -1, 0}});
     EXPECT_FALSE(o.arm.publish);
@@ -1082,9 +1082,9 @@ TEST(NdtMission, StaleInputsMidCycleNeverAdvanceThePhase) {
   for (int which = 0; which < 3; ++which) {
     Harness h;
     reach(h, Phase::Approach);
-    if (which == 0) h.world.armAlive = false;
-    if (which == 1) h.world.ftAlive = false;
-    if (which == 2) h.world.poseAlive = false;
+    if (which == 0) h.world.arm_alive = false;
+    if (which == 1) h.world.ft_alive = false;
+    if (which == 2) h.world.pose_alive = false;
     ASSERT_TRUE(h.runUntilIdle(40.0)) << which;
     const auto approach = std::find(h.phases.begin(), h.phases.end(), Phase::Approach);
     EXPECT_EQ(std::find(approach, h.phases.end(), Phase::Contact), h.phases.end()) << which;
@@ -1108,7 +1108,7 @@ TEST(NdtMission, RandomGarbageInputsKeepEveryOutputFiniteAndBounded) {
     return k < 4 ? special_ids[k] : static_cast<int64_t>(rng() % 201) - 100;
   };
   Harness h;
-  int failedRecords = 0;
+  int failed_records = 0;
   for (int i = 0; i < 5000; ++i) {
     Input in = h.world.input();
     if (rng() % 3 == 0) in.arm.tip_position_m.x() = garbage(1.0);
@@ -1128,10 +1128,10 @@ TEST(NdtMission, RandomGarbageInputsKeepEveryOutputFiniteAndBounded) {
     if (rng() % 50 == 0) cmds.push_back({static_cast<Action>(rng() % 3), Source::Command, garbageId(), 0});
     const Output &o = h.mission.step(in, cmds);
     checkOutput(o, h.config);
-    if (o.record && !o.record->ok) ++failedRecords;
+    if (o.record && !o.record->ok) ++failed_records;
     h.world.apply(o);
   }
-  SUCCEED() << failedRecords << " failed records";
+  SUCCEED() << failed_records << " failed records";
 }
 
 TEST(NdtMission, StatusChangesAreFlaggedButProgressAloneIsNot) {
