@@ -71,7 +71,7 @@ Expected<double> corrosionRate(const Reading &earlier, const Reading &later) {
   if (!(earlier.date < later.date)) {
     return Expected<double>::failure("reading of " + toString(later.date) + " is not after " + toString(earlier.date));
   }
-  return (earlier.thickness - later.thickness) / yearsBetween(earlier.date, later.date);
+  return (earlier.thickness_mm - later.thickness_mm) / yearsBetween(earlier.date, later.date);
 }
 
 std::optional<double> remainingLife(double t_actual_mm, double t_required_mm, double rate) {

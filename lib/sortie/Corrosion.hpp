@@ -38,7 +38,7 @@ Date addYears(const Date &from, double years);  // rounded down to whole days
 
 struct Reading {
   Date date;
-  double thickness{0.0};  // mm
+  double thickness_mm{0.0};
 };
 
 // (t_earlier − t_later) / years; refused when the later date is not after the earlier one.

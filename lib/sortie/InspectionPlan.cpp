@@ -121,18 +121,18 @@ Surface readSurface(const Reader &r, const YAML::Node &n) {
     if (v.norm() < 1e-6) r.fail(normal, what + " normal must not be zero");
     if (std::abs(v.normalized().z()) > 1e-3) r.fail(normal, what + " normal must be horizontal (walls are vertical)");
     s.wall.normal = v.normalized();
-    s.wall.width = r.positive(n, "width", what, std::nullopt);
-    s.wall.height = r.positive(n, "height", what, std::nullopt);
+    s.wall.width_m = r.positive(n, "width", what, std::nullopt);
+    s.wall.height_m = r.positive(n, "height", what, std::nullopt);
   } else if (type == "cylinder") {
     r.keys(n, what + " (cylinder)", {"id", "type", "axis", "radius", "top", "bottom"});
     s.kind = Surface::Kind::kCylinder;
     const YAML::Node axis = r.need(n, "axis", what);
     if (!axis.IsSequence() || axis.size() != 2) r.fail(axis, what + " axis must be [north, east] of the vertical axis");
     s.cylinder.axis = {r.number(axis[0], what + " axis north"), r.number(axis[1], what + " axis east")};
-    s.cylinder.radius = r.positive(n, "radius", what, std::nullopt);
-    s.cylinder.top = r.number(n, "top", what, std::nullopt);
-    s.cylinder.bottom = r.number(n, "bottom", what, std::nullopt);
-    if (!(s.cylinder.top < s.cylinder.bottom)) {
+    s.cylinder.radius_m = r.positive(n, "radius", what, std::nullopt);
+    s.cylinder.top_m = r.number(n, "top", what, std::nullopt);
+    s.cylinder.bottom_m = r.number(n, "bottom", what, std::nullopt);
+    if (!(s.cylinder.top_m < s.cylinder.bottom_m)) {
       r.failKey(n, "top", what + ": top (down coordinate) must be above bottom, i.e. smaller");
     }
   } else {
@@ -141,16 +141,16 @@ Surface readSurface(const Reader &r, const YAML::Node &n) {
   return s;
 }
 
-PlanPoint readPoint(const Reader &r, const YAML::Node &n, const InspectionPlan &plan, double defaultForce,
-                    double defaultStandoff) {
+PlanPoint readPoint(const Reader &r, const YAML::Node &n, const InspectionPlan &plan, double default_force,
+                    double default_standoff) {
   r.requireMap(n, "a point");
   PlanPoint p;
   p.line = n.Mark().line + 1;
   p.id = r.text(r.need(n, "id", "point"), "point id");
   const std::string what = "point '" + p.id + "'";
   r.keys(n, what, {"id", "surface", "position", "normal", "nominal", "t_required", "readings", "force", "standoff"});
-  const YAML::Node surfaceNode = r.need(n, "surface", what);
-  p.surface = r.text(surfaceNode, what + " surface");
+  const YAML::Node surface_node = r.need(n, "surface", what);
+  p.surface = r.text(surface_node, what + " surface");
   bool found = false;
   for (size_t i = 0; i < plan.structure.size(); ++i) {
     if (plan.structure[i].id == p.surface) {
@@ -158,34 +158,34 @@ PlanPoint readPoint(const Reader &r, const YAML::Node &n, const InspectionPlan &
       found = true;
     }
   }
-  if (!found) r.fail(surfaceNode, what + ": no surface '" + p.surface + "' in the structure");
+  if (!found) r.fail(surface_node, what + ": no surface '" + p.surface + "' in the structure");
   const Surface &s = plan.structure[p.surface_index];
 
-  const YAML::Node positionNode = r.need(n, "position", what);
-  p.position = r.vec3(positionNode, what + " position");
+  const YAML::Node position_node = r.need(n, "position", what);
+  p.position = r.vec3(position_node, what + " position");
   const double d = s.signedDistance(p.position);
   if (d < -kOnSurfaceTolerance) {
-    r.fail(positionNode, what + " is " + Reader::format(std::round(-d * 1000.0) / 1000.0) + " m behind surface '" +
+    r.fail(position_node, what + " is " + Reader::format(std::round(-d * 1000.0) / 1000.0) + " m behind surface '" +
                              s.id + "' (on it: within " + Reader::format(kOnSurfaceTolerance) + " m)");
   }
   if (d > kOnSurfaceTolerance) {
-    r.fail(positionNode, what + " is " + Reader::format(std::round(d * 1000.0) / 1000.0) + " m in front of surface '" +
+    r.fail(position_node, what + " is " + Reader::format(std::round(d * 1000.0) / 1000.0) + " m in front of surface '" +
                              s.id + "', not on it (tolerance " + Reader::format(kOnSurfaceTolerance) + " m)");
   }
   const double outside = s.outsideExtent(p.position);
   if (outside > kOnSurfaceTolerance) {
-    r.fail(positionNode, what + " lies " + Reader::format(std::round(outside * 1000.0) / 1000.0) +
+    r.fail(position_node, what + " lies " + Reader::format(std::round(outside * 1000.0) / 1000.0) +
                              " m outside the extent of surface '" + s.id + "'");
   }
-  const YAML::Node normalNode = n["normal"];
-  if (!normalNode) r.fail(n, what + ": missing 'normal' (the outward surface normal at the point)");
-  const Eigen::Vector3d normal = r.vec3(normalNode, what + " normal");
-  if (normal.norm() < 1e-6) r.fail(normalNode, what + " normal must not be zero");
+  const YAML::Node normal_node = n["normal"];
+  if (!normal_node) r.fail(n, what + ": missing 'normal' (the outward surface normal at the point)");
+  const Eigen::Vector3d normal = r.vec3(normal_node, what + " normal");
+  if (normal.norm() < 1e-6) r.fail(normal_node, what + " normal must not be zero");
   p.normal = normal.normalized();
   const Eigen::Vector3d expected = s.normalAt(p.position);
   const double angle = std::acos(std::clamp(p.normal.dot(expected), -1.0, 1.0)) * 180.0 / M_PI;
   if (angle > kNormalToleranceDeg) {
-    r.fail(normalNode, what + " normal is " + Reader::format(std::round(angle)) + " deg from the outward normal of '" +
+    r.fail(normal_node, what + " normal is " + Reader::format(std::round(angle)) + " deg from the outward normal of '" +
                            s.id + "' (" + Reader::format(expected.x()) + ", " + Reader::format(expected.y()) + ", " +
                            Reader::format(expected.z()) + "); a normal into the surface points behind it");
   }
@@ -197,11 +197,11 @@ PlanPoint readPoint(const Reader &r, const YAML::Node &n, const InspectionPlan &
     if (t == 0.0 || t > kMaxThickness) r.fail(node, label + " must be in (0, " + Reader::format(kMaxThickness) + "] mm");
     return t;
   };
-  const YAML::Node nominalNode = r.need(n, "nominal", what);
-  p.nominal = thickness(nominalNode, what + " nominal");
-  const YAML::Node requiredNode = r.need(n, "t_required", what);
-  p.t_required_mm = thickness(requiredNode, what + " t_required");
-  if (p.t_required_mm >= p.nominal) r.fail(requiredNode, what + ": t_required must be below the nominal thickness");
+  const YAML::Node nominal_node = r.need(n, "nominal", what);
+  p.nominal_mm = thickness(nominal_node, what + " nominal");
+  const YAML::Node required_node = r.need(n, "t_required", what);
+  p.t_required_mm = thickness(required_node, what + " t_required");
+  if (p.t_required_mm >= p.nominal_mm) r.fail(required_node, what + ": t_required must be below the nominal thickness");
   if (const YAML::Node readings = n["readings"]) {
     if (!readings.IsSequence()) r.fail(readings, what + " readings must be a list of {date, thickness}");
     for (const YAML::Node &rd : readings) {
@@ -209,7 +209,7 @@ PlanPoint readPoint(const Reader &r, const YAML::Node &n, const InspectionPlan &
       r.keys(rd, what + " reading", {"date", "thickness"});
       Reading reading;
       reading.date = r.date(r.need(rd, "date", what + " reading"), what + " reading date");
-      reading.thickness = thickness(r.need(rd, "thickness", what + " reading"), what + " reading thickness");
+      reading.thickness_mm = thickness(r.need(rd, "thickness", what + " reading"), what + " reading thickness");
       for (const Reading &other : p.readings) {
         if (other.date == reading.date) r.fail(rd, what + ": two readings on " + toString(reading.date));
       }
@@ -219,9 +219,9 @@ PlanPoint readPoint(const Reader &r, const YAML::Node &n, const InspectionPlan &
       p.readings.push_back(reading);
     }
   }
-  p.force = r.positive(n, "force", what, defaultForce);
-  p.standoff = r.number(n, "standoff", what, defaultStandoff);
-  if (p.standoff < 0.0 || p.standoff > 0.2) r.failKey(n, "standoff", what + " standoff must be in [0, 0.2] m");
+  p.force_n = r.positive(n, "force", what, default_force);
+  p.standoff_m = r.number(n, "standoff", what, default_standoff);
+  if (p.standoff_m < 0.0 || p.standoff_m > 0.2) r.failKey(n, "standoff", what + " standoff must be in [0, 0.2] m");
   return p;
 }
 
@@ -267,7 +267,7 @@ InspectionPlan readPlan(const Reader &r, const YAML::Node &root) {
     r.keys(f, "flight", {"takeoff_altitude", "clearance", "cruise_speed", "max_tries", "reseat_offset", "order"});
     FlightSettings &s = plan.flight;
     s.takeoff_altitude_m = r.positive(f, "takeoff_altitude", "flight", s.takeoff_altitude_m);
-    s.clearance = r.positive(f, "clearance", "flight", s.clearance);
+    s.clearance_m = r.positive(f, "clearance", "flight", s.clearance_m);
     s.cruise_speed_m_s = r.positive(f, "cruise_speed", "flight", s.cruise_speed_m_s);
     if (s.cruise_speed_m_s > 3.0) r.failKey(f, "cruise_speed", "flight cruise_speed must be <= 3 m/s");
     const double tries = r.number(f, "max_tries", "flight", s.max_tries);
@@ -325,10 +325,10 @@ Expected<T> guarded(const std::string &name, F &&f) {
 
 }  // namespace
 
-Expected<InspectionPlan> parsePlan(const std::string &yamlText, const std::string &name) {
+Expected<InspectionPlan> parsePlan(const std::string &yaml_text, const std::string &name) {
   return guarded<InspectionPlan>(name, [&] {
     const Reader r(name);
-    InspectionPlan plan = readPlan(r, YAML::Load(yamlText));
+    InspectionPlan plan = readPlan(r, YAML::Load(yaml_text));
     plan.source = name;
     return plan;
   });
@@ -341,10 +341,10 @@ Expected<InspectionPlan> loadPlan(const std::string &path) {
   return parsePlan(text, path);
 }
 
-Expected<WorldTruth> parseTruth(const std::string &yamlText, const std::string &name) {
+Expected<WorldTruth> parseTruth(const std::string &yaml_text, const std::string &name) {
   return guarded<WorldTruth>(name, [&] {
     const Reader r(name);
-    const YAML::Node root = YAML::Load(yamlText);
+    const YAML::Node root = YAML::Load(yaml_text);
     r.requireMap(root, "the world truth");
     r.keys(root, "the world truth", {"plan", "default_thickness", "point_radius", "thickness"});
     WorldTruth t;
@@ -357,7 +357,7 @@ Expected<WorldTruth> parseTruth(const std::string &yamlText, const std::string &
       const std::string id = r.text(kv.first, "point id");
       const double mm = r.number(kv.second, "thickness of '" + id + "'");
       if (!(mm > 0.0)) r.fail(kv.second, "thickness of '" + id + "' must be > 0 mm");
-      t.thickness.emplace_back(id, mm);
+      t.thickness_mm.emplace_back(id, mm);
     }
     return t;
   });

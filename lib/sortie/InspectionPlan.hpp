@@ -27,12 +27,12 @@ struct PlanPoint {
   size_t surface_index{0};
   Eigen::Vector3d position{Eigen::Vector3d::Zero()};  // on the surface, NED [m]
   Eigen::Vector3d normal{-Eigen::Vector3d::UnitX()};  // outward, unit (the surface's, checked)
-  double nominal{0.0};     // mm
-  double t_required_mm{0.0};  // mm, minimum allowed
+  double nominal_mm{0.0};
+  double t_required_mm{0.0};      // minimum allowed
   std::vector<Reading> readings;  // earlier surveys
-  double force{0.0};       // N: the contact force (the plan default unless overridden)
-  double standoff{0.0};    // m: probe tip at home to the surface before the cycle
-  int line{0};             // where the point starts in the file (1-based), for messages
+  double force_n{0.0};            // the contact force (the plan default unless overridden)
+  double standoff_m{0.0};         // probe tip at home to the surface before the cycle
+  int line{0};                    // where the point starts in the file (1-based), for messages
 };
 
 struct SortieLimits {
@@ -43,7 +43,7 @@ struct SortieLimits {
 
 struct FlightSettings {
   double takeoff_altitude_m{1.5};  // m above home
-  double clearance{1.0};           // m: the path keeps this from the structure
+  double clearance_m{1.0};         // m: the path keeps this from the structure
   double cruise_speed_m_s{1.0};    // m/s along the path
   int max_tries{3};                // NDT cycles per point before it is skipped
   double reseat_offset_m{0.01};    // m: a retry moves the standoff pose this far along the surface
@@ -67,7 +67,7 @@ struct InspectionPlan {
 };
 
 // `name` is used in messages (the file path).
-Expected<InspectionPlan> parsePlan(const std::string &yamlText, const std::string &name);
+Expected<InspectionPlan> parsePlan(const std::string &yaml_text, const std::string &name);
 Expected<InspectionPlan> loadPlan(const std::string &path);
 
 // The SITL world's truth, kept apart from the plan: the true thickness at each point (a
@@ -76,9 +76,9 @@ struct WorldTruth {
   std::string plan;  // the plan file it belongs to (relative to the truth file or ROMFS)
   double default_thickness_mm{0.0};  // mm, away from every point
   double point_radius_m{0.1};        // m: within this of a point the point's thickness is read
-  std::vector<std::pair<std::string, double>> thickness;  // point id -> mm
+  std::vector<std::pair<std::string, double>> thickness_mm;  // point id -> mm
 };
-Expected<WorldTruth> parseTruth(const std::string &yamlText, const std::string &name);
+Expected<WorldTruth> parseTruth(const std::string &yaml_text, const std::string &name);
 Expected<WorldTruth> loadTruth(const std::string &path);
 
 }  // namespace omnindt::sortie

@@ -13,7 +13,7 @@ namespace {
 const std::string kExample = std::string(OMNINDT_ROMFS) + "/sortie/two_walls.plan.yaml";
 
 // A small valid plan; each test breaks one thing. Line numbers are those of this text.
-std::string plan(const std::string &pointLines, const std::string &extra = "") {
+std::string plan(const std::string &point_lines, const std::string &extra = "") {
   return "name: test\n"                                           // 1
          "structure:\n"                                           // 2
          "  - id: wall\n"                                         // 3
@@ -29,7 +29,7 @@ std::string plan(const std::string &pointLines, const std::string &extra = "") {
          "    top: -5\n"                                          // 13
          "    bottom: 0\n" +                                      // 14
          extra +
-         "points:\n" + pointLines;
+         "points:\n" + point_lines;
 }
 
 const char *kGoodPoint =
@@ -56,9 +56,9 @@ TEST(SortiePlan, TheBundledExampleLoads) {
   EXPECT_EQ(plan.structure.size(), 2u);
   ASSERT_EQ(plan.points.size(), 10u);
   EXPECT_EQ(plan.points[0].id, "S-01");
-  EXPECT_EQ(plan.points[3].force, 3.0);     // override
-  EXPECT_EQ(plan.points[0].force, 3.5);     // default
-  EXPECT_EQ(plan.points[5].standoff, 0.03);
+  EXPECT_EQ(plan.points[3].force_n, 3.0);     // override
+  EXPECT_EQ(plan.points[0].force_n, 3.5);     // default
+  EXPECT_EQ(plan.points[5].standoff_m, 0.03);
   EXPECT_EQ(plan.points[6].surface_index, 1u);
   EXPECT_EQ(plan.points[1].readings.size(), 2u);
   EXPECT_EQ(plan.limits.battery_reserve, 0.30);
@@ -66,7 +66,7 @@ TEST(SortiePlan, TheBundledExampleLoads) {
   EXPECT_EQ(toString(*plan.installed), "2012-06-01");
   const auto truth = loadTruth(std::string(OMNINDT_ROMFS) + "/sortie/two_walls.truth.yaml");
   ASSERT_TRUE(truth) << truth.error();
-  EXPECT_EQ(truth.value().thickness.size(), 10u);
+  EXPECT_EQ(truth.value().thickness_mm.size(), 10u);
 }
 
 TEST(SortiePlan, AValidPointOnACylinder) {
@@ -76,7 +76,7 @@ TEST(SortiePlan, AValidPointOnACylinder) {
                            "plan.yaml");
   ASSERT_TRUE(p) << p.error();
   EXPECT_EQ(p.value().points[1].normal, Eigen::Vector3d(0, -1, 0));
-  EXPECT_EQ(p.value().points[1].standoff, 0.05);
+  EXPECT_EQ(p.value().points[1].standoff_m, 0.05);
 }
 
 TEST(SortiePlan, UnknownKeyIsRefusedAtItsLine) {

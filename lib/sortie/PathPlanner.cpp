@@ -71,13 +71,13 @@ PathPlanner::PathPlanner(const std::vector<Surface> &structure, double clearance
     std::vector<Eigen::Vector2d> poly;
     if (s.kind == Surface::Kind::kWall) {
       const Eigen::Vector2d c = h(s.wall.center), u = h(s.wall.along()).normalized(), n = h(s.wall.normal).normalized();
-      const double half = 0.5 * s.wall.width + clearance;
+      const double half = 0.5 * s.wall.width_m + clearance;
       for (const double su : {-1.0, 1.0}) {
         for (const double sn : {-1.0, 1.0}) poly.push_back(c + su * half * u + sn * clearance * n);
       }
       std::swap(poly[2], poly[3]);  // a loop: (-,-) (-,+) (+,+) (+,-)
     } else {
-      const double r = (s.cylinder.radius + clearance) / std::cos(M_PI / kCylinderSides);
+      const double r = (s.cylinder.radius_m + clearance) / std::cos(M_PI / kCylinderSides);
       for (int k = 0; k < kCylinderSides; ++k) {
         const double a = 2.0 * M_PI * k / kCylinderSides;
         poly.push_back(s.cylinder.axis + r * Eigen::Vector2d(std::cos(a), std::sin(a)));

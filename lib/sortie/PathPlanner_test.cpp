@@ -13,8 +13,8 @@ Surface wall(Vector3d center, Vector3d normal, double width) {
   s.kind = Surface::Kind::kWall;
   s.wall.center = center;
   s.wall.normal = normal.normalized();
-  s.wall.width = width;
-  s.wall.height = 4;
+  s.wall.width_m = width;
+  s.wall.height_m = 4;
   return s;
 }
 // Smallest horizontal distance from the path (sampled every centimetre) to the structure.
@@ -60,9 +60,9 @@ TEST(SortiePath, AroundATank) {
   Surface tank;
   tank.kind = Surface::Kind::kCylinder;
   tank.cylinder.axis = {5, 0};
-  tank.cylinder.radius = 2;
-  tank.cylinder.top = -6;
-  tank.cylinder.bottom = 0;
+  tank.cylinder.radius_m = 2;
+  tank.cylinder.top_m = -6;
+  tank.cylinder.bottom_m = 0;
   const PathPlanner planner({tank}, 0.8);
   const auto path = planner.plan({0, 0}, {10, 0.5});
   ASSERT_TRUE(path) << path.error();

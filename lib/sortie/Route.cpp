@@ -18,12 +18,12 @@ double wrapPi(double a) {
 }
 
 Route::Route(std::vector<Waypoint> waypoints, const RouteLimits &l) : waypoints_(std::move(waypoints)) {
-  const bool limitsOk = std::isfinite(l.speed) && l.speed > 0 && std::isfinite(l.accel) && l.accel > 0 &&
+  const bool limits_ok = std::isfinite(l.speed_m_s) && l.speed_m_s > 0 && std::isfinite(l.accel_m_s2) && l.accel_m_s2 > 0 &&
                         std::isfinite(l.yaw_rate_rad_s) && l.yaw_rate_rad_s > 0 && std::isfinite(l.yaw_accel_rad_s2) && l.yaw_accel_rad_s2 > 0;
-  if (!limitsOk && !waypoints_.empty()) waypoints_.resize(1);
+  if (!limits_ok && !waypoints_.empty()) waypoints_.resize(1);
   for (size_t i = 1; i < waypoints_.size(); ++i) {
     const double length = (waypoints_[i].position - waypoints_[i - 1].position).norm();
-    const double turn = std::abs(wrapPi(waypoints_[i].yaw - waypoints_[i - 1].yaw));
+    const double turn = std::abs(wrapPi(waypoints_[i].yaw_rad - waypoints_[i - 1].yaw_rad));
     Leg leg;
     leg.start = duration_;
     if (length < 1e-9 && turn < 1e-9) {
@@ -31,9 +31,9 @@ Route::Route(std::vector<Waypoint> waypoints, const RouteLimits &l) : waypoints_
       continue;
     }
     // σ's limits: the tighter of translation and rotation.
-    const double speed = std::min(l.speed, waypoints_[i].speed > 0 ? waypoints_[i].speed : l.speed);
+    const double speed = std::min(l.speed_m_s, waypoints_[i].speed_m_s > 0 ? waypoints_[i].speed_m_s : l.speed_m_s);
     leg.vmax = std::min(length > 1e-9 ? speed / length : kInf, turn > 1e-9 ? l.yaw_rate_rad_s / turn : kInf);
-    leg.amax = std::min(length > 1e-9 ? l.accel / length : kInf, turn > 1e-9 ? l.yaw_accel_rad_s2 / turn : kInf);
+    leg.amax = std::min(length > 1e-9 ? l.accel_m_s2 / length : kInf, turn > 1e-9 ? l.yaw_accel_rad_s2 / turn : kInf);
     if (leg.vmax * leg.vmax / leg.amax >= 1.0) {  // never reaches vmax: a triangle
       leg.accel_time_s = std::sqrt(1.0 / leg.amax);
       leg.vmax = leg.amax * leg.accel_time_s;
@@ -58,7 +58,7 @@ RouteSetpoint Route::at(double t) const {
   if (waypoints_.empty()) return sp;
   if (!(t < duration_) || legs_.empty()) {  // also NaN
     sp.position = waypoints_.back().position;
-    sp.yaw = wrapPi(waypoints_.back().yaw);
+    sp.yaw_rad = wrapPi(waypoints_.back().yaw_rad);
     sp.done = true;
     return sp;
   }
@@ -86,12 +86,12 @@ RouteSetpoint Route::at(double t) const {
   }
   const Waypoint &p0 = waypoints_[i], &p1 = waypoints_[i + 1];
   const Eigen::Vector3d d = p1.position - p0.position;
-  const double turn = wrapPi(p1.yaw - p0.yaw);
+  const double turn = wrapPi(p1.yaw_rad - p0.yaw_rad);
   sp.position = p0.position + s * d;
   sp.velocity = v * d;
   sp.acceleration = a * d;
-  sp.yaw = wrapPi(p0.yaw + s * turn);
-  sp.yawspeed = v * turn;
+  sp.yaw_rad = wrapPi(p0.yaw_rad + s * turn);
+  sp.yawspeed_rad_s = v * turn;
   return sp;
 }
 

@@ -15,22 +15,22 @@ namespace omnindt::sortie {
 
 struct Waypoint {
   Eigen::Vector3d position{Eigen::Vector3d::Zero()};  // NED [m]
-  double yaw{0.0};                                    // [rad]
-  double speed{std::numeric_limits<double>::infinity()};  // cap on the speed of the leg that ends here [m/s]
+  double yaw_rad{0.0};
+  double speed_m_s{std::numeric_limits<double>::infinity()};  // cap on the speed of the leg that ends here
 };
 
 struct RouteLimits {
-  double speed{1.0};             // [m/s]
-  double accel{0.5};             // [m/s^2]
-  double yaw_rate_rad_s{0.5};    // [rad/s]
-  double yaw_accel_rad_s2{0.5};  // [rad/s^2]
+  double speed_m_s{1.0};
+  double accel_m_s2{0.5};
+  double yaw_rate_rad_s{0.5};
+  double yaw_accel_rad_s2{0.5};
 };
 
 struct RouteSetpoint {
   Eigen::Vector3d position{Eigen::Vector3d::Zero()};
   Eigen::Vector3d velocity{Eigen::Vector3d::Zero()};
   Eigen::Vector3d acceleration{Eigen::Vector3d::Zero()};
-  double yaw{0.0}, yawspeed{0.0};
+  double yaw_rad{0.0}, yawspeed_rad_s{0.0};
   bool done{false};  // at the last vertex
 };
 

@@ -44,7 +44,7 @@ Status validate(const SortieConfig &c) {
   auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
   if (!c.tip_home_body_m.allFinite()) return Status::failure("tip position not finite");
   if (!std::isfinite(c.probe_yaw_rad)) return Status::failure("probe yaw not finite");
-  if (!positive(c.route.speed) || !positive(c.route.accel) || !positive(c.route.yaw_rate_rad_s) || !positive(c.route.yaw_accel_rad_s2)) {
+  if (!positive(c.route.speed_m_s) || !positive(c.route.accel_m_s2) || !positive(c.route.yaw_rate_rad_s) || !positive(c.route.yaw_accel_rad_s2)) {
     return Status::failure("route speed and acceleration limits must be finite and > 0");
   }
   if (!positive(c.approach_speed_m_s) || !positive(c.settle_position_m) || !positive(c.settle_speed_m_s) || !positive(c.settle_timeout_s) ||
@@ -63,9 +63,9 @@ Waypoint standoffPose(const PlanPoint &p, const SortieConfig &config, double alo
   const Eigen::Vector3d n = p.normal.normalized();
   const Eigen::Vector3d tangent(-n.y(), n.x(), 0.0);
   Waypoint w;
-  w.yaw = wrapPi(std::atan2(-n.y(), -n.x()) - config.probe_yaw_rad);
-  const Eigen::Vector3d tip = p.position + along * tangent + p.standoff * n;
-  w.position = tip - Eigen::AngleAxisd(w.yaw, Eigen::Vector3d::UnitZ()) * config.tip_home_body_m;
+  w.yaw_rad = wrapPi(std::atan2(-n.y(), -n.x()) - config.probe_yaw_rad);
+  const Eigen::Vector3d tip = p.position + along * tangent + p.standoff_m * n;
+  w.position = tip - Eigen::AngleAxisd(w.yaw_rad, Eigen::Vector3d::UnitZ()) * config.tip_home_body_m;
   return w;
 }
 
@@ -79,53 +79,53 @@ Waypoint entryPose(const PlanPoint &p, const Surface &surface, const Waypoint &s
 Waypoint Sortie::hoverHome() const {
   Waypoint w;
   w.position = home_ - plan_.flight.takeoff_altitude_m * Eigen::Vector3d::UnitZ();
-  w.yaw = home_yaw_;
+  w.yaw_rad = home_yaw_;
   return w;
 }
 
 Waypoint Sortie::here(const SortieInput &in) const {
   Waypoint w;
   w.position = in.position;
-  w.yaw = in.yaw;
+  w.yaw_rad = in.yaw_rad;
   return w;
 }
 
-Expected<std::vector<Waypoint>> Sortie::legBetween(const Waypoint &from, const std::optional<size_t> &fromPoint,
-                                                   const Waypoint &to, const std::optional<size_t> &toPoint,
-                                                   bool toHome) const {
+Expected<std::vector<Waypoint>> Sortie::legBetween(const Waypoint &from, const std::optional<size_t> &from_point,
+                                                   const Waypoint &to, const std::optional<size_t> &to_point,
+                                                   bool to_home) const {
   using Leg = std::vector<Waypoint>;
-  const double clearance = plan_.flight.clearance;
+  const double clearance = plan_.flight.clearance_m;
   Leg leg = {from};
   Waypoint a = from, b = to;
-  if (fromPoint) {
-    const PlanPoint &p = plan_.points[*fromPoint];
+  if (from_point) {
+    const PlanPoint &p = plan_.points[*from_point];
     a = entryPose(p, plan_.structure[p.surface_index], from, clearance, config_.entry_margin_m);
-    a.speed = config_.approach_speed_m_s;
+    a.speed_m_s = config_.approach_speed_m_s;
     leg.push_back(a);
   }
-  if (toPoint) {
-    const PlanPoint &p = plan_.points[*toPoint];
+  if (to_point) {
+    const PlanPoint &p = plan_.points[*to_point];
     b = entryPose(p, plan_.structure[p.surface_index], to, clearance, config_.entry_margin_m);
   }
-  (void)toHome;
+  (void)to_home;
   const auto path = planner_->plan(xy(a.position), xy(b.position));
   if (!path) return Expected<Leg>::failure(path.error());
   const double total = pathLength(path.value());
   double s = 0;
-  const double turn = wrapPi(b.yaw - a.yaw);
+  const double turn = wrapPi(b.yaw_rad - a.yaw_rad);
   for (size_t i = 1; i + 1 < path.value().size(); ++i) {
     s += (path.value()[i] - path.value()[i - 1]).norm();
     const double f = total > 0 ? s / total : 1.0;
     Waypoint w;
     w.position << path.value()[i].x(), path.value()[i].y(), a.position.z() + f * (b.position.z() - a.position.z());
-    w.yaw = wrapPi(a.yaw + f * turn);
+    w.yaw_rad = wrapPi(a.yaw_rad + f * turn);
     leg.push_back(w);
   }
-  b.speed = std::numeric_limits<double>::infinity();
+  b.speed_m_s = std::numeric_limits<double>::infinity();
   leg.push_back(b);
-  if (toPoint) {
+  if (to_point) {
     Waypoint last = to;
-    last.speed = config_.approach_speed_m_s;
+    last.speed_m_s = config_.approach_speed_m_s;
     leg.push_back(last);
   }
   return leg;
@@ -135,7 +135,7 @@ Status Sortie::start(const InspectionPlan &plan, const SortieConfig &config, con
   if (active()) return Status::failure("a sortie is under way");
   if (const Status valid = validate(config); !valid) return Status::failure("sortie settings invalid: " + valid.error());
   if (plan.points.empty()) return Status::failure(plan.source + ": the plan has no point");
-  if (!in.pose_valid || !in.position.allFinite() || !std::isfinite(in.yaw)) return Status::failure("no valid position estimate");
+  if (!in.pose_valid || !in.position.allFinite() || !std::isfinite(in.yaw_rad)) return Status::failure("no valid position estimate");
   if (!in.landed) return Status::failure("the vehicle is not on the ground (a sortie starts landed)");
   if (std::isfinite(in.battery) && in.battery <= plan.limits.battery_reserve) {
     return Status::failure(fmt("battery %.0f %% is at or below the reserve %.0f %%", 100 * in.battery,
@@ -143,11 +143,11 @@ Status Sortie::start(const InspectionPlan &plan, const SortieConfig &config, con
   }
   plan_ = plan;
   config_ = config;
-  config_.route.speed = plan.flight.cruise_speed_m_s;
+  config_.route.speed_m_s = plan.flight.cruise_speed_m_s;
   if (const Status valid = validate(config_); !valid) return Status::failure("sortie settings invalid: " + valid.error());
-  planner_.emplace(plan_.structure, plan_.flight.clearance);
+  planner_.emplace(plan_.structure, plan_.flight.clearance_m);
   home_ = in.position;
-  home_yaw_ = in.yaw;
+  home_yaw_ = in.yaw_rad;
   const size_t n = plan_.points.size();
   standoffs_.clear();
   entries_.clear();
@@ -155,12 +155,12 @@ Status Sortie::start(const InspectionPlan &plan, const SortieConfig &config, con
   for (size_t i = 0; i < n; ++i) {
     const PlanPoint &p = plan_.points[i];
     standoffs_.push_back(standoffPose(p, config_));
-    entries_.push_back(entryPose(p, plan_.structure[p.surface_index], standoffs_.back(), plan_.flight.clearance, config_.entry_margin_m));
+    entries_.push_back(entryPose(p, plan_.structure[p.surface_index], standoffs_.back(), plan_.flight.clearance_m, config_.entry_margin_m));
     if (planner_->blocked(xy(entries_.back().position))) {
       return Status::failure(where(i) + ": its entry pose is within the clearance of another surface");
     }
     for (size_t k = 0; k < plan_.structure.size(); ++k) {
-      if (k != p.surface_index && plan_.structure[k].distance(standoffs_.back().position) < 0.5 * plan_.flight.clearance) {
+      if (k != p.surface_index && plan_.structure[k].distance(standoffs_.back().position) < 0.5 * plan_.flight.clearance_m) {
         return Status::failure(where(i) + ": at its standoff pose the vehicle is within half the clearance of " +
                                plan_.structure[k].id);
       }
@@ -176,12 +176,12 @@ Status Sortie::start(const InspectionPlan &plan, const SortieConfig &config, con
   for (size_t k = 0; k < n; ++k) {
     size_t best = k;
     if (plan_.flight.nearest_next) {
-      double bestLength = std::numeric_limits<double>::infinity();
+      double best_length = std::numeric_limits<double>::infinity();
       for (size_t i = 0; i < n; ++i) {
         if (used[i]) continue;
         const auto path = planner_->plan(xy(from.position), xy(entries_[i].position));
-        if (path && pathLength(path.value()) < bestLength) {
-          bestLength = pathLength(path.value());
+        if (path && pathLength(path.value()) < best_length) {
+          best_length = pathLength(path.value());
           best = i;
         }
       }
@@ -192,7 +192,7 @@ Status Sortie::start(const InspectionPlan &plan, const SortieConfig &config, con
   }
   // Every leg flies, and what it takes to get home from each point.
   return_s_.assign(n, 0.0);
-  const double landS = plan_.flight.takeoff_altitude_m / config_.land_speed_m_s + 3.0;
+  const double land_s = plan_.flight.takeoff_altitude_m / config_.land_speed_m_s + 3.0;
   std::optional<size_t> previous;
   for (size_t k = 0; k <= n; ++k) {
     const std::optional<size_t> next = k < n ? std::optional<size_t>(order_[k]) : std::nullopt;
@@ -205,11 +205,11 @@ Status Sortie::start(const InspectionPlan &plan, const SortieConfig &config, con
     if (next) {
       const auto back = legBetween(standoffs_[*next], next, hoverHome(), std::nullopt, true);
       if (!back) return Status::failure(where(*next) + ": no path home: " + back.error());
-      return_s_[*next] = Route(back.value(), config_.route).duration() + landS;
+      return_s_[*next] = Route(back.value(), config_.route).duration() + land_s;
     }
     previous = next;
   }
-  return_home_s_ = landS;
+  return_home_s_ = land_s;
 
   log_ = SortieLog{};
   log_.plan = plan_.source;
@@ -276,15 +276,15 @@ bool Sortie::request(const SortieInput &in, SortieOutput &out, VehicleRequest::K
   return true;
 }
 
-std::optional<std::string> Sortie::earlyReturnReason(const SortieInput &in, double extraS, double returnS) const {
+std::optional<std::string> Sortie::earlyReturnReason(const SortieInput &in, double extra_s, double return_s) const {
   if (abort_requested_) return std::string("aborted");
-  if (std::isfinite(in.wind) && in.wind > plan_.limits.max_wind_m_s) return std::string("wind");
+  if (std::isfinite(in.wind_m_s) && in.wind_m_s > plan_.limits.max_wind_m_s) return std::string("wind");
   if (std::isfinite(in.battery)) {
     if (in.battery_warning >= 1) return std::string("low_battery");
-    const double need = std::isfinite(battery_rate_) ? battery_rate_ * (extraS + returnS) : 0.0;
+    const double need = std::isfinite(battery_rate_) ? battery_rate_ * (extra_s + return_s) : 0.0;
     if (in.battery - need < plan_.limits.battery_reserve) return std::string("low_battery");
   }
-  if (t(in) - start_time_ + extraS + returnS > plan_.limits.time_budget_s) return std::string("time_budget");
+  if (t(in) - start_time_ + extra_s + return_s > plan_.limits.time_budget_s) return std::string("time_budget");
   return std::nullopt;
 }
 
@@ -333,10 +333,10 @@ void Sortie::startReturn(const SortieInput &in, SortieOutput &out, const std::st
     // Mid-leg: from the setpoint where it is now (no jump back to the last point).
     const RouteSetpoint sp = route_.at(t(in) - route_start_);
     start.position = sp.position;
-    start.yaw = sp.yaw;
+    start.yaw_rad = sp.yaw_rad;
   }
-  const std::optional<size_t> atPoint = phase_ == SortiePhase::Transit ? std::nullopt : at_point_;
-  auto leg = legBetween(start, atPoint, hoverHome(), std::nullopt, true);
+  const std::optional<size_t> at_point = phase_ == SortiePhase::Transit ? std::nullopt : at_point_;
+  auto leg = legBetween(start, at_point, hoverHome(), std::nullopt, true);
   if (!leg) {
     info(out, "no path home keeping the clearance (" + leg.error() + "): straight back", true);
     leg = std::vector<Waypoint>{start, hoverHome()};
@@ -383,7 +383,7 @@ void Sortie::cycleFailed(const SortieInput &in, SortieOutput &out, const std::st
     const double along = reseatAlong(tries_, plan_.flight.reseat_offset_m);
     at_ = standoffPose(plan_.points[i], config_, along);
     Waypoint to = at_;
-    to.speed = config_.approach_speed_m_s;
+    to.speed_m_s = config_.approach_speed_m_s;
     route_ = Route({hold_, to}, config_.route);
     route_start_ = t(in);
     info(out, plan_.points[i].id + ": try " + std::to_string(tries_) + " failed (" + reason + "), re-seat " +
@@ -454,14 +454,14 @@ SortieOutput Sortie::step(const SortieInput &in) {
         if (in.nav == NavMode::Hold && !in.landed) {
           hold_ = hoverHome();
           hold_.position.head<2>() = in.position.head<2>();
-          hold_.yaw = in.yaw;
+          hold_.yaw_rad = in.yaw_rad;
           setSub(Sub::OffboardRequested, in);
         }
       }
       if (sub_ == Sub::OffboardRequested) {
         out.setpoint_valid = true;
         out.setpoint.position = hold_.position;
-        out.setpoint.yaw = hold_.yaw;
+        out.setpoint.yaw_rad = hold_.yaw_rad;
         if (in.nav == NavMode::Offboard) {
           in_offboard_ = true;
           at_point_.reset();
@@ -497,7 +497,7 @@ SortieOutput Sortie::step(const SortieInput &in) {
     case SortiePhase::Settle: {
       out.setpoint_valid = true;
       out.setpoint.position = hold_.position;
-      out.setpoint.yaw = hold_.yaw;
+      out.setpoint.yaw_rad = hold_.yaw_rad;
       if (const auto why = earlyReturnReason(in, 0.0, return_s_[pointIndex()])) {
         startReturn(in, out, *why);
         break;
@@ -521,7 +521,7 @@ SortieOutput Sortie::step(const SortieInput &in) {
           pl.flight_s = now - point_leave_;
         }
         cycle_start_ = now;
-        out.ndt = NdtRequest{NdtRequest::Kind::Start, static_cast<uint32_t>(i), plan_.points[i].force};
+        out.ndt = NdtRequest{NdtRequest::Kind::Start, static_cast<uint32_t>(i), plan_.points[i].force_n};
         setSub(Sub::StartRequested, in);
         enter(SortiePhase::Measure, out, "try " + std::to_string(tries_) + "/" + std::to_string(plan_.flight.max_tries));
       }
@@ -530,7 +530,7 @@ SortieOutput Sortie::step(const SortieInput &in) {
     case SortiePhase::Measure: {
       out.setpoint_valid = true;
       out.setpoint.position = hold_.position;
-      out.setpoint.yaw = hold_.yaw;
+      out.setpoint.yaw_rad = hold_.yaw_rad;
       if (in.start_refused) {
         cycleFailed(in, out, "start refused: " + *in.start_refused);
         break;
@@ -604,7 +604,7 @@ SortieOutput Sortie::step(const SortieInput &in) {
       } else {
         out.setpoint_valid = true;
         out.setpoint.position = hold_.position;
-        out.setpoint.yaw = hold_.yaw;
+        out.setpoint.yaw_rad = hold_.yaw_rad;
         if (!request(in, out, VehicleRequest::Kind::Land)) {
           info(out, "land refused: hovering above home, the vehicle is the pilot's", true);
           finish(in, out, "land_refused");

@@ -77,10 +77,10 @@ struct SortieInput {
   bool pose_valid{false};
   Eigen::Vector3d position{Eigen::Vector3d::Zero()};  // NED [m]
   Eigen::Vector3d velocity{Eigen::Vector3d::Zero()};  // NED [m/s]
-  double yaw{0.0};                                    // [rad]
+  double yaw_rad{0.0};
   double battery{NAN};      // remaining [0, 1]; NaN unknown (not checked)
   int battery_warning{0};   // BATTERY_WARNING_*: LOW (1) or above returns
-  double wind{NAN};         // horizontal wind estimate [m/s]; NaN unknown (not checked)
+  double wind_m_s{NAN};     // horizontal wind estimate; NaN unknown (not checked)
   bool ndt_active{false};   // an NDT cycle is running
   struct CycleEnd {
     bool ok{false};
@@ -92,12 +92,12 @@ struct SortieInput {
 
 struct VehicleRequest {
   enum class Kind : uint8_t { Arm, Takeoff, Offboard, Hold, Land } kind{Kind::Arm};
-  double altitude{NAN};  // takeoff [m above home]
+  double altitude_m{NAN};  // takeoff, above home
 };
 struct NdtRequest {
   enum class Kind : uint8_t { Start, Abort } kind{Kind::Start};
   uint32_t point{0};  // plan index
-  double force{0.0};  // F_D of the point [N]
+  double force_n{0.0};  // F_D of the point
 };
 struct SortieLogLine {
   bool warning{false};
@@ -154,14 +154,14 @@ class Sortie {
   void finish(const SortieInput &in, SortieOutput &out, const std::string &reason);
   void cycleFailed(const SortieInput &in, SortieOutput &out, const std::string &reason);
   void setSub(Sub sub, const SortieInput &in);
-  // Why the sortie must go home now, if it must, given `extraS` more seconds of work and then
-  // `returnS` to get home and land.
-  std::optional<std::string> earlyReturnReason(const SortieInput &in, double extraS, double returnS) const;
+  // Why the sortie must go home now, if it must, given `extra_s` more seconds of work and then
+  // `return_s` to get home and land.
+  std::optional<std::string> earlyReturnReason(const SortieInput &in, double extra_s, double return_s) const;
   double cycleEstimate() const;  // one NDT cycle [s]
   double routeEnd() const { return route_start_ + route_.duration(); }
-  Expected<std::vector<Waypoint>> legBetween(const Waypoint &from, const std::optional<size_t> &fromPoint,
-                                             const Waypoint &to, const std::optional<size_t> &toPoint,
-                                             bool toHome) const;
+  Expected<std::vector<Waypoint>> legBetween(const Waypoint &from, const std::optional<size_t> &from_point,
+                                             const Waypoint &to, const std::optional<size_t> &to_point,
+                                             bool to_home) const;
   Waypoint hoverHome() const;
   Waypoint here(const SortieInput &in) const;
   double t(const SortieInput &in) const { return 1e-6 * static_cast<double>(in.now_us); }

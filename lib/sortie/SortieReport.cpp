@@ -91,7 +91,7 @@ Expected<json> buildReport(const InspectionPlan &plan, const std::vector<inspect
   if (!survey) return Expected<json>::failure("no survey date: no sortie log start, no dated record, none given");
 
   json points = json::array();
-  int measured = 0, flagged = 0, notReached = 0, skipped = 0;
+  int measured = 0, flagged = 0, not_reached = 0, skipped = 0;
   for (size_t i = 0; i < plan.points.size(); ++i) {
     const PlanPoint &p = plan.points[i];
     const PointLog *pl = nullptr;
@@ -100,13 +100,13 @@ Expected<json> buildReport(const InspectionPlan &plan, const std::vector<inspect
         if (x.id == p.id) pl = &x;
       }
     }
-    const inspection::MeasurementRecord *good = nullptr, *lastFailed = nullptr;
+    const inspection::MeasurementRecord *good = nullptr, *last_failed = nullptr;
     int attempts = 0;
     for (const inspection::MeasurementRecord *r : mine) {
       if (r->point_id != i) continue;
       ++attempts;
       if (r->ok) good = r;
-      else lastFailed = r;
+      else last_failed = r;
     }
     json flags = json::array();
     json j = {{"id", p.id},
@@ -114,15 +114,15 @@ Expected<json> buildReport(const InspectionPlan &plan, const std::vector<inspect
               {"surface", p.surface},
               {"position_ned_m", {p.position.x(), p.position.y(), p.position.z()}},
               {"normal_ned", {p.normal.x(), p.normal.y(), p.normal.z()}},
-              {"nominal_mm", p.nominal},
+              {"nominal_mm", p.nominal_mm},
               {"t_required_mm", p.t_required_mm},
-              {"force_setpoint_n", p.force},
+              {"force_setpoint_n", p.force_n},
               {"attempts", attempts}};
     json previous = json::array();
-    for (const Reading &r : p.readings) previous.push_back({{"date", toString(r.date)}, {"thickness_mm", r.thickness}});
+    for (const Reading &r : p.readings) previous.push_back({{"date", toString(r.date)}, {"thickness_mm", r.thickness_mm}});
     j["previous_readings"] = previous;
     std::string status = good ? "measured" : (attempts > 0 ? "skipped" : "not_reached");
-    std::string reason = good ? "" : (lastFailed ? lastFailed->reason : "");
+    std::string reason = good ? "" : (last_failed ? last_failed->reason : "");
     if (pl && !good) {
       if (pl->status == "not_reached" || pl->status == "skipped") status = pl->status;
       if (!pl->reason.empty()) reason = pl->reason;
@@ -146,7 +146,7 @@ Expected<json> buildReport(const InspectionPlan &plan, const std::vector<inspect
       j["utc"] = r.utc;
       j["t_actual_mm"] = num(r.thickness_mean_mm);
       std::vector<Reading> history = p.readings;
-      if (plan.installed) history.push_back({*plan.installed, p.nominal});
+      if (plan.installed) history.push_back({*plan.installed, p.nominal_mm});
       const Expected<Assessment> a =
           assess(r.thickness_mean_mm, *survey, p.t_required_mm, history, plan.report.max_interval_years);
       if (!a) return Expected<json>::failure("point " + p.id + ": " + a.error());
@@ -164,7 +164,7 @@ Expected<json> buildReport(const InspectionPlan &plan, const std::vector<inspect
       if (!p.readings.empty()) {
         const Reading latest = *std::max_element(p.readings.begin(), p.readings.end(),
                                                  [](const Reading &x, const Reading &y) { return x.date < y.date; });
-        if (r.thickness_mean_mm > latest.thickness + kThicknessGainMm) flags.push_back("thickness_gain");
+        if (r.thickness_mean_mm > latest.thickness_mm + kThicknessGainMm) flags.push_back("thickness_gain");
       }
       if (std::isfinite(r.alignment_error_deg) && r.alignment_error_deg > kAlignmentFlagDeg) flags.push_back("misaligned");
     } else {
@@ -174,7 +174,7 @@ Expected<json> buildReport(const InspectionPlan &plan, const std::vector<inspect
       }
       j["remaining_life_unbounded"] = false;
       flags.push_back(status == "not_reached" ? "not_reached" : "no_reading");
-      if (status == "not_reached") ++notReached;
+      if (status == "not_reached") ++not_reached;
       else ++skipped;
     }
     if (!flags.empty() && good) ++flagged;
@@ -192,7 +192,7 @@ Expected<json> buildReport(const InspectionPlan &plan, const std::vector<inspect
                    {"measured", measured},
                    {"flagged", flagged},
                    {"skipped", skipped},
-                   {"not_reached", notReached}}},
+                   {"not_reached", not_reached}}},
                  {"points", points}};
   if (log) report["sortie"] = toJson(*log);
   return report;
@@ -228,33 +228,33 @@ std::string cell(const json &j, const char *key, int digits) {
 }
 
 // Colour class of a point: below t_required or no reading (red / grey), short life (amber), ok.
-std::string condition(const json &p, double flagLife) {
+std::string condition(const json &p, double flag_life) {
   const std::string status = str(p, "status");
   if (status != "measured") return "none";
   const double rl = get(p, "remaining_life_y");
   bool below = false;
   for (const json &f : p["flags"]) below = below || f == "below_t_required";
   if (below) return "bad";
-  if (std::isfinite(rl) && rl < flagLife) return "poor";
-  if (std::isfinite(rl) && rl < 2.0 * flagLife) return "fair";
+  if (std::isfinite(rl) && rl < flag_life) return "poor";
+  if (std::isfinite(rl) && rl < 2.0 * flag_life) return "fair";
   return "good";
 }
 
 // One elevation per surface: a wall seen from its front (along, up), a cylinder unrolled.
-std::string elevation(const Surface &s, const json &points, double flagLife) {
+std::string elevation(const Surface &s, const json &points, double flag_life) {
   constexpr double kScale = 80.0;  // px per metre
   constexpr double kPad = 30.0;
   double width = 0, height = 0, left = 0, top = 0;
   if (s.kind == Surface::Kind::kWall) {
-    width = s.wall.width;
-    height = s.wall.height;
+    width = s.wall.width_m;
+    height = s.wall.height_m;
     left = -0.5 * width;
     top = -s.wall.center.z() + 0.5 * height;  // up coordinate of the top edge
   } else {
-    width = 2.0 * M_PI * s.cylinder.radius;
-    height = s.cylinder.bottom - s.cylinder.top;
+    width = 2.0 * M_PI * s.cylinder.radius_m;
+    height = s.cylinder.bottom_m - s.cylinder.top_m;
     left = 0;
-    top = -s.cylinder.top;
+    top = -s.cylinder.top_m;
   }
   const double w = width * kScale + 2 * kPad, h = height * kScale + 2 * kPad;
   std::ostringstream o;
@@ -272,11 +272,11 @@ std::string elevation(const Surface &s, const json &points, double flagLife) {
     } else {
       double angle = std::atan2(x.y() - s.cylinder.axis.y(), x.x() - s.cylinder.axis.x());
       if (angle < 0) angle += 2.0 * M_PI;
-      u = angle * s.cylinder.radius;
+      u = angle * s.cylinder.radius_m;
     }
     const double px = kPad + (u - left) * kScale, py = kPad + (top - (-x.z())) * kScale;
     const std::string id = escape(str(p, "id"));
-    o << "<g class=\"point " << condition(p, flagLife) << "\" data-point=\"" << id << "\"><circle cx=\"" << fixed(px, 1)
+    o << "<g class=\"point " << condition(p, flag_life) << "\" data-point=\"" << id << "\"><circle cx=\"" << fixed(px, 1)
       << "\" cy=\"" << fixed(py, 1) << "\" r=\"9\"><title>" << id << ": " << escape(str(p, "status"));
     const double t = get(p, "t_actual_mm");
     if (std::isfinite(t)) o << ", " << fixed(t, 2) << " mm";
@@ -325,7 +325,7 @@ constexpr const char *kScript = R"(
 }  // namespace
 
 std::string renderHtml(const json &report, const InspectionPlan &plan) {
-  const double flagLife = get(report, "flag_remaining_life_years");
+  const double flag_life = get(report, "flag_remaining_life_years");
   const json &points = report["points"];
   std::ostringstream o;
   o << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>Inspection report: "
@@ -344,11 +344,11 @@ std::string renderHtml(const json &report, const InspectionPlan &plan) {
   }
   o << " Rates per API 570 (long-term from the first reading, short-term from the latest); next inspection at most half "
        "the remaining life and at most " << fixed(get(report, "max_interval_years"), 0) << " years.</p>\n";
-  o << "<p class=\"legend\">Remaining life:<span style=\"background:#3a3\"></span>&ge; " << fixed(2 * flagLife, 0)
-    << " y<span style=\"background:#cc3\"></span>&lt; " << fixed(2 * flagLife, 0) << " y<span style=\"background:#e80\"></span>&lt; "
-    << fixed(flagLife, 0) << " y<span style=\"background:#d22\"></span>below t_required<span style=\"background:#999\"></span>no reading</p>\n";
+  o << "<p class=\"legend\">Remaining life:<span style=\"background:#3a3\"></span>&ge; " << fixed(2 * flag_life, 0)
+    << " y<span style=\"background:#cc3\"></span>&lt; " << fixed(2 * flag_life, 0) << " y<span style=\"background:#e80\"></span>&lt; "
+    << fixed(flag_life, 0) << " y<span style=\"background:#d22\"></span>below t_required<span style=\"background:#999\"></span>no reading</p>\n";
   o << "<div id=\"structure\">";
-  for (const Surface &s : plan.structure) o << elevation(s, points, flagLife);
+  for (const Surface &s : plan.structure) o << elevation(s, points, flag_life);
   o << "</div>\n";
 
   struct Column {
@@ -367,7 +367,7 @@ std::string renderHtml(const json &report, const InspectionPlan &plan) {
   o << "</tr></thead><tbody>\n";
   for (const json &p : points) {
     const std::string id = escape(str(p, "id"));
-    o << "<tr data-point=\"" << id << "\" class=\"" << condition(p, flagLife) << "\">";
+    o << "<tr data-point=\"" << id << "\" class=\"" << condition(p, flag_life) << "\">";
     o << "<td class=\"t\">" << id << "</td><td class=\"t\">" << escape(str(p, "surface")) << "</td><td class=\"t\">"
       << escape(str(p, "status"));
     if (!str(p, "reason").empty()) o << " (" << escape(str(p, "reason")) << ")";
@@ -428,25 +428,25 @@ Status saveSortieLog(const SortieLog &log, const std::string &path) {
   return writeAtomically(path, toJson(log).dump(2) + "\n");
 }
 
-Expected<ReportFiles> writeReportFiles(const InspectionPlan &plan, const std::string &recordsPath,
-                                       const std::string &sortieLogPath, const std::string &outDir,
+Expected<ReportFiles> writeReportFiles(const InspectionPlan &plan, const std::string &records_path,
+                                       const std::string &sortie_log_path, const std::string &out_dir,
                                        const ReportOptions &options) {
-  Expected<inspection::ReportContents> read = inspection::readReport(recordsPath);
+  Expected<inspection::ReportContents> read = inspection::readReport(records_path);
   if (!read) return Expected<ReportFiles>::failure(read.error());
   const inspection::ReportContents &contents = read.value();
   std::optional<SortieLog> log;
-  if (!sortieLogPath.empty()) {
-    Expected<SortieLog> l = loadSortieLog(sortieLogPath);
+  if (!sortie_log_path.empty()) {
+    Expected<SortieLog> l = loadSortieLog(sortie_log_path);
     if (!l) return Expected<ReportFiles>::failure(l.error());
     log = std::move(l).value();
   }
   Expected<json> report = buildReport(plan, contents.records, log, options);
   if (!report) return Expected<ReportFiles>::failure(report.error());
   std::error_code ec;
-  std::filesystem::create_directories(outDir, ec);
+  std::filesystem::create_directories(out_dir, ec);
   ReportFiles files;
-  files.json = (std::filesystem::path(outDir) / "sortie_report.json").string();
-  files.html = (std::filesystem::path(outDir) / "sortie_report.html").string();
+  files.json = (std::filesystem::path(out_dir) / "sortie_report.json").string();
+  files.html = (std::filesystem::path(out_dir) / "sortie_report.html").string();
   if (Status s = writeAtomically(files.json, report.value().dump(2) + "\n"); !s) return Expected<ReportFiles>::failure(s.error());
   if (Status s = writeAtomically(files.html, renderHtml(report.value(), plan)); !s) return Expected<ReportFiles>::failure(s.error());
   files.report = std::move(report).value();

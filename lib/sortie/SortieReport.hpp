@@ -59,15 +59,15 @@ Expected<nlohmann::json> buildReport(const InspectionPlan &plan, const std::vect
 // The HTML page for a report (buildReport's JSON) and its plan's structure.
 std::string renderHtml(const nlohmann::json &report, const InspectionPlan &plan);
 
-// Reads the records (`recordsPath`, JSON lines) and the sortie log (`sortieLogPath`, optional:
-// empty or missing file = none), builds the report and writes <outDir>/sortie_report.json and
+// Reads the records (`records_path`, JSON lines) and the sortie log (`sortie_log_path`, optional:
+// empty or missing file = none), builds the report and writes <out_dir>/sortie_report.json and
 // .html (each through a temporary file and a rename). Returns the two paths.
 struct ReportFiles {
   std::string json, html;
   nlohmann::json report;
 };
-Expected<ReportFiles> writeReportFiles(const InspectionPlan &plan, const std::string &recordsPath,
-                                       const std::string &sortieLogPath, const std::string &outDir,
+Expected<ReportFiles> writeReportFiles(const InspectionPlan &plan, const std::string &records_path,
+                                       const std::string &sortie_log_path, const std::string &out_dir,
                                        const ReportOptions &options = {});
 Expected<SortieLog> loadSortieLog(const std::string &path);
 Status saveSortieLog(const SortieLog &log, const std::string &path);

@@ -53,7 +53,7 @@ std::vector<inspection::MeasurementRecord> sortieRecords(const InspectionPlan &p
   uint64_t t = 10000000;
   for (size_t i = 0; i < plan.points.size(); ++i) {
     double mm = truth.default_thickness_mm;
-    for (const auto &[id, v] : truth.thickness) {
+    for (const auto &[id, v] : truth.thickness_mm) {
       if (id == plan.points[i].id) mm = v;
     }
     const int tries = plan.points[i].id == "W-04" ? 3 : 1;

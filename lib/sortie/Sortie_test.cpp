@@ -38,20 +38,20 @@ struct FakeWorld {
   Sortie sortie;
   SortieInput in;
   double t{0};
-  double cycleS{30.0};
-  double drainPerS{0.0};  // battery fraction per second while armed
+  double cycle_s{30.0};
+  double drain_per_s{0.0};  // battery fraction per second while armed
   std::function<bool(size_t point, int attempt)> cycleOk = [](size_t, int) { return true; };
   std::function<void(FakeWorld &)> each;  // after every step
   std::map<size_t, int> attempts;
-  std::vector<Vector3d> startPositions;  // where each cycle started
+  std::vector<Vector3d> start_positions;  // where each cycle started
   std::vector<RouteSetpoint> setpoints;
   std::vector<SortiePhase> phases;
   bool aborted{false};
-  std::optional<double> cycleEnd, idleAt;  // the record, then the arm home (3 s later)
-  double movedWhileActive{0};  // largest setpoint move while an NDT cycle ran [m]
-  std::optional<Vector3d> activeAt;
-  size_t cyclePoint{0};
-  double offboardSetpointAt{-1};
+  std::optional<double> cycle_end, idle_at;  // the record, then the arm home (3 s later)
+  double moved_while_active{0};  // largest setpoint move while an NDT cycle ran [m]
+  std::optional<Vector3d> active_at;
+  size_t cycle_point{0};
+  double offboard_setpoint_at{-1};
   bool finished{false};
 
   FakeWorld() {
@@ -75,23 +75,23 @@ struct FakeWorld {
       if (out.ndt) {
         if (out.ndt->kind == NdtRequest::Kind::Start && !in.ndt_active) {
           in.ndt_active = true;
-          cyclePoint = out.ndt->point;
-          cycleEnd = t + cycleS;
-          startPositions.push_back(in.position);
+          cycle_point = out.ndt->point;
+          cycle_end = t + cycle_s;
+          start_positions.push_back(in.position);
         } else if (out.ndt->kind == NdtRequest::Kind::Abort && in.ndt_active) {
           aborted = true;
-          cycleEnd = t + 2.0;  // the retract
+          cycle_end = t + 2.0;  // the retract
         }
       }
       if (out.setpoint_valid) {
-        if (in.ndt_active && activeAt) movedWhileActive = std::max(movedWhileActive, (out.setpoint.position - *activeAt).norm());
-        activeAt = in.ndt_active ? std::optional<Vector3d>(activeAt.value_or(out.setpoint.position)) : std::nullopt;
+        if (in.ndt_active && active_at) moved_while_active = std::max(moved_while_active, (out.setpoint.position - *active_at).norm());
+        active_at = in.ndt_active ? std::optional<Vector3d>(active_at.value_or(out.setpoint.position)) : std::nullopt;
         setpoints.push_back(out.setpoint);
-        offboardSetpointAt = t;
+        offboard_setpoint_at = t;
         if (in.nav == NavMode::Offboard) {  // a perfect position controller
           in.position = out.setpoint.position;
           in.velocity = out.setpoint.velocity;
-          in.yaw = out.setpoint.yaw;
+          in.yaw_rad = out.setpoint.yaw_rad;
         }
       }
       if (in.nav == NavMode::Takeoff) {
@@ -103,21 +103,21 @@ struct FakeWorld {
         in.position.z() = std::min(0.0, in.position.z() + 0.5 * 0.02);
         if (in.position.z() >= 0.0) in.landed = true;
       }
-      if (idleAt && t >= *idleAt) {
+      if (idle_at && t >= *idle_at) {
         in.ndt_active = false;
-        idleAt.reset();
+        idle_at.reset();
       }
-      if (in.ndt_active && cycleEnd && t >= *cycleEnd) {
-        idleAt = t + 3.0;
-        const int attempt = attempts[cyclePoint]++;
+      if (in.ndt_active && cycle_end && t >= *cycle_end) {
+        idle_at = t + 3.0;
+        const int attempt = attempts[cycle_point]++;
         SortieInput::CycleEnd e;
-        e.ok = !aborted && cycleOk(cyclePoint, attempt);
+        e.ok = !aborted && cycleOk(cycle_point, attempt);
         e.reason = aborted ? "command_abort" : (e.ok ? "" : "no_reading");
         in.cycle_ended = e;
         aborted = false;
-        cycleEnd.reset();
+        cycle_end.reset();
       }
-      if (in.armed && std::isfinite(in.battery)) in.battery -= drainPerS * 0.02;
+      if (in.armed && std::isfinite(in.battery)) in.battery -= drain_per_s * 0.02;
       if (each) each(*this);
       t += 0.02;
     }
@@ -126,7 +126,7 @@ struct FakeWorld {
     switch (r.kind) {
       case VehicleRequest::Kind::Arm: in.armed = true; break;
       case VehicleRequest::Kind::Takeoff: if (in.armed) in.nav = NavMode::Takeoff; break;
-      case VehicleRequest::Kind::Offboard: if (t - offboardSetpointAt < 0.5) in.nav = NavMode::Offboard; break;
+      case VehicleRequest::Kind::Offboard: if (t - offboard_setpoint_at < 0.5) in.nav = NavMode::Offboard; break;
       case VehicleRequest::Kind::Hold: in.nav = NavMode::Hold; break;
       case VehicleRequest::Kind::Land: in.nav = NavMode::Land; break;
     }
@@ -137,37 +137,37 @@ struct FakeWorld {
 
 TEST(SortieRoute, ConsistentWithinTheLimitsAndEndsAtTheLastWaypoint) {
   RouteLimits limits;
-  limits.speed = 1.0;
-  limits.accel = 0.5;
+  limits.speed_m_s = 1.0;
+  limits.accel_m_s2 = 0.5;
   const Route route({{Vector3d(0, 0, -1.5), 0.0}, {Vector3d(3, 0, -1.5), 0.0}, {Vector3d(3, 0.2, -2.0), M_PI / 2}},
                     limits);
   EXPECT_NEAR(route.length(), 3.0 + std::hypot(0.2, 0.5), 1e-12);
   const double dt = 1e-3;
-  double maxSpeed = 0, maxAccel = 0, maxYawRate = 0;
+  double max_speed = 0, max_accel = 0, max_yaw_rate = 0;
   for (double t = dt; t < route.duration() - dt; t += 0.01) {
     const RouteSetpoint a = route.at(t - dt), b = route.at(t + dt), s = route.at(t);
     EXPECT_LT(((b.position - a.position) / (2 * dt) - s.velocity).norm(), 1e-3) << t;  // v is dp/dt
-    EXPECT_NEAR(wrapPi(b.yaw - a.yaw) / (2 * dt), s.yawspeed, 1e-3) << t;
-    maxSpeed = std::max(maxSpeed, s.velocity.norm());
-    maxAccel = std::max(maxAccel, s.acceleration.norm());
-    maxYawRate = std::max(maxYawRate, std::abs(s.yawspeed));
+    EXPECT_NEAR(wrapPi(b.yaw_rad - a.yaw_rad) / (2 * dt), s.yawspeed_rad_s, 1e-3) << t;
+    max_speed = std::max(max_speed, s.velocity.norm());
+    max_accel = std::max(max_accel, s.acceleration.norm());
+    max_yaw_rate = std::max(max_yaw_rate, std::abs(s.yawspeed_rad_s));
   }
-  EXPECT_LE(maxSpeed, 1.0 + 1e-9);
-  EXPECT_GT(maxSpeed, 0.95);  // the 3 m leg reaches the cruise speed
-  EXPECT_LE(maxAccel, 0.5 + 1e-9);
-  EXPECT_LE(maxYawRate, 0.5 + 1e-9);
+  EXPECT_LE(max_speed, 1.0 + 1e-9);
+  EXPECT_GT(max_speed, 0.95);  // the 3 m leg reaches the cruise speed
+  EXPECT_LE(max_accel, 0.5 + 1e-9);
+  EXPECT_LE(max_yaw_rate, 0.5 + 1e-9);
   const RouteSetpoint end = route.at(route.duration() + 1.0);
   EXPECT_TRUE(end.done);
   EXPECT_TRUE(end.position.isApprox(Vector3d(3, 0.2, -2.0)));
   EXPECT_TRUE(route.at(NAN).done);  // bad time: hold the end, never NaN
   // Stops at each vertex: the corner is passed at rest.
   const Route corner({{Vector3d(0, 0, 0), 0}, {Vector3d(1, 0, 0), 0}, {Vector3d(1, 1, 0), 0}}, limits);
-  double atCorner = INFINITY;
+  double at_corner = INFINITY;
   for (double t = 0; t < corner.duration(); t += 0.001) {
     const RouteSetpoint s = corner.at(t);
-    if ((s.position - Vector3d(1, 0, 0)).norm() < 1e-3) atCorner = std::min(atCorner, s.velocity.norm());
+    if ((s.position - Vector3d(1, 0, 0)).norm() < 1e-3) at_corner = std::min(at_corner, s.velocity.norm());
   }
-  EXPECT_LT(atCorner, 0.05);
+  EXPECT_LT(at_corner, 0.05);
 }
 
 TEST(SortieGeometry, StandoffPoseFacesTheNormalWithTheTipAtTheStandoff) {
@@ -175,12 +175,12 @@ TEST(SortieGeometry, StandoffPoseFacesTheNormalWithTheTipAtTheStandoff) {
   const SortieConfig c = config();
   for (const PlanPoint &p : plan.points) {
     const Waypoint w = standoffPose(p, c);
-    const Vector3d tip = w.position + Eigen::AngleAxisd(w.yaw, Vector3d::UnitZ()) * c.tip_home_body_m;
-    EXPECT_LT((tip - (p.position + p.standoff * p.normal)).norm(), 1e-9) << p.id;
-    const Vector3d probe = Eigen::AngleAxisd(w.yaw, Vector3d::UnitZ()) * Vector3d::UnitX();
+    const Vector3d tip = w.position + Eigen::AngleAxisd(w.yaw_rad, Vector3d::UnitZ()) * c.tip_home_body_m;
+    EXPECT_LT((tip - (p.position + p.standoff_m * p.normal)).norm(), 1e-9) << p.id;
+    const Vector3d probe = Eigen::AngleAxisd(w.yaw_rad, Vector3d::UnitZ()) * Vector3d::UnitX();
     EXPECT_NEAR(probe.dot(-p.normal), 1.0, 1e-9) << p.id;
-    const Waypoint e = entryPose(p, plan.structure[p.surface_index], w, plan.flight.clearance, c.entry_margin_m);
-    EXPECT_NEAR(plan.structure[p.surface_index].signedDistance(e.position), plan.flight.clearance + c.entry_margin_m, 1e-9);
+    const Waypoint e = entryPose(p, plan.structure[p.surface_index], w, plan.flight.clearance_m, c.entry_margin_m);
+    EXPECT_NEAR(plan.structure[p.surface_index].signedDistance(e.position), plan.flight.clearance_m + c.entry_margin_m, 1e-9);
   }
 }
 
@@ -201,17 +201,17 @@ TEST(SortieRun, FliesTheBundledPlanPointByPointKeepingTheClearanceAndLandsHome) 
     EXPECT_NEAR(p.measure_s, 33.0, 0.1) << p.id;  // the cycle until the arm is home
   }
   // Each cycle started at its point's standoff pose, in the listed order.
-  ASSERT_EQ(w.startPositions.size(), 10u);
+  ASSERT_EQ(w.start_positions.size(), 10u);
   for (size_t i = 0; i < 10; ++i) {
-    EXPECT_LT((w.startPositions[i] - standoffPose(plan.points[i], config()).position).norm(), 1e-6) << i;
+    EXPECT_LT((w.start_positions[i] - standoffPose(plan.points[i], config()).position).norm(), 1e-6) << i;
   }
   // The vehicle never came closer to a surface than its standoff, and kept the clearance from
   // every surface but the one it measures on.
   for (const RouteSetpoint &s : w.setpoints) {
     for (const Surface &f : plan.structure) EXPECT_GT(f.distance(s.position), 0.55) << s.position.transpose();
-    EXPECT_TRUE(s.position.allFinite() && s.velocity.allFinite() && s.acceleration.allFinite() && std::isfinite(s.yaw));
+    EXPECT_TRUE(s.position.allFinite() && s.velocity.allFinite() && s.acceleration.allFinite() && std::isfinite(s.yaw_rad));
   }
-  EXPECT_EQ(w.movedWhileActive, 0.0);  // never a move while the probe may touch
+  EXPECT_EQ(w.moved_while_active, 0.0);  // never a move while the probe may touch
   EXPECT_TRUE(w.in.landed);
   EXPECT_LT(w.in.position.head<2>().norm(), 1e-6);  // home
   EXPECT_GT(log.total_s, 10 * 30.0);
@@ -233,8 +233,8 @@ TEST(SortieRun, RetriesWithAReseatOffsetThenSkipsWithTheReason) {
   EXPECT_EQ(log.points[4].status, "measured");  // the second try
   EXPECT_EQ(log.points[4].tries, 2);
   // Point 2's three starts: the standoff pose, then +1 cm and −1 cm along the wall.
-  ASSERT_EQ(w.startPositions.size(), 9u + 3u + 1u);
-  const Vector3d s0 = w.startPositions[2], s1 = w.startPositions[3], s2 = w.startPositions[4];
+  ASSERT_EQ(w.start_positions.size(), 9u + 3u + 1u);
+  const Vector3d s0 = w.start_positions[2], s1 = w.start_positions[3], s2 = w.start_positions[4];
   EXPECT_NEAR((s1 - s0).norm(), plan.flight.reseat_offset_m, 1e-6);
   EXPECT_NEAR((s2 - s0).norm(), plan.flight.reseat_offset_m, 1e-6);
   EXPECT_NEAR((s2 - s1).norm(), 2 * plan.flight.reseat_offset_m, 1e-6);
@@ -244,7 +244,7 @@ TEST(SortieRun, RetriesWithAReseatOffsetThenSkipsWithTheReason) {
 TEST(SortieRun, ReturnsEarlyWithTheBatteryReserveIntact) {
   const InspectionPlan plan = examplePlan();  // reserve 0.30
   FakeWorld w;
-  w.drainPerS = 1.0 / 450;  // flat in 7.5 min: the reserve would be crossed after ~5 min
+  w.drain_per_s = 1.0 / 450;  // flat in 7.5 min: the reserve would be crossed after ~5 min
   ASSERT_TRUE(w.start(plan));
   w.run(2000);
   ASSERT_TRUE(w.finished);
@@ -254,17 +254,17 @@ TEST(SortieRun, ReturnsEarlyWithTheBatteryReserveIntact) {
   EXPECT_LT(w.in.position.head<2>().norm(), 1e-6);
   EXPECT_GE(log.battery_end, plan.limits.battery_reserve);
   EXPECT_LT(log.battery_end, plan.limits.battery_reserve + 0.15);  // not absurdly early
-  int measured = 0, notReached = 0;
+  int measured = 0, not_reached = 0;
   for (const PointLog &p : log.points) {
     if (p.status == "measured") ++measured;
     if (p.status == "not_reached") {
-      ++notReached;
+      ++not_reached;
       EXPECT_EQ(p.reason, "low_battery") << p.id;
     }
   }
   EXPECT_GE(measured, 4);
-  EXPECT_GE(notReached, 1);
-  EXPECT_EQ(measured + notReached + 0, static_cast<int>(log.points.size()) -
+  EXPECT_GE(not_reached, 1);
+  EXPECT_EQ(measured + not_reached + 0, static_cast<int>(log.points.size()) -
                                            static_cast<int>(std::count_if(log.points.begin(), log.points.end(),
                                                                           [](const PointLog &p) { return p.status == "skipped"; })));
 }
@@ -272,23 +272,23 @@ TEST(SortieRun, ReturnsEarlyWithTheBatteryReserveIntact) {
 TEST(SortieRun, ThePilotTakesOverMidApproachAndWins) {
   const InspectionPlan plan = examplePlan();
   FakeWorld w;
-  bool tookOver = false;
-  size_t setpointsAtTakeover = 0;
+  bool took_over = false;
+  size_t setpoints_at_takeover = 0;
   w.each = [&](FakeWorld &f) {
     // On the way to the second point: the pilot flips the mode switch to position.
-    if (!tookOver && f.sortie.phase() == SortiePhase::Transit && f.sortie.pointsDone() == 1) {
+    if (!took_over && f.sortie.phase() == SortiePhase::Transit && f.sortie.pointsDone() == 1) {
       f.in.nav = NavMode::Position;
-      tookOver = true;
-      setpointsAtTakeover = f.setpoints.size();
+      took_over = true;
+      setpoints_at_takeover = f.setpoints.size();
     }
   };
   ASSERT_TRUE(w.start(plan));
   w.run(1000);
-  ASSERT_TRUE(tookOver);
+  ASSERT_TRUE(took_over);
   ASSERT_TRUE(w.finished);
   EXPECT_EQ(w.sortie.phase(), SortiePhase::PilotControl);
   EXPECT_EQ(w.sortie.log().end_reason, "pilot_takeover");
-  EXPECT_EQ(w.setpoints.size(), setpointsAtTakeover);  // not one setpoint after it
+  EXPECT_EQ(w.setpoints.size(), setpoints_at_takeover);  // not one setpoint after it
   EXPECT_EQ(w.in.nav, NavMode::Position);             // no request took the vehicle back
   EXPECT_EQ(w.sortie.log().points[0].status, "measured");
   EXPECT_EQ(w.sortie.log().points[1].status, "not_reached");
@@ -298,16 +298,16 @@ TEST(SortieRun, ThePilotTakesOverMidApproachAndWins) {
 TEST(SortieRun, ThePilotTakingOverDuringACycleAbortsIt) {
   const InspectionPlan plan = examplePlan();
   FakeWorld w;
-  bool abortAsked = false;
+  bool abort_asked = false;
   w.each = [&](FakeWorld &f) {
     if (f.in.ndt_active && f.t > 60 && f.in.nav == NavMode::Offboard) f.in.nav = NavMode::Position;
-    if (f.aborted) abortAsked = true;
+    if (f.aborted) abort_asked = true;
   };
   ASSERT_TRUE(w.start(plan));
   w.run(1000);
-  EXPECT_TRUE(abortAsked);
+  EXPECT_TRUE(abort_asked);
   EXPECT_EQ(w.sortie.log().end_reason, "pilot_takeover");
-  EXPECT_EQ(w.movedWhileActive, 0.0);
+  EXPECT_EQ(w.moved_while_active, 0.0);
 }
 
 TEST(SortieStart, RefusedWhenFlyingOrWhenAPointCannotBeReached) {
@@ -324,7 +324,7 @@ TEST(SortieStart, RefusedWhenFlyingOrWhenAPointCannotBeReached) {
   Surface pillar = plan.structure[0];
   pillar.id = "pillar";
   pillar.wall.center = Vector3d(3.2, 0.0, -2.0);
-  pillar.wall.width = 0.4;
+  pillar.wall.width_m = 0.4;
   plan.structure.push_back(pillar);
   FakeWorld corner;
   const Status c = corner.start(plan);
@@ -372,7 +372,7 @@ TEST(SortieRun, AShellAbortAbortsTheCycleThenGoesHomeAndLands) {
   EXPECT_EQ(w.sortie.phase(), SortiePhase::Done);
   EXPECT_TRUE(w.in.landed);
   EXPECT_LT(w.in.position.head<2>().norm(), 1e-6);
-  EXPECT_EQ(w.movedWhileActive, 0.0);
+  EXPECT_EQ(w.moved_while_active, 0.0);
   EXPECT_EQ(log.points[1].status, "measured");
   EXPECT_EQ(log.points[2].status, "skipped");  // its cycle was aborted
   EXPECT_EQ(log.points[2].reason, "aborted");

@@ -17,17 +17,17 @@ namespace omnindt::sortie {
 struct Wall {
   Eigen::Vector3d center{Eigen::Vector3d::Zero()};  // NED [m]
   Eigen::Vector3d normal{-Eigen::Vector3d::UnitX()};  // outward (towards the inspector), horizontal, unit
-  double width{1.0};   // along the wall, horizontal [m]
-  double height{1.0};  // vertical [m]
+  double width_m{1.0};   // along the wall, horizontal
+  double height_m{1.0};  // vertical
   // The wall's horizontal in-plane axis: down x normal (so that (along, up, normal) is right-handed).
   Eigen::Vector3d along() const;
 };
 
 struct Cylinder {
   Eigen::Vector2d axis{Eigen::Vector2d::Zero()};  // north, east of the vertical axis [m]
-  double radius{1.0};  // [m]
-  double top{-2.0};    // down coordinate of the top (NED: above = more negative) [m]
-  double bottom{0.0};  // down coordinate of the bottom [m]
+  double radius_m{1.0};
+  double top_m{-2.0};    // down coordinate of the top (NED: above = more negative)
+  double bottom_m{0.0};  // down coordinate of the bottom
 };
 
 struct Surface {
@@ -62,6 +62,6 @@ struct LocalPlane {
   Eigen::Vector3d point{Eigen::Vector3d::Zero()};
   Eigen::Vector3d normal{-Eigen::Vector3d::UnitX()};
 };
-LocalPlane planeUnder(const std::vector<Surface> &structure, const Eigen::Vector3d &tip, double extentMargin);
+LocalPlane planeUnder(const std::vector<Surface> &structure, const Eigen::Vector3d &tip, double extent_margin);
 
 }  // namespace omnindt::sortie

@@ -13,8 +13,8 @@ Surface wall(const std::string &id, Vector3d center, Vector3d normal, double wid
   s.kind = Surface::Kind::kWall;
   s.wall.center = center;
   s.wall.normal = normal.normalized();
-  s.wall.width = width;
-  s.wall.height = height;
+  s.wall.width_m = width;
+  s.wall.height_m = height;
   return s;
 }
 Surface tank() {
@@ -22,9 +22,9 @@ Surface tank() {
   s.id = "tank";
   s.kind = Surface::Kind::kCylinder;
   s.cylinder.axis = {10, 0};
-  s.cylinder.radius = 3;
-  s.cylinder.top = -6;
-  s.cylinder.bottom = 0;
+  s.cylinder.radius_m = 3;
+  s.cylinder.top_m = -6;
+  s.cylinder.bottom_m = 0;
   return s;
 }
 }  // namespace

@@ -28,7 +28,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
       return 0;
     }
     if (!std::isfinite(t.value().default_thickness_mm) || !std::isfinite(t.value().point_radius_m)) __builtin_trap();
-    for (const auto &[id, mm] : t.value().thickness) {
+    for (const auto &[id, mm] : t.value().thickness_mm) {
       if (!std::isfinite(mm)) __builtin_trap();
     }
     return 0;
@@ -40,8 +40,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   }
   const InspectionPlan &plan = parsed.value();
   for (const PlanPoint &p : plan.points) {
-    if (!p.position.allFinite() || !p.normal.allFinite() || !std::isfinite(p.nominal) || !std::isfinite(p.force) ||
-        !std::isfinite(p.standoff)) {
+    if (!p.position.allFinite() || !p.normal.allFinite() || !std::isfinite(p.nominal_mm) || !std::isfinite(p.force_n) ||
+        !std::isfinite(p.standoff_m)) {
       __builtin_trap();
     }
     if (p.surface_index >= plan.structure.size()) __builtin_trap();
