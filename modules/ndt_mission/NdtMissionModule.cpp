@@ -78,10 +78,10 @@ void put(const std::array<double, N> &a, float *out) {
 
 }  // namespace
 
-NdtMissionModule::NdtMissionModule(std::string report, const Eigen::Matrix3d &ftToTool)
+NdtMissionModule::NdtMissionModule(std::string report, const Eigen::Matrix3d &ft_to_tool)
     : WorkItem("ndt_mission", platform::wq_configurations::lp_default),
       report_path_(std::move(report)),
-      ft_to_tool_(ftToTool),
+      ft_to_tool_(ft_to_tool),
       assembler_(planLimits()) {
   updateParams();
 }
@@ -256,10 +256,10 @@ void NdtMissionModule::startPendingSortie(hrt_abstime now) {
 std::string NdtMissionModule::forceRefusal(const sortie::InspectionPlan &plan) const {
   // The arm clamps arm_setpoint.force to ARM_FD: a point asking for more could never seat.
   for (const sortie::PlanPoint &p : plan.points) {
-    if (p.force > static_cast<double>(param_arm_fd_.get()) + 1e-6 || p.force > static_cast<double>(param_f_max_.get())) {
+    if (p.force_n > static_cast<double>(param_arm_fd_.get()) + 1e-6 || p.force_n > static_cast<double>(param_f_max_.get())) {
       char line[256];
       std::snprintf(line, sizeof line, "%s:%d: point %s: force %.2f N above ARM_FD %.2f N or NDT_F_MAX %.2f N",
-                    plan.source.c_str(), p.line, p.id.c_str(), p.force, static_cast<double>(param_arm_fd_.get()),
+                    plan.source.c_str(), p.line, p.id.c_str(), p.force_n, static_cast<double>(param_arm_fd_.get()),
                     static_cast<double>(param_f_max_.get()));
       return line;
     }
@@ -431,7 +431,7 @@ sortie::SortieInput NdtMissionModule::sortieInput(hrt_abstime now) {
   s.position = v.position;
   s.velocity = v.velocity;
   const Eigen::Quaterniond q = v.attitude.normalized();
-  s.yaw = std::atan2(2.0 * (q.w() * q.z() + q.x() * q.y()), 1.0 - 2.0 * (q.y() * q.y() + q.z() * q.z()));
+  s.yaw_rad = std::atan2(2.0 * (q.w() * q.z() + q.x() * q.y()), 1.0 - 2.0 * (q.y() * q.y() + q.z() * q.z()));
   const bool battery = v.battery_received_us != 0 && now - v.battery_received_us < 2_s;
   s.battery = battery ? v.battery_remaining : std::nan("");
   s.battery_warning = battery ? v.battery_warning : 0;
@@ -453,7 +453,7 @@ void NdtMissionModule::sendVehicleCommand(const sortie::VehicleRequest &r, hrt_a
       break;
     case sortie::VehicleRequest::Kind::Takeoff:
       cmd.command = vehicle_command_s::VEHICLE_CMD_NAV_TAKEOFF;
-      cmd.param7 = static_cast<float>(r.altitude);
+      cmd.param7 = static_cast<float>(r.altitude_m);
       break;
     case sortie::VehicleRequest::Kind::Offboard:
       cmd.command = vehicle_command_s::VEHICLE_CMD_DO_SET_MODE;
@@ -481,8 +481,8 @@ void NdtMissionModule::applySortie(const sortie::SortieOutput &out, hrt_abstime 
     put(out.setpoint.velocity, sp.velocity);
     put(out.setpoint.acceleration, sp.acceleration);
     for (float &j : sp.jerk) j = NAN;
-    sp.yaw = static_cast<float>(out.setpoint.yaw);
-    sp.yawspeed = static_cast<float>(out.setpoint.yawspeed);
+    sp.yaw = static_cast<float>(out.setpoint.yaw_rad);
+    sp.yawspeed = static_cast<float>(out.setpoint.yawspeed_rad_s);
     offboard_pub_.publish(sp);
   }
   for (const sortie::VehicleRequest &r : out.vehicle) sendVehicleCommand(r, now);
@@ -493,10 +493,10 @@ void NdtMissionModule::applySortie(const sortie::SortieOutput &out, hrt_abstime 
     r.point_id = out.ndt->point;
     if (out.ndt->kind == sortie::NdtRequest::Kind::Start) {
       r.action = ndt::Action::Start;
-      sortie_force_ = out.ndt->force;
+      sortie_force_ = out.ndt->force_n;
       const Status accepted = mission_.setConfig(buildConfig());
       if (!accepted) {
-        OMNI_WARN("ndt_mission: sortie force %.2f N refused (%s)", out.ndt->force, accepted.error().c_str());
+        OMNI_WARN("ndt_mission: sortie force %.2f N refused (%s)", out.ndt->force_n, accepted.error().c_str());
       }
     } else {
       r.action = ndt::Action::Abort;

@@ -69,8 +69,8 @@ class NdtMissionModule final : public platform::ModuleBase, public platform::Sch
  public:
   static constexpr uint16_t kShellComponent = 1;  // vehicle_command.source_component of the local shell
 
-  // `report` empty: no inspection report. `ftToTool`: the F/T frame's axes in the tool frame.
-  NdtMissionModule(std::string report, const Eigen::Matrix3d &ftToTool);
+  // `report` empty: no inspection report. `ft_to_tool`: the F/T frame's axes in the tool frame.
+  NdtMissionModule(std::string report, const Eigen::Matrix3d &ft_to_tool);
   ~NdtMissionModule() override;
   static std::unique_ptr<NdtMissionModule> create(platform::Shell &shell, const platform::Args &args, std::string &error);
   platform::WorkItem *work_item() override { return this; }

@@ -40,28 +40,28 @@ class FakeRig {
       force = sp.force;
       setpoint = Eigen::Vector3d(sp.position[0], sp.position[1], sp.position[2]);
       ++setpoints;
-      modesSeen.insert(sp.mode);
-      maxForce = std::max(maxForce, static_cast<double>(sp.force));
+      modes_seen.insert(sp.mode);
+      max_force = std::max(max_force, static_cast<double>(sp.force));
     }
     ft_sensor_command_s fc;
     if (ft_command_sub_.update(&fc) && fc.command == ft_sensor_command_s::COMMAND_TARE) {
-      tareId = fc.command_id;
-      tareState = ft_sensor_wrench_s::TARE_COLLECTING;
-      tareDoneAt = now + 100_ms;
+      tare_id = fc.command_id;
+      tare_state = ft_sensor_wrench_s::TARE_COLLECTING;
+      tare_done_at = now + 100_ms;
     }
-    if (tareState == ft_sensor_wrench_s::TARE_COLLECTING && now >= tareDoneAt) {
-      tareState = ft_sensor_wrench_s::TARE_DONE;
+    if (tare_state == ft_sensor_wrench_s::TARE_COLLECTING && now >= tare_done_at) {
+      tare_state = ft_sensor_wrench_s::TARE_DONE;
       tared = true;
     }
     couplant_pump_s pc;
     if (pump_sub_.update(&pc)) {
-      pumpId = pc.command_id;
-      pumpRunning = pc.run;
-      pumpEnd = now + static_cast<hrt_abstime>(static_cast<double>(pc.duration) * 1e6);
-      pumpDuration = pc.duration;
-      ++pumpCommands;
+      pump_id = pc.command_id;
+      pump_running = pc.run;
+      pump_end = now + static_cast<hrt_abstime>(static_cast<double>(pc.duration) * 1e6);
+      pump_duration = pc.duration;
+      ++pump_commands;
     }
-    if (pumpRunning && now >= pumpEnd) pumpRunning = false;
+    if (pump_running && now >= pump_end) pump_running = false;
 
     // Arm: home pose at rest; MODE_CONTACT advances 5 cm/s to the wall, then the force follows.
     if (tared) {
@@ -69,8 +69,8 @@ class FakeRig {
         tip = home;
         lambda = 0.0;
       } else if (mode == arm_setpoint_s::MODE_CONTACT) {
-        if (wall && tip.x() < wallX) {
-          tip.x() = std::min(wallX, tip.x() + 0.05 * kDt);
+        if (wall && tip.x() < wall_x) {
+          tip.x() = std::min(wall_x, tip.x() + 0.05 * kDt);
         } else if (wall) {
           lambda += (static_cast<double>(force) - lambda) * 0.1;
         }
@@ -100,25 +100,25 @@ class FakeRig {
     w.force[0] = static_cast<float>(-lambda);
     w.valid = tared;
     w.tared = tared;
-    w.tare_state = tareState;
-    w.tare_command_id = tareId;
+    w.tare_state = tare_state;
+    w.tare_command_id = tare_id;
     wrench_pub_.publish(w);
 
-    if (pumpCommands > 0) {
+    if (pump_commands > 0) {
       couplant_pump_s ps{};
       ps.timestamp = now;
-      ps.command_id = pumpId;
-      ps.run = pumpRunning;
-      ps.duration = pumpRunning ? 0.f : pumpDuration;
+      ps.command_id = pump_id;
+      ps.run = pump_running;
+      ps.duration = pump_running ? 0.f : pump_duration;
       ps.gel_remaining = 10.f;
       pump_status_pub_.publish(ps);
     }
 
-    if (now >= nextSample) {
-      nextSample = now + 250_ms;
+    if (now >= next_sample) {
+      next_sample = now + 250_ms;
       thickness_sample_s t{};
       t.timestamp = t.timestamp_sample = now;
-      t.valid = gaugeReads && lambda > 3.0 && lambda < 4.0;
+      t.valid = gauge_reads && lambda > 3.0 && lambda < 4.0;
       t.thickness = t.valid ? 19.0f + ((++samples % 2) ? 0.02f : -0.02f) : NAN;
       t.velocity = 5920.f;
       t.echo_count = 3;
@@ -152,7 +152,7 @@ class FakeRig {
     manual_control_setpoint_s m{};
     m.timestamp = m.timestamp_sample = now;
     m.valid = true;
-    m.aux1 = ndtSwitch;
+    m.aux1 = ndt_switch;
     manual_pub_.publish(m);
   }
 
@@ -173,25 +173,25 @@ class FakeRig {
   Eigen::Vector3d home{0.35, 0.0, 0.1}, tip{0.35, 0.0, 0.1}, setpoint{Eigen::Vector3d::Zero()};
   double lambda{0.0};
   bool wall{true};
-  double wallX{0.37};
+  double wall_x{0.37};
   bool tared{false};
-  uint8_t tareState{ft_sensor_wrench_s::TARE_IDLE};
-  uint32_t tareId{0};
-  hrt_abstime tareDoneAt{0};
-  uint32_t pumpId{0};
-  bool pumpRunning{false};
-  hrt_abstime pumpEnd{0};
-  float pumpDuration{0.f};
-  int pumpCommands{0};
-  hrt_abstime nextSample{0};
+  uint8_t tare_state{ft_sensor_wrench_s::TARE_IDLE};
+  uint32_t tare_id{0};
+  hrt_abstime tare_done_at{0};
+  uint32_t pump_id{0};
+  bool pump_running{false};
+  hrt_abstime pump_end{0};
+  float pump_duration{0.f};
+  int pump_commands{0};
+  hrt_abstime next_sample{0};
   int samples{0};
-  bool gaugeReads{true};
+  bool gauge_reads{true};
   bool flying{true};
   float battery{0.9f};
-  float ndtSwitch{-1.f};
+  float ndt_switch{-1.f};
   int setpoints{0};
-  std::set<uint8_t> modesSeen;
-  double maxForce{0.0};
+  std::set<uint8_t> modes_seen;
+  double max_force{0.0};
 
  private:
   uORB::Subscription setpoint_sub_{ORB_ID(arm_setpoint)};
@@ -320,11 +320,11 @@ TEST_F(NdtMissionModuleTest, ACompanionCommandRunsAFullCycleWithAckRecordAndRepo
   // Tip in NED: mount (ARM_MNT_*: 0.1, 0, 0.12) + tip at the wall, vehicle at (0, 0, -1.5).
   EXPECT_NEAR(m.ee_position[0], 0.1 + 0.37, 1e-4);
   EXPECT_NEAR(m.ee_position[2], -1.5 + 0.12 + 0.1, 1e-4);
-  EXPECT_EQ(rig_->pumpCommands, 1);
+  EXPECT_EQ(rig_->pump_commands, 1);
   EXPECT_TRUE(rig_->tared);
-  EXPECT_LE(rig_->maxForce, 3.5 + 1e-6);
-  EXPECT_TRUE(rig_->modesSeen.count(arm_setpoint_s::MODE_CONTACT));
-  EXPECT_TRUE(rig_->modesSeen.count(arm_setpoint_s::MODE_RETRACT));
+  EXPECT_LE(rig_->max_force, 3.5 + 1e-6);
+  EXPECT_TRUE(rig_->modes_seen.count(arm_setpoint_s::MODE_CONTACT));
+  EXPECT_TRUE(rig_->modes_seen.count(arm_setpoint_s::MODE_RETRACT));
   step();
   EXPECT_EQ(rig_->mode, arm_setpoint_s::MODE_IDLE);
 
@@ -342,10 +342,10 @@ TEST_F(NdtMissionModuleTest, ACompanionCommandRunsAFullCycleWithAckRecordAndRepo
 TEST_F(NdtMissionModuleTest, RcSwitchOnStartsAndOffIsAPilotAbortWithAFailedRecord) {
   startMission();
   runUntil([] { return false; }, 0.3);
-  rig_->ndtSwitch = 1.f;
+  rig_->ndt_switch = 1.f;
   ASSERT_TRUE(runUntil([&] { return status_.phase == ndt_mission_status_s::PHASE_CONTACT; }, 30.0));
   EXPECT_EQ(status_.source, ndt_mission_status_s::SOURCE_RC);
-  rig_->ndtSwitch = -1.f;
+  rig_->ndt_switch = -1.f;
   ASSERT_TRUE(runUntil([&] { return !status_.active; }, 30.0));
   EXPECT_EQ(status_.last_reason, ndt_mission_status_s::REASON_PILOT_ABORT);
   EXPECT_NE(std::find(phases_.begin(), phases_.end(), ndt_mission_status_s::PHASE_ABORT), phases_.end());
@@ -439,11 +439,11 @@ TEST_F(NdtMissionModuleTest, ParametersReachTheMissionAtTheNextCycle) {
   set_param("NDT_FD", 2.5);
   set_param("NDT_PRIME_T", 0.0);
   runUntil([] { return false; }, 0.3);
-  rig_->gaugeReads = false;  // stay in MEASURE
+  rig_->gauge_reads = false;  // stay in MEASURE
   rig_->command(vehicle_command_s::NDT_ACTION_START);
   ASSERT_TRUE(runUntil([&] { return status_.phase == ndt_mission_status_s::PHASE_MEASURE; }, 30.0));
   EXPECT_NEAR(rig_->force, 2.5f, 1e-6);
-  EXPECT_EQ(rig_->pumpCommands, 0);
+  EXPECT_EQ(rig_->pump_commands, 0);
   EXPECT_EQ(std::find(phases_.begin(), phases_.end(), ndt_mission_status_s::PHASE_PRIME), phases_.end());
 }
 

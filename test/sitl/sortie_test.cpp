@@ -71,7 +71,7 @@ std::map<std::string, double> truth() {
   const auto t = sortie::loadTruth(kRomfs + "/sortie/two_walls.truth.yaml");
   EXPECT_TRUE(t) << t.error();
   std::map<std::string, double> out;
-  for (const auto &[id, mm] : t.value().thickness) out[id] = mm;
+  for (const auto &[id, mm] : t.value().thickness_mm) out[id] = mm;
   return out;
 }
 
@@ -156,7 +156,7 @@ TEST(Sortie, TenPointsCalmAllValidOnTheTruthWithTheReportByHand) {
                 m.thickness, truths.at(id), m.force_setpoint, m.force_rmse);
     EXPECT_TRUE(m.ok) << id << " reason " << m.reason;
     EXPECT_NEAR(m.thickness, truths.at(id), 0.05) << id;
-    EXPECT_NEAR(m.force_setpoint, p.points[m.point].force, 1e-6) << id;  // the plan's force (S-04: 3.0 N)
+    EXPECT_NEAR(m.force_setpoint, p.points[m.point].force_n, 1e-6) << id;  // the plan's force (S-04: 3.0 N)
     worst = std::max(worst, m.force_rmse);
     sum += m.force_rmse;
   }
@@ -172,14 +172,14 @@ TEST(Sortie, TenPointsCalmAllValidOnTheTruthWithTheReportByHand) {
   EXPECT_EQ(r["summary"]["measured"], 10);
   EXPECT_EQ(r["sortie"]["end_reason"], "complete");
   const std::string survey = r["survey_date"];
-  std::map<std::string, nlohmann::json> byId;
-  for (const auto &pt : r["points"]) byId[pt["id"]] = pt;
-  for (const auto &[id, pt] : byId) {
+  std::map<std::string, nlohmann::json> by_id;
+  for (const auto &pt : r["points"]) by_id[pt["id"]] = pt;
+  for (const auto &[id, pt] : by_id) {
     std::printf("%s: flight %.1f s, measurement %.1f s\n", id.c_str(), pt["flight_s"].get<double>(), pt["measure_s"].get<double>());
   }
   std::printf("sortie total %.0f s\n", r["sortie"]["total_s"].get<double>());
   // S-03 corroded below t_required (9.5 mm): flagged, due now.
-  const auto &s03 = byId.at("S-03");
+  const auto &s03 = by_id.at("S-03");
   const double t03 = s03["t_actual_mm"];
   EXPECT_NE(std::find(s03["flags"].begin(), s03["flags"].end(), "below_t_required"), s03["flags"].end());
   EXPECT_EQ(s03["remaining_life_y"], 0.0);
@@ -188,7 +188,7 @@ TEST(Sortie, TenPointsCalmAllValidOnTheTruthWithTheReportByHand) {
   EXPECT_NEAR(s03["long_term_rate_mm_y"].get<double>(), (12.7 - t03) / y03, 1e-9);
   EXPECT_NEAR(s03["short_term_rate_mm_y"].get<double>(), (10.9 - t03) / y03s, 1e-9);
   // W-02 still above t_required (7.0 mm) but thinning fast: the short-term rate governs.
-  const auto &w02 = byId.at("W-02");
+  const auto &w02 = by_id.at("W-02");
   const double t02 = w02["t_actual_mm"];
   const double lt = (9.5 - t02) / (daysBetween("2012-06-01", survey) / 365.25);
   const double st = (8.4 - t02) / (daysBetween("2020-06-01", survey) / 365.25);
@@ -201,7 +201,7 @@ TEST(Sortie, TenPointsCalmAllValidOnTheTruthWithTheReportByHand) {
   // Next inspection at most half the remaining life away.
   EXPECT_LE(daysBetween(survey, w02["next_inspection"]), life / 2 * 365.25 + 1e-9);
   // The others: not flagged.
-  for (const auto &[id, pt] : byId) {
+  for (const auto &[id, pt] : by_id) {
     if (id != "S-03" && id != "W-02") {
       EXPECT_TRUE(pt["flags"].empty()) << id << ": " << pt["flags"].dump();
     }
@@ -225,25 +225,25 @@ TEST(Sortie, LowBatteryReturnsAndLandsWithTheReserveIntactListingThePointsNotRea
   // On the ground, disarmed, with the reserve.
   EXPECT_EQ(landed.v.back(), 1.0);
   const double reserve = plan().limits.battery_reserve;
-  double atLanding = NAN;
+  double at_landing = NAN;
   for (size_t i = 1; i < landed.size(); ++i) {
-    if (landed.v[i] == 1.0 && landed.v[i - 1] == 0.0) atLanding = remaining.at(landed.t[i]);
+    if (landed.v[i] == 1.0 && landed.v[i - 1] == 0.0) at_landing = remaining.at(landed.t[i]);
   }
-  std::printf("battery at landing %.3f (reserve %.2f), %d measured, %d not reached\n", atLanding, reserve,
+  std::printf("battery at landing %.3f (reserve %.2f), %d measured, %d not reached\n", at_landing, reserve,
               r["summary"]["measured"].get<int>(), r["summary"]["not_reached"].get<int>());
-  EXPECT_GE(atLanding, reserve);
+  EXPECT_GE(at_landing, reserve);
   EXPECT_GE(r["summary"]["not_reached"].get<int>(), 1);
   EXPECT_GE(r["summary"]["measured"].get<int>(), 3);
-  int notReached = 0;
+  int not_reached = 0;
   for (const auto &pt : r["points"]) {
     if (pt["status"] == "not_reached") {
-      ++notReached;
+      ++not_reached;
       EXPECT_NE(std::find(pt["flags"].begin(), pt["flags"].end(), "not_reached"), pt["flags"].end());
       EXPECT_EQ(pt["reason"], "low_battery") << pt["id"];
       EXPECT_TRUE(pt["t_actual_mm"].is_null()) << pt["id"];
     }
   }
-  EXPECT_EQ(notReached, r["summary"]["not_reached"].get<int>());
+  EXPECT_EQ(not_reached, r["summary"]["not_reached"].get<int>());
   // Home: within 0.3 m of the take-off point.
   const Series n = log.series("vehicle_ground_truth_odometry", "position[0]");
   const Series e = log.series("vehicle_ground_truth_odometry", "position[1]");
@@ -271,11 +271,11 @@ TEST(Sortie, PilotTakeoverMidApproachRetractsTheArmAndHoldsUnderThePilot) {
   EXPECT_TRUE(std::isnan(ms[1].thickness));
   const Series nav = log.series("vehicle_status", "nav_state");
   EXPECT_EQ(nav.v.back(), vehicle_status_s::NAVIGATION_STATE_AUTO_LOITER);  // the pilot's mode
-  const Series sortiePhase = log.series("ndt_mission_status", "sortie_phase");
-  EXPECT_EQ(sortiePhase.v.back(), ndt_mission_status_s::SORTIE_PILOT);
+  const Series sortie_phase = log.series("ndt_mission_status", "sortie_phase");
+  EXPECT_EQ(sortie_phase.v.back(), ndt_mission_status_s::SORTIE_PILOT);
   // No offboard setpoint after the takeover was seen (one mission period later).
   const Series off = log.series("offboard_trajectory_setpoint", "timestamp");
-  const double seen = test::firstTime(sortiePhase, ndt_mission_status_s::SORTIE_PILOT);
+  const double seen = test::firstTime(sortie_phase, ndt_mission_status_s::SORTIE_PILOT);
   ASSERT_TRUE(std::isfinite(seen));
   EXPECT_LE(off.t.back(), seen + 0.021);
   // 10 s later: the arm back home, no force on the wall, the vehicle holding (ground truth over
@@ -403,14 +403,14 @@ TEST(SortieWorld, BuiltFromThePlanAndRefusedWhenTheFilesDisagree) {
   sitl.run("arm_sim status; gauge_sim status");
   EXPECT_NE(sitl.output().find("two_walls.plan.yaml: 2 surfaces"), std::string::npos) << sitl.output();
   // A truth naming a point the plan does not have is refused, naming it; so is a bad plan.
-  const std::string truthFile = sitl.workdir() + "/bad.truth.yaml";
-  std::ofstream(truthFile) << "plan: " << kRomfs << "/" << kPlan << "\ndefault_thickness: 12.7\nthickness: {S-01: 12.4, X-99: 3.0}\n";
-  EXPECT_EQ(sitl.try_run("gauge_sim truth " + truthFile), 1);
+  const std::string truth_file = sitl.workdir() + "/bad.truth.yaml";
+  std::ofstream(truth_file) << "plan: " << kRomfs << "/" << kPlan << "\ndefault_thickness: 12.7\nthickness: {S-01: 12.4, X-99: 3.0}\n";
+  EXPECT_EQ(sitl.try_run("gauge_sim truth " + truth_file), 1);
   EXPECT_NE(sitl.output().find("point 'X-99' is not in"), std::string::npos) << sitl.output();
-  const std::string planFile = sitl.workdir() + "/bad.plan.yaml";
-  std::ofstream(planFile) << "name: x\nstructure:\n  - {id: w, type: wall, center: [4, 0, -2], normal: [-1, 0, 0], width: 4, height: -4}\npoints: []\n";
-  EXPECT_EQ(sitl.try_run("arm_sim structure " + planFile), 1);
-  EXPECT_NE(sitl.output().find("structure refused: " + planFile + ":3:"), std::string::npos) << sitl.output();
+  const std::string plan_file = sitl.workdir() + "/bad.plan.yaml";
+  std::ofstream(plan_file) << "name: x\nstructure:\n  - {id: w, type: wall, center: [4, 0, -2], normal: [-1, 0, 0], width: 4, height: -4}\npoints: []\n";
+  EXPECT_EQ(sitl.try_run("arm_sim structure " + plan_file), 1);
+  EXPECT_NE(sitl.output().find("structure refused: " + plan_file + ":3:"), std::string::npos) << sitl.output();
   // The earlier world stays.
   sitl.run("arm_sim status");
   EXPECT_NE(sitl.output().rfind("2 surfaces"), std::string::npos);
