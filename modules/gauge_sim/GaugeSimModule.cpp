@@ -20,7 +20,7 @@ constexpr const char *kUsage =
     "  wipe                removes the gel from the probe tip\n"
     "  truth <truth.yaml> | off   per-point true thickness of an inspection plan's structure\n";
 
-const char *mode_name(GaugeSimModule::Mode m) {
+const char *modeName(GaugeSimModule::Mode m) {
   switch (m) {
     case GaugeSimModule::Mode::kOk: return "ok";
     case GaugeSimModule::Mode::kSilent: return "silent";
@@ -134,12 +134,12 @@ void GaugeSimModule::readPumpCommand(hrt_abstime now) {
 void GaugeSimModule::readContact(hrt_abstime now) {
   sim_arm_body_load_s load;
   if (load_sub_.update(&load)) {
-    sim::ContactTruth t;
-    t.normalForce = static_cast<double>(load.contact_normal_force);
-    t.inContact = load.in_contact;
-    t.probeAxis = vec(load.probe_axis);
-    t.surfaceNormal = vec(load.surface_normal);
-    last_force_ = t.normalForce;
+    sim::GaugeContactTruth t;
+    t.normal_force_n = static_cast<double>(load.contact_normal_force);
+    t.in_contact = load.in_contact;
+    t.probe_axis_ned = vec(load.probe_axis);
+    t.surface_normal_ned = vec(load.surface_normal);
+    last_force_ = t.normal_force_n;
     if (have_truth_) applyPlate(plateAt(vec(load.tip_position)));
     model_->update(now, &t);
   } else {
@@ -198,15 +198,15 @@ void GaugeSimModule::write(std::span<const uint8_t> bytes) {
 
 void GaugeSimModule::publishPump(hrt_abstime now) {
   const sim::PumpState &p = model_->pump();
-  const bool changed = p.commandId != last_pump_.commandId || p.running != last_pump_.running ||
+  const bool changed = p.command_id != last_pump_.command_id || p.running != last_pump_.running ||
             p.doses != last_pump_.doses || p.empty != last_pump_.empty;
   if (!changed && now < next_pump_status_) return;
   couplant_pump_s s{};
   s.timestamp = now;
-  s.command_id = p.commandId;
+  s.command_id = p.command_id;
   s.run = p.running;
-  s.duration = static_cast<float>(p.runTime);
-  s.gel_remaining = static_cast<float>(p.reservoir);
+  s.duration = static_cast<float>(p.run_time_s);
+  s.gel_remaining = static_cast<float>(p.reservoir_ml);
   s.doses = p.doses;
   s.empty = p.empty;
   pump_status_pub_.publish(s);
@@ -251,13 +251,13 @@ int GaugeSimModule::truthCommand(platform::Shell &shell, const platform::Args &a
   };
   const auto truth = sortie::loadTruth(path);
   if (!truth) return refuse(truth.error());
-  const std::string planPath = truth.value().plan.empty() || truth.value().plan[0] == '/'
+  const std::string plan_path = truth.value().plan.empty() || truth.value().plan[0] == '/'
                                    ? truth.value().plan
                                    : (std::filesystem::path(path).parent_path() / truth.value().plan).string();
-  const auto plan = sortie::loadPlan(planPath);
+  const auto plan = sortie::loadPlan(plan_path);
   if (!plan) return refuse(plan.error());
   std::vector<std::pair<Eigen::Vector3d, double>> points;
-  for (const auto &[id, mm] : truth.value().thickness) {
+  for (const auto &[id, mm] : truth.value().thickness_mm) {
     bool found = false;
     for (const sortie::PlanPoint &p : plan.value().points) {
       if (p.id == id) {
@@ -265,7 +265,7 @@ int GaugeSimModule::truthCommand(platform::Shell &shell, const platform::Args &a
         found = true;
       }
     }
-    if (!found) return refuse(path + ": point '" + id + "' is not in " + planPath);
+    if (!found) return refuse(path + ": point '" + id + "' is not in " + plan_path);
   }
   truth_ = truth.value();
   truth_points_ = std::move(points);
@@ -283,7 +283,7 @@ int GaugeSimModule::custom_command(platform::Shell &shell, const platform::Args 
   if (c == "ok" || c == "silent" || c == "garbage") {
     if (args.size() != 2) return shell.usage("gauge_sim", kUsage);
     mode_ = c == "ok" ? Mode::kOk : c == "silent" ? Mode::kSilent : Mode::kGarbage;
-    OMNI_INFO("gauge_sim: line %s", mode_name(mode_));
+    OMNI_INFO("gauge_sim: line %s", modeName(mode_));
     return 0;
   }
   if (c == "thickness") {
@@ -314,7 +314,7 @@ void GaugeSimModule::print_status(std::ostream &out) const {
                 "coupling: %s (force %.3f N, misalignment %.2f deg); gel %s, %d uses left, %.3f ml towards the next "
                 "dose, %u contacts\n"
                 "pump: %s, command %u, ran %.2f s, reservoir %.2f ml%s, %u doses\n",
-                pty_->linkPath().c_str(), pty_->slavePath().c_str(), mode_name(mode_),
+                pty_->linkPath().c_str(), pty_->slavePath().c_str(), modeName(mode_),
                 static_cast<double>(param_rate_.get()), static_cast<unsigned long long>(readings_),
                 static_cast<unsigned long long>(no_readings_), static_cast<unsigned long long>(garbage_bytes_),
                 static_cast<unsigned long long>(bytes_), static_cast<unsigned long long>(dropped_),
@@ -322,8 +322,8 @@ void GaugeSimModule::print_status(std::ostream &out) const {
                 std::isfinite(plate_mm_) ? plate_mm_ : static_cast<double>(param_thick_.get()),
                 static_cast<double>(param_vel_.get()), last_raw_, sim::toString(model_->coupling(now)), last_force_,
                 model_->misalignmentDeg(), model_->gelApplied() ? "applied" : "dry", model_->gelUsesLeft(),
-                model_->tipGel(), static_cast<unsigned>(model_->contacts()), p.running ? "running" : "off",
-                static_cast<unsigned>(p.commandId), p.runTime, p.reservoir, p.empty ? " (empty)" : "",
+                model_->tipGelMl(), static_cast<unsigned>(model_->contacts()), p.running ? "running" : "off",
+                static_cast<unsigned>(p.command_id), p.run_time_s, p.reservoir_ml, p.empty ? " (empty)" : "",
                 static_cast<unsigned>(p.doses));
   out << line;
   if (!config_error_.empty()) out << "last parameter error: " << config_error_ << '\n';
