@@ -54,7 +54,7 @@ class LandDetector {
   uint64_t landedSinceUs() const { return landed_ ? landed_since_us_ : 0; }
   void reset(uint64_t now_us);
   // Body-z thrust of a still hover, learned while the estimate says so (0: not learned yet).
-  float hover_thrust() const { return hover_thrust_; }
+  float hoverThrust() const { return hover_thrust_; }
 
  private:
   bool updateWithoutEstimate(const LandDetectorInput &in);

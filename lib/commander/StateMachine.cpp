@@ -14,7 +14,7 @@ bool inRange(float v) { return std::isfinite(v) && v >= -1.f && v <= 1.f; }
 double seconds(uint64_t us) { return static_cast<double>(us) * 1e-6; }
 
 // now - then in seconds, "infinitely old" when `then` is 0 (never) or in the future.
-double age_s(uint64_t now, uint64_t then) {
+double secondsSince(uint64_t now, uint64_t then) {
   if (then == 0 || then > now) return then == 0 ? 1e12 : 0.0;
   return seconds(now - then);
 }
@@ -127,7 +127,7 @@ void StateMachine::update(const Inputs &in) {
     last_rc_ = in.rc;
     last_rc_usable_us_ = in.rc.timestamp_us != 0 ? in.rc.timestamp_us : now;
   }
-  const bool rc_lost = age_s(now, last_rc_usable_us_) > static_cast<double>(config_.rc_loss_timeout_s);
+  const bool rc_lost = secondsSince(now, last_rc_usable_us_) > static_cast<double>(config_.rc_loss_timeout_s);
   if (rc_lost && !status_.rc_lost) {
     status_.rc_lost_since_us = now;
     message("RC lost");
@@ -137,10 +137,10 @@ void StateMachine::update(const Inputs &in) {
   }
   status_.rc_lost = rc_lost;
 
-  status_.estimate_lost = age_s(now, in.estimate_timestamp_us) > static_cast<double>(config_.estimate_timeout_s) ||
+  status_.estimate_lost = secondsSince(now, in.estimate_timestamp_us) > static_cast<double>(config_.estimate_timeout_s) ||
                           !in.xy_valid || !in.z_valid;
   const bool vision_stale =
-      in.vision_timestamp_us != 0 && age_s(now, in.vision_timestamp_us) > static_cast<double>(config_.vision_loss_timeout_s);
+      in.vision_timestamp_us != 0 && secondsSince(now, in.vision_timestamp_us) > static_cast<double>(config_.vision_loss_timeout_s);
   status_.vision_lost = vision_stale || in.dead_reckoning;
   // The descend failsafe latches until vision and the estimate have been good for a while,
   // so a flickering feed does not toggle the mode at the feed rate.
@@ -150,20 +150,20 @@ void StateMachine::update(const Inputs &in) {
     vision_good_since_us_ = 0;
   } else if (vision_failsafe_) {
     if (vision_good_since_us_ == 0) vision_good_since_us_ = now;
-    if (age_s(now, vision_good_since_us_) >= static_cast<double>(config_.vision_recover_s)) {
+    if (secondsSince(now, vision_good_since_us_) >= static_cast<double>(config_.vision_recover_s)) {
       vision_failsafe_ = false;
       if (status_.armed) message("vision and position estimate recovered");
     }
   }
-  status_.offboard_lost = age_s(now, in.offboard_timestamp_us) > static_cast<double>(config_.offboard_timeout_s);
+  status_.offboard_lost = secondsSince(now, in.offboard_timestamp_us) > static_cast<double>(config_.offboard_timeout_s);
 
   // The chain estimate -> controller -> allocator -> actuators. A link that fell silent leaves
   // the actuators holding (or the ESCs dropping) its last command: nothing can fly the vehicle,
   // so the defined action is flight termination (disarm: motors off), with the link named.
   // All rotors failed is the same, and is said so instead of ending as a "landing".
   const double chain_timeout = static_cast<double>(config_.chain_timeout_s);
-  const bool controller_silent = in.controller_timestamp_us != 0 && age_s(now, in.controller_timestamp_us) > chain_timeout;
-  const bool allocator_silent = in.actuator_timestamp_us != 0 && age_s(now, in.actuator_timestamp_us) > chain_timeout;
+  const bool controller_silent = in.controller_timestamp_us != 0 && secondsSince(now, in.controller_timestamp_us) > chain_timeout;
+  const bool allocator_silent = in.actuator_timestamp_us != 0 && secondsSince(now, in.actuator_timestamp_us) > chain_timeout;
   const uint16_t all_rotors = static_cast<uint16_t>((1u << std::clamp(in.rotor_count, 1, 16)) - 1u);
   const bool all_rotors_failed = (in.failed_rotor_mask & all_rotors) == all_rotors;
   if (in.failed_rotor_mask != status_.failed_rotors) {
@@ -180,7 +180,7 @@ void StateMachine::update(const Inputs &in) {
       std::snprintf(why, sizeof(why), "flight termination: all %d rotors failed", in.rotor_count);
     } else {
       // The controller runs on the estimate: both silent for as long means the estimator stopped.
-      const bool estimate_silent = age_s(now, in.estimate_timestamp_us) > chain_timeout;
+      const bool estimate_silent = secondsSince(now, in.estimate_timestamp_us) > chain_timeout;
       const char *link = estimate_silent     ? "estimator (vehicle_local_position)"
                          : controller_silent ? "controller (vehicle_thrust_setpoint)"
                                              : "allocator (actuator_motors)";
@@ -201,9 +201,9 @@ void StateMachine::update(const Inputs &in) {
   // of sliding on the ground): the detector then judges by thrust and IMU instead.
   ld.estimate_ok = !status_.estimate_lost && in.v_z_valid && in.v_xy_valid && !vision_failsafe_;
   const double chain_timeout_s = static_cast<double>(config_.chain_timeout_s);
-  ld.thrust_ok = std::isfinite(in.thrust_z) && age_s(now, in.controller_timestamp_us) <= chain_timeout_s;
+  ld.thrust_ok = std::isfinite(in.thrust_z) && secondsSince(now, in.controller_timestamp_us) <= chain_timeout_s;
   ld.thrust_z = in.thrust_z;
-  ld.inertial_ok = age_s(now, in.imu_timestamp_us) <= chain_timeout_s;
+  ld.inertial_ok = secondsSince(now, in.imu_timestamp_us) <= chain_timeout_s;
   ld.specific_force_m_s2 = in.specific_force_m_s2;
   ld.rate_rad_s = in.rate_rad_s;
   ld.altitude_m = status_.home_z - in.z;
@@ -229,10 +229,10 @@ void StateMachine::update(const Inputs &in) {
   // Auto-disarm on the ground.
   if (status_.armed && status_.landed) {
     if (has_flown_ && config_.disarm_land_s > 0.f &&
-        age_s(now, land_detector_.landedSinceUs()) >= static_cast<double>(config_.disarm_land_s)) {
+        secondsSince(now, land_detector_.landedSinceUs()) >= static_cast<double>(config_.disarm_land_s)) {
       disarm("auto-disarm after landing");
     } else if (!has_flown_ && config_.disarm_preflight_s > 0.f &&
-               age_s(now, status_.armed_time_us) >= static_cast<double>(config_.disarm_preflight_s)) {
+               secondsSince(now, status_.armed_time_us) >= static_cast<double>(config_.disarm_preflight_s)) {
       disarm("auto-disarm: no takeoff");
     }
   }
@@ -256,8 +256,8 @@ void StateMachine::updateArm() {
   const uint64_t now = in_.now_us;
   const double stale = static_cast<double>(config_.arm_stale_s);
   const bool arm_seen = in_.arm_status_timestamp_us != 0;
-  const bool arm_fresh = arm_seen && age_s(now, in_.arm_status_timestamp_us) <= stale;
-  const bool ft_fresh = in_.ft_timestamp_us == 0 || age_s(now, in_.ft_timestamp_us) <= stale;
+  const bool arm_fresh = arm_seen && secondsSince(now, in_.arm_status_timestamp_us) <= stale;
+  const bool ft_fresh = in_.ft_timestamp_us == 0 || secondsSince(now, in_.ft_timestamp_us) <= stale;
   const bool flying = status_.armed && !status_.landed;
   if (arm_fresh && ft_fresh) {
     // A force that is not finite says nothing: the contact flag alone decides then.
@@ -363,13 +363,13 @@ void StateMachine::advanceDescentGate(bool wants_descent, FailsafeCause cause) {
       } else {
         gate_ = DescentGate::kOpen;
       }
-    } else if (age_s(now, gate_since_us_) >= static_cast<double>(config_.arm_retract_wait_s)) {
+    } else if (secondsSince(now, gate_since_us_) >= static_cast<double>(config_.arm_retract_wait_s)) {
       message("the probe is still on the wall: descending anyway (COM_ARM_RETR_T)");
       gate_ = DescentGate::kOpen;
     }
   }
   if (gate_ == DescentGate::kBackingOff) {
-    if (status_.estimate_lost || age_s(now, gate_since_us_) >= backoffDuration_s() + 0.5) gate_ = DescentGate::kOpen;
+    if (status_.estimate_lost || secondsSince(now, gate_since_us_) >= backoffDuration_s() + 0.5) gate_ = DescentGate::kOpen;
   }
 }
 
@@ -421,7 +421,7 @@ void StateMachine::handleSwitches(const ManualInput &m) {
 
 uint32_t StateMachine::evaluateChecks() const {
   uint32_t bits = 0;
-  if (age_s(in_.now_us, in_.estimate_timestamp_us) > static_cast<double>(config_.estimate_timeout_s)) {
+  if (secondsSince(in_.now_us, in_.estimate_timestamp_us) > static_cast<double>(config_.estimate_timeout_s)) {
     bits |= kCheckEstimateStale;
   } else {
     if (!in_.xy_valid) bits |= kCheckPositionXy;
@@ -464,7 +464,7 @@ bool StateMachine::selectFailsafe(NavState intention, bool gated, NavState &nav,
   }
   const bool offboard_ok = intention == NavState::kOffboard && !status_.offboard_lost;
   if (status_.rc_lost && intention != NavState::kLand && !(offboard_ok && config_.rc_loss_offboard_exempt)) {
-    const double lost_for = age_s(in_.now_us, status_.rc_lost_since_us);
+    const double lost_for = secondsSince(in_.now_us, status_.rc_lost_since_us);
     return set(lost_for >= static_cast<double>(config_.rc_loss_land_s) ? descent(NavState::kLand) : NavState::kHold,
                FailsafeCause::kRc);
   }

@@ -550,7 +550,7 @@ TEST(LandDetector, WithoutAnEstimateThrustAndImuDetectTheGround) {
     in.now_us += 20 * kMs;
     ld.update(in);
   }
-  EXPECT_NEAR(ld.hover_thrust(), 0.67f, 1e-3f) << "learned in a still hover";
+  EXPECT_NEAR(ld.hoverThrust(), 0.67f, 1e-3f) << "learned in a still hover";
   in.estimate_ok = false;  // vision lost: the estimate drifts
   in.vxy_m_s = 0.9f;
   in.thrust_z = 0.50f;

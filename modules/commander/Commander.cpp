@@ -34,7 +34,7 @@ constexpr hrt_abstime kPublishInterval = 100_ms;  // at least 10 Hz
 constexpr size_t kRecentMessages = 8;
 }  // namespace
 
-vehicle_control_mode_s control_mode_for(const commander::Status &s) {
+vehicle_control_mode_s controlModeFor(const commander::Status &s) {
   vehicle_control_mode_s m{};
   m.flag_armed = s.armed && !s.killed;
   m.flag_control_termination_enabled = s.killed;
@@ -274,7 +274,7 @@ void Commander::publish(hrt_abstime now) {
 
   vs.timestamp = now;
   status_pub_.publish(vs);
-  vehicle_control_mode_s mode = control_mode_for(s);
+  vehicle_control_mode_s mode = controlModeFor(s);
   mode.timestamp = now;
   control_mode_pub_.publish(mode);
   commander_status_s cs{};

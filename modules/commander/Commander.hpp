@@ -43,7 +43,7 @@ namespace omnindt {
 using namespace time_literals;
 
 // vehicle_control_mode flags for a state (pure; tested).
-vehicle_control_mode_s control_mode_for(const commander::Status &status);
+vehicle_control_mode_s controlModeFor(const commander::Status &status);
 
 class Commander final : public platform::ModuleBase, public platform::ScheduledWorkItem, public ModuleParams {
  public:

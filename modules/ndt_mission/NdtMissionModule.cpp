@@ -253,7 +253,7 @@ void NdtMissionModule::startPendingSortie(hrt_abstime now) {
   if (plan) (void)startSortie(*plan, now);  // a refusal is in the log
 }
 
-std::string NdtMissionModule::forceRefusal(const sortie::InspectionPlan &plan) const {
+Status NdtMissionModule::checkPlanForces(const sortie::InspectionPlan &plan) const {
   // The arm clamps arm_setpoint.force to ARM_FD: a point asking for more could never seat.
   for (const sortie::PlanPoint &p : plan.points) {
     if (p.force_n > static_cast<double>(param_arm_fd_.get()) + 1e-6 || p.force_n > static_cast<double>(param_f_max_.get())) {
@@ -261,16 +261,16 @@ std::string NdtMissionModule::forceRefusal(const sortie::InspectionPlan &plan) c
       std::snprintf(line, sizeof line, "%s:%d: point %s: force %.2f N above ARM_FD %.2f N or NDT_F_MAX %.2f N",
                     plan.source.c_str(), p.line, p.id.c_str(), p.force_n, static_cast<double>(param_arm_fd_.get()),
                     static_cast<double>(param_f_max_.get()));
-      return line;
+      return Status::failure(line);
     }
   }
-  return {};
+  return Status::success();
 }
 
 Status NdtMissionModule::startSortie(const sortie::InspectionPlan &plan, hrt_abstime now) {
-  if (const std::string force = forceRefusal(plan); !force.empty()) {
-    OMNI_ERR("ndt_mission: sortie refused: %s", force.c_str());
-    return Status::failure(force);
+  if (const Status forces = checkPlanForces(plan); !forces) {
+    OMNI_ERR("ndt_mission: sortie refused: %s", forces.error().c_str());
+    return forces;
   }
   sortie::SortieConfig c;
   const arm::Pose mount = arm_geometry_.mount();
@@ -323,14 +323,14 @@ void NdtMissionModule::onUpload(sortie::UploadEvent e) {
   // Complete: read and checked exactly as the shell's file (parsePlan, the force limits).
   const std::string name = "upload " + std::to_string(e.upload_id);
   auto plan = sortie::parsePlan(e.text, name);
-  std::string error = plan ? forceRefusal(plan.value()) : plan.error();
-  if (!error.empty()) {
-    OMNI_ERR("ndt_mission: plan upload refused: %s", error.c_str());
-    setPlanStatus(e.upload_id, S::STATE_REFUSED, S::REFUSAL_INVALID, error);
+  const Status checked = plan ? checkPlanForces(plan.value()) : Status::failure(plan.error());
+  if (!checked) {
+    OMNI_ERR("ndt_mission: plan upload refused: %s", checked.error().c_str());
+    setPlanStatus(e.upload_id, S::STATE_REFUSED, S::REFUSAL_INVALID, checked.error());
     return;
   }
   if (sortie_.active()) {
-    error = std::string("a sortie is flying (") + sortie::toString(sortie_.phase()) +
+    const std::string error = std::string("a sortie is flying (") + sortie::toString(sortie_.phase()) +
             "): a plan is accepted between sorties only";
     OMNI_WARN("ndt_mission: plan upload %u refused: %s", e.upload_id, error.c_str());
     setPlanStatus(e.upload_id, S::STATE_REFUSED, S::REFUSAL_BUSY, error);

@@ -104,8 +104,8 @@ class NdtMissionModule final : public platform::ModuleBase, public platform::Sch
   void writeRecord(const inspection::MeasurementRecord &record, hrt_abstime now);
   int sortieCommand(platform::Shell &shell, const platform::Args &args);
   void startPendingSortie(hrt_abstime now);
-  // The force limits a plan must keep (the shell's and the upload's plans alike); empty when kept.
-  std::string forceRefusal(const sortie::InspectionPlan &plan) const;
+  // The force limits a plan must keep (the shell's and the upload's plans alike), or which point breaks them.
+  Status checkPlanForces(const sortie::InspectionPlan &plan) const;
   Status startSortie(const sortie::InspectionPlan &plan, hrt_abstime now);
   // Plan upload: pieces in, the plan read and kept, the sortie's start and abort commands.
   void receivePlanChunks(hrt_abstime now);
