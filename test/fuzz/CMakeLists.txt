@@ -35,3 +35,10 @@ add_executable(fuzz_make_seeds make_seeds.cpp)
 target_link_libraries(fuzz_make_seeds PRIVATE omnindt_ulog omnindt_dds_types omnindt_warnings)
 target_compile_definitions(fuzz_make_seeds PRIVATE OMNINDT_DDS_TOPICS_FILE="${PROJECT_SOURCE_DIR}/ROMFS/dds/dds_topics.yaml")
 set_target_properties(fuzz_make_seeds PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/fuzz)
+# Seeds that are build output (a ULog, DDS samples) are written at build time into
+# <build>/fuzz-seeds/<target>, which run_fuzzers.sh reads beside test/fuzz/corpus/<target>.
+add_custom_target(fuzz_seeds
+  COMMAND fuzz_make_seeds ${PROJECT_BINARY_DIR}/fuzz-seeds
+  DEPENDS fuzz_make_seeds
+  COMMENT "Writing the generated fuzz seeds into ${PROJECT_BINARY_DIR}/fuzz-seeds")
+add_dependencies(omnindt_fuzzers fuzz_seeds)

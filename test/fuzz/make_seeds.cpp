@@ -1,8 +1,9 @@
 // Writes the seeds no text editor makes: a small ULog by the project's writer (formats with a
 // nested type and arrays, infos, a multi info, parameters and defaults, two subscriptions with
 // data, logged and tagged text, a sync marker) and one plausible DDS sample per inbound topic,
-// serialized by the bridge's own codecs, in the input layout of dds_inbound_fuzz. Run once by
-// hand (README "Fuzzing"); the outputs are committed under corpus/.
+// serialized by the bridge's own codecs, in the input layout of dds_inbound_fuzz. The fuzz build
+// runs it into <build>/fuzz-seeds (target fuzz_seeds; README "Fuzzing"): a ULog is build output, not
+// a file to commit.
 //   make_seeds <corpus dir>
 
 #include <cmath>

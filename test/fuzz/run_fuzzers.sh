@@ -4,7 +4,7 @@
 #   run_fuzzers.sh <build-fuzz dir> <seconds per target> <runs per target, -1: no limit> [target ...]
 # Each target stops at whichever comes first, the seconds or the runs. It starts from its seed
 # corpus (test/fuzz/corpus/<target>, read only) and keeps what it finds in
-# <build>/fuzz-corpus/<target>; a crash, sanitizer report, leak or timeout leaves the reproducer
+# <build>/fuzz-corpus/<target> (also reading the seeds the build writes, <build>/fuzz-seeds/<target>); a crash, sanitizer report, leak or timeout leaves the reproducer
 # in <build>/fuzz-artifacts/<target>/ and fails the run.
 set -uo pipefail
 if [ $# -lt 3 ]; then
@@ -43,9 +43,11 @@ failed=0
 rows=()
 for t in "${targets[@]}"; do
   exe="$build/fuzz/${t}_fuzz"
-  seeds="$here/corpus/$t"
-  if [ ! -x "$exe" ] || [ ! -d "$seeds" ]; then
-    echo "run_fuzzers: $t: no $exe or no seed corpus $seeds" >&2
+  # Seeds: the committed ones (test/fuzz/corpus/<t>) and those the build writes (fuzz-seeds/<t>).
+  seeds=()
+  for d in "$here/corpus/$t" "$build/fuzz-seeds/$t"; do [ -d "$d" ] && seeds+=("$d"); done
+  if [ ! -x "$exe" ] || [ ${#seeds[@]} -eq 0 ]; then
+    echo "run_fuzzers: $t: no $exe or no seed corpus ($here/corpus/$t, $build/fuzz-seeds/$t)" >&2
     failed=1
     continue
   fi
@@ -66,7 +68,7 @@ for t in "${targets[@]}"; do
     ASAN_OPTIONS="detect_leaks=$detect_leaks" \
     UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
     "$exe" -max_total_time="$seconds" -runs="$runs" -timeout=30 -rss_limit_mb=2048 -print_final_stats=1 \
-      -artifact_prefix="$artifacts/" "$work" "$seeds" </dev/null >"$log" 2>&1)
+      -artifact_prefix="$artifacts/" "$work" "${seeds[@]}" </dev/null >"$log" 2>&1)
   rc=$?
   end=$(date +%s.%N)
   rm -rf "$scratch"
