@@ -101,7 +101,7 @@ bool Simulator::setRotorFailed(int rotor, bool failed) {
   const auto bit = static_cast<uint16_t>(1u << rotor);
   failed_rotors_ = failed ? static_cast<uint16_t>(failed_rotors_ | bit) : static_cast<uint16_t>(failed_rotors_ & ~bit);
   failure_detector_status_s f{};
-  failure_sub_.copy(&f);  // the servo bits are the allocator monitor's: keep them
+  failure_sub_.copy(&f);  // keep what other failure detectors set: only the motor fields are the simulator's
   f.timestamp = hrt_absolute_time();
   f.fd_motor = failed_rotors_ != 0;
   f.motor_failure_mask = failed_rotors_;
