@@ -19,3 +19,6 @@ uint8 unit_count		# tilt units in use
 bool torque_achieved		# the torque part of the setpoint was met
 bool force_achieved		# the force part of the setpoint was met
 bool setpoint_rejected		# the last setpoint was rejected; outputs are the last valid ones
+uint8 servo_failed_mask		# bit j: unit j's servo failed: held at its measured angle (stuck) or reported (silent)
+uint8 servo_silent_mask		# bit j: unit j's feedback fell silent (part of servo_failed_mask)
+float32[8] servo_angle_error	# per unit: measured - expected angle of the last feedback sample (rad); NaN without feedback

@@ -275,8 +275,10 @@ TiltRotorAllocator::CycleLimits TiltRotorAllocator::cycleLimits(const Columns& c
   for (int j = 0; j < limits.unit_count; ++j) {
     const TiltUnitGeometry& unit = geometry_.units[j];
     const TiltUnitModel& model = effectiveness_.units[j];
-    const double previous = std::clamp(state.angle_rad[j], unit.angle_min_rad, unit.angle_max_rad);
-    const double step = unit.rate_limit_rad_s * dt_s;
+    const bool fixed = (state.fixed_units >> j) & 1u;
+    const double previous =
+        std::clamp(fixed ? state.fixed_angle_rad[j] : state.angle_rad[j], unit.angle_min_rad, unit.angle_max_rad);
+    const double step = fixed ? 0.0 : unit.rate_limit_rad_s * dt_s;
     limits.active[j] = model.active;
     limits.previous[j] = previous;
     limits.range_min[j] = unit.angle_min_rad;
@@ -290,7 +292,7 @@ TiltRotorAllocator::CycleLimits TiltRotorAllocator::cycleLimits(const Columns& c
     const double demanded = candidate.segment<2>(2 * j).norm();
     const double threshold =
         (state.angle_held[j] ? parameters_.hold_exit_ratio : parameters_.hold_enter_ratio) * model.thrust_max_n;
-    limits.held[j] = demanded < threshold;
+    limits.held[j] = fixed || demanded < threshold;
   }
   return limits;
 }
@@ -573,8 +575,9 @@ AllocationError TiltRotorAllocator::allocate(const Vector6d& wrench_setpoint, do
   if (!std::isfinite(dt_s) || dt_s <= 0.0) return AllocationError::kInvalidTimeStep;
   const int n = effectiveness_.unit_count;
   for (int j = 0; j < n; ++j) {
+    const bool fixed_ok = !((state.fixed_units >> j) & 1u) || std::isfinite(state.fixed_angle_rad[j]);
     if (!std::isfinite(state.angle_rad[j]) || !(state.torque_first_curvature[j] >= 0.0) ||
-        !std::isfinite(state.torque_first_curvature[j])) {
+        !std::isfinite(state.torque_first_curvature[j]) || !fixed_ok) {
       return AllocationError::kInvalidState;
     }
   }

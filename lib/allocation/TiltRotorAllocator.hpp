@@ -26,6 +26,10 @@
 // omega_i / omega_max,i, with F_max,i = efficiency_i k_f,i omega_max,i^2; NaN stops a failed
 // rotor (PX4 ActuatorMotors convention). Servo commands in [-1, 1], linear in angle over
 // [servo_min_rad, servo_max_rad]. Angle conventions: see AirframeGeometry.hpp.
+//
+// A failed servo (AllocatorState::fixed_units) leaves its unit a thrust source of known fixed
+// direction: the unit is constrained like a low-thrust hold (thrust along that direction only),
+// the others make up the wrench (exactly while the 2-D null space allows, else torque first).
 
 #include "allocation/AirframeGeometry.hpp"
 #include "allocation/DualActiveSetQp.hpp"
@@ -65,10 +69,15 @@ struct AllocatorParameters {
   MotorNormalisation motor_normalisation{MotorNormalisation::kThrustLinear};
 };
 
-/// What allocate() needs from the previous cycle. Zero-initialised = all units level.
+/// What allocate() needs from the previous cycle, and the failed servos. Zero-initialised =
+/// all units level, every servo working.
 struct AllocatorState {
   std::array<double, kMaxTiltUnits> angle_rad{};   ///< last commanded tilt angles
   std::array<bool, kMaxTiltUnits> angle_held{};   ///< unit in the low-thrust angle hold
+  /// Bit j: unit j's servo failed; the unit stays a thrust source at fixed_angle_rad[j] (its
+  /// measured angle, clamped to the range), whatever the wrench asks. Set by the caller.
+  std::uint16_t fixed_units{0};
+  std::array<double, kMaxTiltUnits> fixed_angle_rad{};
   /// Last torque-first solve: each unit's thrust-circle curvature (multiplier / F_max), so that
   /// steady saturation needs one round; 0 = none (the first round then starts without it).
   std::array<double, kMaxTiltUnits> torque_first_curvature{};

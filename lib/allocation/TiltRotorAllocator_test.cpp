@@ -367,6 +367,52 @@ TEST(TiltRotorAllocator, ReferenceOctaHoversExactlyWithAnyOneRotorFailed) {
   }
 }
 
+// A seized tilt servo: the unit stays at its (measured) angle whatever the wrench, and the other
+// three make up hover and a side force: exactly when the rate window allows any motion (the
+// independent forward model agrees); at the 400 Hz rate window the torque-first fallback can
+// settle with a small force residual (the outer loops' integrators take it), torque exact.
+TEST(TiltRotorAllocator, StuckServoUnitStaysAtItsAngleAndTheOthersMakeUpTheWrench) {
+  const AirframeGeometry g = makeReferenceCoaxialOcta();
+  TiltRotorAllocator allocator;
+  ASSERT_EQ(allocator.configure(g), ConfigureError::kOk);
+  Vector6d side = hoverWrench();
+  side(1) = 8.0;  // 8 N to the right
+  for (const double dt : {kLongDt, kDt}) {
+    for (const double stuck_at : {0.0, 0.3, -0.5}) {
+      for (const Vector6d& w : {hoverWrench(), side}) {
+        AllocatorState state;
+        state.fixed_units = 1u << 1;
+        state.fixed_angle_rad[1] = stuck_at;
+        AllocatorOutput out;
+        for (int k = 0; k < 800; ++k) ASSERT_EQ(allocator.allocate(w, dt, state, out), AllocationError::kOk);
+        const std::string where = "dt " + std::to_string(dt) + ", stuck at " + std::to_string(stuck_at) + ", side " +
+                                  std::to_string(w(1));
+        EXPECT_EQ(out.unit_angle_rad[1], stuck_at);
+        const Vector6d achieved = test::wrenchFromCommands(g, 0, out);
+        EXPECT_LT((achieved - w).tail<3>().norm(), 1e-6) << where;
+        if (dt == kLongDt) {
+          EXPECT_TRUE(out.exact) << where << ", unallocated " << out.unallocated_wrench.transpose();
+          EXPECT_LT(relativeError(achieved, w), 1e-9) << where;
+        } else {
+          EXPECT_LT((achieved - w).head<3>().norm(), 0.5) << where;
+        }
+        expectOutputsValid(allocator, out);
+      }
+    }
+  }
+  // A fixed angle outside the range is clamped to it; a non-finite one is refused.
+  AllocatorState state;
+  AllocatorOutput out;
+  state.fixed_units = 1u << 2;
+  state.fixed_angle_rad[2] = 10.0;
+  ASSERT_EQ(allocator.allocate(hoverWrench(), kDt, state, out), AllocationError::kOk);
+  EXPECT_EQ(out.unit_angle_rad[2], g.units[2].angle_max_rad);
+  state.fixed_angle_rad[2] = NAN;
+  const AllocatorState before = state;
+  EXPECT_EQ(allocator.allocate(hoverWrench(), kDt, state, out), AllocationError::kInvalidState);
+  EXPECT_EQ(state.angle_rad, before.angle_rad);
+}
+
 TEST(TiltRotorAllocator, WeakMotorsDegradeForceBeforeTorqueAfterFailure) {
   AirframeGeometry g = makeReferenceCoaxialOcta();
   for (int i = 0; i < 8; ++i) g.rotors[i].max_speed_rad_s = 900.0;  // 7.97 N per rotor

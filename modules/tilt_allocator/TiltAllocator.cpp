@@ -56,7 +56,61 @@ Status TiltAllocator::reconfigure() {
   }
   config_error_.clear();
   scale_ = d.wrench_scale;
+  if (Status monitor = configureMonitor(); !monitor) {
+    OMNI_WARN("tilt_allocator: servo monitor parameters refused (%s); keeping the previous ones", monitor.error().c_str());
+  }
   return Status::success();
+}
+
+Status TiltAllocator::configureMonitor() {
+  const AirframeGeometry &g = allocator_.geometry();
+  std::array<ServoUnitModel, kMaxTiltUnits> units{};
+  for (int j = 0; j < g.unit_count; ++j) {
+    units[static_cast<size_t>(j)] = ServoUnitModel{g.units[j].rate_limit_rad_s, g.units[j].angle_min_rad, g.units[j].angle_max_rad};
+  }
+  ServoMonitorConfig c;
+  c.error_max_rad = param_srv_err_max_.get();
+  c.error_time_s = param_srv_err_t_.get();
+  c.feedback_timeout_s = param_srv_fb_tmo_.get();
+  c.time_constant_s = param_srv_tau_.get();
+  return monitor_.configure(c, g.unit_count, units);
+}
+
+void TiltAllocator::monitorServos(hrt_abstime now) {
+  actuator_servos_status_s fb;
+  while (servo_feedback_sub_.update(&fb)) {
+    std::array<double, kMaxTiltUnits> measured{};
+    for (int j = 0; j < kMaxTiltUnits; ++j) measured[static_cast<size_t>(j)] = static_cast<double>(fb.angle[j]);
+    monitor_.measurement(now, fb.timestamp_sample, measured);
+  }
+  monitor_.update(now);
+  // A unit that does not follow its command is held where it is measured to be: a thrust
+  // source of known direction. A silent one keeps being commanded (nothing says where it is).
+  const uint16_t stuck = monitor_.stuckMask();
+  for (int j = 0; j < allocator_.effectiveness().unit_count; ++j) {
+    if (!((stuck >> j) & 1u)) continue;
+    const double angle = monitor_.measuredAngle(j);
+    if (std::isfinite(angle)) state_.fixed_angle_rad[static_cast<size_t>(j)] = angle;
+    if (!((state_.fixed_units >> j) & 1u)) {
+      state_.fixed_units = static_cast<uint16_t>(state_.fixed_units | (1u << j));
+      OMNI_ERR("tilt_allocator: tilt servo %d failed (%s, error %.3f rad): held at its measured %.3f rad", j,
+               toString(monitor_.health(j)), monitor_.error(j), state_.fixed_angle_rad[static_cast<size_t>(j)]);
+    }
+  }
+  const uint16_t failed = monitor_.failedMask();
+  if (failed != published_servo_mask_) {
+    for (int j = 0; j < kMaxTiltUnits; ++j) {
+      if (((failed & ~published_servo_mask_) >> j) & 1u && monitor_.health(j) == ServoHealth::kSilent) {
+        OMNI_ERR("tilt_allocator: tilt servo %d feedback silent > %.2f s: reported failed", j,
+                 monitor_.config().feedback_timeout_s);
+      }
+    }
+    failure_detector_status_s f = failure_;  // the rotor detector's bits stay
+    f.timestamp = now;
+    f.servo_failure_mask = static_cast<uint8_t>(failed);
+    failure_pub_.publish(f);
+    published_servo_mask_ = failed;
+  }
 }
 
 void TiltAllocator::Run() {
@@ -65,11 +119,13 @@ void TiltAllocator::Run() {
     parameter_update_sub_.update(&update);
     updateParams();
   }
-  failure_detector_status_s failure;
-  if (failure_sub_.update(&failure) && failure.motor_failure_mask != failed_rotors_) {
-    failed_rotors_ = failure.motor_failure_mask;
+  if (failure_sub_.update(&failure_) && failure_.motor_failure_mask != failed_rotors_) {
+    failed_rotors_ = failure_.motor_failure_mask;
     (void)reconfigure();  // a refusal keeps the previous allocator and shows in print_status
   }
+  // The rotor detector does not know the servo bits: publish ours again if it dropped them.
+  if (failure_.servo_failure_mask != published_servo_mask_) published_servo_mask_ = failure_.servo_failure_mask;
+  monitorServos(hrt_absolute_time());
 
   // One allocation per setpoint pair: thrust and torque computed from the same estimate carry
   // the same timestamp_sample. Runs on either callback; whichever half comes first waits for
@@ -114,6 +170,7 @@ void TiltAllocator::Run() {
   }
   last_rejected_ = false;
   output_ = out;
+  monitor_.command(hrt_absolute_time(), out.unit_angle_rad);
   wrench_sp_ = wrench;
   have_output_ = true;
   last_sample_ = sample;
@@ -174,6 +231,9 @@ void TiltAllocator::publish(hrt_abstime timestamp_sample) {
   status.torque_achieved = torque_err <= 1e-6 * (1.0 + wrench_sp_.tail<3>().norm());
   status.force_achieved = force_err <= 1e-6 * (1.0 + wrench_sp_.head<3>().norm());
   status.setpoint_rejected = last_rejected_;
+  status.servo_failed_mask = static_cast<uint8_t>(monitor_.failedMask());
+  status.servo_silent_mask = static_cast<uint8_t>(monitor_.silentMask());
+  for (int j = 0; j < 8; ++j) status.servo_angle_error[j] = static_cast<float>(monitor_.error(j));
   status_pub_.publish(status);
 }
 
@@ -191,8 +251,9 @@ void TiltAllocator::print_status(std::ostream &out) const {
                 output_.unallocated_wrench(3), output_.unallocated_wrench(4), output_.unallocated_wrench(5));
   out << line;
   for (int j = 0; j < eff.unit_count; ++j) {
-    std::snprintf(line, sizeof(line), "  unit %d: thrust %6.2f N, angle %7.3f rad\n", j,
-                  output_.unit_thrust_n[static_cast<size_t>(j)], output_.unit_angle_rad[static_cast<size_t>(j)]);
+    std::snprintf(line, sizeof(line), "  unit %d: thrust %6.2f N, angle %7.3f rad, servo %s (error %.3f rad)%s\n", j,
+                  output_.unit_thrust_n[static_cast<size_t>(j)], output_.unit_angle_rad[static_cast<size_t>(j)],
+                  toString(monitor_.health(j)), monitor_.error(j), (state_.fixed_units >> j) & 1u ? ", HELD" : "");
     out << line;
   }
 }

@@ -227,3 +227,50 @@ TEST_F(TiltAllocatorTest, HalvesOfDifferentSamplesAreNeverAllocatedTogether) {
   ASSERT_TRUE(motors_sub_.update(&after));
   EXPECT_EQ(after.timestamp_sample, t.timestamp_sample);
 }
+
+// Servo feedback on the bus: a unit that stays at 0 while it is commanded to tilt (a lateral
+// force) is declared failed, reported in failure_detector_status (the rotor bits kept) and
+// tilt_allocator_status, and held at its measured angle from then on.
+TEST_F(TiltAllocatorTest, SeizedServoIsReportedAndHeldAtItsMeasuredAngle) {
+  uORB::Publication<failure_detector_status_s> failure_pub{ORB_ID(failure_detector_status)};
+  uORB::Publication<actuator_servos_status_s> feedback_pub{ORB_ID(actuator_servos_status)};
+  uORB::Subscription failure_sub{ORB_ID(failure_detector_status)};
+  failure_detector_status_s rotor{};
+  rotor.fd_motor = true;
+  rotor.motor_failure_mask = 1u << 5;
+  failure_pub.publish(rotor);
+  // Every unit follows its command exactly, except unit 2, seized at 0.
+  auto feedback = [&]() {
+    const auto s = status();
+    actuator_servos_status_s fb{};
+    fb.timestamp = hrt_absolute_time();
+    fb.timestamp_sample = sample_;
+    for (int j = 0; j < 8; ++j) fb.angle[j] = j < 4 ? (j == 2 ? 0.f : s.unit_angle[j]) : NAN;
+    feedback_pub.publish(fb);
+  };
+  for (int i = 0; i < 40; ++i) {
+    command(0, 0, -kHover, 0, 0, 0);
+    feedback();
+  }
+  EXPECT_EQ(status().servo_failed_mask, 0u) << "hovering level: unit 2 does what it is asked";
+  for (int i = 0; i < 200; ++i) {  // 0.5 s of a side force: unit 2 should tilt
+    command(0, 25, -kHover, 0, 0, 0);
+    feedback();
+  }
+  const auto s = status();
+  EXPECT_EQ(s.servo_failed_mask, 1u << 2);
+  EXPECT_EQ(s.servo_silent_mask, 0u);
+  EXPECT_NEAR(s.unit_angle[2], 0.f, 1e-6f) << "held where it is";
+  EXPECT_LT(std::fabs(s.wrench_unallocated[3]) + std::fabs(s.wrench_unallocated[4]) + std::fabs(s.wrench_unallocated[5]), 0.05f)
+      << "attitude torque kept with the unit fixed";
+  EXPECT_TRUE(std::isnan(s.servo_angle_error[5]));
+  failure_detector_status_s f{};
+  ASSERT_TRUE(failure_sub.copy(&f));
+  EXPECT_EQ(f.servo_failure_mask, 1u << 2);
+  EXPECT_EQ(f.motor_failure_mask, 1u << 5) << "the rotor detector's bits stay";
+  EXPECT_EQ(module_->servoMonitor().health(2), allocation::ServoHealth::kStuck);
+  // The feedback stops: every unit is reported silent too.
+  for (int i = 0; i < 80; ++i) command(0, 25, -kHover, 0, 0, 0);
+  EXPECT_EQ(status().servo_failed_mask, 0xFu);
+  EXPECT_EQ(status().servo_silent_mask, 0xFu);
+}

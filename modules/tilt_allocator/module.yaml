@@ -20,3 +20,43 @@ parameters:
         min: 1.0
         max: 1.0e6
         decimal: 0
+      TA_SRV_ERR_MAX:
+        description:
+          short: Servo monitor, angle error bound
+          long: "A tilt unit whose measured angle (actuator_servos_status) differs from the response its commands should produce (lag TA_SRV_TAU, then the VEH_SRV_RATE rate limit) by more than this for TA_SRV_ERR_T is declared failed and held at its measured angle. The default is about 6 times the largest error seen in the fault matrix's flights (0.008 rad, gusts and contact included)."
+        type: float
+        default: 0.05
+        min: 0.01
+        max: 1.0
+        unit: rad
+        decimal: 3
+      TA_SRV_ERR_T:
+        description:
+          short: Servo monitor, time above the bound
+          long: "How long the angle error must stay above TA_SRV_ERR_MAX before the unit is declared failed."
+        type: float
+        default: 0.1
+        min: 0.0
+        max: 5.0
+        unit: s
+        decimal: 3
+      TA_SRV_FB_TMO:
+        description:
+          short: Servo monitor, feedback timeout
+          long: "A unit whose feedback was seen and then is missing (no actuator_servos_status, or NaN for the unit) this long is declared failed (reported; still commanded, since nothing says where it is). Units never heard from are not monitored."
+        type: float
+        default: 0.1
+        min: 0.01
+        max: 5.0
+        unit: s
+        decimal: 3
+      TA_SRV_TAU:
+        description:
+          short: Servo monitor, assumed servo lag
+          long: "First-order lag of the tilt servos in the monitor's expected response (before the rate limit). From the servo's datasheet or a step test."
+        type: float
+        default: 0.02
+        min: 0.0
+        max: 0.5
+        unit: s
+        decimal: 4
