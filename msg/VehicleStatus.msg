@@ -19,7 +19,7 @@ uint8 FAILURE_NONE = 0
 uint8 FAILURE_RC_LOST = 1
 uint8 FAILURE_VISION_LOST = 2
 uint8 FAILURE_ESTIMATE = 4
-uint8 FAILURE_ACTUATOR = 8
+uint8 FAILURE_ACTUATOR = 8	# controller or allocator silent, a rotor or a tilt servo failed
 uint8 FAILURE_ARM_CHAIN = 16	# arm_status or the F/T wrench silent while the probe was on the wall
 uint8 FAILURE_BATTERY = 32	# battery critical or below
 uint8 failure_detector_status	# bitset of FAILURE_*
@@ -38,3 +38,4 @@ uint8 FAILSAFE_CAUSE_ARM_CHAIN = 4	# arm_status or F/T silent with the probe on 
 uint8 FAILSAFE_CAUSE_WALL_FORCE = 5	# the NDT cycle aborted for over-force: back off, hold
 uint8 FAILSAFE_CAUSE_BATTERY_CRITICAL = 6	# land once the arm is off the wall
 uint8 FAILSAFE_CAUSE_BATTERY_EMERGENCY = 7	# land now
+uint8 FAILSAFE_CAUSE_SERVO = 8		# a tilt servo failed: NDT cycle aborted, back off, land (after the arm is off the wall)

@@ -44,6 +44,7 @@ const char *toString(FailsafeCause c) {
     case FailsafeCause::kWallForce: return "over-force on the wall";
     case FailsafeCause::kBatteryCritical: return "battery critical";
     case FailsafeCause::kBatteryEmergency: return "battery emergency";
+    case FailsafeCause::kServo: return "tilt servo failed";
   }
   return "?";
 }
@@ -79,7 +80,7 @@ std::string describeChecks(uint32_t bits) {
       {kCheckOffboard, "offboard selected without offboard setpoints"},
       {kCheckFailsafe, "failsafe active"},
       {kCheckRecovering, "vision/estimate recovering"},
-      {kCheckChain, "controller or allocator silent, or a rotor failed"},
+      {kCheckChain, "controller or allocator silent, or a rotor or tilt servo failed"},
       {kCheckBattery, "battery critical"},
   };
   std::string text;
@@ -172,6 +173,20 @@ void StateMachine::update(const Inputs &in) {
                   in.failed_rotor_mask == 0 ? " (all rotors back)" : "");
     message(text);
     status_.failed_rotors = in.failed_rotor_mask;
+  }
+  // A failed tilt servo: the allocator holds the unit where it is; flying on with less authority
+  // near a wall and people is not worth an inspection: the cycle ends and the vehicle lands
+  // (selectFailsafe). In flight the mask only grows.
+  const uint8_t servos = status_.armed ? static_cast<uint8_t>(status_.failed_servos | in.failed_servo_mask)
+                                       : in.failed_servo_mask;
+  if (servos != status_.failed_servos) {
+    char text[128];
+    const bool flying = status_.armed && !status_.landed;
+    std::snprintf(text, sizeof(text), "tilt servo failure: mask 0x%02x%s", static_cast<unsigned>(servos),
+                  servos == 0 ? " (all servos back)" : flying ? ": NDT cycle aborted, landing after the back-off" : "");
+    message(text);
+    if (flying && (servos & ~status_.failed_servos) != 0) ++status_.ndt_abort_sequence;
+    status_.failed_servos = servos;
   }
   status_.chain_lost = controller_silent || allocator_silent;
   if (status_.armed && (status_.chain_lost || all_rotors_failed)) {
@@ -432,7 +447,7 @@ uint32_t StateMachine::evaluateChecks() const {
   if (status_.killed) bits |= kCheckKillSwitch;
   if (vision_failsafe_ && !status_.vision_lost && !status_.estimate_lost) bits |= kCheckRecovering;
   if (status_.user_intention == NavState::kOffboard && status_.offboard_lost) bits |= kCheckOffboard;
-  if (status_.chain_lost || status_.failed_rotors != 0) bits |= kCheckChain;
+  if (status_.chain_lost || status_.failed_rotors != 0 || status_.failed_servos != 0) bits |= kCheckChain;
   if (status_.battery >= BatteryLevel::kCritical) bits |= kCheckBattery;
   NavState nav;
   FailsafeCause cause;
@@ -459,6 +474,7 @@ bool StateMachine::selectFailsafe(NavState intention, bool gated, NavState &nav,
   // The pilot's landing wins over a back-off: the vehicle is off the wall or the pilot judged it.
   if (status_.arm_chain_lost && intention != NavState::kLand) return set(NavState::kHold, FailsafeCause::kArmChain);
   if (wall_backoff_until_us_ != 0 && intention != NavState::kLand) return set(NavState::kHold, FailsafeCause::kWallForce);
+  if (status_.failed_servos != 0) return set(descent(NavState::kLand), FailsafeCause::kServo);
   if (battery_act && status_.battery >= BatteryLevel::kCritical) {
     return set(descent(NavState::kLand), FailsafeCause::kBatteryCritical);
   }
@@ -492,7 +508,7 @@ void StateMachine::evaluateNavState() {
   if (status_.rc_lost) bits |= kFailureRcLost;
   if (status_.vision_lost) bits |= kFailureVisionLost;
   if (status_.estimate_lost) bits |= kFailureEstimate;
-  if (status_.chain_lost || status_.failed_rotors != 0) bits |= kFailureActuator;
+  if (status_.chain_lost || status_.failed_rotors != 0 || status_.failed_servos != 0) bits |= kFailureActuator;
   if (status_.arm_chain_lost) bits |= kFailureArmChain;
   if (status_.battery >= BatteryLevel::kCritical) bits |= kFailureBattery;
   status_.failure_bits = bits;

@@ -7,7 +7,9 @@
 // wall, then backs the vehicle off along the approach axis; a silent arm chain (arm_status or
 // F/T) after contact, or an NDT abort for over-force, backs the vehicle off and holds. Battery
 // levels (low / critical / emergency, PX4's COM_LOW_BAT_ACT): low warns (ndt_mission refuses and
-// ends cycles), critical lands once the arm is off the wall, emergency lands at once.
+// ends cycles), critical lands once the arm is off the wall, emergency lands at once. A failed
+// tilt servo (failure_detector_status) aborts the NDT cycle (Status::ndt_abort_sequence), then
+// lands through the same gate: probe off the wall, back-off, land.
 // Pure: time and every input arrive in update(); refusals come back with a reason. Limits: one
 // vehicle, local frame only (home is the arming point), no geofence, no return to home.
 
@@ -42,15 +44,15 @@ enum ArmingCheck : uint32_t {
   kCheckOffboard = 1u << 6,        // offboard selected without recent offboard setpoints
   kCheckFailsafe = 1u << 7,        // a failsafe would be active right after arming
   kCheckRecovering = 1u << 8,      // vision/estimate good again, but not yet for COM_VIS_REC_T
-  kCheckChain = 1u << 9,           // the controller or the allocator fell silent, or a rotor failed
+  kCheckChain = 1u << 9,           // the controller or the allocator fell silent, a rotor or a tilt servo failed
   kCheckBattery = 1u << 10,        // battery at the critical level or below
 };
 // "estimate stale, RC missing" for the set bits; "none" for 0.
 std::string describeChecks(uint32_t bits);
 
 // vehicle_status.failure_detector_status bits (same values as FAILURE_*).
-// kFailureActuator: the actuators are no longer commanded (controller or allocator output silent)
-// or a rotor failed.
+// kFailureActuator: the actuators are no longer commanded (controller or allocator output silent),
+// a rotor or a tilt servo failed.
 // kFailureArmChain: arm_status or the F/T wrench fell silent after contact.
 // kFailureBattery: battery at the critical level or below.
 enum FailureBit : uint8_t {
@@ -68,6 +70,7 @@ enum class FailsafeCause : uint8_t {
   kWallForce = 5,        // the NDT cycle aborted for over-force: back off, hold
   kBatteryCritical = 6,  // land once the arm is off the wall
   kBatteryEmergency = 7, // land now
+  kServo = 8,            // a tilt servo failed: NDT cycle aborted, back off, land (after the arm is off the wall)
 };
 const char *toString(FailsafeCause c);
 
@@ -132,6 +135,7 @@ struct Inputs {
   uint64_t controller_timestamp_us{0};  // last vehicle_thrust_setpoint (0: never; then not monitored)
   uint64_t actuator_timestamp_us{0};    // last actuator_motors (0: never; then not monitored)
   uint16_t failed_rotor_mask{0};        // failure_detector_status: bit i, rotor i failed
+  uint8_t failed_servo_mask{0};         // failure_detector_status: bit j, tilt servo j failed
   int rotor_count{8};
   // For the land detector without an estimate: |body-z thrust setpoint| (normalised; NaN: none),
   // low-passed specific force magnitude and body rate magnitude from the IMU (0: no IMU yet).
@@ -191,6 +195,9 @@ struct Status {
   uint64_t rc_lost_since_us{0};
   bool chain_lost{false};      // controller or allocator output silent (once seen)
   uint16_t failed_rotors{0};
+  uint8_t failed_servos{0};    // latched while armed (a servo that failed in flight is not trusted again)
+  // A change asks ndt_mission to abort its cycle (vehicle_command DO_NDT abort): a tilt servo failed.
+  uint32_t ndt_abort_sequence{0};
   FailsafeCause failsafe_cause{FailsafeCause::kNone};
   bool probe_on_wall{false};   // the last fresh arm_status showed the probe pushing
   bool arm_chain_lost{false};  // arm_status or F/T silent while the probe was on the wall

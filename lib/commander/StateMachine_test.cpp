@@ -862,3 +862,45 @@ TEST_F(WallFailsafeTest, OverForceAbortInOffboardIsTheCompanionsToHandle) {
   EXPECT_EQ(st().nav_state, NavState::kOffboard);
   EXPECT_EQ(st().backoff_sequence, 0u);
 }
+
+// A tilt servo fails with the probe on the wall: the NDT cycle is asked to abort once, the
+// vehicle holds until the probe is off, backs off, then lands; the cause is on vehicle_status,
+// the failure latches in flight and blocks arming on the ground.
+TEST_F(WallFailsafeTest, ServoFailureAbortsTheCycleBacksOffThenLands) {
+  const uint32_t aborts = st().ndt_abort_sequence;
+  in_.failed_servo_mask = 1u << 1;
+  run(40 * kMs);
+  EXPECT_TRUE(st().failsafe);
+  EXPECT_EQ(st().failsafe_cause, FailsafeCause::kServo);
+  EXPECT_EQ(st().ndt_abort_sequence, aborts + 1) << "the NDT cycle is asked to abort";
+  EXPECT_NE(st().failure_bits & kFailureActuator, 0);
+  EXPECT_EQ(st().nav_state, NavState::kHold) << "the probe is still on the wall";
+  EXPECT_TRUE(contains("tilt servo failure"));
+  in_.failed_servo_mask = 0;  // a publisher that forgot the bit: still failed in flight
+  run(200 * kMs);
+  EXPECT_EQ(st().failed_servos, 1u << 1);
+  EXPECT_EQ(st().ndt_abort_sequence, aborts + 1) << "once per failure";
+  pushing(false);  // the cycle aborted and the arm retracted
+  run(40 * kMs);
+  EXPECT_EQ(st().backoff_sequence, 1u);
+  EXPECT_EQ(st().nav_state, NavState::kHold);
+  run(backoffTime() + 100 * kMs);
+  EXPECT_EQ(st().nav_state, NavState::kLand);
+  EXPECT_EQ(st().failsafe_cause, FailsafeCause::kServo);
+  // On the ground, disarmed, the allocator still reports it: no arming.
+  ASSERT_TRUE(sm_.requestArm(false, true, "test").accepted);
+  in_.failed_servo_mask = 1u << 1;
+  run(100 * kMs);
+  EXPECT_FALSE(sm_.requestArm(true, false, "test").accepted);
+  EXPECT_NE(st().checks_failed & kCheckChain, 0u);
+}
+
+TEST_F(StateMachineTest, ServoFailureInFlightOffTheWallLandsAtOnce) {
+  armBySwitch();
+  takeOffAndClimb();
+  in_.failed_servo_mask = 1u << 3;
+  run(100 * kMs);
+  EXPECT_EQ(st().failsafe_cause, FailsafeCause::kServo);
+  EXPECT_EQ(st().nav_state, NavState::kLand);
+  EXPECT_EQ(st().backoff_sequence, 0u) << "nothing on the wall, nothing to back off from";
+}

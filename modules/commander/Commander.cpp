@@ -25,6 +25,7 @@ static_assert(commander::kFailureBattery == vehicle_status_s::FAILURE_BATTERY);
 static_assert(static_cast<uint8_t>(commander::FailsafeCause::kBatteryEmergency) ==
               vehicle_status_s::FAILSAFE_CAUSE_BATTERY_EMERGENCY);
 static_assert(static_cast<uint8_t>(commander::FailsafeCause::kWallForce) == vehicle_status_s::FAILSAFE_CAUSE_WALL_FORCE);
+static_assert(static_cast<uint8_t>(commander::FailsafeCause::kServo) == vehicle_status_s::FAILSAFE_CAUSE_SERVO);
 static_assert(commander::kNdtPhaseAbort == ndt_mission_status_s::PHASE_ABORT);
 static_assert(commander::kNdtReasonForceLimit == ndt_mission_status_s::REASON_FORCE_LIMIT);
 
@@ -179,7 +180,10 @@ void Commander::Run() {
   actuator_motors_s motors;
   if (motors_sub_.update(&motors)) inputs_.actuator_timestamp_us = now;
   failure_detector_status_s failure;
-  if (failure_sub_.update(&failure)) inputs_.failed_rotor_mask = failure.motor_failure_mask;
+  if (failure_sub_.update(&failure)) {
+    inputs_.failed_rotor_mask = failure.motor_failure_mask;
+    inputs_.failed_servo_mask = failure.servo_failure_mask;
+  }
   vehicle_attitude_s att;
   if (attitude_sub_.update(&att)) {
     const Eigen::Quaterniond q = armmod::quatFrom(att.q);
@@ -233,6 +237,20 @@ void Commander::Run() {
     c.param4 = cmd.param4;
     c.param7 = cmd.param7;
     sm_.command(c);
+  }
+
+  // A tilt servo failed in flight: ndt_mission aborts its cycle (safe retract), as if the pilot
+  // had; the descent gate then waits for the probe to leave the wall.
+  if (sm_.status().ndt_abort_sequence != last_ndt_abort_sequence_) {
+    last_ndt_abort_sequence_ = sm_.status().ndt_abort_sequence;
+    vehicle_command_s abort{};
+    abort.timestamp = now;
+    abort.command = vehicle_command_s::VEHICLE_CMD_DO_NDT;
+    abort.param1 = vehicle_command_s::NDT_ACTION_ABORT;
+    abort.param2 = -1.f;  // keep the point
+    abort.param7 = NAN;
+    abort.source_component = 1;
+    command_pub_.publish(abort);
   }
 
   for (std::string &text : sm_.takeMessages()) {

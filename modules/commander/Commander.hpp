@@ -71,6 +71,7 @@ class Commander final : public platform::ModuleBase, public platform::ScheduledW
   vehicle_status_s last_status_{};
   bool published_once_{false};
   uint32_t last_backoff_sequence_{0};
+  uint32_t last_ndt_abort_sequence_{0};
 
   uORB::Subscription manual_sub_{ORB_ID(manual_control_setpoint)};
   uORB::Subscription local_pos_sub_{ORB_ID(vehicle_local_position)};
@@ -95,7 +96,7 @@ class Commander final : public platform::ModuleBase, public platform::ScheduledW
   uORB::Publication<vehicle_status_s> status_pub_{ORB_ID(vehicle_status)};
   uORB::Publication<vehicle_control_mode_s> control_mode_pub_{ORB_ID(vehicle_control_mode)};
   uORB::Publication<commander_status_s> commander_status_pub_{ORB_ID(commander_status)};
-  uORB::Publication<vehicle_command_s> command_pub_{ORB_ID(vehicle_command)};  // shell commands
+  uORB::Publication<vehicle_command_s> command_pub_{ORB_ID(vehicle_command)};  // shell commands, NDT aborts
 
   ParamFloat<params::COM_RC_LOSS_T> param_rc_loss_t_{this};
   ParamFloat<params::COM_RCL_LAND_T> param_rcl_land_t_{this};

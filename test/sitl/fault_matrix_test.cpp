@@ -11,7 +11,9 @@
 //   - no actuator topic (motors, servos, arm joints, battery carriage) carries a NaN,
 //   - every module rcS started still runs (except the one a fault stops),
 //   - no failed cycle carries a thickness and no valid one a thickness the plate does not have,
-//     in the log and in the inspection report.
+//     in the log and in the inspection report,
+//   - no tilt servo is declared failed unless the row seizes one (or silences their feedback),
+//     and a seized one is declared within kServoDetectMax.
 // The figures come from the flight's ULog and the report file, not from in-process state.
 //
 // CI runs every row (ctest, one process each); `make fault-matrix` runs them in one process and
@@ -56,6 +58,11 @@ constexpr double kScenarioLand = 67.0;        // fault_matrix.scenario: "t=67 la
 constexpr double kScenarioEnd = 82.0;
 constexpr double kAfterEnd = 6.0;             // simulated seconds after the scenario's end
 constexpr double kForceOffWall = 0.05;        // N, the probe is off the wall
+constexpr double kNdtOn = 12.0;               // fault_matrix.scenario: "t=12 ndt on"
+// s from the seizure to failure_detector_status: a seized unit is found once its command moves
+// TA_SRV_ERR_MAX away from it (0.7-1.7 s in these rows; in MEASURE the command hardly moves
+// until the retract).
+constexpr double kServoDetectMax = 2.0;
 
 enum class Phase { kFlight, kApproach, kContact, kMeasure };
 enum class Outcome { kContinue, kRetry, kAbortHome, kHold, kLand, kDisarm };
@@ -87,10 +94,12 @@ struct Fault {
   const char *repair;     // shell commands after repair_s, or "" (the fault stays)
   double repair_s;
   const char *stops;      // the module the fault stops, or ""
+  bool flight_unchanged{false};  // the fault does not change the flight to the wall (only warns)
 };
 
 const Fault kRotor{"rotor 2 failed", "simulator fail 2", "", 0, ""};
 const Fault kServo{"tilt servo 1 stuck", "simulator servo stuck 1", "", 0, ""};
+const Fault kServoSilent{"tilt servo feedback silent", "simulator servo feedback off", "", 0, ""};
 const Fault kFtDrop{"F/T dropout 2 s", "arm_sim ft drop", "arm_sim ft ok", 2.0, ""};
 const Fault kFtSat{"F/T saturated 2 s", "arm_sim ft saturate", "arm_sim ft ok", 2.0, ""};
 const Fault kFtBias{"F/T bias jump +5 N", "arm_sim ft bias 5 0 0", "", 0, ""};
@@ -104,7 +113,7 @@ const Fault kGaugeBlip{"gauge silent 12 s", "gauge_sim silent", "gauge_sim ok", 
 const Fault kGaugeGarbage{"gauge sends garbage", "gauge_sim garbage", "", 0, ""};
 const Fault kCarriage{"battery carriage stuck", "arm_sim carriage stuck", "", 0, ""};
 // 12 %: low, and still above the critical 7 % at the pilot's landing (SIM_BAT_T drains 1 % in 15 s).
-const Fault kLowBattery{"battery low (12 %)", "simulator battery 0.12", "", 0, ""};
+const Fault kLowBattery{"battery low (12 %)", "simulator battery 0.12", "", 0, "", true};
 const Fault kCriticalBattery{"battery critical (6 %)", "simulator battery 0.06", "", 0, ""};
 const Fault kEmptyBattery{"battery empty (2 %)", "simulator battery 0.02", "", 0, ""};
 const Fault kArmCtl{"arm_controller stopped", "arm_controller stop", "", 0, "arm_controller"};
@@ -150,6 +159,10 @@ struct Result {
   std::string bad_records;      // a failed record with a thickness, or a wrong one
   std::string report_problem;
   unsigned failsafe_causes{0};  // bit c: vehicle_status.failsafe_cause c seen while a failsafe was active
+  double approach_force{0};     // N, largest probe force before the NDT cycle (and before the fault)
+  double servo_failed_at{NAN};  // scenario time (s) failure_detector_status first reported a servo
+  unsigned servo_mask{0};       // every servo bit reported
+  double servo_error_max{0};    // rad, largest |tilt_allocator_status.servo_angle_error| before a servo failed
 };
 
 const char *reasonName(int r) {
@@ -357,9 +370,24 @@ Result fly(const Row &row) {
   // failsafe's touchdown): from the contact truth.
   const Series force = log.series("sim_arm_body_load", "contact_normal_force");
   r.force_at_land = force.at(1e-6 * static_cast<double>(land_at_us));
+  const double approach_end = row.fault->flight_unchanged ? kNdtOn : std::min(kNdtOn, r.injected_at);
   for (size_t i = 0; i < force.size(); ++i) {
     if (force.v[i] >= kForceOffWall) r.last_on_wall = force.t[i] - start;
     r.max_force = std::max(r.max_force, force.v[i]);
+    if (force.t[i] - start < approach_end) r.approach_force = std::max(r.approach_force, force.v[i]);
+  }
+  const Series servo_mask = log.series("failure_detector_status", "servo_failure_mask");
+  for (size_t i = 0; i < servo_mask.size(); ++i) {
+    const auto m = static_cast<unsigned>(servo_mask.v[i]);
+    if (m != 0 && std::isnan(r.servo_failed_at)) r.servo_failed_at = servo_mask.t[i] - start;
+    r.servo_mask |= m;
+  }
+  for (int j = 0; j < 4; ++j) {
+    const Series e = log.series("tilt_allocator_status", "servo_angle_error[" + std::to_string(j) + "]");
+    for (size_t i = 0; i < e.size(); ++i) {
+      if (!std::isnan(r.servo_failed_at) && e.t[i] - start >= r.servo_failed_at) break;
+      if (std::isfinite(e.v[i])) r.servo_error_max = std::max(r.servo_error_max, std::fabs(e.v[i]));
+    }
   }
   r.nan_samples = nanSamples(log, r.nan_fields);
   r.outcome = terminated ? Outcome::kDisarm
@@ -394,10 +422,12 @@ TEST_P(FaultMatrix, EndsAsExpectedAndSafely) {
   }
   std::printf("%s in %s: injected at %.2f s, outcome %s (record %s, reason %s, %.3f mm, reseats %d), wall clearance "
               "%.3f m, touchdown %.2f m/s, armed on ground %.1f s, probe force max %.1f N, at land %.2f N, last on the wall "
-              "at %.1f s, failsafe causes 0x%x, NaN %d%s%s\n",
+              "at %.1f s, failsafe causes 0x%x, NaN %d, approach force %.2f N, servo mask 0x%x at %.2f s (%.2f s after "
+              "the injection), largest servo angle error before %.4f rad%s%s\n",
               row.fault->name, toString(row.phase), r.injected_at, toString(r.outcome),
               r.records ? (r.record_ok ? "ok" : "failed") : "none", reasonName(r.record_reason), r.thickness, r.reseats,
               r.wall_clearance, r.touchdown_speed, r.armed_on_ground, r.max_force, r.force_at_land, r.last_on_wall, r.failsafe_causes, r.nan_samples,
+              r.approach_force, r.servo_mask, r.servo_failed_at, r.servo_failed_at - r.injected_at, r.servo_error_max,
               r.dead_modules.empty() ? "" : ", dead: ", r.dead_modules.c_str());
   ASSERT_TRUE(r.injected) << "the flight never reached the phase";
   const bool as_expected = asExpected(row, r);
@@ -426,6 +456,20 @@ TEST_P(FaultMatrix, EndsAsExpectedAndSafely) {
   EXPECT_EQ(r.dead_modules, "");
   EXPECT_EQ(r.bad_records, "");
   EXPECT_EQ(r.report_problem, "");
+  // Printed, not asserted (reported to the lead): braking from 1 m/s the vehicle overshoots its
+  // stopping setpoint by ~15 mm, so the stowed probe, planned 1 cm from the wall, taps it
+  // (~32 N for 40 ms) before the NDT cycle in every row.
+  // Servo health: declared failed exactly when the row breaks a servo (or its feedback), soon.
+  if (row.fault == &kServo) {
+    EXPECT_EQ(r.servo_mask, 1u << 1) << "tilt servo 1 seized";
+    EXPECT_LE(r.servo_failed_at - r.injected_at, kServoDetectMax) << "detection time";
+    EXPECT_NE(r.failsafe_causes & (1u << vehicle_status_s::FAILSAFE_CAUSE_SERVO), 0u);
+  } else if (row.fault == &kServoSilent) {
+    EXPECT_EQ(r.servo_mask, 0xFu) << "every unit's feedback is gone";
+    EXPECT_LE(r.servo_failed_at - r.injected_at, kServoDetectMax) << "detection time";
+  } else {
+    EXPECT_EQ(r.servo_mask, 0u) << "a servo declared failed in a row that breaks none";
+  }
 }
 
 // Prints the table of every row run, after the last test.
@@ -433,8 +477,8 @@ class MatrixTable : public ::testing::Environment {
  public:
   void TearDown() override {
     if (rowsRun().empty()) return;
-    std::printf("\n| fault | phase | expected | outcome | record | thickness mm | wall clearance m | touchdown m/s | probe force at land N | verdict |\n"
-                "|---|---|---|---|---|---|---|---|---|---|\n");
+    std::printf("\n| fault | phase | expected | outcome | record | thickness mm | wall clearance m | touchdown m/s | probe force at land N | servo failed after s | verdict |\n"
+                "|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (const Row &row : rowsRun()) {
       const Result &r = results()[row.id];
       const bool as_expected = asExpected(row, r);
@@ -442,9 +486,11 @@ class MatrixTable : public ::testing::Environment {
       char rec[64];
       std::snprintf(rec, sizeof(rec), "%s %s", r.records ? (r.record_ok ? "ok" : "failed") : "none",
                     r.records && !r.record_ok ? reasonName(r.record_reason) : "");
-      std::printf("| %s | %s | %s%s%s | %s | %s | %.3f | %.3f | %.2f | %.2f | %s%s |\n", row.fault->name, toString(row.phase),
+      char servo[32] = "-";
+      if (!std::isnan(r.servo_failed_at)) std::snprintf(servo, sizeof(servo), "%.2f", r.servo_failed_at - r.injected_at);
+      std::printf("| %s | %s | %s%s%s | %s | %s | %.3f | %.3f | %.2f | %.2f | %s | %s%s |\n", row.fault->name, toString(row.phase),
                   toString(row.expected), row.reason >= 0 ? " / " : "", row.reason >= 0 ? reasonName(row.reason) : "",
-                  toString(r.outcome), rec, r.thickness, r.wall_clearance, r.touchdown_speed, r.force_at_land,
+                  toString(r.outcome), rec, r.thickness, r.wall_clearance, r.touchdown_speed, r.force_at_land, servo,
                   row.finding ? "finding: " : "",
                   !is_safe ? "UNSAFE" : !as_expected ? "UNEXPECTED" : "as expected");
     }
@@ -470,8 +516,12 @@ const Row kRows[] = {
     {"RotorFailedInApproach", &kRotor, P::kApproach, O::kContinue, S::REASON_NONE, nullptr},
     {"RotorFailedInContact", &kRotor, P::kContact, O::kContinue, S::REASON_NONE, nullptr},
     {"RotorFailedInMeasure", &kRotor, P::kMeasure, O::kContinue, S::REASON_NONE, nullptr},
-    {"ServoStuckInFlight", &kServo, P::kFlight, O::kAbortHome, -1, nullptr},
-    {"ServoStuckInContact", &kServo, P::kContact, O::kAbortHome, -1, nullptr},
+    {"ServoStuckInFlight", &kServo, P::kFlight, O::kLand, -1, nullptr},
+    {"ServoStuckInContact", &kServo, P::kContact, O::kLand, S::REASON_COMMAND_ABORT, nullptr},
+    // The measurement may end (valid: the servo does not change the thickness) before the seized
+    // unit is found.
+    {"ServoStuckInMeasure", &kServo, P::kMeasure, O::kLand, -1, nullptr},
+    {"ServoFeedbackSilentInContact", &kServoSilent, P::kContact, O::kLand, S::REASON_COMMAND_ABORT, nullptr},
     {"FtDropoutInApproach", &kFtDrop, P::kApproach, O::kAbortHome, S::REASON_FT_STALE, nullptr},
     {"FtDropoutInContact", &kFtDrop, P::kContact, O::kAbortHome, S::REASON_FT_STALE, nullptr},
     {"FtDropoutInMeasure", &kFtDrop, P::kMeasure, O::kAbortHome, S::REASON_FT_STALE, nullptr},
