@@ -239,12 +239,15 @@ TEST_F(TiltAllocatorTest, SeizedServoIsReportedAndHeldAtItsMeasuredAngle) {
   rotor.fd_motor = true;
   rotor.motor_failure_mask = 1u << 5;
   failure_pub.publish(rotor);
-  // Every unit follows its command exactly, except unit 2, seized at 0.
+  // Every unit follows its command exactly (an ideal servo: the monitor assumes no lag here),
+  // except unit 2, seized at 0; measured when the command was published.
+  set_param("TA_SRV_TAU", 0.0);
+  advance(200_ms);
   auto feedback = [&]() {
     const auto s = status();
     actuator_servos_status_s fb{};
     fb.timestamp = hrt_absolute_time();
-    fb.timestamp_sample = sample_;
+    fb.timestamp_sample = s.timestamp;
     for (int j = 0; j < 8; ++j) fb.angle[j] = j < 4 ? (j == 2 ? 0.f : s.unit_angle[j]) : NAN;
     feedback_pub.publish(fb);
   };
