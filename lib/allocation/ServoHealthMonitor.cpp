@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 
 namespace omnindt::allocation {
@@ -10,6 +11,12 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // Low-pass of the measured angle per sample (≈ 50 ms at 100 Hz): the hold angle of a stuck unit
 // without the encoder's noise.
 constexpr double kMeasuredFilter = 0.2;
+// The feedback's clock offset to ours changing by more than this between two samples is a jump
+// (a stall of its source, or a sample that waited for us). A real-time simulator that keeps up
+// only part of the time changes it by ~1-2 ms a sample; the allocator's cycle adds 2 ms of jitter.
+constexpr std::int64_t kClockJumpUs = 5000;
+// After a jump, how long the restarted model is given before a unit's timer may end.
+constexpr double kResyncS = 0.03;
 double seconds(std::uint64_t later_us, std::uint64_t earlier_us) {
   return later_us > earlier_us ? 1e-6 * static_cast<double>(later_us - earlier_us) : 0.0;
 }
@@ -53,7 +60,7 @@ Status ServoHealthMonitor::configure(const ServoMonitorConfig& config, int unit_
   }
   config_ = config;
   if (unit_count != unit_count_) {
-    have_command_ = false;
+    have_model_ = false;
     history_size_ = 0;
   }
   unit_count_ = unit_count;
@@ -65,57 +72,113 @@ void ServoHealthMonitor::command(std::uint64_t now_us, const std::array<double, 
   for (int j = 0; j < unit_count_; ++j) {
     if (std::isfinite(angle_rad[j])) command_[j] = angle_rad[j];
   }
-  if (!have_command_) {
-    // Start from where the unit is measured to be, else from the command.
-    for (int j = 0; j < unit_count_; ++j) {
-      const double start = heard_us_[j] != 0 ? measured_[j] : command_[j];
-      lagged_[j] = expected_[j] = start;
-    }
-    have_command_ = true;
-  } else {
-    const double dt = std::min(seconds(now_us, last_command_us_), 0.1);
-    const double lag = config_.time_constant_s > 0.0 ? 1.0 - std::exp(-dt / config_.time_constant_s) : 1.0;
-    for (int j = 0; j < unit_count_; ++j) {
-      const ServoUnitModel& u = units_[j];
-      lagged_[j] += (command_[j] - lagged_[j]) * lag;
-      const double step = u.rate_limit_rad_s * dt;
-      expected_[j] = std::clamp(expected_[j] + std::clamp(lagged_[j] - expected_[j], -step, step), u.angle_min_rad,
-                                u.angle_max_rad);
-    }
-  }
-  last_command_us_ = now_us;
-  Entry& e = history_[history_head_];
-  e.time_us = now_us;
-  e.expected = expected_;
+  // A clock that went back (a restarted source of time) would break the history's order.
+  if (history_size_ > 0 && now_us < newest(0).time_us) history_size_ = 0;
+  Command& c = history_[history_head_];
+  c.time_us = now_us;
+  c.angle_rad = command_;
   history_head_ = (history_head_ + 1) % kHistory;
   history_size_ = std::min(history_size_ + 1, kHistory);
 }
 
-const ServoHealthMonitor::Entry* ServoHealthMonitor::expectedAt(std::uint64_t sample_us) const {
-  // Newest entry not after the sample.
-  for (int k = 1; k <= history_size_; ++k) {
-    const Entry& e = history_[(history_head_ - k + kHistory) % kHistory];
-    if (e.time_us <= sample_us) return &e;
+const ServoHealthMonitor::Command& ServoHealthMonitor::commandAt(std::uint64_t time_us) const {
+  for (int age = 0; age < history_size_; ++age) {
+    if (newest(age).time_us <= time_us) return newest(age);
   }
-  return nullptr;
+  return newest(history_size_ - 1);
 }
 
-void ServoHealthMonitor::measurement(std::uint64_t now_us, std::uint64_t sample_us,
+void ServoHealthMonitor::stepModel(const std::array<double, kMaxTiltUnits>& command, double dt_s) {
+  // A position loop: the step a first-order lag would make, at most the rate limit's (as a servo
+  // whose speed saturates). Sub-steps of at most 2 ms, as the allocator's cycle.
+  const int steps = std::max(1, static_cast<int>(std::ceil(dt_s / 0.002)));
+  const double dt = dt_s / steps;
+  const double lag = config_.time_constant_s > 0.0 ? 1.0 - std::exp(-dt / config_.time_constant_s) : 1.0;
+  for (int k = 0; k < steps; ++k) {
+    for (int j = 0; j < unit_count_; ++j) {
+      const ServoUnitModel& u = units_[j];
+      const double step = u.rate_limit_rad_s * dt;
+      expected_[j] = std::clamp(expected_[j] + std::clamp((command[j] - expected_[j]) * lag, -step, step),
+                                u.angle_min_rad, u.angle_max_rad);
+    }
+  }
+}
+
+void ServoHealthMonitor::advanceModel(std::uint64_t from_us, std::uint64_t to_us, double dt_s) {
+  if (dt_s <= 0.0) return;
+  if (to_us <= from_us) {  // no time of ours passed: the command in force then
+    stepModel(commandAt(to_us).angle_rad, dt_s);
+    return;
+  }
+  const double scale = dt_s / static_cast<double>(to_us - from_us);
+  // Oldest first: each command holds from its time (or from_us) to the next one's (or to_us).
+  int age = history_size_ - 1;
+  while (age > 0 && newest(age - 1).time_us <= from_us) --age;  // the one in force at from_us
+  std::uint64_t t = from_us;
+  while (true) {
+    const Command& in_force = newest(age);
+    const std::uint64_t end = age > 0 ? std::min(newest(age - 1).time_us, to_us) : to_us;
+    if (end > t) stepModel(in_force.angle_rad, scale * static_cast<double>(end - t));
+    t = std::max(t, end);
+    if (age == 0 || t >= to_us) break;
+    --age;
+  }
+}
+
+void ServoHealthMonitor::measurement(std::uint64_t now_us, std::uint64_t timestamp_us, std::uint64_t sample_us,
                                      const std::array<double, kMaxTiltUnits>& angle_rad) {
-  const Entry* expected = have_command_ ? expectedAt(sample_us) : nullptr;
   for (int j = 0; j < unit_count_; ++j) {
     const double m = angle_rad[j];
     if (!std::isfinite(m)) continue;
     measured_[j] = heard_us_[j] != 0 ? measured_[j] + kMeasuredFilter * (m - measured_[j]) : m;
     heard_us_[j] = now_us;
-    // A sample older than the history (or before the first command) is not compared.
-    if (expected == nullptr) continue;
-    const double error = m - expected->expected[j];
+  }
+  if (history_size_ == 0) return;  // nothing commanded yet: nothing to compare with
+  // The sample's moment in our clock: its receipt less the delay its source reports (at most 1 s).
+  const std::uint64_t delay_us = std::min<std::uint64_t>(timestamp_us > sample_us ? timestamp_us - sample_us : 0, 1'000'000);
+  std::uint64_t at_us = now_us > delay_us ? now_us - delay_us : 0;
+  if (!have_model_) {
+    // Start from where the units are measured to be (else from their command); compare from the next sample.
+    const Command& c = commandAt(at_us);
+    for (int j = 0; j < unit_count_; ++j) {
+      expected_[j] = std::isfinite(angle_rad[j]) ? angle_rad[j] : c.angle_rad[j];
+    }
+    have_model_ = true;
+    clock_offset_us_ = static_cast<std::int64_t>(now_us) - static_cast<std::int64_t>(timestamp_us);
+    model_sample_us_ = sample_us;
+    model_command_us_ = at_us;
+    return;
+  }
+  if (sample_us <= model_sample_us_) return;  // a repeated or reordered sample: the model is past it
+  // The feedback's clock against ours; a jump (its source stalled, or this sample waited for us)
+  // leaves unknown when, in its time, the commands of the jump took effect.
+  const auto offset_us = static_cast<std::int64_t>(now_us) - static_cast<std::int64_t>(timestamp_us);
+  const bool clock_jumped = std::llabs(offset_us - clock_offset_us_) > kClockJumpUs;
+  clock_offset_us_ = offset_us;
+  at_us = std::clamp(at_us, model_command_us_, std::max(model_command_us_, now_us));
+  // The servos moved for the feedback's time between the samples (capped: a longer gap is a silence).
+  advanceModel(model_command_us_, at_us, std::min(seconds(sample_us, model_sample_us_), 0.1));
+  model_sample_us_ = sample_us;
+  model_command_us_ = at_us;
+  if (clock_jumped) {
+    // Restart the model from the measured angles; a unit's timer neither starts nor ends until
+    // the model has had kResyncS to show again whether the unit follows.
+    for (int j = 0; j < unit_count_; ++j) {
+      if (std::isfinite(angle_rad[j])) expected_[j] = angle_rad[j];
+    }
+    resync_until_us_ = sample_us + static_cast<std::uint64_t>(kResyncS * 1e6);
+    return;
+  }
+  const bool resyncing = sample_us < resync_until_us_;
+  for (int j = 0; j < unit_count_; ++j) {
+    const double m = angle_rad[j];
+    if (!std::isfinite(m)) continue;
+    const double error = m - expected_[j];
     error_[j] = error;
     const auto bit = static_cast<std::uint16_t>(1u << j);
     if (stuck_mask_ & bit) continue;
     if (std::fabs(error) <= config_.error_max_rad) {
-      over_since_us_[j] = 0;
+      if (!resyncing) over_since_us_[j] = 0;
       continue;
     }
     if (over_since_us_[j] == 0) over_since_us_[j] = sample_us;
@@ -142,7 +205,7 @@ void ServoHealthMonitor::clearFailures() {
   over_since_us_.fill(0);
   failed_at_us_.fill(0);
   heard_us_.fill(0);
-  have_command_ = false;  // restart the model from the measured angles
+  have_model_ = false;  // restart the model from the measured angles
   history_size_ = 0;
 }
 

@@ -1,12 +1,21 @@
 #pragma once
 // Tilt-servo health from angle feedback: the response the allocator's commands should produce
-// (the servo model: first-order lag time_constant_s, then the unit's rate limit, within its
-// angle range) against the measured angle at the time the measurement was taken. A unit whose
+// (the servo model: a position loop with time constant time_constant_s whose speed saturates at
+// the unit's rate limit, within its angle range) against the measured angle at the time the measurement was taken. A unit whose
 // |measured - expected| stays above error_max_rad for error_time_s does not follow its command
 // (seized, slipping, broken linkage): kStuck. A unit whose feedback was seen and then stays
 // missing (no sample, or NaN for that unit) for feedback_timeout_s: kSilent. Both latch until
 // clearFailures(): a servo that failed once in flight is not trusted again before a restart.
 // Units never heard from are not monitored (an airframe without feedback flies as before).
+//
+// Two clocks: commands carry the monitor's (the allocator's) time, feedback its source's (the
+// servo bus, or the simulator's plant, which falls behind the wall clock when it cannot keep up
+// in real time). The model is advanced in the feedback's time base: from one sample to the
+// next by the difference of their sample times (the time the servos really had to move), fed
+// the commands the monitor issued over the same interval of its own clock. A sample's moment
+// in the monitor's clock is its receipt minus the delay its source reports (timestamp -
+// timestamp_sample), so a constant or growing offset between the clocks does not look like a
+// servo that is ahead of or behind its commands.
 // Pure: time comes in with every call; no allocation after construction.
 
 #include "allocation/AirframeGeometry.hpp"
@@ -18,7 +27,7 @@
 namespace omnindt::allocation {
 
 struct ServoMonitorConfig {
-  double time_constant_s{0.02};    ///< lag of the expected response [s] (0: none)
+  double time_constant_s{0.02};    ///< time constant of the expected response below the rate limit [s] (0: none)
   double error_max_rad{0.05};      ///< |measured - expected| bound [rad]
   double error_time_s{0.1};        ///< above the bound this long: stuck [s]
   double feedback_timeout_s{0.1};  ///< no measurement this long (once seen): silent [s]
@@ -46,8 +55,10 @@ class ServoHealthMonitor {
   /// The command of this cycle (rad, the allocator's unit angles) at now_us; non-finite entries
   /// keep the previous command.
   void command(std::uint64_t now_us, const std::array<double, kMaxTiltUnits>& angle_rad);
-  /// A feedback sample taken at sample_us, received at now_us; NaN: no feedback for that unit.
-  void measurement(std::uint64_t now_us, std::uint64_t sample_us, const std::array<double, kMaxTiltUnits>& angle_rad);
+  /// A feedback sample received at now_us (the monitor's clock); timestamp_us and sample_us are
+  /// its publication and sample times in the source's own clock. NaN: no feedback for that unit.
+  void measurement(std::uint64_t now_us, std::uint64_t timestamp_us, std::uint64_t sample_us,
+                   const std::array<double, kMaxTiltUnits>& angle_rad);
   /// Timeouts; call every cycle after command() and measurement().
   void update(std::uint64_t now_us);
   void clearFailures();
@@ -60,29 +71,40 @@ class ServoHealthMonitor {
   [[nodiscard]] double error(int unit) const;
   /// Low-passed measured angle (NaN before a sample): where a stuck unit is held.
   [[nodiscard]] double measuredAngle(int unit) const;
-  /// When the unit was declared failed (sample time for kStuck, now for kSilent); 0 if not.
+  /// When the unit was declared failed (its sample time, in the feedback's clock, for kStuck; now
+  /// for kSilent); 0 if not.
   [[nodiscard]] std::uint64_t failedAtUs(int unit) const;
   [[nodiscard]] const ServoMonitorConfig& config() const { return config_; }
 
  private:
-  static constexpr int kHistory = 128;  // expected angles of the last cycles (>= 0.25 s at 500 Hz)
-  struct Entry {
+  // Commands of the last cycles (>= 0.5 s at 500 Hz): the model looks up those in force over
+  // the interval between two samples, which is at most a few cycles old unless the feedback stalls.
+  static constexpr int kHistory = 256;
+  struct Command {
     std::uint64_t time_us{0};
-    std::array<double, kMaxTiltUnits> expected{};
+    std::array<double, kMaxTiltUnits> angle_rad{};
   };
-  [[nodiscard]] const Entry* expectedAt(std::uint64_t sample_us) const;
+  // The newest command not after time_us (the oldest kept if all are later).
+  [[nodiscard]] const Command& commandAt(std::uint64_t time_us) const;
+  [[nodiscard]] const Command& newest(int age) const { return history_[(history_head_ - 1 - age + kHistory) % kHistory]; }
+  // The model over dt_s of the feedback's time, driven by the commands of (from_us, to_us] of the
+  // monitor's clock (their durations scaled to dt_s).
+  void advanceModel(std::uint64_t from_us, std::uint64_t to_us, double dt_s);
+  void stepModel(const std::array<double, kMaxTiltUnits>& command, double dt_s);
 
   ServoMonitorConfig config_{};
   int unit_count_{0};
   std::array<ServoUnitModel, kMaxTiltUnits> units_{};
-  bool have_command_{false};
-  std::uint64_t last_command_us_{0};
-  std::array<double, kMaxTiltUnits> command_{};
-  std::array<double, kMaxTiltUnits> lagged_{};    // after the first-order lag, before the rate limit
-  std::array<double, kMaxTiltUnits> expected_{};  // the modelled output angle
-  std::array<Entry, kHistory> history_{};
+  std::array<double, kMaxTiltUnits> command_{};   // the latest finite command per unit
+  std::array<Command, kHistory> history_{};
   int history_head_{0};   // next slot to write
   int history_size_{0};
+  bool have_model_{false};
+  std::uint64_t model_sample_us_{0};  // the model's time: the last compared sample (feedback clock)
+  std::uint64_t model_command_us_{0}; // the same moment in the monitor's clock
+  std::int64_t clock_offset_us_{0};   // our clock - the feedback's, at the last sample's receipt
+  std::uint64_t resync_until_us_{0};  // after a clock jump (feedback clock)
+  std::array<double, kMaxTiltUnits> expected_{};  // the modelled output angle
   std::array<std::uint64_t, kMaxTiltUnits> heard_us_{};   // last finite measurement received (0: never)
   std::array<std::uint64_t, kMaxTiltUnits> over_since_us_{};
   std::array<std::uint64_t, kMaxTiltUnits> failed_at_us_{};

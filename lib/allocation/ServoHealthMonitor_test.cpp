@@ -1,7 +1,8 @@
 // Servo health monitor: a healthy servo with realistic errors (a lag and backlash the model only
 // approximates, encoder noise and quantisation, a feedback delay) never trips; a seized one is
 // found within the bound's time once its command moves away; silent feedback is found; bad
-// configurations are refused and failures latch.
+// configurations are refused and failures latch. The same holds when the feedback's clock is not
+// ours: a plant that falls behind (a real-time simulator under load) or a source clock ahead.
 #include "allocation/ServoHealthMonitor.hpp"
 
 #include <gtest/gtest.h>
@@ -9,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <functional>
 #include <random>
 
 namespace omnindt::allocation {
@@ -47,16 +49,25 @@ class PlantServo {
 };
 
 // Runs the monitor against the plant for `seconds`: the command is a rate-limited random walk
-// (as the allocator's output is), at 400 Hz; calls `at` each 1 ms step.
+// (as the allocator's output is), at 400 Hz; calls `at` each 1 ms step. The plant has its own
+// clock (as the simulator's plant does): it steps 1 ms whenever plant_steps(k) says it runs in
+// wall step k (always, by default), and its feedback is sampled and stamped in that clock.
 struct Bench {
   ServoHealthMonitor monitor;
   std::array<PlantServo, 4> plant{PlantServo(1), PlantServo(2), PlantServo(3), PlantServo(4)};
   std::array<double, kMaxTiltUnits> command{};
   std::uint64_t now_us{1'000'000};
-  std::deque<std::pair<std::uint64_t, std::array<double, kMaxTiltUnits>>> in_flight;
+  std::uint64_t plant_us{1'000'000};
+  std::function<bool(int)> plant_steps = [](int) { return true; };
+  struct Sample {
+    std::uint64_t sample_us;
+    std::array<double, kMaxTiltUnits> angle;
+  };
+  std::deque<Sample> in_flight;
   std::mt19937 rng{7};
   double largest_error{0.0};
   bool feedback{true};
+  int wall_step{0};
 
   Bench() { EXPECT_TRUE(monitor.configure(ServoMonitorConfig{}, 4, referenceUnits())); }
 
@@ -65,7 +76,7 @@ struct Bench {
     std::uniform_real_distribution<double> pick(-1.2, 1.2);
     std::array<double, 4> goal{};
     const int steps = static_cast<int>(seconds * 1000.0);
-    for (int k = 0; k < steps; ++k) {
+    for (int k = 0; k < steps; ++k, ++wall_step) {
       now_us += 1000;
       at(k);
       if (k % 5 == 0) {  // the command moves towards a random goal (new one every 0.5 s), rate-limited
@@ -76,16 +87,20 @@ struct Bench {
         }
       }
       if (k % 2 == 0) monitor.command(now_us, command);  // 500 Hz allocator
-      for (int j = 0; j < 4; ++j) plant[j].step(command[j], 1e-3);
-      if (k % 10 == 0 && feedback) {
-        std::array<double, kMaxTiltUnits> m{};
-        m.fill(NAN);
-        for (int j = 0; j < 4; ++j) m[j] = plant[j].measure();
-        in_flight.emplace_back(now_us, m);
-      }
-      while (!in_flight.empty() && in_flight.front().first + 5000 <= now_us) {
-        monitor.measurement(now_us, in_flight.front().first, in_flight.front().second);
-        in_flight.pop_front();
+      if (plant_steps(wall_step)) {
+        plant_us += 1000;
+        for (int j = 0; j < 4; ++j) plant[j].step(command[j], 1e-3);
+        if (plant_us % 10'000 == 0 && feedback) {
+          Sample s{plant_us, {}};
+          s.angle.fill(NAN);
+          for (int j = 0; j < 4; ++j) s.angle[j] = plant[j].measure();
+          in_flight.push_back(s);
+        }
+        // Delivered 5 ms later in the plant's clock, stamped with it; received now in ours.
+        while (!in_flight.empty() && in_flight.front().sample_us + 5000 <= plant_us) {
+          monitor.measurement(now_us, plant_us, in_flight.front().sample_us, in_flight.front().angle);
+          in_flight.pop_front();
+        }
       }
       monitor.update(now_us);
       for (int j = 0; j < 4; ++j) {
@@ -96,6 +111,11 @@ struct Bench {
     }
   }
 };
+
+// A plant that cannot keep up with the wall clock (a real-time simulator under load): it runs
+// 4 of every 5 ms, and stalls for 60 ms every 2 s, so its clock falls behind ours by 0.23 s a
+// second (2.3 s after 10 s).
+bool slowPlantSteps(int wall_step) { return wall_step % 5 != 4 && wall_step % 2000 >= 60; }
 
 TEST(ServoHealthMonitor, HealthyServosAtFullRateNeverTrip) {
   Bench b;
@@ -156,6 +176,57 @@ TEST(ServoHealthMonitor, SilentFeedbackIsFoundAfterItsTimeout) {
   EXPECT_LT(after, ServoMonitorConfig{}.feedback_timeout_s + 0.02);
 }
 
+TEST(ServoHealthMonitor, HealthyServosOnAPlantSlowerThanOurClockNeverTrip) {
+  // The feedback's clock falls ever further behind ours (0.23 s a second): judged in its own
+  // time base, a servo that follows is not a failure. Judged in ours (the sample time taken as
+  // our time), the offset alone makes a slewing servo look 0.06 s ahead of its commands.
+  Bench b;
+  b.plant_steps = slowPlantSteps;
+  b.run(30.0, kRate, [](int) {});
+  std::printf("healthy servos, plant at 80 %% of our clock with 60 ms stalls, 30 s: feedback %.2f s behind, "
+              "largest |measured - expected| %.4f rad\n", 1e-6 * static_cast<double>(b.now_us - b.plant_us), b.largest_error);
+  EXPECT_GT(b.now_us - b.plant_us, 6'000'000u) << "the plant's clock is far behind (the bench works)";
+  EXPECT_EQ(b.monitor.failedMask(), 0u);
+  EXPECT_LT(b.largest_error, 0.6 * ServoMonitorConfig{}.error_max_rad);
+  for (int j = 0; j < 4; ++j) EXPECT_EQ(b.monitor.health(j), ServoHealth::kOk);
+}
+
+TEST(ServoHealthMonitor, StuckServoOnAPlantSlowerThanOurClockIsStillFound) {
+  // Seized 5 s in, with the plant's clock 1.2 s behind ours (older than any history of
+  // commands), and 30 ms before one of its stalls (the model restarts from the measured angles
+  // there): found as on a plant in step with us.
+  for (const int seized_at_ms : {5000, 5970}) {
+    Bench b;
+    b.plant_steps = slowPlantSteps;
+    std::uint64_t stuck_at = 0;
+    b.run(7.0, kRate, [&](int k) {
+      if (k == seized_at_ms) {
+        b.plant[1].stuck_ = true;
+        stuck_at = b.plant_us;  // in the plant's clock, as failedAtUs
+      }
+    });
+    ASSERT_EQ(b.monitor.stuckMask(), 1u << 1) << seized_at_ms;
+    EXPECT_EQ(b.monitor.failedMask(), 1u << 1) << "only the seized one";
+    const double after = 1e-6 * static_cast<double>(b.monitor.failedAtUs(1) - stuck_at);
+    std::printf("stuck servo on the slow plant (seized at %d ms) found %.3f s (plant time) after it seized\n",
+                seized_at_ms, after);
+    EXPECT_GT(after, ServoMonitorConfig{}.error_time_s);
+    EXPECT_LT(after, ServoMonitorConfig{}.error_max_rad / kRate + 0.05 + ServoMonitorConfig{}.error_time_s + 0.6);
+  }
+}
+
+TEST(ServoHealthMonitor, FeedbackClockAheadOfOursIsJudgedInItsOwnTime) {
+  // A source whose clock is 3 s ahead of ours (its own oscillator, never synchronised), with a
+  // plant in step with us: still no trip, and a seized servo still found.
+  Bench b;
+  b.plant_us += 3'000'000;
+  b.run(10.0, kRate, [&](int k) {
+    if (k == 8000) b.plant[3].stuck_ = true;
+  });
+  EXPECT_EQ(b.monitor.failedMask(), 1u << 3);
+  EXPECT_LT(b.largest_error, 0.6 * ServoMonitorConfig{}.error_max_rad);
+}
+
 TEST(ServoHealthMonitor, OneUnitReportingNaNIsSilentAndNeverHeardIsUnmonitored) {
   ServoHealthMonitor m;
   ASSERT_TRUE(m.configure(ServoMonitorConfig{}, 4, referenceUnits()));
@@ -166,14 +237,14 @@ TEST(ServoHealthMonitor, OneUnitReportingNaNIsSilentAndNeverHeardIsUnmonitored) 
   for (int k = 0; k < 20; ++k, t += 10'000) {
     m.command(t, cmd);
     if (k >= 10) meas[1] = NAN;  // unit 1's encoder stops reporting
-    m.measurement(t, t, meas);
+    m.measurement(t, t, t, meas);
     m.update(t);
   }
   EXPECT_EQ(m.health(0), ServoHealth::kOk);
   EXPECT_EQ(m.health(1), ServoHealth::kOk) << "0.09 s: within the timeout";
   for (int k = 0; k < 5; ++k, t += 10'000) {
     m.command(t, cmd);
-    m.measurement(t, t, meas);
+    m.measurement(t, t, t, meas);
     m.update(t);
   }
   EXPECT_EQ(m.health(1), ServoHealth::kSilent);
@@ -205,7 +276,7 @@ TEST(ServoHealthMonitor, BadConfigurationIsRefusedAndFailuresSurviveAReconfigura
   for (int k = 0; k < 100; ++k, t += 2'500) {
     cmd[0] = std::min(1.0, cmd[0] + kRate * 0.0025);  // commanded away, measured at 0
     m.command(t, cmd);
-    m.measurement(t, t, meas);
+    m.measurement(t, t, t, meas);
     m.update(t);
   }
   ASSERT_EQ(m.stuckMask(), 1u);

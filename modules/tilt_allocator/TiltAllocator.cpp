@@ -81,7 +81,7 @@ void TiltAllocator::monitorServos(hrt_abstime now) {
   while (servo_feedback_sub_.update(&fb)) {
     std::array<double, kMaxTiltUnits> measured{};
     for (int j = 0; j < kMaxTiltUnits; ++j) measured[static_cast<size_t>(j)] = static_cast<double>(fb.angle[j]);
-    monitor_.measurement(now, fb.timestamp_sample, measured);
+    monitor_.measurement(now, fb.timestamp, fb.timestamp_sample, measured);
   }
   monitor_.update(now);
   // A unit that does not follow its command is held where it is measured to be: a thrust

@@ -23,7 +23,7 @@ parameters:
       TA_SRV_ERR_MAX:
         description:
           short: Servo monitor, angle error bound
-          long: "A tilt unit whose measured angle (actuator_servos_status) differs from the response its commands should produce (lag TA_SRV_TAU, then the VEH_SRV_RATE rate limit) by more than this for TA_SRV_ERR_T is declared failed and held at its measured angle. The default is about 6 times the largest error seen in the fault matrix's flights (0.008 rad, gusts and contact included)."
+          long: "A tilt unit whose measured angle (actuator_servos_status) differs from the response its commands should produce (a first-order lag TA_SRV_TAU whose speed saturates at the VEH_SRV_RATE rate limit, in the feedback's own time base) by more than this for TA_SRV_ERR_T is declared failed and held at its measured angle. The default is about 6 times the largest error seen in the fault matrix's flights (0.008 rad, gusts and contact included)."
         type: float
         default: 0.05
         min: 0.01
@@ -53,7 +53,7 @@ parameters:
       TA_SRV_TAU:
         description:
           short: Servo monitor, assumed servo lag
-          long: "First-order lag of the tilt servos in the monitor's expected response (before the rate limit). From the servo's datasheet or a step test."
+          long: "Time constant of the tilt servos below their rate limit in the monitor's expected response. From the servo's datasheet or a step test."
         type: float
         default: 0.02
         min: 0.0
