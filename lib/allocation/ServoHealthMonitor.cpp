@@ -190,9 +190,16 @@ void ServoHealthMonitor::measurement(std::uint64_t now_us, std::uint64_t timesta
 }
 
 void ServoHealthMonitor::update(std::uint64_t now_us) {
+  // Silence is judged over time we were watching: after a gap in our own calls longer than half
+  // the timeout (our cycle starved, or the whole real-time image with the plant behind it), a
+  // sample still missing now gives its source a full timeout from here.
+  const bool we_were_away =
+      last_update_us_ != 0 && seconds(now_us, last_update_us_) > 0.5 * config_.feedback_timeout_s;
+  last_update_us_ = now_us;
   for (int j = 0; j < unit_count_; ++j) {
     const auto bit = static_cast<std::uint16_t>(1u << j);
     if (heard_us_[j] == 0 || (silent_mask_ & bit)) continue;
+    if (we_were_away) heard_us_[j] = std::max(heard_us_[j], now_us);
     if (seconds(now_us, heard_us_[j]) > config_.feedback_timeout_s) {
       silent_mask_ |= bit;
       if (failed_at_us_[j] == 0) failed_at_us_[j] = now_us;

@@ -59,7 +59,8 @@ class ServoHealthMonitor {
   /// its publication and sample times in the source's own clock. NaN: no feedback for that unit.
   void measurement(std::uint64_t now_us, std::uint64_t timestamp_us, std::uint64_t sample_us,
                    const std::array<double, kMaxTiltUnits>& angle_rad);
-  /// Timeouts; call every cycle after command() and measurement().
+  /// Timeouts; call every cycle after command() and measurement(). Silence counts only while
+  /// we are called: after a gap of more than half the timeout, a missing sample gets a full one.
   void update(std::uint64_t now_us);
   void clearFailures();
 
@@ -104,6 +105,7 @@ class ServoHealthMonitor {
   std::uint64_t model_command_us_{0}; // the same moment in the monitor's clock
   std::int64_t clock_offset_us_{0};   // our clock - the feedback's, at the last sample's receipt
   std::uint64_t resync_until_us_{0};  // after a clock jump (feedback clock)
+  std::uint64_t last_update_us_{0};   // our last update() (0: none yet)
   std::array<double, kMaxTiltUnits> expected_{};  // the modelled output angle
   std::array<std::uint64_t, kMaxTiltUnits> heard_us_{};   // last finite measurement received (0: never)
   std::array<std::uint64_t, kMaxTiltUnits> over_since_us_{};

@@ -227,6 +227,39 @@ TEST(ServoHealthMonitor, FeedbackClockAheadOfOursIsJudgedInItsOwnTime) {
   EXPECT_LT(b.largest_error, 0.6 * ServoMonitorConfig{}.error_max_rad);
 }
 
+TEST(ServoHealthMonitor, SilenceIsNotJudgedOverAGapInOurOwnCalls) {
+  // dds_e2e (real time, loaded machine): the allocator did not run for 128 ms, nor did the
+  // simulator publish meanwhile; on its return all four units were declared silent. We were not
+  // watching: the source gets a full timeout from our return; one that stays silent is still found.
+  std::array<double, kMaxTiltUnits> cmd{}, meas{};
+  meas.fill(NAN);
+  for (int j = 0; j < 4; ++j) meas[j] = 0.0;
+  std::uint64_t t = 1'000'000;
+  auto cycle = [&](ServoHealthMonitor& m, bool feedback) {
+    m.command(t, cmd);
+    if (feedback) m.measurement(t, t, t, meas);
+    m.update(t);
+    t += 10'000;
+  };
+  ServoHealthMonitor back;
+  ASSERT_TRUE(back.configure(ServoMonitorConfig{}, 4, referenceUnits()));
+  for (int k = 0; k < 20; ++k) cycle(back, true);
+  t += 120'000;  // nothing runs for 0.13 s: no command, no sample, no update
+  cycle(back, false);
+  EXPECT_EQ(back.silentMask(), 0u) << "a gap of ours is not the source's silence";
+  for (int k = 0; k < 5; ++k) cycle(back, true);  // the source is back within its timeout
+  EXPECT_EQ(back.silentMask(), 0u);
+  for (int k = 0; k < 12; ++k) cycle(back, false);  // a real silence while we keep running
+  EXPECT_EQ(back.silentMask(), 0xFu);
+
+  ServoHealthMonitor dead;  // silent across a gap of ours, and after it
+  ASSERT_TRUE(dead.configure(ServoMonitorConfig{}, 4, referenceUnits()));
+  for (int k = 0; k < 20; ++k) cycle(dead, true);
+  t += 120'000;
+  for (int k = 0; k < 12; ++k) cycle(dead, false);
+  EXPECT_EQ(dead.silentMask(), 0xFu) << "still silent 0.11 s after our return";
+}
+
 TEST(ServoHealthMonitor, OneUnitReportingNaNIsSilentAndNeverHeardIsUnmonitored) {
   ServoHealthMonitor m;
   ASSERT_TRUE(m.configure(ServoMonitorConfig{}, 4, referenceUnits()));
