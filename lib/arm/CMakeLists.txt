@@ -1,11 +1,11 @@
 omnindt_add_library(omnindt_arm
-  SOURCES ArmModel.cpp InteractionController.cpp FtProcessor.cpp BatteryBalancer.cpp
+  SOURCES ArmModel.cpp InteractionController.cpp FtProcessor.cpp BatteryBalancer.cpp ContactBaseOffset.cpp
   DEPENDS Eigen3::Eigen urdfdom::urdfdom_model tinyxml omnindt_util)
 
 # KDL is the oracle of the kinematics tests only (never linked into flight code).
 omnindt_add_gtest(arm_test
   SOURCES ArmModel_test.cpp InteractionController_test.cpp FtProcessor_test.cpp BatteryBalancer_test.cpp
-          AllocationCounter_test.cpp
+          AllocationCounter_test.cpp ContactBaseOffset_test.cpp
   LIBS omnindt_arm orocos-kdl Eigen3::Eigen urdfdom::urdfdom_model
   LABELS arm)
 target_compile_definitions(arm_test PRIVATE

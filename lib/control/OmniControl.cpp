@@ -16,12 +16,22 @@ bool mayIntegrate(double delta, double unallocated, double threshold) {
   return !(std::abs(unallocated) > threshold && delta * unallocated > 0.0);
 }
 
+// The unit contact axis, or zero (none, or malformed).
+Eigen::Vector3d contactAxis(const Setpoint &sp) {
+  const double n = sp.compliant_axis.norm();
+  return n > 0.5 && n < 1.5 ? Eigen::Vector3d(sp.compliant_axis / n) : Eigen::Vector3d::Zero();
+}
+
 // The unit contact axis along which feedback yields, or zero (none, or a malformed request).
 Eigen::Vector3d compliantAxis(const Setpoint &sp) {
-  const double n = sp.compliant_axis.norm();
-  const bool usable = n > 0.5 && n < 1.5 && std::isfinite(sp.compliant_scale) && sp.compliant_scale >= 0.0 &&
-                      sp.compliant_scale < 1.0;
-  return usable ? Eigen::Vector3d(sp.compliant_axis / n) : Eigen::Vector3d::Zero();
+  const bool usable = std::isfinite(sp.compliant_scale) && sp.compliant_scale >= 0.0 && sp.compliant_scale < 1.0;
+  return usable ? contactAxis(sp) : Eigen::Vector3d::Zero();
+}
+
+// The axis along which the arm measures the base, or zero (no measurement, or malformed).
+Eigen::Vector3d measuredAxis(const Setpoint &sp) {
+  const bool usable = sp.contact_measured && std::isfinite(sp.contact_offset_m) && std::isfinite(sp.contact_rate_m_s);
+  return usable ? contactAxis(sp) : Eigen::Vector3d::Zero();
 }
 
 }  // namespace
@@ -58,7 +68,16 @@ bool OmniController::update(const VehicleEstimate &est, const Setpoint &sp, cons
     if (std::isfinite(sp.position(k))) position_feedback(k) = pos_.pos_p(k) * (sp.position(k) - est.position(k));
     o.velocity_setpoint(k) = std::isfinite(sp.velocity(k)) ? sp.velocity(k) : 0.0;
   }
-  const Eigen::Vector3d axis = compliantAxis(sp);
+  // Along a contact axis the arm measures the base against the surface: fly on that there.
+  const Eigen::Vector3d measured = measuredAxis(sp);
+  Eigen::Vector3d velocity = est.velocity;
+  if (!measured.isZero()) {
+    const double gain = measured.dot(pos_.pos_p.cwiseProduct(measured));
+    position_feedback += (gain * -sp.contact_offset_m - position_feedback.dot(measured)) * measured;
+    velocity += (sp.contact_rate_m_s - velocity.dot(measured)) * measured;
+  }
+  // The yield guards the force from estimate noise; the arm's measurement has none to speak of.
+  const Eigen::Vector3d axis = measured.isZero() ? compliantAxis(sp) : Eigen::Vector3d::Zero();
   const double yield = 1.0 - sp.compliant_scale;
   position_feedback -= yield * position_feedback.dot(axis) * axis;
   o.velocity_setpoint += position_feedback;
@@ -76,12 +95,12 @@ bool OmniController::update(const VehicleEstimate &est, const Setpoint &sp, cons
     velocity_derivative_.setCutoff(hz, pos_.velocity_derivative_cutoff_hz);
   }
   const Eigen::Vector3d velocity_rate =
-      have_prev_velocity_ ? Eigen::Vector3d((est.velocity - prev_velocity_) / dt) : Eigen::Vector3d::Zero();
+      have_prev_velocity_ ? Eigen::Vector3d((velocity - prev_velocity_) / dt) : Eigen::Vector3d::Zero();
   if (!have_prev_velocity_) velocity_derivative_.reset(Eigen::Vector3d::Zero());
   const Eigen::Vector3d acceleration = velocity_derivative_.apply(velocity_rate);
-  prev_velocity_ = est.velocity;
+  prev_velocity_ = velocity;
   have_prev_velocity_ = true;
-  Eigen::Vector3d vel_err = o.velocity_setpoint - est.velocity;
+  Eigen::Vector3d vel_err = o.velocity_setpoint - velocity;
   vel_err -= yield * vel_err.dot(axis) * axis;
   const Eigen::Vector3d unalloc_force_world = R * unallocated.head<3>();
   const double force_threshold = 0.05 * vehicle_.mass_kg;  // ignore numerical dust

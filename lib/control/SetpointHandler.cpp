@@ -135,6 +135,19 @@ void SetpointHandler::addFeedforward(uint64_t now, std::span<const WrenchFeedfor
   if (limited) ++feedforward_limited_;
 }
 
+void SetpointHandler::addContactOffset(uint64_t now, const ContactOffsetInput &offset, CycleInputs &in) const {
+  const double n = offset.axis.norm();
+  if (!contact_measurement_ || !offset.valid || !fresh(offset.timestamp, now, timeouts_.wrench_feedforward_us) ||
+      !offset.axis.allFinite() || !(n > 0.5 && n < 1.5) || !std::isfinite(offset.offset_m) ||
+      !std::isfinite(offset.rate_m_s)) {
+    return;
+  }
+  in.setpoint.compliant_axis = in.estimate.attitude.normalized() * (offset.axis / n);  // body -> NED
+  in.setpoint.contact_measured = true;
+  in.setpoint.contact_offset_m = offset.offset_m;
+  in.setpoint.contact_rate_m_s = offset.rate_m_s;
+}
+
 double SetpointHandler::cycleDt(uint64_t timestamp_sample) const {
   if (last_sample_ == 0 || timestamp_sample <= last_sample_) return kFirstCycleDtS;
   return std::min(static_cast<double>(timestamp_sample - last_sample_) * 1e-6, kMaxCycleDtS);

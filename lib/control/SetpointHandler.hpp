@@ -92,6 +92,15 @@ struct WrenchFeedforwardInput {
   Eigen::Vector3d compliant_axis{Eigen::Vector3d::Zero()};  // body unit contact normal, zero: none
 };
 
+// arm_contact_offset: the base along the contact normal, measured by the arm.
+struct ContactOffsetInput {
+  uint64_t timestamp{0};  // us
+  bool valid{false};
+  Eigen::Vector3d axis{Eigen::Vector3d::Zero()};  // body unit approach axis (towards the surface)
+  double offset_m{0.0};                           // base displacement along it since the contact loaded
+  double rate_m_s{0.0};
+};
+
 // tilt_allocator_status: what the allocator could not produce (body, [F; M]).
 struct AllocatorFeedbackInput {
   uint64_t timestamp{0};  // us
@@ -120,6 +129,13 @@ class SetpointHandler {
     ff_force_max_n_ = force_max_n;
     ff_torque_max_nm_ = torque_max_nm;
   }
+
+  // Fly on the arm's measurement of the base along the contact normal (OC_CONT_ARM).
+  void setContactMeasurement(bool enabled) { contact_measurement_ = enabled; }
+  // After prepare(): a fresh, valid, finite measurement replaces the estimate along its axis
+  // (the axis also becomes the compliant axis, rotated to NED with the estimate's attitude).
+  // Stale (the feed-forward's age limit), invalid or malformed: the cycle is left as it was.
+  void addContactOffset(uint64_t now, const ContactOffsetInput &offset, CycleInputs &inputs) const;
 
   // Forget the hold point: the next estimate becomes it (before arming).
   void releaseHold() { hold_valid_ = false; }
@@ -155,6 +171,7 @@ class SetpointHandler {
 
   InputTimeouts timeouts_{};
   double contact_scale_{1.0};
+  bool contact_measurement_{false};
   double ff_force_max_n_{kFeedforwardForceMaxN};
   double ff_torque_max_nm_{kFeedforwardTorqueMaxNm};
   uint32_t feedforward_limited_{0};

@@ -178,6 +178,7 @@ void ArmController::Run() {
   const double fd_max = static_cast<double>(param_fd_.get());
   const double fd = static_cast<double>(setpoint_.force);
   sp.desired_force_n = std::isnan(fd) ? fd_max : std::min(fd, fd_max);  // negative: refused by the law (hold)
+  desired_force_n_ = sp.desired_force_n;
   sp.requested = mode_ == arm_setpoint_s::MODE_CONTACT   ? InteractionPhase::Contact
                  : mode_ == arm_setpoint_s::MODE_RETRACT ? InteractionPhase::Retract
                                                          : InteractionPhase::Approach;
@@ -308,6 +309,22 @@ void ArmController::publish(hrt_abstime now, hrt_abstime sample, const arm::Inte
   armmod::toFloat(pushing ? Vector3d(mount_.linear() * out.tool_pose.linear().col(0)) : Vector3d::Zero(), w.compliant_axis);
   w.valid = fresh && f_ff.allFinite() && m_ff.allFinite();
   wrench_ff_pub_.publish(w);
+
+  // The base along the approach axis, measured by the arm against the surface: the reference is
+  // taken once the contact has loaded to ARM_OFS_READY of F_D (the compression while the force
+  // rises is not base motion).
+  const Vector3d axis_base = out.tool_pose.linear().col(0);
+  const double extension = axis_base.dot(out.tool_pose.translation());
+  const bool loaded = out.contact_force_n >= static_cast<double>(param_ofs_ready_.get()) * desired_force_n_;
+  contact_offset_.update(pushing, loaded, extension, out.contact_force_n, out.stiffness_estimate_n_m, dt);
+  arm_contact_offset_s c{};
+  c.timestamp = now;
+  c.timestamp_sample = sample;
+  armmod::toFloat(contact_offset_.valid() ? Vector3d(mount_.linear() * axis_base) : Vector3d::Zero(), c.axis);
+  c.offset = static_cast<float>(contact_offset_.offsetM());
+  c.rate = static_cast<float>(contact_offset_.rateMS());
+  c.valid = contact_offset_.valid();
+  contact_offset_pub_.publish(c);
 }
 
 int ArmController::custom_command(platform::Shell &shell, const platform::Args &args) {

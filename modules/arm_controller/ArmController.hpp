@@ -17,11 +17,13 @@
 
 #include "armmod/ArmCommon.hpp"
 #include "arm/ArmModel.hpp"
+#include "arm/ContactBaseOffset.hpp"
 #include "arm/InteractionController.hpp"
 #include "parameters/param.hpp"
 #include "platform/module.hpp"
 #include "uorb/Publication.hpp"
 #include "uorb/Subscription.hpp"
+#include "uorb/topics/arm_contact_offset.hpp"
 #include "uorb/topics/arm_joint_setpoint.hpp"
 #include "uorb/topics/arm_joint_state.hpp"
 #include "uorb/topics/arm_setpoint.hpp"
@@ -80,6 +82,8 @@ class ArmController final : public platform::ModuleBase, public platform::Schedu
   arm::Vector6 ff_previous_{arm::Vector6::Zero()};  // last non-gravity reaction (body), for the lead
   arm::Vector6 ff_rate_{arm::Vector6::Zero()};      // its low-passed rate
   bool ff_have_previous_{false};
+  double desired_force_n_{0.0};           // F_D requested (after the ARM_FD cap)
+  arm::ContactBaseOffset contact_offset_;  // the base along the contact normal, from the arm
 
   uORB::Subscription joint_sub_{ORB_ID(arm_joint_state)};
   uORB::Subscription wrench_sub_{ORB_ID(ft_sensor_wrench)};
@@ -90,6 +94,7 @@ class ArmController final : public platform::ModuleBase, public platform::Schedu
   uORB::Publication<arm_status_s> status_pub_{ORB_ID(arm_status)};
   uORB::PublicationMulti<external_wrench_feedforward_s> wrench_ff_pub_{ORB_ID(external_wrench_feedforward)};
   uORB::Publication<arm_setpoint_s> shell_setpoint_pub_{ORB_ID(arm_setpoint)};
+  uORB::Publication<arm_contact_offset_s> contact_offset_pub_{ORB_ID(arm_contact_offset)};
   bool shell_pose_latched_{false};
   hrt_abstime shell_setpoint_stamp_{0};  // timestamp of the last setpoint the shell published
   hrt_abstime setpoint_received_{0};
@@ -124,6 +129,7 @@ class ArmController final : public platform::ModuleBase, public platform::Schedu
   ParamInt<params::ARM_SP_TMO> param_sp_tmo_{this};
   ParamFloat<params::ARM_FF_LEAD> param_ff_lead_{this};
   ParamFloat<params::ARM_FF_PRED> param_ff_pred_{this};
+  ParamFloat<params::ARM_OFS_READY> param_ofs_ready_{this};
 };
 
 }  // namespace omnindt

@@ -249,6 +249,15 @@ parameters:
         max: 0.2
         unit: 's'
         decimal: 4
+      ARM_OFS_READY:
+        description:
+          short: "Contact load at which the arm starts measuring the base"
+          long: "arm_contact_offset (the vehicle's motion along the contact normal measured by the arm: commanded extension plus the compression lambda/k_hat) takes its reference when the contact force first reaches this fraction of F_D while pushing; omni_control then flies on it along the normal (OC_CONT_ARM). Later means less of the rising compression is read through k_hat's error (a constant shift of (1 - this) F_D (1/k - 1/k_hat), 1.6 mm at 1e2 N/m with k_hat 185)."
+        type: float
+        default: 0.9
+        min: 0.1
+        max: 1.0
+        decimal: 2
       ARM_FF_LEAD:
         description:
           short: "Feed-forward lead time"

@@ -51,6 +51,7 @@ void OmniControlModule::updateParams() {
   ag.max_rate = Eigen::Vector3d(param_rate_max_rp_.get(), param_rate_max_rp_.get(), param_rate_max_y_.get());
   controller_.setGains(pg, ag);
   setpoints_.setContactScale(param_cont_scl_.get());
+  setpoints_.setContactMeasurement(param_cont_arm_.get() != 0);
   setpoints_.setFeedforwardLimits(param_ff_fmax_.get(), param_ff_mmax_.get());
   const auto description = description_.describe();
   if (!description) {
@@ -107,6 +108,10 @@ control::WrenchFeedforwardInput toInput(const external_wrench_feedforward_s &w) 
   return {w.timestamp, w.valid, vec3(w.force), vec3(w.torque), vec3(w.compliant_axis)};
 }
 
+control::ContactOffsetInput toInput(const arm_contact_offset_s &c) {
+  return {c.timestamp, c.valid, vec3(c.axis), static_cast<double>(c.offset), static_cast<double>(c.rate)};
+}
+
 control::AllocatorFeedbackInput toInput(const tilt_allocator_status_s &status) {
   control::AllocatorFeedbackInput a;
   a.timestamp = status.timestamp;
@@ -144,9 +149,11 @@ void OmniControlModule::Run() {
     controller_.resetIntegrators();
     setpoints_.releaseHold();
   }
-  const control::CycleInputs in =
+  contact_offset_sub_.update(&contact_offset_);
+  control::CycleInputs in =
       setpoints_.prepare(hrt_absolute_time(), toInput(odom), toInput(angular_velocity_), toInput(trajectory_),
                          toInput(attitude_sp_), feedforward, toInput(allocator_));
+  setpoints_.addContactOffset(hrt_absolute_time(), toInput(contact_offset_), in);
   if (setpoints_.feedforwardLimited() != ff_limited_reported_ &&
       hrt_absolute_time() - ff_limited_warned_ >= 1_s) {
     OMNI_WARN("omni_control: external wrench feed-forward beyond %.0f N / %.1f N m, cut to it (%u cycles)",

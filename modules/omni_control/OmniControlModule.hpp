@@ -20,6 +20,7 @@
 #include "uorb/Subscription.hpp"
 #include "uorb/SubscriptionCallback.hpp"
 #include "uorb/SubscriptionMultiArray.hpp"
+#include "uorb/topics/arm_contact_offset.hpp"
 #include "uorb/topics/external_wrench_feedforward.hpp"
 #include "uorb/topics/parameter_update.hpp"
 #include "uorb/topics/tilt_allocator_status.hpp"
@@ -81,6 +82,8 @@ class OmniControlModule final : public platform::ModuleBase, public platform::Sc
   vehicle_attitude_setpoint_s attitude_sp_{};
   tilt_allocator_status_s allocator_{};
   external_wrench_feedforward_s wrench_ff_[kWrenchSources]{};
+  uORB::Subscription contact_offset_sub_{ORB_ID(arm_contact_offset)};
+  arm_contact_offset_s contact_offset_{};
 
   ParamFloat<params::OC_XY_P> param_xy_p_{this};
   ParamFloat<params::OC_Z_P> param_z_p_{this};
@@ -110,6 +113,7 @@ class OmniControlModule final : public platform::ModuleBase, public platform::Sc
   ParamFloat<params::OC_RATE_MAX_Y> param_rate_max_y_{this};
   ParamFloat<params::OC_VELD_LP> param_veld_lp_{this};
   ParamFloat<params::OC_CONT_SCL> param_cont_scl_{this};
+  ParamInt<params::OC_CONT_ARM> param_cont_arm_{this};
   ParamFloat<params::OC_FF_FMAX> param_ff_fmax_{this};
   ParamFloat<params::OC_FF_MMAX> param_ff_mmax_{this};
   vehicle::VehicleDescriptionParams description_{this};
