@@ -12,6 +12,7 @@ double lowPassAlpha(double cutoff_hz, double dt) {
 
 void ContactBaseOffset::reset() {
   valid_ = false;
+  ready_for_s_ = 0.0;
   offset_m_ = 0.0;
   rate_m_s_ = 0.0;
 }
@@ -24,8 +25,10 @@ void ContactBaseOffset::update(bool pushing, bool ready, double extension_m, dou
     reset();
     return;
   }
+  const double alpha = lowPassAlpha(config_.rate_cutoff_hz, dt);
   if (!valid_) {
-    if (!ready) return;
+    ready_for_s_ = ready ? ready_for_s_ + dt : 0.0;
+    if (ready_for_s_ < config_.ready_dwell_s) return;
     valid_ = true;
     extension_ref_m_ = extension_m;
     force_ref_n_ = force_n;
@@ -36,7 +39,7 @@ void ContactBaseOffset::update(bool pushing, bool ready, double extension_m, dou
   }
   force_filtered_n_ += lowPassAlpha(config_.force_cutoff_hz, dt) * (force_n - force_filtered_n_);
   const double offset = (extension_ref_m_ - extension_m) + (force_filtered_n_ - force_ref_n_) / stiffness_n_m;
-  rate_m_s_ += lowPassAlpha(config_.rate_cutoff_hz, dt) * ((offset - offset_m_) / dt - rate_m_s_);
+  rate_m_s_ += alpha * ((offset - offset_m_) / dt - rate_m_s_);
   offset_m_ = offset;
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 
 #include "armmod/ArmCommon.hpp"
@@ -312,9 +313,11 @@ void ArmController::publish(hrt_abstime now, hrt_abstime sample, const arm::Inte
 
   // The base along the approach axis, measured by the arm against the surface: the reference is
   // taken once the contact has loaded to ARM_OFS_READY of F_D (the compression while the force
-  // rises is not base motion).
+  // rises is not base motion). The extension is the measured joints' (the commanded ones lead
+  // them by the servo lag: 2-3 mm while the contact loads on a soft surface).
   const Vector3d axis_base = out.tool_pose.linear().col(0);
-  const double extension = axis_base.dot(out.tool_pose.translation());
+  const double extension = have_joints_ ? axis_base.dot(model_->toolPose(measured_).translation())
+                                        : std::numeric_limits<double>::quiet_NaN();
   const bool loaded = out.contact_force_n >= static_cast<double>(param_ofs_ready_.get()) * desired_force_n_;
   contact_offset_.update(pushing, loaded, extension, out.contact_force_n, out.stiffness_estimate_n_m, dt);
   arm_contact_offset_s c{};
