@@ -1,5 +1,5 @@
 # The vehicle's motion along the contact normal while the probe pushes on a surface, measured
-# by the arm (commanded joints, the contact force and k_hat: lib/arm ContactBaseOffset), not by
+# by the arm (measured joints, the contact force and k_hat: lib/arm ContactBaseOffset), not by
 # the estimator: there omni_control flies on it instead of the estimate (OC_CONT_ARM).
 uint64 timestamp		# time since boot (us)
 uint64 timestamp_sample		# the arm_joint_state sample it was computed from (us)

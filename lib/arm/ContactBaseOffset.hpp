@@ -1,7 +1,7 @@
 #pragma once
 // The vehicle's motion along the contact normal while the probe is held against a surface,
-// measured by the arm instead of the estimator. The surface holds the tip and the servos hold
-// the commanded joints, so along the approach axis
+// measured by the arm instead of the estimator. The surface holds the tip and the measured
+// joints give the tip against the base, so along the approach axis
 //   base + extension = surface + λ / k_e   (the tip sinks λ/k_e into the compliant surface)
 // and the base's displacement since the reference is
 //   offset = (extension_ref − extension) + (λ − λ_ref) / k̂_e.

@@ -28,7 +28,7 @@ double baseVelocity(double t) { return 0.002 * 2.0 * std::numbers::pi * 0.5 * st
 
 TEST(ContactBaseOffset, InvalidUntilTheContactHasLoadedThenFollowsTheBase) {
   const Contact c{1e2};  // soft: 35 mm of compression at 3.5 N, all of it while the force rises
-  ContactBaseOffset o;
+  ContactBaseOffset o({.ready_dwell_s = 0.2});
   double t = 0.0;
   // Loading: the force ramps 0 -> 3.5 N over 1 s with the base still; not ready yet.
   for (int i = 0; i < 500; ++i, t += kDt) {
@@ -61,7 +61,7 @@ TEST(ContactBaseOffset, InvalidUntilTheContactHasLoadedThenFollowsTheBase) {
 
 TEST(ContactBaseOffset, StiffSurfaceOffsetIsTheBaseMotionItself) {
   const Contact c{1e5};
-  ContactBaseOffset o;
+  ContactBaseOffset o({.ready_dwell_s = 0.2});
   for (int i = 0; i < 100; ++i) o.update(true, true, c.extension(0.0, 3.5), 3.5, 1e5, kDt);  // the 0.2 s dwell
   ASSERT_TRUE(o.valid());
   EXPECT_EQ(o.offsetM(), 0.0);
@@ -105,7 +105,7 @@ TEST(ContactBaseOffset, NonFiniteOrNonPositiveInputInvalidates) {
 }
 
 TEST(ContactBaseOffset, TheReferenceWaitsForTheLoadToHoldTheDwell) {
-  ContactBaseOffset o;  // 0.2 s
+  ContactBaseOffset o({.ready_dwell_s = 0.2});
   for (int i = 0; i < 99; ++i) o.update(true, true, 0.6, 3.5, 1e4, kDt);
   o.update(true, false, 0.6, 2.0, 1e4, kDt);  // the force dips below ready: the dwell restarts
   for (int i = 0; i < 99; ++i) {

@@ -198,3 +198,37 @@ TEST(OmniControl, FeedbackYieldsAlongTheContactAxisOnly) {
   const Eigen::Vector3d malformed = force(Eigen::Vector3d(3.0, 0.0, 0.0), 0.2);
   EXPECT_NEAR(malformed.x(), stiff.x(), 1e-12);
 }
+
+TEST(OmniControl, AlongAMeasuredContactAxisTheArmsOffsetReplacesTheEstimate) {
+  // The estimate is 1 cm short of the setpoint and moving at 2 cm/s on x and y. Along a measured
+  // x axis the arm says: 1 cm behind the reference, still. The x force is then the force of an
+  // estimate with that error and no velocity, at full gain (no yield while measured, though
+  // compliant_scale is 0.2); y is untouched. A non-finite offset falls back to the estimate.
+  auto force = [](const Eigen::Vector3d &velocity, const Setpoint &sp) {
+    OmniController c;
+    Output o;
+    Body b;
+    b.vel = velocity;
+    EXPECT_TRUE(c.update(b.estimate(), sp, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), kNoUnallocated, kDt, o));
+    return o.force_body;
+  };
+  Setpoint measured = holdAt(Eigen::Vector3d(0.01, 0.01, 0.0));
+  measured.compliant_axis = Eigen::Vector3d::UnitX();
+  measured.compliant_scale = 0.2;
+  measured.contact_measured = true;
+  measured.contact_offset_m = -0.01;
+  measured.contact_rate_m_s = 0.0;
+  const Eigen::Vector3d with_arm = force(Eigen::Vector3d(0.02, 0.02, 0.0), measured);
+  const Eigen::Vector3d still_x = force(Eigen::Vector3d(0.0, 0.02, 0.0), holdAt(Eigen::Vector3d(0.01, 0.01, 0.0)));
+  EXPECT_NEAR(with_arm.x(), still_x.x(), 1e-9);
+  EXPECT_NEAR(with_arm.y(), still_x.y(), 1e-12);
+  EXPECT_GT(std::abs(with_arm.x()), 0.1);
+
+  Setpoint broken = measured;
+  broken.contact_offset_m = std::numeric_limits<double>::quiet_NaN();
+  Setpoint yield_only = measured;
+  yield_only.contact_measured = false;
+  const Eigen::Vector3d fallback = force(Eigen::Vector3d(0.02, 0.02, 0.0), broken);
+  EXPECT_TRUE(fallback.allFinite());
+  EXPECT_NEAR(fallback.x(), force(Eigen::Vector3d(0.02, 0.02, 0.0), yield_only).x(), 1e-12);
+}

@@ -245,3 +245,34 @@ TEST(SetpointHandler, ReleasedHoldReanchorsAtTheNextEstimate) {
   c.run(kStart + 8000, estimateAt({NAN, 0, 0}, kStart + 8000));
   EXPECT_TRUE(c.handler.holdPosition().isApprox(Eigen::Vector3d(2, 0, 0)));
 }
+
+TEST(SetpointHandler, AFreshValidArmOffsetBecomesTheMeasuredContactAxis) {
+  const ContactOffsetInput good{kStart, true, {1, 0, 0}, -0.004, 0.002};
+  auto apply = [](bool enabled, const ContactOffsetInput &offset) {
+    Cycle c;
+    c.handler.setContactMeasurement(enabled);
+    EstimateInput e = estimateAt({0, 0, 0}, kStart);
+    e.attitude = Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()));  // facing east
+    CycleInputs in = c.run(kStart, e);
+    c.handler.addContactOffset(kStart, offset, in);
+    return in.setpoint;
+  };
+  const Setpoint on = apply(true, good);
+  EXPECT_TRUE(on.contact_measured);
+  EXPECT_TRUE(on.compliant_axis.isApprox(Eigen::Vector3d(0, 1, 0))) << "the body x axis in NED";
+  EXPECT_EQ(on.contact_offset_m, -0.004);
+  EXPECT_EQ(on.contact_rate_m_s, 0.002);
+
+  EXPECT_FALSE(apply(false, good).contact_measured) << "OC_CONT_ARM 0";
+  ContactOffsetInput stale = good, invalid = good, nan_offset = good, nan_rate = good, bad_axis = good;
+  stale.timestamp = kStart - kWrenchFeedforwardTimeoutUs;
+  invalid.valid = false;
+  nan_offset.offset_m = kNaN;
+  nan_rate.rate_m_s = kNaN;
+  bad_axis.axis = {3, 0, 0};
+  for (const ContactOffsetInput &o : {stale, invalid, nan_offset, nan_rate, bad_axis}) {
+    const Setpoint sp = apply(true, o);
+    EXPECT_FALSE(sp.contact_measured);
+    EXPECT_TRUE(sp.compliant_axis.isZero()) << "no axis from a rejected offset";
+  }
+}

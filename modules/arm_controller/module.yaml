@@ -252,7 +252,7 @@ parameters:
       ARM_OFS_READY:
         description:
           short: "Contact load at which the arm starts measuring the base"
-          long: "arm_contact_offset (the vehicle's motion along the contact normal measured by the arm: commanded extension plus the compression lambda/k_hat) takes its reference when the contact force first reaches this fraction of F_D while pushing; omni_control then flies on it along the normal (OC_CONT_ARM). Later means less of the rising compression is read through k_hat's error (a constant shift of (1 - this) F_D (1/k - 1/k_hat), 1.6 mm at 1e2 N/m with k_hat 185)."
+          long: "arm_contact_offset (the vehicle's motion along the contact normal measured by the arm: measured extension plus the compression lambda/k_hat) takes its reference once the contact force has stayed at or above this fraction of F_D for 0.3 s while pushing (a damped surface still creeps in at constant force); omni_control then flies on it along the normal (OC_CONT_ARM)."
         type: float
         default: 0.9
         min: 0.1

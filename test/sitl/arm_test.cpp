@@ -150,6 +150,7 @@ struct ContactFigures {
   double steady_error{NAN};      // N, |mean - F_D| over the last second before the retract
   bool contact_lost{false};      // the tip left the surface after touching, before the retract
   double stiffness_estimate{NAN};  // N/m, the law's k̂ at the retract (it schedules C_xx = ARM_C_GAIN / k̂)
+  bool base_measured_by_arm{false};  // arm_contact_offset valid just before the retract (OC_CONT_ARM flies on it)
 };
 
 // From the flight log: the arm_setpoint commands give the window, the simulator's contact truth
@@ -175,6 +176,7 @@ ContactFigures contactFigures(const FlightLog &log) {
   f.settling = last_outside - request;
   f.steady_error = std::fabs(force.window(retract - 1.0, retract).mean() - kFd);
   f.stiffness_estimate = log.series("arm_status", "stiffness_estimate").at(retract);
+  f.base_measured_by_arm = log.series("arm_contact_offset", "valid").at(retract - 0.1) != 0.0;
   const Series in_contact = log.series("sim_arm_body_load", "in_contact").window(request, retract);
   bool touched = false;
   for (double c : in_contact.v) {
@@ -276,27 +278,33 @@ class ArmContactStiffness : public ::testing::TestWithParam<double> {};
 // driven from the shell, for the stiffness range of probes, gel and structures. Met today for
 // 1e2..1e4 N/m: force RMSE <= 0.1 N from 2 s after the request, overshoot <= 20 %, base drift
 // <= 2 cm. Not met (open, measured figures in the bounds below, so a regression still fails):
-// the 2 % settling (the force wanders +-0.1 N at ~0.5 Hz with the base on the estimate's noise:
-// 1.8 s at 1e2 N/m, ~8 s above), the tangential probe drift on a frictionless wall (5.6-5.9 mm:
-// the base's lateral wander), and the 1e5 N/m wall (the first touch bounces on the vehicle-wall
-// mode; the loop recovers, RMSE 0.4 N). Measured (1e4 N/m, 0.2-1 Hz): the force error follows the
-// true base acceleration along the normal (corr 0.86, 2.7 mm/s² std; the tip moves 7 µm while the
-// base moves 2.5 mm), the residual of the double-integrating force loop, ~ k̂·ẍ_base/(ARM_C_GAIN·K_Pf).
-// The estimator cannot feed that forward: its position error (1.1 mm) and acceleration error
-// (70 mm/s², 15 with SIM_VIB_ACC 0) are larger than the motion left in the force. The printed k̂
-// schedules the loop; it moves 2-5x with the touch speed and the loop gain, and the figures with it.
+// the 2 % settling above 1e2 N/m (seed 1: 1.8 s at 1e2, 6.6 s at 1e3 and 1e4; 1.6-2.6 s at 1e3
+// for seeds 2-4), the tangential probe drift on a frictionless wall (5.5-5.8 mm, seeds 2-4
+// 5.5-9 mm: the base's lateral hover wander, the same at every stiffness), and the 1e5 N/m wall
+// (the first touch bounces on the vehicle-wall mode; the loop recovers, RMSE 0.5 N).
+// The force error follows the base's acceleration along the normal, the residual of the
+// double-integrating force loop, ~ k̂·ẍ_base/(ARM_C_GAIN·K_Pf). Measured (1e4 N/m): the base's
+// normal motion there came from the position loop flying on the estimate (its closed-loop mode
+// sits at 3.1 rad/s, 0.5 Hz; estimate error 1.2 mm / 3.5 mm/s against 0.06 mm / 0.3 mm/s for
+// the arm's own measurement of the base against the wall). Since the loop flies on the arm's
+// measurement along the normal once the contact has loaded (arm_contact_offset, OC_CONT_ARM):
+// 1e3 RMSE 0.052 -> 0.030 N, 1e4 0.078 -> 0.064 N (seeds 1-4: 0.04-0.06 from 0.08-0.11), base
+// drift 15-19 -> 7.5-11 mm. What is left at 1e3/1e4 is the attitude's wander (a 0.9 mrad pitch
+// swing moves the tip 0.07 mm along the normal). The printed k̂ schedules the loop; it moves
+// 2-5x with the touch speed and the loop gain, and the figures with it.
 TEST_P(ArmContactStiffness, ForceStepWhileHoveringFromTheShell) {
   const double k = GetParam();
   ArmScenario s;
   s.hoverAndTare();
   const ContactFigures f = contactFromTheShell(s, k);
   printContact("contact", k, f);
-  EXPECT_LE(f.base_drift, 0.02);
+  EXPECT_LE(f.base_drift, 0.015);
   EXPECT_LE(f.tangential_drift, 0.0065);
   EXPECT_LE(f.steady_error, 0.05);
   EXPECT_FALSE(s.status().hold);
   if (k <= 1e4) {
-    EXPECT_LE(f.rmse, 0.1);
+    EXPECT_TRUE(f.base_measured_by_arm) << "arm_contact_offset never became valid in contact";
+    EXPECT_LE(f.rmse, k <= 1e3 ? 0.05 : 0.08);
     EXPECT_LE(f.overshoot, 0.20);
     EXPECT_FALSE(f.contact_lost);
     if (k <= 1e2) {
