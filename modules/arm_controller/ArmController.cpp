@@ -318,8 +318,12 @@ void ArmController::publish(hrt_abstime now, hrt_abstime sample, const arm::Inte
   const Vector3d axis_base = out.tool_pose.linear().col(0);
   const double extension = have_joints_ ? axis_base.dot(model_->toolPose(measured_).translation())
                                         : std::numeric_limits<double>::quiet_NaN();
-  const bool loaded = out.contact_force_n >= static_cast<double>(param_ofs_ready_.get()) * desired_force_n_;
-  contact_offset_.update(pushing, loaded, extension, out.contact_force_n, out.stiffness_estimate_n_m, dt);
+  // Only while λ stays within (1 − ARM_OFS_READY)·F_D of F_D: outside it the contact is not
+  // what the offset assumes (loading, a bounce, an F/T fault that reads a force jump as
+  // compression), and the base falls back to the estimate; a new reference follows the dwell.
+  const bool in_band = std::abs(out.contact_force_n - desired_force_n_) <=
+                       (1.0 - static_cast<double>(param_ofs_ready_.get())) * desired_force_n_;
+  contact_offset_.update(pushing && in_band, in_band, extension, out.contact_force_n, out.stiffness_estimate_n_m, dt);
   arm_contact_offset_s c{};
   c.timestamp = now;
   c.timestamp_sample = sample;

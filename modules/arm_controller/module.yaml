@@ -252,7 +252,7 @@ parameters:
       ARM_OFS_READY:
         description:
           short: "Contact load at which the arm starts measuring the base"
-          long: "arm_contact_offset (the vehicle's motion along the contact normal measured by the arm: measured extension plus the compression lambda/k_hat) takes its reference once the contact force has stayed at or above this fraction of F_D for 0.3 s while pushing (a damped surface still creeps in at constant force); omni_control then flies on it along the normal (OC_CONT_ARM)."
+          long: "arm_contact_offset (the vehicle's motion along the contact normal measured by the arm: measured extension plus the compression lambda/k_hat) is valid only while the contact force stays within (1 - this) F_D of F_D, and takes its reference once it has stayed there 0.3 s while pushing (a damped surface still creeps in at constant force). Outside the band (loading, a bounce, an F/T fault) omni_control flies on the estimate again (OC_CONT_ARM)."
         type: float
         default: 0.9
         min: 0.1

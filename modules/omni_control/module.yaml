@@ -281,9 +281,9 @@ parameters:
       OC_CONT_ARM:
         description:
           short: Fly on the arm's measurement along a contact normal
-          long: "While the probe pushes and the contact has loaded (arm_contact_offset valid), the position and velocity along the contact normal come from the arm (commanded extension and compression against the surface: 0.06 mm and 0.3 mm/s from the truth in SITL) instead of the estimate (1.2 mm and 3.5 mm/s): the base holds where it was when the contact loaded, and estimate noise no longer moves it along the normal. OC_CONT_SCL still scales the feedback there. 0: the estimate everywhere."
+          long: "While the probe pushes and the contact has loaded (arm_contact_offset valid), the position and velocity along the contact normal come from the arm (commanded extension and compression against the surface: 0.06 mm and 0.3 mm/s from the truth in SITL) instead of the estimate (1.2 mm and 3.5 mm/s): the base holds where it was when the contact loaded, and estimate noise no longer moves it along the normal. No yield (OC_CONT_SCL) while measured. Off by default: with it on, two fault-matrix rows (F/T bias jump in MEASURE, vision dropout in MEASURE) land with the probe still on the wall (10.4 N, 0.19 N); sitl_arm_test ArmMeasured shows the figures with it on. 0: the estimate everywhere."
         type: int32
-        default: 1
+        default: 0
         min: 0
         max: 1
       OC_FF_FMAX:

@@ -278,27 +278,54 @@ class ArmContactStiffness : public ::testing::TestWithParam<double> {};
 // driven from the shell, for the stiffness range of probes, gel and structures. Met today for
 // 1e2..1e4 N/m: force RMSE <= 0.1 N from 2 s after the request, overshoot <= 20 %, base drift
 // <= 2 cm. Not met (open, measured figures in the bounds below, so a regression still fails):
-// the 2 % settling above 1e2 N/m (seed 1: 1.8 s at 1e2, 6.6 s at 1e3 and 1e4; 1.6-2.6 s at 1e3
-// for seeds 2-4), the tangential probe drift on a frictionless wall (5.5-5.8 mm, seeds 2-4
-// 5.5-9 mm: the base's lateral hover wander, the same at every stiffness), and the 1e5 N/m wall
-// (the first touch bounces on the vehicle-wall mode; the loop recovers, RMSE 0.5 N).
+// the 2 % settling above 1e2 N/m (1.8 s at 1e2, ~8 s above; with OC_CONT_ARM 1: 6.6 s at 1e3
+// and 1e4, 1.6-2.6 s at 1e3 for seeds 2-4), the tangential probe drift on a frictionless wall
+// (5.5-5.8 mm, seeds 2-4 5.5-9 mm: the base's lateral hover wander, the same at every
+// stiffness), and the 1e5 N/m wall (the first touch bounces on the vehicle-wall mode; the loop
+// recovers, RMSE 0.4 N).
 // The force error follows the base's acceleration along the normal, the residual of the
 // double-integrating force loop, ~ k̂·ẍ_base/(ARM_C_GAIN·K_Pf). Measured (1e4 N/m): the base's
 // normal motion there came from the position loop flying on the estimate (its closed-loop mode
 // sits at 3.1 rad/s, 0.5 Hz; estimate error 1.2 mm / 3.5 mm/s against 0.06 mm / 0.3 mm/s for
-// the arm's own measurement of the base against the wall). Since the loop flies on the arm's
-// measurement along the normal once the contact has loaded (arm_contact_offset, OC_CONT_ARM):
-// 1e3 RMSE 0.052 -> 0.030 N, 1e4 0.078 -> 0.064 N (seeds 1-4: 0.04-0.06 from 0.08-0.11), base
-// drift 15-19 -> 7.5-11 mm. What is left at 1e3/1e4 is the attitude's wander (a 0.9 mrad pitch
-// swing moves the tip 0.07 mm along the normal). The printed k̂ schedules the loop; it moves
-// 2-5x with the touch speed and the loop gain, and the figures with it.
+// the arm's own measurement of the base against the wall). With the loop flying on the arm's
+// measurement along the normal once the contact has loaded (arm_contact_offset, OC_CONT_ARM 1,
+// ArmMeasured below): 1e3 RMSE 0.052 -> 0.030 N, 1e4 0.078 -> 0.064 N (seeds 1-4: 0.04-0.06
+// from 0.08-0.11), base drift 15-19 -> 7.5-11 mm. What is left at 1e3/1e4 is the attitude's
+// wander (a 0.9 mrad pitch swing moves the tip 0.07 mm along the normal). The printed k̂
+// schedules the loop; it moves 2-5x with the touch speed and the loop gain, and the figures with it.
 TEST_P(ArmContactStiffness, ForceStepWhileHoveringFromTheShell) {
   const double k = GetParam();
   ArmScenario s;
   s.hoverAndTare();
   const ContactFigures f = contactFromTheShell(s, k);
   printContact("contact", k, f);
-  EXPECT_LE(f.base_drift, 0.015);
+  EXPECT_LE(f.base_drift, 0.02);
+  EXPECT_LE(f.tangential_drift, 0.0065);
+  EXPECT_LE(f.steady_error, 0.05);
+  EXPECT_FALSE(s.status().hold);
+  if (k <= 1e4) {
+    EXPECT_LE(f.rmse, 0.1);
+    EXPECT_LE(f.overshoot, 0.20);
+    EXPECT_FALSE(f.contact_lost);
+    if (k <= 1e2) {
+      EXPECT_LE(f.settling, 2.0);
+    }
+  } else {
+    EXPECT_LE(f.rmse, 0.6);
+  }
+}
+INSTANTIATE_TEST_SUITE_P(Range, ArmContactStiffness, ::testing::Values(1e2, 1e3, 1e4, 1e5));
+
+// The same with omni_control flying on the arm's measurement of the base along the normal
+// (OC_CONT_ARM 1, off by default until the two fault-matrix rows it breaks are understood).
+class ArmMeasuredStiffness : public ::testing::TestWithParam<double> {};
+TEST_P(ArmMeasuredStiffness, ForceStepWithTheBaseOnTheArmsMeasurement) {
+  const double k = GetParam();
+  ArmScenario s("param set OC_CONT_ARM 1; ");
+  s.hoverAndTare();
+  const ContactFigures f = contactFromTheShell(s, k);
+  printContact("contact, OC_CONT_ARM 1,", k, f);
+  EXPECT_LE(f.base_drift, k <= 1e4 ? 0.015 : 0.02);
   EXPECT_LE(f.tangential_drift, 0.0065);
   EXPECT_LE(f.steady_error, 0.05);
   EXPECT_FALSE(s.status().hold);
@@ -311,10 +338,10 @@ TEST_P(ArmContactStiffness, ForceStepWhileHoveringFromTheShell) {
       EXPECT_LE(f.settling, 2.0);
     }
   } else {
-    EXPECT_LE(f.rmse, 0.6);
+    EXPECT_LE(f.rmse, 0.45);
   }
 }
-INSTANTIATE_TEST_SUITE_P(Range, ArmContactStiffness, ::testing::Values(1e2, 1e3, 1e4, 1e5));
+INSTANTIATE_TEST_SUITE_P(ArmMeasured, ArmMeasuredStiffness, ::testing::Values(1e2, 1e3, 1e4, 1e5));
 
 TEST(ArmContact, FiveMetrePerSecondGustDuringContactEndsSafely) {
   // A 5 m/s side gust (with 1 m/s turbulence) from 3 s into the contact, for 4 s. Issue 9 asks
