@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 
 #include "armmod/ArmCommon.hpp"
@@ -178,6 +179,7 @@ void ArmController::Run() {
   const double fd_max = static_cast<double>(param_fd_.get());
   const double fd = static_cast<double>(setpoint_.force);
   sp.desired_force_n = std::isnan(fd) ? fd_max : std::min(fd, fd_max);  // negative: refused by the law (hold)
+  desired_force_n_ = sp.desired_force_n;
   sp.requested = mode_ == arm_setpoint_s::MODE_CONTACT   ? InteractionPhase::Contact
                  : mode_ == arm_setpoint_s::MODE_RETRACT ? InteractionPhase::Retract
                                                          : InteractionPhase::Approach;
@@ -308,6 +310,28 @@ void ArmController::publish(hrt_abstime now, hrt_abstime sample, const arm::Inte
   armmod::toFloat(pushing ? Vector3d(mount_.linear() * out.tool_pose.linear().col(0)) : Vector3d::Zero(), w.compliant_axis);
   w.valid = fresh && f_ff.allFinite() && m_ff.allFinite();
   wrench_ff_pub_.publish(w);
+
+  // The base along the approach axis, measured by the arm against the surface: the reference is
+  // taken once the contact has loaded to ARM_OFS_READY of F_D (the compression while the force
+  // rises is not base motion). The extension is the measured joints' (the commanded ones lead
+  // them by the servo lag: 2-3 mm while the contact loads on a soft surface).
+  const Vector3d axis_base = out.tool_pose.linear().col(0);
+  const double extension = have_joints_ ? axis_base.dot(model_->toolPose(measured_).translation())
+                                        : std::numeric_limits<double>::quiet_NaN();
+  // Only while λ stays within (1 − ARM_OFS_READY)·F_D of F_D: outside it the contact is not
+  // what the offset assumes (loading, a bounce, an F/T fault that reads a force jump as
+  // compression), and the base falls back to the estimate; a new reference follows the dwell.
+  const bool in_band = std::abs(out.contact_force_n - desired_force_n_) <=
+                       (1.0 - static_cast<double>(param_ofs_ready_.get())) * desired_force_n_;
+  contact_offset_.update(pushing && in_band, in_band, extension, out.contact_force_n, out.stiffness_estimate_n_m, dt);
+  arm_contact_offset_s c{};
+  c.timestamp = now;
+  c.timestamp_sample = sample;
+  armmod::toFloat(contact_offset_.valid() ? Vector3d(mount_.linear() * axis_base) : Vector3d::Zero(), c.axis);
+  c.offset = static_cast<float>(contact_offset_.offsetM());
+  c.rate = static_cast<float>(contact_offset_.rateMS());
+  c.valid = contact_offset_.valid();
+  contact_offset_pub_.publish(c);
 }
 
 int ArmController::custom_command(platform::Shell &shell, const platform::Args &args) {
