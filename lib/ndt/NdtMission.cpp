@@ -65,7 +65,7 @@ omnindt::Status validate(const Config &c) {
   using omnindt::Status;  // ndt::Status is the mission's status
   const double values[] = {c.stale_timeout_s, c.home_timeout_s, c.still_speed_m_s, c.settle_time_s, c.prime_duration_s, c.pump_timeout_s,
                            c.tare_timeout_s, c.touch_force_n, c.touch_time_s, c.approach_timeout_s, c.approach_distance_m,
-                           c.force_setpoint_n, c.force_rate_n_s, c.force_tolerance_n, c.seat_time_s, c.contact_timeout_s, c.window_s,
+                           c.force_setpoint_n, c.force_rate_n_s, c.force_tolerance_n, c.seat_time_s, c.contact_timeout_s, c.window_s, c.settled_band_n, c.settled_wait_s,
                            c.thickness_tolerance_mm, c.measure_timeout_s, c.reseat_drop_n, c.free_force_n, c.position_tolerance_m,
                            c.retract_timeout_s, c.force_max_n, c.loss_force_n, c.loss_time_s, c.drift_max_m, c.battery_min,
                            c.arm_hold_time_s, c.hover_speed_m_s, c.point_radius_m};
@@ -569,6 +569,12 @@ void NdtMission::runPhase(const Health &h) {
     }
     case Phase::Measure: {
       forces_.push_back({now, a.contact_force_n, in_.ft.force});
+      // An unsettled force: the window starts again (it is decided now, never trimmed afterwards).
+      if (c_.settled_band_n > 0.0 && seconds(measure_start_us_, now) < c_.settled_wait_s &&
+          !(std::abs(a.contact_force_n - c_.force_setpoint_n) <= c_.settled_band_n)) {
+        accepted_.clear();
+        rejected_us_.clear();
+      }
       const GaugeInput &g = in_.gauge;
       if (g.fresh) {
         const bool good = g.valid && std::isfinite(g.thickness) && g.thickness > 0.0 && std::isfinite(g.velocity) &&

@@ -18,7 +18,10 @@
 //          force_tolerance_n for seat_time_s (pushing seats the gel) → MEASURE.
 // MEASURE  gauge samples are accepted when valid, finite, with ≥ min_echoes echoes and taken at
 //          a force within force_tolerance_n; it completes when the accepted samples of the last
-//          `window_s` seconds are ≥ samples_required and agree within thickness_tolerance_mm. Timeout:
+//          `window_s` seconds are ≥ samples_required and agree within thickness_tolerance_mm. With
+//          settled_band_n > 0 the window holds a settled force only: for the first settled_wait_s
+//          of MEASURE a force sample farther than that from F_D drops the samples accepted so far
+//          (the window starts again); then only force_tolerance_n counts (gusts). Timeout:
 //          a re-seat (the force ramps down by reseat_drop_n and back up, phase CONTACT) up to
 //          `reseats` times, then NO_READING.
 // RETRACT  MODE_RETRACT to the latched pose: the arm ramps the force down and backs off.
@@ -90,6 +93,8 @@ struct Config {
   // MEASURE
   int samples_required{5};
   double window_s{2.0};                 // [s]
+  double settled_band_n{0.0};           // |λ − F_D| beyond this restarts the window (0: off) [N]
+  double settled_wait_s{5.0};           // ... during this long after MEASURE begins [s]
   double thickness_tolerance_mm{0.1};   // max − min of the window's samples [mm]
   int min_echoes{1};
   double measure_timeout_s{10.0};      // [s] then a re-seat

@@ -869,6 +869,53 @@ TEST(NdtMission, SamplesAtTheWrongForceAreNotAccepted) {
   EXPECT_EQ(h.mission.status().phase, Phase::Measure);
 }
 
+TEST(NdtMission, WithASettledBandAnUnsettledForceRestartsTheWindow) {
+  // The force dips 0.3 N below F_D every 0.8 s (inside the 0.5 N tolerance, outside a 0.15 N
+  // band): the gauge keeps reading, but no window of settled force completes.
+  Config c;
+  c.settled_band_n = 0.15;
+  c.settled_wait_s = 20.0;
+  c.measure_timeout_s = 30.0;
+  Harness h(c);
+  reach(h, Phase::Measure);
+  auto dipping = [&](double seconds) {
+    for (int i = 0; i < static_cast<int>(seconds / kDt); ++i) {
+      h.world.force_cap = i % static_cast<int>(0.8 / kDt) == 0 ? kFd - 0.3 : 1e9;
+      h.step();
+    }
+    h.world.force_cap = 1e9;
+  };
+  dipping(5.0);
+  EXPECT_EQ(h.mission.status().phase, Phase::Measure);
+  EXPECT_TRUE(h.records.empty());
+  // Settled: the window completes and holds only the settled force.
+  ASSERT_TRUE(h.runUntilPhase(Phase::Retract, 5.0)) << h.logText();
+  ASSERT_EQ(h.records.size(), 1u);
+  EXPECT_TRUE(h.records[0].ok);
+  EXPECT_LE(h.records[0].force_rmse_n, c.settled_band_n);
+  // Without the band the same dips end up inside a window.
+  Harness off;
+  reach(off, Phase::Measure);
+  for (int i = 0; i < static_cast<int>(5.0 / kDt) && off.records.empty(); ++i) {
+    off.world.force_cap = i % static_cast<int>(0.8 / kDt) == 0 ? kFd - 0.3 : 1e9;
+    off.step();
+  }
+  ASSERT_EQ(off.records.size(), 1u);
+  EXPECT_TRUE(off.records[0].ok);
+  EXPECT_GT(off.records[0].force_rmse_n, h.records[0].force_rmse_n);
+  // The wait is bounded: after settled_wait_s the dips no longer restart the window.
+  c.settled_wait_s = 2.0;
+  Harness bounded(c);
+  reach(bounded, Phase::Measure);
+  for (int i = 0; i < static_cast<int>(8.0 / kDt) && bounded.records.empty(); ++i) {
+    bounded.world.force_cap = i % static_cast<int>(0.8 / kDt) == 0 ? kFd - 0.3 : 1e9;
+    bounded.step();
+  }
+  ASSERT_EQ(bounded.records.size(), 1u);
+  EXPECT_TRUE(bounded.records[0].ok);
+  EXPECT_GT(bounded.records[0].window_start_us, bounded.records[0].cycle_start_us);
+}
+
 TEST(NdtMission, MisalignedContactForceGivesTheAlignmentError) {
   Harness h;
   h.world.lateral = Eigen::Vector3d(0.0, std::tan(5.0 * M_PI / 180.0) * kFd, 0.0);

@@ -149,6 +149,8 @@ ndt::Config NdtMissionModule::buildConfig() const {
   c.contact_timeout_s = d(param_cont_tmo_.get());
   c.samples_required = param_meas_n_.get();
   c.window_s = d(param_meas_win_.get());
+  c.settled_band_n = d(param_f_settle_.get());
+  c.settled_wait_s = d(param_f_settle_t_.get());
   c.thickness_tolerance_mm = d(param_meas_tol_.get());
   c.min_echoes = param_echo_min_.get();
   c.measure_timeout_s = d(param_meas_tmo_.get());

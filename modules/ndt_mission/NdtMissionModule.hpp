@@ -204,6 +204,8 @@ class NdtMissionModule final : public platform::ModuleBase, public platform::Sch
   ParamFloat<params::NDT_CONT_TMO> param_cont_tmo_{this};
   ParamInt<params::NDT_MEAS_N> param_meas_n_{this};
   ParamFloat<params::NDT_MEAS_WIN> param_meas_win_{this};
+  ParamFloat<params::NDT_F_SETTLE> param_f_settle_{this};
+  ParamFloat<params::NDT_F_SETTLE_T> param_f_settle_t_{this};
   ParamFloat<params::NDT_MEAS_TOL> param_meas_tol_{this};
   ParamInt<params::NDT_ECHO_MIN> param_echo_min_{this};
   ParamFloat<params::NDT_MEAS_TMO> param_meas_tmo_{this};

@@ -258,6 +258,26 @@ parameters:
         max: 30.0
         unit: 's'
         decimal: 3
+      NDT_F_SETTLE:
+        description:
+          short: "Settled force band of the window"
+          long: "For the first NDT_F_SETTLE_T of MEASURE a contact force farther than this from F_D drops the samples accepted so far: the measurement window starts again, so that it holds a settled force only (the window is decided as it runs, never trimmed afterwards); after that only NDT_F_TOL counts. SITL calm sortie, worst window force RMSE: 0 (off) 0.120 N, 0.15 N 0.081 N. 0 = off."
+        type: float
+        default: 0.15
+        min: 0.0
+        max: 5.0
+        unit: 'N'
+        decimal: 3
+      NDT_F_SETTLE_T:
+        description:
+          short: "Wait for a settled force"
+          long: "How long MEASURE waits for a window of settled force (NDT_F_SETTLE) before a looser window (NDT_F_TOL) counts: in gusts the force never settles that well. Below NDT_MEAS_TMO."
+        type: float
+        default: 5.0
+        min: 0.0
+        max: 120.0
+        unit: 's'
+        decimal: 3
       NDT_MEAS_TOL:
         description:
           short: "Sample agreement"

@@ -214,10 +214,11 @@ TEST(Sortie, TenPointsCalmAllValidOnTheTruthWithTheReportByHand) {
               we.rmse, we.p95, we.worst, we.n, we.truth_mean);
   EXPECT_GT(we.n, 1000u);
   EXPECT_LT(we.rmse, 1.0);
-  // Issue 12 asks <= 0.1 N in every window; measured 0.04-0.14 N (see the closing note): the
-  // test holds the mean to the target and every window to 0.2 N so that a regression shows.
+  // Issue 12: <= 0.1 N in every window. The window holds a settled force (NDT_F_SETTLE 0.15 N for
+  // the first NDT_F_SETTLE_T 5 s of MEASURE): measured 0.046-0.081 N, mean 0.064 N (without it
+  // 0.038-0.120 N).
   EXPECT_LE(sum / 10, 0.1);
-  EXPECT_LE(worst, 0.2);
+  EXPECT_LE(worst, 0.1);
   printPhaseTimes(log);
 
   const nlohmann::json r = report(sitl);
@@ -405,9 +406,9 @@ TEST(Sortie, FiveMetrePerSecondGustsEveryFailureItsReasonNeverAValue) {
   valid = r["summary"]["measured"].get<int>();
   std::printf("gusts: %d/10 measured, end %s, %.0f s\n", valid, r["sortie"]["end_reason"].get<std::string>().c_str(),
               r["sortie"]["total_s"].get<double>());
-  // Issue 12 asks >= 9/10. Measured 8/10: the points fail in the contact (force_limit when the
-  // gust pushes the base into the wall, base_drift), not in the sortie; see the closing note.
-  // Held at the measured figure so that a regression shows.
+  // Issue 12 asks >= 9/10. Measured 8/10 (with the settled-force window too, 621 s): the points
+  // fail in the contact (force_limit when the gust pushes the base into the wall, base_drift),
+  // not in the sortie. Held at the measured figure so that a regression shows.
   if (!env) {
     EXPECT_GE(valid, 8);
   }
