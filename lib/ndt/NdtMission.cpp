@@ -446,6 +446,17 @@ std::optional<Reason> NdtMission::abortCheck(const Health &h) {
   return std::nullopt;
 }
 
+double NdtMission::settledBand(double in_measure_s) const {
+  constexpr double kNone = std::numeric_limits<double>::infinity();
+  if (c_.settled_band_n <= 0.0 || c_.settled_band_n >= c_.force_tolerance_n) return kNone;
+  if (in_measure_s < c_.settled_wait_s) return c_.settled_band_n;
+  // Widening, not dropped at once (gusts: the force never settles in the band; the window that
+  // starts as the wait ends starts right after the last unsettled force, and no better).
+  const double widen_s = c_.measure_timeout_s - c_.settled_wait_s;
+  if (widen_s <= 0.0 || in_measure_s >= c_.measure_timeout_s) return kNone;
+  return c_.settled_band_n + (c_.force_tolerance_n - c_.settled_band_n) * (in_measure_s - c_.settled_wait_s) / widen_s;
+}
+
 double NdtMission::stillSince(uint64_t since_us) const { return std::min(still_for_s_, seconds(since_us, in_.now_us)); }
 
 bool NdtMission::released() const {
@@ -570,7 +581,8 @@ void NdtMission::runPhase(const Health &h) {
     case Phase::Measure: {
       forces_.push_back({now, a.contact_force_n, in_.ft.force});
       // An unsettled force: the window starts again (it is decided now, never trimmed afterwards).
-      if (c_.settled_band_n > 0.0 && seconds(measure_start_us_, now) < c_.settled_wait_s &&
+      const double in_measure = seconds(measure_start_us_, now);
+      if (c_.settled_band_n > 0.0 && in_measure < c_.settled_wait_s &&
           !(std::abs(a.contact_force_n - c_.force_setpoint_n) <= c_.settled_band_n)) {
         accepted_.clear();
         rejected_us_.clear();
@@ -594,7 +606,11 @@ void NdtMission::runPhase(const Health &h) {
       if (static_cast<int>(accepted_.size()) >= c_.samples_required) {
         const auto [lo, hi] = std::minmax_element(accepted_.begin(), accepted_.end(),
                                                   [](const GaugeReading &x, const GaugeReading &y) { return x.thickness < y.thickness; });
-        if (hi->thickness - lo->thickness <= c_.thickness_tolerance_mm) {
+        // While the band widens, the window's force RMSE about F_D must be within it.
+        const double band = settledBand(in_measure);
+        const bool settled = !std::isfinite(band) || in_measure < c_.settled_wait_s ||
+                             forceStats(forces_, accepted_.front().time_us, now, c_.force_setpoint_n).rmse <= band;
+        if (hi->thickness - lo->thickness <= c_.thickness_tolerance_mm && settled) {
           emitRecord(true, Reason::None);
           ++status_.cycles_ok;
           final_leg_ = true;

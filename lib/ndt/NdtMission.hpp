@@ -21,7 +21,10 @@
 //          `window_s` seconds are ≥ samples_required and agree within thickness_tolerance_mm. With
 //          settled_band_n > 0 the window holds a settled force only: for the first settled_wait_s
 //          of MEASURE a force sample farther than that from F_D drops the samples accepted so far
-//          (the window starts again); then only force_tolerance_n counts (gusts). Timeout:
+//          (the window starts again); then until measure_timeout_s a window completes only with
+//          its force RMSE about F_D within a band that widens from settled_band_n to
+//          force_tolerance_n (gusts: the force never settles that well, and the better windows
+//          are taken first). Timeout:
 //          a re-seat (the force ramps down by reseat_drop_n and back up, phase CONTACT) up to
 //          `reseats` times, then NO_READING.
 // RETRACT  MODE_RETRACT to the latched pose: the arm ramps the force down and backs off.
@@ -94,7 +97,8 @@ struct Config {
   int samples_required{5};
   double window_s{2.0};                 // [s]
   double settled_band_n{0.0};           // |λ − F_D| beyond this restarts the window (0: off) [N]
-  double settled_wait_s{5.0};           // ... during this long after MEASURE begins [s]
+  double settled_wait_s{5.0};           // ... during this long after MEASURE begins; then until measure_timeout_s
+                                        // the window's force RMSE must be within the band widening to force_tolerance_n [s]
   double thickness_tolerance_mm{0.1};   // max − min of the window's samples [mm]
   int min_echoes{1};
   double measure_timeout_s{10.0};      // [s] then a re-seat
@@ -294,6 +298,7 @@ class NdtMission {
   void updateStillness();
   bool released() const;
   double stillSince(uint64_t since_us) const;  // still for this long, counted from since_us
+  double settledBand(double in_measure_s) const;  // the settled force band at this time in MEASURE (inf: none) [N]
 
   Config pending_;
   Config c_;  // the configuration of the current cycle

@@ -916,6 +916,39 @@ TEST(NdtMission, WithASettledBandAnUnsettledForceRestartsTheWindow) {
   EXPECT_GT(bounded.records[0].window_start_us, bounded.records[0].cycle_start_us);
 }
 
+TEST(NdtMission, AfterTheSettledWaitTheWindowsForceRmseMustBeWithinAWideningBand) {
+  // The force stays 0.25 N below F_D (a gust pushing the base off): never in the 0.15 N band.
+  // After the wait the band widens linearly to the 0.5 N tolerance at the measurement timeout,
+  // and a window completes only once its force RMSE (0.25 N) is within it: 2 + 8 * 0.10 / 0.35
+  // = 4.29 s into MEASURE, not at once when the wait ends (the window that starts then starts
+  // right after the last unsettled force, and in a gust it is no better).
+  Config c;
+  c.settled_band_n = 0.15;
+  c.settled_wait_s = 2.0;
+  c.measure_timeout_s = 10.0;
+  Harness h(c);
+  h.world.force_cap = kFd - 0.25;
+  reach(h, Phase::Measure);
+  const uint64_t measure_start = h.world.now;
+  ASSERT_TRUE(h.runUntilPhase(Phase::Retract, 12.0)) << h.logText();
+  ASSERT_EQ(h.records.size(), 1u);
+  const auto &r = h.records[0];
+  EXPECT_TRUE(r.ok);
+  const double done_s = 1e-6 * static_cast<double>(r.window_end_us - measure_start);
+  EXPECT_GE(done_s, 4.29 - 0.05);
+  EXPECT_LT(done_s, 4.29 + 0.3);
+  EXPECT_NEAR(r.force_rmse_n, 0.25, 0.01);
+  EXPECT_GE(1e-6 * static_cast<double>(r.window_start_us - measure_start), c.settled_wait_s - 0.05);
+  EXPECT_EQ(r.reseats, 0);
+  // Where the force sits within the band from the start, the wait and the widening change nothing.
+  Harness steady(c);
+  steady.world.force_cap = kFd - 0.1;
+  reach(steady, Phase::Measure);
+  const uint64_t steady_start = steady.world.now;
+  ASSERT_TRUE(steady.runUntilPhase(Phase::Retract, 12.0));
+  EXPECT_LT(1e-6 * static_cast<double>(steady.records.at(0).window_end_us - steady_start), 1.6);
+}
+
 TEST(NdtMission, MisalignedContactForceGivesTheAlignmentError) {
   Harness h;
   h.world.lateral = Eigen::Vector3d(0.0, std::tan(5.0 * M_PI / 180.0) * kFd, 0.0);

@@ -271,7 +271,7 @@ parameters:
       NDT_F_SETTLE_T:
         description:
           short: "Wait for a settled force"
-          long: "How long MEASURE waits for a window of settled force (NDT_F_SETTLE) before a looser window (NDT_F_TOL) counts: in gusts the force never settles that well. Below NDT_MEAS_TMO."
+          long: "How long MEASURE waits for a window of settled force (NDT_F_SETTLE restarts it). Then, until NDT_MEAS_TMO, a window completes only with its force RMSE about F_D within a band that widens linearly from NDT_F_SETTLE to NDT_F_TOL (in gusts the force never settles in the band; dropping the band at once took the window that starts right after the last unsettled force: SITL reference experiment in 5 m/s gusts, second window 0.326 N, widening 0.280 N). Below NDT_MEAS_TMO."
         type: float
         default: 5.0
         min: 0.0
