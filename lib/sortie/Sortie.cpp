@@ -52,10 +52,12 @@ Status validate(const SortieConfig &c) {
     return Status::failure("speeds, tolerances and timeouts must be finite and > 0");
   }
   if (!std::isfinite(c.entry_margin_m) || c.entry_margin_m < 0 || !std::isfinite(c.settle_time_s) || c.settle_time_s < 0 ||
-      !std::isfinite(c.rate_after_s) || c.rate_after_s < 0 || !std::isfinite(c.wind_sustain_s) || c.wind_sustain_s < 0) {
+      !std::isfinite(c.rate_after_s) || c.rate_after_s < 0 || !std::isfinite(c.wind_sustain_s) || c.wind_sustain_s < 0 ||
+      !std::isfinite(c.lull_wind_m_s) || c.lull_wind_m_s < 0 || !std::isfinite(c.lull_wait_s) || c.lull_wait_s < 0) {
     return Status::failure("margins and times must be finite and >= 0");
   }
   if (c.request_tries < 1) return Status::failure("request tries must be >= 1");
+  if (c.defer_max < 0) return Status::failure("deferrals per point must be >= 0");
   return Status::success();
 }
 
@@ -226,6 +228,11 @@ Status Sortie::start(const InspectionPlan &plan, const SortieConfig &config, con
   }
   cursor_ = 0;
   tries_ = 0;
+  deferrals_ = 0;
+  tries_by_point_.assign(n, 0);
+  deferred_.assign(n, 0);
+  failed_in_wind_.assign(n, false);
+  lull_wait_since_ = NAN;
   at_point_.reset();
   in_offboard_ = false;
   abort_requested_ = false;
@@ -254,7 +261,7 @@ void Sortie::enter(SortiePhase phase, SortieOutput &out, const std::string &why)
   if (phase == SortiePhase::Idle || phase == SortiePhase::Done || phase == SortiePhase::PilotControl) return;
   std::string text = "sortie: ";
   if (phase == SortiePhase::Transit || phase == SortiePhase::Settle || phase == SortiePhase::Measure) {
-    text += "point " + std::to_string(cursor_ + 1) + "/" + std::to_string(order_.size()) + " " +
+    text += "point " + std::to_string(std::min(pointsDone() + 1, pointCount())) + "/" + std::to_string(pointCount()) + " " +
             plan_.points[pointIndex()].id + ": ";
   }
   text += toString(phase);
@@ -302,7 +309,11 @@ void Sortie::goToPoint(const SortieInput &in, SortieOutput &out) {
     return;
   }
   const size_t i = order_[cursor_];
-  const auto leg = legBetween(at_point_ ? hold_ : here(in), at_point_, standoffs_[i], i, false);
+  // A deferred point comes back at its next re-seat offset.
+  const Waypoint target = tries_by_point_[i] > 0
+                              ? standoffPose(plan_.points[i], config_, reseatAlong(tries_by_point_[i], plan_.flight.reseat_offset_m))
+                              : standoffs_[i];
+  const auto leg = legBetween(at_point_ ? hold_ : here(in), at_point_, target, i, false);
   if (!leg) {  // planned at start from the same poses: only a re-seat offset could change it
     PointLog &pl = log_.points[i];
     pl.status = "skipped";
@@ -320,10 +331,13 @@ void Sortie::goToPoint(const SortieInput &in, SortieOutput &out) {
   route_ = route;
   route_start_ = t(in);
   point_leave_ = t(in);
-  tries_ = 0;
+  tries_ = tries_by_point_[i];
   cycle_first_start_ = NAN;
-  at_ = standoffs_[i];
-  enter(SortiePhase::Transit, out, fmt("%.1f m, %.0f s", route_.length(), route_.duration()));
+  measure_before_s_ = log_.points[i].measure_s;
+  lull_wait_since_ = NAN;
+  at_ = target;
+  enter(SortiePhase::Transit, out, fmt("%.1f m, %.0f s", route_.length(), route_.duration()) +
+                                       (deferred_[i] > 0 ? std::string(", deferred retry") : std::string()));
 }
 
 void Sortie::startReturn(const SortieInput &in, SortieOutput &out, const std::string &reason) {
@@ -369,7 +383,8 @@ void Sortie::cycleFailed(const SortieInput &in, SortieOutput &out, const std::st
   const size_t i = pointIndex();
   PointLog &pl = log_.points[i];
   pl.reason = pending_return_.empty() ? reason : pending_return_;
-  pl.measure_s = t(in) - cycle_first_start_;
+  pl.measure_s = measure_before_s_ + t(in) - cycle_first_start_;
+  failed_in_wind_[i] = windy(in);
   if (reason == "pilot_abort") {  // the pilot's NDT switch: the pilot wins
     pl.status = "skipped";
     ++cursor_;
@@ -383,7 +398,22 @@ void Sortie::cycleFailed(const SortieInput &in, SortieOutput &out, const std::st
     startReturn(in, out, pending_return_.empty() ? reason : pending_return_);
     return;
   }
+  // Failed in wind with tries left and other points to do: come back after them (the gust may
+  // have passed) rather than try again into it now.
+  if (tries_ < plan_.flight.max_tries && failed_in_wind_[i] && deferred_[i] < config_.defer_max && cursor_ + 1 < order_.size()) {
+    pl.status = "skipped";  // for now: what the report says if the sortie ends before the retry
+    ++deferred_[i];
+    ++deferrals_;
+    order_.push_back(i);
+    info(out, plan_.points[i].id + ": try " + std::to_string(tries_) + " failed (" + reason +
+                  fmt(") in %.1f m/s of wind: deferred to after the other points", in.wind_m_s),
+         true);
+    ++cursor_;
+    goToPoint(in, out);
+    return;
+  }
   if (tries_ < plan_.flight.max_tries) {
+    lull_wait_since_ = NAN;
     const double along = reseatAlong(tries_, plan_.flight.reseat_offset_m);
     at_ = standoffPose(plan_.points[i], config_, along);
     Waypoint to = at_;
@@ -400,6 +430,28 @@ void Sortie::cycleFailed(const SortieInput &in, SortieOutput &out, const std::st
   info(out, plan_.points[i].id + ": skipped after " + std::to_string(tries_) + " tries (" + reason + ")", true);
   ++cursor_;
   goToPoint(in, out);
+}
+
+bool Sortie::waitForLull(const SortieInput &in, SortieOutput &out) {
+  const size_t i = pointIndex();
+  if (!failed_in_wind_[i] || config_.lull_wait_s <= 0.0) return false;
+  const double now = t(in);
+  if (!windy(in)) {
+    if (std::isfinite(lull_wait_since_)) info(out, plan_.points[i].id + fmt(": lull (%.1f m/s) after %.0f s", in.wind_m_s, now - lull_wait_since_));
+    failed_in_wind_[i] = false;
+    return false;
+  }
+  if (std::isnan(lull_wait_since_)) {
+    lull_wait_since_ = now;
+    info(out, plan_.points[i].id + fmt(": failed in wind, %.1f m/s now: waiting up to %.0f s for a lull below %.1f m/s", in.wind_m_s,
+                                       config_.lull_wait_s, config_.lull_wind_m_s));
+  }
+  // Waiting longer must leave the time and battery for the cycle and the way home.
+  const bool out_of_time = earlyReturnReason(in, cycleEstimate(), return_s_[i]).has_value();
+  if (now - lull_wait_since_ < config_.lull_wait_s && !out_of_time) return true;
+  info(out, plan_.points[i].id + fmt(": no lull in %.0f s (%.1f m/s): trying anyway", now - lull_wait_since_, in.wind_m_s), true);
+  failed_in_wind_[i] = false;
+  return false;
 }
 
 SortieOutput Sortie::step(const SortieInput &in) {
@@ -523,15 +575,17 @@ SortieOutput Sortie::step(const SortieInput &in) {
         settled_since_ = now;
       }
       const bool settled = std::isfinite(settled_since_) && now - settled_since_ >= config_.settle_time_s;
+      if ((settled || now - routeEnd() >= config_.settle_timeout_s) && waitForLull(in, out)) break;
       if (settled || now - routeEnd() >= config_.settle_timeout_s) {
         if (!settled) info(out, plan_.points[pointIndex()].id + ": not settled, the cycle starts anyway", true);
         const size_t i = pointIndex();
         ++tries_;
         PointLog &pl = log_.points[i];
         pl.tries = tries_;
+        tries_by_point_[i] = tries_;
         if (std::isnan(cycle_first_start_)) {
           cycle_first_start_ = now;
-          pl.flight_s = now - point_leave_;
+          pl.flight_s += now - point_leave_;  // a deferred point adds its second flight
         }
         cycle_start_ = now;
         out.ndt = NdtRequest{NdtRequest::Kind::Start, static_cast<uint32_t>(i), plan_.points[i].force_n};
@@ -567,7 +621,7 @@ SortieOutput Sortie::step(const SortieInput &in) {
           PointLog &pl = log_.points[i];
           pl.status = "measured";
           pl.reason.clear();
-          pl.measure_s = now - cycle_first_start_;
+          pl.measure_s = measure_before_s_ + now - cycle_first_start_;
           info(out, plan_.points[i].id + fmt(": measured (flight %.1f s, measurement %.1f s)", pl.flight_s, pl.measure_s));
           ++cursor_;
           if (!pending_return_.empty()) {

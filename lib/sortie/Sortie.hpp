@@ -10,7 +10,16 @@
 //        -> SETTLE (still at the standoff pose) -> MEASURE (one NDT cycle, until it is idle again
 //        with the arm home: the vehicle never moves while the probe may touch; a failure retries
 //        from a standoff offset along the surface by reseat_offset, skipped after max_tries)
+//     -> the points deferred in wind, once more (see below)
 //     -> RETURN (to above home) -> LAND -> DONE
+//
+// Wind (when lull_wind_m_s > 0 and an estimate is given), as a crew does it: a try that fails
+// while the estimate is at or above lull_wind_m_s is not retried into the same wind at once; the
+// point goes to the end of the list (at most defer_max times), keeps its tries, and is retried
+// with its next re-seat offset after the other points, when the gust may have passed. Before a
+// retry of a point that failed in wind the vehicle waits at the standoff pose for a lull (the
+// estimate below lull_wind_m_s), at most lull_wait_s and never beyond the time budget or the
+// battery reserve; then it tries anyway.
 //
 // Standoff pose: facing the point's normal (the probe axis along −normal), the probe tip at the
 // arm's home `standoff` in front of the point. Entry pose: the standoff pose backed off along the
@@ -27,6 +36,7 @@
 // and the vehicle is the pilot's (or the failsafe's). A pilot abort of a cycle (NDT switch) ends
 // the sortie too and asks the commander to hold.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <optional>
@@ -68,6 +78,9 @@ struct SortieConfig {
   double land_speed_m_s{0.5};       // for the time to land [m/s]
   double rate_after_s{20.0};        // the battery rate counts after this long in flight [s]
   double wind_sustain_s{10.0};      // the wind above the plan's max_wind this long ends the sortie (one gust does not) [s]
+  double lull_wind_m_s{0.0};        // a wind estimate below this is a lull; a try failed at or above it is deferred (0: off) [m/s]
+  int defer_max{1};                 // times a point may be deferred to the end of the list
+  double lull_wait_s{0.0};          // before retrying a point that failed in wind, wait this long at most for a lull [s]
 };
 // Success, or what is wrong.
 Status validate(const SortieConfig &config);
@@ -137,7 +150,8 @@ class Sortie {
   bool active() const { return phase_ != SortiePhase::Idle && phase_ != SortiePhase::Done && phase_ != SortiePhase::PilotControl; }
   SortiePhase phase() const { return phase_; }
   size_t pointIndex() const { return order_.empty() ? 0 : order_[std::min(cursor_, order_.size() - 1)]; }
-  size_t pointsDone() const { return cursor_; }
+  // Points finished (measured or skipped for good), counted once however often deferred.
+  size_t pointsDone() const { return cursor_ - std::min(cursor_, deferrals_); }
   size_t pointCount() const { return plan_.points.size(); }
   int tries() const { return tries_; }
   const SortieLog &log() const { return log_; }
@@ -156,8 +170,13 @@ class Sortie {
   void finish(const SortieInput &in, SortieOutput &out, const std::string &reason);
   void cycleFailed(const SortieInput &in, SortieOutput &out, const std::string &reason);
   void setSub(Sub sub, const SortieInput &in);
+  // At the standoff pose of a point whose last try failed in wind: true while waiting for a lull.
+  bool waitForLull(const SortieInput &in, SortieOutput &out);
   // Why the sortie must go home now, if it must, given `extra_s` more seconds of work and then
   // `return_s` to get home and land.
+  bool windy(const SortieInput &in) const {
+    return config_.lull_wind_m_s > 0.0 && std::isfinite(in.wind_m_s) && in.wind_m_s >= config_.lull_wind_m_s;
+  }
   std::optional<std::string> earlyReturnReason(const SortieInput &in, double extra_s, double return_s) const;
   double cycleEstimate() const;  // one NDT cycle [s]
   double routeEnd() const { return route_start_ + route_.duration(); }
@@ -192,6 +211,12 @@ class Sortie {
   int request_count_{0};
   double settled_since_{NAN};
   int tries_{0};
+  size_t deferrals_{0};              // entries appended to order_ by a deferral
+  std::vector<int> tries_by_point_;  // tries so far (a deferred point keeps them)
+  std::vector<int> deferred_;        // times each point was deferred
+  std::vector<bool> failed_in_wind_; // the point's last try failed in wind: wait for a lull first
+  double lull_wait_since_{NAN};      // waiting at the standoff pose for a lull since [s]
+  double measure_before_s_{0};       // the point's measurement time before this visit [s]
   double point_leave_{0}, cycle_first_start_{NAN};
   std::optional<SortieInput::CycleEnd> cycle_result_;  // the record is out, the cycle not yet idle
   std::string pending_return_;  // a return waits for the cycle under way to end

@@ -43,7 +43,10 @@ struct FakeWorld {
   std::function<bool(size_t point, int attempt)> cycleOk = [](size_t, int) { return true; };
   std::function<void(FakeWorld &)> each;  // after every step
   std::map<size_t, int> attempts;
+  SortieConfig cfg{config()};
   std::vector<Vector3d> start_positions;  // where each cycle started
+  std::vector<double> start_times;        // when
+  std::vector<size_t> start_points;       // on which point
   std::vector<RouteSetpoint> setpoints;
   std::vector<SortiePhase> phases;
   bool aborted{false};
@@ -60,7 +63,7 @@ struct FakeWorld {
     in.battery = 1.0;
     in.nav = NavMode::Position;
   }
-  Status start(const InspectionPlan &plan) { return sortie.start(plan, config(), in, "2026-12-16T10:00:00Z"); }
+  Status start(const InspectionPlan &plan) { return sortie.start(plan, cfg, in, "2026-12-16T10:00:00Z"); }
 
   void run(double seconds) {
     const double end = t + seconds;
@@ -78,6 +81,8 @@ struct FakeWorld {
           cycle_point = out.ndt->point;
           cycle_end = t + cycle_s;
           start_positions.push_back(in.position);
+          start_times.push_back(t);
+          start_points.push_back(cycle_point);
         } else if (out.ndt->kind == NdtRequest::Kind::Abort && in.ndt_active) {
           aborted = true;
           cycle_end = t + 2.0;  // the retract
@@ -437,4 +442,142 @@ TEST(SortieRun, AShellAbortAbortsTheCycleThenGoesHomeAndLands) {
     EXPECT_EQ(log.points[i].status, "not_reached");
     EXPECT_EQ(log.points[i].reason, "aborted");
   }
+}
+
+// Wind, as a crew handles it (SortieConfig::lull_wind_m_s, defer_max, lull_wait_s).
+SortieConfig windAware(double lull_wait_s) {
+  SortieConfig c = config();
+  c.lull_wind_m_s = 3.0;
+  c.defer_max = 1;
+  c.lull_wait_s = lull_wait_s;
+  return c;
+}
+
+TEST(SortieWind, ATryFailedInWindIsDeferredToAfterTheOtherPointsAndRetriedAtItsNextReseatOffset) {
+  const InspectionPlan plan = examplePlan();
+  for (const bool aware : {true, false}) {
+    FakeWorld w;
+    if (aware) w.cfg = windAware(0.0);
+    // A 5 m/s gust over the first 200 s (the first points); point 2's first try fails in it.
+    w.each = [](FakeWorld &f) { f.in.wind_m_s = f.t < 200.0 ? 5.0 : 1.0; };
+    w.cycleOk = [](size_t point, int attempt) { return !(point == 2 && attempt == 0); };
+    ASSERT_TRUE(w.start(plan));
+    w.run(2500);
+    ASSERT_TRUE(w.finished);
+    const SortieLog &log = w.sortie.log();
+    EXPECT_EQ(log.end_reason, "complete");
+    EXPECT_EQ(log.points[2].status, "measured");
+    EXPECT_EQ(log.points[2].tries, 2);
+    ASSERT_EQ(w.start_points.size(), 11u);
+    if (!aware) {
+      EXPECT_EQ(w.start_points[3], 2u);  // retried at once, into the gust
+      EXPECT_LT(w.start_times[3], 200.0);
+      continue;
+    }
+    // Deferred: the other points first, then point 2 once more, after the gust, at +1 cm.
+    const std::vector<size_t> order = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 2};
+    EXPECT_EQ(w.start_points, order);
+    EXPECT_GT(w.start_times.back(), 200.0);
+    const Vector3d offset = w.start_positions.back() - w.start_positions[2];
+    EXPECT_NEAR(offset.norm(), plan.flight.reseat_offset_m, 1e-6);
+    EXPECT_NEAR(offset.dot(plan.points[2].normal), 0.0, 1e-9);  // along the surface
+    EXPECT_EQ(w.sortie.pointsDone(), 10u);                      // counted once
+    EXPECT_EQ(w.moved_while_active, 0.0);
+    // Its time: both flights to it and both measurements (33 s each, the cycle until the arm is home).
+    EXPECT_NEAR(log.points[2].measure_s, 66.0, 0.2);
+    EXPECT_GT(log.points[2].flight_s, log.points[3].flight_s);
+  }
+}
+
+TEST(SortieWind, ADeferredPointTheSortieNeverCameBackToIsSkippedWithItsReason) {
+  const InspectionPlan plan = examplePlan();
+  FakeWorld w;
+  w.cfg = windAware(0.0);
+  w.each = [](FakeWorld &f) {
+    f.in.wind_m_s = 5.0;
+    if (f.sortie.pointsDone() == 5) f.sortie.abort();
+  };
+  w.cycleOk = [](size_t point, int) { return point != 1; };
+  ASSERT_TRUE(w.start(plan));
+  w.run(2500);
+  ASSERT_TRUE(w.finished);
+  const SortieLog &log = w.sortie.log();
+  EXPECT_EQ(log.end_reason, "aborted");
+  EXPECT_EQ(log.points[1].status, "skipped");
+  EXPECT_EQ(log.points[1].reason, "no_reading");
+  EXPECT_EQ(log.points[1].tries, 1);
+}
+
+TEST(SortieWind, BeforeRetryingAPointThatFailedInWindItWaitsForALullAtMostLullWait) {
+  const InspectionPlan plan = examplePlan();
+  // The last point (nothing to defer it behind) fails in 5 m/s; the wind drops 20 s after that
+  // try ended, or never.
+  for (const bool lull : {true, false}) {
+    FakeWorld w;
+    w.cfg = windAware(40.0);
+    double failed_at = NAN;
+    w.each = [&](FakeWorld &f) {
+      if (std::isnan(failed_at) && f.start_points.size() == 10 && !f.in.ndt_active) failed_at = f.t;
+      f.in.wind_m_s = lull && std::isfinite(failed_at) && f.t >= failed_at + 20.0 ? 1.0 : 5.0;
+    };
+    w.cycleOk = [](size_t point, int attempt) { return !(point == 9 && attempt == 0); };
+    ASSERT_TRUE(w.start(plan));
+    w.run(2500);
+    ASSERT_TRUE(w.finished);
+    ASSERT_EQ(w.start_points.size(), 11u);
+    EXPECT_EQ(w.start_points.back(), 9u);
+    EXPECT_EQ(w.sortie.log().points[9].status, "measured");
+    const double gap = w.start_times.back() - failed_at;
+    if (lull) {
+      EXPECT_GE(gap, 20.0);  // not into the wind
+      EXPECT_LT(gap, 21.0);  // at the lull
+    } else {
+      EXPECT_GE(gap, 40.0 + config().settle_time_s);  // settled, waited lull_wait_s, then tried anyway
+      EXPECT_LT(gap, 47.0);
+    }
+  }
+  // Without the lull logic: straight back at it.
+  FakeWorld w;
+  double failed_at = NAN;
+  w.each = [&](FakeWorld &f) {
+    if (std::isnan(failed_at) && f.start_points.size() == 10 && !f.in.ndt_active) failed_at = f.t;
+    f.in.wind_m_s = 5.0;
+  };
+  w.cycleOk = [](size_t point, int attempt) { return !(point == 9 && attempt == 0); };
+  ASSERT_TRUE(w.start(plan));
+  w.run(2500);
+  ASSERT_EQ(w.start_points.size(), 11u);
+  EXPECT_LT(w.start_times.back() - failed_at, 10.0);
+}
+
+TEST(SortieWind, WaitingForALullNeverCrossesTheTimeBudget) {
+  InspectionPlan plan = examplePlan();
+  FakeWorld probe;  // the sortie's length when nothing fails
+  ASSERT_TRUE(probe.start(plan));
+  probe.run(2500);
+  const double nominal = probe.sortie.log().total_s;
+  // A budget with room for the retry's cycle but not for a 300 s wait.
+  plan.limits.time_budget_s = nominal + 80.0;
+  FakeWorld w;
+  w.cfg = windAware(300.0);
+  w.each = [](FakeWorld &f) { f.in.wind_m_s = 5.0; };
+  w.cycleOk = [](size_t point, int attempt) { return !(point == 9 && attempt == 0); };
+  ASSERT_TRUE(w.start(plan));
+  w.run(2500);
+  ASSERT_TRUE(w.finished);
+  EXPECT_LE(w.sortie.log().total_s, plan.limits.time_budget_s);
+  ASSERT_EQ(w.start_points.size(), 11u);  // it tried again, without waiting the whole 300 s
+  EXPECT_EQ(w.sortie.log().points[9].status, "measured");
+}
+
+TEST(SortieStart, LullSettingsOutOfRangeAreRefused) {
+  FakeWorld w;
+  w.cfg = windAware(-1.0);
+  EXPECT_FALSE(w.start(examplePlan()));
+  w.cfg = windAware(10.0);
+  w.cfg.defer_max = -1;
+  EXPECT_FALSE(w.start(examplePlan()));
+  w.cfg = windAware(10.0);
+  w.cfg.lull_wind_m_s = NAN;
+  EXPECT_FALSE(w.start(examplePlan()));
 }

@@ -279,6 +279,9 @@ Status NdtMissionModule::startSortie(const sortie::InspectionPlan &plan, hrt_abs
   c.tip_home_body_m = mount * home_tool_.translation();
   const Eigen::Vector3d probe = mount.linear() * home_tool_.linear().col(0);
   c.probe_yaw_rad = std::atan2(probe.y(), probe.x());
+  c.lull_wind_m_s = static_cast<double>(param_lull_wind_.get());
+  c.lull_wait_s = static_cast<double>(param_lull_wait_.get());
+  c.defer_max = param_defer_max_.get();
   const Status started = sortie_.start(plan, c, sortieInput(now), inspection::utcNow());
   if (!started) {
     OMNI_ERR("ndt_mission: sortie refused: %s", started.error().c_str());

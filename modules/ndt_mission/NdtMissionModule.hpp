@@ -220,6 +220,9 @@ class NdtMissionModule final : public platform::ModuleBase, public platform::Sch
   ParamFloat<params::NDT_PT_RAD> param_pt_rad_{this};
   ParamBool<params::NDT_REPORT_EN> param_report_en_{this};
   ParamFloat<params::NDT_PLAN_TMO> param_plan_tmo_{this};
+  ParamFloat<params::NDT_LULL_WIND> param_lull_wind_{this};
+  ParamFloat<params::NDT_LULL_WAIT> param_lull_wait_{this};
+  ParamInt<params::NDT_DEFER_MAX> param_defer_max_{this};
   // The arm's mounting pose (the vehicle description's VEH_ARM_*): tip and probe poses in NED.
   armmod::ArmGeometryParams arm_geometry_{this};
   ParamFloat<params::ARM_F_CONTACT> param_arm_f_contact_{this};  // the arm's contact flag threshold

@@ -393,6 +393,34 @@ parameters:
           long: "Append each record as one JSON line to <workdir>/inspection/report.jsonl (or ndt_mission start -r <file>)."
         type: bool
         default: true
+      NDT_LULL_WIND:
+        description:
+          short: "Sortie: lull wind speed"
+          long: "Sortie: a wind estimate (topic wind) below this is a lull. A try that fails at or above it is not retried into the same wind at once: the point is deferred to after the other points (NDT_DEFER_MAX), keeps its tries and comes back at its next re-seat offset, and before that retry the vehicle waits at the standoff pose for a lull (NDT_LULL_WAIT). 0 = off (retry in place at once)."
+        type: float
+        default: 3.0
+        min: 0.0
+        max: 30.0
+        unit: 'm/s'
+        decimal: 2
+      NDT_LULL_WAIT:
+        description:
+          short: "Sortie: wait for a lull"
+          long: "Sortie: before retrying a point whose last try failed in wind (NDT_LULL_WIND), wait at most this long at the standoff pose for a lull, never beyond the plan's time budget or battery reserve; then try anyway. 0 = do not wait."
+        type: float
+        default: 30.0
+        min: 0.0
+        max: 600.0
+        unit: 's'
+        decimal: 1
+      NDT_DEFER_MAX:
+        description:
+          short: "Sortie: deferrals per point"
+          long: "Sortie: how often a point whose try failed in wind (NDT_LULL_WIND) may be sent to the end of the list; 0 = retry in place."
+        type: int32
+        default: 1
+        min: 0
+        max: 5
       NDT_PLAN_TMO:
         description:
           short: "Plan upload timeout"
