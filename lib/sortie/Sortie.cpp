@@ -261,8 +261,9 @@ void Sortie::enter(SortiePhase phase, SortieOutput &out, const std::string &why)
   if (phase == SortiePhase::Idle || phase == SortiePhase::Done || phase == SortiePhase::PilotControl) return;
   std::string text = "sortie: ";
   if (phase == SortiePhase::Transit || phase == SortiePhase::Settle || phase == SortiePhase::Measure) {
-    text += "point " + std::to_string(std::min(pointsDone() + 1, pointCount())) + "/" + std::to_string(pointCount()) + " " +
-            plan_.points[pointIndex()].id + ": ";
+    // Its place in the order (a deferred point keeps the one it had).
+    const size_t place = static_cast<size_t>(std::find(order_.begin(), order_.end(), pointIndex()) - order_.begin());
+    text += "point " + std::to_string(place + 1) + "/" + std::to_string(pointCount()) + " " + plan_.points[pointIndex()].id + ": ";
   }
   text += toString(phase);
   if (!why.empty()) text += " (" + why + ")";

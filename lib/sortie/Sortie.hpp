@@ -14,12 +14,12 @@
 //     -> RETURN (to above home) -> LAND -> DONE
 //
 // Wind (when lull_wind_m_s > 0 and an estimate is given), as a crew does it: a try that fails
-// while the estimate is at or above lull_wind_m_s is not retried into the same wind at once; the
-// point goes to the end of the list (at most defer_max times), keeps its tries, and is retried
-// with its next re-seat offset after the other points, when the gust may have passed. Before a
-// retry of a point that failed in wind the vehicle waits at the standoff pose for a lull (the
-// estimate below lull_wind_m_s), at most lull_wait_s and never beyond the time budget or the
-// battery reserve; then it tries anyway.
+// while the estimate is at or above lull_wind_m_s is not retried into the same gust at once.
+// Before the retry of a point that failed in wind the vehicle waits at the standoff pose for a
+// lull (the estimate below lull_wind_m_s), at most lull_wait_s and never beyond the time budget or
+// the battery reserve; then it tries anyway. With defer_max > 0 the point first goes to the end of
+// the list (at most defer_max times), keeps its tries, and is retried at its next re-seat offset
+// after the other points, when the gust may have passed.
 //
 // Standoff pose: facing the point's normal (the probe axis along −normal), the probe tip at the
 // arm's home `standoff` in front of the point. Entry pose: the standoff pose backed off along the
@@ -79,7 +79,7 @@ struct SortieConfig {
   double rate_after_s{20.0};        // the battery rate counts after this long in flight [s]
   double wind_sustain_s{10.0};      // the wind above the plan's max_wind this long ends the sortie (one gust does not) [s]
   double lull_wind_m_s{0.0};        // a wind estimate below this is a lull; a try failed at or above it is deferred (0: off) [m/s]
-  int defer_max{1};                 // times a point may be deferred to the end of the list
+  int defer_max{0};                 // times a point may be deferred to the end of the list (0: retry in place)
   double lull_wait_s{0.0};          // before retrying a point that failed in wind, wait this long at most for a lull [s]
 };
 // Success, or what is wrong.

@@ -445,10 +445,10 @@ TEST(SortieRun, AShellAbortAbortsTheCycleThenGoesHomeAndLands) {
 }
 
 // Wind, as a crew handles it (SortieConfig::lull_wind_m_s, defer_max, lull_wait_s).
-SortieConfig windAware(double lull_wait_s) {
+SortieConfig windAware(double lull_wait_s, int defer_max = 1) {
   SortieConfig c = config();
   c.lull_wind_m_s = 3.0;
-  c.defer_max = 1;
+  c.defer_max = defer_max;
   c.lull_wait_s = lull_wait_s;
   return c;
 }
@@ -510,24 +510,24 @@ TEST(SortieWind, ADeferredPointTheSortieNeverCameBackToIsSkippedWithItsReason) {
 
 TEST(SortieWind, BeforeRetryingAPointThatFailedInWindItWaitsForALullAtMostLullWait) {
   const InspectionPlan plan = examplePlan();
-  // The last point (nothing to defer it behind) fails in 5 m/s; the wind drops 20 s after that
-  // try ended, or never.
+  // Point 4's first try fails in 5 m/s; the wind drops 20 s after that try ended, or never. As
+  // configured by default (no deferral) the retry is in place, after the wait.
   for (const bool lull : {true, false}) {
     FakeWorld w;
-    w.cfg = windAware(40.0);
+    w.cfg = windAware(40.0, 0);
     double failed_at = NAN;
     w.each = [&](FakeWorld &f) {
-      if (std::isnan(failed_at) && f.start_points.size() == 10 && !f.in.ndt_active) failed_at = f.t;
+      if (std::isnan(failed_at) && f.start_points.size() == 5 && !f.in.ndt_active) failed_at = f.t;
       f.in.wind_m_s = lull && std::isfinite(failed_at) && f.t >= failed_at + 20.0 ? 1.0 : 5.0;
     };
-    w.cycleOk = [](size_t point, int attempt) { return !(point == 9 && attempt == 0); };
+    w.cycleOk = [](size_t point, int attempt) { return !(point == 4 && attempt == 0); };
     ASSERT_TRUE(w.start(plan));
     w.run(2500);
     ASSERT_TRUE(w.finished);
     ASSERT_EQ(w.start_points.size(), 11u);
-    EXPECT_EQ(w.start_points.back(), 9u);
-    EXPECT_EQ(w.sortie.log().points[9].status, "measured");
-    const double gap = w.start_times.back() - failed_at;
+    EXPECT_EQ(w.start_points[5], 4u);  // in place
+    EXPECT_EQ(w.sortie.log().points[4].status, "measured");
+    const double gap = w.start_times[5] - failed_at;
     if (lull) {
       EXPECT_GE(gap, 20.0);  // not into the wind
       EXPECT_LT(gap, 21.0);  // at the lull
@@ -535,19 +535,21 @@ TEST(SortieWind, BeforeRetryingAPointThatFailedInWindItWaitsForALullAtMostLullWa
       EXPECT_GE(gap, 40.0 + config().settle_time_s);  // settled, waited lull_wait_s, then tried anyway
       EXPECT_LT(gap, 47.0);
     }
+    // The re-seat offset as without wind.
+    EXPECT_NEAR((w.start_positions[5] - w.start_positions[4]).norm(), plan.flight.reseat_offset_m, 1e-6);
   }
   // Without the lull logic: straight back at it.
   FakeWorld w;
   double failed_at = NAN;
   w.each = [&](FakeWorld &f) {
-    if (std::isnan(failed_at) && f.start_points.size() == 10 && !f.in.ndt_active) failed_at = f.t;
+    if (std::isnan(failed_at) && f.start_points.size() == 5 && !f.in.ndt_active) failed_at = f.t;
     f.in.wind_m_s = 5.0;
   };
-  w.cycleOk = [](size_t point, int attempt) { return !(point == 9 && attempt == 0); };
+  w.cycleOk = [](size_t point, int attempt) { return !(point == 4 && attempt == 0); };
   ASSERT_TRUE(w.start(plan));
   w.run(2500);
   ASSERT_EQ(w.start_points.size(), 11u);
-  EXPECT_LT(w.start_times.back() - failed_at, 10.0);
+  EXPECT_LT(w.start_times[5] - failed_at, 10.0);
 }
 
 TEST(SortieWind, WaitingForALullNeverCrossesTheTimeBudget) {
@@ -559,7 +561,7 @@ TEST(SortieWind, WaitingForALullNeverCrossesTheTimeBudget) {
   // A budget with room for the retry's cycle but not for a 300 s wait.
   plan.limits.time_budget_s = nominal + 80.0;
   FakeWorld w;
-  w.cfg = windAware(300.0);
+  w.cfg = windAware(300.0, 0);
   w.each = [](FakeWorld &f) { f.in.wind_m_s = 5.0; };
   w.cycleOk = [](size_t point, int attempt) { return !(point == 9 && attempt == 0); };
   ASSERT_TRUE(w.start(plan));

@@ -396,7 +396,7 @@ parameters:
       NDT_LULL_WIND:
         description:
           short: "Sortie: lull wind speed"
-          long: "Sortie: a wind estimate (topic wind) below this is a lull. A try that fails at or above it is not retried into the same wind at once: the point is deferred to after the other points (NDT_DEFER_MAX), keeps its tries and comes back at its next re-seat offset, and before that retry the vehicle waits at the standoff pose for a lull (NDT_LULL_WAIT). 0 = off (retry in place at once)."
+          long: "Sortie: a wind estimate (topic wind) below this is a lull. A try that fails at or above it is not retried into the same gust at once: the vehicle waits at the standoff pose for a lull (NDT_LULL_WAIT) before the retry at the next re-seat offset (with NDT_DEFER_MAX > 0 the point is first deferred to after the other points). SITL 5 m/s gust over 400 s of the sortie: off 9/10 in 601 s, on 10/10 in 663 s. 0 = off (retry at once)."
         type: float
         default: 3.0
         min: 0.0
@@ -416,9 +416,9 @@ parameters:
       NDT_DEFER_MAX:
         description:
           short: "Sortie: deferrals per point"
-          long: "Sortie: how often a point whose try failed in wind (NDT_LULL_WIND) may be sent to the end of the list; 0 = retry in place."
+          long: "Sortie: how often a point whose try failed in wind (NDT_LULL_WIND) may be sent to the end of the list, to come back after the other points at its next re-seat offset (the gust may have passed by then); 0 = retry in place after the lull wait. Off by default: in the SITL 5 m/s gust it cost time and readings (with NDT_LULL_WAIT 30 s: 9/10 in 854 s; without: 6/10 in 774 s; in place: 10/10 in 663 s) because the gust outlasted the first pass."
         type: int32
-        default: 1
+        default: 0
         min: 0
         max: 5
       NDT_PLAN_TMO:
