@@ -406,11 +406,12 @@ TEST(Sortie, FiveMetrePerSecondGustsEveryFailureItsReasonNeverAValue) {
   valid = r["summary"]["measured"].get<int>();
   std::printf("gusts: %d/10 measured, end %s, %.0f s\n", valid, r["sortie"]["end_reason"].get<std::string>().c_str(),
               r["sortie"]["total_s"].get<double>());
-  // Issue 12 asks >= 9/10. Measured 8/10 (with the settled-force window too, 621 s): the points
-  // fail in the contact (force_limit when the gust pushes the base into the wall, base_drift),
-  // not in the sortie. Held at the measured figure so that a regression shows.
+  // Issue 12: >= 9/10. Tries fail in the contact (force_limit when the gust pushes the base into
+  // the wall, base_drift, contact_lost); a try failed in wind is retried after a wait for a lull
+  // (NDT_LULL_WIND, NDT_LULL_WAIT): measured 10/10 in 663 s, six points on their second try
+  // (without the wait 9/10 in 601 s, one point skipped after three tries).
   if (!env) {
-    EXPECT_GE(valid, 8);
+    EXPECT_GE(valid, 9);
   }
   for (const auto &pt : r["points"]) {
     if (pt["status"] != "measured") {
