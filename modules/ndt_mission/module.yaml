@@ -261,7 +261,7 @@ parameters:
       NDT_F_SETTLE:
         description:
           short: "Settled force band of the window"
-          long: "For the first NDT_F_SETTLE_T of MEASURE a contact force farther than this from F_D drops the samples accepted so far: the measurement window starts again, so that it holds a settled force only (the window is decided as it runs, never trimmed afterwards); after that only NDT_F_TOL counts. SITL calm sortie, worst window force RMSE: 0 (off) 0.120 N, 0.15 N 0.081 N. 0 = off."
+          long: "For the first NDT_F_SETTLE_T of MEASURE a contact force farther than this from F_D drops the samples accepted so far: the measurement window starts again, so that it holds a settled force only (the window is decided as it runs, never trimmed afterwards); after that, until NDT_MEAS_TMO, the window's force RMSE must be within a band widening to NDT_F_TOL (NDT_F_SETTLE_T). SITL calm sortie, worst window force RMSE: 0 (off) 0.120 N, 0.15 N 0.081 N. 0 = off."
         type: float
         default: 0.15
         min: 0.0
