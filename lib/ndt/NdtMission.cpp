@@ -65,7 +65,7 @@ omnindt::Status validate(const Config &c) {
   using omnindt::Status;  // ndt::Status is the mission's status
   const double values[] = {c.stale_timeout_s, c.home_timeout_s, c.still_speed_m_s, c.settle_time_s, c.prime_duration_s, c.pump_timeout_s,
                            c.tare_timeout_s, c.touch_force_n, c.touch_time_s, c.approach_timeout_s, c.approach_distance_m,
-                           c.force_setpoint_n, c.force_rate_n_s, c.force_tolerance_n, c.seat_time_s, c.contact_timeout_s, c.window_s,
+                           c.force_setpoint_n, c.force_rate_n_s, c.force_tolerance_n, c.seat_time_s, c.contact_timeout_s, c.window_s, c.settled_band_n, c.settled_wait_s,
                            c.thickness_tolerance_mm, c.measure_timeout_s, c.reseat_drop_n, c.free_force_n, c.position_tolerance_m,
                            c.retract_timeout_s, c.force_max_n, c.loss_force_n, c.loss_time_s, c.drift_max_m, c.battery_min,
                            c.arm_hold_time_s, c.hover_speed_m_s, c.point_radius_m};
@@ -446,6 +446,17 @@ std::optional<Reason> NdtMission::abortCheck(const Health &h) {
   return std::nullopt;
 }
 
+double NdtMission::settledBand(double in_measure_s) const {
+  constexpr double kNone = std::numeric_limits<double>::infinity();
+  if (c_.settled_band_n <= 0.0 || c_.settled_band_n >= c_.force_tolerance_n) return kNone;
+  if (in_measure_s < c_.settled_wait_s) return c_.settled_band_n;
+  // Widening, not dropped at once (gusts: the force never settles in the band; the window that
+  // starts as the wait ends starts right after the last unsettled force, and no better).
+  const double widen_s = c_.measure_timeout_s - c_.settled_wait_s;
+  if (widen_s <= 0.0 || in_measure_s >= c_.measure_timeout_s) return kNone;
+  return c_.settled_band_n + (c_.force_tolerance_n - c_.settled_band_n) * (in_measure_s - c_.settled_wait_s) / widen_s;
+}
+
 double NdtMission::stillSince(uint64_t since_us) const { return std::min(still_for_s_, seconds(since_us, in_.now_us)); }
 
 bool NdtMission::released() const {
@@ -569,6 +580,13 @@ void NdtMission::runPhase(const Health &h) {
     }
     case Phase::Measure: {
       forces_.push_back({now, a.contact_force_n, in_.ft.force});
+      // An unsettled force: the window starts again (it is decided now, never trimmed afterwards).
+      const double in_measure = seconds(measure_start_us_, now);
+      if (c_.settled_band_n > 0.0 && in_measure < c_.settled_wait_s &&
+          !(std::abs(a.contact_force_n - c_.force_setpoint_n) <= c_.settled_band_n)) {
+        accepted_.clear();
+        rejected_us_.clear();
+      }
       const GaugeInput &g = in_.gauge;
       if (g.fresh) {
         const bool good = g.valid && std::isfinite(g.thickness) && g.thickness > 0.0 && std::isfinite(g.velocity) &&
@@ -588,7 +606,11 @@ void NdtMission::runPhase(const Health &h) {
       if (static_cast<int>(accepted_.size()) >= c_.samples_required) {
         const auto [lo, hi] = std::minmax_element(accepted_.begin(), accepted_.end(),
                                                   [](const GaugeReading &x, const GaugeReading &y) { return x.thickness < y.thickness; });
-        if (hi->thickness - lo->thickness <= c_.thickness_tolerance_mm) {
+        // While the band widens, the window's force RMSE about F_D must be within it.
+        const double band = settledBand(in_measure);
+        const bool settled = !std::isfinite(band) || in_measure < c_.settled_wait_s ||
+                             forceStats(forces_, accepted_.front().time_us, now, c_.force_setpoint_n).rmse <= band;
+        if (hi->thickness - lo->thickness <= c_.thickness_tolerance_mm && settled) {
           emitRecord(true, Reason::None);
           ++status_.cycles_ok;
           final_leg_ = true;

@@ -149,6 +149,8 @@ ndt::Config NdtMissionModule::buildConfig() const {
   c.contact_timeout_s = d(param_cont_tmo_.get());
   c.samples_required = param_meas_n_.get();
   c.window_s = d(param_meas_win_.get());
+  c.settled_band_n = d(param_f_settle_.get());
+  c.settled_wait_s = d(param_f_settle_t_.get());
   c.thickness_tolerance_mm = d(param_meas_tol_.get());
   c.min_echoes = param_echo_min_.get();
   c.measure_timeout_s = d(param_meas_tmo_.get());
@@ -277,6 +279,9 @@ Status NdtMissionModule::startSortie(const sortie::InspectionPlan &plan, hrt_abs
   c.tip_home_body_m = mount * home_tool_.translation();
   const Eigen::Vector3d probe = mount.linear() * home_tool_.linear().col(0);
   c.probe_yaw_rad = std::atan2(probe.y(), probe.x());
+  c.lull_wind_m_s = static_cast<double>(param_lull_wind_.get());
+  c.lull_wait_s = static_cast<double>(param_lull_wait_.get());
+  c.defer_max = param_defer_max_.get();
   const Status started = sortie_.start(plan, c, sortieInput(now), inspection::utcNow());
   if (!started) {
     OMNI_ERR("ndt_mission: sortie refused: %s", started.error().c_str());

@@ -258,6 +258,26 @@ parameters:
         max: 30.0
         unit: 's'
         decimal: 3
+      NDT_F_SETTLE:
+        description:
+          short: "Settled force band of the window"
+          long: "For the first NDT_F_SETTLE_T of MEASURE a contact force farther than this from F_D drops the samples accepted so far: the measurement window starts again, so that it holds a settled force only (the window is decided as it runs, never trimmed afterwards); after that, until NDT_MEAS_TMO, the window's force RMSE must be within a band widening to NDT_F_TOL (NDT_F_SETTLE_T). SITL calm sortie, worst window force RMSE: 0 (off) 0.120 N, 0.15 N 0.081 N. 0 = off."
+        type: float
+        default: 0.15
+        min: 0.0
+        max: 5.0
+        unit: 'N'
+        decimal: 3
+      NDT_F_SETTLE_T:
+        description:
+          short: "Wait for a settled force"
+          long: "How long MEASURE waits for a window of settled force (NDT_F_SETTLE restarts it). Then, until NDT_MEAS_TMO, a window completes only with its force RMSE about F_D within a band that widens linearly from NDT_F_SETTLE to NDT_F_TOL (in gusts the force never settles in the band; dropping the band at once took the window that starts right after the last unsettled force: SITL reference experiment in 5 m/s gusts, second window 0.326 N, widening 0.280 N). Below NDT_MEAS_TMO."
+        type: float
+        default: 5.0
+        min: 0.0
+        max: 120.0
+        unit: 's'
+        decimal: 3
       NDT_MEAS_TOL:
         description:
           short: "Sample agreement"
@@ -373,6 +393,34 @@ parameters:
           long: "Append each record as one JSON line to <workdir>/inspection/report.jsonl (or ndt_mission start -r <file>)."
         type: bool
         default: true
+      NDT_LULL_WIND:
+        description:
+          short: "Sortie: lull wind speed"
+          long: "Sortie: a wind estimate (topic wind) below this is a lull. A try that fails at or above it is not retried into the same gust at once: the vehicle waits at the standoff pose for a lull (NDT_LULL_WAIT) before the retry at the next re-seat offset (with NDT_DEFER_MAX > 0 the point is first deferred to after the other points). SITL 5 m/s gust over 400 s of the sortie: off 9/10 in 601 s, on 10/10 in 663 s. 0 = off (retry at once)."
+        type: float
+        default: 3.0
+        min: 0.0
+        max: 30.0
+        unit: 'm/s'
+        decimal: 2
+      NDT_LULL_WAIT:
+        description:
+          short: "Sortie: wait for a lull"
+          long: "Sortie: before retrying a point whose last try failed in wind (NDT_LULL_WIND), wait at most this long at the standoff pose for a lull, never beyond the plan's time budget or battery reserve; then try anyway. 0 = do not wait."
+        type: float
+        default: 30.0
+        min: 0.0
+        max: 600.0
+        unit: 's'
+        decimal: 1
+      NDT_DEFER_MAX:
+        description:
+          short: "Sortie: deferrals per point"
+          long: "Sortie: how often a point whose try failed in wind (NDT_LULL_WIND) may be sent to the end of the list, to come back after the other points at its next re-seat offset (the gust may have passed by then); 0 = retry in place after the lull wait. Off by default: in the SITL 5 m/s gust it cost time and readings (with NDT_LULL_WAIT 30 s: 9/10 in 854 s; without: 6/10 in 774 s; in place: 10/10 in 663 s) because the gust outlasted the first pass."
+        type: int32
+        default: 0
+        min: 0
+        max: 5
       NDT_PLAN_TMO:
         description:
           short: "Plan upload timeout"
