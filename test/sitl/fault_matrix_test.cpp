@@ -13,7 +13,9 @@
 //   - no failed cycle carries a thickness and no valid one a thickness the plate does not have,
 //     in the log and in the inspection report,
 //   - no tilt servo is declared failed unless the row seizes one (or silences their feedback),
-//     and a seized one is declared within kServoDetectMax.
+//     and a seized one is declared within kServoDetectMax of the moment it could be: the
+//     injection, or later the first command that asks it to move (a servo seized where it is
+//     told to stay does what it is asked, and no monitor can tell).
 // The figures come from the flight's ULog and the report file, not from in-process state.
 //
 // CI runs every row (ctest, one process each); `make fault-matrix` runs them in one process and
@@ -62,7 +64,9 @@ constexpr double kNdtOn = 12.0;               // fault_matrix.scenario: "t=12 nd
 // s from the seizure to failure_detector_status: a seized unit is found once its command moves
 // TA_SRV_ERR_MAX away from it (0.7-1.7 s in these rows; in MEASURE the command hardly moves
 // until the retract).
-constexpr double kServoDetectMax = 2.0;
+constexpr double kServoDetectMax = 1.0;        // s, from the moment a seizure can be told (0.13-0.30 s measured)
+constexpr double kServoRangeRad = 4.0;        // VEH_SRV_MIN..VEH_SRV_MAX = -2..2 rad: control [-1, 1]
+constexpr double kServoErrMax = 0.05;         // TA_SRV_ERR_MAX (rad)
 
 enum class Phase { kFlight, kApproach, kContact, kMeasure };
 enum class Outcome { kContinue, kRetry, kAbortHome, kHold, kLand, kDisarm };
@@ -161,6 +165,7 @@ struct Result {
   unsigned failsafe_causes{0};  // bit c: vehicle_status.failsafe_cause c seen while a failsafe was active
   double approach_force{0};     // N, largest probe force before the NDT cycle (and before the fault)
   double servo_failed_at{NAN};  // scenario time (s) failure_detector_status first reported a servo
+  double servo_detectable_at{NAN};  // scenario time (s) servo 1's command first left its angle at the injection by TA_SRV_ERR_MAX
   unsigned servo_mask{0};       // every servo bit reported
   double servo_error_max{0};    // rad, largest |tilt_allocator_status.servo_angle_error| before a servo failed
 };
@@ -382,6 +387,18 @@ Result fly(const Row &row) {
     if (m != 0 && std::isnan(r.servo_failed_at)) r.servo_failed_at = servo_mask.t[i] - start;
     r.servo_mask |= m;
   }
+  // A seized servo can be told from a healthy one only once it is commanded away from where it
+  // seized: the injection, or the first command after it that differs by the monitor's bound.
+  const Series cmd1 = log.series("actuator_servos", "control[1]");
+  double cmd_at_injection = NAN;
+  for (size_t i = 0; i < cmd1.size() && std::isfinite(r.injected_at); ++i) {
+    if (cmd1.t[i] - start < r.injected_at) continue;
+    if (std::isnan(cmd_at_injection)) cmd_at_injection = cmd1.v[i];
+    if (std::fabs(cmd1.v[i] - cmd_at_injection) * kServoRangeRad / 2.0 > kServoErrMax) {
+      r.servo_detectable_at = cmd1.t[i] - start;
+      break;
+    }
+  }
   for (int j = 0; j < 4; ++j) {
     const Series e = log.series("tilt_allocator_status", "servo_angle_error[" + std::to_string(j) + "]");
     for (size_t i = 0; i < e.size(); ++i) {
@@ -423,12 +440,12 @@ TEST_P(FaultMatrix, EndsAsExpectedAndSafely) {
   std::printf("%s in %s: injected at %.2f s, outcome %s (record %s, reason %s, %.3f mm, reseats %d), wall clearance "
               "%.3f m, touchdown %.2f m/s, armed on ground %.1f s, probe force max %.1f N, at land %.2f N, last on the wall "
               "at %.1f s, failsafe causes 0x%x, NaN %d, approach force %.2f N, servo mask 0x%x at %.2f s (%.2f s after "
-              "the injection), largest servo angle error before %.4f rad%s%s\n",
+              "the injection, %.2f s after its command first moved), largest servo angle error before %.4f rad%s%s\n",
               row.fault->name, toString(row.phase), r.injected_at, toString(r.outcome),
               r.records ? (r.record_ok ? "ok" : "failed") : "none", reasonName(r.record_reason), r.thickness, r.reseats,
               r.wall_clearance, r.touchdown_speed, r.armed_on_ground, r.max_force, r.force_at_land, r.last_on_wall, r.failsafe_causes, r.nan_samples,
-              r.approach_force, r.servo_mask, r.servo_failed_at, r.servo_failed_at - r.injected_at, r.servo_error_max,
-              r.dead_modules.empty() ? "" : ", dead: ", r.dead_modules.c_str());
+              r.approach_force, r.servo_mask, r.servo_failed_at, r.servo_failed_at - r.injected_at,
+              r.servo_failed_at - r.servo_detectable_at, r.servo_error_max, r.dead_modules.empty() ? "" : ", dead: ", r.dead_modules.c_str());
   ASSERT_TRUE(r.injected) << "the flight never reached the phase";
   const bool as_expected = asExpected(row, r);
   if (row.finding) {
@@ -462,7 +479,10 @@ TEST_P(FaultMatrix, EndsAsExpectedAndSafely) {
   // Servo health: declared failed exactly when the row breaks a servo (or its feedback), soon.
   if (row.fault == &kServo) {
     EXPECT_EQ(r.servo_mask, 1u << 1) << "tilt servo 1 seized";
-    EXPECT_LE(r.servo_failed_at - r.injected_at, kServoDetectMax) << "detection time";
+    // From the first moment it could be told (the seizure itself is invisible while the command
+    // stays where the servo seized, as in a steady push).
+    ASSERT_TRUE(std::isfinite(r.servo_detectable_at)) << "servo 1 was never commanded away from where it seized";
+    EXPECT_LE(r.servo_failed_at - r.servo_detectable_at, kServoDetectMax) << "detection time after the command moved";
     EXPECT_NE(r.failsafe_causes & (1u << vehicle_status_s::FAILSAFE_CAUSE_SERVO), 0u);
   } else if (row.fault == &kServoSilent) {
     EXPECT_EQ(r.servo_mask, 0xFu) << "every unit's feedback is gone";
