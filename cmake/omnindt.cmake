@@ -96,12 +96,14 @@ function(omnindt_test_timeout test seconds)
   set_tests_properties(${test} PROPERTIES TIMEOUT ${_scaled})
 endfunction()
 
-# omnindt_add_gtest(NAME SOURCES ... [LIBS ...] [LABELS ...] [ASAN_EXCLUDE <gtest patterns> REASON
-# <why>]): a gtest executable registered with CTest one test case at a time (discovered when ctest
-# runs, not at build time). ASAN_EXCLUDE leaves matching cases out of the ASan build's suite only,
+# omnindt_add_gtest(NAME SOURCES ... [LIBS ...] [LABELS ...] [ONE_PROCESS] [ASAN_EXCLUDE <gtest
+# patterns> REASON <why>]): a gtest executable registered with CTest one test case at a time
+# (discovered when ctest runs, not at build time). ONE_PROCESS also runs the whole binary in one
+# process, in shuffled order, as NAME.one_process: cases that share process-wide state (the bus,
+# the parameter store) must not depend on which ran before them. ASAN_EXCLUDE leaves matching cases out of the ASan build's suite only,
 # for a reason the sanitizer itself makes untrue (e.g. a real-time latency bound); REASON is required.
 function(omnindt_add_gtest name)
-  cmake_parse_arguments(A "" "TIMEOUT;REASON" "SOURCES;LIBS;LABELS;ASAN_EXCLUDE" ${ARGN})
+  cmake_parse_arguments(A "ONE_PROCESS" "TIMEOUT;REASON" "SOURCES;LIBS;LABELS;ASAN_EXCLUDE" ${ARGN})
   omnindt_scenario_needs_skipped(_missing "${A_LIBS}")
   if(_missing)
     message(STATUS "${name} left out: it needs ${_missing} (OMNINDT_SKIP)")
@@ -127,6 +129,15 @@ function(omnindt_add_gtest name)
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST ${_filter}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     PROPERTIES TIMEOUT ${A_TIMEOUT} LABELS "${A_LABELS}")
+  if(A_ONE_PROCESS)
+    set(_one_process_filter "")
+    if(_filter)
+      set(_one_process_filter "--gtest_filter=-${_patterns}")
+    endif()
+    add_test(NAME ${name}.one_process COMMAND ${name} --gtest_shuffle ${_one_process_filter}
+             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties(${name}.one_process PROPERTIES TIMEOUT ${A_TIMEOUT} LABELS "${A_LABELS}")
+  endif()
   add_dependencies(omnindt_tests ${name})
 endfunction()
 

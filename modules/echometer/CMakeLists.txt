@@ -1,2 +1,2 @@
 omnindt_add_module(echometer SOURCES Echometer.cpp DEPENDS omnindt_echometer omnindt_ulog)
-omnindt_add_gtest(echometer_module_test SOURCES Echometer_test.cpp LIBS module_echometer)
+omnindt_add_gtest(echometer_module_test ONE_PROCESS SOURCES Echometer_test.cpp LIBS module_echometer)

@@ -1,2 +1,2 @@
 omnindt_add_module(estimator SOURCES Estimator.cpp DEPENDS omnindt_estimator omnindt_sensors)
-omnindt_add_gtest(estimator_module_test SOURCES Estimator_test.cpp LIBS module_estimator LABELS estimator)
+omnindt_add_gtest(estimator_module_test ONE_PROCESS SOURCES Estimator_test.cpp LIBS module_estimator LABELS estimator)

@@ -2,7 +2,7 @@ omnindt_add_module(ndt_mission SOURCES NdtMissionModule.cpp DEPENDS omnindt_ndt 
 
 # Functional tests on the real bus in lockstep: the module against fake inputs (and the real
 # ft_sensor for the tare command).
-omnindt_add_gtest(ndt_mission_test
+omnindt_add_gtest(ndt_mission_test ONE_PROCESS
   SOURCES NdtMissionModule_test.cpp
   LIBS module_ndt_mission module_ft_sensor
   LABELS ndt)

@@ -1,2 +1,2 @@
 omnindt_add_module(template_module SOURCES TemplateModule.cpp DEPENDS omnindt_ulog)
-omnindt_add_gtest(template_module_test SOURCES TemplateModule_test.cpp LIBS module_template_module)
+omnindt_add_gtest(template_module_test ONE_PROCESS SOURCES TemplateModule_test.cpp LIBS module_template_module)

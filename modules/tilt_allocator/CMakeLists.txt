@@ -1,2 +1,2 @@
 omnindt_add_module(tilt_allocator SOURCES TiltAllocator.cpp DEPENDS omnindt_allocation omnindt_vehicle omnindt_ulog)
-omnindt_add_gtest(tilt_allocator_test SOURCES TiltAllocator_test.cpp LIBS module_tilt_allocator)
+omnindt_add_gtest(tilt_allocator_test ONE_PROCESS SOURCES TiltAllocator_test.cpp LIBS module_tilt_allocator)

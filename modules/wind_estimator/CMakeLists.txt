@@ -1,2 +1,2 @@
 omnindt_add_module(wind_estimator SOURCES WindEstimatorModule.cpp DEPENDS omnindt_estimator omnindt_ulog)
-omnindt_add_gtest(wind_estimator_module_test SOURCES WindEstimatorModule_test.cpp LIBS module_wind_estimator LABELS estimator)
+omnindt_add_gtest(wind_estimator_module_test ONE_PROCESS SOURCES WindEstimatorModule_test.cpp LIBS module_wind_estimator LABELS estimator)

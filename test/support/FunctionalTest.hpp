@@ -15,11 +15,15 @@ namespace omnindt::test {
 
 class FunctionalTest : public ::testing::Test {
  protected:
-  void SetUp() override {
+  // The bus and the parameters are reset here, before a derived fixture's members are built:
+  // a Subscription member made before the reset would keep the previous test's generation
+  // count and see the new test's messages as already read (or unread) depending on what ran
+  // before it.
+  FunctionalTest() {
     uORB::Manager::instance().reset_for_tests();
     ParamStore::instance().reset_for_tests();
-    platform::set_executor(&executor_);
   }
+  void SetUp() override { platform::set_executor(&executor_); }
   void TearDown() override {
     platform::set_executor(nullptr);
     platform::clock_use_realtime();
