@@ -417,9 +417,12 @@ InteractionController::TaskCommand InteractionController::taskAcceleration(const
                                                                            const Vector6 &e_approach) const {
   const InteractionConfig &c = target_;
   const Selections &sel = selections();
-  // Approach: impedance in all six directions (S_v = I).
+  // Approach: impedance in all six directions (S_v = I). Backing off, a pull along the probe axis
+  // is not yielded to (contact_wrench[0] < 0; > 0 is the environment pressing on the tip, λ > 0).
+  Vector6 yielded = m.contact_wrench;
+  if (sp.back_off_only) yielded[0] = std::max(yielded[0], 0.0);
   const Vector6 a_approach =
-      sp.desired_acceleration + impedanceCorrection<6>(e_approach, m.error_rate, m.contact_wrench, gains_.mass,
+      sp.desired_acceleration + impedanceCorrection<6>(e_approach, m.error_rate, yielded, gains_.mass,
                                                       gains_.damping, gains_.stiffness, c.dt, c.implicit_impedance);
   // Contact: the parallel law.
   const Eigen::Matrix<double, 5, 1> s5 = impedanceCorrection<5>(

@@ -99,6 +99,12 @@ struct InteractionSetpoint {
   Vector6 desired_acceleration{Vector6::Zero()};  // ẍ_D, task frame [m/s² | rad/s²]
   double desired_force_n{3.5};                    // F_D along the approach axis [N] (≥ 0)
   InteractionPhase requested{InteractionPhase::Approach};
+  // A move in free air away from the wall (the home pose, a retract): the approach impedance then
+  // never yields to a force that pulls the probe forward along its axis; it still gives way to
+  // the wall pushing it back (a vehicle pressing its stowed probe on a wall is eased) and to side
+  // forces. An F/T bias (K = ARM_KPA_T 30 N/m turns a phantom 5 N into 17 cm) must not draw the
+  // probe into the wall.
+  bool back_off_only{false};
 };
 
 struct InteractionInput {

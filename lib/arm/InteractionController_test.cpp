@@ -429,6 +429,34 @@ TEST(Contact, OverForceLatchesAnAbortThatBacksOff) {
 
 // --- inputs, gains, signs ---
 
+// Backing off (the home pose, a retract) with an F/T bias: yielding to the whole measured wrench,
+// the soft approach impedance (30 N/m) follows a phantom pull centimetres off the pose, into the
+// wall (a +5 N bias jump had the arm hammer it at up to 94 N after the abort). Backing off it
+// ignores the pull and still gives way to the wall pushing the probe back.
+TEST(Inputs, BackingOffNeverYieldsToAPull) {
+  auto excursion = [](bool back_off_only, const Eigen::Vector3d &phantom_in_axes) {
+    ContactSim sim(1e4);
+    sim.surface_present = false;
+    sim.setpoint.requested = InteractionPhase::Approach;
+    sim.setpoint.back_off_only = back_off_only;
+    const Eigen::Matrix3d axes = model().toolPose(sim.q).linear();  // x = probe axis, towards the wall
+    sim.push = axes * phantom_in_axes;                            // environment on tool
+    const Eigen::Vector3d start = model().toolPose(sim.q).translation();
+    Eigen::Vector3d worst = Eigen::Vector3d::Zero();
+    for (int i = 0; i < 2000; ++i) {  // 8 s at 250 Hz
+      sim.step();
+      const Eigen::Vector3d d = axes.transpose() * (model().toolPose(sim.q).translation() - start);
+      for (int k = 0; k < 3; ++k) worst[k] = std::abs(d[k]) > std::abs(worst[k]) ? d[k] : worst[k];
+    }
+    return worst;
+  };
+  const Eigen::Vector3d pull(5.0, 0.0, 0.0), side(0.0, 5.0, 0.0), push_back(-5.0, 0.0, 0.0);
+  EXPECT_GT(excursion(false, pull).x(), 0.05) << "the contact impedance follows what it measures";
+  EXPECT_LT(excursion(true, pull).norm(), 1e-3) << "a pull must not draw the probe forward";
+  EXPECT_LT(std::abs(excursion(true, side).x()), 0.01) << "a side force is yielded to, sideways";
+  EXPECT_LT(excursion(true, push_back).x(), -0.05) << "the wall pushing the probe back is given way to";
+}
+
 TEST(Inputs, NonFiniteOrInvalidWrenchHoldsTheCommand) {
   ContactSim sim(1e4);
   for (int i = 0; i < 300; ++i) sim.step();

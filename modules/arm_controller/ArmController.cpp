@@ -180,6 +180,9 @@ void ArmController::Run() {
   const double fd = static_cast<double>(setpoint_.force);
   sp.desired_force_n = std::isnan(fd) ? fd_max : std::min(fd, fd_max);  // negative: refused by the law (hold)
   desired_force_n_ = sp.desired_force_n;
+  // Stowing and backing off: the arm never follows a pull along the probe axis (a +5 N F/T bias
+  // jump had it follow the phantom force and hammer the wall at up to 94 N).
+  sp.back_off_only = mode_ == arm_setpoint_s::MODE_HOME || mode_ == arm_setpoint_s::MODE_RETRACT;
   sp.requested = mode_ == arm_setpoint_s::MODE_CONTACT   ? InteractionPhase::Contact
                  : mode_ == arm_setpoint_s::MODE_RETRACT ? InteractionPhase::Retract
                                                          : InteractionPhase::Approach;
