@@ -277,7 +277,14 @@ void StateMachine::updateArm() {
   if (arm_fresh && ft_fresh) {
     // A force that is not finite says nothing: the contact flag alone decides then.
     const float f = in_.arm_contact_force_n;
-    status_.probe_on_wall = in_.arm_contact || (std::isfinite(f) && f >= config_.probe_free_force_n);
+    const bool pushing = in_.arm_contact || (std::isfinite(f) && f >= config_.probe_free_force_n);
+    if (pushing) {
+      probe_free_since_us_ = 0;
+      status_.probe_on_wall = true;
+    } else {
+      if (probe_free_since_us_ == 0) probe_free_since_us_ = now;
+      status_.probe_on_wall = status_.probe_on_wall && secondsSince(now, probe_free_since_us_) < static_cast<double>(config_.probe_free_time_s);
+    }
     const float *a = in_.approach_axis;
     const float norm = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
     if (status_.probe_on_wall && in_.approach_axis_valid && std::isfinite(norm) && norm > 0.5f) {

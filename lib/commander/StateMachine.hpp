@@ -101,7 +101,9 @@ struct Config {
   // The arm on the wall.
   float arm_retract_wait_s{4.f};      // a failsafe descent/land waits at most this for the probe off the wall
   float arm_stale_s{0.3f};            // arm_status or F/T older than this (once seen) is silent
-  float probe_free_force_n{0.2f};     // probe force below this (and no contact flag): off the wall
+  float probe_free_force_n{0.2f};     // probe force below this (and no contact flag) ...
+  float probe_free_time_s{0.3f};      // ... this long: off the wall (a force ramping down to zero is still
+                                      // a probe on the wall for its last tenths of a newton)
   float backoff_m{0.6f};              // back-off distance against the approach axis (0: none)
   float backoff_speed_m_s{0.3f};      // its speed
   // Battery (thresholds on battery_status.remaining; the driver's warning counts too).
@@ -199,7 +201,7 @@ struct Status {
   // A change asks ndt_mission to abort its cycle (vehicle_command DO_NDT abort): a tilt servo failed.
   uint32_t ndt_abort_sequence{0};
   FailsafeCause failsafe_cause{FailsafeCause::kNone};
-  bool probe_on_wall{false};   // the last fresh arm_status showed the probe pushing
+  bool probe_on_wall{false};   // the last fresh arm_status showed the probe pushing (or did < probe_free_time_s ago)
   bool arm_chain_lost{false};  // arm_status or F/T silent while the probe was on the wall
   BatteryLevel battery{BatteryLevel::kNone};  // latched while armed (never improves in flight)
   // Back-off for flight_mode_manager: a new sequence moves the hold target by offset (NED, m)
@@ -269,6 +271,7 @@ class StateMachine {
   enum class DescentGate : uint8_t { kIdle, kWaitingForRetract, kBackingOff, kOpen };
   DescentGate gate_{DescentGate::kIdle};
   uint64_t gate_since_us_{0};
+  uint64_t probe_free_since_us_{0};  // the force first read below probe_free_force_n (0: not below)
 
 };
 

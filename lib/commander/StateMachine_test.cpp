@@ -606,6 +606,8 @@ class WallFailsafeTest : public StateMachineTest {
     in_.arm_contact = on;
     in_.arm_contact_force_n = on ? 3.5f : 0.f;
   }
+  // The force below probe_free_force_n this long and the probe counts as off the wall, plus a step.
+  static uint64_t releaseTime() { return static_cast<uint64_t>(Config{}.probe_free_time_s * 1e6f) + 40 * kMs; }
   // Distance and speed of a back-off (defaults): its duration plus the gate's margin.
   static uint64_t backoffTime() {
     const Config c;
@@ -625,7 +627,7 @@ TEST_F(WallFailsafeTest, VisionLossWaitsForTheRetractThenBacksOffThenDescends) {
   EXPECT_TRUE(contains("holding up to"));
   EXPECT_EQ(st().backoff_sequence, 0u);
   pushing(false);  // ndt_mission aborted (vision_loss) and the arm retracted
-  run(40 * kMs);
+  run(releaseTime());
   EXPECT_EQ(st().backoff_sequence, 1u);
   EXPECT_NEAR(st().backoff_offset[0], -Config{}.backoff_m, 1e-6);  // against the approach axis
   EXPECT_NEAR(st().backoff_offset[1], 0.f, 1e-6);
@@ -635,6 +637,29 @@ TEST_F(WallFailsafeTest, VisionLossWaitsForTheRetractThenBacksOffThenDescends) {
   run(200 * kMs);
   EXPECT_EQ(st().nav_state, NavState::kDescend);
   EXPECT_EQ(st().failsafe_cause, FailsafeCause::kVision);
+}
+
+// A force ramping down to zero is still a probe on the wall for its last tenths of a newton: the
+// descent waits until it has stayed below probe_free_force_n for probe_free_time_s (a descent at
+// 0.12 N dragged the probe down the wall in the fault matrix).
+TEST_F(WallFailsafeTest, TheProbeIsOffTheWallOnlyOnceItsForceStayedLowForTheReleaseTime) {
+  in_.xy_valid = false;  // no back-off: the gate opens straight to the descent
+  vision_on_ = false;
+  run(400 * kMs);
+  ASSERT_EQ(st().nav_state, NavState::kAltitude) << toString(st().nav_state);
+  in_.arm_contact = false;
+  in_.arm_contact_force_n = 0.15f;  // below the threshold, still ramping down
+  run(static_cast<uint64_t>(Config{}.probe_free_time_s * 1e6f) - 60 * kMs);
+  EXPECT_TRUE(st().probe_on_wall);
+  EXPECT_EQ(st().nav_state, NavState::kAltitude) << "descending while the force is still ramping down";
+  in_.arm_contact_force_n = 0.25f;  // a bounce above the threshold restarts the wait
+  run(20 * kMs);
+  in_.arm_contact_force_n = 0.f;
+  run(static_cast<uint64_t>(Config{}.probe_free_time_s * 1e6f) - 60 * kMs);
+  EXPECT_EQ(st().nav_state, NavState::kAltitude);
+  run(100 * kMs);
+  EXPECT_FALSE(st().probe_on_wall);
+  EXPECT_EQ(st().nav_state, NavState::kDescend) << toString(st().nav_state);
 }
 
 TEST_F(WallFailsafeTest, VisionLossDescendsAnywayWhenTheRetractNeverCompletes) {
@@ -656,7 +681,7 @@ TEST_F(WallFailsafeTest, WithoutAPositionEstimateTheWaitIsLevelAtConstantHeight)
   run(200 * kMs);
   EXPECT_EQ(st().nav_state, NavState::kAltitude) << toString(st().nav_state);
   pushing(false);
-  run(40 * kMs);
+  run(releaseTime());
   EXPECT_EQ(st().nav_state, NavState::kDescend) << "no back-off without a position";
   EXPECT_EQ(st().backoff_sequence, 0u);
 }
@@ -798,7 +823,7 @@ TEST_F(WallFailsafeTest, BatteryCriticalRetractsTheArmBeforeLandingEmergencyDoes
   EXPECT_EQ(st().failsafe_cause, FailsafeCause::kBatteryCritical);
   EXPECT_EQ(st().nav_state, NavState::kHold) << "the probe is still on the wall";
   pushing(false);
-  run(40 * kMs);
+  run(releaseTime());
   EXPECT_EQ(st().backoff_sequence, 1u);
   run(backoffTime() + 100 * kMs);
   EXPECT_EQ(st().nav_state, NavState::kLand);
@@ -833,7 +858,7 @@ TEST_F(WallFailsafeTest, CriticalBatteryLandingStaysALandingOnTheGround) {
   battery_on_ = true;
   in_.battery_remaining = 0.05f;
   pushing(false);
-  run(100 * kMs);
+  run(releaseTime() + 60 * kMs);
   run(backoffTime() + 100 * kMs);
   ASSERT_EQ(st().nav_state, NavState::kLand);
   in_.vz = 0.5f;
@@ -881,7 +906,7 @@ TEST_F(WallFailsafeTest, ServoFailureAbortsTheCycleBacksOffThenLands) {
   EXPECT_EQ(st().failed_servos, 1u << 1);
   EXPECT_EQ(st().ndt_abort_sequence, aborts + 1) << "once per failure";
   pushing(false);  // the cycle aborted and the arm retracted
-  run(40 * kMs);
+  run(releaseTime());
   EXPECT_EQ(st().backoff_sequence, 1u);
   EXPECT_EQ(st().nav_state, NavState::kHold);
   run(backoffTime() + 100 * kMs);
