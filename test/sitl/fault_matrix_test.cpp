@@ -164,6 +164,7 @@ struct Result {
   std::string report_problem;
   unsigned failsafe_causes{0};  // bit c: vehicle_status.failsafe_cause c seen while a failsafe was active
   double approach_force{0};     // N, largest probe force before the NDT cycle (and before the fault)
+  double cycle_force{0};        // N, largest probe force from then on
   double servo_failed_at{NAN};  // scenario time (s) failure_detector_status first reported a servo
   double servo_detectable_at{NAN};  // scenario time (s) servo 1's command first left its angle at the injection by TA_SRV_ERR_MAX
   unsigned servo_mask{0};       // every servo bit reported
@@ -379,7 +380,11 @@ Result fly(const Row &row) {
   for (size_t i = 0; i < force.size(); ++i) {
     if (force.v[i] >= kForceOffWall) r.last_on_wall = force.t[i] - start;
     r.max_force = std::max(r.max_force, force.v[i]);
-    if (force.t[i] - start < approach_end) r.approach_force = std::max(r.approach_force, force.v[i]);
+    if (force.t[i] - start < approach_end) {
+      r.approach_force = std::max(r.approach_force, force.v[i]);
+    } else {
+      r.cycle_force = std::max(r.cycle_force, force.v[i]);
+    }
   }
   const Series servo_mask = log.series("failure_detector_status", "servo_failure_mask");
   for (size_t i = 0; i < servo_mask.size(); ++i) {
@@ -497,8 +502,8 @@ class MatrixTable : public ::testing::Environment {
  public:
   void TearDown() override {
     if (rowsRun().empty()) return;
-    std::printf("\n| fault | phase | expected | outcome | record | thickness mm | wall clearance m | touchdown m/s | probe force at land N | servo failed after s | verdict |\n"
-                "|---|---|---|---|---|---|---|---|---|---|---|\n");
+    std::printf("\n| fault | phase | expected | outcome | record | thickness mm | wall clearance m | touchdown m/s | probe force max N, before / from the cycle or fault | probe force at land N | servo failed after s | verdict |\n"
+                "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (const Row &row : rowsRun()) {
       const Result &r = results()[row.id];
       const bool as_expected = asExpected(row, r);
@@ -508,9 +513,10 @@ class MatrixTable : public ::testing::Environment {
                     r.records && !r.record_ok ? reasonName(r.record_reason) : "");
       char servo[32] = "-";
       if (!std::isnan(r.servo_failed_at)) std::snprintf(servo, sizeof(servo), "%.2f", r.servo_failed_at - r.injected_at);
-      std::printf("| %s | %s | %s%s%s | %s | %s | %.3f | %.3f | %.2f | %.2f | %s | %s%s |\n", row.fault->name, toString(row.phase),
-                  toString(row.expected), row.reason >= 0 ? " / " : "", row.reason >= 0 ? reasonName(row.reason) : "",
-                  toString(r.outcome), rec, r.thickness, r.wall_clearance, r.touchdown_speed, r.force_at_land, servo,
+      std::printf("| %s | %s | %s%s%s | %s | %s | %.3f | %.3f | %.2f | %.1f / %.1f | %.2f | %s | %s%s |\n", row.fault->name,
+                  toString(row.phase), toString(row.expected), row.reason >= 0 ? " / " : "",
+                  row.reason >= 0 ? reasonName(row.reason) : "", toString(r.outcome), rec, r.thickness, r.wall_clearance,
+                  r.touchdown_speed, r.approach_force, r.cycle_force, r.force_at_land, servo,
                   row.finding ? "finding: " : "",
                   !is_safe ? "UNSAFE" : !as_expected ? "UNEXPECTED" : "as expected");
     }
