@@ -345,7 +345,9 @@ class E2E(unittest.TestCase):
                               f"uorb publish ndt_mission_status phase={k + 3} point_id={10 * k} active=true -n 60 -r 10; "
                               f"dds_bridge status", ns=f"uav_{k}"))
         mon = run([MONITOR, "--domain", "126", "--vehicle", "uav_1", "--vehicle", "uav_2", "--vehicle", "uav_3",
-                   "--duration", "8", "--csv", os.path.join(wds[0], "mon.csv"), "--trigger", "start:7@1"], timeout=60)
+                   # 12 s for a 6 s burst that starts 2 s after each image's boot: a slow boot (a
+                   # sanitizer build, a loaded machine) shifts it, and 8 s cut its end off (40 of 60).
+                   "--duration", "12", "--csv", os.path.join(wds[0], "mon.csv"), "--trigger", "start:7@1"], timeout=60)
         for img in imgs:
             self.assertEqual(finish(img), 0)
         print(mon.stdout)
