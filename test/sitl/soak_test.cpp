@@ -2,7 +2,7 @@
 // measurement cycles, as the image boots (the omnindt process, default parameters, seeded):
 // ten sorties at the mock-up wall, each taking off, running three NDT cycles from the RC switch
 // while random recoverable faults come and go (F/T dropout and saturation, a silent or garbling
-// gauge, a failed rotor, a stuck tilt servo or battery carriage, RC loss, a vision dropout or
+// gauge, a failed rotor, a stuck battery carriage, RC loss, a vision dropout or
 // jump, a gust, the surface removed), then landing, disarming and swapping the battery.
 // Asserts: no crash (the job ends with shutdown, exit 0), memory flat (the process's RSS sampled
 // from /proc every 100 ms of wall time), every cycle the pilot started recorded (a measurement
@@ -72,7 +72,7 @@ Plan makePlan(unsigned seed) {
       const double on = t0 + 12 + c * 95.0;
       s << "t=" << on << " ndt on\nt=" << on + 60 << " ndt off\n";
       const double at = on + uniform(1.0, 30.0);
-      switch (pick(14)) {
+      switch (pick(13)) {
         case 0: plan.job.push_back({at, "arm_sim ft drop"}); plan.job.push_back({at + 2, "arm_sim ft ok"}); plan.faults["F/T dropout"]++; break;
         case 1: plan.job.push_back({at, "arm_sim ft saturate"}); plan.job.push_back({at + 1, "arm_sim ft ok"}); plan.faults["F/T saturated"]++; break;
         case 2: plan.job.push_back({at, "gauge_sim silent"}); plan.job.push_back({at + 6, "gauge_sim ok"}); plan.faults["gauge silent"]++; break;
@@ -95,14 +95,10 @@ Plan makePlan(unsigned seed) {
         case 7: plan.job.push_back({at, "simulator vision off 1"}); plan.faults["vision dropout"]++; break;
         case 8: plan.job.push_back({at, "simulator vision_jump 0.05 0.02 0"}); plan.faults["vision jump"]++; break;
         case 9: plan.job.push_back({at, "arm_sim surface off"}); plan.job.push_back({at + 3, "arm_sim surface on"}); plan.faults["surface removed"]++; break;
-        case 10: {
-          const std::string u = std::to_string(pick(4));
-          plan.job.push_back({at, "simulator servo stuck " + u});
-          plan.job.push_back({at + 3, "simulator servo free " + u});
-          plan.faults["servo stuck"]++;
-          break;
-        }
-        case 11: plan.job.push_back({at, "arm_sim carriage stuck"}); plan.job.push_back({at + 5, "arm_sim carriage free"}); plan.faults["carriage stuck"]++; break;
+        // No seized tilt servo here: it is not a recoverable fault. Once found, the failure is
+        // latched, the vehicle lands and arming stays blocked (the fault matrix's Servo* rows);
+        // with it the soak flew 3 of its 30 cycles and refused 27 starts.
+        case 10: plan.job.push_back({at, "arm_sim carriage stuck"}); plan.job.push_back({at + 5, "arm_sim carriage free"}); plan.faults["carriage stuck"]++; break;
         default: plan.faults["none"]++; break;
       }
     }
@@ -233,6 +229,9 @@ TEST(DISABLED_Soak, OneHourTenSortiesThirtyCyclesRandomFaultsNoCrashFlatMemoryEv
   EXPECT_EQ(report_ok + report_failed, static_cast<int>(records.size())) << "report and ULog disagree";
   EXPECT_EQ(report_ok, log_ok);
   EXPECT_EQ(static_cast<int>(records.size()) + refused, kSorties * kCyclesPerSortie) << "a cycle left no trace";
+  // A soak of measurement cycles flies them: starts refused all day (a latched failure) pass the
+  // line above and test nothing.
+  EXPECT_GE(static_cast<int>(records.size()), kSorties * kCyclesPerSortie - 3) << refused << " starts refused";
   EXPECT_LE(q4 - q2, 2048) << "RSS grows";
   if (!::testing::Test::HasFailure() && !std::getenv("OMNINDT_KEEP_RUNS")) fs::remove_all(workdir, ec);
 }
