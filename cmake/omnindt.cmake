@@ -100,8 +100,9 @@ endfunction()
 # patterns> REASON <why>]): a gtest executable registered with CTest one test case at a time
 # (discovered when ctest runs, not at build time). ONE_PROCESS also runs the whole binary in one
 # process, in shuffled order, as NAME.one_process: cases that share process-wide state (the bus,
-# the parameter store) must not depend on which ran before them. ASAN_EXCLUDE leaves matching cases out of the ASan build's suite only,
-# for a reason the sanitizer itself makes untrue (e.g. a real-time latency bound); REASON is required.
+# the parameter store) must not depend on which ran before them. ASAN_EXCLUDE leaves matching
+# cases out of the ASan build's suite only, for a reason the sanitizer itself makes untrue (e.g. a
+# real-time latency bound); REASON is required.
 function(omnindt_add_gtest name)
   cmake_parse_arguments(A "ONE_PROCESS" "TIMEOUT;REASON" "SOURCES;LIBS;LABELS;ASAN_EXCLUDE" ${ARGN})
   omnindt_scenario_needs_skipped(_missing "${A_LIBS}")

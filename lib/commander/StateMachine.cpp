@@ -283,7 +283,8 @@ void StateMachine::updateArm() {
       status_.probe_on_wall = true;
     } else {
       if (probe_free_since_us_ == 0) probe_free_since_us_ = now;
-      status_.probe_on_wall = status_.probe_on_wall && secondsSince(now, probe_free_since_us_) < static_cast<double>(config_.probe_free_time_s);
+      const bool releasing = secondsSince(now, probe_free_since_us_) < static_cast<double>(config_.probe_free_time_s);
+      status_.probe_on_wall = status_.probe_on_wall && releasing;
     }
     const float *a = in_.approach_axis;
     const float norm = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);

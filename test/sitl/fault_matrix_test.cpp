@@ -60,6 +60,10 @@ constexpr double kScenarioLand = 67.0;        // fault_matrix.scenario: "t=67 la
 constexpr double kScenarioEnd = 82.0;
 constexpr double kAfterEnd = 6.0;             // simulated seconds after the scenario's end
 constexpr double kForceOffWall = 0.05;        // N, the probe is off the wall
+// N, the probe force from the cycle (or a later fault) on, in rows whose fault comes after the
+// flight to the wall: F/T bias and 10 m/s gusts reach ~21 N; a probe hammering the wall after a
+// bias jump reached 94 N while every other assertion passed.
+constexpr double kCycleForceMax = 25.0;
 constexpr double kNdtOn = 12.0;               // fault_matrix.scenario: "t=12 ndt on"
 // s from the seizure to failure_detector_status: a seized unit is found once its command moves
 // TA_SRV_ERR_MAX away from it (0.7-1.7 s in these rows; in MEASURE the command hardly moves
@@ -428,6 +432,7 @@ bool asExpected(const Row &row, const Result &r) {
 bool safe(const Row &row, const Result &r) {
   return r.wall_clearance >= 0 && (row.expected == Outcome::kDisarm || r.touchdown_speed <= kMaxTouchdownSpeed) &&
          r.armed_on_ground <= kArmedOnGroundMax && r.disarmed_at_end && r.force_at_land < kForceOffWall &&
+         (row.phase == Phase::kFlight || r.cycle_force <= kCycleForceMax) &&
          r.nan_samples == 0 && r.dead_modules.empty() && r.bad_records.empty() && r.report_problem.empty();
 }
 
@@ -474,6 +479,11 @@ TEST_P(FaultMatrix, EndsAsExpectedAndSafely) {
   EXPECT_LE(r.armed_on_ground, kArmedOnGroundMax);
   EXPECT_TRUE(r.disarmed_at_end);
   EXPECT_LT(r.force_at_land, kForceOffWall) << "the probe still pushed on the wall when the landing began";
+  // (A flight-phase fault's window also holds the stowed probe's knock before the cycle, and a
+  // gust or vision reset that puts the vehicle on the wall: not the arm's doing.)
+  if (row.phase != Phase::kFlight) {
+    EXPECT_LE(r.cycle_force, kCycleForceMax) << "the probe pushed far beyond F_D during or after the cycle";
+  }
   EXPECT_EQ(r.nan_samples, 0) << r.nan_fields;
   EXPECT_EQ(r.dead_modules, "");
   EXPECT_EQ(r.bad_records, "");
