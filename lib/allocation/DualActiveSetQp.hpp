@@ -17,14 +17,24 @@
 
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 namespace omnindt::allocation {
 
 inline constexpr int kMaxQpConstraints = 4 * kMaxTiltUnits;
 
-using QpVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxColumns, 1>;
-using QpMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxColumns, kMaxColumns>;
+// N variables known at compile time (the allocator's 2-D null space, the octa's 8 columns) lets
+// Eigen unroll and vectorise the small products that dominate the solve; Eigen::Dynamic takes any
+// size up to kMaxColumns.
+template <int N>
+inline constexpr int kQpCapacity = N == Eigen::Dynamic ? kMaxColumns : N;
+template <int N>
+using QpVectorOf = Eigen::Matrix<double, N, 1, 0, kQpCapacity<N>, 1>;
+template <int N>
+using QpMatrixOf = Eigen::Matrix<double, N, N, 0, kQpCapacity<N>, kQpCapacity<N>>;
+using QpVector = QpVectorOf<Eigen::Dynamic>;
+using QpMatrix = QpMatrixOf<Eigen::Dynamic>;
 
 enum class QpStatus : std::uint8_t {
   kOptimal,
@@ -32,25 +42,28 @@ enum class QpStatus : std::uint8_t {
   kStalled,     ///< step limit reached (degenerate data); x is dual feasible but may violate some
 };
 
-struct QpConstraints {
+template <int N>
+struct QpConstraintsOf {
   int count{0};
-  std::array<QpVector, kMaxQpConstraints> normal{};  ///< c_i, one entry per variable
+  std::array<QpVectorOf<N>, kMaxQpConstraints> normal{};  ///< c_i, one entry per variable
   std::array<double, kMaxQpConstraints> bound{};     ///< d_i
   std::array<bool, kMaxQpConstraints> equality{};
 
   /// Appends a constraint and returns its index (the caller keeps at most kMaxQpConstraints).
-  int add(const QpVector& c, double d, bool is_equality = false) {
+  int add(const QpVectorOf<N>& c, double d, bool is_equality = false) {
     normal[count] = c;
     bound[count] = d;
     equality[count] = is_equality;
     return count++;
   }
 };
+using QpConstraints = QpConstraintsOf<Eigen::Dynamic>;
 
 struct QpActiveSet {
   int size{0};
   std::array<int, kMaxColumns> index{};
   std::array<double, kMaxColumns> multiplier{};
+  int steps{0};  ///< primal or dual steps the solve took
   [[nodiscard]] bool contains(int constraint) const {
     for (int i = 0; i < size; ++i) {
       if (index[i] == constraint) return true;
@@ -61,10 +74,11 @@ struct QpActiveSet {
 
 /// G^-1 by Cholesky, in plain loops (Eigen's blocked kernels cost more than they save at these
 /// sizes); false if G is not (numerically) positive definite.
-inline bool invertPositiveDefinite(const QpMatrix& g, QpMatrix& g_inverse) {
+template <int N>
+bool invertPositiveDefinite(const QpMatrixOf<N>& g, QpMatrixOf<N>& g_inverse) {
   const int n = static_cast<int>(g.rows());
-  Eigen::Matrix<double, kMaxColumns, kMaxColumns> l;      // G = L L'
-  Eigen::Matrix<double, kMaxColumns, kMaxColumns> l_inv;  // L^-1, lower
+  Eigen::Matrix<double, kQpCapacity<N>, kQpCapacity<N>> l;      // G = L L'
+  Eigen::Matrix<double, kQpCapacity<N>, kQpCapacity<N>> l_inv;  // L^-1, lower
   for (int i = 0; i < n; ++i) {
     for (int k = 0; k <= i; ++k) {
       double sum = g(i, k);
@@ -98,31 +112,38 @@ inline bool invertPositiveDefinite(const QpMatrix& g, QpMatrix& g_inverse) {
 
 /// On entry x is the unconstrained minimiser -G^-1 g; on return the solution (kOptimal), with the
 /// active constraints and their multipliers. `tolerance` is the accepted violation of c_i' x - d_i.
-inline QpStatus solveDualActiveSetQp(const QpMatrix& g_inverse, const QpConstraints& constraints, double tolerance,
-                                     QpVector& x, QpActiveSet& active) {
+/// `preferred` (bit i: constraint i) is a guess of the optimal active set, e.g. the last cycle's:
+/// violated preferred constraints are added before the others. Any violated constraint may be
+/// added next without losing dual feasibility, so the guess changes only how many steps it takes
+/// (a right one: mostly one per active constraint, no drops), never the answer.
+template <int N>
+QpStatus solveDualActiveSetQp(const QpMatrixOf<N>& g_inverse, const QpConstraintsOf<N>& constraints, double tolerance,
+                              QpVectorOf<N>& x, QpActiveSet& active, std::uint32_t preferred = 0) {
+  static_assert(kMaxQpConstraints <= 32, "`preferred` holds one bit per constraint");
   const int n = static_cast<int>(x.size());
   active.size = 0;
+  active.steps = 0;
   std::array<bool, kMaxQpConstraints> settled{};  // active
   std::array<bool, kMaxQpConstraints> implied{};  // an equality implied by the active set (until a drop)
   // Per active constraint i: G^-1 c_i, and the Cholesky factor R of S = N' G^-1 N (N: the active
   // normals), extended row by row as constraints are added and rebuilt when one is dropped.
-  std::array<QpVector, kMaxColumns> g_inverse_normal{};
+  std::array<QpVectorOf<N>, kMaxColumns> g_inverse_normal{};
   Eigen::Matrix<double, kMaxColumns, kMaxColumns> factor;
   const int max_steps = 4 * (constraints.count + n) + 8;
-  int steps = 0;
 
   auto violation = [&](int i) {
     const double slack = constraints.normal[i].dot(x) - constraints.bound[i];
     return constraints.equality[i] ? std::abs(slack) : -slack;
   };
   // Equalities first (GI adds them before any inequality, so none of them ever needs a partial
-  // step), then the most violated inequality.
+  // step), then the most violated preferred inequality, then the most violated of the rest.
   auto pickConstraint = [&]() {
     int pick = -1;
     double worst = tolerance;
-    for (int pass = 0; pass < 2 && pick < 0; ++pass) {
+    for (int pass = 0; pass < 3 && pick < 0; ++pass) {
       for (int i = 0; i < constraints.count; ++i) {
         if (settled[i] || implied[i] || constraints.equality[i] != (pass == 0)) continue;
+        if (pass == 1 && ((preferred >> i) & 1U) == 0) continue;
         const double v = violation(i);
         if (v > worst) {
           worst = v;
@@ -149,7 +170,7 @@ inline QpStatus solveDualActiveSetQp(const QpMatrix& g_inverse, const QpConstrai
   };
   auto refactor = [&]() {
     for (int i = 0; i < active.size; ++i) {
-      const QpVector& ci = constraints.normal[active.index[i]];
+      const QpVectorOf<N>& ci = constraints.normal[active.index[i]];
       for (int k = 0; k <= i; ++k) {
         double sum = ci.dot(g_inverse_normal[k]);
         for (int l = 0; l < k; ++l) sum -= factor(i, l) * factor(k, l);
@@ -172,19 +193,19 @@ inline QpStatus solveDualActiveSetQp(const QpMatrix& g_inverse, const QpConstrai
   while (true) {
     const int p = pickConstraint();
     if (p < 0) return QpStatus::kOptimal;
-    const QpVector& c = constraints.normal[p];
+    const QpVectorOf<N>& c = constraints.normal[p];
     double added_multiplier = 0.0;
     while (true) {
-      if (++steps > max_steps) return QpStatus::kStalled;
+      if (++active.steps > max_steps) return QpStatus::kStalled;
       // Primal step z = G^-1 (c - N r) with N' z = 0, dual step r = S^-1 N' G^-1 c.
-      const QpVector a = g_inverse * c;
+      const QpVectorOf<N> a = g_inverse * c;
       const int m = active.size;
       std::array<double, kMaxColumns> y{};
       for (int i = 0; i < m; ++i) y[i] = constraints.normal[active.index[i]].dot(a);
       forward(m, y);  // y = R^-1 N' G^-1 c
       std::array<double, kMaxColumns> r = y;
       backward(m, r);
-      QpVector z = a;
+      QpVectorOf<N> z = a;
       for (int i = 0; i < m; ++i) z.noalias() -= r[i] * g_inverse_normal[i];
       // Largest dual step that keeps the active inequalities' multipliers non-negative.
       double partial = std::numeric_limits<double>::infinity();

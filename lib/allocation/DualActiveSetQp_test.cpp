@@ -71,6 +71,43 @@ TEST(DualActiveSetQp, MeetsTheOptimalityConditionsOnRandomProblems) {
   }
 }
 
+// The allocator passes the last cycle's active set as `preferred`. A right guess must never take
+// more steps than the cold start, and mostly one per active constraint (adding the optimal set in
+// the wrong order can still turn a multiplier negative on the way: 7 of these 300 problems); a
+// wrong guess (random bits) must still reach the same answer.
+TEST(DualActiveSetQp, PreferredConstraintsChangeTheStepsNotTheAnswer) {
+  std::mt19937 rng(23);
+  std::uniform_int_distribution<std::uint32_t> bits;
+  int fewer = 0;
+  int direct = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const int n = 2 + trial % 7;
+    const Problem p = randomProblem(rng, n, 3 + trial % 11, 0);
+    QpMatrix inverse;
+    ASSERT_TRUE(invertPositiveDefinite(p.hessian, inverse));
+    const QpVector start = -(inverse * p.gradient);
+    QpVector cold = start;
+    QpActiveSet cold_active;
+    ASSERT_EQ(solveDualActiveSetQp(inverse, p.constraints, 1e-10, cold, cold_active), QpStatus::kOptimal);
+    std::uint32_t optimal = 0;
+    for (int i = 0; i < cold_active.size; ++i) optimal |= std::uint32_t{1} << cold_active.index[i];
+    QpVector warm = start;
+    QpActiveSet warm_active;
+    ASSERT_EQ(solveDualActiveSetQp(inverse, p.constraints, 1e-10, warm, warm_active, optimal), QpStatus::kOptimal);
+    EXPECT_LT((warm - cold).norm(), 1e-8 * (1.0 + cold.norm())) << trial;
+    direct += warm_active.steps == warm_active.size;
+    EXPECT_LE(warm_active.steps, cold_active.steps) << trial;
+    fewer += warm_active.steps < cold_active.steps;
+    QpVector guessed = start;
+    QpActiveSet guessed_active;
+    ASSERT_EQ(solveDualActiveSetQp(inverse, p.constraints, 1e-10, guessed, guessed_active, bits(rng)),
+              QpStatus::kOptimal);
+    EXPECT_LT((guessed - cold).norm(), 1e-8 * (1.0 + cold.norm())) << trial;
+  }
+  EXPECT_GE(direct, 285);
+  EXPECT_GT(fewer, 30);  // the cold start does drop constraints on these problems
+}
+
 TEST(DualActiveSetQp, ProvesInconsistentConstraintsInfeasible) {
   // x1 >= 1 and -x1 >= 0 (x1 <= 0), in 2-D.
   QpMatrix hessian = QpMatrix::Identity(2, 2);

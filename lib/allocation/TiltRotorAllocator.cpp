@@ -402,45 +402,80 @@ void TiltRotorAllocator::nullSpaceGoal(const Vector6d& wrench, const Columns& ca
 }
 
 QpStatus TiltRotorAllocator::solveInRounds(const QpSpace& space, const CycleLimits& limits, Columns& u,
-                                           std::array<double, kMaxTiltUnits>& curvature, int& solves) const {
+                                           std::array<double, kMaxTiltUnits>& curvature, std::uint32_t& active_set,
+                                           int& solves) const {
+  // The sizes the reference octa solves (exact: its 2-D null space; torque first: 4 units' 8
+  // columns) at compile time, which halves the infeasible case's cost; any other at run time.
+  switch (space.hessian.rows()) {
+    case 2: return solveInRoundsOf<2>(space, limits, u, curvature, active_set, solves);
+    case 8: return solveInRoundsOf<8>(space, limits, u, curvature, active_set, solves);
+    default: return solveInRoundsOf<Eigen::Dynamic>(space, limits, u, curvature, active_set, solves);
+  }
+}
+
+template <int N>
+QpStatus TiltRotorAllocator::solveInRoundsOf(const QpSpace& space, const CycleLimits& limits, Columns& u,
+                                             std::array<double, kMaxTiltUnits>& curvature, std::uint32_t& active_set,
+                                             int& solves) const {
   // Sequential QP over the thrust circles: each round replaces every unit's circle by its tangent
   // at the linearisation angle, adds the circle's curvature times the tangent's last multiplier to
   // the cost (without it a saturated unit hops between window edges from round to round and from
-  // cycle to cycle), solves, and moves the linearisation to where the unit ended up.
+  // cycle to cycle), solves, and moves the linearisation to where the unit ended up. The last
+  // solve's active set is tried first (steady saturation: no drops, a third of the steps).
+  using Vector = QpVectorOf<N>;
+  using Matrix = QpMatrixOf<N>;
   const int dim = static_cast<int>(space.hessian.rows());
+  // Unit j's two rows of the map, as a block of compile-time width when N is known.
+  auto unitRows = [&](int j) {
+    if constexpr (N == Eigen::Dynamic) {
+      return space.map.block(2 * j, 0, 2, dim);
+    } else {
+      return space.map.template block<2, N>(2 * j, 0);
+    }
+  };
+  auto mapColumns = [&]() {
+    if constexpr (N == Eigen::Dynamic) {
+      return space.map.leftCols(dim);
+    } else {
+      return space.map.template leftCols<N>();
+    }
+  };
   std::array<double, kMaxTiltUnits> linearisation = initialLinearisation(limits);
   const double tolerance = qpTolerance();
+  const Vector gradient = space.gradient;
   QpStatus status = QpStatus::kOptimal;
   for (int round = 0; round < kLinearisationRounds; ++round) {
-    QpMatrix hessian = space.hessian;
-    QpConstraints constraints;
+    Matrix hessian = space.hessian;
+    QpConstraintsOf<N> constraints;
     std::array<int, kMaxQpConstraints> circle_of{};  // unit whose thrust tangent a constraint is, or -1
     for (int j = 0; j < limits.unit_count; ++j) {
       if (!limits.active[j]) continue;
-      const auto block = space.map.block(2 * j, 0, 2, dim);
+      const auto block = unitRows(j);
       if (curvature[j] > 0.0) {
         const Eigen::Vector2d e = direction(linearisation[j]);
-        const QpVector g = block.transpose() * Eigen::Vector2d(-e(1), e(0));
+        const Vector g = block.transpose() * Eigen::Vector2d(-e(1), e(0));
         hessian.noalias() += curvature[j] * g * g.transpose();
       }
       std::array<UnitConstraint, 4> rows;
       const int count = unitConstraints(limits, j, linearisation[j], rows);
       for (int r = 0; r < count; ++r) {
-        const QpVector normal = block.transpose() * rows[r].normal;
+        const Vector normal = block.transpose() * rows[r].normal;
         const double bound = rows[r].bound - rows[r].normal.dot(space.offset.segment<2>(2 * j));
         circle_of[constraints.add(normal, bound, rows[r].equality)] = rows[r].thrust_max ? j : -1;
       }
     }
-    QpMatrix hessian_inverse;
-    if (!invertPositiveDefinite(hessian, hessian_inverse)) return QpStatus::kInfeasible;
-    QpVector x = -(hessian_inverse * space.gradient);
+    Matrix hessian_inverse;
+    if (!invertPositiveDefinite<N>(hessian, hessian_inverse)) return QpStatus::kInfeasible;
+    Vector x = -(hessian_inverse * gradient);
     QpActiveSet active;
     ++solves;
-    status = solveDualActiveSetQp(hessian_inverse, constraints, tolerance, x, active);
-    u = space.offset + space.map.leftCols(dim) * x;
+    status = solveDualActiveSetQp<N>(hessian_inverse, constraints, tolerance, x, active, active_set);
+    u = space.offset + mapColumns() * x;
     if (status != QpStatus::kOptimal) return status;
     curvature.fill(0.0);
+    active_set = 0;
     for (int i = 0; i < active.size; ++i) {
+      active_set |= std::uint32_t{1} << active.index[i];
       const int j = circle_of[active.index[i]];
       if (j >= 0) curvature[j] = active.multiplier[i] / limits.thrust_max[j];
     }
@@ -467,13 +502,15 @@ bool TiltRotorAllocator::solveExact(const Vector6d& wrench, const Columns& candi
   nullSpaceGoal(wrench, candidate, limits, space.hessian, space.gradient);
   Columns solution;
   std::array<double, kMaxTiltUnits> curvature{};
-  if (solveInRounds(space, limits, solution, curvature, solves) != QpStatus::kOptimal) return false;
+  std::uint32_t active_set = 0;
+  if (solveInRounds(space, limits, solution, curvature, active_set, solves) != QpStatus::kOptimal) return false;
   u = solution;
   return true;
 }
 
 void TiltRotorAllocator::solveTorqueFirst(const Vector6d& wrench, const CycleLimits& limits, Columns& u,
-                                          std::array<double, kMaxTiltUnits>& curvature, int& solves) const {
+                                          std::array<double, kMaxTiltUnits>& curvature, std::uint32_t& active_set,
+                                          int& solves) const {
   // min |W (A u - w)|² + penalties, W = diag(1, 1, 1, k, k, k) (k: torque_priority_weight), over
   // the working units' columns, subject to the same limits. Strictly convex: one answer, which
   // moves continuously with the wrench (no switching between solutions under noise).
@@ -519,7 +556,7 @@ void TiltRotorAllocator::solveTorqueFirst(const Vector6d& wrench, const CycleLim
   }
   // The limits of different units are independent and u = 0 meets all but a positive minimum
   // thrust, so this QP is consistent; a degenerate stall still leaves a u the read-back clamps.
-  (void)solveInRounds(space, limits, u, curvature, solves);
+  (void)solveInRounds(space, limits, u, curvature, active_set, solves);
 }
 
 double TiltRotorAllocator::qpTolerance() const {
@@ -595,13 +632,15 @@ AllocationError TiltRotorAllocator::allocate(const Vector6d& wrench_setpoint, do
   // The thrust circles' curvature of the last torque-first solve starts this one: in steady
   // saturation its first round is then already the answer.
   std::array<double, kMaxTiltUnits> curvature = state.torque_first_curvature;
+  std::uint32_t active_set = state.torque_first_active;
   const bool within = withinLimits(candidate, limits);
   if (!within) limits.addDirections();
   if (!within && !solveExact(wrench_setpoint, candidate, limits, u, solves)) {
-    solveTorqueFirst(wrench_setpoint, limits, u, curvature, solves);
+    solveTorqueFirst(wrench_setpoint, limits, u, curvature, active_set, solves);
     torque_priority = true;
   } else {
     curvature.fill(0.0);
+    active_set = 0;
   }
 
   // 3. Outputs.
@@ -625,6 +664,7 @@ AllocationError TiltRotorAllocator::allocate(const Vector6d& wrench_setpoint, do
     state.angle_held[j] = limits.held[j];
   }
   state.torque_first_curvature = curvature;
+  state.torque_first_active = active_set;
   out = result;
   return AllocationError::kOk;
 }

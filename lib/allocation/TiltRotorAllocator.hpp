@@ -81,6 +81,8 @@ struct AllocatorState {
   /// Last torque-first solve: each unit's thrust-circle curvature (multiplier / F_max), so that
   /// steady saturation needs one round; 0 = none (the first round then starts without it).
   std::array<double, kMaxTiltUnits> torque_first_curvature{};
+  /// ... and its active constraints (bit i: the QP's constraint i), tried first in the next one.
+  std::uint32_t torque_first_active{0};
 };
 
 struct AllocatorOutput {
@@ -134,9 +136,15 @@ class TiltRotorAllocator {
   bool solveExact(const Vector6d& wrench, const Columns& candidate, const CycleLimits& limits, Columns& u,
                   int& solves) const;
   void solveTorqueFirst(const Vector6d& wrench, const CycleLimits& limits, Columns& u,
-                        std::array<double, kMaxTiltUnits>& curvature, int& solves) const;
+                        std::array<double, kMaxTiltUnits>& curvature, std::uint32_t& active_set, int& solves) const;
+  /// `curvature` and `active_set` (the QP's active constraints) come from the last solve and
+  /// leave as this one's.
   QpStatus solveInRounds(const QpSpace& space, const CycleLimits& limits, Columns& u,
-                         std::array<double, kMaxTiltUnits>& curvature, int& solves) const;
+                         std::array<double, kMaxTiltUnits>& curvature, std::uint32_t& active_set, int& solves) const;
+  template <int N>  // the QP's dimension, Eigen::Dynamic for any
+  QpStatus solveInRoundsOf(const QpSpace& space, const CycleLimits& limits, Columns& u,
+                           std::array<double, kMaxTiltUnits>& curvature, std::uint32_t& active_set,
+                           int& solves) const;
   // Steps of both solves: where each unit's thrust circle is linearised, its constraints there,
   // and moving the linearisation to where the last solve put the unit.
   [[nodiscard]] std::array<double, kMaxTiltUnits> initialLinearisation(const CycleLimits& limits) const;

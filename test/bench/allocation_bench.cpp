@@ -90,16 +90,18 @@ void runLoop(benchmark::State &state, Wrench wrench, double dt) {
   AllocatorState s{};
   AllocatorOutput out;
   size_t i = 0;
-  long iterative = 0, saturated = 0, calls = 0;
+  long iterative = 0, saturated = 0, calls = 0, solves = 0;
   for (auto _ : state) {
     alloc.allocate(ws[i++ & 4095], dt, s, out);
     benchmark::DoNotOptimize(out);
     iterative += out.iterations > 0;
+    solves += out.iterations;
     saturated += out.motor_saturated_upper != 0;
     ++calls;
   }
   state.counters["iterative_frac"] = static_cast<double>(iterative) / static_cast<double>(calls);
   state.counters["saturated_frac"] = static_cast<double>(saturated) / static_cast<double>(calls);
+  state.counters["qp_solves"] = static_cast<double>(solves) / static_cast<double>(calls);
 }
 
 void BM_Allocate_ExactHover(benchmark::State &state) {
