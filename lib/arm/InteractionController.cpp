@@ -133,6 +133,7 @@ void InteractionController::reset(const JointVector &measured_position) {
   lambda_rate_n_s_ = 0.0;
   touch_recorded_ = false;
   stiffness_frozen_ = false;
+  stiffness_measured_ = false;
   aborted_ = false;
   stiffness_n_m_ = scheduled_stiffness_n_m_ = target_.stiffness_initial_n_m;
   gains_ = gainsOf(target_);
@@ -176,6 +177,7 @@ void InteractionController::updateStiffnessEstimate(double approach_position, do
   const double travel = approach_position - touch_position_m_;
   if (span >= target_.stiffness_min_force_span_n && travel > 1e-9) {
     stiffness_n_m_ = std::clamp(span / travel, target_.stiffness_min_n_m, target_.stiffness_max_n_m);
+    stiffness_measured_ = true;
   }
 }
 
@@ -196,6 +198,7 @@ void InteractionController::updatePhase(const InteractionSetpoint &sp, double la
         loss_timer_s_ = 0.0;
         force_setpoint_n_ = std::max(lambda, 0.0);  // continue from the force already there
         stiffness_frozen_ = false;
+        stiffness_measured_ = false;
         touch_recorded_ = false;
         blend_rate_ = blend_rate;
       }
@@ -350,8 +353,12 @@ void InteractionController::learnContact(const InteractionSetpoint &sp, const Ta
   const InteractionConfig &c = target_;
   updateStiffnessEstimate(m.approach_position, m.lambda);
   // Identify k_e while the contact loads up, then freeze: near the setpoint the arm's motion is
-  // driven by the force noise itself, and a closed-loop estimate from it would be biased.
-  if (phase_ == InteractionPhase::Contact && m.lambda >= c.stiffness_freeze_fraction * sp.desired_force_n) {
+  // driven by the force noise itself, and a closed-loop estimate from it would be biased. Not
+  // before one secant exists: a touch that loads past the threshold within its first samples
+  // (the mission touches at NDT_F_TOUCH, 0.6 N, and arrives at a few mm/s) froze the initial,
+  // stiffest estimate, which ran the force loop 10x slow on a 1e4 N/m wall.
+  if (phase_ == InteractionPhase::Contact && stiffness_measured_ &&
+      m.lambda >= c.stiffness_freeze_fraction * sp.desired_force_n) {
     stiffness_frozen_ = true;
   }
   if (have_previous_) {

@@ -53,7 +53,8 @@ struct InteractionConfig {
   double force_loop_gain{100.0};
   double stiffness_initial_n_m{1.0e4};  // k̂_e before any estimate [N/m]
   // k̂_e = secant (λ − λ_touch)/(x − x_touch) from the first sample above stiffness_min_force_n,
-  // once the force has risen by stiffness_min_force_span_n, until λ reaches the freeze fraction of F_D.
+  // once the force has risen by stiffness_min_force_span_n, until λ reaches the freeze fraction of F_D
+  // (and not before that first secant: a quick touch at a low F_D passes the fraction at once).
   double stiffness_min_force_n{0.05};       // [N]
   double stiffness_min_force_span_n{0.05};  // [N]
   double stiffness_freeze_fraction{0.8};    // [-]
@@ -234,6 +235,7 @@ private:
   double touch_force_n_{0.0};
   double stiffness_n_m_{0.0};          // latest least-squares estimate
   bool stiffness_frozen_{false};
+  bool stiffness_measured_{false};     // a secant from this contact's touch point exists
   double scheduled_stiffness_n_m_{0.0}; // smoothed, used for C_xx
   InteractionOutput out_;
 };

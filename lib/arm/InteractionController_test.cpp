@@ -183,6 +183,39 @@ TEST(ContactStiffness, RobustToSensorNoise) {
   }
 }
 
+// The mission touches at a low force (NDT_F_TOUCH 0.6 N) from the stiffest estimate (the
+// airframe's ARM_K_INIT 1e5) and arrives at a few mm/s, so the force passes the freeze threshold
+// (0.8 of 0.6 N) within the touch's first samples. The wall must still be identified: frozen at
+// the initial 1e5 N/m the force loop ran 10x slow on a 1e4 N/m wall and lost contact in calm air.
+TEST(ContactStiffness, AQuickTouchAtALowForceStillIdentifiesTheWall) {
+  InteractionConfig config;  // the airframe's force loop (4100_omnindt_octa)
+  config.stiffness_initial_n_m = 1e5;
+  config.force_loop_gain = 900.0;
+  config.force_gain_d = 0.0333;
+  ContactSim sim(1e4, config);
+  sim.setpoint.desired_force_n = 0.6;
+  // 5 cm ahead: the force loop's creep arrives at ~1 cm/s, 0.5 N per sample on this wall, so
+  // the touch (two samples above 0.05 N) is already past the freeze threshold.
+  sim.surface_point += 0.05 * sim.normal;
+  const double dt = sim.controller.config().dt;
+  double touch_speed = 0.0, previous_tip = sim.model().toolPose(sim.q).translation().dot(sim.normal);
+  bool touched = false;
+  for (int i = 0; i < static_cast<int>(20.0 / dt) && !touched; ++i) {
+    sim.step();
+    const double tip = sim.model().toolPose(sim.q).translation().dot(sim.normal);
+    touched = sim.normalForce() > 0.05;
+    if (touched) touch_speed = (tip - previous_tip) / dt;
+    previous_tip = tip;
+  }
+  ASSERT_TRUE(touched);
+  for (int i = 0; i < static_cast<int>(1.0 / dt); ++i) sim.step();
+  const double k_hat = sim.controller.output().stiffness_estimate_n_m;
+  std::printf("touch at %.1f mm/s on 1e4 N/m from k_hat 1e5: k_hat %.3g N/m\n", 1e3 * touch_speed, k_hat);
+  EXPECT_GT(touch_speed, 8e-3);
+  EXPECT_GT(k_hat, 0.3e4);
+  EXPECT_LT(k_hat, 3e4);
+}
+
 TEST(ContactStiffnessAnalysis, AFixedComplianceCannotCoverTheRange) {
   // Why C is scheduled: with C fixed for the middle of the range, the soft end is far too slow
   // and the stiff end loses its damping/stability (a = C·k_e spans 1000x).
