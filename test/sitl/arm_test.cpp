@@ -317,7 +317,8 @@ TEST_P(ArmContactStiffness, ForceStepWhileHoveringFromTheShell) {
 INSTANTIATE_TEST_SUITE_P(Range, ArmContactStiffness, ::testing::Values(1e2, 1e3, 1e4, 1e5));
 
 // The same with omni_control flying on the arm's measurement of the base along the normal
-// (OC_CONT_ARM 1, off by default until the two fault-matrix rows it breaks are understood).
+// (OC_CONT_ARM 1, off by default: the fault matrix passes with it on, the calm sortie needs a
+// second try at one point).
 class ArmMeasuredStiffness : public ::testing::TestWithParam<double> {};
 TEST_P(ArmMeasuredStiffness, ForceStepWithTheBaseOnTheArmsMeasurement) {
   const double k = GetParam();
