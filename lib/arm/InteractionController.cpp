@@ -76,6 +76,10 @@ Status validate(const InteractionConfig &c) {
   if (!positive(c.approach_speed_limit_m_s) || !positive(c.release_speed_m_s)) {
     return Status::failure("approach/release speeds must be > 0");
   }
+  if (!nonNegative(c.touch_speed_m_s) || c.touch_speed_m_s > c.approach_speed_limit_m_s ||
+      !positive(c.touch_acceleration_m_s2)) {
+    return Status::failure("touch speed must be in [0, the approach speed limit] and its acceleration > 0");
+  }
   if (!nonNegative(c.blend_time_s) || !nonNegative(c.contact_loss_blend_time_s) || !nonNegative(c.release_blend_time_s)) {
     return Status::failure("blend times must be >= 0");
   }
@@ -449,6 +453,13 @@ InteractionController::TaskCommand InteractionController::taskAcceleration(const
   command.compliance = compliance(0, 0);
   const double w = command.blend_weight;
   command.acceleration = (1.0 - w) * a_approach + w * (a_impedance + a_force);
+  if (phase_ == InteractionPhase::Contact && !touch_recorded_ && c.touch_speed_m_s > 0.0) {
+    // Free air before the first touch: toward the surface at the touch speed (the force law would
+    // only creep up to it), reached and held at touch_acceleration.
+    const double to_speed = std::clamp((c.touch_speed_m_s - m.velocity[0]) / c.dt, -c.touch_acceleration_m_s2,
+                                       c.touch_acceleration_m_s2);
+    command.acceleration[0] = (1.0 - w) * a_approach[0] + w * to_speed;
+  }
   if (w > 0.0) {
     const double next = m.velocity[0] + command.acceleration[0] * c.dt;
     if (std::abs(next) > c.approach_speed_limit_m_s) {

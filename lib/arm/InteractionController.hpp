@@ -63,6 +63,12 @@ struct InteractionConfig {
   double stiffness_smoothing_s{0.03};       // time constant of the C_xx schedule (log k̂) [s]
   double force_rate_cutoff_hz{20.0};        // low-pass on dλ/dt [Hz]
   double approach_speed_limit_m_s{0.15};    // |ẋ| along the approach axis while force controlled [m/s]
+  // In Contact before the first touch the force loop alone creeps from rest at C_xx·K_Pf·F_D
+  // (1.35 mm/s² with the airframe's k̂ 1e5 and the mission's 0.6 N: 6 s for 2.5 cm, arriving at
+  // 8 mm/s). It then moves at touch_speed toward the surface instead, reached at
+  // touch_acceleration, until the touch (two samples above stiffness_min_force_n); 0 = off.
+  double touch_speed_m_s{0.0};               // [m/s]
+  double touch_acceleration_m_s2{0.02};      // [m/s²]
   // After force control is released, the approach-axis reference goes from where the arm is
   // back to the setpoint through a critically damped filter, at most at release_speed_m_s.
   double release_bandwidth_rad_s{4.0};     // [rad/s]

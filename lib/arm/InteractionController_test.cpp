@@ -216,6 +216,50 @@ TEST(ContactStiffness, AQuickTouchAtALowForceStillIdentifiesTheWall) {
   EXPECT_LT(k_hat, 3e4);
 }
 
+// The mission's approach: Contact at 0.6 N from the airframe's k̂ 1e5 with the wall 2.5 cm ahead.
+// The force loop alone creeps from rest (1.35 mm/s²) and arrives at 8 mm/s; at a touch speed of
+// 8 mm/s the probe arrives in about half the time, as fast, so the first contact is no harder.
+struct Approach {
+  double time_to_touch{NAN}, touch_speed{NAN}, peak_force{0.0};
+};
+Approach approachTheWall(double touch_speed) {
+  InteractionConfig config;  // the airframe's force loop (4100_omnindt_octa)
+  config.stiffness_initial_n_m = 1e5;
+  config.force_loop_gain = 900.0;
+  config.force_gain_d = 0.0333;
+  config.touch_speed_m_s = touch_speed;
+  ContactSim sim(1e4, config);
+  sim.setpoint.desired_force_n = 0.6;
+  sim.surface_point += 0.025 * sim.normal;
+  const double dt = sim.controller.config().dt;
+  Approach a;
+  double previous_tip = sim.model().toolPose(sim.q).translation().dot(sim.normal);
+  for (int i = 0; i < static_cast<int>(15.0 / dt); ++i) {
+    sim.step();
+    const double tip = sim.model().toolPose(sim.q).translation().dot(sim.normal);
+    if (std::isnan(a.time_to_touch) && sim.normalForce() > 0.05) {
+      a.time_to_touch = (i + 1) * dt;
+      a.touch_speed = (tip - previous_tip) / dt;
+    }
+    previous_tip = tip;
+    if (!std::isnan(a.time_to_touch)) a.peak_force = std::max(a.peak_force, sim.normalForce());
+    if (!std::isnan(a.time_to_touch) && (i + 1) * dt > a.time_to_touch + 2.0) break;
+  }
+  std::printf("approach 2.5 cm at touch speed %.3f m/s: touch after %.2f s at %.1f mm/s, peak %.2f N\n", touch_speed,
+              a.time_to_touch, 1e3 * a.touch_speed, a.peak_force);
+  return a;
+}
+
+TEST(ContactStiffness, TheTouchSpeedShortensTheApproachNotTheFirstContact) {
+  const Approach creep = approachTheWall(0.0);
+  const Approach floor = approachTheWall(0.008);  // ARM_V_TOUCH
+  ASSERT_FALSE(std::isnan(creep.time_to_touch));
+  ASSERT_FALSE(std::isnan(floor.time_to_touch));
+  EXPECT_LT(floor.time_to_touch, 0.6 * creep.time_to_touch);
+  EXPECT_LT(floor.touch_speed, 0.0085);
+  EXPECT_LT(floor.peak_force, 1.1 * creep.peak_force);
+}
+
 TEST(ContactStiffnessAnalysis, AFixedComplianceCannotCoverTheRange) {
   // Why C is scheduled: with C fixed for the middle of the range, the soft end is far too slow
   // and the stiff end loses its damping/stability (a = C·k_e spans 1000x).

@@ -69,6 +69,7 @@ arm::InteractionConfig ArmController::buildConfig() const {
   c.force_release_rate_n_s = d(param_f_rel_.get());
   c.blend_time_s = d(param_blend_t_.get());
   c.approach_speed_limit_m_s = d(param_v_appr_.get());
+  c.touch_speed_m_s = d(param_v_touch_.get());
   c.contact_force_n = d(param_f_contact_.get());
   c.contact_loss_force_n = d(param_f_loss_.get());
   c.contact_loss_time_s = d(param_t_loss_.get());

@@ -25,7 +25,7 @@ parameters:
       NDT_F_TOUCH:
         description:
           short: "Approach force"
-          long: "APPROACH commands this force: the force loop advances the probe at the arm's approach speed limit until first contact. Must exceed ARM_F_CONTACT (the arm's contact flag) and not exceed NDT_FD. The first contact peaks well above it (measured on a 1e4 N/m wall from 2-3 cm: 5.2-5.5 N with 0.6 N, 5.8-8.1 N with 1.0 N), so keep it small."
+          long: "APPROACH commands this force: the force loop advances the probe until the first contact (from rest, or at ARM_V_TOUCH when set), then holds it. Must exceed ARM_F_CONTACT (the arm's contact flag) and not exceed NDT_FD. The first contact peaks well above it (measured on a 1e4 N/m wall from 2-3 cm: 5.2-5.5 N with 0.6 N, 5.8-8.1 N with 1.0 N), so keep it small."
         type: float
         default: 0.6
         min: 0.05
