@@ -546,6 +546,11 @@ void NdtMission::runPhase(const Health &h) {
         if (have_contact_base_) contact_base_ = in_.vehicle.position;
         ramp_target_n_ = c_.force_setpoint_n;
         enter(Phase::Contact, Sub::RampUp, format("touch at %.2f N, %.3f m travel", a.contact_force_n, travel));
+      } else if (a.contact_lost && a.mode == ArmMode::Contact) {
+        // The probe bounced off at its first touch, shorter than touch_time_s: the arm holds where
+        // it lost the contact until the next contact request, so waiting for the approach timeout
+        // would only spend it (15 s) and then name a surface that is there "no contact".
+        abort(Reason::ContactLost, format("bounced off at the first touch, %.3f m travel", travel));
       } else if (travel > c_.approach_distance_m) {
         abort(Reason::NoContact, format("no surface within %.2f m", c_.approach_distance_m));
       } else if (in_phase > c_.approach_timeout_s) {

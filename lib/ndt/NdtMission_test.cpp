@@ -770,6 +770,26 @@ TEST(NdtMission, NoSurfaceWithinTheApproachTimeoutIsNoContact) {
   expectAbortEndsHome(h, Reason::NoContact, true);
 }
 
+// The first touch bounces (shorter than touch_time_s) and the arm latches the loss, holding the
+// probe where it lost the wall: the cycle ends at once as contact_lost, not after the approach
+// timeout as no_contact (seen in the calm sortie: W-03 waited 15 s next to the wall).
+TEST(NdtMission, ABounceAtTheFirstTouchIsContactLostAtOnce) {
+  Harness h;
+  h.world.wall_x = kNaN;  // free air: the arm advances
+  h.start();
+  ASSERT_TRUE(h.runUntilPhase(Phase::Approach, 20.0)) << h.logText();
+  h.settle(0.5);
+  ASSERT_EQ(h.mission.status().phase, Phase::Approach);
+  h.world.contact_lost = true;  // the arm's latched flag after a bounce
+  int steps = 0;
+  while (h.mission.status().phase == Phase::Approach && steps < 1000) {
+    h.step();
+    ++steps;
+  }
+  EXPECT_LT(steps * kDt, 0.2);
+  expectAbortEndsHome(h, Reason::ContactLost, true);
+}
+
 TEST(NdtMission, MeasureWaitsForConsistentSamples) {
   Harness h;
   h.world.gauge_noise = 0.2;  // spread 0.4 mm > 0.1 mm tolerance
