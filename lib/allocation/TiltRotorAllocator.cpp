@@ -405,7 +405,8 @@ QpStatus TiltRotorAllocator::solveInRounds(const QpSpace& space, const CycleLimi
                                            std::array<double, kMaxTiltUnits>& curvature, std::uint32_t& active_set,
                                            int& solves) const {
   // The sizes the reference octa solves (exact: its 2-D null space; torque first: 4 units' 8
-  // columns) at compile time, which halves the infeasible case's cost; any other at run time.
+  // columns) at compile time (the infeasible case 3.8 -> 2.4-3.4 us, before the warm start), any
+  // other at run time.
   switch (space.hessian.rows()) {
     case 2: return solveInRoundsOf<2>(space, limits, u, curvature, active_set, solves);
     case 8: return solveInRoundsOf<8>(space, limits, u, curvature, active_set, solves);

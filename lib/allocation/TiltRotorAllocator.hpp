@@ -81,7 +81,8 @@ struct AllocatorState {
   /// Last torque-first solve: each unit's thrust-circle curvature (multiplier / F_max), so that
   /// steady saturation needs one round; 0 = none (the first round then starts without it).
   std::array<double, kMaxTiltUnits> torque_first_curvature{};
-  /// ... and its active constraints (bit i: the QP's constraint i), tried first in the next one.
+  /// ... and its active constraints (bit i: the QP's constraint i), tried first in the next one
+  /// (fewer QP steps; the allocation agrees with a cold start to ~1e-8 rad).
   std::uint32_t torque_first_active{0};
 };
 

@@ -224,6 +224,37 @@ TEST(TiltRotorAllocator, InfeasibleRequestKeepsTorqueAndReportsTheRest) {
   expectOutputsValid(allocator, out);
 }
 
+// The torque-first solve starts from last cycle's active set (AllocatorState::torque_first_active).
+// Each QP's answer does not depend on it, but the rounds over the thrust circles may stop at a
+// slightly different tangent: from the carried guess, from none and from a wrong one the outputs
+// agree to 1e-8 rad and 4e-8 N (seen), far inside what a servo or a rotor resolves.
+TEST(TiltRotorAllocator, TheCarriedActiveSetChangesNoOutput) {
+  TiltRotorAllocator allocator;
+  ASSERT_EQ(allocator.configure(makeReferenceCoaxialOcta()), ConfigureError::kOk);
+  Vector6d w;
+  w << 30.0, -20.0, -120.0, 1.5, -1.0, 0.6;
+  AllocatorState state;
+  AllocatorOutput out;
+  for (int k = 0; k < 400; ++k) ASSERT_EQ(allocator.allocate(w, kDt, state, out), AllocationError::kOk);
+  ASSERT_TRUE(out.torque_priority);
+  ASSERT_NE(state.torque_first_active, 0U);
+  w(0) += 0.5;  // a new request, so that the solve has something to do
+  for (const std::uint32_t guess : {state.torque_first_active, 0U, ~state.torque_first_active}) {
+    AllocatorState from = state;
+    from.torque_first_active = guess;
+    AllocatorOutput o;
+    ASSERT_EQ(allocator.allocate(w, kDt, from, o), AllocationError::kOk);
+    AllocatorState reference_state = state;
+    AllocatorOutput reference;
+    ASSERT_EQ(allocator.allocate(w, kDt, reference_state, reference), AllocationError::kOk);
+    for (int j = 0; j < 4; ++j) {
+      EXPECT_NEAR(o.unit_angle_rad[j], reference.unit_angle_rad[j], 1e-7) << guess;
+      EXPECT_NEAR(o.unit_thrust_n[j], reference.unit_thrust_n[j], 1e-6) << guess;
+    }
+    EXPECT_LT((o.achieved_wrench - reference.achieved_wrench).norm(), 1e-5) << guess;
+  }
+}
+
 TEST(TiltRotorAllocator, NearZeroThrustHoldsTheAngle) {
   TiltRotorAllocator allocator;
   ASSERT_EQ(allocator.configure(makeReferenceCoaxialOcta()), ConfigureError::kOk);
