@@ -164,7 +164,7 @@ parameters:
       ARM_V_TOUCH:
         description:
           short: "Touch speed"
-          long: "In contact mode before the first touch the probe moves toward the surface at this speed (reached at 0.02 m/s^2); the force loop alone creeps from rest at ARM_C_GAIN / ARM_K_INIT x ARM_KPF x the force command (1.35 mm/s^2 with the mission's 0.6 N: 6 s for 2.5 cm, arriving at 8 mm/s); at 8 mm/s the probe arrives as fast as the creep did, in about half the time (calm sortie: APPROACH 5.8 -> 2.4 s, 313 -> 277 s). Off by default: the shell-driven contacts of sitl_arm_test (wall 1 mm ahead) then touch at ~6 mm/s instead of ~1.6, the stiffness secant on commanded positions reads the servo lag (k_hat 7e3 on a 1e5 N/m wall) and the 1e4 figures miss (RMSE 0.102 N, tangential drift 9.9 mm). 0 = off (the creep)."
+          long: "In contact mode before the first touch the probe moves toward the surface at this speed (reached at 0.02 m/s^2); the force loop alone creeps from rest at ARM_C_GAIN / ARM_K_INIT x ARM_KPF x the force command (1.35 mm/s^2 with the mission's 0.6 N: 6 s for 2.5 cm, arriving at 8 mm/s); at 8 mm/s the probe arrives as fast as the creep did, in about half the time (calm sortie: APPROACH 5.8 -> 3.3 s, 313 -> 284 s). The omnindt airframe sets 0.008. The stiffness secant then reads more than the wall: at a quick touch the base recedes while the contact loads (~5 mm/s at 1e5 N/m), so k_hat is the wall in series with the base's inertia over the loading (6.3e3 and 6.9e3 N/m on 1e4 and 1e5 walls), which runs the force loop faster on a stiff wall. 0 = off (the creep)."
         type: float
         default: 0.0
         min: 0.0

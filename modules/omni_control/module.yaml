@@ -281,7 +281,7 @@ parameters:
       OC_CONT_ARM:
         description:
           short: Fly on the arm's measurement along a contact normal
-          long: "While the probe pushes and the contact has loaded (arm_contact_offset valid), the position and velocity along the contact normal come from the arm (commanded extension and compression against the surface: 0.06 mm and 0.3 mm/s from the truth in SITL) instead of the estimate (1.2 mm and 3.5 mm/s): the base holds where it was when the contact loaded, and estimate noise no longer moves it along the normal. No yield (OC_CONT_SCL) while measured. Off by default: the fault matrix passes with it on (46 of 46 rows), but the calm sortie then needs a second try at W-03 (no surface within 15 s of approach) where it flies each point at the first try without it; sitl_arm_test ArmMeasured shows the contact figures with it on. 0: the estimate everywhere."
+          long: "While the probe pushes and the contact has loaded (arm_contact_offset valid), the position and velocity along the contact normal come from the arm (commanded extension and compression against the surface: 0.06 mm and 0.3 mm/s from the truth in SITL) instead of the estimate (1.2 mm and 3.5 mm/s): the base holds where it was when the contact loaded, and estimate noise no longer moves it along the normal. No yield (OC_CONT_SCL) while measured. Off in the module, on in the omnindt airframe (with ARM_V_TOUCH 0.008: sitl_arm_test Range 1e5 N/m force RMSE 0.38 -> 0.04 N, base drift 15-19 -> 8-9 mm; sitl_arm_test EstimateOnly shows the contact figures without it). 0: the estimate everywhere."
         type: int32
         default: 0
         min: 0

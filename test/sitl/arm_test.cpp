@@ -274,31 +274,54 @@ ForceMetrics contactStep(ArmScenario &s, double stiffness, double seconds = 6.0)
 
 class ArmContactStiffness : public ::testing::TestWithParam<double> {};
 
-// Issue 9 acceptance, the contact as the image flies it (estimator feedback, plant errors),
-// driven from the shell, for the stiffness range of probes, gel and structures. Met today for
-// 1e2..1e4 N/m: force RMSE <= 0.1 N from 2 s after the request, overshoot <= 20 %, base drift
-// <= 2 cm. Not met (open, measured figures in the bounds below, so a regression still fails):
-// the 2 % settling above 1e2 N/m (1.8 s at 1e2, ~8 s above; with OC_CONT_ARM 1: 6.6 s at 1e3
-// and 1e4, 1.6-2.6 s at 1e3 for seeds 2-4), the tangential probe drift on a frictionless wall
-// (5.5-5.8 mm, seeds 2-4 5.5-9 mm: the base's lateral hover wander, the same at every
-// stiffness), and the 1e5 N/m wall (the first touch bounces on the vehicle-wall mode; the loop
-// recovers, RMSE 0.4 N).
+// Issue 9 acceptance, the contact as the image flies it (estimator feedback, plant errors, the
+// airframe's ARM_V_TOUCH 0.008 and OC_CONT_ARM 1), driven from the shell, for the stiffness range
+// of probes, gel and structures. Met for seed 1: force RMSE <= 0.1 N from 2 s after the request
+// at every stiffness (1e5: 0.043 N), overshoot <= 20 %, base drift <= 2 cm (8-9 mm), 2 % settling
+// <= 2 s at 1e2 and 1e3 (1.0, 1.9 s). Not met (open, measured figures in the bounds below, so a
+// regression still fails): the settling at 1e4 and 1e5 (6.5 s: the 0.1 s mean leaves the +-0.07 N
+// band once more on the base's motion, 1.4/1.6 s for seed 3), and the tangential probe drift on a
+// frictionless wall (10 mm; 5.7 mm when the probe crept to the wall: it touches 0.9 s earlier,
+// in a dip of the hover's vertical wander, 4 mm of estimate error, which the probe then slides
+// along; the same at every stiffness and with stiffer position gains). Seeds 2-4 (SIM_SEED,
+// ASIM_SEED): 1e3 settling 2.4 / 0.9 / 1.6 s; the 1e5 wall bounces at the first touch for seeds
+// 2 and 4 (RMSE 0.6 N, and contact lost without recovery for seed 4: the arm latches the loss
+// and holds, safe, until the next contact request).
 // The force error follows the base's acceleration along the normal, the residual of the
-// double-integrating force loop, ~ k̂·ẍ_base/(ARM_C_GAIN·K_Pf). Measured (1e4 N/m): the base's
-// normal motion there came from the position loop flying on the estimate (its closed-loop mode
-// sits at 3.1 rad/s, 0.5 Hz; estimate error 1.2 mm / 3.5 mm/s against 0.06 mm / 0.3 mm/s for
-// the arm's own measurement of the base against the wall). With the loop flying on the arm's
-// measurement along the normal once the contact has loaded (arm_contact_offset, OC_CONT_ARM 1,
-// ArmMeasured below): 1e3 RMSE 0.052 -> 0.030 N, 1e4 0.078 -> 0.064 N (seeds 1-4: 0.04-0.06
-// from 0.08-0.11), base drift 15-19 -> 7.5-11 mm. What is left at 1e3/1e4 is the attitude's
-// wander (a 0.9 mrad pitch swing moves the tip 0.07 mm along the normal). The printed k̂
-// schedules the loop; it moves 2-5x with the touch speed and the loop gain, and the figures with it.
+// double-integrating force loop, ~ k̂·ẍ_base/(ARM_C_GAIN·K_Pf). The printed k̂ schedules the loop:
+// at a quick touch the base recedes while the contact loads, so k̂ reads the wall in series with
+// the base's inertia over the loading (6.3e3 and 6.9e3 N/m on the 1e4 and 1e5 walls), which runs
+// the loop faster there and rejects the base's motion better than the true stiffness would.
 TEST_P(ArmContactStiffness, ForceStepWhileHoveringFromTheShell) {
   const double k = GetParam();
   ArmScenario s;
   s.hoverAndTare();
   const ContactFigures f = contactFromTheShell(s, k);
   printContact("contact", k, f);
+  EXPECT_LE(f.base_drift, 0.015);
+  EXPECT_LE(f.tangential_drift, 0.011);
+  EXPECT_LE(f.steady_error, 0.05);
+  EXPECT_LE(f.rmse, 0.1);
+  EXPECT_LE(f.overshoot, 0.20);
+  EXPECT_FALSE(f.contact_lost);
+  EXPECT_FALSE(s.status().hold);
+  EXPECT_TRUE(f.base_measured_by_arm) << "arm_contact_offset never became valid in contact";
+  EXPECT_LE(f.settling, k <= 1e3 ? 2.0 : 7.0);
+}
+INSTANTIATE_TEST_SUITE_P(Range, ArmContactStiffness, ::testing::Values(1e2, 1e3, 1e4, 1e5));
+
+// The same as the estimate alone flies it and with the probe creeping to the wall (OC_CONT_ARM 0,
+// ARM_V_TOUCH 0, the defaults before session 23), for comparison: 1e3 settling 7.8 s, 1e4 RMSE
+// 0.078 N, 1e5 RMSE 0.38 N with a bounce, base drift 15-19 mm, tangential drift 5.5-5.7 mm.
+class EstimateOnlyStiffness : public ::testing::TestWithParam<double> {};
+TEST_P(EstimateOnlyStiffness, ForceStepWithTheBaseOnTheEstimateAndACreepingApproach) {
+  const double k = GetParam();
+  ArmScenario s;
+  s.sitl.run("param set OC_CONT_ARM 0");  // after rcS: the airframe's set-default would win before it
+  s.sitl.run("param set ARM_V_TOUCH 0");
+  s.hoverAndTare();
+  const ContactFigures f = contactFromTheShell(s, k);
+  printContact("contact, OC_CONT_ARM 0, ARM_V_TOUCH 0,", k, f);
   EXPECT_LE(f.base_drift, 0.02);
   EXPECT_LE(f.tangential_drift, 0.0065);
   EXPECT_LE(f.steady_error, 0.05);
@@ -314,35 +337,7 @@ TEST_P(ArmContactStiffness, ForceStepWhileHoveringFromTheShell) {
     EXPECT_LE(f.rmse, 0.6);
   }
 }
-INSTANTIATE_TEST_SUITE_P(Range, ArmContactStiffness, ::testing::Values(1e2, 1e3, 1e4, 1e5));
-
-// The same with omni_control flying on the arm's measurement of the base along the normal
-// (OC_CONT_ARM 1, off by default: the fault matrix passes with it on, the calm sortie needs a
-// second try at one point).
-class ArmMeasuredStiffness : public ::testing::TestWithParam<double> {};
-TEST_P(ArmMeasuredStiffness, ForceStepWithTheBaseOnTheArmsMeasurement) {
-  const double k = GetParam();
-  ArmScenario s("param set OC_CONT_ARM 1; ");
-  s.hoverAndTare();
-  const ContactFigures f = contactFromTheShell(s, k);
-  printContact("contact, OC_CONT_ARM 1,", k, f);
-  EXPECT_LE(f.base_drift, k <= 1e4 ? 0.015 : 0.02);
-  EXPECT_LE(f.tangential_drift, 0.0065);
-  EXPECT_LE(f.steady_error, 0.05);
-  EXPECT_FALSE(s.status().hold);
-  if (k <= 1e4) {
-    EXPECT_TRUE(f.base_measured_by_arm) << "arm_contact_offset never became valid in contact";
-    EXPECT_LE(f.rmse, k <= 1e3 ? 0.05 : 0.08);
-    EXPECT_LE(f.overshoot, 0.20);
-    EXPECT_FALSE(f.contact_lost);
-    if (k <= 1e2) {
-      EXPECT_LE(f.settling, 2.0);
-    }
-  } else {
-    EXPECT_LE(f.rmse, 0.45);
-  }
-}
-INSTANTIATE_TEST_SUITE_P(ArmMeasured, ArmMeasuredStiffness, ::testing::Values(1e2, 1e3, 1e4, 1e5));
+INSTANTIATE_TEST_SUITE_P(EstimateOnly, EstimateOnlyStiffness, ::testing::Values(1e2, 1e3, 1e4, 1e5));
 
 TEST(ArmContact, FiveMetrePerSecondGustDuringContactEndsSafely) {
   // A 5 m/s side gust (with 1 m/s turbulence) from 3 s into the contact, for 4 s. Issue 9 asks
