@@ -17,6 +17,7 @@ float32[3] reaction_torque	# ... torque about the body origin, body FRD (N m)
 float32 sigma_min		# smallest singular value of the weighted task Jacobian
 bool contact			# in contact (force above the contact threshold under force control)
 bool contact_lost		# contact was lost after being made (latched until the next contact request)
+uint8 retouches		# bounces off the surface at the first touch that were touched again in this contact request
 bool aborted			# over-force abort latched
 bool hold			# the command is held (see hold_reason)
 uint8 hold_reason		# HOLD_*

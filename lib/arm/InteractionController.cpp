@@ -93,6 +93,9 @@ Status validate(const InteractionConfig &c) {
     return Status::failure("task weights must be > 0");
   }
   if (!nonNegative(c.stiffness_smoothing_s)) return Status::failure("stiffness smoothing must be >= 0");
+  if (!nonNegative(c.retouch_window_s) || c.max_retouches < 0 || c.max_retouches > 10 || !nonNegative(c.retouch_travel_m)) {
+    return Status::failure("re-touch window and travel must be >= 0 and re-touches in [0, 10]");
+  }
   if (!positive(c.singular_threshold) || !nonNegative(c.max_damping)) {
     return Status::failure("pseudo-inverse damping settings invalid");
   }
@@ -132,6 +135,9 @@ void InteractionController::reset(const JointVector &measured_position) {
   force_setpoint_n_ = 0.0;
   contact_made_ = contact_lost_ = false;
   loss_timer_s_ = 0.0;
+  contact_age_s_ = 0.0;
+  retouches_ = 0;
+  retouching_ = false;
   hold_approach_position_ = false;
   have_previous_ = false;
   lambda_rate_n_s_ = 0.0;
@@ -185,7 +191,15 @@ void InteractionController::updateStiffnessEstimate(double approach_position, do
   }
 }
 
-void InteractionController::updatePhase(const InteractionSetpoint &sp, double lambda) {
+void InteractionController::loseContact(double blend_rate) {
+  phase_ = InteractionPhase::Approach;
+  contact_lost_ = true;
+  retouching_ = false;
+  force_setpoint_n_ = 0.0;
+  blend_rate_ = blend_rate;
+}
+
+void InteractionController::updatePhase(const InteractionSetpoint &sp, double lambda, double approach_position) {
   const InteractionConfig &c = target_;
   const bool new_contact_request =
       sp.requested == InteractionPhase::Contact && last_requested_ != InteractionPhase::Contact;
@@ -200,6 +214,9 @@ void InteractionController::updatePhase(const InteractionSetpoint &sp, double la
         contact_lost_ = false;
         contact_made_ = false;
         loss_timer_s_ = 0.0;
+        contact_age_s_ = 0.0;
+        retouches_ = 0;
+        retouching_ = false;
         force_setpoint_n_ = std::max(lambda, 0.0);  // continue from the force already there
         stiffness_frozen_ = false;
         stiffness_measured_ = false;
@@ -216,13 +233,28 @@ void InteractionController::updatePhase(const InteractionSetpoint &sp, double la
       }
       if (lambda >= c.contact_force_n) {
         contact_made_ = true;
+        retouching_ = false;
       }
+      if (contact_made_) contact_age_s_ += c.dt;
       loss_timer_s_ = (contact_made_ && lambda < c.contact_loss_force_n) ? loss_timer_s_ + c.dt : 0.0;
       if (contact_made_ && loss_timer_s_ >= c.contact_loss_time_s) {
-        phase_ = InteractionPhase::Approach;
-        contact_lost_ = true;
-        force_setpoint_n_ = 0.0;
-        blend_rate_ = loss_blend_rate;
+        if (contact_age_s_ <= c.retouch_window_s && retouches_ < c.max_retouches) {
+          // Bounced off at the touch: touch again from where it is, as from free air.
+          ++retouches_;
+          retouching_ = true;
+          bounce_position_m_ = approach_position;
+          contact_made_ = false;
+          loss_timer_s_ = 0.0;
+          contact_age_s_ = 0.0;
+          force_setpoint_n_ = 0.0;
+          touch_recorded_ = false;
+          stiffness_measured_ = false;
+          stiffness_frozen_ = false;
+        } else {
+          loseContact(loss_blend_rate);
+        }
+      } else if (retouching_ && approach_position - bounce_position_m_ > c.retouch_travel_m) {
+        loseContact(loss_blend_rate);  // no surface where it bounced: it went away
       }
       break;
     case InteractionPhase::Retract:
@@ -289,7 +321,7 @@ const InteractionOutput &InteractionController::update(const InteractionSetpoint
   learnContact(sp, m);
 
   const InteractionPhase phase_before = phase_;
-  updatePhase(withAbort(sp, m.contact_wrench), m.lambda);
+  updatePhase(withAbort(sp, m.contact_wrench), m.lambda, m.approach_position);
   const Vector6 e_approach = approachAxisError(sp, m, phase_before);
   const TaskCommand command = taskAcceleration(sp, m, e_approach);
 
@@ -456,8 +488,11 @@ InteractionController::TaskCommand InteractionController::taskAcceleration(const
   if (phase_ == InteractionPhase::Contact && !touch_recorded_ && c.touch_speed_m_s > 0.0) {
     // Free air before the first touch: toward the surface at the touch speed (the force law would
     // only creep up to it), reached and held at touch_acceleration.
-    const double to_speed = std::clamp((c.touch_speed_m_s - m.velocity[0]) / c.dt, -c.touch_acceleration_m_s2,
-                                       c.touch_acceleration_m_s2);
+    const double touch_speed = retouches_ > 0 ? 0.5 * c.touch_speed_m_s : c.touch_speed_m_s;  // gentler after a bounce
+    // Moving away (the recoil of a bounce) is stopped quickly; toward the surface it is gentle.
+    const double toward = m.velocity[0] < 0.0 ? std::max(c.touch_acceleration_m_s2, c.touch_stop_acceleration_m_s2)
+                                              : c.touch_acceleration_m_s2;
+    const double to_speed = std::clamp((touch_speed - m.velocity[0]) / c.dt, -c.touch_acceleration_m_s2, toward);
     command.acceleration[0] = (1.0 - w) * a_approach[0] + w * to_speed;
   }
   if (w > 0.0) {
@@ -537,6 +572,7 @@ void InteractionController::writeOutput(const InteractionInput &in, const Kinema
   out_.force_error_n = force_setpoint_n_ - m.lambda;
   out_.contact = w > 0.0 && m.lambda >= c.contact_force_n && !contact_lost_;
   out_.contact_lost = contact_lost_;
+  out_.retouches = retouches_;
   out_.aborted = aborted_;
   out_.stiffness_estimate_n_m = stiffness_n_m_;
   out_.compliance = command.compliance;

@@ -69,6 +69,7 @@ struct InteractionConfig {
   // touch_acceleration, until the touch (two samples above stiffness_min_force_n); 0 = off.
   double touch_speed_m_s{0.0};               // [m/s]
   double touch_acceleration_m_s2{0.02};      // [m/s²]
+  double touch_stop_acceleration_m_s2{0.5};  // stops a recoil away from the surface before a re-touch [m/s²]
   // After force control is released, the approach-axis reference goes from where the arm is
   // back to the setpoint through a critically damped filter, at most at release_speed_m_s.
   double release_bandwidth_rad_s{4.0};     // [rad/s]
@@ -81,6 +82,14 @@ struct InteractionConfig {
   double contact_loss_force_n{0.2};        // below this after contact was made ... [N]
   double contact_loss_time_s{0.02};        // ... for this long: contact lost [s]
   double contact_loss_blend_time_s{0.05};  // blend to Approach on contact loss [s]
+  // A loss within retouch_window_s of the first touch is a bounce off the surface, not a surface
+  // gone (a stiff wall or a base moving toward it throws the probe back): the law stays in Contact
+  // and touches again, F_D restarting from 0 and at half the touch speed, at most max_retouches
+  // times per Contact request and no further than retouch_travel_m past where it bounced; then, or
+  // for any later loss, the loss latches as above.
+  double retouch_window_s{0.5};            // [s]
+  int max_retouches{2};                    // 0 = every loss latches
+  double retouch_travel_m{0.01};           // [m]
   double abort_force_n{15.0};              // |force| on the tool above this latches an abort [N]
   double abort_torque_nm{1.5};             // |moment| at the tip above this latches an abort [N m]
   double gain_filter_time_s{0.2};          // time constant of live gain changes [s]
@@ -133,6 +142,7 @@ struct InteractionOutput {
   double force_error_n{0.0};         // e_F [N]
   bool contact{false};
   bool contact_lost{false};            // latched until the next Contact request
+  int retouches{0};                    // bounces at the first touch re-touched in this Contact request
   bool aborted{false};                 // over-force abort latched (behaves as Retract) until clearAbort()
   double stiffness_estimate_n_m{0.0};  // k̂_e [N/m]
   double compliance{0.0};              // C_xx in use
@@ -200,7 +210,8 @@ private:
   void learnContact(const InteractionSetpoint &sp, const TaskMeasurement &m);
   void updateStiffnessEstimate(double approach_position, double lambda);
   InteractionSetpoint withAbort(const InteractionSetpoint &sp, const Vector6 &contact_wrench);
-  void updatePhase(const InteractionSetpoint &sp, double lambda);
+  void updatePhase(const InteractionSetpoint &sp, double lambda, double approach_position);
+  void loseContact(double blend_rate);
   Vector6 approachAxisError(const InteractionSetpoint &sp, const TaskMeasurement &m, InteractionPhase phase_before);
   TaskCommand taskAcceleration(const InteractionSetpoint &sp, const TaskMeasurement &m,
                                const Vector6 &e_approach) const;
@@ -225,6 +236,10 @@ private:
   double blend_rate_{0.0};
   double force_setpoint_n_{0.0};
   bool contact_made_{false};
+  double contact_age_s_{0.0};       // since contact_made_ was set in this touch [s]
+  int retouches_{0};
+  bool retouching_{false};          // a bounce was re-armed and the probe has not touched again yet
+  double bounce_position_m_{0.0};   // approach-axis position of the last bounce [m]
   bool force_released_{false};
   bool aborted_{false};
   bool contact_lost_{false};

@@ -417,6 +417,68 @@ TEST_P(ContactLoss, SurfaceRemovedForceToZeroSmallExcursion) {
 
 INSTANTIATE_TEST_SUITE_P(Range, ContactLoss, ::testing::Values(1e2, 1e3, 1e4, 1e5));
 
+// A bounce at the first touch (the wall throws the probe back for longer than the 20 ms loss time)
+// is touched again within the same Contact request instead of latching a loss: the SITL's 5 m/s
+// gust scenario bounced 34 ms at its first touch and then held the whole gust.
+struct Bounce {
+  int retouches{0};
+  bool lost{false};
+  InteractionPhase phase{InteractionPhase::Approach};
+  double final_force{0.0};
+  double travel_after_bounce{0.0};  // largest advance along the approach axis past the bounce [m]
+};
+Bounce bounceAtTheFirstTouch(double touch_speed, int max_retouches, bool surface_returns) {
+  InteractionConfig config;
+  config.touch_speed_m_s = touch_speed;
+  config.max_retouches = max_retouches;
+  ContactSim sim(1e4, config);
+  sim.surface_point += 0.001 * sim.normal;  // 1 mm ahead
+  int i = 0;
+  for (; i < 2000 && sim.controller.output().contact_force_n < 1.0; ++i) sim.step();
+  EXPECT_LT(i, 2000) << "never touched";
+  sim.surface_present = false;  // thrown back for 40 ms
+  for (int k = 0; k < 10; ++k) sim.step();
+  const Eigen::Vector3d at_bounce = sim.model().toolPose(sim.q).translation();
+  sim.surface_present = surface_returns;
+  Bounce b;
+  for (int k = 0; k < 1500; ++k) {
+    sim.step();
+    b.travel_after_bounce = std::max(b.travel_after_bounce, (sim.model().toolPose(sim.q).translation() - at_bounce).dot(sim.normal));
+  }
+  const InteractionOutput &out = sim.controller.output();
+  b.retouches = out.retouches;
+  b.lost = out.contact_lost;
+  b.phase = out.phase;
+  b.final_force = sim.normalForce();
+  return b;
+}
+
+TEST(Bounce, ABounceAtTheFirstTouchIsTouchedAgain) {
+  for (double speed : {0.0, 0.008}) {
+    const Bounce b = bounceAtTheFirstTouch(speed, 2, true);
+    std::printf("touch speed %.3f m/s: %d re-touch, lost %d, force after 6 s %.3f N\n", speed, b.retouches, b.lost, b.final_force);
+    EXPECT_EQ(b.retouches, 1);
+    EXPECT_FALSE(b.lost);
+    EXPECT_EQ(b.phase, InteractionPhase::Contact);
+    EXPECT_NEAR(b.final_force, 3.5, 0.05);
+  }
+}
+
+TEST(Bounce, WithoutRetouchesTheBounceLatchesTheLoss) {
+  const Bounce b = bounceAtTheFirstTouch(0.008, 0, true);
+  EXPECT_EQ(b.retouches, 0);
+  EXPECT_TRUE(b.lost);
+  EXPECT_EQ(b.phase, InteractionPhase::Approach);
+}
+
+TEST(Bounce, ASurfaceThatDoesNotComeBackLatchesTheLossWithinTheRetouchTravel) {
+  const Bounce b = bounceAtTheFirstTouch(0.008, 2, false);
+  std::printf("surface gone at the bounce: advanced %.2f mm past it, lost %d\n", 1e3 * b.travel_after_bounce, b.lost);
+  EXPECT_TRUE(b.lost);
+  EXPECT_EQ(b.phase, InteractionPhase::Approach);
+  EXPECT_LE(b.travel_after_bounce, 0.012);  // retouch_travel_m 1 cm, then the loss holds it
+}
+
 // A tool setpoint out of reach (in SITL: a bouncing contact chased while a gust pushed the base
 // 6.6 cm away) pulls the arm towards its stretched, singular configuration, where the damped
 // pseudo-inverse still gains ~1/(2ρ): the joint commands alternated between their velocity limits

@@ -73,6 +73,7 @@ arm::InteractionConfig ArmController::buildConfig() const {
   c.contact_force_n = d(param_f_contact_.get());
   c.contact_loss_force_n = d(param_f_loss_.get());
   c.contact_loss_time_s = d(param_t_loss_.get());
+  c.max_retouches = param_retouch_.get();
   c.abort_force_n = d(param_f_abort_.get());
   c.abort_torque_nm = d(param_m_abort_.get());
   c.gain_filter_time_s = d(param_gain_tau_.get());
@@ -298,6 +299,7 @@ void ArmController::publish(hrt_abstime now, hrt_abstime sample, const arm::Inte
   s.sigma_min = static_cast<float>(out.smallest_singular_value);
   s.contact = out.contact;
   s.contact_lost = out.contact_lost;
+  s.retouches = static_cast<uint8_t>(out.retouches);
   s.aborted = out.aborted;
   s.hold = hold_reason_ != arm_status_s::HOLD_NONE;
   s.hold_reason = hold_reason_;

@@ -171,6 +171,14 @@ parameters:
         max: 0.1
         unit: 'm/s'
         decimal: 4
+      ARM_RETOUCH:
+        description:
+          short: "Re-touches after a bounce"
+          long: "A contact lost within 0.5 s of the first touch is a bounce off the surface (a stiff wall, or the base moving toward it, throws the probe back), not a surface gone: the arm stays in contact mode and touches again, the force command restarting from 0 and at half ARM_V_TOUCH, at most this many times per contact request and no further than 1 cm past where it bounced; after that, or for any later loss, the loss latches (the arm holds where it lost the wall until the next contact request). arm_status.retouches counts them. 0 = every loss latches."
+        type: int32
+        default: 2
+        min: 0
+        max: 10
       ARM_F_CONTACT:
         description:
           short: "Contact flag threshold"
