@@ -191,6 +191,17 @@ void InteractionController::updateStiffnessEstimate(double approach_position, do
   }
 }
 
+// A touch starts from free air: no contact yet, F_D from `force_setpoint`, k̂ learnt afresh.
+void InteractionController::startTouch(double force_setpoint) {
+  contact_made_ = false;
+  loss_timer_s_ = 0.0;
+  contact_age_s_ = 0.0;
+  force_setpoint_n_ = force_setpoint;
+  touch_recorded_ = false;
+  stiffness_measured_ = false;
+  stiffness_frozen_ = false;
+}
+
 void InteractionController::loseContact(double blend_rate) {
   phase_ = InteractionPhase::Approach;
   contact_lost_ = true;
@@ -212,15 +223,9 @@ void InteractionController::updatePhase(const InteractionSetpoint &sp, double la
       if (sp.requested == InteractionPhase::Contact && (!contact_lost_ || new_contact_request)) {
         phase_ = InteractionPhase::Contact;
         contact_lost_ = false;
-        contact_made_ = false;
-        loss_timer_s_ = 0.0;
-        contact_age_s_ = 0.0;
         retouches_ = 0;
         retouching_ = false;
-        force_setpoint_n_ = std::max(lambda, 0.0);  // continue from the force already there
-        stiffness_frozen_ = false;
-        stiffness_measured_ = false;
-        touch_recorded_ = false;
+        startTouch(std::max(lambda, 0.0));  // continue from the force already there
         blend_rate_ = blend_rate;
       }
       break;
@@ -243,13 +248,7 @@ void InteractionController::updatePhase(const InteractionSetpoint &sp, double la
           ++retouches_;
           retouching_ = true;
           bounce_position_m_ = approach_position;
-          contact_made_ = false;
-          loss_timer_s_ = 0.0;
-          contact_age_s_ = 0.0;
-          force_setpoint_n_ = 0.0;
-          touch_recorded_ = false;
-          stiffness_measured_ = false;
-          stiffness_frozen_ = false;
+          startTouch(0.0);
         } else {
           loseContact(loss_blend_rate);
         }

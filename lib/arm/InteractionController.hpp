@@ -211,6 +211,7 @@ private:
   void updateStiffnessEstimate(double approach_position, double lambda);
   InteractionSetpoint withAbort(const InteractionSetpoint &sp, const Vector6 &contact_wrench);
   void updatePhase(const InteractionSetpoint &sp, double lambda, double approach_position);
+  void startTouch(double force_setpoint);
   void loseContact(double blend_rate);
   Vector6 approachAxisError(const InteractionSetpoint &sp, const TaskMeasurement &m, InteractionPhase phase_before);
   TaskCommand taskAcceleration(const InteractionSetpoint &sp, const TaskMeasurement &m,
