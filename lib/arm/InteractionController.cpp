@@ -337,6 +337,7 @@ std::string_view InteractionController::inputRefusal(const InteractionSetpoint &
   if (!initialised_) return "not initialised";
   if (!in.ft_valid) return "F/T wrench invalid";
   if (!in.ft_wrench.allFinite()) return "F/T wrench not finite";
+  if (!std::isfinite(in.ft_force_deadband_n) || in.ft_force_deadband_n < 0.0) return "F/T deadband not finite or negative";
   if (!in.gravity_base.allFinite()) return "gravity not finite";
   if (!isRotation(sp.desired_tool.linear()) || !sp.desired_tool.translation().allFinite() ||
       !sp.desired_velocity.allFinite() || !sp.desired_acceleration.allFinite())
@@ -378,6 +379,9 @@ InteractionController::TaskMeasurement InteractionController::measureInTaskFrame
   m.contact_base.tail<3>() = r_ft * in.ft_wrench.tail<3>() + (kin.ft_pose.translation() - m.tip).cross(m.contact_base.head<3>());
   m.contact_wrench = -rotateToTask(m.r_task, m.contact_base);
 
+  // The push along the approach axis, restored above the F/T deadband (continuous at its edge).
+  double &push = m.contact_wrench[0];
+  if (push > 0.0) push += std::min(push, in.ft_force_deadband_n);
   m.lambda = (selections().sf_pinv * m.contact_wrench).value();
   m.approach_position = (m.r_task.transpose() * m.tip).x();
   return m;

@@ -126,6 +126,11 @@ struct InteractionSetpoint {
 struct InteractionInput {
   Vector6 ft_wrench{Vector6::Zero()};            // environment on tool, F/T frame, moment about F/T origin
   bool ft_valid{false};                          // from the F/T processing (fresh, finite, not saturated)
+  // The F/T processing's continuous force deadband t (FTS_DB_F): each channel reads |x| − t, so a
+  // push reads t light and the arm would press t harder than asked. The push along the approach axis
+  // is restored above the band, continuously (p + min(p, t) for p > 0); the rest of the wrench keeps the deadband, which keeps
+  // free-air noise out of the approach impedance.
+  double ft_force_deadband_n{0.0};
   Eigen::Vector3d gravity_base{0.0, 0.0, 9.81};  // gravity acceleration in the arm base [m/s²]
 };
 

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "arm/FtProcessor.hpp"
 #include "arm/AllocationCounter_test.hpp"
 #include "arm/DampedPseudoInverse.hpp"
 #include "arm/Selection.hpp"
@@ -62,6 +63,7 @@ struct ContactSim {
       std::normal_distribution<double> force(0.0, force_noise), torque(0.0, 0.05 * force_noise);
       for (int i = 0; i < 6; ++i) w[i] += i < 3 ? force(rng) : torque(rng);
     }
+    for (int i = 0; i < 3; ++i) w[i] = deadband(w[i], force_deadband);  // as FtProcessor does
     return w;
   }
 
@@ -69,6 +71,7 @@ struct ContactSim {
     InteractionInput in;
     in.ft_wrench = ftWrench();
     in.ft_valid = true;
+    in.ft_force_deadband_n = told_deadband ? force_deadband : 0.0;
     const InteractionOutput &out = controller.update(setpoint, in);
     q = out.position;
     return out;
@@ -83,6 +86,8 @@ struct ContactSim {
   Eigen::Vector3d push{Eigen::Vector3d::Zero()};
   bool surface_present{true};
   double force_noise{0.0};  // standard deviation of the F/T force noise [N]
+  double force_deadband{0.0};  // continuous deadband on the force channels [N]
+  bool told_deadband{true};    // the controller is given it (arm_controller reads FTS_DB_F)
   std::mt19937 rng{42};
 };
 
@@ -416,6 +421,21 @@ TEST_P(ContactLoss, SurfaceRemovedForceToZeroSmallExcursion) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Range, ContactLoss, ::testing::Values(1e2, 1e3, 1e4, 1e5));
+
+// A continuous deadband reads a push t light on its channel: told the deadband, the law restores λ
+// above it and presses F_D; not told, it presses F_D + t (SITL: 0.016 N of true − measured, 0.010 of
+// it the deadband, before arm_controller passed FTS_DB_F).
+TEST(Deadband, TheForceAxisIsRestoredAboveTheDeadband) {
+  for (bool told : {true, false}) {
+    ContactSim sim(1e4);
+    sim.force_deadband = 0.01;
+    sim.told_deadband = told;
+    for (int i = 0; i < 1500; ++i) sim.step();
+    std::printf("deadband 0.01 N, %s: true force %.4f N, lambda %.4f N\n", told ? "told" : "not told", sim.normalForce(),
+                sim.controller.output().contact_force_n);
+    EXPECT_NEAR(sim.normalForce(), told ? 3.5 : 3.51, 0.002);
+  }
+}
 
 // A bounce at the first touch (the wall throws the probe back for longer than the 20 ms loss time)
 // is touched again within the same Contact request instead of latching a loss: the SITL's 5 m/s

@@ -196,6 +196,7 @@ void ArmController::Run() {
   const hrt_abstime timeout = static_cast<hrt_abstime>(param_ft_tmo_.get()) * 1000u;
   in.ft_valid = wrench_.valid && wrench_.timestamp != 0 && now - wrench_.timestamp <= timeout;
   in.gravity_base = gravity_base;
+  in.ft_force_deadband_n = static_cast<double>(param_fts_db_f_.get());
   const arm::InteractionOutput &out = controller_->update(sp, in);
   if (out.hold) {
     ++holds_;

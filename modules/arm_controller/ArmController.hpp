@@ -121,6 +121,7 @@ class ArmController final : public platform::ModuleBase, public platform::Schedu
   ParamFloat<params::ARM_V_APPR> param_v_appr_{this};
   ParamFloat<params::ARM_V_TOUCH> param_v_touch_{this};
   ParamInt<params::ARM_RETOUCH> param_retouch_{this};
+  ParamFloat<params::FTS_DB_F> param_fts_db_f_{this};  // ft_sensor's deadband, restored along the force axis
   ParamFloat<params::ARM_F_CONTACT> param_f_contact_{this};
   ParamFloat<params::ARM_F_LOSS> param_f_loss_{this};
   ParamFloat<params::ARM_T_LOSS> param_t_loss_{this};
