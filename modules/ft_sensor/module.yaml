@@ -16,7 +16,7 @@ parameters:
       FTS_DB_F:
         description:
           short: "Force deadband"
-          long: "Continuous deadband sign(x) max(|x| - t, 0) per channel. It offsets the regulated contact force by t, so keep it near the filtered noise (0.002 N at 1 kHz, 15 Hz)."
+          long: "Continuous deadband sign(x) max(|x| - t, 0) per channel. It reads a push t light; arm_controller restores the push along the probe axis above the band (it reads this parameter), the other channels keep it, which keeps free-air noise out of the approach impedance (at 0.002 N, the filtered noise at 1 kHz and 15 Hz, the joint commands in free air step twice as much)."
         type: float
         default: 0.01
         min: 0.0

@@ -284,17 +284,17 @@ class ArmContactStiffness : public ::testing::TestWithParam<double> {};
 
 // Issue 9 acceptance, the contact as the image flies it (estimator feedback, plant errors, the
 // airframe's ARM_V_TOUCH 0.008 and OC_CONT_ARM 1), driven from the shell, for the stiffness range
-// of probes, gel and structures. Met for seed 1: force RMSE <= 0.1 N from 2 s after the request
-// at every stiffness (1e5: 0.043 N), overshoot <= 20 %, base drift <= 2 cm (8-9 mm), 2 % settling
-// <= 2 s at 1e2 and 1e3 (1.0, 1.9 s). Not met (open, measured figures in the bounds below, so a
-// regression still fails): the settling at 1e4 and 1e5 (6.5 s: the 0.1 s mean leaves the +-0.07 N
-// band once more on the base's motion, 1.4/1.6 s for seed 3), and the tangential probe drift on a
-// frictionless wall (10 mm; 5.7 mm when the probe crept to the wall: it touches 0.9 s earlier,
-// in a dip of the hover's vertical wander, 4 mm of estimate error, which the probe then slides
-// along; the same at every stiffness and with stiffer position gains). Seeds 2-4 (SIM_SEED,
-// ASIM_SEED): 1e3 settling 2.4 / 0.9 / 1.6 s; 1e5 RMSE 0.61 / 0.058 / 0.079 N (seed 2 bounces at
-// the first touch and rings; seed 4 lost the wall there for good until the arm touched again
-// after a bounce, ARM_RETOUCH).
+// of probes, gel and structures. Met for seed 1: force RMSE <= 0.1 N from 2 s after the request at
+// every stiffness (0.008, 0.014, 0.041, 0.041 N from 1e2 to 1e5), overshoot <= 20 %, base drift <=
+// 2 cm (8-9 mm), 2 % settling <= 2 s at 1e2 and 1e3 (1.0, 1.8 s). Not met (open, measured figures
+// in the bounds below, so a regression still fails): the settling at 1e4 and 1e5 (6.5 s: the 0.1 s
+// mean leaves the +-0.07 N band once more on the base's motion, 1.4/1.6 s for seed 3), and the
+// tangential probe drift on a frictionless wall (10 mm; 5.7 mm when the probe crept to the wall: it
+// touches 0.9 s earlier, in a dip of the hover's vertical wander, 4 mm of estimate error, which the
+// probe then slides along; the same at every stiffness and with stiffer position gains). Seeds 2-4
+// (SIM_SEED, ASIM_SEED): 1e3 settling 2.4 / 0.9 / 1.6 s; 1e5 RMSE 0.61 / 0.058 / 0.079 N (seed 2
+// bounces at the first touch and rings; seed 4 lost the wall there for good until the arm touched
+// again after a bounce, ARM_RETOUCH).
 // The force error follows the base's acceleration along the normal, the residual of the
 // double-integrating force loop, ~ k̂·ẍ_base/(ARM_C_GAIN·K_Pf). The printed k̂ schedules the loop:
 // at a quick touch the base recedes while the contact loads, so k̂ reads the wall in series with
