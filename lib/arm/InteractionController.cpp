@@ -137,7 +137,6 @@ void InteractionController::reset(const JointVector &measured_position) {
   loss_timer_s_ = 0.0;
   contact_age_s_ = 0.0;
   retouches_ = 0;
-  retouching_ = false;
   hold_approach_position_ = false;
   have_previous_ = false;
   lambda_rate_n_s_ = 0.0;
@@ -205,7 +204,6 @@ void InteractionController::startTouch(double force_setpoint) {
 void InteractionController::loseContact(double blend_rate) {
   phase_ = InteractionPhase::Approach;
   contact_lost_ = true;
-  retouching_ = false;
   force_setpoint_n_ = 0.0;
   blend_rate_ = blend_rate;
 }
@@ -224,7 +222,6 @@ void InteractionController::updatePhase(const InteractionSetpoint &sp, double la
         phase_ = InteractionPhase::Contact;
         contact_lost_ = false;
         retouches_ = 0;
-        retouching_ = false;
         startTouch(std::max(lambda, 0.0));  // continue from the force already there
         blend_rate_ = blend_rate;
       }
@@ -238,7 +235,6 @@ void InteractionController::updatePhase(const InteractionSetpoint &sp, double la
       }
       if (lambda >= c.contact_force_n) {
         contact_made_ = true;
-        retouching_ = false;
       }
       if (contact_made_) contact_age_s_ += c.dt;
       loss_timer_s_ = (contact_made_ && lambda < c.contact_loss_force_n) ? loss_timer_s_ + c.dt : 0.0;
@@ -246,14 +242,13 @@ void InteractionController::updatePhase(const InteractionSetpoint &sp, double la
         if (contact_age_s_ <= c.retouch_window_s && retouches_ < c.max_retouches) {
           // Bounced off at the touch: touch again from where it is, as from free air.
           ++retouches_;
-          retouching_ = true;
           bounce_position_m_ = approach_position;
           startTouch(0.0);
         } else {
           loseContact(loss_blend_rate);
         }
-      } else if (retouching_ && approach_position - bounce_position_m_ > c.retouch_travel_m) {
-        loseContact(loss_blend_rate);  // no surface where it bounced: it went away
+      } else if (retouches_ > 0 && !contact_made_ && approach_position - bounce_position_m_ > c.retouch_travel_m) {
+        loseContact(loss_blend_rate);  // re-touching, and no surface where it bounced: it went away
       }
       break;
     case InteractionPhase::Retract:

@@ -127,9 +127,9 @@ struct InteractionInput {
   Vector6 ft_wrench{Vector6::Zero()};            // environment on tool, F/T frame, moment about F/T origin
   bool ft_valid{false};                          // from the F/T processing (fresh, finite, not saturated)
   // The F/T processing's continuous force deadband t (FTS_DB_F): each channel reads |x| − t, so a
-  // push reads t light and the arm would press t harder than asked. The push along the approach axis
-  // is restored above the band, continuously (p + min(p, t) for p > 0); the rest of the wrench keeps the deadband, which keeps
-  // free-air noise out of the approach impedance.
+  // push reads t light and the arm would press t harder than asked. The push along the approach
+  // axis is restored above the band, continuously (p + min(p, t) for p > 0); the rest of the
+  // wrench keeps the deadband, which keeps free-air noise out of the approach impedance.
   double ft_force_deadband_n{0.0};
   Eigen::Vector3d gravity_base{0.0, 0.0, 9.81};  // gravity acceleration in the arm base [m/s²]
 };
@@ -244,7 +244,6 @@ private:
   bool contact_made_{false};
   double contact_age_s_{0.0};       // since contact_made_ was set in this touch [s]
   int retouches_{0};
-  bool retouching_{false};          // a bounce was re-armed and the probe has not touched again yet
   double bounce_position_m_{0.0};   // approach-axis position of the last bounce [m]
   bool force_released_{false};
   bool aborted_{false};
